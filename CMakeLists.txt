@@ -1,0 +1,163 @@
+cmake_minimum_required(VERSION 3.25)
+project(baresa VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BARESA_BUILD_TESTS "Build the doctest suite" ON)
+option(BARESA_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(OpenCL REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP)
+find_path(LBFGSPP_INCLUDE_DIR LBFGS.h PATH_SUFFIXES LBFGSpp/.. REQUIRED)
+
+# ---------------------------------------------------------------------------
+# Kernels: every kernels/*.cl is embedded into the library as a byte array, so an
+# installed binary needs no source tree.
+file(GLOB BARESA_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+set(BARESA_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${BARESA_EMBEDDED_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${BARESA_EMBEDDED_CPP}
+          -DKERNEL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/kernels
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  DEPENDS ${BARESA_KERNEL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  COMMENT "Embedding OpenCL kernels")
+
+# ---------------------------------------------------------------------------
+# The library is made of components (one static library each, src/<component>/), so a
+# component can be built and tested on its own; baresa::baresa links them all.
+set(BARESA_COMPONENTS core varifold h2 synth match)
+set(BARESA_COMPONENT_DEPS_core "")
+set(BARESA_COMPONENT_DEPS_varifold core)
+set(BARESA_COMPONENT_DEPS_h2 core)
+set(BARESA_COMPONENT_DEPS_synth core)
+set(BARESA_COMPONENT_DEPS_match core varifold h2)
+
+set(BARESA_INSTALLED_TARGETS "")
+foreach(comp IN LISTS BARESA_COMPONENTS)
+  file(GLOB comp_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${comp}/*.cpp)
+  if(comp STREQUAL "core")
+    list(APPEND comp_sources ${BARESA_EMBEDDED_CPP})
+  endif()
+  if(NOT comp_sources)
+    continue()
+  endif()
+  set(target baresa_${comp})
+  add_library(${target} STATIC ${comp_sources})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${comp})
+  add_library(baresa::${comp} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  target_compile_definitions(${target} PUBLIC CL_TARGET_OPENCL_VERSION=120)
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen OpenCL::OpenCL)
+  foreach(dep IN LISTS BARESA_COMPONENT_DEPS_${comp})
+    if(TARGET baresa_${dep})
+      target_link_libraries(${target} PUBLIC baresa_${dep})
+    endif()
+  endforeach()
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+  list(APPEND BARESA_INSTALLED_TARGETS ${target})
+endforeach()
+target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
+if(TARGET baresa_match)
+  target_include_directories(baresa_match PRIVATE ${LBFGSPP_INCLUDE_DIR})
+endif()
+
+add_library(baresa INTERFACE)
+set_target_properties(baresa PROPERTIES EXPORT_NAME baresa)
+add_library(baresa::baresa ALIAS baresa)
+target_link_libraries(baresa INTERFACE ${BARESA_INSTALLED_TARGETS})
+list(APPEND BARESA_INSTALLED_TARGETS baresa)
+
+# ---------------------------------------------------------------------------
+# Command-line tool: one file per subcommand in src/cli/.
+file(GLOB BARESA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(baresa_cli ${BARESA_CLI_SOURCES})
+set_target_properties(baresa_cli PROPERTIES OUTPUT_NAME baresa)
+target_compile_options(baresa_cli PRIVATE -Wall -Wextra)
+target_include_directories(baresa_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(baresa_cli PRIVATE baresa nlohmann_json::nlohmann_json)
+
+# ---------------------------------------------------------------------------
+install(TARGETS ${BARESA_INSTALLED_TARGETS} EXPORT baresaTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS baresa_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/baresa DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT baresaTargets NAMESPACE baresa::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baresa)
+configure_package_config_file(cmake/baresaConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/baresaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baresa)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/baresaConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/baresaConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/baresaConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baresa)
+
+# ---------------------------------------------------------------------------
+if(BARESA_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  # PoCL's kernel cache lives inside the build tree for tests (PERFORMANCE.md: cold builds
+  # cost 0.5-0.8 s per program, warm ones 0.03 s).
+  set(BARESA_TEST_ENV
+    "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache"
+    "BARESA_TEST_ASSETS=${CMAKE_CURRENT_SOURCE_DIR}/tests/assets"
+    "BARESA_SHARED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/../shared"
+    "BARESA_CLI=$<TARGET_FILE:baresa_cli>")
+  # tests/<component>/*.cpp form one executable test_<component>.
+  foreach(comp IN LISTS BARESA_COMPONENTS)
+    file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${comp}/*.cpp)
+    if(NOT test_sources OR NOT TARGET baresa_${comp})
+      continue()
+    endif()
+    add_executable(test_${comp} ${CMAKE_CURRENT_SOURCE_DIR}/tests/doctest_main.cpp ${test_sources})
+    target_include_directories(test_${comp} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+      ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(test_${comp} PRIVATE baresa_${comp} doctest::doctest
+      nlohmann_json::nlohmann_json)
+    if(OpenMP_CXX_FOUND)
+      target_link_libraries(test_${comp} PRIVATE OpenMP::OpenMP_CXX)
+    endif()
+    if(comp STREQUAL "match")
+      target_include_directories(test_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
+    endif()
+    add_dependencies(test_${comp} baresa_cli)
+    add_test(NAME ${comp} COMMAND test_${comp})
+    set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 1200)
+  endforeach()
+endif()
+
+if(BARESA_BUILD_BENCH)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  foreach(src IN LISTS bench_sources)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE -O3 -march=native)
+    target_link_libraries(${name} PRIVATE baresa nlohmann_json::nlohmann_json)
+    if(OpenMP_CXX_FOUND)
+      target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
+    endif()
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+  endforeach()
+endif()

@@ -1,0 +1,25 @@
+#pragma once
+// Mesh files. Readers: OBJ (polygons fan-triangulated), PLY (ascii, binary little and big
+// endian; polygons fan-triangulated), NPY (an n x 3 vertex array only: no faces). Writers:
+// OBJ, binary little-endian PLY. Every reader validates strictly and throws InputError with a
+// one-line message naming the file and, where known, the line or element.
+#include <baresa/mesh.hpp>
+#include <string>
+
+namespace baresa {
+
+enum class MeshFormat { Obj, Ply, Npy };
+
+// From the extension (case-insensitive); throws InputError for anything else.
+MeshFormat mesh_format_from_path(const std::string& path);
+
+Mesh read_mesh(const std::string& path);
+Mesh read_obj(const std::string& path);
+Mesh read_ply(const std::string& path);
+
+// Written atomically (temporary file in the same directory, then rename).
+void write_mesh(const std::string& path, const Mesh& mesh);
+void write_obj(const std::string& path, const Mesh& mesh);
+void write_ply(const std::string& path, const Mesh& mesh);
+
+}  // namespace baresa

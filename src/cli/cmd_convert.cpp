@@ -1,0 +1,47 @@
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+int run_convert(Args& args) {
+  const CommonOptions common = common_options(args);
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() != 2) throw UsageError("expected IN and OUT (see --help)");
+  const auto& in = files[0];
+  const auto& out = files[1];
+  const MeshFormat in_format = mesh_format_from_path(in);
+  const MeshFormat out_format = mesh_format_from_path(out);
+  Mesh mesh;
+  if (in_format == MeshFormat::Npy) {
+    if (out_format != MeshFormat::Npy)
+      throw InputError(in + ": an NPY file holds vertex positions only; it converts to NPY only");
+    mesh.V = read_npy_vertices(in);
+  } else {
+    mesh = read_mesh(in);
+  }
+  write_mesh(out, mesh);
+  if (common.json)
+    std::cout << nlohmann::json{{"in", in}, {"out", out}, {"vertices", mesh.V.rows()},
+                                {"faces", mesh.F.rows()}}
+                     .dump(2)
+              << "\n";
+  return 0;
+}
+
+const CommandRegistration reg({"convert", "convert meshes between OBJ and PLY (and V arrays to NPY)",
+                               "usage: baresa convert IN OUT [--json]\n\n"
+                               "Formats follow the extensions: .obj, .ply (read: ascii and binary;\n"
+                               "written: binary little-endian, double coordinates), .npy (vertex\n"
+                               "positions only, an (n, 3) float32/float64 array). OBJ or PLY to NPY\n"
+                               "writes V; NPY to NPY re-writes the array as float64. The output is\n"
+                               "written atomically.\n",
+                               run_convert});
+
+}  // namespace
+}  // namespace baresa::cli

@@ -1,0 +1,402 @@
+#include <algorithm>
+#include <array>
+#include <baresa/atomic_file.hpp>
+#include <baresa/error.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <tiny_obj_loader.h>
+
+namespace baresa {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+void require_readable(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+}
+
+// ---- OBJ -------------------------------------------------------------------------------------
+
+// tinyobjloader is lenient (it reads "nan" as 0, keeps out-of-range indices with a warning and
+// accepts files with no vertices), so the file is first checked line by line here; only a file
+// that passes is handed to it.
+void prescan_obj(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::string line;
+  long long line_no = 0, vertices = 0, faces = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
+    size_t i = line.find_first_not_of(" \t\r");
+    if (i == std::string::npos || line[i] == '#') continue;
+    if (line.compare(i, 2, "v ") == 0 || line.compare(i, 2, "v\t") == 0) {
+      const char* p = line.c_str() + i + 1;
+      for (int k = 0; k < 3; ++k) {
+        char* end = nullptr;
+        const double x = std::strtod(p, &end);
+        if (end == p) throw InputError(where() + "vertex needs three coordinates");
+        if (!std::isfinite(x)) throw InputError(where() + "non-finite vertex coordinate");
+        p = end;
+      }
+      ++vertices;
+    } else if (line.compare(i, 2, "f ") == 0 || line.compare(i, 2, "f\t") == 0) {
+      std::istringstream ss(line.substr(i + 1));
+      std::string tok;
+      int corners = 0;
+      while (ss >> tok) {
+        char* end = nullptr;
+        const long long idx = std::strtoll(tok.c_str(), &end, 10);
+        if (end == tok.c_str() || (*end != '\0' && *end != '/'))
+          throw InputError(where() + "bad face index '" + tok + "'");
+        const long long zero_based = idx > 0 ? idx - 1 : vertices + idx;
+        if (idx == 0 || zero_based < 0 || zero_based >= vertices)
+          throw InputError(where() + "face index " + std::to_string(idx) + " out of range (" +
+                           std::to_string(vertices) + " vertices so far)");
+        ++corners;
+      }
+      if (corners < 3) throw InputError(where() + "face with fewer than three vertices");
+      ++faces;
+    }
+  }
+  if (in.bad()) throw InputError(path + ": read error");
+  if (vertices == 0) throw InputError(path + ": no vertices");
+  if (faces == 0) throw InputError(path + ": mesh has no faces");
+}
+
+// ---- PLY -------------------------------------------------------------------------------------
+
+enum class PlyScalar { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+PlyScalar ply_scalar(const std::string& t, const std::string& path) {
+  if (t == "char" || t == "int8") return PlyScalar::I8;
+  if (t == "uchar" || t == "uint8") return PlyScalar::U8;
+  if (t == "short" || t == "int16") return PlyScalar::I16;
+  if (t == "ushort" || t == "uint16") return PlyScalar::U16;
+  if (t == "int" || t == "int32") return PlyScalar::I32;
+  if (t == "uint" || t == "uint32") return PlyScalar::U32;
+  if (t == "float" || t == "float32") return PlyScalar::F32;
+  if (t == "double" || t == "float64") return PlyScalar::F64;
+  throw InputError(path + ": unknown PLY property type '" + t + "'");
+}
+
+size_t scalar_size(PlyScalar s) {
+  switch (s) {
+    case PlyScalar::I8: case PlyScalar::U8: return 1;
+    case PlyScalar::I16: case PlyScalar::U16: return 2;
+    case PlyScalar::I32: case PlyScalar::U32: case PlyScalar::F32: return 4;
+    case PlyScalar::F64: return 8;
+  }
+  return 0;
+}
+
+struct PlyProperty {
+  std::string name;
+  bool is_list = false;
+  PlyScalar count_type = PlyScalar::U8;
+  PlyScalar type = PlyScalar::F32;
+};
+
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyFormat { Ascii, BinaryLE, BinaryBE };
+
+class PlyValueReader {
+ public:
+  PlyValueReader(std::istream& in, PlyFormat format, const std::string& path)
+      : in_(in), format_(format), path_(path) {}
+
+  // One value; `where` names the element and index for errors.
+  double read(PlyScalar t, const std::string& where) {
+    if (format_ == PlyFormat::Ascii) {
+      std::string tok;
+      if (!(in_ >> tok)) throw InputError(path_ + ": unexpected end of data in " + where);
+      char* end = nullptr;
+      const double v = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0')
+        throw InputError(path_ + ": bad number '" + tok + "' in " + where);
+      return v;
+    }
+    unsigned char b[8];
+    const size_t n = scalar_size(t);
+    if (!in_.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(n)))
+      throw InputError(path_ + ": truncated binary data in " + where);
+    if (format_ == PlyFormat::BinaryBE) std::reverse(b, b + n);  // host is little-endian
+    switch (t) {
+      case PlyScalar::I8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
+      case PlyScalar::U8: return b[0];
+      case PlyScalar::I16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+      case PlyScalar::U16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+      case PlyScalar::I32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+      case PlyScalar::U32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+      case PlyScalar::F32: { float v; std::memcpy(&v, b, 4); return v; }
+      case PlyScalar::F64: { double v; std::memcpy(&v, b, 8); return v; }
+    }
+    return 0;
+  }
+
+ private:
+  std::istream& in_;
+  PlyFormat format_;
+  const std::string& path_;
+};
+
+bool is_integer_type(PlyScalar t) { return t != PlyScalar::F32 && t != PlyScalar::F64; }
+
+}  // namespace
+
+MeshFormat mesh_format_from_path(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext == "obj") return MeshFormat::Obj;
+  if (ext == "ply") return MeshFormat::Ply;
+  if (ext == "npy") return MeshFormat::Npy;
+  throw InputError(path + ": unknown mesh format (expected .obj, .ply or .npy)");
+}
+
+Mesh read_obj(const std::string& path) {
+  prescan_obj(path);
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warn, err;
+  std::ifstream in(path);
+  tinyobj::MaterialReader* no_materials = nullptr;
+  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, no_materials,
+                                   /*triangulate=*/true);
+  if (!ok) {
+    std::string first = err.substr(0, err.find('\n'));
+    throw InputError(path + ": " + (first.empty() ? "cannot parse OBJ" : first));
+  }
+  Mesh mesh;
+  const size_t nv = attrib.vertices.size() / 3;
+  mesh.V.resize(static_cast<Eigen::Index>(nv), 3);
+  for (size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) mesh.V(static_cast<Eigen::Index>(i), k) = attrib.vertices[3 * i + k];
+  size_t nf = 0;
+  for (const auto& s : shapes) nf += s.mesh.num_face_vertices.size();
+  mesh.F.resize(static_cast<Eigen::Index>(nf), 3);
+  Eigen::Index f = 0;
+  for (const auto& s : shapes) {
+    size_t offset = 0;
+    for (unsigned char fv : s.mesh.num_face_vertices) {
+      if (fv != 3) throw InputError(path + ": polygon was not triangulated");
+      for (int k = 0; k < 3; ++k) mesh.F(f, k) = s.mesh.indices[offset + k].vertex_index;
+      offset += fv;
+      ++f;
+    }
+  }
+  validate(mesh, path);
+  return mesh;
+}
+
+Mesh read_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::string line;
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
+    throw InputError(path + ": not a PLY file (first line is not 'ply')");
+  PlyFormat format = PlyFormat::Ascii;
+  bool have_format = false;
+  std::vector<PlyElement> elements;
+  int line_no = 1;
+  for (;;) {
+    if (!std::getline(in, line)) throw InputError(path + ": PLY header has no end_header");
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string word;
+    ss >> word;
+    const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
+    if (word == "end_header") break;
+    if (word.empty() || word == "comment" || word == "obj_info") continue;
+    if (word == "format") {
+      std::string f, version;
+      ss >> f >> version;
+      if (f == "ascii") format = PlyFormat::Ascii;
+      else if (f == "binary_little_endian") format = PlyFormat::BinaryLE;
+      else if (f == "binary_big_endian") format = PlyFormat::BinaryBE;
+      else throw InputError(where() + "unknown PLY format '" + f + "'");
+      have_format = true;
+    } else if (word == "element") {
+      PlyElement e;
+      if (!(ss >> e.name >> e.count) || e.count < 0)
+        throw InputError(where() + "bad element line");
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) throw InputError(where() + "property before any element");
+      PlyProperty p;
+      std::string t;
+      ss >> t;
+      if (t == "list") {
+        std::string ct, it;
+        ss >> ct >> it >> p.name;
+        p.is_list = true;
+        p.count_type = ply_scalar(ct, path);
+        p.type = ply_scalar(it, path);
+      } else {
+        p.type = ply_scalar(t, path);
+        ss >> p.name;
+      }
+      if (p.name.empty()) throw InputError(where() + "property without a name");
+      elements.back().properties.push_back(p);
+    } else {
+      throw InputError(where() + "unexpected PLY header line '" + word + "'");
+    }
+  }
+  if (!have_format) throw InputError(path + ": PLY header has no format line");
+
+  Mesh mesh;
+  bool have_vertices = false, have_faces = false;
+  PlyValueReader reader(in, format, path);
+  std::vector<std::array<int, 3>> faces;
+  for (const PlyElement& e : elements) {
+    const bool is_vertex = e.name == "vertex";
+    const bool is_face = e.name == "face";
+    int ix = -1, iy = -1, iz = -1, iface = -1;
+    for (size_t k = 0; k < e.properties.size(); ++k) {
+      const auto& p = e.properties[k];
+      if (is_vertex && !p.is_list) {
+        if (p.name == "x") ix = static_cast<int>(k);
+        if (p.name == "y") iy = static_cast<int>(k);
+        if (p.name == "z") iz = static_cast<int>(k);
+      }
+      if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+        iface = static_cast<int>(k);
+    }
+    if (is_vertex) {
+      if (ix < 0 || iy < 0 || iz < 0) throw InputError(path + ": PLY vertex element lacks x, y or z");
+      for (int k : {ix, iy, iz})
+        if (is_integer_type(e.properties[static_cast<size_t>(k)].type))
+          throw InputError(path + ": PLY vertex coordinates must be float or double");
+      mesh.V.resize(e.count, 3);
+      have_vertices = true;
+    }
+    if (is_face) {
+      if (iface < 0)
+        throw InputError(path + ": PLY face element has no list 'vertex_indices' or 'vertex_index'");
+      const auto& p = e.properties[static_cast<size_t>(iface)];
+      if (!is_integer_type(p.type) || !is_integer_type(p.count_type))
+        throw InputError(path + ": PLY face indices must be integers");
+      have_faces = true;
+    }
+    std::vector<double> list;
+    for (long long i = 0; i < e.count; ++i) {
+      const std::string where = "element '" + e.name + "' " + std::to_string(i);
+      for (size_t k = 0; k < e.properties.size(); ++k) {
+        const auto& p = e.properties[k];
+        if (!p.is_list) {
+          const double v = reader.read(p.type, where);
+          if (is_vertex) {
+            if (static_cast<int>(k) == ix) mesh.V(i, 0) = v;
+            if (static_cast<int>(k) == iy) mesh.V(i, 1) = v;
+            if (static_cast<int>(k) == iz) mesh.V(i, 2) = v;
+          }
+          continue;
+        }
+        const double c = reader.read(p.count_type, where);
+        if (c < 0 || c > 1e6 || c != std::floor(c))
+          throw InputError(path + ": bad list length in " + where);
+        const size_t n = static_cast<size_t>(c);
+        list.resize(n);
+        for (size_t j = 0; j < n; ++j) list[j] = reader.read(p.type, where);
+        if (is_face && static_cast<int>(k) == iface) {
+          if (n < 3) throw InputError(path + ": " + where + " has fewer than three vertices");
+          for (size_t j = 1; j + 1 < n; ++j)  // fan triangulation
+            faces.push_back({static_cast<int>(list[0]), static_cast<int>(list[j]),
+                             static_cast<int>(list[j + 1])});
+          for (double x : list)
+            if (have_vertices && (x < 0 || x >= static_cast<double>(mesh.V.rows())))
+              throw InputError(path + ": " + where + " references vertex " +
+                               std::to_string(static_cast<long long>(x)) + " but there are only " +
+                               std::to_string(mesh.V.rows()) + " vertices");
+        }
+      }
+    }
+  }
+  if (!have_vertices) throw InputError(path + ": PLY file has no vertex element");
+  if (!have_faces || faces.empty()) throw InputError(path + ": mesh has no faces");
+  mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) mesh.F(static_cast<Eigen::Index>(f), k) = faces[f][k];
+  validate(mesh, path);
+  return mesh;
+}
+
+Mesh read_mesh(const std::string& path) {
+  switch (mesh_format_from_path(path)) {
+    case MeshFormat::Obj: require_readable(path); return read_obj(path);
+    case MeshFormat::Ply: return read_ply(path);
+    case MeshFormat::Npy:
+      throw InputError(path + ": an NPY file holds vertex positions only, not a mesh with faces");
+  }
+  return {};
+}
+
+void write_obj(const std::string& path, const Mesh& mesh) {
+  AtomicFile file(path, /*binary=*/false);
+  auto& out = file.stream();
+  out << "# written by baresa\n";
+  char buf[96];
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    std::snprintf(buf, sizeof buf, "v %.17g %.17g %.17g\n", mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2));
+    out << buf;
+  }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    out << "f " << mesh.F(f, 0) + 1 << ' ' << mesh.F(f, 1) + 1 << ' ' << mesh.F(f, 2) + 1 << '\n';
+  file.commit();
+}
+
+void write_ply(const std::string& path, const Mesh& mesh) {
+  AtomicFile file(path);
+  auto& out = file.stream();
+  out << "ply\nformat binary_little_endian 1.0\ncomment written by baresa\n"
+      << "element vertex " << mesh.V.rows() << "\nproperty double x\nproperty double y\n"
+      << "property double z\nelement face " << mesh.F.rows()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double v = mesh.V(i, k);
+      out.write(reinterpret_cast<const char*>(&v), 8);
+    }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const unsigned char n = 3;
+    out.write(reinterpret_cast<const char*>(&n), 1);
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t v = mesh.F(f, k);
+      out.write(reinterpret_cast<const char*>(&v), 4);
+    }
+  }
+  file.commit();
+}
+
+void write_mesh(const std::string& path, const Mesh& mesh) {
+  switch (mesh_format_from_path(path)) {
+    case MeshFormat::Obj: write_obj(path, mesh); return;
+    case MeshFormat::Ply: write_ply(path, mesh); return;
+    case MeshFormat::Npy: write_npy(path, mesh.V); return;
+  }
+}
+
+}  // namespace baresa
