@@ -38,12 +38,19 @@ add_custom_command(
 # ---------------------------------------------------------------------------
 # The library is made of components (one static library each, src/<component>/), so a
 # component can be built and tested on its own; baresa::baresa links them all.
-set(BARESA_COMPONENTS core varifold h2 synth match)
+# core: meshes, I/O, OpenCL runtime; varifold: kernel varifold/current; h2: split H2 metric
+# and path energy; render: software rasteriser; scan: simulated scans (re-meshing, noise,
+# holes); synth: body models, skinning, motions; match: path optimiser and schedules;
+# latent: BaRe-ESA latent space (registration, shooting, training).
+set(BARESA_COMPONENTS core varifold h2 render scan synth match latent)
 set(BARESA_COMPONENT_DEPS_core "")
 set(BARESA_COMPONENT_DEPS_varifold core)
 set(BARESA_COMPONENT_DEPS_h2 core)
-set(BARESA_COMPONENT_DEPS_synth core)
-set(BARESA_COMPONENT_DEPS_match core varifold h2)
+set(BARESA_COMPONENT_DEPS_render core)
+set(BARESA_COMPONENT_DEPS_scan core)
+set(BARESA_COMPONENT_DEPS_synth core scan render)
+set(BARESA_COMPONENT_DEPS_match core varifold h2 render)
+set(BARESA_COMPONENT_DEPS_latent core varifold h2 match synth)
 
 set(BARESA_INSTALLED_TARGETS "")
 foreach(comp IN LISTS BARESA_COMPONENTS)
@@ -77,9 +84,11 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
   list(APPEND BARESA_INSTALLED_TARGETS ${target})
 endforeach()
 target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
-if(TARGET baresa_match)
-  target_include_directories(baresa_match PRIVATE ${LBFGSPP_INCLUDE_DIR})
-endif()
+foreach(comp match latent)
+  if(TARGET baresa_${comp})
+    target_include_directories(baresa_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
+  endif()
+endforeach()
 
 add_library(baresa INTERFACE)
 set_target_properties(baresa PROPERTIES EXPORT_NAME baresa)
@@ -138,7 +147,7 @@ if(BARESA_BUILD_TESTS)
     if(OpenMP_CXX_FOUND)
       target_link_libraries(test_${comp} PRIVATE OpenMP::OpenMP_CXX)
     endif()
-    if(comp STREQUAL "match")
+    if(comp STREQUAL "match" OR comp STREQUAL "latent")
       target_include_directories(test_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
     endif()
     add_dependencies(test_${comp} baresa_cli)
