@@ -154,6 +154,11 @@ if(BARESA_BUILD_TESTS)
     add_test(NAME ${comp} COMMAND test_${comp})
     set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 1200)
   endforeach()
+  # find_package(baresa) from an installed tree, and the installed CLI without the sources.
+  add_test(NAME install_consumer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_consumer.sh ${CMAKE_CURRENT_BINARY_DIR}
+            ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 600)
 endif()
 
 if(BARESA_BUILD_BENCH)

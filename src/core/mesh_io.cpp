@@ -37,8 +37,10 @@ void require_readable(const std::string& path) {
 
 // tinyobjloader is lenient (it reads "nan" as 0, keeps out-of-range indices with a warning and
 // accepts files with no vertices), so the file is first checked line by line here; only a file
-// that passes is handed to it.
-void prescan_obj(const std::string& path) {
+// that passes is handed to it. The scan also keeps the coordinates as parsed by strtod:
+// tinyobjloader's own number parser is not correctly rounded, and OBJ round trips must be exact.
+std::vector<double> prescan_obj(const std::string& path) {
+  std::vector<double> coordinates;
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::string line;
@@ -55,6 +57,7 @@ void prescan_obj(const std::string& path) {
         const double x = std::strtod(p, &end);
         if (end == p) throw InputError(where() + "vertex needs three coordinates");
         if (!std::isfinite(x)) throw InputError(where() + "non-finite vertex coordinate");
+        coordinates.push_back(x);
         p = end;
       }
       ++vertices;
@@ -80,6 +83,7 @@ void prescan_obj(const std::string& path) {
   if (in.bad()) throw InputError(path + ": read error");
   if (vertices == 0) throw InputError(path + ": no vertices");
   if (faces == 0) throw InputError(path + ": mesh has no faces");
+  return coordinates;
 }
 
 // ---- PLY -------------------------------------------------------------------------------------
@@ -176,7 +180,7 @@ MeshFormat mesh_format_from_path(const std::string& path) {
 }
 
 Mesh read_obj(const std::string& path) {
-  prescan_obj(path);
+  const std::vector<double> coordinates = prescan_obj(path);
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
@@ -184,27 +188,33 @@ Mesh read_obj(const std::string& path) {
   std::ifstream in(path);
   tinyobj::MaterialReader* no_materials = nullptr;
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, no_materials,
-                                   /*triangulate=*/true);
+                                   /*triangulate=*/false);
   if (!ok) {
     std::string first = err.substr(0, err.find('\n'));
     throw InputError(path + ": " + (first.empty() ? "cannot parse OBJ" : first));
   }
   Mesh mesh;
-  const size_t nv = attrib.vertices.size() / 3;
+  const size_t nv = coordinates.size() / 3;
+  if (attrib.vertices.size() != coordinates.size())
+    throw InputError(path + ": vertex count disagrees between parsers");
   mesh.V.resize(static_cast<Eigen::Index>(nv), 3);
-  for (size_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) mesh.V(static_cast<Eigen::Index>(i), k) = attrib.vertices[3 * i + k];
+  std::copy(coordinates.begin(), coordinates.end(), mesh.V.data());
+  // Polygons (a, b, c, d, ...) become the fan (a, b, c), (a, c, d), ... as in PLY, so both
+  // formats give the same faces for the same polygons.
   size_t nf = 0;
-  for (const auto& s : shapes) nf += s.mesh.num_face_vertices.size();
+  for (const auto& s : shapes)
+    for (unsigned char fv : s.mesh.num_face_vertices) nf += fv >= 3 ? fv - 2 : 0;
   mesh.F.resize(static_cast<Eigen::Index>(nf), 3);
   Eigen::Index f = 0;
   for (const auto& s : shapes) {
     size_t offset = 0;
     for (unsigned char fv : s.mesh.num_face_vertices) {
-      if (fv != 3) throw InputError(path + ": polygon was not triangulated");
-      for (int k = 0; k < 3; ++k) mesh.F(f, k) = s.mesh.indices[offset + k].vertex_index;
+      for (unsigned j = 1; j + 1 < fv; ++j, ++f) {
+        mesh.F(f, 0) = s.mesh.indices[offset].vertex_index;
+        mesh.F(f, 1) = s.mesh.indices[offset + j].vertex_index;
+        mesh.F(f, 2) = s.mesh.indices[offset + j + 1].vertex_index;
+      }
       offset += fv;
-      ++f;
     }
   }
   validate(mesh, path);

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(baresa_minimal CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(baresa REQUIRED)
+add_executable(minimal main.cpp)
+target_link_libraries(minimal PRIVATE baresa::baresa)

@@ -1,0 +1,115 @@
+// The CLI end to end: exit codes (0 ok, 2 bad input/usage, 1 device), one-line errors, --json.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <baresa/mesh_io.hpp>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_support.hpp"
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result run(const std::string& args, const std::string& env = {}) {
+  static const std::string dir = baresa::test::scratch_dir("cli");
+  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
+  const std::string cmd = env + " '" + baresa::test::cli() + "' " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+}  // namespace
+
+using baresa::test::asset;
+
+TEST_CASE("baresa --help lists the commands and every subcommand has --help") {
+  const Result r = run("--help");
+  CHECK(r.code == 0);
+  for (const char* c : {"devices", "info", "convert"}) {
+    CHECK(r.out.find(c) != std::string::npos);
+    const Result h = run(std::string(c) + " --help");
+    CHECK(h.code == 0);
+    CHECK(h.out.find("usage: baresa") != std::string::npos);
+  }
+  CHECK(run("").code == 2);
+  CHECK(run("frobnicate").code == 2);
+}
+
+TEST_CASE("devices --json names the selected device") {
+  const Result r = run("devices --json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["devices"].size() >= 1);
+  CHECK(j["devices"][j["selected"].get<int>()]["selected"] == true);
+  // A device spec that matches nothing is a device error (1) in one line.
+  const Result bad = run("devices --device no-such-device-xyz");
+  CHECK(bad.code == 1);
+  CHECK(lines(bad.err) == 1);
+  // No OpenCL platform at all: an empty ICD directory.
+  const Result none = run("devices", "OCL_ICD_VENDORS=/nonexistent-icd-dir");
+  CHECK(none.code == 1);
+  CHECK(none.err.find("no OpenCL platform") != std::string::npos);
+  CHECK(lines(none.err) == 1);
+}
+
+TEST_CASE("info prints topology; --json is machine-readable") {
+  const Result r = run("info --json '" + asset("cube_quads.obj") + "'");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["vertices"] == 8);
+  CHECK(j["faces"] == 12);
+  CHECK(j["boundary_edges"] == 0);
+  CHECK(j["components"] == 1);
+  CHECK(j["area"].get<double>() == doctest::Approx(6.0));
+  const Result fan = run("info --json '" + asset("open_fan.obj") + "'");
+  CHECK(nlohmann::json::parse(fan.out)["boundary_edges"] == 5);
+}
+
+TEST_CASE("bad input exits 2 with one line naming the file") {
+  for (const char* f : {"bad_nan.obj", "bad_index.obj", "empty.obj", "bad_truncated.ply", "missing.obj"}) {
+    const Result r = run("info '" + asset(f) + "'");
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK(r.err.find(f) != std::string::npos);
+  }
+  CHECK(run("info").code == 2);
+  CHECK(run("info --bogus '" + asset("cube_quads.obj") + "'").code == 2);
+}
+
+TEST_CASE("convert between OBJ, PLY and NPY") {
+  const std::string dir = baresa::test::scratch_dir("convert");
+  CHECK(run("convert '" + asset("cube_binary_be.ply") + "' '" + dir + "/c.obj'").code == 0);
+  CHECK(run("convert '" + dir + "/c.obj' '" + dir + "/c.ply'").code == 0);
+  CHECK(run("convert '" + dir + "/c.ply' '" + dir + "/c.npy'").code == 0);
+  const baresa::Mesh a = baresa::read_mesh(asset("cube_quads.obj"));
+  const baresa::Mesh b = baresa::read_mesh(dir + "/c.ply");
+  CHECK(a.V == b.V);
+  CHECK(a.F == b.F);
+  CHECK(run("convert '" + dir + "/c.npy' '" + dir + "/c2.npy'").code == 0);
+  CHECK(run("convert '" + dir + "/c.npy' '" + dir + "/c3.obj'").code == 2);
+  CHECK(run("convert '" + asset("bad_nan.obj") + "' '" + dir + "/x.ply'").code == 2);
+  CHECK(!std::filesystem::exists(dir + "/x.ply"));
+  std::filesystem::remove_all(dir);
+}
