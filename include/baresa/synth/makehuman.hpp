@@ -1,0 +1,30 @@
+#pragma once
+// Loader for the CC0 MakeHuman body model in MakeHuman format (../shared/data/makehuman; its
+// README.md is the format specification): template.obj, shape_basis.npy (K, nV, 3),
+// joints_rest.npy, joint_shape_basis.npy, weights.npy, skeleton.json, motions/*.npy with
+// motions/index.json, and bound alternative topologies (template_low.obj, alt/*.obj).
+#include <baresa/synth/body_model.hpp>
+#include <baresa/synth/motion.hpp>
+#include <string>
+#include <vector>
+
+namespace baresa::synth {
+
+// True when `dir` holds the files a MakeHuman-format model needs.
+bool is_makehuman_dir(const std::string& dir);
+
+// The full-resolution model; with low_resolution its meshes come out on template_low.obj's
+// connectivity (the binding applied to the shaped and posed template). Throws InputError
+// naming the file on anything missing or malformed.
+BodyModel load_makehuman(const std::string& dir, bool low_resolution = false);
+
+// Binding of "<dir>/<prefix>.obj" (e.g. "template_low" or "alt/male_generic") to template.obj:
+// <prefix>_binding_{faces,bary,offset}.npy, with the OBJ's faces as output connectivity.
+SurfaceBinding load_makehuman_binding(const std::string& dir, const std::string& prefix,
+                                      Eigen::Index template_faces);
+
+// Names in motions/index.json, in the file's order.
+std::vector<std::string> makehuman_motion_names(const std::string& dir);
+Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints);
+
+}  // namespace baresa::synth

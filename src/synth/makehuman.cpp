@@ -1,0 +1,150 @@
+#include <baresa/error.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <baresa/synth/makehuman.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace baresa::synth {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(path + ": invalid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+NpyArray read_shaped(const std::string& path, std::vector<std::int64_t> shape) {
+  NpyArray a = read_npy(path);
+  bool ok = a.shape.size() == shape.size();
+  for (size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || a.shape[i] == shape[i];
+  if (!ok) {
+    std::string s;
+    for (auto d : a.shape) s += (s.empty() ? "" : ", ") + std::to_string(d);
+    throw InputError(path + ": unexpected array shape (" + s + ")");
+  }
+  return a;
+}
+
+// (K, n, 3) C-order array -> (3n) x K matrix, column k = mode k.
+Eigen::MatrixXd modes_to_columns(const NpyArray& a) {
+  const auto K = a.shape[0];
+  const auto len = a.shape[1] * 3;
+  Eigen::MatrixXd B(len, K);
+  for (std::int64_t k = 0; k < K; ++k)
+    for (std::int64_t r = 0; r < len; ++r) B(r, k) = a.data[static_cast<size_t>(k * len + r)];
+  return B;
+}
+
+}  // namespace
+
+bool is_makehuman_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  for (const char* f : {"template.obj", "shape_basis.npy", "joints_rest.npy", "joint_shape_basis.npy",
+                        "weights.npy", "skeleton.json"})
+    if (!fs::exists(fs::path(dir) / f)) return false;
+  return true;
+}
+
+SurfaceBinding load_makehuman_binding(const std::string& dir, const std::string& prefix,
+                                      Eigen::Index template_faces) {
+  const std::string base = dir + "/" + prefix;
+  const Mesh mesh = read_obj(base + ".obj");
+  const auto n = mesh.V.rows();
+  const NpyArray faces = read_shaped(base + "_binding_faces.npy", {n});
+  const NpyArray bary = read_shaped(base + "_binding_bary.npy", {n, 3});
+  const NpyArray offset = read_shaped(base + "_binding_offset.npy", {n});
+  SurfaceBinding b;
+  b.faces.resize(n);
+  b.bary.resize(n, 3);
+  b.offset.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double f = faces.data[static_cast<size_t>(i)];
+    if (f < 0 || f >= template_faces)
+      throw InputError(base + "_binding_faces.npy: face " + std::to_string(f) + " out of range");
+    b.faces[i] = static_cast<int>(f);
+    for (int k = 0; k < 3; ++k) b.bary(i, k) = bary.data[static_cast<size_t>(3 * i + k)];
+    b.offset[i] = offset.data[static_cast<size_t>(i)];
+  }
+  b.output_faces = mesh.F;
+  return b;
+}
+
+BodyModel load_makehuman(const std::string& dir, bool low_resolution) {
+  if (!is_makehuman_dir(dir))
+    throw InputError(dir + ": not a MakeHuman-format body directory (needs template.obj, shape_basis.npy, "
+                           "joints_rest.npy, joint_shape_basis.npy, weights.npy, skeleton.json)");
+  BodyModel m;
+  m.name = low_resolution ? "makehuman-low" : "makehuman";
+  m.rest = read_obj(dir + "/template.obj");
+  const auto nV = m.rest.V.rows();
+
+  const nlohmann::json skel = read_json(dir + "/skeleton.json");
+  if (!skel.contains("joints") || !skel["joints"].is_array())
+    throw InputError(dir + "/skeleton.json: no \"joints\" array");
+  for (const auto& j : skel["joints"]) {
+    m.skeleton.names.push_back(j.at("name").get<std::string>());
+    m.skeleton.parents.push_back(j.at("parent_index").get<int>());
+  }
+  const auto nJ = static_cast<std::int64_t>(m.skeleton.names.size());
+
+  const NpyArray J0 = read_shaped(dir + "/joints_rest.npy", {nJ, 3});
+  m.skeleton.rest_joints = Eigen::Map<const JointArray>(J0.data.data(), nJ, 3);
+  const NpyArray B = read_shaped(dir + "/shape_basis.npy", {-1, nV, 3});
+  m.shape_basis = modes_to_columns(B);
+  const NpyArray JB = read_shaped(dir + "/joint_shape_basis.npy", {B.shape[0], nJ, 3});
+  m.joint_shape_basis = modes_to_columns(JB);
+  for (std::int64_t k = 0; k < B.shape[0]; ++k) m.shape_names.push_back("mode_" + std::to_string(k));
+
+  const NpyArray W = read_shaped(dir + "/weights.npy", {nV, nJ});
+  std::vector<Eigen::Triplet<double>> trip;
+  for (std::int64_t i = 0; i < nV; ++i)
+    for (std::int64_t j = 0; j < nJ; ++j) {
+      const double w = W.data[static_cast<size_t>(i * nJ + j)];
+      if (w != 0.0) trip.emplace_back(static_cast<int>(i), static_cast<int>(j), w);
+    }
+  m.weights.resize(nV, nJ);
+  m.weights.setFromTriplets(trip.begin(), trip.end());
+  m.weights.makeCompressed();
+
+  if (low_resolution) m.output = load_makehuman_binding(dir, "template_low", m.rest.F.rows());
+  m.check();
+  return m;
+}
+
+std::vector<std::string> makehuman_motion_names(const std::string& dir) {
+  const nlohmann::json idx = read_json(dir + "/motions/index.json");
+  std::vector<std::string> names;
+  for (const auto& [name, _] : idx.at("motions").items()) names.push_back(name);
+  return names;  // nlohmann::json objects iterate in key order
+}
+
+Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints) {
+  const std::string idx_path = dir + "/motions/index.json";
+  const nlohmann::json idx = read_json(idx_path);
+  if (!idx.contains("motions") || !idx["motions"].contains(name))
+    throw InputError(idx_path + ": no motion named '" + name + "'");
+  const auto& e = idx["motions"][name];
+  Motion mo;
+  mo.name = name;
+  mo.fps = e.value("fps", idx.value("fps", 60.0));
+  const std::string rot_path = dir + "/" + e.at("file").get<std::string>();
+  const std::string root_path = dir + "/" + e.at("root_file").get<std::string>();
+  const NpyArray R = read_shaped(rot_path, {-1, num_joints, 3});
+  const NpyArray T = read_shaped(root_path, {R.shape[0], 3});
+  for (std::int64_t f = 0; f < R.shape[0]; ++f) {
+    Pose p;
+    p.rotations = Eigen::Map<const JointArray>(R.data.data() + f * num_joints * 3, num_joints, 3);
+    p.translation = Eigen::Vector3d(T.data[3 * f], T.data[3 * f + 1], T.data[3 * f + 2]);
+    mo.frames.push_back(std::move(p));
+  }
+  if (mo.frames.empty()) throw InputError(rot_path + ": no frames");
+  return mo;
+}
+
+}  // namespace baresa::synth
