@@ -1,0 +1,154 @@
+#include <baresa/image.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <baresa/progress.hpp>
+#include <baresa/render.hpp>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+std::vector<std::string> split_commas(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  std::stringstream ss(text);
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  if (!text.empty() && text.back() == ',') out.push_back("");
+  return out;
+}
+
+void parse_size(const std::string& text, int& w, int& h) {
+  const auto x = text.find_first_of("xX");
+  if (x == std::string::npos) {
+    w = h = static_cast<int>(parse_integer(text, "--size"));
+  } else {
+    w = static_cast<int>(parse_integer(text.substr(0, x), "--size width"));
+    h = static_cast<int>(parse_integer(text.substr(x + 1), "--size height"));
+  }
+  if (w < 1 || h < 1 || w > 16384 || h > 16384)
+    throw UsageError("--size: expected WxH with 1..16384 pixels each, got '" + text + "'");
+}
+
+Eigen::VectorXd read_scalars(const std::string& path, Eigen::Index vertices) {
+  const NpyArray a = read_npy(path);
+  const bool column = a.shape.size() == 1 || (a.shape.size() == 2 && a.shape[1] == 1);
+  if (!column)
+    throw InputError(path + ": expected one scalar per vertex, shape (n,) or (n, 1)");
+  if (a.size() != vertices)
+    throw InputError(path + ": " + std::to_string(a.size()) + " scalars for a mesh of " +
+                     std::to_string(vertices) + " vertices");
+  return Eigen::Map<const Eigen::VectorXd>(a.data.data(), a.size());
+}
+
+int run_render(Args& args) {
+  const CommonOptions common = common_options(args);
+  RenderOptions opts;
+  const std::string out = args.required("--out");
+  opts.view = args.option("--view", "front");
+  opts.columns = static_cast<int>(args.integer("--grid", 0));
+  if (opts.columns < 0) throw UsageError("--grid: expected a positive number of columns");
+  if (auto s = args.option("--size")) parse_size(*s, opts.width, opts.height);
+  opts.supersample = static_cast<int>(args.integer("--supersample", 2));
+  if (opts.supersample < 1 || opts.supersample > 8)
+    throw UsageError("--supersample: expected 1..8");
+  opts.smooth = !args.flag("--flat");
+  const auto scalars_opt = args.option("--scalars");
+  const auto range_opt = args.option("--range");
+  const std::string cmap = args.option("--colormap", "viridis");
+  const auto faces_opt = args.option("--faces");
+  const auto files = args.positionals();
+  args.finish();
+  if (files.empty()) throw UsageError("expected at least one MESH (see --help)");
+  view_rotation(opts.view);                // reject a bad view before reading meshes
+  colormap(Eigen::VectorXd(), 0, 1, cmap);  // and a bad colormap name
+
+  Mesh topology;
+  if (faces_opt) topology = read_mesh(*faces_opt);
+  std::vector<Mesh> meshes;
+  for (const auto& f : files) {
+    if (mesh_format_from_path(f) == MeshFormat::Npy) {
+      if (!faces_opt) throw InputError(f + ": an NPY file holds vertices only; give --faces MESH");
+      Mesh m{read_npy_vertices(f), topology.F};
+      validate(m, f);
+      meshes.push_back(std::move(m));
+    } else {
+      meshes.push_back(read_mesh(f));
+    }
+  }
+
+  std::vector<VertexColors> colors;
+  std::array<double, 2> range{0, 0};
+  bool have_scalars = false;
+  if (scalars_opt) {
+    const auto names = split_commas(*scalars_opt);
+    if (names.size() != meshes.size())
+      throw UsageError("--scalars: " + std::to_string(names.size()) + " files for " +
+                       std::to_string(meshes.size()) +
+                       " meshes (give one per mesh, comma-separated; an empty entry for none)");
+    std::vector<Eigen::VectorXd> values(meshes.size());
+    for (size_t k = 0; k < names.size(); ++k)
+      if (!names[k].empty()) values[k] = read_scalars(names[k], meshes[k].V.rows());
+    range = scalar_range(values);
+    if (range_opt) {
+      const auto parts = split_commas(*range_opt);
+      if (parts.size() != 2) throw UsageError("--range: expected LO,HI");
+      range = {parse_double(parts[0], "--range LO"), parse_double(parts[1], "--range HI")};
+      if (!(range[1] > range[0])) throw UsageError("--range: HI must exceed LO");
+    }
+    colors.resize(meshes.size());
+    for (size_t k = 0; k < names.size(); ++k)
+      if (!names[k].empty()) colors[k] = colormap(values[k], range[0], range[1], cmap);
+    have_scalars = true;
+  } else if (range_opt) {
+    throw UsageError("--range needs --scalars");
+  }
+
+  progress("rendering " + std::to_string(meshes.size()) + " mesh(es), view " + opts.view);
+  const Image img = render(meshes, opts, colors);
+  write_png(out, img);
+  if (common.json) {
+    nlohmann::json j{{"out", out},   {"width", img.width}, {"height", img.height},
+                     {"view", opts.view}, {"meshes", files}, {"columns", opts.columns > 0 ? std::min<int>(opts.columns, static_cast<int>(files.size())) : static_cast<int>(files.size())}};
+    if (have_scalars) {
+      j["scalar_range"] = {range[0], range[1]};
+      j["colormap"] = cmap;
+    }
+    std::cout << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"render", "render meshes to a PNG (shaded, depth-buffered, grid, error maps)",
+     "usage: baresa render MESH... --out FILE.png [--view front|side|three-quarter|back]\n"
+     "                     [--grid C] [--size WxH] [--supersample S] [--flat]\n"
+     "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
+     "                     [--colormap viridis|coolwarm] [--faces MESH] [--json]\n\n"
+     "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
+     "buffer, S x S supersampling (default 2). Several meshes go side by side in a grid of C\n"
+     "columns (default: one row), all at one common scale so sizes compare, standing on a\n"
+     "common floor line. Axes as in the shared data: +Y up, the body faces +Z; 'front' looks\n"
+     "at the face, 'side' at the body's left (+X) side, 'three-quarter' from between them.\n"
+     "Back faces (seen through holes) are drawn darker.\n\n"
+     "  --out FILE.png   output image (written atomically)\n"
+     "  --view V         front (default), side, three-quarter or back\n"
+     "  --grid C         C columns; rows as needed\n"
+     "  --size WxH       image size in pixels (default 800x800; N means NxN)\n"
+     "  --supersample S  samples per pixel along each axis, 1..8 (default 2)\n"
+     "  --flat           flat shading (one normal per face) instead of smooth\n"
+     "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), one per\n"
+     "                   mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
+     "                   drawn through the colormap over one common range\n"
+     "  --range LO,HI    scalar range (default: min and max over all scalar files)\n"
+     "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values)\n"
+     "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
+     "  --json           print {out, width, height, view, meshes, columns[, scalar_range]}\n\n"
+     "Exit status: 0 success, 2 bad input or usage.\n",
+     run_render});
+
+}  // namespace
+}  // namespace baresa::cli

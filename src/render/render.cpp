@@ -1,0 +1,274 @@
+#include <algorithm>
+#include <baresa/error.hpp>
+#include <baresa/render.hpp>
+#include <cmath>
+#include <limits>
+
+namespace baresa {
+
+Eigen::Matrix3d view_rotation(const std::string& view) {
+  // Rows: image right, image up, towards the camera (orthographic, so only directions matter).
+  const Eigen::Vector3d up(0, 1, 0);
+  Eigen::Vector3d toward;
+  if (view == "front")
+    toward = Eigen::Vector3d(0, 0, 1);
+  else if (view == "back")
+    toward = Eigen::Vector3d(0, 0, -1);
+  else if (view == "side")
+    toward = Eigen::Vector3d(1, 0, 0);
+  else if (view == "three-quarter")
+    toward = Eigen::Vector3d(1, 0, 1).normalized();
+  else
+    throw InputError("unknown view '" + view + "' (expected front, side, three-quarter or back)");
+  Eigen::Matrix3d R;
+  R.row(0) = up.cross(toward).transpose();
+  R.row(1) = up.transpose();
+  R.row(2) = toward.transpose();
+  return R;
+}
+
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+
+// Piecewise-linear colormaps through evenly spaced control colours.
+const std::vector<Rgb>& colormap_points(const std::string& name) {
+  // matplotlib's viridis sampled at 0, 1/8, ..., 1.
+  static const std::vector<Rgb> viridis = {{68, 1, 84},    {71, 44, 122},  {59, 81, 139},
+                                           {44, 113, 142}, {33, 144, 141}, {39, 173, 129},
+                                           {92, 200, 99},  {170, 220, 50}, {253, 231, 37}};
+  // Moreland's cool-warm diverging map sampled at 0, 1/4, ..., 1.
+  static const std::vector<Rgb> coolwarm = {
+      {59, 76, 192}, {141, 176, 254}, {221, 221, 221}, {244, 154, 123}, {180, 4, 38}};
+  if (name == "viridis") return viridis;
+  if (name == "coolwarm") return coolwarm;
+  throw InputError("unknown colormap '" + name + "' (expected viridis or coolwarm)");
+}
+
+}  // namespace
+
+VertexColors colormap(const Eigen::VectorXd& values, double lo, double hi, const std::string& name) {
+  const auto& pts = colormap_points(name);
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
+    throw InputError("colormap: scalar range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "] is empty or not finite");
+  VertexColors out(values.size(), 3);
+  const int segments = static_cast<int>(pts.size()) - 1;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    const double v = values[i];
+    if (std::isnan(v)) {
+      out.row(i).setConstant(128);
+      continue;
+    }
+    const double t = std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * segments;
+    const int k = std::min(static_cast<int>(t), segments - 1);
+    const double f = t - k;
+    const Rgb& a = pts[k];
+    const Rgb& b = pts[k + 1];
+    out(i, 0) = static_cast<unsigned char>(std::lround(a.r + f * (b.r - a.r)));
+    out(i, 1) = static_cast<unsigned char>(std::lround(a.g + f * (b.g - a.g)));
+    out(i, 2) = static_cast<unsigned char>(std::lround(a.b + f * (b.b - a.b)));
+  }
+  return out;
+}
+
+std::array<double, 2> scalar_range(const std::vector<Eigen::VectorXd>& values) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (const auto& v : values)
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+      if (std::isfinite(v[i])) {
+        lo = std::min(lo, v[i]);
+        hi = std::max(hi, v[i]);
+      }
+  if (!(lo <= hi)) return {0.0, 1.0};
+  if (lo == hi) return {lo - 0.5, hi + 0.5};
+  return {lo, hi};
+}
+
+namespace {
+
+// One mesh placed in the supersampled frame: screen coordinates (x right, y down, in
+// samples), camera depth (larger = nearer) and camera-space normals.
+struct Placed {
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> S;  // sx, sy, depth
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> N;  // vertex normals (camera)
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> FN;  // face normals (camera)
+};
+
+struct Frame {
+  int width, height;          // samples
+  std::vector<float> color;   // 3 per sample
+  std::vector<double> depth;  // per sample, -inf = empty
+};
+
+void rasterise(const Mesh& mesh, const Placed& p, const VertexColors* colors,
+               const RenderOptions& opts, const Eigen::Vector3d& light, int x0, int y0, int x1,
+               int y1, Frame& frame) {
+  const Eigen::Vector3d base(opts.base_color[0], opts.base_color[1], opts.base_color[2]);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const int ia = mesh.F(f, 0), ib = mesh.F(f, 1), ic = mesh.F(f, 2);
+    const double ax = p.S(ia, 0), ay = p.S(ia, 1), bx = p.S(ib, 0), by = p.S(ib, 1);
+    const double cx = p.S(ic, 0), cy = p.S(ic, 1);
+    // Twice the signed area in screen space (y down): edge functions are normalised by it.
+    const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+    if (!(std::abs(area) > 1e-12)) continue;
+    const bool back = p.FN(f, 2) < 0;  // face normal points away from the camera
+    const int px0 = std::max(x0, static_cast<int>(std::floor(std::min({ax, bx, cx}))));
+    const int px1 = std::min(x1 - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}))));
+    const int py0 = std::max(y0, static_cast<int>(std::floor(std::min({ay, by, cy}))));
+    const int py1 = std::min(y1 - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}))));
+    const double inv = 1.0 / area;
+    for (int py = py0; py <= py1; ++py) {
+      const double sy = py + 0.5;
+      for (int px = px0; px <= px1; ++px) {
+        const double sx = px + 0.5;
+        // Barycentric weights of a, b, c at the sample (edge functions / area).
+        const double wa = ((bx - sx) * (cy - sy) - (by - sy) * (cx - sx)) * inv;
+        const double wb = ((cx - sx) * (ay - sy) - (cy - sy) * (ax - sx)) * inv;
+        const double wc = 1.0 - wa - wb;
+        if (wa < 0 || wb < 0 || wc < 0) continue;
+        const double z = wa * p.S(ia, 2) + wb * p.S(ib, 2) + wc * p.S(ic, 2);
+        const size_t s = static_cast<size_t>(py) * frame.width + px;
+        if (!(z > frame.depth[s])) continue;
+        frame.depth[s] = z;
+        Eigen::Vector3d n = opts.smooth ? Eigen::Vector3d(wa * p.N.row(ia) + wb * p.N.row(ib) +
+                                                          wc * p.N.row(ic))
+                                        : Eigen::Vector3d(p.FN.row(f));
+        const double len = n.norm();
+        n = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d(p.FN.row(f));
+        if (back) n = -n;
+        double intensity = opts.ambient + opts.diffuse * std::max(0.0, n.dot(light));
+        if (back) intensity *= opts.back_face_dim;
+        Eigen::Vector3d c = base;
+        if (colors)
+          c = wa * colors->row(ia).cast<double>() + wb * colors->row(ib).cast<double>() +
+              wc * colors->row(ic).cast<double>();
+        c *= intensity;
+        frame.color[3 * s] = static_cast<float>(c[0]);
+        frame.color[3 * s + 1] = static_cast<float>(c[1]);
+        frame.color[3 * s + 2] = static_cast<float>(c[2]);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
+             const std::vector<VertexColors>& colors) {
+  if (meshes.empty()) throw InputError("render: no mesh given");
+  if (opts.width < 1 || opts.height < 1 || opts.width > 16384 || opts.height > 16384)
+    throw InputError("render: image size " + std::to_string(opts.width) + "x" +
+                     std::to_string(opts.height) + " is outside 1..16384");
+  if (opts.supersample < 1 || opts.supersample > 8)
+    throw InputError("render: supersample " + std::to_string(opts.supersample) +
+                     " is outside 1..8");
+  if (opts.columns < 0) throw InputError("render: negative number of grid columns");
+  if (!(opts.margin >= 0 && opts.margin < 0.5))
+    throw InputError("render: margin must lie in [0, 0.5)");
+  if (!colors.empty() && colors.size() != meshes.size())
+    throw InputError("render: " + std::to_string(colors.size()) + " colour arrays for " +
+                     std::to_string(meshes.size()) + " meshes");
+  for (size_t k = 0; k < meshes.size(); ++k) {
+    validate(meshes[k], "render: mesh " + std::to_string(k));
+    if (!colors.empty() && colors[k].rows() != 0 && colors[k].rows() != meshes[k].V.rows())
+      throw InputError("render: mesh " + std::to_string(k) + " has " +
+                       std::to_string(meshes[k].V.rows()) + " vertices but " +
+                       std::to_string(colors[k].rows()) + " colours");
+  }
+  const Eigen::Matrix3d R = view_rotation(opts.view);
+  const int n = static_cast<int>(meshes.size());
+  const int cols = opts.columns > 0 ? std::min(opts.columns, n) : n;
+  const int rows = (n + cols - 1) / cols;
+  const int ss = opts.supersample;
+  Frame frame{opts.width * ss, opts.height * ss, {}, {}};
+  frame.color.assign(static_cast<size_t>(frame.width) * frame.height * 3, 0.0f);
+  frame.depth.assign(static_cast<size_t>(frame.width) * frame.height,
+                     -std::numeric_limits<double>::infinity());
+
+  // Camera-space vertices and their extents; one common scale for every cell.
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> cam(n);
+  std::vector<Eigen::Vector3d> lo(n), hi(n);
+  double max_w = 0, max_h = 0;
+  for (int k = 0; k < n; ++k) {
+    cam[k] = meshes[k].V * R.transpose();
+    lo[k] = cam[k].colwise().minCoeff().transpose();
+    hi[k] = cam[k].colwise().maxCoeff().transpose();
+    max_w = std::max(max_w, hi[k].x() - lo[k].x());
+    max_h = std::max(max_h, hi[k].y() - lo[k].y());
+  }
+  const double cell_w = static_cast<double>(frame.width) / cols;
+  const double cell_h = static_cast<double>(frame.height) / rows;
+  const double fill = 1.0 - 2.0 * opts.margin;
+  double scale = std::numeric_limits<double>::infinity();
+  if (max_w > 0) scale = std::min(scale, fill * cell_w / max_w);
+  if (max_h > 0) scale = std::min(scale, fill * cell_h / max_h);
+  if (!std::isfinite(scale)) scale = 1.0;  // every mesh is a single point
+
+  const Eigen::Vector3d light = Eigen::Vector3d(-0.35, 0.45, 1.0).normalized();
+
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int k = 0; k < n; ++k) {
+    const Mesh& mesh = meshes[k];
+    const int cx = k % cols, cy = k / cols;
+    const double left = cx * cell_w, top = cy * cell_h;
+    const double mid_x = left + 0.5 * cell_w;
+    Placed p;
+    p.S.resize(mesh.V.rows(), 3);
+    const double xc = 0.5 * (lo[k].x() + hi[k].x());
+    const double floor_y = top + 0.5 * cell_h + 0.5 * max_h * scale;
+    const double yc = 0.5 * (lo[k].y() + hi[k].y());
+    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+      p.S(i, 0) = mid_x + (cam[k](i, 0) - xc) * scale;
+      p.S(i, 1) = opts.align_bottom ? floor_y - (cam[k](i, 1) - lo[k].y()) * scale
+                                    : top + 0.5 * cell_h - (cam[k](i, 1) - yc) * scale;
+      p.S(i, 2) = cam[k](i, 2);
+    }
+    // Area-weighted normals in camera space (cross products are twice the face areas).
+    p.FN.resize(mesh.F.rows(), 3);
+    p.N = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>::Zero(mesh.V.rows(), 3);
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+      const Eigen::Vector3d a = cam[k].row(mesh.F(f, 0)), b = cam[k].row(mesh.F(f, 1)),
+                            c = cam[k].row(mesh.F(f, 2));
+      const Eigen::Vector3d w = (b - a).cross(c - a);
+      for (int j = 0; j < 3; ++j) p.N.row(mesh.F(f, j)) += w.transpose();
+      const double len = w.norm();
+      p.FN.row(f) = len > 0 ? Eigen::Vector3d(w / len).transpose() : Eigen::RowVector3d(0, 0, 1);
+    }
+    for (Eigen::Index i = 0; i < p.N.rows(); ++i) {
+      const double len = p.N.row(i).norm();
+      if (len > 0) p.N.row(i) /= len;
+    }
+    const VertexColors* vc = (!colors.empty() && colors[k].rows() > 0) ? &colors[k] : nullptr;
+    // Clip to the cell so cells never overlap (and parallel meshes write disjoint samples).
+    const int x0 = static_cast<int>(std::lround(left));
+    const int x1 = static_cast<int>(std::lround(left + cell_w));
+    const int y0 = static_cast<int>(std::lround(top));
+    const int y1 = static_cast<int>(std::lround(top + cell_h));
+    rasterise(mesh, p, vc, opts, light, x0, y0, x1, y1, frame);
+  }
+
+  // Box-filter the s x s samples of each pixel; empty samples show the background.
+  Image img(opts.width, opts.height);
+  const double inv = 1.0 / (ss * ss);
+  for (int y = 0; y < opts.height; ++y)
+    for (int x = 0; x < opts.width; ++x) {
+      double acc[3] = {0, 0, 0};
+      for (int j = 0; j < ss; ++j)
+        for (int i = 0; i < ss; ++i) {
+          const size_t s = static_cast<size_t>(y * ss + j) * frame.width + (x * ss + i);
+          const bool hit = frame.depth[s] > -std::numeric_limits<double>::infinity();
+          for (int c = 0; c < 3; ++c)
+            acc[c] += hit ? static_cast<double>(frame.color[3 * s + c]) : opts.background[c];
+        }
+      unsigned char* px = img.pixel(x, y);
+      for (int c = 0; c < 3; ++c)
+        px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
+    }
+  return img;
+}
+
+}  // namespace baresa

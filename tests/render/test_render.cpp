@@ -1,0 +1,358 @@
+#include <doctest/doctest.h>
+
+#include <baresa/error.hpp>
+#include <baresa/image.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <baresa/render.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "render/png_reader.hpp"
+#include "render/test_shapes.hpp"
+#include "test_support.hpp"
+
+using namespace baresa;
+
+namespace {
+
+bool is_background(const Image& img, int x, int y, const RenderOptions& o = RenderOptions()) {
+  const unsigned char* p = img.pixel(x, y);
+  return p[0] == o.background[0] && p[1] == o.background[1] && p[2] == o.background[2];
+}
+
+// Covered (non-background) pixels inside a rectangle; extents of the coverage.
+struct Coverage {
+  long count = 0;
+  int xmin = 1 << 30, xmax = -1, ymin = 1 << 30, ymax = -1;
+};
+Coverage coverage(const Image& img, int x0, int y0, int x1, int y1) {
+  Coverage c;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      if (!is_background(img, x, y)) {
+        ++c.count;
+        c.xmin = std::min(c.xmin, x);
+        c.xmax = std::max(c.xmax, x);
+        c.ymin = std::min(c.ymin, y);
+        c.ymax = std::max(c.ymax, y);
+      }
+  return c;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int run(const std::string& args) {
+  const std::string cmd = test::cli() + " " + args + " >/dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("CRC-32 and Adler-32 match their published check values") {
+  const std::string s = "123456789";
+  CHECK(crc32(reinterpret_cast<const unsigned char*>(s.data()), s.size()) == 0xCBF43926u);
+  const std::string w = "Wikipedia";
+  CHECK(adler32(reinterpret_cast<const unsigned char*>(w.data()), w.size()) == 0x11E60398u);
+  // Chained computation equals the one-shot one.
+  const auto* d = reinterpret_cast<const unsigned char*>(s.data());
+  CHECK(crc32(d + 4, 5, crc32(d, 4)) == 0xCBF43926u);
+}
+
+TEST_CASE("PNG encoding round-trips through an independent reader") {
+  for (auto [w, h] : {std::pair{3, 2}, std::pair{200, 150}, std::pair{1, 1}}) {
+    Image img(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        unsigned char* p = img.pixel(x, y);
+        p[0] = static_cast<unsigned char>(x * 7 + y);
+        p[1] = static_cast<unsigned char>(y * 13);
+        p[2] = static_cast<unsigned char>(x ^ y);
+      }
+    const test::PngInfo info = test::decode_png(encode_png(img));
+    CHECK(info.image.width == w);
+    CHECK(info.image.height == h);
+    CHECK(info.image.rgb == img.rgb);
+    // 200 x 150 RGB is 90 150 bytes of scanlines: more than one 65535-byte stored block.
+    if (w == 200) CHECK(info.deflate_blocks == 2);
+  }
+  CHECK_THROWS_AS(encode_png(Image()), InputError);
+}
+
+TEST_CASE("write_png writes the file atomically and a reader accepts it") {
+  const std::string dir = test::scratch_dir("render-png");
+  const std::string path = dir + "/a.png";
+  Image img(4, 3, 10, 20, 30);
+  write_png(path, img);
+  const auto info = test::decode_png(read_all(path));
+  CHECK(info.image.rgb == img.rgb);
+  CHECK_THROWS_AS(write_png(dir + "/no/such/dir/a.png", img), InputError);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a sphere renders as a disc of the expected radius") {
+  const Mesh sphere = test::icosphere(4, 0.3, Eigen::Vector3d(1, 2, 3));
+  RenderOptions o;
+  o.width = o.height = 200;
+  o.margin = 0.05;
+  for (const char* view : {"front", "side", "three-quarter", "back"}) {
+    o.view = view;
+    const Image img = render({sphere}, o);
+    // The sphere's extent fills (1 - 2 margin) of the cell: radius 90 px, centred at 100.
+    const double expected = 0.5 * (1 - 2 * o.margin) * 200;
+    const Coverage c = coverage(img, 0, 0, 200, 200);
+    const double r_area = std::sqrt(c.count / 3.14159265358979);
+    CHECK(std::abs(r_area - expected) < 2.0);
+    CHECK(std::abs(0.5 * (c.xmax - c.xmin + 1) - expected) < 1.5);
+    CHECK(std::abs(0.5 * (c.ymax - c.ymin + 1) - expected) < 1.5);
+    CHECK(std::abs(0.5 * (c.xmin + c.xmax + 1) - 100) < 1.5);
+    CHECK(std::abs(0.5 * (c.ymin + c.ymax + 1) - 100) < 1.5);
+    // Shaded: the light comes from the upper left, so the upper-left part is brighter.
+    const unsigned char* ul = img.pixel(70, 70);
+    const unsigned char* lr = img.pixel(130, 130);
+    CHECK(int(ul[0]) > int(lr[0]) + 20);
+  }
+}
+
+TEST_CASE("the depth buffer lets the nearer mesh occlude the farther one") {
+  // Two overlapping spheres in one mesh: red near the camera (+Z), blue behind it. Draw
+  // order must not matter, so try both orders.
+  const Mesh near = test::icosphere(3, 0.5, Eigen::Vector3d(0, 0, 1));
+  const Mesh far = test::icosphere(3, 0.5, Eigen::Vector3d(0.3, 0, -1));
+  for (bool near_first : {true, false}) {
+    const Mesh both = near_first ? test::concatenate({near, far}) : test::concatenate({far, near});
+    VertexColors c(both.V.rows(), 3);
+    for (Eigen::Index i = 0; i < both.V.rows(); ++i) {
+      const bool is_near = both.V(i, 2) > 0;
+      c.row(i) << (is_near ? 255 : 0), 0, (is_near ? 0 : 255);
+    }
+    RenderOptions o;
+    o.width = o.height = 120;
+    const Image img = render({both}, o, {c});
+    // The centre of the image sees both spheres; the near (red) one must win.
+    int red = 0, blue = 0;
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 120; ++x) {
+        const unsigned char* p = img.pixel(x, y);
+        if (p[0] > 40 && p[2] == 0) ++red;
+        if (p[2] > 40 && p[0] == 0) ++blue;
+      }
+    const unsigned char* mid = img.pixel(60, 60);
+    CHECK(int(mid[0]) > 100);
+    CHECK(int(mid[2]) == 0);
+    // Only a crescent of the far sphere (shifted right) shows.
+    CHECK(red > 2 * blue);
+    CHECK(blue > 50);
+  }
+}
+
+TEST_CASE("per-vertex colours and the colormap") {
+  const Eigen::VectorXd v = (Eigen::VectorXd(4) << -1, 0, 1, std::nan("")).finished();
+  const VertexColors c = colormap(v, 0, 1);
+  CHECK(c(0, 0) == 68);  // clamped to viridis(0)
+  CHECK(c(0, 2) == 84);
+  CHECK(c(2, 0) == 253);  // viridis(1)
+  CHECK(c(2, 1) == 231);
+  CHECK(c(3, 0) == 128);  // NaN is grey
+  const VertexColors cw = colormap(Eigen::VectorXd::Constant(1, 0.0), -1, 1, "coolwarm");
+  CHECK(cw(0, 0) == 221);  // zero of a symmetric range is the neutral middle
+  CHECK_THROWS_AS(colormap(v, 1, 1), InputError);
+  CHECK_THROWS_AS(colormap(v, 0, 1, "jet"), InputError);
+  const auto r = scalar_range({v, Eigen::VectorXd::Constant(2, 5.0)});
+  CHECK(r[0] == -1);
+  CHECK(r[1] == 5);
+
+  // A sphere coloured by height: top yellow-green (high), bottom purple (low).
+  const Mesh sphere = test::icosphere(3);
+  const VertexColors height = colormap(sphere.V.col(1), -1, 1);
+  RenderOptions o;
+  o.width = o.height = 100;
+  const Image img = render({sphere}, o, {height});
+  const unsigned char* top = img.pixel(50, 15);
+  const unsigned char* bottom = img.pixel(50, 85);
+  CHECK(int(top[1]) > int(top[2]));       // yellowish: green over blue
+  CHECK(int(bottom[2]) > int(bottom[1]));  // purple: blue over green
+  // An empty colour entry keeps the base colour.
+  const Image plain = render({sphere}, o, {VertexColors()});
+  CHECK(plain.rgb == render({sphere}, o).rgb);
+}
+
+TEST_CASE("grid layout puts meshes in their cells at one common scale") {
+  // Three spheres of radii 1, 0.5, 1 in a 2-column grid: cells (0,0), (1,0), (0,1); the
+  // fourth cell stays empty. Colours identify them.
+  const std::vector<Mesh> meshes = {test::icosphere(3, 1.0), test::icosphere(3, 0.5, {5, 5, 5}),
+                                    test::icosphere(3, 1.0, {-3, 0, 0})};
+  std::vector<VertexColors> colors;
+  const unsigned char rgb[3][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+  for (int k = 0; k < 3; ++k) {
+    VertexColors c(meshes[k].V.rows(), 3);
+    for (Eigen::Index i = 0; i < c.rows(); ++i) c.row(i) << rgb[k][0], rgb[k][1], rgb[k][2];
+    colors.push_back(c);
+  }
+  RenderOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.columns = 2;
+  o.margin = 0.1;
+  o.align_bottom = false;
+  const Image img = render(meshes, o, colors);
+  const int cw = 200, ch = 150;
+  const int cell_x[3] = {0, 1, 0}, cell_y[3] = {0, 0, 1};
+  // Common scale: the largest extent (diameter 2) fills 80 % of the smaller cell side.
+  const double big_r = 0.5 * 0.8 * ch;
+  for (int k = 0; k < 3; ++k) {
+    const Coverage c = coverage(img, cell_x[k] * cw, cell_y[k] * ch, (cell_x[k] + 1) * cw,
+                                (cell_y[k] + 1) * ch);
+    const double r = 0.5 * (c.xmax - c.xmin + 1);
+    CHECK(std::abs(r - (k == 1 ? 0.5 : 1.0) * big_r) < 1.5);
+    const unsigned char* mid = img.pixel(cell_x[k] * cw + cw / 2, cell_y[k] * ch + ch / 2);
+    for (int j = 0; j < 3; ++j) {
+      if (rgb[k][j] == 0) {
+        CHECK(int(mid[j]) == 0);
+      } else {
+        CHECK(int(mid[j]) > 100);
+      }
+    }
+  }
+  CHECK(coverage(img, cw, ch, 2 * cw, 2 * ch).count == 0);
+
+  // With align_bottom (the default) the small sphere stands on the same floor line.
+  o.align_bottom = true;
+  const Image floor = render(meshes, o, colors);
+  const Coverage a = coverage(floor, 0, 0, cw, ch), b = coverage(floor, cw, 0, 2 * cw, ch);
+  CHECK(std::abs(a.ymax - b.ymax) <= 1);
+}
+
+TEST_CASE("views look along the documented axes") {
+  // A box long along X, medium along Z, short along Y... seen from the front it is wide,
+  // from the side narrow; three-quarter in between.
+  const Mesh b = test::box({-1, -0.2, -0.5}, {1, 0.2, 0.5});
+  RenderOptions o;
+  o.width = 300;
+  o.height = 300;
+  o.margin = 0;
+  auto width = [&](const char* view) {
+    o.view = view;
+    const Coverage c = coverage(render({b}, o), 0, 0, 300, 300);
+    return static_cast<double>(c.xmax - c.xmin + 1) / (c.ymax - c.ymin + 1);
+  };
+  CHECK(width("front") == doctest::Approx(2.0 / 0.4).epsilon(0.03));
+  CHECK(width("back") == doctest::Approx(2.0 / 0.4).epsilon(0.03));
+  CHECK(width("side") == doctest::Approx(1.0 / 0.4).epsilon(0.03));
+  CHECK(width("three-quarter") == doctest::Approx((1.0 + 2.0) / std::sqrt(2.0) / 0.4).epsilon(0.03));
+
+  // front: image right is +X; back: image right is -X. Colour the +X end red.
+  VertexColors c(8, 3);
+  for (int i = 0; i < 8; ++i) c.row(i) << (b.V(i, 0) > 0 ? 255 : 0), 0, 0;
+  o.view = "front";
+  const Image f = render({b}, o, {c});
+  o.view = "back";
+  const Image k = render({b}, o, {c});
+  CHECK(int(f.pixel(290, 150)[0]) > int(f.pixel(10, 150)[0]));
+  CHECK(int(k.pixel(10, 150)[0]) > int(k.pixel(290, 150)[0]));
+  CHECK_THROWS_AS(view_rotation("top"), InputError);
+  for (const char* v : {"front", "side", "three-quarter", "back"}) {
+    const Eigen::Matrix3d R = view_rotation(v);
+    CHECK((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    CHECK(R.determinant() == doctest::Approx(1.0));
+  }
+}
+
+TEST_CASE("back faces seen through an opening are drawn darker") {
+  // A sphere without its front cap: through the opening one sees the inside (back faces).
+  const Mesh s = test::icosphere(3);
+  Mesh open;
+  open.V = s.V;
+  std::vector<int> keep;
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const double z = (s.V.row(s.F(f, 0)) + s.V.row(s.F(f, 1)) + s.V.row(s.F(f, 2)))(2) / 3;
+    if (z < 0.5) keep.push_back(static_cast<int>(f));
+  }
+  open.F.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) open.F.row(i) = s.F.row(keep[i]);
+  RenderOptions o;
+  o.width = o.height = 100;
+  const Image closed = render({s}, o), hole = render({open}, o);
+  CHECK(int(hole.pixel(50, 50)[0]) < int(closed.pixel(50, 50)[0]) - 40);
+  CHECK(!is_background(hole, 50, 50));
+}
+
+TEST_CASE("bad input is rejected with InputError") {
+  const Mesh s = test::icosphere(1);
+  RenderOptions o;
+  CHECK_THROWS_AS(render({}, o), InputError);
+  o.view = "top";
+  CHECK_THROWS_AS(render({s}, o), InputError);
+  o = RenderOptions();
+  o.width = 0;
+  CHECK_THROWS_AS(render({s}, o), InputError);
+  o = RenderOptions();
+  o.supersample = 0;
+  CHECK_THROWS_AS(render({s}, o), InputError);
+  o = RenderOptions();
+  CHECK_THROWS_AS(render({s}, o, {VertexColors(3, 3)}), InputError);  // wrong row count
+  CHECK_THROWS_AS(render({s, s}, o, {VertexColors()}), InputError);   // one entry for two
+  Mesh bad = s;
+  bad.F(0, 0) = 10000;
+  CHECK_THROWS_AS(render({bad}, o), InputError);
+  bad = s;
+  bad.V(0, 0) = std::nan("");
+  CHECK_THROWS_AS(render({bad}, o), InputError);
+}
+
+TEST_CASE("baresa render CLI") {
+  const std::string dir = test::scratch_dir("render-cli");
+  const Mesh s = test::icosphere(2);
+  write_mesh(dir + "/s.obj", s);
+  write_mesh(dir + "/t.ply", test::torus(1, 0.3, 24, 12));
+  write_npy(dir + "/h.npy", Eigen::MatrixXd(s.V.col(1)));
+  write_npy(dir + "/v.npy", Eigen::MatrixXd(s.V * 2));
+  CHECK(run("render " + dir + "/s.obj " + dir + "/t.ply --out " + dir + "/a.png --grid 1 --size 80x120 --view three-quarter") == 0);
+  const auto info = test::decode_png(read_all(dir + "/a.png"));
+  CHECK(info.image.width == 80);
+  CHECK(info.image.height == 120);
+  CHECK(run("render " + dir + "/s.obj " + dir + "/s.obj --out " + dir + "/b.png --scalars ," + dir +
+            "/h.npy --range -1,1 --colormap coolwarm --json") == 0);
+  CHECK(run("render " + dir + "/v.npy --faces " + dir + "/s.obj --out " + dir + "/c.png") == 0);
+  CHECK(std::filesystem::exists(dir + "/c.png"));
+  // JSON output is parseable and names the range.
+  const std::string json = dir + "/out.json";
+  std::system((test::cli() + " render " + dir + "/s.obj --out " + dir + "/d.png --scalars " + dir +
+               "/h.npy --json 2>/dev/null > " + json).c_str());
+  CHECK(read_all(json).find("\"scalar_range\"") != std::string::npos);
+  CHECK(run("render --help") == 0);
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --view top") == 2);
+  CHECK(run("render " + dir + "/s.obj") == 2);                               // no --out
+  CHECK(run("render " + dir + "/missing.obj --out " + dir + "/e.png") == 2);  // no such file
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --size 0x5") == 2);
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --scalars " + dir + "/v.npy") == 2);
+  CHECK(run("render " + dir + "/v.npy --out " + dir + "/e.png") == 2);  // NPY without --faces
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --bogus") == 2);
+  CHECK(!std::filesystem::exists(dir + "/e.png"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the MakeHuman template renders as a standing figure") {
+  if (!test::have_makehuman()) return;
+  const Mesh body = read_mesh(test::makehuman_dir() + "/template_low.obj");
+  RenderOptions o;
+  o.width = 200;
+  o.height = 200;
+  const Image img = render({body}, o);
+  const Coverage c = coverage(img, 0, 0, 200, 200);
+  // Height fills 90 % of the image (1.7 m tall); the A-pose width is well under the height.
+  CHECK(c.ymax - c.ymin + 1 == doctest::Approx(180).epsilon(0.02));
+  CHECK(c.xmax - c.xmin + 1 < 140);
+  CHECK(c.xmax - c.xmin + 1 > 60);
+}
