@@ -1,0 +1,445 @@
+// H2Metric: the Reference backend calls h2ref (plain double C++); the OpenCL backend runs
+// kernels/h2_metric.cl over all segments of a path at once (see that file for the passes).
+#include <baresa/h2_metric.hpp>
+
+#include <baresa/cl/context.hpp>
+#include <baresa/error.hpp>
+#include <baresa/h2_reference.hpp>
+#include <baresa/mesh_connectivity.hpp>
+#include <cmath>
+#include <optional>
+#include <sstream>
+
+namespace baresa {
+namespace {
+
+constexpr int kBlock = 64;  // rows per partial energy sum on the device
+
+int blocks(int rows) { return (rows + kBlock - 1) / kBlock; }
+
+void check_shape(const Vertices& X, Eigen::Index nV, const char* what) {
+  if (X.rows() != nV)
+    throw InputError(std::string("H2Metric: ") + what + " has " + std::to_string(X.rows()) +
+                     " vertices, the metric's connectivity has " + std::to_string(nV));
+}
+
+// Unweighted sums of one segment: A·shear, A·stretch, A·bending, A·rotation, Σ M|h|², Σ|Wh|²/M.
+struct RawTerms {
+  double v[6] = {0, 0, 0, 0, 0, 0};
+};
+
+H2Terms weighted(const RawTerms& r, const H2Parameters& p, double factor = 1.0) {
+  H2Terms t;
+  t.a1 = factor * p.a1 * r.v[0];
+  t.b1 = factor * p.b1 * r.v[1];
+  t.c1 = factor * p.c1 * r.v[2];
+  t.d1 = factor * p.d1 * r.v[3];
+  t.a0 = factor * p.a0 * r.v[4];
+  t.a2 = factor * p.a2 * r.v[5];
+  return t;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// OpenCL state: kernels and buffers, grown to the largest number of segments seen so far.
+struct ClState {
+  enum class Mode { Energy, PathGradient, SegmentGradients };
+
+  cl::Context& ctx;
+  bool fp64;
+  size_t real_bytes;
+  int nV, nF;
+  cl::Kernel k_forward, k_vertex, k_backward, k_path, k_segments, k_sums;
+  cl::Buffer faces, inc_offset, inc_corner;
+  int capacity = 0;  // segments the per-segment buffers hold
+  cl::Buffer mid, mid_lo, del, del_lo, area, corner_w, vert_energy, vert_adj, face_energy, corner_grad, out,
+      face_sums, vert_sums;
+  std::vector<float> stage_f;
+  std::vector<double> stage_d;
+
+  // Host inputs of the next run, in double: S x nV x 3 each (mid already centred).
+  std::vector<double> mid_host, del_host;
+
+  static const cl::Program& program(cl::Context& ctx, bool fp64) {
+    return ctx.embedded_program("h2_metric", fp64 ? "-DREAL_DOUBLE" : "");
+  }
+
+  ClState(cl::Context& c, bool use_fp64, const Faces& F, const VertexFaceIncidence& inc,
+          int num_vertices)
+      : ctx(c),
+        fp64(use_fp64),
+        real_bytes(use_fp64 ? sizeof(double) : sizeof(float)),
+        nV(num_vertices),
+        nF(static_cast<int>(F.rows())),
+        k_forward(program(c, use_fp64).kernel("h2_face_forward")),
+        k_vertex(program(c, use_fp64).kernel("h2_vertex_adjoint")),
+        k_backward(program(c, use_fp64).kernel("h2_face_backward")),
+        k_path(program(c, use_fp64).kernel("h2_gather_path")),
+        k_segments(program(c, use_fp64).kernel("h2_gather_segments")),
+        k_sums(program(c, use_fp64).kernel("h2_block_sums")),
+        faces(c, sizeof(int) * 3 * F.rows(), CL_MEM_READ_ONLY),
+        inc_offset(c, sizeof(int) * inc.offset.size(), CL_MEM_READ_ONLY),
+        inc_corner(c, sizeof(int) * inc.corner.size(), CL_MEM_READ_ONLY) {
+    faces.write(F.data(), sizeof(int) * 3 * F.rows());
+    inc_offset.write(inc.offset);
+    inc_corner.write(inc.corner);
+  }
+
+  void reserve(int S) {
+    if (S <= capacity) return;
+    const size_t r = real_bytes;
+    const size_t sv = static_cast<size_t>(S) * nV, sf = static_cast<size_t>(S) * nF;
+    mid = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
+    del = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
+    if (!fp64) {  // low parts of the split fp32 inputs
+      mid_lo = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
+      del_lo = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
+    }
+    area = cl::Buffer(ctx, r * sf);
+    corner_w = cl::Buffer(ctx, r * 9 * sf);
+    vert_energy = cl::Buffer(ctx, r * 2 * sv);
+    vert_adj = cl::Buffer(ctx, r * 8 * sv);
+    face_energy = cl::Buffer(ctx, r * 4 * sf);
+    corner_grad = cl::Buffer(ctx, r * 18 * sf);
+    // Path gradient: (S+1) x nV x 3; segment gradients: S x nV x 6.
+    out = cl::Buffer(ctx, r * std::max<size_t>(3 * (sv + nV), 6 * sv));
+    face_sums = cl::Buffer(ctx, r * 4 * S * blocks(nF));
+    vert_sums = cl::Buffer(ctx, r * 2 * S * blocks(nV));
+    capacity = S;
+  }
+
+  template <class T>
+  void set_real(cl::Kernel& k, cl_uint i, double v) {
+    k.set_arg(i, static_cast<T>(v));
+  }
+
+  // Runs S segments from mid_host/del_host. Fills raw (per segment) and, by mode, out_host
+  // (double): PathGradient N x nV x 3 with N = S + 1, SegmentGradients S x nV x 6.
+  template <class T>
+  void run_typed(int S, Mode mode, const H2Parameters& p, std::vector<RawTerms>& raw,
+                 std::vector<double>* out_host) {
+    reserve(S);
+    std::vector<T>& stage = stage_vec<T>();
+    const size_t n3 = static_cast<size_t>(S) * nV * 3;
+    // fp64: the values; fp32: hi = (float)x followed by lo = (float)(x - hi).
+    stage.resize(fp64 ? n3 : 2 * n3);
+    auto upload = [&](const std::vector<double>& x, cl::Buffer& hi, cl::Buffer& lo) {
+      for (size_t i = 0; i < n3; ++i) stage[i] = static_cast<T>(x[i]);
+      hi.write(stage.data(), n3 * sizeof(T));
+      if (fp64) return;
+      for (size_t i = 0; i < n3; ++i) stage[n3 + i] = static_cast<T>(x[i] - stage[i]);
+      lo.write(stage.data() + n3, n3 * sizeof(T));
+    };
+    upload(mid_host, mid, mid_lo);
+    upload(del_host, del, del_lo);
+    const cl::Buffer& mlo = fp64 ? mid : mid_lo;  // unused by the fp64 kernels
+    const cl::Buffer& dlo = fp64 ? del : del_lo;
+
+    const size_t gS = static_cast<size_t>(S);
+    k_forward.set_args(faces, mid, mlo, del, dlo, nV, nF, area, corner_w);
+    ctx.run(k_forward, {static_cast<size_t>(nF), gS});
+
+    k_vertex.set_args(inc_offset, inc_corner, del, area, corner_w, nV, nF);
+    set_real<T>(k_vertex, 7, p.a0);
+    set_real<T>(k_vertex, 8, p.a2);
+    k_vertex.set_arg(9, vert_energy);
+    k_vertex.set_arg(10, vert_adj);
+    ctx.run(k_vertex, {static_cast<size_t>(nV), gS});
+
+    const int want_grad = mode == Mode::Energy ? 0 : 1;
+    k_backward.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nF);
+    set_real<T>(k_backward, 8, p.a1);
+    set_real<T>(k_backward, 9, p.b1);
+    set_real<T>(k_backward, 10, p.c1);
+    set_real<T>(k_backward, 11, p.d1);
+    k_backward.set_arg(12, want_grad);
+    k_backward.set_arg(13, face_energy);
+    k_backward.set_arg(14, corner_grad);
+    ctx.run(k_backward, {static_cast<size_t>(nF), gS});
+
+    const int fb = blocks(nF), vb = blocks(nV);
+    k_sums.set_args(face_energy, nF, 4, kBlock, fb, face_sums);
+    ctx.run(k_sums, {static_cast<size_t>(fb), gS});
+    k_sums.set_args(vert_energy, nV, 2, kBlock, vb, vert_sums);
+    ctx.run(k_sums, {static_cast<size_t>(vb), gS});
+
+    size_t out_count = 0;
+    if (mode == Mode::PathGradient) {
+      const int N = S + 1;
+      k_path.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, N, out);
+      ctx.run(k_path, {static_cast<size_t>(nV), static_cast<size_t>(N)});
+      out_count = static_cast<size_t>(N) * nV * 3;
+    } else if (mode == Mode::SegmentGradients) {
+      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, out);
+      ctx.run(k_segments, {static_cast<size_t>(nV), gS});
+      out_count = static_cast<size_t>(S) * nV * 6;
+    }
+
+    std::vector<T> fs(static_cast<size_t>(4) * S * fb), vs(static_cast<size_t>(2) * S * vb);
+    face_sums.read(fs);
+    vert_sums.read(vs);
+    raw.assign(S, RawTerms{});
+    // Fixed-order double reduction of the device's partial sums.
+    for (int s = 0; s < S; ++s) {
+      for (int b = 0; b < fb; ++b)
+        for (int c = 0; c < 4; ++c) raw[s].v[c] += fs[(static_cast<size_t>(s) * fb + b) * 4 + c];
+      for (int b = 0; b < vb; ++b)
+        for (int c = 0; c < 2; ++c)
+          raw[s].v[4 + c] += vs[(static_cast<size_t>(s) * vb + b) * 2 + c];
+    }
+    if (out_host && out_count) {
+      stage.resize(out_count);
+      out.read(stage.data(), out_count * sizeof(T));
+      out_host->resize(out_count);
+      for (size_t i = 0; i < out_count; ++i) (*out_host)[i] = static_cast<double>(stage[i]);
+    }
+  }
+
+  void run(int S, Mode mode, const H2Parameters& p, std::vector<RawTerms>& raw,
+           std::vector<double>* out_host) {
+    if (fp64)
+      run_typed<double>(S, mode, p, raw, out_host);
+    else
+      run_typed<float>(S, mode, p, raw, out_host);
+  }
+
+  template <class T>
+  std::vector<T>& stage_vec();
+};
+
+template <>
+std::vector<float>& ClState::stage_vec<float>() {
+  return stage_f;
+}
+template <>
+std::vector<double>& ClState::stage_vec<double>() {
+  return stage_d;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct H2Metric::Impl {
+  Faces F;
+  Eigen::Index nV;
+  H2Parameters params;
+  ComputeOptions compute;
+  VertexFaceIncidence incidence;
+  std::unique_ptr<ClState> cl;
+
+  bool reference() const { return compute.backend == Backend::Reference; }
+
+  ClState& device() {
+    if (!cl) {
+      cl::Context& ctx = cl::Context::get(compute.device);
+      const bool fp64 = compute.precision == Precision::Float64;
+      if (fp64 && !ctx.device().fp64)
+        throw DeviceError("H2Metric: device '" + ctx.device().name +
+                          "' has no fp64 support; use fp32 precision");
+      cl = std::make_unique<ClState>(ctx, fp64, F, incidence, static_cast<int>(nV));
+    }
+    return *cl;
+  }
+
+  // Stages single-segment inputs (q, h) into the device state, centring q (G depends on q only
+  // through edges, so a translation changes nothing but improves fp32 accuracy).
+  void stage_segments(ClState& st, const std::vector<const Vertices*>& qs,
+                      const std::vector<Vertices>& hs) {
+    const size_t n3 = static_cast<size_t>(nV) * 3;
+    st.mid_host.resize(qs.size() * n3);
+    st.del_host.resize(qs.size() * n3);
+    for (size_t s = 0; s < qs.size(); ++s) {
+      const Eigen::RowVector3d center = qs[s]->colwise().mean();
+      for (Eigen::Index v = 0; v < nV; ++v)
+        for (int c = 0; c < 3; ++c) {
+          st.mid_host[s * n3 + 3 * v + c] = (*qs[s])(v, c) - center(c);
+          st.del_host[s * n3 + 3 * v + c] = hs[s](v, c);
+        }
+    }
+  }
+};
+
+H2Parameters parse_h2_parameters(const std::string& text, const std::string& what) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const double v = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
+      values.push_back(v);
+    } catch (const std::exception&) {
+      throw InputError(what + ": '" + item + "' is not a number (expected a0,a1,b1,c1,d1,a2)");
+    }
+  }
+  if (values.size() != 6)
+    throw InputError(what + ": expected six comma-separated numbers a0,a1,b1,c1,d1,a2, got '" +
+                     text + "'");
+  for (double v : values)
+    if (v < 0) throw InputError(what + ": parameters must be non-negative, got '" + text + "'");
+  return {values[0], values[1], values[2], values[3], values[4], values[5]};
+}
+
+H2Metric::H2Metric(const Faces& F, Eigen::Index num_vertices, H2Parameters params,
+                   ComputeOptions compute)
+    : impl_(std::make_unique<Impl>()) {
+  if (F.rows() == 0) throw InputError("H2Metric: the mesh has no faces");
+  impl_->F = F;
+  impl_->nV = num_vertices;
+  impl_->params = params;
+  impl_->compute = std::move(compute);
+  impl_->incidence = vertex_face_incidence(F, num_vertices);
+}
+
+H2Metric::~H2Metric() = default;
+H2Metric::H2Metric(H2Metric&&) noexcept = default;
+H2Metric& H2Metric::operator=(H2Metric&&) noexcept = default;
+
+const H2Parameters& H2Metric::parameters() const { return impl_->params; }
+void H2Metric::set_parameters(const H2Parameters& params) { impl_->params = params; }
+const Faces& H2Metric::faces() const { return impl_->F; }
+Eigen::Index H2Metric::num_vertices() const { return impl_->nV; }
+const ComputeOptions& H2Metric::compute() const { return impl_->compute; }
+
+std::string H2Metric::device_description() const {
+  if (impl_->reference()) return "reference (C++ fp64)";
+  const ClState& st = impl_->device();
+  return st.ctx.device().name + (st.fp64 ? " (fp64)" : " (fp32)");
+}
+
+H2Terms H2Metric::terms(const Vertices& q, const Vertices& h, const Vertices& k) const {
+  Impl& I = *impl_;
+  check_shape(q, I.nV, "q");
+  check_shape(h, I.nV, "h");
+  check_shape(k, I.nV, "k");
+  if (I.reference()) return h2ref::terms(I.F, I.incidence, I.params, q, h, k);
+  ClState& st = I.device();
+  std::vector<RawTerms> raw;
+  if (&h == &k || h == k) {
+    I.stage_segments(st, {&q}, {h});
+    st.run(1, ClState::Mode::Energy, I.params, raw, nullptr);
+    return weighted(raw[0], I.params);
+  }
+  // Polarisation: G(h,k) = (G(h+k,h+k) - G(h-k,h-k)) / 4, term by term.
+  I.stage_segments(st, {&q, &q}, {h + k, h - k});
+  st.run(2, ClState::Mode::Energy, I.params, raw, nullptr);
+  RawTerms r;
+  for (int i = 0; i < 6; ++i) r.v[i] = 0.25 * (raw[0].v[i] - raw[1].v[i]);
+  return weighted(r, I.params);
+}
+
+double H2Metric::inner(const Vertices& q, const Vertices& h, const Vertices& k) const {
+  return terms(q, h, k).total();
+}
+
+double H2Metric::path_energy(const std::vector<Vertices>& path, std::vector<Vertices>* gradient,
+                             H2Terms* terms_out) const {
+  Impl& I = *impl_;
+  const int N = static_cast<int>(path.size());
+  if (N < 2) throw InputError("H2Metric::path_energy: a path needs at least 2 points");
+  for (const auto& q : path) check_shape(q, I.nV, "a path point");
+  const double factor = N - 1;
+  H2Terms total;
+  auto accumulate = [&](const H2Terms& t) {
+    total.a0 += t.a0;
+    total.a1 += t.a1;
+    total.b1 += t.b1;
+    total.c1 += t.c1;
+    total.d1 += t.d1;
+    total.a2 += t.a2;
+  };
+
+  if (I.reference()) {
+    if (gradient) gradient->assign(N, Vertices::Zero(I.nV, 3));
+    for (int s = 0; s + 1 < N; ++s) {
+      const Vertices m = 0.5 * (path[s] + path[s + 1]);
+      const Vertices d = path[s + 1] - path[s];
+      H2Terms t;
+      Vertices gq, gh;
+      h2ref::energy_and_gradients(I.F, I.incidence, I.params, m, d, &t,
+                                  gradient ? &gq : nullptr, gradient ? &gh : nullptr);
+      accumulate(t);
+      if (gradient) {
+        (*gradient)[s] += factor * (0.5 * gq - gh);
+        (*gradient)[s + 1] += factor * (0.5 * gq + gh);
+      }
+    }
+  } else {
+    ClState& st = I.device();
+    const int S = N - 1;
+    const size_t n3 = static_cast<size_t>(I.nV) * 3;
+    st.mid_host.resize(S * n3);
+    st.del_host.resize(S * n3);
+    const Eigen::RowVector3d center = path[0].colwise().mean();
+    for (int s = 0; s < S; ++s) {
+      const double* a = path[s].data();
+      const double* b = path[s + 1].data();
+      double* m = st.mid_host.data() + s * n3;
+      double* d = st.del_host.data() + s * n3;
+      for (size_t i = 0; i < n3; ++i) {
+        m[i] = 0.5 * (a[i] + b[i]) - center(static_cast<int>(i % 3));
+        d[i] = b[i] - a[i];
+      }
+    }
+    std::vector<RawTerms> raw;
+    std::vector<double> grad;
+    st.run(S, gradient ? ClState::Mode::PathGradient : ClState::Mode::Energy, I.params, raw,
+           gradient ? &grad : nullptr);
+    for (int s = 0; s < S; ++s) accumulate(weighted(raw[s], I.params));
+    if (gradient) {
+      gradient->resize(N);
+      for (int i = 0; i < N; ++i) {
+        (*gradient)[i].resize(I.nV, 3);
+        std::copy(grad.begin() + i * n3, grad.begin() + (i + 1) * n3, (*gradient)[i].data());
+      }
+    }
+  }
+  // Time factor N - 1 (Riemann sum with dt = 1/(N-1)).
+  total.a0 *= factor;
+  total.a1 *= factor;
+  total.b1 *= factor;
+  total.c1 *= factor;
+  total.d1 *= factor;
+  total.a2 *= factor;
+  if (terms_out) *terms_out = total;
+  return total.total();
+}
+
+namespace {
+// ∂/∂q G_q(h,h) (which = 0) or ∂/∂h G_q(h,h) (which = 1).
+Vertices segment_gradient(H2Metric::Impl& I, const Vertices& q, const Vertices& h, int which);
+}  // namespace
+
+Vertices H2Metric::foot_point_gradient(const Vertices& q, const Vertices& h) const {
+  check_shape(q, impl_->nV, "q");
+  check_shape(h, impl_->nV, "h");
+  return segment_gradient(*impl_, q, h, 0);
+}
+
+Vertices H2Metric::flat(const Vertices& q, const Vertices& h) const {
+  check_shape(q, impl_->nV, "q");
+  check_shape(h, impl_->nV, "h");
+  return 0.5 * segment_gradient(*impl_, q, h, 1);
+}
+
+namespace {
+Vertices segment_gradient(H2Metric::Impl& I, const Vertices& q, const Vertices& h, int which) {
+  if (I.reference()) {
+    Vertices g;
+    h2ref::energy_and_gradients(I.F, I.incidence, I.params, q, h, nullptr,
+                                which == 0 ? &g : nullptr, which == 1 ? &g : nullptr);
+    return g;
+  }
+  ClState& st = I.device();
+  I.stage_segments(st, {&q}, {h});
+  std::vector<RawTerms> raw;
+  std::vector<double> out;
+  st.run(1, ClState::Mode::SegmentGradients, I.params, raw, &out);
+  Vertices g(I.nV, 3);
+  for (Eigen::Index v = 0; v < I.nV; ++v)
+    for (int c = 0; c < 3; ++c) g(v, c) = out[6 * v + 3 * which + c];
+  return g;
+}
+}  // namespace
+
+}  // namespace baresa

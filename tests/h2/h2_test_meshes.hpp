@@ -1,0 +1,139 @@
+#pragma once
+// Small meshes and random fields for the H2 tests.
+#include <baresa/mesh.hpp>
+#include <baresa/mesh_io.hpp>
+#include <cmath>
+#include <map>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace h2test {
+
+using baresa::Faces;
+using baresa::Mesh;
+using baresa::Vertices;
+
+// Unit icosphere (closed, genus 0, outward-oriented) after `levels` 4:1 subdivisions.
+inline Mesh icosphere(int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[a] + v[b]).normalized());
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> g;
+    for (const auto& tri : f) {
+      const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]),
+                c = midpoint(tri[2], tri[0]);
+      g.push_back({tri[0], a, c});
+      g.push_back({tri[1], b, a});
+      g.push_back({tri[2], c, b});
+      g.push_back({a, b, c});
+    }
+    f = g;
+  }
+  Mesh m;
+  m.V.resize(static_cast<Eigen::Index>(v.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (size_t i = 0; i < v.size(); ++i) m.V.row(i) = v[i].transpose();
+  for (size_t i = 0; i < f.size(); ++i) m.F.row(i) = f[i].transpose();
+  return m;
+}
+
+// An irregular closed mesh: icosphere with bumps, stretched and sheared (non-uniform triangles).
+inline Mesh lumpy_sphere(int levels, unsigned seed = 7) {
+  Mesh m = icosphere(levels);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    const Eigen::Vector3d p = m.V.row(i).transpose();
+    const double r = 1.0 + 0.15 * std::sin(3 * p.x()) * std::cos(2 * p.y()) + 0.05 * u(rng);
+    m.V.row(i) = (r * p).transpose();
+  }
+  Eigen::Matrix3d S;
+  S << 1.3, 0.2, 0.0, 0.0, 0.8, 0.1, 0.1, 0.0, 1.0;
+  m.V = (m.V * S.transpose()).eval();
+  return m;
+}
+
+inline Vertices random_field(Eigen::Index n, std::mt19937& rng, double scale = 1.0) {
+  std::normal_distribution<double> d(0, 1);
+  Vertices h(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) h(i, c) = scale * d(rng);
+  return h;
+}
+
+// A smooth deformation field of a mesh (low-frequency in space), for path tests on bodies.
+inline Vertices smooth_field(const Vertices& q, std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::Matrix3d A, B;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      A(i, j) = u(rng);
+      B(i, j) = 3 * u(rng);
+    }
+  Vertices h(q.rows(), 3);
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    const Eigen::Vector3d p = q.row(i).transpose();
+    Eigen::Vector3d s;
+    for (int c = 0; c < 3; ++c) s(c) = std::sin(B.row(c).dot(p) + c);
+    h.row(i) = (scale * (A * s)).transpose();
+  }
+  return h;
+}
+
+inline double mean_edge_length(const Mesh& m) {
+  double sum = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) sum += (m.V.row(m.F(f, c)) - m.V.row(m.F(f, (c + 1) % 3))).norm();
+  return sum / (3.0 * m.F.rows());
+}
+
+inline double total_area(const Mesh& m) {
+  double a = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d e1 = (m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).transpose();
+    const Eigen::Vector3d e2 = (m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).transpose();
+    a += 0.5 * e1.cross(e2).norm();
+  }
+  return a;
+}
+
+// template_low.obj (1558 vertices) when the shared data is present, else an empty mesh.
+inline Mesh body_low() {
+  const std::string d = baresa::test::makehuman_dir();
+  if (d.empty()) return {};
+  return baresa::read_mesh(d + "/template_low.obj");
+}
+
+inline Mesh body_full() {
+  const std::string d = baresa::test::makehuman_dir();
+  if (d.empty()) return {};
+  return baresa::read_mesh(d + "/template.obj");
+}
+
+inline double dot(const Vertices& a, const Vertices& b) { return (a.array() * b.array()).sum(); }
+
+inline double dot(const std::vector<Vertices>& a, const std::vector<Vertices>& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += dot(a[i], b[i]);
+  return s;
+}
+
+}  // namespace h2test
