@@ -167,7 +167,9 @@ if(BARESA_BUILD_BENCH)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-    target_compile_options(${name} PRIVATE -O3 -march=native)
+    # No -march=native here: the library is built without it, and Eigen objects crossing
+    # the boundary would then be allocated and freed with different alignment rules (crash).
+    target_compile_options(${name} PRIVATE -O3)
     target_link_libraries(${name} PRIVATE baresa nlohmann_json::nlohmann_json)
     if(OpenMP_CXX_FOUND)
       target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
