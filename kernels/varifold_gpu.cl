@@ -1,0 +1,188 @@
+// Kernel varifold / current sums, GPU variant: the usual tiled kernel. One face i per
+// work-item, work-groups of GROUP faces; each source block (JB sources) is staged in local
+// memory by the first JB work-items between barriers, then every work-item sums over it.
+// Same inputs, outputs and double-float accumulation as varifold_cpu.cl (see there), with
+// one i per lane instead of 16 and lists per work-group.
+//
+// Build options: -DJB=<source block size> -DGROUP=<work-group size, >= JB>
+//                -DVARIFOLD_CURRENT=<0|1>.
+
+#ifndef JB
+#define JB 32
+#endif
+#ifndef GROUP
+#define GROUP 64
+#endif
+// Energy terms are summed in fp32 over EB sources at a time before each fold: the fp32
+// rounding of these short sums is what limits D near a match (PERFORMANCE.md, Accuracy).
+#ifndef EB
+#define EB 8
+#endif
+#ifndef VARIFOLD_CURRENT
+#define VARIFOLD_CURRENT 0
+#endif
+
+// 2^x for x <= 0 (clamped at -125: far pairs give ~1e-38, never a denormal): x = n + f with
+// |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
+// added to the exponent bits. The same arithmetic in both variants, on every device.
+inline float exp2_weight(float x) {
+  x = fmax(x, -125.0f);
+  const float n = rint(x);
+  const float f = x - n;
+  float p = fma(f, 1.5353361813e-04f, 1.3398874445e-03f);
+  p = fma(p, f, 9.6184373583e-03f);
+  p = fma(p, f, 5.5503324710e-02f);
+  p = fma(p, f, 2.4022647914e-01f);
+  p = fma(p, f, 6.9314720286e-01f);
+  p = fma(p, f, 1.0f);
+  return as_float(as_int(p) + (convert_int(n) << 23));
+}
+
+#define FOLD(hi, lo, v)                    \
+  {                                        \
+    const float s_ = (hi) + (v);           \
+    const float b_ = s_ - (hi);            \
+    (lo) += ((hi) - (s_ - b_)) + ((v)-b_); \
+    (hi) = s_;                             \
+  }
+
+#define LOAD_LANE(i)                      \
+  const float cx = lanes[0 * npad + (i)]; \
+  const float cy = lanes[1 * npad + (i)]; \
+  const float cz = lanes[2 * npad + (i)]; \
+  const float nx = lanes[3 * npad + (i)]; \
+  const float ny = lanes[4 * npad + (i)]; \
+  const float nz = lanes[5 * npad + (i)];
+
+#define STAGE_BLOCK()                                                                           \
+  const int b = dense ? e : list[e];                                                            \
+  const int positive = b < nblocks_a;                                                           \
+  barrier(CLK_LOCAL_MEM_FENCE);                                                                 \
+  if (lid < JB) tile[lid] = positive ? src_a[b * JB + lid] : src_b[(b - nblocks_a) * JB + lid]; \
+  barrier(CLK_LOCAL_MEM_FENCE);
+
+__kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_energy(
+    __global const float* restrict lanes, const int npad, __global const float8* restrict src_a,
+    const int nblocks_a, __global const float8* restrict src_b,
+    __global const int* restrict list_begin, __global const int* restrict list, const int dense,
+    const int nblocks, __global float* restrict out) {
+  __local float8 tile[JB];
+  const int i = get_global_id(0);
+  const int lid = get_local_id(0);
+  const int grp = get_group_id(0);
+  LOAD_LANE(i)
+  float ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
+  const int begin = dense ? 0 : list_begin[grp];
+  const int end = dense ? nblocks : list_begin[grp + 1];
+  for (int e = begin; e < end; ++e) {
+    STAGE_BLOCK()
+    for (int q = 0; q < JB; q += EB) {
+      float acc = 0.0f;
+      for (int jj = q; jj < q + EB; ++jj) {
+        const float8 s = tile[jj];
+        const float dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
+        float arg = fma(-dx, dx, s.s6);
+        arg = fma(-dy, dy, arg);
+        arg = fma(-dz, dz, arg);
+        const float wK = exp2_weight(arg);
+        const float t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+#if VARIFOLD_CURRENT
+        acc = fma(wK, t, acc);
+#else
+        acc = fma(wK, t * t, acc);
+#endif
+      }
+      if (positive) {
+        FOLD(ep_hi, ep_lo, acc)
+      } else {
+        FOLD(en_hi, en_lo, acc)
+      }
+    }
+  }
+  out[0 * npad + i] = ep_hi;
+  out[1 * npad + i] = ep_lo;
+  out[2 * npad + i] = en_hi;
+  out[3 * npad + i] = en_lo;
+}
+
+__kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_gradient(
+    __global const float* restrict lanes, const int npad, __global const float8* restrict src_a,
+    const int nblocks_a, __global const float8* restrict src_b,
+    __global const int* restrict list_begin, __global const int* restrict list, const int dense,
+    const int nblocks, __global float* restrict out) {
+  __local float8 tile[JB];
+  const int i = get_global_id(0);
+  const int lid = get_local_id(0);
+  const int grp = get_group_id(0);
+  LOAD_LANE(i)
+  float ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
+  float gx_hi = 0.0f, gx_lo = 0.0f, gy_hi = 0.0f, gy_lo = 0.0f, gz_hi = 0.0f, gz_lo = 0.0f;
+  float hx_hi = 0.0f, hx_lo = 0.0f, hy_hi = 0.0f, hy_lo = 0.0f, hz_hi = 0.0f, hz_lo = 0.0f;
+  const int begin = dense ? 0 : list_begin[grp];
+  const int end = dense ? nblocks : list_begin[grp + 1];
+  for (int e = begin; e < end; ++e) {
+    STAGE_BLOCK()
+    float gx = 0.0f, gy = 0.0f, gz = 0.0f, hx = 0.0f, hy = 0.0f, hz = 0.0f;
+    for (int q = 0; q < JB; q += EB) {
+      float acc = 0.0f;
+      for (int jj = q; jj < q + EB; ++jj) {
+        const float8 s = tile[jj];
+        const float dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
+        float arg = fma(-dx, dx, s.s6);
+        arg = fma(-dy, dy, arg);
+        arg = fma(-dz, dz, arg);
+        const float wK = exp2_weight(arg);
+        const float t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+#if VARIFOLD_CURRENT
+        const float kk = wK * t;
+        const float kd = wK;
+#else
+        const float kd = wK * t;
+        const float kk = kd * t;
+#endif
+        acc += kk;
+        gx = fma(kk, dx, gx);
+        gy = fma(kk, dy, gy);
+        gz = fma(kk, dz, gz);
+        hx = fma(kd, s.s3, hx);
+        hy = fma(kd, s.s4, hy);
+        hz = fma(kd, s.s5, hz);
+      }
+      if (positive) {
+        FOLD(ep_hi, ep_lo, acc)
+      } else {
+        FOLD(en_hi, en_lo, acc)
+      }
+    }
+    if (!positive) {
+      gx = -gx;
+      gy = -gy;
+      gz = -gz;
+      hx = -hx;
+      hy = -hy;
+      hz = -hz;
+    }
+    FOLD(gx_hi, gx_lo, gx)
+    FOLD(gy_hi, gy_lo, gy)
+    FOLD(gz_hi, gz_lo, gz)
+    FOLD(hx_hi, hx_lo, hx)
+    FOLD(hy_hi, hy_lo, hy)
+    FOLD(hz_hi, hz_lo, hz)
+  }
+  out[0 * npad + i] = ep_hi;
+  out[1 * npad + i] = ep_lo;
+  out[2 * npad + i] = en_hi;
+  out[3 * npad + i] = en_lo;
+  out[4 * npad + i] = gx_hi;
+  out[5 * npad + i] = gx_lo;
+  out[6 * npad + i] = gy_hi;
+  out[7 * npad + i] = gy_lo;
+  out[8 * npad + i] = gz_hi;
+  out[9 * npad + i] = gz_lo;
+  out[10 * npad + i] = hx_hi;
+  out[11 * npad + i] = hx_lo;
+  out[12 * npad + i] = hy_hi;
+  out[13 * npad + i] = hy_lo;
+  out[14 * npad + i] = hz_hi;
+  out[15 * npad + i] = hz_lo;
+}

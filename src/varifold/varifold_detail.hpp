@@ -1,0 +1,113 @@
+#pragma once
+// Internals of the varifold component shared by its .cpp files (and its tests).
+#include <baresa/face_samples.hpp>
+#include <baresa/varifold.hpp>
+#include <limits>
+#include <vector>
+
+namespace baresa::varifold_detail {
+
+// dD/dc, dD/dn, dD/da per face of S.
+struct FaceGradient {
+  FacePoints dc, dn;
+  Eigen::VectorXd da;
+};
+
+constexpr double kNoCutoff = std::numeric_limits<double>::infinity();
+
+// --- Double-precision reference (the oracle) ---------------------------------------------
+// Σ_i Σ_j X.a_i Y.a_j exp(-|c_i-c_j|²/σ²) k(n_i,n_j) over pairs with |c_i-c_j| <= cutoff
+// (metres). Rows run in parallel, their sums are added in row order: reproducible.
+double reference_inner(const FaceSamples& X, const FaceSamples& Y, double sigma,
+                       OrientationKernel kernel, double cutoff = kNoCutoff);
+// <S,S>, <S,T> and, if grad != nullptr, the per-face gradient of D = <S,S> - 2<S,T> + <T,T>:
+//   dD/da_i = 2 Σ_j w_j K_ij k_ij,  dD/dc_i = -(4 a_i/σ²) Σ_j w_j K_ij k_ij (c_i - x_j),
+//   dD/dn_i = 2 a_i Σ_j w_j K_ij k'(n_i·m_j) m_j,
+// with j over S (w_j = a_j) and T (w_j = -b_j).
+void reference_distance(const FaceSamples& S, const FaceSamples& T, double sigma,
+                        OrientationKernel kernel, double cutoff, double& ss, double& st,
+                        FaceGradient* grad);
+
+// --- Spatial blocks (truncation, and the face order the OpenCL kernels use) -------------
+// A permutation of the points by recursive bisection along the longest axis of their
+// bounding box, splitting at multiples of `align`: every aligned run of `align` (or a
+// divisor of it) consecutive points is spatially compact. Deterministic.
+std::vector<int> bisection_order(const FacePoints& points, int align);
+
+struct Box {
+  Eigen::Vector3d lo, hi;
+};
+// Bounding boxes of consecutive runs of `block` points of points[order[...]].
+std::vector<Box> block_boxes(const FacePoints& points, const std::vector<int>& order, int block);
+double box_distance2(const Box& a, const Box& b);
+
+// For every i-block, the source blocks whose boxes lie within `cutoff` (CSR: begin has
+// ni+1 entries). Source boxes of several sets are passed concatenated, in kernel order.
+struct InteractionList {
+  std::vector<int> begin, blocks;
+  long long pairs_of_blocks() const { return static_cast<long long>(blocks.size()); }
+};
+InteractionList interaction_list(const std::vector<Box>& i_blocks,
+                                 const std::vector<Box>& source_blocks, double cutoff);
+
+}  // namespace baresa::varifold_detail
+
+namespace baresa::cl {
+class Context;
+class Buffer;
+}  // namespace baresa::cl
+
+namespace baresa::varifold_detail {
+
+// Source block size of both kernel variants (sources per fp32 partial sum).
+constexpr int kSourceBlock = 32;
+
+// The frame every face of one evaluation is expressed in on the device: coordinates
+// (c - origin)·scale with scale = sqrt(log2 e)/σ, so that exp2(-|Δ|²) = exp(-|c-c'|²/σ²);
+// weights log2(a / area_ref) with area_ref a power of two (exact rescaling). Fixed per target.
+struct DeviceFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+  double area_ref = 1.0;
+};
+
+// Faces i as kernel lanes: SoA (c_x c_y c_z n_x n_y n_z) x npad in the frame, in `order`.
+struct LaneSet {
+  std::vector<float> data;
+  int n = 0, npad = 0;
+  std::vector<Box> group_boxes;  // per group of lanes (metres)
+};
+
+// The OpenCL side of VarifoldKernel.
+class DeviceEngine {
+ public:
+  DeviceEngine(const VarifoldOptions& options, VarifoldVariant variant);
+  ~DeviceEngine();
+  std::string device_name() const;
+
+  // Sorts and uploads T (its frame, order, sources, boxes).
+  std::shared_ptr<VarifoldKernel::Target::Device> layout(const FaceSamples& T) const;
+  // layout(T) and <T,T>.
+  std::shared_ptr<VarifoldKernel::Target::Device> prepare(const FaceSamples& T, double& tt) const;
+  // <S,T> for a T prepared by prepare().
+  double inner(const FaceSamples& S, const VarifoldKernel::Target::Device& T) const;
+  // <S,S>, <S,T> and, if grad, the per-face gradient of D.
+  void distance(const FaceSamples& S, const VarifoldKernel::Target::Device& T, double& ss,
+                double& st, FaceGradient* grad) const;
+
+ private:
+  LaneSet lanes(const FaceSamples& X, const std::vector<int>& order, const DeviceFrame& f) const;
+  // Runs varifold_energy (4 rows) or varifold_gradient (16 rows) of `lanes` against source
+  // blocks a (counted +) then b (counted -); source_boxes (a's then b's) for truncation.
+  std::vector<float> launch(bool gradient, const LaneSet& lanes, const cl::Buffer& a, int blocks_a,
+                            const cl::Buffer& b, int blocks_b,
+                            const std::vector<Box>& source_boxes) const;
+
+  VarifoldOptions options_;
+  VarifoldVariant variant_;
+  cl::Context* context_ = nullptr;
+  int group_ = 16;  // faces i per work-item (Cpu) or per work-group (Gpu)
+  std::string program_, build_options_;
+};
+
+}  // namespace baresa::varifold_detail

@@ -1,0 +1,214 @@
+// The OpenCL side of VarifoldKernel: lays faces out for kernels/varifold_{cpu,gpu}.cl, runs
+// them and reduces their rows on the host in double, in a fixed order.
+#include <baresa/cl/context.hpp>
+#include <baresa/error.hpp>
+#include <cmath>
+
+#include "varifold/varifold_detail.hpp"
+
+namespace baresa {
+
+// A prepared target on the device: its frame, order, sources and block boxes.
+struct VarifoldKernel::Target::Device {
+  varifold_detail::DeviceFrame frame;
+  std::vector<int> order;
+  cl::Buffer sources;
+  int blocks = 0;
+  std::vector<varifold_detail::Box> source_boxes;
+};
+
+}  // namespace baresa
+
+namespace baresa::varifold_detail {
+namespace {
+
+constexpr int kGpuGroup = 64;
+constexpr float kNoWeight = -1000.0f;  // log2 of the weight of a padding or zero-area face
+
+std::vector<float> pack_sources(const FaceSamples& X, const std::vector<int>& order,
+                                const DeviceFrame& f, int blocks) {
+  std::vector<float> s(static_cast<size_t>(blocks) * kSourceBlock * 8, 0.0f);
+  for (size_t p = 0; p < order.size(); ++p) {
+    const int j = order[p];
+    float* d = &s[p * 8];
+    const Eigen::Vector3d c = (Eigen::Vector3d(X.centers.row(j)) - f.origin) * f.scale;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = static_cast<float>(c[k]);
+      d[3 + k] = static_cast<float>(X.normals(j, k));
+    }
+    const double a = X.areas[j];
+    d[6] = a > 0.0 ? static_cast<float>(std::log2(a / f.area_ref)) : kNoWeight;
+  }
+  for (size_t p = order.size(); p < static_cast<size_t>(blocks) * kSourceBlock; ++p)
+    s[p * 8 + 6] = kNoWeight;
+  return s;
+}
+
+int blocks_of(size_t n) { return static_cast<int>((n + kSourceBlock - 1) / kSourceBlock); }
+
+double row(const std::vector<float>& out, int npad, int r, int p) {
+  const size_t k = static_cast<size_t>(r) * static_cast<size_t>(npad) + static_cast<size_t>(p);
+  return static_cast<double>(out[k]) + static_cast<double>(out[k + static_cast<size_t>(npad)]);
+}
+
+}  // namespace
+
+DeviceEngine::DeviceEngine(const VarifoldOptions& options, VarifoldVariant variant)
+    : options_(options), variant_(variant) {
+  if (options.compute.precision == Precision::Float64)
+    throw InputError("varifold: the OpenCL kernels run in fp32 with double-float accumulators; "
+                     "fp64 is available through the reference backend");
+  context_ = &cl::Context::get(options.compute.device);
+  const bool gpu = variant == VarifoldVariant::Gpu;
+  group_ = gpu ? kGpuGroup : 16;
+  program_ = gpu ? "varifold_gpu" : "varifold_cpu";
+  build_options_ = "-DJB=" + std::to_string(kSourceBlock) +
+                   " -DVARIFOLD_CURRENT=" + (options.kernel == OrientationKernel::Current ? "1" : "0");
+  if (gpu) build_options_ += " -DGROUP=" + std::to_string(kGpuGroup);
+  context_->embedded_program(program_, build_options_);  // build now: errors surface here
+}
+
+DeviceEngine::~DeviceEngine() = default;
+
+std::string DeviceEngine::device_name() const { return context_->device().name; }
+
+LaneSet DeviceEngine::lanes(const FaceSamples& X, const std::vector<int>& order,
+                            const DeviceFrame& f) const {
+  LaneSet L;
+  L.n = static_cast<int>(order.size());
+  L.npad = (L.n + group_ - 1) / group_ * group_;
+  L.data.assign(static_cast<size_t>(L.npad) * 6, 0.0f);
+  for (int p = 0; p < L.n; ++p) {
+    const int i = order[static_cast<size_t>(p)];
+    const Eigen::Vector3d c = (Eigen::Vector3d(X.centers.row(i)) - f.origin) * f.scale;
+    for (int k = 0; k < 3; ++k) {
+      L.data[static_cast<size_t>(k) * L.npad + p] = static_cast<float>(c[k]);
+      L.data[static_cast<size_t>(3 + k) * L.npad + p] = static_cast<float>(X.normals(i, k));
+    }
+  }
+  if (options_.truncate) L.group_boxes = block_boxes(X.centers, order, group_);
+  return L;
+}
+
+std::vector<float> DeviceEngine::launch(bool gradient, const LaneSet& L, const cl::Buffer& a,
+                                        int blocks_a, const cl::Buffer& b, int blocks_b,
+                                        const std::vector<Box>& source_boxes) const {
+  cl::Context& ctx = *context_;
+  const int rows = gradient ? 16 : 4;
+  const int groups = L.npad / group_;
+  cl::Buffer lanes(ctx, L.data.size() * sizeof(float), CL_MEM_READ_ONLY);
+  lanes.write(L.data);
+  cl::Buffer out(ctx, static_cast<size_t>(rows) * L.npad * sizeof(float), CL_MEM_WRITE_ONLY);
+  const int dense = options_.truncate ? 0 : 1;
+  std::vector<int> begin{0, 0}, blocks{0};
+  if (!dense) {
+    const double r = options_.truncation_radius > 0 ? options_.truncation_radius
+                                                    : default_truncation_radius();
+    InteractionList list = interaction_list(L.group_boxes, source_boxes, r * options_.sigma);
+    begin = std::move(list.begin);
+    blocks = std::move(list.blocks);
+    if (blocks.empty()) blocks.push_back(0);
+  }
+  cl::Buffer list_begin(ctx, begin.size() * sizeof(int), CL_MEM_READ_ONLY);
+  cl::Buffer list(ctx, blocks.size() * sizeof(int), CL_MEM_READ_ONLY);
+  list_begin.write(begin);
+  list.write(blocks);
+  cl::Kernel k = ctx.embedded_program(program_, build_options_)
+                     .kernel(gradient ? "varifold_gradient" : "varifold_energy");
+  const cl_int npad = L.npad, nba = blocks_a, dn = dense, nb = blocks_a + blocks_b;
+  k.set_args(lanes, npad, a, nba, b, list_begin, list, dn, nb, out);
+  if (variant_ == VarifoldVariant::Gpu)
+    ctx.run(k, {static_cast<size_t>(L.npad)}, {static_cast<size_t>(group_)});
+  else
+    ctx.run(k, {static_cast<size_t>(groups)}, {1});
+  std::vector<float> result(static_cast<size_t>(rows) * L.npad);
+  out.read(result);
+  return result;
+}
+
+std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::layout(const FaceSamples& T) const {
+  auto d = std::make_shared<VarifoldKernel::Target::Device>();
+  // Frame: T's bounding-box centre (coordinates near 0 keep fp32 differences exact to
+  // ~1e-7 of the extent), σ folded into the scale, mean area rounded to a power of two.
+  const Eigen::Vector3d lo = T.centers.colwise().minCoeff(), hi = T.centers.colwise().maxCoeff();
+  d->frame.origin = 0.5 * (lo + hi);
+  d->frame.scale = std::sqrt(1.0 / std::log(2.0)) / options_.sigma;
+  const double mean_area = T.areas.mean();
+  d->frame.area_ref = mean_area > 0.0 ? std::exp2(std::round(std::log2(mean_area))) : 1.0;
+  d->order = bisection_order(T.centers, std::max(group_, kSourceBlock));
+  d->blocks = blocks_of(d->order.size());
+  const std::vector<float> src = pack_sources(T, d->order, d->frame, d->blocks);
+  d->sources = cl::Buffer(*context_, src.size() * sizeof(float), CL_MEM_READ_ONLY);
+  d->sources.write(src);
+  if (options_.truncate) d->source_boxes = block_boxes(T.centers, d->order, kSourceBlock);
+  return d;
+}
+
+std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::prepare(const FaceSamples& T,
+                                                                      double& tt) const {
+  auto d = layout(T);
+  const LaneSet L = lanes(T, d->order, d->frame);
+  const std::vector<float> out = launch(false, L, d->sources, d->blocks, d->sources, 0,
+                                        d->source_boxes);
+  tt = 0.0;
+  for (int p = 0; p < L.n; ++p) tt += T.areas[d->order[static_cast<size_t>(p)]] * row(out, L.npad, 0, p);
+  tt *= d->frame.area_ref;
+  return d;
+}
+
+double DeviceEngine::inner(const FaceSamples& S, const VarifoldKernel::Target::Device& T) const {
+  const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
+  const LaneSet L = lanes(S, order, T.frame);
+  // T's blocks as the only (positive) source set.
+  const std::vector<float> out = launch(false, L, T.sources, T.blocks, T.sources, 0, T.source_boxes);
+  double st = 0.0;
+  for (int p = 0; p < L.n; ++p) st += S.areas[order[static_cast<size_t>(p)]] * row(out, L.npad, 0, p);
+  return st * T.frame.area_ref;
+}
+
+void DeviceEngine::distance(const FaceSamples& S, const VarifoldKernel::Target::Device& T,
+                            double& ss, double& st, FaceGradient* grad) const {
+  const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
+  const DeviceFrame& f = T.frame;
+  const LaneSet L = lanes(S, order, f);
+  const int blocks_s = blocks_of(order.size());
+  const std::vector<float> src = pack_sources(S, order, f, blocks_s);
+  cl::Buffer sources(*context_, src.size() * sizeof(float), CL_MEM_READ_ONLY);
+  sources.write(src);
+  std::vector<Box> boxes;
+  if (options_.truncate) {
+    boxes = block_boxes(S.centers, order, kSourceBlock);
+    boxes.insert(boxes.end(), T.source_boxes.begin(), T.source_boxes.end());
+  }
+  // Sources: S counted +, T counted -, in one pass per i (the rows of D's gradient).
+  const std::vector<float> out = launch(grad != nullptr, L, sources, blocks_s, T.sources, T.blocks, boxes);
+  ss = 0.0;
+  st = 0.0;
+  for (int p = 0; p < L.n; ++p) {
+    const double a = S.areas[order[static_cast<size_t>(p)]];
+    ss += a * row(out, L.npad, 0, p);
+    st += a * row(out, L.npad, 2, p);
+  }
+  ss *= f.area_ref;
+  st *= f.area_ref;
+  if (!grad) return;
+  const Eigen::Index n = S.size();
+  grad->dc.resize(n, 3);
+  grad->dn.resize(n, 3);
+  grad->da.resize(n);
+  const double s2 = options_.sigma * options_.sigma;
+  const double orient_factor = options_.kernel == OrientationKernel::Varifold ? 2.0 : 1.0;
+  for (int p = 0; p < L.n; ++p) {
+    const int i = order[static_cast<size_t>(p)];
+    const double a = S.areas[i];
+    grad->da[i] = 2.0 * f.area_ref * (row(out, L.npad, 0, p) - row(out, L.npad, 2, p));
+    const double kc = -4.0 * a * f.area_ref / (s2 * f.scale);
+    const double kn = 2.0 * a * f.area_ref * orient_factor;
+    for (int k = 0; k < 3; ++k) {
+      grad->dc(i, k) = kc * row(out, L.npad, 4 + 2 * k, p);
+      grad->dn(i, k) = kn * row(out, L.npad, 10 + 2 * k, p);
+    }
+  }
+}
+
+}  // namespace baresa::varifold_detail

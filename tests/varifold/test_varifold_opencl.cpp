@@ -1,0 +1,141 @@
+// The OpenCL kernels (both variants, on whatever device PoCL offers) against the reference.
+#include <baresa/mesh_io.hpp>
+#include <baresa/varifold.hpp>
+#include <doctest/doctest.h>
+
+#include "test_support.hpp"
+#include "varifold/varifold_test_meshes.hpp"
+
+using namespace baresa;
+
+namespace {
+
+VarifoldOptions options(double sigma, OrientationKernel k, Backend backend,
+                        VarifoldVariant variant = VarifoldVariant::Cpu, bool truncate = false) {
+  VarifoldOptions o;
+  o.sigma = sigma;
+  o.kernel = k;
+  o.compute.backend = backend;
+  o.variant = variant;
+  o.truncate = truncate;
+  return o;
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+double grad_error(const Vertices& g, const Vertices& ref) {
+  return (g - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();
+}
+
+struct Result {
+  VarifoldBreakdown b;
+  Vertices g;
+};
+
+Result evaluate(const VarifoldOptions& o, const Mesh& S, const Mesh& T) {
+  VarifoldKernel vk(o);
+  Result r;
+  r.b = vk.breakdown(S, *vk.prepare_target(T), &r.g);
+  return r;
+}
+
+const VarifoldVariant kVariants[] = {VarifoldVariant::Cpu, VarifoldVariant::Gpu};
+
+}  // namespace
+
+TEST_CASE("opencl: inner products, distance and gradient agree with the reference") {
+  const Mesh S = test::bumpy(test::icosphere(3), 1.0);                    // 1280 faces
+  const Mesh T = test::jitter(test::bumpy(test::icosphere(2), 1.0, 0.5), 0.01, 2);  // 320
+  for (auto variant : kVariants)
+    for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current})
+      for (double sigma : {0.05, 0.4}) {
+        CAPTURE(std::string(to_string(variant)));
+        CAPTURE(std::string(to_string(k)));
+        CAPTURE(sigma);
+        const Result ref = evaluate(options(sigma, k, Backend::Reference), S, T);
+        const Result cl = evaluate(options(sigma, k, Backend::OpenCL, variant), S, T);
+        CHECK(rel(cl.b.ss, ref.b.ss) < 1e-6);
+        CHECK(rel(cl.b.st, ref.b.st) < 1e-6);
+        CHECK(rel(cl.b.tt, ref.b.tt) < 1e-6);
+        CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-5);
+        CHECK(grad_error(cl.g, ref.g) < 1e-5);
+        VarifoldKernel vk(options(sigma, k, Backend::OpenCL, variant));
+        CHECK(vk.variant() == variant);
+        CHECK(rel(vk.inner(S, T), ref.b.st) < 1e-6);
+        CHECK(rel(vk.distance(S, T), ref.b.distance()) < 1e-5);
+        // Energy alone (the energy kernel) gives the same breakdown as with the gradient.
+        const auto target = vk.prepare_target(T);
+        const VarifoldBreakdown e = vk.breakdown(S, *target);
+        CHECK(rel(e.ss, cl.b.ss) < 1e-7);
+        CHECK(rel(e.st, cl.b.st) < 1e-7);
+      }
+}
+
+TEST_CASE("opencl: near a match (T = S moved by 1e-3 of its size) D is accurate to 1e-4") {
+  const Mesh S = test::bumpy(test::icosphere(4), 1.0);  // 5120 faces
+  const double size = test::diagonal(S);
+  const Mesh moved[] = {test::jitter(S, 1e-3 * size, 7), test::smooth_shift(S, 1e-3 * size)};
+  const char* what[] = {"random", "smooth"};
+  for (auto variant : kVariants)
+    for (int m = 0; m < 2; ++m)
+      for (double sigma : {0.05, 0.25}) {
+        CAPTURE(std::string(to_string(variant)));
+        CAPTURE(std::string(what[m]));
+        CAPTURE(sigma);
+        const auto k = OrientationKernel::Varifold;
+        const Result ref = evaluate(options(sigma, k, Backend::Reference), S, moved[m]);
+        const Result cl = evaluate(options(sigma, k, Backend::OpenCL, variant), S, moved[m]);
+        MESSAGE("D/<S,S> = " << ref.b.distance() / ref.b.ss << ", relative error of D "
+                             << rel(cl.b.distance(), ref.b.distance()));
+        CHECK(ref.b.distance() < 1e-2 * ref.b.ss);
+        CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-4);
+        CHECK(grad_error(cl.g, ref.g) < 1e-3);
+      }
+}
+
+TEST_CASE("opencl: results are bitwise identical from run to run") {
+  const Mesh S = test::bumpy(test::icosphere(3), 1.0);
+  const Mesh T = test::jitter(S, 0.003, 5);
+  for (auto variant : kVariants)
+    for (bool truncate : {false, true}) {
+      VarifoldKernel vk(options(0.1, OrientationKernel::Varifold, Backend::OpenCL, variant, truncate));
+      Vertices g1, g2;
+      const auto t1 = vk.prepare_target(T);
+      const auto t2 = vk.prepare_target(T);
+      const double d1 = vk.distance(S, *t1, &g1);
+      const double d2 = vk.distance(S, *t2, &g2);
+      CHECK(t1->self_inner() == t2->self_inner());
+      CHECK(d1 == d2);
+      CHECK((g1.array() == g2.array()).all());
+    }
+}
+
+TEST_CASE("opencl: truncation error against the dense sum") {
+  // A body (MakeHuman low, 3112 faces) at the paper's σ = 0.025 m, else a bumpy sphere.
+  Mesh S, T;
+  double sigma = 0.025;
+  if (test::have_makehuman()) {
+    S = read_mesh(test::makehuman_dir() + "/template_low.obj");
+    T = test::smooth_shift(S, 0.01);
+  } else {
+    S = test::bumpy(test::icosphere(4), 1.0);
+    T = test::smooth_shift(S, 0.01);
+    sigma = 0.05;
+  }
+  for (auto variant : kVariants)
+    for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current}) {
+      CAPTURE(std::string(to_string(variant)));
+      CAPTURE(std::string(to_string(k)));
+      const Result dense = evaluate(options(sigma, k, Backend::OpenCL, variant, false), S, T);
+      const Result cut = evaluate(options(sigma, k, Backend::OpenCL, variant, true), S, T);
+      const double e_ss = rel(cut.b.ss, dense.b.ss), e_st = rel(cut.b.st, dense.b.st),
+                   e_tt = rel(cut.b.tt, dense.b.tt), e_d = rel(cut.b.distance(), dense.b.distance());
+      MESSAGE("truncated vs dense: <S,S> " << e_ss << ", <S,T> " << e_st << ", <T,T> " << e_tt
+                                           << ", D " << e_d << ", gradient " << grad_error(cut.g, dense.g));
+      CHECK(e_ss < 1e-7);
+      CHECK(e_st < 1e-7);
+      CHECK(e_tt < 1e-7);
+      CHECK(e_d < 1e-5);
+      CHECK(grad_error(cut.g, dense.g) < 1e-5);
+    }
+}
