@@ -21,6 +21,40 @@ typedef float3 real3;
 #endif
 
 #define LOAD3(p, i) vload3((i), (p))
+
+// Scalar 3-vectors: PoCL 3.1 (LLVM 15) only vectorises a kernel across work-items when its
+// body has no vector-typed values, so the face kernels use this struct (scalarised by SROA).
+typedef struct {
+  real x, y, z;
+} v3;
+inline v3 v3_load(global const real* p, int i) {
+  v3 r = {p[3 * (size_t)i], p[3 * (size_t)i + 1], p[3 * (size_t)i + 2]};
+  return r;
+}
+inline void v3_store(v3 a, int i, global real* p) {
+  p[3 * (size_t)i] = a.x;
+  p[3 * (size_t)i + 1] = a.y;
+  p[3 * (size_t)i + 2] = a.z;
+}
+inline v3 v3_make(real x, real y, real z) {
+  v3 r = {x, y, z};
+  return r;
+}
+inline v3 add(v3 a, v3 b) { return v3_make(a.x + b.x, a.y + b.y, a.z + b.z); }
+inline v3 sub(v3 a, v3 b) { return v3_make(a.x - b.x, a.y - b.y, a.z - b.z); }
+inline v3 neg(v3 a) { return v3_make(-a.x, -a.y, -a.z); }
+inline v3 scale(real s, v3 a) { return v3_make(s * a.x, s * a.y, s * a.z); }
+inline v3 axpy(real s, v3 a, v3 b) { return v3_make(s * a.x + b.x, s * a.y + b.y, s * a.z + b.z); }
+inline real dot3(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline v3 cross3(v3 a, v3 b) {
+  return v3_make(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+#ifdef REAL_DOUBLE
+#define DIFFS(p, plo, j, i) sub(v3_load(p, j), v3_load(p, i))
+#else
+#define DIFFS(p, plo, j, i) \
+  add(sub(v3_load(p, j), v3_load(p, i)), sub(v3_load(plo, j), v3_load(plo, i)))
+#endif
 // Difference x_j - x_i of two vertices. In fp32 every input is split on the host into
 // hi = (float)x and lo = (float)(x - hi), so differences of nearby vertices keep full float
 // precision (edges of a body are ~1e-2 of its coordinates; smooth fields cancel even more).
@@ -35,6 +69,8 @@ kernel void h2_face_forward(global const int* faces, global const real* mid,
                             global const real* mid_lo, global const real* del,
                             global const real* del_lo, int nV, int nF, global real* area,
                             global real* corner_w) {
+  // nF is the padded face count (faces past the real ones repeat face 0; their results are
+  // never read): no guard, so PoCL can vectorise across work-items.
   const int f = get_global_id(0), s = get_global_id(1);
   const int i0 = faces[3 * f], i1 = faces[3 * f + 1], i2 = faces[3 * f + 2];
   const size_t base = (size_t)s * nV * 3;
@@ -42,24 +78,24 @@ kernel void h2_face_forward(global const int* faces, global const real* mid,
   global const real* mlo = mid_lo + base;
   global const real* h = del + base;
   global const real* hlo = del_lo + base;
-  const real3 e01 = DIFF(m, mlo, i1, i0), e02 = DIFF(m, mlo, i2, i0), e12 = DIFF(m, mlo, i2, i1);
-  const real3 d01 = DIFF(h, hlo, i1, i0), d02 = DIFF(h, hlo, i2, i0), d12 = DIFF(h, hlo, i2, i1);
-  const real3 cr = cross(e01, e02);
-  const real sD = sqrt(dot(cr, cr));  // |e1×e2| = 2 A
+  const v3 e01 = DIFFS(m, mlo, i1, i0), e02 = DIFFS(m, mlo, i2, i0), e12 = DIFFS(m, mlo, i2, i1);
+  const v3 d01 = DIFFS(h, hlo, i1, i0), d02 = DIFFS(h, hlo, i2, i0), d12 = DIFFS(h, hlo, i2, i1);
+  const v3 cr = cross3(e01, e02);
+  const real sD = sqrt(dot3(cr, cr));  // |e1×e2| = 2 A
   // cot of the angle at each corner: a·b / |a×b|, a and b the edges leaving the corner.
-  const real cot0 = dot(e01, e02) / sD;
-  const real cot1 = -dot(e12, e01) / sD;
-  const real cot2 = dot(e02, e12) / sD;
+  const real cot0 = dot3(e01, e02) / sD;
+  const real cot1 = -dot3(e12, e01) / sD;
+  const real cot2 = dot3(e02, e12) / sD;
   // Edge (i, j) opposite corner k adds ½ cot_k (h_i - h_j) to i and its negative to j.
-  const real3 t0 = (real)(-0.5) * cot0 * d12;  // h1 - h2
-  const real3 t1 = (real)0.5 * cot1 * d02;     // h2 - h0
-  const real3 t2 = (real)(-0.5) * cot2 * d01;  // h0 - h1
+  const v3 t0 = scale((real)(-0.5) * cot0, d12);  // h1 - h2
+  const v3 t1 = scale((real)0.5 * cot1, d02);     // h2 - h0
+  const v3 t2 = scale((real)(-0.5) * cot2, d01);  // h0 - h1
   const size_t fs = (size_t)s * nF + f;
   area[fs] = (real)0.5 * sD;
   global real* out = corner_w + 9 * fs;
-  vstore3(t2 - t1, 0, out);
-  vstore3(t0 - t2, 1, out);
-  vstore3(t1 - t0, 2, out);
+  v3_store(sub(t2, t1), 0, out);
+  v3_store(sub(t0, t2), 1, out);
+  v3_store(sub(t1, t0), 2, out);
 }
 
 // Pass 2. Per vertex v and segment s: M = Σ A_f/3, z = (W h)_v;
@@ -70,6 +106,7 @@ kernel void h2_vertex_adjoint(global const int* inc_offset, global const int* in
                               global const real* corner_w, int nV, int nF, real a0, real a2,
                               global real* vert_energy, global real* vert_adj) {
   const int v = get_global_id(0), s = get_global_id(1);
+  if (v >= nV) return;
   const int begin = inc_offset[v], end = inc_offset[v + 1];
   const size_t vs = (size_t)s * nV + v;
   real M = 0;
@@ -255,6 +292,7 @@ kernel void h2_gather_path(global const int* inc_offset, global const int* inc_c
                            global const real* corner_grad, global const real* vert_adj, int nV,
                            int nF, int N, global real* grad) {
   const int v = get_global_id(0), i = get_global_id(1);
+  if (v >= nV) return;
   real3 g = (real3)(0, 0, 0), qb, hb;
   if (i >= 1) {
     gather_segment(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, v, i - 1, &qb, &hb);
@@ -272,6 +310,7 @@ kernel void h2_gather_segments(global const int* inc_offset, global const int* i
                                global const real* corner_grad, global const real* vert_adj,
                                int nV, int nF, global real* out) {
   const int v = get_global_id(0), s = get_global_id(1);
+  if (v >= nV) return;
   real3 qb, hb;
   gather_segment(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, v, s, &qb, &hb);
   global real* o = out + ((size_t)s * nV + v) * 6;
@@ -279,12 +318,14 @@ kernel void h2_gather_segments(global const int* inc_offset, global const int* i
   vstore3(hb, 1, o);
 }
 
-// out[s][b][col] = Σ_{r in block b} x[s][r][col], rows of block b summed in increasing order.
-kernel void h2_block_sums(global const real* x, int rows, int cols, int block, int nblocks,
-                          global real* out) {
+// out[s][b][col] = Σ_{r in block b} x[s][r][col] over the first `rows` rows of each segment
+// (segments `stride` rows apart), rows of block b summed in increasing order.
+kernel void h2_block_sums(global const real* x, int rows, int stride, int cols, int block,
+                          int nblocks, global real* out) {
   const int b = get_global_id(0), s = get_global_id(1);
+  if (b >= nblocks) return;
   const int r0 = b * block, r1 = min(rows, r0 + block);
-  global const real* xs = x + (size_t)s * rows * cols;
+  global const real* xs = x + (size_t)s * stride * cols;
   global real* o = out + ((size_t)s * nblocks + b) * cols;
   for (int col = 0; col < cols; ++col) {
     real acc = 0;

@@ -10,12 +10,18 @@
 #include <optional>
 #include <sstream>
 
+
 namespace baresa {
 namespace {
 
 constexpr int kBlock = 64;  // rows per partial energy sum on the device
 
 int blocks(int rows) { return (rows + kBlock - 1) / kBlock; }
+
+// One fixed work-group size (each new local size costs PoCL a compile); ranges are padded
+// to whole groups (the runtime's own choice for 26,756 faces is a group of 4).
+constexpr size_t kLocal = 64;
+size_t padded(size_t n) { return (n + kLocal - 1) / kLocal * kLocal; }
 
 void check_shape(const Vertices& X, Eigen::Index nV, const char* what) {
   if (X.rows() != nV)
@@ -50,6 +56,7 @@ struct ClState {
   bool fp64;
   size_t real_bytes;
   int nV, nF;
+  int nFp;  // faces padded to whole work-groups (the extra faces repeat face 0)
   cl::Kernel k_forward, k_vertex, k_backward, k_path, k_segments, k_sums;
   cl::Buffer faces, inc_offset, inc_corner;
   int capacity = 0;  // segments the per-segment buffers hold
@@ -72,16 +79,20 @@ struct ClState {
         real_bytes(use_fp64 ? sizeof(double) : sizeof(float)),
         nV(num_vertices),
         nF(static_cast<int>(F.rows())),
+        nFp(static_cast<int>(padded(F.rows()))),
         k_forward(program(c, use_fp64).kernel("h2_face_forward")),
         k_vertex(program(c, use_fp64).kernel("h2_vertex_adjoint")),
         k_backward(program(c, use_fp64).kernel("h2_face_backward")),
         k_path(program(c, use_fp64).kernel("h2_gather_path")),
         k_segments(program(c, use_fp64).kernel("h2_gather_segments")),
         k_sums(program(c, use_fp64).kernel("h2_block_sums")),
-        faces(c, sizeof(int) * 3 * F.rows(), CL_MEM_READ_ONLY),
+        faces(c, sizeof(int) * 3 * padded(F.rows()), CL_MEM_READ_ONLY),
         inc_offset(c, sizeof(int) * inc.offset.size(), CL_MEM_READ_ONLY),
         inc_corner(c, sizeof(int) * inc.corner.size(), CL_MEM_READ_ONLY) {
-    faces.write(F.data(), sizeof(int) * 3 * F.rows());
+    std::vector<int> fp(3 * static_cast<size_t>(nFp));
+    for (int f = 0; f < nFp; ++f)
+      for (int c = 0; c < 3; ++c) fp[3 * f + c] = F(f < nF ? f : 0, c);
+    faces.write(fp);
     inc_offset.write(inc.offset);
     inc_corner.write(inc.corner);
   }
@@ -89,7 +100,7 @@ struct ClState {
   void reserve(int S) {
     if (S <= capacity) return;
     const size_t r = real_bytes;
-    const size_t sv = static_cast<size_t>(S) * nV, sf = static_cast<size_t>(S) * nF;
+    const size_t sv = static_cast<size_t>(S) * nV, sf = static_cast<size_t>(S) * nFp;
     mid = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
     del = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
     if (!fp64) {  // low parts of the split fp32 inputs
@@ -137,18 +148,18 @@ struct ClState {
     const cl::Buffer& dlo = fp64 ? del : del_lo;
 
     const size_t gS = static_cast<size_t>(S);
-    k_forward.set_args(faces, mid, mlo, del, dlo, nV, nF, area, corner_w);
-    ctx.run(k_forward, {static_cast<size_t>(nF), gS});
+    k_forward.set_args(faces, mid, mlo, del, dlo, nV, nFp, area, corner_w);
+    ctx.run(k_forward, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
 
-    k_vertex.set_args(inc_offset, inc_corner, del, area, corner_w, nV, nF);
+    k_vertex.set_args(inc_offset, inc_corner, del, area, corner_w, nV, nFp);
     set_real<T>(k_vertex, 7, p.a0);
     set_real<T>(k_vertex, 8, p.a2);
     k_vertex.set_arg(9, vert_energy);
     k_vertex.set_arg(10, vert_adj);
-    ctx.run(k_vertex, {static_cast<size_t>(nV), gS});
+    ctx.run(k_vertex, {padded(nV), gS}, {kLocal, 1});
 
     const int want_grad = mode == Mode::Energy ? 0 : 1;
-    k_backward.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nF);
+    k_backward.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nFp);
     set_real<T>(k_backward, 8, p.a1);
     set_real<T>(k_backward, 9, p.b1);
     set_real<T>(k_backward, 10, p.c1);
@@ -156,23 +167,23 @@ struct ClState {
     k_backward.set_arg(12, want_grad);
     k_backward.set_arg(13, face_energy);
     k_backward.set_arg(14, corner_grad);
-    ctx.run(k_backward, {static_cast<size_t>(nF), gS});
+    ctx.run(k_backward, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
 
     const int fb = blocks(nF), vb = blocks(nV);
-    k_sums.set_args(face_energy, nF, 4, kBlock, fb, face_sums);
-    ctx.run(k_sums, {static_cast<size_t>(fb), gS});
-    k_sums.set_args(vert_energy, nV, 2, kBlock, vb, vert_sums);
-    ctx.run(k_sums, {static_cast<size_t>(vb), gS});
+    k_sums.set_args(face_energy, nF, nFp, 4, kBlock, fb, face_sums);
+    ctx.run(k_sums, {padded(fb), gS}, {kLocal, 1});
+    k_sums.set_args(vert_energy, nV, nV, 2, kBlock, vb, vert_sums);
+    ctx.run(k_sums, {padded(vb), gS}, {kLocal, 1});
 
     size_t out_count = 0;
     if (mode == Mode::PathGradient) {
       const int N = S + 1;
-      k_path.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, N, out);
-      ctx.run(k_path, {static_cast<size_t>(nV), static_cast<size_t>(N)});
+      k_path.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, N, out);
+      ctx.run(k_path, {padded(nV), static_cast<size_t>(N)}, {kLocal, 1});
       out_count = static_cast<size_t>(N) * nV * 3;
     } else if (mode == Mode::SegmentGradients) {
-      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nF, out);
-      ctx.run(k_segments, {static_cast<size_t>(nV), gS});
+      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, out);
+      ctx.run(k_segments, {padded(nV), gS}, {kLocal, 1});
       out_count = static_cast<size_t>(S) * nV * 6;
     }
 

@@ -1,0 +1,115 @@
+// baresa energy: the H2 path energy (MATH.md §3) of a path of meshes and its six terms.
+#include <baresa/cl/context.hpp>
+#include <baresa/h2_metric.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/progress.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+int run_energy(Args& args) {
+  const CommonOptions common = common_options(args);
+  const H2Parameters params = parse_h2_parameters(args.option("--params", "1,1000,100,1,1,1"));
+  const std::string backend = args.option("--backend", "opencl");
+  const std::string precision = args.option("--precision", "auto");
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() < 2) throw UsageError("expected at least two meshes MESH0 MESH1 (see --help)");
+  if (backend != "opencl" && backend != "reference")
+    throw UsageError("--backend: expected opencl or reference, got '" + backend + "'");
+  if (precision != "auto" && precision != "fp32" && precision != "fp64")
+    throw UsageError("--precision: expected auto, fp32 or fp64, got '" + precision + "'");
+
+  // The first mesh with faces gives the connectivity; NPY vertex arrays borrow it.
+  std::vector<Mesh> meshes;
+  for (const auto& f : files) meshes.push_back(read_mesh(f));
+  size_t first = 0;
+  while (first < meshes.size() && meshes[first].F.rows() == 0) ++first;
+  if (first == meshes.size())
+    throw InputError(files[0] + ": no mesh of the path has faces (NPY arrays need an OBJ/PLY)");
+  const Mesh& ref = meshes[first];
+  std::vector<Vertices> path;
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const Mesh& m = meshes[i];
+    if (m.V.rows() != ref.V.rows())
+      throw InputError(files[i] + ": has " + std::to_string(m.V.rows()) + " vertices, " +
+                       files[first] + " has " + std::to_string(ref.V.rows()) +
+                       " (all meshes of a path need one connectivity)");
+    if (m.F.rows() != 0 && m.F != ref.F)
+      throw InputError(files[i] + ": its faces differ from those of " + files[first] +
+                       " (all meshes of a path need one connectivity)");
+    path.push_back(m.V);
+  }
+
+  ComputeOptions compute;
+  compute.device = common.device;
+  if (backend == "reference") {
+    compute.backend = Backend::Reference;
+    compute.precision = Precision::Float64;
+  } else {
+    compute.backend = Backend::OpenCL;
+    const bool fp64 =
+        precision == "fp64" || (precision == "auto" && cl::Context::get(common.device).device().fp64);
+    compute.precision = fp64 ? Precision::Float64 : Precision::Float32;
+  }
+  const H2Metric metric(ref.F, ref.V.rows(), params, compute);
+  progress("energy of a " + std::to_string(path.size()) + "-point path on " +
+           metric.device_description());
+  const auto t0 = std::chrono::steady_clock::now();
+  H2Terms t;
+  const double energy = metric.path_energy(path, nullptr, &t);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (common.json) {
+    nlohmann::json j = {{"energy", energy},
+                        {"terms",
+                         {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1},
+                          {"a2", t.a2}}},
+                        {"N", path.size()},
+                        {"params",
+                         {params.a0, params.a1, params.b1, params.c1, params.d1, params.a2}},
+                        {"device", metric.device_description()},
+                        {"seconds", seconds}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("path energy        %.10g   (N = %zu, %s, %.3f s)\n", energy, path.size(),
+              metric.device_description().c_str(), seconds);
+  std::printf("params             a0 %g  a1 %g  b1 %g  c1 %g  d1 %g  a2 %g\n", params.a0,
+              params.a1, params.b1, params.c1, params.d1, params.a2);
+  std::printf("  a0 (L2)          %.6g\n", t.a0);
+  std::printf("  a1 (shear)       %.6g\n", t.a1);
+  std::printf("  b1 (stretch)     %.6g\n", t.b1);
+  std::printf("  c1 (bending)     %.6g\n", t.c1);
+  std::printf("  d1 (rotation)    %.6g\n", t.d1);
+  std::printf("  a2 (Laplacian)   %.6g\n", t.a2);
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"energy", "H2 path energy of a path of meshes and its six terms",
+     "usage: baresa energy MESH0 MESH1 [MESH2 ...] [--params a0,a1,b1,c1,d1,a2]\n"
+     "                     [--backend opencl|reference] [--precision auto|fp32|fp64]\n"
+     "                     [--device SPEC] [--json] [--quiet]\n\n"
+     "Prints the discrete path energy E = (N-1) sum_i G_{m_i}(q_{i+1}-q_i, q_{i+1}-q_i) of the\n"
+     "split H2 metric (MATH.md §2-3; midpoints m_i, lumped masses, cotangent Laplacian) of the\n"
+     "path q_0 .. q_{N-1} given by the meshes, and its six terms, each multiplied by its\n"
+     "coefficient (they sum to E). All meshes must share one connectivity (same vertex count and\n"
+     "faces), else exit 2. An .npy vertex array (n x 3) may stand for a path point; it takes\n"
+     "the faces of the first OBJ/PLY.\n\n"
+     "  --params LIST     a0,a1,b1,c1,d1,a2 (default 1,1000,100,1,1,1, the paper's body setting)\n"
+     "  --backend B       opencl (default) or reference (plain C++ double precision)\n"
+     "  --precision P     auto (fp64 if the device has it, default), fp32 or fp64\n"
+     "  --json            {\"energy\", \"terms\": {\"a0\",\"a1\",\"b1\",\"c1\",\"d1\",\"a2\"}, \"N\",\n"
+     "                    \"params\", \"device\", \"seconds\"}; seconds: the energy evaluation\n",
+     run_energy});
+
+}  // namespace
+}  // namespace baresa::cli
