@@ -1,0 +1,365 @@
+// baresa synth sequences | identities | scans: synthetic bodies with known ground truth.
+#include <baresa/atomic_file.hpp>
+#include <baresa/deterministic_random.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <baresa/progress.hpp>
+#include <baresa/scan.hpp>
+#include <baresa/synth/body_source.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using synth::BodySource;
+
+struct Output {
+  std::string dir;
+  std::string format;  // "ply" | "obj"
+  json files = json::array();
+
+  std::string mesh(const std::string& rel, const Mesh& m) {
+    write(rel + "." + format, [&](const std::string& p) { write_mesh(p, m); });
+    return rel + "." + format;
+  }
+  std::string npy(const std::string& rel, const NpyArray& a) {
+    write(rel, [&](const std::string& p) { write_npy(p, a); });
+    return rel;
+  }
+  std::string text(const std::string& rel, const std::string& content) {
+    write(rel, [&](const std::string& p) { write_file_atomically(p, content); });
+    return rel;
+  }
+  template <class F>
+  void write(const std::string& rel, F&& fn) {
+    const fs::path p = fs::path(dir) / rel;
+    fs::create_directories(p.parent_path());
+    fn(p.string());
+    files.push_back(rel);
+  }
+};
+
+NpyArray array_of(const std::vector<std::int64_t>& shape, std::vector<double> data) {
+  NpyArray a;
+  a.shape = shape;
+  a.type = NpyType::Float64;
+  a.data = std::move(data);
+  return a;
+}
+
+std::vector<double> flat(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>& m) {
+  return std::vector<double>(m.data(), m.data() + m.size());
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+struct Common {
+  CommonOptions common;
+  std::string body;
+  bool lowres = false;
+  int resolution = 2500;
+  std::uint64_t seed = 0;
+  std::string out;
+  std::string format;
+};
+
+Common parse_common(Args& args) {
+  Common c;
+  c.common = common_options(args);
+  c.body = args.option("--body", "mannequin");
+  c.lowres = args.flag("--lowres");
+  c.resolution = static_cast<int>(args.integer("--resolution", 2500));
+  const long long seed = args.integer("--seed", 0);
+  if (seed < 0) throw UsageError("--seed must be >= 0");
+  c.seed = static_cast<std::uint64_t>(seed);
+  c.out = args.required("--out");
+  c.format = args.option("--format", "ply");
+  if (c.format != "ply" && c.format != "obj") throw UsageError("--format must be ply or obj, got '" + c.format + "'");
+  return c;
+}
+
+BodySource open(const Common& c) {
+  progress("synth: opening body " + c.body + (c.body == "mannequin" ? " (" + std::to_string(c.resolution) + " vertices)" : ""));
+  BodySource b = synth::open_body(c.body, c.lowres, c.resolution);
+  progress("synth: " + b.model.name + ": " + std::to_string(b.model.output_faces().maxCoeff() + 1) + " output vertices, " +
+           std::to_string(b.model.num_joints()) + " joints, " + std::to_string(b.model.num_shapes()) + " shape parameters");
+  return b;
+}
+
+json body_json(const Common& c, const BodySource& b) {
+  return {{"body", c.body},
+          {"model", b.model.name},
+          {"lowres", c.lowres},
+          {"resolution", b.mannequin ? json(c.resolution) : json(nullptr)},
+          {"vertices", b.model.output_faces().maxCoeff() + 1},
+          {"faces", b.model.output_faces().rows()},
+          {"shape_names", b.model.shape_names},
+          {"joint_names", b.model.skeleton.names},
+          {"joint_parents", b.model.skeleton.parents}};
+}
+
+std::vector<std::string> motion_list(const std::string& arg, const BodySource& b) {
+  if (arg.empty() || arg == "all") return b.motion_names();
+  auto list = split(arg);
+  if (list.empty()) throw UsageError("--motions: empty list");
+  return list;
+}
+
+json coeffs_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
+
+// Writes the manifest (listing itself last) and prints the summary.
+int finish(const Common& c, Output& out, json manifest, json summary) {
+  out.files.push_back("manifest.json");
+  manifest["files"] = out.files;
+  write_file_atomically((fs::path(c.out) / "manifest.json").string(), manifest.dump(1) + "\n");
+  summary["out"] = c.out;
+  summary["manifest"] = (fs::path(c.out) / "manifest.json").string();
+  summary["files"] = out.files.size();
+  if (c.common.json) std::cout << summary.dump(2) << "\n";
+  else std::printf("wrote %zu files to %s (manifest.json lists them)\n", out.files.size(), c.out.c_str());
+  return 0;
+}
+
+int run_sequences(Args& args, Common c) {
+  const int identities = static_cast<int>(args.integer("--identities", 1));
+  const std::string motions_arg = args.option("--motions", "all");
+  const double fps = args.number("--fps", 60.0);
+  const int frames = static_cast<int>(args.integer("--frames", 0));
+  args.finish();
+  if (identities < 1) throw UsageError("--identities must be >= 1");
+  if (!(fps > 0)) throw UsageError("--fps must be positive");
+  if (frames < 0) throw UsageError("--frames must be >= 0");
+  const BodySource b = open(c);
+  const auto motions = motion_list(motions_arg, b);
+  for (const auto& m : motions) b.motion(m, fps, 1);  // validate names before writing anything
+  Output out{c.out, c.format};
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(b.model.num_shapes());
+  json manifest = {{"command", "sequences"}, {"seed", c.seed}, {"fps", fps}, {"format", c.format}};
+  manifest.update(body_json(c, b));
+  manifest["template"] = out.mesh("template", b.model.output_mesh(b.model.rest.V));
+  synth::JointArray J0 = b.model.shaped_joints(zero);
+  manifest["template_joints"] = out.npy("template_joints.npy", array_of({J0.rows(), 3}, flat(J0)));
+
+  DeterministicRandom rng(c.seed);
+  std::vector<Eigen::VectorXd> shapes;
+  for (int i = 0; i < identities; ++i) shapes.push_back(synth::sample_shape(rng, b.model.num_shapes()));
+  std::vector<double> all;
+  for (const auto& s : shapes) all.insert(all.end(), s.data(), s.data() + s.size());
+  manifest["shapes"] = out.npy("shapes.npy", array_of({identities, b.model.num_shapes()}, all));
+
+  std::vector<synth::Motion> loaded;
+  for (const auto& m : motions) loaded.push_back(b.motion(m, fps, frames));
+  long long meshes = 0;
+  json ids = json::array();
+  for (int i = 0; i < identities; ++i) {
+    char id[32];
+    std::snprintf(id, sizeof id, "id%03d", i);
+    json ident = {{"index", i}, {"name", id}, {"shape_coefficients", coeffs_json(shapes[i])}};
+    json seqs = json::array();
+    for (const auto& mo : loaded) {
+      progress("synth: " + std::string(id) + " " + mo.name + " (" + std::to_string(mo.num_frames()) + " frames)");
+      const std::string dir = std::string(id) + "/" + mo.name;
+      json files = json::array();
+      const int nJ = b.model.num_joints();
+      std::vector<double> rot, root, joints;
+      for (int f = 0; f < mo.num_frames(); ++f) {
+        const synth::PosedBody pb = synth::pose_body(b.model, shapes[i], mo.frames[f]);
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%04d", f);
+        files.push_back(out.mesh(dir + name, pb.mesh));
+        const auto& p = mo.frames[f];
+        rot.insert(rot.end(), p.rotations.data(), p.rotations.data() + p.rotations.size());
+        root.insert(root.end(), p.translation.data(), p.translation.data() + 3);
+        joints.insert(joints.end(), pb.joints.data(), pb.joints.data() + pb.joints.size());
+        ++meshes;
+      }
+      const std::int64_t n = mo.num_frames();
+      json seq = {{"motion", mo.name}, {"fps", mo.fps}, {"frames", n}, {"meshes", files}};
+      seq["rotations"] = out.npy(dir + "/rotations.npy", array_of({n, nJ, 3}, rot));
+      seq["root_translation"] = out.npy(dir + "/root.npy", array_of({n, 3}, root));
+      seq["joints"] = out.npy(dir + "/joints.npy", array_of({n, nJ, 3}, joints));
+      seqs.push_back(seq);
+    }
+    ident["sequences"] = seqs;
+    ids.push_back(ident);
+  }
+  manifest["identities"] = ids;
+  return finish(c, out, manifest, {{"command", "sequences"}, {"identities", identities}, {"motions", motions}, {"meshes", meshes}});
+}
+
+// "NAME" or "NAME:FRAME"; "rest" = all rotations zero.
+synth::Pose named_pose(const BodySource& b, const std::string& spec, std::string& motion, int& frame) {
+  motion = spec, frame = 0;
+  const auto colon = spec.find(':');
+  if (colon != std::string::npos) {
+    motion = spec.substr(0, colon);
+    frame = static_cast<int>(parse_integer(spec.substr(colon + 1), "--pose frame"));
+  }
+  if (motion == "rest") return synth::rest_pose(b.model.num_joints());
+  const synth::Motion mo = b.motion(motion, 60.0);
+  if (frame < 0 || frame >= mo.num_frames())
+    throw UsageError("--pose " + spec + ": frame out of range (the motion has " + std::to_string(mo.num_frames()) + " frames)");
+  return mo.frames[frame];
+}
+
+int run_identities(Args& args, Common c) {
+  const int count = static_cast<int>(args.integer("--count", 1));
+  const std::string pose_spec = args.option("--pose", "rest");
+  args.finish();
+  if (count < 1) throw UsageError("--count must be >= 1");
+  const BodySource b = open(c);
+  std::string motion;
+  int frame = 0;
+  const synth::Pose pose = named_pose(b, pose_spec, motion, frame);
+  Output out{c.out, c.format};
+  json manifest = {{"command", "identities"}, {"seed", c.seed}, {"format", c.format}, {"pose", {{"motion", motion}, {"frame", frame}}}};
+  manifest.update(body_json(c, b));
+  const int nJ = b.model.num_joints();
+  manifest["pose"]["rotations"] = out.npy("pose_rotations.npy", array_of({nJ, 3}, flat(pose.rotations)));
+  manifest["pose"]["root_translation"] = out.npy("pose_root.npy", array_of({3}, {pose.translation.x(), pose.translation.y(), pose.translation.z()}));
+  DeterministicRandom rng(c.seed);
+  std::vector<double> all, joints;
+  json ids = json::array();
+  for (int i = 0; i < count; ++i) {
+    const Eigen::VectorXd s = synth::sample_shape(rng, b.model.num_shapes());
+    const synth::PosedBody pb = synth::pose_body(b.model, s, pose);
+    char name[32];
+    std::snprintf(name, sizeof name, "identity_%03d", i);
+    ids.push_back({{"index", i}, {"mesh", out.mesh(name, pb.mesh)}, {"shape_coefficients", coeffs_json(s)}});
+    all.insert(all.end(), s.data(), s.data() + s.size());
+    joints.insert(joints.end(), pb.joints.data(), pb.joints.data() + pb.joints.size());
+    progress("synth: identity " + std::to_string(i + 1) + "/" + std::to_string(count));
+  }
+  manifest["shapes"] = out.npy("shapes.npy", array_of({count, b.model.num_shapes()}, all));
+  manifest["joints"] = out.npy("joints.npy", array_of({count, nJ, 3}, joints));
+  manifest["identities"] = ids;
+  return finish(c, out, manifest, {{"command", "identities"}, {"count", count}});
+}
+
+int run_scans(Args& args, Common c) {
+  const int count = static_cast<int>(args.integer("--count", 1));
+  const double noise_mm = args.number("--noise", 0.0);
+  const int holes = static_cast<int>(args.integer("--holes", 0));
+  const bool partial = args.flag("--partial");
+  const double voxel = args.number("--voxel", 0.01);
+  const double hole_radius = args.number("--hole-radius", 0.05);
+  const int cameras = static_cast<int>(args.integer("--cameras", 4));
+  const std::string motions_arg = args.option("--motions", "all");
+  args.finish();
+  if (count < 1) throw UsageError("--count must be >= 1");
+  if (noise_mm < 0 || holes < 0 || !(voxel > 0) || cameras < 1) throw UsageError("--noise, --holes >= 0, --voxel > 0, --cameras >= 1");
+  const BodySource b = open(c);
+  const auto motions = motion_list(motions_arg, b);
+  std::vector<synth::Motion> loaded;
+  for (const auto& m : motions) loaded.push_back(b.motion(m, 60.0));
+  Output out{c.out, c.format};
+  json manifest = {{"command", "scans"}, {"seed", c.seed}, {"format", c.format},
+                   {"scan_options", {{"noise_mm", noise_mm}, {"holes", holes}, {"hole_radius", hole_radius}, {"partial", partial},
+                                     {"cameras", cameras}, {"voxel", voxel}}}};
+  manifest.update(body_json(c, b));
+  DeterministicRandom rng(c.seed);
+  const int nJ = b.model.num_joints();
+  json scans = json::array();
+  for (int i = 0; i < count; ++i) {
+    const Eigen::VectorXd s = synth::sample_shape(rng, b.model.num_shapes());
+    const synth::Motion& mo = loaded[rng.below(loaded.size())];
+    const int frame = static_cast<int>(rng.below(static_cast<std::uint64_t>(mo.num_frames())));
+    const std::uint64_t scan_seed = c.seed * 1000003ULL + static_cast<std::uint64_t>(i) + 1;
+    const synth::PosedBody pb = synth::pose_body(b.model, s, mo.frames[frame]);
+    ScanOptions so;
+    so.voxel = voxel;
+    so.noise = noise_mm / 1000.0;
+    so.holes = holes;
+    so.hole_radius = hole_radius;
+    so.partial = partial;
+    so.cameras = cameras;
+    so.seed = scan_seed;
+    const ScanResult sr = simulate_scan_detailed(pb.mesh, so);
+    char name[32];
+    std::snprintf(name, sizeof name, "scan_%03d", i);
+    const std::string base(name);
+    json e = {{"index", i}, {"motion", mo.name}, {"frame", frame}, {"scan_seed", scan_seed},
+              {"shape_coefficients", coeffs_json(s)}, {"scan_vertices", sr.mesh.V.rows()}, {"scan_faces", sr.mesh.F.rows()},
+              {"holes_cut", sr.holes_cut}};
+    e["scan"] = out.mesh(base, sr.mesh);
+    e["registration"] = out.mesh(base + "_registration", pb.mesh);
+    std::vector<double> sf(sr.source_face.data(), sr.source_face.data() + sr.source_face.size());
+    NpyArray sfa = array_of({sr.source_face.size()}, sf);
+    sfa.type = NpyType::Int32;
+    e["source_face"] = out.npy(base + "_source_face.npy", sfa);
+    e["source_barycentric"] = out.npy(base + "_source_barycentric.npy",
+                                      array_of({sr.source_barycentric.rows(), 3}, flat(sr.source_barycentric)));
+    e["noise_offset"] = out.npy(base + "_noise_offset.npy",
+                                array_of({sr.noise_offset.size()}, std::vector<double>(sr.noise_offset.data(), sr.noise_offset.data() + sr.noise_offset.size())));
+    e["rotations"] = out.npy(base + "_rotations.npy", array_of({nJ, 3}, flat(mo.frames[frame].rotations)));
+    const auto& t = mo.frames[frame].translation;
+    e["root_translation"] = out.npy(base + "_root.npy", array_of({3}, {t.x(), t.y(), t.z()}));
+    e["joints"] = out.npy(base + "_joints.npy", array_of({nJ, 3}, flat(pb.joints)));
+    scans.push_back(e);
+    progress("synth: scan " + std::to_string(i + 1) + "/" + std::to_string(count) + ": " + mo.name + " frame " +
+             std::to_string(frame) + ", " + std::to_string(sr.mesh.V.rows()) + " vertices");
+  }
+  manifest["scans"] = scans;
+  return finish(c, out, manifest, {{"command", "scans"}, {"count", count}});
+}
+
+int run_synth(Args& args) {
+  // The verb is a bare word among the arguments.
+  std::string verb;
+  for (const char* v : {"sequences", "identities", "scans"})
+    if (args.flag(v)) {
+      if (!verb.empty()) throw UsageError("synth: give one of sequences, identities, scans");
+      verb = v;
+    }
+  if (verb.empty()) throw UsageError("synth: expected sequences, identities or scans (see --help)");
+  const Common c = parse_common(args);
+  fs::create_directories(c.out);
+  if (verb == "sequences") return run_sequences(args, c);
+  if (verb == "identities") return run_identities(args, c);
+  return run_scans(args, c);
+}
+
+const CommandRegistration reg(
+    {"synth", "synthetic bodies with ground truth: motion sequences, identities, scans",
+     "usage: baresa synth sequences  [BODY] --identities K [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
+     "       baresa synth identities [BODY] --count K [--pose NAME[:FRAME]|rest] --out DIR\n"
+     "       baresa synth scans      [BODY] --count K [--noise MM] [--holes H] [--partial] --out DIR\n"
+     "BODY:  --body mannequin|DIR [--resolution R] [--lowres]\n"
+     "common: [--seed S] [--format ply|obj] [--json] [--quiet]\n\n"
+     "--body mannequin (default) is the built-in procedural body (--resolution R vertices,\n"
+     "default 2500; 12 shape parameters, 19 joints, motions jumping_jacks punching knees\n"
+     "running_on_spot shake_arms chicken_wings one_leg_jump hips). --body DIR reads a\n"
+     "MakeHuman-format directory such as ../shared/data/makehuman (16 shape modes, 31 joints,\n"
+     "its shipped motions); --lowres produces meshes on template_low's connectivity.\n\n"
+     "Identities draw shape coefficients c_k ~ N(0, 1) clamped to [-2.5, 2.5] from\n"
+     "std::mt19937_64(seed) with a Box-Muller transform: a seed reproduces every file bit for bit.\n\n"
+     "sequences: every identity performs every motion (at --fps, default 60; --frames N caps\n"
+     "  or sets the length); writes idNNN/MOTION/frame_FFFF.ply and rotations.npy (frames, J, 3\n"
+     "  axis-angle), root.npy (frames, 3), joints.npy (posed joints), template.ply, shapes.npy.\n"
+     "identities: K identities in one pose (a motion frame NAME:FRAME, or rest = the A-pose).\n"
+     "scans: K shaped bodies in random frames of --motions (default all), each re-meshed by the\n"
+     "  scan simulator (--voxel M, default 0.01), with Gaussian noise along normals (--noise MM),\n"
+     "  H holes (--holes, --hole-radius M) and optionally only what --cameras C (default 4) see\n"
+     "  (--partial); stored with its ground-truth registration (template connectivity) and the\n"
+     "  source face and barycentrics of every scan vertex on it.\n\n"
+     "manifest.json lists every file written, the shape coefficients and the motions.\n"
+     "Output is written atomically; --json prints a summary on stdout, progress goes to stderr.\n",
+     run_synth});
+
+}  // namespace
+}  // namespace baresa::cli
