@@ -1,0 +1,375 @@
+#include <algorithm>
+#include <array>
+#include <baresa/error.hpp>
+#include <baresa/remesh.hpp>
+#include <baresa/surface_bvh.hpp>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+
+namespace baresa {
+
+namespace {
+
+// Sign of the canonical 2-D orientation of p against the edge between vertices i and j of
+// the projected triangle, oriented i -> j. The value is computed from the lower-indexed
+// vertex so the two faces sharing an edge see exactly opposite values; an exact zero is
+// resolved by perturbing p by (eps, eps^2) (simulation of simplicity), the same way for
+// both faces, so a ray through an edge or vertex is counted exactly once.
+struct Orient {
+  double value;  // signed doubled area for i -> j
+  int sign;      // -1, 0 (degenerate edge), +1 after perturbation
+};
+
+Orient orient(int i, int j, const Eigen::Vector2d& Pi, const Eigen::Vector2d& Pj,
+              const Eigen::Vector2d& p) {
+  const bool flip = i > j;
+  const Eigen::Vector2d& a = flip ? Pj : Pi;
+  const Eigen::Vector2d& b = flip ? Pi : Pj;
+  const Eigen::Vector2d d = b - a;
+  const double e = d.x() * (p.y() - a.y()) - d.y() * (p.x() - a.x());
+  int s;
+  if (e > 0)
+    s = 1;
+  else if (e < 0)
+    s = -1;
+  else if (d.y() != 0)
+    s = d.y() < 0 ? 1 : -1;  // e(p + delta) = -d.y eps + d.x eps^2
+  else
+    s = d.x() > 0 ? 1 : (d.x() < 0 ? -1 : 0);
+  return flip ? Orient{-e, -s} : Orient{e, s};
+}
+
+struct Crossing {
+  std::int64_t column;
+  double t;  // coordinate along the ray axis
+  int sign;  // +1 where the surface normal points along +axis (the ray leaves), -1 enters
+  bool operator<(const Crossing& o) const {
+    if (column != o.column) return column < o.column;
+    if (t != o.t) return t < o.t;
+    return sign < o.sign;
+  }
+};
+
+}  // namespace
+
+std::vector<unsigned char> inside_grid(const Mesh& surface, const Eigen::Vector3d& origin,
+                                       double h, const Eigen::Vector3i& n) {
+  const std::int64_t total = static_cast<std::int64_t>(n.x()) * n.y() * n.z();
+  std::vector<unsigned char> votes(total, 0);
+  auto index = [&](const std::array<int, 3>& c) {
+    return c[0] + static_cast<std::int64_t>(n.x()) * (c[1] + static_cast<std::int64_t>(n.y()) * c[2]);
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;  // (u, v, axis) is right-handed
+    std::vector<Crossing> crossings;
+    for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+      const int ids[3] = {surface.F(f, 0), surface.F(f, 1), surface.F(f, 2)};
+      Eigen::Vector2d P[3];
+      double depth[3];
+      double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+      for (int k = 0; k < 3; ++k) {
+        P[k] = Eigen::Vector2d(surface.V(ids[k], u), surface.V(ids[k], v));
+        depth[k] = surface.V(ids[k], axis);
+        umin = std::min(umin, P[k].x());
+        umax = std::max(umax, P[k].x());
+        vmin = std::min(vmin, P[k].y());
+        vmax = std::max(vmax, P[k].y());
+      }
+      const int iu0 = std::max(0, static_cast<int>(std::ceil((umin - origin[u]) / h)));
+      const int iu1 = std::min(n[u] - 1, static_cast<int>(std::floor((umax - origin[u]) / h)));
+      const int iv0 = std::max(0, static_cast<int>(std::ceil((vmin - origin[v]) / h)));
+      const int iv1 = std::min(n[v] - 1, static_cast<int>(std::floor((vmax - origin[v]) / h)));
+      for (int iv = iv0; iv <= iv1; ++iv)
+        for (int iu = iu0; iu <= iu1; ++iu) {
+          const Eigen::Vector2d p(origin[u] + iu * h, origin[v] + iv * h);
+          const Orient ea = orient(ids[1], ids[2], P[1], P[2], p);  // opposite vertex 0
+          const Orient eb = orient(ids[2], ids[0], P[2], P[0], p);  // opposite vertex 1
+          const Orient ec = orient(ids[0], ids[1], P[0], P[1], p);  // opposite vertex 2
+          if (ea.sign == 0 || ea.sign != eb.sign || eb.sign != ec.sign) continue;
+          const double sum = ea.value + eb.value + ec.value;
+          double t;
+          if (sum != 0)
+            t = (ea.value * depth[0] + eb.value * depth[1] + ec.value * depth[2]) / sum;
+          else
+            t = (depth[0] + depth[1] + depth[2]) / 3;
+          crossings.push_back({iu + static_cast<std::int64_t>(n[u]) * iv, t, ea.sign});
+        }
+    }
+    std::sort(crossings.begin(), crossings.end());
+    // Sweep each column from the far end: the winding number of a grid point is the sum of
+    // the signs of the crossings beyond it along +axis.
+    size_t c = 0;
+    while (c < crossings.size()) {
+      size_t e = c;
+      while (e < crossings.size() && crossings[e].column == crossings[c].column) ++e;
+      const int iu = static_cast<int>(crossings[c].column % n[u]);
+      const int iv = static_cast<int>(crossings[c].column / n[u]);
+      int winding = 0;
+      size_t next = e;  // crossings [next, e) are beyond the current point
+      for (int k = n[axis] - 1; k >= 0; --k) {
+        const double x = origin[axis] + k * h;
+        while (next > c && crossings[next - 1].t > x) winding += crossings[--next].sign;
+        if (winding >= 1) {
+          std::array<int, 3> g;
+          g[axis] = k;
+          g[u] = iu;
+          g[v] = iv;
+          ++votes[index(g)];
+        }
+      }
+      c = e;
+    }
+  }
+  for (auto& vote : votes) vote = vote >= 2 ? 1 : 0;
+  return votes;
+}
+
+namespace {
+
+using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+Eigen::Vector3d face_normal(const RowMatrix3& V, const Faces& F, Eigen::Index f) {
+  const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+  return (b - a).cross(c - a);
+}
+
+// Moves vertices towards `target`, but no face may flip or collapse relative to its state
+// at `current`: the vertices of a face that would are moved only half as far (repeatedly,
+// down to not at all). Returns the new positions.
+RowMatrix3 guarded_move(const RowMatrix3& current, const RowMatrix3& target, const Faces& F) {
+  std::vector<double> alpha(current.rows(), 1.0);
+  RowMatrix3 next = target;
+  std::vector<Eigen::Vector3d> before(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) before[f] = face_normal(current, F, f);
+  for (int round = 0; round < 60; ++round) {
+    bool any = false;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d after = face_normal(next, F, f);
+      const double nb = before[f].norm(), na = after.norm();
+      // Bad: normal turned by more than 60 degrees, or area shrank below 1 % of before.
+      if (after.dot(before[f]) > 0.5 * na * nb && na > 0.01 * nb) continue;
+      for (int j = 0; j < 3; ++j) {
+        const int v = F(f, j);
+        if (alpha[v] == 0.0) continue;
+        alpha[v] = alpha[v] > 0.2 ? 0.5 * alpha[v] : 0.0;
+        next.row(v) = current.row(v) + alpha[v] * (target.row(v) - current.row(v));
+        any = true;
+      }
+    }
+    if (!any) break;
+  }
+  return next;
+}
+
+}  // namespace
+
+RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions& opts) {
+  validate(surface, "remesh_isosurface");
+  const double h = opts.voxel;
+  if (!(h > 0) || !std::isfinite(h))
+    throw InputError("remesh_isosurface: voxel must be a positive number of metres");
+  if (opts.relax_iterations < 0) throw InputError("remesh_isosurface: negative relax_iterations");
+  const Eigen::Vector3d lo = surface.V.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = surface.V.colwise().maxCoeff().transpose();
+  // Two empty layers around the surface; the fractional shift keeps grid points off the
+  // coordinates of axis-aligned input (exact hits are handled anyway, but rarer is cheaper).
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant((2.0 + 0.3819660112501051) * h);
+  Eigen::Vector3i n;
+  for (int a = 0; a < 3; ++a) {
+    const double cells = std::ceil((hi[a] + 2.0 * h - origin[a]) / h);
+    if (cells > 1e6) throw InputError("remesh_isosurface: voxel is too small for the mesh");
+    n[a] = static_cast<int>(cells) + 1;
+  }
+  const long long total = static_cast<long long>(n.x()) * n.y() * n.z();
+  if (total > opts.max_grid_points)
+    throw InputError("remesh_isosurface: a voxel of " + std::to_string(h) + " m needs " +
+                     std::to_string(total) + " grid points (limit " +
+                     std::to_string(opts.max_grid_points) + ")");
+  auto idx = [&](int i, int j, int k) {
+    return i + static_cast<std::int64_t>(n.x()) * (j + static_cast<std::int64_t>(n.y()) * k);
+  };
+  auto position = [&](std::int64_t id) {
+    const int i = static_cast<int>(id % n.x());
+    const int j = static_cast<int>((id / n.x()) % n.y());
+    const int k = static_cast<int>(id / (static_cast<std::int64_t>(n.x()) * n.y()));
+    return Eigen::Vector3d(origin.x() + i * h, origin.y() + j * h, origin.z() + k * h);
+  };
+
+  const std::vector<unsigned char> inside = inside_grid(surface, origin, h, n);
+
+  // The 7 edge directions of the Kuhn tetrahedra (bit 0 = +x, bit 1 = +y, bit 2 = +z).
+  auto step = [&](int dir) {
+    return static_cast<std::int64_t>(dir & 1) + ((dir >> 1) & 1) * static_cast<std::int64_t>(n.x()) +
+           ((dir >> 2) & 1) * static_cast<std::int64_t>(n.x()) * n.y();
+  };
+  // Signed distance (negative inside) at the endpoints of every edge that changes sign.
+  std::vector<unsigned char> needed(total, 0);
+  for (int k = 0; k + 1 < n.z(); ++k)
+    for (int j = 0; j + 1 < n.y(); ++j)
+      for (int i = 0; i + 1 < n.x(); ++i) {
+        const std::int64_t p = idx(i, j, k);
+        for (int dir = 1; dir < 8; ++dir) {
+          const std::int64_t q = p + step(dir);
+          if (inside[p] != inside[q]) needed[p] = needed[q] = 1;
+        }
+      }
+  std::vector<std::int64_t> needed_ids;
+  for (std::int64_t p = 0; p < total; ++p)
+    if (needed[p]) needed_ids.push_back(p);
+  if (needed_ids.empty())
+    throw InputError("remesh_isosurface: the surface encloses no grid point at a voxel of " +
+                     std::to_string(h) + " m (open, inside-out or too thin)");
+  const SurfaceBVH bvh(surface);
+  std::unordered_map<std::int64_t, double> value;
+  value.reserve(needed_ids.size() * 2);
+  std::vector<double> needed_value(needed_ids.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t s = 0; s < static_cast<std::int64_t>(needed_ids.size()); ++s) {
+    const double d = std::sqrt(bvh.closest(position(needed_ids[s])).distance2);
+    const double m = std::max(d, 1e-9 * h);  // never exactly zero: no vertex on a grid point
+    needed_value[s] = inside[needed_ids[s]] ? -m : m;
+  }
+  for (size_t s = 0; s < needed_ids.size(); ++s) value.emplace(needed_ids[s], needed_value[s]);
+
+  // Marching tetrahedra. Output vertices live on grid edges (base point, direction) and are
+  // shared by every tetrahedron using that edge, so the surface is welded.
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<std::array<int, 3>> tris;
+  std::unordered_map<std::int64_t, int> edge_vertex;
+  edge_vertex.reserve(needed_ids.size() * 2);
+  auto vertex_on = [&](std::int64_t p, int from_mask, int to_mask) {
+    // from_mask is a subset of to_mask (the Kuhn path is monotone).
+    const std::int64_t a = p + step(from_mask);
+    const int dir = to_mask & ~from_mask;
+    const std::int64_t key = a * 8 + dir;
+    auto it = edge_vertex.find(key);
+    if (it != edge_vertex.end()) return it->second;
+    const std::int64_t b = a + step(dir);
+    const double fa = value.at(a), fb = value.at(b);
+    const double t = std::clamp(fa / (fa - fb), 1e-3, 1.0 - 1e-3);
+    verts.push_back(position(a) + t * (position(b) - position(a)));
+    const int id = static_cast<int>(verts.size()) - 1;
+    edge_vertex.emplace(key, id);
+    return id;
+  };
+  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k + 1 < n.z(); ++k)
+    for (int j = 0; j + 1 < n.y(); ++j)
+      for (int i = 0; i + 1 < n.x(); ++i) {
+        const std::int64_t p = idx(i, j, k);
+        int count = 0;
+        for (int c = 0; c < 8; ++c) count += inside[p + step(c)];
+        if (count == 0 || count == 8) continue;
+        for (const auto& perm : perms) {
+          const int mask[4] = {0, 1 << perm[0], (1 << perm[0]) | (1 << perm[1]), 7};
+          bool in[4];
+          int n_in = 0;
+          for (int c = 0; c < 4; ++c) n_in += (in[c] = inside[p + step(mask[c])] != 0);
+          if (n_in == 0 || n_in == 4) continue;
+          // Vertex towards which the normal must point: from inside corners to outside ones.
+          Eigen::Vector3d cin = Eigen::Vector3d::Zero(), cout = Eigen::Vector3d::Zero();
+          for (int c = 0; c < 4; ++c) (in[c] ? cin : cout) += position(p + step(mask[c]));
+          const Eigen::Vector3d outward = cout / (4 - n_in) - cin / n_in;
+          auto edge = [&](int c0, int c1) {
+            return c0 < c1 ? vertex_on(p, mask[c0], mask[c1]) : vertex_on(p, mask[c1], mask[c0]);
+          };
+          auto emit = [&](int a, int b, int c) {
+            const Eigen::Vector3d nrm = (verts[b] - verts[a]).cross(verts[c] - verts[a]);
+            if (nrm.dot(outward) < 0) std::swap(b, c);
+            tris.push_back({a, b, c});
+          };
+          if (n_in == 1 || n_in == 3) {
+            int lone = 0;
+            for (int c = 0; c < 4; ++c)
+              if (in[c] == (n_in == 1)) lone = c;
+            int others[3], m = 0;
+            for (int c = 0; c < 4; ++c)
+              if (c != lone) others[m++] = c;
+            emit(edge(lone, others[0]), edge(lone, others[1]), edge(lone, others[2]));
+          } else {
+            int ins[2], outs[2], a = 0, b = 0;
+            for (int c = 0; c < 4; ++c) (in[c] ? ins[a++] : outs[b++]) = c;
+            // Quad p-r, p-s, q-s, q-r, split along its shorter diagonal.
+            const int pr = edge(ins[0], outs[0]), ps = edge(ins[0], outs[1]);
+            const int qs = edge(ins[1], outs[1]), qr = edge(ins[1], outs[0]);
+            if ((verts[pr] - verts[qs]).squaredNorm() <= (verts[ps] - verts[qr]).squaredNorm()) {
+              emit(pr, ps, qs);
+              emit(pr, qs, qr);
+            } else {
+              emit(pr, ps, qr);
+              emit(ps, qs, qr);
+            }
+          }
+        }
+      }
+
+  RemeshResult result;
+  result.grid_size = n;
+  Mesh& out = result.mesh;
+  out.V.resize(static_cast<Eigen::Index>(verts.size()), 3);
+  for (size_t i = 0; i < verts.size(); ++i) out.V.row(i) = verts[i].transpose();
+  out.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
+  for (size_t f = 0; f < tris.size(); ++f) out.F.row(f) << tris[f][0], tris[f][1], tris[f][2];
+
+  const Eigen::Index nv = out.V.rows();
+  auto closest_all = [&](const RowMatrix3& X, RowMatrix3& target, Eigen::VectorXi* face,
+                         RowMatrix3* bary) {
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      const ClosestPoint cp = bvh.closest(X.row(i).transpose());
+      target.row(i) = cp.point.transpose();
+      if (face) (*face)[i] = cp.face;
+      if (bary) bary->row(i) = cp.barycentric.transpose();
+    }
+  };
+  if (opts.project) {
+    RowMatrix3 target(nv, 3);
+    closest_all(out.V, target, nullptr, nullptr);
+    out.V = guarded_move(out.V, target, out.F);
+    for (int it = 0; it < opts.relax_iterations; ++it) {
+      // Tangential relaxation: half-way to the neighbours' mean within the tangent plane,
+      // then back onto the surface.
+      RowMatrix3 normal = RowMatrix3::Zero(nv, 3), sum = RowMatrix3::Zero(nv, 3);
+      Eigen::VectorXd cnt = Eigen::VectorXd::Zero(nv);
+      for (Eigen::Index f = 0; f < out.F.rows(); ++f) {
+        const Eigen::Vector3d w = face_normal(out.V, out.F, f);
+        for (int j = 0; j < 3; ++j) {
+          const int a = out.F(f, j), b = out.F(f, (j + 1) % 3);
+          normal.row(a) += w.transpose();
+          sum.row(a) += out.V.row(b);
+          sum.row(b) += out.V.row(a);
+          cnt[a] += 1;
+          cnt[b] += 1;
+        }
+      }
+      RowMatrix3 moved(nv, 3);
+      for (Eigen::Index i = 0; i < nv; ++i) {
+        const Eigen::Vector3d x = out.V.row(i);
+        Eigen::Vector3d nn = normal.row(i);
+        const double len = nn.norm();
+        if (len > 0) nn /= len;
+        Eigen::Vector3d d = sum.row(i).transpose() / std::max(1.0, cnt[i]) - x;
+        d -= nn * nn.dot(d);
+        moved.row(i) = (x + 0.5 * d).transpose();
+      }
+      RowMatrix3 target2(nv, 3);
+      closest_all(moved, target2, nullptr, nullptr);
+      out.V = guarded_move(out.V, target2, out.F);
+    }
+  }
+  result.source_face.resize(nv);
+  result.source_barycentric.resize(nv, 3);
+  RowMatrix3 unused(nv, 3);
+  closest_all(out.V, unused, &result.source_face, &result.source_barycentric);
+  return result;
+}
+
+Mesh remesh_isosurface(const Mesh& surface, double voxel) {
+  RemeshOptions o;
+  o.voxel = voxel;
+  return remesh_isosurface_detailed(surface, o).mesh;
+}
+
+}  // namespace baresa
