@@ -1,0 +1,74 @@
+#pragma once
+// Unparametrised H2 matching in vertex space (the framework of the paper's reference [57]).
+// Source S (whose connectivity the path carries) and target T of any connectivity:
+//
+//   minimise  E(q_0..q_{N-1}) + λ D_σ(q_{N-1}, T) / <T,T>_σ              q_0 = S fixed
+//   symmetric: + λ D_σ(q_0, S) / <S,S>_σ                                  q_0 free
+//
+// through the stages of a Schedule, each starting from the path the previous one ended with
+// (resampled linearly in time when N changes). Optionally T is first rigidly aligned to S.
+// Progress (stage, iteration, F, E, D, |g|) goes to baresa::progress.
+#include <baresa/h2_metric.hpp>
+#include <baresa/mesh.hpp>
+#include <baresa/path_solver.hpp>
+#include <baresa/rigid_alignment.hpp>
+#include <baresa/schedule.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace baresa {
+
+struct MatchOptions {
+  H2Parameters parameters;
+  Schedule schedule = builtin_schedule(builtin_schedule_names().front());
+  bool symmetric = false;
+  // > 0: the number of path points of the last stage; earlier stages are capped at it.
+  int steps = 0;
+  bool align = false;
+  RigidAlignmentOptions alignment;
+  // The varifold sums run in fp32 with compensated accumulation (varifold.hpp); the path
+  // energy in fp64, because the line searches near convergence compare energies that differ
+  // in the 7th digit (measured: fp32 stalls at |g| ~ 3e-3 |g_0| on a body geodesic, fp64 goes
+  // below 1e-4).
+  ComputeOptions varifold_compute;
+  ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
+  bool truncate = false;  // truncated varifold sums (faster at small σ)
+  bool precondition = true;  // h2_vertex_preconditioner at the source
+  bool progress = true;
+};
+
+struct MatchStageReport {
+  int index = 0;
+  ScheduleStage stage;
+  double sigma = 0.0;        // metres
+  int num_points = 0;
+  double energy = 0.0;       // E at the end of the stage
+  double end_data = 0.0;     // D_σ(q_{N-1}, T) / <T,T>_σ
+  double start_data = 0.0;   // D_σ(q_0, S) / <S,S>_σ (symmetric only)
+  double end_distance = 0.0;  // D_σ(q_{N-1}, T), unnormalised
+  double objective = 0.0;
+  double gradient_norm = 0.0;
+  int iterations = 0;
+  int evaluations = 0;
+  std::string stop_reason;
+  double seconds = 0.0;
+};
+
+struct MatchResult {
+  std::vector<Vertices> path;  // q_0..q_{N-1}, connectivity `faces`
+  Faces faces;                 // the source's
+  Mesh target;                 // as matched (aligned when align was set)
+  std::optional<RigidAlignmentResult> alignment;
+  std::vector<MatchStageReport> stages;
+  double energy = 0.0;  // E of the final path
+  H2Terms terms;        // its six terms
+  double seconds = 0.0;
+
+  Mesh mesh(std::size_t i) const { return Mesh{path.at(i), faces}; }
+};
+
+// Throws InputError for invalid meshes or an empty schedule.
+MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options = {});
+
+}  // namespace baresa

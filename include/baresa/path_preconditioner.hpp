@@ -1,0 +1,21 @@
+#pragma once
+// A preconditioner for path problems under the H2 metric. The path energy's Hessian with
+// respect to the free points is about 2 (N-1) T ⊗ G, T the tridiagonal (2, -1) matrix of the
+// free time points (1 on the diagonal at a free end) and G the metric's matrix. Its a2 term
+// is a bi-Laplacian (stiffness ~ h⁻⁴), which leaves plain L-BFGS crawling; using
+//   H0 = (2 (N-1) T ⊗ P)⁻¹,   P = a0 M + c L + a2 L M⁻¹ L   (per coordinate)
+// as the initial inverse Hessian of L-BFGS removes that stiffness. M is the lumped mass and L
+// the cotangent stiffness of MATH.md §1 at one mesh, c = sqrt(max · min) of (a1, b1, c1, d1)
+// stands in for the anisotropic first-order terms. P is factorised once (sparse LDLᵀ).
+#include <Eigen/Core>
+#include <baresa/h2_metric.hpp>
+#include <baresa/mesh.hpp>
+#include <baresa/path_solver.hpp>
+
+namespace baresa {
+
+// P⁻¹ for vertex codes (length 3 nV) at mesh `at`. Throws InputError for a mesh whose masses
+// vanish everywhere.
+LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& parameters);
+
+}  // namespace baresa

@@ -1,0 +1,57 @@
+#pragma once
+// Rigid (optionally similarity) pre-alignment of a target T to a source S by minimising the
+// kernel distance over the motion, from several initial rotations.
+//
+// The motion g(x) = s R (x - c_S) + c_T + t is applied to S and D_σ(g S, T) minimised over
+// (R, t, log s) with L-BFGS (T is prepared once, and S is the cheaper side when T is a dense
+// scan); because the kernel is invariant under rigid motions, D_σ(g S, T) = D_σ(S, g⁻¹ T)
+// without scale, and the result maps T onto S by g⁻¹. R is parametrised by an unnormalised
+// quaternion (R(q) = R(q/|q|), a rational function with a closed-form derivative), so the
+// gradient is the exact chain rule of dD/dV through the motion.
+#include <Eigen/Core>
+#include <baresa/backend.hpp>
+#include <baresa/mesh.hpp>
+#include <baresa/varifold.hpp>
+#include <vector>
+
+namespace baresa {
+
+// x -> scale * rotation * x + translation.
+struct SimilarityTransform {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+
+  Vertices apply(const Vertices& V) const;
+  SimilarityTransform inverse() const;
+};
+
+struct RigidAlignmentOptions {
+  double sigma = 0.0;  // metres; 0 = 0.1 x the target's bounding-box diagonal
+  OrientationKernel kernel = OrientationKernel::Current;  // tells front from back
+  bool scale = false;       // also fit a uniform scale
+  int starts = 4;           // initial rotations: 1 (identity), 4 (+ half turns about x, y, z) or 24 (cube group)
+  int start_iterations = 15;  // L-BFGS iterations from every start
+  int iterations = 60;        // further iterations from the best start
+  ComputeOptions compute;
+  bool truncate = false;
+  bool progress = true;
+};
+
+struct RigidAlignmentResult {
+  SimilarityTransform target_to_source;  // maps T onto S
+  double distance_before = 0.0;  // D_σ(S, T) / <T,T>_σ
+  double distance_after = 0.0;   // D_σ(g S, T) / <T,T>_σ at the optimum
+  int best_start = 0;
+  std::vector<double> start_distances;  // relative D after each start's iterations
+  double sigma = 0.0;                   // σ used, metres
+  double seconds = 0.0;
+};
+
+// The initial rotations for `count` in {1, 4, 24}; throws InputError otherwise.
+std::vector<Eigen::Matrix3d> initial_rotations(int count);
+
+RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
+                                 const RigidAlignmentOptions& options = {});
+
+}  // namespace baresa

@@ -1,0 +1,79 @@
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <baresa/error.hpp>
+#include <baresa/path_preconditioner.hpp>
+#include <cmath>
+#include <vector>
+
+namespace baresa {
+
+LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
+  const Eigen::Index nV = at.V.rows();
+  using Triplet = Eigen::Triplet<double>;
+  std::vector<Triplet> lt;
+  Eigen::VectorXd mass = Eigen::VectorXd::Zero(nV);
+  for (Eigen::Index f = 0; f < at.F.rows(); ++f) {
+    const int idx[3] = {at.F(f, 0), at.F(f, 1), at.F(f, 2)};
+    const Eigen::Vector3d x[3] = {at.V.row(idx[0]).transpose(), at.V.row(idx[1]).transpose(),
+                                  at.V.row(idx[2]).transpose()};
+    const double area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
+    for (int k = 0; k < 3; ++k) mass[idx[k]] += area / 3.0;
+    if (!(area > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      // cot of the angle at vertex k, weight ½ cot on the opposite edge (i, j).
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      const Eigen::Vector3d u = x[i] - x[k], v = x[j] - x[k];
+      const double cot = u.dot(v) / u.cross(v).norm();
+      const double w = 0.5 * cot;
+      lt.emplace_back(idx[i], idx[j], -w);
+      lt.emplace_back(idx[j], idx[i], -w);
+      lt.emplace_back(idx[i], idx[i], w);
+      lt.emplace_back(idx[j], idx[j], w);
+    }
+  }
+  const double total_mass = mass.sum();
+  if (!(total_mass > 0)) throw InputError("preconditioner: the mesh has no area");
+  Eigen::SparseMatrix<double> L(nV, nV);
+  L.setFromTriplets(lt.begin(), lt.end());
+  // Isolated vertices get a small mass so P stays definite.
+  const double floor_mass = 1e-6 * total_mass / static_cast<double>(nV);
+  Eigen::VectorXd inv_mass(nV);
+  for (Eigen::Index i = 0; i < nV; ++i) inv_mass[i] = 1.0 / std::max(mass[i], floor_mass);
+
+  const double first[4] = {p.a1, p.b1, p.c1, p.d1};
+  double hi = 0, lo = 1e300;
+  for (double c : first) {
+    hi = std::max(hi, c);
+    if (c > 0) lo = std::min(lo, c);
+  }
+  const double c = hi > 0 ? std::sqrt(hi * lo) : 0.0;
+
+  Eigen::SparseMatrix<double> Mm(nV, nV);
+  {
+    std::vector<Triplet> mt;
+    for (Eigen::Index i = 0; i < nV; ++i) mt.emplace_back(i, i, std::max(mass[i], floor_mass));
+    Mm.setFromTriplets(mt.begin(), mt.end());
+  }
+  Eigen::SparseMatrix<double> P = c * L;
+  if (p.a2 > 0) {
+    const Eigen::SparseMatrix<double> LML = L * inv_mass.asDiagonal() * L;
+    P += p.a2 * LML;
+  }
+  // a0 M, or a small multiple of M when a0 = 0 so that P is invertible.
+  const double a0 = p.a0 > 0 ? p.a0 : 1e-6 * (c + p.a2 + 1e-300);
+  P += a0 * Mm;
+  P.makeCompressed();
+
+  auto solver = std::make_shared<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(P);
+  if (solver->info() != Eigen::Success) throw Error("preconditioner: factorisation failed");
+  return [solver, nV](const Eigen::VectorXd& g) {
+    // Codes are row-major (x, y, z per vertex): solve for the three coordinate columns.
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> G(g.data(), nV, 3);
+    const Eigen::MatrixXd X = solver->solve(Eigen::MatrixXd(G));
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> Xr = X;
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(Xr.data(), 3 * nV));
+  };
+}
+
+}  // namespace baresa

@@ -1,0 +1,175 @@
+#include <baresa/error.hpp>
+#include <baresa/path_solver.hpp>
+#include <baresa/progress.hpp>
+#include <baresa/rigid_alignment.hpp>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace baresa {
+
+Vertices SimilarityTransform::apply(const Vertices& V) const {
+  Vertices out = (scale * (V * rotation.transpose())).eval();
+  out.rowwise() += translation.transpose();
+  return out;
+}
+
+SimilarityTransform SimilarityTransform::inverse() const {
+  SimilarityTransform inv;
+  inv.rotation = rotation.transpose();
+  inv.scale = 1.0 / scale;
+  inv.translation = -inv.scale * (inv.rotation * translation);
+  return inv;
+}
+
+std::vector<Eigen::Matrix3d> initial_rotations(int count) {
+  if (count == 1) return {Eigen::Matrix3d::Identity()};
+  if (count == 4) {
+    std::vector<Eigen::Matrix3d> r(4, Eigen::Matrix3d::Identity());
+    r[1].diagonal() << 1, -1, -1;  // half turn about x
+    r[2].diagonal() << -1, 1, -1;  // about y
+    r[3].diagonal() << -1, -1, 1;  // about z
+    return r;
+  }
+  if (count == 24) {
+    // Signed permutation matrices with determinant +1, identity first.
+    std::vector<Eigen::Matrix3d> r;
+    const int perms[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+    for (const auto& p : perms)
+      for (int signs = 0; signs < 8; ++signs) {
+        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+        for (int i = 0; i < 3; ++i) m(i, p[i]) = (signs >> i & 1) ? -1.0 : 1.0;
+        if (m.determinant() > 0) r.push_back(m);
+      }
+    return r;
+  }
+  throw InputError("rigid alignment: starts must be 1, 4 or 24, got " + std::to_string(count));
+}
+
+namespace {
+
+// R(q / |q|) for an unnormalised quaternion q = (w, x, y, z) and dR/dq_k.
+Eigen::Matrix3d quaternion_rotation(const Eigen::Vector4d& q, Eigen::Matrix3d* dR = nullptr) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double n = q.squaredNorm();
+  Eigen::Matrix3d P;
+  P << w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
+      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+      2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z;
+  if (dR) {
+    Eigen::Matrix3d dP[4];
+    dP[0] << 2 * w, -2 * z, 2 * y, 2 * z, 2 * w, -2 * x, -2 * y, 2 * x, 2 * w;
+    dP[1] << 2 * x, 2 * y, 2 * z, 2 * y, -2 * x, -2 * w, 2 * z, 2 * w, -2 * x;
+    dP[2] << -2 * y, 2 * x, 2 * w, 2 * x, 2 * y, 2 * z, -2 * w, 2 * z, -2 * y;
+    dP[3] << -2 * z, -2 * w, 2 * x, 2 * w, -2 * z, 2 * y, 2 * x, 2 * y, 2 * z;
+    for (int k = 0; k < 4; ++k) dR[k] = dP[k] / n - P * (2.0 * q[k] / (n * n));
+  }
+  return P / n;
+}
+
+Eigen::Vector3d centroid(const Vertices& V) { return V.colwise().mean().transpose(); }
+
+}  // namespace
+
+RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
+                                 const RigidAlignmentOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate(target, "alignment target");
+  validate(source, "alignment source");
+  const Eigen::Vector3d lo = target.V.colwise().minCoeff(), hi = target.V.colwise().maxCoeff();
+  RigidAlignmentResult res;
+  res.sigma = opt.sigma > 0 ? opt.sigma : 0.1 * (hi - lo).norm();
+
+  VarifoldOptions vo;
+  vo.sigma = res.sigma;
+  vo.kernel = opt.kernel;
+  vo.truncate = opt.truncate;
+  vo.compute = opt.compute;
+  const VarifoldKernel kernel(vo);
+  const auto T = kernel.prepare_target(target);
+  const double tt = T->self_inner();
+  if (!(tt > 0)) throw InputError("alignment target has zero varifold mass (no area?)");
+
+  const Eigen::Vector3d cS = centroid(source.V), cT = centroid(target.V);
+  Vertices W = source.V;
+  W.rowwise() -= cS.transpose();
+
+  // p = (q[4], t[3], log s).
+  auto motion = [&](const Eigen::VectorXd& p, Eigen::Matrix3d* R_out, double* s_out) {
+    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>());
+    const double s = opt.scale ? std::exp(p[7]) : 1.0;
+    if (R_out) *R_out = R;
+    if (s_out) *s_out = s;
+    Vertices X = (s * (W * R.transpose())).eval();
+    X.rowwise() += (cT + p.segment<3>(4)).transpose();
+    return X;
+  };
+  Mesh moved{source.V, source.F};
+  LbfgsObjective f = [&](const Eigen::VectorXd& p, Eigen::VectorXd& g) {
+    Eigen::Matrix3d dR[4];
+    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>(), dR);
+    const double s = opt.scale ? std::exp(p[7]) : 1.0;
+    moved.V = motion(p, nullptr, nullptr);
+    Vertices G;
+    const double D = kernel.distance(moved, *T, &G) / tt;
+    G /= tt;
+    g.setZero(p.size());
+    const Eigen::Matrix3d M = s * (G.transpose() * W);  // dD/dR = s Σ G_i W_iᵀ
+    for (int k = 0; k < 4; ++k) g[k] = (M.array() * dR[k].array()).sum();
+    g.segment<3>(4) = G.colwise().sum().transpose();
+    if (opt.scale) g[7] = (G.array() * (s * (W * R.transpose())).array()).sum();
+    return D;
+  };
+
+  res.distance_before = kernel.distance(source, *T, nullptr) / tt;
+  const auto starts = initial_rotations(opt.starts);
+  LbfgsOptions lo_start;
+  lo_start.max_iterations = opt.start_iterations;
+  lo_start.relative_gradient_tolerance = 1e-6;
+  lo_start.initial_step_length = 1e-2;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_p;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const Eigen::Quaterniond q0(starts[k]);
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(opt.scale ? 8 : 7);
+    p.head<4>() << q0.w(), q0.x(), q0.y(), q0.z();
+    const LbfgsReport r = minimize_lbfgs(f, p, lo_start);
+    res.start_distances.push_back(r.value);
+    if (opt.progress) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "align start %zu/%zu: D/<T,T> %.6e (%d it)", k + 1,
+                    starts.size(), r.value, r.iterations);
+      progress(buf);
+    }
+    if (r.value < best) {
+      best = r.value;
+      best_p = p;
+      res.best_start = static_cast<int>(k);
+    }
+  }
+  LbfgsOptions lo_final = lo_start;
+  lo_final.max_iterations = opt.iterations;
+  const LbfgsReport r = minimize_lbfgs(f, best_p, lo_final);
+  res.distance_after = r.value;
+  if (opt.progress) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "align: D/<T,T> %.6e -> %.6e (start %d, %d more it)",
+                  res.distance_before, r.value, res.best_start + 1, r.iterations);
+    progress(buf);
+  }
+  // g x = s R (x - cS) + cT + t  as  s R x + b; T is mapped onto S by g⁻¹.
+  Eigen::Matrix3d R;
+  double s;
+  motion(best_p, &R, &s);
+  SimilarityTransform g;
+  g.rotation = R;
+  g.scale = s;
+  g.translation = cT + best_p.segment<3>(4) - s * (R * cS);
+  res.target_to_source = g.inverse();
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace baresa

@@ -1,0 +1,157 @@
+#include <baresa/error.hpp>
+#include <baresa/schedule.hpp>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "match/schedule_defaults.hpp"
+
+namespace baresa {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw InputError(source + ": " + what);
+}
+
+void check_keys(const json& obj, const std::set<std::string>& allowed, const std::string& source,
+                const std::string& where) {
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!allowed.count(it.key())) fail(source, "unknown key \"" + it.key() + "\" in " + where);
+}
+
+double number(const json& obj, const char* key, double fallback, const std::string& source,
+              const std::string& where) {
+  if (!obj.contains(key)) return fallback;
+  const json& v = obj.at(key);
+  if (!v.is_number()) fail(source, std::string(where) + ": \"" + key + "\" must be a number");
+  return v.get<double>();
+}
+
+}  // namespace
+
+Schedule parse_schedule(const std::string& text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string msg = e.what();
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
+    fail(source, "invalid JSON (" + msg + ")");
+  }
+  if (!doc.is_object()) fail(source, "a schedule must be a JSON object");
+  check_keys(doc, {"name", "description", "sigma_unit", "stages"}, source, "the schedule");
+  Schedule s;
+  if (doc.contains("name")) {
+    if (!doc["name"].is_string()) fail(source, "\"name\" must be a string");
+    s.name = doc["name"].get<std::string>();
+  }
+  if (doc.contains("description")) {
+    if (!doc["description"].is_string()) fail(source, "\"description\" must be a string");
+    s.description = doc["description"].get<std::string>();
+  }
+  if (doc.contains("sigma_unit")) {
+    const std::string u = doc["sigma_unit"].is_string() ? doc["sigma_unit"].get<std::string>() : "";
+    if (u == "metres" || u == "meters")
+      s.sigma_unit = SigmaUnit::Metres;
+    else if (u == "diagonal")
+      s.sigma_unit = SigmaUnit::Diagonal;
+    else
+      fail(source, "\"sigma_unit\" must be \"metres\" or \"diagonal\"");
+  }
+  if (!doc.contains("stages") || !doc["stages"].is_array() || doc["stages"].empty())
+    fail(source, "\"stages\" must be a non-empty array");
+  int prev_steps = 2;
+  int index = 0;
+  for (const json& st : doc["stages"]) {
+    const std::string where = "stage " + std::to_string(index);
+    if (!st.is_object()) fail(source, where + " must be an object");
+    check_keys(st, {"sigma", "lambda", "kernel", "iterations", "steps", "tolerance"}, source, where);
+    if (!st.contains("sigma") || !st.contains("lambda"))
+      fail(source, where + " needs \"sigma\" and \"lambda\"");
+    ScheduleStage stage;
+    stage.sigma = number(st, "sigma", 0, source, where);
+    stage.lambda = number(st, "lambda", 0, source, where);
+    stage.tolerance = number(st, "tolerance", stage.tolerance, source, where);
+    const double it = number(st, "iterations", stage.iterations, source, where);
+    const double steps = number(st, "steps", prev_steps, source, where);
+    if (!(stage.sigma > 0) || !std::isfinite(stage.sigma))
+      fail(source, where + ": \"sigma\" must be positive");
+    if (!(stage.lambda >= 0) || !std::isfinite(stage.lambda))
+      fail(source, where + ": \"lambda\" must be >= 0");
+    if (!(stage.tolerance >= 0)) fail(source, where + ": \"tolerance\" must be >= 0");
+    if (it < 0 || it != std::floor(it) || it > 1e7)
+      fail(source, where + ": \"iterations\" must be a non-negative integer");
+    if (steps < 2 || steps != std::floor(steps) || steps > 1000)
+      fail(source, where + ": \"steps\" must be an integer >= 2");
+    stage.iterations = static_cast<int>(it);
+    stage.steps = static_cast<int>(steps);
+    if (st.contains("kernel")) {
+      if (!st["kernel"].is_string()) fail(source, where + ": \"kernel\" must be a string");
+      try {
+        stage.kernel = orientation_kernel_from_string(st["kernel"].get<std::string>());
+      } catch (const InputError&) {
+        fail(source, where + ": \"kernel\" must be \"varifold\" or \"current\"");
+      }
+    }
+    prev_steps = stage.steps;
+    s.stages.push_back(stage);
+    ++index;
+  }
+  return s;
+}
+
+std::string to_json(const Schedule& s) {
+  json doc;
+  doc["name"] = s.name;
+  doc["description"] = s.description;
+  doc["sigma_unit"] = s.sigma_unit == SigmaUnit::Diagonal ? "diagonal" : "metres";
+  doc["stages"] = json::array();
+  for (const auto& st : s.stages)
+    doc["stages"].push_back({{"sigma", st.sigma},
+                             {"lambda", st.lambda},
+                             {"kernel", to_string(st.kernel)},
+                             {"iterations", st.iterations},
+                             {"steps", st.steps},
+                             {"tolerance", st.tolerance}});
+  return doc.dump(2) + "\n";
+}
+
+const std::vector<std::string>& builtin_schedule_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& d : detail::builtin_schedules()) n.push_back(d.name);
+    return n;
+  }();
+  return names;
+}
+
+Schedule builtin_schedule(const std::string& name) {
+  for (const auto& d : detail::builtin_schedules())
+    if (name == d.name) return parse_schedule(d.json, "built-in schedule " + name);
+  std::string known;
+  for (const auto& n : builtin_schedule_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("unknown schedule \"" + name + "\" (built-in: " + known +
+                   "; or give a JSON file)");
+}
+
+Schedule load_schedule(const std::string& name_or_path) {
+  for (const auto& n : builtin_schedule_names())
+    if (n == name_or_path) return builtin_schedule(n);
+  std::ifstream in(name_or_path, std::ios::binary);
+  if (!in) {
+    if (name_or_path.find('/') == std::string::npos &&
+        name_or_path.find(".json") == std::string::npos)
+      return builtin_schedule(name_or_path);  // throws: unknown name, lists the built-ins
+    throw InputError(name_or_path + ": cannot open schedule file");
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_schedule(ss.str(), name_or_path);
+}
+
+}  // namespace baresa

@@ -1,0 +1,72 @@
+// Rigid pre-alignment: the quaternion chain rule, the initial rotations, and recovery of a
+// known motion (including a half turn that only the multi-start finds).
+#include <doctest/doctest.h>
+
+#include <Eigen/Geometry>
+#include <baresa/error.hpp>
+#include <baresa/progress.hpp>
+#include <baresa/rigid_alignment.hpp>
+
+#include "match/match_fixtures.hpp"
+#include "test_support.hpp"
+
+using namespace baresa;
+
+TEST_CASE("initial rotations and similarity transforms") {
+  for (int n : {1, 4, 24}) {
+    const auto r = initial_rotations(n);
+    REQUIRE(static_cast<int>(r.size()) == n);
+    CHECK(r[0].isIdentity());
+    for (const auto& m : r) {
+      CHECK((m * m.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-14);
+      CHECK(m.determinant() == doctest::Approx(1.0));
+    }
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) CHECK((r[i] - r[j]).norm() > 0.5);
+  }
+  CHECK_THROWS_AS(initial_rotations(3), InputError);
+
+  SimilarityTransform t;
+  t.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  t.translation << 0.1, -0.2, 0.3;
+  t.scale = 1.3;
+  Vertices V = Vertices::Random(10, 3);
+  CHECK((t.inverse().apply(t.apply(V)) - V).norm() < 1e-12);
+}
+
+TEST_CASE("rigid_align recovers a rotation + translation (and a half turn via multi-start)") {
+  if (!baresa::test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
+  const Mesh S = poser.bind("template_low", poser.rest().V);
+
+  auto check_case = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& t, bool with_scale, double s) {
+    SimilarityTransform g;  // moves the target away from the source
+    g.rotation = R;
+    g.translation = t;
+    g.scale = s;
+    Mesh T{g.apply(S.V), S.F};
+    RigidAlignmentOptions o;
+    o.scale = with_scale;
+    o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
+    const RigidAlignmentResult r = rigid_align(S, T, o);
+    // target_to_source should undo g: the aligned target lies on the source.
+    const Vertices back = r.target_to_source.apply(T.V);
+    const double err = (back - S.V).rowwise().norm().maxCoeff();
+    MESSAGE("alignment: max vertex error " << err << " m, D/<T,T> " << r.distance_before << " -> "
+                                           << r.distance_after << ", start " << r.best_start);
+    CHECK(err < 5e-3);
+    CHECK(r.distance_after < 1e-3 * r.distance_before);
+    if (with_scale) CHECK(r.target_to_source.scale == doctest::Approx(1.0 / s).epsilon(5e-3));
+    return r;
+  };
+  const Eigen::Matrix3d small =
+      Eigen::AngleAxisd(0.25, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  check_case(small, Eigen::Vector3d(0.1, 0.05, -0.2), false, 1.0);
+  // Facing backwards (a half turn about the vertical axis plus a tilt): only a start near the
+  // half turn about y reaches it.
+  const Eigen::Matrix3d turned =
+      Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * small;
+  const RigidAlignmentResult r = check_case(turned, Eigen::Vector3d(-0.3, 0.0, 0.1), true, 1.1);
+  CHECK(r.best_start == 2);
+}
