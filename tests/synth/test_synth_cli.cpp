@@ -1,0 +1,124 @@
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <baresa/mesh_io.hpp>
+#include <baresa/npy.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "synth/synth_test_util.hpp"
+#include "test_support.hpp"
+
+using namespace baresa;
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& args, const std::string& stdout_file = "") {
+  const std::string cmd = test::cli() + " " + args + (stdout_file.empty() ? " > /dev/null" : " > " + stdout_file) + " 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json manifest(const std::string& dir) { return nlohmann::json::parse(slurp(dir + "/manifest.json")); }
+
+// Every file the manifest lists exists, and nothing else is in the directory.
+void check_listing(const std::string& dir) {
+  const auto m = manifest(dir);
+  std::set<std::string> listed;
+  for (const auto& f : m["files"]) {
+    listed.insert(f.get<std::string>());
+    CHECK(fs::exists(fs::path(dir) / f.get<std::string>()));
+  }
+  size_t present = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) ++present;
+  CHECK(present == listed.size());
+}
+
+}  // namespace
+
+TEST_CASE("baresa synth sequences: registered sequences, manifest, bitwise reproducible per seed") {
+  const std::string root = test::scratch_dir("synth-seq");
+  const std::string a = root + "/a", b = root + "/b", c = root + "/c";
+  const std::string common = " synth sequences --identities 2 --motions jumping_jacks,hips --frames 4 --quiet --json";
+  REQUIRE(run(common + " --seed 7 --out " + a, root + "/a.json") == 0);
+  REQUIRE(run(common + " --seed 7 --out " + b) == 0);
+  REQUIRE(run(common + " --seed 8 --out " + c) == 0);
+  const auto summary = nlohmann::json::parse(slurp(root + "/a.json"));
+  CHECK(summary["meshes"] == 16);
+  check_listing(a);
+  const auto m = manifest(a);
+  CHECK(m["vertices"] == 2500);
+  CHECK(m["joint_names"].size() == 19);
+  REQUIRE(m["identities"].size() == 2);
+  CHECK(m["identities"][0]["shape_coefficients"].size() == 12);
+  const auto& seq = m["identities"][1]["sequences"][0];
+  CHECK(seq["motion"] == "jumping_jacks");
+  REQUIRE(seq["meshes"].size() == 4);
+  const Mesh frame = read_mesh(a + "/" + seq["meshes"][3].get<std::string>());
+  const Mesh tmpl = read_mesh(a + "/template.ply");
+  CHECK(frame.V.rows() == 2500);
+  CHECK((frame.F - tmpl.F).cwiseAbs().maxCoeff() == 0);  // template connectivity
+  CHECK(test::closed_manifold_outward(frame));
+  const NpyArray rot = read_npy(a + "/" + seq["rotations"].get<std::string>());
+  CHECK(rot.shape == std::vector<std::int64_t>{4, 19, 3});
+  // Same seed: every file identical byte for byte; another seed: other shapes.
+  for (const auto& f : m["files"]) CHECK(slurp(a + "/" + f.get<std::string>()) == slurp(b + "/" + f.get<std::string>()));
+  CHECK(slurp(a + "/shapes.npy") != slurp(c + "/shapes.npy"));
+  // Bad input exits with 2.
+  CHECK(run(" synth sequences --motions moonwalk --out " + root + "/d") == 2);
+  CHECK(run(" synth sequences --identities 1") == 2);
+  CHECK(run(" synth frobnicate --out " + root + "/e") == 2);
+  fs::remove_all(root);
+}
+
+TEST_CASE("baresa synth scans: unregistered scans with holes, stored with their registration") {
+  const std::string root = test::scratch_dir("synth-scan");
+  REQUIRE(run(" synth scans --count 1 --seed 3 --voxel 0.015 --quiet --out " + root + "/closed") == 0);
+  REQUIRE(run(" synth scans --count 1 --seed 3 --voxel 0.015 --holes 4 --noise 1 --format obj --quiet --out " + root + "/holes") == 0);
+  for (const std::string d : {root + "/closed", root + "/holes"}) {
+    check_listing(d);
+    const auto e = manifest(d)["scans"][0];
+    const Mesh scan = read_mesh(d + "/" + e["scan"].get<std::string>());
+    const Mesh reg = read_mesh(d + "/" + e["registration"].get<std::string>());
+    CHECK(reg.V.rows() == 2500);
+    CHECK(test::closed_manifold_outward(reg));
+    CHECK(scan.V.rows() != reg.V.rows());  // another connectivity and resolution
+    CHECK(scan.V.rows() > 1000);
+    const NpyArray sf = read_npy(d + "/" + e["source_face"].get<std::string>());
+    CHECK(sf.size() == scan.V.rows());
+    const MeshReport r = report(scan);
+    if (d == root + "/closed") CHECK(r.boundary_edges == 0);
+    else CHECK(r.boundary_edges > 0);  // holes appear when asked
+  }
+  fs::remove_all(root);
+}
+
+TEST_CASE("baresa synth identities: MakeHuman low-resolution bodies in one pose") {
+  if (!test::have_makehuman()) return;
+  const std::string root = test::scratch_dir("synth-id");
+  REQUIRE(run(" synth identities --body " + test::makehuman_dir() + " --lowres --count 3 --pose punching:33 --seed 5 --quiet --out " + root) == 0);
+  check_listing(root);
+  const auto m = manifest(root);
+  CHECK(m["vertices"] == 1558);
+  CHECK(m["pose"]["motion"] == "punching");
+  REQUIRE(m["identities"].size() == 3);
+  const Mesh body = read_mesh(root + "/" + m["identities"][2]["mesh"].get<std::string>());
+  CHECK(body.V.rows() == 1558);
+  const MeshReport r = report(body);
+  CHECK(r.boundary_edges == 0);
+  CHECK(r.signed_volume > 0.03);
+  CHECK(run(" synth identities --body /nonexistent --count 1 --out " + root + "/x") == 2);
+  fs::remove_all(root);
+}
