@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,14 @@ namespace {
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+// CPU time of the whole process (all threads, PoCL's workers included): robust against other
+// processes competing for the cores, unlike wall time.
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 // A smooth, squat-like 5-point path: vertices below the hips move down and out, the arms
@@ -52,6 +61,7 @@ struct Row {
   double ms_energy = 0;
   double ms_grad = 0;
   double ms_grad_min = 0;
+  double cpu_ms_grad = 0;  // mean process CPU time per energy + gradient
   double energy = 0;
   double rel_energy = 0;
   double rel_grad = 0;
@@ -104,14 +114,18 @@ int main(int argc, char** argv) {
       G.path_energy(path, &g);  // warm-up: program build, buffer allocation
       const double first = now() - t_first;
       std::vector<double> te, tg;
+      double cpu = 0;
       for (int k = 0; k < reps; ++k) {
         double t0 = now();
         r.energy = G.path_energy(path);
         te.push_back(now() - t0);
+        const double c0 = cpu_now();
         t0 = now();
         G.path_energy(path, &g);
         tg.push_back(now() - t0);
+        cpu += cpu_now() - c0;
       }
+      r.cpu_ms_grad = 1e3 * cpu / reps;
       r.ms_energy = 1e3 * median(te);
       r.ms_grad = 1e3 * median(tg);
       r.ms_grad_min = 1e3 * *std::min_element(tg.begin(), tg.end());
@@ -154,6 +168,7 @@ int main(int argc, char** argv) {
                                 {"ms_energy", r.ms_energy},
                                 {"ms_energy_gradient", r.ms_grad},
                                 {"ms_energy_gradient_min", r.ms_grad_min},
+                                {"cpu_ms_energy_gradient", r.cpu_ms_grad},
                                 {"speedup_vs_reference", base / r.ms_grad},
                                 {"energy", r.energy},
                                 {"rel_err_energy", r.rel_energy},
@@ -162,14 +177,15 @@ int main(int argc, char** argv) {
     } else {
       std::printf("H2 path energy, %lld vertices, %lld faces, N = %d, params (1,1000,100,1,1,1)\n",
                   static_cast<long long>(mesh.V.rows()), static_cast<long long>(mesh.F.rows()), N);
-      std::printf("times: median over %d calls (min in brackets); speedup of the median E+grad\n",
-                  repeats);
-      std::printf("%-12s %-40s %8s %18s %8s %9s %9s\n", "backend", "device", "E [ms]",
-                  "E+grad [ms]", "speedup", "rel.err E", "rel.err g");
+      std::printf("wall times: median over %d calls (min in brackets; reference: %d calls);\n"
+                  "cpu: process CPU time per E+grad, all threads; speedup: median E+grad\n",
+                  repeats, std::max(1, repeats / 10));
+      std::printf("%-12s %-40s %8s %18s %9s %8s %9s %9s\n", "backend", "device", "E [ms]",
+                  "E+grad [ms]", "cpu [ms]", "speedup", "rel.err E", "rel.err g");
       for (const Row& r : rows)
-        std::printf("%-12s %-40s %8.2f %9.2f (%6.2f) %7.1fx %9.1e %9.1e\n", r.name.c_str(),
-                    r.device.c_str(), r.ms_energy, r.ms_grad, r.ms_grad_min, base / r.ms_grad,
-                    r.rel_energy, r.rel_grad);
+        std::printf("%-12s %-40s %8.2f %9.2f (%6.2f) %9.2f %7.1fx %9.1e %9.1e\n", r.name.c_str(),
+                    r.device.c_str(), r.ms_energy, r.ms_grad, r.ms_grad_min, r.cpu_ms_grad,
+                    base / r.ms_grad, r.rel_energy, r.rel_grad);
       std::printf("reference terms: a0 %.4g  a1 %.4g  b1 %.4g  c1 %.4g  d1 %.4g  a2 %.4g\n",
                   t_ref.a0, t_ref.a1, t_ref.b1, t_ref.c1, t_ref.d1, t_ref.a2);
     }

@@ -31,7 +31,7 @@ inline v3 v3_load(global const real* p, int i) {
   v3 r = {p[3 * (size_t)i], p[3 * (size_t)i + 1], p[3 * (size_t)i + 2]};
   return r;
 }
-inline void v3_store(v3 a, int i, global real* p) {
+inline void v3_store(v3 a, int i, global real* restrict p) {
   p[3 * (size_t)i] = a.x;
   p[3 * (size_t)i + 1] = a.y;
   p[3 * (size_t)i + 2] = a.z;
@@ -65,10 +65,10 @@ inline v3 cross3(v3 a, v3 b) {
 #endif
 
 // Pass 1. area[s][f]; corner_w[s][f][c][3] = contribution of face f to (W h) at corner c.
-kernel void h2_face_forward(global const int* faces, global const real* mid,
-                            global const real* mid_lo, global const real* del,
-                            global const real* del_lo, int nV, int nF, global real* area,
-                            global real* corner_w) {
+kernel void h2_face_forward(global const int* restrict faces, global const real* restrict mid,
+                            global const real* restrict mid_lo, global const real* restrict del,
+                            global const real* restrict del_lo, int nV, int nF, global real* restrict area,
+                            global real* restrict corner_w) {
   // nF is the padded face count (faces past the real ones repeat face 0; their results are
   // never read): no guard, so PoCL can vectorise across work-items.
   const int f = get_global_id(0), s = get_global_id(1);
@@ -101,10 +101,10 @@ kernel void h2_face_forward(global const int* faces, global const real* mid,
 // Pass 2. Per vertex v and segment s: M = Σ A_f/3, z = (W h)_v;
 // vert_energy[s][v] = (M |h|², |z|²/M) (unweighted a0 and a2 terms);
 // vert_adj[s][v] = (zb (3), Mb, hb_mass (3), 0): adjoints of a0 M|h|² + a2 |z|²/M.
-kernel void h2_vertex_adjoint(global const int* inc_offset, global const int* inc_corner,
-                              global const real* del, global const real* area,
-                              global const real* corner_w, int nV, int nF, real a0, real a2,
-                              global real* vert_energy, global real* vert_adj) {
+kernel void h2_vertex_adjoint(global const int* restrict inc_offset, global const int* restrict inc_corner,
+                              global const real* restrict del, global const real* restrict area,
+                              global const real* restrict corner_w, int nV, int nF, real a0, real a2,
+                              global real* restrict vert_energy, global real* restrict vert_adj) {
   const int v = get_global_id(0), s = get_global_id(1);
   if (v >= nV) return;
   const int begin = inc_offset[v], end = inc_offset[v + 1];
@@ -140,11 +140,11 @@ kernel void h2_vertex_adjoint(global const int* inc_offset, global const int* in
 // with want_grad, corner_grad[s][f][c] = (qb (3), hb (3)): the face's part of ∂G/∂q and
 // ∂G/∂h at corner c (face terms with weights a1..d1, plus the adjoint of masses and cotangents
 // driven by vert_adj).
-kernel void h2_face_backward(global const int* faces, global const real* mid,
-                             global const real* mid_lo, global const real* del,
-                             global const real* del_lo, global const real* vert_adj, int nV,
-                             int nF, real a1, real b1, real c1, real d1, int want_grad,
-                             global real* face_energy, global real* corner_grad) {
+inline void face_backward(global const int* restrict faces, global const real* restrict mid,
+                          global const real* restrict mid_lo, global const real* restrict del,
+                          global const real* restrict del_lo, global const real* restrict vert_adj, int nV,
+                          int nF, real a1, real b1, real c1, real d1, const bool want_grad,
+                          global real* restrict face_energy, global real* restrict corner_grad) {
   const int f = get_global_id(0), s = get_global_id(1);
   const int idx0 = faces[3 * f], idx1 = faces[3 * f + 1], idx2 = faces[3 * f + 2];
   const size_t base = (size_t)s * nV * 3;
@@ -154,22 +154,22 @@ kernel void h2_face_backward(global const int* faces, global const real* mid,
   global const real* hlo = del_lo + base;
   // Everything depends on differences only: edges e1 = q1-q0, e2 = q2-q0, e12 = q2-q1 and
   // the same for h.
-  const real3 e1 = DIFF(m, mlo, idx1, idx0), e2 = DIFF(m, mlo, idx2, idx0);
-  const real3 e12 = DIFF(m, mlo, idx2, idx1);
-  const real3 d1v = DIFF(h, hlo, idx1, idx0), d2v = DIFF(h, hlo, idx2, idx0);
-  const real3 d12 = DIFF(h, hlo, idx2, idx1);
-  const real g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
-  const real3 c = cross(e1, e2);
-  const real D = dot(c, c), sD = sqrt(D);
+  const v3 e1 = DIFFS(m, mlo, idx1, idx0), e2 = DIFFS(m, mlo, idx2, idx0);
+  const v3 e12 = DIFFS(m, mlo, idx2, idx1);
+  const v3 d1v = DIFFS(h, hlo, idx1, idx0), d2v = DIFFS(h, hlo, idx2, idx0);
+  const v3 d12 = DIFFS(h, hlo, idx2, idx1);
+  const real g11 = dot3(e1, e1), g12 = dot3(e1, e2), g22 = dot3(e2, e2);
+  const v3 c = cross3(e1, e2);
+  const real D = dot3(c, c), sD = sqrt(D);
   // X = αᵀξ: X_ab = e_a·d_b; symmetric part (x11, y; y, x22), antisymmetric part w.
-  const real x11 = dot(e1, d1v), X12 = dot(e1, d2v), X21 = dot(e2, d1v), x22 = dot(e2, d2v);
+  const real x11 = dot3(e1, d1v), X12 = dot3(e1, d2v), X21 = dot3(e2, d1v), x22 = dot3(e2, d2v);
   const real y = (real)0.5 * (X12 + X21), w = (real)0.5 * (X12 - X21);
   // N = adj(g) X_s, so g⁻¹ X_s = N / D.
   const real N11 = g22 * x11 - g12 * y, N12 = g22 * y - g12 * x22;
   const real N21 = g11 * y - g12 * x11, N22 = g11 * x22 - g12 * y;
   const real trN = N11 + N22;
   const real trN2 = N11 * N11 + (real)2 * N12 * N21 + N22 * N22;
-  const real cu1 = dot(c, d1v), cu2 = dot(c, d2v);
+  const real cu1 = dot3(c, d1v), cu2 = dot3(c, d2v);
   const real Pb = g22 * cu1 * cu1 - (real)2 * g12 * cu1 * cu2 + g11 * cu2 * cu2;
   const real inv = (real)0.5 / (D * sD);  // A·density = ½ Q D^{-3/2}
   const real shear_q = trN2 - (real)0.5 * trN * trN, stretch_q = (real)0.5 * trN * trN;
@@ -200,79 +200,87 @@ kernel void h2_face_backward(global const int* faces, global const real* mid,
   const real X12b = (real)0.5 * (yb + wb), X21b = (real)0.5 * (yb - wb);
 
   // Adjoint of the masses (A = sD/2 to each corner's M) and cotangents (cot_k = dot_k / sD).
+  // vert_adj[s][v] = (zb (3), Mb, ...).
   global const real* adj = vert_adj + (size_t)s * nV * 8;
-  const real3 zb0 = vload3(0, adj + 8 * (size_t)idx0), zb1 = vload3(0, adj + 8 * (size_t)idx1),
-              zb2 = vload3(0, adj + 8 * (size_t)idx2);
-  const real Ab = (adj[8 * (size_t)idx0 + 3] + adj[8 * (size_t)idx1 + 3] +
-                   adj[8 * (size_t)idx2 + 3]) / (real)3;
-  real3 qb0 = (real3)(0, 0, 0), qb1 = qb0, qb2 = qb0;
-  real3 hb0 = qb0, hb1 = qb0, hb2 = qb0;
+  global const real* a0p = adj + 8 * (size_t)idx0;
+  global const real* a1p = adj + 8 * (size_t)idx1;
+  global const real* a2p = adj + 8 * (size_t)idx2;
+  const v3 zb0 = v3_make(a0p[0], a0p[1], a0p[2]);
+  const v3 zb1 = v3_make(a1p[0], a1p[1], a1p[2]);
+  const v3 zb2 = v3_make(a2p[0], a2p[1], a2p[2]);
+  const real Ab = (a0p[3] + a1p[3] + a2p[3]) / (real)3;
   real sb = (real)0.5 * Ab;
-  {  // corner 0, edge (1, 2)
-    const real3 a = e1, b = e2;
-    const real cot = dot(a, b) / sD;
-    const real3 dz = zb1 - zb2;
-    const real cotb = (real)(-0.5) * dot(d12, dz);  // h1 - h2 = -d12
-    hb1 += (real)0.5 * cot * dz;
-    hb2 -= (real)0.5 * cot * dz;
-    const real dotb = cotb / sD;
-    sb -= cotb * cot / sD;
-    qb1 += dotb * b;
-    qb2 += dotb * a;
-    qb0 -= dotb * (a + b);
-  }
-  {  // corner 1, edge (2, 0)
-    const real3 a = e12, b = -e1;  // q2 - q1, q0 - q1
-    const real cot = dot(a, b) / sD;
-    const real3 dz = zb2 - zb0;
-    const real cotb = (real)0.5 * dot(d2v, dz);  // h2 - h0
-    hb2 += (real)0.5 * cot * dz;
-    hb0 -= (real)0.5 * cot * dz;
-    const real dotb = cotb / sD;
-    sb -= cotb * cot / sD;
-    qb2 += dotb * b;
-    qb0 += dotb * a;
-    qb1 -= dotb * (a + b);
-  }
-  {  // corner 2, edge (0, 1)
-    const real3 a = -e2, b = -e12;  // q0 - q2, q1 - q2
-    const real cot = dot(a, b) / sD;
-    const real3 dz = zb0 - zb1;
-    const real cotb = (real)(-0.5) * dot(d1v, dz);  // h0 - h1
-    hb0 += (real)0.5 * cot * dz;
-    hb1 -= (real)0.5 * cot * dz;
-    const real dotb = cotb / sD;
-    sb -= cotb * cot / sD;
-    qb0 += dotb * b;
-    qb1 += dotb * a;
-    qb2 -= dotb * (a + b);
-  }
+  // Corner 0 (edges a = e1, b = e2; opposite edge (1, 2)).
+  const real cot0 = dot3(e1, e2) / sD;
+  const v3 dz0 = sub(zb1, zb2);
+  const real cotb0 = (real)(-0.5) * dot3(d12, dz0);  // h1 - h2 = -d12
+  // Corner 1 (a = q2 - q1 = e12, b = q0 - q1 = -e1; opposite edge (2, 0)).
+  const real cot1 = -dot3(e12, e1) / sD;
+  const v3 dz1 = sub(zb2, zb0);
+  const real cotb1 = (real)0.5 * dot3(d2v, dz1);  // h2 - h0
+  // Corner 2 (a = q0 - q2 = -e2, b = q1 - q2 = -e12; opposite edge (0, 1)).
+  const real cot2 = dot3(e2, e12) / sD;
+  const v3 dz2 = sub(zb0, zb1);
+  const real cotb2 = (real)(-0.5) * dot3(d1v, dz2);  // h0 - h1
+  sb -= (cotb0 * cot0 + cotb1 * cot1 + cotb2 * cot2) / sD;
+  const real dotb0 = cotb0 / sD, dotb1 = cotb1 / sD, dotb2 = cotb2 / sD;
+  // h: edge (i, j) adds ½ cot (h_i - h_j) to z_i and its negative to z_j.
+  v3 hb0 = sub(scale((real)0.5 * cot2, dz2), scale((real)0.5 * cot1, dz1));
+  v3 hb1 = sub(scale((real)0.5 * cot0, dz0), scale((real)0.5 * cot2, dz2));
+  v3 hb2 = sub(scale((real)0.5 * cot1, dz1), scale((real)0.5 * cot0, dz0));
+  // q: corner k with edges a, b: q_i += dotb b, q_j += dotb a, q_k -= dotb (a + b).
+  //   corner 0: i=1, j=2, a=e1, b=e2;  corner 1: i=2, j=0, a=e12, b=-e1;
+  //   corner 2: i=0, j=1, a=-e2, b=-e12.
+  v3 qb0 = add(scale(-dotb0, add(e1, e2)), scale(dotb1 - dotb2, e12));
+  v3 qb1 = add(add(scale(dotb0, e2), scale(-dotb1, sub(e12, e1))), scale(-dotb2, e2));
+  v3 qb2 = add(add(scale(dotb0, e1), scale(-dotb1, e1)), scale(dotb2, add(e2, e12)));
   Db += sb / ((real)2 * sD);
 
-  const real3 cb = cu1b * d1v + cu2b * d2v + (real)2 * Db * c;  // D = c·c
-  const real3 e1b = (real)2 * g11b * e1 + g12b * e2 + x11b * d1v + X12b * d2v + cross(e2, cb);
-  const real3 e2b = g12b * e1 + (real)2 * g22b * e2 + X21b * d1v + x22b * d2v + cross(cb, e1);
-  const real3 d1b = x11b * e1 + X21b * e2 + cu1b * c;
-  const real3 d2b = X12b * e1 + x22b * e2 + cu2b * c;
-  qb1 += e1b;
-  qb2 += e2b;
-  qb0 -= e1b + e2b;
-  hb1 += d1b;
-  hb2 += d2b;
-  hb0 -= d1b + d2b;
+  const v3 cb = axpy(cu1b, d1v, axpy(cu2b, d2v, scale((real)2 * Db, c)));  // D = c·c
+  const v3 e1b = add(axpy((real)2 * g11b, e1, axpy(g12b, e2, axpy(x11b, d1v, scale(X12b, d2v)))),
+                     cross3(e2, cb));
+  const v3 e2b = add(axpy(g12b, e1, axpy((real)2 * g22b, e2, axpy(X21b, d1v, scale(x22b, d2v)))),
+                     cross3(cb, e1));
+  const v3 d1b = axpy(x11b, e1, axpy(X21b, e2, scale(cu1b, c)));
+  const v3 d2b = axpy(X12b, e1, axpy(x22b, e2, scale(cu2b, c)));
+  qb1 = add(qb1, e1b);
+  qb2 = add(qb2, e2b);
+  qb0 = sub(qb0, add(e1b, e2b));
+  hb1 = add(hb1, d1b);
+  hb2 = add(hb2, d2b);
+  hb0 = sub(hb0, add(d1b, d2b));
   global real* out = corner_grad + 18 * fs;
-  vstore3(qb0, 0, out);
-  vstore3(hb0, 1, out);
-  vstore3(qb1, 2, out);
-  vstore3(hb1, 3, out);
-  vstore3(qb2, 4, out);
-  vstore3(hb2, 5, out);
+  v3_store(qb0, 0, out);
+  v3_store(hb0, 1, out);
+  v3_store(qb1, 2, out);
+  v3_store(hb1, 3, out);
+  v3_store(qb2, 4, out);
+  v3_store(hb2, 5, out);
+}
+
+// Pass 3 without gradient: the four face terms only.
+kernel void h2_face_energy(global const int* restrict faces, global const real* restrict mid,
+                           global const real* restrict mid_lo, global const real* restrict del,
+                           global const real* restrict del_lo, global const real* restrict vert_adj, int nV,
+                           int nF, real a1, real b1, real c1, real d1,
+                           global real* restrict face_energy, global real* restrict corner_grad) {
+  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nF, a1, b1, c1, d1, false,
+                face_energy, corner_grad);
+}
+
+kernel void h2_face_backward(global const int* restrict faces, global const real* restrict mid,
+                             global const real* restrict mid_lo, global const real* restrict del,
+                             global const real* restrict del_lo, global const real* restrict vert_adj, int nV,
+                             int nF, real a1, real b1, real c1, real d1,
+                             global real* restrict face_energy, global real* restrict corner_grad) {
+  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nF, a1, b1, c1, d1, true,
+                face_energy, corner_grad);
 }
 
 // Sum over the incidence list of vertex v of the per-corner (qb, hb) of segment s, plus the
 // vertex's own mass-term hb.
-inline void gather_segment(global const int* inc_offset, global const int* inc_corner,
-                           global const real* corner_grad, global const real* vert_adj, int nV,
+inline void gather_segment(global const int* restrict inc_offset, global const int* restrict inc_corner,
+                           global const real* restrict corner_grad, global const real* restrict vert_adj, int nV,
                            int nF, int v, int s, real3* qb, real3* hb) {
   global const real* G = corner_grad + (size_t)s * nF * 18;
   real3 a = (real3)(0, 0, 0), b = a;
@@ -288,9 +296,9 @@ inline void gather_segment(global const int* inc_offset, global const int* inc_c
 
 // Path gradient: for q_i, segment i-1 (m = (q_{i-1}+q_i)/2, Δ = q_i - q_{i-1}) contributes
 // ½ qb + hb and segment i contributes ½ qb - hb; all times N-1. grad[i][v][3].
-kernel void h2_gather_path(global const int* inc_offset, global const int* inc_corner,
-                           global const real* corner_grad, global const real* vert_adj, int nV,
-                           int nF, int N, global real* grad) {
+kernel void h2_gather_path(global const int* restrict inc_offset, global const int* restrict inc_corner,
+                           global const real* restrict corner_grad, global const real* restrict vert_adj, int nV,
+                           int nF, int N, global real* restrict grad) {
   const int v = get_global_id(0), i = get_global_id(1);
   if (v >= nV) return;
   real3 g = (real3)(0, 0, 0), qb, hb;
@@ -306,9 +314,9 @@ kernel void h2_gather_path(global const int* inc_offset, global const int* inc_c
 }
 
 // Per-segment gradients: out[s][v] = (∂G/∂q (3), ∂G/∂h (3)) of G_{m_s}(Δ_s, Δ_s).
-kernel void h2_gather_segments(global const int* inc_offset, global const int* inc_corner,
-                               global const real* corner_grad, global const real* vert_adj,
-                               int nV, int nF, global real* out) {
+kernel void h2_gather_segments(global const int* restrict inc_offset, global const int* restrict inc_corner,
+                               global const real* restrict corner_grad, global const real* restrict vert_adj,
+                               int nV, int nF, global real* restrict out) {
   const int v = get_global_id(0), s = get_global_id(1);
   if (v >= nV) return;
   real3 qb, hb;
@@ -320,8 +328,8 @@ kernel void h2_gather_segments(global const int* inc_offset, global const int* i
 
 // out[s][b][col] = Σ_{r in block b} x[s][r][col] over the first `rows` rows of each segment
 // (segments `stride` rows apart), rows of block b summed in increasing order.
-kernel void h2_block_sums(global const real* x, int rows, int stride, int cols, int block,
-                          int nblocks, global real* out) {
+kernel void h2_block_sums(global const real* restrict x, int rows, int stride, int cols, int block,
+                          int nblocks, global real* restrict out) {
   const int b = get_global_id(0), s = get_global_id(1);
   if (b >= nblocks) return;
   const int r0 = b * block, r1 = min(rows, r0 + block);

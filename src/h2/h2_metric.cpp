@@ -57,7 +57,7 @@ struct ClState {
   size_t real_bytes;
   int nV, nF;
   int nFp;  // faces padded to whole work-groups (the extra faces repeat face 0)
-  cl::Kernel k_forward, k_vertex, k_backward, k_path, k_segments, k_sums;
+  cl::Kernel k_forward, k_vertex, k_energy, k_backward, k_path, k_segments, k_sums;
   cl::Buffer faces, inc_offset, inc_corner;
   int capacity = 0;  // segments the per-segment buffers hold
   cl::Buffer mid, mid_lo, del, del_lo, area, corner_w, vert_energy, vert_adj, face_energy, corner_grad, out,
@@ -82,6 +82,7 @@ struct ClState {
         nFp(static_cast<int>(padded(F.rows()))),
         k_forward(program(c, use_fp64).kernel("h2_face_forward")),
         k_vertex(program(c, use_fp64).kernel("h2_vertex_adjoint")),
+        k_energy(program(c, use_fp64).kernel("h2_face_energy")),
         k_backward(program(c, use_fp64).kernel("h2_face_backward")),
         k_path(program(c, use_fp64).kernel("h2_gather_path")),
         k_segments(program(c, use_fp64).kernel("h2_gather_segments")),
@@ -158,16 +159,16 @@ struct ClState {
     k_vertex.set_arg(10, vert_adj);
     ctx.run(k_vertex, {padded(nV), gS}, {kLocal, 1});
 
-    const int want_grad = mode == Mode::Energy ? 0 : 1;
-    k_backward.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nFp);
-    set_real<T>(k_backward, 8, p.a1);
-    set_real<T>(k_backward, 9, p.b1);
-    set_real<T>(k_backward, 10, p.c1);
-    set_real<T>(k_backward, 11, p.d1);
-    k_backward.set_arg(12, want_grad);
-    k_backward.set_arg(13, face_energy);
-    k_backward.set_arg(14, corner_grad);
-    ctx.run(k_backward, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
+    // The face terms, with or without their adjoint.
+    cl::Kernel& kf = mode == Mode::Energy ? k_energy : k_backward;
+    kf.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nFp);
+    set_real<T>(kf, 8, p.a1);
+    set_real<T>(kf, 9, p.b1);
+    set_real<T>(kf, 10, p.c1);
+    set_real<T>(kf, 11, p.d1);
+    kf.set_arg(12, face_energy);
+    kf.set_arg(13, corner_grad);
+    ctx.run(kf, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
 
     const int fb = blocks(nF), vb = blocks(nV);
     k_sums.set_args(face_energy, nF, nFp, 4, kBlock, fb, face_sums);
