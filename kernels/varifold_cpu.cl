@@ -26,20 +26,25 @@
 #define VARIFOLD_CURRENT 0
 #endif
 
-// 2^x for x <= 0 (clamped at -125: far pairs give ~1e-38, never a denormal): x = n + f with
-// |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
-// added to the exponent bits. The same arithmetic in both variants, on every device.
+// 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
+// x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
+// with |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
+// added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
+// mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
+// The same arithmetic in both variants, on every device.
 inline float16 exp2_weight(float16 x) {
+  const float magic = 12582912.0f;  // 1.5 * 2^23
   x = fmax(x, -125.0f);
-  const float16 n = rint(x);
-  const float16 f = x - n;
+  const float16 shifted = x + magic;
+  const float16 f = x - (shifted - magic);
   float16 p = fma(f, 1.5353361813e-04f, 1.3398874445e-03f);
   p = fma(p, f, 9.6184373583e-03f);
   p = fma(p, f, 5.5503324710e-02f);
   p = fma(p, f, 2.4022647914e-01f);
   p = fma(p, f, 6.9314720286e-01f);
   p = fma(p, f, 1.0f);
-  return as_float16(as_int16(p) + (convert_int16(n) << 23));
+  const float16 r = as_float16(as_int16(p) + (as_int16(shifted) << 23));
+  return select(r, (float16)(0.0f), x < -64.0f);
 }
 
 // (hi, lo) += v, exactly up to the rounding of lo (Knuth's TwoSum, no fma involved).

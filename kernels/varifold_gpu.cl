@@ -22,20 +22,25 @@
 #define VARIFOLD_CURRENT 0
 #endif
 
-// 2^x for x <= 0 (clamped at -125: far pairs give ~1e-38, never a denormal): x = n + f with
-// |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
-// added to the exponent bits. The same arithmetic in both variants, on every device.
+// 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
+// x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
+// with |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
+// added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
+// mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
+// The same arithmetic in both variants, on every device.
 inline float exp2_weight(float x) {
+  const float magic = 12582912.0f;  // 1.5 * 2^23
   x = fmax(x, -125.0f);
-  const float n = rint(x);
-  const float f = x - n;
+  const float shifted = x + magic;
+  const float f = x - (shifted - magic);
   float p = fma(f, 1.5353361813e-04f, 1.3398874445e-03f);
   p = fma(p, f, 9.6184373583e-03f);
   p = fma(p, f, 5.5503324710e-02f);
   p = fma(p, f, 2.4022647914e-01f);
   p = fma(p, f, 6.9314720286e-01f);
   p = fma(p, f, 1.0f);
-  return as_float(as_int(p) + (convert_int(n) << 23));
+  const float r = as_float(as_int(p) + (as_int(shifted) << 23));
+  return select(r, (float)(0.0f), x < -64.0f);
 }
 
 #define FOLD(hi, lo, v)                    \

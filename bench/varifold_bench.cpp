@@ -1,0 +1,282 @@
+// Kernel varifold throughput: D_σ(S,T) with <T,T> prepared, energy alone and energy +
+// gradient, dense and truncated, against a straightforward OpenMP C++ double loop measured in
+// the same run. Pairs per evaluation: |S|·(|S| + |T|) (the S-S and S-T sums).
+//
+//   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
+//                              [--body-target OBJ] [--body-sigma 0.025] [--device SPEC] [--json]
+//
+// Sizes use body-like random surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another
+// one of M = N faces). The truncation row uses the shared MakeHuman body (template.obj,
+// 26,756 faces) against another topology of it (alt/female_generic.obj) at σ = 0.025 m.
+#include <baresa/cl/context.hpp>
+#include <baresa/mesh_io.hpp>
+#include <baresa/varifold.hpp>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace baresa;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// A closed, body-sized surface: a capsule of `rings` x `segments` quads (two triangles
+// each) on an ellipsoid 0.35 x 1.7 x 0.25 m with bumps, `phase` changing the bumps.
+Mesh body_like(int faces, double phase) {
+  const int segments = std::max(8, static_cast<int>(std::sqrt(faces / 2.0 / 2.0)));
+  const int rings = std::max(3, faces / (2 * segments) + 1);
+  Mesh m;
+  m.V.resize(static_cast<Eigen::Index>((rings - 1) * segments + 2), 3);
+  auto point = [&](double th, double ph) {
+    const double bump = 1.0 + 0.12 * std::sin(5 * th + phase) * std::cos(3 * ph) +
+                        0.05 * std::sin(13 * th - 2 * phase) * std::sin(7 * ph);
+    return Eigen::Vector3d(0.175 * bump * std::sin(th) * std::cos(ph), 0.85 * std::cos(th),
+                           0.125 * bump * std::sin(th) * std::sin(ph));
+  };
+  m.V.row(0) = point(0, 0);
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < segments; ++s)
+      m.V.row(1 + (r - 1) * segments + s) = point(M_PI * r / rings, 2 * M_PI * s / segments);
+  m.V.row(m.V.rows() - 1) = point(M_PI, 0);
+  std::vector<Eigen::Vector3i> f;
+  const int last = static_cast<int>(m.V.rows()) - 1;
+  auto id = [&](int r, int s) { return 1 + (r - 1) * segments + (s % segments); };
+  for (int s = 0; s < segments; ++s) f.push_back({0, id(1, s + 1), id(1, s)});
+  for (int r = 1; r < rings - 1; ++r)
+    for (int s = 0; s < segments; ++s) {
+      f.push_back({id(r, s), id(r, s + 1), id(r + 1, s)});
+      f.push_back({id(r, s + 1), id(r + 1, s + 1), id(r + 1, s)});
+    }
+  for (int s = 0; s < segments; ++s) f.push_back({last, id(rings - 1, s), id(rings - 1, s + 1)});
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (size_t i = 0; i < f.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = f[i];
+  return m;
+}
+
+// --- Baseline: a straightforward OpenMP C++ double loop over face samples --------------
+struct Plain {
+  std::vector<double> c, n, a;  // AoS xyz
+};
+Plain plain(const FaceSamples& s) {
+  Plain p;
+  for (Eigen::Index i = 0; i < s.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      p.c.push_back(s.centers(i, k));
+      p.n.push_back(s.normals(i, k));
+    }
+    p.a.push_back(s.areas[i]);
+  }
+  return p;
+}
+
+// Rows [0, rows) of <S,S> - 2<S,T> (energy) and, with grad, dD/d(c,n,a) of those rows.
+double baseline(const Plain& S, const Plain& T, int rows, double sigma, bool grad,
+                std::vector<double>& g) {
+  const double inv = 1.0 / (sigma * sigma);
+  const int ns = static_cast<int>(S.a.size()), nt = static_cast<int>(T.a.size());
+  g.assign(static_cast<size_t>(rows) * 7, 0.0);
+  double total = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : total)
+  for (int i = 0; i < rows; ++i) {
+    const double* ci = &S.c[3 * i];
+    const double* ni = &S.n[3 * i];
+    double e = 0, gc[3] = {0, 0, 0}, gn[3] = {0, 0, 0};
+    for (int set = 0; set < 2; ++set) {
+      const Plain& Y = set ? T : S;
+      const int m = set ? nt : ns;
+      const double sign = set ? -2.0 : 1.0;
+      for (int j = 0; j < m; ++j) {
+        const double dx = ci[0] - Y.c[3 * j], dy = ci[1] - Y.c[3 * j + 1], dz = ci[2] - Y.c[3 * j + 2];
+        const double t = ni[0] * Y.n[3 * j] + ni[1] * Y.n[3 * j + 1] + ni[2] * Y.n[3 * j + 2];
+        const double wK = sign * Y.a[j] * std::exp(-(dx * dx + dy * dy + dz * dz) * inv);
+        e += wK * t * t;
+        if (grad) {
+          const double kk = wK * t * t, kd = 2 * wK * t;
+          gc[0] += kk * dx, gc[1] += kk * dy, gc[2] += kk * dz;
+          gn[0] += kd * Y.n[3 * j], gn[1] += kd * Y.n[3 * j + 1], gn[2] += kd * Y.n[3 * j + 2];
+        }
+      }
+    }
+    total += S.a[i] * e;
+    if (grad) {
+      double* gi = &g[7 * static_cast<size_t>(i)];
+      for (int k = 0; k < 3; ++k) gi[k] = -4 * S.a[i] * inv * gc[k], gi[3 + k] = 2 * S.a[i] * gn[k];
+      gi[6] = 2 * e;
+    }
+  }
+  return total;
+}
+
+// Seconds per call of f: one warm-up call, then repeats until `budget` seconds (at least 2).
+template <class F>
+double seconds_per_call(F&& f, double budget = 1.5) {
+  f();
+  int calls = 0;
+  const double t0 = now();
+  double t = t0;
+  while (calls < 2 || t - t0 < budget) {
+    f();
+    ++calls;
+    t = now();
+  }
+  return (t - t0) / calls;
+}
+
+struct Row {
+  std::string what;
+  long long n = 0, m = 0;
+  bool gradient = false, truncated = false;
+  double seconds = 0, pairs_per_s = 0, baseline_pairs_per_s = 0, vs_dense = 0, rel_error = 0;
+  std::string note;
+};
+
+std::vector<int> parse_sizes(const std::string& s) {
+  std::vector<int> v;
+  std::stringstream in(s);
+  std::string tok;
+  while (std::getline(in, tok, ',')) v.push_back(std::stoi(tok));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool json = false;
+  std::string sizes_arg = "4000,20000,80000", body, body_target, device;
+  double sigma = 0.1, body_sigma = 0.025;
+  const char* shared = std::getenv("BARESA_SHARED_DIR");
+  const std::string mh = std::string(shared ? shared : "/work/shared") + "/data/makehuman";
+  body = mh + "/template.obj";
+  body_target = mh + "/alt/female_generic.obj";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--json") json = true;
+    else if (a == "--sizes") sizes_arg = next();
+    else if (a == "--sigma") sigma = std::stod(next());
+    else if (a == "--body") body = next();
+    else if (a == "--body-target") body_target = next();
+    else if (a == "--body-sigma") body_sigma = std::stod(next());
+    else if (a == "--device") device = next();
+    else {
+      std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--body OBJ] "
+                   "[--body-target OBJ] [--body-sigma S] [--device SPEC] [--json]\n";
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  const std::string device_name = cl::Context::get(device).device().name;
+  std::vector<Row> rows;
+
+  auto opts = [&](double s, bool truncate) {
+    VarifoldOptions o;
+    o.sigma = s;
+    o.truncate = truncate;
+    o.compute.device = device;
+    return o;
+  };
+
+  for (int n : parse_sizes(sizes_arg)) {
+    const Mesh S = body_like(n, 0.0), T = body_like(n, 0.4);
+    const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
+    const Plain ps = plain(face_samples(S)), pt = plain(face_samples(T));
+    // Baseline on a row subset (~4e8 pairs at most), scaled to pairs/s.
+    const int brows = static_cast<int>(std::min<long long>(ns, std::max<long long>(64, 400000000LL / (ns + nt))));
+    std::vector<double> g;
+    for (bool grad : {false, true}) {
+      const double tb = seconds_per_call([&] { baseline(ps, pt, brows, sigma, grad, g); }, 0.5);
+      const double base_pps = brows * static_cast<double>(ns + nt) / tb;
+      for (bool truncate : {false, true}) {
+        VarifoldKernel vk(opts(sigma, truncate));
+        const auto target = vk.prepare_target(T);
+        Vertices grad_v;
+        const double t = seconds_per_call([&] { vk.distance(S, *target, grad ? &grad_v : nullptr); });
+        Row r;
+        r.what = "body-like";
+        r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
+        r.pairs_per_s = pairs / t;
+        r.baseline_pairs_per_s = base_pps;
+        if (brows < ns) r.note = "baseline on " + std::to_string(brows) + " rows";
+        rows.push_back(r);
+        if (!json)
+          std::fprintf(stderr, "  done N=%lld %s %s\n", ns, grad ? "energy+grad" : "energy",
+                       truncate ? "truncated" : "dense");
+      }
+    }
+  }
+
+  // Truncation on the body at the paper's σ.
+  if (std::filesystem::exists(body) && std::filesystem::exists(body_target)) {
+    const Mesh S = read_mesh(body), T = read_mesh(body_target);
+    const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
+    for (bool grad : {false, true}) {
+      double dense_t = 0, dense_d = 0;
+      Vertices gd;
+      for (bool truncate : {false, true}) {
+        VarifoldKernel vk(opts(body_sigma, truncate));
+        const auto target = vk.prepare_target(T);
+        Vertices gv;
+        double d = 0;
+        const double t = seconds_per_call([&] { d = vk.distance(S, *target, grad ? &gv : nullptr); });
+        Row r;
+        r.what = "body " + std::filesystem::path(body).filename().string() + " vs " +
+                 std::filesystem::path(body_target).filename().string();
+        r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
+        r.pairs_per_s = pairs / t;
+        if (!truncate) {
+          dense_t = t, dense_d = d, gd = gv;
+        } else {
+          r.vs_dense = dense_t / t;
+          r.rel_error = std::abs(d - dense_d) / std::abs(dense_d);
+          if (grad) r.note = "gradient max rel err " + std::to_string((gv - gd).cwiseAbs().maxCoeff() / gd.cwiseAbs().maxCoeff());
+        }
+        rows.push_back(r);
+      }
+    }
+  }
+
+  if (json) {
+    nlohmann::json out = {{"device", device_name}, {"sigma", sigma}, {"body_sigma", body_sigma},
+                          {"threads", omp_get_max_threads()}, {"rows", nlohmann::json::array()}};
+    for (const Row& r : rows)
+      out["rows"].push_back({{"mesh", r.what}, {"n", r.n}, {"m", r.m}, {"gradient", r.gradient},
+                             {"truncated", r.truncated}, {"seconds", r.seconds},
+                             {"pairs_per_s", r.pairs_per_s},
+                             {"baseline_pairs_per_s", r.baseline_pairs_per_s},
+                             {"speedup_vs_baseline", r.baseline_pairs_per_s > 0 ? r.pairs_per_s / r.baseline_pairs_per_s : 0.0},
+                             {"speedup_vs_dense", r.vs_dense}, {"rel_error_vs_dense", r.rel_error},
+                             {"note", r.note}});
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("varifold_bench on %s (OpenMP baseline: %d threads, C++ double); sigma %.3g m, body sigma %.3g m\n",
+              device_name.c_str(), omp_get_max_threads(), sigma, body_sigma);
+  std::printf("pairs per evaluation = N*(N+M); truncated rows count the same (dense-equivalent) pairs\n\n");
+  std::printf("| mesh | N | M | terms | mode | s/eval | pairs/s | vs baseline | vs dense | rel err vs dense | note |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows) {
+    char base[32] = "-", dense[32] = "-", err[32] = "-";
+    if (r.baseline_pairs_per_s > 0) std::snprintf(base, sizeof base, "%.1fx", r.pairs_per_s / r.baseline_pairs_per_s);
+    if (r.vs_dense > 0) std::snprintf(dense, sizeof dense, "%.1fx", r.vs_dense);
+    if (r.truncated && r.rel_error > 0) std::snprintf(err, sizeof err, "%.2g", r.rel_error);
+    std::printf("| %s | %lld | %lld | %s | %s | %.4f | %.3g | %s | %s | %s | %s |\n", r.what.c_str(), r.n,
+                r.m, r.gradient ? "energy+grad" : "energy", r.truncated ? "truncated" : "dense",
+                r.seconds, r.pairs_per_s, base, dense, err, r.note.c_str());
+  }
+  return 0;
+}
