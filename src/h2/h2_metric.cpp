@@ -22,6 +22,12 @@ int blocks(int rows) { return (rows + kBlock - 1) / kBlock; }
 // to whole groups (the runtime's own choice for 26,756 faces is a group of 4).
 constexpr size_t kLocal = 64;
 size_t padded(size_t n) { return (n + kLocal - 1) / kLocal * kLocal; }
+// Faces per work-item in the face kernels (vector lanes, kernels/h2_metric.cl LANES).
+constexpr size_t kLanes = 8;
+size_t padded_faces(size_t n) {
+  const size_t g = kLocal * kLanes;
+  return (n + g - 1) / g * g;
+}
 
 void check_shape(const Vertices& X, Eigen::Index nV, const char* what) {
   if (X.rows() != nV)
@@ -60,7 +66,7 @@ struct ClState {
   cl::Kernel k_forward, k_vertex, k_energy, k_backward, k_path, k_segments, k_sums;
   cl::Buffer faces, inc_offset, inc_corner;
   int capacity = 0;  // segments the per-segment buffers hold
-  cl::Buffer mid, mid_lo, del, del_lo, area, corner_w, vert_energy, vert_adj, face_energy, corner_grad, out,
+  cl::Buffer mid, mid_lo, del, del_lo, seg_grad, area, corner_w, vert_energy, vert_adj, face_energy, corner_grad, out,
       face_sums, vert_sums;
   std::vector<float> stage_f;
   std::vector<double> stage_d;
@@ -69,7 +75,8 @@ struct ClState {
   std::vector<double> mid_host, del_host;
 
   static const cl::Program& program(cl::Context& ctx, bool fp64) {
-    return ctx.embedded_program("h2_metric", fp64 ? "-DREAL_DOUBLE" : "");
+    const std::string lanes = "-DLANES=" + std::to_string(kLanes);
+    return ctx.embedded_program("h2_metric", fp64 ? "-DREAL_DOUBLE " + lanes : lanes);
   }
 
   ClState(cl::Context& c, bool use_fp64, const Faces& F, const VertexFaceIncidence& inc,
@@ -79,20 +86,21 @@ struct ClState {
         real_bytes(use_fp64 ? sizeof(double) : sizeof(float)),
         nV(num_vertices),
         nF(static_cast<int>(F.rows())),
-        nFp(static_cast<int>(padded(F.rows()))),
+        nFp(static_cast<int>(padded_faces(F.rows()))),
         k_forward(program(c, use_fp64).kernel("h2_face_forward")),
         k_vertex(program(c, use_fp64).kernel("h2_vertex_adjoint")),
         k_energy(program(c, use_fp64).kernel("h2_face_energy")),
         k_backward(program(c, use_fp64).kernel("h2_face_backward")),
-        k_path(program(c, use_fp64).kernel("h2_gather_path")),
+        k_path(program(c, use_fp64).kernel("h2_combine_path")),
         k_segments(program(c, use_fp64).kernel("h2_gather_segments")),
         k_sums(program(c, use_fp64).kernel("h2_block_sums")),
-        faces(c, sizeof(int) * 3 * padded(F.rows()), CL_MEM_READ_ONLY),
+        faces(c, sizeof(int) * 3 * padded_faces(F.rows()), CL_MEM_READ_ONLY),
         inc_offset(c, sizeof(int) * inc.offset.size(), CL_MEM_READ_ONLY),
         inc_corner(c, sizeof(int) * inc.corner.size(), CL_MEM_READ_ONLY) {
+    // Structure of arrays, faces[c][f]; padding faces repeat face 0.
     std::vector<int> fp(3 * static_cast<size_t>(nFp));
     for (int f = 0; f < nFp; ++f)
-      for (int c = 0; c < 3; ++c) fp[3 * f + c] = F(f < nF ? f : 0, c);
+      for (int c = 0; c < 3; ++c) fp[static_cast<size_t>(c) * nFp + f] = F(f < nF ? f : 0, c);
     faces.write(fp);
     inc_offset.write(inc.offset);
     inc_corner.write(inc.corner);
@@ -114,8 +122,8 @@ struct ClState {
     vert_adj = cl::Buffer(ctx, r * 8 * sv);
     face_energy = cl::Buffer(ctx, r * 4 * sf);
     corner_grad = cl::Buffer(ctx, r * 18 * sf);
-    // Path gradient: (S+1) x nV x 3; segment gradients: S x nV x 6.
-    out = cl::Buffer(ctx, r * std::max<size_t>(3 * (sv + nV), 6 * sv));
+    seg_grad = cl::Buffer(ctx, r * 6 * sv);  // per segment and vertex: (∂G/∂q, ∂G/∂h)
+    out = cl::Buffer(ctx, r * 3 * (sv + nV));  // path gradient, (S+1) x nV x 3
     face_sums = cl::Buffer(ctx, r * 4 * S * blocks(nF));
     vert_sums = cl::Buffer(ctx, r * 2 * S * blocks(nV));
     capacity = S;
@@ -150,7 +158,7 @@ struct ClState {
 
     const size_t gS = static_cast<size_t>(S);
     k_forward.set_args(faces, mid, mlo, del, dlo, nV, nFp, area, corner_w);
-    ctx.run(k_forward, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
+    ctx.run(k_forward, {nFp / kLanes, gS}, {kLocal, 1});
 
     k_vertex.set_args(inc_offset, inc_corner, del, area, corner_w, nV, nFp);
     set_real<T>(k_vertex, 7, p.a0);
@@ -168,23 +176,27 @@ struct ClState {
     set_real<T>(kf, 11, p.d1);
     kf.set_arg(12, face_energy);
     kf.set_arg(13, corner_grad);
-    ctx.run(kf, {static_cast<size_t>(nFp), gS}, {kLocal, 1});
+    ctx.run(kf, {nFp / kLanes, gS}, {kLocal, 1});
 
     const int fb = blocks(nF), vb = blocks(nV);
-    k_sums.set_args(face_energy, nF, nFp, 4, kBlock, fb, face_sums);
+    k_sums.set_args(face_energy, nF, 4 * nFp, 1, nFp, 4, kBlock, fb, face_sums);
     ctx.run(k_sums, {padded(fb), gS}, {kLocal, 1});
-    k_sums.set_args(vert_energy, nV, nV, 2, kBlock, vb, vert_sums);
+    k_sums.set_args(vert_energy, nV, 2 * nV, 2, 1, 2, kBlock, vb, vert_sums);
     ctx.run(k_sums, {padded(vb), gS}, {kLocal, 1});
 
     size_t out_count = 0;
+    cl::Buffer* result = &out;
+    if (mode != Mode::Energy) {
+      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, seg_grad);
+      ctx.run(k_segments, {padded(nV), gS}, {kLocal, 1});
+    }
     if (mode == Mode::PathGradient) {
       const int N = S + 1;
-      k_path.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, N, out);
+      k_path.set_args(seg_grad, nV, N, out);
       ctx.run(k_path, {padded(nV), static_cast<size_t>(N)}, {kLocal, 1});
       out_count = static_cast<size_t>(N) * nV * 3;
     } else if (mode == Mode::SegmentGradients) {
-      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, out);
-      ctx.run(k_segments, {padded(nV), gS}, {kLocal, 1});
+      result = &seg_grad;
       out_count = static_cast<size_t>(S) * nV * 6;
     }
 
@@ -202,7 +214,7 @@ struct ClState {
     }
     if (out_host && out_count) {
       stage.resize(out_count);
-      out.read(stage.data(), out_count * sizeof(T));
+      result->read(stage.data(), out_count * sizeof(T));
       out_host->resize(out_count);
       for (size_t i = 0; i < out_count; ++i) (*out_host)[i] = static_cast<double>(stage[i]);
     }
