@@ -21,6 +21,10 @@ struct ScanOptions {
   double grazing_deg = 80.0; // faces seen more obliquely than this are not captured
   bool project = true;       // project re-meshed vertices onto the input surface
   int relax_iterations = 2;  // tangential smoothing passes of the re-meshing
+  // Closing radius in voxels (RemeshOptions::close_radius): outside space that a ball of this
+  // radius cannot reach (mouth and eye-socket cavities, narrow slits) is filled, as a scanner
+  // sees the body. 0 keeps every cavity of the input.
+  int close_radius = 1;
   // Components with fewer faces than this fraction of the largest one are dropped.
   double min_component_fraction = 0.01;
   std::uint64_t seed = 0;

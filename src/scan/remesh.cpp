@@ -126,6 +126,111 @@ std::vector<unsigned char> inside_grid(const Mesh& surface, const Eigen::Vector3
   return votes;
 }
 
+std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& inside,
+                                          const Eigen::Vector3i& n, int radius, int min_points) {
+  const std::int64_t nx = n.x(), ny = n.y(), nz = n.z(), total = nx * ny * nz;
+  std::vector<unsigned char> out(total);
+  for (std::int64_t p = 0; p < total; ++p) out[p] = inside[p] ? 0 : 1;
+  auto is_out = [&](const std::vector<unsigned char>& set, std::int64_t i, std::int64_t j,
+                    std::int64_t k) {
+    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return true;  // beyond: outside
+    return set[i + nx * (j + ny * k)] != 0;
+  };
+  // Erosion by the 3x3x3 cube, `radius` times: points whose whole neighbourhood is outside.
+  std::vector<unsigned char> core = out;
+  for (int r = 0; r < radius; ++r) {
+    std::vector<unsigned char> next(total, 0);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < nz; ++k)
+      for (std::int64_t j = 0; j < ny; ++j)
+        for (std::int64_t i = 0; i < nx; ++i) {
+          if (!core[i + nx * (j + ny * k)]) continue;
+          bool all = true;
+          for (int dk = -1; dk <= 1 && all; ++dk)
+            for (int dj = -1; dj <= 1 && all; ++dj)
+              for (int di = -1; di <= 1 && all; ++di) all = is_out(core, i + di, j + dj, k + dk);
+          next[i + nx * (j + ny * k)] = all ? 1 : 0;
+        }
+    core.swap(next);
+  }
+  // The part of the eroded outside connected (6-neighbourhood) to the grid's border.
+  std::vector<unsigned char> reach(total, 0);
+  std::vector<std::int64_t> queue;
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i)
+        if ((i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) &&
+            core[i + nx * (j + ny * k)]) {
+          reach[i + nx * (j + ny * k)] = 1;
+          queue.push_back(i + nx * (j + ny * k));
+        }
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const std::int64_t p = queue[q];
+    const std::int64_t i = p % nx, j = (p / nx) % ny, k = p / (nx * ny);
+    const std::int64_t nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},
+                                   {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+    for (const auto& c : nb) {
+      if (c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= nx || c[1] >= ny || c[2] >= nz) continue;
+      const std::int64_t id = c[0] + nx * (c[1] + ny * c[2]);
+      if (core[id] && !reach[id]) {
+        reach[id] = 1;
+        queue.push_back(id);
+      }
+    }
+  }
+  // Dilation back by the same cube, within the original outside.
+  for (int r = 0; r < radius; ++r) {
+    std::vector<unsigned char> next = reach;
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < nz; ++k)
+      for (std::int64_t j = 0; j < ny; ++j)
+        for (std::int64_t i = 0; i < nx; ++i) {
+          const std::int64_t p = i + nx * (j + ny * k);
+          if (reach[p] || !out[p]) continue;
+          bool any = false;
+          for (int dk = -1; dk <= 1 && !any; ++dk)
+            for (int dj = -1; dj <= 1 && !any; ++dj)
+              for (int di = -1; di <= 1 && !any; ++di) {
+                const std::int64_t a = i + di, b = j + dj, c = k + dk;
+                if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+                any = reach[a + nx * (b + ny * c)] != 0;
+              }
+          next[p] = any ? 1 : 0;
+        }
+    reach.swap(next);
+  }
+  std::vector<unsigned char> sealed(total, 0);
+  for (std::int64_t p = 0; p < total; ++p) sealed[p] = (out[p] && !reach[p]) ? 1 : 0;
+  // Sealed pockets of fewer than `min_points` grid points (shallow dimples that the coarse
+  // cube misjudges) stay outside. Components by the 26-neighbourhood, in index order.
+  std::vector<unsigned char> done(total, 0);
+  std::vector<std::int64_t> comp;
+  for (std::int64_t start = 0; start < total; ++start) {
+    if (!sealed[start] || done[start]) continue;
+    comp.clear();
+    comp.push_back(start);
+    done[start] = 1;
+    for (size_t q = 0; q < comp.size(); ++q) {
+      const std::int64_t p = comp[q];
+      const std::int64_t i = p % nx, j = (p / nx) % ny, k = p / (nx * ny);
+      for (int dk = -1; dk <= 1; ++dk)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const std::int64_t a = i + di, b = j + dj, c = k + dk;
+            if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+            const std::int64_t id = a + nx * (b + ny * c);
+            if (sealed[id] && !done[id]) {
+              done[id] = 1;
+              comp.push_back(id);
+            }
+          }
+    }
+    if (static_cast<int>(comp.size()) < min_points)
+      for (std::int64_t p : comp) sealed[p] = 0;
+  }
+  return sealed;
+}
+
 namespace {
 
 using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
@@ -171,14 +276,17 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   if (!(h > 0) || !std::isfinite(h))
     throw InputError("remesh_isosurface: voxel must be a positive number of metres");
   if (opts.relax_iterations < 0) throw InputError("remesh_isosurface: negative relax_iterations");
+  if (opts.close_radius < 0 || opts.close_radius > 8)
+    throw InputError("remesh_isosurface: close_radius must lie in 0..8 voxels");
   const Eigen::Vector3d lo = surface.V.colwise().minCoeff().transpose();
   const Eigen::Vector3d hi = surface.V.colwise().maxCoeff().transpose();
-  // Two empty layers around the surface; the fractional shift keeps grid points off the
+  // Empty layers around the surface; the fractional shift keeps grid points off the
   // coordinates of axis-aligned input (exact hits are handled anyway, but rarer is cheaper).
-  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant((2.0 + 0.3819660112501051) * h);
+  const double pad = 2.0 + opts.close_radius;  // empty layers (the closing needs room)
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant((pad + 0.3819660112501051) * h);
   Eigen::Vector3i n;
   for (int a = 0; a < 3; ++a) {
-    const double cells = std::ceil((hi[a] + 2.0 * h - origin[a]) / h);
+    const double cells = std::ceil((hi[a] + pad * h - origin[a]) / h);
     if (cells > 1e6) throw InputError("remesh_isosurface: voxel is too small for the mesh");
     n[a] = static_cast<int>(cells) + 1;
   }
@@ -197,7 +305,16 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
     return Eigen::Vector3d(origin.x() + i * h, origin.y() + j * h, origin.z() + k * h);
   };
 
-  const std::vector<unsigned char> inside = inside_grid(surface, origin, h, n);
+  std::vector<unsigned char> inside = inside_grid(surface, origin, h, n);
+  // Outside space a scanner cannot reach (cavities behind narrow openings, slits narrower
+  // than the closing ball) counts as inside. Distances of those points are not used.
+  std::vector<unsigned char> sealed;
+  if (opts.close_radius > 0) {
+    sealed = sealed_outside(inside, n, opts.close_radius, 3);
+    for (size_t p = 0; p < sealed.size(); ++p)
+      if (sealed[p]) inside[p] = 1;
+  }
+  auto is_sealed = [&](std::int64_t p) { return !sealed.empty() && sealed[p]; };
 
   // The 7 edge directions of the Kuhn tetrahedra (bit 0 = +x, bit 1 = +y, bit 2 = +z).
   auto step = [&](int dir) {
@@ -227,6 +344,10 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   std::vector<double> needed_value(needed_ids.size());
 #pragma omp parallel for schedule(static)
   for (std::int64_t s = 0; s < static_cast<std::int64_t>(needed_ids.size()); ++s) {
+    if (is_sealed(needed_ids[s])) {
+      needed_value[s] = -h;
+      continue;
+    }
     const double d = std::sqrt(bvh.closest(position(needed_ids[s])).distance2);
     const double m = std::max(d, 1e-9 * h);  // never exactly zero: no vertex on a grid point
     needed_value[s] = inside[needed_ids[s]] ? -m : m;
@@ -237,6 +358,7 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   // shared by every tetrahedron using that edge, so the surface is welded.
   std::vector<Eigen::Vector3d> verts;
   std::vector<std::array<int, 3>> tris;
+  std::vector<bool> synthetic;  // vertices on the closing surface (not on the input)
   std::unordered_map<std::int64_t, int> edge_vertex;
   edge_vertex.reserve(needed_ids.size() * 2);
   auto vertex_on = [&](std::int64_t p, int from_mask, int to_mask) {
@@ -248,8 +370,17 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
     if (it != edge_vertex.end()) return it->second;
     const std::int64_t b = a + step(dir);
     const double fa = value.at(a), fb = value.at(b);
-    const double t = std::clamp(fa / (fa - fb), 1e-3, 1.0 - 1e-3);
+    double t = fa / (fa - fb);
+    const bool sa = is_sealed(a), sb = is_sealed(b);
+    if (sa != sb) {
+      // A sealed point's distance is to the cavity's wall, not to the surface being made:
+      // place the vertex at the open endpoint's distance from it, along the edge.
+      const double length = (position(b) - position(a)).norm();
+      t = sa ? 1.0 - fb / length : fa / length;
+    }
+    t = std::clamp(t, 1e-3, 1.0 - 1e-3);
     verts.push_back(position(a) + t * (position(b) - position(a)));
+    synthetic.push_back(is_sealed(a) || is_sealed(b));
     const int id = static_cast<int>(verts.size()) - 1;
     edge_vertex.emplace(key, id);
     return id;
@@ -307,6 +438,7 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
 
   RemeshResult result;
   result.grid_size = n;
+  result.closing_vertices = std::count(synthetic.begin(), synthetic.end(), true);
   Mesh& out = result.mesh;
   out.V.resize(static_cast<Eigen::Index>(verts.size()), 3);
   for (size_t i = 0; i < verts.size(); ++i) out.V.row(i) = verts[i].transpose();
@@ -327,6 +459,8 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   if (opts.project) {
     RowMatrix3 target(nv, 3);
     closest_all(out.V, target, nullptr, nullptr);
+    for (Eigen::Index i = 0; i < nv; ++i)
+      if (synthetic[i]) target.row(i) = out.V.row(i);
     out.V = guarded_move(out.V, target, out.F);
     for (int it = 0; it < opts.relax_iterations; ++it) {
       // Tangential relaxation: half-way to the neighbours' mean within the tangent plane,
@@ -356,6 +490,8 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
       }
       RowMatrix3 target2(nv, 3);
       closest_all(moved, target2, nullptr, nullptr);
+      for (Eigen::Index i = 0; i < nv; ++i)
+        if (synthetic[i]) target2.row(i) = moved.row(i);
       out.V = guarded_move(out.V, target2, out.F);
     }
   }

@@ -178,6 +178,7 @@ ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opt
   if (opts.holes > 0 && !(opts.hole_radius > 0))
     throw InputError("simulate_scan: hole radius must be > 0 metres");
   if (opts.partial && opts.cameras < 1) throw InputError("simulate_scan: partial needs cameras >= 1");
+  if (opts.close_radius < 0) throw InputError("simulate_scan: negative close_radius");
   if (!(opts.grazing_deg > 0 && opts.grazing_deg <= 90))
     throw InputError("simulate_scan: grazing angle must lie in (0, 90] degrees");
   if (!(opts.min_component_fraction >= 0 && opts.min_component_fraction <= 1))
@@ -187,6 +188,7 @@ ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opt
   ro.voxel = opts.voxel;
   ro.project = opts.project;
   ro.relax_iterations = opts.relax_iterations;
+  ro.close_radius = opts.close_radius;
   RemeshResult r = remesh_isosurface_detailed(posed_body, ro);
 
   ScanResult out;

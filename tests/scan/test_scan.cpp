@@ -254,6 +254,45 @@ TEST_CASE("iso-surface re-meshing of a sphere, a torus, a cube and overlapping s
   CHECK(remesh_isosurface(s, 0.005).V.rows() > 3 * remesh_isosurface(s, 0.01).V.rows());
 }
 
+TEST_CASE("closing fills enclosed voids and narrow slits") {
+  // A hollow ball: outer sphere outward, inner sphere inward (a sealed void inside).
+  Mesh inner = test::icosphere(4, 0.05);
+  inner.F.col(1).swap(inner.F.col(2));
+  const Mesh hollow = test::concatenate({test::icosphere(4, 0.1), inner});
+  RemeshOptions o;
+  o.voxel = 0.01;
+  const RemeshResult open = remesh_isosurface_detailed(hollow, o);
+  CHECK(report(open.mesh).components == 2);
+  CHECK(report(open.mesh).signed_volume == doctest::Approx(report(hollow).signed_volume).epsilon(0.05));
+  CHECK(open.closing_vertices == 0);
+  o.close_radius = 1;
+  const RemeshResult closed = remesh_isosurface_detailed(hollow, o);
+  check_closed_manifold(closed.mesh, "closed hollow ball");
+  CHECK(report(closed.mesh).components == 1);
+  CHECK(report(closed.mesh).euler_characteristic == 2);
+  CHECK(report(closed.mesh).signed_volume == doctest::Approx(report(test::icosphere(4, 0.1)).signed_volume).epsilon(0.03));
+
+  // Two slabs 15 mm apart: separate without closing, bridged with a 1-voxel closing.
+  const Mesh slabs = test::concatenate({test::box({-0.1, -0.1, -0.0575}, {0.1, 0.1, -0.0075}),
+                                        test::box({-0.1, -0.1, 0.0075}, {0.1, 0.1, 0.0575})});
+  o.close_radius = 0;
+  CHECK(report(remesh_isosurface(slabs, 0.01)).components == 2);
+  o.close_radius = 1;
+  const RemeshResult bridged = remesh_isosurface_detailed(slabs, o);
+  check_closed_manifold(bridged.mesh, "bridged slabs");
+  CHECK(report(bridged.mesh).components == 1);
+  CHECK(bridged.closing_vertices > 0);
+  // Far from the slit the surface is untouched: vertices on the outer faces stay projected.
+  double outer = 0;
+  const SurfaceBVH bvh(slabs);
+  for (Eigen::Index i = 0; i < bridged.mesh.V.rows(); ++i)
+    if (std::abs(bridged.mesh.V(i, 2)) > 0.04)
+      outer = std::max(outer, std::sqrt(bvh.closest(bridged.mesh.V.row(i).transpose()).distance2));
+  CHECK(outer < 0.3 * o.voxel);
+  o.close_radius = -1;
+  CHECK_THROWS_AS(remesh_isosurface_detailed(slabs, o), InputError);
+}
+
 TEST_CASE("re-meshing rejects bad input") {
   const Mesh s = test::icosphere(2, 0.1);
   CHECK_THROWS_AS(remesh_isosurface(s, 0.0), InputError);
@@ -423,6 +462,7 @@ TEST_CASE("scans of the MakeHuman low-resolution body") {
   const Mesh body = read_mesh(test::makehuman_dir() + "/template_low.obj");
   ScanOptions o;
   o.voxel = 0.01;
+  o.close_radius = 0;  // pure re-meshing first: every vertex on the input surface
   const auto t0 = std::chrono::steady_clock::now();
   const ScanResult r = simulate_scan_detailed(body, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -447,6 +487,18 @@ TEST_CASE("scans of the MakeHuman low-resolution body") {
         worst = std::max(worst, std::sqrt(scan_bvh.closest(body.V.row(i).transpose()).distance2));
     CHECK(worst < 2.0 * o.voxel);
   }
+
+  // With the default closing (armpits, crotch, between toes and fingers are bridged):
+  // still closed and manifold, only more volume, nearly everywhere on the input.
+  o.close_radius = 1;
+  const ScanResult c = simulate_scan_detailed(body, o);
+  const MeshReport crep = report(c.mesh);
+  CHECK(crep.boundary_edges == 0);
+  CHECK(crep.non_manifold_edges == 0);
+  CHECK(crep.zero_area_faces == 0);
+  CHECK(crep.signed_volume >= rep.signed_volume);
+  CHECK(crep.signed_volume < 1.01 * rep.signed_volume);
+  CHECK(mean_distance(c.mesh, body) < 0.05 * o.voxel);
 
   o.noise = 0.002;
   o.holes = 4;
