@@ -122,8 +122,10 @@ Skeleton3 skeleton_for(const Dims& d) {
 }
 
 // ---------------------------------------------------------------------------------------
-double Primitive::distance(const Eigen::Vector3d& p) const {
+double Primitive::distance(const Eigen::Vector3d& p_in) const {
   if (kind == Kind::RoundCone) {
+    Eigen::Vector3d p = p_in;
+    if (zscale != 1.0) p.z() = a.z() + (p.z() - a.z()) / zscale;
     // Exact distance to the convex hull of two spheres (after I. Quilez, "sdRoundCone").
     const Eigen::Vector3d ba = b - a, pa = p - a;
     const double l2 = ba.squaredNorm(), rr = ra - rb, a2 = l2 - rr * rr, il2 = 1.0 / l2;
@@ -136,7 +138,7 @@ double Primitive::distance(const Eigen::Vector3d& p) const {
     return (std::sqrt(x2 * a2 * il2) + y * rr) * il2 - ra;
   }
   // Ellipsoid: the bound k0 (k0 - 1) / k1 (I. Quilez), exact on the surface.
-  const Eigen::Vector3d q = axes.transpose() * (p - a);
+  const Eigen::Vector3d q = axes.transpose() * (p_in - a);
   const Eigen::Vector3d q1 = q.cwiseQuotient(radii), q2 = q1.cwiseQuotient(radii);
   const double k0 = q1.norm(), k1 = q2.norm();
   if (k1 < 1e-12) return -radii.minCoeff();
@@ -185,15 +187,21 @@ Body body_for(const Dims& d) {
     P.push_back(ellipsoid(4, head + hs * Eigen::Vector3d(sx * 0.077, 0.085, 0.0), hs * Eigen::Vector3d(0.012, 0.028, 0.018)));
   // Neck (bone 3).
   P.push_back(cone(3, J(3), 0.052 * tg, head + hs * Eigen::Vector3d(0, 0.05, 0), 0.047));
-  // Chest (bone 2): rib cage and the shoulder line.
-  P.push_back(ellipsoid(2, Eigen::Vector3d(0, J(2).y() + 0.03, 0.0),
-                        Eigen::Vector3d(0.15 * tg + 0.5 * (d[ShoulderW] - 0.38), 0.15, 0.105 * tg)));
+  // Chest (bone 2): the trunk from the waist to the rib cage (elliptic cross-sections) and
+  // the shoulder line.
+  Primitive trunk = cone(2, Eigen::Vector3d(0, hipY + 0.07, -0.005), 0.13 * tg,
+                         Eigen::Vector3d(0, J(2).y() + 0.03, 0.0), 0.148 * tg + 0.5 * (d[ShoulderW] - 0.38));
+  trunk.zscale = 0.7;
+  P.push_back(trunk);
   P.push_back(cone(2, J(6), 0.055 * tg, J(10), 0.055 * tg));
+  // Upper chest: carries the front of the rib cage up to the collar bones.
+  P.push_back(ellipsoid(2, Eigen::Vector3d(0, J(6).y() - 0.07, 0.01),
+                        Eigen::Vector3d(0.13 * tg + 0.5 * (d[ShoulderW] - 0.38), 0.10, 0.095 * tg)));
   // Clavicles (bones 5, 9): trapezius slopes from the neck to the shoulders.
   P.push_back(cone(5, J(3) + Eigen::Vector3d(0, 0.02, 0), 0.048 * tg, J(6), 0.05 * tg));
   P.push_back(cone(9, J(3) + Eigen::Vector3d(0, 0.02, 0), 0.048 * tg, J(10), 0.05 * tg));
-  // Spine (bone 1): waist and belly.
-  P.push_back(ellipsoid(1, Eigen::Vector3d(0, J(1).y() + 0.03, 0.0), Eigen::Vector3d(0.135 * tg, 0.14, 0.095 * tg)));
+  // Spine (bone 1): lower back and belly.
+  P.push_back(ellipsoid(1, Eigen::Vector3d(0, J(1).y() + 0.01, -0.01), Eigen::Vector3d(0.13 * tg, 0.1, 0.085 * tg)));
   P.push_back(ellipsoid(1, Eigen::Vector3d(0, J(1).y(), 0.035),
                         Eigen::Vector3d((0.105 + 0.01 * d[Belly]) * tg, 0.10 + 0.01 * d[Belly],
                                         std::max(0.02, (0.065 + 0.03 * d[Belly]) * tg))));
@@ -201,6 +209,7 @@ Body body_for(const Dims& d) {
   P.push_back(ellipsoid(0, Eigen::Vector3d(0, hipY + 0.02, -0.01), Eigen::Vector3d(d[HipW] / 2 + 0.075 * tg, 0.11, 0.10 * tg)));
   for (double sx : {1.0, -1.0})
     P.push_back(ellipsoid(0, Eigen::Vector3d(sx * 0.065, hipY - 0.035, -0.055), lg * Eigen::Vector3d(0.072, 0.085, 0.065)));
+  for (size_t i = 5; i < P.size(); ++i) P[i].torso = true;  // neck .. buttocks
   for (int side = 0; side < 2; ++side) {
     const double sx = side == 0 ? 1.0 : -1.0;
     const int sh = side == 0 ? 6 : 10, hip = side == 0 ? 13 : 16;
@@ -238,8 +247,19 @@ double soft_min(const double* d, int n) {
 
 double Body::value(const Eigen::Vector3d& x) const {
   double d[64];
-  const int n = static_cast<int>(primitives.size());
-  for (int i = 0; i < n; ++i) d[i] = primitives[i].distance(x);
+  int n = 1;
+  double torso = 1e9;
+  for (const auto& p : primitives) {
+    const double v = p.distance(x);
+    if (p.torso) {
+      // Polynomial smooth minimum (I. Quilez): min(a, b) - h^2 k / 4, h = max(k - |a - b|, 0) / k.
+      const double h = std::max(kTorsoBlend - std::abs(torso - v), 0.0) / kTorsoBlend;
+      torso = std::min(torso, v) - h * h * kTorsoBlend * 0.25;
+    } else {
+      d[n++] = v;
+    }
+  }
+  d[0] = torso;
   return soft_min(d, n);
 }
 

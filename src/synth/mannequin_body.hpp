@@ -11,7 +11,8 @@ namespace baresa::synth::mannequin_detail {
 enum Dim { Leg, AnkleH, Torso, NeckLen, HeadScale, ArmLen, HandScale, ShoulderW, HipW, ArmGirth, LegGirth, TorsoGirth, Belly, NumDims };
 using Dims = std::array<double, NumDims>;
 
-const double kBlend = 0.015;  // soft-min blend length k (metres)
+const double kBlend = 0.015;       // soft-min blend length k between body parts (metres)
+const double kTorsoBlend = 0.05;  // polynomial smooth-min width inside the torso group
 
 const std::vector<std::string>& joint_names();
 const std::vector<int>& joint_parents();
@@ -34,6 +35,8 @@ struct Primitive {
   double ra = 0, rb = 0;
   Eigen::Vector3d radii = Eigen::Vector3d::Ones();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // ellipsoid axes (columns)
+  double zscale = 1.0;  // round cone squashed in z about its axis (elliptic cross-sections)
+  bool torso = false;   // member of the torso group (blended more widely first)
   double distance(const Eigen::Vector3d& p) const;
   void bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
 };
@@ -43,7 +46,9 @@ double soft_min(const double* d, int n);
 struct Body {
   Skeleton3 skeleton;
   std::vector<Primitive> primitives;
-  double value(const Eigen::Vector3d& x) const;            // soft-min over all primitives
+  // Torso group: polynomial smooth-min (width kTorsoBlend) of its primitives in order; then
+  // the exponential soft-min (kBlend) of that and every other primitive.
+  double value(const Eigen::Vector3d& x) const;
   double bone_distance(const Eigen::Vector3d& x, int bone) const;  // over the bone's primitives
   void bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
 };
