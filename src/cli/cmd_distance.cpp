@@ -1,0 +1,103 @@
+// baresa distance A B --sigma S: kernel varifold / current inner products and distance.
+#include <baresa/mesh_io.hpp>
+#include <baresa/progress.hpp>
+#include <baresa/varifold.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+int run_distance(Args& args) {
+  const CommonOptions common = common_options(args);
+  VarifoldOptions o;
+  const auto sigma = args.option("--sigma");
+  if (!sigma) throw UsageError("missing required option --sigma (kernel width in metres)");
+  o.sigma = parse_double(*sigma, "--sigma");
+  if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
+  o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
+  o.truncate = args.flag("--truncate");
+  o.truncation_radius = args.number("--radius", 0.0);
+  if (o.truncation_radius < 0) throw UsageError("--radius: expected a number >= 0");
+  if (o.truncation_radius > 0) o.truncate = true;
+  const std::string backend = args.option("--backend", "opencl");
+  if (backend == "reference")
+    o.compute.backend = Backend::Reference;
+  else if (backend != "opencl")
+    throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  o.compute.device = common.device;
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() != 2) throw UsageError("expected two meshes A and B (see --help)");
+
+  const Mesh A = read_mesh(files[0]);
+  const Mesh B = read_mesh(files[1]);
+  const auto t0 = std::chrono::steady_clock::now();
+  VarifoldKernel kernel(o);
+  progress("distance: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +
+           " faces, sigma " + *sigma + " m, " + to_string(o.kernel) +
+           (o.truncate ? ", truncated" : "") + " on " + kernel.device_name());
+  const VarifoldBreakdown b = kernel.breakdown(A, B);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double d = b.distance();
+  const double sqrt_d = std::sqrt(std::max(d, 0.0));  // D >= 0; rounding may give -0
+
+  if (common.json) {
+    nlohmann::json j = {{"a", files[0]},
+                        {"b", files[1]},
+                        {"aa", b.ss},
+                        {"ab", b.st},
+                        {"bb", b.tt},
+                        {"distance", d},
+                        {"sqrt_distance", sqrt_d},
+                        {"sigma", o.sigma},
+                        {"kernel", to_string(o.kernel)},
+                        {"truncate", o.truncate},
+                        {"backend", to_string(o.compute.backend)},
+                        {"device", kernel.device_name()},
+                        {"seconds", seconds}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("<A,A>     %.12g\n", b.ss);
+  std::printf("<A,B>     %.12g\n", b.st);
+  std::printf("<B,B>     %.12g\n", b.tt);
+  std::printf("D         %.12g\n", d);
+  std::printf("sqrt(D)   %.12g\n", sqrt_d);
+  std::printf("(sigma %g m, %s kernel, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
+              o.truncate ? "truncated" : "dense", kernel.device_name().c_str(), seconds);
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"distance", "kernel varifold / current distance D_sigma between two meshes",
+     "usage: baresa distance A B --sigma S [--kernel varifold|current] [--truncate]\n"
+     "                       [--radius R] [--backend opencl|reference] [--device SPEC]\n"
+     "                       [--quiet] [--json]\n\n"
+     "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"
+     "the inner products <A,A>, <A,B>, <B,B>, the distance\n"
+     "  D = <A,A> - 2<A,B> + <B,B>,  <S,T> = sum_ij a_i a_j exp(-|c_i-c_j|^2/S^2) k(n_i,n_j)\n"
+     "over face centroids c, unit normals n and areas a, and sqrt(D).\n\n"
+     "  --sigma S      kernel width in metres (required; the paper's evaluation uses 0.025)\n"
+     "  --kernel K     varifold: k = (n.n')^2, unoriented (default); current: k = n.n'\n"
+     "  --truncate     skip face pairs farther apart than R*sigma (default R = 4.17: the\n"
+     "                 neglected Gaussian mass is below 1e-7)\n"
+     "  --radius R     truncation radius in units of sigma (implies --truncate)\n"
+     "  --backend B    opencl (default: fp32 kernels, double-float sums) or reference\n"
+     "                 (plain C++ double precision, slow)\n"
+     "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
+     "                 \"kernel\", \"truncate\", \"backend\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
+     "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
+     "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
+     "2 bad input or usage, 1 device error.\n",
+     run_distance});
+
+}  // namespace
+}  // namespace baresa::cli
