@@ -55,13 +55,6 @@ std::vector<Box> block_boxes(const FacePoints& points, const std::vector<int>& o
   return boxes;
 }
 
-double box_distance2(const Box& a, const Box& b) {
-  // Per axis, the gap between the intervals (0 where they overlap).
-  const Eigen::Vector3d gap =
-      (a.lo - b.hi).cwiseMax(b.lo - a.hi).cwiseMax(Eigen::Vector3d::Zero());
-  return gap.squaredNorm();
-}
-
 namespace {
 
 // A binary tree over consecutive source blocks (index ranges halved): blocks come in
@@ -92,6 +85,8 @@ int build(std::vector<Node>& nodes, const std::vector<Box>& boxes, int lo, int h
 
 InteractionList interaction_list(const std::vector<Box>& i_blocks,
                                  const std::vector<Box>& source_blocks, double cutoff) {
+  // Serial on purpose: it runs right before the kernels, and OpenMP's idle workers would
+  // spin against the OpenCL runtime's threads (measured: ~8 % of a truncated evaluation).
   InteractionList list;
   const int ni = static_cast<int>(i_blocks.size());
   list.begin.assign(static_cast<size_t>(ni) + 1, 0);
@@ -100,29 +95,24 @@ InteractionList interaction_list(const std::vector<Box>& i_blocks,
   nodes.reserve(2 * source_blocks.size());
   build(nodes, source_blocks, 0, static_cast<int>(source_blocks.size()));
   const double cut2 = cutoff * cutoff;
-  std::vector<std::vector<int>> per(static_cast<size_t>(ni));
-#pragma omp parallel for schedule(dynamic, 8)
+  list.blocks.reserve(static_cast<size_t>(ni) * 16);
   for (int i = 0; i < ni; ++i) {
-    std::vector<int>& out = per[static_cast<size_t>(i)];
+    const Box& box = i_blocks[static_cast<size_t>(i)];
     int stack[128];
     int top = 0;
     stack[top++] = 0;
     while (top > 0) {
       const Node& node = nodes[static_cast<size_t>(stack[--top])];
-      if (box_distance2(i_blocks[static_cast<size_t>(i)], node.box) > cut2) continue;
+      if (box_distance2(box, node.box) > cut2) continue;
       if (node.left < 0) {
-        out.push_back(node.lo);
+        list.blocks.push_back(node.lo);
         continue;
       }
       stack[top++] = node.right;  // left first: blocks come out in ascending order
       stack[top++] = node.left;
     }
+    list.begin[static_cast<size_t>(i) + 1] = static_cast<int>(list.blocks.size());
   }
-  for (int i = 0; i < ni; ++i)
-    list.begin[static_cast<size_t>(i) + 1] =
-        list.begin[static_cast<size_t>(i)] + static_cast<int>(per[static_cast<size_t>(i)].size());
-  list.blocks.reserve(static_cast<size_t>(list.begin.back()));
-  for (const auto& v : per) list.blocks.insert(list.blocks.end(), v.begin(), v.end());
   return list;
 }
 

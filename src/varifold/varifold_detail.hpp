@@ -2,6 +2,7 @@
 // Internals of the varifold component shared by its .cpp files (and its tests).
 #include <baresa/face_samples.hpp>
 #include <baresa/varifold.hpp>
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -39,7 +40,15 @@ struct Box {
 };
 // Bounding boxes of consecutive runs of `block` points of points[order[...]].
 std::vector<Box> block_boxes(const FacePoints& points, const std::vector<int>& order, int block);
-double box_distance2(const Box& a, const Box& b);
+// Squared distance between boxes: per axis the gap between the intervals (0 where they overlap).
+inline double box_distance2(const Box& a, const Box& b) {
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double gap = std::max({a.lo[k] - b.hi[k], b.lo[k] - a.hi[k], 0.0});
+    d2 += gap * gap;
+  }
+  return d2;
+}
 
 // For every i-block, the source blocks whose boxes lie within `cutoff` (CSR: begin has
 // ni+1 entries). Source boxes of several sets are passed concatenated, in kernel order.
