@@ -5,9 +5,10 @@
 //   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
 //                              [--body-target OBJ] [--body-sigma 0.025] [--device SPEC] [--json]
 //
-// Sizes use body-like random surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another
-// one of M = N faces). The truncation row uses the shared MakeHuman body (template.obj,
-// 26,756 faces) against another topology of it (alt/female_generic.obj) at σ = 0.025 m.
+// Sizes use body-like surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another one of
+// M = N faces). The truncation rows use the shared MakeHuman body (template.obj, 26,756
+// faces) against another topology of it (alt/female_generic.obj), and a uniform body-like
+// surface of ~27k faces, at σ = 0.025 m.
 #include <baresa/cl/context.hpp>
 #include <baresa/mesh_io.hpp>
 #include <baresa/varifold.hpp>
@@ -220,9 +221,17 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Truncation on the body at the paper's σ.
-  if (std::filesystem::exists(body) && std::filesystem::exists(body_target)) {
-    const Mesh S = read_mesh(body), T = read_mesh(body_target);
+  // Truncation at the paper's σ on ~27k-face bodies: the MakeHuman template against another
+  // topology of it (non-uniform: head and hands are dense), and a uniform body-like surface.
+  std::vector<std::pair<std::string, std::pair<Mesh, Mesh>>> bodies;
+  if (std::filesystem::exists(body) && std::filesystem::exists(body_target))
+    bodies.push_back({"body " + std::filesystem::path(body).filename().string() + " vs " +
+                          std::filesystem::path(body_target).filename().string(),
+                      {read_mesh(body), read_mesh(body_target)}});
+  bodies.push_back({"body-like (uniform)", {body_like(27000, 0.0), body_like(27000, 0.4)}});
+  for (const auto& [name, meshes] : bodies) {
+    const Mesh& S = meshes.first;
+    const Mesh& T = meshes.second;
     const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
     for (bool grad : {false, true}) {
       double dense_t = 0, dense_d = 0;
@@ -234,8 +243,7 @@ int main(int argc, char** argv) {
         double d = 0;
         const double t = seconds_per_call([&] { d = vk.distance(S, *target, grad ? &gv : nullptr); });
         Row r;
-        r.what = "body " + std::filesystem::path(body).filename().string() + " vs " +
-                 std::filesystem::path(body_target).filename().string();
+        r.what = name;
         r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
         r.pairs_per_s = pairs / t;
         if (!truncate) {
@@ -243,7 +251,12 @@ int main(int argc, char** argv) {
         } else {
           r.vs_dense = dense_t / t;
           r.rel_error = std::abs(d - dense_d) / std::abs(dense_d);
-          if (grad) r.note = "gradient max rel err " + std::to_string((gv - gd).cwiseAbs().maxCoeff() / gd.cwiseAbs().maxCoeff());
+          if (grad) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "gradient max rel err %.2g",
+                          (gv - gd).cwiseAbs().maxCoeff() / gd.cwiseAbs().maxCoeff());
+            r.note = buf;
+          }
         }
         rows.push_back(r);
       }

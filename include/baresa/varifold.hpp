@@ -41,8 +41,9 @@ struct VarifoldOptions {
   VarifoldVariant variant = VarifoldVariant::Auto;
 };
 
-// The smallest r with ∫_{|x|>r} e^{-|x|²} dx / π^{3/2} < 1e-7, i.e. the Gaussian mass beyond
-// rσ of a volume-filling point set (the worst case; a flat surface loses only e^{-r²}).
+// r = sqrt(ln 1e7) = 4.01: a flat surface loses exp(-r²) = 1e-7 of its Gaussian mass beyond
+// rσ, and no skipped pair has a kernel value above 1e-7. Tests and varifold_bench measure the
+// error against the dense sum.
 double default_truncation_radius();
 
 // The three inner products of a distance evaluation.

@@ -31,16 +31,9 @@ const char* to_string(VarifoldVariant v) {
 }
 
 double default_truncation_radius() {
-  // Mass of exp(-|x|²) beyond r in 3-D, relative to π^{3/2}: erfc(r) + 2r e^{-r²}/√π.
-  // Bisection for the r where it is 1e-7 (about 4.17).
-  const double target = 1e-7;
-  double lo = 1.0, hi = 10.0;
-  for (int it = 0; it < 100; ++it) {
-    const double r = 0.5 * (lo + hi);
-    const double tail = std::erfc(r) + 2.0 * r * std::exp(-r * r) / std::sqrt(M_PI);
-    (tail > target ? lo : hi) = r;
-  }
-  return hi;
+  // A flat surface loses exp(-r²) of its Gaussian mass beyond r (∫_r^∞ e^{-ρ²} 2πρ dρ / π);
+  // that is also the largest kernel value skipped. 1e-7: r = sqrt(ln 1e7) = 4.01.
+  return std::sqrt(std::log(1e7));
 }
 
 // --- Impl -------------------------------------------------------------------------------

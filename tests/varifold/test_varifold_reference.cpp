@@ -116,5 +116,5 @@ TEST_CASE("options are validated; targets belong to their options") {
   CHECK_THROWS_AS(b.distance(S, *t, nullptr), InputError);
   CHECK_NOTHROW(a.distance(S, *t, nullptr));
   CHECK_THROWS_AS(orientation_kernel_from_string("oriented"), UsageError);
-  CHECK(default_truncation_radius() == doctest::Approx(4.17).epsilon(0.01));
+  CHECK(std::exp(-std::pow(default_truncation_radius(), 2)) == doctest::Approx(1e-7));
 }
