@@ -7,7 +7,9 @@
 namespace baresa {
 
 Image::Image(int w, int h, unsigned char r, unsigned char g, unsigned char b)
-    : width(w), height(h), rgb(static_cast<size_t>(w) * static_cast<size_t>(h) * 3) {
+    : width(w), height(h) {
+  if (w < 0 || h < 0) throw InputError("Image: negative size " + std::to_string(w) + "x" + std::to_string(h));
+  rgb.resize(static_cast<size_t>(w) * static_cast<size_t>(h) * 3);
   for (size_t i = 0; i < rgb.size(); i += 3) {
     rgb[i] = r;
     rgb[i + 1] = g;

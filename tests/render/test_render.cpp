@@ -86,6 +86,7 @@ TEST_CASE("PNG encoding round-trips through an independent reader") {
     if (w == 200) CHECK(info.deflate_blocks == 2);
   }
   CHECK_THROWS_AS(encode_png(Image()), InputError);
+  CHECK_THROWS_AS(Image(-1, 2), InputError);
 }
 
 TEST_CASE("write_png writes the file atomically and a reader accepts it") {

@@ -254,6 +254,23 @@ TEST_CASE("iso-surface re-meshing of a sphere, a torus, a cube and overlapping s
   CHECK(remesh_isosurface(s, 0.005).V.rows() > 3 * remesh_isosurface(s, 0.01).V.rows());
 }
 
+TEST_CASE("re-meshing tolerates small holes in the input") {
+  // A sphere with a hole of about two voxels across (faces near (0.06, 0.05, 0.058)): rays
+  // through it miss a crossing along one axis, which the other two axes outvote.
+  const Mesh s = test::icosphere(4, 0.1);
+  const Eigen::Vector3d at = Eigen::Vector3d(0.6, 0.5, 0.6).normalized() * 0.1;
+  std::vector<bool> keep(s.F.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    keep[f] = ((s.V.row(s.F(f, 0)) + s.V.row(s.F(f, 1)) + s.V.row(s.F(f, 2))).transpose() / 3 - at).norm() > 0.012;
+  const Mesh holed = keep_faces(s, keep);
+  REQUIRE(boundary_loops(holed) == 1);
+  const Mesh r = remesh_isosurface(holed, 0.01);
+  check_closed_manifold(r, "re-meshed holed sphere");
+  CHECK(report(r).components == 1);
+  CHECK(report(r).euler_characteristic == 2);
+  CHECK(report(r).signed_volume == doctest::Approx(report(s).signed_volume).epsilon(0.03));
+}
+
 TEST_CASE("closing fills enclosed voids and narrow slits") {
   // A hollow ball: outer sphere outward, inner sphere inward (a sealed void inside).
   Mesh inner = test::icosphere(4, 0.05);
