@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "synth/synth_test_util.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -46,8 +47,8 @@ TEST_CASE("MakeHuman loader reproduces reference_poses.json to 1e-6 m") {
       for (int d = 0; d < 3; ++d) worst = std::max(worst, std::abs(posed.joints(j, d) - xyz[d].get<double>()));
       ++checked;
     }
-    INFO("case " << c["motion"] << " frame " << frame << ": max error " << worst);
-    CHECK(worst < 1.5e-6);
+    MESSAGE("case " << c["motion"] << " frame " << frame << ": max error " << worst << " m");
+    CHECK(worst < 1e-6);
   }
   CHECK(checked == 27);
 }
@@ -93,4 +94,20 @@ TEST_CASE("MakeHuman motions load with the index's frame counts") {
   CHECK(half.num_frames() == 78);
   CHECK((half.frames[5].rotations - mo.frames[10].rotations).cwiseAbs().maxCoeff() < 1e-12);
   CHECK_THROWS_AS(load_makehuman_motion(dir, "no_such_motion", 31), InputError);
+}
+
+TEST_CASE("MakeHuman joints lie inside the body for varied shapes") {
+  if (!test::have_makehuman()) return;
+  const BodyModel& m = makehuman();
+  for (int k = 0; k < 4; ++k)
+    for (double v : {-2.0, 2.0}) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(m.num_shapes());
+      c[k] = v;
+      const Mesh body{m.shaped_vertices(c), m.rest.F};
+      const JointArray J = m.shaped_joints(c);
+      int outside = 0;
+      for (int j = 0; j < m.num_joints(); ++j)
+        if (test::winding_number(body, J.row(j).transpose()) < 0.5) ++outside;
+      CHECK(outside == 0);
+    }
 }

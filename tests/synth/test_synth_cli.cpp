@@ -86,7 +86,7 @@ TEST_CASE("baresa synth sequences: registered sequences, manifest, bitwise repro
 TEST_CASE("baresa synth scans: unregistered scans with holes, stored with their registration") {
   const std::string root = test::scratch_dir("synth-scan");
   REQUIRE(run(" synth scans --count 1 --seed 3 --voxel 0.015 --quiet --out " + root + "/closed") == 0);
-  REQUIRE(run(" synth scans --count 1 --seed 3 --voxel 0.015 --holes 4 --noise 1 --format obj --quiet --out " + root + "/holes") == 0);
+  REQUIRE(run(" synth scans --count 1 --seed 3 --voxel 0.015 --holes 4 --noise 1 --partial --format obj --quiet --out " + root + "/holes") == 0);
   for (const std::string d : {root + "/closed", root + "/holes"}) {
     check_listing(d);
     const auto e = manifest(d)["scans"][0];
