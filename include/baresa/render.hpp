@@ -32,6 +32,9 @@ struct RenderOptions {
   // the same floor line (the lowest point of each at the same height) when align_bottom,
   // otherwise each is centred.
   bool align_bottom = true;
+  // Keep world positions: every cell shows the same window (the union of all meshes'
+  // extents), so translations between meshes (a jump, a walk) stay visible.
+  bool shared_frame = false;
   std::array<unsigned char, 3> background{255, 255, 255};
   std::array<unsigned char, 3> base_color{200, 196, 188};  // surface colour without colours
   double ambient = 0.25;    // intensity = ambient + diffuse * max(0, n . l)

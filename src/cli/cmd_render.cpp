@@ -56,6 +56,7 @@ int run_render(Args& args) {
   if (opts.supersample < 1 || opts.supersample > 8)
     throw UsageError("--supersample: expected 1..8");
   opts.smooth = !args.flag("--flat");
+  opts.shared_frame = args.flag("--same-frame");
   const auto scalars_opt = args.option("--scalars");
   const auto range_opt = args.option("--range");
   const std::string cmap = args.option("--colormap", "viridis");
@@ -125,7 +126,7 @@ int run_render(Args& args) {
 const CommandRegistration reg(
     {"render", "render meshes to a PNG (shaded, depth-buffered, grid, error maps)",
      "usage: baresa render MESH... --out FILE.png [--view front|side|three-quarter|back]\n"
-     "                     [--grid C] [--size WxH] [--supersample S] [--flat]\n"
+     "                     [--grid C] [--size WxH] [--supersample S] [--flat] [--same-frame]\n"
      "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
      "                     [--colormap viridis|coolwarm] [--faces MESH] [--json]\n\n"
      "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
@@ -140,6 +141,8 @@ const CommandRegistration reg(
      "  --size WxH       image size in pixels (default 800x800; N means NxN)\n"
      "  --supersample S  samples per pixel along each axis, 1..8 (default 2)\n"
      "  --flat           flat shading (one normal per face) instead of smooth\n"
+     "  --same-frame     every cell shows the same world window, so translations between\n"
+     "                   meshes (the frames of a jump) stay visible\n"
      "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), one per\n"
      "                   mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
      "                   drawn through the colormap over one common range\n"

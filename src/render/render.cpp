@@ -200,6 +200,16 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
     max_w = std::max(max_w, hi[k].x() - lo[k].x());
     max_h = std::max(max_h, hi[k].y() - lo[k].y());
   }
+  if (opts.shared_frame) {
+    Eigen::Vector3d all_lo = lo[0], all_hi = hi[0];
+    for (int k = 1; k < n; ++k) {
+      all_lo = all_lo.cwiseMin(lo[k]);
+      all_hi = all_hi.cwiseMax(hi[k]);
+    }
+    for (int k = 0; k < n; ++k) lo[k] = all_lo, hi[k] = all_hi;
+    max_w = all_hi.x() - all_lo.x();
+    max_h = all_hi.y() - all_lo.y();
+  }
   const double cell_w = static_cast<double>(frame.width) / cols;
   const double cell_h = static_cast<double>(frame.height) / rows;
   const double fill = 1.0 - 2.0 * opts.margin;

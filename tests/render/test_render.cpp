@@ -235,6 +235,24 @@ TEST_CASE("grid layout puts meshes in their cells at one common scale") {
   CHECK(std::abs(a.ymax - b.ymax) <= 1);
 }
 
+TEST_CASE("shared_frame keeps the meshes' relative positions") {
+  // The same sphere, the second lifted by its diameter: by default both sit on the floor
+  // line; in a shared frame the second is drawn higher by its diameter in pixels.
+  const Mesh a = test::icosphere(3, 0.5), b = test::icosphere(3, 0.5, {0, 1, 0});
+  RenderOptions o;
+  o.width = 200;
+  o.height = 100;
+  o.margin = 0;
+  const Image same = render({a, b}, o);
+  CHECK(coverage(same, 0, 0, 100, 100).ymax == coverage(same, 100, 0, 200, 100).ymax);
+  o.shared_frame = true;
+  const Image shared = render({a, b}, o);
+  const Coverage ca = coverage(shared, 0, 0, 100, 100), cb = coverage(shared, 100, 0, 200, 100);
+  // Window 2 units tall in 100 px: the lift of 1 unit is 50 px.
+  CHECK(std::abs((ca.ymax - cb.ymax) - 50) <= 1);
+  CHECK(std::abs((ca.ymax - ca.ymin + 1) - 50) <= 1);
+}
+
 TEST_CASE("views look along the documented axes") {
   // A box long along X, medium along Z, short along Y... seen from the front it is wide,
   // from the side narrow; three-quarter in between.
@@ -319,7 +337,7 @@ TEST_CASE("baresa render CLI") {
   write_mesh(dir + "/t.ply", test::torus(1, 0.3, 24, 12));
   write_npy(dir + "/h.npy", Eigen::MatrixXd(s.V.col(1)));
   write_npy(dir + "/v.npy", Eigen::MatrixXd(s.V * 2));
-  CHECK(run("render " + dir + "/s.obj " + dir + "/t.ply --out " + dir + "/a.png --grid 1 --size 80x120 --view three-quarter") == 0);
+  CHECK(run("render " + dir + "/s.obj " + dir + "/t.ply --out " + dir + "/a.png --grid 1 --size 80x120 --view three-quarter --same-frame") == 0);
   const auto info = test::decode_png(read_all(dir + "/a.png"));
   CHECK(info.image.width == 80);
   CHECK(info.image.height == 120);
