@@ -41,6 +41,12 @@ struct RenderOptions {
   double diffuse = 0.75;
   double back_face_dim = 0.55;  // back faces (seen through holes) are shaded darker by this
   bool smooth = true;       // interpolate area-weighted vertex normals (false: flat faces)
+  // A colour bar for scalar colours: a strip on the right of the image (the grid gets the
+  // rest) with the colormap from colorbar_range[0] (bottom) to [1] (top), labelled with
+  // the two ends and the middle.
+  bool colorbar = false;
+  std::array<double, 2> colorbar_range{0.0, 1.0};
+  std::string colorbar_colormap = "viridis";
 };
 
 // Renders meshes (at least one; each validated) into one image. `colors`, when not empty,

@@ -61,6 +61,7 @@ int run_render(Args& args) {
   const auto range_opt = args.option("--range");
   const std::string cmap = args.option("--colormap", "viridis");
   const auto faces_opt = args.option("--faces");
+  const bool colorbar = args.flag("--colorbar");
   const auto files = args.positionals();
   args.finish();
   if (files.empty()) throw UsageError("expected at least one MESH (see --help)");
@@ -104,8 +105,11 @@ int run_render(Args& args) {
     for (size_t k = 0; k < names.size(); ++k)
       if (!names[k].empty()) colors[k] = colormap(values[k], range[0], range[1], cmap);
     have_scalars = true;
-  } else if (range_opt) {
-    throw UsageError("--range needs --scalars");
+    opts.colorbar = colorbar;
+    opts.colorbar_range = range;
+    opts.colorbar_colormap = cmap;
+  } else if (range_opt || colorbar) {
+    throw UsageError(std::string(range_opt ? "--range" : "--colorbar") + " needs --scalars");
   }
 
   progress("rendering " + std::to_string(meshes.size()) + " mesh(es), view " + opts.view);
@@ -128,7 +132,7 @@ const CommandRegistration reg(
      "usage: baresa render MESH... --out FILE.png [--view front|side|three-quarter|back]\n"
      "                     [--grid C] [--size WxH] [--supersample S] [--flat] [--same-frame]\n"
      "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
-     "                     [--colormap viridis|coolwarm] [--faces MESH] [--json]\n\n"
+     "                     [--colormap viridis|coolwarm] [--colorbar] [--faces MESH] [--json]\n\n"
      "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
      "buffer, S x S supersampling (default 2). Several meshes go side by side in a grid of C\n"
      "columns (default: one row), all at one common scale so sizes compare, standing on a\n"
@@ -148,6 +152,7 @@ const CommandRegistration reg(
      "                   drawn through the colormap over one common range\n"
      "  --range LO,HI    scalar range (default: min and max over all scalar files)\n"
      "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values)\n"
+     "  --colorbar       add a labelled colour bar (range ends and middle) on the right\n"
      "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
      "  --json           print {out, width, height, view, meshes, columns[, scalar_range]}\n\n"
      "Exit status: 0 success, 2 bad input or usage.\n",

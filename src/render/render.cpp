@@ -2,6 +2,7 @@
 #include <baresa/error.hpp>
 #include <baresa/render.hpp>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace baresa {
@@ -157,6 +158,55 @@ void rasterise(const Mesh& mesh, const Placed& p, const VertexColors* colors,
 
 }  // namespace
 
+namespace {
+
+// 5 x 7 pixel glyphs (one 5-bit row each, top first) for the characters of numbers.
+const unsigned char* glyph(char c) {
+  static const unsigned char digits[10][7] = {
+      {14, 17, 19, 21, 25, 17, 14}, {4, 12, 4, 4, 4, 4, 14},   {14, 17, 1, 2, 4, 8, 31},
+      {31, 2, 4, 2, 1, 17, 14},     {2, 6, 10, 18, 31, 2, 2},  {31, 16, 30, 1, 1, 17, 14},
+      {6, 8, 16, 30, 17, 17, 14},   {31, 1, 2, 4, 8, 8, 8},    {14, 17, 17, 14, 17, 17, 14},
+      {14, 17, 17, 15, 1, 2, 12}};
+  static const unsigned char dot[7] = {0, 0, 0, 0, 0, 12, 12};
+  static const unsigned char minus[7] = {0, 0, 0, 31, 0, 0, 0};
+  static const unsigned char plus[7] = {0, 4, 4, 31, 4, 4, 0};
+  static const unsigned char e[7] = {0, 0, 14, 17, 31, 16, 14};
+  static const unsigned char blank[7] = {0, 0, 0, 0, 0, 0, 0};
+  if (c >= '0' && c <= '9') return digits[c - '0'];
+  if (c == '.') return dot;
+  if (c == '-') return minus;
+  if (c == '+') return plus;
+  if (c == 'e') return e;
+  return blank;
+}
+
+// Draws text with its top-left corner at (x, y), each font pixel a scale x scale block.
+void draw_text(Image& img, int x, int y, const std::string& text, int scale) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char* g = glyph(text[i]);
+    for (int row = 0; row < 7; ++row)
+      for (int col = 0; col < 5; ++col) {
+        if (!((g[row] >> (4 - col)) & 1)) continue;
+        for (int dy = 0; dy < scale; ++dy)
+          for (int dx = 0; dx < scale; ++dx) {
+            const int px = x + static_cast<int>(i) * 6 * scale + col * scale + dx;
+            const int py = y + row * scale + dy;
+            if (px < 0 || py < 0 || px >= img.width || py >= img.height) continue;
+            unsigned char* p = img.pixel(px, py);
+            p[0] = p[1] = p[2] = 0;
+          }
+      }
+  }
+}
+
+std::string label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
 Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
              const std::vector<VertexColors>& colors) {
   if (meshes.empty()) throw InputError("render: no mesh given");
@@ -181,10 +231,26 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   }
   const Eigen::Matrix3d R = view_rotation(opts.view);
   const int n = static_cast<int>(meshes.size());
+  // Colour bar strip: bar, gap, the longest label; the grid gets the remaining width.
+  const int text_scale = std::max(1, opts.height / 300);
+  const std::string labels[3] = {label(opts.colorbar_range[1]),
+                                 label(0.5 * (opts.colorbar_range[0] + opts.colorbar_range[1])),
+                                 label(opts.colorbar_range[0])};
+  int strip = 0;
+  if (opts.colorbar) {
+    if (!(opts.colorbar_range[1] > opts.colorbar_range[0]))
+      throw InputError("render: colour bar range is empty");
+    colormap(Eigen::VectorXd(), 0, 1, opts.colorbar_colormap);  // validates the name
+    size_t longest = 0;
+    for (const auto& l : labels) longest = std::max(longest, l.size());
+    strip = 8 + 6 * text_scale * 3 + 6 * text_scale + static_cast<int>(longest) * 6 * text_scale + 8;
+    if (strip > opts.width / 2) throw InputError("render: image too narrow for a colour bar");
+  }
+  const int grid_width = opts.width - strip;
   const int cols = opts.columns > 0 ? std::min(opts.columns, n) : n;
   const int rows = (n + cols - 1) / cols;
   const int ss = opts.supersample;
-  Frame frame{opts.width * ss, opts.height * ss, {}, {}};
+  Frame frame{grid_width * ss, opts.height * ss, {}, {}};
   frame.color.assign(static_cast<size_t>(frame.width) * frame.height * 3, 0.0f);
   frame.depth.assign(static_cast<size_t>(frame.width) * frame.height,
                      -std::numeric_limits<double>::infinity());
@@ -262,10 +328,10 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   }
 
   // Box-filter the s x s samples of each pixel; empty samples show the background.
-  Image img(opts.width, opts.height);
+  Image img(opts.width, opts.height, opts.background[0], opts.background[1], opts.background[2]);
   const double inv = 1.0 / (ss * ss);
   for (int y = 0; y < opts.height; ++y)
-    for (int x = 0; x < opts.width; ++x) {
+    for (int x = 0; x < grid_width; ++x) {
       double acc[3] = {0, 0, 0};
       for (int j = 0; j < ss; ++j)
         for (int i = 0; i < ss; ++i) {
@@ -278,6 +344,28 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
       for (int c = 0; c < 3; ++c)
         px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
     }
+  if (opts.colorbar) {
+    // Bar from 10 % to 90 % of the height, top = high end; labels at top, middle, bottom.
+    const int bar_x = grid_width + 8, bar_w = 6 * text_scale * 3;
+    const int top = opts.height / 10, bottom = opts.height - opts.height / 10;
+    const int rows = std::max(1, bottom - top);
+    Eigen::VectorXd t(rows);
+    for (int r = 0; r < rows; ++r)
+      t[r] = opts.colorbar_range[1] -
+             (opts.colorbar_range[1] - opts.colorbar_range[0]) * r / std::max(1, rows - 1);
+    const VertexColors bar =
+        colormap(t, opts.colorbar_range[0], opts.colorbar_range[1], opts.colorbar_colormap);
+    for (int r = 0; r < rows; ++r)
+      for (int x = bar_x; x < bar_x + bar_w && x < opts.width; ++x) {
+        unsigned char* p = img.pixel(x, top + r);
+        for (int c = 0; c < 3; ++c) p[c] = bar(r, c);
+      }
+    const int text_x = bar_x + bar_w + 6 * text_scale;
+    const int half = 7 * text_scale / 2;
+    draw_text(img, text_x, top - half, labels[0], text_scale);
+    draw_text(img, text_x, (top + bottom) / 2 - half, labels[1], text_scale);
+    draw_text(img, text_x, bottom - 1 - half, labels[2], text_scale);
+  }
   return img;
 }
 

@@ -189,6 +189,43 @@ TEST_CASE("per-vertex colours and the colormap") {
   CHECK(plain.rgb == render({sphere}, o).rgb);
 }
 
+TEST_CASE("a colour bar shows the colormap's ends, labelled, beside the grid") {
+  const Mesh sphere = test::icosphere(3);
+  RenderOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.colorbar = true;
+  o.colorbar_range = {-0.25, 0.75};
+  const Image img = render({sphere}, o, {colormap(sphere.V.col(1), -0.25, 0.75)});
+  CHECK(img.width == 400);
+  // The strip is on the right: find the bar's column by its top colour, viridis(1).
+  int bar_x = -1;
+  for (int x = 399; x >= 200; --x) {
+    const unsigned char* p = img.pixel(x, 30);
+    if (p[0] == 253 && p[1] == 231 && p[2] == 37) bar_x = x;
+  }
+  REQUIRE(bar_x > 200);
+  const unsigned char* low = img.pixel(bar_x, 300 - 30 - 1);
+  CHECK(int(low[0]) == 68);  // viridis(0) at the bottom
+  CHECK(int(low[2]) == 84);
+  // Black label pixels to the right of the bar, none elsewhere in the strip's background.
+  int black = 0;
+  for (int y = 0; y < 300; ++y)
+    for (int x = bar_x; x < 400; ++x) {
+      const unsigned char* p = img.pixel(x, y);
+      if (p[0] == 0 && p[1] == 0 && p[2] == 0) ++black;
+    }
+  CHECK(black > 50);
+  // The sphere is centred in the narrower grid area, left of the strip.
+  const Coverage c = coverage(img, 0, 0, bar_x - 8, 300);
+  CHECK(c.xmax < bar_x - 8);
+  o.colorbar_range = {1, 1};
+  CHECK_THROWS_AS(render({sphere}, o), InputError);
+  o.colorbar_range = {0, 1};
+  o.width = 60;
+  CHECK_THROWS_AS(render({sphere}, o), InputError);  // no room for the bar
+}
+
 TEST_CASE("grid layout puts meshes in their cells at one common scale") {
   // Three spheres of radii 1, 0.5, 1 in a 2-column grid: cells (0,0), (1,0), (0,1); the
   // fourth cell stays empty. Colours identify them.
@@ -342,7 +379,8 @@ TEST_CASE("baresa render CLI") {
   CHECK(info.image.width == 80);
   CHECK(info.image.height == 120);
   CHECK(run("render " + dir + "/s.obj " + dir + "/s.obj --out " + dir + "/b.png --scalars ," + dir +
-            "/h.npy --range -1,1 --colormap coolwarm --json") == 0);
+            "/h.npy --range -1,1 --colormap coolwarm --colorbar --json") == 0);
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --colorbar") == 2);  // no scalars
   CHECK(run("render " + dir + "/v.npy --faces " + dir + "/s.obj --out " + dir + "/c.png") == 0);
   CHECK(std::filesystem::exists(dir + "/c.png"));
   // JSON output is parseable and names the range.
