@@ -6,7 +6,8 @@
 //                                parts mid_lo, del_lo, see DIFF below)
 //   faces[c][f]                  corner c of face f, faces padded to whole work-groups by
 //                                repeating face 0 (their results are never read)
-//   inc_offset[v], inc_corner[.] = 3 f + c: vertex -> corner incidence, sorted by face
+//   ell[k][v] = 3 f + c: vertex -> corner incidence, k-th entry sorted by face, -1 past the
+//                valence (ELL layout, vertices padded like faces)
 //   per-corner outputs are blocked by LANES faces, [s][f / LANES][row][f % LANES] (see
 //   BLOCKED), so the face kernels store whole vectors and a vertex's gather of one corner
 //   touches a few neighbouring cache lines; face energies are [s][k][f].
@@ -63,6 +64,24 @@ typedef int16 intv;
 #endif
 
 #define LOAD3(p, i) vload3((i), (p))
+#if LANES == 8
+#define LANE_IDS ((intv)(0, 1, 2, 3, 4, 5, 6, 7))
+#else
+#define LANE_IDS ((intv)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#endif
+// Comparison results of intv (0 or -1) as reals.
+#ifdef REAL_DOUBLE
+#define convert_realv(x) CONVERT_D(x)
+#else
+#define convert_realv(x) CONVERT_F(x)
+#endif
+#if LANES == 8
+#define CONVERT_D convert_double8
+#define CONVERT_F convert_float8
+#else
+#define CONVERT_D convert_double16
+#define CONVERT_F convert_float16
+#endif
 
 // 3-vectors of LANES faces each.
 typedef struct {
@@ -139,44 +158,51 @@ kernel void h2_face_forward(global const int* restrict faces, global const real*
 }
 
 // Pass 2. Per vertex v and segment s: M = Σ A_f/3, z = (W h)_v;
-// vert_energy[s][v] = (M |h|², |z|²/M) (unweighted a0 and a2 terms);
-// vert_adj[s][v] = (zb (3), Mb, hb_mass (3), 0): adjoints of a0 M|h|² + a2 |z|²/M.
-kernel void h2_vertex_adjoint(global const int* restrict inc_offset,
-                              global const int* restrict inc_corner,
+// vert_energy[s][k][v] = (M |h|², |z|²/M)[k] (unweighted a0 and a2 terms);
+// vert_adj[s][k][v] = (zb (3), Mb, hb_mass (3), 0)[k]: adjoints of a0 M|h|² + a2 |z|²/M.
+// One work-item: vertices LANES*vb .. LANES*vb + LANES-1 (nVp is nV padded); the incidence is
+// in ELL form, ell[k][v] = 3 f + c for k < valence(v), else -1 (K = the largest valence).
+kernel void h2_vertex_adjoint(global const int* restrict ell, int K,
                               global const real* restrict del, global const real* restrict area,
-                              global const real* restrict corner_w, int nV, int nF, real a0,
-                              real a2, global real* restrict vert_energy,
+                              global const real* restrict corner_w, int nV, int nVp, int nF,
+                              real a0, real a2, global real* restrict vert_energy,
                               global real* restrict vert_adj) {
-  const int v = get_global_id(0), s = get_global_id(1);
-  if (v >= nV) return;
-  const int begin = inc_offset[v], end = inc_offset[v + 1];
-  const size_t vs = (size_t)s * nV + v;
-  real M = 0;
-  real3 z = (real3)(0, 0, 0);
+  const int vb = get_global_id(0), s = get_global_id(1);
+  realv M = 0, zx = 0, zy = 0, zz = 0;
   global const real* A = area + (size_t)s * nF;
-  for (int e = begin; e < end; ++e) {
-    const int fc = inc_corner[e];
-    const int f = fc / 3, c = fc - 3 * f;
-    M += A[f];
-    global const real* w = corner_w + BLOCKED(s, f, 3 * c, 9, nF);
-    z += (real3)(w[0], w[LANES], w[2 * LANES]);
+  const intv sblock = (intv)(s * (nF / LANES));
+  for (int k = 0; k < K; ++k) {
+    const intv fc = VLOAD(vb, ell + (size_t)k * nVp);
+    const realv keep = convert_realv(fc >= 0) * (real)(-1);  // -1 (true) -> 1
+    const intv fcc = max(fc, (intv)0);
+    const intv f = fcc / 3, c = fcc - 3 * f;
+    M += keep * GATHER(A, f);
+    // BLOCKED(s, f, 3c, 9, nF) with vector f and c.
+    const intv w = ((sblock + f / LANES) * 9 + 3 * c) * LANES + f % LANES;
+    zx += keep * GATHER(corner_w, w);
+    zy += keep * GATHER(corner_w, w + LANES);
+    zz += keep * GATHER(corner_w, w + 2 * LANES);
   }
   M /= (real)3;
-  const real3 h = LOAD3(del + (size_t)s * nV * 3, v);
-  global real* adj = vert_adj + 8 * vs;
-  if (begin == end) {  // unreferenced vertex: no mass, no stiffness, no contribution
-    vert_energy[2 * vs] = 0;
-    vert_energy[2 * vs + 1] = 0;
-    for (int i = 0; i < 8; ++i) adj[i] = 0;
-    return;
-  }
-  const real z2 = dot(z, z), h2 = dot(h, h);
-  vert_energy[2 * vs] = M * h2;
-  vert_energy[2 * vs + 1] = z2 / M;
-  vstore3(((real)2 * a2 / M) * z, 0, adj);
-  adj[3] = -a2 * z2 / (M * M) + a0 * h2;
-  vstore3(((real)2 * a0 * M) * h, 0, adj + 4);
-  adj[7] = 0;
+  // Padded lanes read the last vertex; their results are never used.
+  const intv v = min((intv)(vb * LANES) + LANE_IDS, (intv)(nV - 1));
+  const v3 h = v3_gather(del + (size_t)s * nV * 3, v);
+  // Unreferenced vertices (M = 0) have no stiffness either: they contribute nothing.
+  const realv invM = select((realv)0, (real)1 / M, M > (real)0);
+  const realv z2 = zx * zx + zy * zy + zz * zz, h2 = dot3(h, h);
+  global real* ve = vert_energy + (size_t)s * 2 * nVp;
+  VSTORE(M * h2, vb, ve);
+  VSTORE(z2 * invM, vb, ve + nVp);
+  global real* adj = vert_adj + (size_t)s * 8 * nVp;
+  const realv zs = (real)2 * a2 * invM;
+  VSTORE(zs * zx, vb, adj);
+  VSTORE(zs * zy, vb, adj + nVp);
+  VSTORE(zs * zz, vb, adj + 2 * nVp);
+  VSTORE(-a2 * z2 * invM * invM + a0 * h2, vb, adj + 3 * nVp);
+  const realv hs = (real)2 * a0 * M;
+  VSTORE(hs * h.x, vb, adj + 4 * nVp);
+  VSTORE(hs * h.y, vb, adj + 5 * nVp);
+  VSTORE(hs * h.z, vb, adj + 6 * nVp);
 }
 
 // Pass 3. face_energy[s][k][f] = A·(shear, stretch, bending, rotation)[k] (unweighted);
@@ -186,8 +212,8 @@ kernel void h2_vertex_adjoint(global const int* restrict inc_offset,
 inline void face_backward(global const int* restrict faces, global const real* restrict mid,
                           global const real* restrict mid_lo, global const real* restrict del,
                           global const real* restrict del_lo,
-                          global const real* restrict vert_adj, int nV, int nF, real a1, real b1,
-                          real c1, real d1, const bool want_grad,
+                          global const real* restrict vert_adj, int nV, int nVp, int nF,
+                          real a1, real b1, real c1, real d1, const bool want_grad,
                           global real* restrict face_energy, global real* restrict corner_grad) {
   const int fb = get_global_id(0), s = get_global_id(1);
   const intv idx0 = VLOAD(fb, faces), idx1 = VLOAD(fb, faces + nF),
@@ -245,13 +271,15 @@ inline void face_backward(global const int* restrict faces, global const real* r
   const realv X12b = (real)0.5 * (yb + wb), X21b = (real)0.5 * (yb - wb);
 
   // Adjoint of the masses (A = sD/2 to each corner's M) and cotangents (cot_k = dot_k / sD).
-  // vert_adj[s][v] = (zb (3), Mb, ...).
-  global const real* adj = vert_adj + (size_t)s * nV * 8;
-  const intv j0 = idx0 * 8, j1 = idx1 * 8, j2 = idx2 * 8;
-  const v3 zb0 = v3_make(GATHER(adj, j0), GATHER(adj, j0 + 1), GATHER(adj, j0 + 2));
-  const v3 zb1 = v3_make(GATHER(adj, j1), GATHER(adj, j1 + 1), GATHER(adj, j1 + 2));
-  const v3 zb2 = v3_make(GATHER(adj, j2), GATHER(adj, j2 + 1), GATHER(adj, j2 + 2));
-  const realv Ab = (GATHER(adj, j0 + 3) + GATHER(adj, j1 + 3) + GATHER(adj, j2 + 3)) / (real)3;
+  // vert_adj[s][k][v] = (zb (3), Mb, ...)[k].
+  global const real* ax = vert_adj + (size_t)s * 8 * nVp;
+  global const real* ay = ax + nVp;
+  global const real* az = ax + 2 * nVp;
+  global const real* am = ax + 3 * nVp;
+  const v3 zb0 = v3_make(GATHER(ax, idx0), GATHER(ay, idx0), GATHER(az, idx0));
+  const v3 zb1 = v3_make(GATHER(ax, idx1), GATHER(ay, idx1), GATHER(az, idx1));
+  const v3 zb2 = v3_make(GATHER(ax, idx2), GATHER(ay, idx2), GATHER(az, idx2));
+  const realv Ab = (GATHER(am, idx0) + GATHER(am, idx1) + GATHER(am, idx2)) / (real)3;
   realv sb = (real)0.5 * Ab;
   // Corner 0 (edges a = e1, b = e2; opposite edge (1, 2)).
   const realv cot0 = dot3(e1, e2) / sD;
@@ -306,62 +334,67 @@ inline void face_backward(global const int* restrict faces, global const real* r
 kernel void h2_face_energy(global const int* restrict faces, global const real* restrict mid,
                            global const real* restrict mid_lo, global const real* restrict del,
                            global const real* restrict del_lo,
-                           global const real* restrict vert_adj, int nV, int nF, real a1,
-                           real b1, real c1, real d1, global real* restrict face_energy,
+                           global const real* restrict vert_adj, int nV, int nVp, int nF,
+                           real a1, real b1, real c1, real d1, global real* restrict face_energy,
                            global real* restrict corner_grad) {
-  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nF, a1, b1, c1, d1, false,
+  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nVp, nF, a1, b1, c1, d1, false,
                 face_energy, corner_grad);
 }
 
 kernel void h2_face_backward(global const int* restrict faces, global const real* restrict mid,
                              global const real* restrict mid_lo, global const real* restrict del,
                              global const real* restrict del_lo,
-                             global const real* restrict vert_adj, int nV, int nF, real a1,
-                             real b1, real c1, real d1, global real* restrict face_energy,
+                             global const real* restrict vert_adj, int nV, int nVp, int nF,
+                             real a1, real b1, real c1, real d1,
+                             global real* restrict face_energy,
                              global real* restrict corner_grad) {
-  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nF, a1, b1, c1, d1, true,
+  face_backward(faces, mid, mid_lo, del, del_lo, vert_adj, nV, nVp, nF, a1, b1, c1, d1, true,
                 face_energy, corner_grad);
 }
 
-// Per-segment gradients: out[s][v] = (∂G/∂q (3), ∂G/∂h (3)) of G_{m_s}(Δ_s, Δ_s): the sum
-// over the incidence list of v of the per-corner (qb, hb), plus the vertex's own mass-term hb.
-kernel void h2_gather_segments(global const int* restrict inc_offset,
-                               global const int* restrict inc_corner,
+// Per-segment gradients: out[s][k][v] = (∂G/∂q (3), ∂G/∂h (3))[k] of G_{m_s}(Δ_s, Δ_s): the
+// sum over the incidence list (ELL, as in pass 2) of v of the per-corner (qb, hb), plus the
+// vertex's own mass-term hb. LANES vertices per work-item.
+kernel void h2_gather_segments(global const int* restrict ell, int K,
                                global const real* restrict corner_grad,
-                               global const real* restrict vert_adj, int nV, int nF,
+                               global const real* restrict vert_adj, int nVp, int nF,
                                global real* restrict out) {
-  const int v = get_global_id(0), s = get_global_id(1);
-  if (v >= nV) return;
-  real3 a = (real3)(0, 0, 0), b = a;
-  const int end = inc_offset[v + 1];
-  for (int e = inc_offset[v]; e < end; ++e) {
-    const int fc = inc_corner[e];
-    const int f = fc / 3, c = fc - 3 * f;
-    global const real* g = corner_grad + BLOCKED(s, f, 6 * c, 18, nF);
-    a += (real3)(g[0], g[LANES], g[2 * LANES]);
-    b += (real3)(g[3 * LANES], g[4 * LANES], g[5 * LANES]);
+  const int vb = get_global_id(0), s = get_global_id(1);
+  realv g[6] = {(realv)0, (realv)0, (realv)0, (realv)0, (realv)0, (realv)0};
+  const intv sblock = (intv)(s * (nF / LANES));
+  for (int k = 0; k < K; ++k) {
+    const intv fc = VLOAD(vb, ell + (size_t)k * nVp);
+    const realv keep = convert_realv(fc >= 0) * (real)(-1);
+    const intv fcc = max(fc, (intv)0);
+    const intv f = fcc / 3, c = fcc - 3 * f;
+    const intv o = ((sblock + f / LANES) * 18 + 6 * c) * LANES + f % LANES;
+    for (int j = 0; j < 6; ++j) g[j] += keep * GATHER(corner_grad, o + j * LANES);
   }
-  b += vload3(0, vert_adj + ((size_t)s * nV + v) * 8 + 4);
-  global real* o = out + ((size_t)s * nV + v) * 6;
-  vstore3(a, 0, o);
-  vstore3(b, 1, o);
+  global const real* adj = vert_adj + (size_t)s * 8 * nVp;
+  global real* dst = out + (size_t)s * 6 * nVp;
+  for (int j = 0; j < 3; ++j) {
+    VSTORE(g[j], vb, dst + j * nVp);
+    VSTORE(g[3 + j] + VLOAD(vb, adj + (4 + j) * nVp), vb, dst + (3 + j) * nVp);
+  }
 }
 
-// Path gradient from the per-segment gradients seg[s][v] = (qb, hb): for q_i, segment i-1
-// (m = (q_{i-1}+q_i)/2, Δ = q_i - q_{i-1}) contributes ½ qb + hb and segment i contributes
+// Path gradient from the per-segment gradients seg[s][k][v] = (qb, hb)[k]: for q_i, segment
+// i-1 (m = (q_{i-1}+q_i)/2, Δ = q_i - q_{i-1}) contributes ½ qb + hb and segment i contributes
 // ½ qb - hb; all times N-1. grad[i][v][3].
-kernel void h2_combine_path(global const real* restrict seg, int nV, int N,
+kernel void h2_combine_path(global const real* restrict seg, int nV, int nVp, int N,
                             global real* restrict grad) {
   const int v = get_global_id(0), i = get_global_id(1);
   if (v >= nV) return;
   real3 g = (real3)(0, 0, 0);
   if (i >= 1) {
-    global const real* p = seg + ((size_t)(i - 1) * nV + v) * 6;
-    g += (real)0.5 * vload3(0, p) + vload3(1, p);
+    global const real* p = seg + (size_t)(i - 1) * 6 * nVp + v;
+    g += (real)0.5 * (real3)(p[0], p[nVp], p[2 * nVp]) +
+         (real3)(p[3 * nVp], p[4 * nVp], p[5 * nVp]);
   }
   if (i <= N - 2) {
-    global const real* p = seg + ((size_t)i * nV + v) * 6;
-    g += (real)0.5 * vload3(0, p) - vload3(1, p);
+    global const real* p = seg + (size_t)i * 6 * nVp + v;
+    g += (real)0.5 * (real3)(p[0], p[nVp], p[2 * nVp]) -
+         (real3)(p[3 * nVp], p[4 * nVp], p[5 * nVp]);
   }
   vstore3((real)(N - 1) * g, 0, grad + ((size_t)i * nV + v) * 3);
 }

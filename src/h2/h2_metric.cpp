@@ -6,10 +6,9 @@
 #include <baresa/error.hpp>
 #include <baresa/h2_reference.hpp>
 #include <baresa/mesh_connectivity.hpp>
+#include <algorithm>
 #include <cmath>
-#include <optional>
 #include <sstream>
-
 
 namespace baresa {
 namespace {
@@ -40,18 +39,20 @@ struct RawTerms {
   double v[6] = {0, 0, 0, 0, 0, 0};
 };
 
-H2Terms weighted(const RawTerms& r, const H2Parameters& p, double factor = 1.0) {
+H2Terms weighted(const RawTerms& r, const H2Parameters& p) {
   H2Terms t;
-  t.a1 = factor * p.a1 * r.v[0];
-  t.b1 = factor * p.b1 * r.v[1];
-  t.c1 = factor * p.c1 * r.v[2];
-  t.d1 = factor * p.d1 * r.v[3];
-  t.a0 = factor * p.a0 * r.v[4];
-  t.a2 = factor * p.a2 * r.v[5];
+  t.a1 = p.a1 * r.v[0];
+  t.b1 = p.b1 * r.v[1];
+  t.c1 = p.c1 * r.v[2];
+  t.d1 = p.d1 * r.v[3];
+  t.a0 = p.a0 * r.v[4];
+  t.a2 = p.a2 * r.v[5];
   return t;
 }
 
 }  // namespace
+
+namespace h2_detail {
 
 // ---------------------------------------------------------------------------------------------
 // OpenCL state: kernels and buffers, grown to the largest number of segments seen so far.
@@ -63,16 +64,27 @@ struct ClState {
   size_t real_bytes;
   int nV, nF;
   int nFp;  // faces padded to whole work-groups (the extra faces repeat face 0)
+  int nVp;  // vertices padded likewise (per-vertex device arrays are [s][k][nVp])
+  int K;    // largest valence: rows of the ELL incidence
   cl::Kernel k_forward, k_vertex, k_energy, k_backward, k_path, k_segments, k_sums;
-  cl::Buffer faces, inc_offset, inc_corner;
+  cl::Buffer faces, ell;
   int capacity = 0;  // segments the per-segment buffers hold
-  cl::Buffer mid, mid_lo, del, del_lo, seg_grad, area, corner_w, vert_energy, vert_adj, face_energy, corner_grad, out,
-      face_sums, vert_sums;
+  cl::Buffer mid, mid_lo, del, del_lo;                  // inputs (lo: fp32 only)
+  cl::Buffer area, corner_w, vert_energy, vert_adj;      // forward pass, vertex adjoints
+  cl::Buffer face_energy, corner_grad, seg_grad, out;    // face terms, gradients
+  cl::Buffer face_sums, vert_sums;                       // partial energy sums
   std::vector<float> stage_f;
   std::vector<double> stage_d;
 
-  // Host inputs of the next run, in double: S x nV x 3 each (mid already centred).
-  std::vector<double> mid_host, del_host;
+  // Host inputs of the next run, in double: S x nV x 3 each (mid already centred), and the
+  // gradient output (kept to avoid reallocating per call).
+  std::vector<double> mid_host, del_host, out_host;
+
+  static int max_valence(const VertexFaceIncidence& inc) {
+    int k = 1;
+    for (Eigen::Index v = 0; v < inc.num_vertices(); ++v) k = std::max(k, inc.valence(v));
+    return k;
+  }
 
   static const cl::Program& program(cl::Context& ctx, bool fp64) {
     const std::string lanes = "-DLANES=" + std::to_string(kLanes);
@@ -87,6 +99,8 @@ struct ClState {
         nV(num_vertices),
         nF(static_cast<int>(F.rows())),
         nFp(static_cast<int>(padded_faces(F.rows()))),
+        nVp(static_cast<int>(padded_faces(num_vertices))),
+        K(max_valence(inc)),
         k_forward(program(c, use_fp64).kernel("h2_face_forward")),
         k_vertex(program(c, use_fp64).kernel("h2_vertex_adjoint")),
         k_energy(program(c, use_fp64).kernel("h2_face_energy")),
@@ -95,21 +109,25 @@ struct ClState {
         k_segments(program(c, use_fp64).kernel("h2_gather_segments")),
         k_sums(program(c, use_fp64).kernel("h2_block_sums")),
         faces(c, sizeof(int) * 3 * padded_faces(F.rows()), CL_MEM_READ_ONLY),
-        inc_offset(c, sizeof(int) * inc.offset.size(), CL_MEM_READ_ONLY),
-        inc_corner(c, sizeof(int) * inc.corner.size(), CL_MEM_READ_ONLY) {
+        ell(c, sizeof(int) * static_cast<size_t>(K) * nVp, CL_MEM_READ_ONLY) {
     // Structure of arrays, faces[c][f]; padding faces repeat face 0.
     std::vector<int> fp(3 * static_cast<size_t>(nFp));
     for (int f = 0; f < nFp; ++f)
       for (int c = 0; c < 3; ++c) fp[static_cast<size_t>(c) * nFp + f] = F(f < nF ? f : 0, c);
     faces.write(fp);
-    inc_offset.write(inc.offset);
-    inc_corner.write(inc.corner);
+    // ELL incidence, ell[k][v]: the k-th corner of vertex v (sorted by face), -1 past it.
+    std::vector<int> e(static_cast<size_t>(K) * nVp, -1);
+    for (int v = 0; v < nV; ++v)
+      for (int k = 0; k < inc.valence(v); ++k)
+        e[static_cast<size_t>(k) * nVp + v] = inc.corner[inc.offset[v] + k];
+    ell.write(e);
   }
 
   void reserve(int S) {
     if (S <= capacity) return;
     const size_t r = real_bytes;
     const size_t sv = static_cast<size_t>(S) * nV, sf = static_cast<size_t>(S) * nFp;
+    const size_t svp = static_cast<size_t>(S) * nVp;
     mid = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
     del = cl::Buffer(ctx, r * 3 * sv, CL_MEM_READ_ONLY);
     if (!fp64) {  // low parts of the split fp32 inputs
@@ -118,11 +136,11 @@ struct ClState {
     }
     area = cl::Buffer(ctx, r * sf);
     corner_w = cl::Buffer(ctx, r * 9 * sf);
-    vert_energy = cl::Buffer(ctx, r * 2 * sv);
-    vert_adj = cl::Buffer(ctx, r * 8 * sv);
+    vert_energy = cl::Buffer(ctx, r * 2 * svp);
+    vert_adj = cl::Buffer(ctx, r * 8 * svp);
     face_energy = cl::Buffer(ctx, r * 4 * sf);
     corner_grad = cl::Buffer(ctx, r * 18 * sf);
-    seg_grad = cl::Buffer(ctx, r * 6 * sv);  // per segment and vertex: (∂G/∂q, ∂G/∂h)
+    seg_grad = cl::Buffer(ctx, r * 6 * svp);  // per segment and vertex: (∂G/∂q, ∂G/∂h)
     out = cl::Buffer(ctx, r * 3 * (sv + nV));  // path gradient, (S+1) x nV x 3
     face_sums = cl::Buffer(ctx, r * 4 * S * blocks(nF));
     vert_sums = cl::Buffer(ctx, r * 2 * S * blocks(nV));
@@ -135,7 +153,7 @@ struct ClState {
   }
 
   // Runs S segments from mid_host/del_host. Fills raw (per segment) and, by mode, out_host
-  // (double): PathGradient N x nV x 3 with N = S + 1, SegmentGradients S x nV x 6.
+  // (double): PathGradient N x nV x 3 with N = S + 1, SegmentGradients [s][k][nVp], k < 6.
   template <class T>
   void run_typed(int S, Mode mode, const H2Parameters& p, std::vector<RawTerms>& raw,
                  std::vector<double>* out_host) {
@@ -160,44 +178,45 @@ struct ClState {
     k_forward.set_args(faces, mid, mlo, del, dlo, nV, nFp, area, corner_w);
     ctx.run(k_forward, {nFp / kLanes, gS}, {kLocal, 1});
 
-    k_vertex.set_args(inc_offset, inc_corner, del, area, corner_w, nV, nFp);
-    set_real<T>(k_vertex, 7, p.a0);
-    set_real<T>(k_vertex, 8, p.a2);
-    k_vertex.set_arg(9, vert_energy);
-    k_vertex.set_arg(10, vert_adj);
-    ctx.run(k_vertex, {padded(nV), gS}, {kLocal, 1});
+    const size_t vgroups = static_cast<size_t>(nVp) / kLanes;
+    k_vertex.set_args(ell, K, del, area, corner_w, nV, nVp, nFp);
+    set_real<T>(k_vertex, 8, p.a0);
+    set_real<T>(k_vertex, 9, p.a2);
+    k_vertex.set_arg(10, vert_energy);
+    k_vertex.set_arg(11, vert_adj);
+    ctx.run(k_vertex, {vgroups, gS}, {kLocal, 1});
 
     // The face terms, with or without their adjoint.
     cl::Kernel& kf = mode == Mode::Energy ? k_energy : k_backward;
-    kf.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nFp);
-    set_real<T>(kf, 8, p.a1);
-    set_real<T>(kf, 9, p.b1);
-    set_real<T>(kf, 10, p.c1);
-    set_real<T>(kf, 11, p.d1);
-    kf.set_arg(12, face_energy);
-    kf.set_arg(13, corner_grad);
+    kf.set_args(faces, mid, mlo, del, dlo, vert_adj, nV, nVp, nFp);
+    set_real<T>(kf, 9, p.a1);
+    set_real<T>(kf, 10, p.b1);
+    set_real<T>(kf, 11, p.c1);
+    set_real<T>(kf, 12, p.d1);
+    kf.set_arg(13, face_energy);
+    kf.set_arg(14, corner_grad);
     ctx.run(kf, {nFp / kLanes, gS}, {kLocal, 1});
 
     const int fb = blocks(nF), vb = blocks(nV);
     k_sums.set_args(face_energy, nF, 4 * nFp, 1, nFp, 4, kBlock, fb, face_sums);
     ctx.run(k_sums, {padded(fb), gS}, {kLocal, 1});
-    k_sums.set_args(vert_energy, nV, 2 * nV, 2, 1, 2, kBlock, vb, vert_sums);
+    k_sums.set_args(vert_energy, nV, 2 * nVp, 1, nVp, 2, kBlock, vb, vert_sums);
     ctx.run(k_sums, {padded(vb), gS}, {kLocal, 1});
 
     size_t out_count = 0;
     cl::Buffer* result = &out;
     if (mode != Mode::Energy) {
-      k_segments.set_args(inc_offset, inc_corner, corner_grad, vert_adj, nV, nFp, seg_grad);
-      ctx.run(k_segments, {padded(nV), gS}, {kLocal, 1});
+      k_segments.set_args(ell, K, corner_grad, vert_adj, nVp, nFp, seg_grad);
+      ctx.run(k_segments, {vgroups, gS}, {kLocal, 1});
     }
     if (mode == Mode::PathGradient) {
       const int N = S + 1;
-      k_path.set_args(seg_grad, nV, N, out);
+      k_path.set_args(seg_grad, nV, nVp, N, out);
       ctx.run(k_path, {padded(nV), static_cast<size_t>(N)}, {kLocal, 1});
       out_count = static_cast<size_t>(N) * nV * 3;
     } else if (mode == Mode::SegmentGradients) {
-      result = &seg_grad;
-      out_count = static_cast<size_t>(S) * nV * 6;
+      result = &seg_grad;  // [s][k][nVp]
+      out_count = static_cast<size_t>(S) * nVp * 6;
     }
 
     std::vector<T> fs(static_cast<size_t>(4) * S * fb), vs(static_cast<size_t>(2) * S * vb);
@@ -240,6 +259,10 @@ template <>
 std::vector<double>& ClState::stage_vec<double>() {
   return stage_d;
 }
+
+}  // namespace h2_detail
+
+using h2_detail::ClState;
 
 // ---------------------------------------------------------------------------------------------
 struct H2Metric::Impl {
@@ -406,7 +429,7 @@ double H2Metric::path_energy(const std::vector<Vertices>& path, std::vector<Vert
       }
     }
     std::vector<RawTerms> raw;
-    std::vector<double> grad;
+    std::vector<double>& grad = st.out_host;
     st.run(S, gradient ? ClState::Mode::PathGradient : ClState::Mode::Energy, I.params, raw,
            gradient ? &grad : nullptr);
     for (int s = 0; s < S; ++s) accumulate(weighted(raw[s], I.params));
@@ -461,7 +484,7 @@ Vertices segment_gradient(H2Metric::Impl& I, const Vertices& q, const Vertices& 
   st.run(1, ClState::Mode::SegmentGradients, I.params, raw, &out);
   Vertices g(I.nV, 3);
   for (Eigen::Index v = 0; v < I.nV; ++v)
-    for (int c = 0; c < 3; ++c) g(v, c) = out[6 * v + 3 * which + c];
+    for (int c = 0; c < 3; ++c) g(v, c) = out[static_cast<size_t>(3 * which + c) * st.nVp + v];
   return g;
 }
 }  // namespace
