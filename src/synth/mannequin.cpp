@@ -55,8 +55,7 @@ const std::vector<Dims>& shape_directions() {
   static const std::vector<Dims> dirs = [] {
     std::vector<Dims> v(12, Dims{});
     v[0][Leg] = 0.045, v[0][Torso] = 0.022, v[0][NeckLen] = 0.006, v[0][HeadScale] = 0.025,
-    v[0][ArmLen] = 0.033, v[0][HandScale] = 0.04, v[0][ShoulderW] = 0.012, v[0][HipW] = 0.005,
-    v[0][AnkleH] = 0.003;
+    v[0][ArmLen] = 0.033, v[0][HandScale] = 0.04, v[0][ShoulderW] = 0.012, v[0][HipW] = 0.005;
     v[1][Leg] = 0.03;
     v[2][ArmLen] = 0.03;
     v[3][Torso] = 0.025;

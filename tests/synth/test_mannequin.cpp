@@ -157,6 +157,7 @@ TEST_CASE("mannequin shape parameters change stature, limbs, girths and belly pl
   CHECK(stature(body("stature", 1)) - s0 == doctest::Approx(0.08).epsilon(0.25));
   CHECK(stature(body("stature", -2)) > 1.5);
   CHECK(stature(body("stature", 2)) < 1.95);
+  for (int k = 0; k < K; ++k) CHECK(std::abs(m.shaped_vertices(unit(K, k, 2.0)).col(1).minCoeff()) < 0.005);  // on the floor
   const int lw = m.skeleton.index("l_wrist"), ls = m.skeleton.index("l_shoulder"), lh = m.skeleton.index("l_hip"),
             la = m.skeleton.index("l_ankle"), rs = m.skeleton.index("r_shoulder");
   auto dist = [](const JointArray& J, int a, int b) { return (J.row(a) - J.row(b)).norm(); };
@@ -222,6 +223,16 @@ TEST_CASE("every mannequin motion yields finite, closed, grounded meshes") {
     double motion_range = 0;
     for (const auto& fr : mo.frames) motion_range = std::max(motion_range, fr.rotations.cwiseAbs().maxCoeff());
     CHECK(motion_range > 0.2);
+    if (name == "hips") {  // leg IK keeps the feet planted
+      double drift = 0;
+      const int la = m.skeleton.index("l_ankle"), ra = m.skeleton.index("r_ankle");
+      for (int f = 0; f < mo.num_frames(); f += 5) {
+        const PosedBody p = pose_body(m, c, mo.frames[f]);
+        drift = std::max({drift, (p.joints.row(la) - m.skeleton.rest_joints.row(la)).norm(),
+                          (p.joints.row(ra) - m.skeleton.rest_joints.row(ra)).norm()});
+      }
+      CHECK(drift < 1e-3);
+    }
   }
   CHECK_THROWS_AS(mannequin_motion(m, "moonwalk"), InputError);
   const Motion short_one = mannequin_motion(m, "knees", 30.0, 10);
