@@ -18,6 +18,10 @@
 #include <set>
 #include <sstream>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "render/test_shapes.hpp"
 #include "test_support.hpp"
 
@@ -448,6 +452,20 @@ TEST_CASE("a fixed seed reproduces a scan bitwise; another seed does not") {
   write_mesh(dir + "/b.ply", b.mesh);
   CHECK(read_all(dir + "/a.ply") == read_all(dir + "/b.ply"));
   std::filesystem::remove_all(dir);
+#ifdef _OPENMP
+  // The number of threads does not change a bit.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const ScanResult single = simulate_scan_detailed(s, o);
+  omp_set_num_threads(3);
+  const ScanResult three = simulate_scan_detailed(s, o);
+  omp_set_num_threads(threads);
+  REQUIRE(single.mesh.V.rows() == a.mesh.V.rows());
+  REQUIRE(three.mesh.V.rows() == a.mesh.V.rows());
+  CHECK(std::memcmp(single.mesh.V.data(), a.mesh.V.data(), sizeof(double) * a.mesh.V.size()) == 0);
+  CHECK(std::memcmp(three.mesh.V.data(), a.mesh.V.data(), sizeof(double) * a.mesh.V.size()) == 0);
+  CHECK(single.mesh.F == a.mesh.F);
+#endif
   o.seed = 2025;
   const ScanResult c = simulate_scan_detailed(s, o);
   CHECK((c.mesh.V.rows() != a.mesh.V.rows() || c.mesh.V != a.mesh.V));
