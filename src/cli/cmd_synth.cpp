@@ -4,9 +4,13 @@
 #include <baresa/mesh_io.hpp>
 #include <baresa/npy.hpp>
 #include <baresa/progress.hpp>
+#include <baresa/mesh_cleanup.hpp>
 #include <baresa/scan.hpp>
+#include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -251,6 +255,53 @@ int run_identities(Args& args, Common c) {
   return finish(c, out, manifest, {{"command", "identities"}, {"count", count}});
 }
 
+// A scan on one of a MakeHuman-format model's bound topologies (alt/NAME, template_low)
+// instead of iso-surface re-meshing: the binding applied to the posed template gives the
+// scan's vertices (exact correspondences: the binding's face and barycentrics), then the
+// scan simulator's steps: partial view, holes, clean-up, noise along normals.
+ScanResult topology_scan(const Mesh& posed_template, const synth::SurfaceBinding& binding, const ScanOptions& so) {
+  Mesh mesh{binding.apply(posed_template.V, posed_template.F), binding.output_faces};
+  std::vector<int> origin(static_cast<size_t>(mesh.V.rows()));
+  for (size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
+  auto apply = [&](const std::vector<bool>& keep) {
+    std::vector<int> map;
+    mesh = keep_faces(mesh, keep, &map);
+    for (auto& m : map) m = origin[m];
+    origin.swap(map);
+  };
+  ScanResult out;
+  out.remeshed_vertices = mesh.V.rows();
+  if (so.partial) apply(visible_faces(mesh, so.cameras, so.camera_elevation_deg, so.grazing_deg, 0.0025));
+  if (so.holes > 0 && mesh.F.rows() > 0) {
+    std::vector<Eigen::Vector3d> centres;
+    std::vector<bool> cut = hole_faces(mesh, so.holes, so.hole_radius, so.seed * 2 + 1, &centres);
+    out.holes_cut = static_cast<int>(centres.size());
+    for (auto&& c : cut) c = !c;
+    apply(cut);
+  }
+  if (mesh.F.rows() > 0) apply(manifold_vertex_faces(mesh));
+  if (mesh.F.rows() > 0) {
+    std::vector<int> label;
+    const int nc = face_components(mesh, label);
+    std::vector<long> size(static_cast<size_t>(nc), 0);
+    for (int l : label) ++size[l];
+    const long largest = *std::max_element(size.begin(), size.end());
+    std::vector<bool> keep(static_cast<size_t>(mesh.F.rows()));
+    for (size_t f = 0; f < keep.size(); ++f) keep[f] = size[label[f]] * 100 >= largest;
+    apply(keep);
+  }
+  if (mesh.F.rows() == 0) throw InputError("synth scans: nothing of the surface is left");
+  out.source_face.resize(mesh.V.rows());
+  out.source_barycentric.resize(mesh.V.rows(), 3);
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    out.source_face[i] = binding.faces[origin[i]];
+    out.source_barycentric.row(i) = binding.bary.row(origin[i]);
+  }
+  out.noise_offset = so.noise > 0 ? add_normal_noise(mesh, so.noise, so.seed * 2 + 2) : Eigen::VectorXd::Zero(mesh.V.rows());
+  out.mesh = std::move(mesh);
+  return out;
+}
+
 int run_scans(Args& args, Common c) {
   const int count = static_cast<int>(args.integer("--count", 1));
   const double noise_mm = args.number("--noise", 0.0);
@@ -260,17 +311,25 @@ int run_scans(Args& args, Common c) {
   const double hole_radius = args.number("--hole-radius", 0.05);
   const int cameras = static_cast<int>(args.integer("--cameras", 4));
   const std::string motions_arg = args.option("--motions", "all");
+  const std::string topology = args.option("--topology", "");
   args.finish();
   if (count < 1) throw UsageError("--count must be >= 1");
   if (noise_mm < 0 || holes < 0 || !(voxel > 0) || cameras < 1) throw UsageError("--noise, --holes >= 0, --voxel > 0, --cameras >= 1");
   const BodySource b = open(c);
+  std::optional<synth::SurfaceBinding> binding;
+  if (!topology.empty()) {
+    if (b.mannequin || c.lowres)
+      throw UsageError("--topology needs a full-resolution MakeHuman-format --body DIR (no --lowres)");
+    binding = synth::load_makehuman_binding(b.spec, topology, b.model.rest.F.rows());
+  }
   const auto motions = motion_list(motions_arg, b);
   std::vector<synth::Motion> loaded;
   for (const auto& m : motions) loaded.push_back(b.motion(m, 60.0));
   Output out{c.out, c.format};
   json manifest = {{"command", "scans"}, {"seed", c.seed}, {"format", c.format},
                    {"scan_options", {{"noise_mm", noise_mm}, {"holes", holes}, {"hole_radius", hole_radius}, {"partial", partial},
-                                     {"cameras", cameras}, {"voxel", voxel}}}};
+                                     {"cameras", cameras}, {"voxel", voxel},
+                                     {"topology", topology.empty() ? json("isosurface") : json(topology)}}}};
   manifest.update(body_json(c, b));
   DeterministicRandom rng(c.seed);
   const int nJ = b.model.num_joints();
@@ -289,7 +348,7 @@ int run_scans(Args& args, Common c) {
     so.partial = partial;
     so.cameras = cameras;
     so.seed = scan_seed;
-    const ScanResult sr = simulate_scan_detailed(pb.mesh, so);
+    const ScanResult sr = binding ? topology_scan(pb.mesh, *binding, so) : simulate_scan_detailed(pb.mesh, so);
     char name[32];
     std::snprintf(name, sizeof name, "scan_%03d", i);
     const std::string base(name);
@@ -356,7 +415,9 @@ const CommandRegistration reg(
      "  scan simulator (--voxel M, default 0.01), with Gaussian noise along normals (--noise MM),\n"
      "  H holes (--holes, --hole-radius M) and optionally only what --cameras C (default 4) see\n"
      "  (--partial); stored with its ground-truth registration (template connectivity) and the\n"
-     "  source face and barycentrics of every scan vertex on it.\n\n"
+     "  source face and barycentrics of every scan vertex on it. --topology NAME (MakeHuman\n"
+     "  bodies: alt/male_generic, alt/female_generic, ..., template_low) takes that bound\n"
+     "  topology of the posed body instead of re-meshing (exact correspondences).\n\n"
      "manifest.json lists every file written, the shape coefficients and the motions.\n"
      "Output is written atomically; --json prints a summary on stdout, progress goes to stderr.\n",
      run_synth});

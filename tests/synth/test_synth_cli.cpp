@@ -122,3 +122,32 @@ TEST_CASE("baresa synth identities: MakeHuman low-resolution bodies in one pose"
   CHECK(run(" synth identities --body /nonexistent --count 1 --out " + root + "/x") == 2);
   fs::remove_all(root);
 }
+
+TEST_CASE("baresa synth scans --topology: a MakeHuman alternative topology as the scan") {
+  if (!test::have_makehuman()) return;
+  const std::string root = test::scratch_dir("synth-topo");
+  const std::string dir = test::makehuman_dir();
+  REQUIRE(run(" synth scans --body " + dir + " --topology alt/male_generic --count 1 --holes 2 --noise 0.5 --seed 4 --quiet --out " + root) == 0);
+  check_listing(root);
+  const auto e = manifest(root)["scans"][0];
+  const Mesh scan = read_mesh(root + "/" + e["scan"].get<std::string>());
+  const Mesh reg = read_mesh(root + "/" + e["registration"].get<std::string>());
+  CHECK(reg.V.rows() == 13380);
+  CHECK(scan.V.rows() < 13652);  // the alt topology minus the holes
+  CHECK(scan.V.rows() > 12000);
+  CHECK(report(scan).boundary_edges > 0);
+  // Exact correspondences: each scan vertex lies on its source face of the registration,
+  // up to the binding offset (< 12 mm) and the noise.
+  const NpyArray sf = read_npy(root + "/" + e["source_face"].get<std::string>());
+  const NpyArray sb = read_npy(root + "/" + e["source_barycentric"].get<std::string>());
+  double worst = 0;
+  for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
+    const int f = static_cast<int>(sf.data[i]);
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) p += sb.data[3 * i + k] * reg.V.row(reg.F(f, k)).transpose();
+    worst = std::max(worst, (p - scan.V.row(i).transpose()).norm());
+  }
+  CHECK(worst < 0.02);
+  CHECK(run(" synth scans --topology alt/male_generic --count 1 --out " + root + "/m") == 2);  // mannequin: no topologies
+  fs::remove_all(root);
+}
