@@ -14,7 +14,12 @@
 //  * current (oriented) for the coarse stages: it tells front from back faces, so thin
 //    parts (arms against the torso) do not snap to the wrong side; varifold last, because
 //    it is the evaluation metric and insensitive to local orientation flips of scans.
-//  * N = 2 -> 3 -> 5: the first stage finds the end point, the later ones bend the path.
+//  * a first stage at σ = 0.4 m (the paper's first width): on the built-in mannequin
+//    (2000 vertices) matched to itself at 8000 vertices in a large pose (frame 20 of
+//    "knees": knee at 85°, max displacement 0.81 m) it cut the mean vertex error from 91 mm
+//    (stages from 0.2 m) to 34 mm; on the MakeHuman case above it costs 0.6 mm (7.98 ->
+//    8.57 mm). Large motions need it, so both body schedules start there.
+//  * N = 2 -> 3 -> 5: the first stages find the end point, the later ones bend the path.
 #include "match/schedule_defaults.hpp"
 
 namespace baresa::detail {
@@ -23,9 +28,10 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
   static const std::vector<BuiltinSchedule> all = {
       {"body", R"({
   "name": "body",
-  "description": "human bodies in metres with ~1 cm edges (MakeHuman template, mannequin >= 10k vertices): current 0.2 -> 0.1 -> 0.05 m, varifold 0.025 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
+  "description": "human bodies in metres with ~1 cm edges (MakeHuman template, mannequin >= 10k vertices): current 0.4 -> 0.2 -> 0.1 -> 0.05 m, varifold 0.025 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
   "sigma_unit": "metres",
   "stages": [
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
     {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 5},
@@ -34,9 +40,10 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
 })"},
       {"body-coarse", R"({
   "name": "body-coarse",
-  "description": "coarse human bodies in metres (~3-4 cm edges, e.g. template_low, mannequin ~2k vertices): current 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
+  "description": "coarse human bodies in metres (~3-4 cm edges, e.g. template_low, mannequin ~2k vertices): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
   "sigma_unit": "metres",
   "stages": [
+    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
     {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
@@ -44,9 +51,10 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
 })"},
       {"generic", R"({
   "name": "generic",
-  "description": "any shape: sigma as a fraction of the target's bounding-box diagonal (the body schedule's 0.2/0.1/0.05 m on a 1.9 m diagonal), lambda 1e3 on D/<T,T>",
+  "description": "any shape: sigma as a fraction of the target's bounding-box diagonal (the coarse body schedule's 0.4/0.2/0.1/0.05 m on a 1.9 m diagonal), lambda 1e3 on D/<T,T>",
   "sigma_unit": "diagonal",
   "stages": [
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
     {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
     {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
