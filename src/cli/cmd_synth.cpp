@@ -38,10 +38,6 @@ struct Output {
     write(rel, [&](const std::string& p) { write_npy(p, a); });
     return rel;
   }
-  std::string text(const std::string& rel, const std::string& content) {
-    write(rel, [&](const std::string& p) { write_file_atomically(p, content); });
-    return rel;
-  }
   template <class F>
   void write(const std::string& rel, F&& fn) {
     const fs::path p = fs::path(dir) / rel;
