@@ -71,6 +71,22 @@ inline Mesh lumpy_sphere(int levels, unsigned seed = 7) {
   return m;
 }
 
+// lumpy_sphere with the faces around +z removed: an open surface with a boundary loop and
+// unreferenced vertices (the vertices are kept).
+inline Mesh open_lumpy_sphere(int levels) {
+  Mesh m = lumpy_sphere(levels);
+  std::vector<int> keep;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    double z = 0;
+    for (int c = 0; c < 3; ++c) z += m.V(m.F(f, c), 2) / 3.0;
+    if (z < 0.6) keep.push_back(static_cast<int>(f));
+  }
+  Faces F(static_cast<Eigen::Index>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) F.row(i) = m.F.row(keep[i]);
+  m.F = F;
+  return m;
+}
+
 inline Vertices random_field(Eigen::Index n, std::mt19937& rng, double scale = 1.0) {
   std::normal_distribution<double> d(0, 1);
   Vertices h(n, 3);

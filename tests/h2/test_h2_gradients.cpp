@@ -74,6 +74,16 @@ TEST_CASE("h2 gradient: path energy on a small closed mesh, every parameter set"
   }
 }
 
+TEST_CASE("h2 gradient: open mesh with boundary edges and unreferenced vertices") {
+  const Mesh m = open_lumpy_sphere(2);
+  REQUIRE(m.F.rows() < lumpy_sphere(2).F.rows());
+  std::mt19937 rng(14);
+  for (const auto& p : parameter_sets()) {
+    const auto path = random_path(m, 3, 0.1, rng);
+    check_path_gradient(m, path, p, rng, 1);
+  }
+}
+
 TEST_CASE("h2 gradient: path energy on the low-resolution body, every parameter set") {
   if (!have_makehuman()) return;
   const Mesh m = body_low();

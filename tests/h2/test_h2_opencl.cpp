@@ -87,6 +87,26 @@ TEST_CASE("h2 opencl: path energy, terms and gradient match the reference (close
   }
 }
 
+TEST_CASE("h2 opencl: open mesh (boundary edges, unreferenced vertices) matches the reference") {
+  const Mesh m = open_lumpy_sphere(3);
+  std::mt19937 rng(25);
+  for (Precision prec : precisions()) compare_path(m, random_path(m, 4, 0.05, rng), H2Parameters{}, prec);
+  // Unreferenced vertices get no gradient.
+  const H2Metric dev(m.F, m.V.rows(), H2Parameters{});
+  std::vector<Vertices> g;
+  dev.path_energy(random_path(m, 3, 0.05, rng), &g);
+  std::vector<int> valence(m.V.rows(), 0);
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) ++valence[m.F(f, c)];
+  int unreferenced = 0;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if (valence[v] == 0) {
+      ++unreferenced;
+      for (const auto& gi : g) CHECK(gi.row(v).norm() == 0.0);
+    }
+  CHECK(unreferenced > 0);
+}
+
 TEST_CASE("h2 opencl: path energy on the bodies matches the reference") {
   if (!have_makehuman()) return;
   std::mt19937 rng(22);
