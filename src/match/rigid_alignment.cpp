@@ -73,6 +73,35 @@ Eigen::Vector3d centroid(const Vertices& V) { return V.colwise().mean().transpos
 
 }  // namespace
 
+double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel::Target& target,
+                              const Mesh& source, const Eigen::Vector3d& cS,
+                              const Eigen::Vector3d& cT, const Eigen::VectorXd& p,
+                              Eigen::VectorXd* gradient) {
+  if (p.size() != 7 && p.size() != 8)
+    throw InputError("rigid motion parameters must have 7 or 8 entries, got " +
+                     std::to_string(p.size()));
+  const bool with_scale = p.size() == 8;
+  const double tt = target.self_inner();
+  Eigen::Matrix3d dR[4];
+  const Eigen::Matrix3d R = quaternion_rotation(p.head<4>(), gradient ? dR : nullptr);
+  const double s = with_scale ? std::exp(p[7]) : 1.0;
+  Vertices W = source.V;
+  W.rowwise() -= cS.transpose();
+  const Vertices RW = W * R.transpose();  // rows R (x_i - c_S)
+  Mesh moved{(s * RW).eval(), source.F};
+  moved.V.rowwise() += (cT + p.segment<3>(4)).transpose();
+  if (!gradient) return kernel.distance(moved, target, nullptr) / tt;
+  Vertices G;
+  const double D = kernel.distance(moved, target, &G) / tt;
+  G /= tt;
+  gradient->setZero(p.size());
+  const Eigen::Matrix3d M = s * (G.transpose() * W);  // dD/dR = s Σ G_i W_iᵀ
+  for (int k = 0; k < 4; ++k) (*gradient)[k] = (M.array() * dR[k].array()).sum();
+  gradient->segment<3>(4) = G.colwise().sum().transpose();
+  if (with_scale) (*gradient)[7] = s * (G.array() * RW.array()).sum();
+  return D;
+}
+
 RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
                                  const RigidAlignmentOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -93,34 +122,8 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
   if (!(tt > 0)) throw InputError("alignment target has zero varifold mass (no area?)");
 
   const Eigen::Vector3d cS = centroid(source.V), cT = centroid(target.V);
-  Vertices W = source.V;
-  W.rowwise() -= cS.transpose();
-
-  // p = (q[4], t[3], log s).
-  auto motion = [&](const Eigen::VectorXd& p, Eigen::Matrix3d* R_out, double* s_out) {
-    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>());
-    const double s = opt.scale ? std::exp(p[7]) : 1.0;
-    if (R_out) *R_out = R;
-    if (s_out) *s_out = s;
-    Vertices X = (s * (W * R.transpose())).eval();
-    X.rowwise() += (cT + p.segment<3>(4)).transpose();
-    return X;
-  };
-  Mesh moved{source.V, source.F};
   LbfgsObjective f = [&](const Eigen::VectorXd& p, Eigen::VectorXd& g) {
-    Eigen::Matrix3d dR[4];
-    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>(), dR);
-    const double s = opt.scale ? std::exp(p[7]) : 1.0;
-    moved.V = motion(p, nullptr, nullptr);
-    Vertices G;
-    const double D = kernel.distance(moved, *T, &G) / tt;
-    G /= tt;
-    g.setZero(p.size());
-    const Eigen::Matrix3d M = s * (G.transpose() * W);  // dD/dR = s Σ G_i W_iᵀ
-    for (int k = 0; k < 4; ++k) g[k] = (M.array() * dR[k].array()).sum();
-    g.segment<3>(4) = G.colwise().sum().transpose();
-    if (opt.scale) g[7] = (G.array() * (s * (W * R.transpose())).array()).sum();
-    return D;
+    return rigid_motion_objective(kernel, *T, source, cS, cT, p, &g);
   };
 
   res.distance_before = kernel.distance(source, *T, nullptr) / tt;
@@ -160,9 +163,8 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     progress(buf);
   }
   // g x = s R (x - cS) + cT + t  as  s R x + b; T is mapped onto S by g⁻¹.
-  Eigen::Matrix3d R;
-  double s;
-  motion(best_p, &R, &s);
+  const Eigen::Matrix3d R = quaternion_rotation(best_p.head<4>());
+  const double s = opt.scale ? std::exp(best_p[7]) : 1.0;
   SimilarityTransform g;
   g.rotation = R;
   g.scale = s;

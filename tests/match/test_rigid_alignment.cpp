@@ -70,3 +70,38 @@ TEST_CASE("rigid_align recovers a rotation + translation (and a half turn via mu
   const RigidAlignmentResult r = check_case(turned, Eigen::Vector3d(-0.3, 0.0, 0.1), true, 1.1);
   CHECK(r.best_start == 2);
 }
+
+TEST_CASE("rigid motion objective gradient agrees with central differences") {
+  Mesh S = match_test::icosphere(1, 0.4);
+  S.V.col(0) *= 1.5;  // no symmetry about the rotation axes
+  S.V.col(1) *= 0.7;
+  Mesh T = match_test::icosphere(2, 0.4);
+  T.V.col(2) *= 1.3;
+  VarifoldOptions vo;
+  vo.sigma = 0.3;
+  vo.kernel = OrientationKernel::Current;
+  vo.compute = ComputeOptions{Backend::Reference, Precision::Float64, ""};
+  const VarifoldKernel kernel(vo);
+  const auto t = kernel.prepare_target(T);
+  const Eigen::Vector3d cS(0.01, -0.02, 0.03), cT(0.05, 0.0, -0.01);
+  for (int size : {7, 8}) {
+    Eigen::VectorXd p(size);
+    p.head<7>() << 0.9, 0.2, -0.3, 0.1, 0.05, -0.04, 0.02;
+    if (size == 8) p[7] = 0.1;
+    Eigen::VectorXd g;
+    rigid_motion_objective(kernel, *t, S, cS, cT, p, &g);
+    REQUIRE(g.size() == size);
+    const double h = 1e-6;
+    for (int k = 0; k < size; ++k) {
+      Eigen::VectorXd a = p, b = p;
+      a[k] += h;
+      b[k] -= h;
+      const double fd = (rigid_motion_objective(kernel, *t, S, cS, cT, a, nullptr) -
+                         rigid_motion_objective(kernel, *t, S, cS, cT, b, nullptr)) / (2 * h);
+      INFO("parameter " << k << " of " << size);
+      CHECK(std::abs(fd - g[k]) <= 1e-6 * std::max(1.0, g.cwiseAbs().maxCoeff()));
+    }
+    // The quaternion's scale does not matter: the gradient is orthogonal to q.
+    CHECK(std::abs(g.head<4>().dot(p.head<4>())) < 1e-9);
+  }
+}
