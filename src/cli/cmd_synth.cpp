@@ -373,19 +373,38 @@ int run_scans(Args& args, Common c) {
   return finish(c, out, manifest, {{"command", "scans"}, {"count", count}});
 }
 
+int run_export(Args& args, Common c) {
+  const std::string motions_arg = args.option("--motions", "all");
+  const double fps = args.number("--fps", 60.0);
+  const int frames = static_cast<int>(args.integer("--frames", 0));
+  args.finish();
+  if (!(fps > 0) || frames < 0) throw UsageError("--fps must be positive and --frames >= 0");
+  if (c.lowres) throw UsageError("export: --lowres models cannot be exported (the binding is not linear)");
+  const BodySource b = open(c);
+  std::vector<synth::Motion> motions;
+  for (const auto& m : motion_list(motions_arg, b)) motions.push_back(b.motion(m, fps, frames));
+  progress("synth: writing " + b.model.name + " in MakeHuman format with " + std::to_string(motions.size()) + " motions");
+  Output out{c.out, c.format};
+  for (const auto& f : synth::save_makehuman_format(b.model, motions, c.out)) out.files.push_back(f);
+  json manifest = {{"command", "export"}, {"fps", fps}};
+  manifest.update(body_json(c, b));
+  return finish(c, out, manifest, {{"command", "export"}, {"motions", motions.size()}});
+}
+
 int run_synth(Args& args) {
   // The verb is a bare word among the arguments.
   std::string verb;
-  for (const char* v : {"sequences", "identities", "scans"})
+  for (const char* v : {"sequences", "identities", "scans", "export"})
     if (args.flag(v)) {
       if (!verb.empty()) throw UsageError("synth: give one of sequences, identities, scans");
       verb = v;
     }
-  if (verb.empty()) throw UsageError("synth: expected sequences, identities or scans (see --help)");
+  if (verb.empty()) throw UsageError("synth: expected sequences, identities, scans or export (see --help)");
   const Common c = parse_common(args);
   fs::create_directories(c.out);
   if (verb == "sequences") return run_sequences(args, c);
   if (verb == "identities") return run_identities(args, c);
+  if (verb == "export") return run_export(args, c);
   return run_scans(args, c);
 }
 
@@ -393,7 +412,8 @@ const CommandRegistration reg(
     {"synth", "synthetic bodies with ground truth: motion sequences, identities, scans",
      "usage: baresa synth sequences  [BODY] --identities K [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "       baresa synth identities [BODY] --count K [--pose NAME[:FRAME]|rest] --out DIR\n"
-     "       baresa synth scans      [BODY] --count K [--noise MM] [--holes H] [--partial] --out DIR\n"
+     "       baresa synth scans      [BODY] --count K [--noise MM] [--holes H] [--partial] [--topology NAME] --out DIR\n"
+     "       baresa synth export     [BODY] [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "BODY:  --body mannequin|DIR [--resolution R] [--lowres]\n"
      "common: [--seed S] [--format ply|obj] [--json] [--quiet]\n\n"
      "--body mannequin (default) is the built-in procedural body (--resolution R vertices,\n"
@@ -414,6 +434,9 @@ const CommandRegistration reg(
      "  source face and barycentrics of every scan vertex on it. --topology NAME (MakeHuman\n"
      "  bodies: alt/male_generic, alt/female_generic, ..., template_low) takes that bound\n"
      "  topology of the posed body instead of re-meshing (exact correspondences).\n\n"
+     "export: writes the body model and its motions in the MakeHuman format (template.obj,\n"
+     "  shape_basis.npy, joints_rest.npy, joint_shape_basis.npy, weights.npy, skeleton.json,\n"
+     "  shape_names.json, motions/; float64 arrays) so --body DIR and other tools can read it.\n\n"
      "manifest.json lists every file written, the shape coefficients and the motions.\n"
      "Output is written atomically; --json prints a summary on stdout, progress goes to stderr.\n",
      run_synth});

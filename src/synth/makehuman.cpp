@@ -1,3 +1,4 @@
+#include <baresa/atomic_file.hpp>
 #include <baresa/error.hpp>
 #include <baresa/mesh_io.hpp>
 #include <baresa/npy.hpp>
@@ -99,7 +100,12 @@ BodyModel load_makehuman(const std::string& dir, bool low_resolution) {
   m.shape_basis = modes_to_columns(B);
   const NpyArray JB = read_shaped(dir + "/joint_shape_basis.npy", {B.shape[0], nJ, 3});
   m.joint_shape_basis = modes_to_columns(JB);
-  for (std::int64_t k = 0; k < B.shape[0]; ++k) m.shape_names.push_back("mode_" + std::to_string(k));
+  if (std::filesystem::exists(dir + "/shape_names.json")) {
+    const nlohmann::json names = read_json(dir + "/shape_names.json");
+    for (const auto& n : names) m.shape_names.push_back(n.get<std::string>());
+  } else {
+    for (std::int64_t k = 0; k < B.shape[0]; ++k) m.shape_names.push_back("mode_" + std::to_string(k));
+  }
 
   const NpyArray W = read_shaped(dir + "/weights.npy", {nV, nJ});
   std::vector<Eigen::Triplet<double>> trip;
@@ -145,6 +151,71 @@ Motion load_makehuman_motion(const std::string& dir, const std::string& name, in
   }
   if (mo.frames.empty()) throw InputError(rot_path + ": no frames");
   return mo;
+}
+
+namespace {
+// (3n) x K columns -> (K, n, 3) C-order array.
+NpyArray columns_to_modes(const Eigen::MatrixXd& B) {
+  NpyArray a;
+  a.shape = {B.cols(), B.rows() / 3, 3};
+  a.type = NpyType::Float64;
+  a.data.resize(static_cast<size_t>(B.size()));
+  for (Eigen::Index k = 0; k < B.cols(); ++k)
+    for (Eigen::Index r = 0; r < B.rows(); ++r) a.data[static_cast<size_t>(k * B.rows() + r)] = B(r, k);
+  return a;
+}
+}  // namespace
+
+std::vector<std::string> save_makehuman_format(const BodyModel& model, const std::vector<Motion>& motions,
+                                               const std::string& dir) {
+  if (model.output) throw InputError(model.name + ": a model with an output binding cannot be saved");
+  model.check();
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "motions");
+  std::vector<std::string> files;
+  auto path = [&](const std::string& rel) {
+    files.push_back(rel);
+    return dir + "/" + rel;
+  };
+  write_obj(path("template.obj"), model.rest);
+  write_npy(path("shape_basis.npy"), columns_to_modes(model.shape_basis));
+  write_npy(path("joint_shape_basis.npy"), columns_to_modes(model.joint_shape_basis));
+  write_npy(path("joints_rest.npy"), model.skeleton.rest_joints);
+  write_npy(path("weights.npy"), Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(model.weights));
+  nlohmann::json joints = nlohmann::json::array();
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const int p = model.skeleton.parents[j];
+    joints.push_back({{"name", model.skeleton.names[j]},
+                      {"parent", p < 0 ? nlohmann::json(nullptr) : nlohmann::json(model.skeleton.names[p])},
+                      {"parent_index", p},
+                      {"index", j}});
+  }
+  const nlohmann::json skel = {{"model", model.name}, {"joints", joints}, {"joints_rest", "joints_rest.npy"},
+                               {"joint_shape_basis", "joint_shape_basis.npy"}, {"weights", "weights.npy"}};
+  write_file_atomically(path("skeleton.json"), skel.dump(1) + "\n");
+  write_file_atomically(path("shape_names.json"), nlohmann::json(model.shape_names).dump(1) + "\n");
+  nlohmann::json index = {{"joint_order", "skeleton.json (index order)"}, {"root_translation", "metres"},
+                          {"rotation", "axis-angle (radians), local, rest frames = world axes"}};
+  nlohmann::json entries = nlohmann::json::object();
+  const int nJ = model.num_joints();
+  for (const Motion& mo : motions) {
+    NpyArray rot, root;
+    rot.shape = {mo.num_frames(), nJ, 3};
+    root.shape = {mo.num_frames(), 3};
+    for (const Pose& p : mo.frames) {
+      if (p.rotations.rows() != nJ) throw InputError("motion " + mo.name + ": wrong number of joints");
+      rot.data.insert(rot.data.end(), p.rotations.data(), p.rotations.data() + p.rotations.size());
+      root.data.insert(root.data.end(), p.translation.data(), p.translation.data() + 3);
+    }
+    write_npy(path("motions/" + mo.name + ".npy"), rot);
+    write_npy(path("motions/" + mo.name + "_root.npy"), root);
+    entries[mo.name] = {{"file", "motions/" + mo.name + ".npy"}, {"root_file", "motions/" + mo.name + "_root.npy"},
+                        {"frames", mo.num_frames()}, {"fps", mo.fps}, {"duration_s", mo.duration()}};
+  }
+  index["motions"] = entries;
+  if (!motions.empty()) index["fps"] = motions.front().fps;
+  write_file_atomically(path("motions/index.json"), index.dump(1) + "\n");
+  return files;
 }
 
 }  // namespace baresa::synth

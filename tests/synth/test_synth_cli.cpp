@@ -3,6 +3,7 @@
 
 #include <baresa/mesh_io.hpp>
 #include <baresa/npy.hpp>
+#include <baresa/synth/makehuman.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -149,5 +150,29 @@ TEST_CASE("baresa synth scans --topology: a MakeHuman alternative topology as th
   }
   CHECK(worst < 0.02);
   CHECK(run(" synth scans --topology alt/male_generic --count 1 --out " + root + "/m") == 2);  // mannequin: no topologies
+  fs::remove_all(root);
+}
+
+TEST_CASE("baresa synth export: the mannequin in MakeHuman format reads back exactly") {
+  const std::string root = test::scratch_dir("synth-export");
+  REQUIRE(run(" synth export --motions knees,hips --frames 12 --quiet --out " + root) == 0);
+  check_listing(root);
+  const synth::BodyModel& m = test::test_mannequin();
+  const synth::BodyModel back = synth::load_makehuman(root);
+  CHECK(back.shape_names == m.shape_names);
+  CHECK(back.skeleton.names == m.skeleton.names);
+  REQUIRE(back.rest.V.rows() == m.rest.V.rows());
+  CHECK((back.rest.V - m.rest.V).cwiseAbs().maxCoeff() == 0.0);
+  CHECK((back.rest.F - m.rest.F).cwiseAbs().maxCoeff() == 0);
+  CHECK((back.shape_basis - m.shape_basis).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(synth::makehuman_motion_names(root) == std::vector<std::string>{"hips", "knees"});
+  const synth::Motion mo = synth::load_makehuman_motion(root, "knees", back.num_joints());
+  const synth::Motion ref = synth::mannequin_motion(m, "knees", 60.0, 12);
+  REQUIRE(mo.num_frames() == 12);
+  const Eigen::VectorXd c = Eigen::VectorXd::LinSpaced(m.num_shapes(), -1, 1);
+  const auto a = synth::pose_body(back, c, mo.frames[7]), b = synth::pose_body(m, c, ref.frames[7]);
+  CHECK((a.mesh.V - b.mesh.V).cwiseAbs().maxCoeff() < 1e-12);
+  // And it works as a --body DIR.
+  REQUIRE(run(" synth identities --body " + root + " --pose knees:5 --count 2 --quiet --out " + root + "/ids") == 0);
   fs::remove_all(root);
 }

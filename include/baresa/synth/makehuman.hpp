@@ -27,4 +27,13 @@ SurfaceBinding load_makehuman_binding(const std::string& dir, const std::string&
 std::vector<std::string> makehuman_motion_names(const std::string& dir);
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints);
 
+// Writes a model (without output binding) and motions in the same format, so any model
+// (the mannequin included) can be read back with load_makehuman and by other tools:
+// template.obj, shape_basis.npy (K, nV, 3), joints_rest.npy, joint_shape_basis.npy,
+// weights.npy (nV, nJ), skeleton.json, shape_names.json, motions/<name>.npy,
+// motions/<name>_root.npy, motions/index.json. Arrays are float64 (the loader reads float32
+// and float64), so a round trip is exact. Returns the paths written, relative to dir.
+std::vector<std::string> save_makehuman_format(const BodyModel& model, const std::vector<Motion>& motions,
+                                               const std::string& dir);
+
 }  // namespace baresa::synth
