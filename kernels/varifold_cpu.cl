@@ -14,6 +14,10 @@
 // blocks, and near a match the cancellation of positive and negative rows stays accurate.
 // Outputs are SoA rows of npad floats, reduced on the host in double in a fixed order.
 
+// Only the explicit fma() calls are fused: the same roundings on every device (and TwoSum
+// stays exact).
+#pragma OPENCL FP_CONTRACT OFF
+
 #ifndef JB
 #define JB 32
 #endif

@@ -7,6 +7,10 @@
 // Build options: -DJB=<source block size> -DGROUP=<work-group size, >= JB>
 //                -DVARIFOLD_CURRENT=<0|1>.
 
+// Only the explicit fma() calls are fused: the same roundings on every device (and TwoSum
+// stays exact).
+#pragma OPENCL FP_CONTRACT OFF
+
 #ifndef JB
 #define JB 32
 #endif

@@ -25,6 +25,17 @@ namespace {
 constexpr int kGpuGroup = 64;
 constexpr float kNoWeight = -1000.0f;  // log2 of the weight of a padding or zero-area face
 
+// log2 of a face's weight as the device holds it (fp32), and the area that weight stands for.
+// The host multiplies rows by this area, not by the exact one: lanes and sources then carry
+// the same measure, so D = |S - T|² of that measure stays a square near a match (exact
+// areas on one side only would leave a first-order error of ~1e-8 relative).
+float device_log_weight(double a, const DeviceFrame& f) {
+  return a > 0.0 ? static_cast<float>(std::log2(a / f.area_ref)) : kNoWeight;
+}
+double device_area(double a, const DeviceFrame& f) {
+  return a > 0.0 ? f.area_ref * std::exp2(static_cast<double>(device_log_weight(a, f))) : 0.0;
+}
+
 std::vector<float> pack_sources(const FaceSamples& X, const std::vector<int>& order,
                                 const DeviceFrame& f, int blocks) {
   std::vector<float> s(static_cast<size_t>(blocks) * kSourceBlock * 8, 0.0f);
@@ -36,8 +47,7 @@ std::vector<float> pack_sources(const FaceSamples& X, const std::vector<int>& or
       d[k] = static_cast<float>(c[k]);
       d[3 + k] = static_cast<float>(X.normals(j, k));
     }
-    const double a = X.areas[j];
-    d[6] = a > 0.0 ? static_cast<float>(std::log2(a / f.area_ref)) : kNoWeight;
+    d[6] = device_log_weight(X.areas[j], f);
   }
   for (size_t p = order.size(); p < static_cast<size_t>(blocks) * kSourceBlock; ++p)
     s[p * 8 + 6] = kNoWeight;
@@ -56,14 +66,15 @@ double row(const std::vector<float>& out, int npad, int r, int p) {
 DeviceEngine::DeviceEngine(const VarifoldOptions& options, VarifoldVariant variant)
     : options_(options), variant_(variant) {
   if (options.compute.precision == Precision::Float64)
-    throw InputError("varifold: the OpenCL kernels run in fp32 with double-float accumulators; "
-                     "fp64 is available through the reference backend");
+    throw InputError(
+        "varifold: the OpenCL kernels run in fp32 with double-float accumulators; "
+        "fp64 is available through the reference backend");
   context_ = &cl::Context::get(options.compute.device);
   const bool gpu = variant == VarifoldVariant::Gpu;
   group_ = gpu ? kGpuGroup : 16;
   program_ = gpu ? "varifold_gpu" : "varifold_cpu";
-  build_options_ = "-DJB=" + std::to_string(kSourceBlock) +
-                   " -DVARIFOLD_CURRENT=" + (options.kernel == OrientationKernel::Current ? "1" : "0");
+  build_options_ = "-DJB=" + std::to_string(kSourceBlock) + " -DVARIFOLD_CURRENT=" +
+                   (options.kernel == OrientationKernel::Current ? "1" : "0");
   if (gpu) build_options_ += " -DGROUP=" + std::to_string(kGpuGroup);
   context_->embedded_program(program_, build_options_);  // build now: errors surface here
 }
@@ -102,8 +113,8 @@ std::vector<float> DeviceEngine::launch(bool gradient, const LaneSet& L, const c
   const int dense = options_.truncate ? 0 : 1;
   std::vector<int> begin{0, 0}, blocks{0};
   if (!dense) {
-    const double r = options_.truncation_radius > 0 ? options_.truncation_radius
-                                                    : default_truncation_radius();
+    const double r =
+        options_.truncation_radius > 0 ? options_.truncation_radius : default_truncation_radius();
     InteractionList list = interaction_list(L.group_boxes, source_boxes, r * options_.sigma);
     begin = std::move(list.begin);
     blocks = std::move(list.blocks);
@@ -148,10 +159,11 @@ std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::prepare(const Face
                                                                       double& tt) const {
   auto d = layout(T);
   const LaneSet L = lanes(T, d->order, d->frame);
-  const std::vector<float> out = launch(false, L, d->sources, d->blocks, d->sources, 0,
-                                        d->source_boxes);
+  const std::vector<float> out =
+      launch(false, L, d->sources, d->blocks, d->sources, 0, d->source_boxes);
   tt = 0.0;
-  for (int p = 0; p < L.n; ++p) tt += T.areas[d->order[static_cast<size_t>(p)]] * row(out, L.npad, 0, p);
+  for (int p = 0; p < L.n; ++p)
+    tt += device_area(T.areas[d->order[static_cast<size_t>(p)]], d->frame) * row(out, L.npad, 0, p);
   tt *= d->frame.area_ref;
   return d;
 }
@@ -160,9 +172,11 @@ double DeviceEngine::inner(const FaceSamples& S, const VarifoldKernel::Target::D
   const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
   const LaneSet L = lanes(S, order, T.frame);
   // T's blocks as the only (positive) source set.
-  const std::vector<float> out = launch(false, L, T.sources, T.blocks, T.sources, 0, T.source_boxes);
+  const std::vector<float> out =
+      launch(false, L, T.sources, T.blocks, T.sources, 0, T.source_boxes);
   double st = 0.0;
-  for (int p = 0; p < L.n; ++p) st += S.areas[order[static_cast<size_t>(p)]] * row(out, L.npad, 0, p);
+  for (int p = 0; p < L.n; ++p)
+    st += device_area(S.areas[order[static_cast<size_t>(p)]], T.frame) * row(out, L.npad, 0, p);
   return st * T.frame.area_ref;
 }
 
@@ -181,11 +195,12 @@ void DeviceEngine::distance(const FaceSamples& S, const VarifoldKernel::Target::
     boxes.insert(boxes.end(), T.source_boxes.begin(), T.source_boxes.end());
   }
   // Sources: S counted +, T counted -, in one pass per i (the rows of D's gradient).
-  const std::vector<float> out = launch(grad != nullptr, L, sources, blocks_s, T.sources, T.blocks, boxes);
+  const std::vector<float> out =
+      launch(grad != nullptr, L, sources, blocks_s, T.sources, T.blocks, boxes);
   ss = 0.0;
   st = 0.0;
   for (int p = 0; p < L.n; ++p) {
-    const double a = S.areas[order[static_cast<size_t>(p)]];
+    const double a = device_area(S.areas[order[static_cast<size_t>(p)]], f);
     ss += a * row(out, L.npad, 0, p);
     st += a * row(out, L.npad, 2, p);
   }
@@ -200,7 +215,7 @@ void DeviceEngine::distance(const FaceSamples& S, const VarifoldKernel::Target::
   const double orient_factor = options_.kernel == OrientationKernel::Varifold ? 2.0 : 1.0;
   for (int p = 0; p < L.n; ++p) {
     const int i = order[static_cast<size_t>(p)];
-    const double a = S.areas[i];
+    const double a = device_area(S.areas[i], f);
     grad->da[i] = 2.0 * f.area_ref * (row(out, L.npad, 0, p) - row(out, L.npad, 2, p));
     const double kc = -4.0 * a * f.area_ref / (s2 * f.scale);
     const double kn = 2.0 * a * f.area_ref * orient_factor;

@@ -1,7 +1,8 @@
 // The OpenCL kernels (both variants, on whatever device PoCL offers) against the reference.
+#include <doctest/doctest.h>
+
 #include <baresa/mesh_io.hpp>
 #include <baresa/varifold.hpp>
-#include <doctest/doctest.h>
 
 #include "test_support.hpp"
 #include "varifold/varifold_test_meshes.hpp"
@@ -44,7 +45,7 @@ const VarifoldVariant kVariants[] = {VarifoldVariant::Cpu, VarifoldVariant::Gpu}
 }  // namespace
 
 TEST_CASE("opencl: inner products, distance and gradient agree with the reference") {
-  const Mesh S = test::bumpy(test::icosphere(3), 1.0);                    // 1280 faces
+  const Mesh S = test::bumpy(test::icosphere(3), 1.0);                              // 1280 faces
   const Mesh T = test::jitter(test::bumpy(test::icosphere(2), 1.0, 0.5), 0.01, 2);  // 320
   for (auto variant : kVariants)
     for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current})
@@ -71,26 +72,59 @@ TEST_CASE("opencl: inner products, distance and gradient agree with the referenc
       }
 }
 
+// The fp32 terms leave an absolute error floor of a few 1e-9 <S,S> on D (measured; the
+// accumulation itself is double-float): 1e-4 relative holds wherever D/<S,S> >= 1e-5, which
+// covers every varifold case here; the current kernel under random jitter at the large σ
+// reaches D/<S,S> = 7e-7, where only the floor is checked.
 TEST_CASE("opencl: near a match (T = S moved by 1e-3 of its size) D is accurate to 1e-4") {
   const Mesh S = test::bumpy(test::icosphere(4), 1.0);  // 5120 faces
   const double size = test::diagonal(S);
   const Mesh moved[] = {test::jitter(S, 1e-3 * size, 7), test::smooth_shift(S, 1e-3 * size)};
   const char* what[] = {"random", "smooth"};
   for (auto variant : kVariants)
-    for (int m = 0; m < 2; ++m)
-      for (double sigma : {0.05, 0.25}) {
-        CAPTURE(std::string(to_string(variant)));
-        CAPTURE(std::string(what[m]));
-        CAPTURE(sigma);
-        const auto k = OrientationKernel::Varifold;
-        const Result ref = evaluate(options(sigma, k, Backend::Reference), S, moved[m]);
-        const Result cl = evaluate(options(sigma, k, Backend::OpenCL, variant), S, moved[m]);
-        MESSAGE("D/<S,S> = " << ref.b.distance() / ref.b.ss << ", relative error of D "
-                             << rel(cl.b.distance(), ref.b.distance()));
-        CHECK(ref.b.distance() < 1e-2 * ref.b.ss);
-        CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-4);
-        CHECK(grad_error(cl.g, ref.g) < 1e-3);
-      }
+    for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current})
+      for (int m = 0; m < 2; ++m)
+        for (double sigma : {0.05, 0.25}) {
+          CAPTURE(std::string(to_string(variant)));
+          CAPTURE(std::string(to_string(k)));
+          CAPTURE(std::string(what[m]));
+          CAPTURE(sigma);
+          const Result ref = evaluate(options(sigma, k, Backend::Reference), S, moved[m]);
+          const Result cl = evaluate(options(sigma, k, Backend::OpenCL, variant), S, moved[m]);
+          MESSAGE("D/<S,S> = " << ref.b.distance() / ref.b.ss << ", relative error of D "
+                               << rel(cl.b.distance(), ref.b.distance()));
+          CHECK(ref.b.distance() < 1e-2 * ref.b.ss);
+          CHECK(std::abs(cl.b.distance() - ref.b.distance()) < 1e-8 * ref.b.ss);
+          if (ref.b.distance() >= 1e-5 * ref.b.ss)
+            CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-4);
+          if (k == OrientationKernel::Varifold) CHECK(ref.b.distance() >= 1e-5 * ref.b.ss);
+          CHECK(grad_error(cl.g, ref.g) < 1e-3);
+        }
+}
+
+TEST_CASE("opencl: gradient agrees with central differences of the OpenCL distance") {
+  const Mesh S = test::bumpy(test::icosphere(3), 1.0);
+  const Mesh T = test::bumpy(test::icosphere(3), 1.0, 0.6);
+  for (auto variant : kVariants)
+    for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current}) {
+      CAPTURE(std::string(to_string(variant)));
+      CAPTURE(std::string(to_string(k)));
+      VarifoldKernel vk(options(0.1, k, Backend::OpenCL, variant));
+      const auto target = vk.prepare_target(T);
+      Vertices g;
+      vk.distance(S, *target, &g);
+      // Directional derivative along a smooth field v: (D(S+hv) - D(S-hv)) / 2h vs <g, v>.
+      Mesh dir = test::smooth_shift(S, 1.0);
+      const Vertices v = dir.V - S.V;
+      const double h = 1e-4;
+      Mesh p = S, q = S;
+      p.V += h * v;
+      q.V -= h * v;
+      const double fd =
+          (vk.distance(p, *target, nullptr) - vk.distance(q, *target, nullptr)) / (2 * h);
+      const double an = (g.array() * v.array()).sum();
+      CHECK(fd == doctest::Approx(an).epsilon(1e-4));
+    }
 }
 
 TEST_CASE("opencl: results are bitwise identical from run to run") {
@@ -98,7 +132,8 @@ TEST_CASE("opencl: results are bitwise identical from run to run") {
   const Mesh T = test::jitter(S, 0.003, 5);
   for (auto variant : kVariants)
     for (bool truncate : {false, true}) {
-      VarifoldKernel vk(options(0.1, OrientationKernel::Varifold, Backend::OpenCL, variant, truncate));
+      VarifoldKernel vk(
+          options(0.1, OrientationKernel::Varifold, Backend::OpenCL, variant, truncate));
       Vertices g1, g2;
       const auto t1 = vk.prepare_target(T);
       const auto t2 = vk.prepare_target(T);
@@ -129,9 +164,11 @@ TEST_CASE("opencl: truncation error against the dense sum") {
       const Result dense = evaluate(options(sigma, k, Backend::OpenCL, variant, false), S, T);
       const Result cut = evaluate(options(sigma, k, Backend::OpenCL, variant, true), S, T);
       const double e_ss = rel(cut.b.ss, dense.b.ss), e_st = rel(cut.b.st, dense.b.st),
-                   e_tt = rel(cut.b.tt, dense.b.tt), e_d = rel(cut.b.distance(), dense.b.distance());
+                   e_tt = rel(cut.b.tt, dense.b.tt),
+                   e_d = rel(cut.b.distance(), dense.b.distance());
       MESSAGE("truncated vs dense: <S,S> " << e_ss << ", <S,T> " << e_st << ", <T,T> " << e_tt
-                                           << ", D " << e_d << ", gradient " << grad_error(cut.g, dense.g));
+                                           << ", D " << e_d << ", gradient "
+                                           << grad_error(cut.g, dense.g));
       CHECK(e_ss < 1e-7);
       CHECK(e_st < 1e-7);
       CHECK(e_tt < 1e-7);
