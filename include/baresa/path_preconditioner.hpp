@@ -8,6 +8,8 @@
 // the cotangent stiffness of MATH.md §1 at one mesh, c = sqrt(max · min) of (a1, b1, c1, d1)
 // stands in for the anisotropic first-order terms. P is factorised once (sparse LDLᵀ).
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <baresa/parametrization.hpp>
 #include <baresa/h2_metric.hpp>
 #include <baresa/mesh.hpp>
 #include <baresa/path_solver.hpp>
@@ -17,5 +19,13 @@ namespace baresa {
 // P⁻¹ for vertex codes (length 3 nV) at mesh `at`. Throws InputError for a mesh whose masses
 // vanish everywhere.
 LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& parameters);
+
+// P itself (nV x nV, acting on each coordinate), symmetric positive definite.
+Eigen::SparseMatrix<double> h2_preconditioner_matrix(const Mesh& at, const H2Parameters& parameters);
+
+// For latent codes q = q̄ + B α: (Bᵀ (P ⊗ I₃) B)⁻¹ (k x k, dense Cholesky), P at `at`
+// (usually the template q̄ with its faces).
+LinearOperator h2_latent_preconditioner(const AffineParametrization& parametrization,
+                                        const Mesh& at, const H2Parameters& parameters);
 
 }  // namespace baresa

@@ -1,5 +1,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#include <Eigen/Dense>
+#include <string>
 #include <algorithm>
 #include <baresa/error.hpp>
 #include <baresa/path_preconditioner.hpp>
@@ -8,7 +10,7 @@
 
 namespace baresa {
 
-LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
+Eigen::SparseMatrix<double> h2_preconditioner_matrix(const Mesh& at, const H2Parameters& p) {
   const Eigen::Index nV = at.V.rows();
   using Triplet = Eigen::Triplet<double>;
   std::vector<Triplet> lt;
@@ -64,7 +66,12 @@ LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
   const double a0 = p.a0 > 0 ? p.a0 : 1e-6 * (c + p.a2 + 1e-300);
   P += a0 * Mm;
   P.makeCompressed();
+  return P;
+}
 
+LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
+  const Eigen::Index nV = at.V.rows();
+  const Eigen::SparseMatrix<double> P = h2_preconditioner_matrix(at, p);
   auto solver = std::make_shared<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(P);
   if (solver->info() != Eigen::Success) throw Error("preconditioner: factorisation failed");
   return [solver, nV](const Eigen::VectorXd& g) {
@@ -74,6 +81,31 @@ LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
     Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> Xr = X;
     return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(Xr.data(), 3 * nV));
   };
+}
+
+LinearOperator h2_latent_preconditioner(const AffineParametrization& param, const Mesh& at,
+                                        const H2Parameters& p) {
+  if (at.V.rows() != param.num_vertices())
+    throw InputError("latent preconditioner: mesh has " + std::to_string(at.V.rows()) +
+                     " vertices, the parametrization decodes " +
+                     std::to_string(param.num_vertices()));
+  const Eigen::SparseMatrix<double> P = h2_preconditioner_matrix(at, p);
+  const Eigen::MatrixXd& B = param.basis();
+  const Eigen::Index nV = at.V.rows(), k = B.cols();
+  // (P ⊗ I₃) B column by column: reshape each column to nV x 3, multiply, flatten.
+  Eigen::MatrixXd PB(3 * nV, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> c(B.col(j).data(), nV, 3);
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> pc = P * c;
+    PB.col(j) = Eigen::Map<const Eigen::VectorXd>(pc.data(), 3 * nV);
+  }
+  Eigen::MatrixXd gram = B.transpose() * PB;
+  gram = 0.5 * (gram + gram.transpose());
+  // A tiny ridge keeps a rank-deficient basis usable.
+  gram.diagonal().array() += 1e-12 * gram.diagonal().cwiseAbs().maxCoeff();
+  auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>(gram);
+  if (llt->info() != Eigen::Success) throw Error("latent preconditioner: Cholesky failed");
+  return [llt](const Eigen::VectorXd& g) { return Eigen::VectorXd(llt->solve(g)); };
 }
 
 }  // namespace baresa

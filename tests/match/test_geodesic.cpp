@@ -172,3 +172,50 @@ TEST_CASE("whole objective gradient (H2 path energy + varifold terms) vs central
     }
   }
 }
+
+TEST_CASE("latent geodesic (affine codes) with the latent preconditioner") {
+  if (!baresa::test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
+  const Mesh rest = poser.bind("template_low", poser.rest().V);
+  const Mesh posed = poser.bind("template_low", poser.example_pose(0.3));
+  const Mesh posed2 = poser.bind("template_low", poser.example_pose(-0.2));
+  const Eigen::Index nV = rest.V.rows();
+  // Basis: two pose displacements and the three translations.
+  Eigen::MatrixXd B(3 * nV, 5);
+  B.col(0) = flatten(posed.V - rest.V);
+  B.col(1) = flatten(posed2.V - rest.V);
+  for (int c = 0; c < 3; ++c) {
+    Vertices t = Vertices::Zero(nV, 3);
+    t.col(c).setConstant(0.1);
+    B.col(2 + c) = flatten(t);
+  }
+  auto param = std::make_shared<AffineParametrization>(rest.V, B);
+  const H2Parameters p;
+  // The preconditioner is the inverse of Bᵀ (P ⊗ I) B.
+  const LinearOperator H = h2_latent_preconditioner(*param, rest, p);
+  const Eigen::SparseMatrix<double> P = h2_preconditioner_matrix(rest, p);
+  Eigen::VectorXd a(5);
+  a << 0.3, -0.2, 0.1, 0.5, -0.4;
+  const Vertices Ba = unflatten(B * a);
+  const Vertices PBa = P * Ba;
+  const Eigen::VectorXd BtPBa = B.transpose() * flatten(PBa);
+  CHECK((H(BtPBa) - a).norm() < 1e-8 * a.norm());
+
+  auto metric = std::make_shared<H2Metric>(rest.F, nV, p, kFp64);
+  GeodesicOptions opt;
+  opt.progress = false;
+  opt.lbfgs.relative_gradient_tolerance = 1e-6;
+  opt.point_preconditioner = H;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(5), x1 = Eigen::VectorXd::Zero(5);
+  x1[0] = 1.0;  // the re-pose
+  x1[3] = 0.5;  // plus 5 cm along x
+  const GeodesicResult g = geodesic(metric, param, x0, x1, opt);
+  for (const auto& lv : g.levels) {
+    CHECK(lv.solve.lbfgs.converged);
+    CHECK(lv.solve.lbfgs.gradient_norm <= 1e-3 * lv.solve.lbfgs.initial_gradient_norm);
+  }
+  CHECK(g.energy <= g.straight_energy);
+  CHECK((g.path.back() - param->decode(x1)).norm() == 0.0);
+  CHECK(g.codes.size() == 5);
+}
