@@ -127,7 +127,7 @@ std::vector<std::string> makehuman_motion_names(const std::string& dir) {
   const nlohmann::json idx = read_json(dir + "/motions/index.json");
   std::vector<std::string> names;
   for (const auto& [name, _] : idx.at("motions").items()) names.push_back(name);
-  return names;  // nlohmann::json objects iterate in key order
+  return names;  // nlohmann::json objects iterate in sorted key order
 }
 
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints) {

@@ -230,6 +230,7 @@ Body body_for(const Dims& d) {
     P.push_back(cone(hip + 2, ankle + Eigen::Vector3d(0, -0.035, -0.03), 0.035, ankle + Eigen::Vector3d(0, -0.048, 0.13), 0.022));
     P.push_back(ellipsoid(hip + 2, ankle + Eigen::Vector3d(0, -0.042, 0.085), Eigen::Vector3d(0.043, 0.028, 0.075)));
   }
+  if (P.size() > 64) throw Error("mannequin: more primitives than Body::value's buffer holds");
   return body;
 }
 

@@ -23,7 +23,7 @@ BodyModel load_makehuman(const std::string& dir, bool low_resolution = false);
 SurfaceBinding load_makehuman_binding(const std::string& dir, const std::string& prefix,
                                       Eigen::Index template_faces);
 
-// Names in motions/index.json, in the file's order.
+// Names in motions/index.json, sorted by name.
 std::vector<std::string> makehuman_motion_names(const std::string& dir);
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints);
 

@@ -3,7 +3,7 @@
 // belly and buttocks, arms, mitten hands with thumbs, legs, feet) needing no external data.
 //
 // Construction: the body is the zero set of a smooth implicit function, the exponential
-// soft-min f = -k log Σ exp(-d_p / k), k = 1.5 cm, of 33 primitives (round cones along the
+// soft-min f = -k log Σ exp(-d_p / k), k = 1.5 cm, of 34 primitives (round cones along the
 // bones, ellipsoids) placed on a 19-joint skeleton, the torso parts first joined by a
 // polynomial smooth-min of width 5 cm. It is polygonised by marching tetrahedra
 // (closed 2-manifold by construction), decimated by link-condition edge collapses to the
