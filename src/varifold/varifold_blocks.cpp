@@ -87,6 +87,10 @@ InteractionList interaction_list(const std::vector<Box>& i_blocks,
                                  const std::vector<Box>& source_blocks, double cutoff) {
   // Serial on purpose: it runs right before the kernels, and OpenMP's idle workers would
   // spin against the OpenCL runtime's threads (measured: ~8 % of a truncated evaluation).
+  // Two levels: consecutive i-blocks are spatially coherent (bisection order), so the tree
+  // is searched once per run of kRun i-blocks with their union box, and each i-block then
+  // filters that candidate list (ascending, so its own list stays ascending).
+  constexpr int kRun = 8;
   InteractionList list;
   const int ni = static_cast<int>(i_blocks.size());
   list.begin.assign(static_cast<size_t>(ni) + 1, 0);
@@ -96,22 +100,34 @@ InteractionList interaction_list(const std::vector<Box>& i_blocks,
   build(nodes, source_blocks, 0, static_cast<int>(source_blocks.size()));
   const double cut2 = cutoff * cutoff;
   list.blocks.reserve(static_cast<size_t>(ni) * 16);
-  for (int i = 0; i < ni; ++i) {
-    const Box& box = i_blocks[static_cast<size_t>(i)];
+  std::vector<int> candidates;
+  for (int r0 = 0; r0 < ni; r0 += kRun) {
+    const int r1 = std::min(ni, r0 + kRun);
+    Box run = i_blocks[static_cast<size_t>(r0)];
+    for (int i = r0 + 1; i < r1; ++i) {
+      run.lo = run.lo.cwiseMin(i_blocks[static_cast<size_t>(i)].lo);
+      run.hi = run.hi.cwiseMax(i_blocks[static_cast<size_t>(i)].hi);
+    }
+    candidates.clear();
     int stack[128];
     int top = 0;
     stack[top++] = 0;
     while (top > 0) {
       const Node& node = nodes[static_cast<size_t>(stack[--top])];
-      if (box_distance2(box, node.box) > cut2) continue;
+      if (box_distance2(run, node.box) > cut2) continue;
       if (node.left < 0) {
-        list.blocks.push_back(node.lo);
+        candidates.push_back(node.lo);
         continue;
       }
       stack[top++] = node.right;  // left first: blocks come out in ascending order
       stack[top++] = node.left;
     }
-    list.begin[static_cast<size_t>(i) + 1] = static_cast<int>(list.blocks.size());
+    for (int i = r0; i < r1; ++i) {
+      const Box& box = i_blocks[static_cast<size_t>(i)];
+      for (int b : candidates)
+        if (box_distance2(box, source_blocks[static_cast<size_t>(b)]) <= cut2) list.blocks.push_back(b);
+      list.begin[static_cast<size_t>(i) + 1] = static_cast<int>(list.blocks.size());
+    }
   }
   return list;
 }
