@@ -1,3 +1,4 @@
+#include <baresa/cl/context.hpp>
 #include <baresa/error.hpp>
 #include <baresa/matching.hpp>
 #include <baresa/parametrization.hpp>
@@ -51,8 +52,14 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
   const Mesh& target = result.target;
   const double diag = diagonal(target);
 
-  auto metric = std::make_shared<H2Metric>(source.F, source.V.rows(), options.parameters,
-                                           options.h2_compute);
+  ComputeOptions h2c = options.h2_compute;
+  if (h2c.backend == Backend::OpenCL && h2c.precision == Precision::Float64 &&
+      !cl::Context::get(h2c.device).device().fp64) {
+    // A device without doubles: fp32 energies still work, the last digits of convergence are lost.
+    h2c.precision = Precision::Float32;
+    if (options.progress) progress("match: device has no fp64, path energy in fp32");
+  }
+  auto metric = std::make_shared<H2Metric>(source.F, source.V.rows(), options.parameters, h2c);
   auto param = std::make_shared<VertexParametrization>(source.V.rows());
   PathProblem problem;
   problem.parametrization = param;
