@@ -82,11 +82,142 @@ TEST_CASE("PNG encoding round-trips through an independent reader") {
     CHECK(info.image.width == w);
     CHECK(info.image.height == h);
     CHECK(info.image.rgb == img.rgb);
-    // 200 x 150 RGB is 90 150 bytes of scanlines: more than one 65535-byte stored block.
-    if (w == 200) CHECK(info.deflate_blocks == 2);
+    // 200 x 150 RGB is 90 150 bytes of scanlines; the smooth ramps filter and compress well.
+    if (w == 200) CHECK(encode_png(img).size() < 90150 / 4);
   }
   CHECK_THROWS_AS(encode_png(Image()), InputError);
   CHECK_THROWS_AS(Image(-1, 2), InputError);
+}
+
+namespace {
+
+// Deterministic pseudo-random bytes (64-bit LCG, high byte).
+std::vector<unsigned char> noise_bytes(size_t n, std::uint64_t seed) {
+  std::vector<unsigned char> v(n);
+  for (auto& b : v) {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    b = static_cast<unsigned char>(seed >> 56);
+  }
+  return v;
+}
+
+std::string inflate_zlib(const std::string& z, test::InflateStats& stats) { return test::zlib_decompress(z, stats); }
+
+}  // namespace
+
+TEST_CASE("the test inflater decodes streams made by zlib itself (fixed and dynamic blocks)") {
+  auto from_hex = [](const std::string& h) {
+    std::string out;
+    for (size_t i = 0; i + 1 < h.size(); i += 2) out.push_back(static_cast<char>(std::stoi(h.substr(i, 2), nullptr, 16)));
+    return out;
+  };
+  // Python: zlib.compress(b"hello hello hello hello\n", 9): one fixed-Huffman block.
+  test::InflateStats fixed;
+  CHECK(test::zlib_decompress(from_hex("78dacb48cdc9c957c84027b90070be08bb"), fixed) == "hello hello hello hello\n");
+  CHECK(fixed.fixed == 1);
+  // Python: zlib.compress(b"".join(b"%d,%d;" % (i*i % 97, i % 13) for i in range(150)), 9): dynamic.
+  std::string text;
+  for (int i = 0; i < 150; ++i) text += std::to_string(i * i % 97) + "," + std::to_string(i % 13) + ";";
+  const std::string z = from_hex(
+      "78da2d92490e04210cc43ec4a11376f1ff7f8dcd70690935716ae12bdf8912a7953cbbd413a3b493bdf4534719a7ed32"
+      "cf68659d15659f5ae23bd94a30304be499c97c325f03c04808bb43a815c2fc204442e815c21e105a13b1e322aa88dd40"
+      "f40fc612d141e404b11688de40a488b5418c2ba28b888b5843c41820da5246c28805431f5b15ab8398fa981dc4ac20e6"
+      "35c21904bf4070ebf37e30f808b09ad42e7fb86aba7529602b0504aa40201044d7c85205fa9f9305026f5d9743c353ef"
+      "cb18b68180201b10711124f6995d98e2cb936469c43853c4049116a28f75458c7f21d747350afa0b9bfc57da980fe66f"
+      "1b4c3bbc198ebb3e6f08f5e608e24f130ccb2a9c66e95b6f13550348db8a8cbfde503a84f03df46bc0f5d8ac1a6e5a7f"
+      "2110076d8a3046a28a7f6a6180205284b91a711a7635f66601af0a4a99d6b32c8a2aee93ba2aa8d118f561bb169d7eaa"
+      "c7e68ff7207ec93d9a00");
+  test::InflateStats dynamic;
+  CHECK(test::zlib_decompress(z, dynamic) == text);
+  CHECK(dynamic.dynamic == 1);
+  // A flipped bit anywhere is caught (bad code, wrong output or Adler-32).
+  for (size_t at : {size_t(3), size_t(40), size_t(200), z.size() - 2}) {
+    std::string bad = z;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    test::InflateStats s;
+    CHECK_THROWS(test::zlib_decompress(bad, s));
+  }
+}
+
+TEST_CASE("zlib_compress round-trips runs, far back-references, noise and empty input") {
+  std::vector<std::vector<unsigned char>> inputs;
+  inputs.push_back({});                                      // empty stream
+  inputs.push_back({42});                                    // one byte
+  inputs.push_back(std::vector<unsigned char>(300000, 'a'));  // a run: length-258 matches at distance 1
+  auto far = noise_bytes(32768, 1);                          // the same 32 KiB twice: distance 32768
+  far.insert(far.end(), far.begin(), far.end());
+  inputs.push_back(far);
+  auto near = noise_bytes(1000, 2);  // repeats with small changes: short and overlapping matches
+  for (int r = 0; r < 200; ++r) {
+    std::vector<unsigned char> copy(near.end() - 1000, near.end());
+    copy[r * 5 % 1000] ^= 0x5A;
+    near.insert(near.end(), copy.begin(), copy.end());
+  }
+  inputs.push_back(near);
+  inputs.push_back(noise_bytes(200000, 3));  // incompressible
+  std::string text;
+  for (int i = 0; i < 5000; ++i) text += "vertex " + std::to_string(i * 37 % 1001) + " face " + std::to_string(i % 17) + "\n";
+  inputs.emplace_back(text.begin(), text.end());
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const auto& in = inputs[k];
+    CAPTURE(k);
+    const std::string z = zlib_compress(in.data(), in.size());
+    test::InflateStats stats;
+    const std::string out = inflate_zlib(z, stats);
+    CHECK(out == std::string(in.begin(), in.end()));
+    CHECK(z == zlib_compress(in.data(), in.size()));  // deterministic
+    // Never much larger than the input (stored blocks cost 5 bytes per 64 KiB).
+    CHECK(z.size() <= in.size() + in.size() / 1000 + 16);
+    if (k == 2) CHECK(z.size() < 2000);
+    if (k == 3) CHECK(z.size() < 32768 + 3000);  // the second copy is back-references
+    if (k == 5) CHECK(stats.stored > 0);
+    if (k == 6) CHECK(stats.dynamic > 0);
+  }
+}
+
+TEST_CASE("PNG encoding is pixel-exact on noise, flat colour and rendered bodies, and compresses renders") {
+  SUBCASE("noise stays within a small overhead of the raw size") {
+    Image img(300, 200);
+    img.rgb = noise_bytes(img.rgb.size(), 7);
+    const std::string png = encode_png(img);
+    const test::PngInfo info = test::decode_png(png);
+    CHECK(info.image.rgb == img.rgb);
+    CHECK(info.stored_blocks > 0);
+    CHECK(png.size() < img.rgb.size() + img.rgb.size() / 100 + 1000);
+  }
+  SUBCASE("flat colour compresses to almost nothing") {
+    const Image img(640, 480, 200, 30, 90);
+    const std::string png = encode_png(img);
+    const test::PngInfo info = test::decode_png(png);
+    CHECK(info.image.rgb == img.rgb);
+    CHECK(info.stored_blocks == 0);
+    CHECK(png.size() < 3000);
+  }
+  SUBCASE("rendered shapes and the MakeHuman body compress at least 5x") {
+    std::vector<std::vector<Mesh>> scenes = {
+        {test::icosphere(4, 0.3), test::torus(1.0, 0.3, 40, 20)},
+    };
+    if (test::have_makehuman())
+      scenes.push_back({read_mesh(test::makehuman_dir() + "/template.obj")});
+    else
+      MESSAGE("MakeHuman data absent: the body render is skipped");
+    for (size_t k = 0; k < scenes.size(); ++k) {
+      CAPTURE(k);
+      RenderOptions o;
+      o.width = o.height = 400;
+      const Image img = render(scenes[k], o);
+      const std::string png = encode_png(img);
+      const test::PngInfo info = test::decode_png(png);
+      CHECK(info.image.width == img.width);
+      CHECK(info.image.rgb == img.rgb);
+      CHECK(img.rgb.size() >= 5 * png.size());
+      CHECK(info.dynamic_blocks > 0);
+      int filter_types_used = 0;
+      for (int rows : info.filters) filter_types_used += rows > 0;
+      CHECK(filter_types_used >= 2);  // the per-row choice is made, not a constant filter
+      CHECK(png == encode_png(img));
+    }
+  }
 }
 
 TEST_CASE("write_png writes the file atomically and a reader accepts it") {
