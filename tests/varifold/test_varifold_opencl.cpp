@@ -176,3 +176,31 @@ TEST_CASE("opencl: truncation error against the dense sum") {
       CHECK(grad_error(cut.g, dense.g) < 1e-5);
     }
 }
+
+TEST_CASE("opencl: zero-area faces and sizes that are not multiples of the blocks") {
+  // 80 + 1 faces (one degenerate: collinear vertices) against 20·4 + 3 faces.
+  Mesh S = test::bumpy(test::icosphere(1), 1.0);
+  const Eigen::Index nv = S.num_vertices();
+  S.V.conservativeResize(nv + 3, 3);
+  S.V.row(nv) << 0.1, 0.2, 0.3;
+  S.V.row(nv + 1) << 0.2, 0.4, 0.6;
+  S.V.row(nv + 2) << 0.3, 0.6, 0.9;
+  S.F.conservativeResize(S.num_faces() + 1, 3);
+  S.F.row(S.num_faces() - 1) << static_cast<int>(nv), static_cast<int>(nv + 1), static_cast<int>(nv + 2);
+  Mesh T = test::jitter(test::bumpy(test::icosphere(1), 1.0, 0.2), 0.02, 9);
+  for (auto variant : kVariants)
+    for (bool truncate : {false, true}) {
+      CAPTURE(std::string(to_string(variant)));
+      CAPTURE(truncate);
+      VarifoldOptions o = options(0.3, OrientationKernel::Varifold, Backend::Reference);
+      o.truncate = truncate;
+      const Result ref = evaluate(o, S, T);
+      o.compute.backend = Backend::OpenCL;
+      o.variant = variant;
+      const Result cl = evaluate(o, S, T);
+      CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-5);
+      CHECK(cl.g.allFinite());
+      CHECK(grad_error(cl.g, ref.g) < 1e-5);
+      CHECK(rel(VarifoldKernel(o).inner(S, T), ref.b.st) < 1e-6);
+    }
+}
