@@ -47,12 +47,20 @@ using baresa::test::asset;
 TEST_CASE("baresa --help lists the commands and every subcommand has --help") {
   const Result r = run("--help");
   CHECK(r.code == 0);
-  for (const char* c : {"devices", "info", "convert"}) {
-    CHECK(r.out.find(c) != std::string::npos);
-    const Result h = run(std::string(c) + " --help");
-    CHECK(h.code == 0);
-    CHECK(h.out.find("usage: baresa") != std::string::npos);
+  for (const char* c : {"devices", "info", "convert"}) CHECK(r.out.find(c) != std::string::npos);
+  // Every command listed in the overview ("  name   summary") answers --help with its usage.
+  std::istringstream lines_in(r.out.substr(r.out.find("commands:")));
+  std::string line;
+  int listed = 0;
+  while (std::getline(lines_in, line)) {
+    if (line.rfind("  ", 0) != 0) continue;
+    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+    const Result h = run(name + " --help");
+    CHECK_MESSAGE(h.code == 0, name);
+    CHECK_MESSAGE(h.out.find("usage: baresa " + name) != std::string::npos, name);
+    ++listed;
   }
+  CHECK(listed >= 3);
   CHECK(run("").code == 2);
   CHECK(run("frobnicate").code == 2);
 }
@@ -72,6 +80,17 @@ TEST_CASE("devices --json names the selected device") {
   CHECK(none.code == 1);
   CHECK(none.err.find("no OpenCL platform") != std::string::npos);
   CHECK(lines(none.err) == 1);
+}
+
+TEST_CASE("BARESA_SHOW_KERNELS=1 prints program sources and build logs") {
+  const std::string cube = "'" + asset("cube_quads.obj") + "'";
+  const Result r = run("distance " + cube + " " + cube + " --sigma 0.5 --quiet", "BARESA_SHOW_KERNELS=1");
+  CHECK(r.code == 0);
+  CHECK(r.err.find("=== baresa kernel") != std::string::npos);
+  CHECK(r.err.find("__kernel") != std::string::npos);
+  CHECK(r.err.find("=== build log") != std::string::npos);
+  const Result quiet = run("distance " + cube + " " + cube + " --sigma 0.5 --quiet");
+  CHECK(quiet.err.find("=== baresa kernel") == std::string::npos);
 }
 
 TEST_CASE("info prints topology; --json is machine-readable") {
