@@ -45,6 +45,19 @@ struct ScanResult {
 ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opts);
 Mesh simulate_scan(const Mesh& posed_body, const ScanOptions& opts);
 
+// The steps of a scan after meshing, on a surface that is already meshed (by
+// remesh_isosurface_detailed, or an alternative topology bound to the body), in scan order:
+// partial view (depth pixels of opts.voxel / 4 metres), holes, clean-up (pinched vertices,
+// components below min_component_fraction), noise along the normals. source_face and
+// source_barycentric give each input vertex's ground truth on the body and are carried to
+// the scan's vertices. The re-meshing options (project, relax_iterations, close_radius) are
+// not used. simulate_scan_detailed is remesh_isosurface_detailed followed by this.
+// Throws InputError for an invalid mesh, mismatched ground truth, invalid options or when
+// nothing of the surface is left.
+ScanResult scan_meshed_surface(const Mesh& surface, const Eigen::VectorXi& source_face,
+                               const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& source_barycentric,
+                               const ScanOptions& opts);
+
 // The individual steps, for reuse and tests.
 
 // Offsets every vertex along its area-weighted normal by sigma * N(0, 1); returns the

@@ -4,7 +4,6 @@
 #include <baresa/mesh_io.hpp>
 #include <baresa/npy.hpp>
 #include <baresa/progress.hpp>
-#include <baresa/mesh_cleanup.hpp>
 #include <baresa/scan.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/body_source.hpp>
@@ -254,48 +253,11 @@ int run_identities(Args& args, Common c) {
 // A scan on one of a MakeHuman-format model's bound topologies (alt/NAME, template_low)
 // instead of iso-surface re-meshing: the binding applied to the posed template gives the
 // scan's vertices (exact correspondences: the binding's face and barycentrics), then the
-// scan simulator's steps: partial view, holes, clean-up, noise along normals.
+// scan simulator's steps after meshing (scan_meshed_surface): partial view, holes, clean-up,
+// noise along normals.
 ScanResult topology_scan(const Mesh& posed_template, const synth::SurfaceBinding& binding, const ScanOptions& so) {
-  Mesh mesh{binding.apply(posed_template.V, posed_template.F), binding.output_faces};
-  std::vector<int> origin(static_cast<size_t>(mesh.V.rows()));
-  for (size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
-  auto apply = [&](const std::vector<bool>& keep) {
-    std::vector<int> map;
-    mesh = keep_faces(mesh, keep, &map);
-    for (auto& m : map) m = origin[m];
-    origin.swap(map);
-  };
-  ScanResult out;
-  out.remeshed_vertices = mesh.V.rows();
-  if (so.partial) apply(visible_faces(mesh, so.cameras, so.camera_elevation_deg, so.grazing_deg, 0.0025));
-  if (so.holes > 0 && mesh.F.rows() > 0) {
-    std::vector<Eigen::Vector3d> centres;
-    std::vector<bool> cut = hole_faces(mesh, so.holes, so.hole_radius, so.seed * 2 + 1, &centres);
-    out.holes_cut = static_cast<int>(centres.size());
-    for (auto&& c : cut) c = !c;
-    apply(cut);
-  }
-  if (mesh.F.rows() > 0) apply(manifold_vertex_faces(mesh));
-  if (mesh.F.rows() > 0) {
-    std::vector<int> label;
-    const int nc = face_components(mesh, label);
-    std::vector<long> size(static_cast<size_t>(nc), 0);
-    for (int l : label) ++size[l];
-    const long largest = *std::max_element(size.begin(), size.end());
-    std::vector<bool> keep(static_cast<size_t>(mesh.F.rows()));
-    for (size_t f = 0; f < keep.size(); ++f) keep[f] = size[label[f]] * 100 >= largest;
-    apply(keep);
-  }
-  if (mesh.F.rows() == 0) throw InputError("synth scans: nothing of the surface is left");
-  out.source_face.resize(mesh.V.rows());
-  out.source_barycentric.resize(mesh.V.rows(), 3);
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    out.source_face[i] = binding.faces[origin[i]];
-    out.source_barycentric.row(i) = binding.bary.row(origin[i]);
-  }
-  out.noise_offset = so.noise > 0 ? add_normal_noise(mesh, so.noise, so.seed * 2 + 2) : Eigen::VectorXd::Zero(mesh.V.rows());
-  out.mesh = std::move(mesh);
-  return out;
+  const Mesh surface{binding.apply(posed_template.V, posed_template.F), binding.output_faces};
+  return scan_meshed_surface(surface, binding.faces, binding.bary, so);
 }
 
 int run_scans(Args& args, Common c) {

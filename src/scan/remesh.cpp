@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <array>
 #include <baresa/error.hpp>
+#include <baresa/marching_tetrahedra.hpp>
 #include <baresa/remesh.hpp>
 #include <baresa/surface_bvh.hpp>
 #include <cmath>
@@ -295,15 +296,11 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
     throw InputError("remesh_isosurface: a voxel of " + std::to_string(h) + " m needs " +
                      std::to_string(total) + " grid points (limit " +
                      std::to_string(opts.max_grid_points) + ")");
-  auto idx = [&](int i, int j, int k) {
-    return i + static_cast<std::int64_t>(n.x()) * (j + static_cast<std::int64_t>(n.y()) * k);
-  };
-  auto position = [&](std::int64_t id) {
-    const int i = static_cast<int>(id % n.x());
-    const int j = static_cast<int>((id / n.x()) % n.y());
-    const int k = static_cast<int>(id / (static_cast<std::int64_t>(n.x()) * n.y()));
-    return Eigen::Vector3d(origin.x() + i * h, origin.y() + j * h, origin.z() + k * h);
-  };
+  IsoGrid grid;  // the sampling grid, also the one polygonised
+  grid.origin = origin;
+  grid.spacing = h;
+  grid.size = n;
+  auto position = [&](std::int64_t id) { return grid.position(id); };
 
   std::vector<unsigned char> inside = inside_grid(surface, origin, h, n);
   // Outside space a scanner cannot reach (cavities behind narrow openings, slits narrower
@@ -326,7 +323,7 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   for (int k = 0; k + 1 < n.z(); ++k)
     for (int j = 0; j + 1 < n.y(); ++j)
       for (int i = 0; i + 1 < n.x(); ++i) {
-        const std::int64_t p = idx(i, j, k);
+        const std::int64_t p = grid.index(i, j, k);
         for (int dir = 1; dir < 8; ++dir) {
           const std::int64_t q = p + step(dir);
           if (inside[p] != inside[q]) needed[p] = needed[q] = 1;
@@ -354,21 +351,9 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   }
   for (size_t s = 0; s < needed_ids.size(); ++s) value.emplace(needed_ids[s], needed_value[s]);
 
-  // Marching tetrahedra. Output vertices live on grid edges (base point, direction) and are
-  // shared by every tetrahedron using that edge, so the surface is welded.
-  std::vector<Eigen::Vector3d> verts;
-  std::vector<std::array<int, 3>> tris;
-  std::vector<bool> synthetic;  // vertices on the closing surface (not on the input)
-  std::unordered_map<std::int64_t, int> edge_vertex;
-  edge_vertex.reserve(needed_ids.size() * 2);
-  auto vertex_on = [&](std::int64_t p, int from_mask, int to_mask) {
-    // from_mask is a subset of to_mask (the Kuhn path is monotone).
-    const std::int64_t a = p + step(from_mask);
-    const int dir = to_mask & ~from_mask;
-    const std::int64_t key = a * 8 + dir;
-    auto it = edge_vertex.find(key);
-    if (it != edge_vertex.end()) return it->second;
-    const std::int64_t b = a + step(dir);
+  // Marching tetrahedra over the inside flags; the signed distances are known only in the
+  // band of nodes next to the surface, which is all the edge crossings need.
+  MarchedSurface marched = marching_tetrahedra(grid, inside, [&](std::int64_t a, std::int64_t b) {
     const double fa = value.at(a), fb = value.at(b);
     double t = fa / (fa - fb);
     const bool sa = is_sealed(a), sb = is_sealed(b);
@@ -378,72 +363,18 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
       const double length = (position(b) - position(a)).norm();
       t = sa ? 1.0 - fb / length : fa / length;
     }
-    t = std::clamp(t, 1e-3, 1.0 - 1e-3);
-    verts.push_back(position(a) + t * (position(b) - position(a)));
-    synthetic.push_back(is_sealed(a) || is_sealed(b));
-    const int id = static_cast<int>(verts.size()) - 1;
-    edge_vertex.emplace(key, id);
-    return id;
-  };
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (int k = 0; k + 1 < n.z(); ++k)
-    for (int j = 0; j + 1 < n.y(); ++j)
-      for (int i = 0; i + 1 < n.x(); ++i) {
-        const std::int64_t p = idx(i, j, k);
-        int count = 0;
-        for (int c = 0; c < 8; ++c) count += inside[p + step(c)];
-        if (count == 0 || count == 8) continue;
-        for (const auto& perm : perms) {
-          const int mask[4] = {0, 1 << perm[0], (1 << perm[0]) | (1 << perm[1]), 7};
-          bool in[4];
-          int n_in = 0;
-          for (int c = 0; c < 4; ++c) n_in += (in[c] = inside[p + step(mask[c])] != 0);
-          if (n_in == 0 || n_in == 4) continue;
-          // Vertex towards which the normal must point: from inside corners to outside ones.
-          Eigen::Vector3d cin = Eigen::Vector3d::Zero(), cout = Eigen::Vector3d::Zero();
-          for (int c = 0; c < 4; ++c) (in[c] ? cin : cout) += position(p + step(mask[c]));
-          const Eigen::Vector3d outward = cout / (4 - n_in) - cin / n_in;
-          auto edge = [&](int c0, int c1) {
-            return c0 < c1 ? vertex_on(p, mask[c0], mask[c1]) : vertex_on(p, mask[c1], mask[c0]);
-          };
-          auto emit = [&](int a, int b, int c) {
-            const Eigen::Vector3d nrm = (verts[b] - verts[a]).cross(verts[c] - verts[a]);
-            if (nrm.dot(outward) < 0) std::swap(b, c);
-            tris.push_back({a, b, c});
-          };
-          if (n_in == 1 || n_in == 3) {
-            int lone = 0;
-            for (int c = 0; c < 4; ++c)
-              if (in[c] == (n_in == 1)) lone = c;
-            int others[3], m = 0;
-            for (int c = 0; c < 4; ++c)
-              if (c != lone) others[m++] = c;
-            emit(edge(lone, others[0]), edge(lone, others[1]), edge(lone, others[2]));
-          } else {
-            int ins[2], outs[2], a = 0, b = 0;
-            for (int c = 0; c < 4; ++c) (in[c] ? ins[a++] : outs[b++]) = c;
-            // Quad p-r, p-s, q-s, q-r, split along its shorter diagonal.
-            const int pr = edge(ins[0], outs[0]), ps = edge(ins[0], outs[1]);
-            const int qs = edge(ins[1], outs[1]), qr = edge(ins[1], outs[0]);
-            if ((verts[pr] - verts[qs]).squaredNorm() <= (verts[ps] - verts[qr]).squaredNorm()) {
-              emit(pr, ps, qs);
-              emit(pr, qs, qr);
-            } else {
-              emit(pr, ps, qr);
-              emit(ps, qs, qr);
-            }
-          }
-        }
-      }
+    return std::clamp(t, 1e-3, 1.0 - 1e-3);
+  });
+  // Vertices on the closing surface (an edge with a sealed end) are not on the input.
+  std::vector<bool> synthetic(marched.vertex_edge.size());
+  for (size_t v = 0; v < synthetic.size(); ++v)
+    synthetic[v] = is_sealed(marched.vertex_edge[v][0]) || is_sealed(marched.vertex_edge[v][1]);
 
   RemeshResult result;
   result.grid_size = n;
   result.closing_vertices = std::count(synthetic.begin(), synthetic.end(), true);
   Mesh& out = result.mesh;
-  out.V.resize(static_cast<Eigen::Index>(verts.size()), 3);
-  for (size_t i = 0; i < verts.size(); ++i) out.V.row(i) = verts[i].transpose();
-  out.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t f = 0; f < tris.size(); ++f) out.F.row(f) << tris[f][0], tris[f][1], tris[f][2];
+  out = std::move(marched.mesh);
 
   const Eigen::Index nv = out.V.rows();
   auto closest_all = [&](const RowMatrix3& X, RowMatrix3& target, Eigen::VectorXi* face,

@@ -170,31 +170,38 @@ std::vector<bool> visible_faces(const Mesh& mesh, int cameras, double elevation_
   return seen;
 }
 
-ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opts) {
-  validate(posed_body, "simulate_scan");
+namespace {
+
+void check_scan_options(const ScanOptions& opts) {
   if (!(opts.noise >= 0) || !std::isfinite(opts.noise))
     throw InputError("simulate_scan: noise must be >= 0 metres");
   if (opts.holes < 0) throw InputError("simulate_scan: negative number of holes");
   if (opts.holes > 0 && !(opts.hole_radius > 0))
     throw InputError("simulate_scan: hole radius must be > 0 metres");
   if (opts.partial && opts.cameras < 1) throw InputError("simulate_scan: partial needs cameras >= 1");
+  if (opts.partial && !(opts.voxel > 0)) throw InputError("simulate_scan: partial needs voxel > 0 (the depth pixel)");
   if (opts.close_radius < 0) throw InputError("simulate_scan: negative close_radius");
   if (!(opts.grazing_deg > 0 && opts.grazing_deg <= 90))
     throw InputError("simulate_scan: grazing angle must lie in (0, 90] degrees");
   if (!(opts.min_component_fraction >= 0 && opts.min_component_fraction <= 1))
     throw InputError("simulate_scan: min_component_fraction must lie in [0, 1]");
+}
 
-  RemeshOptions ro;
-  ro.voxel = opts.voxel;
-  ro.project = opts.project;
-  ro.relax_iterations = opts.relax_iterations;
-  ro.close_radius = opts.close_radius;
-  RemeshResult r = remesh_isosurface_detailed(posed_body, ro);
+}  // namespace
 
+ScanResult scan_meshed_surface(const Mesh& surface, const Eigen::VectorXi& source_face,
+                               const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& source_barycentric,
+                               const ScanOptions& opts) {
+  validate(surface, "simulate_scan");
+  if (source_face.size() != surface.V.rows() || source_barycentric.rows() != surface.V.rows())
+    throw InputError("simulate_scan: " + std::to_string(source_face.size()) + " source faces and " +
+                     std::to_string(source_barycentric.rows()) + " barycentric rows for " +
+                     std::to_string(surface.V.rows()) + " vertices");
+  check_scan_options(opts);
   ScanResult out;
-  out.remeshed_vertices = r.mesh.V.rows();
-  Mesh mesh = r.mesh;
-  std::vector<int> origin(mesh.V.rows());  // scan vertex -> remeshed vertex
+  out.remeshed_vertices = surface.V.rows();
+  Mesh mesh = surface;
+  std::vector<int> origin(mesh.V.rows());  // scan vertex -> input vertex
   for (size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
   auto apply = [&](const std::vector<bool>& keep) {
     std::vector<int> map;
@@ -230,8 +237,8 @@ ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opt
   out.source_face.resize(mesh.V.rows());
   out.source_barycentric.resize(mesh.V.rows(), 3);
   for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    out.source_face[i] = r.source_face[origin[i]];
-    out.source_barycentric.row(i) = r.source_barycentric.row(origin[i]);
+    out.source_face[i] = source_face[origin[i]];
+    out.source_barycentric.row(i) = source_barycentric.row(origin[i]);
   }
   if (opts.noise > 0)
     out.noise_offset = add_normal_noise(mesh, opts.noise, derive_seed(opts.seed, 2));
@@ -239,6 +246,18 @@ ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opt
     out.noise_offset = Eigen::VectorXd::Zero(mesh.V.rows());
   out.mesh = std::move(mesh);
   return out;
+}
+
+ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opts) {
+  validate(posed_body, "simulate_scan");
+  check_scan_options(opts);  // before the (expensive) re-meshing
+  RemeshOptions ro;
+  ro.voxel = opts.voxel;
+  ro.project = opts.project;
+  ro.relax_iterations = opts.relax_iterations;
+  ro.close_radius = opts.close_radius;
+  const RemeshResult r = remesh_isosurface_detailed(posed_body, ro);
+  return scan_meshed_surface(r.mesh, r.source_face, r.source_barycentric, opts);
 }
 
 Mesh simulate_scan(const Mesh& posed_body, const ScanOptions& opts) {

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <array>
 #include <baresa/error.hpp>
+#include <baresa/marching_tetrahedra.hpp>
 #include <baresa/synth/isosurface.hpp>
 #include <cmath>
 #include <queue>
@@ -92,77 +93,12 @@ Mesh marching_tetrahedra(const ScalarField& f, const Eigen::Vector3d& lo_in, con
       for (long long i = 0; i < nx; ++i)
         if ((i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) && val[node(i, j, k)] < 0)
           throw InputError("marching_tetrahedra: the surface reaches the grid's box");
-
-  std::vector<Eigen::Vector3d> verts;
-  std::vector<std::array<int, 3>> tris;
-  std::unordered_map<long long, int> edge_vertex;
-  edge_vertex.reserve(static_cast<size_t>(total / 8));
-  auto vertex_on = [&](long long a, long long b, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb) {
-    const long long key = std::min(a, b) * total + std::max(a, b);
-    auto it = edge_vertex.find(key);
-    if (it != edge_vertex.end()) return it->second;
-    const double fa = val[a], fb = val[b];
-    double t = fa / (fa - fb);
-    t = std::min(0.98, std::max(0.02, t));  // keep vertices off the grid nodes
-    verts.push_back(pa + t * (pb - pa));
-    const int id = static_cast<int>(verts.size()) - 1;
-    edge_vertex.emplace(key, id);
-    return id;
-  };
-  auto emit = [&](int a, int b, int c, const Eigen::Vector3d& towards_outside) {
-    const Eigen::Vector3d n = (verts[b] - verts[a]).cross(verts[c] - verts[a]);
-    if (n.dot(towards_outside) >= 0) tris.push_back({a, b, c});
-    else tris.push_back({a, c, b});
-  };
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (long long k = 0; k + 1 < nz; ++k)
-    for (long long j = 0; j + 1 < ny; ++j)
-      for (long long i = 0; i + 1 < nx; ++i) {
-        long long cn[8];
-        bool any_in = false, any_out = false;
-        for (int b = 0; b < 8; ++b) {
-          cn[b] = node(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
-          (val[cn[b]] < 0 ? any_in : any_out) = true;
-        }
-        if (!any_in || !any_out) continue;
-        for (const auto& pm : perms) {
-          const int c0 = 0, c1 = 1 << pm[0], c2 = c1 | (1 << pm[1]), c3 = 7;
-          const int tc[4] = {c0, c1, c2, c3};
-          long long tn[4];
-          Eigen::Vector3d tp[4];
-          int ins[4], outs[4], ni = 0, no = 0;
-          for (int q = 0; q < 4; ++q) {
-            tn[q] = cn[tc[q]];
-            tp[q] = pos(i + (tc[q] & 1), j + ((tc[q] >> 1) & 1), k + ((tc[q] >> 2) & 1));
-            if (val[tn[q]] < 0) ins[ni++] = q;
-            else outs[no++] = q;
-          }
-          if (ni == 0 || no == 0) continue;
-          auto V = [&](int in, int out) { return vertex_on(tn[in], tn[out], tp[in], tp[out]); };
-          if (ni == 1) {
-            const int a = ins[0];
-            const Eigen::Vector3d dir = (tp[outs[0]] + tp[outs[1]] + tp[outs[2]]) / 3 - tp[a];
-            emit(V(a, outs[0]), V(a, outs[1]), V(a, outs[2]), dir);
-          } else if (no == 1) {
-            const int o = outs[0];
-            const Eigen::Vector3d dir = tp[o] - (tp[ins[0]] + tp[ins[1]] + tp[ins[2]]) / 3;
-            emit(V(ins[0], o), V(ins[1], o), V(ins[2], o), dir);
-          } else {
-            const int a = ins[0], b = ins[1], c = outs[0], d = outs[1];
-            const Eigen::Vector3d dir = (tp[c] + tp[d] - tp[a] - tp[b]) / 2;
-            const int ac = V(a, c), ad = V(a, d), bd = V(b, d), bc = V(b, c);
-            emit(ac, ad, bd, dir);
-            emit(ac, bd, bc, dir);
-          }
-        }
-      }
-  Mesh m;
-  m.V.resize(static_cast<Eigen::Index>(verts.size()), 3);
-  for (size_t v = 0; v < verts.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = verts[v].transpose();
-  m.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t t = 0; t < tris.size(); ++t)
-    for (int c = 0; c < 3; ++c) m.F(static_cast<Eigen::Index>(t), c) = tris[t][c];
-  return m;
+  IsoGrid grid;
+  grid.origin = lo;
+  grid.spacing = h;
+  grid.size = Eigen::Vector3i(static_cast<int>(nx), static_cast<int>(ny), static_cast<int>(nz));
+  // Vertices kept 2 % of an edge away from the nodes (decimation then has no slivers).
+  return baresa::marching_tetrahedra(grid, val, 0.02).mesh;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 #include <baresa/deterministic_random.hpp>
 #include <baresa/error.hpp>
+#include <baresa/marching_tetrahedra.hpp>
 #include <baresa/mesh_cleanup.hpp>
 #include <baresa/mesh_io.hpp>
 #include <baresa/mesh_report.hpp>
@@ -88,6 +89,19 @@ double brute_distance2(const Mesh& m, const Eigen::Vector3d& p) {
     best = std::min(best, (q - p).squaredNorm());
   }
   return best;
+}
+
+// Options that use every step of a scan (partial view, holes, noise) on a 10 cm torus.
+ScanOptions every_step_options(std::uint64_t seed) {
+  ScanOptions o;
+  o.voxel = 0.008;
+  o.noise = 0.0005;
+  o.holes = 2;
+  o.hole_radius = 0.015;
+  o.partial = true;
+  o.cameras = 3;
+  o.seed = seed;
+  return o;
 }
 
 std::string read_all(const std::string& path) {
@@ -433,14 +447,7 @@ TEST_CASE("partial scans keep only faces the cameras see") {
 
 TEST_CASE("a fixed seed reproduces a scan bitwise; another seed does not") {
   const Mesh s = test::torus(0.1, 0.04, 48, 24);
-  ScanOptions o;
-  o.voxel = 0.008;
-  o.noise = 0.0005;
-  o.holes = 2;
-  o.hole_radius = 0.015;
-  o.partial = true;
-  o.cameras = 3;
-  o.seed = 2024;
+  ScanOptions o = every_step_options(2024);
   const ScanResult a = simulate_scan_detailed(s, o), b = simulate_scan_detailed(s, o);
   REQUIRE(a.mesh.V.rows() == b.mesh.V.rows());
   REQUIRE(a.mesh.F.rows() == b.mesh.F.rows());
@@ -490,6 +497,91 @@ TEST_CASE("simulate_scan rejects bad options") {
   o = ScanOptions();
   o.grazing_deg = 0;
   CHECK_THROWS_AS(simulate_scan(s, o), InputError);
+}
+
+TEST_CASE("marching tetrahedra: a sampled sphere, dense or as a narrow band, is closed, welded and outward") {
+  IsoGrid grid;
+  grid.origin = Eigen::Vector3d(-0.2, -0.21, -0.19);
+  grid.spacing = 0.02;
+  grid.size = Eigen::Vector3i(21, 22, 20);
+  const Eigen::Vector3d centre(0.003, -0.004, 0.002);
+  const double radius = 0.15;
+  std::vector<double> value(static_cast<size_t>(grid.nodes()));
+  for (std::int64_t p = 0; p < grid.nodes(); ++p) value[p] = (grid.position(p) - centre).norm() - radius;
+  const MarchedSurface dense = marching_tetrahedra(grid, value, 1e-3);
+  check_closed_manifold(dense.mesh, "dense sphere");
+  REQUIRE(dense.vertex_edge.size() == static_cast<size_t>(dense.mesh.V.rows()));
+  for (Eigen::Index v = 0; v < dense.mesh.V.rows(); ++v) {
+    const auto [a, b] = dense.vertex_edge[v];
+    CHECK((value[a] < 0) != (value[b] < 0));  // on a sign-changing edge...
+    const Eigen::Vector3d pa = grid.position(a), pb = grid.position(b), x = dense.mesh.V.row(v);
+    CHECK((x - pa).norm() + (x - pb).norm() == doctest::Approx((pb - pa).norm()).epsilon(1e-12));  // ...on it
+    CHECK(std::abs((x - centre).norm() - radius) < 0.2 * grid.spacing);
+  }
+  // Each grid edge carries at most one vertex (welded).
+  std::set<std::pair<std::int64_t, std::int64_t>> edges;
+  for (const auto& e : dense.vertex_edge) CHECK(edges.insert({std::min(e[0], e[1]), std::max(e[0], e[1])}).second);
+  // Inside flags plus values only where asked (the band): the same surface, and only
+  // sign-changing edges are asked about.
+  std::vector<unsigned char> inside(value.size());
+  for (size_t p = 0; p < value.size(); ++p) inside[p] = value[p] < 0;
+  long asked = 0, wrong = 0;
+  const MarchedSurface band = marching_tetrahedra(grid, inside, [&](std::int64_t a, std::int64_t b) {
+    ++asked;
+    if (inside[a] == inside[b]) ++wrong;
+    return std::clamp(value[a] / (value[a] - value[b]), 1e-3, 1 - 1e-3);
+  });
+  CHECK(wrong == 0);
+  CHECK(asked == dense.mesh.V.rows());
+  CHECK(band.mesh.V == dense.mesh.V);
+  CHECK(band.mesh.F == dense.mesh.F);
+  CHECK_THROWS_AS(marching_tetrahedra(grid, std::vector<double>(5, 1.0)), InputError);
+  IsoGrid flat = grid;
+  flat.size.z() = 1;
+  CHECK_THROWS_AS(marching_tetrahedra(flat, std::vector<unsigned char>(static_cast<size_t>(flat.nodes()), 0),
+                                      [](std::int64_t, std::int64_t) { return 0.5; }),
+                  InputError);
+}
+
+TEST_CASE("scan_meshed_surface: the steps after meshing, as simulate_scan applies them") {
+  const Mesh s = test::torus(0.1, 0.04, 48, 24);
+  ScanOptions o = every_step_options(99);
+  RemeshOptions ro;
+  ro.voxel = o.voxel;
+  ro.close_radius = o.close_radius;
+  const RemeshResult r = remesh_isosurface_detailed(s, ro);
+  const ScanResult direct = simulate_scan_detailed(s, o);
+  const ScanResult steps = scan_meshed_surface(r.mesh, r.source_face, r.source_barycentric, o);
+  REQUIRE(steps.mesh.V.rows() == direct.mesh.V.rows());
+  CHECK(std::memcmp(steps.mesh.V.data(), direct.mesh.V.data(), sizeof(double) * direct.mesh.V.size()) == 0);
+  CHECK(steps.mesh.F == direct.mesh.F);
+  CHECK(steps.source_face == direct.source_face);
+  CHECK(steps.holes_cut == 2);
+  CHECK(steps.remeshed_vertices == r.mesh.V.rows());
+  // On a surface meshed some other way (the input itself, every vertex its own ground truth:
+  // a face using it and the one-hot barycentric), the ground truth follows the vertices.
+  Eigen::VectorXi face(s.V.rows());
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> bary = decltype(bary)::Zero(s.V.rows(), 3);
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      face[s.F(f, c)] = static_cast<int>(f);
+      bary.row(s.F(f, c)).setZero();
+      bary(s.F(f, c), c) = 1.0;
+    }
+  o.noise = 0;
+  const ScanResult own = scan_meshed_surface(s, face, bary, o);
+  CHECK(own.mesh.V.rows() < s.V.rows());
+  CHECK(own.mesh.V.rows() > s.V.rows() / 4);
+  for (Eigen::Index i = 0; i < own.mesh.V.rows(); ++i) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) x += own.source_barycentric(i, c) * s.V.row(s.F(own.source_face[i], c)).transpose();
+    CHECK((x - own.mesh.V.row(i).transpose()).norm() < 1e-12);
+  }
+  CHECK_THROWS_AS(scan_meshed_surface(s, face.head(3), bary, o), InputError);
+  o.partial = false;
+  o.holes = 0;
+  o.noise = -1;
+  CHECK_THROWS_AS(scan_meshed_surface(s, face, bary, o), InputError);
 }
 
 TEST_CASE("scans of the MakeHuman low-resolution body") {

@@ -1,9 +1,9 @@
 #pragma once
 // Closed triangle meshes from implicit surfaces {x : f(x) = 0} (f < 0 inside):
-//   marching_tetrahedra  polygonises f on a regular grid split into Kuhn tetrahedra (6 per
-//                        cube around the main diagonal, consistent across cubes), so the
-//                        piecewise-linear zero set is a closed 2-manifold by construction;
-//                        vertices on shared grid edges are welded; faces point to f > 0.
+//   marching_tetrahedra  samples f on a regular grid (optionally only in a narrow band) and
+//                        polygonises it with baresa::marching_tetrahedra
+//                        (marching_tetrahedra.hpp, scan component): a closed 2-manifold with
+//                        welded vertices whose faces point to f > 0.
 //   decimate             shortest-edge collapses (to the midpoint projected onto f = 0) that
 //                        keep the mesh a closed manifold of the same topology (link
 //                        condition) and flip no face normal by more than 60 degrees.
