@@ -142,7 +142,8 @@ if(BARESA_BUILD_TESTS)
     add_executable(test_${comp} ${CMAKE_CURRENT_SOURCE_DIR}/tests/doctest_main.cpp ${test_sources})
     target_include_directories(test_${comp} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
       ${CMAKE_CURRENT_SOURCE_DIR}/src)
-    target_link_libraries(test_${comp} PRIVATE baresa_${comp} doctest::doctest
+    # Tests may use any component (e.g. the built-in mannequin as test data for matching).
+    target_link_libraries(test_${comp} PRIVATE baresa doctest::doctest
       nlohmann_json::nlohmann_json)
     if(OpenMP_CXX_FOUND)
       target_link_libraries(test_${comp} PRIVATE OpenMP::OpenMP_CXX)
