@@ -138,6 +138,7 @@ double seconds_per_call(F&& f, double budget = 1.5) {
 
 struct Row {
   std::string what;
+  std::string precision = "fp32";
   long long n = 0, m = 0;
   bool gradient = false, truncated = false;
   double seconds = 0, pairs_per_s = 0, baseline_pairs_per_s = 0, vs_dense = 0, rel_error = 0;
@@ -184,11 +185,12 @@ int main(int argc, char** argv) {
   const std::string device_name = cl::Context::get(device).device().name;
   std::vector<Row> rows;
 
-  auto opts = [&](double s, bool truncate) {
+  auto opts = [&](double s, bool truncate, Precision p = Precision::Float32) {
     VarifoldOptions o;
     o.sigma = s;
     o.truncate = truncate;
     o.compute.device = device;
+    o.compute.precision = p;
     return o;
   };
 
@@ -202,21 +204,33 @@ int main(int argc, char** argv) {
     for (bool grad : {false, true}) {
       const double tb = seconds_per_call([&] { baseline(ps, pt, brows, sigma, grad, g); }, 0.5);
       const double base_pps = brows * static_cast<double>(ns + nt) / tb;
-      for (bool truncate : {false, true}) {
-        VarifoldKernel vk(opts(sigma, truncate));
+      // fp32 dense and truncated, and fp64 dense (Precision::Float64, rows up to 20k faces).
+      double fp32_dense_t = 0;
+      for (int mode = 0; mode < 3; ++mode) {
+        const bool truncate = mode == 1, fp64 = mode == 2;
+        if (fp64 && (ns > 20000 || !cl::Context::get(device).device().fp64)) continue;
+        VarifoldKernel vk(
+            opts(sigma, truncate, fp64 ? Precision::Float64 : Precision::Float32));
         const auto target = vk.prepare_target(T);
         Vertices grad_v;
         const double t = seconds_per_call([&] { vk.distance(S, *target, grad ? &grad_v : nullptr); });
         Row r;
         r.what = "body-like";
+        if (fp64) {
+          r.precision = "fp64";
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%.1fx the fp32 dense time", t / fp32_dense_t);
+          r.note = buf;
+        }
+        if (mode == 0) fp32_dense_t = t;
         r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
         r.pairs_per_s = pairs / t;
         r.baseline_pairs_per_s = base_pps;
-        if (brows < ns) r.note = "baseline on " + std::to_string(brows) + " rows";
+        if (brows < ns) r.note += (r.note.empty() ? "" : "; ") + std::string("baseline on ") + std::to_string(brows) + " rows";
         rows.push_back(r);
         if (!json)
-          std::fprintf(stderr, "  done N=%lld %s %s\n", ns, grad ? "energy+grad" : "energy",
-                       truncate ? "truncated" : "dense");
+          std::fprintf(stderr, "  done N=%lld %s %s %s\n", ns, grad ? "energy+grad" : "energy",
+                       truncate ? "truncated" : "dense", r.precision.c_str());
       }
     }
   }
@@ -268,7 +282,7 @@ int main(int argc, char** argv) {
                           {"threads", omp_get_max_threads()}, {"rows", nlohmann::json::array()}};
     for (const Row& r : rows)
       out["rows"].push_back({{"mesh", r.what}, {"n", r.n}, {"m", r.m}, {"gradient", r.gradient},
-                             {"truncated", r.truncated}, {"seconds", r.seconds},
+                             {"truncated", r.truncated}, {"precision", r.precision}, {"seconds", r.seconds},
                              {"pairs_per_s", r.pairs_per_s},
                              {"baseline_pairs_per_s", r.baseline_pairs_per_s},
                              {"speedup_vs_baseline", r.baseline_pairs_per_s > 0 ? r.pairs_per_s / r.baseline_pairs_per_s : 0.0},
@@ -280,16 +294,16 @@ int main(int argc, char** argv) {
   std::printf("varifold_bench on %s (OpenMP baseline: %d threads, C++ double); sigma %.3g m, body sigma %.3g m\n",
               device_name.c_str(), omp_get_max_threads(), sigma, body_sigma);
   std::printf("pairs per evaluation = N*(N+M); truncated rows count the same (dense-equivalent) pairs\n\n");
-  std::printf("| mesh | N | M | terms | mode | s/eval | pairs/s | vs baseline | vs dense | rel err vs dense | note |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | N | M | terms | mode | prec | s/eval | pairs/s | vs baseline | vs dense | rel err vs dense | note |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     char base[32] = "-", dense[32] = "-", err[32] = "-";
     if (r.baseline_pairs_per_s > 0) std::snprintf(base, sizeof base, "%.1fx", r.pairs_per_s / r.baseline_pairs_per_s);
     if (r.vs_dense > 0) std::snprintf(dense, sizeof dense, "%.1fx", r.vs_dense);
     if (r.truncated && r.rel_error > 0) std::snprintf(err, sizeof err, "%.2g", r.rel_error);
-    std::printf("| %s | %lld | %lld | %s | %s | %.4f | %.3g | %s | %s | %s | %s |\n", r.what.c_str(), r.n,
+    std::printf("| %s | %lld | %lld | %s | %s | %s | %.4f | %.3g | %s | %s | %s | %s |\n", r.what.c_str(), r.n,
                 r.m, r.gradient ? "energy+grad" : "energy", r.truncated ? "truncated" : "dense",
-                r.seconds, r.pairs_per_s, base, dense, err, r.note.c_str());
+                r.precision.c_str(), r.seconds, r.pairs_per_s, base, dense, err, r.note.c_str());
   }
   return 0;
 }

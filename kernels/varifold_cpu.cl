@@ -29,6 +29,27 @@
 #ifndef VARIFOLD_CURRENT
 #define VARIFOLD_CURRENT 0
 #endif
+// -DREAL_DOUBLE=1: the same sums with double terms, 8 faces i per work-item as double8 lanes
+// (the same register footprint as float16), plain double accumulators (lo rows stay 0).
+#ifndef REAL_DOUBLE
+#define REAL_DOUBLE 0
+#endif
+#if REAL_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+typedef double8 realv;  // one value per i-lane
+typedef double8 real8;  // one source
+#define LANES 8
+#define VLOAD vload8
+#define VSTORE vstore8
+#else
+typedef float real;
+typedef float16 realv;
+typedef float8 real8;
+#define LANES 16
+#define VLOAD vload16
+#define VSTORE vstore16
+#endif
 
 // 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
 // x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
@@ -36,6 +57,15 @@
 // added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
 // mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
 // The same arithmetic in both variants, on every device.
+#if REAL_DOUBLE
+// Double: the built-in exp2 (correctly rounded to ~1 ulp), with the same clamp to 0.
+inline realv exp2_weight(realv x) {
+  x = fmax(x, -125.0);
+  return select(exp2(x), (realv)(0.0), x < -64.0);
+}
+#define FOLD(hi, lo, v) \
+  { (hi) += (v); }
+#else
 inline float16 exp2_weight(float16 x) {
   const float magic = 12582912.0f;  // 1.5 * 2^23
   x = fmax(x, -125.0f);
@@ -59,45 +89,46 @@ inline float16 exp2_weight(float16 x) {
     (lo) += ((hi) - (s_ - b_)) + ((v)-b_); \
     (hi) = s_;                             \
   }
+#endif
 
 #define LOAD_LANES(o)                                    \
-  const float16 cx = vload16(0, lanes + 0 * npad + (o)); \
-  const float16 cy = vload16(0, lanes + 1 * npad + (o)); \
-  const float16 cz = vload16(0, lanes + 2 * npad + (o)); \
-  const float16 nx = vload16(0, lanes + 3 * npad + (o)); \
-  const float16 ny = vload16(0, lanes + 4 * npad + (o)); \
-  const float16 nz = vload16(0, lanes + 5 * npad + (o));
+  const realv cx = VLOAD(0, lanes + 0 * npad + (o)); \
+  const realv cy = VLOAD(0, lanes + 1 * npad + (o)); \
+  const realv cz = VLOAD(0, lanes + 2 * npad + (o)); \
+  const realv nx = VLOAD(0, lanes + 3 * npad + (o)); \
+  const realv ny = VLOAD(0, lanes + 4 * npad + (o)); \
+  const realv nz = VLOAD(0, lanes + 5 * npad + (o));
 
 // Energy rows: E+_i = Σ_{j∈a} w_j K_ij k_ij and E-_i = Σ_{j∈b} w_j K_ij k_ij.
 // out: 4 x npad (E+ hi, E+ lo, E- hi, E- lo).
-__kernel void varifold_energy(__global const float* restrict lanes, const int npad,
-                              __global const float8* restrict src_a, const int nblocks_a,
-                              __global const float8* restrict src_b,
+__kernel void varifold_energy(__global const real* restrict lanes, const int npad,
+                              __global const real8* restrict src_a, const int nblocks_a,
+                              __global const real8* restrict src_b,
                               __global const int* restrict list_begin,
                               __global const int* restrict list, const int dense, const int nblocks,
-                              __global float* restrict out) {
+                              __global real* restrict out) {
   const int g = get_global_id(0);
-  const int o = g * 16;
+  const int o = g * LANES;
   LOAD_LANES(o)
-  float16 ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
+  realv ep_hi = (real)0, ep_lo = (real)0, en_hi = (real)0, en_lo = (real)0;
   const int begin = dense ? 0 : list_begin[g];
   const int end = dense ? nblocks : list_begin[g + 1];
   for (int e = begin; e < end; ++e) {
     const int b = dense ? e : list[e];
     const int positive = b < nblocks_a;
-    __global const float8* src = positive ? src_a + b * JB : src_b + (b - nblocks_a) * JB;
+    __global const real8* src = positive ? src_a + b * JB : src_b + (b - nblocks_a) * JB;
     for (int q = 0; q < JB; q += EB) {
-      float16 acc = 0.0f;
+      realv acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
-        const float8 s = src[jj];
-        const float16 dx = cx - s.s0;
-        const float16 dy = cy - s.s1;
-        const float16 dz = cz - s.s2;
-        float16 arg = fma(-dx, dx, (float16)(s.s6));
+        const real8 s = src[jj];
+        const realv dx = cx - s.s0;
+        const realv dy = cy - s.s1;
+        const realv dz = cz - s.s2;
+        realv arg = fma(-dx, dx, (realv)(s.s6));
         arg = fma(-dy, dy, arg);
         arg = fma(-dz, dz, arg);
-        const float16 wK = exp2_weight(arg);  // w_j exp(-|c_i - c_j|²/σ²)
-        const float16 t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+        const realv wK = exp2_weight(arg);  // w_j exp(-|c_i - c_j|²/σ²)
+        const realv t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
 #if VARIFOLD_CURRENT
         acc = fma(wK, t, acc);
 #else
@@ -111,53 +142,53 @@ __kernel void varifold_energy(__global const float* restrict lanes, const int np
       }
     }
   }
-  vstore16(ep_hi, 0, out + 0 * npad + o);
-  vstore16(ep_lo, 0, out + 1 * npad + o);
-  vstore16(en_hi, 0, out + 2 * npad + o);
-  vstore16(en_lo, 0, out + 3 * npad + o);
+  VSTORE(ep_hi, 0, out + 0 * npad + o);
+  VSTORE(ep_lo, 0, out + 1 * npad + o);
+  VSTORE(en_hi, 0, out + 2 * npad + o);
+  VSTORE(en_lo, 0, out + 3 * npad + o);
 }
 
 // Energy rows and gradient sums, sources a counted +, sources b counted -:
 //   G_i = ±Σ_j w_j K_ij k_ij (c_i - x_j)  (scaled coordinates)
 //   H_i = ±Σ_j w_j K_ij k'_ij m_j / (2 for the varifold: k' = 2t, the 2 is the host's)
 // out: 16 x npad (E+ hi, lo, E- hi, lo, G_x hi, lo, G_y .., G_z .., H_x .., H_y .., H_z ..).
-__kernel void varifold_gradient(__global const float* restrict lanes, const int npad,
-                                __global const float8* restrict src_a, const int nblocks_a,
-                                __global const float8* restrict src_b,
+__kernel void varifold_gradient(__global const real* restrict lanes, const int npad,
+                                __global const real8* restrict src_a, const int nblocks_a,
+                                __global const real8* restrict src_b,
                                 __global const int* restrict list_begin,
                                 __global const int* restrict list, const int dense,
-                                const int nblocks, __global float* restrict out) {
+                                const int nblocks, __global real* restrict out) {
   const int g = get_global_id(0);
-  const int o = g * 16;
+  const int o = g * LANES;
   LOAD_LANES(o)
-  float16 ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
-  float16 gx_hi = 0.0f, gx_lo = 0.0f, gy_hi = 0.0f, gy_lo = 0.0f, gz_hi = 0.0f, gz_lo = 0.0f;
-  float16 hx_hi = 0.0f, hx_lo = 0.0f, hy_hi = 0.0f, hy_lo = 0.0f, hz_hi = 0.0f, hz_lo = 0.0f;
+  realv ep_hi = (real)0, ep_lo = (real)0, en_hi = (real)0, en_lo = (real)0;
+  realv gx_hi = (real)0, gx_lo = (real)0, gy_hi = (real)0, gy_lo = (real)0, gz_hi = (real)0, gz_lo = (real)0;
+  realv hx_hi = (real)0, hx_lo = (real)0, hy_hi = (real)0, hy_lo = (real)0, hz_hi = (real)0, hz_lo = (real)0;
   const int begin = dense ? 0 : list_begin[g];
   const int end = dense ? nblocks : list_begin[g + 1];
   for (int e = begin; e < end; ++e) {
     const int b = dense ? e : list[e];
     const int positive = b < nblocks_a;
-    __global const float8* src = positive ? src_a + b * JB : src_b + (b - nblocks_a) * JB;
-    float16 gx = 0.0f, gy = 0.0f, gz = 0.0f, hx = 0.0f, hy = 0.0f, hz = 0.0f;
+    __global const real8* src = positive ? src_a + b * JB : src_b + (b - nblocks_a) * JB;
+    realv gx = (real)0, gy = (real)0, gz = (real)0, hx = (real)0, hy = (real)0, hz = (real)0;
     for (int q = 0; q < JB; q += EB) {
-      float16 acc = 0.0f;
+      realv acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
-        const float8 s = src[jj];
-        const float16 dx = cx - s.s0;
-        const float16 dy = cy - s.s1;
-        const float16 dz = cz - s.s2;
-        float16 arg = fma(-dx, dx, (float16)(s.s6));
+        const real8 s = src[jj];
+        const realv dx = cx - s.s0;
+        const realv dy = cy - s.s1;
+        const realv dz = cz - s.s2;
+        realv arg = fma(-dx, dx, (realv)(s.s6));
         arg = fma(-dy, dy, arg);
         arg = fma(-dz, dz, arg);
-        const float16 wK = exp2_weight(arg);
-        const float16 t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+        const realv wK = exp2_weight(arg);
+        const realv t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
 #if VARIFOLD_CURRENT
-        const float16 kk = wK * t;  // w K k
-        const float16 kd = wK;      // w K k'
+        const realv kk = wK * t;  // w K k
+        const realv kd = wK;      // w K k'
 #else
-        const float16 kd = wK * t;  // w K k' / 2
-        const float16 kk = kd * t;  // w K k
+        const realv kd = wK * t;  // w K k' / 2
+        const realv kk = kd * t;  // w K k
 #endif
         acc += kk;
         gx = fma(kk, dx, gx);
@@ -188,20 +219,20 @@ __kernel void varifold_gradient(__global const float* restrict lanes, const int 
     FOLD(hy_hi, hy_lo, hy)
     FOLD(hz_hi, hz_lo, hz)
   }
-  vstore16(ep_hi, 0, out + 0 * npad + o);
-  vstore16(ep_lo, 0, out + 1 * npad + o);
-  vstore16(en_hi, 0, out + 2 * npad + o);
-  vstore16(en_lo, 0, out + 3 * npad + o);
-  vstore16(gx_hi, 0, out + 4 * npad + o);
-  vstore16(gx_lo, 0, out + 5 * npad + o);
-  vstore16(gy_hi, 0, out + 6 * npad + o);
-  vstore16(gy_lo, 0, out + 7 * npad + o);
-  vstore16(gz_hi, 0, out + 8 * npad + o);
-  vstore16(gz_lo, 0, out + 9 * npad + o);
-  vstore16(hx_hi, 0, out + 10 * npad + o);
-  vstore16(hx_lo, 0, out + 11 * npad + o);
-  vstore16(hy_hi, 0, out + 12 * npad + o);
-  vstore16(hy_lo, 0, out + 13 * npad + o);
-  vstore16(hz_hi, 0, out + 14 * npad + o);
-  vstore16(hz_lo, 0, out + 15 * npad + o);
+  VSTORE(ep_hi, 0, out + 0 * npad + o);
+  VSTORE(ep_lo, 0, out + 1 * npad + o);
+  VSTORE(en_hi, 0, out + 2 * npad + o);
+  VSTORE(en_lo, 0, out + 3 * npad + o);
+  VSTORE(gx_hi, 0, out + 4 * npad + o);
+  VSTORE(gx_lo, 0, out + 5 * npad + o);
+  VSTORE(gy_hi, 0, out + 6 * npad + o);
+  VSTORE(gy_lo, 0, out + 7 * npad + o);
+  VSTORE(gz_hi, 0, out + 8 * npad + o);
+  VSTORE(gz_lo, 0, out + 9 * npad + o);
+  VSTORE(hx_hi, 0, out + 10 * npad + o);
+  VSTORE(hx_lo, 0, out + 11 * npad + o);
+  VSTORE(hy_hi, 0, out + 12 * npad + o);
+  VSTORE(hy_lo, 0, out + 13 * npad + o);
+  VSTORE(hz_hi, 0, out + 14 * npad + o);
+  VSTORE(hz_lo, 0, out + 15 * npad + o);
 }

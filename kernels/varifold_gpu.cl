@@ -25,6 +25,18 @@
 #ifndef VARIFOLD_CURRENT
 #define VARIFOLD_CURRENT 0
 #endif
+// -DREAL_DOUBLE=1: the same sums with double terms and plain double accumulators (lo rows 0).
+#ifndef REAL_DOUBLE
+#define REAL_DOUBLE 0
+#endif
+#if REAL_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+typedef double8 real8;
+#else
+typedef float real;
+typedef float8 real8;
+#endif
 
 // 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
 // x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
@@ -32,6 +44,14 @@
 // added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
 // mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
 // The same arithmetic in both variants, on every device.
+#if REAL_DOUBLE
+inline real exp2_weight(real x) {
+  x = fmax(x, -125.0);
+  return x < -64.0 ? 0.0 : exp2(x);
+}
+#define FOLD(hi, lo, v) \
+  { (hi) += (v); }
+#else
 inline float exp2_weight(float x) {
   const float magic = 12582912.0f;  // 1.5 * 2^23
   x = fmax(x, -125.0f);
@@ -54,14 +74,15 @@ inline float exp2_weight(float x) {
     (lo) += ((hi) - (s_ - b_)) + ((v)-b_); \
     (hi) = s_;                             \
   }
+#endif
 
 #define LOAD_LANE(i)                      \
-  const float cx = lanes[0 * npad + (i)]; \
-  const float cy = lanes[1 * npad + (i)]; \
-  const float cz = lanes[2 * npad + (i)]; \
-  const float nx = lanes[3 * npad + (i)]; \
-  const float ny = lanes[4 * npad + (i)]; \
-  const float nz = lanes[5 * npad + (i)];
+  const real cx = lanes[0 * npad + (i)]; \
+  const real cy = lanes[1 * npad + (i)]; \
+  const real cz = lanes[2 * npad + (i)]; \
+  const real nx = lanes[3 * npad + (i)]; \
+  const real ny = lanes[4 * npad + (i)]; \
+  const real nz = lanes[5 * npad + (i)];
 
 #define STAGE_BLOCK()                                                                           \
   const int b = dense ? e : list[e];                                                            \
@@ -71,30 +92,30 @@ inline float exp2_weight(float x) {
   barrier(CLK_LOCAL_MEM_FENCE);
 
 __kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_energy(
-    __global const float* restrict lanes, const int npad, __global const float8* restrict src_a,
-    const int nblocks_a, __global const float8* restrict src_b,
+    __global const real* restrict lanes, const int npad, __global const real8* restrict src_a,
+    const int nblocks_a, __global const real8* restrict src_b,
     __global const int* restrict list_begin, __global const int* restrict list, const int dense,
-    const int nblocks, __global float* restrict out) {
-  __local float8 tile[JB];
+    const int nblocks, __global real* restrict out) {
+  __local real8 tile[JB];
   const int i = get_global_id(0);
   const int lid = get_local_id(0);
   const int grp = get_group_id(0);
   LOAD_LANE(i)
-  float ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
+  real ep_hi = (real)0, ep_lo = (real)0, en_hi = (real)0, en_lo = (real)0;
   const int begin = dense ? 0 : list_begin[grp];
   const int end = dense ? nblocks : list_begin[grp + 1];
   for (int e = begin; e < end; ++e) {
     STAGE_BLOCK()
     for (int q = 0; q < JB; q += EB) {
-      float acc = 0.0f;
+      real acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
-        const float8 s = tile[jj];
-        const float dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
-        float arg = fma(-dx, dx, s.s6);
+        const real8 s = tile[jj];
+        const real dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
+        real arg = fma(-dx, dx, s.s6);
         arg = fma(-dy, dy, arg);
         arg = fma(-dz, dz, arg);
-        const float wK = exp2_weight(arg);
-        const float t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+        const real wK = exp2_weight(arg);
+        const real t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
 #if VARIFOLD_CURRENT
         acc = fma(wK, t, acc);
 #else
@@ -115,39 +136,39 @@ __kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_energy
 }
 
 __kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_gradient(
-    __global const float* restrict lanes, const int npad, __global const float8* restrict src_a,
-    const int nblocks_a, __global const float8* restrict src_b,
+    __global const real* restrict lanes, const int npad, __global const real8* restrict src_a,
+    const int nblocks_a, __global const real8* restrict src_b,
     __global const int* restrict list_begin, __global const int* restrict list, const int dense,
-    const int nblocks, __global float* restrict out) {
-  __local float8 tile[JB];
+    const int nblocks, __global real* restrict out) {
+  __local real8 tile[JB];
   const int i = get_global_id(0);
   const int lid = get_local_id(0);
   const int grp = get_group_id(0);
   LOAD_LANE(i)
-  float ep_hi = 0.0f, ep_lo = 0.0f, en_hi = 0.0f, en_lo = 0.0f;
-  float gx_hi = 0.0f, gx_lo = 0.0f, gy_hi = 0.0f, gy_lo = 0.0f, gz_hi = 0.0f, gz_lo = 0.0f;
-  float hx_hi = 0.0f, hx_lo = 0.0f, hy_hi = 0.0f, hy_lo = 0.0f, hz_hi = 0.0f, hz_lo = 0.0f;
+  real ep_hi = (real)0, ep_lo = (real)0, en_hi = (real)0, en_lo = (real)0;
+  real gx_hi = (real)0, gx_lo = (real)0, gy_hi = (real)0, gy_lo = (real)0, gz_hi = (real)0, gz_lo = (real)0;
+  real hx_hi = (real)0, hx_lo = (real)0, hy_hi = (real)0, hy_lo = (real)0, hz_hi = (real)0, hz_lo = (real)0;
   const int begin = dense ? 0 : list_begin[grp];
   const int end = dense ? nblocks : list_begin[grp + 1];
   for (int e = begin; e < end; ++e) {
     STAGE_BLOCK()
-    float gx = 0.0f, gy = 0.0f, gz = 0.0f, hx = 0.0f, hy = 0.0f, hz = 0.0f;
+    real gx = (real)0, gy = (real)0, gz = (real)0, hx = (real)0, hy = (real)0, hz = (real)0;
     for (int q = 0; q < JB; q += EB) {
-      float acc = 0.0f;
+      real acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
-        const float8 s = tile[jj];
-        const float dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
-        float arg = fma(-dx, dx, s.s6);
+        const real8 s = tile[jj];
+        const real dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
+        real arg = fma(-dx, dx, s.s6);
         arg = fma(-dy, dy, arg);
         arg = fma(-dz, dz, arg);
-        const float wK = exp2_weight(arg);
-        const float t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
+        const real wK = exp2_weight(arg);
+        const real t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
 #if VARIFOLD_CURRENT
-        const float kk = wK * t;
-        const float kd = wK;
+        const real kk = wK * t;
+        const real kd = wK;
 #else
-        const float kd = wK * t;
-        const float kk = kd * t;
+        const real kd = wK * t;
+        const real kk = kd * t;
 #endif
         acc += kk;
         gx = fma(kk, dx, gx);

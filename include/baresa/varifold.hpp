@@ -4,9 +4,14 @@
 //   D_σ(S,T) = <S,S> - 2 <S,T> + <T,T>,
 // with k = (n·n')² (Varifold, unoriented) or k = n·n' (Current, oriented), and the gradient
 // of D_σ with respect to S's vertices (through centroids, unit normals and areas), by the
-// hand-derived adjoint. Two backends behind one interface (backend.hpp): OpenCL kernels
-// (fp32 terms, double-float accumulators, host reduction in double in a fixed order:
-// bitwise reproducible) and a plain double-precision C++ reference (the test oracle).
+// hand-derived adjoint. Two backends behind one interface (backend.hpp): OpenCL kernels and
+// a plain double-precision C++ reference (the test oracle). The OpenCL kernels run in the
+// precision of ComputeOptions::precision:
+//   Float32 (default): fp32 terms, double-float accumulators. Fast; D has an absolute error
+//           of a few 1e-9 <S,S>, so 1e-4 relative wherever D/<S,S> >= 1e-5.
+//   Float64: the same kernels with double terms and sums (needs cl_khr_fp64). Use it near a
+//           match, where D/<S,S> falls below 1e-5 (1e-4 relative measured at 7e-7).
+// Host reduction in double in a fixed order: bitwise reproducible.
 #include <baresa/backend.hpp>
 #include <baresa/face_samples.hpp>
 #include <baresa/mesh.hpp>
@@ -23,7 +28,8 @@ OrientationKernel orientation_kernel_from_string(const std::string& name);
 
 // Which OpenCL kernel family runs. Auto: the BARESA_VARIFOLD_VARIANT environment variable
 // ("cpu" or "gpu") if set, else by device type (GPU -> Gpu, anything else -> Cpu).
-//   Cpu: 16 faces i per work-item as float16 lanes, SoA, local size 1, explicit fma, exp2
+//   Cpu: 16 faces i per work-item as float16 lanes (fp64: 8 as double8), SoA, local size 1,
+//        explicit fma, exp2
 //        (PERFORMANCE.md: PoCL vectorises only this form).
 //   Gpu: one face i per work-item, work-groups of 64, source blocks staged in local memory.
 enum class VarifoldVariant { Auto, Cpu, Gpu };

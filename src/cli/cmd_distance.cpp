@@ -30,6 +30,11 @@ int run_distance(Args& args) {
     o.compute.backend = Backend::Reference;
   else if (backend != "opencl")
     throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  const std::string precision = args.option("--precision", "fp32");
+  if (precision == "fp64")
+    o.compute.precision = Precision::Float64;
+  else if (precision != "fp32")
+    throw UsageError("--precision: expected 'fp32' or 'fp64', got '" + precision + "'");
   o.compute.device = common.device;
   const auto files = args.positionals();
   args.finish();
@@ -60,6 +65,7 @@ int run_distance(Args& args) {
                         {"kernel", to_string(o.kernel)},
                         {"truncate", o.truncate},
                         {"backend", to_string(o.compute.backend)},
+                        {"precision", to_string(o.compute.precision)},
                         {"device", kernel.device_name()},
                         {"seconds", seconds}};
     std::cout << j.dump(2) << "\n";
@@ -70,15 +76,19 @@ int run_distance(Args& args) {
   std::printf("<B,B>     %.12g\n", b.tt);
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
-  std::printf("(sigma %g m, %s kernel, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
-              o.truncate ? "truncated" : "dense", kernel.device_name().c_str(), seconds);
+  std::printf("(sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
+              o.truncate ? "truncated" : "dense",
+              o.compute.backend == Backend::Reference ? "double"
+                                                      : to_string(o.compute.precision),
+              kernel.device_name().c_str(), seconds);
   return 0;
 }
 
 const CommandRegistration reg(
     {"distance", "kernel varifold / current distance D_sigma between two meshes",
      "usage: baresa distance A B --sigma S [--kernel varifold|current] [--truncate]\n"
-     "                       [--radius R] [--backend opencl|reference] [--device SPEC]\n"
+     "                       [--radius R] [--precision fp32|fp64]\n"
+     "                       [--backend opencl|reference] [--device SPEC]\n"
      "                       [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"
      "the inner products <A,A>, <A,B>, <B,B>, the distance\n"
@@ -89,11 +99,13 @@ const CommandRegistration reg(
      "  --truncate     skip face pairs farther apart than R*sigma (default R = 4.01: the\n"
      "                 neglected Gaussian mass of a flat surface is 1e-7)\n"
      "  --radius R     truncation radius in units of sigma (implies --truncate)\n"
-     "  --backend B    opencl (default: fp32 kernels, double-float sums) or reference\n"
-     "                 (plain C++ double precision, slow)\n"
+     "  --precision P  fp32 (default: fp32 terms, double-float sums; an absolute error of a\n"
+     "                 few 1e-9 <A,A> on D) or fp64 (double terms: 1e-4 relative on D even\n"
+     "                 when D/<A,A> ~ 1e-7, near a match; slower, needs a device with fp64)\n"
+     "  --backend B    opencl (default) or reference (plain C++ double precision, slow)\n"
      "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
      "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
-     "                 \"kernel\", \"truncate\", \"backend\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
+     "                 \"kernel\", \"truncate\", \"backend\", \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
      "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
      "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
      "2 bad input or usage, 1 device error.\n",

@@ -78,11 +78,12 @@ struct DeviceFrame {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   double scale = 1.0;
   double area_ref = 1.0;
+  bool fp64 = false;  // terms in double (Precision::Float64): weights not rounded to fp32
 };
 
 // Faces i as kernel lanes: SoA (c_x c_y c_z n_x n_y n_z) x npad in the frame, in `order`.
 struct LaneSet {
-  std::vector<float> data;
+  std::vector<double> data;  // uploaded as the kernels' real type
   int n = 0, npad = 0;
   std::vector<Box> group_boxes;  // per group of lanes (metres)
 };
@@ -108,13 +109,14 @@ class DeviceEngine {
   LaneSet lanes(const FaceSamples& X, const std::vector<int>& order, const DeviceFrame& f) const;
   // Runs varifold_energy (4 rows) or varifold_gradient (16 rows) of `lanes` against source
   // blocks a (counted +) then b (counted -); source_boxes (a's then b's) for truncation.
-  std::vector<float> launch(bool gradient, const LaneSet& lanes, const cl::Buffer& a, int blocks_a,
+  std::vector<double> launch(bool gradient, const LaneSet& lanes, const cl::Buffer& a, int blocks_a,
                             const cl::Buffer& b, int blocks_b,
                             const std::vector<Box>& source_boxes) const;
 
   VarifoldOptions options_;
   VarifoldVariant variant_;
   cl::Context* context_ = nullptr;
+  bool fp64_ = false;
   int group_ = 16;  // faces i per work-item (Cpu) or per work-group (Gpu)
   std::string program_, build_options_;
 };

@@ -29,23 +29,38 @@ constexpr float kNoWeight = -1000.0f;  // log2 of the weight of a padding or zer
 // The host multiplies rows by this area, not by the exact one: lanes and sources then carry
 // the same measure, so D = |S - T|² of that measure stays a square near a match (exact
 // areas on one side only would leave a first-order error of ~1e-8 relative).
-float device_log_weight(double a, const DeviceFrame& f) {
-  return a > 0.0 ? static_cast<float>(std::log2(a / f.area_ref)) : kNoWeight;
+// In fp64 the weight is not rounded (the device area is the exact one).
+double device_log_weight(double a, const DeviceFrame& f) {
+  if (!(a > 0.0)) return kNoWeight;
+  const double w = std::log2(a / f.area_ref);
+  return f.fp64 ? w : static_cast<double>(static_cast<float>(w));
 }
 double device_area(double a, const DeviceFrame& f) {
-  return a > 0.0 ? f.area_ref * std::exp2(static_cast<double>(device_log_weight(a, f))) : 0.0;
+  return a > 0.0 ? (f.fp64 ? a : f.area_ref * std::exp2(device_log_weight(a, f))) : 0.0;
 }
 
-std::vector<float> pack_sources(const FaceSamples& X, const std::vector<int>& order,
-                                const DeviceFrame& f, int blocks) {
-  std::vector<float> s(static_cast<size_t>(blocks) * kSourceBlock * 8, 0.0f);
+// Host arrays are double; they go to the device as float or double (the kernels' real type).
+void upload(cl::Buffer& buffer, cl::Context& ctx, const std::vector<double>& v, bool fp64) {
+  if (fp64) {
+    buffer = cl::Buffer(ctx, v.size() * sizeof(double), CL_MEM_READ_ONLY);
+    buffer.write(v);
+  } else {
+    const std::vector<float> f(v.begin(), v.end());
+    buffer = cl::Buffer(ctx, f.size() * sizeof(float), CL_MEM_READ_ONLY);
+    buffer.write(f);
+  }
+}
+
+std::vector<double> pack_sources(const FaceSamples& X, const std::vector<int>& order,
+                                 const DeviceFrame& f, int blocks) {
+  std::vector<double> s(static_cast<size_t>(blocks) * kSourceBlock * 8, 0.0);
   for (size_t p = 0; p < order.size(); ++p) {
     const int j = order[p];
-    float* d = &s[p * 8];
+    double* d = &s[p * 8];
     const Eigen::Vector3d c = (Eigen::Vector3d(X.centers.row(j)) - f.origin) * f.scale;
     for (int k = 0; k < 3; ++k) {
-      d[k] = static_cast<float>(c[k]);
-      d[3 + k] = static_cast<float>(X.normals(j, k));
+      d[k] = c[k];
+      d[3 + k] = X.normals(j, k);
     }
     d[6] = device_log_weight(X.areas[j], f);
   }
@@ -56,26 +71,27 @@ std::vector<float> pack_sources(const FaceSamples& X, const std::vector<int>& or
 
 int blocks_of(size_t n) { return static_cast<int>((n + kSourceBlock - 1) / kSourceBlock); }
 
-double row(const std::vector<float>& out, int npad, int r, int p) {
+double row(const std::vector<double>& out, int npad, int r, int p) {
   const size_t k = static_cast<size_t>(r) * static_cast<size_t>(npad) + static_cast<size_t>(p);
-  return static_cast<double>(out[k]) + static_cast<double>(out[k + static_cast<size_t>(npad)]);
+  return out[k] + out[k + static_cast<size_t>(npad)];
 }
 
 }  // namespace
 
 DeviceEngine::DeviceEngine(const VarifoldOptions& options, VarifoldVariant variant)
     : options_(options), variant_(variant) {
-  if (options.compute.precision == Precision::Float64)
-    throw InputError(
-        "varifold: the OpenCL kernels run in fp32 with double-float accumulators; "
-        "fp64 is available through the reference backend");
   context_ = &cl::Context::get(options.compute.device);
+  fp64_ = options.compute.precision == Precision::Float64;
+  if (fp64_ && !context_->device().fp64)
+    throw DeviceError("varifold: --precision fp64 needs cl_khr_fp64, which device '" +
+                      context_->device().name + "' lacks");
   const bool gpu = variant == VarifoldVariant::Gpu;
-  group_ = gpu ? kGpuGroup : 16;
+  group_ = gpu ? kGpuGroup : (fp64_ ? 8 : 16);
   program_ = gpu ? "varifold_gpu" : "varifold_cpu";
   build_options_ = "-DJB=" + std::to_string(kSourceBlock) + " -DVARIFOLD_CURRENT=" +
                    (options.kernel == OrientationKernel::Current ? "1" : "0");
   if (gpu) build_options_ += " -DGROUP=" + std::to_string(kGpuGroup);
+  if (fp64_) build_options_ += " -DREAL_DOUBLE=1";
   context_->embedded_program(program_, build_options_);  // build now: errors surface here
 }
 
@@ -88,28 +104,29 @@ LaneSet DeviceEngine::lanes(const FaceSamples& X, const std::vector<int>& order,
   LaneSet L;
   L.n = static_cast<int>(order.size());
   L.npad = (L.n + group_ - 1) / group_ * group_;
-  L.data.assign(static_cast<size_t>(L.npad) * 6, 0.0f);
+  L.data.assign(static_cast<size_t>(L.npad) * 6, 0.0);
   for (int p = 0; p < L.n; ++p) {
     const int i = order[static_cast<size_t>(p)];
     const Eigen::Vector3d c = (Eigen::Vector3d(X.centers.row(i)) - f.origin) * f.scale;
     for (int k = 0; k < 3; ++k) {
-      L.data[static_cast<size_t>(k) * L.npad + p] = static_cast<float>(c[k]);
-      L.data[static_cast<size_t>(3 + k) * L.npad + p] = static_cast<float>(X.normals(i, k));
+      L.data[static_cast<size_t>(k) * L.npad + p] = c[k];
+      L.data[static_cast<size_t>(3 + k) * L.npad + p] = X.normals(i, k);
     }
   }
   if (options_.truncate) L.group_boxes = block_boxes(X.centers, order, group_);
   return L;
 }
 
-std::vector<float> DeviceEngine::launch(bool gradient, const LaneSet& L, const cl::Buffer& a,
+std::vector<double> DeviceEngine::launch(bool gradient, const LaneSet& L, const cl::Buffer& a,
                                         int blocks_a, const cl::Buffer& b, int blocks_b,
                                         const std::vector<Box>& source_boxes) const {
   cl::Context& ctx = *context_;
   const int rows = gradient ? 16 : 4;
   const int groups = L.npad / group_;
-  cl::Buffer lanes(ctx, L.data.size() * sizeof(float), CL_MEM_READ_ONLY);
-  lanes.write(L.data);
-  cl::Buffer out(ctx, static_cast<size_t>(rows) * L.npad * sizeof(float), CL_MEM_WRITE_ONLY);
+  cl::Buffer lanes;
+  upload(lanes, ctx, L.data, fp64_);
+  const size_t real_bytes = fp64_ ? sizeof(double) : sizeof(float);
+  cl::Buffer out(ctx, static_cast<size_t>(rows) * L.npad * real_bytes, CL_MEM_WRITE_ONLY);
   const int dense = options_.truncate ? 0 : 1;
   std::vector<int> begin{0, 0}, blocks{0};
   if (!dense) {
@@ -132,8 +149,14 @@ std::vector<float> DeviceEngine::launch(bool gradient, const LaneSet& L, const c
     ctx.run(k, {static_cast<size_t>(L.npad)}, {static_cast<size_t>(group_)});
   else
     ctx.run(k, {static_cast<size_t>(groups)}, {1});
-  std::vector<float> result(static_cast<size_t>(rows) * L.npad);
-  out.read(result);
+  std::vector<double> result(static_cast<size_t>(rows) * L.npad);
+  if (fp64_) {
+    out.read(result);
+  } else {
+    std::vector<float> r(result.size());
+    out.read(r);
+    std::copy(r.begin(), r.end(), result.begin());
+  }
   return result;
 }
 
@@ -146,11 +169,10 @@ std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::layout(const FaceS
   d->frame.scale = std::sqrt(1.0 / std::log(2.0)) / options_.sigma;
   const double mean_area = T.areas.mean();
   d->frame.area_ref = mean_area > 0.0 ? std::exp2(std::round(std::log2(mean_area))) : 1.0;
+  d->frame.fp64 = fp64_;
   d->order = bisection_order(T.centers, std::max(group_, kSourceBlock));
   d->blocks = blocks_of(d->order.size());
-  const std::vector<float> src = pack_sources(T, d->order, d->frame, d->blocks);
-  d->sources = cl::Buffer(*context_, src.size() * sizeof(float), CL_MEM_READ_ONLY);
-  d->sources.write(src);
+  upload(d->sources, *context_, pack_sources(T, d->order, d->frame, d->blocks), fp64_);
   if (options_.truncate) d->source_boxes = block_boxes(T.centers, d->order, kSourceBlock);
   return d;
 }
@@ -159,7 +181,7 @@ std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::prepare(const Face
                                                                       double& tt) const {
   auto d = layout(T);
   const LaneSet L = lanes(T, d->order, d->frame);
-  const std::vector<float> out =
+  const std::vector<double> out =
       launch(false, L, d->sources, d->blocks, d->sources, 0, d->source_boxes);
   tt = 0.0;
   for (int p = 0; p < L.n; ++p)
@@ -172,7 +194,7 @@ double DeviceEngine::inner(const FaceSamples& S, const VarifoldKernel::Target::D
   const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
   const LaneSet L = lanes(S, order, T.frame);
   // T's blocks as the only (positive) source set.
-  const std::vector<float> out =
+  const std::vector<double> out =
       launch(false, L, T.sources, T.blocks, T.sources, 0, T.source_boxes);
   double st = 0.0;
   for (int p = 0; p < L.n; ++p)
@@ -186,16 +208,15 @@ void DeviceEngine::distance(const FaceSamples& S, const VarifoldKernel::Target::
   const DeviceFrame& f = T.frame;
   const LaneSet L = lanes(S, order, f);
   const int blocks_s = blocks_of(order.size());
-  const std::vector<float> src = pack_sources(S, order, f, blocks_s);
-  cl::Buffer sources(*context_, src.size() * sizeof(float), CL_MEM_READ_ONLY);
-  sources.write(src);
+  cl::Buffer sources;
+  upload(sources, *context_, pack_sources(S, order, f, blocks_s), fp64_);
   std::vector<Box> boxes;
   if (options_.truncate) {
     boxes = block_boxes(S.centers, order, kSourceBlock);
     boxes.insert(boxes.end(), T.source_boxes.begin(), T.source_boxes.end());
   }
   // Sources: S counted +, T counted -, in one pass per i (the rows of D's gradient).
-  const std::vector<float> out =
+  const std::vector<double> out =
       launch(grad != nullptr, L, sources, blocks_s, T.sources, T.blocks, boxes);
   ss = 0.0;
   st = 0.0;

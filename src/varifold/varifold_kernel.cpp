@@ -74,7 +74,8 @@ class VarifoldKernel::Impl {
   bool same_options(const VarifoldOptions& o) const {
     return o.sigma == options.sigma && o.kernel == options.kernel &&
            o.truncate == options.truncate && o.truncation_radius == options.truncation_radius &&
-           o.compute.backend == options.compute.backend && o.compute.device == options.compute.device;
+           o.compute.backend == options.compute.backend && o.compute.device == options.compute.device &&
+           o.compute.precision == options.compute.precision;
   }
 
   VarifoldOptions options;
@@ -119,7 +120,7 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
 VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vertices* gradient) const {
   if (!impl_->same_options(T.options_))
     throw InputError("varifold: target prepared with other options (sigma, kernel, truncation, "
-                     "backend or device) than this kernel's");
+                     "backend, precision or device) than this kernel's");
   if (!impl_->reference() && !T.device_)
     throw InputError("varifold: target prepared by the reference backend, used with OpenCL");
   validate(S, "varifold source mesh");

@@ -66,6 +66,20 @@ TEST_CASE("baresa distance: JSON matches the library; usage errors exit 2") {
     CHECK(j["kernel"] == kernel);
     CHECK(j["sigma"].get<double>() == 0.2);
   }
+  // --precision fp64: the fp64 kernels, matching the library's fp64 path.
+  {
+    const Run r = run(files + " --sigma 0.2 --precision fp64 --json");
+    REQUIRE(r.status == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["precision"] == "fp64");
+    VarifoldOptions o;
+    o.sigma = 0.2;
+    o.compute.precision = Precision::Float64;
+    const Mesh a = read_mesh(dir + "/a.obj"), b = read_mesh(dir + "/b.ply");
+    const VarifoldBreakdown ref = VarifoldKernel(o).breakdown(a, b);
+    CHECK(j["distance"].get<double>() == doctest::Approx(ref.distance()).epsilon(1e-12));
+    CHECK(run(files + " --sigma 0.2 --precision fp16").status == 2);
+  }
   // Human-readable output names every quantity.
   const Run h = run(files + " --sigma 0.2 --truncate --quiet");
   CHECK(h.status == 0);

@@ -1,6 +1,7 @@
 // The OpenCL kernels (both variants, on whatever device PoCL offers) against the reference.
 #include <doctest/doctest.h>
 
+#include <baresa/error.hpp>
 #include <baresa/mesh_io.hpp>
 #include <baresa/varifold.hpp>
 
@@ -72,10 +73,11 @@ TEST_CASE("opencl: inner products, distance and gradient agree with the referenc
       }
 }
 
-// The fp32 terms leave an absolute error floor of a few 1e-9 <S,S> on D (measured; the
-// accumulation itself is double-float): 1e-4 relative holds wherever D/<S,S> >= 1e-5, which
-// covers every varifold case here; the current kernel under random jitter at the large σ
-// reaches D/<S,S> = 7e-7, where only the floor is checked.
+// fp32 (default): the fp32 terms leave an absolute error floor of a few 1e-9 <S,S> on D
+// (measured; the accumulation itself is double-float): 1e-4 relative holds wherever
+// D/<S,S> >= 1e-5, which covers every varifold case here; the current kernel under random
+// jitter at the large σ reaches D/<S,S> = 7e-7, where only the floor is checked.
+// fp64 (Precision::Float64): 1e-4 relative in every case.
 TEST_CASE("opencl: near a match (T = S moved by 1e-3 of its size) D is accurate to 1e-4") {
   const Mesh S = test::bumpy(test::icosphere(4), 1.0);  // 5120 faces
   const double size = test::diagonal(S);
@@ -99,7 +101,45 @@ TEST_CASE("opencl: near a match (T = S moved by 1e-3 of its size) D is accurate 
             CHECK(rel(cl.b.distance(), ref.b.distance()) < 1e-4);
           if (k == OrientationKernel::Varifold) CHECK(ref.b.distance() >= 1e-5 * ref.b.ss);
           CHECK(grad_error(cl.g, ref.g) < 1e-3);
+          // fp64 terms (Precision::Float64): 1e-4 relative in every case, the current kernel
+          // under random jitter included.
+          VarifoldOptions o64 = options(sigma, k, Backend::OpenCL, variant);
+          o64.compute.precision = Precision::Float64;
+          const Result cl64 = evaluate(o64, S, moved[m]);
+          MESSAGE("fp64: relative error of D " << rel(cl64.b.distance(), ref.b.distance()));
+          CHECK(rel(cl64.b.distance(), ref.b.distance()) < 1e-4);
+          CHECK(rel(cl64.b.ss, ref.b.ss) < 1e-10);
+          CHECK(grad_error(cl64.g, ref.g) < 1e-6);
         }
+}
+
+TEST_CASE("opencl fp64: distance, gradient and truncation agree with the reference") {
+  const Mesh S = test::bumpy(test::icosphere(3), 1.0);
+  const Mesh T = test::jitter(test::bumpy(test::icosphere(2), 1.0, 0.5), 0.01, 2);
+  for (auto variant : kVariants)
+    for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current})
+      for (bool truncate : {false, true}) {
+        CAPTURE(std::string(to_string(variant)));
+        CAPTURE(std::string(to_string(k)));
+        CAPTURE(truncate);
+        // Against the dense reference: rounding only (dense), or the truncation error (the
+        // device sums whole blocks, so it skips fewer pairs than the reference's cutoff).
+        const Result ref = evaluate(options(0.1, k, Backend::Reference), S, T);
+        VarifoldOptions o = options(0.1, k, Backend::OpenCL, variant, truncate);
+        o.compute.precision = Precision::Float64;
+        const Result cl = evaluate(o, S, T);
+        const double tol = truncate ? 1e-7 : 1e-11, gtol = truncate ? 1e-6 : 1e-10;
+        CHECK(rel(cl.b.ss, ref.b.ss) < tol);
+        CHECK(rel(cl.b.st, ref.b.st) < tol);
+        CHECK(rel(cl.b.tt, ref.b.tt) < tol);
+        CHECK(grad_error(cl.g, ref.g) < gtol);
+        VarifoldKernel vk(o);
+        CHECK(rel(vk.inner(S, T), ref.b.st) < tol);
+        // A target prepared in fp32 is refused by an fp64 kernel.
+        VarifoldOptions o32 = o;
+        o32.compute.precision = Precision::Float32;
+        CHECK_THROWS_AS(vk.breakdown(S, *VarifoldKernel(o32).prepare_target(T)), InputError);
+      }
 }
 
 TEST_CASE("opencl: gradient agrees with central differences of the OpenCL distance") {
