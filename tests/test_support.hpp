@@ -3,6 +3,9 @@
 // shared MakeHuman data skip (with a printed reason) when it is absent.
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
 #include <iostream>
 #include <string>
 #include <unistd.h>
@@ -42,6 +45,33 @@ inline std::string scratch_dir(const std::string& tag) {
            ("baresa-test-" + tag + "-" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d.string();
+}
+
+// The whole content of a file ("" if it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct CliResult {
+  int code = -1;  // exit status (-1: killed by a signal)
+  std::string out, err;
+};
+
+// Runs `baresa ARGS` through the shell with optional leading environment assignments
+// (e.g. "BARESA_SHOW_KERNELS=1"), capturing stdout and stderr.
+inline CliResult run_cli(const std::string& args, const std::string& env = {}) {
+  static const std::string dir = scratch_dir("cli-run");
+  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
+  const std::string cmd = env + " '" + cli() + "' " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
 }
 
 }  // namespace baresa::test

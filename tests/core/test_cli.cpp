@@ -11,27 +11,10 @@
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = baresa::test::CliResult;
 
 Result run(const std::string& args, const std::string& env = {}) {
-  static const std::string dir = baresa::test::scratch_dir("cli");
-  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
-  const std::string cmd = env + " '" + baresa::test::cli() + "' " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return baresa::test::run_cli(args, env);
 }
 
 int lines(const std::string& s) {

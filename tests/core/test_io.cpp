@@ -39,12 +39,7 @@ Mesh random_mesh(int nv, int nf, unsigned seed) {
   return m;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const std::string& path) { return baresa::test::read_file(path); }
 
 }  // namespace
 

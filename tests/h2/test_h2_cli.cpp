@@ -15,28 +15,9 @@ using namespace h2test;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = baresa::test::CliResult;
 
-Result run(const std::string& args) {
-  static const std::string dir = baresa::test::scratch_dir("h2cli");
-  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
-  const std::string cmd = "'" + baresa::test::cli() + "' " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+Result run(const std::string& args) { return baresa::test::run_cli(args); }
 
 }  // namespace
 

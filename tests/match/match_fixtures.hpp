@@ -13,44 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "../test_shapes.hpp"
+
 namespace baresa::match_test {
 
 // Subdivided icosahedron on a sphere, outward faces.
 inline Mesh icosphere(int subdivisions, double radius = 1.0) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : v) p.normalize();
-  for (int s = 0; s < subdivisions; ++s) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[a] + v[b]).normalized());
-      return mid[key] = static_cast<int>(v.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> g;
-    for (auto [a, b, c] : f) {
-      const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-      g.push_back({a, ab, ca});
-      g.push_back({b, bc, ab});
-      g.push_back({c, ca, bc});
-      g.push_back({ab, bc, ca});
-    }
-    f = g;
-  }
-  Mesh m;
-  m.V.resize(v.size(), 3);
-  for (size_t i = 0; i < v.size(); ++i) m.V.row(i) = radius * v[i].transpose();
-  m.F.resize(f.size(), 3);
-  for (size_t i = 0; i < f.size(); ++i) m.F.row(i) << f[i][0], f[i][1], f[i][2];
-  return m;
+  return baresa::test::icosphere(subdivisions, radius);
 }
 
 inline Eigen::Matrix3d rodrigues(const Eigen::Vector3d& r) {

@@ -21,12 +21,7 @@ int run(const std::string& cmd, const std::string& stdout_file = "/dev/null") {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const std::string& path) { return baresa::test::read_file(path); }
 
 }  // namespace
 

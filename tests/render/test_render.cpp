@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "render/png_reader.hpp"
-#include "render/test_shapes.hpp"
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -43,12 +43,7 @@ Coverage coverage(const Image& img, int x0, int y0, int x1, int y1) {
   return c;
 }
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_all(const std::string& path) { return baresa::test::read_file(path); }
 
 int run(const std::string& args) {
   const std::string cmd = test::cli() + " " + args + " >/dev/null 2>&1";

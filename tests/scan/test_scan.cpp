@@ -23,7 +23,7 @@
 #include <omp.h>
 #endif
 
-#include "render/test_shapes.hpp"
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -104,12 +104,7 @@ ScanOptions every_step_options(std::uint64_t seed) {
   return o;
 }
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_all(const std::string& path) { return baresa::test::read_file(path); }
 
 }  // namespace
 

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "render/test_shapes.hpp"
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -20,12 +20,7 @@ int run(const std::string& args) {
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_all(const std::string& path) { return test::read_file(path); }
 }  // namespace
 
 TEST_CASE("baresa scan CLI") {

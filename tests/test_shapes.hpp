@@ -1,6 +1,6 @@
 #pragma once
 // Closed test surfaces generated in code (outward-oriented, counter-clockwise seen from
-// outside): icosphere, torus, box. Shared by the render and scan suites.
+// outside): icosphere, torus, box. Shared by the test suites.
 #include <array>
 #include <baresa/mesh.hpp>
 #include <cmath>
