@@ -1,40 +1,79 @@
 #include <algorithm>
 #include <numeric>
+#include <thread>
 
 #include "varifold/varifold_detail.hpp"
 
 namespace baresa::varifold_detail {
 
-std::vector<int> bisection_order(const FacePoints& points, int align) {
-  const int n = static_cast<int>(points.rows());
-  std::vector<int> order(static_cast<size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<std::pair<int, int>> stack{{0, n}};
+namespace {
+
+// A point with its index, contiguous: the bisection permutes these in place (cache-friendly,
+// unlike an index array into the points).
+struct Keyed {
+  double p[3];
+  int index;
+};
+
+void bisect(std::vector<Keyed>& k, int lo0, int hi0, int align) {
+  std::vector<std::pair<int, int>> stack{{lo0, hi0}};
   while (!stack.empty()) {
     const auto [lo, hi] = stack.back();
     stack.pop_back();
     if (hi - lo <= align) continue;
-    Eigen::Vector3d bmin = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-    Eigen::Vector3d bmax = -bmin;
-    for (int k = lo; k < hi; ++k) {
-      const Eigen::Vector3d p = points.row(order[static_cast<size_t>(k)]);
-      bmin = bmin.cwiseMin(p);
-      bmax = bmax.cwiseMax(p);
-    }
+    double bmin[3], bmax[3];
+    for (int a = 0; a < 3; ++a) bmin[a] = bmax[a] = k[static_cast<size_t>(lo)].p[a];
+    for (int q = lo + 1; q < hi; ++q)
+      for (int a = 0; a < 3; ++a) {
+        bmin[a] = std::min(bmin[a], k[static_cast<size_t>(q)].p[a]);
+        bmax[a] = std::max(bmax[a], k[static_cast<size_t>(q)].p[a]);
+      }
     int axis = 0;
-    (bmax - bmin).maxCoeff(&axis);
+    for (int a = 1; a < 3; ++a)
+      if (bmax[a] - bmin[a] > bmax[axis] - bmin[axis]) axis = a;
     // Split near the median, at a multiple of align from lo (lo itself is one).
     const int half = (hi - lo) / 2;
     const int mid = lo + ((half + align - 1) / align) * align;
     // Ties broken by index: the order depends on the input only.
-    std::nth_element(order.begin() + lo, order.begin() + mid, order.begin() + hi,
-                     [&](int a, int b) {
-                       const double pa = points(a, axis), pb = points(b, axis);
-                       return pa < pb || (pa == pb && a < b);
+    std::nth_element(k.begin() + lo, k.begin() + mid, k.begin() + hi,
+                     [axis](const Keyed& a, const Keyed& b) {
+                       return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.index < b.index);
                      });
     stack.emplace_back(lo, mid);
     stack.emplace_back(mid, hi);
   }
+}
+
+}  // namespace
+
+std::vector<int> bisection_order(const FacePoints& points, int align) {
+  const int n = static_cast<int>(points.rows());
+  std::vector<Keyed> k(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) k[static_cast<size_t>(i)] = Keyed{{points(i, 0), points(i, 1), points(i, 2)}, i};
+  // The first split here, then its halves on two threads (each a deterministic function of
+  // its range: the result does not depend on the threads).
+  if (n > 4 * align && n >= 4096) {
+    std::vector<Keyed> tmp;
+    // One level by hand: same rule as bisect().
+    double bmin[3], bmax[3];
+    for (int a = 0; a < 3; ++a) bmin[a] = bmax[a] = k[0].p[a];
+    for (const Keyed& q : k)
+      for (int a = 0; a < 3; ++a) bmin[a] = std::min(bmin[a], q.p[a]), bmax[a] = std::max(bmax[a], q.p[a]);
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (bmax[a] - bmin[a] > bmax[axis] - bmin[axis]) axis = a;
+    const int mid = ((n / 2 + align - 1) / align) * align;
+    std::nth_element(k.begin(), k.begin() + mid, k.end(), [axis](const Keyed& a, const Keyed& b) {
+      return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.index < b.index);
+    });
+    std::thread other([&] { bisect(k, mid, n, align); });
+    bisect(k, 0, mid, align);
+    other.join();
+  } else {
+    bisect(k, 0, n, align);
+  }
+  std::vector<int> order(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = k[static_cast<size_t>(i)].index;
   return order;
 }
 
@@ -83,26 +122,22 @@ int build(std::vector<Node>& nodes, const std::vector<Box>& boxes, int lo, int h
 
 }  // namespace
 
-InteractionList interaction_list(const std::vector<Box>& i_blocks,
-                                 const std::vector<Box>& source_blocks, double cutoff) {
-  // Serial on purpose: it runs right before the kernels, and OpenMP's idle workers would
-  // spin against the OpenCL runtime's threads (measured: ~8 % of a truncated evaluation).
-  // Two levels: consecutive i-blocks are spatially coherent (bisection order), so the tree
-  // is searched once per run of kRun i-blocks with their union box, and each i-block then
-  // filters that candidate list (ascending, so its own list stays ascending).
-  constexpr int kRun = 8;
-  InteractionList list;
+namespace {
+
+// Runs [r_begin, r_end) of kRun i-blocks: for each, the tree is searched once with the run's
+// union box, then each i-block filters those candidates (ascending, so its own list stays
+// ascending) with a branch-free loop over their boxes in SoA form.
+constexpr int kRun = 8;
+
+void list_runs(const std::vector<Node>& nodes, const std::vector<Box>& i_blocks,
+               const std::vector<Box>& source_blocks, double cut2, int r_begin, int r_end,
+               std::vector<int>& counts, std::vector<int>& out) {
   const int ni = static_cast<int>(i_blocks.size());
-  list.begin.assign(static_cast<size_t>(ni) + 1, 0);
-  if (source_blocks.empty() || ni == 0) return list;
-  std::vector<Node> nodes;
-  nodes.reserve(2 * source_blocks.size());
-  build(nodes, source_blocks, 0, static_cast<int>(source_blocks.size()));
-  const double cut2 = cutoff * cutoff;
-  list.blocks.reserve(static_cast<size_t>(ni) * 16);
   std::vector<int> candidates;
-  for (int r0 = 0; r0 < ni; r0 += kRun) {
-    const int r1 = std::min(ni, r0 + kRun);
+  std::vector<double> soa;  // lo x y z, hi x y z: 6 rows of candidates
+  std::vector<double> d2;
+  for (int run_index = r_begin; run_index < r_end; ++run_index) {
+    const int r0 = run_index * kRun, r1 = std::min(ni, r0 + kRun);
     Box run = i_blocks[static_cast<size_t>(r0)];
     for (int i = r0 + 1; i < r1; ++i) {
       run.lo = run.lo.cwiseMin(i_blocks[static_cast<size_t>(i)].lo);
@@ -122,13 +157,70 @@ InteractionList interaction_list(const std::vector<Box>& i_blocks,
       stack[top++] = node.right;  // left first: blocks come out in ascending order
       stack[top++] = node.left;
     }
+    const size_t nc = candidates.size();
+    soa.resize(6 * nc);
+    d2.resize(nc);
+    for (size_t c = 0; c < nc; ++c) {
+      const Box& b = source_blocks[static_cast<size_t>(candidates[c])];
+      for (int k = 0; k < 3; ++k) {
+        soa[static_cast<size_t>(k) * nc + c] = b.lo[k];
+        soa[static_cast<size_t>(3 + k) * nc + c] = b.hi[k];
+      }
+    }
     for (int i = r0; i < r1; ++i) {
       const Box& box = i_blocks[static_cast<size_t>(i)];
-      for (int b : candidates)
-        if (box_distance2(box, source_blocks[static_cast<size_t>(b)]) <= cut2) list.blocks.push_back(b);
-      list.begin[static_cast<size_t>(i) + 1] = static_cast<int>(list.blocks.size());
+      std::fill(d2.begin(), d2.end(), 0.0);
+      for (int k = 0; k < 3; ++k) {
+        const double* lo = &soa[static_cast<size_t>(k) * nc];
+        const double* hi = &soa[static_cast<size_t>(3 + k) * nc];
+        const double blo = box.lo[k], bhi = box.hi[k];
+        for (size_t c = 0; c < nc; ++c) {
+          const double gap = std::max(std::max(blo - hi[c], lo[c] - bhi), 0.0);
+          d2[c] += gap * gap;
+        }
+      }
+      int count = 0;
+      for (size_t c = 0; c < nc; ++c)
+        if (d2[c] <= cut2) {
+          out.push_back(candidates[c]);
+          ++count;
+        }
+      counts[static_cast<size_t>(i)] = count;
     }
   }
+}
+
+}  // namespace
+
+InteractionList interaction_list(const std::vector<Box>& i_blocks,
+                                 const std::vector<Box>& source_blocks, double cutoff) {
+  // Two threads (plain std::thread, joined: OpenMP's idle workers would spin against the
+  // OpenCL runtime's threads), each over one half of the runs; the halves are concatenated,
+  // so the list does not depend on the number of threads.
+  InteractionList list;
+  const int ni = static_cast<int>(i_blocks.size());
+  list.begin.assign(static_cast<size_t>(ni) + 1, 0);
+  if (source_blocks.empty() || ni == 0) return list;
+  std::vector<Node> nodes;
+  nodes.reserve(2 * source_blocks.size());
+  build(nodes, source_blocks, 0, static_cast<int>(source_blocks.size()));
+  const double cut2 = cutoff * cutoff;
+  const int runs = (ni + kRun - 1) / kRun;
+  std::vector<int> counts(static_cast<size_t>(ni), 0);
+  const int parts = runs >= 64 ? 2 : 1;
+  std::vector<std::vector<int>> out(static_cast<size_t>(parts));
+  std::vector<std::thread> threads;
+  for (int t = 1; t < parts; ++t)
+    threads.emplace_back([&, t] {
+      list_runs(nodes, i_blocks, source_blocks, cut2, runs * t / parts, runs * (t + 1) / parts,
+                counts, out[static_cast<size_t>(t)]);
+    });
+  list_runs(nodes, i_blocks, source_blocks, cut2, 0, runs / parts, counts, out[0]);
+  for (auto& th : threads) th.join();
+  for (int i = 0; i < ni; ++i)
+    list.begin[static_cast<size_t>(i) + 1] = list.begin[static_cast<size_t>(i)] + counts[static_cast<size_t>(i)];
+  list.blocks.reserve(static_cast<size_t>(list.begin.back()));
+  for (const auto& o : out) list.blocks.insert(list.blocks.end(), o.begin(), o.end());
   return list;
 }
 

@@ -70,6 +70,9 @@ namespace baresa::varifold_detail {
 
 // Source block size of both kernel variants (sources per fp32 partial sum).
 constexpr int kSourceBlock = 32;
+// ... of the truncated kernels: 16 sources per block box (on a 27k-face body at σ = 0.025 m,
+// 1.9x the pairs within the cutoff are summed instead of 2.3x with 32).
+constexpr int kTruncatedSourceBlock = 16;
 
 // The frame every face of one evaluation is expressed in on the device: coordinates
 // (c - origin)·scale with scale = sqrt(log2 e)/σ, so that exp2(-|Δ|²) = exp(-|c-c'|²/σ²);
@@ -117,7 +120,8 @@ class DeviceEngine {
   VarifoldVariant variant_;
   cl::Context* context_ = nullptr;
   bool fp64_ = false;
-  int group_ = 16;  // faces i per work-item (Cpu) or per work-group (Gpu)
+  int group_ = 16;
+  int jb_ = kSourceBlock;  // sources per block (kSourceBlock, or kTruncatedSourceBlock)  // faces i per work-item (Cpu) or per work-group (Gpu)
   std::string program_, build_options_;
 };
 

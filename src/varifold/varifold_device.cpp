@@ -52,8 +52,8 @@ void upload(cl::Buffer& buffer, cl::Context& ctx, const std::vector<double>& v, 
 }
 
 std::vector<double> pack_sources(const FaceSamples& X, const std::vector<int>& order,
-                                 const DeviceFrame& f, int blocks) {
-  std::vector<double> s(static_cast<size_t>(blocks) * kSourceBlock * 8, 0.0);
+                                 const DeviceFrame& f, int blocks, int jb) {
+  std::vector<double> s(static_cast<size_t>(blocks) * jb * 8, 0.0);
   for (size_t p = 0; p < order.size(); ++p) {
     const int j = order[p];
     double* d = &s[p * 8];
@@ -64,12 +64,12 @@ std::vector<double> pack_sources(const FaceSamples& X, const std::vector<int>& o
     }
     d[6] = device_log_weight(X.areas[j], f);
   }
-  for (size_t p = order.size(); p < static_cast<size_t>(blocks) * kSourceBlock; ++p)
+  for (size_t p = order.size(); p < static_cast<size_t>(blocks) * jb; ++p)
     s[p * 8 + 6] = kNoWeight;
   return s;
 }
 
-int blocks_of(size_t n) { return static_cast<int>((n + kSourceBlock - 1) / kSourceBlock); }
+int blocks_of(size_t n, int jb) { return static_cast<int>((n + jb - 1) / jb); }
 
 double row(const std::vector<double>& out, int npad, int r, int p) {
   const size_t k = static_cast<size_t>(r) * static_cast<size_t>(npad) + static_cast<size_t>(p);
@@ -88,7 +88,9 @@ DeviceEngine::DeviceEngine(const VarifoldOptions& options, VarifoldVariant varia
   const bool gpu = variant == VarifoldVariant::Gpu;
   group_ = gpu ? kGpuGroup : (fp64_ ? 8 : 16);
   program_ = gpu ? "varifold_gpu" : "varifold_cpu";
-  build_options_ = "-DJB=" + std::to_string(kSourceBlock) + " -DVARIFOLD_CURRENT=" +
+  // Truncated: smaller source blocks, whose tighter boxes leave fewer far pairs in kept blocks.
+  jb_ = options.truncate ? kTruncatedSourceBlock : kSourceBlock;
+  build_options_ = "-DJB=" + std::to_string(jb_) + " -DVARIFOLD_CURRENT=" +
                    (options.kernel == OrientationKernel::Current ? "1" : "0");
   if (gpu) build_options_ += " -DGROUP=" + std::to_string(kGpuGroup);
   if (fp64_) build_options_ += " -DREAL_DOUBLE=1";
@@ -170,10 +172,10 @@ std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::layout(const FaceS
   const double mean_area = T.areas.mean();
   d->frame.area_ref = mean_area > 0.0 ? std::exp2(std::round(std::log2(mean_area))) : 1.0;
   d->frame.fp64 = fp64_;
-  d->order = bisection_order(T.centers, std::max(group_, kSourceBlock));
-  d->blocks = blocks_of(d->order.size());
-  upload(d->sources, *context_, pack_sources(T, d->order, d->frame, d->blocks), fp64_);
-  if (options_.truncate) d->source_boxes = block_boxes(T.centers, d->order, kSourceBlock);
+  d->order = bisection_order(T.centers, std::max(group_, jb_));
+  d->blocks = blocks_of(d->order.size(), jb_);
+  upload(d->sources, *context_, pack_sources(T, d->order, d->frame, d->blocks, jb_), fp64_);
+  if (options_.truncate) d->source_boxes = block_boxes(T.centers, d->order, jb_);
   return d;
 }
 
@@ -191,7 +193,7 @@ std::shared_ptr<VarifoldKernel::Target::Device> DeviceEngine::prepare(const Face
 }
 
 double DeviceEngine::inner(const FaceSamples& S, const VarifoldKernel::Target::Device& T) const {
-  const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
+  const std::vector<int> order = bisection_order(S.centers, std::max(group_, jb_));
   const LaneSet L = lanes(S, order, T.frame);
   // T's blocks as the only (positive) source set.
   const std::vector<double> out =
@@ -204,15 +206,15 @@ double DeviceEngine::inner(const FaceSamples& S, const VarifoldKernel::Target::D
 
 void DeviceEngine::distance(const FaceSamples& S, const VarifoldKernel::Target::Device& T,
                             double& ss, double& st, FaceGradient* grad) const {
-  const std::vector<int> order = bisection_order(S.centers, std::max(group_, kSourceBlock));
+  const std::vector<int> order = bisection_order(S.centers, std::max(group_, jb_));
   const DeviceFrame& f = T.frame;
   const LaneSet L = lanes(S, order, f);
-  const int blocks_s = blocks_of(order.size());
+  const int blocks_s = blocks_of(order.size(), jb_);
   cl::Buffer sources;
-  upload(sources, *context_, pack_sources(S, order, f, blocks_s), fp64_);
+  upload(sources, *context_, pack_sources(S, order, f, blocks_s, jb_), fp64_);
   std::vector<Box> boxes;
   if (options_.truncate) {
-    boxes = block_boxes(S.centers, order, kSourceBlock);
+    boxes = block_boxes(S.centers, order, jb_);
     boxes.insert(boxes.end(), T.source_boxes.begin(), T.source_boxes.end());
   }
   // Sources: S counted +, T counted -, in one pass per i (the rows of D's gradient).
