@@ -3,14 +3,17 @@
 // the same run. Pairs per evaluation: |S|·(|S| + |T|) (the S-S and S-T sums).
 //
 //   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
-//                              [--body-target OBJ] [--body-sigma 0.025] [--device SPEC] [--json]
+//                              [--body-target OBJ] [--body-sigma 0.025] [--mannequin 13500]
+//                              [--device SPEC] [--json]
 //
 // Sizes use body-like surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another one of
 // M = N faces). The truncation rows use the shared MakeHuman body (template.obj, 26,756
-// faces) against another topology of it (alt/female_generic.obj), and a uniform body-like
-// surface of ~27k faces, at σ = 0.025 m.
+// faces) against another topology of it (alt/female_generic.obj), a uniform body-like
+// surface of ~27k faces and the built-in mannequin (13,500 vertices: ~27k faces, uniformly
+// meshed) against a reshaped copy, at σ = 0.025 m.
 #include <baresa/cl/context.hpp>
 #include <baresa/mesh_io.hpp>
+#include <baresa/synth/mannequin.hpp>
 #include <baresa/varifold.hpp>
 #include <omp.h>
 
@@ -121,19 +124,22 @@ double baseline(const Plain& S, const Plain& T, int rows, double sigma, bool gra
   return total;
 }
 
-// Seconds per call of f: one warm-up call, then repeats until `budget` seconds (at least 2).
+// Seconds per call of f: one warm-up call, then repeats until `budget` seconds (at least 3);
+// the fastest call (the machine is shared: the minimum is the least disturbed estimate).
 template <class F>
 double seconds_per_call(F&& f, double budget = 1.5) {
   f();
   int calls = 0;
   const double t0 = now();
-  double t = t0;
-  while (calls < 2 || t - t0 < budget) {
+  double t = t0, best = 1e300;
+  while (calls < 3 || t - t0 < budget) {
+    const double a = now();
     f();
     ++calls;
     t = now();
+    best = std::min(best, t - a);
   }
-  return (t - t0) / calls;
+  return best;
 }
 
 struct Row {
@@ -159,6 +165,7 @@ int main(int argc, char** argv) {
   bool json = false;
   std::string sizes_arg = "4000,20000,80000", body, body_target, device;
   double sigma = 0.1, body_sigma = 0.025;
+  int mannequin_vertices = 13500;
   const char* shared = std::getenv("BARESA_SHARED_DIR");
   const std::string mh = std::string(shared ? shared : "/work/shared") + "/data/makehuman";
   body = mh + "/template.obj";
@@ -176,9 +183,10 @@ int main(int argc, char** argv) {
     else if (a == "--body-target") body_target = next();
     else if (a == "--body-sigma") body_sigma = std::stod(next());
     else if (a == "--device") device = next();
+    else if (a == "--mannequin") mannequin_vertices = std::stoi(next());
     else {
       std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--body OBJ] "
-                   "[--body-target OBJ] [--body-sigma S] [--device SPEC] [--json]\n";
+                   "[--body-target OBJ] [--body-sigma S] [--mannequin VERTICES] [--device SPEC] [--json]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -243,6 +251,16 @@ int main(int argc, char** argv) {
                           std::filesystem::path(body_target).filename().string(),
                       {read_mesh(body), read_mesh(body_target)}});
   bodies.push_back({"body-like (uniform)", {body_like(27000, 0.0), body_like(27000, 0.4)}});
+  {
+    // The built-in mannequin (uniformly meshed body, ~27k faces) against a reshaped copy
+    // (shape coefficients 0.3, -0.2 on the first two modes: same connectivity, moved by cm).
+    const synth::BodyModel model = synth::make_mannequin({mannequin_vertices});
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(model.num_shapes());
+    if (c.size() > 0) c[0] = 0.3;
+    if (c.size() > 1) c[1] = -0.2;
+    bodies.push_back({"mannequin vs reshaped",
+                      {model.rest, model.output_mesh(model.shaped_vertices(c))}});
+  }
   for (const auto& [name, meshes] : bodies) {
     const Mesh& S = meshes.first;
     const Mesh& T = meshes.second;
@@ -293,7 +311,7 @@ int main(int argc, char** argv) {
   }
   std::printf("varifold_bench on %s (OpenMP baseline: %d threads, C++ double); sigma %.3g m, body sigma %.3g m\n",
               device_name.c_str(), omp_get_max_threads(), sigma, body_sigma);
-  std::printf("pairs per evaluation = N*(N+M); truncated rows count the same (dense-equivalent) pairs\n\n");
+  std::printf("pairs per evaluation = N*(N+M); truncated rows count the same (dense-equivalent) pairs; s/eval = fastest call\n\n");
   std::printf("| mesh | N | M | terms | mode | prec | s/eval | pairs/s | vs baseline | vs dense | rel err vs dense | note |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <numeric>
 #include <thread>
+#include <cstring>
 
 #include "varifold/varifold_detail.hpp"
 
@@ -129,13 +130,35 @@ namespace {
 // ascending) with a branch-free loop over their boxes in SoA form.
 constexpr int kRun = 8;
 
+// Four floats (GCC/Clang vector extension: SSE on x86-64, NEON on ARM, scalar elsewhere);
+// -O2 does not vectorise the filter loop by itself.
+typedef float V4 __attribute__((vector_size(16)));
+typedef int I4 __attribute__((vector_size(16)));
+inline V4 splat(float x) { return V4{x, x, x, x}; }
+inline V4 load4(const float* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline V4 vmax(V4 a, V4 b) {
+  const I4 m = a > b;
+  I4 ai, bi;
+  std::memcpy(&ai, &a, sizeof a);
+  std::memcpy(&bi, &b, sizeof b);
+  const I4 r = (m & ai) | (~m & bi);
+  V4 out;
+  std::memcpy(&out, &r, sizeof out);
+  return out;
+}
+inline V4 vmax0(V4 a) { return vmax(a, splat(0.0f)); }
+
 void list_runs(const std::vector<Node>& nodes, const std::vector<Box>& i_blocks,
                const std::vector<Box>& source_blocks, double cut2, int r_begin, int r_end,
                std::vector<int>& counts, std::vector<int>& out) {
   const int ni = static_cast<int>(i_blocks.size());
   std::vector<int> candidates;
-  std::vector<double> soa;  // lo x y z, hi x y z: 6 rows of candidates
-  std::vector<double> d2;
+  std::vector<float> soa;  // lo x y z, hi x y z: 6 rows of candidates
+  std::vector<float> d2;
   for (int run_index = r_begin; run_index < r_end; ++run_index) {
     const int r0 = run_index * kRun, r1 = std::min(ni, r0 + kRun);
     Box run = i_blocks[static_cast<size_t>(r0)];
@@ -157,35 +180,56 @@ void list_runs(const std::vector<Node>& nodes, const std::vector<Box>& i_blocks,
       stack[top++] = node.right;  // left first: blocks come out in ascending order
       stack[top++] = node.left;
     }
-    const size_t nc = candidates.size();
-    soa.resize(6 * nc);
-    d2.resize(nc);
+    // Candidate boxes in float relative to the run's centre (|coordinates| ~ cutoff + run
+    // size), padded to groups of 8 far-away boxes: fixed-length inner loops vectorise. The
+    // float test keeps a block when its gap is within cutoff + slack, slack far above the
+    // float rounding: it never drops a block the exact test keeps.
+    const size_t nc = candidates.size(), n8 = (nc + 7) / 8 * 8;
+    const Eigen::Vector3d centre = 0.5 * (run.lo + run.hi);
+    const double slack = 1e-4 * std::sqrt(cut2) + 1e-6 * (run.hi - run.lo).norm();
+    const float cut2f = static_cast<float>((std::sqrt(cut2) + slack) * (std::sqrt(cut2) + slack));
+    soa.assign(6 * n8, 1e18f);
+    d2.resize(n8);
     for (size_t c = 0; c < nc; ++c) {
       const Box& b = source_blocks[static_cast<size_t>(candidates[c])];
       for (int k = 0; k < 3; ++k) {
-        soa[static_cast<size_t>(k) * nc + c] = b.lo[k];
-        soa[static_cast<size_t>(3 + k) * nc + c] = b.hi[k];
+        soa[static_cast<size_t>(k) * n8 + c] = static_cast<float>(b.lo[k] - centre[k]);
+        soa[static_cast<size_t>(3 + k) * n8 + c] = static_cast<float>(b.hi[k] - centre[k]);
       }
     }
+    for (size_t c = nc; c < n8; ++c)
+      for (int k = 0; k < 3; ++k) soa[static_cast<size_t>(3 + k) * n8 + c] = 2e18f;
+    const float* lx = &soa[0];
+    const float* ly = &soa[n8];
+    const float* lz = &soa[2 * n8];
+    const float* hx = &soa[3 * n8];
+    const float* hy = &soa[4 * n8];
+    const float* hz = &soa[5 * n8];
     for (int i = r0; i < r1; ++i) {
       const Box& box = i_blocks[static_cast<size_t>(i)];
-      std::fill(d2.begin(), d2.end(), 0.0);
-      for (int k = 0; k < 3; ++k) {
-        const double* lo = &soa[static_cast<size_t>(k) * nc];
-        const double* hi = &soa[static_cast<size_t>(3 + k) * nc];
-        const double blo = box.lo[k], bhi = box.hi[k];
-        for (size_t c = 0; c < nc; ++c) {
-          const double gap = std::max(std::max(blo - hi[c], lo[c] - bhi), 0.0);
-          d2[c] += gap * gap;
-        }
+      const float ax = static_cast<float>(box.lo[0] - centre[0]), bx = static_cast<float>(box.hi[0] - centre[0]);
+      const float ay = static_cast<float>(box.lo[1] - centre[1]), by = static_cast<float>(box.hi[1] - centre[1]);
+      const float az = static_cast<float>(box.lo[2] - centre[2]), bz = static_cast<float>(box.hi[2] - centre[2]);
+      const V4 vax = splat(ax), vbx = splat(bx), vay = splat(ay), vby = splat(by),
+               vaz = splat(az), vbz = splat(bz);
+      for (size_t c = 0; c < n8; c += 4) {
+        const V4 gx = vmax0(vmax(vax - load4(hx + c), load4(lx + c) - vbx));
+        const V4 gy = vmax0(vmax(vay - load4(hy + c), load4(ly + c) - vby));
+        const V4 gz = vmax0(vmax(vaz - load4(hz + c), load4(lz + c) - vbz));
+        const V4 d = gx * gx + gy * gy + gz * gz;
+        std::memcpy(&d2[c], &d, sizeof d);
       }
-      int count = 0;
-      for (size_t c = 0; c < nc; ++c)
-        if (d2[c] <= cut2) {
-          out.push_back(candidates[c]);
-          ++count;
-        }
-      counts[static_cast<size_t>(i)] = count;
+      // Branch-free compaction (about half the candidates pass: a branch would mispredict).
+      const size_t base = out.size();
+      out.resize(base + nc);
+      int* dst = out.data() + base;
+      size_t count = 0;
+      for (size_t c = 0; c < nc; ++c) {
+        dst[count] = candidates[c];
+        count += d2[c] <= cut2f ? 1 : 0;
+      }
+      out.resize(base + count);
+      counts[static_cast<size_t>(i)] = static_cast<int>(count);
     }
   }
 }

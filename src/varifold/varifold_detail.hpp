@@ -44,7 +44,7 @@ std::vector<Box> block_boxes(const FacePoints& points, const std::vector<int>& o
 inline double box_distance2(const Box& a, const Box& b) {
   double d2 = 0.0;
   for (int k = 0; k < 3; ++k) {
-    const double gap = std::max({a.lo[k] - b.hi[k], b.lo[k] - a.hi[k], 0.0});
+    const double gap = std::max(std::max(a.lo[k] - b.hi[k], b.lo[k] - a.hi[k]), 0.0);
     d2 += gap * gap;
   }
   return d2;
