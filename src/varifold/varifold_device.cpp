@@ -23,6 +23,9 @@ namespace baresa::varifold_detail {
 namespace {
 
 constexpr int kGpuGroup = 64;
+// Truncated evaluations whose interaction list keeps more than this fraction of all block
+// pairs run the dense loop instead.
+constexpr double kDenseFallback = 0.6;
 constexpr float kNoWeight = -1000.0f;  // log2 of the weight of a padding or zero-area face
 
 // log2 of a face's weight as the device holds it (fp32), and the area that weight stands for.
@@ -129,15 +132,23 @@ std::vector<double> DeviceEngine::launch(bool gradient, const LaneSet& L, const 
   upload(lanes, ctx, L.data, fp64_);
   const size_t real_bytes = fp64_ ? sizeof(double) : sizeof(float);
   cl::Buffer out(ctx, static_cast<size_t>(rows) * L.npad * real_bytes, CL_MEM_WRITE_ONLY);
-  const int dense = options_.truncate ? 0 : 1;
+  int dense = options_.truncate ? 0 : 1;
   std::vector<int> begin{0, 0}, blocks{0};
   if (!dense) {
     const double r =
         options_.truncation_radius > 0 ? options_.truncation_radius : default_truncation_radius();
     InteractionList list = interaction_list(L.group_boxes, source_boxes, r * options_.sigma);
-    begin = std::move(list.begin);
-    blocks = std::move(list.blocks);
-    if (blocks.empty()) blocks.push_back(0);
+    // When the list keeps most block pairs (σ large against the surfaces), the dense loop is
+    // faster than the listed one: sum every pair (more pairs than the cutoff asks for are
+    // allowed; the choice depends on the geometry only, so results stay reproducible).
+    if (static_cast<double>(list.blocks.size()) >
+        kDenseFallback * static_cast<double>(groups) * static_cast<double>(blocks_a + blocks_b)) {
+      dense = 1;
+    } else {
+      begin = std::move(list.begin);
+      blocks = std::move(list.blocks);
+      if (blocks.empty()) blocks.push_back(0);
+    }
   }
   cl::Buffer list_begin(ctx, begin.size() * sizeof(int), CL_MEM_READ_ONLY);
   cl::Buffer list(ctx, blocks.size() * sizeof(int), CL_MEM_READ_ONLY);
