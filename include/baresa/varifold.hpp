@@ -38,8 +38,9 @@ const char* to_string(VarifoldVariant v);
 struct VarifoldOptions {
   double sigma = 0.0;  // kernel width in metres (> 0)
   OrientationKernel kernel = OrientationKernel::Varifold;
-  // Skip pairs of faces farther apart than truncation_radius·σ (spatially sorted blocks
-  // culled by bounding boxes; pairs a little farther may still be summed).
+  // Skip pairs of faces farther apart than truncation_radius·σ (spatially sorted blocks of
+  // 16 faces culled by bounding boxes; pairs a little farther may still be summed, and all
+  // are when the boxes keep more than 60 % of the block pairs: the dense loop is faster then).
   bool truncate = false;
   // r in units of σ; 0 = default_truncation_radius() (neglected kernel mass < 1e-7).
   double truncation_radius = 0.0;

@@ -9,10 +9,11 @@ namespace baresa::varifold_detail {
 
 namespace {
 
-// A point with its index, contiguous: the bisection permutes these in place (cache-friendly,
-// unlike an index array into the points).
+// A point with its index, contiguous in 16 bytes: the bisection permutes these in place
+// (cache-friendly, unlike an index array into the points). Float coordinates: the order
+// only needs to be spatially coherent, and it still depends on the input only.
 struct Keyed {
-  double p[3];
+  float p[3];
   int index;
 };
 
@@ -22,7 +23,7 @@ void bisect(std::vector<Keyed>& k, int lo0, int hi0, int align) {
     const auto [lo, hi] = stack.back();
     stack.pop_back();
     if (hi - lo <= align) continue;
-    double bmin[3], bmax[3];
+    float bmin[3], bmax[3];
     for (int a = 0; a < 3; ++a) bmin[a] = bmax[a] = k[static_cast<size_t>(lo)].p[a];
     for (int q = lo + 1; q < hi; ++q)
       for (int a = 0; a < 3; ++a) {
@@ -50,13 +51,16 @@ void bisect(std::vector<Keyed>& k, int lo0, int hi0, int align) {
 std::vector<int> bisection_order(const FacePoints& points, int align) {
   const int n = static_cast<int>(points.rows());
   std::vector<Keyed> k(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) k[static_cast<size_t>(i)] = Keyed{{points(i, 0), points(i, 1), points(i, 2)}, i};
+  for (int i = 0; i < n; ++i)
+    k[static_cast<size_t>(i)] = Keyed{{static_cast<float>(points(i, 0)), static_cast<float>(points(i, 1)),
+                                       static_cast<float>(points(i, 2))},
+                                      i};
   // The first split here, then its halves on two threads (each a deterministic function of
   // its range: the result does not depend on the threads).
   if (n > 4 * align && n >= 4096) {
     std::vector<Keyed> tmp;
     // One level by hand: same rule as bisect().
-    double bmin[3], bmax[3];
+    float bmin[3], bmax[3];
     for (int a = 0; a < 3; ++a) bmin[a] = bmax[a] = k[0].p[a];
     for (const Keyed& q : k)
       for (int a = 0; a < 3; ++a) bmin[a] = std::min(bmin[a], q.p[a]), bmax[a] = std::max(bmax[a], q.p[a]);
