@@ -1,5 +1,7 @@
 #pragma once
 // Small meshes and random fields for the H2 tests.
+#include <baresa/backend.hpp>
+#include <baresa/h2_metric.hpp>
 #include <baresa/mesh.hpp>
 #include <baresa/mesh_io.hpp>
 #include <cmath>
@@ -12,6 +14,20 @@
 #include "test_support.hpp"
 
 namespace h2test {
+
+// The double-precision reference backend (the oracle).
+inline const baresa::ComputeOptions kRef{baresa::Backend::Reference, baresa::Precision::Float64, ""};
+
+// The paper's defaults and each parameter alone.
+inline std::vector<baresa::H2Parameters> parameter_sets() {
+  std::vector<baresa::H2Parameters> sets = {baresa::H2Parameters{}};
+  for (int i = 0; i < 6; ++i) {
+    double v[6] = {0, 0, 0, 0, 0, 0};
+    v[i] = 1;
+    sets.push_back({v[0], v[1], v[2], v[3], v[4], v[5]});
+  }
+  return sets;
+}
 
 using baresa::Faces;
 using baresa::Mesh;

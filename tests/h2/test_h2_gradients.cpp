@@ -12,17 +12,6 @@ using baresa::test::have_makehuman;
 
 namespace {
 
-const ComputeOptions kRef{Backend::Reference, Precision::Float64, ""};
-
-std::vector<H2Parameters> parameter_sets() {
-  std::vector<H2Parameters> sets = {H2Parameters{}};
-  for (int i = 0; i < 6; ++i) {
-    double v[6] = {0, 0, 0, 0, 0, 0};
-    v[i] = 1;
-    sets.push_back({v[0], v[1], v[2], v[3], v[4], v[5]});
-  }
-  return sets;
-}
 
 // Central difference of f along t, Richardson-extrapolated: (4 D(eps/2) - D(eps)) / 3 with
 // D(e) = (f(e) - f(-e)) / (2 e), error O(eps^4) (thin body triangles make the plain O(eps^2)

@@ -13,7 +13,6 @@ using baresa::test::have_makehuman;
 
 namespace {
 
-const ComputeOptions kRef{Backend::Reference, Precision::Float64, ""};
 
 double term(const H2Terms& t, int i) {
   const double v[6] = {t.a0, t.a1, t.b1, t.c1, t.d1, t.a2};

@@ -15,18 +15,6 @@ using baresa::test::have_makehuman;
 
 namespace {
 
-const ComputeOptions kRef{Backend::Reference, Precision::Float64, ""};
-
-// Paper defaults and each parameter alone.
-std::vector<H2Parameters> parameter_sets() {
-  std::vector<H2Parameters> sets = {H2Parameters{}};
-  for (int i = 0; i < 6; ++i) {
-    double v[6] = {0, 0, 0, 0, 0, 0};
-    v[i] = 1;
-    sets.push_back({v[0], v[1], v[2], v[3], v[4], v[5]});
-  }
-  return sets;
-}
 
 double term(const H2Terms& t, int i) {
   const double v[6] = {t.a0, t.a1, t.b1, t.c1, t.d1, t.a2};
