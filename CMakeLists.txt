@@ -38,24 +38,27 @@ add_custom_command(
 # ---------------------------------------------------------------------------
 # The library is made of components (one static library each, src/<component>/), so a
 # component can be built and tested on its own; baresa::baresa links them all.
-# core: meshes, I/O, OpenCL runtime; varifold: kernel varifold/current; h2: split H2 metric
-# and path energy; render: software rasteriser; scan: simulated scans (re-meshing, noise,
-# holes); synth: body models, skinning, motions; match: path optimiser and schedules;
-# latent: BaRe-ESA latent space (registration, shooting, training).
-set(BARESA_COMPONENTS core varifold h2 render scan synth match latent)
+# core: meshes, I/O, errors, progress; cl: OpenCL runtime (RAII handles, devices, program
+# cache, embedded kernels); varifold: kernel varifold/current; h2: split H2 metric and path
+# energy; render: software rasteriser; scan: simulated scans (re-meshing, noise, holes);
+# synth: body models, skinning, motions; match: path optimiser and schedules; model: BaRe-ESA
+# latent model (model folders, training) and its problems; eval: evaluation metrics.
+set(BARESA_COMPONENTS core cl varifold h2 render scan synth match model eval)
 set(BARESA_COMPONENT_DEPS_core "")
-set(BARESA_COMPONENT_DEPS_varifold core)
-set(BARESA_COMPONENT_DEPS_h2 core)
+set(BARESA_COMPONENT_DEPS_cl core)
+set(BARESA_COMPONENT_DEPS_varifold core cl)
+set(BARESA_COMPONENT_DEPS_h2 core cl)
 set(BARESA_COMPONENT_DEPS_render core)
 set(BARESA_COMPONENT_DEPS_scan core)
 set(BARESA_COMPONENT_DEPS_synth core scan render)
 set(BARESA_COMPONENT_DEPS_match core varifold h2 render)
-set(BARESA_COMPONENT_DEPS_latent core varifold h2 match synth)
+set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render)
+set(BARESA_COMPONENT_DEPS_eval core varifold scan)
 
 set(BARESA_INSTALLED_TARGETS "")
 foreach(comp IN LISTS BARESA_COMPONENTS)
   file(GLOB comp_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${comp}/*.cpp)
-  if(comp STREQUAL "core")
+  if(comp STREQUAL "cl")
     list(APPEND comp_sources ${BARESA_EMBEDDED_CPP})
   endif()
   if(NOT comp_sources)
@@ -84,7 +87,7 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
   list(APPEND BARESA_INSTALLED_TARGETS ${target})
 endforeach()
 target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
-foreach(comp match latent)
+foreach(comp match model)
   if(TARGET baresa_${comp})
     target_include_directories(baresa_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
   endif()
@@ -148,7 +151,7 @@ if(BARESA_BUILD_TESTS)
     if(OpenMP_CXX_FOUND)
       target_link_libraries(test_${comp} PRIVATE OpenMP::OpenMP_CXX)
     endif()
-    if(comp STREQUAL "match" OR comp STREQUAL "latent")
+    if(comp STREQUAL "match" OR comp STREQUAL "model")
       target_include_directories(test_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
     endif()
     add_dependencies(test_${comp} baresa_cli)

@@ -3,8 +3,8 @@
 //
 //   build/bench/h2_bench [--mesh OBJ] [--points N] [--repeats R] [--device SPEC] [--json]
 #include <baresa/cl/context.hpp>
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh_io.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh_io.hpp>
 
 #include <algorithm>
 #include <chrono>

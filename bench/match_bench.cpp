@@ -11,9 +11,9 @@
 //     --mannequin: the built-in mannequin at 2000 vertices matched to itself at 8000
 //                  vertices posed by frame 20 of its "knees" motion (knee at 85 degrees, an
 //                  arm swung across the body: max displacement 0.81 m), schedule body-coarse
-#include <baresa/matching.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/match/matching.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

@@ -3,11 +3,11 @@
 // measured in the same run; the other stages are printed as ratios to it.
 //
 //   build/bench/scan_bench [--mesh OBJ] [--voxel M] [--repeats R] [--json]
-#include <baresa/image.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/remesh.hpp>
-#include <baresa/render.hpp>
-#include <baresa/scan.hpp>
+#include <baresa/render/image.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/scan/remesh.hpp>
+#include <baresa/render/render.hpp>
+#include <baresa/scan/scan.hpp>
 
 #include <chrono>
 #include <cstdio>

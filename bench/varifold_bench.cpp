@@ -12,9 +12,9 @@
 // surface of ~27k faces and the built-in mannequin (13,500 vertices: ~27k faces, uniformly
 // meshed) against a reshaped copy, at σ = 0.025 m.
 #include <baresa/cl/context.hpp>
-#include <baresa/mesh_io.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <baresa/synth/mannequin.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <omp.h>
 
 #include <algorithm>

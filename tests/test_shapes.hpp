@@ -2,7 +2,7 @@
 // Closed test surfaces generated in code (outward-oriented, counter-clockwise seen from
 // outside): icosphere, torus, box. Shared by the test suites.
 #include <array>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <cmath>
 #include <map>
 #include <utility>

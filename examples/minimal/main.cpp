@@ -1,7 +1,7 @@
 // Minimal use of an installed baresa: read a mesh, print its area and the OpenCL device.
 #include <baresa/cl/context.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
 #include <cstdio>
 
 int main(int argc, char** argv) {

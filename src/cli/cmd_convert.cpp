@@ -1,5 +1,5 @@
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 

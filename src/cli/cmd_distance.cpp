@@ -1,7 +1,7 @@
 // baresa distance A B --sigma S: kernel varifold / current inner products and distance.
-#include <baresa/mesh_io.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -1,8 +1,8 @@
 // baresa energy: the H2 path energy (MATH.md §3) of a path of meshes and its six terms.
 #include <baresa/cl/context.hpp>
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/progress.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>

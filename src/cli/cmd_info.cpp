@@ -1,5 +1,5 @@
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>

@@ -1,10 +1,10 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
-#include <baresa/matching.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/render.hpp>
-#include <baresa/schedule.hpp>
-#include <baresa/varifold.hpp>
-#include <baresa/atomic_file.hpp>
+#include <baresa/match/matching.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/render/render.hpp>
+#include <baresa/match/schedule.hpp>
+#include <baresa/varifold/varifold.hpp>
+#include <baresa/core/atomic_file.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>

@@ -1,8 +1,8 @@
-#include <baresa/image.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/render.hpp>
+#include <baresa/render/image.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/render/render.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>

@@ -1,8 +1,8 @@
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/npy.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/scan.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/scan/scan.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 

@@ -1,10 +1,10 @@
 // baresa synth sequences | identities | scans: synthetic bodies with known ground truth.
-#include <baresa/atomic_file.hpp>
-#include <baresa/deterministic_random.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/scan.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/scan/scan.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <algorithm>

@@ -1,6 +1,6 @@
 #include "cli/command.hpp"
 
-#include <baresa/progress.hpp>
+#include <baresa/core/progress.hpp>
 #include <cmath>
 #include <cstdlib>
 

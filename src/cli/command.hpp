@@ -2,7 +2,7 @@
 // The CLI is thin: each subcommand lives in its own src/cli/cmd_*.cpp, parses with Args,
 // calls the library and prints (human-readable, or JSON with --json). Subcommands register
 // themselves with a static CommandRegistration.
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <functional>
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 // baresa: command-line entry. Exit codes: 0 success, 2 bad input or usage, 1 device or
 // internal error; every error is one line on stderr.
 #include <algorithm>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <cstring>
 #include <iostream>
 

@@ -1,5 +1,5 @@
-#include <baresa/atomic_file.hpp>
-#include <baresa/error.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>

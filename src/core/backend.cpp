@@ -1,4 +1,4 @@
-#include <baresa/backend.hpp>
+#include <baresa/core/backend.hpp>
 
 namespace baresa {
 

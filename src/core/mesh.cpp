@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/mesh.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh.hpp>
 #include <cmath>
 
 namespace baresa {

@@ -1,9 +1,9 @@
 #include <algorithm>
 #include <array>
-#include <baresa/atomic_file.hpp>
-#include <baresa/error.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <cctype>
 #include <cerrno>
 #include <cmath>

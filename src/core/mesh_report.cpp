@@ -1,5 +1,5 @@
 #include <algorithm>
-#include <baresa/mesh_report.hpp>
+#include <baresa/core/mesh_report.hpp>
 #include <map>
 #include <numeric>
 #include <vector>

@@ -1,6 +1,6 @@
-#include <baresa/atomic_file.hpp>
-#include <baresa/error.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/npy.hpp>
 #include <cmath>
 #include <cstring>
 #include <fstream>

@@ -1,5 +1,5 @@
 #include <atomic>
-#include <baresa/progress.hpp>
+#include <baresa/core/progress.hpp>
 #include <cstdio>
 
 namespace baresa {

@@ -1,11 +1,11 @@
 // H2Metric: the Reference backend calls h2ref (plain double C++); the OpenCL backend runs
 // kernels/h2_metric.cl over all segments of a path at once (see that file for the passes).
-#include <baresa/h2_metric.hpp>
+#include <baresa/h2/h2_metric.hpp>
 
 #include <baresa/cl/context.hpp>
-#include <baresa/error.hpp>
-#include <baresa/h2_reference.hpp>
-#include <baresa/mesh_connectivity.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/h2/h2_reference.hpp>
+#include <baresa/h2/mesh_connectivity.hpp>
 #include <algorithm>
 #include <cmath>
 #include <sstream>

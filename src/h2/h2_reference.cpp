@@ -1,5 +1,5 @@
 // Double-precision reference of the split H2 metric (the oracle of the OpenCL kernels).
-#include <baresa/h2_reference.hpp>
+#include <baresa/h2/h2_reference.hpp>
 
 #include <Eigen/Dense>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/mesh_connectivity.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/h2/mesh_connectivity.hpp>
 #include <string>
 
 namespace baresa {

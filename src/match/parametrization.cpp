@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/parametrization.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/parametrization.hpp>
 #include <Eigen/Dense>
 #include <string>
 

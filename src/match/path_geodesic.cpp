@@ -1,7 +1,7 @@
-#include <baresa/error.hpp>
-#include <baresa/path_geodesic.hpp>
-#include <baresa/path_preconditioner.hpp>
-#include <baresa/path_resample.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/match/path_preconditioner.hpp>
+#include <baresa/match/path_resample.hpp>
 #include <chrono>
 
 namespace baresa {

@@ -3,8 +3,8 @@
 #include <Eigen/Dense>
 #include <string>
 #include <algorithm>
-#include <baresa/error.hpp>
-#include <baresa/path_preconditioner.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_preconditioner.hpp>
 #include <cmath>
 #include <vector>
 

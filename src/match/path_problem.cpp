@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/path_problem.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_problem.hpp>
 #include <string>
 
 namespace baresa {

@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/path_resample.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_resample.hpp>
 #include <cmath>
 #include <string>
 

@@ -1,7 +1,7 @@
 #include <LBFGS.h>
-#include <baresa/error.hpp>
-#include <baresa/path_solver.hpp>
-#include <baresa/progress.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_solver.hpp>
+#include <baresa/core/progress.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -1,7 +1,7 @@
-#include <baresa/error.hpp>
-#include <baresa/path_solver.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/rigid_alignment.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_solver.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/rigid_alignment.hpp>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include <baresa/error.hpp>
-#include <baresa/schedule.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/schedule.hpp>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>

@@ -2,9 +2,9 @@
 #include <array>
 #include <cstdlib>
 #include <numeric>
-#include <baresa/atomic_file.hpp>
-#include <baresa/error.hpp>
-#include <baresa/image.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/render/image.hpp>
 
 namespace baresa {
 

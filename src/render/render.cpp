@@ -1,6 +1,6 @@
 #include <algorithm>
-#include <baresa/error.hpp>
-#include <baresa/render.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/render/render.hpp>
 #include <cmath>
 #include <cstdio>
 #include <limits>

@@ -1,4 +1,4 @@
-#include <baresa/deterministic_random.hpp>
+#include <baresa/scan/deterministic_random.hpp>
 #include <cmath>
 
 namespace baresa {

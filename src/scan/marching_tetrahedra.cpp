@@ -1,6 +1,6 @@
 #include <algorithm>
-#include <baresa/error.hpp>
-#include <baresa/marching_tetrahedra.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/marching_tetrahedra.hpp>
 #include <unordered_map>
 
 namespace baresa {

@@ -1,5 +1,5 @@
 #include <algorithm>
-#include <baresa/mesh_cleanup.hpp>
+#include <baresa/scan/mesh_cleanup.hpp>
 #include <cstdint>
 #include <numeric>
 #include <unordered_map>

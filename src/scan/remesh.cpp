@@ -1,9 +1,9 @@
 #include <algorithm>
 #include <array>
-#include <baresa/error.hpp>
-#include <baresa/marching_tetrahedra.hpp>
-#include <baresa/remesh.hpp>
-#include <baresa/surface_bvh.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/marching_tetrahedra.hpp>
+#include <baresa/scan/remesh.hpp>
+#include <baresa/scan/surface_bvh.hpp>
 #include <cmath>
 #include <cstdint>
 #include <limits>

@@ -1,9 +1,9 @@
 #include <algorithm>
-#include <baresa/deterministic_random.hpp>
-#include <baresa/error.hpp>
-#include <baresa/mesh_cleanup.hpp>
-#include <baresa/remesh.hpp>
-#include <baresa/scan.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/mesh_cleanup.hpp>
+#include <baresa/scan/remesh.hpp>
+#include <baresa/scan/scan.hpp>
 #include <cmath>
 #include <limits>
 

@@ -1,6 +1,6 @@
 #include <algorithm>
-#include <baresa/error.hpp>
-#include <baresa/surface_bvh.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/surface_bvh.hpp>
 #include <limits>
 
 namespace baresa {

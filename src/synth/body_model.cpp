@@ -1,4 +1,4 @@
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/body_model.hpp>
 #include <cmath>
 #include <string>

@@ -1,6 +1,6 @@
 #include <algorithm>
-#include <baresa/deterministic_random.hpp>
-#include <baresa/error.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/mannequin.hpp>

@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <array>
-#include <baresa/error.hpp>
-#include <baresa/marching_tetrahedra.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/marching_tetrahedra.hpp>
 #include <baresa/synth/isosurface.hpp>
 #include <cmath>
 #include <queue>

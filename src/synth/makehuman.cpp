@@ -1,7 +1,7 @@
-#include <baresa/atomic_file.hpp>
-#include <baresa/error.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <filesystem>
 #include <fstream>

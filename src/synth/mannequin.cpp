@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/isosurface.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <cmath>

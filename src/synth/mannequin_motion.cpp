@@ -3,7 +3,7 @@
 // minimal rotation taking its rest direction to the aim, seen from its posed parent) or
 // direct local rotations, a hop height and a root offset.
 #include <Eigen/Geometry>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <cmath>
 #include <map>

@@ -1,4 +1,4 @@
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/motion.hpp>
 #include <baresa/synth/skinning.hpp>
 #include <cmath>

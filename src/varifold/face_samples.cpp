@@ -1,4 +1,4 @@
-#include <baresa/face_samples.hpp>
+#include <baresa/varifold/face_samples.hpp>
 
 namespace baresa {
 

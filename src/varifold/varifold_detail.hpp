@@ -1,7 +1,7 @@
 #pragma once
 // Internals of the varifold component shared by its .cpp files (and its tests).
-#include <baresa/face_samples.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/varifold/face_samples.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <algorithm>
 #include <limits>
 #include <vector>

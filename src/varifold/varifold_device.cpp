@@ -1,7 +1,7 @@
 // The OpenCL side of VarifoldKernel: lays faces out for kernels/varifold_{cpu,gpu}.cl, runs
 // them and reduces their rows on the host in double, in a fixed order.
 #include <baresa/cl/context.hpp>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <cmath>
 
 #include "varifold/varifold_detail.hpp"

@@ -1,6 +1,6 @@
 #include <baresa/cl/context.hpp>
-#include <baresa/error.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>

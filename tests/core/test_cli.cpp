@@ -2,7 +2,7 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
-#include <baresa/mesh_io.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>

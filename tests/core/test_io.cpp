@@ -1,8 +1,8 @@
 // Mesh and array I/O: round trips for every format and every rejection of malformed input.
-#include <baresa/error.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/core/npy.hpp>
 #include <doctest/doctest.h>
 
 #include <filesystem>

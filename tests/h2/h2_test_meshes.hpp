@@ -1,9 +1,9 @@
 #pragma once
 // Small meshes and random fields for the H2 tests.
-#include <baresa/backend.hpp>
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh.hpp>
-#include <baresa/mesh_io.hpp>
+#include <baresa/core/backend.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <cmath>
 #include <map>
 #include <random>

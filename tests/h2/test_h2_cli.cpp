@@ -2,8 +2,8 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh_io.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>

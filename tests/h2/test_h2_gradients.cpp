@@ -2,7 +2,7 @@
 // random directions), reference backend, for the paper's parameters and each one alone.
 #include <doctest/doctest.h>
 
-#include <baresa/h2_metric.hpp>
+#include <baresa/h2/h2_metric.hpp>
 
 #include "h2/h2_test_meshes.hpp"
 

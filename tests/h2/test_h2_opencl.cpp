@@ -3,7 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <baresa/cl/context.hpp>
-#include <baresa/h2_metric.hpp>
+#include <baresa/h2/h2_metric.hpp>
 
 #include "h2/h2_test_meshes.hpp"
 

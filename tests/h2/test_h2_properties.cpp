@@ -3,9 +3,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <baresa/h2_metric.hpp>
-#include <baresa/h2_reference.hpp>
-#include <baresa/mesh_connectivity.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/h2/h2_reference.hpp>
+#include <baresa/h2/mesh_connectivity.hpp>
 
 #include "h2/h2_test_meshes.hpp"
 

@@ -5,9 +5,9 @@
 // their bindings. Header-only so bench/match_bench.cpp can use it too.
 #include <Eigen/Dense>
 #include <array>
-#include <baresa/mesh.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <cmath>
 #include <map>
 #include <string>

@@ -1,7 +1,7 @@
 // `baresa match` end to end on small meshes: outputs, JSON, exit codes.
 #include <doctest/doctest.h>
 
-#include <baresa/mesh_io.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>

@@ -3,16 +3,16 @@
 // for both kinds of unknowns.
 #include <doctest/doctest.h>
 
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/parametrization.hpp>
-#include <baresa/path_geodesic.hpp>
-#include <baresa/path_preconditioner.hpp>
-#include <baresa/path_problem.hpp>
-#include <baresa/path_resample.hpp>
-#include <baresa/path_solver.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/match/parametrization.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/match/path_preconditioner.hpp>
+#include <baresa/match/path_problem.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/match/path_solver.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <random>
 
 #include "match/match_fixtures.hpp"

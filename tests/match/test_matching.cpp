@@ -2,10 +2,10 @@
 // connectivity), plain and moved; the symmetric variant; schedule plumbing.
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/matching.hpp>
-#include <baresa/path_resample.hpp>
-#include <baresa/progress.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/matching.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/core/progress.hpp>
 
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"

@@ -3,15 +3,15 @@
 // MakeHuman body when it is present.
 #include <doctest/doctest.h>
 
-#include <baresa/h2_metric.hpp>
-#include <baresa/matching.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/path_geodesic.hpp>
-#include <baresa/path_resample.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/remesh.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/match/matching.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/scan/remesh.hpp>
 #include <baresa/synth/mannequin.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/varifold/varifold.hpp>
 
 using namespace baresa;
 

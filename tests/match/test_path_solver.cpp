@@ -3,12 +3,12 @@
 // with a Euclidean path energy, and the straight line as the Euclidean geodesic.
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/parametrization.hpp>
-#include <baresa/path_problem.hpp>
-#include <baresa/path_resample.hpp>
-#include <baresa/path_solver.hpp>
-#include <baresa/progress.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/parametrization.hpp>
+#include <baresa/match/path_problem.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/match/path_solver.hpp>
+#include <baresa/core/progress.hpp>
 #include <cmath>
 #include <random>
 

@@ -3,9 +3,9 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
-#include <baresa/error.hpp>
-#include <baresa/progress.hpp>
-#include <baresa/rigid_alignment.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/rigid_alignment.hpp>
 
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"

@@ -2,8 +2,8 @@
 // InputErrors that name the file.
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/schedule.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/match/schedule.hpp>
 #include <filesystem>
 #include <fstream>
 

@@ -5,7 +5,7 @@
 // nothing with the encoder) and undoes the five PNG row filters. Rejects over-subscribed or
 // incomplete Huffman codes, distances before the start, and reserved symbols. Throws
 // std::runtime_error describing the first defect.
-#include <baresa/image.hpp>
+#include <baresa/render/image.hpp>
 #include <cstdint>
 #include <cstdlib>
 #include <stdexcept>

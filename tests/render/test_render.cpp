@@ -1,10 +1,10 @@
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/image.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
-#include <baresa/render.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/render/image.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/render/render.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>

@@ -1,14 +1,14 @@
 #include <doctest/doctest.h>
 
-#include <baresa/deterministic_random.hpp>
-#include <baresa/error.hpp>
-#include <baresa/marching_tetrahedra.hpp>
-#include <baresa/mesh_cleanup.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/remesh.hpp>
-#include <baresa/scan.hpp>
-#include <baresa/surface_bvh.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/scan/marching_tetrahedra.hpp>
+#include <baresa/scan/mesh_cleanup.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/scan/remesh.hpp>
+#include <baresa/scan/scan.hpp>
+#include <baresa/scan/surface_bvh.hpp>
 #include <algorithm>
 #include <array>
 #include <chrono>

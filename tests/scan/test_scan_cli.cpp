@@ -1,9 +1,9 @@
 #include <doctest/doctest.h>
 
-#include <baresa/mesh_cleanup.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/scan/mesh_cleanup.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/core/npy.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>

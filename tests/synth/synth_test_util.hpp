@@ -1,7 +1,7 @@
 #pragma once
 // Helpers shared by the synth tests: the cached test mannequin and geometric checks.
-#include <baresa/mesh.hpp>
-#include <baresa/mesh_report.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/core/mesh_report.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <cmath>
 

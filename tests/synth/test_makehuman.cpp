@@ -1,8 +1,8 @@
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/mesh_report.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <baresa/synth/isosurface.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <map>

@@ -1,8 +1,8 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
-#include <baresa/mesh_io.hpp>
-#include <baresa/npy.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <filesystem>
 #include <fstream>

@@ -1,6 +1,6 @@
 // `baresa distance`: JSON output against the library, human output, usage errors.
-#include <baresa/mesh_io.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <doctest/doctest.h>
 
 #include <array>

@@ -1,9 +1,9 @@
 // The OpenCL kernels (both variants, on whatever device PoCL offers) against the reference.
 #include <doctest/doctest.h>
 
-#include <baresa/error.hpp>
-#include <baresa/mesh_io.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/varifold/varifold.hpp>
 
 #include "test_support.hpp"
 #include "varifold/varifold_test_meshes.hpp"

@@ -1,7 +1,7 @@
 // The double-precision reference (the oracle): invariances, closed forms, and its gradient
 // against central finite differences.
-#include <baresa/error.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <doctest/doctest.h>
 
 #include "varifold/varifold_test_meshes.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Small meshes for the varifold tests: icospheres, deformed copies, perturbations.
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <cmath>
 #include <map>
 #include <random>

@@ -1,7 +1,7 @@
 #pragma once
 // OpenCL status codes as exceptions.
 #include <CL/cl.h>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <string>
 
 namespace baresa::cl {

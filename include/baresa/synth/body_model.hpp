@@ -7,7 +7,7 @@
 // and optionally an output binding that re-expresses the posed template on another
 // connectivity (MakeHuman's low-resolution proxy): p = b0 x_i0 + b1 x_i1 + b2 x_i2 + s n.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <baresa/synth/skinning.hpp>
 #include <optional>
 #include <string>

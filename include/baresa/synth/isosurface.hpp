@@ -10,7 +10,7 @@
 //   relax                tangential Laplacian smoothing followed by projection onto f = 0,
 //                        and valence-improving edge flips: better-shaped triangles.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <functional>
 
 namespace baresa::synth {

@@ -9,7 +9,7 @@
 //                                            the rest mesh bit for bit when every r_j = 0, t = 0)
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <vector>
 
 namespace baresa::synth {

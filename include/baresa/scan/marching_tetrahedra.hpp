@@ -9,7 +9,7 @@
 // bodies.
 #include <Eigen/Core>
 #include <array>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <cstdint>
 #include <functional>
 #include <vector>

@@ -4,7 +4,7 @@
 // solver only ever sees codes, so one solver serves vertex-space matching (x = q, flattened
 // row-major) and the latent space of MATH.md §5 (q = q̄ + B α, dF/dα = Bᵀ g) alike.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <memory>
 
 namespace baresa {

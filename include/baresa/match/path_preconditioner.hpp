@@ -9,10 +9,10 @@
 // stands in for the anisotropic first-order terms. P is factorised once (sparse LDLᵀ).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-#include <baresa/parametrization.hpp>
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh.hpp>
-#include <baresa/path_solver.hpp>
+#include <baresa/match/parametrization.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/match/path_solver.hpp>
 
 namespace baresa {
 

@@ -3,7 +3,7 @@
 // faces (median splits, leaves of at most 4 faces), queried depth-first nearer child first
 // with box-distance pruning. Exact (not approximate); thread-safe queries.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <vector>
 
 namespace baresa {

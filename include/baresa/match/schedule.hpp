@@ -15,7 +15,7 @@
 //                "steps": 3, "tolerance": 1e-5}, ...]}
 // "kernel" defaults to "current", "steps" to the previous stage's (2 for the first),
 // "iterations" to 100, "tolerance" (L-BFGS gradient norm relative to the stage's start) to 1e-5.
-#include <baresa/varifold.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <string>
 #include <vector>
 

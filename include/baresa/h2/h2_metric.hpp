@@ -15,8 +15,8 @@
 // Vertices with no incident face have zero mass and zero stiffness; they contribute nothing
 // (their 0/0 Laplacian term is defined as 0).
 #include <Eigen/Core>
-#include <baresa/backend.hpp>
-#include <baresa/mesh.hpp>
+#include <baresa/core/backend.hpp>
+#include <baresa/core/mesh.hpp>
 #include <memory>
 #include <string>
 #include <vector>

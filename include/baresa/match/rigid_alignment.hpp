@@ -9,9 +9,9 @@
 // quaternion (R(q) = R(q/|q|), a rational function with a closed-form derivative), so the
 // gradient is the exact chain rule of dD/dV through the motion.
 #include <Eigen/Core>
-#include <baresa/backend.hpp>
-#include <baresa/mesh.hpp>
-#include <baresa/varifold.hpp>
+#include <baresa/core/backend.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/varifold/varifold.hpp>
 #include <vector>
 
 namespace baresa {

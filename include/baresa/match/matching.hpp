@@ -8,11 +8,11 @@
 // through the stages of a Schedule, each starting from the path the previous one ended with
 // (resampled linearly in time when N changes). Optionally T is first rigidly aligned to S.
 // Progress (stage, iteration, F, E, D, |g|) goes to baresa::progress.
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh.hpp>
-#include <baresa/path_solver.hpp>
-#include <baresa/rigid_alignment.hpp>
-#include <baresa/schedule.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/match/path_solver.hpp>
+#include <baresa/match/rigid_alignment.hpp>
+#include <baresa/match/schedule.hpp>
 #include <optional>
 #include <string>
 #include <vector>

@@ -3,10 +3,10 @@
 // connectivity are fixed, the interior minimises the H2 path energy. Time refinement: the
 // path starts straight with steps[0] points, is optimised, resampled linearly to steps[1]
 // points, optimised again, and so on (default 3 -> 5; a level with N = 2 has nothing free).
-#include <baresa/h2_metric.hpp>
-#include <baresa/parametrization.hpp>
-#include <baresa/path_problem.hpp>
-#include <baresa/path_solver.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/match/parametrization.hpp>
+#include <baresa/match/path_problem.hpp>
+#include <baresa/match/path_solver.hpp>
 #include <memory>
 #include <string>
 #include <vector>

@@ -8,8 +8,8 @@
 // distance to a target), and each end either fixed or free. The unknowns are the codes of the
 // free points; gradients are vertex gradients pulled back through the Parametrization.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
-#include <baresa/parametrization.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/match/parametrization.hpp>
 #include <functional>
 #include <memory>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // Topological and geometric summary of a mesh (`baresa info`).
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 
 namespace baresa {
 

@@ -1,7 +1,7 @@
 // The OpenCL runtime layer on whatever device is present (PoCL in CI).
 #include <baresa/cl/context.hpp>
 #include <baresa/cl/device.hpp>
-#include <baresa/error.hpp>
+#include <baresa/core/error.hpp>
 #include <cstdlib>
 #include <doctest/doctest.h>
 #include <vector>

@@ -3,7 +3,7 @@
 // endian; polygons fan-triangulated), NPY (an n x 3 vertex array only: no faces). Writers:
 // OBJ, binary little-endian PLY. Every reader validates strictly and throws InputError with a
 // one-line message naming the file and, where known, the line or element.
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <string>
 
 namespace baresa {

@@ -2,7 +2,7 @@
 // NumPy .npy arrays: format 1.0/2.0 (3.0 read too), little-endian, C order; float32, float64,
 // int32, int64. Values are held as double (exact for the integer types up to 2^53).
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -4,8 +4,8 @@
 // so the end points are kept exactly and a straight path stays straight (N = 2 -> 3 -> 5
 // inserts the midpoints). Works on codes (linear in the latent space too, since q = q̄ + Bα
 // is affine) and on vertex arrays.
-#include <baresa/mesh.hpp>
-#include <baresa/path_problem.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/match/path_problem.hpp>
 #include <vector>
 
 namespace baresa {

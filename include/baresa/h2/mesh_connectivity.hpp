@@ -4,7 +4,7 @@
 // entries corner[offset[v] .. offset[v+1]), each the index 3 f + c of corner c of face f, in
 // increasing face order, so every gather sums in one fixed order.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <vector>
 
 namespace baresa {

@@ -8,7 +8,7 @@
 // input are tolerated; optionally the solid is closed against narrow outside space. Optionally each vertex is then moved to its closest point on the
 // input surface (reverted where that would flip a face) and relaxed tangentially.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 
 namespace baresa {
 

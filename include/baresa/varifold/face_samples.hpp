@@ -3,7 +3,7 @@
 // unit normal n = (e1 x e2)/|e1 x e2| and area a = |e1 x e2|/2, with e1 = q1-q0, e2 = q2-q0.
 // A zero-area face gets n = 0 and a = 0: it contributes nothing to any kernel sum.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 
 namespace baresa {
 

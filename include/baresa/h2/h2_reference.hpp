@@ -1,8 +1,8 @@
 #pragma once
 // Plain double-precision evaluation of the split H2 metric (MATH.md §1-2): the oracle the
 // OpenCL kernels are tested against, and the Backend::Reference path of H2Metric.
-#include <baresa/h2_metric.hpp>
-#include <baresa/mesh_connectivity.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/h2/mesh_connectivity.hpp>
 
 namespace baresa::h2ref {
 

@@ -2,7 +2,7 @@
 // Topological clean-up used after removing faces from a mesh (scan holes, partial views).
 // Every function returns the kept faces/vertices as index maps so per-vertex data can follow.
 #include <Eigen/Core>
-#include <baresa/mesh.hpp>
+#include <baresa/core/mesh.hpp>
 #include <vector>
 
 namespace baresa {

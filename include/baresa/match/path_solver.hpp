@@ -5,7 +5,7 @@
 // meshes (gradient norm relative to the start, relative change of the objective) instead of
 // LBFGSpp's |g| <= ε |x|.
 #include <Eigen/Core>
-#include <baresa/path_problem.hpp>
+#include <baresa/match/path_problem.hpp>
 #include <functional>
 #include <string>
 

@@ -1,0 +1,10 @@
+#pragma once
+// Umbrella header of the core component: every public header of src/core/.
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/backend.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/mesh.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_report.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/core/progress.hpp>

@@ -1,0 +1,88 @@
+#pragma once
+// The BaRe-ESA latent model of MATH.md §5: a template q̄ and two bases, decoded affinely,
+//
+//   F(α) = q̄ + Σ_{i<n} α_i k_i + Σ_{i<m} α_{n+i} h_i = q̄ + B α,   α = [pose (n); shape (m)],
+//
+// with the split H2 metric it was trained with. A model lives in a folder:
+//
+//   template.obj      q̄ (metres), the connectivity of every decoded mesh
+//   pose_basis.npy    (n, V, 3) float64, k_1..k_n
+//   shape_basis.npy   (m, V, 3) float64, h_1..h_m
+//   model.json        {"format": "baresa-model", "version": 1, "pose_dims": n, "shape_dims": m,
+//                      "vertices": V, "faces": F, "units": "metres",
+//                      "metric": {"a0":..,"a1":..,"b1":..,"c1":..,"d1":..,"a2":..},
+//                      "pose_explained_variance": [...], "shape_explained_variance": [...],
+//                      "notes": [...], "provenance": {...}}
+//
+// Loading validates every array against the template and model.json and throws InputError
+// naming the offending file. Saving writes every file atomically, model.json last, so a folder
+// with a model.json is complete.
+#include <Eigen/Core>
+#include <baresa/core/mesh.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/match/parametrization.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace baresa {
+
+class LatentModel {
+ public:
+  LatentModel() = default;
+  // pose_basis and shape_basis are (3 V) x n and (3 V) x m, columns flattened row-major
+  // (entry 3i+c is component c of vertex i), as AffineParametrization takes them. Either may
+  // have no columns, not both. Throws InputError on inconsistent sizes or non-finite entries.
+  LatentModel(Mesh template_mesh, Eigen::MatrixXd pose_basis, Eigen::MatrixXd shape_basis,
+              H2Parameters metric = {});
+
+  static LatentModel load(const std::string& directory);
+  // Creates the directory if needed; writes atomically, model.json last.
+  void save(const std::string& directory) const;
+
+  const Mesh& template_mesh() const { return template_; }
+  const Faces& faces() const { return template_.F; }
+  Eigen::Index num_vertices() const { return template_.V.rows(); }
+  int pose_dims() const { return static_cast<int>(pose_basis_.cols()); }
+  int shape_dims() const { return static_cast<int>(shape_basis_.cols()); }
+  int code_size() const { return pose_dims() + shape_dims(); }
+  const Eigen::MatrixXd& pose_basis() const { return pose_basis_; }
+  const Eigen::MatrixXd& shape_basis() const { return shape_basis_; }
+  // B = [pose | shape], (3 V) x (n + m).
+  Eigen::MatrixXd basis() const;
+  const H2Parameters& metric() const { return metric_; }
+
+  // q̄ + B α; throws InputError unless α has n + m entries.
+  Vertices decode(const Eigen::VectorXd& alpha) const;
+  Mesh decode_mesh(const Eigen::VectorXd& alpha) const { return Mesh{decode(alpha), template_.F}; }
+  // Least-squares code (Euclidean in vertex space) of template-connectivity positions q.
+  Eigen::VectorXd encode(const Vertices& q) const;
+  // The parametrization q = q̄ + B α the path solver works with (built once, shared).
+  std::shared_ptr<const AffineParametrization> parametrization() const;
+
+  // α's pose part (first n) and shape part (last m); with_shape replaces the shape part.
+  Eigen::VectorXd pose_part(const Eigen::VectorXd& alpha) const;
+  Eigen::VectorXd shape_part(const Eigen::VectorXd& alpha) const;
+  Eigen::VectorXd with_shape(const Eigen::VectorXd& alpha, const Eigen::VectorXd& shape) const;
+
+  // Metadata kept in model.json (free-form except for the keys above).
+  std::vector<double> pose_explained_variance;
+  std::vector<double> shape_explained_variance;
+  std::vector<std::string> notes;  // e.g. "shape basis truncated to the data's rank 12 (asked 40)"
+  std::string provenance_json = "{}";  // a JSON object: data, seeds, command, date
+
+ private:
+  Mesh template_;
+  Eigen::MatrixXd pose_basis_;
+  Eigen::MatrixXd shape_basis_;
+  H2Parameters metric_;
+  mutable std::shared_ptr<const AffineParametrization> parametrization_;
+};
+
+// (k, V, 3) array of a basis <-> (3 V) x k matrix of columns.
+Eigen::MatrixXd basis_from_npy(const NpyArray& array, Eigen::Index num_vertices,
+                               const std::string& name);
+NpyArray basis_to_npy(const Eigen::MatrixXd& basis);
+
+}  // namespace baresa

@@ -1,0 +1,117 @@
+#pragma once
+// Kernel varifold and current data term (MATH.md §4):
+//   <S,T> = Σ_{i∈S} Σ_{j∈T} a_i a_j exp(-|c_i - c_j|² / σ²) k(n_i, n_j),
+//   D_σ(S,T) = <S,S> - 2 <S,T> + <T,T>,
+// with k = (n·n')² (Varifold, unoriented) or k = n·n' (Current, oriented), and the gradient
+// of D_σ with respect to S's vertices (through centroids, unit normals and areas), by the
+// hand-derived adjoint. Two backends behind one interface (backend.hpp): OpenCL kernels and
+// a plain double-precision C++ reference (the test oracle). The OpenCL kernels run in the
+// precision of ComputeOptions::precision:
+//   Float32 (default): fp32 terms, double-float accumulators. Fast; D has an absolute error
+//           of a few 1e-9 <S,S>, so 1e-4 relative wherever D/<S,S> >= 1e-5.
+//   Float64: the same kernels with double terms and sums (needs cl_khr_fp64). Use it near a
+//           match, where D/<S,S> falls below 1e-5 (1e-4 relative measured at 7e-7).
+// Host reduction in double in a fixed order: bitwise reproducible.
+#include <baresa/core/backend.hpp>
+#include <baresa/varifold/face_samples.hpp>
+#include <baresa/core/mesh.hpp>
+#include <memory>
+#include <string>
+
+namespace baresa {
+
+enum class OrientationKernel { Varifold, Current };  // (n·n')² or n·n'
+
+const char* to_string(OrientationKernel k);           // "varifold" / "current"
+// Parses "varifold" / "current"; throws UsageError otherwise.
+OrientationKernel orientation_kernel_from_string(const std::string& name);
+
+// Which OpenCL kernel family runs. Auto: the BARESA_VARIFOLD_VARIANT environment variable
+// ("cpu" or "gpu") if set, else by device type (GPU -> Gpu, anything else -> Cpu).
+//   Cpu: 16 faces i per work-item as float16 lanes (fp64: 8 as double8), SoA, local size 1,
+//        explicit fma, exp2
+//        (PERFORMANCE.md: PoCL vectorises only this form).
+//   Gpu: one face i per work-item, work-groups of 64, source blocks staged in local memory.
+enum class VarifoldVariant { Auto, Cpu, Gpu };
+const char* to_string(VarifoldVariant v);
+
+struct VarifoldOptions {
+  double sigma = 0.0;  // kernel width in metres (> 0)
+  OrientationKernel kernel = OrientationKernel::Varifold;
+  // Skip pairs of faces farther apart than truncation_radius·σ (spatially sorted blocks of
+  // 16 faces culled by bounding boxes; pairs a little farther may still be summed, and all
+  // are when the boxes keep more than 60 % of the block pairs: the dense loop is faster then).
+  bool truncate = false;
+  // r in units of σ; 0 = default_truncation_radius() (neglected kernel mass < 1e-7).
+  double truncation_radius = 0.0;
+  ComputeOptions compute;
+  VarifoldVariant variant = VarifoldVariant::Auto;
+};
+
+// r = sqrt(ln 1e7) = 4.01: a flat surface loses exp(-r²) = 1e-7 of its Gaussian mass beyond
+// rσ, and no skipped pair has a kernel value above 1e-7. Tests and varifold_bench measure the
+// error against the dense sum.
+double default_truncation_radius();
+
+// The three inner products of a distance evaluation.
+struct VarifoldBreakdown {
+  double ss = 0.0;  // <S,S>
+  double st = 0.0;  // <S,T>
+  double tt = 0.0;  // <T,T>
+  double distance() const { return ss - 2.0 * st + tt; }
+};
+
+class VarifoldKernel {
+ public:
+  // Throws InputError for a non-positive or non-finite σ or truncation radius.
+  explicit VarifoldKernel(VarifoldOptions options);
+  ~VarifoldKernel();
+  VarifoldKernel(const VarifoldKernel&) = delete;
+  VarifoldKernel& operator=(const VarifoldKernel&) = delete;
+
+  const VarifoldOptions& options() const { return options_; }
+  // The variant that runs (Cpu or Gpu; resolved from Auto).
+  VarifoldVariant variant() const;
+  // "reference (double, CPU)" or the OpenCL device name.
+  std::string device_name() const;
+
+  double inner(const Mesh& S, const Mesh& T) const;     // <S,T>
+  double distance(const Mesh& S, const Mesh& T) const;  // D_σ(S,T)
+  VarifoldBreakdown breakdown(const Mesh& S, const Mesh& T) const;
+
+  // A target with <T,T> computed once (per target, σ, kernel) and its device buffers kept.
+  // Use it only with the kernel that prepared it (other options throw InputError).
+  class Target;
+  std::shared_ptr<const Target> prepare_target(const Mesh& T) const;
+
+  // D_σ(S,T) and, if gradient != nullptr, dD/dV_S (nV x 3), by the hand-derived adjoint.
+  double distance(const Mesh& S, const Target& T, Vertices* gradient) const;
+  VarifoldBreakdown breakdown(const Mesh& S, const Target& T, Vertices* gradient = nullptr) const;
+
+  class Impl;
+
+ private:
+  VarifoldOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+class VarifoldKernel::Target {
+ public:
+  ~Target();
+  double self_inner() const { return tt_; }  // <T,T>
+  const FaceSamples& samples() const { return samples_; }
+  Eigen::Index num_faces() const { return samples_.size(); }
+
+  struct Device;  // OpenCL buffers and blocks (varifold_device.cpp)
+
+ private:
+  friend class VarifoldKernel;
+  friend class VarifoldKernel::Impl;
+  Target() = default;
+  VarifoldOptions options_;  // those of the kernel that prepared it
+  FaceSamples samples_;
+  double tt_ = 0.0;
+  std::shared_ptr<Device> device_;
+};
+
+}  // namespace baresa
