@@ -1,0 +1,55 @@
+#pragma once
+// Interpolation between two bodies in the latent space (the boundary value problem of
+// MATH.md §5): a latent path α_0 … α_{K−1} minimising
+//
+//   E(F(α_·)) + λ D_σ(F(α_0), A) / <A,A>_σ + λ D_σ(F(α_{K−1}), B) / <B,B>_σ
+//
+// over all codes, started from the straight line between the ends' codes. An end given by a
+// code alone is fixed (no data term); an end with a scan (in the model's frame, e.g.
+// RegistrationResult::scan) is free with the data term. The linear model (the paper's
+// Table 4) replaces E by the Euclidean length of the latent path: its minimiser is the straight
+// line between the codes, which `linear` returns without optimising (energy still reported).
+#include <baresa/model/latent_context.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <optional>
+#include <string>
+
+namespace baresa {
+
+struct InterpolationEnd {
+  Eigen::VectorXd code;      // retrieved or given
+  std::optional<Mesh> scan;  // set: the end is free with a data term to this mesh
+};
+
+struct InterpolationOptions {
+  int points = 10;  // K >= 2
+  bool linear = false;
+  double sigma = 0.025;  // metres, data terms
+  double lambda = 1e4;   // weight of each normalised data term
+  OrientationKernel kernel = OrientationKernel::Varifold;
+  int iterations = 100;
+  double tolerance = 1e-5;  // relative gradient norm
+  ComputeOptions varifold_compute;
+  ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
+  bool truncate = false;
+  bool progress = true;
+};
+
+struct InterpolationResult {
+  PathCodes codes;              // K codes
+  std::vector<Vertices> frames;  // decoded, template connectivity
+  double energy = 0.0;          // H2 path energy E of the result
+  H2Terms terms;
+  double straight_energy = 0.0;  // E of the straight line between the result's end codes
+  double start_data = 0.0, end_data = 0.0;  // normalised data terms (0 at fixed ends)
+  int iterations = 0;
+  std::string stop_reason;  // "linear" for the linear model
+  double seconds = 0.0;
+};
+
+// Throws InputError for codes of the wrong size or K < 2.
+InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a,
+                                const InterpolationEnd& b, const InterpolationOptions& options = {},
+                                const LatentContext* context = nullptr);
+
+}  // namespace baresa

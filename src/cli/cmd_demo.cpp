@@ -1,0 +1,273 @@
+// baresa demo: the BaRe-ESA problems end to end on built-in data only (the procedural
+// mannequin): training data, a small latent model, retrieval of a noisy holed scan of a
+// held-out identity in a held-out pose, interpolation between two scans, motion transfer,
+// and a summary with the errors measured against the ground truth.
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/model/direct_bases.hpp>
+#include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/interpolation.hpp>
+#include <baresa/model/registration.hpp>
+#include <baresa/model/transfer.hpp>
+#include <baresa/render/render.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/scan/scan.hpp>
+#include <baresa/synth/mannequin.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "cli/latent_cli.hpp"
+
+namespace baresa::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double mean_error(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().mean(); }
+
+// Motions the demo model is trained on, and the held-out ones it is tested on.
+const std::vector<std::string> kTrain = {"jumping_jacks", "knees", "running_on_spot", "shake_arms", "chicken_wings",
+                                         "one_leg_jump"};
+const std::vector<std::string> kHeldOut = {"punching", "hips"};
+
+synth::Motion sampled(const synth::BodyModel& body, const std::string& name, int frames) {
+  return synth::mannequin_motion(body, name, frames / synth::mannequin_motion_duration(name), frames);
+}
+
+int run_demo(Args& args) {
+  const auto t_all = Clock::now();
+  const CommonOptions common = common_options(args);
+  const std::string out = args.option("--out", "build/demo");
+  const long long resolution = args.integer("--resolution", 1500);
+  const std::string schedule = args.option("--schedule", "latent");
+  const auto files = args.positionals();
+  args.finish();
+  if (!files.empty()) throw UsageError("demo takes no positional arguments");
+  if (resolution < 800 || resolution > 20000) throw UsageError("--resolution must be in 800..20000");
+  const fs::path d(out);
+  std::error_code ec;
+  fs::create_directories(d, ec);
+  if (ec || !fs::is_directory(d)) throw InputError(out + ": cannot create output directory");
+  json timing;
+  auto say = [&](const std::string& s) {
+    if (!common.quiet && !common.json) std::printf("== %s\n", s.c_str()), std::fflush(stdout);
+  };
+
+  // 1. Training data and model.
+  say("mannequin (" + std::to_string(resolution) + " vertices) and training motions " +
+      "(6 motions x 16 frames, mean shape)");
+  auto t = Clock::now();
+  const synth::BodyModel body = synth::make_mannequin({static_cast<int>(resolution)});
+  std::vector<synth::Motion> train;
+  for (const auto& n : kTrain) train.push_back(sampled(body, n, 16));
+  DirectBasisOptions bo;
+  bo.pose_dims = 20;
+  bo.shape_dims = 12;
+  const LatentModel model = direct_latent_model(body, train, bo);
+  model.save((d / "model").string());
+  timing["model"] = since(t);
+  say("model: " + std::to_string(model.pose_dims()) + " pose + " + std::to_string(model.shape_dims()) +
+      " shape dims (Euclidean SVD of frame differences + the mannequin's shape modes) -> " + (d / "model").string());
+
+  // 2. Two held-out identities in held-out poses, scanned (1.5 cm re-meshing, 2 mm noise, 3 holes).
+  DeterministicRandom rng(2026);
+  struct Subject {
+    std::string name;
+    Eigen::VectorXd shape;
+    synth::Pose pose;
+    Mesh truth, scan;
+  };
+  std::vector<Subject> subjects;
+  const std::pair<std::string, int> poses[2] = {{"punching", 9}, {"hips", 12}};
+  for (int i = 0; i < 2; ++i) {
+    Subject s;
+    s.name = i == 0 ? "a" : "b";
+    s.shape = Eigen::VectorXd(body.num_shapes());
+    for (int k = 0; k < s.shape.size(); ++k) s.shape[k] = 0.8 * rng.normal();
+    s.pose = sampled(body, poses[i].first, 16).frames[poses[i].second];
+    s.truth = synth::pose_body(body, s.shape, s.pose).mesh;
+    ScanOptions so;
+    so.voxel = 0.015;
+    so.noise = 0.002;
+    so.holes = 3;
+    so.seed = 11 + i;
+    s.scan = simulate_scan(s.truth, so);
+    write_mesh((d / ("scan_" + s.name + ".ply")).string(), s.scan);
+    write_mesh((d / ("truth_" + s.name + ".obj")).string(), s.truth);
+    subjects.push_back(std::move(s));
+  }
+
+  // 3. Retrieval.
+  RegistrationOptions ro;
+  ro.schedule = load_latent_schedule(schedule);
+  ro.progress = !common.quiet;
+  ro.varifold_compute.device = common.device;
+  ro.h2_compute.device = common.device;
+  const LatentContext context = make_latent_context(model, ro.h2_compute);
+  json reg_json = json::array();
+  std::vector<RegistrationResult> regs;
+  for (auto& s : subjects) {
+    say("register scan " + s.name + " (" + std::to_string(s.scan.V.rows()) + " vertices; held-out identity, pose '" +
+        (s.name == "a" ? poses[0].first : poses[1].first) + "')");
+    t = Clock::now();
+    ro.label = "register " + s.name;
+    RegistrationResult r = register_scan(model, s.scan, ro, &context);
+    const fs::path rd = d / ("register_" + s.name);
+    fs::create_directories(rd);
+    json doc = write_registration(rd.string(), model, r, s.scan, (d / ("scan_" + s.name + ".ply")).string(),
+                                  (d / "model").string(), true);
+    const double err = mean_error(r.registered_in_scan_frame().V, s.truth.V);
+    const double best = mean_error(model.decode(model.encode(s.truth.V)), s.truth.V);
+    const FitMetrics gt_fit = fit_metrics(s.truth, s.scan);
+    reg_json.push_back({{"scan", s.name},
+                        {"scan_vertices", s.scan.V.rows()},
+                        {"mean_vertex_error_mm", 1e3 * err},
+                        {"template_vertex_error_mm", 1e3 * mean_error(model.template_mesh().V, s.truth.V)},
+                        {"model_projection_error_mm", 1e3 * best},
+                        {"chamfer_mm", 1e3 * doc["chamfer"].get<double>()},
+                        {"sqrt_varifold", doc["sqrt_varifold"]},
+                        {"truth_chamfer_mm", 1e3 * gt_fit.chamfer},
+                        {"truth_sqrt_varifold", gt_fit.sqrt_varifold},
+                        {"seconds", r.seconds}});
+    timing["register_" + s.name] = since(t);
+    regs.push_back(std::move(r));
+  }
+
+  // 4. Interpolation between the two scans (free ends with data terms).
+  say("interpolate scan a -> scan b (8 points)");
+  t = Clock::now();
+  InterpolationOptions io;
+  io.points = 8;
+  io.iterations = 60;
+  io.progress = !common.quiet;
+  io.varifold_compute.device = common.device;
+  const InterpolationResult ip = interpolate(model, {regs[0].code, regs[0].scan}, {regs[1].code, regs[1].scan}, io,
+                                             &context);
+  InterpolationOptions lin = io;
+  lin.linear = true;
+  const InterpolationResult lp = interpolate(model, {regs[0].code, {}}, {regs[1].code, {}}, lin, &context);
+  const fs::path idir = d / "interpolation";
+  fs::create_directories(idir);
+  std::vector<Mesh> ip_meshes;
+  for (int k = 0; k < io.points; ++k) {
+    ip_meshes.push_back(Mesh{ip.frames[k], model.faces()});
+    write_mesh((idir / strip_name(k, "frame", "obj")).string(), ip_meshes.back());
+  }
+  write_codes((idir / "codes.npy").string(), ip.codes);
+  timing["interpolate"] = since(t);
+  json ip_json = {{"points", io.points},
+                  {"energy", ip.energy},
+                  {"linear_energy", lp.energy},
+                  {"start_error_mm", 1e3 * mean_error(regs[0].scan_to_model.inverse().apply(ip.frames.front()),
+                                                      subjects[0].truth.V)},
+                  {"end_error_mm", 1e3 * mean_error(regs[1].scan_to_model.inverse().apply(ip.frames.back()),
+                                                    subjects[1].truth.V)},
+                  {"iterations", ip.iterations},
+                  {"seconds", ip.seconds}};
+
+  // 5. Motion transfer: the held-out motion 'punching' (mean shape, registered meshes encoded
+  // by least squares) onto identity a's retrieved shape code.
+  say("transfer the motion 'punching' (8 frames) onto scan a's body");
+  t = Clock::now();
+  const synth::Motion punch = sampled(body, "punching", 8);
+  PathCodes motion_codes;
+  for (const auto& p : punch.frames)
+    motion_codes.push_back(model.encode(synth::pose_body(body, Eigen::VectorXd::Zero(body.num_shapes()), p).mesh.V));
+  const PathCodes moved = transfer_motion(model, motion_codes, regs[0].code);
+  const fs::path tdir = d / "transfer";
+  fs::create_directories(tdir);
+  std::vector<Mesh> tr_meshes;
+  double tr_err = 0.0;
+  for (std::size_t k = 0; k < moved.size(); ++k) {
+    tr_meshes.push_back(model.decode_mesh(moved[k]));
+    write_mesh((tdir / strip_name(static_cast<int>(k), "frame", "obj")).string(), tr_meshes.back());
+    tr_err += mean_error(tr_meshes.back().V, synth::pose_body(body, subjects[0].shape, punch.frames[k]).mesh.V);
+  }
+  write_codes((tdir / "codes.npy").string(), moved);
+  timing["transfer"] = since(t);
+  json tr_json = {{"frames", moved.size()}, {"mean_vertex_error_mm", 1e3 * tr_err / moved.size()}};
+
+  // 6. Contact sheet: scan | registration coloured by its error to the truth | truth (a and b),
+  // then the interpolation and the transfer.
+  t = Clock::now();
+  std::vector<Mesh> sheet;
+  std::vector<VertexColors> colors;
+  for (int i = 0; i < 2; ++i) {
+    const Mesh reg = regs[i].registered_in_scan_frame();
+    const Eigen::VectorXd e = (reg.V - subjects[i].truth.V).rowwise().norm();
+    sheet.push_back(subjects[i].scan);
+    colors.push_back(VertexColors());
+    sheet.push_back(reg);
+    colors.push_back(colormap(e, 0.0, 0.02));
+    sheet.push_back(subjects[i].truth);
+    colors.push_back(VertexColors());
+  }
+  for (int i = 0; i < 2; ++i) sheet.push_back(sheet[3 * i + 1]), colors.push_back(VertexColors());
+  for (int k = 0; k < io.points; ++k) sheet.push_back(ip_meshes[k]), colors.push_back(VertexColors());
+  for (const auto& m : tr_meshes) sheet.push_back(m), colors.push_back(VertexColors());
+  RenderOptions rend;
+  rend.columns = 8;
+  rend.width = 1600;
+  rend.height = 3 * 400;
+  rend.colorbar = true;
+  rend.colorbar_range = {0.0, 0.02};
+  write_png((d / "contact_sheet.png").string(), render(sheet, rend, colors));
+  timing["pictures"] = since(t);
+  timing["total"] = since(t_all);
+
+  json summary = {{"model", {{"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
+                             {"shape_dims", model.shape_dims()}, {"training_motions", kTrain},
+                             {"held_out_motions", kHeldOut}, {"bases", "direct (Euclidean SVD, no H2 training)"}}},
+                  {"registration", reg_json},
+                  {"interpolation", ip_json},
+                  {"transfer", tr_json},
+                  {"device", context.device},
+                  {"seconds", timing},
+                  {"contact_sheet", (d / "contact_sheet.png").string()},
+                  {"contact_sheet_rows", "row 1: scan a | registration a (colour: error to truth, 0-2 cm) | truth a | "
+                                         "scan b | registration b | truth b | registrations a, b; row 2: "
+                                         "interpolation a -> b; row 3: motion transfer onto a"}};
+  write_file_atomically((d / "summary.json").string(), summary.dump(2) + "\n");
+  if (common.json) {
+    std::cout << summary.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("\nretrieval (noisy holed scans of held-out identities in held-out poses):\n");
+  std::printf("  %-4s %-9s %-14s %-14s %-14s %-12s %-10s\n", "scan", "vertices", "vertex err mm", "template mm",
+              "model best mm", "Chamfer mm", "sqrt(D)");
+  for (const auto& r : reg_json)
+    std::printf("  %-4s %-9lld %-14.2f %-14.2f %-14.2f %-12.2f %-10.4g\n", r["scan"].get<std::string>().c_str(),
+                r["scan_vertices"].get<long long>(), r["mean_vertex_error_mm"].get<double>(),
+                r["template_vertex_error_mm"].get<double>(), r["model_projection_error_mm"].get<double>(),
+                r["chamfer_mm"].get<double>(), r["sqrt_varifold"].get<double>());
+  std::printf("interpolation: E = %.4g (linear model's straight line: %.4g), end errors %.2f / %.2f mm\n",
+              ip.energy, lp.energy, ip_json["start_error_mm"].get<double>(), ip_json["end_error_mm"].get<double>());
+  std::printf("transfer: %zu frames, mean vertex error to the true re-shaped motion %.2f mm\n", moved.size(),
+              tr_json["mean_vertex_error_mm"].get<double>());
+  std::printf("total %.1f s; outputs in %s (contact_sheet.png, summary.json)\n", timing["total"].get<double>(),
+              out.c_str());
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer",
+     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--json]\n\n"
+     "Builds the mannequin (V vertices, default 1500) and a small latent model from 6 training\n"
+     "motions, simulates noisy holed scans (1.5 cm re-meshing, 2 mm noise, 3 holes) of two held-out\n"
+     "identities in poses of the held-out motions, retrieves their codes, interpolates between them,\n"
+     "transfers the held-out motion 'punching' onto the first body, and writes DIR (default\n"
+     "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
+     "contact_sheet.png and summary.json (vertex errors to the ground truth, Chamfer, varifold).\n",
+     run_demo});
+
+}  // namespace
+}  // namespace baresa::cli

@@ -1,0 +1,75 @@
+#include <baresa/core/error.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/model/interpolation.hpp>
+#include <baresa/varifold/varifold.hpp>
+#include <chrono>
+#include <cstdio>
+
+namespace baresa {
+
+InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a, const InterpolationEnd& b,
+                                const InterpolationOptions& options, const LatentContext* context) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.points < 2) throw InputError("interpolation needs at least 2 points");
+  for (const auto* e : {&a, &b}) {
+    if (e->code.size() != model.code_size())
+      throw InputError("interpolation: end code has " + std::to_string(e->code.size()) + " entries, model needs " +
+                       std::to_string(model.code_size()));
+    if (e->scan) validate(*e->scan, "interpolation end scan");
+  }
+  LatentContext own;
+  if (!context) {
+    own = make_latent_context(model, options.h2_compute);
+    context = &own;
+  }
+  auto param = model.parametrization();
+  InterpolationResult result;
+  result.codes = resample_path(PathCodes{a.code, b.code}, options.points);
+
+  if (!options.linear && (a.scan || b.scan || options.points > 2)) {
+    PathProblem problem;
+    problem.parametrization = param;
+    problem.energy = path_energy_function(context->metric);
+    problem.start_fixed = !a.scan;
+    problem.end_fixed = !b.scan;
+    VarifoldOptions vo;
+    vo.sigma = options.sigma;
+    vo.kernel = options.kernel;
+    vo.truncate = options.truncate;
+    vo.compute = options.varifold_compute;
+    auto kernel = std::make_shared<const VarifoldKernel>(vo);
+    if (a.scan) {
+      problem.start_term = normalised_varifold_term(kernel, kernel->prepare_target(*a.scan), model.faces());
+      problem.start_weight = options.lambda;
+    }
+    if (b.scan) {
+      problem.end_term = normalised_varifold_term(kernel, kernel->prepare_target(*b.scan), model.faces());
+      problem.end_weight = options.lambda;
+    }
+    PathSolverOptions so;
+    so.lbfgs.max_iterations = options.iterations;
+    so.lbfgs.relative_gradient_tolerance = options.tolerance;
+    so.progress = options.progress;
+    so.point_preconditioner = context->preconditioner;
+    char label[96];
+    std::snprintf(label, sizeof label, "interpolate (K %d, sigma %.4g, lambda %.3g)", options.points,
+                  options.sigma, options.lambda);
+    so.label = label;
+    const PathSolveReport r = solve_path(problem, result.codes, so);
+    result.start_data = r.value.start_data;
+    result.end_data = r.value.end_data;
+    result.iterations = r.lbfgs.iterations;
+    result.stop_reason = r.lbfgs.stop_reason;
+  } else {
+    result.stop_reason = "linear";
+  }
+  result.frames = decode_path(*param, result.codes);
+  result.energy = context->metric->path_energy(result.frames, nullptr, &result.terms);
+  const PathCodes straight = resample_path(PathCodes{result.codes.front(), result.codes.back()}, options.points);
+  result.straight_energy = context->metric->path_energy(decode_path(*param, straight));
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace baresa

@@ -1,0 +1,93 @@
+#include <baresa/cl/context.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/path_preconditioner.hpp>
+#include <baresa/model/latent_context.hpp>
+#include <baresa/varifold/varifold.hpp>
+
+namespace baresa {
+
+LatentContext make_latent_context(const LatentModel& model, ComputeOptions h2_compute, bool precondition) {
+  if (h2_compute.backend == Backend::OpenCL && h2_compute.precision == Precision::Float64 &&
+      !cl::Context::get(h2_compute.device).device().fp64) {
+    h2_compute.precision = Precision::Float32;
+    progress("latent: device has no fp64, path energy in fp32");
+  }
+  LatentContext c;
+  auto metric = std::make_shared<H2Metric>(model.faces(), model.num_vertices(), model.metric(), h2_compute);
+  c.device = metric->device_description();
+  c.metric = metric;
+  if (precondition)
+    c.preconditioner = h2_latent_preconditioner(*model.parametrization(), model.template_mesh(), model.metric());
+  return c;
+}
+
+PointTermFunction normalised_varifold_term(std::shared_ptr<const VarifoldKernel> kernel,
+                                           std::shared_ptr<const VarifoldKernel::Target> target,
+                                           const Faces& faces) {
+  const double tt = target->self_inner();
+  if (!(tt > 0)) throw InputError("latent data term: target has zero varifold mass (no area?)");
+  return [kernel, target, faces, tt](const Vertices& q, Vertices* gradient) {
+    const Mesh m{q, faces};
+    const double d = kernel->distance(m, *target, gradient);
+    if (gradient) *gradient /= tt;
+    return d / tt;
+  };
+}
+
+namespace {
+
+struct LatentSchedule {
+  const char* name;
+  const char* json;
+};
+
+// Chosen on data; the measurement is in the README ("Registration, interpolation, transfer")
+// and bench/register_bench.cpp reproduces it.
+const std::vector<LatentSchedule>& latent_schedules() {
+  static const std::vector<LatentSchedule> all = {
+      {"latent", R"({
+  "name": "latent",
+  "description": "latent code retrieval of human bodies in metres: current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 -> 0.025 m, lambda 1e3 -> 1e4 on D/<T,T>, N = 5",
+  "sigma_unit": "metres",
+  "stages": [
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.05,  "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5},
+    {"sigma": 0.025, "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5}
+  ]
+})"},
+      {"latent-coarse", R"({
+  "name": "latent-coarse",
+  "description": "latent code retrieval, coarse templates (~3 cm edges): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 -> 1e4 on D/<T,T>, N = 5",
+  "sigma_unit": "metres",
+  "stages": [
+    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.05, "lambda": 1e4, "kernel": "varifold", "iterations": 80, "steps": 5}
+  ]
+})"},
+  };
+  return all;
+}
+
+}  // namespace
+
+const std::vector<std::string>& latent_schedule_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& s : latent_schedules()) n.push_back(s.name);
+    return n;
+  }();
+  return names;
+}
+
+Schedule load_latent_schedule(const std::string& name_or_path) {
+  for (const auto& s : latent_schedules())
+    if (name_or_path == s.name) return parse_schedule(s.json, std::string("built-in schedule ") + s.name);
+  return load_schedule(name_or_path);
+}
+
+}  // namespace baresa
