@@ -100,7 +100,7 @@ int run_register(Args& args) {
 const CommandRegistration reg(
     {"register", "latent code retrieval of scans with a model (one, several, or a folder)",
      "usage: baresa register MODEL SCAN... --out DIR [--schedule NAME|FILE] [--points N]\n"
-     "                       [--align none|rigid|similarity] [--truncate] [--shard I/N] [--batch]\n"
+     "                       [--align none|rigid|similarity] [--no-truncate] [--shard I/N] [--batch]\n"
      "                       [--no-png] [--json]\n\n"
      "Finds the latent code of each SCAN (any connectivity, noise, holes): the scan is aligned to\n"
      "the template (rigid by default), then a latent path alpha_0 = 0 (the template), alpha_1..\n"
@@ -114,7 +114,7 @@ const CommandRegistration reg(
      "  --schedule S     latent (default), latent-coarse, any `match` schedule name, or a JSON file\n"
      "  --points N       path points (default 5)\n"
      "  --align A        pre-alignment of the scan to the template: none, rigid (default), similarity\n"
-     "  --truncate       truncated varifold sums\n"
+     "  --no-truncate    dense varifold sums everywhere (default: truncated where 4 sigma < diagonal / 4)\n"
      "  --shard I/N      batch: only scans i with i % N == I (default: SLURM_ARRAY_TASK_ID /\n"
      "                   SLURM_ARRAY_TASK_COUNT when set, else all)\n"
      "  --batch          batch layout even for a single scan\n"

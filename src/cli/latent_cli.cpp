@@ -29,7 +29,7 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
   if (points < 2 || points > 100) throw UsageError("--points must be in 2..100");
   ro.steps = static_cast<int>(points);
   ro.alignment = pre_alignment_from_string(args.option("--align", "rigid"));
-  ro.truncate = args.flag("--truncate");
+  ro.truncate = !args.flag("--no-truncate");
   ro.progress = !common.quiet;
   ro.varifold_compute.device = common.device;
   ro.h2_compute.device = common.device;

@@ -86,7 +86,8 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
     VarifoldOptions vo;
     vo.sigma = options.schedule.sigma_metres(stage, diag);
     vo.kernel = stage.kernel;
-    vo.truncate = options.truncate;
+    // Truncated sums pay off once the cutoff radius (4 σ) is small against the body.
+    vo.truncate = options.truncate && 4.0 * vo.sigma < 0.25 * diag;
     vo.compute = options.varifold_compute;
     auto kernel = std::make_shared<const VarifoldKernel>(vo);
     auto T = kernel->prepare_target(result.scan);

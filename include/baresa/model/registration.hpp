@@ -36,11 +36,13 @@ struct RegistrationOptions {
   RigidAlignmentOptions alignment_options;
   // After the schedule, re-align the scan to the registered body and repeat the last stage.
   bool refine_alignment = true;
-  double refine_sigma = 0.05;  // metres
-  int refine_iterations = 30;
+  double refine_sigma = 0.025;  // metres
+  int refine_iterations = 40;
   ComputeOptions varifold_compute;
   ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
-  bool truncate = false;  // truncated varifold sums
+  // Truncated varifold sums in the stages whose cutoff 4σ is below a quarter of the scan's
+  // bounding-box diagonal (there they skip most pairs; at large σ they would not).
+  bool truncate = true;
   bool progress = true;
   std::string label = "register";
 };

@@ -1,0 +1,81 @@
+// Interpolation (model/interpolation.hpp) and motion transfer (model/transfer.hpp) on the
+// fixture model.
+#include <doctest/doctest.h>
+
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/path_resample.hpp>
+#include <baresa/model/interpolation.hpp>
+#include <baresa/model/transfer.hpp>
+
+#include "model/latent_fixtures.hpp"
+
+using namespace baresa;
+
+namespace {
+Eigen::VectorXd code(const LatentModel& m, unsigned seed, double scale) {
+  Eigen::VectorXd a(m.code_size());
+  std::srand(seed);
+  for (int i = 0; i < a.size(); ++i) a[i] = scale * (std::rand() / double(RAND_MAX) - 0.5);
+  return a;
+}
+}  // namespace
+
+TEST_CASE("interpolate: fixed ends are kept and the H2 path is below the linear model's path") {
+  set_progress_enabled(false);
+  const LatentModel& model = test::fixture_model();
+  const Eigen::VectorXd a = code(model, 3, 1.5), b = code(model, 4, 1.5);
+  InterpolationOptions o;
+  o.points = 5;
+  o.iterations = 40;
+  o.progress = false;
+  const InterpolationResult h2 = interpolate(model, {a, {}}, {b, {}}, o);
+  o.linear = true;
+  const InterpolationResult lin = interpolate(model, {a, {}}, {b, {}}, o);
+  REQUIRE(h2.codes.size() == 5);
+  CHECK((h2.codes.front() - a).norm() == 0.0);
+  CHECK((h2.codes.back() - b).norm() == 0.0);
+  CHECK((h2.frames.front() - model.decode(a)).norm() <= 1e-12);
+  CHECK((h2.frames.back() - model.decode(b)).norm() <= 1e-12);
+  // The linear model is the straight line: its midpoint is the mean of the end codes.
+  CHECK((lin.codes[2] - 0.5 * (a + b)).norm() <= 1e-12 * a.norm());
+  CHECK(lin.stop_reason == "linear");
+  MESSAGE("E H2 " << h2.energy << ", linear " << lin.energy << " (" << h2.iterations << " it)");
+  CHECK(lin.energy == doctest::Approx(h2.straight_energy).epsilon(1e-9));
+  CHECK(h2.energy < 0.999 * lin.energy);
+}
+
+TEST_CASE("interpolate: a scan end is free and moves towards the scan") {
+  set_progress_enabled(false);
+  const LatentModel& model = test::fixture_model();
+  const Eigen::VectorXd a = code(model, 5, 1.0), b = code(model, 6, 1.0);
+  const Mesh target = model.decode_mesh(b);
+  // Start the free end off the target: the BVP must pull it back.
+  const Eigen::VectorXd b_off = b + 0.3 * code(model, 9, 1.0);
+  InterpolationOptions o;
+  o.points = 4;
+  o.iterations = 40;
+  o.sigma = 0.05;
+  o.progress = false;
+  const InterpolationResult r = interpolate(model, {a, {}}, {b_off, target}, o);
+  const double before = (model.decode(b_off) - target.V).rowwise().norm().mean();
+  const double after = (r.frames.back() - target.V).rowwise().norm().mean();
+  MESSAGE("end error " << before * 1e3 << " mm -> " << after * 1e3 << " mm");
+  CHECK((r.codes.front() - a).norm() == 0.0);
+  CHECK(after < 0.5 * before);
+}
+
+TEST_CASE("transfer keeps the target's shape code exactly and each frame's pose code") {
+  const LatentModel& model = test::fixture_model();
+  const Eigen::VectorXd target = code(model, 11, 2.0);
+  PathCodes motion;
+  for (unsigned k = 0; k < 4; ++k) motion.push_back(code(model, 20 + k, 2.0));
+  const PathCodes out = transfer_motion(model, motion, target);
+  REQUIRE(out.size() == motion.size());
+  const int n = model.pose_dims(), m = model.shape_dims();
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    CHECK((out[k].head(n) - motion[k].head(n)).norm() == 0.0);
+    CHECK((out[k].tail(m) - target.tail(m)).norm() == 0.0);
+  }
+  CHECK_THROWS_AS(transfer_motion(model, motion, Eigen::VectorXd::Zero(3)), InputError);
+}
