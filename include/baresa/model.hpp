@@ -1,3 +1,6 @@
 #pragma once
 // Umbrella header of the model component: every public header of src/model/.
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/tangent_pca.hpp>
+#include <baresa/model/training.hpp>
+#include <baresa/model/training_data.hpp>

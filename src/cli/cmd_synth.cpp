@@ -58,15 +58,6 @@ std::vector<double> flat(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dyn
   return std::vector<double>(m.data(), m.data() + m.size());
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 struct Common {
   CommonOptions common;
   std::string body;
@@ -112,11 +103,9 @@ json body_json(const Common& c, const BodySource& b) {
           {"joint_parents", b.model.skeleton.parents}};
 }
 
+// all | train | test | a,b,... (BodySource::motion_selection: the body's own split).
 std::vector<std::string> motion_list(const std::string& arg, const BodySource& b) {
-  if (arg.empty() || arg == "all") return b.motion_names();
-  auto list = split(arg);
-  if (list.empty()) throw UsageError("--motions: empty list");
-  return list;
+  return b.motion_selection(arg);
 }
 
 json coeffs_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
@@ -372,9 +361,10 @@ int run_synth(Args& args) {
 
 const CommandRegistration reg(
     {"synth", "synthetic bodies with ground truth: motion sequences, identities, scans",
-     "usage: baresa synth sequences  [BODY] --identities K [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
+     "usage: baresa synth sequences  [BODY] --identities K [--motions train|test|all|a,b,...] [--fps F] [--frames N] --out DIR\n"
      "       baresa synth identities [BODY] --count K [--pose NAME[:FRAME]|rest] --out DIR\n"
-     "       baresa synth scans      [BODY] --count K [--noise MM] [--holes H] [--partial] [--topology NAME] --out DIR\n"
+     "       baresa synth scans      [BODY] --count K [--motions train|test|all|a,b,...] [--noise MM] [--holes H] [--partial]\n"
+     "                               [--topology NAME] --out DIR\n"
      "       baresa synth export     [BODY] [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "BODY:  --body mannequin|DIR [--resolution R] [--lowres]\n"
      "common: [--seed S] [--format ply|obj] [--json] [--quiet]\n\n"
@@ -399,6 +389,9 @@ const CommandRegistration reg(
      "export: writes the body model and its motions in the MakeHuman format (template.obj,\n"
      "  shape_basis.npy, joints_rest.npy, joint_shape_basis.npy, weights.npy, skeleton.json,\n"
      "  shape_names.json, motions/; float64 arrays) so --body DIR and other tools can read it.\n\n"
+     "--motions: all (default), a comma-separated list, or the body's split: train | test\n"
+     "  (MakeHuman: motions/index.json \"splits\"; mannequin: train = jumping_jacks punching knees\n"
+     "  running_on_spot hips, test = shake_arms chicken_wings one_leg_jump).\n\n"
      "manifest.json lists every file written, the shape coefficients and the motions.\n"
      "Output is written atomically; --json prints a summary on stdout, progress goes to stderr.\n",
      run_synth});

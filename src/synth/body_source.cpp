@@ -11,6 +11,25 @@ std::vector<std::string> BodySource::motion_names() const {
   return mannequin ? mannequin_motion_names() : makehuman_motion_names(spec);
 }
 
+std::vector<std::string> BodySource::motion_selection(const std::string& spec_text) const {
+  if (spec_text.empty() || spec_text == "all") return motion_names();
+  if (spec_text == "train" || spec_text == "test")
+    return mannequin ? mannequin_motion_split(spec_text) : makehuman_motion_split(spec, spec_text);
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= spec_text.size()) {
+    const std::size_t comma = std::min(spec_text.find(',', start), spec_text.size());
+    const std::string name = spec_text.substr(start, comma - start);
+    if (!name.empty()) out.push_back(name);
+    start = comma + 1;
+  }
+  if (out.empty()) throw InputError("--motions: empty list");
+  const auto names = motion_names();
+  for (const auto& n : out)
+    if (std::find(names.begin(), names.end(), n) == names.end()) motion(n, 60.0, 1);  // throws, listing the known names
+  return out;
+}
+
 Motion BodySource::motion(const std::string& name, double fps, int frames) const {
   const auto names = motion_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) {

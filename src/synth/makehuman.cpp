@@ -3,6 +3,8 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/synth/makehuman.hpp>
+#include <baresa/synth/mannequin.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -130,6 +132,23 @@ std::vector<std::string> makehuman_motion_names(const std::string& dir) {
   return names;  // nlohmann::json objects iterate in sorted key order
 }
 
+std::vector<std::string> makehuman_motion_split(const std::string& dir, const std::string& split) {
+  const std::string idx_path = dir + "/motions/index.json";
+  const nlohmann::json idx = read_json(idx_path);
+  std::vector<std::string> names;
+  if (idx.contains("splits") && idx["splits"].is_object()) {
+    if (!idx["splits"].contains(split) || !idx["splits"][split].is_array())
+      throw InputError(idx_path + ": no motion split named '" + split + "'");
+    for (const auto& n : idx["splits"][split]) names.push_back(n.get<std::string>());
+  } else if (idx.contains("motions")) {
+    for (const auto& [name, e] : idx["motions"].items())
+      if (e.is_object() && e.value("split", std::string()) == split) names.push_back(name);
+    if (names.empty()) throw InputError(idx_path + ": no motion split named '" + split + "'");
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints) {
   const std::string idx_path = dir + "/motions/index.json";
   const nlohmann::json idx = read_json(idx_path);
@@ -211,6 +230,11 @@ std::vector<std::string> save_makehuman_format(const BodyModel& model, const std
     write_npy(path("motions/" + mo.name + "_root.npy"), root);
     entries[mo.name] = {{"file", "motions/" + mo.name + ".npy"}, {"root_file", "motions/" + mo.name + "_root.npy"},
                         {"frames", mo.num_frames()}, {"fps", mo.fps}, {"duration_s", mo.duration()}};
+    if (model.name == "mannequin")  // the mannequin's fixed split (mannequin.hpp)
+      for (const char* split : {"train", "test"}) {
+        const auto names = mannequin_motion_split(split);
+        if (std::find(names.begin(), names.end(), mo.name) != names.end()) entries[mo.name]["split"] = split;
+      }
   }
   index["motions"] = entries;
   if (!motions.empty()) index["fps"] = motions.front().fps;

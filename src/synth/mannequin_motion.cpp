@@ -252,6 +252,12 @@ const std::vector<std::string>& mannequin_motion_names() {
   return n;
 }
 
+std::vector<std::string> mannequin_motion_split(const std::string& split) {
+  if (split == "train") return {"jumping_jacks", "punching", "knees", "running_on_spot", "hips"};
+  if (split == "test") return {"shake_arms", "chicken_wings", "one_leg_jump"};
+  throw InputError("mannequin: no motion split named '" + split + "' (train, test)");
+}
+
 double mannequin_motion_duration(const std::string& name) {
   auto it = motion_table().find(name);
   if (it == motion_table().end()) throw InputError("mannequin: no motion named '" + name + "'");

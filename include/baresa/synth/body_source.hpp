@@ -20,6 +20,9 @@ struct BodySource {
   bool mannequin = true;
 
   std::vector<std::string> motion_names() const;
+  // "train" | "test" (the body's split: mannequin_motion_split or motions/index.json),
+  // "all" (or empty: motion_names()), or a comma-separated list of names (each checked).
+  std::vector<std::string> motion_selection(const std::string& spec) const;
   // The named motion at `fps` for `frames` frames (0: its whole length). Unknown names throw
   // InputError listing the known ones.
   Motion motion(const std::string& name, double fps = 60.0, int frames = 0) const;

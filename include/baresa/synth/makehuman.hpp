@@ -25,6 +25,9 @@ SurfaceBinding load_makehuman_binding(const std::string& dir, const std::string&
 
 // Names in motions/index.json, sorted by name.
 std::vector<std::string> makehuman_motion_names(const std::string& dir);
+// Motions of split "train" or "test": motions/index.json's "splits" entry (or, without it, the
+// motions whose "split" field names it), sorted by name. InputError when the split is unknown.
+std::vector<std::string> makehuman_motion_split(const std::string& dir, const std::string& split);
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints);
 
 // Writes a model (without output binding) and motions in the same format, so any model

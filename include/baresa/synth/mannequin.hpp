@@ -35,6 +35,10 @@ double mannequin_implicit(const Eigen::Vector3d& x, const Eigen::VectorXd& c = {
 
 // jumping_jacks, punching, knees, running_on_spot, shake_arms, chicken_wings, one_leg_jump, hips.
 const std::vector<std::string>& mannequin_motion_names();
+// The mannequin's fixed train/test split, the same as the MakeHuman data's for the shared
+// names: train = jumping_jacks, punching, knees, running_on_spot, hips; test = shake_arms,
+// chicken_wings, one_leg_jump. split is "train" or "test" (InputError otherwise).
+std::vector<std::string> mannequin_motion_split(const std::string& split);
 // Default length of a motion in seconds (same as the MakeHuman model's procedural motions).
 double mannequin_motion_duration(const std::string& name);
 

@@ -1,0 +1,102 @@
+#pragma once
+// Training of a latent model's bases (MATH.md §5 "Bases", paper §3.1) by tangent PCA at the
+// template q̄ (tangent_pca.hpp):
+//
+//   pose basis   frame-to-frame differences v = q_{t+1} - q_t of registered motion sequences,
+//                at most max_samples of them drawn uniformly without replacement
+//                (DeterministicRandom(seed)) from all pairs of consecutive frames;
+//   shape basis  for every identity q_j in the common pose (the template's), the H2 geodesic
+//                q̄ -> q_j (geodesic(), vertex space, options.geodesic) and its initial velocity
+//                (N-1)(q_1 - q_0); with shape_orthogonal_to_pose (default) each velocity is
+//                first made G_q̄-orthogonal to the pose basis, so the whole basis [pose | shape]
+//                is G_q̄-orthonormal: the latent metric at the template is the identity and
+//                no shape direction duplicates a pose direction (which would make the
+//                least-squares encode ill-posed). Off, it is the paper's two separate PCAs.
+//
+// n = min(pose_dims, numerical rank), m = min(shape_dims, numerical rank); a truncation is
+// said on stderr and recorded in LatentModel::notes. The Gram matrices use the fp64 reference
+// metric (pca_compute); the geodesics run on geodesic_compute (OpenCL fp32 by default).
+// Deterministic for a seed. Progress lines "train: ..." on stderr.
+#include <baresa/core/backend.hpp>
+#include <baresa/h2/h2_metric.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <baresa/model/training_data.hpp>
+#include <baresa/synth/body_source.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace baresa {
+
+// Default cap on pose samples for V vertices: as many as fit 1.5 GiB of sample vectors, at
+// most 3000 (the K x K eigen-decomposition grows as K³: about 1.5 min at K = 3000 on 2 cores).
+int default_max_samples(Eigen::Index num_vertices);
+
+struct TrainingOptions {
+  int pose_dims = 130;
+  int shape_dims = 40;
+  int max_samples = 0;  // pose samples K (0: default_max_samples)
+  std::uint64_t seed = 0;
+  H2Parameters metric;  // stored in the model
+  ComputeOptions pca_compute{Backend::Reference, Precision::Float64, ""};
+  ComputeOptions geodesic_compute;  // OpenCL fp32 by default
+  GeodesicOptions geodesic = [] {
+    GeodesicOptions g;
+    g.steps = {3};
+    g.lbfgs.max_iterations = 40;
+    g.lbfgs.relative_gradient_tolerance = 1e-4;
+    g.progress = false;
+    return g;
+  }();
+  bool shape_orthogonal_to_pose = true;
+  double rank_tolerance = 1e-9;
+  bool progress = true;
+  // Merged into the model's provenance (e.g. {"command": "...", "data": {...}}).
+  std::string provenance_json = "{}";
+};
+
+struct TrainingReport {
+  long long pose_pairs = 0;   // consecutive frame pairs available
+  int pose_samples = 0;       // pairs used
+  int pose_rank = 0, shape_rank = 0;
+  int identities = 0;
+  double pose_seconds = 0, shape_seconds = 0, geodesic_seconds = 0, total_seconds = 0;
+  double shape_variance_in_pose_span = 0;  // fraction of the velocities' second moment projected out
+  std::vector<double> geodesic_energies;   // per identity
+  std::vector<double> straight_energies;   // per identity (straight path, same N)
+};
+
+// Sequences and identities in the template's connectivity. identities may be empty only when
+// shape_dims == 0 (and sequences only when pose_dims == 0).
+LatentModel train_latent_model(const Mesh& template_mesh, const SequenceSet& sequences,
+                               const std::vector<Vertices>& identities, const TrainingOptions& options,
+                               TrainingReport* report = nullptr);
+
+LatentModel train_latent_model(const Mesh& template_mesh, const std::vector<std::vector<Vertices>>& sequences,
+                               const std::vector<Vertices>& identities, const TrainingOptions& options,
+                               TrainingReport* report = nullptr);
+
+// Training data drawn in memory from a body model with the synth code (the recipe of the
+// bench, the demo and the evaluation): `identities` shapes from DeterministicRandom(seed)
+// perform the motions of `motions` (train | test | all | a,b,...) at `fps`; the shape basis
+// uses `shape_identities` other shapes (0: max(identities, shape_dims)) drawn from
+// DeterministicRandom(shape_seed), in the rest pose. The template is the body's rest mesh at
+// shape 0 (on its output connectivity).
+struct BodyTrainingData {
+  int identities = 24;
+  std::uint64_t seed = 1;
+  std::string motions = "train";
+  double fps = 60.0;
+  int frames = 0;  // per motion (0: whole motions)
+  int shape_identities = 0;
+  std::uint64_t shape_seed = 2;
+};
+
+LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
+                               const TrainingOptions& options, TrainingReport* report = nullptr);
+
+// The template of a body: its rest mesh at shape 0 on the output connectivity.
+Mesh body_template(const synth::BodySource& body);
+
+}  // namespace baresa

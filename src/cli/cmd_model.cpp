@@ -1,0 +1,131 @@
+// baresa model info | import: inspect model folders, wrap bases made elsewhere.
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+using nlohmann::json;
+
+double sum(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s;
+}
+
+int run_info(Args& args, const CommonOptions& common) {
+  const auto pos = args.positionals();
+  args.finish();
+  if (pos.size() != 1) throw UsageError("model info: expected one MODEL folder (see --help)");
+  const LatentModel m = LatentModel::load(pos[0]);
+  const H2Parameters& p = m.metric();
+  json prov = json::parse(m.provenance_json, nullptr, false);
+  if (prov.is_discarded()) prov = m.provenance_json;
+  if (common.json) {
+    std::cout << json{{"model", pos[0]},
+                      {"vertices", m.num_vertices()},
+                      {"faces", m.faces().rows()},
+                      {"pose_dims", m.pose_dims()},
+                      {"shape_dims", m.shape_dims()},
+                      {"code_size", m.code_size()},
+                      {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
+                      {"pose_explained_variance", m.pose_explained_variance},
+                      {"shape_explained_variance", m.shape_explained_variance},
+                      {"pose_explained", sum(m.pose_explained_variance)},
+                      {"shape_explained", sum(m.shape_explained_variance)},
+                      {"notes", m.notes},
+                      {"provenance", prov}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf("%s\n", pos[0].c_str());
+  std::printf("  template            %lld vertices, %lld faces\n", static_cast<long long>(m.num_vertices()),
+              static_cast<long long>(m.faces().rows()));
+  std::printf("  code                %d pose + %d shape = %d\n", m.pose_dims(), m.shape_dims(), m.code_size());
+  std::printf("  metric              a0=%g a1=%g b1=%g c1=%g d1=%g a2=%g\n", p.a0, p.a1, p.b1, p.c1, p.d1, p.a2);
+  if (!m.pose_explained_variance.empty())
+    std::printf("  pose explained      %.6f (first %.4f)\n", sum(m.pose_explained_variance), m.pose_explained_variance[0]);
+  if (!m.shape_explained_variance.empty())
+    std::printf("  shape explained     %.6f (first %.4f)\n", sum(m.shape_explained_variance), m.shape_explained_variance[0]);
+  for (const auto& n : m.notes) std::printf("  note                %s\n", n.c_str());
+  if (prov.is_object()) {
+    if (prov.contains("command")) std::printf("  command             %s\n", prov["command"].dump().c_str());
+    if (prov.contains("date")) std::printf("  date                %s\n", prov["date"].dump().c_str());
+  }
+  return 0;
+}
+
+int run_import(Args& args, const CommonOptions& common) {
+  const std::string tmpl_path = args.required("--template");
+  const auto pose = args.option("--pose");
+  const auto shape = args.option("--shape");
+  const std::string out = args.required("--out");
+  const auto params = args.option("--params");
+  args.finish();
+  if (!pose && !shape) throw UsageError("model import: give --pose P.npy and/or --shape S.npy");
+  const Mesh tmpl = read_mesh(tmpl_path);
+  const Eigen::Index nV = tmpl.V.rows();
+  Eigen::MatrixXd P(3 * nV, 0), S(3 * nV, 0);
+  if (pose) P = basis_from_npy(read_npy(*pose), nV, *pose);
+  if (shape) S = basis_from_npy(read_npy(*shape), nV, *shape);
+  LatentModel m(tmpl, P, S, params ? parse_h2_parameters(*params) : H2Parameters{});
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  m.provenance_json = json{{"command", "baresa model import"},
+                           {"date", date},
+                           {"data", {{"template", tmpl_path},
+                                     {"pose_basis", pose ? json(*pose) : json(nullptr)},
+                                     {"shape_basis", shape ? json(*shape) : json(nullptr)}}}}
+                          .dump();
+  m.notes.push_back("imported: bases made elsewhere, not checked for G-orthonormality");
+  m.save(out);
+  if (common.json)
+    std::cout << json{{"out", out}, {"pose_dims", m.pose_dims()}, {"shape_dims", m.shape_dims()}, {"vertices", nV}}.dump(2)
+              << "\n";
+  else
+    std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices\n", out.c_str(), m.pose_dims(),
+                m.shape_dims(), static_cast<long long>(nV));
+  return 0;
+}
+
+int run_model(Args& args) {
+  std::string verb;
+  for (const char* v : {"info", "import"})
+    if (args.flag(v)) {
+      if (!verb.empty()) throw UsageError("model: give one of info, import");
+      verb = v;
+    }
+  if (verb.empty()) throw UsageError("model: expected info or import (see --help)");
+  const CommonOptions common = common_options(args);
+  return verb == "info" ? run_info(args, common) : run_import(args, common);
+}
+
+const CommandRegistration reg(
+    {"model", "inspect a latent model folder, or make one from bases computed elsewhere",
+     "usage: baresa model info MODEL [--json]\n"
+     "       baresa model import --template T --pose P.npy [--shape S.npy] [--params a0,..,a2] --out MODEL\n\n"
+     "A model folder holds template.obj (q̄), pose_basis.npy (n, V, 3), shape_basis.npy (m, V, 3)\n"
+     "(float64) and model.json (format, dimensions, metric, explained variance, notes,\n"
+     "provenance). Loading checks every array against the template; a mismatched or truncated\n"
+     "file is an error naming it (exit 2).\n"
+     "info: dimensions, metric, explained variance, notes and provenance (--json: one object with\n"
+     "  keys model, vertices, faces, pose_dims, shape_dims, code_size, metric,\n"
+     "  pose_explained_variance, shape_explained_variance, pose_explained, shape_explained, notes,\n"
+     "  provenance).\n"
+     "import: wraps bases (k, V, 3) in the template's vertex order (float32 or float64 NPY) as a\n"
+     "  model folder; either basis may be omitted, not both.\n",
+     run_model});
+
+}  // namespace
+}  // namespace baresa::cli

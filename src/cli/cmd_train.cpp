@@ -1,0 +1,188 @@
+// baresa train: pose and shape bases of a latent model by tangent PCA (training.hpp).
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/model/training.hpp>
+#include <baresa/synth/body_source.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+using nlohmann::json;
+
+int non_negative(long long v, const char* what) {
+  if (v < 0) throw UsageError(std::string(what) + " must be >= 0");
+  return static_cast<int>(v);
+}
+
+int run_train(Args& args, const std::string& command_line) {
+  const CommonOptions common = common_options(args);
+  const auto sequences_first = args.option("--sequences");
+  const auto hdf5 = args.option("--hdf5");
+  const auto body = args.option("--body");
+  const auto identities = args.option("--identities");
+  const auto template_path = args.option("--template");
+  const std::string out = args.required("--out");
+  const std::string motions = args.option("--motions", "train");
+  const int resolution = static_cast<int>(args.integer("--resolution", 2500));
+  const bool lowres = args.flag("--lowres");
+  const auto params = args.option("--params");
+  TrainingOptions o;
+  o.pose_dims = non_negative(args.integer("--pose-dims", 130), "--pose-dims");
+  o.shape_dims = non_negative(args.integer("--shape-dims", 40), "--shape-dims");
+  o.max_samples = non_negative(args.integer("--samples", 0), "--samples");
+  o.seed = static_cast<std::uint64_t>(non_negative(args.integer("--seed", 0), "--seed"));
+  const auto shape_seed = args.option("--shape-seed");
+  const int shape_identities = non_negative(args.integer("--shape-identities", 0), "--shape-identities");
+  const double fps = args.number("--fps", 60.0);
+  const int frames = non_negative(args.integer("--frames", 0), "--frames");
+  const int geo_iterations = non_negative(args.integer("--geodesic-iterations", o.geodesic.lbfgs.max_iterations),
+                                          "--geodesic-iterations");
+  const int geo_points = non_negative(args.integer("--geodesic-points", 3), "--geodesic-points");
+  const std::string orth = args.option("--shape-orthogonal", "yes");
+  std::vector<std::string> seq_dirs;
+  if (sequences_first) seq_dirs.push_back(*sequences_first);
+  for (const auto& p : args.positionals()) seq_dirs.push_back(p);  // --sequences A B C
+  args.finish();
+
+  if (!seq_dirs.empty() && !sequences_first) throw UsageError("unexpected argument '" + seq_dirs[0] + "' (see --help)");
+  const int sources = (sequences_first ? 1 : 0) + (hdf5 ? 1 : 0) + (body ? 1 : 0);
+  if (sources != 1) throw UsageError("give exactly one of --sequences DIR..., --hdf5 FILE, --body mannequin|DIR");
+  if (orth != "yes" && orth != "no") throw UsageError("--shape-orthogonal must be yes or no");
+  if (!(fps > 0)) throw UsageError("--fps must be positive");
+  if (geo_points < 2) throw UsageError("--geodesic-points must be >= 2");
+  o.shape_orthogonal_to_pose = orth == "yes";
+  o.geodesic.lbfgs.max_iterations = geo_iterations;
+  o.geodesic.steps = {geo_points};
+  o.progress = !common.quiet;
+  if (params) o.metric = parse_h2_parameters(*params);
+  o.geodesic_compute.device = common.device;
+  o.provenance_json = json{{"command", command_line}}.dump();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainingReport rep;
+  LatentModel model;
+  json data;
+  if (body) {
+    if (!identities) throw UsageError("--body needs --identities K (a count)");
+    BodyTrainingData d;
+    d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
+    if (d.identities < 1) throw UsageError("--identities must be >= 1");
+    d.seed = o.seed;
+    d.shape_seed = shape_seed ? static_cast<std::uint64_t>(parse_integer(*shape_seed, "--shape-seed")) : o.seed + 1;
+    d.motions = motions;
+    d.fps = fps;
+    d.frames = frames;
+    d.shape_identities = shape_identities;
+    if (template_path) throw UsageError("--template applies to --sequences and --hdf5 input only");
+    progress("train: opening body " + *body);
+    const synth::BodySource src = synth::open_body(*body, lowres, resolution);
+    model = train_latent_model(src, d, o, &rep);
+    data = {{"body", *body}, {"identities", d.identities}, {"motions", motions}, {"shape_seed", d.shape_seed}};
+  } else {
+    if (shape_seed || shape_identities || lowres || frames) 
+      throw UsageError("--shape-seed, --shape-identities, --frames and --lowres apply to --body only");
+    if (o.shape_dims > 0 && !identities) throw UsageError("a shape basis needs --identities DIR (or --shape-dims 0)");
+    Mesh tmpl;
+    if (template_path) tmpl = read_mesh(*template_path);
+    else if (!seq_dirs.empty()) tmpl = read_sequence_folder_template(seq_dirs[0]);
+    else throw UsageError("--hdf5 needs --template MESH (the registrations' template)");
+    std::unique_ptr<SequenceSet> seqs;
+    if (o.pose_dims > 0 || !seq_dirs.empty() || hdf5)
+      seqs = hdf5 ? open_dfaust_hdf5(*hdf5, tmpl) : open_sequence_folders(seq_dirs, tmpl);
+    std::vector<Vertices> ids;
+    if (identities && o.shape_dims > 0) ids = read_identity_folder(*identities, tmpl);
+    model = train_latent_model(tmpl, *seqs, ids, o, &rep);
+    data = {{"sequences", hdf5 ? json(*hdf5) : json(seq_dirs)}, {"identities", identities ? json(*identities) : json(nullptr)}};
+  }
+  model.save(out);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double peak_mib = ru.ru_maxrss / 1024.0;
+  auto sum = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s;
+  };
+  if (common.json) {
+    std::cout << json{{"out", out},
+                      {"pose_dims", model.pose_dims()},
+                      {"shape_dims", model.shape_dims()},
+                      {"vertices", model.num_vertices()},
+                      {"pose_samples", rep.pose_samples},
+                      {"pose_pairs_available", rep.pose_pairs},
+                      {"pose_rank", rep.pose_rank},
+                      {"shape_identities", rep.identities},
+                      {"shape_rank", rep.shape_rank},
+                      {"pose_explained", sum(model.pose_explained_variance)},
+                      {"shape_explained", sum(model.shape_explained_variance)},
+                      {"shape_variance_in_pose_span", rep.shape_variance_in_pose_span},
+                      {"notes", model.notes},
+                      {"seconds", seconds},
+                      {"pose_seconds", rep.pose_seconds},
+                      {"shape_seconds", rep.shape_seconds},
+                      {"peak_rss_mib", peak_mib},
+                      {"data", data}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices (%.1f s, peak %.0f MiB)\n", out.c_str(),
+                model.pose_dims(), model.shape_dims(), static_cast<long long>(model.num_vertices()), seconds, peak_mib);
+    for (const auto& n : model.notes) std::printf("note: %s\n", n.c_str());
+  }
+  return 0;
+}
+
+// This process's command line for provenance (Linux /proc; "baresa train" elsewhere).
+std::string command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (all.empty()) return "baresa train";
+  std::string out;
+  for (char c : all) out += c == '\0' ? ' ' : c;
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+int run(Args& args) { return run_train(args, command_line()); }
+
+const CommandRegistration reg(
+    {"train", "train a latent model's pose and shape bases (tangent PCA under the H2 metric)",
+     "usage: baresa train --sequences DIR... --identities DIR --out MODEL [options]\n"
+     "       baresa train --hdf5 FILE --template MESH --identities DIR --out MODEL [options]\n"
+     "       baresa train --body mannequin|DIR --identities K [--motions SPLIT] --out MODEL [options]\n\n"
+     "Data (registered meshes in the template's connectivity):\n"
+     "  --sequences DIR...  folders written by `baresa synth sequences` (template: the first's)\n"
+     "  --hdf5 FILE         Dynamic FAUST registration layout: one dataset <subject>_<sequence> of\n"
+     "                      shape (V, 3, frames) float32 per sequence, plus faces (F, 3)\n"
+     "  --template MESH     the registrations' template q̄ (required with --hdf5)\n"
+     "  --identities DIR    a `baresa synth identities` folder: identities in the template's pose\n"
+     "  --body B            draw the data in memory with the synth code instead: --identities K\n"
+     "                      shapes (seed --seed) perform --motions train|test|all|a,b,... (default\n"
+     "                      train) at --fps F (default 60, --frames N per motion); the shape basis\n"
+     "                      uses --shape-identities M (default max(K, m)) other shapes (seed\n"
+     "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
+     "Options:\n"
+     "  --pose-dims n (130)  --shape-dims m (40)  --samples K (pose frame pairs; default: as many as\n"
+     "  fit 1.5 GiB, at most 3000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric, default\n"
+     "  1,1000,100,1,1,1)  --geodesic-points N (3)  --geodesic-iterations I (40)\n"
+     "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n\n"
+     "Pose basis: tangent PCA of frame differences q_{t+1} - q_t (uncentred) with the Gram matrix\n"
+     "of the split H2 metric at the template; shape basis: the same PCA of the initial velocities\n"
+     "(N-1)(q_1 - q_0) of the H2 geodesics template -> identity. Both are G-orthonormal. n and m\n"
+     "are cut to the data's numerical rank (said on stderr and in model.json notes).\n"
+     "Progress on stderr; --json prints a summary (dimensions, samples, ranks, explained\n"
+     "variance, seconds, peak_rss_mib). Deterministic for a seed.\n",
+     run});
+
+}  // namespace
+}  // namespace baresa::cli

@@ -1,0 +1,271 @@
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/model/tangent_pca.hpp>
+#include <baresa/model/training.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+namespace baresa {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using json = nlohmann::json;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// k distinct indices of [0, n) drawn uniformly (partial Fisher-Yates), sorted.
+std::vector<long long> draw_distinct(long long n, long long k, DeterministicRandom& rng) {
+  std::vector<long long> idx(static_cast<std::size_t>(n));
+  for (long long i = 0; i < n; ++i) idx[i] = i;
+  if (k < n)
+    for (long long i = 0; i < k; ++i) {
+      const long long j = i + static_cast<long long>(rng.below(static_cast<std::uint64_t>(n - i)));
+      std::swap(idx[i], idx[j]);
+    }
+  idx.resize(static_cast<std::size_t>(std::min(n, k)));
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+// Columns v = q_{t+1} - q_t for the drawn pairs, reading each sequence once.
+Eigen::MatrixXd pose_samples(const SequenceSet& seqs, Eigen::Index nV, int max_samples, std::uint64_t seed,
+                             bool verbose, TrainingReport& rep) {
+  std::vector<long long> offset(seqs.num_sequences() + 1, 0);
+  for (int s = 0; s < seqs.num_sequences(); ++s) offset[s + 1] = offset[s] + std::max(0, seqs.num_frames(s) - 1);
+  const long long pairs = offset.back();
+  if (pairs == 0) throw InputError(seqs.description() + ": no pair of consecutive frames to train a pose basis");
+  DeterministicRandom rng(seed);
+  const auto chosen = draw_distinct(pairs, max_samples, rng);
+  rep.pose_pairs = pairs;
+  rep.pose_samples = static_cast<int>(chosen.size());
+  if (verbose)
+    progress("train: pose: " + std::to_string(chosen.size()) + " of " + std::to_string(pairs) +
+             " frame pairs from " + std::to_string(seqs.num_sequences()) + " sequences (" + seqs.description() + ")");
+  Eigen::MatrixXd S(3 * nV, static_cast<Eigen::Index>(chosen.size()));
+  std::size_t c = 0;
+  const auto t0 = Clock::now();
+  auto last = t0;
+  for (int s = 0; s < seqs.num_sequences() && c < chosen.size(); ++s) {
+    std::vector<int> starts;
+    while (c + starts.size() < chosen.size() && chosen[c + starts.size()] < offset[s + 1])
+      starts.push_back(static_cast<int>(chosen[c + starts.size()] - offset[s]));
+    if (starts.empty()) continue;
+    std::vector<int> which;
+    for (int t : starts) {
+      if (which.empty() || which.back() < t) which.push_back(t);
+      which.push_back(t + 1);
+    }
+    const std::vector<Vertices> fr = seqs.frames(s, which);
+    for (int t : starts) {
+      const auto a = std::lower_bound(which.begin(), which.end(), t) - which.begin();
+      const Vertices d = fr[a + 1] - fr[a];
+      S.col(static_cast<Eigen::Index>(c++)) = Eigen::Map<const Eigen::VectorXd>(d.data(), 3 * nV);
+    }
+    if (verbose && since(last) > 5) {
+      last = Clock::now();
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "train: pose: %zu/%zu samples drawn, %.0f s", c, chosen.size(), since(t0));
+      progress(buf);
+    }
+  }
+  return S;
+}
+
+std::string truncation_note(const char* what, int kept, int rank, int asked, int samples) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%s basis truncated to the data's numerical rank %d (asked %d; %d samples)", what,
+                rank, asked, samples);
+  (void)kept;
+  return buf;
+}
+
+}  // namespace
+
+int default_max_samples(Eigen::Index num_vertices) {
+  const double bytes = 1.5 * 1024.0 * 1024.0 * 1024.0;
+  const double per = 3.0 * static_cast<double>(std::max<Eigen::Index>(num_vertices, 1)) * sizeof(double);
+  return static_cast<int>(std::max(1.0, std::min(3000.0, bytes / per)));
+}
+
+LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                               const TrainingOptions& o, TrainingReport* report_out) {
+  const auto t0 = Clock::now();
+  validate(tmpl, "training template");
+  const Eigen::Index nV = tmpl.V.rows();
+  if (o.pose_dims < 0 || o.shape_dims < 0) throw InputError("train: negative basis size");
+  if (o.pose_dims == 0 && o.shape_dims == 0) throw InputError("train: asked for neither pose nor shape dimensions");
+  if (o.shape_dims > 0 && identities.empty()) throw InputError("train: a shape basis needs identities");
+  for (std::size_t i = 0; i < identities.size(); ++i)
+    if (identities[i].rows() != nV)
+      throw InputError("train: identity " + std::to_string(i) + " has " + std::to_string(identities[i].rows()) +
+                       " vertices, the template has " + std::to_string(nV));
+  TrainingReport rep;
+  const H2Metric metric(tmpl.F, nV, o.metric, o.pca_compute);
+  std::vector<std::string> notes;
+  auto say = [&](const std::string& s) {
+    if (o.progress) progress(s);
+  };
+
+  // Pose basis.
+  Eigen::MatrixXd P(3 * nV, 0);
+  std::vector<double> pose_ev;
+  if (o.pose_dims > 0) {
+    const auto tp = Clock::now();
+    const int K = o.max_samples > 0 ? o.max_samples : default_max_samples(nV);
+    Eigen::MatrixXd S = pose_samples(seqs, nV, K, o.seed, o.progress, rep);
+    TangentPcaOptions po;
+    po.max_dims = o.pose_dims;
+    po.rank_tolerance = o.rank_tolerance;
+    po.progress = o.progress;
+    po.label = "train: pose";
+    TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(S), po);
+    P = std::move(r.basis);
+    pose_ev = r.explained_variance;
+    rep.pose_rank = r.rank;
+    if (P.cols() < o.pose_dims) {
+      notes.push_back(truncation_note("pose", static_cast<int>(P.cols()), r.rank, o.pose_dims, r.samples));
+      say("train: note: " + notes.back());
+    }
+    rep.pose_seconds = since(tp);
+  }
+
+  // Shape basis: initial velocities of the geodesics q̄ -> identity.
+  Eigen::MatrixXd H(3 * nV, 0);
+  std::vector<double> shape_ev;
+  if (o.shape_dims > 0) {
+    const auto ts = Clock::now();
+    auto gmetric = std::make_shared<const H2Metric>(tmpl.F, nV, o.metric, o.geodesic_compute);
+    Eigen::MatrixXd U(3 * nV, static_cast<Eigen::Index>(identities.size()));
+    rep.identities = static_cast<int>(identities.size());
+    for (std::size_t i = 0; i < identities.size(); ++i) {
+      GeodesicOptions g = o.geodesic;
+      g.label = "train: shape geodesic " + std::to_string(i + 1);
+      const GeodesicResult gr = geodesic(gmetric, tmpl.V, identities[i], g);
+      const double N = static_cast<double>(gr.path.size());
+      const Vertices u = (N - 1) * (gr.path[1] - gr.path[0]);
+      U.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(u.data(), 3 * nV);
+      rep.geodesic_energies.push_back(gr.energy);
+      rep.straight_energies.push_back(gr.straight_energy);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "train: shape: geodesic %zu/%zu: energy %.6g (straight %.6g), %d iterations, %.1f s",
+                    i + 1, identities.size(), gr.energy, gr.straight_energy,
+                    gr.levels.empty() ? 0 : gr.levels.back().solve.lbfgs.iterations, since(ts));
+      say(buf);
+    }
+    rep.geodesic_seconds = since(ts);
+    TangentPcaOptions so;
+    so.max_dims = o.shape_dims;
+    so.rank_tolerance = o.rank_tolerance;
+    so.progress = o.progress;
+    so.label = "train: shape";
+    if (o.shape_orthogonal_to_pose && P.cols() > 0) so.orthogonal_to = &P;
+    TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(U), so);
+    H = std::move(r.basis);
+    shape_ev = r.explained_variance;
+    rep.shape_rank = r.rank;
+    if (so.orthogonal_to) {
+      rep.shape_variance_in_pose_span = r.projected_out / (r.projected_out + r.total_variance);
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "shape basis made G-orthogonal to the pose basis (%.4f of the geodesic velocities' second "
+                    "moment lay in the pose span)",
+                    rep.shape_variance_in_pose_span);
+      notes.push_back(buf);
+      say(std::string("train: note: ") + buf);
+    }
+    if (H.cols() < o.shape_dims) {
+      notes.push_back(truncation_note("shape", static_cast<int>(H.cols()), r.rank, o.shape_dims, r.samples));
+      say("train: note: " + notes.back());
+    }
+    rep.shape_seconds = since(ts);
+  }
+
+  LatentModel model(tmpl, std::move(P), std::move(H), o.metric);
+  model.pose_explained_variance = pose_ev;
+  model.shape_explained_variance = shape_ev;
+  model.notes = notes;
+  json prov;
+  try {
+    prov = json::parse(o.provenance_json.empty() ? "{}" : o.provenance_json);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("train: provenance is not JSON (") + e.what() + ")");
+  }
+  if (!prov.is_object()) prov = json{{"note", prov}};
+  if (!prov.contains("date")) prov["date"] = utc_now();
+  if (!prov.contains("data")) prov["data"] = json::object();
+  prov["data"]["sequences"] = seqs.description();
+  prov["data"]["shape_identity_meshes"] = identities.size();
+  prov["seeds"]["sampling"] = o.seed;
+  rep.total_seconds = since(t0);
+  prov["training"] = {{"pose_pairs_available", rep.pose_pairs},
+                      {"pose_samples", rep.pose_samples},
+                      {"pose_rank", rep.pose_rank},
+                      {"shape_rank", rep.shape_rank},
+                      {"shape_orthogonal_to_pose", o.shape_orthogonal_to_pose},
+                      {"shape_variance_in_pose_span", rep.shape_variance_in_pose_span},
+                      {"rank_tolerance", o.rank_tolerance},
+                      {"geodesic_steps", o.geodesic.steps},
+                      {"geodesic_max_iterations", o.geodesic.lbfgs.max_iterations},
+                      {"geodesic_energies", rep.geodesic_energies},
+                      {"seconds", rep.total_seconds}};
+  model.provenance_json = prov.dump();
+  if (report_out) *report_out = rep;
+  return model;
+}
+
+LatentModel train_latent_model(const Mesh& tmpl, const std::vector<std::vector<Vertices>>& sequences,
+                               const std::vector<Vertices>& identities, const TrainingOptions& options,
+                               TrainingReport* report) {
+  const InMemorySequences seqs(sequences);
+  return train_latent_model(tmpl, seqs, identities, options, report);
+}
+
+Mesh body_template(const synth::BodySource& body) { return body.model.output_mesh(body.model.rest.V); }
+
+LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
+                               const TrainingOptions& options, TrainingReport* report) {
+  if (data.identities < 1) throw InputError("train: --identities must be >= 1");
+  const auto motions = body.motion_selection(data.motions);
+  const Mesh tmpl = body_template(body);
+  if (options.progress)
+    progress("train: body " + body.spec + ": " + std::to_string(data.identities) + " identities (seed " +
+             std::to_string(data.seed) + ") x " + std::to_string(motions.size()) + " motions (" + data.motions + ")");
+  const BodySequences seqs(body, draw_shapes(body, data.identities, data.seed), motions, data.fps, data.frames);
+  std::vector<Vertices> ids;
+  int nshape = 0;
+  if (options.shape_dims > 0) {
+    nshape = data.shape_identities > 0 ? data.shape_identities : std::max(data.identities, options.shape_dims);
+    ids = body_identities(body, draw_shapes(body, nshape, data.shape_seed));
+  }
+  TrainingOptions o = options;
+  json prov = json::parse(o.provenance_json.empty() ? "{}" : o.provenance_json);
+  if (!prov.is_object()) prov = json{{"note", prov}};
+  prov["data"] = {{"body", body.spec},
+                  {"model", body.model.name},
+                  {"identities", data.identities},
+                  {"motions", motions},
+                  {"motion_selection", data.motions},
+                  {"fps", data.fps},
+                  {"frames", data.frames},
+                  {"shape_identities", nshape}};
+  prov["seeds"] = {{"identities", data.seed}, {"shape_identities", data.shape_seed}};
+  o.provenance_json = prov.dump();
+  return train_latent_model(tmpl, seqs, ids, o, report);
+}
+
+}  // namespace baresa
