@@ -6,4 +6,7 @@
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/tangent_pca.hpp>
+#include <baresa/model/training.hpp>
+#include <baresa/model/training_data.hpp>
 #include <baresa/model/transfer.hpp>
