@@ -9,10 +9,12 @@
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/training.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
 #include <baresa/scan/deterministic_random.hpp>
 #include <baresa/scan/scan.hpp>
+#include <baresa/synth/body_source.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <chrono>
 #include <cstdio>
@@ -34,10 +36,6 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 double mean_error(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().mean(); }
 
-// Motions the demo model is trained on, and the held-out ones it is tested on.
-const std::vector<std::string> kTrain = {"jumping_jacks", "knees", "running_on_spot", "shake_arms", "chicken_wings",
-                                         "one_leg_jump"};
-const std::vector<std::string> kHeldOut = {"punching", "hips"};
 
 synth::Motion sampled(const synth::BodyModel& body, const std::string& name, int frames) {
   return synth::mannequin_motion(body, name, frames / synth::mannequin_motion_duration(name), frames);
@@ -49,6 +47,7 @@ int run_demo(Args& args) {
   const std::string out = args.option("--out", "build/demo");
   const long long resolution = args.integer("--resolution", 1500);
   const std::string schedule = args.option("--schedule", "latent");
+  const bool direct = args.flag("--direct-bases");
   const auto files = args.positionals();
   args.finish();
   if (!files.empty()) throw UsageError("demo takes no positional arguments");
@@ -62,23 +61,47 @@ int run_demo(Args& args) {
     if (!common.quiet && !common.json) std::printf("== %s\n", s.c_str()), std::fflush(stdout);
   };
 
-  // 1. Training data and model.
-  say("mannequin (" + std::to_string(resolution) + " vertices) and training motions " +
-      "(6 motions x 16 frames, mean shape)");
+  // 1. Training data and model: the mannequin's train motions (synth split), the test
+  // motions are held out.
   auto t = Clock::now();
-  const synth::BodyModel body = synth::make_mannequin({static_cast<int>(resolution)});
-  std::vector<synth::Motion> train;
-  for (const auto& n : kTrain) train.push_back(sampled(body, n, 16));
-  DirectBasisOptions bo;
-  bo.pose_dims = 20;
-  bo.shape_dims = 12;
-  const LatentModel model = direct_latent_model(body, train, bo);
+  const synth::BodySource source = synth::open_body("mannequin", false, static_cast<int>(resolution));
+  const synth::BodyModel& body = source.model;
+  const std::vector<std::string> kTrain = source.motion_selection("train");
+  const std::vector<std::string> kHeldOut = source.motion_selection("test");
+  std::string bases;
+  LatentModel model;
+  if (direct) {
+    say("mannequin (" + std::to_string(resolution) + " vertices): direct bases from the train motions");
+    std::vector<synth::Motion> train;
+    for (const auto& n : kTrain) train.push_back(sampled(body, n, 16));
+    DirectBasisOptions bo;
+    bo.pose_dims = 20;
+    bo.shape_dims = 12;
+    model = direct_latent_model(body, train, bo);
+    bases = "direct: Euclidean SVD of frame differences (pose), the mannequin's shape modes (shape)";
+  } else {
+    say("mannequin (" + std::to_string(resolution) + " vertices): training a latent model (train motions of 3 " +
+        "identities at 8 fps; shape from H2 geodesics to 8 identities)");
+    BodyTrainingData data;
+    data.identities = 3;
+    data.motions = "train";
+    data.fps = 8.0;
+    data.shape_identities = 8;
+    TrainingOptions to;
+    to.pose_dims = 24;
+    to.shape_dims = 8;
+    to.geodesic.lbfgs.max_iterations = 12;  // the initial velocity settles early (demo budget)
+    to.progress = !common.quiet;
+    to.geodesic_compute.device = common.device;
+    model = train_latent_model(source, data, to);
+    bases = "trained (train_latent_model): tangent PCA of frame differences (pose), of H2 geodesic velocities (shape)";
+  }
   model.save((d / "model").string());
   timing["model"] = since(t);
   say("model: " + std::to_string(model.pose_dims()) + " pose + " + std::to_string(model.shape_dims()) +
-      " shape dims (Euclidean SVD of frame differences + the mannequin's shape modes) -> " + (d / "model").string());
+      " shape dims -> " + (d / "model").string());
 
-  // 2. Two held-out identities in held-out poses, scanned (1.5 cm re-meshing, 2 mm noise, 3 holes).
+  // 2. Two held-out identities in held-out poses, scanned (2.5 cm re-meshing, 2 mm noise, 3 holes).
   DeterministicRandom rng(2026);
   struct Subject {
     std::string name;
@@ -87,7 +110,7 @@ int run_demo(Args& args) {
     Mesh truth, scan;
   };
   std::vector<Subject> subjects;
-  const std::pair<std::string, int> poses[2] = {{"punching", 9}, {"hips", 12}};
+  const std::pair<std::string, int> poses[2] = {{kHeldOut.at(0), 9}, {kHeldOut.at(2 % kHeldOut.size()), 12}};
   for (int i = 0; i < 2; ++i) {
     Subject s;
     s.name = i == 0 ? "a" : "b";
@@ -96,7 +119,7 @@ int run_demo(Args& args) {
     s.pose = sampled(body, poses[i].first, 16).frames[poses[i].second];
     s.truth = synth::pose_body(body, s.shape, s.pose).mesh;
     ScanOptions so;
-    so.voxel = 0.015;
+    so.voxel = 0.025;
     so.noise = 0.002;
     so.holes = 3;
     so.seed = 11 + i;
@@ -147,7 +170,7 @@ int run_demo(Args& args) {
   t = Clock::now();
   InterpolationOptions io;
   io.points = 8;
-  io.iterations = 60;
+  io.iterations = 25;
   io.progress = !common.quiet;
   io.varifold_compute.device = common.device;
   const InterpolationResult ip = interpolate(model, {regs[0].code, regs[0].scan}, {regs[1].code, regs[1].scan}, io,
@@ -174,11 +197,12 @@ int run_demo(Args& args) {
                   {"iterations", ip.iterations},
                   {"seconds", ip.seconds}};
 
-  // 5. Motion transfer: the held-out motion 'punching' (mean shape, registered meshes encoded
-  // by least squares) onto identity a's retrieved shape code.
-  say("transfer the motion 'punching' (8 frames) onto scan a's body");
+  // 5. Motion transfer: a held-out motion (mean shape, registered meshes encoded by least
+  // squares) onto identity a's retrieved shape code.
+  const std::string moved_name = kHeldOut.at(1 % kHeldOut.size());
+  say("transfer the held-out motion '" + moved_name + "' (8 frames) onto scan a's body");
   t = Clock::now();
-  const synth::Motion punch = sampled(body, "punching", 8);
+  const synth::Motion punch = sampled(body, moved_name, 8);
   PathCodes motion_codes;
   for (const auto& p : punch.frames)
     motion_codes.push_back(model.encode(synth::pose_body(body, Eigen::VectorXd::Zero(body.num_shapes()), p).mesh.V));
@@ -226,7 +250,8 @@ int run_demo(Args& args) {
 
   json summary = {{"model", {{"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
                              {"shape_dims", model.shape_dims()}, {"training_motions", kTrain},
-                             {"held_out_motions", kHeldOut}, {"bases", "direct (Euclidean SVD, no H2 training)"}}},
+                             {"held_out_motions", kHeldOut}, {"bases", bases}}},
+                  {"transfer_motion", moved_name},
                   {"registration", reg_json},
                   {"interpolation", ip_json},
                   {"transfer", tr_json},
@@ -260,11 +285,12 @@ int run_demo(Args& args) {
 
 const CommandRegistration reg(
     {"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer",
-     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--json]\n\n"
-     "Builds the mannequin (V vertices, default 1500) and a small latent model from 6 training\n"
-     "motions, simulates noisy holed scans (1.5 cm re-meshing, 2 mm noise, 3 holes) of two held-out\n"
-     "identities in poses of the held-out motions, retrieves their codes, interpolates between them,\n"
-     "transfers the held-out motion 'punching' onto the first body, and writes DIR (default\n"
+     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--direct-bases] [--json]\n\n"
+     "Builds the mannequin (V vertices, default 1500), trains a small latent model on its train\n"
+     "motions (--direct-bases: Euclidean SVD and the mannequin's shape modes instead, faster),\n"
+     "simulates noisy holed scans (2.5 cm re-meshing, 2 mm noise, 3 holes) of two fresh identities in\n"
+     "poses of the test motions, retrieves their codes, interpolates between them, transfers a test\n"
+     "motion onto the first body, and writes DIR (default\n"
      "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
      "contact_sheet.png and summary.json (vertex errors to the ground truth, Chamfer, varifold).\n",
      run_demo});

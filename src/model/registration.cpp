@@ -4,6 +4,8 @@
 #include <baresa/match/path_resample.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/varifold/varifold.hpp>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -129,19 +131,45 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   // (one start, from the current motion), then repeat the last stage.
   if (options.alignment != PreAlignment::None && options.refine_alignment) {
     const auto ta = std::chrono::steady_clock::now();
-    RigidAlignmentOptions ao = options.alignment_options;
-    ao.scale = options.alignment == PreAlignment::Similarity;
-    ao.compute = options.varifold_compute;
-    ao.truncate = options.truncate;
-    ao.progress = options.progress;
-    ao.starts = 1;
-    ao.start_iterations = 0;
-    ao.iterations = options.refine_iterations;
-    ao.sigma = options.refine_sigma;
+    // Minimise D_σ(g S, T') / <T',T'> over the motion g of the registered body S, starting
+    // from the identity (not from matched centroids: a holed scan's centroid is off).
     const Mesh current{decode_path(*param, {path.back()}).front(), model.faces()};
-    const RigidAlignmentResult ref = rigid_align(current, result.scan, ao);
+    VarifoldOptions vo;
+    vo.sigma = options.refine_sigma;
+    vo.kernel = OrientationKernel::Current;
+    vo.truncate = options.truncate && 4.0 * vo.sigma < 0.25 * diag;
+    vo.compute = options.varifold_compute;
+    const VarifoldKernel kernel(vo);
+    const auto T = kernel.prepare_target(result.scan);
+    const Eigen::Vector3d cS = current.V.colwise().mean().transpose();
+    const Eigen::Vector3d cT = result.scan.V.colwise().mean().transpose();
+    const bool scale = options.alignment == PreAlignment::Similarity;
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(scale ? 8 : 7);
+    p[0] = 1.0;
+    p.segment<3>(4) = cS - cT;
+    LbfgsOptions lo;
+    lo.max_iterations = options.refine_iterations;
+    lo.relative_gradient_tolerance = 1e-6;
+    lo.initial_step_length = 1e-3;
+    const LbfgsReport lr = minimize_lbfgs(
+        [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+          return rigid_motion_objective(kernel, *T, current, cS, cT, x, &g);
+        },
+        p, lo);
+    if (options.progress) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s: alignment refinement D/<T,T> %.6e -> %.6e (%d it)", options.label.c_str(),
+                    lr.initial_value, lr.value, lr.iterations);
+      progress(buf);
+    }
+    // g x = s R(q/|q|) (x - cS) + cT + t maps S onto T'; T' is mapped onto S by g⁻¹.
+    const Eigen::Quaterniond q(p[0], p[1], p[2], p[3]);
+    SimilarityTransform g;
+    g.rotation = q.normalized().toRotationMatrix();
+    g.scale = scale ? std::exp(p[7]) : 1.0;
+    g.translation = cT + p.segment<3>(4) - g.scale * (g.rotation * cS);
+    const SimilarityTransform b = g.inverse();
     const SimilarityTransform& a = result.scan_to_model;
-    const SimilarityTransform& b = ref.target_to_source;
     SimilarityTransform c;  // b ∘ a
     c.rotation = b.rotation * a.rotation;
     c.scale = b.scale * a.scale;

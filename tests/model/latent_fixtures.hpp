@@ -10,9 +10,9 @@
 
 namespace baresa::test {
 
-// Motions the fixture model never sees (held-out poses).
+// Motions the fixture model never sees (held-out poses): the mannequin's test split.
 inline const std::vector<std::string>& held_out_motions() {
-  static const std::vector<std::string> m = {"punching", "hips"};
+  static const std::vector<std::string> m = synth::mannequin_motion_split("test");
   return m;
 }
 
@@ -30,7 +30,7 @@ inline std::vector<synth::Motion> fixture_motions(const std::vector<std::string>
   return out;
 }
 
-// 1500-vertex mannequin, 20 pose dims from 6 motions x 16 frames, 12 shape dims.
+// 1500-vertex mannequin, 20 pose dims from the 5 train motions x 16 frames, 12 shape dims.
 inline const LatentModel& fixture_model() {
   static const LatentModel model = [] {
     std::vector<std::string> train;

@@ -79,7 +79,7 @@ json read_json(const std::string& p) { return json::parse(test::read_file(p)); }
 
 }  // namespace
 
-TEST_CASE("register CLI: one scan writes every listed output, result.json last with the listed keys") {
+TEST_CASE("CLI register: one scan writes every listed output, result.json last with the listed keys") {
   const Setup& s = setup();
   const std::string out = s.dir + "/single";
   const auto r = test::run_cli("register '" + s.model + "' '" + s.scans + "/scan_001.ply' --out '" + out +
@@ -102,13 +102,13 @@ TEST_CASE("register CLI: one scan writes every listed output, result.json last w
   CHECK(json::parse(r.out)["chamfer"].get<double>() > 0);
 }
 
-TEST_CASE("register CLI batch: two processes split a folder, resume skips, summary lists all") {
+TEST_CASE("CLI register batch: two processes split a folder, resume skips, summary lists all") {
   const Setup& s = setup();
   const std::string out = s.dir + "/batch";
   const std::string cmd = "'" + test::cli() + "' register '" + s.model + "' '" + s.scans + "' --out '" + out + "'" +
-                          fast() + "--quiet";
+                          fast();
   const std::string o1 = s.dir + "/p1.txt", o2 = s.dir + "/p2.txt";
-  const int rc = std::system((cmd + " > '" + o1 + "' 2>&1 & " + cmd + " > '" + o2 + "' 2>&1 & wait").c_str());
+  const int rc = std::system((cmd + " > '" + o1 + "' 2>/dev/null & " + cmd + " > '" + o2 + "' 2>/dev/null & wait").c_str());
   REQUIRE(rc == 0);
   const auto a = done_names(test::read_file(o1)), b = done_names(test::read_file(o2));
   MESSAGE("process 1: " << a.size() << " scans, process 2: " << b.size());
@@ -132,7 +132,7 @@ TEST_CASE("register CLI batch: two processes split a folder, resume skips, summa
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 5);
 }
 
-TEST_CASE("register CLI batch: --shard and SLURM_ARRAY_TASK_ID/COUNT pick every N-th scan") {
+TEST_CASE("CLI register batch: --shard and SLURM_ARRAY_TASK_ID/COUNT pick every N-th scan") {
   const Setup& s = setup();
   const std::string out = s.dir + "/shards";
   auto r = test::run_cli("register '" + s.model + "' '" + s.scans + "' --out '" + out + "'" + fast() + "--shard 1/3");
@@ -148,7 +148,7 @@ TEST_CASE("register CLI batch: --shard and SLURM_ARRAY_TASK_ID/COUNT pick every 
   CHECK(r.code == 2);
 }
 
-TEST_CASE("register CLI batch: a killed process leaves nothing that counts as done") {
+TEST_CASE("CLI register batch: a killed process leaves nothing that counts as done") {
   const Setup& s = setup();
   const std::string out = s.dir + "/killed";
   const std::string slow = s.dir + "/slow.json";
@@ -176,7 +176,7 @@ TEST_CASE("register CLI batch: a killed process leaves nothing that counts as do
   CHECK(read_json(out + "/summary.json")["done"] == 2);
 }
 
-TEST_CASE("register CLI: bad input gives one-line errors, exit 2 and writes nothing") {
+TEST_CASE("CLI register: bad input gives one-line errors, exit 2 and writes nothing") {
   const Setup& s = setup();
   // A model whose template does not match its bases.
   const std::string bad_model = s.dir + "/bad_model";
@@ -207,7 +207,7 @@ TEST_CASE("register CLI: bad input gives one-line errors, exit 2 and writes noth
   }
 }
 
-TEST_CASE("interpolate and transfer CLI with code files") {
+TEST_CASE("CLI interpolate and transfer with code files") {
   const Setup& s = setup();
   const std::string a = s.dir + "/a.npy", b = s.dir + "/b.npy", motion = s.dir + "/motion.npy";
   auto row = [](const Eigen::VectorXd& c) {

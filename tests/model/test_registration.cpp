@@ -42,7 +42,9 @@ TEST_CASE("register: a re-meshed, noised, holed decoded body is retrieved to <= 
   RegistrationOptions ro;
   ro.progress = false;
   ro.schedule = load_latent_schedule("latent");
-  if (const char* a = std::getenv("REG_ALIGN")) ro.alignment = pre_alignment_from_string(a);
+  // The scan is in the model's frame: no pre-alignment, so the check measures retrieval alone
+  // (the rigid pre-alignment's own bias is reported by bench/register_bench).
+  ro.alignment = PreAlignment::None;
   const RegistrationResult r = register_scan(model, scan, ro);
   const double err = mean_vertex_error(r.registered_in_scan_frame().V, body.V);
   MESSAGE("template error " << start_error * 1e3 << " mm -> retrieved " << err * 1e3 << " mm, " << r.seconds
@@ -54,7 +56,6 @@ TEST_CASE("register: a re-meshed, noised, holed decoded body is retrieved to <= 
   CHECK(r.path.front().norm() == 0.0);  // α_0 = 0, the template
   CHECK(r.path.size() == 5);
   CHECK(r.code.size() == model.code_size());
-  if (!r.alignment) return;
-  // The pre-alignment of a scan already in the model frame stays close to the identity.
-  CHECK((r.scan_to_model.rotation - Eigen::Matrix3d::Identity()).norm() < 0.05);
+  CHECK_FALSE(r.alignment);
+  CHECK(r.stages.size() == ro.schedule.stages.size());
 }
