@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <baresa/model/fit_metrics.hpp>
+#include <cmath>
 
 using namespace baresa;
 
@@ -42,4 +43,23 @@ TEST_CASE("fit metrics: samples are area-uniform on the surface") {
   Vertices p(1, 3);
   p << 0.7, 0.2, 0.4;
   CHECK(distances_to_surface(p, square(0.0))[0] == doctest::Approx(0.4));
+}
+
+TEST_CASE("fit metrics: a square against the same square tilted about an edge") {
+  // B: z = t x over [0,1]². From A (z = 0): d = t x / sqrt(1 + t²), mean t / (2 sqrt(1 + t²));
+  // from B to A: d = t u, mean t / 2 (u uniform along the tilted side).
+  const double t = 0.2;
+  Mesh a;
+  a.V.resize(4, 3);
+  a.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  a.F.resize(2, 3);
+  a.F << 0, 1, 2, 0, 2, 3;
+  Mesh b = a;
+  b.V(1, 2) = t;
+  b.V(2, 2) = t;
+  const FitMetrics f = fit_metrics(a, b, 40000, ComputeOptions{Backend::Reference});
+  const double expected = t / 2 + t / (2 * std::sqrt(1 + t * t));
+  CHECK(f.chamfer == doctest::Approx(expected).epsilon(0.01));
+  // Squared: t²/3 + t²/(3 (1 + t²)).
+  CHECK(f.chamfer_squared == doctest::Approx(t * t / 3 + t * t / (3 * (1 + t * t))).epsilon(0.02));
 }
