@@ -210,15 +210,18 @@ int run_demo(Args& args) {
   const fs::path tdir = d / "transfer";
   fs::create_directories(tdir);
   std::vector<Mesh> tr_meshes;
-  double tr_err = 0.0;
+  double tr_err = 0.0, tr_best = 0.0;
   for (std::size_t k = 0; k < moved.size(); ++k) {
     tr_meshes.push_back(model.decode_mesh(moved[k]));
     write_mesh((tdir / strip_name(static_cast<int>(k), "frame", "obj")).string(), tr_meshes.back());
-    tr_err += mean_error(tr_meshes.back().V, synth::pose_body(body, subjects[0].shape, punch.frames[k]).mesh.V);
+    const Vertices truth_k = synth::pose_body(body, subjects[0].shape, punch.frames[k]).mesh.V;
+    tr_err += mean_error(tr_meshes.back().V, truth_k);
+    tr_best += mean_error(model.decode(model.encode(truth_k)), truth_k);  // the model's best
   }
   write_codes((tdir / "codes.npy").string(), moved);
   timing["transfer"] = since(t);
-  json tr_json = {{"frames", moved.size()}, {"mean_vertex_error_mm", 1e3 * tr_err / moved.size()}};
+  json tr_json = {{"frames", moved.size()}, {"mean_vertex_error_mm", 1e3 * tr_err / moved.size()},
+                  {"model_projection_error_mm", 1e3 * tr_best / moved.size()}};
 
   // 6. Contact sheet: scan | registration coloured by its error to the truth | truth (a and b),
   // then the interpolation and the transfer.
@@ -276,8 +279,9 @@ int run_demo(Args& args) {
                 r["chamfer_mm"].get<double>(), r["sqrt_varifold"].get<double>());
   std::printf("interpolation: E = %.4g (linear model's straight line: %.4g), end errors %.2f / %.2f mm\n",
               ip.energy, lp.energy, ip_json["start_error_mm"].get<double>(), ip_json["end_error_mm"].get<double>());
-  std::printf("transfer: %zu frames, mean vertex error to the true re-shaped motion %.2f mm\n", moved.size(),
-              tr_json["mean_vertex_error_mm"].get<double>());
+  std::printf("transfer: %zu frames, mean vertex error to the true re-shaped motion %.2f mm (model's best %.2f mm)\n",
+              moved.size(), tr_json["mean_vertex_error_mm"].get<double>(),
+              tr_json["model_projection_error_mm"].get<double>());
   std::printf("total %.1f s; outputs in %s (contact_sheet.png, summary.json)\n", timing["total"].get<double>(),
               out.c_str());
   return 0;

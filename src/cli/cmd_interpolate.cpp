@@ -137,7 +137,7 @@ const CommandRegistration reg(
      "(data terms only at scan ends), from the straight line between the codes.\n\n"
      "  --points K     path points (default 10)\n"
      "  --linear       the linear model: the straight line between the codes (no optimisation)\n"
-     "  --lambda L     weight of each normalised data term (default 1e4); --sigma S (default 0.025 m)\n"
+     "  --lambda L     weight of each normalised data term (default 1e3); --sigma S (default 0.025 m)\n"
      "  --iterations I L-BFGS iterations (default 100)\n"
      "Writes DIR/frame_000.obj .. frame_{K-1}.obj (model frame), codes.npy (K, n + m), strip.png and\n"
      "result.json (last: energy, straight_energy, data terms, seconds).\n",

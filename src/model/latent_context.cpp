@@ -42,31 +42,34 @@ struct LatentSchedule {
   const char* json;
 };
 
-// Chosen on data; the measurement is in the README ("Registration, interpolation, transfer")
-// and bench/register_bench.cpp reproduces it.
+// Chosen on data (README "Registration, interpolation, transfer", bench/register_bench.cpp):
+// on a held-out mannequin scan (shake_arms, 36k faces, 2 mm noise, 3 holes) with the demo's
+// trained model, λ = 1e3 / 1e4 / 1e5 in the two varifold stages gave mean vertex errors to
+// the ground truth of 20.0 / 32.6 / 30.4 mm at nearly the same Chamfer (16.1 / 16.6 / 16.9 mm):
+// a larger λ fits the noise with the few latent directions and bends the rest of the body.
 const std::vector<LatentSchedule>& latent_schedules() {
   static const std::vector<LatentSchedule> all = {
       {"latent", R"({
   "name": "latent",
-  "description": "latent code retrieval of human bodies in metres: current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 -> 0.025 m, lambda 1e3 -> 1e4 on D/<T,T>, N = 5",
+  "description": "latent code retrieval of human bodies in metres: current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 -> 0.025 m, lambda 1e3 on D/<T,T>, N = 5",
   "sigma_unit": "metres",
   "stages": [
     {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
     {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
     {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.05,  "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5},
-    {"sigma": 0.025, "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5}
+    {"sigma": 0.05,  "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5},
+    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5}
   ]
 })"},
       {"latent-coarse", R"({
   "name": "latent-coarse",
-  "description": "latent code retrieval, coarse templates (~3 cm edges): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 -> 1e4 on D/<T,T>, N = 5",
+  "description": "latent code retrieval, coarse templates (~3 cm edges): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N = 5",
   "sigma_unit": "metres",
   "stages": [
     {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
     {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
     {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.05, "lambda": 1e4, "kernel": "varifold", "iterations": 80, "steps": 5}
+    {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
   ]
 })"},
   };

@@ -25,7 +25,7 @@ struct InterpolationOptions {
   int points = 10;  // K >= 2
   bool linear = false;
   double sigma = 0.025;  // metres, data terms
-  double lambda = 1e4;   // weight of each normalised data term
+  double lambda = 1e3;   // weight of each normalised data term (as the latent schedule)
   OrientationKernel kernel = OrientationKernel::Varifold;
   int iterations = 100;
   double tolerance = 1e-5;  // relative gradient norm
