@@ -173,7 +173,7 @@ const CommandRegistration reg(
      "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
      "Options:\n"
      "  --pose-dims n (130)  --shape-dims m (40)  --samples K (pose frame pairs; default: as many as\n"
-     "  fit 1.5 GiB, at most 3000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric, default\n"
+     "  fit 1.5 GiB, at most 2000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric, default\n"
      "  1,1000,100,1,1,1)  --geodesic-points N (3)  --geodesic-iterations I (40)\n"
      "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n\n"
      "Pose basis: tangent PCA of frame differences q_{t+1} - q_t (uncentred) with the Gram matrix\n"

@@ -56,12 +56,21 @@ Eigen::MatrixXd flats(const H2Metric& metric, const Vertices& foot, const Eigen:
 }
 
 Eigen::MatrixXd metric_gram(const H2Metric& metric, const Vertices& foot, const Eigen::MatrixXd& a,
-                            const Eigen::MatrixXd& b) {
+                            const Eigen::MatrixXd& b, const std::string& progress_label) {
   Eigen::MatrixXd G(a.cols(), b.cols());
+  const auto t0 = Clock::now();
+  auto last = t0;
   for (Eigen::Index j0 = 0; j0 < b.cols(); j0 += kBlock) {
     const Eigen::Index nb = std::min(kBlock, b.cols() - j0);
     const Eigen::MatrixXd f = flats(metric, foot, b.middleCols(j0, nb));
     G.middleCols(j0, nb).noalias() = a.transpose() * f;  // G(b_j, a_i) = G(a_i, b_j)
+    if (!progress_label.empty() && seconds_since(last) > 30) {
+      last = Clock::now();
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "Gram matrix: %lld/%lld columns, %.0f s", static_cast<long long>(j0 + nb),
+                    static_cast<long long>(b.cols()), seconds_since(t0));
+      progress(progress_label + ": " + buf);
+    }
   }
   if (&a == &b) G = (0.5 * (G + G.transpose())).eval();
   return G;
@@ -99,7 +108,7 @@ TangentPcaResult tangent_pca(const H2Metric& metric, const Vertices& foot, Eigen
 
   // Gram matrix K_ij = G(v_i, v_j), block by block of flats.
   say(std::to_string(K) + " samples of " + std::to_string(nV) + " vertices: Gram matrix");
-  Eigen::MatrixXd gram = metric_gram(metric, foot, samples, samples);
+  Eigen::MatrixXd gram = metric_gram(metric, foot, samples, samples, options.progress ? options.label : "");
   r.total_variance = gram.trace();
   if (P && P->cols() > 0) r.projected_out = trace_before - r.total_variance;
   if (!(r.total_variance > 0) || !std::isfinite(r.total_variance))

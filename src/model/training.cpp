@@ -71,6 +71,12 @@ Eigen::MatrixXd pose_samples(const SequenceSet& seqs, Eigen::Index nV, int max_s
       which.push_back(t + 1);
     }
     const std::vector<Vertices> fr = seqs.frames(s, which);
+    for (std::size_t k = 0; k < fr.size(); ++k)
+      if (fr[k].rows() != nV || !fr[k].allFinite())
+        throw InputError(seqs.description() + ": sequence " + seqs.name(s) + " frame " + std::to_string(which[k]) +
+                         (fr[k].rows() != nV ? " has " + std::to_string(fr[k].rows()) + " vertices, the template has " +
+                                                   std::to_string(nV)
+                                             : std::string(" has non-finite coordinates")));
     for (int t : starts) {
       const auto a = std::lower_bound(which.begin(), which.end(), t) - which.begin();
       const Vertices d = fr[a + 1] - fr[a];
@@ -96,10 +102,45 @@ std::string truncation_note(const char* what, int kept, int rank, int asked, int
 
 }  // namespace
 
+Eigen::MatrixXd geodesic_velocities(const Mesh& tmpl, const std::vector<Vertices>& identities,
+                                    const TrainingOptions& o, TrainingReport* report) {
+  const auto ts = Clock::now();
+  const Eigen::Index nV = tmpl.V.rows();
+  auto gmetric = std::make_shared<const H2Metric>(tmpl.F, nV, o.metric, o.geodesic_compute);
+  Eigen::MatrixXd U(3 * nV, static_cast<Eigen::Index>(identities.size()));
+  TrainingReport local;
+  TrainingReport& rep = report ? *report : local;
+  rep.identities = static_cast<int>(identities.size());
+  rep.geodesic_energies.clear();
+  rep.straight_energies.clear();
+  for (std::size_t i = 0; i < identities.size(); ++i) {
+    if (identities[i].rows() != nV)
+      throw InputError("train: identity " + std::to_string(i) + " has " + std::to_string(identities[i].rows()) +
+                       " vertices, the template has " + std::to_string(nV));
+    GeodesicOptions g = o.geodesic;
+    g.label = "train: shape geodesic " + std::to_string(i + 1);
+    const GeodesicResult gr = geodesic(gmetric, tmpl.V, identities[i], g);
+    const double N = static_cast<double>(gr.path.size());
+    const Vertices u = (N - 1) * (gr.path[1] - gr.path[0]);
+    U.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(u.data(), 3 * nV);
+    rep.geodesic_energies.push_back(gr.energy);
+    rep.straight_energies.push_back(gr.straight_energy);
+    if (o.progress) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "train: shape: geodesic %zu/%zu: energy %.6g (straight %.6g), %d iterations, %.1f s",
+                    i + 1, identities.size(), gr.energy, gr.straight_energy,
+                    gr.levels.empty() ? 0 : gr.levels.back().solve.lbfgs.iterations, since(ts));
+      progress(buf);
+    }
+  }
+  rep.geodesic_seconds = since(ts);
+  return U;
+}
+
 int default_max_samples(Eigen::Index num_vertices) {
   const double bytes = 1.5 * 1024.0 * 1024.0 * 1024.0;
   const double per = 3.0 * static_cast<double>(std::max<Eigen::Index>(num_vertices, 1)) * sizeof(double);
-  return static_cast<int>(std::max(1.0, std::min(3000.0, bytes / per)));
+  return static_cast<int>(std::max(1.0, std::min(2000.0, bytes / per)));
 }
 
 LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
@@ -149,24 +190,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   std::vector<double> shape_ev;
   if (o.shape_dims > 0) {
     const auto ts = Clock::now();
-    auto gmetric = std::make_shared<const H2Metric>(tmpl.F, nV, o.metric, o.geodesic_compute);
-    Eigen::MatrixXd U(3 * nV, static_cast<Eigen::Index>(identities.size()));
-    rep.identities = static_cast<int>(identities.size());
-    for (std::size_t i = 0; i < identities.size(); ++i) {
-      GeodesicOptions g = o.geodesic;
-      g.label = "train: shape geodesic " + std::to_string(i + 1);
-      const GeodesicResult gr = geodesic(gmetric, tmpl.V, identities[i], g);
-      const double N = static_cast<double>(gr.path.size());
-      const Vertices u = (N - 1) * (gr.path[1] - gr.path[0]);
-      U.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(u.data(), 3 * nV);
-      rep.geodesic_energies.push_back(gr.energy);
-      rep.straight_energies.push_back(gr.straight_energy);
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "train: shape: geodesic %zu/%zu: energy %.6g (straight %.6g), %d iterations, %.1f s",
-                    i + 1, identities.size(), gr.energy, gr.straight_energy,
-                    gr.levels.empty() ? 0 : gr.levels.back().solve.lbfgs.iterations, since(ts));
-      say(buf);
-    }
+    Eigen::MatrixXd U = geodesic_velocities(tmpl, identities, o, &rep);
     rep.geodesic_seconds = since(ts);
     TangentPcaOptions so;
     so.max_dims = o.shape_dims;
@@ -174,6 +198,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
     so.progress = o.progress;
     so.label = "train: shape";
     if (o.shape_orthogonal_to_pose && P.cols() > 0) so.orthogonal_to = &P;
+    rep.shape_velocities = U;
     TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(U), so);
     H = std::move(r.basis);
     shape_ev = r.explained_variance;

@@ -51,8 +51,9 @@ struct TangentPcaResult {
 Eigen::MatrixXd flats(const H2Metric& metric, const Vertices& foot, const Eigen::MatrixXd& vectors);
 
 // The Gram matrix [G_q̄(a_i, b_j)] through the flat map (symmetrised when a and b are the same).
+// With a progress_label, a progress line every 30 s.
 Eigen::MatrixXd metric_gram(const H2Metric& metric, const Vertices& foot, const Eigen::MatrixXd& a,
-                            const Eigen::MatrixXd& b);
+                            const Eigen::MatrixXd& b, const std::string& progress_label = "");
 
 // `samples` are (3V) x K columns (consumed: the projection works in place). Throws InputError
 // when there are no samples, max_dims < 1 or every sample is zero.

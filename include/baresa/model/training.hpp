@@ -30,7 +30,8 @@
 namespace baresa {
 
 // Default cap on pose samples for V vertices: as many as fit 1.5 GiB of sample vectors, at
-// most 3000 (the K x K eigen-decomposition grows as K³: about 1.5 min at K = 3000 on 2 cores).
+// most 2000 (the Gram matrix costs K² 3V multiply-adds and its eigen-decomposition grows as
+// K³; measured on the loaded 2-core machine: K = 3000 on 13,380 vertices took 12 min).
 int default_max_samples(Eigen::Index num_vertices);
 
 struct TrainingOptions {
@@ -65,6 +66,7 @@ struct TrainingReport {
   double shape_variance_in_pose_span = 0;  // fraction of the velocities' second moment projected out
   std::vector<double> geodesic_energies;   // per identity
   std::vector<double> straight_energies;   // per identity (straight path, same N)
+  Eigen::MatrixXd shape_velocities;        // the geodesic velocities, (3V) x identities
 };
 
 // Sequences and identities in the template's connectivity. identities may be empty only when
@@ -76,6 +78,12 @@ LatentModel train_latent_model(const Mesh& template_mesh, const SequenceSet& seq
 LatentModel train_latent_model(const Mesh& template_mesh, const std::vector<std::vector<Vertices>>& sequences,
                                const std::vector<Vertices>& identities, const TrainingOptions& options,
                                TrainingReport* report = nullptr);
+
+// The shape basis' samples: initial velocities (N-1)(q_1 - q_0) of the H2 geodesics
+// q̄ -> identity (options.geodesic on options.geodesic_compute), (3V) x count columns. Fills
+// report's identities, geodesic energies and geodesic_seconds.
+Eigen::MatrixXd geodesic_velocities(const Mesh& template_mesh, const std::vector<Vertices>& identities,
+                                    const TrainingOptions& options, TrainingReport* report = nullptr);
 
 // Training data drawn in memory from a body model with the synth code (the recipe of the
 // bench, the demo and the evaluation): `identities` shapes from DeterministicRandom(seed)
