@@ -265,7 +265,19 @@ std::string claim(const std::string& path) {
     std::string host;
     long pid = 0;
     in >> host >> pid;
-    const bool stale = host == host_name() && pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+    // Dead: no such process, or a zombie nobody has reaped yet.
+    bool dead = false;
+    if (host == host_name() && pid > 0) {
+      if (::kill(static_cast<pid_t>(pid), 0) != 0) dead = errno == ESRCH;
+      else {
+        std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+        std::string line;
+        std::getline(stat, line);
+        const auto close = line.rfind(')');
+        dead = close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+      }
+    }
+    const bool stale = dead;
     if (!stale) return host.empty() ? std::string("another process") : host + " pid " + std::to_string(pid);
     progress("register: taking over the stale claim " + path + " (process " + std::to_string(pid) + " is gone)");
     ::unlink(path.c_str());

@@ -61,6 +61,18 @@ const std::vector<LatentSchedule>& latent_schedules() {
     {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5}
   ]
 })"},
+      {"latent-tight", R"({
+  "name": "latent-tight",
+  "description": "latent code retrieval when the model spans the scans well (e.g. bodies decoded from the model): as latent, lambda 1e4 in the varifold stages",
+  "sigma_unit": "metres",
+  "stages": [
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
+    {"sigma": 0.05,  "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5},
+    {"sigma": 0.025, "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5}
+  ]
+})"},
       {"latent-coarse", R"({
   "name": "latent-coarse",
   "description": "latent code retrieval, coarse templates (~3 cm edges): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N = 5",

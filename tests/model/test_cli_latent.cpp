@@ -165,7 +165,8 @@ TEST_CASE("CLI register batch: a killed process leaves nothing that counts as do
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string pid = test::read_file(pidfile);
   REQUIRE(std::system(("kill -9 " + pid).c_str()) == 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (int i = 0; i < 50 && std::system(("kill -0 " + pid + " 2>/dev/null").c_str()) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   CHECK_FALSE(fs::exists(out + "/scan_000/result.json"));
   CHECK_FALSE(fs::exists(out + "/summary.json"));
   // A rerun takes over the dead process's claim and finishes the scan.

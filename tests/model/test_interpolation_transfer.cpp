@@ -56,6 +56,7 @@ TEST_CASE("interpolate: a scan end is free and moves towards the scan") {
   o.points = 4;
   o.iterations = 40;
   o.sigma = 0.05;
+  o.lambda = 1e4;
   o.progress = false;
   const InterpolationResult r = interpolate(model, {a, {}}, {b_off, target}, o);
   const double before = (model.decode(b_off) - target.V).rowwise().norm().mean();

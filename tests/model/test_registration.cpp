@@ -41,7 +41,8 @@ TEST_CASE("register: a re-meshed, noised, holed decoded body is retrieved to <= 
 
   RegistrationOptions ro;
   ro.progress = false;
-  ro.schedule = load_latent_schedule("latent");
+  // The body is exactly in the model's span, so the tighter fit of latent-tight pays off.
+  ro.schedule = load_latent_schedule("latent-tight");
   // The scan is in the model's frame: no pre-alignment, so the check measures retrieval alone
   // (the rigid pre-alignment's own bias is reported by bench/register_bench).
   ro.alignment = PreAlignment::None;
