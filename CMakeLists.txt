@@ -11,6 +11,7 @@ endif()
 
 option(BARESA_BUILD_TESTS "Build the doctest suite" ON)
 option(BARESA_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(BARESA_BUILD_PYTHON "Build the Python module (python/) when pybind11 and Python headers are found" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -20,12 +21,15 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
+find_package(ZLIB REQUIRED)
 find_path(LBFGSPP_INCLUDE_DIR LBFGS.h PATH_SUFFIXES LBFGSpp/.. REQUIRED)
 
 # ---------------------------------------------------------------------------
 # Kernels: every kernels/*.cl is embedded into the library as a byte array, so an
 # installed binary needs no source tree.
-file(GLOB BARESA_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+# kernels/*.clh (code shared by several programs) are pasted in where a program includes them.
+file(GLOB BARESA_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl
+     ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.clh)
 set(BARESA_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${BARESA_EMBEDDED_CPP}
@@ -50,8 +54,8 @@ set(BARESA_COMPONENT_DEPS_varifold core cl)
 set(BARESA_COMPONENT_DEPS_h2 core cl)
 set(BARESA_COMPONENT_DEPS_render core)
 set(BARESA_COMPONENT_DEPS_scan core)
-set(BARESA_COMPONENT_DEPS_synth core scan render)
-set(BARESA_COMPONENT_DEPS_match core varifold h2 render)
+set(BARESA_COMPONENT_DEPS_synth core scan)
+set(BARESA_COMPONENT_DEPS_match core cl varifold h2)
 set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render)
 set(BARESA_COMPONENT_DEPS_eval core varifold scan)
 
@@ -87,6 +91,8 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
   list(APPEND BARESA_INSTALLED_TARGETS ${target})
 endforeach()
 target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
+# PNG compression (render/png.cpp).
+target_link_libraries(baresa_render PRIVATE ZLIB::ZLIB)
 foreach(comp match model)
   if(TARGET baresa_${comp})
     target_include_directories(baresa_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
@@ -163,6 +169,14 @@ if(BARESA_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_consumer.sh ${CMAKE_CURRENT_BINARY_DIR}
             ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 600)
+endif()
+
+if(BARESA_BUILD_PYTHON)
+  add_subdirectory(python)
+  if(TARGET baresa_python AND BARESA_BUILD_TESTS)
+    # install_consumer also imports the installed module.
+    set_property(TEST install_consumer APPEND PROPERTY ENVIRONMENT "BARESA_PYTHON=${Python_EXECUTABLE}")
+  endif()
 endif()
 
 if(BARESA_BUILD_BENCH)

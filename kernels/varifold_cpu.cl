@@ -3,7 +3,8 @@
 // exp2 with log2(e)/σ² folded into the coordinates. PoCL 3.1 vectorises only the innermost
 // loop, which carries reductions it will not reorder; lanes over i side-step that.
 //
-// Build options: -DJB=<source block size> -DVARIFOLD_CURRENT=<0|1>.
+// Build options: -DJB=<source block size> -DVARIFOLD_CURRENT=<0|1> [-DREAL_DOUBLE=1].
+// The per-pair mathematics (shared with varifold_gpu.cl) is in varifold_pair.clh.
 // Inputs (host-scaled, see varifold_device.cpp):
 //   lanes  6 x npad floats, SoA: c_x c_y c_z (times sqrt(log2 e)/σ), n_x n_y n_z
 //   src_a  positive sources, src_b negative sources: float8 (x, y, z, m_x, m_y, m_z,
@@ -14,10 +15,6 @@
 // blocks, and near a match the cancellation of positive and negative rows stays accurate.
 // Outputs are SoA rows of npad floats, reduced on the host in double in a fixed order.
 
-// Only the explicit fma() calls are fused: the same roundings on every device (and TwoSum
-// stays exact).
-#pragma OPENCL FP_CONTRACT OFF
-
 #ifndef JB
 #define JB 32
 #endif
@@ -26,70 +23,21 @@
 #ifndef EB
 #define EB 8
 #endif
-#ifndef VARIFOLD_CURRENT
-#define VARIFOLD_CURRENT 0
-#endif
 // -DREAL_DOUBLE=1: the same sums with double terms, 8 faces i per work-item as double8 lanes
 // (the same register footprint as float16), plain double accumulators (lo rows stay 0).
-#ifndef REAL_DOUBLE
-#define REAL_DOUBLE 0
-#endif
-#if REAL_DOUBLE
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double real;
-typedef double8 realv;  // one value per i-lane
-typedef double8 real8;  // one source
-#define LANES 8
+#if defined(REAL_DOUBLE) && REAL_DOUBLE
+#define VARIFOLD_LANES 8
 #define VLOAD vload8
 #define VSTORE vstore8
 #else
-typedef float real;
-typedef float16 realv;
-typedef float8 real8;
-#define LANES 16
+#define VARIFOLD_LANES 16
 #define VLOAD vload16
 #define VSTORE vstore16
 #endif
+#define LANES VARIFOLD_LANES
 
-// 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
-// x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
-// with |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
-// added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
-// mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
-// The same arithmetic in both variants, on every device.
-#if REAL_DOUBLE
-// Double: the built-in exp2 (correctly rounded to ~1 ulp), with the same clamp to 0.
-inline realv exp2_weight(realv x) {
-  x = fmax(x, -125.0);
-  return select(exp2(x), (realv)(0.0), x < -64.0);
-}
-#define FOLD(hi, lo, v) \
-  { (hi) += (v); }
-#else
-inline float16 exp2_weight(float16 x) {
-  const float magic = 12582912.0f;  // 1.5 * 2^23
-  x = fmax(x, -125.0f);
-  const float16 shifted = x + magic;
-  const float16 f = x - (shifted - magic);
-  float16 p = fma(f, 1.5353361813e-04f, 1.3398874445e-03f);
-  p = fma(p, f, 9.6184373583e-03f);
-  p = fma(p, f, 5.5503324710e-02f);
-  p = fma(p, f, 2.4022647914e-01f);
-  p = fma(p, f, 6.9314720286e-01f);
-  p = fma(p, f, 1.0f);
-  const float16 r = as_float16(as_int16(p) + (as_int16(shifted) << 23));
-  return select(r, (float16)(0.0f), x < -64.0f);
-}
-
-// (hi, lo) += v, exactly up to the rounding of lo (Knuth's TwoSum, no fma involved).
-#define FOLD(hi, lo, v)                    \
-  {                                        \
-    const float16 s_ = (hi) + (v);         \
-    const float16 b_ = s_ - (hi);          \
-    (lo) += ((hi) - (s_ - b_)) + ((v)-b_); \
-    (hi) = s_;                             \
-  }
-#endif
+// real, real8, realv (float16 or double8 lanes), exp2_weight, FOLD and the per-pair terms.
+#include "varifold_pair.clh"
 
 #define LOAD_LANES(o)                                    \
   const realv cx = VLOAD(0, lanes + 0 * npad + (o)); \
@@ -121,25 +69,10 @@ __kernel void varifold_energy(__global const real* restrict lanes, const int npa
       realv acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
         const real8 s = src[jj];
-        const realv dx = cx - s.s0;
-        const realv dy = cy - s.s1;
-        const realv dz = cz - s.s2;
-        realv arg = fma(-dx, dx, (realv)(s.s6));
-        arg = fma(-dy, dy, arg);
-        arg = fma(-dz, dz, arg);
-        const realv wK = exp2_weight(arg);  // w_j exp(-|c_i - c_j|²/σ²)
-        const realv t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
-#if VARIFOLD_CURRENT
-        acc = fma(wK, t, acc);
-#else
-        acc = fma(wK, t * t, acc);
-#endif
+        VARIFOLD_PAIR(s)
+        VARIFOLD_ENERGY_TERM(acc)
       }
-      if (positive) {
-        FOLD(ep_hi, ep_lo, acc)
-      } else {
-        FOLD(en_hi, en_lo, acc)
-      }
+      VARIFOLD_FOLD_ENERGY(acc)
     }
   }
   VSTORE(ep_hi, 0, out + 0 * npad + o);
@@ -175,49 +108,12 @@ __kernel void varifold_gradient(__global const real* restrict lanes, const int n
       realv acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
         const real8 s = src[jj];
-        const realv dx = cx - s.s0;
-        const realv dy = cy - s.s1;
-        const realv dz = cz - s.s2;
-        realv arg = fma(-dx, dx, (realv)(s.s6));
-        arg = fma(-dy, dy, arg);
-        arg = fma(-dz, dz, arg);
-        const realv wK = exp2_weight(arg);
-        const realv t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
-#if VARIFOLD_CURRENT
-        const realv kk = wK * t;  // w K k
-        const realv kd = wK;      // w K k'
-#else
-        const realv kd = wK * t;  // w K k' / 2
-        const realv kk = kd * t;  // w K k
-#endif
-        acc += kk;
-        gx = fma(kk, dx, gx);
-        gy = fma(kk, dy, gy);
-        gz = fma(kk, dz, gz);
-        hx = fma(kd, s.s3, hx);
-        hy = fma(kd, s.s4, hy);
-        hz = fma(kd, s.s5, hz);
+        VARIFOLD_PAIR(s)
+        VARIFOLD_GRADIENT_TERMS(s)
       }
-      if (positive) {
-        FOLD(ep_hi, ep_lo, acc)
-      } else {
-        FOLD(en_hi, en_lo, acc)
-      }
+      VARIFOLD_FOLD_ENERGY(acc)
     }
-    if (!positive) {
-      gx = -gx;
-      gy = -gy;
-      gz = -gz;
-      hx = -hx;
-      hy = -hy;
-      hz = -hz;
-    }
-    FOLD(gx_hi, gx_lo, gx)
-    FOLD(gy_hi, gy_lo, gy)
-    FOLD(gz_hi, gz_lo, gz)
-    FOLD(hx_hi, hx_lo, hx)
-    FOLD(hy_hi, hy_lo, hy)
-    FOLD(hz_hi, hz_lo, hz)
+    VARIFOLD_FOLD_GRADIENT()
   }
   VSTORE(ep_hi, 0, out + 0 * npad + o);
   VSTORE(ep_lo, 0, out + 1 * npad + o);

@@ -5,11 +5,8 @@
 // one i per lane instead of 16 and lists per work-group.
 //
 // Build options: -DJB=<source block size> -DGROUP=<work-group size, >= JB>
-//                -DVARIFOLD_CURRENT=<0|1>.
-
-// Only the explicit fma() calls are fused: the same roundings on every device (and TwoSum
-// stays exact).
-#pragma OPENCL FP_CONTRACT OFF
+//                -DVARIFOLD_CURRENT=<0|1> [-DREAL_DOUBLE=1].
+// The per-pair mathematics (shared with varifold_cpu.cl) is in varifold_pair.clh.
 
 #ifndef JB
 #define JB 32
@@ -22,59 +19,12 @@
 #ifndef EB
 #define EB 8
 #endif
-#ifndef VARIFOLD_CURRENT
-#define VARIFOLD_CURRENT 0
-#endif
-// -DREAL_DOUBLE=1: the same sums with double terms and plain double accumulators (lo rows 0).
-#ifndef REAL_DOUBLE
-#define REAL_DOUBLE 0
-#endif
-#if REAL_DOUBLE
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double real;
-typedef double8 real8;
-#else
-typedef float real;
-typedef float8 real8;
-#endif
+// One face i per work-item. -DREAL_DOUBLE=1: double terms and plain double accumulators
+// (lo rows 0).
+#define VARIFOLD_LANES 1
 
-// 2^x for x <= 0, exactly 0 below 2^-64 (products of tiny weights must never become denormals:
-// x86 handles those in microcode, 10x slower; 2^-64 per pair is below any accuracy here). x = n + f
-// with |f| <= 1/2, 2^f by a degree-6 polynomial (relative error 2e-9 before fp32 rounding), 2^n
-// added to the exponent bits. n comes from the round-to-nearest of x + 1.5·2^23, whose low
-// mantissa bits hold n in two's complement (PoCL's rint() costs ~17 instructions instead).
-// The same arithmetic in both variants, on every device.
-#if REAL_DOUBLE
-inline real exp2_weight(real x) {
-  x = fmax(x, -125.0);
-  return x < -64.0 ? 0.0 : exp2(x);
-}
-#define FOLD(hi, lo, v) \
-  { (hi) += (v); }
-#else
-inline float exp2_weight(float x) {
-  const float magic = 12582912.0f;  // 1.5 * 2^23
-  x = fmax(x, -125.0f);
-  const float shifted = x + magic;
-  const float f = x - (shifted - magic);
-  float p = fma(f, 1.5353361813e-04f, 1.3398874445e-03f);
-  p = fma(p, f, 9.6184373583e-03f);
-  p = fma(p, f, 5.5503324710e-02f);
-  p = fma(p, f, 2.4022647914e-01f);
-  p = fma(p, f, 6.9314720286e-01f);
-  p = fma(p, f, 1.0f);
-  const float r = as_float(as_int(p) + (as_int(shifted) << 23));
-  return select(r, (float)(0.0f), x < -64.0f);
-}
-
-#define FOLD(hi, lo, v)                    \
-  {                                        \
-    const float s_ = (hi) + (v);           \
-    const float b_ = s_ - (hi);            \
-    (lo) += ((hi) - (s_ - b_)) + ((v)-b_); \
-    (hi) = s_;                             \
-  }
-#endif
+// real, real8, realv (= real), exp2_weight, FOLD and the per-pair terms.
+#include "varifold_pair.clh"
 
 #define LOAD_LANE(i)                      \
   const real cx = lanes[0 * npad + (i)]; \
@@ -110,23 +60,10 @@ __kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_energy
       real acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
         const real8 s = tile[jj];
-        const real dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
-        real arg = fma(-dx, dx, s.s6);
-        arg = fma(-dy, dy, arg);
-        arg = fma(-dz, dz, arg);
-        const real wK = exp2_weight(arg);
-        const real t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
-#if VARIFOLD_CURRENT
-        acc = fma(wK, t, acc);
-#else
-        acc = fma(wK, t * t, acc);
-#endif
+        VARIFOLD_PAIR(s)
+        VARIFOLD_ENERGY_TERM(acc)
       }
-      if (positive) {
-        FOLD(ep_hi, ep_lo, acc)
-      } else {
-        FOLD(en_hi, en_lo, acc)
-      }
+      VARIFOLD_FOLD_ENERGY(acc)
     }
   }
   out[0 * npad + i] = ep_hi;
@@ -157,47 +94,12 @@ __kernel __attribute__((reqd_work_group_size(GROUP, 1, 1))) void varifold_gradie
       real acc = (real)0;
       for (int jj = q; jj < q + EB; ++jj) {
         const real8 s = tile[jj];
-        const real dx = cx - s.s0, dy = cy - s.s1, dz = cz - s.s2;
-        real arg = fma(-dx, dx, s.s6);
-        arg = fma(-dy, dy, arg);
-        arg = fma(-dz, dz, arg);
-        const real wK = exp2_weight(arg);
-        const real t = fma(nz, s.s5, fma(ny, s.s4, nx * s.s3));
-#if VARIFOLD_CURRENT
-        const real kk = wK * t;
-        const real kd = wK;
-#else
-        const real kd = wK * t;
-        const real kk = kd * t;
-#endif
-        acc += kk;
-        gx = fma(kk, dx, gx);
-        gy = fma(kk, dy, gy);
-        gz = fma(kk, dz, gz);
-        hx = fma(kd, s.s3, hx);
-        hy = fma(kd, s.s4, hy);
-        hz = fma(kd, s.s5, hz);
+        VARIFOLD_PAIR(s)
+        VARIFOLD_GRADIENT_TERMS(s)
       }
-      if (positive) {
-        FOLD(ep_hi, ep_lo, acc)
-      } else {
-        FOLD(en_hi, en_lo, acc)
-      }
+      VARIFOLD_FOLD_ENERGY(acc)
     }
-    if (!positive) {
-      gx = -gx;
-      gy = -gy;
-      gz = -gz;
-      hx = -hx;
-      hy = -hy;
-      hz = -hz;
-    }
-    FOLD(gx_hi, gx_lo, gx)
-    FOLD(gy_hi, gy_lo, gy)
-    FOLD(gz_hi, gz_lo, gz)
-    FOLD(hx_hi, hx_lo, hx)
-    FOLD(hy_hi, hy_lo, hy)
-    FOLD(hz_hi, hz_lo, hz)
+    VARIFOLD_FOLD_GRADIENT()
   }
   out[0 * npad + i] = ep_hi;
   out[1 * npad + i] = ep_lo;

@@ -9,7 +9,8 @@ mode=${1:-demo}
 case "$mode" in demo|test|build) ;; *) echo "usage: scripts/setup.sh [demo|test|build]" >&2; exit 2 ;; esac
 
 packages=(cmake g++ make ocl-icd-opencl-dev opencl-headers pocl-opencl-icd libeigen3-dev
-          libtinyobjloader-dev liblbfgspp-dev doctest-dev nlohmann-json3-dev)
+          libtinyobjloader-dev liblbfgspp-dev doctest-dev nlohmann-json3-dev zlib1g-dev
+          python3-dev pybind11-dev python3-numpy python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

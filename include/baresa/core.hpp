@@ -2,6 +2,7 @@
 // Umbrella header of the core component: every public header of src/core/.
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/backend.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh.hpp>
 #include <baresa/core/mesh_io.hpp>

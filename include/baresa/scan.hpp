@@ -1,6 +1,5 @@
 #pragma once
 // Umbrella header of the scan component: every public header of src/scan/.
-#include <baresa/scan/deterministic_random.hpp>
 #include <baresa/scan/marching_tetrahedra.hpp>
 #include <baresa/scan/mesh_cleanup.hpp>
 #include <baresa/scan/remesh.hpp>

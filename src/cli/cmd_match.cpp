@@ -1,4 +1,5 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
+#include <baresa/match/match_report.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/render/render.hpp>
@@ -16,14 +17,6 @@ namespace baresa::cli {
 namespace {
 
 using nlohmann::json;
-
-json terms_json(const H2Terms& t) {
-  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
-}
-
-std::string compute_name(const ComputeOptions& c) {
-  return std::string(to_string(c.backend)) + " " + to_string(c.precision);
-}
 
 int run_match(Args& args) {
   const CommonOptions common = common_options(args);
@@ -78,50 +71,7 @@ int run_match(Args& args) {
 
   const MatchResult r = match(source, target, mo);
 
-  json doc;
-  doc["source"] = files[0];
-  doc["target"] = files[1];
-  doc["schedule"] = json::parse(to_json(mo.schedule));
-  doc["parameters"] = {{"a0", mo.parameters.a0}, {"a1", mo.parameters.a1}, {"b1", mo.parameters.b1},
-                       {"c1", mo.parameters.c1}, {"d1", mo.parameters.d1}, {"a2", mo.parameters.a2}};
-  doc["symmetric"] = symmetric;
-  doc["compute"] = {{"varifold", compute_name(mo.varifold_compute)},
-                    {"h2", compute_name(mo.h2_compute)}};
-  doc["N"] = r.path.size();
-  doc["energy"] = r.energy;
-  doc["terms"] = terms_json(r.terms);
-  doc["seconds"] = r.seconds;
-  doc["stages"] = json::array();
-  for (const auto& s : r.stages)
-    doc["stages"].push_back({{"index", s.index},
-                             {"sigma", s.sigma},
-                             {"lambda", s.stage.lambda},
-                             {"kernel", to_string(s.stage.kernel)},
-                             {"N", s.num_points},
-                             {"energy", s.energy},
-                             {"data", s.end_data},
-                             {"data_start", s.start_data},
-                             {"distance", s.end_distance},
-                             {"objective", s.objective},
-                             {"gradient_norm", s.gradient_norm},
-                             {"iterations", s.iterations},
-                             {"evaluations", s.evaluations},
-                             {"stop", s.stop_reason},
-                             {"seconds", s.seconds}});
-  if (r.alignment) {
-    const auto& a = *r.alignment;
-    const auto& g = a.target_to_source;
-    json R = json::array();
-    for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
-    doc["alignment"] = {{"rotation", R},
-                        {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
-                        {"scale", g.scale},
-                        {"sigma", a.sigma},
-                        {"data_before", a.distance_before},
-                        {"data_after", a.distance_after},
-                        {"best_start", a.best_start},
-                        {"seconds", a.seconds}};
-  }
+  json doc = json::parse(match_report_json(r, mo, files[0], files[1]));
 
   // Output files: path_00.obj ... , the aligned target, the picture, the JSON.
   json written = json::array();

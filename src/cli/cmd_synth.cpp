@@ -1,6 +1,6 @@
 // baresa synth sequences | identities | scans: synthetic bodies with known ground truth.
 #include <baresa/core/atomic_file.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>

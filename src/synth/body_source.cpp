@@ -1,5 +1,5 @@
 #include <algorithm>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>

@@ -139,7 +139,8 @@ TEST_CASE("zlib_compress round-trips runs, far back-references, noise and empty 
   inputs.push_back({});                                      // empty stream
   inputs.push_back({42});                                    // one byte
   inputs.push_back(std::vector<unsigned char>(300000, 'a'));  // a run: length-258 matches at distance 1
-  auto far = noise_bytes(32768, 1);                          // the same 32 KiB twice: distance 32768
+  // The same 32000 bytes twice: back-references 32000 back (zlib reaches 32768 - 262 = 32506).
+  auto far = noise_bytes(32000, 1);
   far.insert(far.end(), far.begin(), far.end());
   inputs.push_back(far);
   auto near = noise_bytes(1000, 2);  // repeats with small changes: short and overlapping matches
@@ -164,7 +165,7 @@ TEST_CASE("zlib_compress round-trips runs, far back-references, noise and empty 
     // Never much larger than the input (stored blocks cost 5 bytes per 64 KiB).
     CHECK(z.size() <= in.size() + in.size() / 1000 + 16);
     if (k == 2) CHECK(z.size() < 2000);
-    if (k == 3) CHECK(z.size() < 32768 + 3000);  // the second copy is back-references
+    if (k == 3) CHECK(z.size() < 32000 + 3000);  // the second copy is back-references
     if (k == 5) CHECK(stats.stored > 0);
     if (k == 6) CHECK(stats.dynamic > 0);
   }

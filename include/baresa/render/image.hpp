@@ -1,9 +1,8 @@
 #pragma once
-// An 8-bit RGB image and its PNG encoding. The encoder is self-contained (no zlib): each row
-// gets the PNG filter (None, Sub, Up, Average, Paeth) with the smallest sum of absolute
-// filtered values, and the rows are deflated (LZ77 over hash chains in a 32 KiB window with
-// lazy matching, then per block the smallest of dynamic Huffman, fixed Huffman or stored) into
-// a zlib stream with CRC-32 and Adler-32 computed here. The output is deterministic.
+// An 8-bit RGB image and its PNG encoding: each row gets the PNG filter (None, Sub, Up,
+// Average, Paeth) with the smallest sum of absolute filtered values, and the rows are
+// compressed by zlib (level 9) into the IDAT stream. The output is deterministic (for one zlib
+// version).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,11 +22,11 @@ struct Image {
   }
 };
 
-// CRC-32 (ISO 3309, polynomial 0xEDB88320, as PNG chunks use) and Adler-32 (RFC 1950).
+// CRC-32 (ISO 3309, polynomial 0xEDB88320, as PNG chunks use) and Adler-32 (RFC 1950), by zlib.
 std::uint32_t crc32(const unsigned char* data, size_t size, std::uint32_t crc = 0);
 std::uint32_t adler32(const unsigned char* data, size_t size, std::uint32_t adler = 1);
 
-// A zlib stream (RFC 1950) holding data deflated (RFC 1951) as described above.
+// A zlib stream (RFC 1950) holding data deflated (RFC 1951) by zlib at level 9.
 std::string zlib_compress(const unsigned char* data, size_t size);
 
 // The PNG file's bytes: signature, IHDR (8-bit RGB, no interlace), IDAT, IEND.

@@ -1,4 +1,4 @@
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <cmath>
 
 namespace baresa {

@@ -1,0 +1,19 @@
+#pragma once
+// The JSON report of a match, as `baresa match` writes it to match.json and the Python
+// module returns it as a dict: source, target, schedule, parameters, symmetric, compute, N,
+// energy, terms, seconds, stages [...] and, with alignment, alignment {...}. The CLI adds
+// "files" (what it wrote).
+#include <baresa/match/matching.hpp>
+#include <string>
+
+namespace baresa {
+
+// `source` and `target` name the meshes (file names in the CLI). Returns the JSON text
+// (pretty-printed with two-space indents).
+std::string match_report_json(const MatchResult& result, const MatchOptions& options,
+                              const std::string& source, const std::string& target);
+
+// "opencl fp64" and the like: the backend and precision of a ComputeOptions.
+std::string compute_name(const ComputeOptions& compute);
+
+}  // namespace baresa

@@ -1,0 +1,84 @@
+// baresa.match: unparametrised H2 matching of a source mesh onto a target (the library's
+// match(), as `baresa match` runs it).
+#include <baresa/core/error.hpp>
+#include <baresa/match/match_report.hpp>
+#include <baresa/match/matching.hpp>
+#include <baresa/match/schedule.hpp>
+
+#include "arrays.hpp"
+
+namespace baresa::python {
+namespace {
+
+Schedule to_schedule(const py::handle& schedule) {
+  if (py::isinstance<py::str>(schedule)) return load_schedule(schedule.cast<std::string>());
+  if (py::isinstance<py::dict>(schedule)) {
+    const std::string text = py::module_::import("json").attr("dumps")(schedule).cast<std::string>();
+    return parse_schedule(text, "schedule");
+  }
+  throw InputError("schedule: expected a built-in name, a JSON file path or a dict");
+}
+
+py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& VT,
+                    const py::handle& FT, const py::handle& schedule, int steps,
+                    const py::handle& params, bool symmetric, bool align, bool align_scale,
+                    bool truncate, const std::string& method, const py::handle& device,
+                    bool quiet, const std::string& source_name, const std::string& target_name) {
+  MatchOptions mo;
+  mo.parameters = to_h2_parameters(params);
+  mo.schedule = to_schedule(schedule);
+  if (steps != 0 && (steps < 2 || steps > 1000)) throw InputError("steps: must be in 2..1000");
+  mo.steps = steps;
+  mo.symmetric = symmetric;
+  mo.align = align || align_scale;
+  mo.alignment.scale = align_scale;
+  mo.truncate = truncate;
+  mo.progress = !quiet;
+  mo.alignment.progress = !quiet;
+  mo.varifold_compute.device = mo.h2_compute.device = device_spec(device);
+  if (method == "reference") {
+    mo.varifold_compute.backend = Backend::Reference;
+    mo.h2_compute.backend = Backend::Reference;
+  } else if (method != "auto" && method != "opencl") {
+    throw InputError("method: expected 'auto', 'opencl' or 'reference', got '" + method + "'");
+  }
+  const Mesh source = to_mesh(V, F, source_name);
+  const Mesh target = to_mesh(VT, FT, target_name);
+  MatchResult r;
+  std::string report;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    r = match(source, target, mo);
+    report = match_report_json(r, mo, source_name, target_name);
+  }
+  py::object info = py::module_::import("json").attr("loads")(report);
+  py::array_t<double> path = path_to_numpy(r.path);
+  Vertices aligned = std::move(r.target.V);
+  info["target_vertices"] = to_numpy(std::move(aligned));
+  return py::make_tuple(path, info);
+}
+
+}  // namespace
+
+void bind_match(py::module_& m) {
+  m.def("match", &run_match, py::arg("V"), py::arg("F"), py::arg("VT"), py::arg("FT"),
+        py::arg("schedule") = "body", py::arg("steps") = 0, py::arg("params") = py::none(),
+        py::arg("symmetric") = false, py::arg("align") = false, py::arg("align_scale") = false,
+        py::arg("truncate") = false, py::arg("method") = "auto", py::arg("device") = py::none(),
+        py::arg("quiet") = false, py::arg("source_name") = "source",
+        py::arg("target_name") = "target",
+        "Matches the source (V, F) onto the target (VT, FT) of any connectivity: a path\n"
+        "q_0 = source .. q_{N-1} minimising E + lambda D_sigma(q_{N-1}, T) / <T,T> through the\n"
+        "stages of a schedule (a built-in name: body, body-coarse, generic; a JSON file; or a\n"
+        "dict of the JSON form), as `baresa match` does.\n\n"
+        "Returns (path, info): path float64 (N, n, 3) with the source's faces F; info the dict\n"
+        "of `baresa match`'s match.json (source, target, schedule, parameters, symmetric,\n"
+        "compute, N, energy, terms, seconds, stages, alignment with align) without 'files',\n"
+        "plus 'target_vertices': the target's vertices as matched (aligned with align).\n"
+        "method: 'auto'/'opencl' or 'reference' (plain C++, slow). Progress goes to stderr\n"
+        "unless quiet=True. steps, params, symmetric, align, align_scale, truncate: as the\n"
+        "CLI's --steps, --params, --symmetric, --align, --align-scale, --truncate.");
+}
+
+}  // namespace baresa::python

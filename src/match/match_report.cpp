@@ -1,0 +1,69 @@
+#include <baresa/match/match_report.hpp>
+#include <nlohmann/json.hpp>
+
+namespace baresa {
+namespace {
+
+using nlohmann::json;
+
+json terms_json(const H2Terms& t) {
+  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
+}
+
+}  // namespace
+
+std::string compute_name(const ComputeOptions& c) {
+  return std::string(to_string(c.backend)) + " " + to_string(c.precision);
+}
+
+std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
+                              const std::string& source, const std::string& target) {
+  json doc;
+  doc["source"] = source;
+  doc["target"] = target;
+  doc["schedule"] = json::parse(to_json(mo.schedule));
+  const H2Parameters& p = mo.parameters;
+  doc["parameters"] = {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1},
+                       {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
+  doc["symmetric"] = mo.symmetric;
+  doc["compute"] = {{"varifold", compute_name(mo.varifold_compute)},
+                    {"h2", compute_name(mo.h2_compute)}};
+  doc["N"] = r.path.size();
+  doc["energy"] = r.energy;
+  doc["terms"] = terms_json(r.terms);
+  doc["seconds"] = r.seconds;
+  doc["stages"] = json::array();
+  for (const auto& s : r.stages)
+    doc["stages"].push_back({{"index", s.index},
+                             {"sigma", s.sigma},
+                             {"lambda", s.stage.lambda},
+                             {"kernel", to_string(s.stage.kernel)},
+                             {"N", s.num_points},
+                             {"energy", s.energy},
+                             {"data", s.end_data},
+                             {"data_start", s.start_data},
+                             {"distance", s.end_distance},
+                             {"objective", s.objective},
+                             {"gradient_norm", s.gradient_norm},
+                             {"iterations", s.iterations},
+                             {"evaluations", s.evaluations},
+                             {"stop", s.stop_reason},
+                             {"seconds", s.seconds}});
+  if (r.alignment) {
+    const auto& a = *r.alignment;
+    const auto& g = a.target_to_source;
+    json R = json::array();
+    for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
+    doc["alignment"] = {{"rotation", R},
+                        {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
+                        {"scale", g.scale},
+                        {"sigma", a.sigma},
+                        {"data_before", a.distance_before},
+                        {"data_after", a.distance_after},
+                        {"best_start", a.best_start},
+                        {"seconds", a.seconds}};
+  }
+  return doc.dump(2);
+}
+
+}  // namespace baresa
