@@ -31,7 +31,8 @@ endif()
 message(STATUS "baresa Python module: ${Python_EXECUTABLE} (Python ${Python_VERSION}), pybind11 ${pybind11_VERSION}")
 
 file(GLOB BARESA_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-pybind11_add_module(baresa_python MODULE ${BARESA_PYTHON_SOURCES})
+# NO_EXTRAS: no LTO (the static libraries it links are not LTO objects) and no strip.
+pybind11_add_module(baresa_python MODULE NO_EXTRAS ${BARESA_PYTHON_SOURCES})
 set_target_properties(baresa_python PROPERTIES OUTPUT_NAME baresa
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_compile_options(baresa_python PRIVATE -Wall -Wextra)

@@ -123,11 +123,12 @@ void check_image(const Image& img) {
 }  // namespace
 
 std::string zlib_compress(const unsigned char* data, size_t size) {
-  // Level 9, 32 KiB window, default memory level and strategy: zlib chooses per block between
-  // stored, fixed and dynamic Huffman codes. The output depends only on the input (for one
-  // zlib version).
+  // zlib's default level (6), 32 KiB window, default memory level and strategy; zlib chooses
+  // per block between stored, fixed and dynamic Huffman codes. Measured on 800x800 renders:
+  // level 9 saves 1-8 % of the bytes for 3.5x the time. The output depends only on the input
+  // (for one zlib version).
   z_stream zs{};
-  if (deflateInit2(&zs, Z_BEST_COMPRESSION, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+  if (deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw Error("zlib: deflateInit2 failed");
   std::string z;
   z.resize(static_cast<size_t>(deflateBound(&zs, static_cast<uLong>(std::min(size, kMaxPiece)))) + 64);

@@ -1,8 +1,8 @@
 #pragma once
 // An 8-bit RGB image and its PNG encoding: each row gets the PNG filter (None, Sub, Up,
 // Average, Paeth) with the smallest sum of absolute filtered values, and the rows are
-// compressed by zlib (level 9) into the IDAT stream. The output is deterministic (for one zlib
-// version).
+// compressed by zlib (default level 6) into the IDAT stream. The output is deterministic (for
+// one zlib version).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,7 +26,7 @@ struct Image {
 std::uint32_t crc32(const unsigned char* data, size_t size, std::uint32_t crc = 0);
 std::uint32_t adler32(const unsigned char* data, size_t size, std::uint32_t adler = 1);
 
-// A zlib stream (RFC 1950) holding data deflated (RFC 1951) by zlib at level 9.
+// A zlib stream (RFC 1950) holding data deflated (RFC 1951) by zlib at its default level.
 std::string zlib_compress(const unsigned char* data, size_t size);
 
 // The PNG file's bytes: signature, IHDR (8-bit RGB, no interlace), IDAT, IEND.
