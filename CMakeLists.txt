@@ -93,6 +93,15 @@ endforeach()
 target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
 # PNG compression (render/png.cpp).
 target_link_libraries(baresa_render PRIVATE ZLIB::ZLIB)
+# HDF5 (C library, Debian libhdf5-dev) reads DFAUST-layout registration files for training;
+# without it `baresa train --hdf5` says so.
+enable_language(C)  # FindHDF5 test-compiles a C program
+find_package(HDF5 COMPONENTS C)
+if(HDF5_FOUND AND TARGET baresa_model)
+  target_include_directories(baresa_model PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+  target_compile_definitions(baresa_model PRIVATE BARESA_HAVE_HDF5 ${HDF5_C_DEFINITIONS})
+  target_link_libraries(baresa_model PRIVATE ${HDF5_C_LIBRARIES})
+endif()
 foreach(comp match model)
   if(TARGET baresa_${comp})
     target_include_directories(baresa_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
@@ -159,6 +168,12 @@ if(BARESA_BUILD_TESTS)
     endif()
     if(comp STREQUAL "match" OR comp STREQUAL "model")
       target_include_directories(test_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
+    endif()
+    # The model tests write DFAUST-layout HDF5 files with the C library directly.
+    if(comp STREQUAL "model" AND HDF5_FOUND)
+      target_include_directories(test_${comp} PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+      target_compile_definitions(test_${comp} PRIVATE BARESA_HAVE_HDF5)
+      target_link_libraries(test_${comp} PRIVATE ${HDF5_C_LIBRARIES})
     endif()
     add_dependencies(test_${comp} baresa_cli)
     add_test(NAME ${comp} COMMAND test_${comp})
