@@ -5,6 +5,7 @@
 // naming the argument. Outputs hand their Eigen storage to NumPy without a copy.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <baresa/core/backend.hpp>
 #include <baresa/core/mesh.hpp>
@@ -61,5 +62,6 @@ void bind_varifold(py::module_& m);
 void bind_h2(py::module_& m);
 void bind_match(py::module_& m);
 void bind_model(py::module_& m);
+void bind_latent(py::module_& m);  // after bind_model: adds methods to LatentModel
 
 }  // namespace baresa::python

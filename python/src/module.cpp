@@ -95,4 +95,5 @@ PYBIND11_MODULE(baresa, m) {
   bp::bind_h2(m);
   bp::bind_match(m);
   bp::bind_model(m);
+  bp::bind_latent(m);
 }

@@ -92,3 +92,12 @@ def test_latent_model_errors(tmp_path):
         model.decode(np.zeros(5))
     with pytest.raises(ValueError, match="q"):
         model.encode(V[:-1])
+
+
+def test_latent_model_metadata_lists():
+    V, F, pose, shape = toy_model()
+    model = baresa.LatentModel(V, F, pose, shape)
+    model.pose_explained_variance = [0.5, 0.3, 0.2]
+    model.notes = ["made in a test"]
+    assert model.pose_explained_variance == [0.5, 0.3, 0.2] and model.notes == ["made in a test"]
+    assert isinstance(model.provenance, dict)

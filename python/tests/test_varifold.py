@@ -64,18 +64,20 @@ def test_opencl_fp64_gradient_agrees_with_the_reference():
 def test_a_long_call_releases_the_gil():
     V, F = sphere(40, 80, 0.3)
     k = baresa.VarifoldKernel(0.05, method="reference")
-    done = threading.Event()
+    started, done = threading.Event(), threading.Event()
     result = []
 
     def work():
+        started.set()  # from here on the worker goes straight into the C++ call
         result.append(k.distance(V, F, 1.01 * V, F))
         done.set()
 
     t = threading.Thread(target=work)
     t.start()
+    started.wait()
     ticks = 0
     while not done.is_set():
-        ticks += 1  # only runs while the worker's C++ call has let the GIL go
+        ticks += 1  # runs only while the worker's C++ call has let the GIL go
     t.join()
     assert result and result[0] > 0
     assert ticks > 1000

@@ -11,7 +11,7 @@
 #include <baresa/model/registration.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <chrono>

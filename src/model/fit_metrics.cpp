@@ -1,6 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/model/fit_metrics.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/scan/surface_bvh.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <algorithm>

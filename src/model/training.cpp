@@ -2,7 +2,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/training.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

@@ -1,7 +1,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/model/training_data.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>

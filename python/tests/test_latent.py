@@ -1,0 +1,95 @@
+"""The latent problems of baresa.LatentModel: register and interpolate equal `baresa register`
+and `baresa interpolate` (the C++ library), transfer is pose-of-the-motion + shape-of-the-
+target, train_model recovers the span of the training motions."""
+import json
+
+import numpy as np
+import pytest
+
+import baresa
+from conftest import run_cli, sphere
+
+LATENT_TINY = {"name": "tiny-latent", "stages": [
+    {"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 6, "steps": 3}]}
+
+
+def smooth_model():
+    """A sphere with smooth pose (bends) and shape (scalings) directions."""
+    V, F = sphere(8, 14, 0.3)
+    x, y, z = V.T
+    pose = np.stack([np.stack([0 * x, 0.1 * z * x, 0 * x], 1), np.stack([0.1 * y * z, 0 * y, 0 * y], 1)])
+    shape = np.stack([np.stack([0.3 * x, 0 * y, 0 * z], 1), np.stack([0 * x, 0 * y, 0.3 * z], 1)])
+    return baresa.LatentModel(V, F, pose, shape, params=(1, 10, 10, 1, 1, 0.01))
+
+
+def test_register_equals_the_cli(cli, tmp_path):
+    model = smooth_model()
+    folder = str(tmp_path / "model")
+    model.save(folder)
+    truth = np.array([0.0, 0.0, 0.2, 0.1])  # a scan stretched along x and z
+    VT, FT = sphere(11, 17, 0.3)  # another connectivity
+    VT = VT * (1 + 0.3 * np.array([truth[2], 0, truth[3]]))
+    scan = str(tmp_path / "scan.obj")
+    baresa.save_mesh(scan, VT, FT)
+    sched = tmp_path / "tiny.json"
+    sched.write_text(json.dumps(LATENT_TINY))
+    out, _ = run_cli(cli, "register", folder, scan, "--out", tmp_path / "reg", "--schedule", sched,
+                     "--points", 3, "--align", "none", "--no-png", "--json", "--quiet")
+    ref = json.loads(out)
+    code, info = model.register(VT, FT, schedule=LATENT_TINY, points=3, align="none", metrics=True, quiet=True)
+    assert np.array_equal(code, np.array(ref["code"]))
+    for key in ["pose_dims", "shape_dims", "N", "energy", "terms", "alignment", "varifold", "chamfer"]:
+        assert info[key] == ref[key], key
+    for s, r in zip(info["stages"], ref["stages"]):
+        assert {k: v for k, v in s.items() if k != "seconds"} == {k: v for k, v in r.items() if k != "seconds"}
+    assert info["codes"].shape == (3, 4) and np.array_equal(info["codes"][-1], code)
+    assert np.allclose(info["vertices"][-1], model.decode(code), rtol=0, atol=1e-15)
+    # The scan was stretched along x and z: the shape code moves that way.
+    assert code[2] > 0.01 and code[3] > 0.01
+
+
+def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_path):
+    model = smooth_model()
+    folder = str(tmp_path / "model")
+    model.save(folder)
+    a, b = np.array([0.0, 0.0, 0.0, 0.0]), np.array([1.0, -1.0, 0.5, 0.2])
+    np.save(tmp_path / "a.npy", a)
+    np.save(tmp_path / "b.npy", b)
+    out, _ = run_cli(cli, "interpolate", folder, tmp_path / "a.npy", tmp_path / "b.npy", "--out", tmp_path / "i",
+                     "--points", 4, "--iterations", 10, "--no-png", "--json", "--quiet")
+    ref = json.loads(out)
+    frames, info = model.interpolate(a, b, points=4, iterations=10, quiet=True)
+    assert frames.shape == (4,) + model.template[0].shape
+    assert info["energy"] == ref["energy"]
+    assert np.array_equal(info["codes"][0], a) and np.array_equal(info["codes"][-1], b)  # fixed ends
+    assert info["energy"] <= info["straight_energy"] * (1 + 1e-12)
+    lin, li = model.interpolate(a, b, points=4, linear=True, quiet=True)
+    assert np.allclose(li["codes"], np.linspace(a, b, 4), atol=1e-15)
+    assert np.allclose(lin, model.decode(li["codes"]), atol=1e-15)
+
+
+def test_transfer_keeps_pose_takes_shape():
+    model = smooth_model()
+    motion = np.array([[0.1, 0.2, 0.5, 0.5], [0.3, -0.2, 0.5, 0.5], [0.0, 0.4, 0.5, 0.5]])
+    target = np.array([9.0, 9.0, -0.25, 0.75])
+    out = model.transfer(motion, target)
+    assert np.array_equal(out[:, :2], motion[:, :2])
+    assert np.array_equal(out[:, 2:], np.tile(target[2:], (3, 1)))
+    with pytest.raises(ValueError, match="target"):
+        model.transfer(motion, target[:3])
+
+
+def test_train_model_spans_the_training_motions():
+    model = smooth_model()
+    rng = np.random.default_rng(2)
+    sequences = [model.decode(np.c_[np.cumsum(0.1 * rng.standard_normal((6, 2)), 0), np.zeros((6, 2))])
+                 for _ in range(3)]
+    V, F = model.template
+    trained, report = baresa.train_model(V, F, sequences, None, pose_dims=5, shape_dims=0, quiet=True)
+    assert report["pose_pairs"] == 15 and report["pose_rank"] == 2  # the motions span 2 directions
+    assert trained.pose_dims == 2 and trained.shape_dims == 0
+    # Every training frame difference lies in the span of the trained pose basis.
+    B = trained.pose_basis.reshape(2, -1).T
+    d = (sequences[0][1] - sequences[0][0]).ravel()
+    residual = d - B @ np.linalg.lstsq(B, d, rcond=None)[0]
+    assert np.linalg.norm(residual) <= 1e-8 * np.linalg.norm(d)
