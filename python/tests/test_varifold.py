@@ -2,6 +2,7 @@
 agree with central finite differences taken from Python, long calls release the GIL."""
 import json
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -62,22 +63,27 @@ def test_opencl_fp64_gradient_agrees_with_the_reference():
 
 
 def test_a_long_call_releases_the_gil():
-    V, F = sphere(40, 80, 0.3)
+    # While a worker thread sits in a long C++ call, the main thread keeps running Python:
+    # the longest pause between two of its loop iterations stays far below the call's length
+    # (a call that kept the GIL would pause it for the whole call).
+    V, F = sphere(30, 60, 0.3)
+    W = 1.01 * V
     k = baresa.VarifoldKernel(0.05, method="reference")
-    started, done = threading.Event(), threading.Event()
-    result = []
+    done = threading.Event()
+    seconds = []
 
     def work():
-        started.set()  # from here on the worker goes straight into the C++ call
-        result.append(k.distance(V, F, 1.01 * V, F))
+        t0 = time.perf_counter()
+        k.distance(V, F, W, F)
+        seconds.append(time.perf_counter() - t0)
         done.set()
 
     t = threading.Thread(target=work)
+    longest, last = 0.0, time.perf_counter()  # before start(): a held GIL may block start() itself
     t.start()
-    started.wait()
-    ticks = 0
     while not done.is_set():
-        ticks += 1  # runs only while the worker's C++ call has let the GIL go
+        now = time.perf_counter()
+        longest, last = max(longest, now - last), now
     t.join()
-    assert result and result[0] > 0
-    assert ticks > 1000
+    assert seconds[0] > 0.2, "the call is too short to tell"
+    assert longest < 0.5 * seconds[0], (longest, seconds[0])
