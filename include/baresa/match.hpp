@@ -9,3 +9,4 @@
 #include <baresa/match/path_solver.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
+#include <baresa/match/shooting.hpp>
