@@ -7,6 +7,7 @@
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
@@ -227,6 +228,48 @@ py::tuple train_py(const py::handle& V, const py::handle& F, const py::list& seq
   return py::make_tuple(model, report);
 }
 
+py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const py::handle& a1, int K,
+                         bool velocity, double tolerance, const std::string& jacobian,
+                         const std::string& method, const py::handle& device, bool quiet) {
+  const Eigen::VectorXd x0 = code_arg(model, a0, "alpha0");
+  const Eigen::VectorXd x1 = code_arg(model, a1, velocity ? "velocity" : "alpha1");
+  if (K < 1 || K > 100000) throw InputError("K: must be in 1..100000");
+  if (!(tolerance > 0)) throw InputError("tolerance: must be > 0");
+  ShootingOptions so;
+  so.tolerance = tolerance;
+  so.progress = !quiet;
+  if (jacobian == "dense") so.jacobian = ShootingJacobian::Dense;
+  else if (jacobian == "matrix-free") so.jacobian = ShootingJacobian::MatrixFree;
+  else if (jacobian != "auto") throw InputError("jacobian: expected 'auto', 'dense' or 'matrix-free'");
+  ComputeOptions unused, h2;
+  set_method(method, unused, h2, device);
+  ShootingResult r;
+  std::vector<Vertices> frames;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    const auto metric = latent_metric(model, h2);
+    r = velocity ? shoot_velocity(model, x0, x1, K, so, metric) : shoot(model, x0, x1, K, so, metric);
+    for (const auto& c : r.codes) frames.push_back(model.decode(c));
+  }
+  py::dict info;
+  info["K"] = K;
+  info["jacobian"] = r.jacobian;
+  info["seconds"] = r.seconds;
+  py::list steps;
+  for (const auto& s : r.steps) {
+    py::dict d;
+    d["index"] = s.index, d["iterations"] = s.iterations, d["evaluations"] = s.evaluations;
+    d["jacobians"] = s.jacobians, d["linear_iterations"] = s.linear_iterations;
+    d["initial_residual"] = s.initial_residual, d["residual"] = s.residual, d["scale"] = s.scale;
+    d["step_length"] = s.step_length, d["seconds"] = s.seconds;
+    steps.append(d);
+  }
+  info["steps"] = steps;
+  info["codes"] = codes_to_numpy(r.codes);
+  return py::make_tuple(path_to_numpy(frames), info);
+}
+
 }  // namespace
 
 void bind_latent(py::module_& m) {
@@ -261,6 +304,14 @@ void bind_latent(py::module_& m) {
       py::arg("motion"), py::arg("target"),
       "Motion transfer: every code of motion (T, k) keeps its pose part and takes target's shape\n"
       "part; returns the codes (T, k) (decode them with decode()).");
+  cls.def("extrapolate", &extrapolate_py, py::arg("alpha0"), py::arg("alpha1"), py::arg("K"),
+          py::arg("velocity") = false, py::arg("tolerance") = 1e-10, py::arg("jacobian") = "auto",
+          py::arg("method") = "auto", py::arg("device") = py::none(), py::arg("quiet") = false,
+          "Discrete geodesic shooting in code space: alpha_0 .. alpha_K from alpha0 and alpha1 (with\n"
+          "velocity=True, alpha1 is an initial velocity v: alpha_1 = alpha0 + v / K), each step a\n"
+          "Newton solve of the discrete geodesic equation (match/shooting.hpp). Returns (frames\n"
+          "(K+1, V, 3), info: K, jacobian, seconds, steps [...], codes (K+1, k)). A step that does\n"
+          "not converge raises RuntimeError naming the step.");
   m.def("train_model", &train_py, py::arg("V"), py::arg("F"), py::arg("sequences"),
         py::arg("identities") = py::none(), py::arg("pose_dims") = 130, py::arg("shape_dims") = 40,
         py::arg("max_samples") = 0, py::arg("seed") = 0, py::arg("params") = py::none(),

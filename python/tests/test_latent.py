@@ -93,3 +93,26 @@ def test_train_model_spans_the_training_motions():
     d = (sequences[0][1] - sequences[0][0]).ravel()
     residual = d - B @ np.linalg.lstsq(B, d, rcond=None)[0]
     assert np.linalg.norm(residual) <= 1e-8 * np.linalg.norm(d)
+
+
+def test_extrapolate_is_a_critical_point_of_the_path_energy():
+    # A shot path solves the discrete geodesic equation: the path energy's gradient pulled back
+    # to the codes (B^T dE/dq) vanishes at every interior point (checked with H2Metric).
+    model = smooth_model()
+    a0, a1 = np.zeros(4), np.array([0.05, -0.04, 0.03, 0.02])
+    frames, info = model.extrapolate(a0, a1, 4, quiet=True)
+    assert frames.shape == (5,) + model.template[0].shape and info["codes"].shape == (5, 4)
+    assert np.array_equal(info["codes"][1], a1) and len(info["steps"]) == 3
+    G = baresa.H2Metric(tuple(model.metric[k] for k in ["a0", "a1", "b1", "c1", "d1", "a2"]), method="reference")
+    E, g = G.path_energy(frames, model.faces, gradient=True)
+    B = np.concatenate([model.pose_basis, model.shape_basis]).reshape(4, -1)
+    momentum = np.abs(B @ g[1].ravel()).max() + np.abs(B @ g[0].ravel()).max()
+    for k in (1, 2, 3):
+        assert np.abs(B @ g[k].ravel()).max() <= 1e-6 * momentum
+    # From the initial velocity v = K (alpha1 - alpha0) (the library's velocity start solves
+    # for alpha_1, so it lands near, not exactly on, alpha0 + v / K).
+    f2, i2 = model.extrapolate(a0, 4 * (a1 - a0), 4, velocity=True, quiet=True)
+    assert np.array_equal(i2["codes"][0], a0) and len(i2["steps"]) == 4
+    assert np.allclose(i2["codes"][1], a1, rtol=0, atol=0.02 * np.abs(a1).max())
+    with pytest.raises(ValueError, match="alpha1"):
+        model.extrapolate(a0, a1[:2], 3)
