@@ -1,5 +1,6 @@
 #pragma once
 // Umbrella header of the match component: every public header of src/match/.
+#include <baresa/match/match_report.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/parametrization.hpp>
 #include <baresa/match/path_geodesic.hpp>
@@ -9,3 +10,4 @@
 #include <baresa/match/path_solver.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
+#include <baresa/match/shooting.hpp>

@@ -12,7 +12,7 @@
 #include <baresa/model/training.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/mannequin.hpp>
