@@ -1,6 +1,8 @@
 #pragma once
 // Shared helpers for the doctest suites: where fixtures live and how checks that need the
 // shared MakeHuman data skip (with a printed reason) when it is absent.
+#include <doctest/doctest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -26,10 +28,21 @@ inline std::string makehuman_dir() {
   return {};
 }
 
-// Prints why a check is skipped; use as `if (!have_makehuman()) return;`.
+// BARESA_REQUIRE_SHARED=1 (set by .ci/run): missing shared data is a failure, not a skip.
+inline bool shared_data_required() {
+  const char* v = std::getenv("BARESA_REQUIRE_SHARED");
+  return v && std::string(v) == "1";
+}
+
+// The one gate of every check that needs the shared data; use as
+// `if (!have_makehuman()) return;`. Absent data: prints why the check is skipped and returns
+// false, or fails the test case when BARESA_REQUIRE_SHARED=1.
 inline bool have_makehuman() {
   if (!makehuman_dir().empty()) return true;
+  if (shared_data_required())
+    FAIL("BARESA_REQUIRE_SHARED=1 but ../shared/data/makehuman is missing (BARESA_SHARED_DIR)");
   std::cerr << "SKIP: ../shared/data/makehuman not found; MakeHuman checks skipped\n";
+  MESSAGE("SKIP: ../shared/data/makehuman not found");
   return false;
 }
 
