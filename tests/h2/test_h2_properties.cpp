@@ -140,13 +140,38 @@ TEST_CASE("h2 property 5: symmetric, bilinear, positive semi-definite; definite 
     check_terms_close(G.terms(m.V, h, k), G.terms(m.V, k, h), 1e-12);
     const double lin = G.inner(m.V, h, 2.0 * k - 0.5 * l);
     CHECK(lin == doctest::Approx(2.0 * G.inner(m.V, h, k) - 0.5 * G.inner(m.V, h, l)).epsilon(1e-10));
+    // Each weighted term of a random field is positive; a zero weight gives exactly zero.
     const H2Terms hh = G.terms(m.V, h, h);
-    for (int i = 0; i < 6; ++i) CHECK(term(hh, i) >= 0);
+    const double w[6] = {p.a0, p.a1, p.b1, p.c1, p.d1, p.a2};
+    for (int i = 0; i < 6; ++i) {
+      if (w[i] > 0) CHECK(term(hh, i) > 0);
+      else CHECK(term(hh, i) == 0.0);
+    }
   }
   // Gram matrix of G on a 12-vertex icosahedron: eigenvalues >= 0, all > 0 once a0 > 0.
+  // The six rigid motions (three translations, three infinitesimal rotations ω × q) are in
+  // the kernel of shear and stretch alone; the icosahedron is infinitesimally rigid, so the
+  // kernel is exactly those six. Bending, rotation and a2 charge rotations (a curved surface
+  // turns its normals): with a0 = 0 and the other defaults only the translations remain.
   const Mesh ico = lumpy_sphere(0);
   const Eigen::Index d = 3 * ico.V.rows();
-  for (const H2Parameters& p : {H2Parameters{0, 1000, 100, 1, 1, 1}, H2Parameters{}}) {
+  std::vector<Vertices> rigid;
+  for (int c = 0; c < 3; ++c) {
+    Vertices t = Vertices::Zero(ico.V.rows(), 3);
+    t.col(c).setOnes();
+    rigid.push_back(t);
+    Vertices r(ico.V.rows(), 3);
+    for (Eigen::Index i = 0; i < r.rows(); ++i)
+      r.row(i) = Eigen::Vector3d::Unit(c).cross(Eigen::Vector3d(ico.V.row(i))).transpose();
+    rigid.push_back(r);
+  }
+  struct Kernel {
+    H2Parameters p;
+    int dim;  // expected dimension of the kernel
+  };
+  for (const Kernel& K : {Kernel{{0, 1000, 100, 0, 0, 0}, 6}, Kernel{{0, 1000, 100, 1, 1, 1}, 3},
+                          Kernel{H2Parameters{}, 0}}) {
+    const H2Parameters& p = K.p;
     const H2Metric G(ico.F, ico.V.rows(), p, kRef);
     Eigen::MatrixXd gram(d, d);
     for (Eigen::Index a = 0; a < d; ++a) {
@@ -159,11 +184,19 @@ TEST_CASE("h2 property 5: symmetric, bilinear, positive semi-definite; definite 
       }
     }
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(gram).eigenvalues();
-    INFO("a0 = " << p.a0 << " smallest eigenvalues " << ev.head(7).transpose());
-    CHECK(ev.minCoeff() >= -1e-9 * ev.maxCoeff());
-    if (p.a0 > 0) CHECK(ev.minCoeff() > 1e-6);
-    // With a0 = 0 the six rigid motions are in the kernel; translations at least.
-    if (p.a0 == 0) CHECK(ev(2) <= 1e-9 * ev.maxCoeff());
+    INFO("a0 = " << p.a0 << ", c1 = " << p.c1 << ": smallest eigenvalues " << ev.head(7).transpose());
+    const double big = ev.maxCoeff();
+    CHECK(ev.minCoeff() >= -1e-9 * big);
+    if (K.dim > 0) CHECK(ev(K.dim - 1) <= 1e-9 * big);
+    CHECK(ev(K.dim) > 1e-6 * big);
+    // Each rigid motion: G(h, h) = 0 exactly where it lies in the kernel, > 0 otherwise.
+    for (int r = 0; r < 6; ++r) {
+      const bool translation = r % 2 == 0;
+      const double e = G.inner(ico.V, rigid[r], rigid[r]);
+      INFO("rigid motion " << r << " (" << (translation ? "translation" : "rotation") << "): " << e);
+      if (K.dim == 6 || (K.dim == 3 && translation)) CHECK(std::abs(e) <= 1e-9 * big);
+      else CHECK(e > 1e-6 * big);
+    }
   }
 }
 
