@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
+#include <baresa/cl/context.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <fstream>
@@ -51,14 +52,23 @@ TEST_CASE("h2 cli: baresa energy --json matches the library; bad paths exit 2") 
     double sum = 0;
     for (const char* k : {"a0", "a1", "b1", "c1", "d1", "a2"}) sum += j["terms"][k].get<double>();
     CHECK(sum == doctest::Approx(e).epsilon(1e-6));
-    CHECK(j.contains("device"));
+    // The device that ran it: the reference, or the OpenCL device in its auto precision.
+    const std::string want_device =
+        std::string(backend) == "reference"
+            ? "reference (C++ fp64)"
+            : H2Metric(m.F, m.V.rows(), p,
+                       {Backend::OpenCL,
+                        cl::Context::get().device().fp64 ? Precision::Float64 : Precision::Float32, ""})
+                  .device_description();
+    CHECK(j["device"] == want_device);
     CHECK(j["seconds"].get<double>() >= 0);
   }
-  // Default parameters are the paper's.
+  // Default parameters are the paper's, written out (not H2Parameters{}, which would compare
+  // the default with itself).
   const Result d = run("energy" + files + " --json --quiet --backend reference");
   REQUIRE(d.code == 0);
   CHECK(nlohmann::json::parse(d.out)["energy"].get<double>() ==
-        doctest::Approx(H2Metric(m.F, m.V.rows(), H2Parameters{},
+        doctest::Approx(H2Metric(m.F, m.V.rows(), H2Parameters{1, 1000, 100, 1, 1, 1},
                                  {Backend::Reference, Precision::Float64, ""})
                             .path_energy(path))
             .epsilon(1e-9));

@@ -1,7 +1,8 @@
 // Closed forms of every term of the split H2 metric (MATH.md §2), each worked out by hand on
 // meshes whose geometry is known exactly, for every backend (reference, OpenCL fp64 and fp32)
 // and through every entry point (terms with h = k and with h != k, the path energy of a
-// two-point path whose midpoint is q, its gradient, the flat map). Each case runs with one
+// two-point path whose midpoint is q, its gradient, the flat map, the foot-point gradient
+// through Euler's identity for the terms' degrees of homogeneity in q). Each case runs with one
 // weight at a time (the other five at zero), so a weight applied to the wrong term, or a
 // term scaled inside one backend, fails here rather than only against the other backend.
 //
@@ -131,6 +132,12 @@ void check_case(const Case& c) {
       CHECK(std::abs(0.5 * (dot(grad[1], c.h) - dot(grad[0], c.h)) - 2 * want) <= 4 * slack);
       // flat(h) · h = G(h, h).
       CHECK(std::abs(dot(G.flat(c.mesh.V, c.h), c.h) - want) <= 2 * slack);
+      // Scaling q by λ at fixed h scales the a0 term by λ², a2 by λ⁻² and leaves the face terms
+      // alone (Euler): ∂_q G(h, h) · q = 2 a0-term - 2 a2-term. For the path (both ends and
+      // so Δ scaled) the extra λ² adds 2E.
+      const double euler = w == 0 ? 2 : w == 5 ? -2 : 0;
+      CHECK(std::abs(dot(G.foot_point_gradient(c.mesh.V, c.h), c.mesh.V) - euler * want) <= 8 * slack);
+      CHECK(std::abs(dot(grad[0], path[0]) + dot(grad[1], path[1]) - (2 + euler) * want) <= 8 * slack);
     }
   }
 }

@@ -15,6 +15,7 @@
 #include <baresa/varifold/varifold.hpp>
 #include <random>
 
+#include "match/mannequin_fixture.hpp"
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -173,15 +174,13 @@ TEST_CASE("whole objective gradient (H2 path energy + varifold terms) vs central
   }
 }
 
-TEST_CASE("latent geodesic (affine codes) with the latent preconditioner") {
-  if (!baresa::test::have_makehuman()) return;
-  set_progress_enabled(false);
-  const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
-  const Mesh rest = poser.bind("template_low", poser.rest().V);
-  const Mesh posed = poser.bind("template_low", poser.example_pose(0.3));
-  const Mesh posed2 = poser.bind("template_low", poser.example_pose(-0.2));
+namespace {
+
+// The latent preconditioner is the inverse of Bᵀ (P ⊗ I) B, and a latent geodesic with it
+// converges below the straight path, on a basis of two pose displacements and the three
+// translations about `rest`.
+void check_latent_geodesic(const Mesh& rest, const Mesh& posed, const Mesh& posed2) {
   const Eigen::Index nV = rest.V.rows();
-  // Basis: two pose displacements and the three translations.
   Eigen::MatrixXd B(3 * nV, 5);
   B.col(0) = flatten(posed.V - rest.V);
   B.col(1) = flatten(posed2.V - rest.V);
@@ -192,7 +191,6 @@ TEST_CASE("latent geodesic (affine codes) with the latent preconditioner") {
   }
   auto param = std::make_shared<AffineParametrization>(rest.V, B);
   const H2Parameters p;
-  // The preconditioner is the inverse of Bᵀ (P ⊗ I) B.
   const LinearOperator H = h2_latent_preconditioner(*param, rest, p);
   const Eigen::SparseMatrix<double> P = h2_preconditioner_matrix(rest, p);
   Eigen::VectorXd a(5);
@@ -215,7 +213,28 @@ TEST_CASE("latent geodesic (affine codes) with the latent preconditioner") {
     CHECK(lv.solve.lbfgs.converged);
     CHECK(lv.solve.lbfgs.gradient_norm <= 1e-3 * lv.solve.lbfgs.initial_gradient_norm);
   }
+  MESSAGE("latent geodesic E " << g.energy << ", straight " << g.straight_energy);
   CHECK(g.energy <= g.straight_energy);
+  CHECK((g.path.front() - param->decode(x0)).norm() == 0.0);
   CHECK((g.path.back() - param->decode(x1)).norm() == 0.0);
   CHECK(g.codes.size() == 5);
+  // The path's energy is the metric's energy of the decoded path.
+  CHECK(g.energy == doctest::Approx(metric->path_energy(g.path)).epsilon(1e-9));
+}
+
+}  // namespace
+
+TEST_CASE("latent geodesic (affine codes) with the latent preconditioner") {
+  if (!baresa::test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
+  check_latent_geodesic(poser.bind("template_low", poser.rest().V),
+                        poser.bind("template_low", poser.example_pose(0.3)),
+                        poser.bind("template_low", poser.example_pose(-0.2)));
+}
+
+TEST_CASE("latent geodesic with the latent preconditioner on the built-in mannequin") {
+  set_progress_enabled(false);
+  check_latent_geodesic(match_test::mannequin_posed("knees", 0), match_test::mannequin_posed("knees", 8),
+                        match_test::mannequin_posed("shake_arms", 10));
 }

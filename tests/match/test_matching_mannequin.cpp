@@ -13,22 +13,13 @@
 #include <baresa/synth/mannequin.hpp>
 #include <baresa/varifold/varifold.hpp>
 
+#include "match/mannequin_fixture.hpp"
+
 using namespace baresa;
 
 namespace {
 
-const synth::BodyModel& mannequin() {
-  static const synth::BodyModel model = synth::make_mannequin({1500});
-  return model;
-}
-
-// The mannequin in frame `frame` of a built-in motion, template connectivity.
-Mesh posed(const std::string& motion, int frame) {
-  const auto& model = mannequin();
-  const synth::Motion m = synth::mannequin_motion(model, motion, 60.0, frame + 1);
-  const Eigen::VectorXd c = Eigen::VectorXd::Zero(model.shape_basis.cols());
-  return synth::pose_body(model, c, m.frames[static_cast<size_t>(frame)]).mesh;
-}
+Mesh posed(const std::string& motion, int frame) { return match_test::mannequin_posed(motion, frame); }
 
 double relative_distance(const Mesh& a, const Mesh& b, double sigma) {
   VarifoldOptions vo;

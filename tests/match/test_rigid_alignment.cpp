@@ -7,6 +7,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 
+#include "match/mannequin_fixture.hpp"
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -34,40 +35,66 @@ TEST_CASE("initial rotations and similarity transforms") {
   CHECK((t.inverse().apply(t.apply(V)) - V).norm() < 1e-12);
 }
 
+namespace {
+
+// Moves S by a known similarity g and checks that rigid_align(S, g S) undoes it.
+RigidAlignmentResult check_recovery(const Mesh& S, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                    bool with_scale, double s) {
+  SimilarityTransform g;  // moves the target away from the source
+  g.rotation = R;
+  g.translation = t;
+  g.scale = s;
+  Mesh T{g.apply(S.V), S.F};
+  RigidAlignmentOptions o;
+  o.scale = with_scale;
+  o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
+  const RigidAlignmentResult r = rigid_align(S, T, o);
+  // target_to_source should undo g: the aligned target lies on the source.
+  const Vertices back = r.target_to_source.apply(T.V);
+  const double err = (back - S.V).rowwise().norm().maxCoeff();
+  const double err_before = (T.V - S.V).rowwise().norm().maxCoeff();
+  MESSAGE("alignment: max vertex error " << err_before << " -> " << err << " m, D/<T,T> "
+                                         << r.distance_before << " -> " << r.distance_after
+                                         << ", start " << r.best_start);
+  CHECK(err < 5e-3);
+  CHECK(r.distance_after < 1e-3 * r.distance_before);
+  CHECK((r.target_to_source.rotation * R - Eigen::Matrix3d::Identity()).norm() < 5e-3);
+  if (with_scale) CHECK(r.target_to_source.scale == doctest::Approx(1.0 / s).epsilon(5e-3));
+  else CHECK(r.target_to_source.scale == 1.0);
+  return r;
+}
+
+const Eigen::Matrix3d& small_rotation() {
+  static const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.25, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  return r;
+}
+
+// Facing backwards (a half turn about the vertical axis plus a tilt): only a start near the
+// half turn about y reaches it.
+Eigen::Matrix3d turned_rotation() {
+  return Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * small_rotation();
+}
+
+}  // namespace
+
 TEST_CASE("rigid_align recovers a rotation + translation (and a half turn via multi-start)") {
   if (!baresa::test::have_makehuman()) return;
   set_progress_enabled(false);
   const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
   const Mesh S = poser.bind("template_low", poser.rest().V);
+  check_recovery(S, small_rotation(), Eigen::Vector3d(0.1, 0.05, -0.2), false, 1.0);
+  const RigidAlignmentResult r =
+      check_recovery(S, turned_rotation(), Eigen::Vector3d(-0.3, 0.0, 0.1), true, 1.1);
+  CHECK(r.best_start == 2);
+}
 
-  auto check_case = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& t, bool with_scale, double s) {
-    SimilarityTransform g;  // moves the target away from the source
-    g.rotation = R;
-    g.translation = t;
-    g.scale = s;
-    Mesh T{g.apply(S.V), S.F};
-    RigidAlignmentOptions o;
-    o.scale = with_scale;
-    o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
-    const RigidAlignmentResult r = rigid_align(S, T, o);
-    // target_to_source should undo g: the aligned target lies on the source.
-    const Vertices back = r.target_to_source.apply(T.V);
-    const double err = (back - S.V).rowwise().norm().maxCoeff();
-    MESSAGE("alignment: max vertex error " << err << " m, D/<T,T> " << r.distance_before << " -> "
-                                           << r.distance_after << ", start " << r.best_start);
-    CHECK(err < 5e-3);
-    CHECK(r.distance_after < 1e-3 * r.distance_before);
-    if (with_scale) CHECK(r.target_to_source.scale == doctest::Approx(1.0 / s).epsilon(5e-3));
-    return r;
-  };
-  const Eigen::Matrix3d small =
-      Eigen::AngleAxisd(0.25, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
-  check_case(small, Eigen::Vector3d(0.1, 0.05, -0.2), false, 1.0);
-  // Facing backwards (a half turn about the vertical axis plus a tilt): only a start near the
-  // half turn about y reaches it.
-  const Eigen::Matrix3d turned =
-      Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * small;
-  const RigidAlignmentResult r = check_case(turned, Eigen::Vector3d(-0.3, 0.0, 0.1), true, 1.1);
+TEST_CASE("rigid_align on the built-in mannequin: rotation + translation, half turn with scale") {
+  set_progress_enabled(false);
+  const Mesh S = match_test::mannequin_posed("knees", 6);  // slightly bent: no mirror symmetry front/back
+  check_recovery(S, small_rotation(), Eigen::Vector3d(0.1, 0.05, -0.2), false, 1.0);
+  const RigidAlignmentResult r =
+      check_recovery(S, turned_rotation(), Eigen::Vector3d(-0.3, 0.0, 0.1), true, 1.1);
   CHECK(r.best_start == 2);
 }
 

@@ -5,6 +5,10 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/varifold/varifold.hpp>
 
+#include <baresa/cl/context.hpp>
+#include <random>
+
+#include "fd_check.hpp"
 #include "test_support.hpp"
 #include "varifold/varifold_test_meshes.hpp"
 
@@ -145,25 +149,35 @@ TEST_CASE("opencl fp64: distance, gradient and truncation agree with the referen
 TEST_CASE("opencl: gradient agrees with central differences of the OpenCL distance") {
   const Mesh S = test::bumpy(test::icosphere(3), 1.0);
   const Mesh T = test::bumpy(test::icosphere(3), 1.0, 0.6);
+  const bool fp64 = cl::Context::get().device().fp64;
+  if (!fp64) MESSAGE("SKIP: no fp64 on the device; random directions checked in fp32 only");
   for (auto variant : kVariants)
     for (auto k : {OrientationKernel::Varifold, OrientationKernel::Current}) {
       CAPTURE(std::string(to_string(variant)));
       CAPTURE(std::string(to_string(k)));
-      VarifoldKernel vk(options(0.1, k, Backend::OpenCL, variant));
-      const auto target = vk.prepare_target(T);
-      Vertices g;
-      vk.distance(S, *target, &g);
-      // Directional derivative along a smooth field v: (D(S+hv) - D(S-hv)) / 2h vs <g, v>.
-      Mesh dir = test::smooth_shift(S, 1.0);
-      const Vertices v = dir.V - S.V;
-      const double h = 1e-4;
-      Mesh p = S, q = S;
-      p.V += h * v;
-      q.V -= h * v;
-      const double fd =
-          (vk.distance(p, *target, nullptr) - vk.distance(q, *target, nullptr)) / (2 * h);
-      const double an = (g.array() * v.array()).sum();
-      CHECK(fd == doctest::Approx(an).epsilon(1e-4));
+      // fp32: along one smooth field (the difference quotient of fp32 sums is too noisy for
+      // more); fp64: a smooth and three random directions (tests/fd_check.hpp).
+      for (Precision prec : {Precision::Float32, Precision::Float64}) {
+        if (prec == Precision::Float64 && !fp64) continue;
+        CAPTURE(std::string(to_string(prec)));
+        VarifoldOptions o = options(0.1, k, Backend::OpenCL, variant);
+        o.compute.precision = prec;
+        VarifoldKernel vk(o);
+        const auto target = vk.prepare_target(T);
+        Vertices g;
+        vk.distance(S, *target, &g);
+        std::mt19937 rng(17);
+        std::vector<Vertices> dirs = {test::smooth_shift(S, 1.0).V - S.V};
+        if (prec == Precision::Float64)
+          for (int i = 0; i < 3; ++i) dirs.push_back(test::random_like(S.V, rng, 0.3));
+        test::FdTolerance tol;
+        tol.eps = 1e-4;
+        tol.rel = prec == Precision::Float64 ? 1e-6 : 1e-4;
+        tol.richardson = prec == Precision::Float64;
+        test::check_directional_derivatives(
+            [&](const Vertices& x) { return vk.distance(Mesh{x, S.F}, *target, nullptr); }, S.V, g,
+            dirs, tol);
+      }
     }
 }
 

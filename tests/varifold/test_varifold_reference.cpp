@@ -4,6 +4,9 @@
 #include <baresa/varifold/varifold.hpp>
 #include <doctest/doctest.h>
 
+#include <random>
+
+#include "fd_check.hpp"
 #include "varifold/varifold_test_meshes.hpp"
 
 using namespace baresa;
@@ -98,6 +101,15 @@ TEST_CASE("reference: gradient of D agrees with central differences") {
         }
       // Truncation makes D discontinuous where a pair crosses the cut: tolerate that there.
       CHECK(max_err < (truncate ? 1e-5 : 1e-7) * g.cwiseAbs().maxCoeff());
+      // Whole-field directions: a smooth and three random ones (tests/fd_check.hpp).
+      if (!truncate) {
+        std::mt19937 rng(5);
+        test::FdTolerance tol;
+        tol.eps = 1e-4;
+        test::check_directional_derivatives(
+            [&](const Vertices& x) { return vk.distance(Mesh{x, S.F}, *target, nullptr); }, S.V, g,
+            test::vertex_directions(S.V, rng, 0.05), tol);
+      }
     }
   }
 }
