@@ -33,12 +33,15 @@ double relative_distance(const Mesh& a, const Mesh& b, double sigma) {
 
 }  // namespace
 
-TEST_CASE("matching a body to a re-meshed copy of itself: small D, small E") {
+TEST_CASE("matching a body to a re-meshed, re-posed copy: D drops, the vertices reach the truth") {
   if (!baresa::test::have_makehuman()) return;
   set_progress_enabled(false);
   const match_test::MakeHumanPoser poser(baresa::test::makehuman_dir());
   const Mesh S = poser.bind("template_low", poser.rest().V);
-  const Mesh T = poser.bind("alt/female_generic", poser.rest().V);  // 13868 vertices
+  // The truth is the same body re-posed in template_low's connectivity; the target is that
+  // pose in another topology (13868 vertices).
+  const Vertices truth = poser.bind("template_low", poser.example_pose(0.3)).V;
+  const Mesh T = poser.bind("alt/female_generic", poser.example_pose(0.3));
   REQUIRE(T.F.rows() != S.F.rows());
 
   MatchOptions mo;
@@ -50,21 +53,20 @@ TEST_CASE("matching a body to a re-meshed copy of itself: small D, small E") {
   CHECK((r.path.front() - S.V).norm() == 0.0);  // q_0 = S is fixed
   const double d_start = relative_distance(S, T, 0.05);
   const double d_end = relative_distance(r.mesh(2), T, 0.05);
-  // Reference energy: the straight path to a mild re-pose of the same body.
+  const double err_start = (S.V - truth).rowwise().norm().mean();
+  const double err_end = (r.path.back() - truth).rowwise().norm().mean();
   auto metric = std::make_shared<H2Metric>(S.F, S.V.rows(), mo.parameters);
-  const Mesh reposed = poser.bind("template_low", poser.example_pose(0.3));
-  const double e_pose = metric->path_energy(straight_path(S.V, reposed.V, 2));
-  const double max_move = (r.path.back() - S.V).rowwise().norm().maxCoeff();
-  MESSAGE("D/<T,T> at sigma 0.05: " << d_start << " -> " << d_end << "; E " << r.energy
-                                    << " (re-pose straight E " << e_pose << "); max move "
-                                    << max_move << " m");
+  const double e_truth = metric->path_energy(straight_path(S.V, truth, 3));
+  MESSAGE("D/<T,T> at sigma 0.05: " << d_start << " -> " << d_end << "; mean vertex error "
+                                    << err_start << " -> " << err_end << " m; E " << r.energy
+                                    << " (straight to the truth " << e_truth << ")");
   for (const auto& s : r.stages)
     MESSAGE("stage " << s.index << ": E " << s.energy << " D " << s.end_data << " it "
                      << s.iterations << " " << s.seconds << " s (" << s.stop_reason << ")");
-  CHECK(d_end <= d_start);
-  CHECK(d_end < 0.08);
-  CHECK(r.energy < 0.02 * e_pose);
-  CHECK(max_move < 0.02);
+  // The other topology's binding offsets leave a floor of D (measured 0.17 -> 0.067).
+  CHECK(d_end < 0.5 * d_start);
+  CHECK(err_end < 0.5 * err_start);
+  CHECK(r.energy < 2 * e_truth);
   CHECK(r.energy == doctest::Approx(r.terms.total()).epsilon(1e-9));
 }
 

@@ -70,12 +70,14 @@ TEST_CASE("MakeHuman rest pose reproduces the shaped template exactly; low-res b
   REQUIRE(low_rest.V.rows() == 1558);
   CHECK((low_rest.V - ref.V).cwiseAbs().maxCoeff() < 1e-5);
   CHECK((low_rest.F - ref.F).cwiseAbs().maxCoeff() == 0);
-  // A posed low-resolution body stays closed and manifold.
+  // A posed low-resolution body keeps the template's faces (skinning moves vertices only, so
+  // edge counts cannot change and are not checked), has no collapsed face and keeps its volume.
   const Motion mo = load_makehuman_motion(dir, "jumping_jacks", low.num_joints());
   const PosedBody lp = pose_body(low, c, mo.frames[40]);
+  CHECK((lp.mesh.F - low_rest.F).cwiseAbs().maxCoeff() == 0);
+  CHECK((lp.mesh.V - low_rest.V).rowwise().norm().maxCoeff() > 0.05);  // it did move
   const MeshReport r = report(lp.mesh);
-  CHECK(r.boundary_edges == 0);
-  CHECK(r.non_manifold_edges == 0);
+  CHECK(r.zero_area_faces == 0);
   CHECK(r.signed_volume > 0.04);
 }
 

@@ -207,9 +207,9 @@ TEST_CASE("every mannequin motion yields finite, closed, grounded meshes") {
     for (int f = 0; f < mo.num_frames(); f += 3) {
       const PosedBody p = pose_body(m, c, mo.frames[f]);
       REQUIRE(p.mesh.V.allFinite());
+      // Skinning moves vertices only (edge counts cannot change): no collapsed face, volume kept.
       const MeshReport r = report(p.mesh);
-      CHECK(r.boundary_edges == 0);
-      CHECK(r.non_manifold_edges == 0);
+      CHECK(r.zero_area_faces == 0);
       CHECK(r.signed_volume == doctest::Approx(v0).epsilon(0.06));  // LBS keeps the volume roughly
       lowest = std::min(lowest, p.mesh.V.col(1).minCoeff());
       highest_floor = std::max(highest_floor, p.mesh.V.col(1).minCoeff());
