@@ -65,6 +65,8 @@ TEST_CASE("baresa distance: JSON matches the library; usage errors exit 2") {
           doctest::Approx(std::sqrt(ref.distance())).epsilon(1e-10));
     CHECK(j["kernel"] == kernel);
     CHECK(j["sigma"].get<double>() == 0.2);
+    CHECK(j["device"] == VarifoldKernel(o).device_name());
+    CHECK(j["seconds"].get<double>() >= 0.0);
   }
   // --precision fp64: the fp64 kernels, matching the library's fp64 path.
   {
