@@ -15,6 +15,7 @@
 #include <baresa/varifold/varifold.hpp>
 #include <random>
 
+#include "fd_check.hpp"
 #include "match/mannequin_fixture.hpp"
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"
@@ -170,6 +171,15 @@ TEST_CASE("whole objective gradient (H2 path energy + varifold terms) vs central
       INFO("kernel " << to_string(kernel_kind) << ", code size " << param->code_size());
       CHECK(max_g > 0);
       CHECK(max_err <= 1e-6 * max_g);
+      // Whole-path directions too (tests/fd_check.hpp): three random ones.
+      std::vector<PathCodes> dirs;
+      for (int k = 0; k < 3; ++k)
+        dirs.push_back(baresa::test::random_like(path, rng, param->code_size() > 100 ? 0.01 : 0.1));
+      baresa::test::FdTolerance tol;
+      tol.eps = 1e-4;
+      tol.abs = 1e-9 * std::abs(evaluate(pb, path).total);
+      baresa::test::check_directional_derivatives(
+          [&](const PathCodes& x) { return evaluate(pb, x).total; }, path, grad, dirs, tol);
     }
   }
 }

@@ -3,6 +3,8 @@
 // with a Euclidean path energy, and the straight line as the Euclidean geodesic.
 #include <doctest/doctest.h>
 
+#include "fd_check.hpp"
+
 #include <baresa/core/error.hpp>
 #include <baresa/match/parametrization.hpp>
 #include <baresa/match/path_problem.hpp>
@@ -200,6 +202,15 @@ TEST_CASE("path objective gradient agrees with central differences (both unknown
         max_g = std::max(max_g, std::abs(grad[i][j]));
       }
     CHECK(max_err < 1e-6 * std::max(1.0, max_g));
+    // Whole-path directions too (tests/fd_check.hpp): three random ones.
+    std::mt19937 r2(19);
+    std::vector<PathCodes> dirs;
+    for (int k = 0; k < 3; ++k) dirs.push_back(baresa::test::random_like(path, r2, 0.1));
+    baresa::test::FdTolerance tol;
+    tol.eps = 1e-4;
+    tol.abs = 1e-9 * std::max(1.0, std::abs(v.total));
+    baresa::test::check_directional_derivatives([&](const PathCodes& x) { return evaluate(pb, x).total; },
+                                                path, grad, dirs, tol);
   };
   run(std::make_shared<VertexParametrization>(nV), false, false);
   Eigen::MatrixXd B = Eigen::MatrixXd::Random(3 * nV, 5);
