@@ -21,10 +21,18 @@ int run_distance(Args& args) {
   o.sigma = parse_double(*sigma, "--sigma");
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
-  o.truncate = args.flag("--truncate");
+  const bool truncate_flag = args.flag("--truncate");
+  o.method = sum_method_from_string(args.option("--method", "auto"));
   o.truncation_radius = args.number("--radius", 0.0);
   if (o.truncation_radius < 0) throw UsageError("--radius: expected a number >= 0");
-  if (o.truncation_radius > 0) o.truncate = true;
+  o.cluster_ratio = args.number("--kappa", 0.0);
+  if (o.cluster_ratio < 0) throw UsageError("--kappa: expected a number >= 0");
+  if (truncate_flag || o.truncation_radius > 0) {
+    if (o.method != SumMethod::Auto && o.method != SumMethod::Truncated &&
+        o.method != SumMethod::ClusteredTruncated)
+      throw UsageError("--truncate/--radius contradict --method " + std::string(to_string(o.method)));
+    if (o.method == SumMethod::Auto) o.method = SumMethod::Truncated;
+  }
   const std::string backend = args.option("--backend", "opencl");
   if (backend == "reference")
     o.compute.backend = Backend::Reference;
@@ -44,10 +52,13 @@ int run_distance(Args& args) {
   const Mesh B = read_mesh(files[1]);
   const auto t0 = std::chrono::steady_clock::now();
   VarifoldKernel kernel(o);
+  const auto target = kernel.prepare_target(B);
+  const SumMethod method = target->method();
+  const bool truncated = method == SumMethod::Truncated || method == SumMethod::ClusteredTruncated;
   progress("distance: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +
-           " faces, sigma " + *sigma + " m, " + to_string(o.kernel) +
-           (o.truncate ? ", truncated" : "") + " on " + kernel.device_name());
-  const VarifoldBreakdown b = kernel.breakdown(A, B);
+           " faces, sigma " + *sigma + " m, " + to_string(o.kernel) + ", " + to_string(method) +
+           " on " + kernel.device_name());
+  const VarifoldBreakdown b = kernel.breakdown(A, *target);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double d = b.distance();
@@ -63,7 +74,10 @@ int run_distance(Args& args) {
                         {"sqrt_distance", sqrt_d},
                         {"sigma", o.sigma},
                         {"kernel", to_string(o.kernel)},
-                        {"truncate", o.truncate},
+                        {"truncate", truncated},
+                        {"method", to_string(method)},
+                        {"clusters", target->num_clusters()},
+                        {"error_bound", sum_method_error_bound(method, o)},
                         {"backend", to_string(o.compute.backend)},
                         {"precision", to_string(o.compute.precision)},
                         {"device", kernel.device_name()},
@@ -77,7 +91,7 @@ int run_distance(Args& args) {
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
   std::printf("(sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
-              o.truncate ? "truncated" : "dense",
+              to_string(method),
               o.compute.backend == Backend::Reference ? "double"
                                                       : to_string(o.compute.precision),
               kernel.device_name().c_str(), seconds);
@@ -86,8 +100,8 @@ int run_distance(Args& args) {
 
 const CommandRegistration reg(
     {"distance", "kernel varifold / current distance D_sigma between two meshes",
-     "usage: baresa distance A B --sigma S [--kernel varifold|current] [--truncate]\n"
-     "                       [--radius R] [--precision fp32|fp64]\n"
+     "usage: baresa distance A B --sigma S [--kernel varifold|current] [--method M]\n"
+     "                       [--truncate] [--radius R] [--kappa K] [--precision fp32|fp64]\n"
      "                       [--backend opencl|reference] [--device SPEC]\n"
      "                       [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"
@@ -96,16 +110,23 @@ const CommandRegistration reg(
      "over face centroids c, unit normals n and areas a, and sqrt(D).\n\n"
      "  --sigma S      kernel width in metres (required; the paper's evaluation uses 0.025)\n"
      "  --kernel K     varifold: k = (n.n')^2, unoriented (default); current: k = n.n'\n"
-     "  --truncate     skip face pairs farther apart than R*sigma (default R = 4.01: the\n"
-     "                 neglected Gaussian mass of a flat surface is 1e-7)\n"
-     "  --radius R     truncation radius in units of sigma (implies --truncate)\n"
+     "  --method M     auto (default: dense below 4000 target faces or where truncation\n"
+     "                 would skip little, else truncated), dense, truncated, clustered\n"
+     "                 (faces aggregated per cell of side sigma/K: exact orientation moments,\n"
+     "                 approximated positions; see the README for its measured errors) or\n"
+     "                 clustered+truncated\n"
+     "  --truncate     the same as --method truncated\n"
+     "  --radius R     truncation radius in units of sigma (default 4.01: the neglected\n"
+     "                 Gaussian mass of a flat surface is 1e-7; implies truncation)\n"
+     "  --kappa K      cluster cells of side sigma/K (default 8)\n"
      "  --precision P  fp32 (default: fp32 terms, double-float sums; an absolute error of a\n"
      "                 few 1e-9 <A,A> on D) or fp64 (double terms: 1e-4 relative on D even\n"
      "                 when D/<A,A> ~ 1e-7, near a match; slower, needs a device with fp64)\n"
      "  --backend B    opencl (default) or reference (plain C++ double precision, slow)\n"
      "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
      "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
-     "                 \"kernel\", \"truncate\", \"backend\", \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
+     "                 \"kernel\", \"method\", \"clusters\", \"error_bound\", \"truncate\", \"backend\",\n"
+     "                 \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
      "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
      "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
      "2 bad input or usage, 1 device error.\n",

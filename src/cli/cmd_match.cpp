@@ -36,6 +36,7 @@ int run_match(Args& args) {
   const bool align = args.flag("--align");
   const bool align_scale = args.flag("--align-scale");
   const bool truncate = args.flag("--truncate");
+  const SumMethod method = sum_method_from_string(args.option("--method", "auto"));
   const bool reference = args.flag("--reference");
   const std::string format = args.option("--format", "obj");
   const bool no_png = args.flag("--no-png");
@@ -59,6 +60,7 @@ int run_match(Args& args) {
   mo.align = align || align_scale;
   mo.alignment.scale = align_scale;
   mo.truncate = truncate;
+  mo.method = method;
   mo.progress = !common.quiet;
   mo.varifold_compute.device = common.device;
   mo.h2_compute.device = common.device;
@@ -97,6 +99,7 @@ int run_match(Args& args) {
                              {"sigma", s.sigma},
                              {"lambda", s.stage.lambda},
                              {"kernel", to_string(s.stage.kernel)},
+                             {"method", to_string(s.method)},
                              {"N", s.num_points},
                              {"energy", s.energy},
                              {"data", s.end_data},
@@ -192,6 +195,8 @@ const CommandRegistration reg(
      "  --align            first align TARGET rigidly to SOURCE (4 initial rotations);\n"
      "                     --align-scale also fits a uniform scale; writes target_aligned.obj\n"
      "  --truncate         truncated varifold sums (faster at small sigma)\n"
+     "  --method M         kernel sums for every stage: auto (default; the schedule's\n"
+     "                     \"method\" per stage), dense, truncated, clustered, clustered+truncated\n"
      "  --format F         path mesh format, obj (default) or ply\n"
      "  --reference        plain C++ double precision instead of OpenCL\n"
      "  --json             print match.json on stdout\n"

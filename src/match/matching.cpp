@@ -86,6 +86,7 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
     VarifoldOptions vo;
     vo.sigma = options.schedule.sigma_metres(stage, diag);
     vo.kernel = stage.kernel;
+    vo.method = options.method != SumMethod::Auto ? options.method : stage.method;
     vo.truncate = options.truncate;
     vo.compute = options.varifold_compute;
     auto kernel = std::make_shared<const VarifoldKernel>(vo);
@@ -112,6 +113,7 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
     rep.index = s;
     rep.stage = stage;
     rep.sigma = vo.sigma;
+    rep.method = T->method();
     rep.num_points = stage.steps;
     rep.energy = r.value.energy;
     rep.end_data = r.value.end_data;

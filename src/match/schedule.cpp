@@ -70,7 +70,7 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   for (const json& st : doc["stages"]) {
     const std::string where = "stage " + std::to_string(index);
     if (!st.is_object()) fail(source, where + " must be an object");
-    check_keys(st, {"sigma", "lambda", "kernel", "iterations", "steps", "tolerance"}, source, where);
+    check_keys(st, {"sigma", "lambda", "kernel", "method", "iterations", "steps", "tolerance"}, source, where);
     if (!st.contains("sigma") || !st.contains("lambda"))
       fail(source, where + " needs \"sigma\" and \"lambda\"");
     ScheduleStage stage;
@@ -98,6 +98,14 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
         fail(source, where + ": \"kernel\" must be \"varifold\" or \"current\"");
       }
     }
+    if (st.contains("method")) {
+      if (!st["method"].is_string()) fail(source, where + ": \"method\" must be a string");
+      try {
+        stage.method = sum_method_from_string(st["method"].get<std::string>());
+      } catch (const InputError&) {
+        fail(source, where + ": \"method\" must be auto, dense, truncated, clustered or clustered+truncated");
+      }
+    }
     prev_steps = stage.steps;
     s.stages.push_back(stage);
     ++index;
@@ -115,6 +123,7 @@ std::string to_json(const Schedule& s) {
     doc["stages"].push_back({{"sigma", st.sigma},
                              {"lambda", st.lambda},
                              {"kernel", to_string(st.kernel)},
+                             {"method", to_string(st.method)},
                              {"iterations", st.iterations},
                              {"steps", st.steps},
                              {"tolerance", st.tolerance}});

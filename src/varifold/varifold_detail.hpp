@@ -3,6 +3,7 @@
 #include <baresa/varifold/face_samples.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -58,6 +59,34 @@ struct InteractionList {
 };
 InteractionList interaction_list(const std::vector<Box>& i_blocks,
                                  const std::vector<Box>& source_blocks, double cutoff);
+
+// --- Clusters (multiscale sums at coarse σ) -------------------------------------------
+// Faces are grouped by the grid cell (side `cell`) of their centroid. A cluster I carries its
+// area A_I = Σ a_i, its area-weighted centroid C_I and, exactly, its orientation moment:
+// N_I = Σ a_i n_i (current) or T_I = Σ a_i n_i n_iᵀ (varifold, since
+// Σ_ij a_i b_j (n_i·m_j)² = <T_I, T'_J>_F). Only positions are approximated (c_i -> C_I).
+struct FaceClustering {
+  std::vector<int> cluster;  // per face; -1 for zero-area faces (they contribute nothing)
+  int count = 0;
+  double cell = 0.0;
+};
+FaceClustering cluster_faces(const FaceSamples& s, double cell);
+
+// The clusters as pseudo-faces any kernel sum accepts: current, one per cluster
+// (c = C_I, a n = N_I); varifold, three per cluster (c = C_I, (a, n) the eigenpairs of T_I).
+struct ClusterSamples {
+  FaceSamples samples;                 // pseudo-faces, cluster-major
+  FacePoints centroid;                 // C_I
+  Eigen::VectorXd area;                // A_I
+  std::vector<Eigen::Matrix3d> frames;  // varifold: eigenvectors of T_I (columns)
+  OrientationKernel kernel = OrientationKernel::Varifold;
+};
+ClusterSamples aggregate_clusters(const FaceSamples& s, const FaceClustering& c,
+                                  OrientationKernel kernel);
+// Chain rule from the pseudo-faces' gradient (dc, dn, da) to the faces' (exact for the
+// clustered objective, with the face-to-cluster assignment held fixed).
+FaceGradient cluster_pullback(const FaceSamples& s, const FaceClustering& c,
+                              const ClusterSamples& cs, const FaceGradient& pseudo);
 
 }  // namespace baresa::varifold_detail
 

@@ -34,6 +34,8 @@ struct MatchOptions {
   ComputeOptions varifold_compute;
   ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
   bool truncate = false;  // truncated varifold sums (faster at small σ)
+  // Overrides every stage's method when not Auto (varifold.hpp: SumMethod).
+  SumMethod method = SumMethod::Auto;
   bool precondition = true;  // h2_vertex_preconditioner at the source
   bool progress = true;
 };
@@ -42,6 +44,7 @@ struct MatchStageReport {
   int index = 0;
   ScheduleStage stage;
   double sigma = 0.0;        // metres
+  SumMethod method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
   int num_points = 0;
   double energy = 0.0;       // E at the end of the stage
   double end_data = 0.0;     // D_σ(q_{N-1}, T) / <T,T>_σ

@@ -35,18 +35,57 @@ OrientationKernel orientation_kernel_from_string(const std::string& name);
 enum class VarifoldVariant { Auto, Cpu, Gpu };
 const char* to_string(VarifoldVariant v);
 
+// How the double sums are evaluated. Every method has the same interface and an exact
+// gradient of what it computes.
+//   Dense: every pair of faces.
+//   Truncated: skip pairs farther apart than truncation_radius·σ (spatially sorted blocks of
+//     16 faces culled by bounding boxes; pairs a little farther may still be summed, and all
+//     are when the boxes keep more than 60 % of the block pairs: the dense loop is faster then).
+//   Clustered: faces are aggregated per cell of a grid of side h = σ/κ (κ = cluster_ratio):
+//     a cluster carries its area, its area-weighted centroid and, exactly, its orientation
+//     moment (Σ a n for the current, Σ a n nᵀ for the varifold), so only positions are
+//     approximated. Error model: a face moved by δ to its cluster's centroid changes its kernel
+//     values by O(δ/σ) at first order, which cancels over a cluster only where the orientation
+//     is locally constant, leaving O((h/σ)²). Measured on bodies (bench/cluster_bench): the
+//     varifold's D is within about 0.15/κ² relative; the current's is not (1e-2 to 2e-1 at
+//     κ = 4..16), since a closed surface's current nearly cancels at coarse σ and what remains
+//     is the first-order term the centroids drop. The target's clusters are built once (prepare_target); the source's
+//     assignment of faces to clusters is fixed by the first evaluation of this kernel object
+//     (its clusters then move with their faces), so the objective stays smooth for L-BFGS:
+//     use one VarifoldKernel per optimisation stage, or reset_source_clusters().
+//   ClusteredTruncated: clusters, and pairs of clusters beyond the truncation radius skipped.
+//   Auto: chosen from σ and the target (resolve_sum_method()).
+enum class SumMethod { Auto, Dense, Truncated, Clustered, ClusteredTruncated };
+const char* to_string(SumMethod m);  // "auto", "dense", "truncated", "clustered", "clustered+truncated"
+// Parses the names above (also "both" for clustered+truncated); throws UsageError otherwise.
+SumMethod sum_method_from_string(const std::string& name);
+
 struct VarifoldOptions {
   double sigma = 0.0;  // kernel width in metres (> 0)
   OrientationKernel kernel = OrientationKernel::Varifold;
-  // Skip pairs of faces farther apart than truncation_radius·σ (spatially sorted blocks of
-  // 16 faces culled by bounding boxes; pairs a little farther may still be summed, and all
-  // are when the boxes keep more than 60 % of the block pairs: the dense loop is faster then).
+  SumMethod method = SumMethod::Auto;
+  // Older spelling of method = Truncated: when true and method is Auto, Truncated is used.
   bool truncate = false;
   // r in units of σ; 0 = default_truncation_radius() (neglected kernel mass < 1e-7).
   double truncation_radius = 0.0;
+  // κ = σ / h for the clustered methods; 0 = default_cluster_ratio().
+  double cluster_ratio = 0.0;
   ComputeOptions compute;
   VarifoldVariant variant = VarifoldVariant::Auto;
 };
+
+// κ used when VarifoldOptions::cluster_ratio is 0 (see its definition for the measurement).
+double default_cluster_ratio();
+
+// What Auto resolves to for a target of `target_faces` faces whose centroids span a bounding
+// box of diagonal `target_diagonal` (metres): Dense below 4000 faces (cheap, and exact);
+// Truncated when the truncation radius is below a quarter of the diagonal; else Dense. Auto
+// does not cluster (see Clustered for the measured errors); target_clusters is reserved for
+// a future multipole method.
+SumMethod resolve_sum_method(const VarifoldOptions& options, long long target_faces,
+                             double target_diagonal, long long target_clusters);
+// A one-line statement of the method's error bound (for --json and progress output).
+std::string sum_method_error_bound(SumMethod method, const VarifoldOptions& options);
 
 // r = sqrt(ln 1e7) = 4.01: a flat surface loses exp(-r²) = 1e-7 of its Gaussian mass beyond
 // rσ, and no skipped pair has a kernel value above 1e-7. Tests and varifold_bench measure the
@@ -84,6 +123,10 @@ class VarifoldKernel {
   class Target;
   std::shared_ptr<const Target> prepare_target(const Mesh& T) const;
 
+  // Clustered methods: forget the source's frozen face-to-cluster assignment (the next
+  // evaluation fixes a new one from its source's positions).
+  void reset_source_clusters() const;
+
   // D_σ(S,T) and, if gradient != nullptr, dD/dV_S (nV x 3), by the hand-derived adjoint.
   double distance(const Mesh& S, const Target& T, Vertices* gradient) const;
   VarifoldBreakdown breakdown(const Mesh& S, const Target& T, Vertices* gradient = nullptr) const;
@@ -98,9 +141,14 @@ class VarifoldKernel {
 class VarifoldKernel::Target {
  public:
   ~Target();
-  double self_inner() const { return tt_; }  // <T,T>
+  double self_inner() const { return tt_; }  // <T,T> (as the method computes it)
+  // The samples the sums run over: the faces, or the clusters' pseudo-faces.
   const FaceSamples& samples() const { return samples_; }
-  Eigen::Index num_faces() const { return samples_.size(); }
+  Eigen::Index num_faces() const { return faces_; }
+  // The method used with this target (never Auto) and, for the clustered ones, the number of
+  // clusters.
+  SumMethod method() const { return method_; }
+  long long num_clusters() const { return clusters_; }
 
   struct Device;  // OpenCL buffers and blocks (varifold_device.cpp)
 
@@ -109,6 +157,9 @@ class VarifoldKernel::Target {
   friend class VarifoldKernel::Impl;
   Target() = default;
   VarifoldOptions options_;  // those of the kernel that prepared it
+  SumMethod method_ = SumMethod::Dense;
+  Eigen::Index faces_ = 0;
+  long long clusters_ = 0;
   FaceSamples samples_;
   double tt_ = 0.0;
   std::shared_ptr<Device> device_;
