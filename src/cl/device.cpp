@@ -116,7 +116,7 @@ const DeviceInfo& select_device(const std::vector<DeviceInfo>& devices, const st
   if (std::all_of(spec.begin(), spec.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
     const long i = std::strtol(spec.c_str(), nullptr, 10);
     if (i >= 0 && i < static_cast<long>(devices.size())) return devices[static_cast<size_t>(i)];
-    throw DeviceError(source + " " + spec + ": no such device (there are " +
+    throw UsageError(source + " " + spec + ": no such device (there are " +
                       std::to_string(devices.size()) + "; see `baresa devices`)");
   }
   const std::string needle = lower(spec);
@@ -124,7 +124,7 @@ const DeviceInfo& select_device(const std::vector<DeviceInfo>& devices, const st
     if (lower(d.name).find(needle) != std::string::npos) return d;
   for (const auto& d : devices)
     if (lower(d.platform_name).find(needle) != std::string::npos) return d;
-  throw DeviceError(source + " '" + spec + "' matches no OpenCL device (see `baresa devices`)");
+  throw UsageError(source + " '" + spec + "' matches no OpenCL device (see `baresa devices`)");
 }
 
 }  // namespace baresa::cl

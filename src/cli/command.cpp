@@ -1,7 +1,9 @@
 #include "cli/command.hpp"
 
 #include <baresa/core/progress.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdlib>
 
 namespace baresa::cli {
@@ -11,29 +13,72 @@ std::vector<Command>& commands() {
   return all;
 }
 
-Args::Args(std::vector<std::string> tokens) : tokens_(std::move(tokens)), used_(tokens_.size(), false) {}
+namespace {
 
-bool Args::flag(const std::string& name) {
-  bool found = false;
-  for (size_t i = 0; i < tokens_.size(); ++i)
-    if (!used_[i] && tokens_[i] == name) used_[i] = found = true;
-  return found;
+// The conventional short forms; every other single-dash token is an unknown option.
+const char* long_form(const std::string& token) {
+  if (token == "-q") return "--quiet";
+  if (token == "-o") return "--out";
+  return nullptr;
 }
 
-std::optional<std::string> Args::option(const std::string& name) {
-  std::optional<std::string> value;
+bool looks_like_option(const std::string& t) { return t.size() > 1 && t[0] == '-'; }
+
+std::string quoted(const std::string& t) { return "'" + t + "'"; }
+
+}  // namespace
+
+Args::Args(std::vector<std::string> tokens) : original_(std::move(tokens)) {
+  tokens_ = original_;
+  for (auto& t : tokens_)
+    if (const char* l = long_form(t)) t = l;
+  used_.assign(tokens_.size(), false);
+}
+
+bool Args::is_option_name(const std::string& token) const {
+  return token.rfind("--", 0) == 0 || long_form(token) != nullptr;
+}
+
+void Args::note(const std::string& name) {
+  if (std::find(asked_.begin(), asked_.end(), name) == asked_.end()) asked_.push_back(name);
+}
+
+bool Args::flag(const std::string& name) {
+  note(name);
+  int found = 0;
   for (size_t i = 0; i < tokens_.size(); ++i) {
     if (used_[i]) continue;
     if (tokens_[i] == name) {
-      if (i + 1 >= tokens_.size()) throw UsageError(name + " needs a value");
+      used_[i] = true;
+      ++found;
+    } else if (name.rfind("--", 0) == 0 && tokens_[i].rfind(name + "=", 0) == 0) {
+      throw UsageError(name + " takes no value, got " + quoted(original_[i]));
+    }
+  }
+  if (found > 1) throw UsageError(name + " given " + std::to_string(found) + " times");
+  return found == 1;
+}
+
+std::optional<std::string> Args::option(const std::string& name) {
+  note(name);
+  std::optional<std::string> value;
+  int found = 0;
+  for (size_t i = 0; i < tokens_.size(); ++i) {
+    if (used_[i]) continue;
+    if (tokens_[i] == name) {
+      if (i + 1 >= tokens_.size() || used_[i + 1] || is_option_name(original_[i + 1]))
+        throw UsageError(name + " needs a value");
       used_[i] = used_[i + 1] = true;
       value = tokens_[i + 1];
+      ++found;
       ++i;
     } else if (tokens_[i].rfind(name + "=", 0) == 0) {
       used_[i] = true;
       value = tokens_[i].substr(name.size() + 1);
+      ++found;
     }
   }
+  if (found > 1) throw UsageError(name + " given " + std::to_string(found) + " times");
   return value;
 }
 
@@ -61,7 +106,7 @@ std::string Args::required(const std::string& name) {
 std::vector<std::string> Args::positionals() {
   std::vector<std::string> out;
   for (size_t i = 0; i < tokens_.size(); ++i)
-    if (!used_[i] && (tokens_[i].rfind("--", 0) != 0 || tokens_[i] == "-")) {
+    if (!used_[i] && !looks_like_option(original_[i])) {
       used_[i] = true;
       out.push_back(tokens_[i]);
     }
@@ -69,8 +114,83 @@ std::vector<std::string> Args::positionals() {
 }
 
 void Args::finish() {
-  for (size_t i = 0; i < tokens_.size(); ++i)
-    if (!used_[i]) throw UsageError("unknown argument '" + tokens_[i] + "' (see --help)");
+  for (size_t i = 0; i < tokens_.size(); ++i) {
+    if (used_[i]) continue;
+    if (looks_like_option(original_[i])) {
+      const std::string& t = original_[i];
+      throw UsageError("unknown option " + quoted(t.substr(0, t.find('='))) + " (see --help)");
+    }
+    throw UsageError("unexpected argument " + quoted(original_[i]) + " (see --help)");
+  }
+}
+
+bool Args::given(const std::string& name) const {
+  for (const auto& t : tokens_)
+    if (t == name || t.rfind(name + "=", 0) == 0) return true;
+  return false;
+}
+
+void Args::exclusive(const std::vector<std::string>& names) const {
+  std::vector<std::string> present;
+  for (const auto& n : names)
+    if (given(n)) present.push_back(n);
+  if (present.size() < 2) return;
+  std::string list;
+  for (size_t k = 0; k < present.size(); ++k)
+    list += (k == 0 ? "" : k + 1 == present.size() ? " and " : ", ") + present[k];
+  throw UsageError(list + " exclude each other");
+}
+
+void Args::needs(const std::string& name, const std::string& other) const {
+  if (given(name) && !given(other)) throw UsageError(name + " needs " + other);
+}
+
+long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const long long x = parse_integer(*v, name);
+  if (x < lo || x > hi)
+    throw UsageError(name + ": expected an integer in " + std::to_string(lo) + " .. " +
+                     std::to_string(hi) + ", got " + quoted(*v));
+  return x;
+}
+
+long long Args::integer_positive(const std::string& name, long long fallback) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const long long x = parse_integer(*v, name);
+  if (x <= 0) throw UsageError(name + ": expected a positive integer (>= 1), got " + quoted(*v));
+  return x;
+}
+
+long long Args::integer_nonnegative(const std::string& name, long long fallback) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const long long x = parse_integer(*v, name);
+  if (x < 0) throw UsageError(name + ": expected an integer >= 0, got " + quoted(*v));
+  return x;
+}
+
+double Args::number_positive(const std::string& name, double fallback) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const double x = parse_double(*v, name);
+  if (!(x > 0)) throw UsageError(name + ": expected a positive number (> 0), got " + quoted(*v));
+  return x;
+}
+
+double Args::number_nonnegative(const std::string& name, double fallback) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const double x = parse_double(*v, name);
+  if (x < 0) throw UsageError(name + ": expected a number >= 0, got " + quoted(*v));
+  return x;
+}
+
+bool wants_help(const std::vector<std::string>& tokens) {
+  for (const auto& t : tokens)
+    if (t == "--help" || t == "-h") return true;
+  return false;
 }
 
 CommonOptions common_options(Args& args) {
@@ -93,8 +213,10 @@ double parse_double(const std::string& text, const std::string& what) {
 
 long long parse_integer(const std::string& text, const std::string& what) {
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0') throw UsageError(what + ": expected an integer, got '" + text + "'");
+  if (text.empty() || *end != '\0' || errno == ERANGE)
+    throw UsageError(what + ": expected an integer, got '" + text + "'");
   return v;
 }
 

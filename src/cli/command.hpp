@@ -10,9 +10,18 @@
 
 namespace baresa::cli {
 
-// Command-line arguments after the subcommand name. Options are looked up by name
-// ("--sigma 0.1" or "--sigma=0.1"); what is left once every option was asked for are the
-// positionals. finish() rejects anything nobody asked for.
+// Command-line arguments after the subcommand name, with one grammar for every subcommand
+// (README "Option grammar"):
+//  * Every token that starts with '-' (other than "-" alone) is an option, never a file name.
+//    Options are looked up by name: "--sigma 0.1" or "--sigma=0.1". The conventional short
+//    forms -q (--quiet) and -o (--out) are the same options; other short tokens are unknown.
+//  * An option's value is the next token unless that token is itself an option name ("--x",
+//    -q, -o): "--out -q" is "--out needs a value", while "--count -2" hands -2 to --count.
+//  * An option given twice is an error, and so is a value given to a flag ("--json=1").
+//  * What is left once every option was asked for are the positionals; finish() rejects
+//    anything nobody asked for (an unknown option or a surplus argument).
+//  * Numbers: the *_positive/_nonnegative lookups give one message for every zero or
+//    negative value they refuse; no option takes 0 to mean "the default" (omit it instead).
 class Args {
  public:
   explicit Args(std::vector<std::string> tokens);
@@ -23,14 +32,37 @@ class Args {
   double number(const std::string& name, double fallback);
   long long integer(const std::string& name, long long fallback);
   std::string required(const std::string& name);
-  // Unconsumed tokens that do not start with "--" (call after every option lookup).
+  // Unconsumed tokens that are not options (call after every option lookup).
   std::vector<std::string> positionals();
   // Throws UsageError naming the first token nobody consumed.
   void finish();
 
+  // Whether NAME appears among the tokens (consumed or not), as "NAME", "NAME=..." or its
+  // short form.
+  bool given(const std::string& name) const;
+  // UsageError when more than one of NAMES is given ("--align and --align-scale exclude
+  // each other").
+  void exclusive(const std::vector<std::string>& names) const;
+  // UsageError "NAME needs OTHER" when NAME is given without OTHER.
+  void needs(const std::string& name, const std::string& other) const;
+  // Range-checked numbers: "> 0" / ">= 0" (integers also "1 .. max"); the message names the
+  // option, the rule and the value given.
+  long long integer_positive(const std::string& name, long long fallback);
+  long long integer_nonnegative(const std::string& name, long long fallback);
+  long long integer_in(const std::string& name, long long fallback, long long lo, long long hi);
+  double number_positive(const std::string& name, double fallback);
+  double number_nonnegative(const std::string& name, double fallback);
+  // Every option name any lookup asked for, in order (for --help checks and messages).
+  const std::vector<std::string>& asked() const { return asked_; }
+
  private:
-  std::vector<std::string> tokens_;
+  bool is_option_name(const std::string& token) const;
+  void note(const std::string& name);
+
+  std::vector<std::string> tokens_;    // short forms replaced by their long names
+  std::vector<std::string> original_;  // as typed, for messages
   std::vector<bool> used_;
+  std::vector<std::string> asked_;
 };
 
 struct Command {
@@ -54,6 +86,9 @@ struct CommonOptions {
   std::string device;
 };
 CommonOptions common_options(Args& args);
+
+// Whether a subcommand's usage text is printed for these tokens (-h or --help anywhere).
+bool wants_help(const std::vector<std::string>& tokens);
 
 double parse_double(const std::string& text, const std::string& what);
 long long parse_integer(const std::string& text, const std::string& what);

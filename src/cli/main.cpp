@@ -3,11 +3,19 @@
 #include <algorithm>
 #include <baresa/core/error.hpp>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/command.hpp"
 
 namespace {
+
+// "PATH: reason" from a filesystem_error (whose what() repeats the operation's name).
+std::string filesystem_message(const std::filesystem::filesystem_error& e) {
+  std::string path = e.path1().string();
+  if (path.empty()) return e.what();
+  return path + ": " + e.code().message();
+}
 
 void print_overview() {
   auto cmds = baresa::cli::commands();
@@ -42,17 +50,21 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::string> tokens(argv + 2, argv + argc);
-  for (const auto& t : tokens)
-    if (t == "--help" || t == "-h") {
-      std::cout << it->usage;
-      if (!it->usage.empty() && it->usage.back() != '\n') std::cout << "\n";
-      return 0;
-    }
+  if (baresa::cli::wants_help(tokens)) {
+    std::cout << it->usage;
+    if (!it->usage.empty() && it->usage.back() != '\n') std::cout << "\n";
+    return 0;
+  }
   try {
     baresa::cli::Args args(tokens);
     return it->run(args);
   } catch (const baresa::InputError& e) {
     std::cerr << "baresa " << name << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user named could not be created or read (e.g. an output folder under
+    // /proc or below an existing file): the user's input, exit 2.
+    std::cerr << "baresa " << name << ": error: " << filesystem_message(e) << "\n";
     return 2;
   } catch (const baresa::DeviceError& e) {
     std::cerr << "baresa " << name << ": device error: " << e.what() << "\n";

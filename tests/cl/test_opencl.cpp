@@ -26,12 +26,12 @@ TEST_CASE("devices are enumerated and one is selected by default, index and name
   std::string upper = devices[0].name.substr(0, 4);
   for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   CHECK(cl::select_device(devices, upper).index == 0);
-  CHECK_THROWS_AS(cl::select_device(devices, "99"), DeviceError);
-  CHECK_THROWS_AS(cl::select_device(devices, "no-such-device-xyz"), DeviceError);
+  CHECK_THROWS_AS(cl::select_device(devices, "99"), UsageError);  // the caller's input: exit 2
+  CHECK_THROWS_AS(cl::select_device(devices, "no-such-device-xyz"), UsageError);
   setenv("BARESA_DEVICE", "0", 1);
   CHECK(cl::select_device(devices, "").index == 0);
   setenv("BARESA_DEVICE", "no-such-device-xyz", 1);
-  CHECK_THROWS_AS(cl::select_device(devices, ""), DeviceError);
+  CHECK_THROWS_AS(cl::select_device(devices, ""), UsageError);
   unsetenv("BARESA_DEVICE");
 }
 

@@ -54,9 +54,10 @@ TEST_CASE("devices --json names the selected device") {
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["devices"].size() >= 1);
   CHECK(j["devices"][j["selected"].get<int>()]["selected"] == true);
-  // A device spec that matches nothing is a device error (1) in one line.
+  // A device spec that matches nothing is a usage error (2) in one line.
   const Result bad = run("devices --device no-such-device-xyz");
-  CHECK(bad.code == 1);
+  CHECK(bad.code == 2);
+  CHECK(run("devices --device 7").code == 2);
   CHECK(lines(bad.err) == 1);
   // No OpenCL platform at all: an empty ICD directory.
   const Result none = run("devices", "OCL_ICD_VENDORS=/nonexistent-icd-dir");

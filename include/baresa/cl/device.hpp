@@ -35,7 +35,7 @@ std::vector<DeviceInfo> enumerate_devices();
 // The device chosen by `spec`: a decimal index into `devices`, or a case-insensitive substring
 // of the device or platform name. An empty spec falls back to the BARESA_DEVICE environment
 // variable, then to the first GPU, then to the first CPU, then to device 0. Throws
-// DeviceError naming the spec when nothing matches.
+// UsageError (the caller's input: CLI exit 2) naming the spec when nothing matches.
 const DeviceInfo& select_device(const std::vector<DeviceInfo>& devices, const std::string& spec);
 
 }  // namespace baresa::cl
