@@ -1,3 +1,4 @@
+#include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <iostream>
@@ -17,6 +18,7 @@ int run_convert(Args& args) {
   const auto& out = files[1];
   const MeshFormat in_format = mesh_format_from_path(in);
   const MeshFormat out_format = mesh_format_from_path(out);
+  check_output_file(out);
   Mesh mesh;
   if (in_format == MeshFormat::Npy) {
     if (out_format != MeshFormat::Npy)
@@ -35,12 +37,13 @@ int run_convert(Args& args) {
 }
 
 const CommandRegistration reg({"convert", "convert meshes between OBJ and PLY (and V arrays to NPY)",
-                               "usage: baresa convert IN OUT [--json]\n\n"
+                               "usage: baresa convert IN OUT [--quiet] [--json]\n\n"
                                "Formats follow the extensions: .obj, .ply (read: ascii and binary;\n"
                                "written: binary little-endian, double coordinates), .npy (vertex\n"
                                "positions only, an (n, 3) float32/float64 array). OBJ or PLY to NPY\n"
                                "writes V; NPY to NPY re-writes the array as float64. The output is\n"
-                               "written atomically.\n",
+                               "written atomically (a symbolic link is written through, a device\n"
+                               "or FIFO in place). --json prints {in, out, vertices, faces}.\n",
                                run_convert});
 
 }  // namespace

@@ -22,8 +22,7 @@ int run_distance(Args& args) {
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
   o.truncate = args.flag("--truncate");
-  o.truncation_radius = args.number("--radius", 0.0);
-  if (o.truncation_radius < 0) throw UsageError("--radius: expected a number >= 0");
+  o.truncation_radius = args.number_positive("--radius", 0.0);
   if (o.truncation_radius > 0) o.truncate = true;
   const std::string backend = args.option("--backend", "opencl");
   if (backend == "reference")
@@ -76,7 +75,7 @@ int run_distance(Args& args) {
   std::printf("<B,B>     %.12g\n", b.tt);
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
-  std::printf("(sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
+  std::printf("(<.,.> and D in m^4; sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
               o.truncate ? "truncated" : "dense",
               o.compute.backend == Backend::Reference ? "double"
                                                       : to_string(o.compute.precision),
@@ -98,14 +97,16 @@ const CommandRegistration reg(
      "  --kernel K     varifold: k = (n.n')^2, unoriented (default); current: k = n.n'\n"
      "  --truncate     skip face pairs farther apart than R*sigma (default R = 4.01: the\n"
      "                 neglected Gaussian mass of a flat surface is 1e-7)\n"
-     "  --radius R     truncation radius in units of sigma (implies --truncate)\n"
+     "  --radius R     truncation radius in units of sigma, > 0 (implies --truncate)\n"
      "  --precision P  fp32 (default: fp32 terms, double-float sums; an absolute error of a\n"
      "                 few 1e-9 <A,A> on D) or fp64 (double terms: 1e-4 relative on D even\n"
      "                 when D/<A,A> ~ 1e-7, near a match; slower, needs a device with fp64)\n"
      "  --backend B    opencl (default) or reference (plain C++ double precision, slow)\n"
      "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --quiet, -q    no progress line on stderr\n"
      "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
-     "                 \"kernel\", \"truncate\", \"backend\", \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
+     "                 \"kernel\", \"truncate\", \"backend\", \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n"
+     "                 (inner products and D in m^4: areas squared; sqrt_distance in m^2)\n\n"
      "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
      "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
      "2 bad input or usage, 1 device error.\n",

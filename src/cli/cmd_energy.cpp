@@ -2,12 +2,14 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_json.hpp"
 #include "cli/command.hpp"
 
 namespace baresa::cli {
@@ -26,13 +28,21 @@ int run_energy(Args& args) {
   if (precision != "auto" && precision != "fp32" && precision != "fp64")
     throw UsageError("--precision: expected auto, fp32 or fp64, got '" + precision + "'");
 
-  // The first mesh with faces gives the connectivity; NPY vertex arrays borrow it.
+  // The first mesh with faces gives the connectivity; NPY vertex arrays (n x 3) borrow it.
   std::vector<Mesh> meshes;
-  for (const auto& f : files) meshes.push_back(read_mesh(f));
+  for (const auto& f : files) {
+    if (mesh_format_from_path(f) == MeshFormat::Npy) {
+      Mesh m;
+      m.V = read_npy_vertices(f);
+      meshes.push_back(std::move(m));
+    } else {
+      meshes.push_back(read_mesh(f));
+    }
+  }
   size_t first = 0;
   while (first < meshes.size() && meshes[first].F.rows() == 0) ++first;
   if (first == meshes.size())
-    throw InputError(files[0] + ": no mesh of the path has faces (NPY arrays need an OBJ/PLY)");
+    throw InputError(files[0] + ": no point of the path is an OBJ/PLY mesh (NPY vertex arrays take the faces of one)");
   const Mesh& ref = meshes[first];
   std::vector<Vertices> path;
   for (size_t i = 0; i < meshes.size(); ++i) {
@@ -44,6 +54,7 @@ int run_energy(Args& args) {
     if (m.F.rows() != 0 && m.F != ref.F)
       throw InputError(files[i] + ": its faces differ from those of " + files[first] +
                        " (all meshes of a path need one connectivity)");
+    if (m.F.rows() == 0) validate(Mesh{m.V, ref.F}, files[i]);
     path.push_back(m.V);
   }
 
@@ -69,20 +80,18 @@ int run_energy(Args& args) {
 
   if (common.json) {
     nlohmann::json j = {{"energy", energy},
-                        {"terms",
-                         {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1},
-                          {"a2", t.a2}}},
+                        {"terms", terms_json(t)},
                         {"N", path.size()},
-                        {"params",
-                         {params.a0, params.a1, params.b1, params.c1, params.d1, params.a2}},
-                        {"device", metric.device_description()},
-                        {"seconds", seconds}};
+                        {"meshes", files},
+                        {"parameters", parameters_json(params)}};
+    add_compute_fields(j, seconds, metric.device_description(), to_string(compute.precision),
+                       to_string(compute.backend));
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::printf("path energy        %.10g   (N = %zu, %s, %.3f s)\n", energy, path.size(),
               metric.device_description().c_str(), seconds);
-  std::printf("params             a0 %g  a1 %g  b1 %g  c1 %g  d1 %g  a2 %g\n", params.a0,
+  std::printf("parameters         a0 %g  a1 %g  b1 %g  c1 %g  d1 %g  a2 %g\n", params.a0,
               params.a1, params.b1, params.c1, params.d1, params.a2);
   std::printf("  a0 (L2)          %.6g\n", t.a0);
   std::printf("  a1 (shear)       %.6g\n", t.a1);
@@ -97,7 +106,7 @@ const CommandRegistration reg(
     {"energy", "H2 path energy of a path of meshes and its six terms",
      "usage: baresa energy MESH0 MESH1 [MESH2 ...] [--params a0,a1,b1,c1,d1,a2]\n"
      "                     [--backend opencl|reference] [--precision auto|fp32|fp64]\n"
-     "                     [--device SPEC] [--json] [--quiet]\n\n"
+     "                     [--device SPEC] [--quiet] [--json]\n\n"
      "Prints the discrete path energy E = (N-1) sum_i G_{m_i}(q_{i+1}-q_i, q_{i+1}-q_i) of the\n"
      "split H2 metric (MATH.md §2-3; midpoints m_i, lumped masses, cotangent Laplacian) of the\n"
      "path q_0 .. q_{N-1} given by the meshes, and its six terms, each multiplied by its\n"
@@ -107,8 +116,11 @@ const CommandRegistration reg(
      "  --params LIST     a0,a1,b1,c1,d1,a2 (default 1,1000,100,1,1,1, the paper's body setting)\n"
      "  --backend B       opencl (default) or reference (plain C++ double precision)\n"
      "  --precision P     auto (fp64 if the device has it, default), fp32 or fp64\n"
+     "  --device SPEC     OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --quiet, -q       no progress lines on stderr\n"
      "  --json            {\"energy\", \"terms\": {\"a0\",\"a1\",\"b1\",\"c1\",\"d1\",\"a2\"}, \"N\",\n"
-     "                    \"params\", \"device\", \"seconds\"}; seconds: the energy evaluation\n",
+     "                    \"meshes\", \"parameters\": {\"a0\",...,\"a2\"}, \"seconds\", \"device\",\n"
+     "                    \"precision\", \"backend\"}; seconds: the energy evaluation\n",
      run_energy});
 
 }  // namespace

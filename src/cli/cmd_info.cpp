@@ -38,8 +38,8 @@ int run_info(Args& args) {
     std::printf("%s\n", path.c_str());
     std::printf("  vertices            %lld\n", static_cast<long long>(r.vertices));
     std::printf("  faces               %lld\n", static_cast<long long>(r.faces));
-    std::printf("  total area          %.6g\n", r.area);
-    std::printf("  bounding box        [%.6g, %.6g, %.6g] .. [%.6g, %.6g, %.6g]\n", r.bbox_min.x(),
+    std::printf("  total area          %.6g m^2\n", r.area);
+    std::printf("  bounding box        [%.6g, %.6g, %.6g] .. [%.6g, %.6g, %.6g] m\n", r.bbox_min.x(),
                 r.bbox_min.y(), r.bbox_min.z(), r.bbox_max.x(), r.bbox_max.y(), r.bbox_max.z());
     std::printf("  boundary edges      %lld\n", static_cast<long long>(r.boundary_edges));
     std::printf("  components          %lld\n", static_cast<long long>(r.components));
@@ -47,7 +47,7 @@ int run_info(Args& args) {
     std::printf("  zero-area faces     %lld\n", static_cast<long long>(r.zero_area_faces));
     std::printf("  unreferenced verts  %lld\n", static_cast<long long>(r.unreferenced_vertices));
     std::printf("  euler characteristic %lld\n", static_cast<long long>(r.euler_characteristic));
-    std::printf("  signed volume       %.6g\n", r.signed_volume);
+    std::printf("  signed volume       %.6g m^3\n", r.signed_volume);
   }
   if (common.json) std::cout << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
   return 0;
@@ -56,10 +56,14 @@ int run_info(Args& args) {
 const CommandRegistration reg({"info", "vertices, faces, area, bounding box and topology of meshes",
                                "usage: baresa info MESH... [--json]\n\n"
                                "Reads each mesh (OBJ or PLY) strictly and prints vertices, faces,\n"
-                               "total area, bounding box, boundary edges, connected components,\n"
-                               "non-manifold edges, zero-area faces, Euler characteristic and the\n"
-                               "signed volume. With one MESH, --json prints one object; with more,\n"
-                               "an array.\n",
+                               "total area (m^2, coordinates taken as metres), bounding box (m),\n"
+                               "boundary edges, connected components, non-manifold edges,\n"
+                               "zero-area faces, unreferenced vertices, Euler characteristic and\n"
+                               "the signed volume (m^3). With one MESH, --json prints one object\n"
+                               "{file, vertices, faces, area, bbox_min, bbox_max, edges,\n"
+                               "boundary_edges, non_manifold_edges, components, zero_area_faces,\n"
+                               "unreferenced_vertices, euler_characteristic, signed_volume}; with\n"
+                               "more, an array of them.\n",
                                run_info});
 
 }  // namespace

@@ -1,15 +1,18 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
+#include <baresa/cl/context.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/render/render.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <baresa/core/atomic_file.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_json.hpp"
 #include "cli/command.hpp"
 
 namespace baresa::cli {
@@ -17,19 +20,19 @@ namespace {
 
 using nlohmann::json;
 
-json terms_json(const H2Terms& t) {
-  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
-}
-
 std::string compute_name(const ComputeOptions& c) {
   return std::string(to_string(c.backend)) + " " + to_string(c.precision);
 }
 
 int run_match(Args& args) {
   const CommonOptions common = common_options(args);
+  args.exclusive({"--align", "--align-scale"});
+  args.exclusive({"--print-schedule", "--out"});
+  args.exclusive({"--print-schedule", "--schedule"});
   const auto print_schedule = args.option("--print-schedule");
   const auto out_dir = args.option("--out");
-  const long long steps = args.integer("--steps", 0);
+  const long long steps = args.integer_in("--steps", 0, 2, 1000);
+  const long long max_iterations = args.integer_positive("--max-iterations", 0);
   const auto params = args.option("--params");
   const std::string schedule_name = args.option("--schedule", builtin_schedule_names().front());
   const bool symmetric = args.flag("--symmetric");
@@ -43,17 +46,21 @@ int run_match(Args& args) {
   args.finish();
 
   if (print_schedule) {
+    if (!files.empty()) throw UsageError("--print-schedule takes no meshes");
     std::cout << to_json(load_schedule(*print_schedule));
     return 0;
   }
   if (files.size() != 2) throw UsageError("expected SOURCE and TARGET meshes (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
-  if (steps != 0 && (steps < 2 || steps > 1000)) throw UsageError("--steps must be in 2..1000");
   if (format != "obj" && format != "ply") throw UsageError("--format must be obj or ply");
+  check_output_directory(*out_dir);
 
   MatchOptions mo;
   if (params) mo.parameters = parse_h2_parameters(*params, "--params");
   mo.schedule = load_schedule(schedule_name);
+  if (max_iterations > 0)
+    for (auto& stage : mo.schedule.stages)
+      stage.iterations = static_cast<int>(std::min<long long>(stage.iterations, max_iterations));
   mo.symmetric = symmetric;
   mo.steps = static_cast<int>(steps);
   mo.align = align || align_scale;
@@ -71,43 +78,44 @@ int run_match(Args& args) {
   const Mesh target = read_mesh(files[1]);
   validate(source, files[0]);
   validate(target, files[1]);
-  std::error_code ec;
-  std::filesystem::create_directories(*out_dir, ec);
-  if (ec || !std::filesystem::is_directory(*out_dir))
-    throw InputError(*out_dir + ": cannot create output directory");
-
+  const std::string device_name = reference ? std::string("reference (C++ fp64)")
+                                            : cl::Context::get(common.device).device().name;
   const MatchResult r = match(source, target, mo);
 
   json doc;
   doc["source"] = files[0];
   doc["target"] = files[1];
   doc["schedule"] = json::parse(to_json(mo.schedule));
-  doc["parameters"] = {{"a0", mo.parameters.a0}, {"a1", mo.parameters.a1}, {"b1", mo.parameters.b1},
-                       {"c1", mo.parameters.c1}, {"d1", mo.parameters.d1}, {"a2", mo.parameters.a2}};
+  doc["parameters"] = parameters_json(mo.parameters);
   doc["symmetric"] = symmetric;
   doc["compute"] = {{"varifold", compute_name(mo.varifold_compute)},
                     {"h2", compute_name(mo.h2_compute)}};
   doc["N"] = r.path.size();
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
-  doc["seconds"] = r.seconds;
+  add_compute_fields(doc, r.seconds, device_name,
+                     std::string("varifold ") + to_string(mo.varifold_compute.precision) + ", h2 " +
+                         to_string(mo.h2_compute.precision),
+                     to_string(mo.h2_compute.backend));
   doc["stages"] = json::array();
-  for (const auto& s : r.stages)
-    doc["stages"].push_back({{"index", s.index},
+  for (const auto& s : r.stages) {
+    json stage = {{"index", s.index},
                              {"sigma", s.sigma},
                              {"lambda", s.stage.lambda},
                              {"kernel", to_string(s.stage.kernel)},
                              {"N", s.num_points},
                              {"energy", s.energy},
                              {"data", s.end_data},
-                             {"data_start", s.start_data},
                              {"distance", s.end_distance},
                              {"objective", s.objective},
                              {"gradient_norm", s.gradient_norm},
                              {"iterations", s.iterations},
                              {"evaluations", s.evaluations},
                              {"stop", s.stop_reason},
-                             {"seconds", s.seconds}});
+                             {"seconds", s.seconds}};
+    if (symmetric) stage["data_start"] = s.start_data;
+    doc["stages"].push_back(stage);
+  }
   if (r.alignment) {
     const auto& a = *r.alignment;
     const auto& g = a.target_to_source;
@@ -123,7 +131,12 @@ int run_match(Args& args) {
                         {"seconds", a.seconds}};
   }
 
-  // Output files: path_00.obj ... , the aligned target, the picture, the JSON.
+  // Output files: path_00.obj ... , the aligned target, the picture, the JSON. The folder is
+  // created only now, once the inputs were read and the matching succeeded.
+  std::error_code ec;
+  std::filesystem::create_directories(*out_dir, ec);
+  if (ec || !std::filesystem::is_directory(*out_dir))
+    throw InputError(*out_dir + ": cannot create output folder" + (ec ? ": " + ec.message() : ""));
   json written = json::array();
   const std::filesystem::path dir(*out_dir);
   for (std::size_t i = 0; i < r.path.size(); ++i) {
@@ -161,10 +174,11 @@ int run_match(Args& args) {
   std::printf("matched %s -> %s: N = %zu, E = %.6g, %.1f s\n", files[0].c_str(), files[1].c_str(),
               r.path.size(), r.energy, r.seconds);
   if (r.alignment)
-    std::printf("  alignment: D/<T,T> %.4g -> %.4g (scale %.4g)\n", r.alignment->distance_before,
+    std::printf("  alignment: data %.4g -> %.4g (scale %.4g)\n", r.alignment->distance_before,
                 r.alignment->distance_after, r.alignment->target_to_source.scale);
+  std::printf("  (sigma in m; data = D/<T,T> at the stage's sigma, no unit)\n");
   std::printf("  %-5s %-8s %-9s %-8s %-3s %-12s %-12s %-10s %-5s %-8s\n", "stage", "sigma", "lambda",
-              "kernel", "N", "E", "D/<T,T>", "|g|", "iter", "seconds");
+              "kernel", "N", "E", "data", "|g|", "iter", "seconds");
   for (const auto& s : r.stages)
     std::printf("  %-5d %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-10.3g %-5d %-8.2f\n", s.index + 1,
                 s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.num_points, s.energy,
@@ -176,26 +190,35 @@ int run_match(Args& args) {
 const CommandRegistration reg(
     {"match", "H2 matching of a source mesh onto a target of any connectivity",
      "usage: baresa match SOURCE TARGET --out DIR [--steps N] [--params a0,a1,b1,c1,d1,a2]\n"
-     "                    [--schedule FILE|NAME] [--symmetric] [--align | --align-scale]\n"
-     "                    [--truncate] [--format obj|ply] [--no-png] [--reference] [--json]\n"
+     "                    [--schedule FILE|NAME] [--max-iterations K] [--symmetric]\n"
+     "                    [--align | --align-scale] [--truncate] [--format obj|ply] [--no-png]\n"
+     "                    [--reference] [--device SPEC] [--quiet] [--json]\n"
      "       baresa match --print-schedule NAME|FILE\n\n"
      "Finds a path q_0 = SOURCE, ..., q_{N-1} of SOURCE's connectivity minimising the H2 path\n"
      "energy E plus lambda * D_sigma(q_{N-1}, TARGET) / <TARGET,TARGET>, through the stages of a\n"
      "schedule (sigma, lambda, kernel, iterations, N), each starting from the last.\n\n"
      "  --out DIR          output directory: path_00.obj ... path_{N-1}.obj, match.json (per-stage\n"
      "                     energies, data terms, timings), path.png (the path and the target)\n"
-     "  --steps N          number of path points of the last stage (earlier stages capped at N)\n"
+     "  --steps N          number of path points of the last stage, 2..1000 (earlier stages\n"
+     "                     capped at N; default: the schedule's)\n"
      "  --params LIST      H2 weights a0,a1,b1,c1,d1,a2 (default 1,1000,100,1,1,1)\n"
      "  --schedule S       built-in name (body [default], body-coarse, generic) or a JSON file;\n"
      "                     --print-schedule S shows one as JSON\n"
+     "  --max-iterations K at most K L-BFGS iterations per stage (K >= 1; caps the schedule's)\n"
      "  --symmetric        q_0 is free too, with lambda * D_sigma(q_0, SOURCE) / <SOURCE,SOURCE>\n"
      "  --align            first align TARGET rigidly to SOURCE (4 initial rotations);\n"
-     "                     --align-scale also fits a uniform scale; writes target_aligned.obj\n"
+     "                     --align-scale also fits a uniform scale (the two exclude each\n"
+     "                     other); writes target_aligned.obj\n"
      "  --truncate         truncated varifold sums (faster at small sigma)\n"
      "  --format F         path mesh format, obj (default) or ply\n"
+     "  --no-png           do not render path.png (saves the picture's time)\n"
      "  --reference        plain C++ double precision instead of OpenCL\n"
+     "  --device SPEC      OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --quiet, -q        no progress lines\n"
      "  --json             print match.json on stdout\n"
-     "Progress per stage and iteration (F, E, D, |g|) goes to stderr (--quiet silences it).\n",
+     "Progress per stage and iteration (F, E, data, |g|) goes to stderr. data is\n"
+     "D_sigma(q_{N-1}, TARGET) / <TARGET,TARGET>, the same quantity in the progress lines, the\n"
+     "table and match.json.\n",
      run_match});
 
 }  // namespace

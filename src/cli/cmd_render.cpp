@@ -3,10 +3,16 @@
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/render/render.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/cli_json.hpp"
 #include "cli/command.hpp"
 
 namespace baresa::cli {
@@ -44,27 +50,46 @@ Eigen::VectorXd read_scalars(const std::string& path, Eigen::Index vertices) {
   return Eigen::Map<const Eigen::VectorXd>(a.data.data(), a.size());
 }
 
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
 int run_render(Args& args) {
   const CommonOptions common = common_options(args);
   RenderOptions opts;
   const std::string out = args.required("--out");
+  // A file name says PNG; a device or FIFO (/dev/null, a pipe) has no name to check.
+  const bool special = std::filesystem::exists(out) && !std::filesystem::is_regular_file(out);
+  if (!special && lower_extension(out) != "png")
+    throw UsageError("--out " + out + ": only PNG is written; name the file .png");
   opts.view = args.option("--view", "front");
-  opts.columns = static_cast<int>(args.integer("--grid", 0));
-  if (opts.columns < 0) throw UsageError("--grid: expected a positive number of columns");
+  opts.columns = static_cast<int>(args.integer_in("--grid", 0, 1, 10000));
   if (auto s = args.option("--size")) parse_size(*s, opts.width, opts.height);
-  opts.supersample = static_cast<int>(args.integer("--supersample", 2));
-  if (opts.supersample < 1 || opts.supersample > 8)
-    throw UsageError("--supersample: expected 1..8");
+  opts.supersample = static_cast<int>(args.integer_in("--supersample", 2, 1, 8));
+  const long long samples = static_cast<long long>(opts.width) * opts.height * opts.supersample * opts.supersample;
+  if (samples > max_render_samples)
+    throw UsageError("--size " + std::to_string(opts.width) + "x" + std::to_string(opts.height) +
+                     " with --supersample " + std::to_string(opts.supersample) + " needs " +
+                     std::to_string(samples) + " samples; the limit is " +
+                     std::to_string(max_render_samples) + " (width x height x S^2)");
   opts.smooth = !args.flag("--flat");
   opts.shared_frame = args.flag("--same-frame");
   const auto scalars_opt = args.option("--scalars");
   const auto range_opt = args.option("--range");
   const std::string cmap = args.option("--colormap", "viridis");
+  const auto unit = args.option("--unit");
   const auto faces_opt = args.option("--faces");
   const bool colorbar = args.flag("--colorbar");
   const auto files = args.positionals();
   args.finish();
   if (files.empty()) throw UsageError("expected at least one MESH (see --help)");
+  if (unit && !scalars_opt) throw UsageError("--unit needs --scalars");
+  check_output_file(out);
   view_rotation(opts.view);                // reject a bad view before reading meshes
   colormap(Eigen::VectorXd(), 0, 1, cmap);  // and a bad colormap name
 
@@ -95,6 +120,10 @@ int run_render(Args& args) {
     for (size_t k = 0; k < names.size(); ++k)
       if (!names[k].empty()) values[k] = read_scalars(names[k], meshes[k].V.rows());
     range = scalar_range(values);
+    if (is_diverging(cmap)) {  // centred on zero: [-m, m], m = max |value|
+      const double m = std::max(std::abs(range[0]), std::abs(range[1]));
+      range = {-m, m};
+    }
     if (range_opt) {
       const auto parts = split_commas(*range_opt);
       if (parts.size() != 2) throw UsageError("--range: expected LO,HI");
@@ -108,20 +137,25 @@ int run_render(Args& args) {
     opts.colorbar = colorbar;
     opts.colorbar_range = range;
     opts.colorbar_colormap = cmap;
+    opts.colorbar_unit = unit ? *unit : "m";
   } else if (range_opt || colorbar) {
     throw UsageError(std::string(range_opt ? "--range" : "--colorbar") + " needs --scalars");
   }
 
   progress("rendering " + std::to_string(meshes.size()) + " mesh(es), view " + opts.view);
+  const auto t0 = std::chrono::steady_clock::now();
   const Image img = render(meshes, opts, colors);
   write_png(out, img);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (common.json) {
     nlohmann::json j{{"out", out},   {"width", img.width}, {"height", img.height},
                      {"view", opts.view}, {"meshes", files}, {"columns", opts.columns > 0 ? std::min<int>(opts.columns, static_cast<int>(files.size())) : static_cast<int>(files.size())}};
     if (have_scalars) {
       j["scalar_range"] = {range[0], range[1]};
       j["colormap"] = cmap;
+      j["unit"] = opts.colorbar_unit;
     }
+    add_host_compute_fields(j, seconds);
     std::cout << j.dump(2) << "\n";
   }
   return 0;
@@ -132,29 +166,37 @@ const CommandRegistration reg(
      "usage: baresa render MESH... --out FILE.png [--view front|side|three-quarter|back]\n"
      "                     [--grid C] [--size WxH] [--supersample S] [--flat] [--same-frame]\n"
      "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
-     "                     [--colormap viridis|coolwarm] [--colorbar] [--faces MESH] [--json]\n\n"
+     "                     [--colormap viridis|coolwarm] [--colorbar] [--unit U]\n"
+     "                     [--faces MESH] [--quiet] [--json]\n\n"
      "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
      "buffer, S x S supersampling (default 2). Several meshes go side by side in a grid of C\n"
      "columns (default: one row), all at one common scale so sizes compare, standing on a\n"
      "common floor line. Axes as in the shared data: +Y up, the body faces +Z; 'front' looks\n"
      "at the face, 'side' at the body's left (+X) side, 'three-quarter' from between them.\n"
      "Back faces (seen through holes) are drawn darker.\n\n"
-     "  --out FILE.png   output image (written atomically)\n"
+     "  --out FILE.png   output image, PNG only (other extensions are refused); written\n"
+     "                   atomically (a symbolic link is written through, a device in place)\n"
      "  --view V         front (default), side, three-quarter or back\n"
-     "  --grid C         C columns; rows as needed\n"
-     "  --size WxH       image size in pixels (default 800x800; N means NxN)\n"
-     "  --supersample S  samples per pixel along each axis, 1..8 (default 2)\n"
+     "  --grid C         C >= 1 columns; rows as needed (default: one row)\n"
+     "  --size WxH       image size in pixels, 1..16384 each (default 800x800; N means NxN)\n"
+     "  --supersample S  samples per pixel along each axis, 1..8 (default 2); W x H x S^2 is\n"
+     "                   at most 67108864 (e.g. 4096x4096 at S = 2)\n"
      "  --flat           flat shading (one normal per face) instead of smooth\n"
      "  --same-frame     every cell shows the same world window, so translations between\n"
      "                   meshes (the frames of a jump) stay visible\n"
      "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), one per\n"
      "                   mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
      "                   drawn through the colormap over one common range\n"
-     "  --range LO,HI    scalar range (default: min and max over all scalar files)\n"
-     "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values)\n"
+     "  --range LO,HI    scalar range (default: min and max over all scalar files; for\n"
+     "                   coolwarm -m,m with m the largest |value|)\n"
+     "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values: white\n"
+     "                   is 0 whenever the range contains it)\n"
      "  --colorbar       add a labelled colour bar (range ends and middle) on the right\n"
+     "  --unit U         unit printed on the colour bar labels (default m)\n"
      "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
-     "  --json           print {out, width, height, view, meshes, columns[, scalar_range]}\n\n"
+     "  --quiet, -q      no progress line\n"
+     "  --json           print {out, width, height, view, meshes, columns, seconds, device,\n"
+     "                   precision, backend[, scalar_range, colormap, unit]}\n\n"
      "Exit status: 0 success, 2 bad input or usage.\n",
      run_render});
 

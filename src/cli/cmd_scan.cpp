@@ -3,9 +3,12 @@
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/scan/scan.hpp>
+#include <baresa/core/atomic_file.hpp>
+#include <chrono>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_json.hpp"
 #include "cli/command.hpp"
 
 namespace baresa::cli {
@@ -15,42 +18,49 @@ int run_scan(Args& args) {
   const CommonOptions common = common_options(args);
   ScanOptions o;
   const std::string out = args.required("--out");
-  o.voxel = args.number("--voxel", o.voxel);
-  o.noise = args.number("--noise", 0.0) / 1000.0;  // millimetres on the command line
-  o.holes = static_cast<int>(args.integer("--holes", 0));
-  o.hole_radius = args.number("--hole-radius", o.hole_radius);
+  o.voxel = args.number_positive("--voxel", o.voxel);
+  o.noise = args.number_nonnegative("--noise", 0.0) / 1000.0;  // millimetres on the command line
+  o.holes = static_cast<int>(args.integer_in("--holes", 0, 0, max_scan_holes));
+  o.hole_radius = args.number_positive("--hole-radius", o.hole_radius);
   o.partial = args.flag("--partial");
-  o.cameras = static_cast<int>(args.integer("--cameras", o.cameras));
+  o.cameras = static_cast<int>(args.integer_in("--cameras", o.cameras, 1, 64));
   o.project = !args.flag("--no-project");
-  o.close_radius = static_cast<int>(args.integer("--close", o.close_radius));
-  const long long seed = args.integer("--seed", 0);
-  if (seed < 0) throw UsageError("--seed: expected a non-negative integer");
-  o.seed = static_cast<std::uint64_t>(seed);
+  o.close_radius = static_cast<int>(args.integer_in("--close", o.close_radius, 0, 16));
+  o.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   const auto corr = args.option("--correspondence");
   const auto files = args.positionals();
   args.finish();
+  args.needs("--cameras", "--partial");
+  args.needs("--hole-radius", "--holes");
   if (files.size() != 1) throw UsageError("expected one MESH (see --help)");
-  if (!(o.voxel > 0)) throw UsageError("--voxel: expected a positive number of metres");
-  if (o.noise < 0) throw UsageError("--noise: expected a non-negative number of millimetres");
-  if (o.holes < 0) throw UsageError("--holes: expected a non-negative count");
-  if (o.cameras < 1) throw UsageError("--cameras: expected at least 1");
-  if (o.close_radius < 0) throw UsageError("--close: expected a non-negative number of voxels");
-  mesh_format_from_path(out);  // reject an unknown output extension before working
+  // Every output is checked before any work, so a bad one leaves nothing behind.
+  if (mesh_format_from_path(out) == MeshFormat::Npy)
+    throw UsageError("--out " + out + ": a scan is a mesh; name it .ply or .obj");
+  check_output_file(out);
+  std::vector<std::string> corr_files;
+  if (corr)
+    for (const char* suffix : {"_source_face.npy", "_source_barycentric.npy", "_noise_offset.npy"}) {
+      corr_files.push_back(*corr + suffix);
+      check_output_file(corr_files.back());
+    }
 
   const Mesh input = read_mesh(files[0]);
   progress("scanning " + files[0] + " at a voxel of " + std::to_string(o.voxel) + " m");
+  const auto t0 = std::chrono::steady_clock::now();
   ScanResult s;
   try {
     s = simulate_scan_detailed(input, o);
   } catch (const InputError& e) {
     throw InputError(files[0] + ": " + e.what());
   }
-  write_mesh(out, s.mesh);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Correspondences first, the scan last: a failure leaves no scan without its ground truth.
   if (corr) {
-    write_npy(*corr + "_source_face.npy", Eigen::MatrixXd(s.source_face.cast<double>()), NpyType::Int32);
-    write_npy(*corr + "_source_barycentric.npy", s.source_barycentric);
-    write_npy(*corr + "_noise_offset.npy", Eigen::MatrixXd(s.noise_offset));
+    write_npy(corr_files[0], Eigen::MatrixXd(s.source_face.cast<double>()), NpyType::Int32);
+    write_npy(corr_files[1], s.source_barycentric);
+    write_npy(corr_files[2], Eigen::MatrixXd(s.noise_offset));
   }
+  write_mesh(out, s.mesh);
   const MeshReport r = report(s.mesh);
   if (common.json) {
     nlohmann::json j{{"in", files[0]},
@@ -62,14 +72,13 @@ int run_scan(Args& args) {
                      {"components", r.components},
                      {"holes_cut", s.holes_cut},
                      {"signed_volume", r.signed_volume}};
-    if (corr)
-      j["correspondence"] = {*corr + "_source_face.npy", *corr + "_source_barycentric.npy",
-                             *corr + "_noise_offset.npy"};
+    if (corr) j["correspondence"] = corr_files;
+    add_host_compute_fields(j, seconds);
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("%s: %lld vertices, %lld faces, %lld boundary edges\n", out.c_str(),
-                static_cast<long long>(r.vertices), static_cast<long long>(r.faces),
-                static_cast<long long>(r.boundary_edges));
+    std::printf("%s: %lld vertices, %lld faces, %lld boundary edges, %d holes cut, %.3f s\n",
+                out.c_str(), static_cast<long long>(r.vertices), static_cast<long long>(r.faces),
+                static_cast<long long>(r.boundary_edges), s.holes_cut, seconds);
   }
   return 0;
 }
@@ -78,7 +87,7 @@ const CommandRegistration reg(
     {"scan", "simulate a 3-D scan of a mesh (re-meshing, partial view, holes, noise)",
      "usage: baresa scan MESH --out SCAN.ply|.obj [--voxel M] [--noise MM] [--holes H]\n"
      "                   [--hole-radius M] [--partial] [--cameras C] [--close R]\n"
-     "                   [--no-project] [--seed S] [--correspondence PREFIX] [--json]\n\n"
+     "                   [--no-project] [--seed S] [--correspondence PREFIX] [--quiet] [--json]\n\n"
      "An unregistered scan of any triangle mesh (closed, or with small holes): its signed\n"
      "distance is re-meshed by marching tetrahedra on a grid of --voxel metres (default\n"
      "0.01; the mean edge is about half of it), the vertices are projected onto the input\n"
@@ -87,10 +96,17 @@ const CommandRegistration reg(
      "the vertical axis see is kept (--partial), H patches of radius about --hole-radius\n"
      "metres (default 0.05) are removed, and Gaussian noise of --noise millimetres is added\n"
      "along the normals. The same --seed gives a bitwise identical file.\n\n"
+     "  --voxel M        > 0 metres; --noise MM >= 0 millimetres; --holes H 0..1000;\n"
+     "                   --hole-radius M > 0 (needs --holes); --cameras C 1..64 (needs\n"
+     "                   --partial); --close R 0..16 voxels (0: no closing); --seed S >= 0\n"
      "  --correspondence PREFIX  also write PREFIX_source_face.npy (int32, the input face of\n"
      "                   each scan vertex), PREFIX_source_barycentric.npy (its weights) and\n"
      "                   PREFIX_noise_offset.npy (metres): the ground truth\n"
-     "  --json           print a summary object\n\n"
+     "  --quiet, -q      no progress line\n"
+     "  --json           print {in, out, vertices, faces, remeshed_vertices, boundary_edges,\n"
+     "                   components, holes_cut, signed_volume, seconds, device, precision,\n"
+     "                   backend[, correspondence]}\n\n"
+     "Every output path is checked before the scan starts; nothing is written on failure.\n"
      "Exit status: 0 success, 2 bad input or usage.\n",
      run_scan});
 

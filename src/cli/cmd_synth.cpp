@@ -8,6 +8,7 @@
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/cli_json.hpp"
 #include "cli/command.hpp"
 
 namespace baresa::cli {
@@ -23,6 +25,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using synth::BodySource;
+
+constexpr int max_count = 100000;  // identities, scans
 
 struct Output {
   std::string dir;
@@ -75,6 +79,7 @@ struct Common {
   std::uint64_t seed = 0;
   std::string out;
   std::string format;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
 Common parse_common(Args& args) {
@@ -82,10 +87,10 @@ Common parse_common(Args& args) {
   c.common = common_options(args);
   c.body = args.option("--body", "mannequin");
   c.lowres = args.flag("--lowres");
-  c.resolution = static_cast<int>(args.integer("--resolution", 2500));
-  const long long seed = args.integer("--seed", 0);
-  if (seed < 0) throw UsageError("--seed must be >= 0");
-  c.seed = static_cast<std::uint64_t>(seed);
+  if (args.given("--resolution") && c.body != "mannequin")
+    throw UsageError("--resolution applies to --body mannequin only (a --body DIR has its own mesh)");
+  c.resolution = static_cast<int>(args.integer_in("--resolution", 2500, 500, 100000));
+  c.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   c.out = args.required("--out");
   c.format = args.option("--format", "ply");
   if (c.format != "ply" && c.format != "obj") throw UsageError("--format must be ply or obj, got '" + c.format + "'");
@@ -129,24 +134,31 @@ int finish(const Common& c, Output& out, json manifest, json summary) {
   summary["out"] = c.out;
   summary["manifest"] = (fs::path(c.out) / "manifest.json").string();
   summary["files"] = out.files.size();
+  add_host_compute_fields(summary, std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count());
   if (c.common.json) std::cout << summary.dump(2) << "\n";
   else std::printf("wrote %zu files to %s (manifest.json lists them)\n", out.files.size(), c.out.c_str());
   return 0;
 }
 
-int run_sequences(Args& args, Common c) {
-  const int identities = static_cast<int>(args.integer("--identities", 1));
+// --count K (the one name for counts); --identities K, its old name, still works with a warning.
+int count_option(Args& args) {
+  args.exclusive({"--count", "--identities"});
+  if (args.given("--identities")) {
+    std::fprintf(stderr, "baresa synth: warning: --identities is now --count\n");
+    return static_cast<int>(args.integer_in("--identities", 1, 1, max_count));
+  }
+  return static_cast<int>(args.integer_in("--count", 1, 1, max_count));
+}
+
+int run_sequences(Args& args, const Common& c, Output& out) {
+  const int identities = count_option(args);
   const std::string motions_arg = args.option("--motions", "all");
-  const double fps = args.number("--fps", 60.0);
-  const int frames = static_cast<int>(args.integer("--frames", 0));
+  const double fps = args.number_positive("--fps", 60.0);
+  const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: full length
   args.finish();
-  if (identities < 1) throw UsageError("--identities must be >= 1");
-  if (!(fps > 0)) throw UsageError("--fps must be positive");
-  if (frames < 0) throw UsageError("--frames must be >= 0");
   const BodySource b = open(c);
   const auto motions = motion_list(motions_arg, b);
   for (const auto& m : motions) b.motion(m, fps, 1);  // validate names before writing anything
-  Output out{c.out, c.format};
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(b.model.num_shapes());
   json manifest = {{"command", "sequences"}, {"seed", c.seed}, {"fps", fps}, {"format", c.format}};
   manifest.update(body_json(c, b));
@@ -198,7 +210,7 @@ int run_sequences(Args& args, Common c) {
     ids.push_back(ident);
   }
   manifest["identities"] = ids;
-  return finish(c, out, manifest, {{"command", "sequences"}, {"identities", identities}, {"motions", motions}, {"meshes", meshes}});
+  return finish(c, out, manifest, {{"command", "sequences"}, {"count", identities}, {"motions", motions}, {"meshes", meshes}});
 }
 
 // "NAME" or "NAME:FRAME"; "rest" = all rotations zero.
@@ -216,16 +228,14 @@ synth::Pose named_pose(const BodySource& b, const std::string& spec, std::string
   return mo.frames[frame];
 }
 
-int run_identities(Args& args, Common c) {
-  const int count = static_cast<int>(args.integer("--count", 1));
+int run_identities(Args& args, const Common& c, Output& out) {
+  const int count = static_cast<int>(args.integer_in("--count", 1, 1, max_count));
   const std::string pose_spec = args.option("--pose", "rest");
   args.finish();
-  if (count < 1) throw UsageError("--count must be >= 1");
   const BodySource b = open(c);
   std::string motion;
   int frame = 0;
   const synth::Pose pose = named_pose(b, pose_spec, motion, frame);
-  Output out{c.out, c.format};
   json manifest = {{"command", "identities"}, {"seed", c.seed}, {"format", c.format}, {"pose", {{"motion", motion}, {"frame", frame}}}};
   manifest.update(body_json(c, b));
   const int nJ = b.model.num_joints();
@@ -260,19 +270,19 @@ ScanResult topology_scan(const Mesh& posed_template, const synth::SurfaceBinding
   return scan_meshed_surface(surface, binding.faces, binding.bary, so);
 }
 
-int run_scans(Args& args, Common c) {
-  const int count = static_cast<int>(args.integer("--count", 1));
-  const double noise_mm = args.number("--noise", 0.0);
-  const int holes = static_cast<int>(args.integer("--holes", 0));
+int run_scans(Args& args, const Common& c, Output& out) {
+  const int count = static_cast<int>(args.integer_in("--count", 1, 1, max_count));
+  const double noise_mm = args.number_nonnegative("--noise", 0.0);
+  const int holes = static_cast<int>(args.integer_in("--holes", 0, 0, max_scan_holes));
   const bool partial = args.flag("--partial");
-  const double voxel = args.number("--voxel", 0.01);
-  const double hole_radius = args.number("--hole-radius", 0.05);
-  const int cameras = static_cast<int>(args.integer("--cameras", 4));
+  const double voxel = args.number_positive("--voxel", 0.01);
+  const double hole_radius = args.number_positive("--hole-radius", 0.05);
+  const int cameras = static_cast<int>(args.integer_in("--cameras", 4, 1, 64));
   const std::string motions_arg = args.option("--motions", "all");
   const std::string topology = args.option("--topology", "");
   args.finish();
-  if (count < 1) throw UsageError("--count must be >= 1");
-  if (noise_mm < 0 || holes < 0 || !(voxel > 0) || cameras < 1) throw UsageError("--noise, --holes >= 0, --voxel > 0, --cameras >= 1");
+  args.needs("--cameras", "--partial");
+  args.needs("--hole-radius", "--holes");
   const BodySource b = open(c);
   std::optional<synth::SurfaceBinding> binding;
   if (!topology.empty()) {
@@ -283,7 +293,6 @@ int run_scans(Args& args, Common c) {
   const auto motions = motion_list(motions_arg, b);
   std::vector<synth::Motion> loaded;
   for (const auto& m : motions) loaded.push_back(b.motion(m, 60.0));
-  Output out{c.out, c.format};
   json manifest = {{"command", "scans"}, {"seed", c.seed}, {"format", c.format},
                    {"scan_options", {{"noise_mm", noise_mm}, {"holes", holes}, {"hole_radius", hole_radius}, {"partial", partial},
                                      {"cameras", cameras}, {"voxel", voxel},
@@ -335,18 +344,16 @@ int run_scans(Args& args, Common c) {
   return finish(c, out, manifest, {{"command", "scans"}, {"count", count}});
 }
 
-int run_export(Args& args, Common c) {
+int run_export(Args& args, const Common& c, Output& out) {
   const std::string motions_arg = args.option("--motions", "all");
-  const double fps = args.number("--fps", 60.0);
-  const int frames = static_cast<int>(args.integer("--frames", 0));
+  const double fps = args.number_positive("--fps", 60.0);
+  const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: full length
   args.finish();
-  if (!(fps > 0) || frames < 0) throw UsageError("--fps must be positive and --frames >= 0");
   if (c.lowres) throw UsageError("export: --lowres models cannot be exported (the binding is not linear)");
   const BodySource b = open(c);
   std::vector<synth::Motion> motions;
   for (const auto& m : motion_list(motions_arg, b)) motions.push_back(b.motion(m, fps, frames));
   progress("synth: writing " + b.model.name + " in MakeHuman format with " + std::to_string(motions.size()) + " motions");
-  Output out{c.out, c.format};
   for (const auto& f : synth::save_makehuman_format(b.model, motions, c.out)) out.files.push_back(f);
   json manifest = {{"command", "export"}, {"fps", fps}};
   manifest.update(body_json(c, b));
@@ -363,36 +370,50 @@ int run_synth(Args& args) {
     }
   if (verb.empty()) throw UsageError("synth: expected sequences, identities, scans or export (see --help)");
   const Common c = parse_common(args);
-  fs::create_directories(c.out);
-  if (verb == "sequences") return run_sequences(args, c);
-  if (verb == "identities") return run_identities(args, c);
-  if (verb == "export") return run_export(args, c);
-  return run_scans(args, c);
+  // The folder is checked now and created only when the first file is written, after every
+  // option and input was validated; a run that fails anyway takes back what it wrote.
+  check_output_directory(c.out);
+  const bool existed = fs::exists(c.out);
+  Output out{c.out, c.format};
+  try {
+    if (verb == "sequences") return run_sequences(args, c, out);
+    if (verb == "identities") return run_identities(args, c, out);
+    if (verb == "export") return run_export(args, c, out);
+    return run_scans(args, c, out);
+  } catch (...) {
+    std::error_code ec;
+    if (!existed) {
+      fs::remove_all(c.out, ec);
+    } else {
+      for (const auto& f : out.files) fs::remove(fs::path(c.out) / f.get<std::string>(), ec);
+    }
+    throw;
+  }
 }
 
 const CommandRegistration reg(
     {"synth", "synthetic bodies with ground truth: motion sequences, identities, scans",
-     "usage: baresa synth sequences  [BODY] --identities K [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
+     "usage: baresa synth sequences  [BODY] --count K [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "       baresa synth identities [BODY] --count K [--pose NAME[:FRAME]|rest] --out DIR\n"
      "       baresa synth scans      [BODY] --count K [--noise MM] [--holes H] [--partial] [--topology NAME] --out DIR\n"
      "       baresa synth export     [BODY] [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "BODY:  --body mannequin|DIR [--resolution R] [--lowres]\n"
-     "common: [--seed S] [--format ply|obj] [--json] [--quiet]\n\n"
+     "common: [--seed S] [--format ply|obj] [--quiet] [--json]\n\n"
      "--body mannequin (default) is the built-in procedural body (--resolution R vertices,\n"
-     "default 2500; 12 shape parameters, 19 joints, motions jumping_jacks punching knees\n"
+     "500..100000, default 2500; 12 shape parameters, 19 joints, motions jumping_jacks punching knees\n"
      "running_on_spot shake_arms chicken_wings one_leg_jump hips). --body DIR reads a\n"
      "MakeHuman-format directory such as ../shared/data/makehuman (16 shape modes, 31 joints,\n"
      "its shipped motions); --lowres produces meshes on template_low's connectivity.\n\n"
      "Identities draw shape coefficients c_k ~ N(0, 1) clamped to [-2.5, 2.5] from\n"
      "std::mt19937_64(seed) with a Box-Muller transform: a seed reproduces every file bit for bit.\n\n"
-     "sequences: every identity performs every motion (at --fps, default 60; --frames N caps\n"
-     "  or sets the length); writes idNNN/MOTION/frame_FFFF.ply and rotations.npy (frames, J, 3\n"
+     "sequences: K (--count, default 1) identities each perform every motion (at --fps,\n"
+     "  default 60; --frames N >= 1 caps or sets the length, default the motion's); writes idNNN/MOTION/frame_FFFF.ply and rotations.npy (frames, J, 3\n"
      "  axis-angle), root.npy (frames, 3), joints.npy (posed joints), template.ply, shapes.npy.\n"
      "identities: K identities in one pose (a motion frame NAME:FRAME, or rest = the A-pose).\n"
      "scans: K shaped bodies in random frames of --motions (default all), each re-meshed by the\n"
      "  scan simulator (--voxel M, default 0.01), with Gaussian noise along normals (--noise MM),\n"
-     "  H holes (--holes, --hole-radius M) and optionally only what --cameras C (default 4) see\n"
-     "  (--partial); stored with its ground-truth registration (template connectivity) and the\n"
+     "  H holes (--holes 0..1000, --hole-radius M) and optionally only what --cameras C\n"
+     "  (1..64, default 4) see (--partial); stored with its ground-truth registration (template connectivity) and the\n"
      "  source face and barycentrics of every scan vertex on it. --topology NAME (MakeHuman\n"
      "  bodies: alt/male_generic, alt/female_generic, ..., template_low) takes that bound\n"
      "  topology of the posed body instead of re-meshing (exact correspondences).\n\n"
@@ -400,7 +421,10 @@ const CommandRegistration reg(
      "  shape_basis.npy, joints_rest.npy, joint_shape_basis.npy, weights.npy, skeleton.json,\n"
      "  shape_names.json, motions/; float64 arrays) so --body DIR and other tools can read it.\n\n"
      "manifest.json lists every file written, the shape coefficients and the motions.\n"
-     "Output is written atomically; --json prints a summary on stdout, progress goes to stderr.\n",
+     "Output is written atomically; the folder is created only once every option is valid, and\n"
+     "a failed run removes what it wrote. --json prints a summary on stdout (command, out,\n"
+     "manifest, files, count or motions, meshes for sequences, seconds, device, precision,\n"
+     "backend); progress goes to stderr. --resolution needs --body mannequin.\n",
      run_synth});
 
 }  // namespace

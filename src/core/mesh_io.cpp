@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -172,6 +173,8 @@ bool is_integer_type(PlyScalar t) { return t != PlyScalar::F32 && t != PlyScalar
 }  // namespace
 
 MeshFormat mesh_format_from_path(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw InputError(path + ": is a directory, expected a mesh file (.obj, .ply or .npy)");
   const std::string ext = lower_extension(path);
   if (ext == "obj") return MeshFormat::Obj;
   if (ext == "ply") return MeshFormat::Ply;
@@ -356,7 +359,16 @@ Mesh read_ply(const std::string& path) {
 
 Mesh read_mesh(const std::string& path) {
   switch (mesh_format_from_path(path)) {
-    case MeshFormat::Obj: require_readable(path); return read_obj(path);
+    case MeshFormat::Obj: {
+      require_readable(path);
+      // A PLY file under an .obj name would read as "no vertices": say what it is.
+      std::ifstream in(path, std::ios::binary);
+      char head[4] = {0, 0, 0, 0};
+      in.read(head, 4);
+      if (in.gcount() == 4 && std::string(head, 3) == "ply" && (head[3] == '\n' || head[3] == '\r'))
+        throw InputError(path + ": is a PLY file named .obj (rename it to .ply)");
+      return read_obj(path);
+    }
     case MeshFormat::Ply: return read_ply(path);
     case MeshFormat::Npy:
       throw InputError(path + ": an NPY file holds vertex positions only, not a mesh with faces");

@@ -3,6 +3,7 @@
 #include <baresa/core/npy.hpp>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -44,6 +45,8 @@ Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> NpyArray:
 
 NpyArray read_npy(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
+  if (std::filesystem::is_directory(path))
+    throw InputError(path + ": is a directory, expected an .npy file");
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   char magic[8];
   if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)

@@ -197,7 +197,7 @@ PathSolveReport solve_path(const PathProblem& problem, PathCodes& path,
   };
   auto line = [&](const std::string& head, double value, double gnorm) {
     char buf[320];
-    std::snprintf(buf, sizeof buf, "%s %s: F %.6e  E %.6e  D_end %.6e  D_start %.6e  |g| %.3e",
+    std::snprintf(buf, sizeof buf, "%s %s: F %.6e  E %.6e  data %.6e  data_start %.6e  |g| %.3e",
                   options.label.c_str(), head.c_str(), value, last.energy, last.end_data,
                   last.start_data, gnorm);
     progress(buf);

@@ -142,7 +142,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     res.start_distances.push_back(r.value);
     if (opt.progress) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "align start %zu/%zu: D/<T,T> %.6e (%d it)", k + 1,
+      std::snprintf(buf, sizeof buf, "align start %zu/%zu: data %.6e (%d it)", k + 1,
                     starts.size(), r.value, r.iterations);
       progress(buf);
     }
@@ -158,7 +158,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
   res.distance_after = r.value;
   if (opt.progress) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "align: D/<T,T> %.6e -> %.6e (start %d, %d more it)",
+    std::snprintf(buf, sizeof buf, "align: data %.6e -> %.6e (start %d, %d more it)",
                   res.distance_before, r.value, res.best_start + 1, r.iterations);
     progress(buf);
   }

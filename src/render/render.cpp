@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <baresa/core/error.hpp>
 #include <baresa/render/render.hpp>
 #include <cmath>
@@ -50,6 +52,17 @@ const std::vector<Rgb>& colormap_points(const std::string& name) {
 
 }  // namespace
 
+bool is_diverging(const std::string& name) { return name == "coolwarm"; }
+
+double colormap_position(double v, double lo, double hi, const std::string& name) {
+  // Diverging maps put their neutral middle at 0 whenever the range contains it: [lo, 0] and
+  // [0, hi] each take half of the map, so equal colours mean equal signed values only on a
+  // symmetric range (the CLI's default), but white is always 0.
+  if (is_diverging(name) && lo < 0 && hi > 0)
+    return v < 0 ? std::clamp(0.5 * (v - lo) / -lo, 0.0, 0.5) : std::clamp(0.5 + 0.5 * v / hi, 0.5, 1.0);
+  return std::clamp((v - lo) / (hi - lo), 0.0, 1.0);
+}
+
 VertexColors colormap(const Eigen::VectorXd& values, double lo, double hi, const std::string& name) {
   const auto& pts = colormap_points(name);
   if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
@@ -63,7 +76,7 @@ VertexColors colormap(const Eigen::VectorXd& values, double lo, double hi, const
       out.row(i).setConstant(128);
       continue;
     }
-    const double t = std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * segments;
+    const double t = colormap_position(v, lo, hi, name) * segments;
     const int k = std::min(static_cast<int>(t), segments - 1);
     const double f = t - k;
     const Rgb& a = pts[k];
@@ -172,6 +185,16 @@ const unsigned char* glyph(char c) {
   static const unsigned char plus[7] = {0, 4, 4, 31, 4, 4, 0};
   static const unsigned char e[7] = {0, 0, 14, 17, 31, 16, 14};
   static const unsigned char blank[7] = {0, 0, 0, 0, 0, 0, 0};
+  // Lower-case letters for units (m, mm, cm, rad, deg, s, ...) and the per cent sign.
+  static const std::pair<char, std::array<unsigned char, 7>> letters[] = {
+      {'a', {0, 0, 14, 1, 15, 17, 15}},   {'c', {0, 0, 14, 16, 16, 17, 14}},
+      {'d', {1, 1, 13, 19, 17, 17, 15}},  {'g', {0, 15, 17, 17, 15, 1, 14}},
+      {'k', {16, 16, 18, 20, 24, 20, 18}}, {'m', {0, 0, 26, 21, 21, 21, 21}},
+      {'n', {0, 0, 22, 25, 17, 17, 17}},  {'r', {0, 0, 22, 25, 16, 16, 16}},
+      {'s', {0, 0, 15, 16, 14, 1, 30}},   {'u', {0, 0, 17, 17, 17, 19, 13}},
+      {'%', {24, 25, 2, 4, 8, 19, 3}},    {'^', {4, 10, 17, 0, 0, 0, 0}}};
+  for (const auto& [ch, g] : letters)
+    if (c == ch) return g.data();
   if (c >= '0' && c <= '9') return digits[c - '0'];
   if (c == '.') return dot;
   if (c == '-') return minus;
@@ -199,10 +222,10 @@ void draw_text(Image& img, int x, int y, const std::string& text, int scale) {
   }
 }
 
-std::string label(double v) {
+std::string label(double v, const std::string& unit) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
+  return unit.empty() ? std::string(buf) : std::string(buf) + " " + unit;
 }
 
 }  // namespace
@@ -213,6 +236,12 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   if (opts.width < 1 || opts.height < 1 || opts.width > 16384 || opts.height > 16384)
     throw InputError("render: image size " + std::to_string(opts.width) + "x" +
                      std::to_string(opts.height) + " is outside 1..16384");
+  if (static_cast<long long>(opts.width) * opts.height * opts.supersample * opts.supersample >
+      max_render_samples)
+    throw InputError("render: " + std::to_string(opts.width) + "x" + std::to_string(opts.height) +
+                     " pixels at supersample " + std::to_string(opts.supersample) +
+                     " exceed the limit of " + std::to_string(max_render_samples) +
+                     " samples (width x height x supersample^2)");
   if (opts.supersample < 1 || opts.supersample > 8)
     throw InputError("render: supersample " + std::to_string(opts.supersample) +
                      " is outside 1..8");
@@ -233,9 +262,14 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   const int n = static_cast<int>(meshes.size());
   // Colour bar strip: bar, gap, the longest label; the grid gets the remaining width.
   const int text_scale = std::max(1, opts.height / 300);
-  const std::string labels[3] = {label(opts.colorbar_range[1]),
-                                 label(0.5 * (opts.colorbar_range[0] + opts.colorbar_range[1])),
-                                 label(opts.colorbar_range[0])};
+  const double bar_lo = opts.colorbar_range[0], bar_hi = opts.colorbar_range[1];
+  // The middle of the bar is the middle of the map: 0 for a diverging map over a range
+  // that contains it (colormap_position), the mean of the ends otherwise.
+  const bool centred = is_diverging(opts.colorbar_colormap) && bar_lo < 0 && bar_hi > 0;
+  const double middle = centred ? 0.0 : 0.5 * (bar_lo + bar_hi);
+  const std::string labels[3] = {label(bar_hi, opts.colorbar_unit),
+                                 label(middle, opts.colorbar_unit),
+                                 label(bar_lo, opts.colorbar_unit)};
   int strip = 0;
   if (opts.colorbar) {
     if (!(opts.colorbar_range[1] > opts.colorbar_range[0]))
@@ -350,9 +384,10 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
     const int top = opts.height / 10, bottom = opts.height - opts.height / 10;
     const int rows = std::max(1, bottom - top);
     Eigen::VectorXd t(rows);
-    for (int r = 0; r < rows; ++r)
-      t[r] = opts.colorbar_range[1] -
-             (opts.colorbar_range[1] - opts.colorbar_range[0]) * r / std::max(1, rows - 1);
+    for (int r = 0; r < rows; ++r) {
+      const double u = static_cast<double>(r) / std::max(1, rows - 1);  // 0 top .. 1 bottom
+      t[r] = u < 0.5 ? bar_hi + (middle - bar_hi) * 2 * u : middle + (bar_lo - middle) * (2 * u - 1);
+    }
     const VertexColors bar =
         colormap(t, opts.colorbar_range[0], opts.colorbar_range[1], opts.colorbar_colormap);
     for (int r = 0; r < rows; ++r)

@@ -176,6 +176,9 @@ void check_scan_options(const ScanOptions& opts) {
   if (!(opts.noise >= 0) || !std::isfinite(opts.noise))
     throw InputError("simulate_scan: noise must be >= 0 metres");
   if (opts.holes < 0) throw InputError("simulate_scan: negative number of holes");
+  if (opts.holes > max_scan_holes)
+    throw InputError("simulate_scan: " + std::to_string(opts.holes) + " holes; at most " +
+                     std::to_string(max_scan_holes) + " (placing them costs holes^2)");
   if (opts.holes > 0 && !(opts.hole_radius > 0))
     throw InputError("simulate_scan: hole radius must be > 0 metres");
   if (opts.partial && opts.cameras < 1) throw InputError("simulate_scan: partial needs cameras >= 1");

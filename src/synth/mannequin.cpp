@@ -5,6 +5,7 @@
 #include <array>
 #include <baresa/core/error.hpp>
 #include <baresa/synth/isosurface.hpp>
+#include <baresa/core/progress.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <cmath>
 
@@ -361,13 +362,19 @@ BodyModel make_mannequin(const MannequinOptions& options) {
   hi += Eigen::Vector3d::Constant(0.02);
   // The polygonising grid must resolve the thinnest parts (hands 3.8 cm thick): at most
   // 9 mm, finer when the requested resolution needs more vertices than that gives.
+  // Progress lines at each stage: a 100k-vertex body takes most of a minute.
+  const std::string tag = "mannequin " + std::to_string(options.resolution) + ": ";
   double h = 0.009;
+  progress(tag + "polygonising the implicit body (grid 9 mm)");
   Mesh fine = marching_tetrahedra(f, lo, hi, h, 1.5);
   if (fine.V.rows() < 2 * options.resolution) {
     h *= std::sqrt(static_cast<double>(fine.V.rows()) / (2.2 * options.resolution));
+    progress(tag + "polygonising again on a finer grid (" + std::to_string(h * 1000).substr(0, 4) + " mm)");
     fine = marching_tetrahedra(f, lo, hi, h, 1.5);
   }
+  progress(tag + "decimating " + std::to_string(fine.V.rows()) + " vertices");
   Mesh mesh = decimate(fine, options.resolution, f, 2.5 * h);
+  progress(tag + "relaxing the surface");
   relax(mesh, f, 4);
 
   BodyModel m;
@@ -385,6 +392,7 @@ BodyModel make_mannequin(const MannequinOptions& options) {
   m.joint_shape_basis.resize(3 * nJ, K);
   const double eps = 0.5;  // central difference over c_k = -eps .. +eps
   for (int k = 0; k < K; ++k) {
+    progress(tag + "shape mode " + std::to_string(k + 1) + "/" + std::to_string(K));
     Eigen::VectorXd cp = Eigen::VectorXd::Zero(K), cm = cp;
     cp[k] = eps, cm[k] = -eps;
     const Body bp = body_for(dims_for(cp)), bm = body_for(dims_for(cm));

@@ -47,7 +47,12 @@ struct RenderOptions {
   bool colorbar = false;
   std::array<double, 2> colorbar_range{0.0, 1.0};
   std::string colorbar_colormap = "viridis";
+  std::string colorbar_unit;  // appended to the labels ("m", "mm", "rad"; letters acdgkmnrsu%^)
 };
+
+// Upper bound on width x height x supersample^2 (each sample holds a colour and a depth,
+// 20 bytes: 64 Mi samples are 1.3 GB), checked before anything is allocated.
+constexpr long long max_render_samples = 1LL << 26;
 
 // Renders meshes (at least one; each validated) into one image. `colors`, when not empty,
 // has one entry per mesh; an entry with zero rows means "base colour", otherwise it needs
@@ -60,9 +65,14 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
 Eigen::Matrix3d view_rotation(const std::string& view);
 
 // Maps values to colours through a colormap: "viridis" (sequential) or "coolwarm"
-// (diverging, blue-white-red). Values are clamped to [lo, hi]; NaN maps to grey.
+// (diverging, blue-white-red). Values are clamped to [lo, hi]; NaN maps to grey. A diverging
+// map is centred on zero: when lo < 0 < hi, 0 is white, [lo, 0] takes the blue half and
+// [0, hi] the red half (colormap_position).
 VertexColors colormap(const Eigen::VectorXd& values, double lo, double hi,
                       const std::string& name = "viridis");
+// Where v falls along the colormap, in [0, 1] (see colormap for diverging maps).
+double colormap_position(double v, double lo, double hi, const std::string& name);
+bool is_diverging(const std::string& name);
 
 // Scalar range of several arrays (finite values only); {0, 1} when none is finite and
 // {v - 0.5, v + 0.5} when all are equal to v.

@@ -10,6 +10,10 @@
 
 namespace baresa {
 
+// Upper bound on ScanOptions::holes: placing H patches apart costs O(100 H^2) distance
+// checks (1000 holes: well under a second; 100000 would take hours).
+constexpr int max_scan_holes = 1000;
+
 struct ScanOptions {
   double voxel = 0.01;       // re-meshing grid spacing (m)
   double noise = 0.0;        // standard deviation of the offset along vertex normals (m)

@@ -24,7 +24,7 @@
 namespace baresa::synth {
 
 struct MannequinOptions {
-  int resolution = 2500;  // target number of vertices (about 1000 .. 40000)
+  int resolution = 2500;  // target number of vertices, 500 .. 100000
 };
 
 BodyModel make_mannequin(const MannequinOptions& options = {});
