@@ -361,14 +361,9 @@ int run_export(Args& args, const Common& c, Output& out) {
 }
 
 int run_synth(Args& args) {
-  // The verb is a bare word among the arguments.
-  std::string verb;
-  for (const char* v : {"sequences", "identities", "scans", "export"})
-    if (args.flag(v)) {
-      if (!verb.empty()) throw UsageError("synth: give one of sequences, identities, scans");
-      verb = v;
-    }
-  if (verb.empty()) throw UsageError("synth: expected sequences, identities, scans or export (see --help)");
+  // The verb comes first: baresa synth VERB ...
+  const std::string verb = args.verb({"sequences", "identities", "scans", "export"});
+  if (verb.empty()) throw UsageError("synth: expected sequences, identities, scans or export first (see --help)");
   const Common c = parse_common(args);
   // The folder is checked now and created only when the first file is written, after every
   // option and input was validated; a run that fails anyway takes back what it wrote.

@@ -124,6 +124,13 @@ void Args::finish() {
   }
 }
 
+std::string Args::verb(const std::vector<std::string>& words) {
+  if (tokens_.empty() || used_[0]) return {};
+  if (std::find(words.begin(), words.end(), tokens_[0]) == words.end()) return {};
+  used_[0] = true;
+  return tokens_[0];
+}
+
 bool Args::given(const std::string& name) const {
   for (const auto& t : tokens_)
     if (t == name || t.rfind(name + "=", 0) == 0) return true;

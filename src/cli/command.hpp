@@ -52,6 +52,9 @@ class Args {
   long long integer_in(const std::string& name, long long fallback, long long lo, long long hi);
   double number_positive(const std::string& name, double fallback);
   double number_nonnegative(const std::string& name, double fallback);
+  // A verb ("synth sequences"): the first token when it is one of WORDS, consumed and
+  // returned; "" otherwise (the verb must come first, so "--out scans" is no verb).
+  std::string verb(const std::vector<std::string>& words);
   // Every option name any lookup asked for, in order (for --help checks and messages).
   const std::vector<std::string>& asked() const { return asked_; }
 

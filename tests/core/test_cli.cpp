@@ -3,6 +3,9 @@
 #include <sys/wait.h>
 
 #include <baresa/core/mesh_io.hpp>
+#include <baresa/core/npy.hpp>
+#include <filesystem>
+#include <sys/stat.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -114,5 +117,122 @@ TEST_CASE("convert between OBJ, PLY and NPY") {
   CHECK(run("convert '" + dir + "/c.npy' '" + dir + "/c3.obj'").code == 2);
   CHECK(run("convert '" + asset("bad_nan.obj") + "' '" + dir + "/x.ply'").code == 2);
   CHECK(!std::filesystem::exists(dir + "/x.ply"));
+  std::filesystem::remove_all(dir);
+}
+
+// ---- The command-line contract (issue 16) ------------------------------------------------
+
+TEST_CASE("one option grammar: short forms, unknown and repeated options, values, exclusions") {
+  const std::string cube = "'" + asset("cube_quads.obj") + "'";
+  // -q is --quiet, and an option-looking token is never a file.
+  const Result q = run("info " + cube + " -q");
+  CHECK(q.code == 0);
+  const Result unknown = run("info " + cube + " -x");
+  CHECK(unknown.code == 2);
+  CHECK(unknown.err.find("unknown option '-x'") != std::string::npos);
+  CHECK(lines(unknown.err) == 1);
+  // Twice is an error, not "the last one wins"; a flag takes no value.
+  const Result twice = run("distance " + cube + " " + cube + " --sigma 0.5 --sigma=0.3");
+  CHECK(twice.code == 2);
+  CHECK(twice.err.find("--sigma given 2 times") != std::string::npos);
+  CHECK(run("info " + cube + " --json --json").code == 2);
+  CHECK(run("info " + cube + " --json=1").code == 2);
+  // A value is not an option; a negative number is a value.
+  const std::string dir = baresa::test::scratch_dir("grammar");
+  const Result needs = run("render " + cube + " --out -q");
+  CHECK(needs.code == 2);
+  CHECK(needs.err.find("--out needs a value") != std::string::npos);
+  CHECK(run("render " + cube + " -o '" + dir + "/a.png' --size 32 -q").code == 0);
+  CHECK(std::filesystem::exists(dir + "/a.png"));
+  // Zero and negative counts alike; 0 never means "the default".
+  for (const char* v : {"0", "-1"}) {
+    const Result g = run("render " + cube + " --out '" + dir + "/g.png' --grid " + v);
+    CHECK(g.code == 2);
+    CHECK(g.err.find("--grid") != std::string::npos);
+    CHECK(run("synth sequences --frames " + std::string(v) + " --out '" + dir + "/s'").code == 2);
+    CHECK(run("match " + cube + " " + cube + " --out '" + dir + "/m' --steps " + v).code == 2);
+  }
+  // Mutually exclusive options and options that need another.
+  const Result ex = run("match " + cube + " " + cube + " --out '" + dir + "/m' --align --align-scale");
+  CHECK(ex.code == 2);
+  CHECK(ex.err.find("exclude each other") != std::string::npos);
+  CHECK(run("synth identities --body /tmp --resolution 1000 --out '" + dir + "/r'").code == 2);
+  CHECK(run("render " + cube + " --out '" + dir + "/u.png' --unit mm").code == 2);
+  CHECK(!std::filesystem::exists(dir + "/m"));
+  CHECK(!std::filesystem::exists(dir + "/s"));
+  CHECK(!std::filesystem::exists(dir + "/r"));
+  // -h anywhere prints the usage.
+  const Result h = run("render -h");
+  CHECK(h.code == 0);
+  CHECK(h.out.find("usage: baresa render") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("outputs never destroy what is not theirs; failed runs leave nothing behind") {
+  const std::string cube = "'" + asset("cube_quads.obj") + "'";
+  const std::string dir = baresa::test::scratch_dir("outputs");
+  // /dev/null stays the null device (the suite runs as root, where a rename would replace it).
+  struct stat before, after;
+  REQUIRE(::stat("/dev/null", &before) == 0);
+  CHECK(run("render " + cube + " --out /dev/null --size 32 -q").code == 0);
+  CHECK(run("convert " + cube + " /dev/null").code == 0);
+  REQUIRE(::stat("/dev/null", &after) == 0);
+  CHECK(S_ISCHR(after.st_mode));
+  CHECK(after.st_rdev == before.st_rdev);
+  // A symbolic link is written through and stays a link.
+  std::filesystem::create_symlink("real.png", dir + "/link.png");
+  CHECK(run("render " + cube + " --out '" + dir + "/link.png' --size 32 -q").code == 0);
+  CHECK(std::filesystem::is_symlink(dir + "/link.png"));
+  CHECK(std::filesystem::file_size(dir + "/real.png") > 0);
+  // render writes PNG only.
+  CHECK(run("render " + cube + " --out '" + dir + "/x.jpg'").code == 2);
+  CHECK(!std::filesystem::exists(dir + "/x.jpg"));
+  // Unwritable outputs are input errors (2), and nothing is created.
+  const Result proc = run("synth identities --out /proc/baresa-x/ids");
+  CHECK(proc.code == 2);
+  CHECK(lines(proc.err) == 1);
+  std::ofstream(dir + "/file") << "x";
+  CHECK(run("synth identities --out '" + dir + "/file'").code == 2);
+  CHECK(run("synth identities --count -2 --out '" + dir + "/ids'").code == 2);
+  CHECK(run("synth sequences --motions moonwalk --frames 1 --resolution 500 --out '" + dir + "/seq'").code == 2);
+  CHECK(!std::filesystem::exists(dir + "/ids"));
+  CHECK(!std::filesystem::exists(dir + "/seq"));
+  const Result corr = run("scan " + cube + " --out '" + dir + "/s.ply' --correspondence '" + dir + "/no/such'");
+  CHECK(corr.code == 2);
+  CHECK(!std::filesystem::exists(dir + "/s.ply"));
+  // Bounded sizes fail fast.
+  const Result big = run("render " + cube + " --out '" + dir + "/b.png' --size 16384 --supersample 8");
+  CHECK(big.code == 2);
+  CHECK(big.err.find("limit") != std::string::npos);
+  CHECK(run("scan " + cube + " --out '" + dir + "/h.ply' --holes 100000 --hole-radius 1").code == 2);
+  // Clear messages for a directory and a PLY named .obj.
+  const Result d = run("info '" + dir + "'");
+  CHECK(d.code == 2);
+  CHECK(d.err.find("is a directory") != std::string::npos);
+  std::filesystem::copy_file(asset("cube_binary_le.ply"), dir + "/p.obj");
+  const Result p = run("info '" + dir + "/p.obj'");
+  CHECK(p.code == 2);
+  CHECK(p.err.find("PLY file named .obj") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("energy takes .npy path points (with the faces of the first mesh) and reports its compute") {
+  const std::string dir = baresa::test::scratch_dir("energy-npy");
+  const baresa::Mesh cube = baresa::read_mesh(asset("cube_quads.obj"));
+  baresa::write_mesh(dir + "/a.ply", cube);
+  baresa::Vertices moved = cube.V * 1.1;
+  baresa::write_npy(dir + "/b.npy", Eigen::MatrixXd(moved));
+  baresa::write_mesh(dir + "/b.ply", baresa::Mesh{moved, cube.F});
+  const Result n = run("energy '" + dir + "/a.ply' '" + dir + "/b.npy' --backend reference --json -q");
+  REQUIRE(n.code == 0);
+  const Result m = run("energy '" + dir + "/a.ply' '" + dir + "/b.ply' --backend reference --json -q");
+  REQUIRE(m.code == 0);
+  const auto jn = nlohmann::json::parse(n.out), jm = nlohmann::json::parse(m.out);
+  CHECK(jn["energy"].get<double>() > 0);
+  CHECK(jn["energy"] == jm["energy"]);
+  for (const char* k : {"seconds", "device", "precision", "backend"}) CHECK(jn.contains(k));
+  CHECK(jn["parameters"]["a1"] == 1000);
+  // Only arrays: no faces anywhere.
+  CHECK(run("energy '" + dir + "/b.npy' '" + dir + "/b.npy' -q").code == 2);
   std::filesystem::remove_all(dir);
 }

@@ -47,7 +47,7 @@ void check_listing(const std::string& dir) {
 TEST_CASE("baresa synth sequences: registered sequences, manifest, bitwise reproducible per seed") {
   const std::string root = test::scratch_dir("synth-seq");
   const std::string a = root + "/a", b = root + "/b", c = root + "/c";
-  const std::string common = " synth sequences --identities 2 --motions jumping_jacks,hips --frames 4 --quiet --json";
+  const std::string common = " synth sequences --count 2 --motions jumping_jacks,hips --frames 4 --quiet --json";
   REQUIRE(run(common + " --seed 7 --out " + a, root + "/a.json") == 0);
   REQUIRE(run(common + " --seed 7 --out " + b) == 0);
   REQUIRE(run(common + " --seed 8 --out " + c) == 0);
@@ -74,7 +74,7 @@ TEST_CASE("baresa synth sequences: registered sequences, manifest, bitwise repro
   CHECK(slurp(a + "/shapes.npy") != slurp(c + "/shapes.npy"));
   // Bad input exits with 2.
   CHECK(run(" synth sequences --motions moonwalk --out " + root + "/d") == 2);
-  CHECK(run(" synth sequences --identities 1") == 2);
+  CHECK(run(" synth sequences --count 1") == 2);
   CHECK(run(" synth frobnicate --out " + root + "/e") == 2);
   fs::remove_all(root);
 }
