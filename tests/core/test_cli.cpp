@@ -175,10 +175,19 @@ TEST_CASE("outputs never destroy what is not theirs; failed runs leave nothing b
   struct stat before, after;
   REQUIRE(::stat("/dev/null", &before) == 0);
   CHECK(run("render " + cube + " --out /dev/null --size 32 -q").code == 0);
-  CHECK(run("convert " + cube + " /dev/null").code == 0);
   REQUIRE(::stat("/dev/null", &after) == 0);
   CHECK(S_ISCHR(after.st_mode));
   CHECK(after.st_rdev == before.st_rdev);
+  // convert onto a device node named like a mesh (a test-made null device, where allowed).
+  const std::string node = dir + "/null.ply";
+  if (::mknod(node.c_str(), S_IFCHR | 0666, before.st_rdev) == 0) {
+    CHECK(run("convert " + cube + " '" + node + "'").code == 0);
+    struct stat st;
+    REQUIRE(::lstat(node.c_str(), &st) == 0);
+    CHECK(S_ISCHR(st.st_mode));
+  } else {
+    MESSAGE("SKIP: mknod not permitted; convert onto a device not checked");
+  }
   // A symbolic link is written through and stays a link.
   std::filesystem::create_symlink("real.png", dir + "/link.png");
   CHECK(run("render " + cube + " --out '" + dir + "/link.png' --size 32 -q").code == 0);
@@ -234,5 +243,25 @@ TEST_CASE("energy takes .npy path points (with the faces of the first mesh) and 
   CHECK(jn["parameters"]["a1"] == 1000);
   // Only arrays: no faces anywhere.
   CHECK(run("energy '" + dir + "/b.npy' '" + dir + "/b.npy' -q").code == 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("match --max-iterations caps every stage without a schedule file") {
+  const std::string dir = baresa::test::scratch_dir("max-iter");
+  const baresa::Mesh cube = baresa::read_mesh(asset("cube_quads.obj"));
+  baresa::write_mesh(dir + "/a.obj", cube);
+  baresa::write_mesh(dir + "/b.obj", baresa::Mesh{cube.V * 1.3, cube.F});
+  const Result r = run("match '" + dir + "/a.obj' '" + dir + "/b.obj' --out '" + dir +
+                       "/m' --schedule generic --steps 2 --max-iterations 2 --no-png --json -q");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["stages"].size() >= 1);
+  for (const auto& s : j["stages"]) {
+    CHECK(s["iterations"].get<int>() <= 2);
+    CHECK(!s.contains("data_start"));  // only with --symmetric
+  }
+  for (const char* k : {"seconds", "device", "precision", "backend"}) CHECK(j.contains(k));
+  CHECK(j["parameters"].is_object());
+  CHECK(run("match '" + dir + "/a.obj' '" + dir + "/b.obj' --out '" + dir + "/n' --max-iterations 0").code == 2);
   std::filesystem::remove_all(dir);
 }
