@@ -16,6 +16,7 @@
 //    command (--json is appended when missing); a key followed by "(with `--opt`)" is checked
 //    only when the example uses --opt. A key list without a runnable example fails.
 //  * `<!-- readme-test: skip REASON -->` before a code block skips it (printing REASON).
+//  * BARESA_README_TIMES=1 prints the wall time of every line on stderr.
 // New README sections are picked up without changes here.
 #include <doctest/doctest.h>
 
