@@ -23,10 +23,8 @@ int run_distance(Args& args) {
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
   const bool truncate_flag = args.flag("--truncate");
   o.method = sum_method_from_string(args.option("--method", "auto"));
-  o.truncation_radius = args.number("--radius", 0.0);
-  if (o.truncation_radius < 0) throw UsageError("--radius: expected a number >= 0");
-  o.cluster_ratio = args.number("--kappa", 0.0);
-  if (o.cluster_ratio < 0) throw UsageError("--kappa: expected a number >= 0");
+  o.truncation_radius = args.number_positive("--radius", 0.0);
+  o.cluster_ratio = args.number_positive("--kappa", 0.0);
   if (truncate_flag || o.truncation_radius > 0) {
     if (o.method != SumMethod::Auto && o.method != SumMethod::Truncated &&
         o.method != SumMethod::ClusteredTruncated)
@@ -90,8 +88,8 @@ int run_distance(Args& args) {
   std::printf("<B,B>     %.12g\n", b.tt);
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
-  std::printf("(sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma, to_string(o.kernel),
-              to_string(method),
+  std::printf("(<.,.> and D in m^4; sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma,
+              to_string(o.kernel), to_string(method),
               o.compute.backend == Backend::Reference ? "double"
                                                       : to_string(o.compute.precision),
               kernel.device_name().c_str(), seconds);
@@ -116,17 +114,19 @@ const CommandRegistration reg(
      "                 approximated positions; see the README for its measured errors) or\n"
      "                 clustered+truncated\n"
      "  --truncate     the same as --method truncated\n"
-     "  --radius R     truncation radius in units of sigma (default 4.01: the neglected\n"
+     "  --radius R     truncation radius in units of sigma (> 0, default 4.01: the neglected\n"
      "                 Gaussian mass of a flat surface is 1e-7; implies truncation)\n"
-     "  --kappa K      cluster cells of side sigma/K (default 8)\n"
+     "  --kappa K      cluster cells of side sigma/K (> 0, default 8)\n"
      "  --precision P  fp32 (default: fp32 terms, double-float sums; an absolute error of a\n"
      "                 few 1e-9 <A,A> on D) or fp64 (double terms: 1e-4 relative on D even\n"
      "                 when D/<A,A> ~ 1e-7, near a match; slower, needs a device with fp64)\n"
      "  --backend B    opencl (default) or reference (plain C++ double precision, slow)\n"
      "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --quiet, -q    no progress line on stderr\n"
      "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
      "                 \"kernel\", \"method\", \"clusters\", \"error_bound\", \"truncate\", \"backend\",\n"
-     "                 \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n\n"
+     "                 \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n"
+     "                 (inner products and D in m^4: areas squared; sqrt_distance in m^2)\n\n"
      "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
      "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
      "2 bad input or usage, 1 device error.\n",

@@ -33,8 +33,8 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
   doc["terms"] = terms_json(r.terms);
   doc["seconds"] = r.seconds;
   doc["stages"] = json::array();
-  for (const auto& s : r.stages)
-    doc["stages"].push_back({{"index", s.index},
+  for (const auto& s : r.stages) {
+    json stage = {{"index", s.index},
                              {"sigma", s.sigma},
                              {"lambda", s.stage.lambda},
                              {"kernel", to_string(s.stage.kernel)},
@@ -42,14 +42,16 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
                              {"N", s.num_points},
                              {"energy", s.energy},
                              {"data", s.end_data},
-                             {"data_start", s.start_data},
                              {"distance", s.end_distance},
                              {"objective", s.objective},
                              {"gradient_norm", s.gradient_norm},
                              {"iterations", s.iterations},
                              {"evaluations", s.evaluations},
                              {"stop", s.stop_reason},
-                             {"seconds", s.seconds}});
+                             {"seconds", s.seconds}};
+    if (mo.symmetric) stage["data_start"] = s.start_data;  // D_σ(q_0, S)/<S,S>, symmetric only
+    doc["stages"].push_back(stage);
+  }
   if (r.alignment) {
     const auto& a = *r.alignment;
     const auto& g = a.target_to_source;
