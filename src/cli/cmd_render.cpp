@@ -3,6 +3,7 @@
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/render/render.hpp>
+#include <cctype>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -33,7 +34,22 @@ void parse_size(const std::string& text, int& w, int& h) {
     throw UsageError("--size: expected WxH with 1..16384 pixels each, got '" + text + "'");
 }
 
+// PLY by extension; anything else is read as NPY.
+MeshFormat mesh_format_from_path_or_npy(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == "ply" ? MeshFormat::Ply : MeshFormat::Npy;
+}
+
 Eigen::VectorXd read_scalars(const std::string& path, Eigen::Index vertices) {
+  if (mesh_format_from_path_or_npy(path) == MeshFormat::Ply) {  // e.g. compare --errors-ply
+    const Eigen::VectorXd v = read_ply_vertex_scalar(path);
+    if (v.size() != vertices)
+      throw InputError(path + ": " + std::to_string(v.size()) + " scalars for a mesh of " +
+                       std::to_string(vertices) + " vertices");
+    return v;
+  }
   const NpyArray a = read_npy(path);
   const bool column = a.shape.size() == 1 || (a.shape.size() == 2 && a.shape[1] == 1);
   if (!column)
@@ -147,8 +163,9 @@ const CommandRegistration reg(
      "  --flat           flat shading (one normal per face) instead of smooth\n"
      "  --same-frame     every cell shows the same world window, so translations between\n"
      "                   meshes (the frames of a jump) stay visible\n"
-     "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), one per\n"
-     "                   mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
+     "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), or .ply\n"
+     "                   files whose first vertex property after x, y, z is the scalar (as\n"
+     "                   `compare --errors-ply` writes), one per mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
      "                   drawn through the colormap over one common range\n"
      "  --range LO,HI    scalar range (default: min and max over all scalar files)\n"
      "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values)\n"

@@ -221,7 +221,11 @@ Mesh read_obj(const std::string& path) {
   return mesh;
 }
 
-Mesh read_ply(const std::string& path) {
+namespace {
+// The PLY reader; when `scalar` is given it also collects the vertex property `scalar_name`
+// (empty: the first non-list vertex property other than x, y, z).
+Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
+                   Eigen::VectorXd* scalar) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::string line;
@@ -284,13 +288,17 @@ Mesh read_ply(const std::string& path) {
   for (const PlyElement& e : elements) {
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, iface = -1;
+    int ix = -1, iy = -1, iz = -1, iface = -1, iscalar = -1;
     for (size_t k = 0; k < e.properties.size(); ++k) {
       const auto& p = e.properties[k];
       if (is_vertex && !p.is_list) {
         if (p.name == "x") ix = static_cast<int>(k);
         if (p.name == "y") iy = static_cast<int>(k);
         if (p.name == "z") iz = static_cast<int>(k);
+        const bool coordinate = p.name == "x" || p.name == "y" || p.name == "z";
+        if (scalar && iscalar < 0 &&
+            (scalar_name.empty() ? !coordinate : p.name == scalar_name))
+          iscalar = static_cast<int>(k);
       }
       if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
         iface = static_cast<int>(k);
@@ -302,6 +310,12 @@ Mesh read_ply(const std::string& path) {
           throw InputError(path + ": PLY vertex coordinates must be float or double");
       mesh.V.resize(e.count, 3);
       have_vertices = true;
+      if (scalar) {
+        if (iscalar < 0)
+          throw InputError(path + ": PLY vertex element has no scalar property" +
+                           (scalar_name.empty() ? std::string() : " '" + scalar_name + "'"));
+        scalar->resize(e.count);
+      }
     }
     if (is_face) {
       if (iface < 0)
@@ -322,6 +336,7 @@ Mesh read_ply(const std::string& path) {
             if (static_cast<int>(k) == ix) mesh.V(i, 0) = v;
             if (static_cast<int>(k) == iy) mesh.V(i, 1) = v;
             if (static_cast<int>(k) == iz) mesh.V(i, 2) = v;
+            if (static_cast<int>(k) == iscalar) (*scalar)[i] = v;
           }
           continue;
         }
@@ -353,6 +368,15 @@ Mesh read_ply(const std::string& path) {
   validate(mesh, path);
   return mesh;
 }
+}  // namespace
+
+Mesh read_ply(const std::string& path) { return read_ply_impl(path, {}, nullptr); }
+
+Eigen::VectorXd read_ply_vertex_scalar(const std::string& path, const std::string& name) {
+  Eigen::VectorXd values;
+  read_ply_impl(path, name, &values);
+  return values;
+}
 
 Mesh read_mesh(const std::string& path) {
   switch (mesh_format_from_path(path)) {
@@ -379,17 +403,33 @@ void write_obj(const std::string& path, const Mesh& mesh) {
 }
 
 void write_ply(const std::string& path, const Mesh& mesh) {
+  write_ply_with_scalar(path, mesh, {}, Eigen::VectorXd());
+}
+
+void write_ply_with_scalar(const std::string& path, const Mesh& mesh, const std::string& name,
+                           const Eigen::VectorXd& values) {
+  const bool with_scalar = !name.empty();
+  if (with_scalar && values.size() != mesh.V.rows())
+    throw InputError(path + ": " + std::to_string(values.size()) + " scalars for a mesh of " +
+                     std::to_string(mesh.V.rows()) + " vertices");
   AtomicFile file(path);
   auto& out = file.stream();
   out << "ply\nformat binary_little_endian 1.0\ncomment written by baresa\n"
       << "element vertex " << mesh.V.rows() << "\nproperty double x\nproperty double y\n"
-      << "property double z\nelement face " << mesh.F.rows()
+      << "property double z\n";
+  if (with_scalar) out << "property double " << name << "\n";
+  out << "element face " << mesh.F.rows()
       << "\nproperty list uchar int vertex_indices\nend_header\n";
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
     for (int k = 0; k < 3; ++k) {
       const double v = mesh.V(i, k);
       out.write(reinterpret_cast<const char*>(&v), 8);
     }
+    if (with_scalar) {
+      const double v = values[i];
+      out.write(reinterpret_cast<const char*>(&v), 8);
+    }
+  }
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
     const unsigned char n = 3;
     out.write(reinterpret_cast<const char*>(&n), 1);

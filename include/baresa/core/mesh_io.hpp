@@ -22,4 +22,12 @@ void write_mesh(const std::string& path, const Mesh& mesh);
 void write_obj(const std::string& path, const Mesh& mesh);
 void write_ply(const std::string& path, const Mesh& mesh);
 
+// Per-vertex scalar maps in PLY (e.g. error maps for `render --scalars`): the binary PLY of
+// write_ply with one more vertex property `double NAME` after x, y, z; and the values of
+// vertex property `name` of a PLY file (empty name: its first non-list vertex property other
+// than x, y, z). InputError when the property is absent or the sizes disagree.
+void write_ply_with_scalar(const std::string& path, const Mesh& mesh, const std::string& name,
+                           const Eigen::VectorXd& values);
+Eigen::VectorXd read_ply_vertex_scalar(const std::string& path, const std::string& name = {});
+
 }  // namespace baresa

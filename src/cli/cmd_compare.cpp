@@ -1,0 +1,139 @@
+// baresa compare A B: the evaluation metrics of MATH.md §6 between two meshes.
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/eval/metrics.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+nlohmann::json optional_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+int run_compare(Args& args) {
+  const CommonOptions common = common_options(args);
+  CompareOptions o;
+  const long long samples = args.integer("--samples", kDefaultSurfaceSamples);
+  if (samples < 1 || samples > 100000000)
+    throw UsageError("--samples: expected 1..100000000 points per mesh");
+  o.surface.samples = samples;
+  const long long seed = args.integer("--seed", static_cast<long long>(kDefaultSampleSeed));
+  if (seed < 0) throw UsageError("--seed: expected a non-negative integer");
+  o.surface.seed = static_cast<std::uint64_t>(seed);
+  o.sigma = args.number("--sigma", kEvaluationSigma);
+  if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number of metres");
+  o.dense = args.flag("--dense");
+  const std::string backend = args.option("--backend", "opencl");
+  if (backend == "reference")
+    o.compute.backend = Backend::Reference;
+  else if (backend != "opencl")
+    throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  o.compute.device = common.device;
+  const auto errors_ply = args.option("--errors-ply");
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() != 2) throw UsageError("expected two meshes A and B (see --help)");
+
+  const Mesh A = read_mesh(files[0]);
+  const Mesh B = read_mesh(files[1]);
+  validate(A, files[0]);
+  validate(B, files[1]);
+  progress("compare: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +
+           " faces, " + std::to_string(samples) + " samples per mesh");
+  const Comparison c = compare_meshes(A, B, o);
+  if (errors_ply)
+    write_ply_with_scalar(*errors_ply, A, "error", vertex_distances_to_surface(A, B));
+
+  const std::optional<double> mse =
+      c.vertex ? std::optional<double>(c.vertex->mse) : std::nullopt;
+  const std::optional<double> mean_vertex =
+      c.vertex ? std::optional<double>(c.vertex->mean) : std::nullopt;
+  if (common.json) {
+    nlohmann::json j = {{"a", files[0]},
+                        {"b", files[1]},
+                        {"hausdorff", c.surface.hausdorff},
+                        {"chamfer", c.surface.chamfer},
+                        {"chamfer_squared", c.surface.chamfer_squared},
+                        {"a_to_b", {{"max", c.surface.a_to_b.max},
+                                    {"mean", c.surface.a_to_b.mean},
+                                    {"mean_squared", c.surface.a_to_b.mean_squared}}},
+                        {"b_to_a", {{"max", c.surface.b_to_a.max},
+                                    {"mean", c.surface.b_to_a.mean},
+                                    {"mean_squared", c.surface.b_to_a.mean_squared}}},
+                        {"varifold", c.varifold},
+                        {"sqrt_varifold", c.sqrt_varifold},
+                        {"mse", optional_number(mse)},
+                        {"mean_vertex_error", optional_number(mean_vertex)},
+                        {"samples", c.surface.samples},
+                        {"seed", o.surface.seed},
+                        {"sigma", c.sigma},
+                        {"precision", c.precision},
+                        {"device", c.device},
+                        {"seconds", c.seconds}};
+    if (errors_ply) j["errors_ply"] = *errors_ply;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("Hausdorff          %.9g m  (A->B %.9g, B->A %.9g)\n", c.surface.hausdorff,
+              c.surface.a_to_b.max, c.surface.b_to_a.max);
+  std::printf("Chamfer            %.9g m  (A->B %.9g + B->A %.9g)\n", c.surface.chamfer,
+              c.surface.a_to_b.mean, c.surface.b_to_a.mean);
+  std::printf("Chamfer squared    %.9g m^2\n", c.surface.chamfer_squared);
+  std::printf("varifold D         %.9g\n", c.varifold);
+  std::printf("sqrt(D)            %.9g\n", c.sqrt_varifold);
+  if (c.vertex) {
+    std::printf("vertex MSE         %.9g m^2\n", c.vertex->mse);
+    std::printf("mean vertex error  %.9g m\n", c.vertex->mean);
+  } else {
+    std::printf("vertex MSE         n/a (different connectivity)\n");
+  }
+  std::printf("(%lld samples per mesh, seed %llu, sigma %g m, %s on %s, %.3f s)\n",
+              static_cast<long long>(c.surface.samples),
+              static_cast<unsigned long long>(o.surface.seed), c.sigma, c.precision.c_str(),
+              c.device.c_str(), c.seconds);
+  if (errors_ply) std::printf("error map: %s\n", errors_ply->c_str());
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"compare", "evaluation metrics between two meshes (Hausdorff, Chamfer, varifold, MSE)",
+     "usage: baresa compare A B [--samples K] [--seed N] [--sigma S] [--errors-ply OUT.ply]\n"
+     "                      [--dense] [--backend opencl|reference] [--device SPEC]\n"
+     "                      [--quiet] [--json]\n\n"
+     "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints the\n"
+     "evaluation metrics of the paper (MATH.md section 6):\n"
+     "  Hausdorff  max of the two directed sup-inf distances between the surfaces (m)\n"
+     "  Chamfer    mean_x min_y |x-y| + mean_y min_x |x-y| (m); squared variant beside it (m^2)\n"
+     "  varifold   D = <A,A> - 2<A,B> + <B,B> with k = (n.n')^2 at sigma S, and sqrt(D)\n"
+     "  MSE        mean_v |a_v - b_v|^2 (m^2) and mean_v |a_v - b_v| (m), only when A and B\n"
+     "             share the connectivity (same vertices and faces), else null\n\n"
+     "Sampling: K points per mesh (default 100000), area-uniform on the faces: a face with\n"
+     "probability area/total area, then a uniform point in it (barycentric (1-sqrt u1,\n"
+     "sqrt u1 (1-u2), sqrt u1 u2)), from a fixed-seed mt19937_64; both meshes use the same\n"
+     "seed, so the metrics are symmetric in A and B and identical from run to run. Each\n"
+     "sample's distance to the other surface is the exact point-to-triangle distance (closest\n"
+     "point through a bounding-volume hierarchy), so Hausdorff is exact up to the sampling of\n"
+     "the surfaces.\n\n"
+     "  --samples K      points per mesh (default 100000)\n"
+     "  --seed N         sampling seed (default 20261216)\n"
+     "  --sigma S        varifold kernel width in metres (default 0.025, the paper's)\n"
+     "  --errors-ply F   write A with a per-vertex property 'error' = distance of the vertex\n"
+     "                   to B's surface (m); `baresa render A.ply --scalars F` draws it\n"
+     "  --dense          varifold without truncation (default: pairs beyond 4.01 sigma are\n"
+     "                   skipped, neglected kernel mass < 1e-7)\n"
+     "  --backend B      varifold on opencl (default: fp64 where the device has it, else fp32)\n"
+     "                   or reference (plain C++ double precision, slow)\n"
+     "  --device SPEC    OpenCL device index or name substring (see `baresa devices`)\n"
+     "  --json           print {\"hausdorff\", \"chamfer\", \"chamfer_squared\", \"varifold\",\n"
+     "                   \"sqrt_varifold\", \"mse\", \"mean_vertex_error\", \"samples\", \"seconds\",\n"
+     "                   \"device\", \"seed\", \"sigma\", \"precision\", \"a_to_b\", \"b_to_a\", \"a\", \"b\"}\n\n"
+     "Exit status: 0 success, 2 bad input or usage, 1 device error.\n",
+     run_compare});
+
+}  // namespace
+}  // namespace baresa::cli
