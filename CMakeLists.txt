@@ -53,7 +53,7 @@ set(BARESA_COMPONENT_DEPS_scan core)
 set(BARESA_COMPONENT_DEPS_synth core scan render)
 set(BARESA_COMPONENT_DEPS_match core varifold h2 render)
 set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render)
-set(BARESA_COMPONENT_DEPS_eval core varifold scan)
+set(BARESA_COMPONENT_DEPS_eval core varifold scan h2 match synth render model)
 
 set(BARESA_INSTALLED_TARGETS "")
 foreach(comp IN LISTS BARESA_COMPONENTS)
@@ -92,6 +92,10 @@ foreach(comp match model)
     target_include_directories(baresa_${comp} PRIVATE ${LBFGSPP_INCLUDE_DIR})
   endif()
 endforeach()
+
+if(TARGET baresa_eval)  # the evaluation report records the version
+  target_compile_definitions(baresa_eval PRIVATE BARESA_VERSION="${PROJECT_VERSION}")
+endif()
 
 add_library(baresa INTERFACE)
 set_target_properties(baresa PROPERTIES EXPORT_NAME baresa)

@@ -1,3 +1,7 @@
 #pragma once
 // Umbrella header of the eval component: every public header of src/eval/.
+#include <baresa/eval/latent_methods.hpp>
+#include <baresa/eval/line_chart.hpp>
 #include <baresa/eval/metrics.hpp>
+#include <baresa/eval/protocol.hpp>
+#include <baresa/eval/report.hpp>

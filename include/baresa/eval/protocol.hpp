@@ -1,0 +1,78 @@
+#pragma once
+// The evaluation protocol of `baresa eval` (paper §4, on open data) and the held-out data it
+// generates, bitwise reproducibly from its seeds:
+//   * body: the MakeHuman model (on template_low's connectivity) or the built-in mannequin;
+//   * identities: fresh shape coefficients c ~ N(0, 1) clamped to ±shape_limit drawn from
+//     DeterministicRandom(identity_seed) (training draws from other seeds);
+//   * motions: the test split (cmu_01_01_d, shake_arms, chicken_wings, one_leg_jump on the
+//     shared data); per motion a window of `window` frames spaced `stride` frames apart,
+//     centred in the motion: the ground-truth sequence on template connectivity;
+//   * scans (Table 1): for every identity and motion the middle frame of its window, scanned
+//     (re-meshed at `voxel`, normal noise, holes; every third scan partial from 4 cameras),
+//     scan seed = scan_seed + index.
+#include <baresa/core/mesh.hpp>
+#include <baresa/scan/scan.hpp>
+#include <baresa/synth/body_source.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace baresa::eval {
+
+struct EvalProtocol {
+  std::string name = "full";           // "quick" or "full"
+  std::string body = "mannequin";      // "mannequin" or a MakeHuman-format directory
+  int mannequin_resolution = 1500;     // vertices of the mannequin template
+  int identities = 2;
+  std::uint64_t identity_seed = 7001;  // fresh identities (not a training seed)
+  double shape_limit = 2.0;
+  std::vector<std::string> motions;    // test-split motions
+  int window = 5;                      // frames per window (N)
+  int stride = 6;                      // frames between window points (at 60 fps)
+  ScanOptions scan;                    // seed is replaced per scan
+  std::uint64_t scan_seed = 9001;
+  Eigen::Index samples = 100000;       // surface samples per mesh for Hausdorff / Chamfer
+  std::string match_schedule = "body-coarse";
+  int match_iterations = 0;            // > 0 overrides every stage's iteration count
+  int geodesic_iterations = 200;       // L-BFGS iterations per level of the H2 BVP
+};
+
+// --quick: the mannequin at 1000 vertices, one identity, two test motions, 20k samples,
+// coarse scans, short schedules (finishes within two minutes on 2 cores).
+EvalProtocol quick_protocol();
+// The full run on a MakeHuman directory: template_low connectivity, 3 identities, every
+// test-split motion of motions/index.json.
+EvalProtocol full_protocol(const std::string& data_dir);
+
+struct EvalSequence {
+  std::string motion;
+  int identity = 0;
+  std::vector<int> frames;      // motion frame indices of the window
+  std::vector<Mesh> truth;      // ground-truth meshes, template connectivity
+};
+
+struct EvalScan {
+  std::string label;   // "<motion> id<k> frame <f>"
+  std::string kind;    // "noise+holes" or "partial+noise"
+  int sequence = 0;    // index into EvalData::sequences
+  Mesh truth;          // the posed body it was scanned from (template connectivity)
+  Mesh scan;           // unregistered: another connectivity, noise, holes
+  std::uint64_t seed = 0;
+};
+
+struct EvalData {
+  synth::BodySource body;
+  Mesh template_mesh;  // rest pose, mean shape, the connectivity of every truth mesh
+  std::vector<Eigen::VectorXd> identities;
+  std::vector<EvalSequence> sequences;  // identity-major, then motion
+  std::vector<EvalScan> scans;
+  double seconds = 0.0;
+};
+
+// Throws InputError for unknown motions, a window longer than a motion, or bad options.
+EvalData generate_eval_data(const EvalProtocol& protocol);
+
+// The test-split motion names of a MakeHuman directory (motions/index.json "splits").
+std::vector<std::string> test_split_motions(const std::string& data_dir);
+
+}  // namespace baresa::eval

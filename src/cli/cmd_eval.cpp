@@ -1,0 +1,148 @@
+// baresa eval: the paper's Tables 1-4 reproduced on open data (report.md, report.json, figures).
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/eval/latent_methods.hpp>
+#include <baresa/eval/report.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+namespace {
+
+int run_eval(Args& args) {
+  using namespace baresa::eval;
+  const CommonOptions common = common_options(args);
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool quick = args.flag("--quick");
+  const auto data_dir = args.option("--data");
+  const std::string out = args.required("--out");
+  const auto model_dir = args.option("--model");
+  const long long identities = args.integer("--identities", 0);
+  const long long samples = args.integer("--samples", 0);
+  args.finish();
+  if (!quick && !data_dir) throw UsageError("give --data DIR (MakeHuman format) or --quick");
+  if (identities < 0 || samples < 0) throw UsageError("--identities and --samples must be >= 0");
+
+  EvalProtocol protocol = quick ? quick_protocol() : full_protocol(*data_dir);
+  if (identities > 0) protocol.identities = static_cast<int>(identities);
+  CompareOptions metrics;
+  metrics.surface.samples = samples > 0 ? samples : protocol.samples;
+  protocol.samples = metrics.surface.samples;
+  metrics.compute.device = common.device;
+
+  std::string command = "baresa eval";
+  if (quick) command += " --quick";
+  if (data_dir) command += " --data " + *data_dir;
+  if (model_dir) command += " --model " + *model_dir;
+  if (identities > 0) command += " --identities " + std::to_string(identities);
+  if (samples > 0) command += " --samples " + std::to_string(samples);
+  if (!common.device.empty()) command += " --device '" + common.device + "'";
+  command += " --out " + out;
+
+  progress("eval: generating held-out data (" + protocol.name + " protocol)");
+  const EvalData data = generate_eval_data(protocol);
+
+  Report rep;
+  rep.protocol = protocol;
+  rep.command = command;
+  rep.metrics = metrics;
+
+  std::vector<RegistrationMethod> registration = {
+      vertex_match_method(data.template_mesh, protocol, common.device)};
+  const SequenceMethod linear_vertex = linear_method();
+  std::vector<SequenceMethod> sequences = {
+      linear_vertex, h2_geodesic_method(data.template_mesh, protocol, common.device)};
+  std::vector<std::string> table4 = {linear_vertex.name};
+
+  std::shared_ptr<const LatentModel> model;
+  if (model_dir) {
+    model = std::make_shared<const LatentModel>(LatentModel::load(*model_dir));
+    if (model->faces().rows() != data.template_mesh.F.rows() ||
+        model->num_vertices() != data.template_mesh.V.rows() ||
+        model->faces() != data.template_mesh.F)
+      throw InputError(*model_dir + ": the model's template does not have the evaluation "
+                       "body's connectivity (" + std::to_string(data.template_mesh.V.rows()) +
+                       " vertices)");
+    rep.model = *model_dir;
+    const SequenceMethod lin = latent_linear_method(model);
+    sequences.push_back(lin);
+    sequences.push_back(latent_geodesic_method(model, protocol, common.device));
+    table4 = {lin.name, "BaRe-ESA"};
+  } else {
+    rep.missing.push_back(
+        "BaRe-ESA (all tables): no latent model. Training on the train split "
+        "(include/baresa/model/training.hpp, branch `model`) is not merged into this build; "
+        "pass --model MODEL to evaluate a trained model.");
+    table4.push_back("BaRe-ESA");
+  }
+  rep.missing.push_back(
+      "Table 1 BaRe-ESA column: latent code retrieval of scans (include/baresa/model/"
+      "registration.hpp, branch `problems`) is not merged into this build.");
+  rep.missing.push_back(
+      "Table 2/4 BaRe-ESA extrapolation: latent geodesic shooting (include/baresa/match/"
+      "shooting.hpp, branch `shooting`) is not merged into this build.");
+
+  rep.table1 = registration_table(data, registration, metrics);
+  rep.table2 = sequence_table(data, sequences, metrics);
+  rep.table4_methods = table4;
+  rep.table4 = model_comparison_table(data, rep.table2, table4);
+  rep.machine = machine_info(common.device);
+  rep.table3 = timing_table(rep.table1, rep.table2,
+                            {{"held-out data (bodies and scans)", "synth + scan", 1,
+                              data.seconds, data.seconds}});
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto figures = write_report(out, rep, data);
+  progress("eval: wrote " + out + "/report.md, report.json and " +
+           std::to_string(figures.size()) + " figures in " + std::to_string(rep.seconds) + " s");
+
+  if (common.json) {
+    nlohmann::json j = {{"out", out},
+                        {"report_md", out + "/report.md"},
+                        {"report_json", out + "/report.json"},
+                        {"figures", figures},
+                        {"missing", rep.missing},
+                        {"seconds", rep.seconds},
+                        {"device", rep.machine.device}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << out << "/report.md\n" << out << "/report.json\n";
+    for (const auto& f : figures) std::cout << out << "/" << f << "\n";
+  }
+  return 0;
+}
+
+const CommandRegistration reg(
+    {"eval", "reproduce the paper's Tables 1-4 on open data (report.md, report.json, figures)",
+     "usage: baresa eval (--data DIR | --quick) --out DIR [--model MODEL] [--identities N]\n"
+     "                   [--samples K] [--device SPEC] [--quiet] [--json]\n\n"
+     "Generates held-out data with fixed seeds (fresh identities, the test-split motions,\n"
+     "simulated scans with noise, holes and partial views) and writes DIR/report.md,\n"
+     "DIR/report.json and DIR/figures/ with\n"
+     "  Table 1  registration of the scans: MSE to the ground truth, Hausdorff, Chamfer and\n"
+     "           sqrt(varifold) to the scan (vertex-space `match`; BaRe-ESA when available)\n"
+     "  Table 2  interpolation (from the first and last frames of each window) and\n"
+     "           extrapolation (from the first two) against the ground-truth frames, per\n"
+     "           motion and mean: linear model, vertex-space H2 geodesic, BaRe-ESA (--model)\n"
+     "  Table 3  time per task and method, OpenCL device, CPU, OS, compiler, version\n"
+     "  Table 4  BaRe-ESA against the linear model (means of Table 2)\n"
+     "  figures  registrations beside scans, error maps, error along the paths (SVG)\n"
+     "Tables that need a missing piece are listed under 'Missing' in the report.\n\n"
+     "  --data DIR       MakeHuman-format directory (full protocol: template_low connectivity,\n"
+     "                   3 identities, every test-split motion, 100k samples)\n"
+     "  --quick          built-in mannequin (1000 vertices), 1 identity, 2 motions, 20k\n"
+     "                   samples, short schedules: within two minutes on 2 cores\n"
+     "  --out DIR        report directory (created; files written atomically)\n"
+     "  --model MODEL    a trained latent model folder (LatentModel::load) on the evaluation\n"
+     "                   body's connectivity: adds the latent linear model and BaRe-ESA\n"
+     "  --identities N   number of held-out identities (default 3, quick 1)\n"
+     "  --samples K      surface samples per mesh for Hausdorff/Chamfer\n"
+     "  --json           print {out, report_md, report_json, figures, missing, seconds, device}\n\n"
+     "Exit status: 0 success, 2 bad input or usage, 1 device error.\n",
+     run_eval});
+
+}  // namespace
+}  // namespace baresa::cli

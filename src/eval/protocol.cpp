@@ -1,0 +1,117 @@
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/eval/protocol.hpp>
+#include <baresa/scan/deterministic_random.hpp>
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace baresa::eval {
+
+EvalProtocol quick_protocol() {
+  EvalProtocol p;
+  p.name = "quick";
+  p.body = "mannequin";
+  p.mannequin_resolution = 1000;
+  p.identities = 1;
+  p.motions = {"shake_arms", "one_leg_jump"};
+  p.window = 5;
+  p.stride = 5;
+  p.scan.voxel = 0.02;
+  p.scan.noise = 0.002;
+  p.scan.holes = 2;
+  p.scan.hole_radius = 0.04;
+  p.samples = 20000;
+  p.match_schedule = "body-coarse";
+  p.match_iterations = 40;
+  p.geodesic_iterations = 40;
+  return p;
+}
+
+std::vector<std::string> test_split_motions(const std::string& data_dir) {
+  const std::string path = data_dir + "/motions/index.json";
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  nlohmann::json j;
+  try {
+    in >> j;
+    return j.at("splits").at("test").get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": no splits.test list (" + e.what() + ")");
+  }
+}
+
+EvalProtocol full_protocol(const std::string& data_dir) {
+  EvalProtocol p;
+  p.name = "full";
+  p.body = data_dir;
+  p.identities = 3;
+  p.motions = test_split_motions(data_dir);
+  p.window = 5;
+  p.stride = 6;
+  p.scan.voxel = 0.01;
+  p.scan.noise = 0.002;
+  p.scan.holes = 3;
+  p.scan.hole_radius = 0.04;
+  p.samples = 100000;
+  p.match_schedule = "body-coarse";
+  p.match_iterations = 0;
+  p.geodesic_iterations = 200;
+  return p;
+}
+
+EvalData generate_eval_data(const EvalProtocol& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (p.window < 3) throw InputError("eval: a window needs at least 3 frames");
+  if (p.stride < 1 || p.identities < 1) throw InputError("eval: stride and identities must be >= 1");
+  EvalData d;
+  const bool mannequin = p.body == "mannequin";
+  d.body = synth::open_body(p.body, !mannequin, p.mannequin_resolution);
+  const synth::BodyModel& model = d.body.model;
+  d.template_mesh = model.output_mesh(model.rest.V);
+
+  DeterministicRandom rng(p.identity_seed);
+  for (int k = 0; k < p.identities; ++k)
+    d.identities.push_back(synth::sample_shape(rng, model.num_shapes(), p.shape_limit));
+
+  const int span = (p.window - 1) * p.stride;
+  for (int id = 0; id < p.identities; ++id)
+    for (const std::string& name : p.motions) {
+      const synth::Motion motion = d.body.motion(name, 60.0);
+      if (motion.num_frames() <= span)
+        throw InputError("eval: motion '" + name + "' has " + std::to_string(motion.num_frames()) +
+                         " frames, a window needs " + std::to_string(span + 1));
+      EvalSequence s;
+      s.motion = name;
+      s.identity = id;
+      const int start = (motion.num_frames() - 1 - span) / 2;
+      for (int k = 0; k < p.window; ++k) {
+        const int f = start + k * p.stride;
+        s.frames.push_back(f);
+        s.truth.push_back(synth::pose_body(model, d.identities[id], motion.frames[f]).mesh);
+      }
+      d.sequences.push_back(std::move(s));
+    }
+
+  for (size_t i = 0; i < d.sequences.size(); ++i) {
+    const EvalSequence& s = d.sequences[i];
+    EvalScan sc;
+    sc.sequence = static_cast<int>(i);
+    const int mid = p.window / 2;
+    sc.truth = s.truth[mid];
+    sc.seed = p.scan_seed + i;
+    ScanOptions o = p.scan;
+    o.seed = sc.seed;
+    o.partial = i % 3 == 2;
+    sc.kind = o.partial ? "partial (4 cameras) + noise + holes" : "noise + holes";
+    sc.label = s.motion + " id" + std::to_string(s.identity) + " frame " +
+               std::to_string(s.frames[mid]);
+    progress("eval: scanning " + sc.label);
+    sc.scan = simulate_scan(sc.truth, o);
+    d.scans.push_back(std::move(sc));
+  }
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+}  // namespace baresa::eval
