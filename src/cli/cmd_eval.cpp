@@ -4,6 +4,7 @@
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/eval/report.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/training.hpp>
 #include <chrono>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -56,35 +57,53 @@ int run_eval(Args& args) {
   const SequenceMethod linear_vertex = linear_method();
   std::vector<SequenceMethod> sequences = {
       linear_vertex, h2_geodesic_method(data.template_mesh, protocol, common.device)};
-  std::vector<std::string> table4 = {linear_vertex.name};
 
   std::shared_ptr<const LatentModel> model;
+  double train_seconds = 0.0;
   if (model_dir) {
     model = std::make_shared<const LatentModel>(LatentModel::load(*model_dir));
-    if (model->faces().rows() != data.template_mesh.F.rows() ||
-        model->num_vertices() != data.template_mesh.V.rows() ||
-        model->faces() != data.template_mesh.F)
-      throw InputError(*model_dir + ": the model's template does not have the evaluation "
-                       "body's connectivity (" + std::to_string(data.template_mesh.V.rows()) +
-                       " vertices)");
     rep.model = *model_dir;
-    const SequenceMethod lin = latent_linear_method(model);
-    sequences.push_back(lin);
-    sequences.push_back(latent_geodesic_method(model, protocol, common.device));
-    table4 = {lin.name, "BaRe-ESA"};
   } else {
-    rep.missing.push_back(
-        "BaRe-ESA (all tables): no latent model. Training on the train split "
-        "(include/baresa/model/training.hpp, branch `model`) is not merged into this build; "
-        "pass --model MODEL to evaluate a trained model.");
-    table4.push_back("BaRe-ESA");
+    // Train on the train split (other identities than the held-out ones), save for reuse.
+    progress("eval: training the latent model on the train split");
+    const auto tt = std::chrono::steady_clock::now();
+    BodyTrainingData td;
+    td.identities = protocol.train_identities;
+    td.seed = protocol.train_seed;
+    td.shape_seed = protocol.train_shape_seed;
+    td.motions = "train";
+    td.frames = protocol.train_frames;
+    TrainingOptions to;
+    to.pose_dims = protocol.pose_dims;
+    to.shape_dims = protocol.shape_dims;
+    to.max_samples = protocol.train_max_samples;
+    to.seed = protocol.train_seed;
+    to.geodesic_compute.device = common.device;
+    to.progress = !common.quiet;
+    to.provenance_json = nlohmann::json({{"command", command}}).dump();
+    LatentModel trained = train_latent_model(data.body, td, to);
+    trained.save(out + "/model");
+    train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tt).count();
+    model = std::make_shared<const LatentModel>(std::move(trained));
+    rep.model = out + "/model (trained by this run: " + std::to_string(model->pose_dims()) +
+                " pose + " + std::to_string(model->shape_dims()) + " shape dimensions)";
   }
-  rep.missing.push_back(
-      "Table 1 BaRe-ESA column: latent code retrieval of scans (include/baresa/model/"
-      "registration.hpp, branch `problems`) is not merged into this build.");
+  if (model->num_vertices() != data.template_mesh.V.rows() ||
+      model->faces() != data.template_mesh.F)
+    throw InputError((model_dir ? *model_dir : out + "/model") +
+                     ": the model's template does not have the evaluation body's connectivity (" +
+                     std::to_string(data.template_mesh.V.rows()) + " vertices)");
+  auto context = std::make_shared<const LatentContext>(make_latent_context(
+      *model, ComputeOptions{Backend::OpenCL, Precision::Float64, common.device}));
+  registration.push_back(latent_registration_method(model, context, protocol, common.device));
+  const SequenceMethod lin = latent_linear_method(model);
+  sequences.push_back(lin);
+  sequences.push_back(latent_geodesic_method(model, context, protocol, common.device));
+  std::vector<std::string> table4 = {lin.name, "BaRe-ESA"};
   rep.missing.push_back(
       "Table 2/4 BaRe-ESA extrapolation: latent geodesic shooting (include/baresa/match/"
-      "shooting.hpp, branch `shooting`) is not merged into this build.");
+      "shooting.hpp, branch `shooting`) is not merged into this build; the linear model's "
+      "extrapolation is reported alone.");
 
   rep.table1 = registration_table(data, registration, metrics);
   rep.table2 = sequence_table(data, sequences, metrics);
@@ -94,6 +113,9 @@ int run_eval(Args& args) {
   rep.table3 = timing_table(rep.table1, rep.table2,
                             {{"held-out data (bodies and scans)", "synth + scan", 1,
                               data.seconds, data.seconds}});
+  if (!model_dir)
+    rep.table3.insert(rep.table3.begin() + 1, TimingRow{"training (train split)", "BaRe-ESA", 1,
+                                                        train_seconds, train_seconds});
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto figures = write_report(out, rep, data);
   progress("eval: wrote " + out + "/report.md, report.json and " +
@@ -123,10 +145,11 @@ const CommandRegistration reg(
      "simulated scans with noise, holes and partial views) and writes DIR/report.md,\n"
      "DIR/report.json and DIR/figures/ with\n"
      "  Table 1  registration of the scans: MSE to the ground truth, Hausdorff, Chamfer and\n"
-     "           sqrt(varifold) to the scan (vertex-space `match`; BaRe-ESA when available)\n"
+     "           sqrt(varifold) to the scan (BaRe-ESA latent retrieval, vertex-space `match`)\n"
      "  Table 2  interpolation (from the first and last frames of each window) and\n"
      "           extrapolation (from the first two) against the ground-truth frames, per\n"
-     "           motion and mean: linear model, vertex-space H2 geodesic, BaRe-ESA (--model)\n"
+     "           motion and mean: linear models (vertex and latent), vertex-space H2 geodesic,\n"
+     "           BaRe-ESA (latent geodesic)\n"
      "  Table 3  time per task and method, OpenCL device, CPU, OS, compiler, version\n"
      "  Table 4  BaRe-ESA against the linear model (means of Table 2)\n"
      "  figures  registrations beside scans, error maps, error along the paths (SVG)\n"
@@ -137,7 +160,8 @@ const CommandRegistration reg(
      "                   samples, short schedules: within two minutes on 2 cores\n"
      "  --out DIR        report directory (created; files written atomically)\n"
      "  --model MODEL    a trained latent model folder (LatentModel::load) on the evaluation\n"
-     "                   body's connectivity: adds the latent linear model and BaRe-ESA\n"
+     "                   body's connectivity; without it a model is trained on the train\n"
+     "                   split (other identities) and saved in OUT/model\n"
      "  --identities N   number of held-out identities (default 3, quick 1)\n"
      "  --samples K      surface samples per mesh for Hausdorff/Chamfer\n"
      "  --json           print {out, report_md, report_json, figures, missing, seconds, device}\n\n"

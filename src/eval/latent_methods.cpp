@@ -1,9 +1,25 @@
-#include <baresa/cl/context.hpp>
 #include <baresa/eval/latent_methods.hpp>
-#include <baresa/h2/h2_metric.hpp>
-#include <baresa/match/path_geodesic.hpp>
+#include <baresa/model/interpolation.hpp>
+#include <baresa/model/registration.hpp>
 
 namespace baresa::eval {
+
+RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel> model,
+                                              std::shared_ptr<const LatentContext> context,
+                                              const EvalProtocol& protocol,
+                                              const std::string& device,
+                                              const std::string& name) {
+  RegistrationOptions o;
+  o.schedule = load_latent_schedule(protocol.latent_schedule);
+  if (protocol.match_iterations > 0)
+    for (auto& st : o.schedule.stages) st.iterations = protocol.match_iterations;
+  o.progress = false;
+  o.varifold_compute.device = device;
+  o.h2_compute.device = device;
+  return {name, [model, context, o](const Mesh& scan) {
+            return register_scan(*model, scan, o, context.get()).registered_in_scan_frame();
+          }};
+}
 
 SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
                                     const std::string& name) {
@@ -24,26 +40,24 @@ SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
 }
 
 SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
+                                      std::shared_ptr<const LatentContext> context,
                                       const EvalProtocol& protocol, const std::string& device,
                                       const std::string& name) {
-  ComputeOptions c{Backend::OpenCL, Precision::Float64, device};
-  if (!cl::Context::get(device).device().fp64) c.precision = Precision::Float32;
-  auto metric = std::make_shared<const H2Metric>(model->faces(), model->num_vertices(),
-                                                 model->metric(), c);
-  GeodesicOptions go;
-  go.lbfgs.max_iterations = protocol.geodesic_iterations;
-  go.progress = false;
-  go.precondition = false;  // the vertex preconditioner does not apply to latent codes
-  go.label = "latent geodesic";
+  InterpolationOptions o;
+  o.iterations = protocol.geodesic_iterations;
+  o.progress = false;
+  o.varifold_compute.device = device;
+  o.h2_compute.device = device;
   SequenceMethod m;
   m.name = name;
-  m.interpolate = [model, metric, go](const Mesh& a, const Mesh& b, int n) {
-    GeodesicOptions o = go;
-    o.steps = n > 3 ? std::vector<int>{3, n} : std::vector<int>{n};
-    const GeodesicResult r =
-        geodesic(metric, model->parametrization(), model->encode(a.V), model->encode(b.V), o);
+  m.interpolate = [model, context, o](const Mesh& a, const Mesh& b, int n) {
+    InterpolationOptions io = o;
+    io.points = n;
+    const InterpolationResult r =
+        interpolate(*model, {model->encode(a.V), std::nullopt}, {model->encode(b.V), std::nullopt},
+                    io, context.get());
     std::vector<Mesh> out;
-    for (const auto& q : r.path) out.push_back(Mesh{q, model->faces()});
+    for (const auto& q : r.frames) out.push_back(Mesh{q, model->faces()});
     return out;
   };
   return m;

@@ -25,6 +25,12 @@ EvalProtocol quick_protocol() {
   p.match_schedule = "body-coarse";
   p.match_iterations = 40;
   p.geodesic_iterations = 40;
+  p.latent_schedule = "latent-coarse";
+  p.train_identities = 3;
+  p.train_frames = 60;
+  p.pose_dims = 16;
+  p.shape_dims = 4;
+  p.train_max_samples = 300;
   return p;
 }
 
@@ -57,6 +63,12 @@ EvalProtocol full_protocol(const std::string& data_dir) {
   p.match_schedule = "body-coarse";
   p.match_iterations = 0;
   p.geodesic_iterations = 200;
+  p.latent_schedule = "latent-coarse";  // template_low: ~3.6 cm faces, sigma down to 0.05 m
+  p.train_identities = 8;
+  p.train_frames = 0;
+  p.pose_dims = 40;
+  p.shape_dims = 10;
+  p.train_max_samples = 1500;
   return p;
 }
 

@@ -54,6 +54,15 @@ nlohmann::json protocol_json(const EvalProtocol& p, const CompareOptions& c) {
           {"match_schedule", p.match_schedule},
           {"match_iterations", p.match_iterations},
           {"geodesic_iterations", p.geodesic_iterations},
+          {"latent_schedule", p.latent_schedule},
+          {"training", {{"identities", p.train_identities},
+                        {"seed", p.train_seed},
+                        {"shape_seed", p.train_shape_seed},
+                        {"motions", "train split"},
+                        {"frames_per_motion", p.train_frames},
+                        {"pose_dims", p.pose_dims},
+                        {"shape_dims", p.shape_dims},
+                        {"max_samples", p.train_max_samples}}},
           {"metrics", {{"samples", c.surface.samples},
                        {"sample_seed", c.surface.seed},
                        {"sigma", c.sigma},
@@ -247,7 +256,13 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
      << "; H2 geodesic: " << p.geodesic_iterations << " L-BFGS iterations per level\n"
      << "* interpolation gets the first and last ground-truth frames of a window, extrapolation "
         "the first two; all other frames are compared with the ground truth\n";
-  if (!rep.model.empty()) md << "* latent model: `" << rep.model << "`\n";
+  md << "* latent model: " << rep.model << "; training (without --model): "
+     << p.train_identities << " identities (seeds " << p.train_seed << ", " << p.train_shape_seed
+     << ") performing the train split" << (p.train_frames > 0 ? " (first " +
+        std::to_string(p.train_frames) + " frames of each motion)" : "")
+     << ", at most " << p.pose_dims << " pose and " << p.shape_dims << " shape dimensions, "
+     << p.train_max_samples << " pose samples; latent retrieval schedule `" << p.latent_schedule
+     << "`\n";
   if (!rep.missing.empty()) {
     md << "\n## Missing\n\n";
     for (const auto& m : rep.missing) md << "* " << m << "\n";

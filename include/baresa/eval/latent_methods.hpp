@@ -1,22 +1,32 @@
 #pragma once
-// Sequence methods in the latent space of a BaRe-ESA model (MATH.md §5), for Tables 2 and 4.
-// The end frames are registered meshes (template connectivity), so their codes are the
-// least-squares codes LatentModel::encode gives.
-//   latent_linear_method:   α_k = α_0 + t_k (α_1 - α_0), decoded (the paper's linear model);
-//   latent_geodesic_method: the latent boundary value problem, minimising the H2 path energy
-//                           of F(α_0..α_{N-1}) with α_0, α_{N-1} fixed (geodesic() with the
-//                           model's affine parametrization); interpolation only.
+// Methods in the latent space of a BaRe-ESA model (MATH.md §5), for Tables 1, 2 and 4.
+// Table 2's end frames are registered meshes (template connectivity), so their codes are the
+// least-squares codes LatentModel::encode gives, and the ends are held fixed.
+//   latent_registration_method: latent code retrieval of a scan (register_scan, the paper's
+//                               Algorithm 1), the registered body mapped back onto the scan;
+//   latent_linear_method:       α_k = α_0 + t_k (α_1 - α_0), decoded (the paper's linear model;
+//                               t_k = k/(N-1) to interpolate, k to extrapolate);
+//   latent_geodesic_method:     BaRe-ESA interpolation, the latent boundary value problem
+//                               (interpolate() of model/interpolation.hpp, fixed end codes).
 #include <baresa/eval/protocol.hpp>
 #include <baresa/eval/report.hpp>
+#include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <memory>
 
 namespace baresa::eval {
 
+RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel> model,
+                                              std::shared_ptr<const LatentContext> context,
+                                              const EvalProtocol& protocol,
+                                              const std::string& device = {},
+                                              const std::string& name = "BaRe-ESA");
 SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
                                     const std::string& name = "linear model (latent)");
 SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
-                                      const EvalProtocol& protocol, const std::string& device = {},
+                                      std::shared_ptr<const LatentContext> context,
+                                      const EvalProtocol& protocol,
+                                      const std::string& device = {},
                                       const std::string& name = "BaRe-ESA");
 
 }  // namespace baresa::eval

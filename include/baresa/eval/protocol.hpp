@@ -9,7 +9,9 @@
 //     centred in the motion: the ground-truth sequence on template connectivity;
 //   * scans (Table 1): for every identity and motion the middle frame of its window, scanned
 //     (re-meshed at `voxel`, normal noise, holes; every third scan partial from 4 cameras),
-//     scan seed = scan_seed + index.
+//     scan seed = scan_seed + index;
+//   * training (without --model): the train-split motions performed by train_identities
+//     other identities; the model is saved in OUT/model for reuse.
 #include <baresa/core/mesh.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
@@ -34,7 +36,15 @@ struct EvalProtocol {
   Eigen::Index samples = 100000;       // surface samples per mesh for Hausdorff / Chamfer
   std::string match_schedule = "body-coarse";
   int match_iterations = 0;            // > 0 overrides every stage's iteration count
-  int geodesic_iterations = 200;       // L-BFGS iterations per level of the H2 BVP
+  int geodesic_iterations = 200;       // L-BFGS iterations of the BVPs (vertex and latent)
+  std::string latent_schedule = "latent-coarse";  // latent code retrieval (Table 1)
+  // Training of the latent model when no --model is given (model/training.hpp): identities
+  // from seeds train_seed / train_shape_seed (not identity_seed) perform the train split.
+  int train_identities = 8;
+  std::uint64_t train_seed = 1, train_shape_seed = 2;
+  int train_frames = 0;                // frames per motion (0: whole motions)
+  int pose_dims = 40, shape_dims = 10;
+  int train_max_samples = 1500;        // pose difference samples
 };
 
 // --quick: the mannequin at 1000 vertices, one identity, two test motions, 20k samples,

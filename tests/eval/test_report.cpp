@@ -1,0 +1,178 @@
+// The report's pieces on synthetic data with known answers: line charts, the linear model,
+// Tables 1, 2 and 4 with oracle methods, the latent methods on a hand-built model.
+#include <baresa/eval/latent_methods.hpp>
+#include <baresa/eval/line_chart.hpp>
+#include <baresa/eval/report.hpp>
+#include <doctest/doctest.h>
+
+#include <regex>
+
+#include "test_shapes.hpp"
+
+using namespace baresa;
+using namespace baresa::eval;
+
+namespace {
+
+// A sphere translating along x by `step` per frame: frames of an exactly linear motion.
+EvalData translating_sphere(int n, double step) {
+  EvalData d;
+  d.template_mesh = test::icosphere(2, 0.3);
+  EvalSequence s;
+  s.motion = "slide";
+  for (int k = 0; k < n; ++k) {
+    Mesh m = d.template_mesh;
+    m.V.col(0).array() += step * k;
+    s.frames.push_back(k);
+    s.truth.push_back(m);
+  }
+  d.sequences.push_back(s);
+  EvalScan sc;
+  sc.label = "slide frame 2";
+  sc.kind = "exact";
+  sc.truth = s.truth[2];
+  sc.scan = s.truth[2];
+  d.scans.push_back(sc);
+  return d;
+}
+
+CompareOptions small_metrics() {
+  CompareOptions o;
+  o.surface.samples = 4000;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("nice_ticks and the SVG line chart map data to the plot area") {
+  const auto t = nice_ticks(0.0, 0.37);
+  REQUIRE(t.size() >= 3);
+  CHECK(t.front() == 0.0);
+  CHECK(t.back() >= 0.37);
+  CHECK(t[1] - t[0] == doctest::Approx(0.1));
+  const auto u = nice_ticks(1.0, 4.0);
+  CHECK(u.front() <= 1.0);
+  CHECK(u.back() >= 4.0);
+  LineChart c;
+  c.title = "a < b";
+  c.series.push_back({"one", {1, 2, 3}, {0.1, 0.2, 0.4}});
+  c.series.push_back({"two", {1, 2, 3}, {0.3, NAN, 0.1}});
+  const std::string svg = line_chart_svg(c);
+  CHECK(svg.find("<svg") == 0);
+  CHECK(svg.find("a &lt; b") != std::string::npos);
+  const std::regex poly("class=\"series\"[^>]*points=\"([^\"]*)\"");
+  std::vector<std::string> lines;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), poly); it != std::sregex_iterator(); ++it)
+    lines.push_back((*it)[1]);
+  REQUIRE(lines.size() == 2);
+  // Series one: three points; the first at the pixel of (1, 0.1). Series two skips the NaN.
+  const ChartFrame f = chart_frame(c);
+  std::istringstream first(lines[0]);
+  double x = 0, y = 0;
+  char comma = 0;
+  first >> x >> comma >> y;
+  CHECK(x == doctest::Approx(f.px(1.0)));
+  CHECK(y == doctest::Approx(f.py(0.1)));
+  CHECK(f.py(0.0) == doctest::Approx(f.bottom));  // errors start at 0
+  CHECK(std::count(lines[0].begin(), lines[0].end(), ',') == 3);
+  CHECK(std::count(lines[1].begin(), lines[1].end(), ',') == 2);
+}
+
+TEST_CASE("Table 2: the linear model is exact on a linear motion; a frozen path is not") {
+  const double step = 0.05;
+  const EvalData d = translating_sphere(5, step);
+  SequenceMethod frozen;
+  frozen.name = "frozen";
+  frozen.interpolate = [](const Mesh& a, const Mesh&, int n) { return std::vector<Mesh>(n, a); };
+  frozen.extrapolate = frozen.interpolate;
+  const SequenceTable t = sequence_table(d, {linear_method(), frozen}, small_metrics());
+  REQUIRE(t.results.size() == 4);
+  for (const auto& r : t.results) {
+    CHECK(r.compared == (r.task == "interpolation" ? std::vector<int>{1, 2, 3}
+                                                   : std::vector<int>{2, 3, 4}));
+    if (r.method == "frozen") {
+      // Frame k of a translated sphere: Hausdorff = the translation, sampled from below.
+      for (size_t i = 0; i < r.compared.size(); ++i) {
+        const double shift = step * r.compared[i];
+        CHECK(r.per_frame[i].hausdorff <= shift + 1e-12);
+        CHECK(r.per_frame[i].hausdorff > 0.95 * shift);
+        REQUIRE(r.per_frame[i].mse);
+        CHECK(*r.per_frame[i].mse == doctest::Approx(shift * shift));
+      }
+    } else {
+      CHECK(r.mean.hausdorff < 1e-12);
+      CHECK(r.mean.chamfer < 1e-12);
+      CHECK(*r.mean.mse < 1e-24);
+    }
+  }
+  const auto mean = sequence_mean(d, t, "extrapolation", "frozen");
+  REQUIRE(mean);
+  CHECK(*mean->mse == doctest::Approx(step * step * (4 + 9 + 16) / 3.0));
+  CHECK_FALSE(sequence_mean(d, t, "extrapolation", "nobody").has_value());
+  const auto t4 = model_comparison_table(d, t, {"linear (vertex space)", "frozen", "absent"});
+  CHECK(t4.size() == 4);  // two tasks x two present methods
+}
+
+TEST_CASE("Table 1 with an oracle and a wrong registration; Table 3 sums the times") {
+  const EvalData d = translating_sphere(5, 0.05);
+  const RegistrationMethod oracle{"oracle", [](const Mesh& scan) { return scan; }};
+  const RegistrationMethod offset{"offset", [](const Mesh& scan) {
+                                    Mesh m = scan;
+                                    m.V.col(1).array() += 0.02;
+                                    return m;
+                                  }};
+  const RegistrationTable t = registration_table(d, {oracle, offset}, small_metrics());
+  REQUIRE(t.results.size() == 2);
+  CHECK(*t.results[0].metrics.mse == 0.0);
+  CHECK(t.results[0].metrics.hausdorff < 1e-12);
+  CHECK(*t.results[1].metrics.mse == doctest::Approx(0.02 * 0.02));
+  CHECK(t.results[1].metrics.hausdorff <= 0.02 + 1e-12);
+  CHECK(t.results[1].metrics.hausdorff > 0.019);
+  const auto rows = timing_table(t, SequenceTable{}, {{"data", "synth", 1, 2.0, 2.0}});
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0].total_seconds == 2.0);
+  CHECK(rows[1].count == 1);
+  const MachineInfo m = machine_info();
+  CHECK(!m.cpu.empty());
+  CHECK(!m.device.empty());
+}
+
+TEST_CASE("latent methods on a hand-built model: linear codes decode to the vertex line") {
+  // Model: the sphere, a pose basis of two translations and a shape basis of one scaling.
+  const Mesh S = test::icosphere(2, 0.3);
+  const Eigen::Index n = S.V.rows();
+  Eigen::MatrixXd pose = Eigen::MatrixXd::Zero(3 * n, 2), shape(3 * n, 1);
+  for (Eigen::Index v = 0; v < n; ++v) {
+    pose(3 * v, 0) = 1.0;      // x translation
+    pose(3 * v + 1, 1) = 1.0;  // y translation
+    for (int c = 0; c < 3; ++c) shape(3 * v + c, 0) = S.V(v, c);  // scaling
+  }
+  auto model = std::make_shared<const LatentModel>(S, pose, shape);
+  const EvalData d = translating_sphere(5, 0.05);
+  const SequenceMethod lin = latent_linear_method(model);
+  const auto path = lin.extrapolate(d.sequences[0].truth[0], d.sequences[0].truth[1], 5);
+  for (int k = 0; k < 5; ++k)
+    CHECK((path[k].V - d.sequences[0].truth[k].V).cwiseAbs().maxCoeff() < 1e-12);
+
+  // The latent geodesic keeps its ends and, between a sphere and a grown, moved copy, gives
+  // intermediate frames on the line of codes up to the path energy's preference.
+  EvalProtocol p;
+  p.geodesic_iterations = 30;
+  auto context = std::make_shared<const LatentContext>(make_latent_context(*model));
+  const SequenceMethod geo = latent_geodesic_method(model, context, p);
+  Mesh B = S;
+  B.V *= 1.2;
+  B.V.col(0).array() += 0.1;
+  const auto g = geo.interpolate(S, B, 5);
+  REQUIRE(g.size() == 5);
+  CHECK((g.front().V - S.V).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((g.back().V - B.V).cwiseAbs().maxCoeff() < 1e-9);
+  // Every decoded frame is a scaled, moved sphere: radius between the ends.
+  for (const auto& m : g) {
+    const Eigen::RowVector3d c = m.V.colwise().mean();
+    const double r = (m.V.rowwise() - c).rowwise().norm().mean();
+    CHECK(r >= 0.3 - 1e-9);
+    CHECK(r <= 0.36 + 1e-9);
+  }
+  CHECK_FALSE(static_cast<bool>(geo.extrapolate));
+}
