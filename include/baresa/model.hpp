@@ -5,6 +5,7 @@
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/training.hpp>
