@@ -100,13 +100,10 @@ int run_eval(Args& args) {
   sequences.push_back(lin);
   sequences.push_back(latent_geodesic_method(model, context, protocol, common.device));
   std::vector<std::string> table4 = {lin.name, "BaRe-ESA"};
-  rep.missing.push_back(
-      "Table 2/4 BaRe-ESA extrapolation: latent geodesic shooting (include/baresa/match/"
-      "shooting.hpp, branch `shooting`) is not merged into this build; the linear model's "
-      "extrapolation is reported alone.");
-
   rep.table1 = registration_table(data, registration, metrics);
   rep.table2 = sequence_table(data, sequences, metrics);
+  for (const auto* f : {&rep.table1.failures, &rep.table2.failures})
+    for (const auto& e : *f) rep.missing.push_back("failed: " + e);
   rep.table4_methods = table4;
   rep.table4 = model_comparison_table(data, rep.table2, table4);
   rep.machine = machine_info(common.device);

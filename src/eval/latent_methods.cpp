@@ -1,5 +1,6 @@
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/model/interpolation.hpp>
+#include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
 
 namespace baresa::eval {
@@ -58,6 +59,16 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
                     io, context.get());
     std::vector<Mesh> out;
     for (const auto& q : r.frames) out.push_back(Mesh{q, model->faces()});
+    return out;
+  };
+  // Extrapolation: discrete geodesic shooting from the codes of the first two frames.
+  auto metric = latent_metric(*model, ComputeOptions{Backend::OpenCL, Precision::Float64, device});
+  ShootingOptions so;
+  so.progress = false;
+  m.extrapolate = [model, metric, so](const Mesh& a, const Mesh& b, int n) {
+    const ShootingResult r = shoot(*model, model->encode(a.V), model->encode(b.V), n - 1, so, metric);
+    std::vector<Mesh> out;
+    for (const auto& x : r.codes) out.push_back(model->decode_mesh(x));
     return out;
   };
   return m;

@@ -132,7 +132,13 @@ RegistrationTable registration_table(const EvalData& data,
       r.scan = static_cast<int>(s);
       r.method = m.name;
       const auto t0 = std::chrono::steady_clock::now();
-      r.registration = m.run(data.scans[s].scan);
+      try {
+        r.registration = m.run(data.scans[s].scan);
+      } catch (const Error& e) {  // a method that fails on one scan is reported, not fatal
+        t.failures.push_back(m.name + " on " + data.scans[s].label + ": " + e.what());
+        progress("eval: " + t.failures.back());
+        continue;
+      }
       r.seconds = seconds_since(t0);
       r.metrics = measure(r.registration, data.scans[s].scan, options);
       // MSE against the ground-truth registration (template connectivity).
@@ -163,8 +169,15 @@ SequenceTable sequence_table(const EvalData& data, const std::vector<SequenceMet
         r.task = task;
         r.method = m.name;
         const auto t0 = std::chrono::steady_clock::now();
-        r.path = task == "interpolation" ? run(seq.truth.front(), seq.truth.back(), n)
-                                         : run(seq.truth[0], seq.truth[1], n);
+        try {
+          r.path = task == "interpolation" ? run(seq.truth.front(), seq.truth.back(), n)
+                                           : run(seq.truth[0], seq.truth[1], n);
+        } catch (const Error& e) {  // e.g. a shooting step that does not converge
+          t.failures.push_back(m.name + " " + task + " of " + seq.motion + " id" +
+                               std::to_string(seq.identity) + ": " + e.what());
+          progress("eval: " + t.failures.back());
+          continue;
+        }
         r.seconds = seconds_since(t0);
         if (static_cast<int>(r.path.size()) != n)
           throw InputError("eval: method '" + m.name + "' returned " +

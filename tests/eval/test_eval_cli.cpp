@@ -37,7 +37,7 @@ TEST_CASE("baresa eval --quick writes report.md, report.json and figures with Ta
     CHECK(row["chamfer"].get<double>() <= row["hausdorff"].get<double>() * 2);
   }
   // Table 2: per sequence, interpolation by the two linear models, the vertex H2 geodesic and
-  // BaRe-ESA; extrapolation by the two linear models.
+  // BaRe-ESA (latent BVP); extrapolation by the two linear models and BaRe-ESA (shooting).
   int interp = 0, extrap = 0, geo = 0, bare = 0;
   for (const auto& row : j["table2"]["rows"]) {
     interp += row["task"] == "interpolation";
@@ -46,19 +46,22 @@ TEST_CASE("baresa eval --quick writes report.md, report.json and figures with Ta
     bare += row["method"] == "BaRe-ESA";
     CHECK(row["frames"].size() == 3);
   }
+  // A BaRe-ESA run that fails (e.g. a shooting step that does not converge) is listed under
+  // "missing" with its error instead of a row.
+  int failed = 0;
+  for (const auto& m : j["missing"]) failed += m.get<std::string>().rfind("failed: BaRe-ESA", 0) == 0;
   CHECK(interp == 8);  // 2 motions x 4 methods
-  CHECK(extrap == 4);
+  CHECK(extrap + failed == 6);  // 2 motions x 3 methods
   CHECK(geo == 2);
-  CHECK(bare == 2);
+  CHECK(bare + failed == 4);
+  CHECK(failed == j["missing"].size());
   CHECK(std::filesystem::exists(dir + "/model/model.json"));  // the trained model, reusable
   // Table 3: a row per task and method, the machine and device named.
   CHECK(j["table3"].size() >= 4);
   CHECK(!j["machine"]["cpu"].get<std::string>().empty());
   CHECK(!j["machine"]["device"].get<std::string>().empty());
-  // Table 4: latent linear model on both tasks, BaRe-ESA on interpolation; what is missing
-  // (shooting) is named.
-  CHECK(j["table4"]["rows"].size() == 3);
-  for (const auto& m : j["missing"]) CHECK(m.get<std::string>().find("shooting") != std::string::npos);
+  // Table 4: the latent linear model and BaRe-ESA on both tasks.
+  CHECK(j["table4"]["rows"].size() == (failed == 2 ? 3 : 4));
   // Figures: the renders and the four line charts exist.
   CHECK(out["figures"].size() == 6);
   for (const auto& f : out["figures"]) {

@@ -233,6 +233,27 @@ TEST_CASE("squares shifted by 1/2 in x: closed-form directed distances") {
   CHECK(s.hausdorff > 0.499);
 }
 
+TEST_CASE("a unit square inside a 2 x 2 square: one-sided distances in closed form") {
+  // A = [0,1]² lies in B = [0,2]²: A -> B is 0; B -> A has sup √2 (the far corner) and mean
+  // (1/4)(1/2 + 1/2 + (√2 + ln(1 + √2))/3) (two strips and the corner square of B \ A).
+  const Mesh A = grid_square(2, 0.0);
+  Mesh B = grid_square(3, 0.0);
+  B.V.leftCols(2) *= 2.0;
+  SurfaceDistanceOptions o;
+  o.samples = 100000;
+  for (const bool swap : {false, true}) {
+    const SurfaceDistances s = swap ? surface_distances(B, A, o) : surface_distances(A, B, o);
+    const DirectedDistance& inner = swap ? s.b_to_a : s.a_to_b;
+    const DirectedDistance& outer = swap ? s.a_to_b : s.b_to_a;
+    CHECK(inner.max < 1e-12);
+    CHECK(outer.max <= std::sqrt(2.0) + 1e-12);
+    CHECK(outer.max > std::sqrt(2.0) - 0.02);
+    CHECK(s.hausdorff == outer.max);
+    const double mean = 0.25 * (1.0 + (std::sqrt(2.0) + std::log(1 + std::sqrt(2.0))) / 3.0);
+    CHECK(std::abs(s.chamfer - mean) < 4.5 * 0.4 / std::sqrt(100000.0));
+  }
+}
+
 TEST_CASE("a point set against a plane: distances are the heights") {
   const Mesh plane = grid_square(8, 0.0);
   const SurfaceBVH bvh(plane);

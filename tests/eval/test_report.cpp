@@ -174,5 +174,16 @@ TEST_CASE("latent methods on a hand-built model: linear codes decode to the vert
     CHECK(r >= 0.3 - 1e-9);
     CHECK(r <= 0.36 + 1e-9);
   }
-  CHECK_FALSE(static_cast<bool>(geo.extrapolate));
+  // Extrapolation by shooting from a sphere and its translate: the first two frames are the
+  // inputs (in the model's span), the motion continues along +x.
+  REQUIRE(static_cast<bool>(geo.extrapolate));
+  Mesh moved = S;
+  moved.V.col(0).array() += 0.02;
+  const auto shot = geo.extrapolate(S, moved, 5);
+  REQUIRE(shot.size() == 5);
+  CHECK((shot[0].V - S.V).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((shot[1].V - moved.V).cwiseAbs().maxCoeff() < 1e-9);
+  for (int k = 1; k < 5; ++k)
+    CHECK(shot[k].V.col(0).mean() > shot[k - 1].V.col(0).mean() + 0.01);
+  CHECK(shot[4].V.col(0).mean() == doctest::Approx(0.08).epsilon(0.25));
 }

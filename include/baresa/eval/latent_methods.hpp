@@ -6,8 +6,10 @@
 //                               Algorithm 1), the registered body mapped back onto the scan;
 //   latent_linear_method:       α_k = α_0 + t_k (α_1 - α_0), decoded (the paper's linear model;
 //                               t_k = k/(N-1) to interpolate, k to extrapolate);
-//   latent_geodesic_method:     BaRe-ESA interpolation, the latent boundary value problem
-//                               (interpolate() of model/interpolation.hpp, fixed end codes).
+//   latent_geodesic_method:     BaRe-ESA: interpolation by the latent boundary value problem
+//                               (interpolate() of model/interpolation.hpp, fixed end codes),
+//                               extrapolation by discrete geodesic shooting from the codes of
+//                               the first two frames (model/latent_shooting.hpp).
 #include <baresa/eval/protocol.hpp>
 #include <baresa/eval/report.hpp>
 #include <baresa/model/latent_context.hpp>

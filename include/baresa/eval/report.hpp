@@ -63,6 +63,7 @@ struct RegistrationResult {
 struct RegistrationTable {
   std::vector<std::string> methods;
   std::vector<RegistrationResult> results;  // scan-major
+  std::vector<std::string> failures;        // "<method> on <scan>: <error>" (no result row)
 };
 RegistrationTable registration_table(const EvalData& data,
                                      const std::vector<RegistrationMethod>& methods,
@@ -82,6 +83,7 @@ struct SequenceResult {
 struct SequenceTable {
   std::vector<std::string> methods;
   std::vector<SequenceResult> results;
+  std::vector<std::string> failures;  // "<method> <task> of <motion>: <error>" (no result row)
 };
 SequenceTable sequence_table(const EvalData& data, const std::vector<SequenceMethod>& methods,
                              const CompareOptions& options);
