@@ -267,7 +267,11 @@ std::vector<ComparisonRow> model_comparison_table(const EvalData& data, const Se
   std::vector<ComparisonRow> rows;
   for (const std::string task : {"interpolation", "extrapolation"})
     for (const auto& m : methods)
-      if (const auto mean = sequence_mean(data, table, task, m)) rows.push_back({task, m, *mean});
+      if (const auto mean = sequence_mean(data, table, task, m)) {
+        int count = 0;
+        for (const auto& r : table.results) count += r.task == task && r.method == m;
+        rows.push_back({task, m, *mean, count});
+      }
   return rows;
 }
 

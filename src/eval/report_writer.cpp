@@ -222,7 +222,8 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   j["table3"] = t3;
   nlohmann::json t4 = nlohmann::json::array();
   for (const auto& r : rep.table4)
-    t4.push_back({{"task", r.task}, {"method", r.method}, {"mean", to_json(r.mean)}});
+    t4.push_back({{"task", r.task}, {"method", r.method}, {"mean", to_json(r.mean)},
+                  {"sequences", r.sequences}});
   j["table4"] = {{"methods", rep.table4_methods}, {"rows", t4}};
   write_text(dir + "/report.json", j.dump(1) + "\n");
 
@@ -325,15 +326,16 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
 
   md << "\n## Table 4: BaRe-ESA against the linear model\n\n"
      << "Means of Table 2 (Hausdorff, Chamfer in metres; sqrt varifold).\n\n"
-     << "| task | method | Hausdorff | Chamfer | sqrt varifold | MSE |\n|---|---|---|---|---|---|\n";
+     << "| task | method | Hausdorff | Chamfer | sqrt varifold | MSE | sequences |\n"
+     << "|---|---|---|---|---|---|---|\n";
   for (const auto& r : rep.table4)
     md << "| " << r.task << " | " << r.method << " | " << fmt(r.mean.hausdorff) << " | "
        << fmt(r.mean.chamfer) << " | " << fmt(r.mean.sqrt_varifold) << " | "
-       << fmt_opt(r.mean.mse) << " |\n";
+       << fmt_opt(r.mean.mse) << " | " << r.sequences << " |\n";
   for (const auto& m : rep.table4_methods) {
     bool present = false;
     for (const auto& r : rep.table4) present = present || r.method == m;
-    if (!present) md << "| (all) | " << m << " | n/a | n/a | n/a | n/a |\n";
+    if (!present) md << "| (all) | " << m << " | n/a | n/a | n/a | n/a | 0 |\n";
   }
 
   md << "\n## Figures\n\n";

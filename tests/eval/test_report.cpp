@@ -111,6 +111,7 @@ TEST_CASE("Table 2: the linear model is exact on a linear motion; a frozen path 
   CHECK_FALSE(sequence_mean(d, t, "extrapolation", "nobody").has_value());
   const auto t4 = model_comparison_table(d, t, {"linear (vertex space)", "frozen", "absent"});
   CHECK(t4.size() == 4);  // two tasks x two present methods
+  CHECK(t4[0].sequences == 1);
 }
 
 TEST_CASE("Table 1 with an oracle and a wrong registration; Table 3 sums the times") {

@@ -112,6 +112,7 @@ std::vector<TimingRow> timing_table(const RegistrationTable& registration,
 struct ComparisonRow {
   std::string task, method;
   MetricValues mean;
+  int sequences = 0;  // how many sequences the mean is over (a failed case is left out)
 };
 std::vector<ComparisonRow> model_comparison_table(const EvalData& data, const SequenceTable& table,
                                                   const std::vector<std::string>& methods);
