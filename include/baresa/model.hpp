@@ -2,6 +2,7 @@
 // Umbrella header of the model component: every public header of src/model/.
 #include <baresa/model/direct_bases.hpp>
 #include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/gaussian_mixture.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>

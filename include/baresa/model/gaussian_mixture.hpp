@@ -1,0 +1,59 @@
+#pragma once
+// Gaussian mixtures for random generation (MATH.md §5, paper §4.7: 10 components for the pose
+// velocities, 6 for the shape velocities):
+//
+//   p(x) = Σ_c w_c N(x; μ_c, Σ_c),   Σ_c full, Σ_c ⪰ floor · I
+//
+// fitted by expectation–maximisation from a k-means++ start (first centre uniform, each next
+// one drawn with probability ∝ squared distance to the nearest chosen centre, then hard
+// assignment to the nearest centre). Every M-step adds the floor to the covariance diagonal,
+// floor = covariance_floor × (mean per-coordinate variance of the data) (+1e-300), so a
+// component on few or collinear samples stays positive definite. Responsibilities by
+// log-sum-exp. Deterministic for a seed (DeterministicRandom; all loops in a fixed order), so a
+// fit and the samples drawn from it are bit-for-bit reproducible.
+#include <Eigen/Core>
+#include <baresa/scan/deterministic_random.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace baresa {
+
+struct GaussianMixture {
+  Eigen::VectorXd weights;                 // C, sum 1
+  std::vector<Eigen::VectorXd> means;      // C of d
+  std::vector<Eigen::MatrixXd> covariances;  // C of d x d, symmetric positive definite
+
+  int components() const { return static_cast<int>(weights.size()); }
+  int dims() const { return means.empty() ? 0 : static_cast<int>(means[0].size()); }
+  // log p(x) of each row of X (n x d).
+  Eigen::VectorXd log_density(const Eigen::MatrixXd& X) const;
+  // One draw: component c with probability w_c (one uniform), then μ_c + L_c z with L_c the
+  // Cholesky factor of Σ_c and z ~ N(0, I) (d normals).
+  Eigen::VectorXd sample(DeterministicRandom& rng) const;
+  // count draws as rows.
+  Eigen::MatrixXd sample(DeterministicRandom& rng, int count) const;
+};
+
+struct GaussianMixtureOptions {
+  int components = 1;
+  int max_iterations = 500;
+  double tolerance = 1e-10;  // stop when the mean log-likelihood changes by less (relative, + absolute 1e-12)
+  double covariance_floor = 1e-6;  // relative to the mean per-coordinate variance
+  std::uint64_t seed = 1;
+};
+
+struct GaussianMixtureFit {
+  GaussianMixture mixture;
+  int iterations = 0;
+  bool converged = false;
+  double log_likelihood = 0.0;  // mean over the samples
+  double floor = 0.0;           // the absolute floor added to every covariance diagonal
+  std::vector<std::string> notes;  // e.g. "3 components asked, 2 samples: using 2"
+};
+
+// Fits a mixture to the rows of X (n x d, n >= 1). More components than samples are reduced
+// to n (noted). Throws InputError for empty or non-finite data or components < 1.
+GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const GaussianMixtureOptions& options);
+
+}  // namespace baresa

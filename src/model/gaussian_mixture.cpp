@@ -1,0 +1,162 @@
+#include <baresa/core/error.hpp>
+#include <baresa/model/gaussian_mixture.hpp>
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace baresa {
+
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093454836;
+
+// log N(x; μ, Σ) for each row of X, from the Cholesky factor of Σ.
+Eigen::VectorXd log_gaussian(const Eigen::MatrixXd& X, const Eigen::VectorXd& mu,
+                             const Eigen::LLT<Eigen::MatrixXd>& llt) {
+  const Eigen::Index d = mu.size();
+  const Eigen::MatrixXd L = llt.matrixL();
+  const double log_det = 2.0 * L.diagonal().array().log().sum();
+  Eigen::MatrixXd centred = (X.rowwise() - mu.transpose()).transpose();  // d x n
+  L.triangularView<Eigen::Lower>().solveInPlace(centred);
+  const Eigen::VectorXd maha = centred.colwise().squaredNorm().transpose();
+  return (-0.5 * (maha.array() + log_det + d * kLog2Pi)).matrix();
+}
+
+Eigen::LLT<Eigen::MatrixXd> factor(const Eigen::MatrixXd& S, const std::string& what) {
+  Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) throw Error("Gaussian mixture: " + what + " is not positive definite");
+  return llt;
+}
+
+}  // namespace
+
+Eigen::VectorXd GaussianMixture::log_density(const Eigen::MatrixXd& X) const {
+  const int C = components();
+  Eigen::MatrixXd lp(X.rows(), C);
+  for (int c = 0; c < C; ++c)
+    lp.col(c) = log_gaussian(X, means[c], factor(covariances[c], "a covariance")).array() +
+                std::log(weights[c]);
+  Eigen::VectorXd out(X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const double m = lp.row(i).maxCoeff();
+    out[i] = m + std::log((lp.row(i).array() - m).exp().sum());
+  }
+  return out;
+}
+
+Eigen::VectorXd GaussianMixture::sample(DeterministicRandom& rng) const {
+  const double u = rng.uniform();
+  int c = 0;
+  double acc = weights[0];
+  while (c + 1 < components() && u >= acc) acc += weights[++c];
+  Eigen::VectorXd z(dims());
+  for (int j = 0; j < dims(); ++j) z[j] = rng.normal();
+  const Eigen::MatrixXd L = factor(covariances[c], "a covariance").matrixL();
+  return means[c] + L * z;
+}
+
+Eigen::MatrixXd GaussianMixture::sample(DeterministicRandom& rng, int count) const {
+  Eigen::MatrixXd out(count, dims());
+  for (int i = 0; i < count; ++i) out.row(i) = sample(rng).transpose();
+  return out;
+}
+
+GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const GaussianMixtureOptions& o) {
+  const Eigen::Index n = X.rows(), d = X.cols();
+  if (n < 1 || d < 1) throw InputError("Gaussian mixture: no samples");
+  if (!X.allFinite()) throw InputError("Gaussian mixture: non-finite sample");
+  if (o.components < 1) throw InputError("Gaussian mixture: needs at least one component");
+  GaussianMixtureFit fit;
+  int C = o.components;
+  if (C > n) {
+    fit.notes.push_back(std::to_string(C) + " components asked, " + std::to_string(n) +
+                        " samples: using " + std::to_string(n));
+    C = static_cast<int>(n);
+  }
+  const Eigen::RowVectorXd mean_all = X.colwise().mean();
+  const double var = (X.rowwise() - mean_all).squaredNorm() / (static_cast<double>(n) * d);
+  fit.floor = o.covariance_floor * var + 1e-300;
+
+  // k-means++ centres, then hard assignment.
+  DeterministicRandom rng(o.seed);
+  std::vector<Eigen::Index> centres = {static_cast<Eigen::Index>(rng.below(static_cast<std::uint64_t>(n)))};
+  Eigen::VectorXd d2 = (X.rowwise() - X.row(centres[0])).rowwise().squaredNorm();
+  while (static_cast<int>(centres.size()) < C) {
+    const double total = d2.sum();
+    Eigen::Index pick = 0;
+    if (total > 0) {
+      const double u = rng.uniform() * total;
+      double acc = 0;
+      for (pick = 0; pick < n - 1; ++pick) {
+        acc += d2[pick];
+        if (u < acc) break;
+      }
+    } else {
+      pick = static_cast<Eigen::Index>(rng.below(static_cast<std::uint64_t>(n)));
+    }
+    centres.push_back(pick);
+    d2 = d2.cwiseMin((X.rowwise() - X.row(pick)).rowwise().squaredNorm());
+  }
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, C);  // responsibilities
+  for (Eigen::Index i = 0; i < n; ++i) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < C; ++c) {
+      const double dist = (X.row(i) - X.row(centres[c])).squaredNorm();
+      if (dist < bd) {
+        bd = dist;
+        best = c;
+      }
+    }
+    R(i, best) = 1.0;
+  }
+
+  GaussianMixture& g = fit.mixture;
+  g.weights.resize(C);
+  g.means.assign(C, Eigen::VectorXd::Zero(d));
+  g.covariances.assign(C, Eigen::MatrixXd::Identity(d, d));
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    // M-step.
+    for (int c = 0; c < C; ++c) {
+      const double nc = R.col(c).sum();
+      g.weights[c] = nc / static_cast<double>(n);
+      if (nc > 0) {
+        g.means[c] = (X.transpose() * R.col(c)) / nc;
+        const Eigen::MatrixXd centred = X.rowwise() - g.means[c].transpose();
+        g.covariances[c] = (centred.transpose() * R.col(c).asDiagonal() * centred) / nc;
+      } else {  // an empty component restarts on the data's spread
+        g.means[c] = mean_all.transpose();
+        g.covariances[c] = Eigen::MatrixXd::Identity(d, d) * var;
+      }
+      g.covariances[c] = 0.5 * (g.covariances[c] + g.covariances[c].transpose()).eval();
+      g.covariances[c].diagonal().array() += fit.floor;
+    }
+    g.weights = g.weights.cwiseMax(1e-300);
+    g.weights /= g.weights.sum();
+    // E-step.
+    Eigen::MatrixXd lp(n, C);
+    for (int c = 0; c < C; ++c)
+      lp.col(c) = log_gaussian(X, g.means[c], factor(g.covariances[c], "a covariance")).array() +
+                  std::log(g.weights[c]);
+    double ll = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double m = lp.row(i).maxCoeff();
+      const Eigen::ArrayXd e = (lp.row(i).array() - m).exp();
+      const double s = e.sum();
+      R.row(i) = (e / s).matrix().transpose();
+      ll += m + std::log(s);
+    }
+    ll /= static_cast<double>(n);
+    fit.iterations = it;
+    fit.log_likelihood = ll;
+    if (std::abs(ll - previous) <= o.tolerance * std::abs(ll) + 1e-12) {
+      fit.converged = true;
+      break;
+    }
+    previous = ll;
+  }
+  return fit;
+}
+
+}  // namespace baresa

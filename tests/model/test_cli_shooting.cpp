@@ -1,0 +1,115 @@
+// CLI: baresa extrapolate (codes, linear) and baresa generate (reproducible, fits) on a tiny
+// mannequin latent model saved to a scratch folder.
+#include <doctest/doctest.h>
+
+#include <baresa/core/npy.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <baresa/synth/mannequin.hpp>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "match/shooting_fixtures.hpp"
+#include "test_support.hpp"
+
+using namespace baresa;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliModel {
+  std::string dir;
+  Eigen::VectorXd a, b;
+};
+
+const CliModel& cli_model() {
+  static const CliModel m = [] {
+    const synth::BodyModel body = synth::make_mannequin({1000});
+    const std::vector<synth::Motion> motions = {synth::mannequin_motion(body, "jumping_jacks", 15.0)};
+    const LatentModel model = shoot_test::body_latent_model(body, motions, 4, 3, 1);
+    CliModel out;
+    out.dir = test::scratch_dir("shoot-cli") + "/model";
+    model.save(out.dir);
+    const Eigen::VectorXd c = Eigen::VectorXd::Zero(body.num_shapes());
+    const synth::Motion fast = synth::mannequin_motion(body, "jumping_jacks", 60.0);
+    out.a = model.encode(pose_body(body, c, fast.frames[20]).mesh.V);
+    out.b = model.encode(pose_body(body, c, fast.frames[21]).mesh.V);
+    for (auto [name, code] : {std::pair{"a.npy", out.a}, std::pair{"b.npy", out.b}}) {
+      NpyArray arr;
+      arr.shape = {code.size()};
+      arr.data.assign(code.data(), code.data() + code.size());
+      write_npy(out.dir + "/../" + name, arr);
+    }
+    return out;
+  }();
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("cli extrapolate: K+1 frames, codes, per-step residuals; --linear is linear") {
+  const CliModel& m = cli_model();
+  const std::string base = fs::path(m.dir).parent_path().string();
+  const std::string out = base + "/ext";
+  auto r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/b.npy --steps 3 --out " + out + " --json --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["frames"] == 4);
+  CHECK(j["method"] == "bare-esa");
+  REQUIRE(j["shooting"].size() == 2);
+  for (const auto& s : j["shooting"]) CHECK(s["relative_residual"].get<double>() <= 1e-10);
+  for (int k = 0; k <= 3; ++k) CHECK(fs::exists(out + "/frame_00" + std::to_string(k) + ".obj"));
+  CHECK(fs::exists(out + "/strip.png"));
+  const auto codes = read_npy(out + "/codes.npy");
+  REQUIRE(codes.shape == std::vector<std::int64_t>{4, 7});
+  const auto C = codes.matrix();
+  CHECK((C.row(0).transpose() - m.a).norm() == 0.0);
+  CHECK((C.row(1).transpose() - m.b).norm() == 0.0);
+
+  const std::string lout = base + "/lin";
+  r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/b.npy --steps 3 --linear --no-png --out " + lout + " --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const auto L = read_npy(lout + "/codes.npy").matrix();
+  CHECK((L.row(3).transpose() - (3 * m.b - 2 * m.a)).norm() < 1e-12);
+  // Shooting is not the linear model.
+  CHECK((L.row(3) - C.row(3)).norm() > 1e-6 * (m.b - m.a).norm());
+
+  r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy --steps 3 --out " + lout);
+  CHECK(r.code == 2);
+}
+
+TEST_CASE("cli generate: fits mixtures to retrieval folders, bit-for-bit reproducible per seed") {
+  const CliModel& m = cli_model();
+  const std::string base = fs::path(m.dir).parent_path().string();
+  const std::string results = base + "/results";
+  // Six retrieval folders: codes around a and b; one result.json with path_codes.
+  for (int i = 0; i < 6; ++i) {
+    const std::string d = results + "/scan" + std::to_string(i);
+    fs::create_directories(d);
+    Eigen::VectorXd c = (i % 2 ? m.a : m.b) * (0.1 + 0.01 * i);  // small: 4 steps converge
+    NpyArray arr;
+    arr.shape = {c.size()};
+    arr.data.assign(c.data(), c.data() + c.size());
+    write_npy(d + "/code.npy", arr);
+    nlohmann::json j = {{"N", 3}};
+    if (i == 0) j["path_codes"] = {std::vector<double>(c.size(), 0.0), std::vector<double>(c.data(), c.data() + c.size()),
+                                   std::vector<double>(c.data(), c.data() + c.size())};
+    std::ofstream(d + "/result.json") << j.dump();
+  }
+  const std::string o1 = base + "/gen1", o2 = base + "/gen2", o3 = base + "/gen3";
+  auto r = test::run_cli("generate " + m.dir + " --fit " + results + " --count 3 --seed 7 --components 2,2 --out " + o1 + " --json --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["fit"]["samples"] == 6);
+  CHECK(j["fit"]["velocities_from_path_codes"] == 1);
+  CHECK(j["fit"]["pose"]["components"] == 2);
+  for (const auto& s : j["samples"]) CHECK(s["max_relative_residual"].get<double>() <= 1e-10);
+  CHECK(fs::exists(o1 + "/body_002.obj"));
+  CHECK(fs::exists(o1 + "/contact_sheet.png"));
+  r = test::run_cli("generate " + m.dir + " --fit " + results + " --count 3 --seed 7 --components 2,2 --no-png --out " + o2 + " --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(test::read_file(o1 + "/codes.npy") == test::read_file(o2 + "/codes.npy"));
+  CHECK(test::read_file(o1 + "/body_001.obj") == test::read_file(o2 + "/body_001.obj"));
+  r = test::run_cli("generate " + m.dir + " --fit " + results + " --count 3 --seed 8 --components 2,2 --no-png --out " + o3 + " --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(test::read_file(o1 + "/codes.npy") != test::read_file(o3 + "/codes.npy"));
+}
