@@ -56,14 +56,11 @@ TEST_CASE("EM recovers the weights, means and covariances of a sampled mixture")
 TEST_CASE("Gaussian mixture: density integrates to one (2-D grid)") {
   const GaussianMixture g = truth();
   const double h = 0.05;
-  Eigen::MatrixXd P(1, 2);
-  double total = 0;
-  std::vector<double> xs;
-  Eigen::MatrixXd grid((int)((14.0 / h) * (14.0 / h)), 2);
-  int k = 0;
-  for (double x = -7; x < 7 - 1e-9; x += h)
-    for (double y = -5; y < 9 - 1e-9; y += h) grid.row(k++) << x + h / 2, y + h / 2;
-  total = g.log_density(grid.topRows(k)).array().exp().sum() * h * h;
+  const int nx = 360, ny = 320;  // x in [-8, 10), y in [-6, 10)
+  Eigen::MatrixXd grid(nx * ny, 2);
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) grid.row(i * ny + j) << -8 + (i + 0.5) * h, -6 + (j + 0.5) * h;
+  const double total = g.log_density(grid).array().exp().sum() * h * h;
   CHECK(total == doctest::Approx(1.0).epsilon(1e-3));
 }
 
