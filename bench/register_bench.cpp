@@ -14,7 +14,7 @@
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <chrono>

@@ -2,7 +2,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/eval/metrics.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <chrono>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/protocol.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>

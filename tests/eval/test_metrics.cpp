@@ -3,7 +3,7 @@
 // plane, self-comparison, symmetry, varifold closed form, vertex errors.
 #include <baresa/core/error.hpp>
 #include <baresa/eval/metrics.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <doctest/doctest.h>
 

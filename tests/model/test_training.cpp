@@ -3,7 +3,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/training.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <cmath>
 
