@@ -11,6 +11,20 @@ endif()
 
 option(BARESA_BUILD_TESTS "Build the doctest suite" ON)
 option(BARESA_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# Reliability builds (each in its own build folder; scripts/setup.sh sanitize, scripts/fuzz.sh):
+# BARESA_SANITIZE instruments everything with AddressSanitizer + UndefinedBehaviorSanitizer;
+# BARESA_FUZZ (clang) also adds libFuzzer coverage and builds the fuzz/ targets.
+option(BARESA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(BARESA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies BARESA_SANITIZE)" OFF)
+if(BARESA_FUZZ)
+  set(BARESA_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(BARESA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -135,7 +149,8 @@ if(BARESA_BUILD_TESTS)
     "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache"
     "BARESA_TEST_ASSETS=${CMAKE_CURRENT_SOURCE_DIR}/tests/assets"
     "BARESA_SHARED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/../shared"
-    "BARESA_CLI=$<TARGET_FILE:baresa_cli>")
+    "BARESA_CLI=$<TARGET_FILE:baresa_cli>"
+    "BARESA_BENCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/bench")
   # tests/<component>/*.cpp form one executable test_<component>.
   foreach(comp IN LISTS BARESA_COMPONENTS)
     file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${comp}/*.cpp)
@@ -158,11 +173,39 @@ if(BARESA_BUILD_TESTS)
     add_test(NAME ${comp} COMMAND test_${comp})
     set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 1200)
   endforeach()
+  # Each libFuzzer target briefly (scripts/fuzz.sh, its build folder build-fuzz/ next to the
+  # sources, shared with manual fuzzing; skipped, exit 77, without clang and libFuzzer). The
+  # first run builds that folder (minutes); the corpus grows between runs.
+  add_test(NAME fuzz_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fuzz.sh 3)
+  set_tests_properties(fuzz_smoke PROPERTIES LABELS fuzz_smoke SKIP_RETURN_CODE 77 TIMEOUT 3000)
   # find_package(baresa) from an installed tree, and the installed CLI without the sources.
   add_test(NAME install_consumer
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_consumer.sh ${CMAKE_CURRENT_BINARY_DIR}
             ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 600)
+endif()
+
+# fuzz/*.cpp: one libFuzzer executable each (build/fuzz_<name>); scripts/fuzz.sh runs them.
+if(BARESA_FUZZ)
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.cpp)
+  foreach(src IN LISTS fuzz_sources)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    # Only the component a target exercises (so the core readers build in seconds).
+    set(fuzz_lib baresa_core)
+    if(name STREQUAL "fuzz_schedule")
+      set(fuzz_lib baresa_match)
+    elseif(name STREQUAL "fuzz_model")
+      set(fuzz_lib baresa_model)
+    endif()
+    target_link_libraries(${name} PRIVATE ${fuzz_lib} nlohmann_json::nlohmann_json)
+    if(OpenMP_CXX_FOUND)
+      target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
+    endif()
+  endforeach()
 endif()
 
 if(BARESA_BUILD_BENCH)

@@ -2,6 +2,7 @@
 // fp64 against the C++ double reference, measured in the same run.
 //
 //   build/bench/h2_bench [--mesh OBJ] [--points N] [--repeats R] [--device SPEC] [--json]
+#include "bench_main.hpp"
 #include <baresa/cl/context.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_io.hpp>
@@ -74,7 +75,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   std::string mesh_path;
   int N = 5, repeats = 20;
   bool json = false;
@@ -83,8 +84,8 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--json") json = true;
     else if (a == "--mesh" && i + 1 < argc) mesh_path = argv[++i];
-    else if (a == "--points" && i + 1 < argc) N = std::atoi(argv[++i]);
-    else if (a == "--repeats" && i + 1 < argc) repeats = std::atoi(argv[++i]);
+    else if (a == "--points" && i + 1 < argc) N = static_cast<int>(bench::parse_int(argv[++i], a, 2));
+    else if (a == "--repeats" && i + 1 < argc) repeats = static_cast<int>(bench::parse_int(argv[++i], a, 1));
     else if (a == "--device" && i + 1 < argc) device = argv[++i];
     else {
       std::fprintf(stderr, "usage: h2_bench [--mesh OBJ] [--points N] [--repeats R] [--device SPEC] [--json]\n");
@@ -195,3 +196,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("h2_bench", run, argc, argv); }

@@ -11,6 +11,7 @@
 //     --mannequin: the built-in mannequin at 2000 vertices matched to itself at 8000
 //                  vertices posed by frame 20 of its "knees" motion (knee at 85 degrees, an
 //                  arm swung across the body: max displacement 0.81 m), schedule body-coarse
+#include "bench_main.hpp"
 #include <baresa/match/matching.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/varifold/varifold.hpp>
@@ -28,7 +29,7 @@
 
 using namespace baresa;
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   bool full = false, as_json = false, mannequin = false;
   std::string schedule_arg;
   for (int i = 1; i < argc; ++i) {
@@ -118,3 +119,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("match_bench", run, argc, argv); }

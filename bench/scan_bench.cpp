@@ -3,6 +3,7 @@
 // measured in the same run; the other stages are printed as ratios to it.
 //
 //   build/bench/scan_bench [--mesh OBJ] [--voxel M] [--repeats R] [--json]
+#include "bench_main.hpp"
 #include <baresa/render/image.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/scan/remesh.hpp>
@@ -51,7 +52,7 @@ Timing measure(int repeats, const std::function<void()>& f) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   const char* shared = std::getenv("BARESA_SHARED_DIR");
   std::string mesh_path = std::string(shared ? shared : "../shared") + "/data/makehuman/template.obj";
   double voxel = 0.01;
@@ -59,8 +60,8 @@ int main(int argc, char** argv) {
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) mesh_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--voxel") && i + 1 < argc) voxel = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--voxel") && i + 1 < argc) voxel = bench::parse_positive(argv[++i], "--voxel");
+    else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = static_cast<int>(bench::parse_int(argv[++i], "--repeats", 1));
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else {
       std::fprintf(stderr, "usage: scan_bench [--mesh OBJ] [--voxel M] [--repeats R] [--json]\n");
@@ -116,3 +117,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("scan_bench", run, argc, argv); }

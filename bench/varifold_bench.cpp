@@ -11,6 +11,7 @@
 // faces) against another topology of it (alt/female_generic.obj), a uniform body-like
 // surface of ~27k faces and the built-in mannequin (13,500 vertices: ~27k faces, uniformly
 // meshed) against a reshaped copy, at σ = 0.025 m.
+#include "bench_main.hpp"
 #include <baresa/cl/context.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/synth/mannequin.hpp>
@@ -155,13 +156,13 @@ std::vector<int> parse_sizes(const std::string& s) {
   std::vector<int> v;
   std::stringstream in(s);
   std::string tok;
-  while (std::getline(in, tok, ',')) v.push_back(std::stoi(tok));
+  while (std::getline(in, tok, ',')) v.push_back(static_cast<int>(bench::parse_int(tok, "--sizes", 1)));
   return v;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   bool json = false;
   std::string sizes_arg = "4000,20000,80000", body, body_target, device;
   double sigma = 0.1, body_sigma = 0.025;
@@ -173,17 +174,17 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
+      if (i + 1 >= argc) throw UsageError(a + " needs a value");
       return argv[++i];
     };
     if (a == "--json") json = true;
     else if (a == "--sizes") sizes_arg = next();
-    else if (a == "--sigma") sigma = std::stod(next());
+    else if (a == "--sigma") sigma = bench::parse_positive(next(), a);
     else if (a == "--body") body = next();
     else if (a == "--body-target") body_target = next();
-    else if (a == "--body-sigma") body_sigma = std::stod(next());
+    else if (a == "--body-sigma") body_sigma = bench::parse_positive(next(), a);
     else if (a == "--device") device = next();
-    else if (a == "--mannequin") mannequin_vertices = std::stoi(next());
+    else if (a == "--mannequin") mannequin_vertices = static_cast<int>(bench::parse_int(next(), a, 500));
     else {
       std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--body OBJ] "
                    "[--body-target OBJ] [--body-sigma S] [--mannequin VERTICES] [--device SPEC] [--json]\n";
@@ -325,3 +326,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("varifold_bench", run, argc, argv); }

@@ -4,6 +4,7 @@
 #include <baresa/core/backend.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh.hpp>
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/mesh_report.hpp>
 #include <baresa/core/npy.hpp>

@@ -1,4 +1,5 @@
 // baresa distance A B --sigma S: kernel varifold / current inner products and distance.
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/varifold/varifold.hpp>
@@ -42,6 +43,10 @@ int run_distance(Args& args) {
 
   const Mesh A = read_mesh(files[0]);
   const Mesh B = read_mesh(files[1]);
+  if (o.compute.backend == Backend::OpenCL) {  // fp32 kernels: coordinates within range
+    validate_precision(A.V, o.compute.precision, files[0]);
+    validate_precision(B.V, o.compute.precision, files[1]);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   VarifoldKernel kernel(o);
   progress("distance: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +

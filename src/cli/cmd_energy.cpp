@@ -1,4 +1,5 @@
 // baresa energy: the H2 path energy (MATH.md §3) of a path of meshes and its six terms.
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_io.hpp>
@@ -58,6 +59,8 @@ int run_energy(Args& args) {
         precision == "fp64" || (precision == "auto" && cl::Context::get(common.device).device().fp64);
     compute.precision = fp64 ? Precision::Float64 : Precision::Float32;
   }
+  if (compute.backend == Backend::OpenCL)  // fp32 kernels: coordinates within range
+    for (size_t i = 0; i < path.size(); ++i) validate_precision(path[i], compute.precision, files[i]);
   const H2Metric metric(ref.F, ref.V.rows(), params, compute);
   progress("energy of a " + std::to_string(path.size()) + "-point path on " +
            metric.device_description());

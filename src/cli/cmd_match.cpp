@@ -1,4 +1,5 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/render/render.hpp>
@@ -69,8 +70,12 @@ int run_match(Args& args) {
 
   const Mesh source = read_mesh(files[0]);
   const Mesh target = read_mesh(files[1]);
-  validate(source, files[0]);
+  validate_nondegenerate(source, files[0]);  // the H2 metric lives on the source's faces
   validate(target, files[1]);
+  if (!reference) {
+    validate_precision(source.V, mo.varifold_compute.precision, files[0]);
+    validate_precision(target.V, mo.varifold_compute.precision, files[1]);
+  }
   std::error_code ec;
   std::filesystem::create_directories(*out_dir, ec);
   if (ec || !std::filesystem::is_directory(*out_dir))

@@ -12,9 +12,9 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <limits>
 #include <vector>
 
-#include <tiny_obj_loader.h>
 
 namespace baresa {
 namespace {
@@ -35,16 +35,17 @@ void require_readable(const std::string& path) {
 
 // ---- OBJ -------------------------------------------------------------------------------------
 
-// tinyobjloader is lenient (it reads "nan" as 0, keeps out-of-range indices with a warning and
-// accepts files with no vertices), so the file is first checked line by line here; only a file
-// that passes is handed to it. The scan also keeps the coordinates as parsed by strtod:
-// tinyobjloader's own number parser is not correctly rounded, and OBJ round trips must be exact.
-std::vector<double> prescan_obj(const std::string& path) {
+// OBJ is parsed here line by line: "v x y z" (correctly rounded strtod, so round trips are
+// exact) and "f a b c ..." (1-based or negative relative indices, "a/t/n" forms; polygons
+// fan-triangulated as in PLY). Everything else (vt, vn, o, g, usemtl, ...) is ignored.
+// Strict: non-finite coordinates, missing coordinates and out-of-range indices are errors
+// naming the line. Memory is bounded by the input: every stored value came from its bytes.
+Mesh parse_obj(std::istream& in, const std::string& path) {
   std::vector<double> coordinates;
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> polygon;
   std::string line;
-  long long line_no = 0, vertices = 0, faces = 0;
+  long long line_no = 0, vertices = 0;
   while (std::getline(in, line)) {
     ++line_no;
     const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
@@ -60,30 +61,40 @@ std::vector<double> prescan_obj(const std::string& path) {
         coordinates.push_back(x);
         p = end;
       }
-      ++vertices;
+      if (++vertices > std::numeric_limits<int>::max())
+        throw InputError(where() + "more vertices than a 32-bit face index can address");
     } else if (line.compare(i, 2, "f ") == 0 || line.compare(i, 2, "f\t") == 0) {
       std::istringstream ss(line.substr(i + 1));
       std::string tok;
-      int corners = 0;
+      polygon.clear();
       while (ss >> tok) {
         char* end = nullptr;
+        errno = 0;
         const long long idx = std::strtoll(tok.c_str(), &end, 10);
-        if (end == tok.c_str() || (*end != '\0' && *end != '/'))
+        if (end == tok.c_str() || (*end != '\0' && *end != '/') || errno == ERANGE)
           throw InputError(where() + "bad face index '" + tok + "'");
         const long long zero_based = idx > 0 ? idx - 1 : vertices + idx;
         if (idx == 0 || zero_based < 0 || zero_based >= vertices)
           throw InputError(where() + "face index " + std::to_string(idx) + " out of range (" +
                            std::to_string(vertices) + " vertices so far)");
-        ++corners;
+        polygon.push_back(static_cast<int>(zero_based));
       }
-      if (corners < 3) throw InputError(where() + "face with fewer than three vertices");
-      ++faces;
+      if (polygon.size() < 3) throw InputError(where() + "face with fewer than three vertices");
+      for (size_t j = 1; j + 1 < polygon.size(); ++j)  // fan (a, b, c), (a, c, d), ...
+        faces.push_back({polygon[0], polygon[j], polygon[j + 1]});
     }
   }
   if (in.bad()) throw InputError(path + ": read error");
   if (vertices == 0) throw InputError(path + ": no vertices");
-  if (faces == 0) throw InputError(path + ": mesh has no faces");
-  return coordinates;
+  if (faces.empty()) throw InputError(path + ": mesh has no faces");
+  Mesh mesh;
+  mesh.V.resize(static_cast<Eigen::Index>(vertices), 3);
+  std::copy(coordinates.begin(), coordinates.end(), mesh.V.data());
+  mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) mesh.F(static_cast<Eigen::Index>(f), k) = faces[f][k];
+  validate(mesh, path);
+  return mesh;
 }
 
 // ---- PLY -------------------------------------------------------------------------------------
@@ -169,6 +180,46 @@ class PlyValueReader {
 
 bool is_integer_type(PlyScalar t) { return t != PlyScalar::F32 && t != PlyScalar::F64; }
 
+// Bytes left in the stream from the current position (seekable streams: files, strings).
+std::uint64_t remaining_bytes(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return std::numeric_limits<std::uint64_t>::max();  // not seekable: no bound
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<std::uint64_t>(end - here) : 0;
+}
+
+// Every count in the header must be backed by data before anything is allocated: an element
+// needs at least its scalar sizes (binary; a list at least its count, a face list also three
+// indices) or two characters per value (ASCII: a digit and a separator).
+void check_ply_counts(const std::vector<PlyElement>& elements, PlyFormat format,
+                      std::uint64_t available, const std::string& path) {
+  long double needed = 0;
+  for (const PlyElement& e : elements) {
+    if (e.count > 0 && e.properties.empty())
+      throw InputError(path + ": PLY element '" + e.name + "' has no properties");
+    std::uint64_t per = 0;
+    for (const PlyProperty& p : e.properties) {
+      const std::uint64_t min_list = (e.name == "face" && p.is_list) ? 3 : 0;
+      if (format == PlyFormat::Ascii)
+        per += 2 * (1 + (p.is_list ? min_list : 0));
+      else
+        per += p.is_list ? scalar_size(p.count_type) + min_list * scalar_size(p.type)
+                         : scalar_size(p.type);
+    }
+    const long double element_bytes = static_cast<long double>(e.count) * per;
+    needed += element_bytes;
+    // ASCII: the last value of the file needs no separator.
+    if (needed > static_cast<long double>(available) + 1)
+      throw InputError(path + ": PLY header announces " + std::to_string(e.count) + " '" +
+                       e.name + "' elements (at least " +
+                       std::to_string(static_cast<unsigned long long>(element_bytes)) +
+                       " bytes) but only " + std::to_string(available) +
+                       " bytes follow the header");
+  }
+}
+
 }  // namespace
 
 MeshFormat mesh_format_from_path(const std::string& path) {
@@ -180,50 +231,20 @@ MeshFormat mesh_format_from_path(const std::string& path) {
 }
 
 Mesh read_obj(const std::string& path) {
-  const std::vector<double> coordinates = prescan_obj(path);
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
-  std::string warn, err;
   std::ifstream in(path);
-  tinyobj::MaterialReader* no_materials = nullptr;
-  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, no_materials,
-                                   /*triangulate=*/false);
-  if (!ok) {
-    std::string first = err.substr(0, err.find('\n'));
-    throw InputError(path + ": " + (first.empty() ? "cannot parse OBJ" : first));
-  }
-  Mesh mesh;
-  const size_t nv = coordinates.size() / 3;
-  if (attrib.vertices.size() != coordinates.size())
-    throw InputError(path + ": vertex count disagrees between parsers");
-  mesh.V.resize(static_cast<Eigen::Index>(nv), 3);
-  std::copy(coordinates.begin(), coordinates.end(), mesh.V.data());
-  // Polygons (a, b, c, d, ...) become the fan (a, b, c), (a, c, d), ... as in PLY, so both
-  // formats give the same faces for the same polygons.
-  size_t nf = 0;
-  for (const auto& s : shapes)
-    for (unsigned char fv : s.mesh.num_face_vertices) nf += fv >= 3 ? fv - 2 : 0;
-  mesh.F.resize(static_cast<Eigen::Index>(nf), 3);
-  Eigen::Index f = 0;
-  for (const auto& s : shapes) {
-    size_t offset = 0;
-    for (unsigned char fv : s.mesh.num_face_vertices) {
-      for (unsigned j = 1; j + 1 < fv; ++j, ++f) {
-        mesh.F(f, 0) = s.mesh.indices[offset].vertex_index;
-        mesh.F(f, 1) = s.mesh.indices[offset + j].vertex_index;
-        mesh.F(f, 2) = s.mesh.indices[offset + j + 1].vertex_index;
-      }
-      offset += fv;
-    }
-  }
-  validate(mesh, path);
-  return mesh;
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  return read_obj(in, path);
 }
+
+Mesh read_obj(std::istream& in, const std::string& name) { return parse_obj(in, name); }
 
 Mesh read_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  return read_ply(in, path);
+}
+
+Mesh read_ply(std::istream& in, const std::string& path) {
   std::string line;
   if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
     throw InputError(path + ": not a PLY file (first line is not 'ply')");
@@ -251,8 +272,13 @@ Mesh read_ply(const std::string& path) {
       have_format = true;
     } else if (word == "element") {
       PlyElement e;
-      if (!(ss >> e.name >> e.count) || e.count < 0)
-        throw InputError(where() + "bad element line");
+      std::string count;
+      if (!(ss >> e.name >> count)) throw InputError(where() + "bad element line");
+      char* end = nullptr;
+      errno = 0;
+      e.count = std::strtoll(count.c_str(), &end, 10);
+      if (end == count.c_str() || *end != '\0' || e.count < 0 || errno == ERANGE)
+        throw InputError(where() + "bad element count '" + count + "'");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) throw InputError(where() + "property before any element");
@@ -276,6 +302,7 @@ Mesh read_ply(const std::string& path) {
     }
   }
   if (!have_format) throw InputError(path + ": PLY header has no format line");
+  check_ply_counts(elements, format, remaining_bytes(in), path);
 
   Mesh mesh;
   bool have_vertices = false, have_faces = false;
@@ -333,14 +360,19 @@ Mesh read_ply(const std::string& path) {
         for (size_t j = 0; j < n; ++j) list[j] = reader.read(p.type, where);
         if (is_face && static_cast<int>(k) == iface) {
           if (n < 3) throw InputError(path + ": " + where + " has fewer than three vertices");
-          for (size_t j = 1; j + 1 < n; ++j)  // fan triangulation
+          // Range first (a uint32 index may not fit an int), then the fan triangulation.
+          const double limit = have_vertices ? static_cast<double>(mesh.V.rows())
+                                             : static_cast<double>(std::numeric_limits<int>::max());
+          for (double x : list)
+            if (x < 0 || x >= limit)
+              throw InputError(path + ": " + where + " references vertex " +
+                               std::to_string(static_cast<long long>(x)) +
+                               (have_vertices ? " but there are only " +
+                                                    std::to_string(mesh.V.rows()) + " vertices"
+                                              : std::string(" (out of range)")));
+          for (size_t j = 1; j + 1 < n; ++j)
             faces.push_back({static_cast<int>(list[0]), static_cast<int>(list[j]),
                              static_cast<int>(list[j + 1])});
-          for (double x : list)
-            if (have_vertices && (x < 0 || x >= static_cast<double>(mesh.V.rows())))
-              throw InputError(path + ": " + where + " references vertex " +
-                               std::to_string(static_cast<long long>(x)) + " but there are only " +
-                               std::to_string(mesh.V.rows()) + " vertices");
         }
       }
     }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <regex>
+#include <limits>
 #include <sstream>
 
 namespace baresa {
@@ -22,6 +22,34 @@ const char* descr(NpyType t) {
     case NpyType::Int64: return "<i8";
   }
   return "";
+}
+
+// Bytes left in the stream from the current position (no bound if it cannot seek).
+std::uint64_t remaining_bytes(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return std::numeric_limits<std::uint64_t>::max() / 8;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<std::uint64_t>(end - here) : 0;
+}
+
+// The value of 'key' in the header dict: with open/close delimiters, the text between them;
+// with open == 0, the rest of the header after the colon (the caller checks its start).
+std::string header_field(const std::string& header, const std::string& key, char open,
+                         char close, const std::string& path) {
+  const std::string quoted = "'" + key + "'";
+  size_t i = header.find(quoted);
+  if (i == std::string::npos) throw InputError(path + ": NPY header has no " + key);
+  i = header.find_first_not_of(" \t", i + quoted.size());
+  if (i == std::string::npos || header[i] != ':')
+    throw InputError(path + ": NPY header: no ':' after " + key);
+  i = header.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos) throw InputError(path + ": NPY header: no value for " + key);
+  if (open == 0) return header.substr(i);
+  const size_t end = header[i] == open ? header.find(close, i + 1) : std::string::npos;
+  if (end == std::string::npos) throw InputError(path + ": NPY header: bad value for " + key);
+  return header.substr(i + 1, end - i - 1);
 }
 
 }  // namespace
@@ -45,6 +73,10 @@ Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> NpyArray:
 NpyArray read_npy(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  return read_npy(in, path);
+}
+
+NpyArray read_npy(std::istream& in, const std::string& path) {
   char magic[8];
   if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
     throw InputError(path + ": not an NPY file (bad magic)");
@@ -66,10 +98,9 @@ NpyArray read_npy(const std::string& path) {
   if (!in.read(header.data(), static_cast<std::streamsize>(header_len)))
     throw InputError(path + ": truncated NPY header");
 
-  std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([^']*)'")))
-    throw InputError(path + ": NPY header has no descr");
-  const std::string d = m[1];
+  // The header is a Python dict literal; only its three keys are read (no std::regex: its
+  // recursive matcher overflows the stack on long headers).
+  const std::string d = header_field(header, "descr", '\'', '\'', path);
   NpyArray a;
   if (d == "<f4" || d == "=f4" || d == "f4") a.type = NpyType::Float32;
   else if (d == "<f8" || d == "=f8" || d == "f8") a.type = NpyType::Float64;
@@ -78,13 +109,14 @@ NpyArray read_npy(const std::string& path) {
   else
     throw InputError(path + ": unsupported NPY dtype '" + d +
                      "' (float32, float64, int32, int64, little-endian only)");
-  if (!std::regex_search(header, m, std::regex("'fortran_order'\\s*:\\s*(True|False)")))
-    throw InputError(path + ": NPY header has no fortran_order");
-  if (m[1] == "True") throw InputError(path + ": Fortran-order NPY arrays are not supported");
-  if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")))
-    throw InputError(path + ": NPY header has no shape");
+  const std::string order = header_field(header, "fortran_order", 0, 0, path);
+  if (order.compare(0, 4, "True") == 0)
+    throw InputError(path + ": Fortran-order NPY arrays are not supported");
+  if (order.compare(0, 5, "False") != 0)
+    throw InputError(path + ": NPY header has no fortran_order True or False");
+  const std::string shape_text = header_field(header, "shape", '(', ')', path);
   {
-    std::string s = m[1];
+    const std::string& s = shape_text;
     std::stringstream ss(s);
     std::string item;
     while (std::getline(ss, item, ',')) {
@@ -92,13 +124,29 @@ NpyArray read_npy(const std::string& path) {
       if (first == std::string::npos) continue;
       const std::string tok = item.substr(first, item.find_last_not_of(" \tL") - first + 1);
       char* end = nullptr;
+      errno = 0;
       const long long v = std::strtoll(tok.c_str(), &end, 10);
-      if (end == tok.c_str() || v < 0) throw InputError(path + ": bad NPY shape '" + s + "'");
+      if (end == tok.c_str() || *end != '\0' || v < 0 || errno == ERANGE)
+        throw InputError(path + ": bad NPY shape '" + s + "'");
       a.shape.push_back(v);
     }
   }
-  const std::int64_t count = a.size();
-  if (count < 0 || count > (std::int64_t(1) << 34)) throw InputError(path + ": NPY array too large");
+  // The element count must be backed by the bytes after the header before allocating
+  // (products are formed without overflow: stop once past what the file holds).
+  const std::uint64_t available = remaining_bytes(in);
+  const std::uint64_t limit = available / type_size(a.type);
+  std::uint64_t count_u = 1;
+  bool too_many = false;
+  for (auto d : a.shape) {
+    const auto du = static_cast<std::uint64_t>(d);
+    if (du == 0) { count_u = 0; too_many = false; break; }
+    if (too_many || count_u > limit / du) too_many = true;
+    else count_u *= du;
+  }
+  if (too_many)
+    throw InputError(path + ": NPY shape '" + shape_text + "' needs more data than the " +
+                     std::to_string(available) + " bytes that follow the header");
+  const auto count = static_cast<std::int64_t>(count_u);
   const size_t bytes = static_cast<size_t>(count) * type_size(a.type);
   std::vector<char> raw(bytes);
   if (bytes && !in.read(raw.data(), static_cast<std::streamsize>(bytes)))

@@ -1,5 +1,6 @@
 // H2Metric: the Reference backend calls h2ref (plain double C++); the OpenCL backend runs
 // kernels/h2_metric.cl over all segments of a path at once (see that file for the passes).
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/h2/h2_metric.hpp>
 
 #include <baresa/cl/context.hpp>
@@ -379,6 +380,42 @@ double H2Metric::inner(const Vertices& q, const Vertices& h, const Vertices& k) 
   return terms(q, h, k).total();
 }
 
+namespace {
+
+// Every energy and gradient leaving the kernels is finite; otherwise an InputError naming the
+// term and, where a face of a path point is degenerate (the usual cause), that face.
+void check_finite_energy(const H2Metric::Impl& I, const std::vector<Vertices>& path,
+                         const H2Terms& t, const std::vector<Vertices>* gradient) {
+  const std::pair<const char*, double> terms[] = {
+      {"a0 (L2)", t.a0},      {"a1 (shear)", t.a1},    {"b1 (stretch)", t.b1},
+      {"c1 (bending)", t.c1}, {"d1 (rotation)", t.d1}, {"a2 (Laplacian)", t.a2}};
+  std::string bad;
+  for (const auto& [name, value] : terms)
+    if (!std::isfinite(value)) {
+      bad = std::string("term ") + name + " = " + std::to_string(value);
+      break;
+    }
+  if (bad.empty() && gradient)
+    for (size_t i = 0; i < gradient->size() && bad.empty(); ++i)
+      for (Eigen::Index v = 0; v < (*gradient)[i].rows(); ++v)
+        if (!(*gradient)[i].row(v).allFinite()) {
+          bad = "gradient at path point " + std::to_string(i) + ", vertex " + std::to_string(v);
+          break;
+        }
+  if (bad.empty()) return;
+  std::string where;
+  for (size_t i = 0; i < path.size() && where.empty(); ++i) {
+    try {
+      validate_nondegenerate(Mesh{path[i], I.F}, "path point " + std::to_string(i));
+    } catch (const InputError& e) {
+      where = std::string(": ") + e.what();
+    }
+  }
+  throw InputError("H2 path energy is not finite (" + bad + ")" + where);
+}
+
+}  // namespace
+
 double H2Metric::path_energy(const std::vector<Vertices>& path, std::vector<Vertices>* gradient,
                              H2Terms* terms_out) const {
   Impl& I = *impl_;
@@ -415,6 +452,9 @@ double H2Metric::path_energy(const std::vector<Vertices>& path, std::vector<Vert
     ClState& st = I.device();
     const int S = N - 1;
     const size_t n3 = static_cast<size_t>(I.nV) * 3;
+    if (!st.fp64)
+      for (int i = 0; i < N; ++i)
+        validate_precision(path[i], Precision::Float32, "H2 path point " + std::to_string(i));
     st.mid_host.resize(S * n3);
     st.del_host.resize(S * n3);
     const Eigen::RowVector3d center = path[0].colwise().mean();
@@ -441,6 +481,7 @@ double H2Metric::path_energy(const std::vector<Vertices>& path, std::vector<Vert
       }
     }
   }
+  check_finite_energy(I, path, total, gradient);
   // Time factor N - 1 (Riemann sum with dt = 1/(N-1)).
   total.a0 *= factor;
   total.a1 *= factor;

@@ -1,3 +1,4 @@
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/match/matching.hpp>
@@ -35,7 +36,9 @@ double diagonal(const Mesh& m) {
 
 MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  validate(source, "source");
+  // The path's H2 metric lives on the source's faces: degenerate ones are named here, before
+  // the solver's first objective (else: "objective is not finite" with no face to blame).
+  validate_nondegenerate(source, "source");
   validate(target_in, "target");
   if (options.schedule.stages.empty()) throw InputError("matching schedule has no stages");
 

@@ -1,3 +1,4 @@
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/varifold/varifold.hpp>
@@ -85,6 +86,31 @@ class VarifoldKernel::Impl {
 
 VarifoldKernel::Target::~Target() = default;
 
+namespace {
+
+// Meshes must fit the precision the kernels run in (fp32: |x| <= 1e9 m; the reference and
+// fp64 kernels run in double).
+void validate_for_kernel(const Mesh& mesh, const VarifoldOptions& o, const std::string& name) {
+  validate(mesh, name);
+  if (o.compute.backend == Backend::OpenCL) validate_precision(mesh.V, o.compute.precision, name);
+}
+
+// Every value leaving a kernel is finite, or an InputError naming the mesh, the term and
+// (for gradients) the first face whose value is not.
+void check_finite(double value, const char* term) {
+  if (!std::isfinite(value))
+    throw InputError(std::string("varifold: ") + term + " is not finite (" +
+                     std::to_string(value) + ")");
+}
+
+void check_finite(const FaceGradient& g, const std::string& mesh) {
+  for (Eigen::Index f = 0; f < g.da.size(); ++f)
+    if (!std::isfinite(g.da[f]) || !g.dc.row(f).allFinite() || !g.dn.row(f).allFinite())
+      throw InputError(mesh + ": varifold gradient is not finite at face " + std::to_string(f));
+}
+
+}  // namespace
+
 // --- VarifoldKernel ---------------------------------------------------------------------
 
 VarifoldKernel::VarifoldKernel(VarifoldOptions options) : options_(std::move(options)) {
@@ -104,7 +130,7 @@ std::string VarifoldKernel::device_name() const {
 }
 
 std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(const Mesh& T) const {
-  validate(T, "varifold target mesh");
+  validate_for_kernel(T, options_, "varifold target mesh");
   std::shared_ptr<Target> t(new Target());
   t->samples_ = face_samples(T);
   t->options_ = options_;
@@ -114,6 +140,7 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
   } else {
     t->device_ = impl_->device->prepare(t->samples_, t->tt_);
   }
+  check_finite(t->tt_, "<T,T> of the target mesh");
   return t;
 }
 
@@ -123,7 +150,7 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
                      "backend, precision or device) than this kernel's");
   if (!impl_->reference() && !T.device_)
     throw InputError("varifold: target prepared by the reference backend, used with OpenCL");
-  validate(S, "varifold source mesh");
+  validate_for_kernel(S, options_, "varifold source mesh");
   const FaceSamples s = face_samples(S);
   VarifoldBreakdown b;
   b.tt = T.tt_;
@@ -134,7 +161,12 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
                                         impl_->cutoff(), b.ss, b.st, gp);
   else
     impl_->device->distance(s, *T.device_, b.ss, b.st, gp);
-  if (gradient) *gradient = face_samples_pullback(S, g.dc, g.dn, g.da);
+  check_finite(b.ss, "<S,S> of the source mesh");
+  check_finite(b.st, "<S,T> of the source and target meshes");
+  if (gradient) {
+    check_finite(g, "varifold source mesh");
+    *gradient = face_samples_pullback(S, g.dc, g.dn, g.da);
+  }
   return b;
 }
 
@@ -149,13 +181,16 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Mesh& T) const 
 double VarifoldKernel::distance(const Mesh& S, const Mesh& T) const { return breakdown(S, T).distance(); }
 
 double VarifoldKernel::inner(const Mesh& S, const Mesh& T) const {
-  validate(S, "varifold source mesh");
-  validate(T, "varifold target mesh");
+  validate_for_kernel(S, options_, "varifold source mesh");
+  validate_for_kernel(T, options_, "varifold target mesh");
   const FaceSamples s = face_samples(S), t = face_samples(T);
-  if (impl_->reference())
-    return varifold_detail::reference_inner(s, t, options_.sigma, options_.kernel, impl_->cutoff());
-  // A target without <T,T>: only its layout is needed.
-  return impl_->device->inner(s, *impl_->device->layout(t));
+  const double value =
+      impl_->reference()
+          ? varifold_detail::reference_inner(s, t, options_.sigma, options_.kernel, impl_->cutoff())
+          // A target without <T,T>: only its layout is needed.
+          : impl_->device->inner(s, *impl_->device->layout(t));
+  check_finite(value, "<S,T> of the source and target meshes");
+  return value;
 }
 
 }  // namespace baresa

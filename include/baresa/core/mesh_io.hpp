@@ -2,8 +2,11 @@
 // Mesh files. Readers: OBJ (polygons fan-triangulated), PLY (ascii, binary little and big
 // endian; polygons fan-triangulated), NPY (an n x 3 vertex array only: no faces). Writers:
 // OBJ, binary little-endian PLY. Every reader validates strictly and throws InputError with a
-// one-line message naming the file and, where known, the line or element.
+// one-line message naming the file and, where known, the line or element. Every count in a
+// header is checked against the bytes that follow before anything is allocated, so a
+// corrupt or hostile header is an InputError, never an allocation failure.
 #include <baresa/core/mesh.hpp>
+#include <istream>
 #include <string>
 
 namespace baresa {
@@ -16,6 +19,9 @@ MeshFormat mesh_format_from_path(const std::string& path);
 Mesh read_mesh(const std::string& path);
 Mesh read_obj(const std::string& path);
 Mesh read_ply(const std::string& path);
+// The same readers on a stream (seekable for the PLY size checks); `name` prefixes errors.
+Mesh read_obj(std::istream& in, const std::string& name);
+Mesh read_ply(std::istream& in, const std::string& name);
 
 // Written atomically (temporary file in the same directory, then rename).
 void write_mesh(const std::string& path, const Mesh& mesh);

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <baresa/core/mesh.hpp>
 #include <cstdint>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,9 @@ struct NpyArray {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> matrix() const;
 };
 
+// The shape is checked against the bytes that follow the header before allocation.
 NpyArray read_npy(const std::string& path);
+NpyArray read_npy(std::istream& in, const std::string& name);
 // Written atomically. Integer types are written from the rounded values.
 void write_npy(const std::string& path, const NpyArray& array);
 void write_npy(const std::string& path,

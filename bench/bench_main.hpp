@@ -1,0 +1,50 @@
+#pragma once
+// Shared by the benches: every bench ends bad input with a one-line message and an exit code
+// (2 bad input or usage, 1 device or internal error), never std::terminate; option values are
+// parsed strictly.
+#include <baresa/core/error.hpp>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+namespace baresa::bench {
+
+inline int guarded_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name, e.what());
+    return 2;
+  } catch (const DeviceError& e) {
+    std::fprintf(stderr, "%s: device error: %s\n", name, e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", name, e.what());
+    return 1;
+  }
+}
+
+// An integer option value >= min; UsageError otherwise.
+inline long long parse_int(const std::string& text, const std::string& option, long long min) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0' || errno == ERANGE || v < min)
+    throw UsageError(option + ": expected an integer >= " + std::to_string(min) + ", got '" +
+                     text + "'");
+  return v;
+}
+
+// A finite number option value > 0; UsageError otherwise.
+inline double parse_positive(const std::string& text, const std::string& option) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0))
+    throw UsageError(option + ": expected a positive number, got '" + text + "'");
+  return v;
+}
+
+}  // namespace baresa::bench
