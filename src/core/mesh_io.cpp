@@ -28,6 +28,13 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+// File text quoted in a message: printable ASCII only (errors are one line), at most 60 chars.
+std::string excerpt(const std::string& text) {
+  std::string out;
+  for (char c : text.substr(0, 60)) out += (c >= 32 && c < 127) ? c : '?';
+  return text.size() > 60 ? out + "..." : out;
+}
+
 void require_readable(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
@@ -72,7 +79,7 @@ Mesh parse_obj(std::istream& in, const std::string& path) {
         errno = 0;
         const long long idx = std::strtoll(tok.c_str(), &end, 10);
         if (end == tok.c_str() || (*end != '\0' && *end != '/') || errno == ERANGE)
-          throw InputError(where() + "bad face index '" + tok + "'");
+          throw InputError(where() + "bad face index '" + excerpt(tok) + "'");
         const long long zero_based = idx > 0 ? idx - 1 : vertices + idx;
         if (idx == 0 || zero_based < 0 || zero_based >= vertices)
           throw InputError(where() + "face index " + std::to_string(idx) + " out of range (" +
@@ -110,7 +117,7 @@ PlyScalar ply_scalar(const std::string& t, const std::string& path) {
   if (t == "uint" || t == "uint32") return PlyScalar::U32;
   if (t == "float" || t == "float32") return PlyScalar::F32;
   if (t == "double" || t == "float64") return PlyScalar::F64;
-  throw InputError(path + ": unknown PLY property type '" + t + "'");
+  throw InputError(path + ": unknown PLY property type '" + excerpt(t) + "'");
 }
 
 size_t scalar_size(PlyScalar s) {
@@ -151,7 +158,7 @@ class PlyValueReader {
       char* end = nullptr;
       const double v = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0')
-        throw InputError(path_ + ": bad number '" + tok + "' in " + where);
+        throw InputError(path_ + ": bad number '" + excerpt(tok) + "' in " + where);
       return v;
     }
     unsigned char b[8];
@@ -198,7 +205,7 @@ void check_ply_counts(const std::vector<PlyElement>& elements, PlyFormat format,
   long double needed = 0;
   for (const PlyElement& e : elements) {
     if (e.count > 0 && e.properties.empty())
-      throw InputError(path + ": PLY element '" + e.name + "' has no properties");
+      throw InputError(path + ": PLY element '" + excerpt(e.name) + "' has no properties");
     std::uint64_t per = 0;
     for (const PlyProperty& p : e.properties) {
       const std::uint64_t min_list = (e.name == "face" && p.is_list) ? 3 : 0;
@@ -213,7 +220,7 @@ void check_ply_counts(const std::vector<PlyElement>& elements, PlyFormat format,
     // ASCII: the last value of the file needs no separator.
     if (needed > static_cast<long double>(available) + 1)
       throw InputError(path + ": PLY header announces " + std::to_string(e.count) + " '" +
-                       e.name + "' elements (at least " +
+                       excerpt(e.name) + "' elements (at least " +
                        std::to_string(static_cast<unsigned long long>(element_bytes)) +
                        " bytes) but only " + std::to_string(available) +
                        " bytes follow the header");
@@ -268,7 +275,7 @@ Mesh read_ply(std::istream& in, const std::string& path) {
       if (f == "ascii") format = PlyFormat::Ascii;
       else if (f == "binary_little_endian") format = PlyFormat::BinaryLE;
       else if (f == "binary_big_endian") format = PlyFormat::BinaryBE;
-      else throw InputError(where() + "unknown PLY format '" + f + "'");
+      else throw InputError(where() + "unknown PLY format '" + excerpt(f) + "'");
       have_format = true;
     } else if (word == "element") {
       PlyElement e;
@@ -278,7 +285,7 @@ Mesh read_ply(std::istream& in, const std::string& path) {
       errno = 0;
       e.count = std::strtoll(count.c_str(), &end, 10);
       if (end == count.c_str() || *end != '\0' || e.count < 0 || errno == ERANGE)
-        throw InputError(where() + "bad element count '" + count + "'");
+        throw InputError(where() + "bad element count '" + excerpt(count) + "'");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) throw InputError(where() + "property before any element");
@@ -298,7 +305,7 @@ Mesh read_ply(std::istream& in, const std::string& path) {
       if (p.name.empty()) throw InputError(where() + "property without a name");
       elements.back().properties.push_back(p);
     } else {
-      throw InputError(where() + "unexpected PLY header line '" + word + "'");
+      throw InputError(where() + "unexpected PLY header line '" + excerpt(word) + "'");
     }
   }
   if (!have_format) throw InputError(path + ": PLY header has no format line");
@@ -340,7 +347,7 @@ Mesh read_ply(std::istream& in, const std::string& path) {
     }
     std::vector<double> list;
     for (long long i = 0; i < e.count; ++i) {
-      const std::string where = "element '" + e.name + "' " + std::to_string(i);
+      const std::string where = "element '" + excerpt(e.name) + "' " + std::to_string(i);
       for (size_t k = 0; k < e.properties.size(); ++k) {
         const auto& p = e.properties[k];
         if (!p.is_list) {

@@ -24,6 +24,13 @@ const char* descr(NpyType t) {
   return "";
 }
 
+// File text quoted in a message: printable ASCII only (errors are one line), at most 60 chars.
+std::string excerpt(const std::string& text) {
+  std::string out;
+  for (char c : text.substr(0, 60)) out += (c >= 32 && c < 127) ? c : '?';
+  return text.size() > 60 ? out + "..." : out;
+}
+
 // Bytes left in the stream from the current position (no bound if it cannot seek).
 std::uint64_t remaining_bytes(std::istream& in) {
   const auto here = in.tellg();
@@ -55,8 +62,16 @@ std::string header_field(const std::string& header, const std::string& key, char
 }  // namespace
 
 std::int64_t NpyArray::size() const {
+  // Zero if any extent is zero (then the others may be anything read_npy accepted), else the
+  // product, which must fit: an InputError instead of a signed overflow.
+  for (auto s : shape)
+    if (s == 0) return 0;
   std::int64_t n = 1;
-  for (auto s : shape) n *= s;
+  for (auto s : shape) {
+    if (s < 0 || n > std::numeric_limits<std::int64_t>::max() / s)
+      throw InputError("NPY shape: the number of elements overflows 64 bits");
+    n *= s;
+  }
   return n;
 }
 
@@ -107,7 +122,7 @@ NpyArray read_npy(std::istream& in, const std::string& path) {
   else if (d == "<i4" || d == "=i4" || d == "i4") a.type = NpyType::Int32;
   else if (d == "<i8" || d == "=i8" || d == "i8") a.type = NpyType::Int64;
   else
-    throw InputError(path + ": unsupported NPY dtype '" + d +
+    throw InputError(path + ": unsupported NPY dtype '" + excerpt(d) +
                      "' (float32, float64, int32, int64, little-endian only)");
   const std::string order = header_field(header, "fortran_order", 0, 0, path);
   if (order.compare(0, 4, "True") == 0)
@@ -126,8 +141,8 @@ NpyArray read_npy(std::istream& in, const std::string& path) {
       char* end = nullptr;
       errno = 0;
       const long long v = std::strtoll(tok.c_str(), &end, 10);
-      if (end == tok.c_str() || *end != '\0' || v < 0 || errno == ERANGE)
-        throw InputError(path + ": bad NPY shape '" + s + "'");
+      if (end == tok.c_str() || end != tok.c_str() + tok.size() || v < 0 || errno == ERANGE)
+        throw InputError(path + ": bad NPY shape '" + excerpt(s) + "'");
       a.shape.push_back(v);
     }
   }
@@ -144,8 +159,9 @@ NpyArray read_npy(std::istream& in, const std::string& path) {
     else count_u *= du;
   }
   if (too_many)
-    throw InputError(path + ": NPY shape '" + shape_text + "' needs more data than the " +
-                     std::to_string(available) + " bytes that follow the header");
+    throw InputError(path + ": truncated NPY data (shape '" + excerpt(shape_text) +
+                     "' needs more than the " + std::to_string(available) +
+                     " bytes that follow the header)");
   const auto count = static_cast<std::int64_t>(count_u);
   const size_t bytes = static_cast<size_t>(count) * type_size(a.type);
   std::vector<char> raw(bytes);

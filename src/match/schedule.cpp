@@ -37,7 +37,7 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
     std::string msg = e.what();
     for (auto& c : msg)
       if (c == '\n') c = ' ';

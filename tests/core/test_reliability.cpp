@@ -85,10 +85,10 @@ TEST_CASE("PLY uint32 face index beyond int range is an input error (no overflow
 
 TEST_CASE("NPY shapes are checked against the data before allocation, without overflow") {
   std::string msg = input_error([&] { baresa::read_npy(asset("bad_huge_shape.npy")); });
-  CHECK(contains(msg, "(4000000000, 3)"));
+  CHECK(contains(msg, "truncated NPY data (shape '4000000000, 3'"));
   CHECK(contains(msg, "bytes that follow the header"));
   msg = input_error([&] { baresa::read_npy(asset("bad_overflow_shape.npy")); });
-  CHECK(contains(msg, "needs more data"));
+  CHECK(contains(msg, "9223372036854775807, 9223372036854775807, 4' needs more than"));
   // Valid arrays still read, also from a stream.
   std::istringstream in(baresa::test::read_file(asset("v_f32.npy")));
   const baresa::NpyArray a = baresa::read_npy(in, "v_f32");
@@ -206,9 +206,10 @@ TEST_CASE("H2 path energy that is not finite names the term and the degenerate f
   c.backend = baresa::Backend::Reference;
   const baresa::H2Metric metric(z.F, z.V.rows(), {}, c);
   baresa::Vertices q1 = z.V;
-  q1(4, 1) += 0.01;  // move the degenerate face's middle vertex off its edge at the far end
+  q1(3, 2) += 0.1;  // move the apex; face 4 (vertices 0, 4, 1) stays degenerate at the midpoint
   std::vector<baresa::Vertices> gradient;
   const std::string msg = input_error([&] { metric.path_energy({z.V, q1}, &gradient); });
+  INFO(msg);
   CHECK(contains(msg, "H2 path energy is not finite"));
   CHECK(contains(msg, "path point 0: face 4"));
 }
@@ -239,9 +240,12 @@ TEST_CASE("bench/varifold_bench --mannequin 0 ends with a message, not terminate
 TEST_CASE("schedule JSON and model folders reject bad input with InputError") {
   CHECK_NOTHROW(baresa::load_schedule(asset("schedule_two_stage.json")));
   CHECK_NOTHROW(baresa::load_schedule(asset("schedule_minimal.json")));
-  for (const char* text : {"", "[", "{\"stages\": []}", "{\"stages\": [{\"sigma\": 1}]}",
-                           "{\"stages\": [{\"sigma\": 1e999, \"lambda\": 1}]}"})
+  for (const char* text : {"", "[", "{\"stages\": []}", "{\"stages\": [{\"sigma\": 1}]}"})
     CHECK_THROWS_AS(baresa::parse_schedule(text, "t.json"), InputError);
+  // A number beyond double: nlohmann throws out_of_range (not parse_error); it escaped as
+  // "internal error" before.
+  const std::string msg = input_error([&] { baresa::load_schedule(asset("bad_schedule_overflow.json")); });
+  CHECK(contains(msg, "bad_schedule_overflow.json: invalid JSON"));
   const baresa::LatentModel m = baresa::LatentModel::load(asset("model_tetra"));
   CHECK(m.code_size() == 2);
   CHECK_THROWS_AS(baresa::LatentModel::load(asset("no_such_model")), InputError);
@@ -384,4 +388,29 @@ TEST_CASE("exit codes: every subcommand that reads a file exits 2 on a missing a
                          asset("tetra_relative.obj") + "' --sigma 1 --device no-such-device-xyz");
   CHECK(r.code == 1);
   CHECK(lines(r.err) == 1);
+}
+
+// ---- Fuzzer findings (each reproducer is a fixture) ----------------------------------------
+
+TEST_CASE("fuzz: messages quoting file text stay one line (NPY shape with a newline)") {
+  // fuzz_npy: the shape text, quoted in the error, held a newline and raw bytes.
+  const std::string msg =
+      input_error([&] { baresa::read_npy(asset("fuzz_npy_newline_in_shape.npy")); });
+  CHECK(!msg.empty());
+  CHECK(lines(msg) == 0);
+  for (char c : msg) CHECK((c >= 32 && c < 127));
+}
+
+TEST_CASE("fuzz: an NPY shape with a zero extent and huge others has size 0 (no overflow)") {
+  // fuzz_npy (UBSan): NpyArray::size() multiplied 845783274756 * 922337260 before the 0; the
+  // shape text also held NUL bytes inside a number (now a bad shape).
+  const std::string msg =
+      input_error([&] { baresa::read_npy(asset("fuzz_npy_zero_extent_overflow.npy")); });
+  CHECK(contains(msg, "bad NPY shape"));
+  baresa::NpyArray a;
+  a.shape = {std::int64_t(1) << 40, 0, std::int64_t(1) << 40};
+  CHECK(a.size() == 0);
+  baresa::NpyArray b;
+  b.shape = {std::int64_t(1) << 40, std::int64_t(1) << 40};
+  CHECK_THROWS_AS(b.size(), InputError);
 }
