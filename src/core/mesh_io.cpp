@@ -218,12 +218,14 @@ void check_ply_counts(const std::vector<PlyElement>& elements, PlyFormat format,
     const long double element_bytes = static_cast<long double>(e.count) * per;
     needed += element_bytes;
     // ASCII: the last value of the file needs no separator.
-    if (needed > static_cast<long double>(available) + 1)
+    if (needed > static_cast<long double>(available) + 1) {
+      // element_bytes may exceed 2^64 (9e18 elements of 8+ bytes): printed, not converted.
+      char bytes[64];
+      std::snprintf(bytes, sizeof bytes, "%.0Lf", element_bytes);
       throw InputError(path + ": PLY header announces " + std::to_string(e.count) + " '" +
-                       excerpt(e.name) + "' elements (at least " +
-                       std::to_string(static_cast<unsigned long long>(element_bytes)) +
-                       " bytes) but only " + std::to_string(available) +
-                       " bytes follow the header");
+                       excerpt(e.name) + "' elements (at least " + bytes + " bytes) but only " +
+                       std::to_string(available) + " bytes follow the header");
+    }
   }
 }
 

@@ -414,3 +414,11 @@ TEST_CASE("fuzz: an NPY shape with a zero extent and huge others has size 0 (no 
   b.shape = {std::int64_t(1) << 40, std::int64_t(1) << 40};
   CHECK_THROWS_AS(b.size(), InputError);
 }
+
+TEST_CASE("fuzz: a PLY count whose byte total exceeds 2^64 is reported, not converted") {
+  // fuzz_ply (UBSan): 2.65e19 bytes cast to unsigned long long in the message.
+  const std::string msg =
+      input_error([&] { baresa::read_ply(asset("fuzz_ply_count_bytes_overflow.ply")); });
+  CHECK(contains(msg, "elements (at least 2"));
+  CHECK(contains(msg, "bytes follow the header"));
+}
