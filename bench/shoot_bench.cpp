@@ -15,7 +15,7 @@
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/mannequin.hpp>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

@@ -1,6 +1,7 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
 #include <baresa/cl/context.hpp>
 #include <baresa/match/match_report.hpp>
+#include <baresa/core/mesh_checks.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/render/render.hpp>
@@ -75,8 +76,12 @@ int run_match(Args& args) {
 
   const Mesh source = read_mesh(files[0]);
   const Mesh target = read_mesh(files[1]);
-  validate(source, files[0]);
+  validate_nondegenerate(source, files[0]);  // the H2 metric lives on the source's faces
   validate(target, files[1]);
+  if (!reference) {
+    validate_precision(source.V, mo.varifold_compute.precision, files[0]);
+    validate_precision(target.V, mo.varifold_compute.precision, files[1]);
+  }
   const std::string device_name = reference ? std::string("reference (C++ fp64)")
                                             : cl::Context::get(common.device).device().name;
   const MatchResult r = match(source, target, mo);
@@ -87,8 +92,6 @@ int run_match(Args& args) {
                          to_string(mo.h2_compute.precision),
                      to_string(mo.h2_compute.backend));
 
-  // Output files: path_00.obj ... , the aligned target, the picture, the JSON. The folder is
-  // created only now, once the inputs were read and the matching succeeded.
   std::error_code ec;
   std::filesystem::create_directories(*out_dir, ec);
   if (ec || !std::filesystem::is_directory(*out_dir))

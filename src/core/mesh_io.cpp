@@ -13,9 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <limits>
 #include <vector>
 
-#include <tiny_obj_loader.h>
 
 namespace baresa {
 namespace {
@@ -29,6 +29,13 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+// File text quoted in a message: printable ASCII only (errors are one line), at most 60 chars.
+std::string excerpt(const std::string& text) {
+  std::string out;
+  for (char c : text.substr(0, 60)) out += (c >= 32 && c < 127) ? c : '?';
+  return text.size() > 60 ? out + "..." : out;
+}
+
 void require_readable(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
@@ -36,16 +43,17 @@ void require_readable(const std::string& path) {
 
 // ---- OBJ -------------------------------------------------------------------------------------
 
-// tinyobjloader is lenient (it reads "nan" as 0, keeps out-of-range indices with a warning and
-// accepts files with no vertices), so the file is first checked line by line here; only a file
-// that passes is handed to it. The scan also keeps the coordinates as parsed by strtod:
-// tinyobjloader's own number parser is not correctly rounded, and OBJ round trips must be exact.
-std::vector<double> prescan_obj(const std::string& path) {
+// OBJ is parsed here line by line: "v x y z" (correctly rounded strtod, so round trips are
+// exact) and "f a b c ..." (1-based or negative relative indices, "a/t/n" forms; polygons
+// fan-triangulated as in PLY). Everything else (vt, vn, o, g, usemtl, ...) is ignored.
+// Strict: non-finite coordinates, missing coordinates and out-of-range indices are errors
+// naming the line. Memory is bounded by the input: every stored value came from its bytes.
+Mesh parse_obj(std::istream& in, const std::string& path) {
   std::vector<double> coordinates;
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> polygon;
   std::string line;
-  long long line_no = 0, vertices = 0, faces = 0;
+  long long line_no = 0, vertices = 0;
   while (std::getline(in, line)) {
     ++line_no;
     const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
@@ -61,30 +69,40 @@ std::vector<double> prescan_obj(const std::string& path) {
         coordinates.push_back(x);
         p = end;
       }
-      ++vertices;
+      if (++vertices > std::numeric_limits<int>::max())
+        throw InputError(where() + "more vertices than a 32-bit face index can address");
     } else if (line.compare(i, 2, "f ") == 0 || line.compare(i, 2, "f\t") == 0) {
       std::istringstream ss(line.substr(i + 1));
       std::string tok;
-      int corners = 0;
+      polygon.clear();
       while (ss >> tok) {
         char* end = nullptr;
+        errno = 0;
         const long long idx = std::strtoll(tok.c_str(), &end, 10);
-        if (end == tok.c_str() || (*end != '\0' && *end != '/'))
-          throw InputError(where() + "bad face index '" + tok + "'");
+        if (end == tok.c_str() || (*end != '\0' && *end != '/') || errno == ERANGE)
+          throw InputError(where() + "bad face index '" + excerpt(tok) + "'");
         const long long zero_based = idx > 0 ? idx - 1 : vertices + idx;
         if (idx == 0 || zero_based < 0 || zero_based >= vertices)
           throw InputError(where() + "face index " + std::to_string(idx) + " out of range (" +
                            std::to_string(vertices) + " vertices so far)");
-        ++corners;
+        polygon.push_back(static_cast<int>(zero_based));
       }
-      if (corners < 3) throw InputError(where() + "face with fewer than three vertices");
-      ++faces;
+      if (polygon.size() < 3) throw InputError(where() + "face with fewer than three vertices");
+      for (size_t j = 1; j + 1 < polygon.size(); ++j)  // fan (a, b, c), (a, c, d), ...
+        faces.push_back({polygon[0], polygon[j], polygon[j + 1]});
     }
   }
   if (in.bad()) throw InputError(path + ": read error");
   if (vertices == 0) throw InputError(path + ": no vertices");
-  if (faces == 0) throw InputError(path + ": mesh has no faces");
-  return coordinates;
+  if (faces.empty()) throw InputError(path + ": mesh has no faces");
+  Mesh mesh;
+  mesh.V.resize(static_cast<Eigen::Index>(vertices), 3);
+  std::copy(coordinates.begin(), coordinates.end(), mesh.V.data());
+  mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) mesh.F(static_cast<Eigen::Index>(f), k) = faces[f][k];
+  validate(mesh, path);
+  return mesh;
 }
 
 // ---- PLY -------------------------------------------------------------------------------------
@@ -100,7 +118,7 @@ PlyScalar ply_scalar(const std::string& t, const std::string& path) {
   if (t == "uint" || t == "uint32") return PlyScalar::U32;
   if (t == "float" || t == "float32") return PlyScalar::F32;
   if (t == "double" || t == "float64") return PlyScalar::F64;
-  throw InputError(path + ": unknown PLY property type '" + t + "'");
+  throw InputError(path + ": unknown PLY property type '" + excerpt(t) + "'");
 }
 
 size_t scalar_size(PlyScalar s) {
@@ -141,7 +159,7 @@ class PlyValueReader {
       char* end = nullptr;
       const double v = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0')
-        throw InputError(path_ + ": bad number '" + tok + "' in " + where);
+        throw InputError(path_ + ": bad number '" + excerpt(tok) + "' in " + where);
       return v;
     }
     unsigned char b[8];
@@ -170,6 +188,48 @@ class PlyValueReader {
 
 bool is_integer_type(PlyScalar t) { return t != PlyScalar::F32 && t != PlyScalar::F64; }
 
+// Bytes left in the stream from the current position (seekable streams: files, strings).
+std::uint64_t remaining_bytes(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return std::numeric_limits<std::uint64_t>::max();  // not seekable: no bound
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<std::uint64_t>(end - here) : 0;
+}
+
+// Every count in the header must be backed by data before anything is allocated: an element
+// needs at least its scalar sizes (binary; a list at least its count, a face list also three
+// indices) or two characters per value (ASCII: a digit and a separator).
+void check_ply_counts(const std::vector<PlyElement>& elements, PlyFormat format,
+                      std::uint64_t available, const std::string& path) {
+  long double needed = 0;
+  for (const PlyElement& e : elements) {
+    if (e.count > 0 && e.properties.empty())
+      throw InputError(path + ": PLY element '" + excerpt(e.name) + "' has no properties");
+    std::uint64_t per = 0;
+    for (const PlyProperty& p : e.properties) {
+      const std::uint64_t min_list = (e.name == "face" && p.is_list) ? 3 : 0;
+      if (format == PlyFormat::Ascii)
+        per += 2 * (1 + (p.is_list ? min_list : 0));
+      else
+        per += p.is_list ? scalar_size(p.count_type) + min_list * scalar_size(p.type)
+                         : scalar_size(p.type);
+    }
+    const long double element_bytes = static_cast<long double>(e.count) * per;
+    needed += element_bytes;
+    // ASCII: the last value of the file needs no separator.
+    if (needed > static_cast<long double>(available) + 1) {
+      // element_bytes may exceed 2^64 (9e18 elements of 8+ bytes): printed, not converted.
+      char bytes[64];
+      std::snprintf(bytes, sizeof bytes, "%.0Lf", element_bytes);
+      throw InputError(path + ": PLY header announces " + std::to_string(e.count) + " '" +
+                       excerpt(e.name) + "' elements (at least " + bytes + " bytes) but only " +
+                       std::to_string(available) + " bytes follow the header");
+    }
+  }
+}
+
 }  // namespace
 
 MeshFormat mesh_format_from_path(const std::string& path) {
@@ -183,54 +243,24 @@ MeshFormat mesh_format_from_path(const std::string& path) {
 }
 
 Mesh read_obj(const std::string& path) {
-  const std::vector<double> coordinates = prescan_obj(path);
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
-  std::string warn, err;
   std::ifstream in(path);
-  tinyobj::MaterialReader* no_materials = nullptr;
-  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, no_materials,
-                                   /*triangulate=*/false);
-  if (!ok) {
-    std::string first = err.substr(0, err.find('\n'));
-    throw InputError(path + ": " + (first.empty() ? "cannot parse OBJ" : first));
-  }
-  Mesh mesh;
-  const size_t nv = coordinates.size() / 3;
-  if (attrib.vertices.size() != coordinates.size())
-    throw InputError(path + ": vertex count disagrees between parsers");
-  mesh.V.resize(static_cast<Eigen::Index>(nv), 3);
-  std::copy(coordinates.begin(), coordinates.end(), mesh.V.data());
-  // Polygons (a, b, c, d, ...) become the fan (a, b, c), (a, c, d), ... as in PLY, so both
-  // formats give the same faces for the same polygons.
-  size_t nf = 0;
-  for (const auto& s : shapes)
-    for (unsigned char fv : s.mesh.num_face_vertices) nf += fv >= 3 ? fv - 2 : 0;
-  mesh.F.resize(static_cast<Eigen::Index>(nf), 3);
-  Eigen::Index f = 0;
-  for (const auto& s : shapes) {
-    size_t offset = 0;
-    for (unsigned char fv : s.mesh.num_face_vertices) {
-      for (unsigned j = 1; j + 1 < fv; ++j, ++f) {
-        mesh.F(f, 0) = s.mesh.indices[offset].vertex_index;
-        mesh.F(f, 1) = s.mesh.indices[offset + j].vertex_index;
-        mesh.F(f, 2) = s.mesh.indices[offset + j + 1].vertex_index;
-      }
-      offset += fv;
-    }
-  }
-  validate(mesh, path);
-  return mesh;
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  return read_obj(in, path);
+}
+
+Mesh read_obj(std::istream& in, const std::string& name) { return parse_obj(in, name); }
+
+Mesh read_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  return read_ply(in, path);
 }
 
 namespace {
 // The PLY reader; when `scalar` is given it also collects the vertex property `scalar_name`
 // (empty: the first non-list vertex property other than x, y, z).
-Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
+Mesh read_ply_impl(std::istream& in, const std::string& path, const std::string& scalar_name,
                    Eigen::VectorXd* scalar) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::string line;
   if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
     throw InputError(path + ": not a PLY file (first line is not 'ply')");
@@ -254,12 +284,17 @@ Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
       if (f == "ascii") format = PlyFormat::Ascii;
       else if (f == "binary_little_endian") format = PlyFormat::BinaryLE;
       else if (f == "binary_big_endian") format = PlyFormat::BinaryBE;
-      else throw InputError(where() + "unknown PLY format '" + f + "'");
+      else throw InputError(where() + "unknown PLY format '" + excerpt(f) + "'");
       have_format = true;
     } else if (word == "element") {
       PlyElement e;
-      if (!(ss >> e.name >> e.count) || e.count < 0)
-        throw InputError(where() + "bad element line");
+      std::string count;
+      if (!(ss >> e.name >> count)) throw InputError(where() + "bad element line");
+      char* end = nullptr;
+      errno = 0;
+      e.count = std::strtoll(count.c_str(), &end, 10);
+      if (end == count.c_str() || *end != '\0' || e.count < 0 || errno == ERANGE)
+        throw InputError(where() + "bad element count '" + excerpt(count) + "'");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) throw InputError(where() + "property before any element");
@@ -279,10 +314,11 @@ Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
       if (p.name.empty()) throw InputError(where() + "property without a name");
       elements.back().properties.push_back(p);
     } else {
-      throw InputError(where() + "unexpected PLY header line '" + word + "'");
+      throw InputError(where() + "unexpected PLY header line '" + excerpt(word) + "'");
     }
   }
   if (!have_format) throw InputError(path + ": PLY header has no format line");
+  check_ply_counts(elements, format, remaining_bytes(in), path);
 
   Mesh mesh;
   bool have_vertices = false, have_faces = false;
@@ -330,7 +366,7 @@ Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
     }
     std::vector<double> list;
     for (long long i = 0; i < e.count; ++i) {
-      const std::string where = "element '" + e.name + "' " + std::to_string(i);
+      const std::string where = "element '" + excerpt(e.name) + "' " + std::to_string(i);
       for (size_t k = 0; k < e.properties.size(); ++k) {
         const auto& p = e.properties[k];
         if (!p.is_list) {
@@ -351,14 +387,19 @@ Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
         for (size_t j = 0; j < n; ++j) list[j] = reader.read(p.type, where);
         if (is_face && static_cast<int>(k) == iface) {
           if (n < 3) throw InputError(path + ": " + where + " has fewer than three vertices");
-          for (size_t j = 1; j + 1 < n; ++j)  // fan triangulation
+          // Range first (a uint32 index may not fit an int), then the fan triangulation.
+          const double limit = have_vertices ? static_cast<double>(mesh.V.rows())
+                                             : static_cast<double>(std::numeric_limits<int>::max());
+          for (double x : list)
+            if (x < 0 || x >= limit)
+              throw InputError(path + ": " + where + " references vertex " +
+                               std::to_string(static_cast<long long>(x)) +
+                               (have_vertices ? " but there are only " +
+                                                    std::to_string(mesh.V.rows()) + " vertices"
+                                              : std::string(" (out of range)")));
+          for (size_t j = 1; j + 1 < n; ++j)
             faces.push_back({static_cast<int>(list[0]), static_cast<int>(list[j]),
                              static_cast<int>(list[j + 1])});
-          for (double x : list)
-            if (have_vertices && (x < 0 || x >= static_cast<double>(mesh.V.rows())))
-              throw InputError(path + ": " + where + " references vertex " +
-                               std::to_string(static_cast<long long>(x)) + " but there are only " +
-                               std::to_string(mesh.V.rows()) + " vertices");
         }
       }
     }
@@ -373,11 +414,15 @@ Mesh read_ply_impl(const std::string& path, const std::string& scalar_name,
 }
 }  // namespace
 
-Mesh read_ply(const std::string& path) { return read_ply_impl(path, {}, nullptr); }
+Mesh read_ply(std::istream& in, const std::string& path) {
+  return read_ply_impl(in, path, {}, nullptr);
+}
 
 Eigen::VectorXd read_ply_vertex_scalar(const std::string& path, const std::string& name) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   Eigen::VectorXd values;
-  read_ply_impl(path, name, &values);
+  read_ply_impl(in, path, name, &values);
   return values;
 }
 

@@ -12,7 +12,7 @@
 // log-sum-exp. Deterministic for a seed (DeterministicRandom; all loops in a fixed order), so a
 // fit and the samples drawn from it are bit-for-bit reproducible.
 #include <Eigen/Core>
-#include <baresa/scan/deterministic_random.hpp>
+#include <baresa/core/deterministic_random.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
