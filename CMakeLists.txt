@@ -216,6 +216,8 @@ if(BARESA_BUILD_PYTHON)
     # install_consumer also imports the installed module.
     set_property(TEST install_consumer APPEND PROPERTY ENVIRONMENT "BARESA_PYTHON=${Python_EXECUTABLE}")
   endif()
+endif()
+
 # fuzz/*.cpp: one libFuzzer executable each (build/fuzz_<name>); scripts/fuzz.sh runs them.
 if(BARESA_FUZZ)
   file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.cpp)
