@@ -42,12 +42,12 @@ def test_device_errors_are_runtime_errors_with_the_opencl_name(cli, tmp_path):
         baresa._raise_device_error(-52)
     assert isinstance(e.value, baresa.DeviceError)
     assert "CL_INVALID_KERNEL_ARGS" in str(e.value)
-    # An unknown device: the same message as the CLI's.
+    # An unknown device spec is a usage error (CLI exit 2): ValueError with the CLI's message.
     V, F = sphere(4, 6)
     a = str(tmp_path / "a.obj")
     baresa.save_mesh(a, V, F)
-    _, err = run_cli(cli, "distance", a, a, "--sigma", "0.1", "--device", "no-such-device", expect=1)
-    with pytest.raises(RuntimeError) as e:
+    _, err = run_cli(cli, "distance", a, a, "--sigma", "0.1", "--device", "no-such-device", expect=2)
+    with pytest.raises(ValueError) as e:
         baresa.VarifoldKernel(0.1, device="no-such-device")
     assert str(e.value) == cli_error_message(err)
 

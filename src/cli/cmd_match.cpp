@@ -82,15 +82,9 @@ int run_match(Args& args) {
     validate_precision(source.V, mo.varifold_compute.precision, files[0]);
     validate_precision(target.V, mo.varifold_compute.precision, files[1]);
   }
-  const std::string device_name = reference ? std::string("reference (C++ fp64)")
-                                            : cl::Context::get(common.device).device().name;
   const MatchResult r = match(source, target, mo);
 
   json doc = json::parse(match_report_json(r, mo, files[0], files[1]));
-  add_compute_fields(doc, r.seconds, device_name,
-                     std::string("varifold ") + to_string(mo.varifold_compute.precision) + ", h2 " +
-                         to_string(mo.h2_compute.precision),
-                     to_string(mo.h2_compute.backend));
 
   std::error_code ec;
   std::filesystem::create_directories(*out_dir, ec);

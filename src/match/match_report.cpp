@@ -1,3 +1,5 @@
+#include <baresa/cl/context.hpp>
+#include <baresa/cl/device.hpp>
 #include <baresa/match/match_report.hpp>
 #include <nlohmann/json.hpp>
 
@@ -32,6 +34,13 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
   doc["seconds"] = r.seconds;
+  // The compute fields every computing command's JSON carries (README: command-line reference).
+  doc["device"] = mo.h2_compute.backend == Backend::Reference
+                      ? std::string("reference (C++ fp64)")
+                      : cl::Context::get(mo.h2_compute.device).device().name;
+  doc["precision"] = std::string("varifold ") + to_string(mo.varifold_compute.precision) +
+                     ", h2 " + to_string(mo.h2_compute.precision);
+  doc["backend"] = to_string(mo.h2_compute.backend);
   doc["stages"] = json::array();
   for (const auto& s : r.stages) {
     json stage = {{"index", s.index},

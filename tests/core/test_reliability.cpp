@@ -325,6 +325,8 @@ std::string arguments(const Synopsis& s, const std::string& input, const std::st
     args += " " + opt;
     if (value.empty()) continue;
     std::string v = "1";
+    // Options that name further inputs get a valid mesh, so the error is the case file's.
+    if (opt == "--motion" || opt == "--target") v = asset("tetra_relative.obj");
     if (opt == "--out") {
       const auto dot = value.find('.');
       v = dot == std::string::npos ? scratch + "/outdir"
@@ -383,11 +385,13 @@ TEST_CASE("exit codes: every subcommand that reads a file exits 2 on a missing a
     }
   }
   CHECK(covered >= 5);
-  // Exit 1 is the device's: no such device.
+  // A device spec that matches no device is a usage error (exit 2, the CLI contract of
+  // issue 16), one line naming the spec; exit 1 stays for failures of a device that exists.
   const auto r = run_cli("distance '" + asset("tetra_relative.obj") + "' '" +
                          asset("tetra_relative.obj") + "' --sigma 1 --device no-such-device-xyz");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(lines(r.err) == 1);
+  CHECK(contains(r.err, "no-such-device-xyz"));
 }
 
 // ---- Fuzzer findings (each reproducer is a fixture) ----------------------------------------
