@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "fd_check.hpp"
 #include "test_shapes.hpp"
 #include "test_support.hpp"
 
@@ -76,23 +77,10 @@ inline Vertices random_field(Eigen::Index n, std::mt19937& rng, double scale = 1
   return h;
 }
 
-// A smooth deformation field of a mesh (low-frequency in space), for path tests on bodies.
+// A smooth deformation field of a mesh (low-frequency in space), for path tests on bodies:
+// the FD helper's smooth direction (same draws from rng).
 inline Vertices smooth_field(const Vertices& q, std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  Eigen::Matrix3d A, B;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      A(i, j) = u(rng);
-      B(i, j) = 3 * u(rng);
-    }
-  Vertices h(q.rows(), 3);
-  for (Eigen::Index i = 0; i < q.rows(); ++i) {
-    const Eigen::Vector3d p = q.row(i).transpose();
-    Eigen::Vector3d s;
-    for (int c = 0; c < 3; ++c) s(c) = std::sin(B.row(c).dot(p) + c);
-    h.row(i) = (scale * (A * s)).transpose();
-  }
-  return h;
+  return baresa::test::smooth_direction(q, rng, scale);
 }
 
 inline double mean_edge_length(const Mesh& m) {
