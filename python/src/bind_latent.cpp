@@ -107,7 +107,7 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
     py::dict d;
     d["index"] = s.index, d["sigma"] = s.sigma, d["lambda"] = s.stage.lambda;
     d["kernel"] = to_string(s.stage.kernel), d["N"] = s.num_points, d["energy"] = s.energy;
-    d["data"] = s.data, d["objective"] = s.objective, d["gradient_norm"] = s.gradient_norm;
+    d["data"] = s.end_data, d["method"] = to_string(s.method), d["objective"] = s.objective, d["gradient_norm"] = s.gradient_norm;
     d["iterations"] = s.iterations, d["evaluations"] = s.evaluations, d["stop"] = s.stop_reason;
     d["seconds"] = s.seconds;
     stages.append(d);

@@ -2,6 +2,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/match/matching.hpp>
+#include <baresa/match/stage.hpp>
 #include <baresa/match/parametrization.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_preconditioner.hpp>
@@ -13,20 +14,6 @@
 
 namespace baresa {
 namespace {
-
-// D_σ(q, T) / <T,T>_σ on the source connectivity F.
-PointTermFunction normalised_distance(std::shared_ptr<const VarifoldKernel> kernel,
-                                      std::shared_ptr<const VarifoldKernel::Target> target,
-                                      const Faces& F) {
-  const double tt = target->self_inner();
-  if (!(tt > 0)) throw InputError("matching target has zero varifold mass (no area?)");
-  return [kernel, target, F, tt](const Vertices& q, Vertices* gradient) {
-    const Mesh m{q, F};
-    const double d = kernel->distance(m, *target, gradient);
-    if (gradient) *gradient /= tt;
-    return d / tt;
-  };
-}
 
 double diagonal(const Mesh& m) {
   return (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
@@ -76,7 +63,6 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
   const int nstages = static_cast<int>(options.schedule.stages.size());
   PathCodes path;
   for (int s = 0; s < nstages; ++s) {
-    const auto st0 = std::chrono::steady_clock::now();
     ScheduleStage stage = options.schedule.stages[s];
     if (options.steps > 0) stage.steps = (s == nstages - 1) ? options.steps : std::min(stage.steps, options.steps);
     stage.steps = std::max(stage.steps, 2);
@@ -86,48 +72,21 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
     else if (static_cast<int>(path.size()) != stage.steps)
       path = resample_path(path, stage.steps);
 
-    VarifoldOptions vo;
-    vo.sigma = options.schedule.sigma_metres(stage, diag);
-    vo.kernel = stage.kernel;
-    vo.method = options.method != SumMethod::Auto ? options.method : stage.method;
-    vo.truncate = options.truncate;
-    vo.compute = options.varifold_compute;
-    auto kernel = std::make_shared<const VarifoldKernel>(vo);
-    auto T = kernel->prepare_target(target);
-    problem.end_term = normalised_distance(kernel, T, source.F);
-    problem.end_weight = stage.lambda;
-    if (options.symmetric) {
-      problem.start_term = normalised_distance(kernel, kernel->prepare_target(source), source.F);
-      problem.start_weight = stage.lambda;
-    }
-
-    PathSolverOptions so;
-    so.lbfgs.max_iterations = stage.iterations;
-    so.lbfgs.relative_gradient_tolerance = stage.tolerance;
-    so.progress = options.progress;
-    so.point_preconditioner = preconditioner;
-    char label[96];
-    std::snprintf(label, sizeof label, "match stage %d/%d (sigma %.4g, lambda %.3g, N %d)", s + 1,
-                  nstages, vo.sigma, stage.lambda, stage.steps);
-    so.label = label;
-    const PathSolveReport r = solve_path(problem, path, so);
-
-    MatchStageReport rep;
-    rep.index = s;
-    rep.stage = stage;
-    rep.sigma = vo.sigma;
-    rep.method = T->method();
-    rep.num_points = stage.steps;
-    rep.energy = r.value.energy;
-    rep.end_data = r.value.end_data;
-    rep.start_data = r.value.start_data;
-    rep.end_distance = r.value.end_data * T->self_inner();
-    rep.objective = r.value.total;
-    rep.gradient_norm = r.lbfgs.gradient_norm;
-    rep.iterations = r.lbfgs.iterations;
-    rep.evaluations = r.lbfgs.evaluations;
-    rep.stop_reason = r.lbfgs.stop_reason;
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - st0).count();
+    StageSetup setup;
+    setup.index = s;
+    setup.count = nstages;
+    setup.stage = stage;
+    setup.sigma = options.schedule.sigma_metres(stage, diag);
+    setup.method = options.method != SumMethod::Auto ? options.method : stage.method;
+    setup.truncate = options.truncate;
+    setup.compute = options.varifold_compute;
+    setup.end_target = &target;
+    if (options.symmetric) setup.start_target = &source;
+    setup.faces = source.F;
+    setup.label = "match stage";
+    setup.progress = options.progress;
+    setup.point_preconditioner = preconditioner;
+    const StageReport rep = solve_stage(problem, path, setup);
     result.stages.push_back(rep);
   }
   result.path = decode_path(*param, path);

@@ -83,24 +83,44 @@ LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& p) {
   };
 }
 
+Eigen::MatrixXd latent_gram(const AffineParametrization& param, const Eigen::SparseMatrix<double>& A) {
+  const Eigen::MatrixXd& B = param.basis();
+  const Eigen::Index nV = param.num_vertices(), k = B.cols();
+  if (A.rows() != nV || A.cols() != nV) throw InputError("latent Gram: matrix size differs from the vertex count");
+  // (A ⊗ I₃) B column by column: reshape each column to nV x 3, multiply, flatten.
+  Eigen::MatrixXd AB(3 * nV, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> c(B.col(j).data(), nV, 3);
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> ac = A * c;
+    AB.col(j) = Eigen::Map<const Eigen::VectorXd>(ac.data(), 3 * nV);
+  }
+  Eigen::MatrixXd gram = B.transpose() * AB;
+  return 0.5 * (gram + gram.transpose());
+}
+
+Eigen::SparseMatrix<double> lumped_mass_matrix(const Mesh& at) {
+  const Eigen::Index nV = at.V.rows();
+  Eigen::VectorXd mass = Eigen::VectorXd::Zero(nV);
+  for (Eigen::Index f = 0; f < at.F.rows(); ++f) {
+    const Eigen::Vector3d a = at.V.row(at.F(f, 0)).transpose(), b = at.V.row(at.F(f, 1)).transpose(),
+                          c = at.V.row(at.F(f, 2)).transpose();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    for (int k = 0; k < 3; ++k) mass[at.F(f, k)] += area / 3.0;
+  }
+  Eigen::SparseMatrix<double> M(nV, nV);
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index i = 0; i < nV; ++i) t.emplace_back(i, i, mass[i]);
+  M.setFromTriplets(t.begin(), t.end());
+  return M;
+}
+
 LinearOperator h2_latent_preconditioner(const AffineParametrization& param, const Mesh& at,
                                         const H2Parameters& p) {
   if (at.V.rows() != param.num_vertices())
     throw InputError("latent preconditioner: mesh has " + std::to_string(at.V.rows()) +
                      " vertices, the parametrization decodes " +
                      std::to_string(param.num_vertices()));
-  const Eigen::SparseMatrix<double> P = h2_preconditioner_matrix(at, p);
-  const Eigen::MatrixXd& B = param.basis();
-  const Eigen::Index nV = at.V.rows(), k = B.cols();
-  // (P ⊗ I₃) B column by column: reshape each column to nV x 3, multiply, flatten.
-  Eigen::MatrixXd PB(3 * nV, k);
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> c(B.col(j).data(), nV, 3);
-    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> pc = P * c;
-    PB.col(j) = Eigen::Map<const Eigen::VectorXd>(pc.data(), 3 * nV);
-  }
-  Eigen::MatrixXd gram = B.transpose() * PB;
-  gram = 0.5 * (gram + gram.transpose());
+  Eigen::MatrixXd gram = latent_gram(param, h2_preconditioner_matrix(at, p));
   // A tiny ridge keeps a rank-deficient basis usable.
   gram.diagonal().array() += 1e-12 * gram.diagonal().cwiseAbs().maxCoeff();
   auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>(gram);

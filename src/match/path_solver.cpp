@@ -211,8 +211,8 @@ PathSolveReport solve_path(const PathProblem& problem, PathCodes& path,
   // H0 = (2 (N-1) T ⊗ P)⁻¹ over the free points: T⁻¹ is small and dense, P⁻¹ the point
   // preconditioner. T: 2 on the diagonal (1 at a free end), -1 between neighbouring free
   // points, plus 1e-3 on the diagonal so that a path with both ends free stays definite.
-  LinearOperator h0;
-  if (options.point_preconditioner && !free.empty()) {
+  LinearOperator h0 = options.free_preconditioner;
+  if (!h0 && options.point_preconditioner && !free.empty()) {
     const int k = static_cast<int>(free.size());
     Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
     for (int a = 0; a < k; ++a) {

@@ -115,6 +115,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
   vo.sigma = res.sigma;
   vo.kernel = opt.kernel;
   vo.truncate = opt.truncate;
+  vo.method = opt.method;
   vo.compute = opt.compute;
   const VarifoldKernel kernel(vo);
   const auto T = kernel.prepare_target(target);
@@ -122,12 +123,28 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
   if (!(tt > 0)) throw InputError("alignment target has zero varifold mass (no area?)");
 
   const Eigen::Vector3d cS = centroid(source.V), cT = centroid(target.V);
+  const double axis_norm = opt.axis.norm();
+  if (axis_norm > 0 && !std::isfinite(axis_norm)) throw InputError("alignment axis is not finite");
+  const Eigen::Vector3d axis = axis_norm > 0 ? Eigen::Vector3d(opt.axis / axis_norm) : Eigen::Vector3d::Zero();
   LbfgsObjective f = [&](const Eigen::VectorXd& p, Eigen::VectorXd& g) {
-    return rigid_motion_objective(kernel, *T, source, cS, cT, p, &g);
+    const double d = rigid_motion_objective(kernel, *T, source, cS, cT, p, &g);
+    // About one axis only: the quaternion's vector part moves along the axis alone.
+    if (axis_norm > 0) g.segment<3>(1) = axis * axis.dot(g.segment<3>(1));
+    return d;
   };
 
   res.distance_before = kernel.distance(source, *T, nullptr) / tt;
-  const auto starts = initial_rotations(opt.starts);
+  // g x = s R (x - cS) + cT + t  as  s R x + b; T is mapped onto S by g⁻¹.
+  auto motion_of = [&](const Eigen::VectorXd& p) {
+    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>());
+    const double sc = opt.scale ? std::exp(p[7]) : 1.0;
+    SimilarityTransform g;
+    g.rotation = R;
+    g.scale = sc;
+    g.translation = cT + p.segment<3>(4) - sc * (R * cS);
+    return g;
+  };
+  const auto starts = opt.start_rotations.empty() ? initial_rotations(opt.starts) : opt.start_rotations;
   LbfgsOptions lo_start;
   lo_start.max_iterations = opt.start_iterations;
   lo_start.relative_gradient_tolerance = 1e-6;
@@ -140,6 +157,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     p.head<4>() << q0.w(), q0.x(), q0.y(), q0.z();
     const LbfgsReport r = minimize_lbfgs(f, p, lo_start);
     res.start_distances.push_back(r.value);
+    res.start_transforms.push_back(motion_of(p).inverse());
     if (opt.progress) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "align start %zu/%zu: data %.6e (%d it)", k + 1,
@@ -162,14 +180,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
                   res.distance_before, r.value, res.best_start + 1, r.iterations);
     progress(buf);
   }
-  // g x = s R (x - cS) + cT + t  as  s R x + b; T is mapped onto S by g⁻¹.
-  const Eigen::Matrix3d R = quaternion_rotation(best_p.head<4>());
-  const double s = opt.scale ? std::exp(best_p[7]) : 1.0;
-  SimilarityTransform g;
-  g.rotation = R;
-  g.scale = s;
-  g.translation = cT + best_p.segment<3>(4) - s * (R * cS);
-  res.target_to_source = g.inverse();
+  res.target_to_source = motion_of(best_p).inverse();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

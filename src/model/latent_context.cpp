@@ -2,6 +2,8 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_preconditioner.hpp>
+#include <baresa/match/stage.hpp>
+#include <Eigen/Cholesky>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/varifold/varifold.hpp>
 
@@ -17,22 +19,25 @@ LatentContext make_latent_context(const LatentModel& model, ComputeOptions h2_co
   auto metric = std::make_shared<H2Metric>(model.faces(), model.num_vertices(), model.metric(), h2_compute);
   c.device = metric->device_description();
   c.metric = metric;
-  if (precondition)
-    c.preconditioner = h2_latent_preconditioner(*model.parametrization(), model.template_mesh(), model.metric());
+  if (precondition) {
+    const auto& param = *model.parametrization();
+    c.metric_gram = latent_gram(param, h2_preconditioner_matrix(model.template_mesh(), model.metric()));
+    c.mass_gram = latent_gram(param, lumped_mass_matrix(model.template_mesh()));
+    Eigen::MatrixXd g = c.metric_gram;
+    // A tiny ridge keeps a rank-deficient basis usable.
+    g.diagonal().array() += 1e-12 * g.diagonal().cwiseAbs().maxCoeff();
+    auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>(g);
+    if (llt->info() != Eigen::Success)
+      throw InputError("model: the basis is rank-deficient (its metric Gram matrix is not positive definite)");
+    c.preconditioner = [llt](const Eigen::VectorXd& x) { return Eigen::VectorXd(llt->solve(x)); };
+  }
   return c;
 }
 
 PointTermFunction normalised_varifold_term(std::shared_ptr<const VarifoldKernel> kernel,
                                            std::shared_ptr<const VarifoldKernel::Target> target,
                                            const Faces& faces) {
-  const double tt = target->self_inner();
-  if (!(tt > 0)) throw InputError("latent data term: target has zero varifold mass (no area?)");
-  return [kernel, target, faces, tt](const Vertices& q, Vertices* gradient) {
-    const Mesh m{q, faces};
-    const double d = kernel->distance(m, *target, gradient);
-    if (gradient) *gradient /= tt;
-    return d / tt;
-  };
+  return normalised_distance_term(std::move(kernel), std::move(target), faces);
 }
 
 namespace {

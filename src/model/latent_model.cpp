@@ -2,6 +2,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/match/schedule.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <cmath>
 #include <filesystem>
@@ -210,6 +211,38 @@ LatentModel LatentModel::load(const std::string& directory) {
     for (const auto& s : j["notes"])
       if (s.is_string()) model.notes.push_back(s.get<std::string>());
   if (j.contains("provenance")) model.provenance_json = j["provenance"].dump();
+  if (j.contains("registration")) {
+    const json& r = j["registration"];
+    if (!r.is_object()) throw InputError(json_path + ": \"registration\" must be an object");
+    if (r.contains("energy_scale")) {
+      if (!r["energy_scale"].is_number()) throw InputError(json_path + ": registration.energy_scale is not a number");
+      model.energy_scale = r["energy_scale"].get<double>();
+      if (!std::isfinite(model.energy_scale) || model.energy_scale < 0)
+        throw InputError(json_path + ": registration.energy_scale must be a finite number >= 0");
+    }
+    if (r.contains("start_codes")) {
+      if (!r["start_codes"].is_string()) throw InputError(json_path + ": registration.start_codes is not a file name");
+      const std::string path = (dir / r["start_codes"].get<std::string>()).string();
+      const NpyArray a = read_npy(path);
+      if (a.shape.size() != 2 || static_cast<long long>(a.shape[1]) != n + m)
+        throw InputError(path + ": expected shape (count, " + std::to_string(n + m) + ") for codes of this model");
+      Eigen::MatrixXd c(static_cast<Eigen::Index>(a.shape[0]), static_cast<Eigen::Index>(n + m));
+      for (Eigen::Index i = 0; i < c.rows(); ++i)
+        for (Eigen::Index k = 0; k < c.cols(); ++k) c(i, k) = a.data[static_cast<std::size_t>(i * c.cols() + k)];
+      if (!c.allFinite()) throw InputError(path + ": non-finite code");
+      model.start_codes = std::move(c);
+    }
+  }
+  if (j.contains("schedules")) {
+    const json& sc = j["schedules"];
+    if (!sc.is_object()) throw InputError(json_path + ": \"schedules\" must be an object");
+    if (sc.contains("register")) {
+      if (!sc["register"].is_object()) throw InputError(json_path + ": schedules.register must be a schedule object");
+      const std::string text = sc["register"].dump();
+      parse_schedule(text, json_path + " (schedules.register)");  // validates; throws InputError
+      model.registration_schedule_json = text;
+    }
+  }
   return model;
 }
 
@@ -221,6 +254,17 @@ void LatentModel::save(const std::string& directory) const {
   write_obj((dir / "template.obj").string(), template_);
   write_npy((dir / "pose_basis.npy").string(), basis_to_npy(pose_basis_));
   write_npy((dir / "shape_basis.npy").string(), basis_to_npy(shape_basis_));
+  if (start_codes.rows() > 0) {
+    if (start_codes.cols() != code_size()) throw InputError("model: start codes of the wrong length");
+    NpyArray a;
+    a.type = NpyType::Float64;
+    a.shape = {static_cast<std::int64_t>(start_codes.rows()), static_cast<std::int64_t>(start_codes.cols())};
+    a.data.resize(static_cast<std::size_t>(start_codes.size()));
+    for (Eigen::Index i = 0; i < start_codes.rows(); ++i)
+      for (Eigen::Index k = 0; k < start_codes.cols(); ++k)
+        a.data[static_cast<std::size_t>(i * start_codes.cols() + k)] = start_codes(i, k);
+    write_npy((dir / "start_codes.npy").string(), a);
+  }
   json j;
   j["format"] = "baresa-model";
   j["version"] = 1;
@@ -238,6 +282,12 @@ void LatentModel::save(const std::string& directory) const {
   } catch (const std::exception&) {
     j["provenance"] = provenance_json;
   }
+  if (energy_scale > 0 || start_codes.rows() > 0) {
+    j["registration"] = json::object();
+    if (energy_scale > 0) j["registration"]["energy_scale"] = energy_scale;
+    if (start_codes.rows() > 0) j["registration"]["start_codes"] = "start_codes.npy";
+  }
+  if (!registration_schedule_json.empty()) j["schedules"] = {{"register", json::parse(registration_schedule_json)}};
   write_file_atomically((dir / "model.json").string(), j.dump(2) + "\n");
 }
 

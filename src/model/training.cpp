@@ -1,6 +1,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/tangent_pca.hpp>
+#include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
@@ -90,6 +91,47 @@ Eigen::MatrixXd pose_samples(const SequenceSet& seqs, Eigen::Index nV, int max_s
     }
   }
   return S;
+}
+
+// Codes of training frames (at most max_codes, spread over every sequence; frames drawn by
+// DeterministicRandom) as the model's start codes, their median |α|² as its energy scale, and
+// the default registration schedule calibrated to that scale (registration.hpp).
+void calibrate_registration(LatentModel& model, const SequenceSet& seqs, std::uint64_t seed, bool verbose,
+                            int max_codes = 256) {
+  const int ns = seqs.num_sequences();
+  if (ns == 0 || model.code_size() == 0) return;
+  const int per = std::max(1, (max_codes + ns - 1) / ns);
+  DeterministicRandom rng(seed ^ 0x5eedc0de5ULL);
+  std::vector<Eigen::VectorXd> codes;
+  for (int s = 0; s < ns && static_cast<int>(codes.size()) < max_codes; ++s) {
+    const int nf = seqs.num_frames(s);
+    if (nf <= 0) continue;
+    std::vector<int> which;
+    for (int k = 0; k < per; ++k) which.push_back(static_cast<int>(rng.below(static_cast<std::uint64_t>(nf))));
+    std::sort(which.begin(), which.end());
+    which.erase(std::unique(which.begin(), which.end()), which.end());
+    for (const Vertices& f : seqs.frames(s, which)) {
+      if (f.rows() != model.num_vertices() || !f.allFinite()) continue;
+      if (static_cast<int>(codes.size()) < max_codes) codes.push_back(model.encode(f));
+    }
+  }
+  if (codes.empty()) return;
+  model.start_codes.resize(static_cast<Eigen::Index>(codes.size()), model.code_size());
+  std::vector<double> sq;
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    model.start_codes.row(static_cast<Eigen::Index>(i)) = codes[i].transpose();
+    sq.push_back(codes[i].squaredNorm());
+  }
+  std::nth_element(sq.begin(), sq.begin() + sq.size() / 2, sq.end());
+  model.energy_scale = sq[sq.size() / 2];
+  model.registration_schedule_json =
+      to_json(calibrated_registration_schedule(model.energy_scale, mean_edge_length(model.template_mesh())));
+  if (verbose) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "train: registration: %zu start codes, energy scale %.4g (median |code|^2)",
+                  codes.size(), model.energy_scale);
+    progress(buf);
+  }
 }
 
 std::string truncation_note(const char* what, int kept, int rank, int asked, int samples) {
@@ -221,6 +263,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   }
 
   LatentModel model(tmpl, std::move(P), std::move(H), o.metric);
+  calibrate_registration(model, seqs, o.seed, o.progress);
   model.pose_explained_variance = pose_ev;
   model.shape_explained_variance = shape_ev;
   model.notes = notes;

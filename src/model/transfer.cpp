@@ -8,14 +8,16 @@ PathCodes transfer_motion(const LatentModel& model, const PathCodes& motion, con
   if (target_code.size() != model.code_size())
     throw InputError("transfer: target code has " + std::to_string(target_code.size()) + " entries, model needs " +
                      std::to_string(model.code_size()));
-  const Eigen::VectorXd shape = model.shape_part(target_code);
+  if (!target_code.allFinite()) throw InputError("transfer: target code has non-finite entries");
+  if (motion.empty()) throw InputError("transfer: the motion has no frames");
   PathCodes out;
   out.reserve(motion.size());
   for (std::size_t t = 0; t < motion.size(); ++t) {
     if (motion[t].size() != model.code_size())
       throw InputError("transfer: motion code " + std::to_string(t) + " has " + std::to_string(motion[t].size()) +
                        " entries, model needs " + std::to_string(model.code_size()));
-    out.push_back(model.with_shape(motion[t], shape));
+    if (!motion[t].allFinite()) throw InputError("transfer: motion code " + std::to_string(t) + " has non-finite entries");
+    out.push_back(target_code + (motion[t] - motion.front()));  // β + (α_t − α_0)
   }
   return out;
 }

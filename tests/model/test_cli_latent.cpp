@@ -239,10 +239,11 @@ TEST_CASE("CLI interpolate and transfer with code files") {
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const NpyArray tc = read_npy(tout + "/codes.npy");
   REQUIRE(tc.shape == std::vector<std::int64_t>{3, s.codes[0].size()});
-  const int n = test::fixture_model().pose_dims();
+  // The motion's code displacements carried onto the target: β + (α_k − α_0).
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < tc.shape[1]; ++j)
-      CHECK(tc.data[k * tc.shape[1] + j] == (j < n ? s.codes[k][j] : s.codes[1][j]));
+      CHECK(tc.data[k * tc.shape[1] + j] ==
+            doctest::Approx(s.codes[1][j] + (s.codes[k][j] - s.codes[0][j])).epsilon(1e-12));
   CHECK(fs::exists(tout + "/frame_002.obj"));
   CHECK(fs::exists(tout + "/result.json"));
 }

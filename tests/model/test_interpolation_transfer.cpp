@@ -7,6 +7,7 @@
 #include <baresa/match/path_resample.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/transfer.hpp>
+#include <cmath>
 
 #include "model/latent_fixtures.hpp"
 
@@ -66,17 +67,25 @@ TEST_CASE("interpolate: a scan end is free and moves towards the scan") {
   CHECK(after < 0.5 * before);
 }
 
-TEST_CASE("transfer keeps the target's shape code exactly and each frame's pose code") {
+TEST_CASE("transfer moves the target by the motion's code displacements") {
   const LatentModel& model = test::fixture_model();
   const Eigen::VectorXd target = code(model, 11, 2.0);
   PathCodes motion;
   for (unsigned k = 0; k < 4; ++k) motion.push_back(code(model, 20 + k, 2.0));
   const PathCodes out = transfer_motion(model, motion, target);
   REQUIRE(out.size() == motion.size());
-  const int n = model.pose_dims(), m = model.shape_dims();
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    CHECK((out[k].head(n) - motion[k].head(n)).norm() == 0.0);
-    CHECK((out[k].tail(m) - target.tail(m)).norm() == 0.0);
+  // Frame 0 is the target itself; every later frame differs from it as the motion's frame
+  // differs from the motion's first, in code and (the decoding is affine) in vertex space.
+  CHECK((out[0] - target).norm() == 0.0);
+  for (std::size_t k = 1; k < out.size(); ++k) {
+    CHECK((out[k] - out[0] - (motion[k] - motion[0])).norm() < 1e-12 * (1.0 + motion[k].norm()));
+    const Vertices dv = model.decode(out[k]) - model.decode(out[0]);
+    const Vertices dm = model.decode(motion[k]) - model.decode(motion[0]);
+    CHECK((dv - dm).norm() < 1e-9 * (1.0 + dm.norm()));
   }
+  Eigen::VectorXd bad = target;
+  bad[0] = std::nan("");
+  CHECK_THROWS_AS(transfer_motion(model, motion, bad), InputError);
+  CHECK_THROWS_AS(transfer_motion(model, {}, target), InputError);
   CHECK_THROWS_AS(transfer_motion(model, motion, Eigen::VectorXd::Zero(3)), InputError);
 }

@@ -51,7 +51,7 @@ TEST_CASE("register: a re-meshed, noised, holed decoded body is retrieved to <= 
   MESSAGE("template error " << start_error * 1e3 << " mm -> retrieved " << err * 1e3 << " mm, " << r.seconds
                             << " s; code error " << (r.code - truth).norm() << " of " << truth.norm());
   for (const auto& s : r.stages)
-    MESSAGE("stage " << s.index << " sigma " << s.sigma << " it " << s.iterations << " D " << s.data << " E "
+    MESSAGE("stage " << s.index << " sigma " << s.sigma << " it " << s.iterations << " D " << s.end_data << " E "
                      << s.energy << " " << s.stop_reason);
   CHECK(err <= 0.002);
   CHECK(r.path.front().norm() == 0.0);  // α_0 = 0, the template

@@ -13,6 +13,7 @@
 #include <baresa/match/path_solver.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
+#include <baresa/match/stage.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,23 +41,7 @@ struct MatchOptions {
   bool progress = true;
 };
 
-struct MatchStageReport {
-  int index = 0;
-  ScheduleStage stage;
-  double sigma = 0.0;        // metres
-  SumMethod method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
-  int num_points = 0;
-  double energy = 0.0;       // E at the end of the stage
-  double end_data = 0.0;     // D_σ(q_{N-1}, T) / <T,T>_σ
-  double start_data = 0.0;   // D_σ(q_0, S) / <S,S>_σ (symmetric only)
-  double end_distance = 0.0;  // D_σ(q_{N-1}, T), unnormalised
-  double objective = 0.0;
-  double gradient_norm = 0.0;
-  int iterations = 0;
-  int evaluations = 0;
-  std::string stop_reason;
-  double seconds = 0.0;
-};
+using MatchStageReport = StageReport;  // match/stage.hpp
 
 struct MatchResult {
   std::vector<Vertices> path;  // q_0..q_{N-1}, connectivity `faces`

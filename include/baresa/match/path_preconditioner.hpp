@@ -23,6 +23,13 @@ LinearOperator h2_vertex_preconditioner(const Mesh& at, const H2Parameters& para
 // P itself (nV x nV, acting on each coordinate), symmetric positive definite.
 Eigen::SparseMatrix<double> h2_preconditioner_matrix(const Mesh& at, const H2Parameters& parameters);
 
+// Bᵀ (A ⊗ I₃) B for a per-coordinate vertex matrix A (nV x nV), k x k, symmetrised: the
+// latent Gram of P (metric) or of the lumped mass matrix (Euclidean L2 of displacements).
+Eigen::MatrixXd latent_gram(const AffineParametrization& parametrization, const Eigen::SparseMatrix<double>& A);
+
+// The lumped (barycentric) mass matrix of a mesh: a third of every incident face's area.
+Eigen::SparseMatrix<double> lumped_mass_matrix(const Mesh& at);
+
 // For latent codes q = q̄ + B α: (Bᵀ (P ⊗ I₃) B)⁻¹ (k x k, dense Cholesky), P at `at`
 // (usually the template q̄ with its faces).
 LinearOperator h2_latent_preconditioner(const AffineParametrization& parametrization,

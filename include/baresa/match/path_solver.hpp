@@ -65,6 +65,9 @@ struct PathSolverOptions {
   // h2_vertex_preconditioner); the solver combines it with the path's time structure,
   // H0 = (2 (N-1) T ⊗ P)⁻¹ over the free points (see path_preconditioner.hpp).
   LinearOperator point_preconditioner;
+  // Optional approximate inverse Hessian over ALL free points at once (packed in path order,
+  // code_size entries per point); takes precedence over point_preconditioner.
+  LinearOperator free_preconditioner;
 };
 
 struct PathSolveReport {

@@ -33,7 +33,14 @@ struct RigidAlignmentOptions {
   int starts = 4;           // initial rotations: 1 (identity), 4 (+ half turns about x, y, z) or 24 (cube group)
   int start_iterations = 15;  // L-BFGS iterations from every start
   int iterations = 60;        // further iterations from the best start
+  // Explicit initial rotations (used instead of `starts` when not empty).
+  std::vector<Eigen::Matrix3d> start_rotations;
+  // Non-zero: rotations are restricted to rotations about this axis (of the source's frame),
+  // e.g. the vertical of an upright body, so the alignment cannot tilt it. The starts must be
+  // rotations about it (the quaternion's vector part stays parallel to the axis).
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
   ComputeOptions compute;
+  SumMethod method = SumMethod::Auto;  // the kernel sums' method (varifold.hpp)
   bool truncate = false;
   bool progress = true;
 };
@@ -44,6 +51,7 @@ struct RigidAlignmentResult {
   double distance_after = 0.0;   // D_σ(g S, T) / <T,T>_σ at the optimum
   int best_start = 0;
   std::vector<double> start_distances;  // relative D after each start's iterations
+  std::vector<SimilarityTransform> start_transforms;  // T onto S after each start's iterations
   double sigma = 0.0;                   // σ used, metres
   double seconds = 0.0;
 };

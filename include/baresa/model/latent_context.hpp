@@ -17,6 +17,11 @@ namespace baresa {
 struct LatentContext {
   std::shared_ptr<const H2Metric> metric;
   LinearOperator preconditioner;
+  // Bᵀ (P ⊗ I₃) B (the metric's latent Gram at the template, ≈ I for G-orthonormal bases) and
+  // Bᵀ (M ⊗ I₃) B (M the template's lumped mass: the L2 norm of a code's displacement), k x k;
+  // empty without preconditioning. The registration's data-aware preconditioner uses both.
+  Eigen::MatrixXd metric_gram;
+  Eigen::MatrixXd mass_gram;
   std::string device;  // H2Metric::device_description()
 };
 

@@ -72,6 +72,18 @@ class LatentModel {
   std::vector<std::string> notes;  // e.g. "shape basis truncated to the data's rank 12 (asked 40)"
   std::string provenance_json = "{}";  // a JSON object: data, seeds, command, date
 
+  // Registration calibration, written by train (model.json "registration" and "schedules";
+  // absent in older and imported models, see registration.hpp for what is used then):
+  //   energy_scale  median of |α|² over codes of training frames: the energy of the straight
+  //                 latent path from the template to a typical training body at the template's
+  //                 metric (the bases are G-orthonormal there, so |α|² is that energy);
+  //   start_codes   codes of training frames (one per row, n + m entries; start_codes.npy),
+  //                 the candidate starts of a registration's first stage;
+  //   registration_schedule_json  the calibrated default schedule (schedule.hpp JSON form).
+  double energy_scale = 0.0;
+  Eigen::MatrixXd start_codes;
+  std::string registration_schedule_json;
+
  private:
   Mesh template_;
   Eigen::MatrixXd pose_basis_;

@@ -10,12 +10,27 @@
 //   3. (with alignment) the scan is re-aligned to the registered body F(α_{N-1}), which is
 //      closer to it than the template, and the last stage is repeated.
 //
-// λ weighs the normalised data term, as in match() (schedule.hpp). The registered mesh
+// λ weighs the normalised data term, as in match() (schedule.hpp). Its scale must fit the
+// model: the path energy of a body grows with the model's metric and bases (a typical training
+// body of a 130 + 40 MakeHuman model lies at E ≈ 10⁴, of a small mannequin model at E ≈ 10²),
+// while D/<T,T> is dimensionless and falls by at most about 2. The default schedule therefore
+// weighs the data term in units of the model's energy scale ε (LatentModel::energy_scale, the
+// median |α|² of training codes): λ = κ ε with κ per stage (calibrated_registration_schedule),
+// so that F/ε = E/ε + κ D/<T,T> is the same problem for every model. train writes that
+// schedule into model.json; a model without one (imported bases) uses the fixed "latent"
+// schedule.
+//
+// Wrong-pose minima: the first stage is run from the template and from the best-ranked
+// start codes (codes of training frames kept in the model), a few iterations each, and the
+// stage goes on from the start that fits best.
+//
+// The registered mesh
 // F(α_{N-1}) lives in the model's frame; registered_in_scan_frame() maps it back onto T by
 // g⁻¹. The scan may have any connectivity, resolution, noise and holes.
 #include <baresa/core/mesh.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
+#include <baresa/match/stage.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <optional>
@@ -29,37 +44,57 @@ const char* to_string(PreAlignment a);
 // "none" | "rigid" | "similarity"; throws UsageError otherwise.
 PreAlignment pre_alignment_from_string(const std::string& name);
 
+// The model's default registration schedule: the calibrated one model.json carries, else one
+// calibrated to its energy scale, else the fixed built-in "latent".
+Schedule registration_schedule(const LatentModel& model);
+// The default schedule for a model of energy scale ε and template mean edge length h (0:
+// unknown): varifold 0.4 -> 0.2 m, current 0.1 -> 0.05 m, varifold 0.025 m, λ = κ ε, the
+// stages narrower than 1.4 h dropped (the last one kept becomes varifold).
+Schedule calibrated_registration_schedule(double energy_scale, double edge_length = 0.0);
+// Mean edge length of a mesh (every face's three edges).
+double mean_edge_length(const Mesh& mesh);
+
 struct RegistrationOptions {
-  Schedule schedule = load_latent_schedule(latent_schedule_names().front());
+  // Empty (no stages): the model's registration_schedule().
+  Schedule schedule;
   int steps = 5;  // N of the last stage (earlier stages use min(stage.steps, N))
   PreAlignment alignment = PreAlignment::Rigid;
   RigidAlignmentOptions alignment_options;
   // After the schedule, re-align the scan to the registered body and repeat the last stage.
   bool refine_alignment = true;
-  double refine_sigma = 0.025;  // metres
+  double refine_sigma = 0.0;  // metres; 0: the last stage's σ
   int refine_iterations = 40;
   ComputeOptions varifold_compute;
   ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
   // Truncated varifold sums in the stages whose cutoff 4σ is below a quarter of the scan's
   // bounding-box diagonal (there they skip most pairs; at large σ they would not).
   bool truncate = true;
+  // Not Auto: every stage's sum method (e.g. Dense, to measure what the defaults save).
+  SumMethod sum_method = SumMethod::Auto;
+  // Candidate starts of the first stage besides the template: the model's start codes ranked by
+  // the first stage's data term; the best `starts` of them are each run `start_iterations`
+  // L-BFGS iterations and the stage goes on from the one with the lowest objective. 0: the
+  // template only.
+  int starts = 6;
+  int start_iterations = 8;
+  // Precondition each stage by the data term's curvature as well as the metric's
+  // (latent_data_preconditioner); false: the metric's alone.
+  bool data_preconditioner = true;
   bool progress = true;
   std::string label = "register";
 };
 
-struct RegistrationStage {
-  int index = 0;
-  ScheduleStage stage;
-  double sigma = 0.0;  // metres
-  int num_points = 0;
-  double energy = 0.0;        // E at the end of the stage
-  double data = 0.0;          // D_σ(F(α_{N-1}), T') / <T',T'>_σ
-  double objective = 0.0;
-  double gradient_norm = 0.0;
-  int iterations = 0;
-  int evaluations = 0;
-  std::string stop_reason;
-  double seconds = 0.0;
+// Options with the model's schedule (what register, interpolate, transfer, extrapolate and
+// Python use unless a schedule is given).
+RegistrationOptions default_registration_options(const LatentModel& model);
+
+using RegistrationStage = StageReport;  // match/stage.hpp
+
+// One candidate start of the first stage.
+struct RegistrationStart {
+  std::string label;      // "template" or "training code K"
+  double ranking = 0.0;   // D/<T,T> of the first stage at the start (the ranking)
+  double objective = 0.0; // F after the trial iterations
 };
 
 struct RegistrationResult {
@@ -71,6 +106,9 @@ struct RegistrationResult {
   SimilarityTransform scan_to_model;  // g (identity without alignment)
   std::optional<RigidAlignmentResult> alignment;
   std::vector<RegistrationStage> stages;
+  std::vector<RegistrationStart> starts;  // tried (empty: the template only)
+  std::string start_label = "template";   // the start the first stage went on from
+  std::string schedule_name;
   double energy = 0.0;  // E of the final path
   H2Terms terms;
   double alignment_seconds = 0.0;
@@ -82,6 +120,17 @@ struct RegistrationResult {
     return Mesh{scan_to_model.inverse().apply(vertices.back()), faces};
   }
 };
+
+// The approximate inverse Hessian of a registration stage over the free path points:
+//   [2 (N−1) T ⊗ G + λ c e_end e_endᵀ ⊗ A]⁻¹
+// with G, A the context's metric and mass Grams, T the path's time matrix (solve_path) and c
+// the end data term's curvature per unit L2 displacement, probed along its steepest descent
+// direction at the path's end (two gradient evaluations). With a large λ the end point's
+// curvature is the data term's, the interior points' the metric's: one L-BFGS scale cannot
+// serve both. Empty when the Hessian model is not positive definite.
+LinearOperator latent_data_preconditioner(const LatentContext& context, const Parametrization& parametrization,
+                                          const Mesh& template_mesh, const PathProblem& problem,
+                                          const PathCodes& path, double lambda, double sigma);
 
 // Throws InputError for an invalid scan (no faces, non-finite, no area) or an empty
 // schedule. `context` (from make_latent_context) is built when null.
