@@ -32,7 +32,6 @@ include(CMakePackageConfigHelpers)
 
 find_package(OpenCL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
 find_package(ZLIB REQUIRED)
@@ -60,8 +59,9 @@ add_custom_command(
 # cache, embedded kernels); varifold: kernel varifold/current; h2: split H2 metric and path
 # energy; render: software rasteriser; scan: simulated scans (re-meshing, noise, holes);
 # synth: body models, skinning, motions; match: path optimiser and schedules; model: BaRe-ESA
-# latent model (model folders, training) and its problems; eval: evaluation metrics.
-set(BARESA_COMPONENTS core cl varifold h2 render scan synth match model eval)
+# latent model (model folders, training) and its problems; eval: evaluation metrics; batch:
+# jobs shared by processes in one folder (claims, shards, a fingerprint manifest).
+set(BARESA_COMPONENTS core cl varifold h2 render scan synth match model eval batch)
 set(BARESA_COMPONENT_DEPS_core "")
 set(BARESA_COMPONENT_DEPS_cl core)
 set(BARESA_COMPONENT_DEPS_varifold core cl)
@@ -72,6 +72,7 @@ set(BARESA_COMPONENT_DEPS_synth core scan)
 set(BARESA_COMPONENT_DEPS_match core cl varifold h2)
 set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render)
 set(BARESA_COMPONENT_DEPS_eval core varifold scan h2 match synth render model)
+set(BARESA_COMPONENT_DEPS_batch core)
 
 set(BARESA_INSTALLED_TARGETS "")
 foreach(comp IN LISTS BARESA_COMPONENTS)
@@ -104,7 +105,6 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
   endif()
   list(APPEND BARESA_INSTALLED_TARGETS ${target})
 endforeach()
-target_link_libraries(baresa_core PRIVATE tinyobjloader::tinyobjloader_double)
 # PNG compression (render/png.cpp).
 target_link_libraries(baresa_render PRIVATE ZLIB::ZLIB)
 # HDF5 (C library, Debian libhdf5-dev) reads DFAUST-layout registration files for training;

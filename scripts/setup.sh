@@ -14,7 +14,7 @@ mode=${1:-demo}
 case "$mode" in demo|test|build|sanitize) ;; *) echo "usage: scripts/setup.sh [demo|test|build|sanitize]" >&2; exit 2 ;; esac
 
 packages=(cmake g++ make ocl-icd-opencl-dev opencl-headers pocl-opencl-icd libeigen3-dev
-          libtinyobjloader-dev liblbfgspp-dev doctest-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
+          liblbfgspp-dev doctest-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
           python3-dev pybind11-dev python3-numpy python3-pytest)
 # Fuzzing (scripts/fuzz.sh, ctest fuzz_smoke) needs clang and libFuzzer; installed with sanitize.
 [ "$mode" = sanitize ] && packages+=(clang-14 libfuzzer-14-dev)

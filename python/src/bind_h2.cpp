@@ -1,5 +1,5 @@
 // baresa.H2Metric: the split H2 metric and the discrete path energy (MATH.md §2-3).
-#include <baresa/cl/context.hpp>
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <memory>
@@ -26,12 +26,9 @@ class PyH2Metric {
       compute_.backend = Backend::OpenCL;
       if (precision != "auto" && precision != "fp32" && precision != "fp64")
         throw InputError("precision: expected 'auto', 'fp32' or 'fp64', got '" + precision + "'");
-      bool fp64 = precision == "fp64";
-      if (precision == "auto") {
-        py::gil_scoped_release release;
-        fp64 = cl::Context::get(compute_.device).device().fp64;  // as `baresa energy` decides
-      }
-      compute_.precision = fp64 ? Precision::Float64 : Precision::Float32;
+      compute_.precision = precision == "fp32" ? Precision::Float32 : Precision::Float64;
+      py::gil_scoped_release release;  // as `baresa energy` decides
+      compute_ = choose_compute(compute_, precision == "auto" ? Fp64Fallback::Float32 : Fp64Fallback::None).compute;
     } else {
       throw InputError("method: expected 'auto', 'opencl' or 'reference', got '" + method + "'");
     }

@@ -13,6 +13,29 @@ LATENT_TINY = {"name": "tiny-latent", "stages": [
     {"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 6, "steps": 3}]}
 
 
+TIMINGS = {"seconds", "interpolation_seconds", "seconds_per_step", "retrieval_seconds"}
+ARRAYS = {"codes", "vertices", "registered"}
+
+
+def without_timings(value):
+    """The value with every timing key removed (at any depth): what two runs share."""
+    if isinstance(value, dict):
+        return {k: without_timings(v) for k, v in value.items() if k not in TIMINGS}
+    if isinstance(value, list):
+        return [without_timings(v) for v in value]
+    return value
+
+
+def assert_same_report(info, ref, cli_only):
+    """Python's info dict and the CLI's JSON: the same keys (the CLI adds only `cli_only`, its
+    paths and files; Python adds only arrays) and the same values (timings aside)."""
+    py_keys = set(info) - ARRAYS
+    assert py_keys <= set(ref), sorted(py_keys - set(ref))
+    assert set(ref) - py_keys <= set(cli_only), sorted(set(ref) - py_keys - set(cli_only))
+    for key in py_keys - TIMINGS:
+        assert without_timings(info[key]) == without_timings(ref[key]), key
+
+
 def smooth_model():
     """A sphere with smooth pose (bends) and shape (scalings) directions."""
     V, F = sphere(8, 14, 0.3)
@@ -36,12 +59,11 @@ def test_register_equals_the_cli(cli, tmp_path):
     out, _ = run_cli(cli, "register", folder, scan, "--out", tmp_path / "reg", "--schedule", sched,
                      "--points", 3, "--align", "none", "--no-png", "--json", "--quiet")
     ref = json.loads(out)
-    code, info = model.register(VT, FT, schedule=LATENT_TINY, points=3, align="none", metrics=True, quiet=True)
+    code, info = model.register(VT, FT, schedule=LATENT_TINY, points=3, align="none", quiet=True)
     assert np.array_equal(code, np.array(ref["code"]))
-    for key in ["pose_dims", "shape_dims", "N", "energy", "terms", "alignment", "varifold", "chamfer"]:
-        assert info[key] == ref[key], key
-    for s, r in zip(info["stages"], ref["stages"]):
-        assert {k: v for k, v in s.items() if k != "seconds"} == {k: v for k, v in r.items() if k != "seconds"}
+    assert_same_report(info, ref, {"scan", "model", "files"})
+    for key in ["backend", "precision", "device", "model_fingerprint", "units", "chamfer", "stages"]:
+        assert key in info, key
     assert info["codes"].shape == (3, 4) and np.array_equal(info["codes"][-1], code)
     assert np.allclose(info["vertices"][-1], model.decode(code), rtol=0, atol=1e-15)
     # The scan was stretched along x and z: the shape code moves that way.
@@ -56,11 +78,12 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     np.save(tmp_path / "a.npy", a)
     np.save(tmp_path / "b.npy", b)
     out, _ = run_cli(cli, "interpolate", folder, tmp_path / "a.npy", tmp_path / "b.npy", "--out", tmp_path / "i",
-                     "--points", 4, "--iterations", 10, "--no-png", "--json", "--quiet")
+                     "--points", 4, "--max-iterations", 10, "--no-png", "--json", "--quiet")
     ref = json.loads(out)
-    frames, info = model.interpolate(a, b, points=4, iterations=10, quiet=True)
+    frames, info = model.interpolate(a, b, points=4, max_iterations=10, quiet=True)
     assert frames.shape == (4,) + model.template[0].shape
-    assert info["energy"] == ref["energy"]
+    assert_same_report(info, ref, {"model", "ends", "files", "seconds"})  # seconds: the whole command
+    assert info["lambda"] == 1e3 and "data_start" in info and "backend" in info
     assert np.array_equal(info["codes"][0], a) and np.array_equal(info["codes"][-1], b)  # fixed ends
     assert info["energy"] <= info["straight_energy"] * (1 + 1e-12)
     lin, li = model.interpolate(a, b, points=4, linear=True, quiet=True)
@@ -86,7 +109,7 @@ def test_train_model_spans_the_training_motions():
                  for _ in range(3)]
     V, F = model.template
     trained, report = baresa.train_model(V, F, sequences, None, pose_dims=5, shape_dims=0, quiet=True)
-    assert report["pose_pairs"] == 15 and report["pose_rank"] == 2  # the motions span 2 directions
+    assert report["pose_pairs_available"] == 15 and report["pose_rank"] == 2  # the motions span 2 directions
     assert trained.pose_dims == 2 and trained.shape_dims == 0
     # Every training frame difference lies in the span of the trained pose basis.
     B = trained.pose_basis.reshape(2, -1).T
@@ -102,7 +125,7 @@ def test_extrapolate_is_a_critical_point_of_the_path_energy():
     a0, a1 = np.zeros(4), np.array([0.05, -0.04, 0.03, 0.02])
     frames, info = model.extrapolate(a0, a1, 4, quiet=True)
     assert frames.shape == (5,) + model.template[0].shape and info["codes"].shape == (5, 4)
-    assert np.array_equal(info["codes"][1], a1) and len(info["steps"]) == 3
+    assert np.array_equal(info["codes"][1], a1) and len(info["shooting"]) == 3 and info["steps"] == 4
     G = baresa.H2Metric(tuple(model.metric[k] for k in ["a0", "a1", "b1", "c1", "d1", "a2"]), method="reference")
     E, g = G.path_energy(frames, model.faces, gradient=True)
     B = np.concatenate([model.pose_basis, model.shape_basis]).reshape(4, -1)
@@ -112,7 +135,44 @@ def test_extrapolate_is_a_critical_point_of_the_path_energy():
     # From the initial velocity v = K (alpha1 - alpha0) (the library's velocity start solves
     # for alpha_1, so it lands near, not exactly on, alpha0 + v / K).
     f2, i2 = model.extrapolate(a0, 4 * (a1 - a0), 4, velocity=True, quiet=True)
-    assert np.array_equal(i2["codes"][0], a0) and len(i2["steps"]) == 4
+    assert np.array_equal(i2["codes"][0], a0) and len(i2["shooting"]) == 4
     assert np.allclose(i2["codes"][1], a1, rtol=0, atol=0.02 * np.abs(a1).max())
     with pytest.raises(ValueError, match="alpha1"):
         model.extrapolate(a0, a1[:2], 3)
+
+
+def test_extrapolate_equals_the_cli(cli, tmp_path):
+    model = smooth_model()
+    folder = str(tmp_path / "model")
+    model.save(folder)
+    a0, a1 = np.zeros(4), np.array([0.05, -0.04, 0.03, 0.02])
+    np.save(tmp_path / "a.npy", a0)
+    np.save(tmp_path / "b.npy", a1)
+    out, _ = run_cli(cli, "extrapolate", folder, tmp_path / "a.npy", tmp_path / "b.npy", "--steps", 3,
+                     "--out", tmp_path / "x", "--no-png", "--json", "--quiet")
+    ref = json.loads(out)
+    _, info = model.extrapolate(a0, a1, 3, quiet=True)
+    assert_same_report(info, ref, {"model", "inputs", "files"})
+    assert np.array_equal(info["codes"], np.load(tmp_path / "x" / "codes.npy"))
+
+
+def test_library_checks_reach_python(tmp_path):
+    model = smooth_model()
+    V, F = model.template
+    # A scan in millimetres against a model in metres (defect: nonsense with exit 0).
+    with pytest.raises(ValueError, match="millimetres"):
+        model.register(V * 1000, F, schedule=LATENT_TINY, points=3, align="none", quiet=True)
+    # Non-finite codes are refused by decode, encode and transfer alike.
+    bad = np.array([0.0, np.nan, 0.0, 0.0])
+    with pytest.raises(ValueError, match="non-finite"):
+        model.decode(bad)
+    with pytest.raises(ValueError, match="non-finite"):
+        model.encode(np.where(np.arange(V.size).reshape(V.shape) == 4, np.nan, V))
+    with pytest.raises(ValueError, match="non-finite"):
+        model.transfer(np.zeros((2, 4)), bad)
+    # A rank-deficient basis is refused when the model is made (not at the first solve).
+    pose = np.stack([model.pose_basis[0], 2 * model.pose_basis[0]])
+    with pytest.raises(ValueError, match="linearly dependent"):
+        baresa.LatentModel(V, F, pose, model.shape_basis)
+    with pytest.raises(ValueError, match="zero"):
+        baresa.LatentModel(V, F, np.zeros_like(model.pose_basis), model.shape_basis)

@@ -1,8 +1,11 @@
 // baresa compare A B: the evaluation metrics of MATH.md §6 between two meshes.
+#include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/metrics.hpp>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -27,7 +30,7 @@ int run_compare(Args& args) {
   o.surface.seed = static_cast<std::uint64_t>(seed);
   o.sigma = args.number("--sigma", kEvaluationSigma);
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number of metres");
-  o.dense = args.flag("--dense");
+  o.dense = !args.truncation(true);
   const std::string backend = args.option("--backend", "opencl");
   if (backend == "reference")
     o.compute.backend = Backend::Reference;
@@ -38,6 +41,12 @@ int run_compare(Args& args) {
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected two meshes A and B (see --help)");
+  if (errors_ply) {
+    std::string ext = std::filesystem::path(*errors_ply).extension().string();
+    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".ply") throw UsageError("--errors-ply writes PLY: expected a .ply file name, got '" + *errors_ply + "'");
+    check_output_file(*errors_ply);  // before any work
+  }
 
   const Mesh A = read_mesh(files[0]);
   const Mesh B = read_mesh(files[1]);
@@ -72,6 +81,7 @@ int run_compare(Args& args) {
                         {"samples", c.surface.samples},
                         {"seed", o.surface.seed},
                         {"sigma", c.sigma},
+                        {"backend", o.compute.backend == Backend::Reference ? "reference" : "opencl"},
                         {"precision", c.precision},
                         {"device", c.device},
                         {"seconds", c.seconds}};
@@ -103,7 +113,7 @@ int run_compare(Args& args) {
 const CommandRegistration reg(
     {"compare", "evaluation metrics between two meshes (Hausdorff, Chamfer, varifold, MSE)",
      "usage: baresa compare A B [--samples K] [--seed N] [--sigma S] [--errors-ply OUT.ply]\n"
-     "                      [--dense] [--backend opencl|reference] [--device SPEC]\n"
+     "                      [--truncate|--dense] [--backend opencl|reference] [--device SPEC]\n"
      "                      [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints the\n"
      "evaluation metrics of the paper (MATH.md section 6):\n"
@@ -124,14 +134,15 @@ const CommandRegistration reg(
      "  --sigma S        varifold kernel width in metres (default 0.025, the paper's)\n"
      "  --errors-ply F   write A with a per-vertex property 'error' = distance of the vertex\n"
      "                   to B's surface (m); `baresa render A.ply --scalars F` draws it\n"
-     "  --dense          varifold without truncation (default: pairs beyond 4.01 sigma are\n"
-     "                   skipped, neglected kernel mass < 1e-7)\n"
+     "  --truncate | --dense  varifold sums: pairs beyond 4.01 sigma skipped (default; neglected\n"
+     "                   kernel mass < 1e-7) | every pair\n"
      "  --backend B      varifold on opencl (default: fp64 where the device has it, else fp32)\n"
      "                   or reference (plain C++ double precision, slow)\n"
      "  --device SPEC    OpenCL device index or name substring (see `baresa devices`)\n"
      "  --json           print {\"hausdorff\", \"chamfer\", \"chamfer_squared\", \"varifold\",\n"
      "                   \"sqrt_varifold\", \"mse\", \"mean_vertex_error\", \"samples\", \"seconds\",\n"
-     "                   \"device\", \"seed\", \"sigma\", \"precision\", \"a_to_b\", \"b_to_a\", \"a\", \"b\"}\n\n"
+     "                   \"device\", \"seed\", \"sigma\", \"backend\", \"precision\", \"a_to_b\", \"b_to_a\", \"a\",\n"
+     "                   \"b\"} (and \"errors_ply\")\n\n"
      "Exit status: 0 success, 2 bad input or usage, 1 device error.\n",
      run_compare});
 

@@ -2,9 +2,11 @@
 // mannequin): training data, a small latent model, retrieval of a noisy holed scan of a
 // held-out identity in a held-out pose, interpolation between two scans, motion transfer,
 // and a summary with the errors measured against the ground truth.
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/code_io.hpp>
 #include <baresa/model/direct_bases.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/interpolation.hpp>
@@ -24,7 +26,8 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "cli/latent_cli.hpp"
+#include "cli/output_folder.hpp"
+#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -48,17 +51,18 @@ int run_demo(Args& args) {
   const long long resolution = args.integer("--resolution", 1500);
   const std::string schedule = args.option("--schedule", "latent");
   const bool direct = args.flag("--direct-bases");
+  const bool overwrite = args.flag("--overwrite");
   const auto files = args.positionals();
   args.finish();
   if (!files.empty()) throw UsageError("demo takes no positional arguments");
   if (resolution < 800 || resolution > 20000) throw UsageError("--resolution must be in 800..20000");
-  const fs::path d(out);
-  std::error_code ec;
-  fs::create_directories(d, ec);
-  if (ec || !fs::is_directory(d)) throw InputError(out + ": cannot create output directory");
+  // Everything that can be checked is checked before the training: the schedule, the folder.
+  const Schedule retrieval_schedule = load_latent_schedule(schedule);
+  OutputFolder folder(out, overwrite);
+  const fs::path d(folder.staging());
   json timing;
   auto say = [&](const std::string& s) {
-    if (!common.quiet && !common.json) std::printf("== %s\n", s.c_str()), std::fflush(stdout);
+    progress("demo: " + s);  // progress, on stderr (--quiet silences it; stdout keeps the summary)
   };
 
   // 1. Training data and model: the mannequin's train motions (synth split), the test
@@ -99,7 +103,7 @@ int run_demo(Args& args) {
   model.save((d / "model").string());
   timing["model"] = since(t);
   say("model: " + std::to_string(model.pose_dims()) + " pose + " + std::to_string(model.shape_dims()) +
-      " shape dims -> " + (d / "model").string());
+      " shape dims -> " + (fs::path(out) / "model").string());
 
   // 2. Two held-out identities in held-out poses, scanned (2.5 cm re-meshing, 2 mm noise, 3 holes).
   DeterministicRandom rng(2026);
@@ -131,7 +135,7 @@ int run_demo(Args& args) {
 
   // 3. Retrieval.
   RegistrationOptions ro;
-  ro.schedule = load_latent_schedule(schedule);
+  ro.schedule = retrieval_schedule;
   ro.progress = !common.quiet;
   ro.varifold_compute.device = common.device;
   ro.h2_compute.device = common.device;
@@ -146,8 +150,9 @@ int run_demo(Args& args) {
     RegistrationResult r = register_scan(model, s.scan, ro, &context);
     const fs::path rd = d / ("register_" + s.name);
     fs::create_directories(rd);
-    json doc = write_registration(rd.string(), model, r, s.scan, (d / ("scan_" + s.name + ".ply")).string(),
-                                  (d / "model").string(), true);
+    json doc = write_registration(rd.string(), model, r, ro, context, s.scan,
+                                  (fs::path(out) / ("scan_" + s.name + ".ply")).string(),
+                                  (fs::path(out) / "model").string(), true);
     const double err = mean_error(r.registered_in_scan_frame().V, s.truth.V);
     const double best = mean_error(model.decode(model.encode(s.truth.V)), s.truth.V);
     const FitMetrics gt_fit = fit_metrics(s.truth, s.scan);
@@ -230,11 +235,11 @@ int run_demo(Args& args) {
   std::vector<VertexColors> colors;
   for (int i = 0; i < 2; ++i) {
     const Mesh reg = regs[i].registered_in_scan_frame();
-    const Eigen::VectorXd e = (reg.V - subjects[i].truth.V).rowwise().norm();
+    const Eigen::VectorXd e_mm = 1e3 * (reg.V - subjects[i].truth.V).rowwise().norm();
     sheet.push_back(subjects[i].scan);
     colors.push_back(VertexColors());
     sheet.push_back(reg);
-    colors.push_back(colormap(e, 0.0, 0.02));
+    colors.push_back(colormap(e_mm, 0.0, 20.0));
     sheet.push_back(subjects[i].truth);
     colors.push_back(VertexColors());
   }
@@ -246,7 +251,8 @@ int run_demo(Args& args) {
   rend.width = 1600;
   rend.height = 3 * 400;
   rend.colorbar = true;
-  rend.colorbar_range = {0.0, 0.02};
+  rend.colorbar_range = {0.0, 20.0};
+  rend.colorbar_unit = "mm";
   write_png((d / "contact_sheet.png").string(), render(sheet, rend, colors));
   timing["pictures"] = since(t);
   timing["total"] = since(t_all);
@@ -259,12 +265,15 @@ int run_demo(Args& args) {
                   {"interpolation", ip_json},
                   {"transfer", tr_json},
                   {"device", context.device},
+                  {"backend", backend_key(context.compute)},
+                  {"precision", precision_key(context.compute)},
                   {"seconds", timing},
-                  {"contact_sheet", (d / "contact_sheet.png").string()},
+                  {"contact_sheet", (fs::path(out) / "contact_sheet.png").string()},
                   {"contact_sheet_rows", "row 1: scan a | registration a (colour: error to truth, 0-2 cm) | truth a | "
                                          "scan b | registration b | truth b | registrations a, b; row 2: "
                                          "interpolation a -> b; row 3: motion transfer onto a"}};
   write_file_atomically((d / "summary.json").string(), summary.dump(2) + "\n");
+  folder.commit();
   if (common.json) {
     std::cout << summary.dump(2) << "\n";
     return 0;
@@ -289,14 +298,16 @@ int run_demo(Args& args) {
 
 const CommandRegistration reg(
     {"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer",
-     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--direct-bases] [--json]\n\n"
+     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--direct-bases]\n"
+     "                   [--overwrite] [--json]\n\n"
      "Builds the mannequin (V vertices, default 1500), trains a small latent model on its train\n"
      "motions (--direct-bases: Euclidean SVD and the mannequin's shape modes instead, faster),\n"
      "simulates noisy holed scans (2.5 cm re-meshing, 2 mm noise, 3 holes) of two fresh identities in\n"
      "poses of the test motions, retrieves their codes, interpolates between them, transfers a test\n"
      "motion onto the first body, and writes DIR (default\n"
      "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
-     "contact_sheet.png and summary.json (vertex errors to the ground truth, Chamfer, varifold).\n",
+     "contact_sheet.png and summary.json (vertex errors to the ground truth, Chamfer, varifold).\n"
+     "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
      run_demo});
 
 }  // namespace

@@ -22,7 +22,7 @@ int run_distance(Args& args) {
   o.sigma = parse_double(*sigma, "--sigma");
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
-  const bool truncate_flag = args.flag("--truncate");
+  const bool truncate_flag = args.truncation(false);
   o.method = sum_method_from_string(args.option("--method", "auto"));
   o.truncation_radius = args.number_positive("--radius", 0.0);
   o.cluster_ratio = args.number_positive("--kappa", 0.0);
@@ -104,7 +104,7 @@ int run_distance(Args& args) {
 const CommandRegistration reg(
     {"distance", "kernel varifold / current distance D_sigma between two meshes",
      "usage: baresa distance A B --sigma S [--kernel varifold|current] [--method M]\n"
-     "                       [--truncate] [--radius R] [--kappa K] [--precision fp32|fp64]\n"
+     "                       [--truncate|--dense] [--radius R] [--kappa K] [--precision fp32|fp64]\n"
      "                       [--backend opencl|reference] [--device SPEC]\n"
      "                       [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"

@@ -1,6 +1,6 @@
 // baresa energy: the H2 path energy (MATH.md §3) of a path of meshes and its six terms.
 #include <baresa/core/mesh_checks.hpp>
-#include <baresa/cl/context.hpp>
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
@@ -66,9 +66,8 @@ int run_energy(Args& args) {
     compute.precision = Precision::Float64;
   } else {
     compute.backend = Backend::OpenCL;
-    const bool fp64 =
-        precision == "fp64" || (precision == "auto" && cl::Context::get(common.device).device().fp64);
-    compute.precision = fp64 ? Precision::Float64 : Precision::Float32;
+    compute.precision = precision == "fp32" ? Precision::Float32 : Precision::Float64;
+    compute = choose_compute(compute, precision == "auto" ? Fp64Fallback::Float32 : Fp64Fallback::None).compute;
   }
   if (compute.backend == Backend::OpenCL)  // fp32 kernels: coordinates within range
     for (size_t i = 0; i < path.size(); ++i) validate_precision(path[i], compute.precision, files[i]);

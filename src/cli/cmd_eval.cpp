@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -18,15 +19,20 @@ int run_eval(Args& args) {
   using namespace baresa::eval;
   const CommonOptions common = common_options(args);
   const auto t0 = std::chrono::steady_clock::now();
+  args.exclusive({"--quick", "--data"});
   const bool quick = args.flag("--quick");
+  const bool overwrite = args.flag("--overwrite");
   const auto data_dir = args.option("--data");
   const std::string out = args.required("--out");
   const auto model_dir = args.option("--model");
-  const long long identities = args.integer("--identities", 0);
-  const long long samples = args.integer("--samples", 0);
+  const long long identities = args.integer_in("--identities", 0, 1, 10000);  // 0: the protocol's
+  const long long samples = args.integer_in("--samples", 0, 1, 100000000);
   args.finish();
   if (!quick && !data_dir) throw UsageError("give --data DIR (MakeHuman format) or --quick");
-  if (identities < 0 || samples < 0) throw UsageError("--identities and --samples must be >= 0");
+  // Every input and the output folder are checked before any work.
+  std::shared_ptr<const LatentModel> model;
+  if (model_dir) model = std::make_shared<const LatentModel>(LatentModel::load(*model_dir));
+  OutputFolder folder(out, overwrite);
 
   EvalProtocol protocol = quick ? quick_protocol() : full_protocol(*data_dir);
   if (identities > 0) protocol.identities = static_cast<int>(identities);
@@ -58,10 +64,8 @@ int run_eval(Args& args) {
   std::vector<SequenceMethod> sequences = {
       linear_vertex, h2_geodesic_method(data.template_mesh, protocol, common.device)};
 
-  std::shared_ptr<const LatentModel> model;
   double train_seconds = 0.0;
   if (model_dir) {
-    model = std::make_shared<const LatentModel>(LatentModel::load(*model_dir));
     rep.model = *model_dir;
   } else {
     // Train on the train split (other identities than the held-out ones), save for reuse.
@@ -82,7 +86,7 @@ int run_eval(Args& args) {
     to.progress = !common.quiet;
     to.provenance_json = nlohmann::json({{"command", command}}).dump();
     LatentModel trained = train_latent_model(data.body, td, to);
-    trained.save(out + "/model");
+    trained.save(folder.file("model"));
     train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tt).count();
     model = std::make_shared<const LatentModel>(std::move(trained));
     rep.model = out + "/model (trained by this run: " + std::to_string(model->pose_dims()) +
@@ -114,7 +118,8 @@ int run_eval(Args& args) {
     rep.table3.insert(rep.table3.begin() + 1, TimingRow{"training (train split)", "BaRe-ESA", 1,
                                                         train_seconds, train_seconds});
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto figures = write_report(out, rep, data);
+  const auto figures = write_report(folder.staging(), rep, data);
+  folder.commit();
   progress("eval: wrote " + out + "/report.md, report.json and " +
            std::to_string(figures.size()) + " figures in " + std::to_string(rep.seconds) + " s");
 
@@ -137,7 +142,7 @@ int run_eval(Args& args) {
 const CommandRegistration reg(
     {"eval", "reproduce the paper's Tables 1-4 on open data (report.md, report.json, figures)",
      "usage: baresa eval (--data DIR | --quick) --out DIR [--model MODEL] [--identities N]\n"
-     "                   [--samples K] [--device SPEC] [--quiet] [--json]\n\n"
+     "                   [--samples K] [--overwrite] [--device SPEC] [--quiet] [--json]\n\n"
      "Generates held-out data with fixed seeds (fresh identities, the test-split motions,\n"
      "simulated scans with noise, holes and partial views) and writes DIR/report.md,\n"
      "DIR/report.json and DIR/figures/ with\n"
@@ -155,13 +160,16 @@ const CommandRegistration reg(
      "                   3 identities, every test-split motion, 100k samples)\n"
      "  --quick          built-in mannequin (1000 vertices), 1 identity, 2 motions, 20k\n"
      "                   samples, short schedules: within two minutes on 2 cores\n"
-     "  --out DIR        report directory (created; files written atomically)\n"
+     "  --out DIR        report directory (created; a non-empty DIR is refused unless --overwrite;\n"
+     "                   a failed run leaves nothing)\n"
      "  --model MODEL    a trained latent model folder (LatentModel::load) on the evaluation\n"
      "                   body's connectivity; without it a model is trained on the train\n"
      "                   split (other identities) and saved in OUT/model\n"
-     "  --identities N   number of held-out identities (default 3, quick 1)\n"
-     "  --samples K      surface samples per mesh for Hausdorff/Chamfer\n"
-     "  --json           print {out, report_md, report_json, figures, missing, seconds, device}\n\n"
+     "  --identities N   number of held-out identities, >= 1 (default 3, quick 1)\n"
+     "  --samples K      surface samples per mesh for Hausdorff/Chamfer, >= 1 (default 100000,\n"
+     "                   quick 20000)\n"
+     "  --json           print {out, report_md, report_json, figures, missing, seconds, device}\n"
+     "--data and --quick exclude each other.\n\n"
      "Exit status: 0 success, 2 bad input or usage, 1 device error.\n",
      run_eval});
 

@@ -1,9 +1,11 @@
 // baresa extrapolate: discrete geodesic shooting in a latent model (match/shooting.hpp,
 // model/latent_shooting.hpp) from two consecutive frames, or the linear model.
-#include <baresa/cl/context.hpp>
+#include <baresa/model/scan_units.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/code_io.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/render/render.hpp>
@@ -14,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/latent_cli.hpp"
+#include "cli/latent_options.hpp"
+#include "cli/output_folder.hpp"
+#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -22,25 +26,17 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// The H2 metric a latent command shoots with: fp64 on the OpenCL device when it has fp64,
-// otherwise the double-precision reference.
-std::shared_ptr<const H2Metric> shooting_metric(const LatentModel& model, const std::string& device) {
-  ComputeOptions c{Backend::OpenCL, Precision::Float64, device};
-  if (!cl::Context::get(device).device().fp64) c.backend = Backend::Reference;
-  return latent_metric(model, c);
-}
-
 struct Input {
   Eigen::VectorXd code;
   std::string kind;  // "code", "registered mesh (encoded)", "scan (registered)", "scan (reused registration)"
   double seconds = 0.0;
+  std::optional<Mesh> scan;  // a scan still to register
 };
 
 // A code (.npy / registration folder), a mesh in the template's connectivity (least-squares
 // encoded), or a scan: a registration folder <dir>/<stem>/ with code.npy and result.json next
-// to it is reused, otherwise the scan is registered (register_scan).
-Input read_input(const std::string& path, const LatentModel& model, RegistrationOptions ro,
-                 const char* label) {
+// to it is reused, otherwise the scan is read and checked now and registered by register().
+Input read_input(const std::string& path, const LatentModel& model, const RegistrationOptions& ro) {
   Input in;
   if (!fs::exists(path)) throw InputError(path + ": no such file");
   if (is_code_path(path)) {
@@ -48,9 +44,10 @@ Input read_input(const std::string& path, const LatentModel& model, Registration
     in.kind = "code";
     return in;
   }
-  const Mesh m = read_mesh(path);
+  Mesh m = read_mesh(path);
   validate(m, path);
   if (m.V.rows() == model.num_vertices() && m.F.rows() == model.faces().rows() && m.F == model.faces()) {
+    check_scan_units(m, model, PreAlignment::None, path);  // encoded as it is: no scale is fitted
     in.code = model.encode(m.V);
     in.kind = "registered mesh (encoded)";
     return in;
@@ -62,81 +59,68 @@ Input read_input(const std::string& path, const LatentModel& model, Registration
     in.kind = "scan (reused registration " + reuse.string() + ")";
     return in;
   }
-  ro.label = label;
-  const RegistrationResult r = register_scan(model, m, ro);
-  in.code = r.code;
+  check_scan_units(m, model, ro.alignment, path);
+  in.scan = std::move(m);
   in.kind = "scan (registered)";
-  in.seconds = r.seconds;
   return in;
+}
+
+void register_input(Input& in, const LatentModel& model, RegistrationOptions ro, const char* label) {
+  if (!in.scan) return;
+  ro.label = label;
+  const RegistrationResult r = register_scan(model, *in.scan, ro);
+  in.code = r.code;
+  in.seconds = r.seconds;
 }
 
 int run_extrapolate(Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const CommonOptions common = common_options(args);
   const auto out_dir = args.option("--out");
-  const long long K = args.integer("--steps", 10);
+  const bool overwrite = args.flag("--overwrite");
+  args.exclusive({"--linear", "--max-iterations"});
+  args.exclusive({"--linear", "--tolerance"});
+  const long long K = args.integer_in("--steps", 10, 1, 10000);
   const bool linear = args.flag("--linear");
   const bool no_png = args.flag("--no-png");
   ShootingOptions so;
-  so.tolerance = args.number("--tolerance", so.tolerance);
-  so.max_iterations = static_cast<int>(args.integer("--max-iterations", so.max_iterations));
-  RegistrationOptions ro = registration_options(args, common);
+  so.tolerance = args.number_positive("--tolerance", so.tolerance);
+  so.max_iterations = static_cast<int>(args.integer_in("--max-iterations", so.max_iterations, 1, 100000));
+  const RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 3) throw UsageError("expected MODEL A B (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
-  if (K < 1 || K > 10000) throw UsageError("--steps must be in 1..10000");
-  if (!(so.tolerance > 0) || so.max_iterations < 1)
-    throw UsageError("--tolerance must be > 0 and --max-iterations >= 1");
   so.progress = !common.quiet;
   so.label = "extrapolate";
 
   const LatentModel model = LatentModel::load(files[0]);
-  const Input a = read_input(files[1], model, ro, "register A");
-  const Input b = read_input(files[2], model, ro, "register B");
+  // Every input and the output folder are checked before any work.
+  Input a = read_input(files[1], model, ro);
+  Input b = read_input(files[2], model, ro);
+  OutputFolder folder(*out_dir, overwrite);
+  register_input(a, model, ro, "register A");
+  register_input(b, model, ro, "register B");
 
   json doc;
   doc["model"] = files[0];
   doc["inputs"] = json::array({{{"input", files[1]}, {"kind", a.kind}, {"seconds", a.seconds}},
                                {{"input", files[2]}, {"kind", b.kind}, {"seconds", b.seconds}}});
-  doc["method"] = linear ? "linear" : "bare-esa";
-  doc["steps"] = K;
-  doc["frames"] = K + 1;
   PathCodes codes;
   if (linear) {
     codes = linear_extrapolation(a.code, b.code, static_cast<int>(K));
+    doc.update(json::parse(shooting_report_json(model, static_cast<int>(K), nullptr, so, nullptr, {})));
   } else {
-    const auto metric = shooting_metric(model, common.device);
+    const ComputeOptions compute = shooting_compute(common.device);
+    const auto metric = latent_metric(model, compute);
     progress("extrapolate: " + std::to_string(K) + " steps in a " + std::to_string(model.code_size()) +
              "-dimensional latent space on " + metric->device_description());
     const ShootingResult r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
     codes = r.codes;
-    doc["jacobian"] = r.jacobian;
-    doc["tolerance"] = so.tolerance;
-    doc["device"] = metric->device_description();
-    json steps = json::array();
-    double total = 0;
-    for (const auto& s : r.steps) {
-      total += s.seconds;
-      steps.push_back({{"index", s.index},
-                       {"residual", s.residual},
-                       {"initial_residual", s.initial_residual},
-                       {"momentum", s.scale},
-                       {"relative_residual", s.residual / std::max(s.scale, 1e-300)},
-                       {"iterations", s.iterations},
-                       {"gradient_evaluations", s.evaluations},
-                       {"jacobians", s.jacobians},
-                       {"step_length", s.step_length},
-                       {"seconds", s.seconds}});
-    }
-    doc["shooting"] = steps;
-    doc["seconds_per_step"] = r.steps.empty() ? 0.0 : total / r.steps.size();
+    doc.update(json::parse(shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute)));
   }
 
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec || !fs::is_directory(*out_dir)) throw InputError(*out_dir + ": cannot create output directory");
-  const fs::path d(*out_dir);
+  const fs::path d(folder.staging());
   json written = json::array();
   std::vector<Mesh> frames;
   for (std::size_t k = 0; k < codes.size(); ++k) {
@@ -159,8 +143,9 @@ int run_extrapolate(Args& args) {
   doc["files"] = written;
   doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
-  else if (!common.quiet)
+  else
     std::cout << "extrapolate: " << codes.size() << " frames (" << (linear ? "linear" : "BaRe-ESA shooting")
               << ") in " << *out_dir << "\n";
   return 0;
@@ -170,7 +155,7 @@ const CommandRegistration reg({
     "extrapolate",
     "extrapolate a motion from two frames by discrete geodesic shooting in a latent model",
     "usage: baresa extrapolate MODEL A B --steps K --out DIR [--linear] [--tolerance T]\n"
-    "                          [--max-iterations I] [--no-png] [registration options] [--json]\n"
+    "                          [--max-iterations I] [retrieval options] [--overwrite] [--no-png] [--json]\n"
     "\n"
     "A and B are two consecutive frames: codes (.npy of n+m entries, or a registration folder\n"
     "with code.npy), meshes in the model's template connectivity (least-squares encoded), or\n"
@@ -178,13 +163,17 @@ const CommandRegistration reg({
     "is registered with --schedule/--points/--align as in `baresa register`). From alpha_0 = A and\n"
     "alpha_1 = B, each alpha_{k+1} solves the discrete geodesic equation dE/dalpha_k = 0 of the\n"
     "three-point midpoint energy (Newton with a finite-difference Jacobian).\n"
-    "  --steps K          steps (default 10): frames alpha_0 .. alpha_K\n"
-    "  --linear           the linear model alpha_k = alpha_0 + k (alpha_1 - alpha_0)\n"
+    "  --steps K          shooting steps, 1..10000 (default 10): frames alpha_0 .. alpha_K\n"
+    "  --linear           the linear model alpha_k = alpha_0 + k (alpha_1 - alpha_0) (excludes\n"
+    "                     --tolerance and --max-iterations)\n"
     "  --tolerance T      per step |Phi| <= T * |momentum| (default 1e-10)\n"
-    "  --max-iterations I Newton iterations per step (default 25); a step that does not converge\n"
-    "                     is an error naming the step\n"
-    "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
-    "(K+1, n+m), strip.png and result.json (last: inputs, method, per-step residuals).\n",
+    "  --max-iterations I Newton iterations per step, >= 1 (default 25); a step that does not\n"
+    "                     converge is an error naming the step\n"
+    "Retrieval options (scan inputs, as `register`):\n" +
+        registration_options_help() + std::string(overwrite_help()) +
+        "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
+        "(K+1, n+m), strip.png and result.json (last: inputs, method, per-step residuals; the keys\n"
+        "are in docs/commands.md). A non-empty DIR is refused unless --overwrite.\n",
     run_extrapolate,
 });
 

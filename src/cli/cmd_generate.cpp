@@ -1,11 +1,13 @@
 // baresa generate: random bodies from Gaussian mixtures of initial latent velocities of
 // retrieval results, shot from the template (MATH.md §5 "Random generation").
-#include <baresa/cl/context.hpp>
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/code_io.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/render/render.hpp>
 #include <algorithm>
@@ -17,7 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/latent_cli.hpp"
+#include "cli/output_folder.hpp"
+#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -97,18 +100,16 @@ int run_generate(Args& args) {
   const CommonOptions common = common_options(args);
   const auto out_dir = args.option("--out");
   const auto fit_path = args.option("--fit");
-  const long long count = args.integer("--count", 8);
-  const long long seed = args.integer("--seed", 1);
-  const long long K = args.integer("--steps", 4);
+  const bool overwrite = args.flag("--overwrite");
+  const long long count = args.integer_in("--count", 8, 1, 100000);
+  const long long seed = args.integer_nonnegative("--seed", 1);
+  const long long K = args.integer_in("--steps", 4, 1, 1000);
   const std::string comps = args.option("--components", "10,6");
   const bool no_png = args.flag("--no-png");
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 1) throw UsageError("expected MODEL (see --help)");
   if (!out_dir || !fit_path) throw UsageError("--fit RESULTS and --out DIR are required");
-  if (count < 1 || count > 100000) throw UsageError("--count must be in 1..100000");
-  if (K < 1 || K > 1000) throw UsageError("--steps must be in 1..1000");
-  if (seed < 0) throw UsageError("--seed must be >= 0");
   const auto comma = comps.find(',');
   if (comma == std::string::npos) throw UsageError("--components: expected P,S (e.g. 10,6)");
   const long long P = parse_integer(comps.substr(0, comma), "--components");
@@ -117,6 +118,7 @@ int run_generate(Args& args) {
 
   const LatentModel model = LatentModel::load(files[0]);
   const Velocities vel = read_velocities(*fit_path, model);
+  OutputFolder folder(*out_dir, overwrite);
   const int n = model.pose_dims(), m = model.shape_dims();
   Eigen::MatrixXd V(static_cast<Eigen::Index>(vel.v.size()), model.code_size());
   for (std::size_t i = 0; i < vel.v.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = vel.v[i].transpose();
@@ -155,9 +157,8 @@ int run_generate(Args& args) {
     if (m > 0) v.tail(m) = shape_fit->mixture.sample(rng);
     velocities.push_back(v);
   }
-  ComputeOptions c{Backend::OpenCL, Precision::Float64, common.device};
-  if (!cl::Context::get(common.device).device().fp64) c.backend = Backend::Reference;
-  const auto metric = latent_metric(model, c);
+  const ComputeOptions compute = shooting_compute(common.device);
+  const auto metric = latent_metric(model, compute);
   ShootingOptions so;
   so.progress = false;
   so.label = "generate";
@@ -177,10 +178,7 @@ int run_generate(Args& args) {
              std::to_string(secs) + " s)");
   }
 
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec || !fs::is_directory(*out_dir)) throw InputError(*out_dir + ": cannot create output directory");
-  const fs::path d(*out_dir);
+  const fs::path d(folder.staging());
   json written = json::array();
   std::vector<Mesh> bodies;
   for (long long i = 0; i < count; ++i) {
@@ -206,13 +204,17 @@ int run_generate(Args& args) {
   doc["seed"] = seed;
   doc["count"] = count;
   doc["steps"] = K;
+  doc["model_fingerprint"] = model.fingerprint();
   doc["device"] = metric->device_description();
+  doc["backend"] = backend_key(compute);
+  doc["precision"] = precision_key(compute);
   doc["samples"] = samples;
   doc["files"] = written;
   doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
-  else if (!common.quiet) std::cout << "generate: " << count << " bodies in " << *out_dir << "\n";
+  else std::cout << "generate: " << count << " bodies in " << *out_dir << "\n";
   return 0;
 }
 
@@ -220,7 +222,7 @@ const CommandRegistration reg({
     "generate",
     "random bodies: Gaussian mixtures of initial latent velocities, shot from the template",
     "usage: baresa generate MODEL --fit RESULTS --out DIR [--count C] [--seed S]\n"
-    "                       [--components P,S] [--steps K] [--no-png] [--json]\n"
+    "                       [--components P,S] [--steps K] [--overwrite] [--no-png] [--json]\n"
     "\n"
     "RESULTS: a folder of retrieval results (`baresa register` sub-folders with code.npy and\n"
     "result.json), one such folder, or a (k, n+m) .npy of codes. The initial latent velocity of\n"
@@ -229,13 +231,15 @@ const CommandRegistration reg({
     "full covariances with a floor) are fitted to the pose part and the shape part separately;\n"
     "each body draws a pose and a shape velocity v and is shot from the template alpha_0 = 0 with\n"
     "K steps (alpha_1 from v by the discrete Legendre transform); the body is alpha_K.\n"
-    "  --count C          bodies (default 8)\n"
-    "  --seed S           seed (default 1); the same seed gives the same bodies bit for bit\n"
+    "  --count C          bodies, 1..100000 (default 8)\n"
+    "  --seed S           seed >= 0 (default 1); the same seed gives the same bodies bit for bit\n"
     "  --components P,S   mixture components for pose and shape (default 10,6; fewer when there\n"
     "                     are fewer results)\n"
-    "  --steps K          shooting steps (default 4, the paper's N = 5)\n"
-    "Writes DIR/body_000.obj .., codes.npy (C, n+m: alpha_K of each body), velocities.npy (C, n+m),\n"
-    "contact_sheet.png and result.json (last: fits, per-body residuals).\n",
+    "  --steps K          shooting steps, 1..1000 (default 4, the paper's N = 5)\n" +
+        std::string(overwrite_help()) +
+        "Writes DIR/body_000.obj .., codes.npy (C, n+m: alpha_K of each body), velocities.npy (C, n+m),\n"
+        "contact_sheet.png and result.json (last: fits, per-body residuals). A non-empty DIR is\n"
+        "refused unless --overwrite; a failed run leaves nothing.\n",
     run_generate,
 });
 

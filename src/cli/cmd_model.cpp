@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -35,6 +36,8 @@ int run_info(Args& args, const CommonOptions& common) {
                       {"pose_dims", m.pose_dims()},
                       {"shape_dims", m.shape_dims()},
                       {"code_size", m.code_size()},
+                      {"units", "metres"},
+                      {"fingerprint", m.fingerprint()},
                       {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
                       {"pose_explained_variance", m.pose_explained_variance},
                       {"shape_explained_variance", m.shape_explained_variance},
@@ -69,8 +72,10 @@ int run_import(Args& args, const CommonOptions& common) {
   const auto shape = args.option("--shape");
   const std::string out = args.required("--out");
   const auto params = args.option("--params");
+  const bool overwrite = args.flag("--overwrite");
   args.finish();
   if (!pose && !shape) throw UsageError("model import: give --pose P.npy and/or --shape S.npy");
+  OutputFolder folder(out, overwrite);
   const Mesh tmpl = read_mesh(tmpl_path);
   const Eigen::Index nV = tmpl.V.rows();
   Eigen::MatrixXd P(3 * nV, 0), S(3 * nV, 0);
@@ -89,9 +94,15 @@ int run_import(Args& args, const CommonOptions& common) {
                                      {"shape_basis", shape ? json(*shape) : json(nullptr)}}}}
                           .dump();
   m.notes.push_back("imported: bases made elsewhere, not checked for G-orthonormality");
-  m.save(out);
+  m.save(folder.staging());
+  folder.commit();
   if (common.json)
-    std::cout << json{{"out", out}, {"pose_dims", m.pose_dims()}, {"shape_dims", m.shape_dims()}, {"vertices", nV}}.dump(2)
+    std::cout << json{{"out", out},
+                      {"pose_dims", m.pose_dims()},
+                      {"shape_dims", m.shape_dims()},
+                      {"vertices", nV},
+                      {"fingerprint", m.fingerprint()}}
+                     .dump(2)
               << "\n";
   else
     std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices\n", out.c_str(), m.pose_dims(),
@@ -114,17 +125,20 @@ int run_model(Args& args) {
 const CommandRegistration reg(
     {"model", "inspect a latent model folder, or make one from bases computed elsewhere",
      "usage: baresa model info MODEL [--json]\n"
-     "       baresa model import --template T --pose P.npy [--shape S.npy] [--params a0,..,a2] --out MODEL\n\n"
+     "       baresa model import --template T --pose P.npy [--shape S.npy] [--params a0,..,a2] --out MODEL\n"
+     "                           [--overwrite]\n\n"
      "A model folder holds template.obj (q̄), pose_basis.npy (n, V, 3), shape_basis.npy (m, V, 3)\n"
      "(float64) and model.json (format, dimensions, metric, explained variance, notes,\n"
-     "provenance). Loading checks every array against the template; a mismatched or truncated\n"
-     "file is an error naming it (exit 2).\n"
+     "provenance). Loading checks every array against the template, \"units\" (metres) and the\n"
+     "bases' rank (a zero or dependent basis vector is refused); a mismatched or truncated file is\n"
+     "an error naming it (exit 2).\n"
      "info: dimensions, metric, explained variance, notes and provenance (--json: one object with\n"
-     "  keys model, vertices, faces, pose_dims, shape_dims, code_size, metric,\n"
+     "  keys model, vertices, faces, pose_dims, shape_dims, code_size, units, fingerprint, metric,\n"
      "  pose_explained_variance, shape_explained_variance, pose_explained, shape_explained, notes,\n"
      "  provenance).\n"
      "import: wraps bases (k, V, 3) in the template's vertex order (float32 or float64 NPY) as a\n"
-     "  model folder; either basis may be omitted, not both.\n",
+     "  model folder; either basis may be omitted, not both. A non-empty MODEL folder is refused\n"
+     "  unless --overwrite.\n",
      run_model});
 
 }  // namespace

@@ -1,15 +1,20 @@
 // baresa register: latent code retrieval of scans (model/registration.hpp), one or a batch.
+#include <baresa/batch/batch.hpp>
+#include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/latent_cli.hpp"
+#include "cli/latent_options.hpp"
+#include "cli/output_folder.hpp"
+#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -18,9 +23,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 void print_result(const json& doc) {
-  std::printf("registered %s: E = %.6g, sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s\n",
+  std::printf("registered %s: E = %.6g, sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s on %s\n",
               doc["scan"].get<std::string>().c_str(), doc["energy"].get<double>(),
-              doc["sqrt_varifold"].get<double>(), 1e3 * doc["chamfer"].get<double>(), doc["seconds"].get<double>());
+              doc["sqrt_varifold"].get<double>(), 1e3 * doc["chamfer"].get<double>(), doc["seconds"].get<double>(),
+              doc["device"].get<std::string>().c_str());
   std::printf("  %-5s %-8s %-9s %-8s %-3s %-12s %-12s %-5s %-8s\n", "stage", "sigma", "lambda", "kernel", "N", "E",
               "D/<T,T>", "iter", "seconds");
   for (const auto& s : doc["stages"])
@@ -33,30 +39,31 @@ void print_result(const json& doc) {
 int run_register(Args& args) {
   const CommonOptions common = common_options(args);
   const auto out_dir = args.option("--out");
-  const auto shard = args.option("--shard");
+  const auto shard_text = args.option("--shard");
   const bool no_png = args.flag("--no-png");
   const bool batch_flag = args.flag("--batch");
+  const bool overwrite = args.flag("--overwrite");
   const RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
   if (files.size() < 2) throw UsageError("expected MODEL and at least one SCAN (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
   const std::vector<std::string> inputs(files.begin() + 1, files.end());
+  const bool batch_mode = batch_flag || shard_text || inputs.size() > 1 || fs::is_directory(inputs[0]);
+  if (batch_mode && overwrite)
+    throw UsageError("--overwrite applies to one scan; a batch folder resumes (use a new folder to start over)");
   for (const auto& in : inputs)
     if (!fs::exists(in)) throw InputError(in + ": no such file");
   const LatentModel model = LatentModel::load(files[0]);
-  const bool batch = batch_flag || shard || inputs.size() > 1 || fs::is_directory(inputs[0]);
 
-  if (!batch) {
-    // One scan: everything is read and checked before anything is written.
-    const Mesh scan = read_mesh(inputs[0]);
-    validate(scan, inputs[0]);
-    if (scan.F.rows() == 0) throw InputError(inputs[0] + ": no faces");
-    const RegistrationResult r = register_scan(model, scan, ro);
-    std::error_code ec;
-    fs::create_directories(*out_dir, ec);
-    if (ec || !fs::is_directory(*out_dir)) throw InputError(*out_dir + ": cannot create output directory");
-    const json doc = write_registration(*out_dir, model, r, scan, inputs[0], files[0], !no_png);
+  if (!batch_mode) {
+    // One scan: every input and the output folder are checked before any work.
+    const Mesh scan = read_scan(inputs[0], model, ro.alignment);
+    OutputFolder folder(*out_dir, overwrite);
+    const LatentContext context = make_latent_context(model, ro.h2_compute);
+    const RegistrationResult r = register_scan(model, scan, ro, &context);
+    const json doc = write_registration(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png);
+    folder.commit();
     if (common.json) std::cout << doc.dump(2) << "\n";
     else {
       print_result(doc);
@@ -65,62 +72,73 @@ int run_register(Args& args) {
     return 0;
   }
 
-  const std::vector<BatchItem> all = collect_scans(inputs);
+  const std::vector<batch::Item> all = collect_scans(inputs);
   if (all.empty()) throw InputError(inputs[0] + ": no .obj or .ply scans found");
-  const auto [index, count] = shard_from(shard);
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec || !fs::is_directory(*out_dir)) throw InputError(*out_dir + ": cannot create output directory");
+  const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
+  check_output_directory(*out_dir);
+  batch::open_folder(*out_dir, "register", model.fingerprint(), json{{"model", files[0]}}.dump());
   const LatentContext context = make_latent_context(model, ro.h2_compute);
-  std::vector<BatchOutcome> outcomes;
+  const auto t0 = std::chrono::steady_clock::now();
   int failed = 0, done = 0, skipped = 0;
   for (std::size_t i = 0; i < all.size(); ++i) {
-    if (static_cast<int>(i % count) != index) continue;
+    if (!shard.owns(i)) continue;
     progress("register: scan " + std::to_string(i + 1) + "/" + std::to_string(all.size()) + " " + all[i].name);
-    BatchOutcome o = register_one(model, context, all[i], *out_dir, ro, files[0], !no_png);
+    const BatchOutcome o = register_one(model, context, all[i], *out_dir, ro, files[0], !no_png);
     if (o.status == "done") ++done;
-    else if (o.status.rfind("failed", 0) == 0) {
+    else if (o.status == "failed") {
       ++failed;
-      std::fprintf(stderr, "baresa register: %s: %s\n", all[i].scan.c_str(), o.status.c_str() + 8);
+      std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());  // the reason names the file
     } else
       ++skipped;
-    if (!common.json && !common.quiet) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
-    outcomes.push_back(std::move(o));
+    if (!common.json) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
   }
   const json summary = write_summary(*out_dir, all);
-  json doc = {{"shard", {index, count}}, {"done", done}, {"skipped", skipped}, {"failed", failed},
-              {"summary", summary}};
+  const json doc = {{"shard", {shard.index, shard.count}},
+                    {"done", done},
+                    {"skipped", skipped},
+                    {"failed", failed},
+                    {"model_fingerprint", model.fingerprint()},
+                    {"device", context.device},
+                    {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+                    {"summary", summary}};
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::printf("shard %d/%d: %d registered, %d skipped, %d failed; %d of %zu scans finished (%s/summary.csv)\n",
-                index, count, done, skipped, failed, summary["done"].get<int>(), all.size(), out_dir->c_str());
+                shard.index, shard.count, done, skipped, failed, summary["done"].get<int>(), all.size(),
+                out_dir->c_str());
   return failed ? 2 : 0;
 }
 
 const CommandRegistration reg(
     {"register", "latent code retrieval of scans with a model (one, several, or a folder)",
      "usage: baresa register MODEL SCAN... --out DIR [--schedule NAME|FILE] [--points N]\n"
-     "                       [--align none|rigid|similarity] [--no-truncate] [--shard I/N] [--batch]\n"
-     "                       [--no-png] [--json]\n\n"
-     "Finds the latent code of each SCAN (any connectivity, noise, holes): the scan is aligned to\n"
-     "the template (rigid by default), then a latent path alpha_0 = 0 (the template), alpha_1..\n"
-     "alpha_{N-1} minimises E + lambda * D_sigma(F(alpha_{N-1}), SCAN) / <SCAN,SCAN> through the\n"
-     "stages of a schedule; the code is alpha_{N-1}.\n\n"
+     "                       [--align none|rigid|similarity] [--truncate|--dense] [--shard I/N] [--batch]\n"
+     "                       [--overwrite] [--no-png] [--json]\n\n"
+     "Finds the latent code of each SCAN (any connectivity, noise, holes; in metres, like the\n"
+     "model: a scan 1000x the model's size is refused as millimetres unless --align similarity):\n"
+     "the scan is aligned to the template (rigid by default), then a latent path alpha_0 = 0 (the\n"
+     "template), alpha_1..alpha_{N-1} minimises E + lambda * D_sigma(F(alpha_{N-1}), SCAN) / <SCAN,SCAN>\n"
+     "through the stages of a schedule; the code is alpha_{N-1}.\n\n"
      "  --out DIR        one scan: DIR/registered.obj (template connectivity, scan frame), code.npy\n"
-     "                   (n + m), path_00.obj.., compare.png (scan | registration coloured by the\n"
-     "                   distance to the scan), result.json (written last)\n"
+     "                   (n + m), path_00.obj.., compare.png (scan | registration coloured by its\n"
+     "                   distance to the scan in mm), result.json (written last)\n"
      "                   several scans or a folder (every .obj/.ply but *_registration.*):\n"
-     "                   DIR/<scan name>/ each, DIR/summary.csv and summary.json\n"
-     "  --schedule S     latent (default), latent-coarse, any `match` schedule name, or a JSON file\n"
-     "  --points N       path points (default 5)\n"
-     "  --align A        pre-alignment of the scan to the template: none, rigid (default), similarity\n"
-     "  --no-truncate    dense varifold sums everywhere (default: truncated where 4 sigma < diagonal / 4)\n"
-     "  --shard I/N      batch: only scans i with i % N == I (default: SLURM_ARRAY_TASK_ID /\n"
-     "                   SLURM_ARRAY_TASK_COUNT when set, else all)\n"
-     "  --batch          batch layout even for a single scan\n"
-     "Batches resume: a scan whose result.json exists is skipped; a scan is claimed by creating\n"
-     "DIR/<name>.claim exclusively, so processes sharing DIR never do one scan twice (a claim of a\n"
-     "dead process on the same host is taken over). Exit 2 if any scan failed.\n",
+     "                   DIR/<scan name>/ each, DIR/summary.csv and summary.json, DIR/batch.json\n" +
+         registration_options_help() +
+         "  --shard I/N      batch: only scans i with i % N == I (default: SLURM_ARRAY_TASK_ID /\n"
+         "                   SLURM_ARRAY_TASK_COUNT when set, else all)\n"
+         "  --batch          batch layout even for a single scan\n" +
+         std::string(overwrite_help()) +
+         "  --no-png         no compare.png\n"
+         "One scan: a non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n"
+         "Batches resume: DIR/batch.json records the model's fingerprint (another model is refused);\n"
+         "a scan whose result.json exists is skipped; a scan is claimed by creating DIR/<name>.claim\n"
+         "exclusively, so processes sharing DIR never do one scan twice (a claim of a dead process on\n"
+         "the same host is taken over); a failed scan's reason is kept in DIR/<name>.failed and in the\n"
+         "summary (status failed, reason), and it is tried again on the next run. Exit 2 if any scan\n"
+         "of this run failed.\n"
+         "--json: one scan: result.json; a batch: shard, done, skipped, failed, model_fingerprint,\n"
+         "device, seconds, summary.\n",
      run_register});
 
 }  // namespace

@@ -1,6 +1,7 @@
 // baresa train: pose and shape bases of a latent model by tangent PCA (training.hpp).
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <chrono>
@@ -12,19 +13,18 @@
 #include <sys/resource.h>
 
 #include "cli/command.hpp"
+#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
 
 using nlohmann::json;
 
-int non_negative(long long v, const char* what) {
-  if (v < 0) throw UsageError(std::string(what) + " must be >= 0");
-  return static_cast<int>(v);
-}
-
 int run_train(Args& args, const std::string& command_line) {
   const CommonOptions common = common_options(args);
+  args.retired("--samples", "--frame-pairs");
+  args.retired("--geodesic-iterations", "--max-iterations");
+  const bool overwrite = args.flag("--overwrite");
   const auto sequences_first = args.option("--sequences");
   const auto hdf5 = args.option("--hdf5");
   const auto body = args.option("--body");
@@ -32,21 +32,21 @@ int run_train(Args& args, const std::string& command_line) {
   const auto template_path = args.option("--template");
   const std::string out = args.required("--out");
   const std::string motions = args.option("--motions", "train");
-  const int resolution = static_cast<int>(args.integer("--resolution", 2500));
+  const int resolution = static_cast<int>(args.integer_in("--resolution", 2500, 100, 200000));
   const bool lowres = args.flag("--lowres");
   const auto params = args.option("--params");
   TrainingOptions o;
-  o.pose_dims = non_negative(args.integer("--pose-dims", 130), "--pose-dims");
-  o.shape_dims = non_negative(args.integer("--shape-dims", 40), "--shape-dims");
-  o.max_samples = non_negative(args.integer("--samples", 0), "--samples");
-  o.seed = static_cast<std::uint64_t>(non_negative(args.integer("--seed", 0), "--seed"));
+  o.pose_dims = static_cast<int>(args.integer_in("--pose-dims", 130, 0, 100000));
+  o.shape_dims = static_cast<int>(args.integer_in("--shape-dims", 40, 0, 100000));
+  o.max_samples = static_cast<int>(args.integer_in("--frame-pairs", 0, 1, 100000000));  // 0: as many as fit
+  o.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   const auto shape_seed = args.option("--shape-seed");
-  const int shape_identities = non_negative(args.integer("--shape-identities", 0), "--shape-identities");
-  const double fps = args.number("--fps", 60.0);
-  const int frames = non_negative(args.integer("--frames", 0), "--frames");
-  const int geo_iterations = non_negative(args.integer("--geodesic-iterations", o.geodesic.lbfgs.max_iterations),
-                                          "--geodesic-iterations");
-  const int geo_points = non_negative(args.integer("--geodesic-points", 3), "--geodesic-points");
+  const int shape_identities = static_cast<int>(args.integer_in("--shape-identities", 0, 1, 100000));
+  const double fps = args.number_positive("--fps", 60.0);
+  const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: the whole motion
+  const int geo_iterations =
+      static_cast<int>(args.integer_in("--max-iterations", o.geodesic.lbfgs.max_iterations, 1, 100000));
+  const int geo_points = static_cast<int>(args.integer_in("--geodesic-points", 3, 2, 1000));
   const std::string orth = args.option("--shape-orthogonal", "yes");
   std::vector<std::string> seq_dirs;
   if (sequences_first) seq_dirs.push_back(*sequences_first);
@@ -57,8 +57,10 @@ int run_train(Args& args, const std::string& command_line) {
   const int sources = (sequences_first ? 1 : 0) + (hdf5 ? 1 : 0) + (body ? 1 : 0);
   if (sources != 1) throw UsageError("give exactly one of --sequences DIR..., --hdf5 FILE, --body mannequin|DIR");
   if (orth != "yes" && orth != "no") throw UsageError("--shape-orthogonal must be yes or no");
-  if (!(fps > 0)) throw UsageError("--fps must be positive");
-  if (geo_points < 2) throw UsageError("--geodesic-points must be >= 2");
+  if (!body)
+    for (const char* only : {"--resolution", "--motions", "--fps", "--frames", "--shape-seed", "--shape-identities",
+                             "--lowres"})
+      if (args.given(only)) throw UsageError(std::string(only) + " applies to --body only");
   o.shape_orthogonal_to_pose = orth == "yes";
   o.geodesic.lbfgs.max_iterations = geo_iterations;
   o.geodesic.steps = {geo_points};
@@ -67,6 +69,7 @@ int run_train(Args& args, const std::string& command_line) {
   o.geodesic_compute.device = common.device;
   o.provenance_json = json{{"command", command_line}}.dump();
 
+  OutputFolder folder(out, overwrite);  // checked before any work
   const auto t0 = std::chrono::steady_clock::now();
   TrainingReport rep;
   LatentModel model;
@@ -77,19 +80,27 @@ int run_train(Args& args, const std::string& command_line) {
     d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
     if (d.identities < 1) throw UsageError("--identities must be >= 1");
     d.seed = o.seed;
+    if (shape_seed && parse_integer(*shape_seed, "--shape-seed") < 0)
+      throw UsageError("--shape-seed: expected an integer >= 0, got '" + *shape_seed + "'");
     d.shape_seed = shape_seed ? static_cast<std::uint64_t>(parse_integer(*shape_seed, "--shape-seed")) : o.seed + 1;
     d.motions = motions;
     d.fps = fps;
     d.frames = frames;
     d.shape_identities = shape_identities;
     if (template_path) throw UsageError("--template applies to --sequences and --hdf5 input only");
+    {
+      // The motion names depend on the body's folder, not on its mesh: an unknown motion is
+      // an error now, before the body is built.
+      synth::BodySource names;
+      names.spec = *body;
+      names.mannequin = *body == "mannequin";
+      names.motion_selection(motions);
+    }
     progress("train: opening body " + *body);
     const synth::BodySource src = synth::open_body(*body, lowres, resolution);
     model = train_latent_model(src, d, o, &rep);
     data = {{"body", *body}, {"identities", d.identities}, {"motions", motions}, {"shape_seed", d.shape_seed}};
   } else {
-    if (shape_seed || shape_identities || lowres || frames) 
-      throw UsageError("--shape-seed, --shape-identities, --frames and --lowres apply to --body only");
     if (o.shape_dims > 0 && !identities) throw UsageError("a shape basis needs --identities DIR (or --shape-dims 0)");
     Mesh tmpl;
     if (template_path) tmpl = read_mesh(*template_path);
@@ -103,37 +114,19 @@ int run_train(Args& args, const std::string& command_line) {
     model = train_latent_model(tmpl, *seqs, ids, o, &rep);
     data = {{"sequences", hdf5 ? json(*hdf5) : json(seq_dirs)}, {"identities", identities ? json(*identities) : json(nullptr)}};
   }
-  model.save(out);
+  model.save(folder.staging());
+  folder.commit();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   const double peak_mib = ru.ru_maxrss / 1024.0;
-  auto sum = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return s;
-  };
   if (common.json) {
-    std::cout << json{{"out", out},
-                      {"pose_dims", model.pose_dims()},
-                      {"shape_dims", model.shape_dims()},
-                      {"vertices", model.num_vertices()},
-                      {"pose_samples", rep.pose_samples},
-                      {"pose_pairs_available", rep.pose_pairs},
-                      {"pose_rank", rep.pose_rank},
-                      {"shape_identities", rep.identities},
-                      {"shape_rank", rep.shape_rank},
-                      {"pose_explained", sum(model.pose_explained_variance)},
-                      {"shape_explained", sum(model.shape_explained_variance)},
-                      {"shape_variance_in_pose_span", rep.shape_variance_in_pose_span},
-                      {"notes", model.notes},
-                      {"seconds", seconds},
-                      {"pose_seconds", rep.pose_seconds},
-                      {"shape_seconds", rep.shape_seconds},
-                      {"peak_rss_mib", peak_mib},
-                      {"data", data}}
-                     .dump(2)
-              << "\n";
+    json doc = {{"out", out}};
+    doc.update(json::parse(training_report_json(model, rep, o)));
+    doc["seconds"] = seconds;
+    doc["peak_rss_mib"] = peak_mib;
+    doc["data"] = data;
+    std::cout << doc.dump(2) << "\n";
   } else {
     std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices (%.1f s, peak %.0f MiB)\n", out.c_str(),
                 model.pose_dims(), model.shape_dims(), static_cast<long long>(model.num_vertices()), seconds, peak_mib);
@@ -172,16 +165,18 @@ const CommandRegistration reg(
      "                      uses --shape-identities M (default max(K, m)) other shapes (seed\n"
      "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
      "Options:\n"
-     "  --pose-dims n (130)  --shape-dims m (40)  --samples K (pose frame pairs; default: as many as\n"
-     "  fit 1.5 GiB, at most 2000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric, default\n"
-     "  1,1000,100,1,1,1)  --geodesic-points N (3)  --geodesic-iterations I (40)\n"
-     "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n\n"
+     "  --pose-dims n (130)  --shape-dims m (40)  --frame-pairs K (pose frame pairs, >= 1; default:\n"
+     "  as many as fit 1.5 GiB, at most 2000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric,\n"
+     "  default 1,1000,100,1,1,1)  --geodesic-points N (3)  --max-iterations I (L-BFGS iterations\n"
+     "  of each shape geodesic, default 40)\n"
+     "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n"
+     "  --overwrite  replace a non-empty MODEL folder (default: refuse it)\n\n"
      "Pose basis: tangent PCA of frame differences q_{t+1} - q_t (uncentred) with the Gram matrix\n"
      "of the split H2 metric at the template; shape basis: the same PCA of the initial velocities\n"
      "(N-1)(q_1 - q_0) of the H2 geodesics template -> identity. Both are G-orthonormal. n and m\n"
      "are cut to the data's numerical rank (said on stderr and in model.json notes).\n"
      "Progress on stderr; --json prints a summary (dimensions, samples, ranks, explained\n"
-     "variance, seconds, peak_rss_mib). Deterministic for a seed.\n",
+     "variance, seconds, peak_rss_mib; keys in docs/commands.md). Deterministic for a seed.\n",
      run});
 
 }  // namespace

@@ -2,6 +2,8 @@
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/code_io.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
 #include <algorithm>
@@ -12,7 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/latent_cli.hpp"
+#include "cli/latent_options.hpp"
+#include "cli/output_folder.hpp"
+#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -37,6 +41,7 @@ int run_transfer(Args& args) {
   const auto motion = args.option("--motion");
   const auto target = args.option("--target");
   const bool no_png = args.flag("--no-png");
+  const bool overwrite = args.flag("--overwrite");
   RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
@@ -48,7 +53,7 @@ int run_transfer(Args& args) {
 
   // Inputs first: codes that exist are read now, meshes are listed (and read when registered).
   std::vector<Eigen::VectorXd> codes;
-  std::vector<BatchItem> frames_to_register;
+  std::vector<batch::Item> frames_to_register;
   std::string motion_kind;
   if (fs::is_directory(*motion)) {
     const auto regs = registration_folders(*motion);
@@ -67,43 +72,37 @@ int run_transfer(Args& args) {
   std::optional<Eigen::VectorXd> target_code;
   std::optional<Mesh> target_scan;
   if (is_code_path(*target)) target_code = code_from_path(*target, model);
-  else {
-    target_scan = read_mesh(*target);
-    validate(*target_scan, *target);
-    if (target_scan->F.rows() == 0) throw InputError(*target + ": no faces");
-  }
+  else
+    target_scan = read_scan(*target, model, ro.alignment);
+  // Motion frames that are scans are read (and checked) now, before any work.
+  std::vector<Mesh> motion_scans;
+  for (const auto& item : frames_to_register) motion_scans.push_back(read_scan(item.input, model, ro.alignment));
 
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec || !fs::is_directory(*out_dir)) throw InputError(*out_dir + ": cannot create output directory");
-  const fs::path d(*out_dir);
+  OutputFolder folder(*out_dir, overwrite);
+  const fs::path d(folder.staging());
   std::optional<LatentContext> context;
   auto ctx = [&]() -> const LatentContext& {
     if (!context) context = make_latent_context(model, ro.h2_compute);
     return *context;
   };
-  // Registrations go into DIR/target and DIR/motion/<frame> and are reused when run again.
+  // Registrations go into DIR/target and DIR/motion/<frame> (to reuse them, pass those
+  // folders as --target and --motion next time, or register a motion folder with `register`).
   if (target_scan) {
     const fs::path tdir = d / "target";
-    if (!fs::exists(tdir / "result.json")) {
-      ro.label = "register target";
-      const RegistrationResult r = register_scan(model, *target_scan, ro, &ctx());
-      fs::create_directories(tdir);
-      write_registration(tdir.string(), model, r, *target_scan, *target, files[0], !no_png);
-    }
-    target_code = read_code((tdir / "code.npy").string(), model);
+    ro.label = "register target";
+    const RegistrationResult r = register_scan(model, *target_scan, ro, &ctx());
+    fs::create_directories(tdir);
+    write_registration(tdir.string(), model, r, ro, ctx(), *target_scan, *target, files[0], !no_png);
+    target_code = r.code;
   }
-  if (!frames_to_register.empty()) {
-    const fs::path mdir = d / "motion";
-    fs::create_directories(mdir);
-    for (const auto& item : frames_to_register) {
-      const BatchOutcome o = register_one(model, ctx(), item, mdir.string(), ro, files[0], !no_png);
-      if (o.status.rfind("failed", 0) == 0) throw InputError(item.scan + ": " + o.status.substr(8));
-      if (!fs::exists(mdir / item.name / "code.npy"))
-        throw InputError(item.scan + ": " + o.status + " (run again once the other process is done)");
-      codes.push_back(read_code((mdir / item.name / "code.npy").string(), model));
-    }
-    write_summary(mdir.string(), frames_to_register);
+  for (std::size_t i = 0; i < frames_to_register.size(); ++i) {
+    const fs::path fdir = d / "motion" / frames_to_register[i].name;
+    ro.label = "register " + frames_to_register[i].name;
+    const RegistrationResult r = register_scan(model, motion_scans[i], ro, &ctx());
+    fs::create_directories(fdir);
+    write_registration(fdir.string(), model, r, ro, ctx(), motion_scans[i], frames_to_register[i].input, files[0],
+                       !no_png);
+    codes.push_back(r.code);
   }
 
   const PathCodes out = transfer_motion(model, codes, *target_code);
@@ -129,16 +128,14 @@ int run_transfer(Args& args) {
     written.push_back("strip.png");
   }
   written.push_back("result.json");
-  const Eigen::VectorXd shape = model.shape_part(*target_code);
-  json doc = {{"model", files[0]},
-              {"motion", *motion},
-              {"motion_kind", motion_kind},
-              {"target", *target},
-              {"frames", out.size()},
-              {"target_shape_code", std::vector<double>(shape.data(), shape.data() + shape.size())},
-              {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-              {"files", written}};
+  json doc = {{"model", files[0]}, {"motion", *motion}, {"motion_kind", motion_kind}, {"target", *target}};
+  doc.update(json::parse(transfer_report_json(model, out, *target_code)));
+  // The device that registered scans (null when every input was a code).
+  doc["device"] = context ? json(context->device) : json(nullptr);
+  doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  doc["files"] = written;
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::printf("transferred %zu frames of %s onto %s; wrote %zu files to %s\n", out.size(), motion->c_str(),
@@ -148,13 +145,18 @@ int run_transfer(Args& args) {
 
 const CommandRegistration reg(
     {"transfer", "motion transfer: a motion's pose codes with a target's shape code",
-     "usage: baresa transfer MODEL --motion M --target T --out DIR [retrieval options of `register`]\n"
-     "                       [--no-png] [--json]\n\n"
+     "usage: baresa transfer MODEL --motion M --target T --out DIR [retrieval options]\n"
+     "                       [--overwrite] [--no-png] [--json]\n\n"
      "M is a codes .npy (K, n + m), a `register` batch folder (its sub-folders' code.npy, sorted), or\n"
-     "a folder of frames (.obj/.ply scans or meshes, sorted by name; registered into DIR/motion/ and\n"
-     "reused when run again). T is a scan or mesh (registered into DIR/target/), a code .npy or a\n"
+     "a folder of frames (.obj/.ply scans or meshes, sorted by name; registered into\n"
+     "DIR/motion/<frame>/). T is a scan or mesh (registered into DIR/target/), a code .npy or a\n"
      "`register` output folder. Every frame keeps its pose code and takes T's shape code.\n"
-     "Writes DIR/frame_000.obj .., codes.npy, strip.png and result.json (last).\n",
+     "To reuse registrations, pass DIR/motion and DIR/target of an earlier run (or a `register`\n"
+     "batch folder) as M and T.\n"
+     "Retrieval options (scan inputs, as `register`):\n" +
+         registration_options_help() + std::string(overwrite_help()) +
+         "Writes DIR/frame_000.obj .., codes.npy, strip.png and result.json (last; the keys are in\n"
+         "docs/commands.md). A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
      run_transfer});
 
 }  // namespace

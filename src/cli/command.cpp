@@ -194,6 +194,17 @@ double Args::number_nonnegative(const std::string& name, double fallback) {
   return x;
 }
 
+void Args::retired(const std::string& old_name, const std::string& replacement) {
+  if (given(old_name)) throw UsageError(old_name + " is now " + replacement + " (see --help)");
+}
+
+bool Args::truncation(bool fallback) {
+  exclusive({"--truncate", "--dense"});
+  const bool truncate = flag("--truncate");
+  const bool dense = flag("--dense");
+  return truncate ? true : dense ? false : fallback;
+}
+
 bool wants_help(const std::vector<std::string>& tokens) {
   for (const auto& t : tokens)
     if (t == "--help" || t == "-h") return true;

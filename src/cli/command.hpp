@@ -55,6 +55,12 @@ class Args {
   // A verb ("synth sequences"): the first token when it is one of WORDS, consumed and
   // returned; "" otherwise (the verb must come first, so "--out scans" is no verb).
   std::string verb(const std::vector<std::string>& words);
+  // An option name that is no longer used: UsageError "OLD is now NEW ..." when given, so an
+  // old command line fails with the new spelling instead of meaning something else.
+  void retired(const std::string& old_name, const std::string& replacement);
+  // The varifold sums' truncation, one spelling for every command: --truncate (skip pairs
+  // beyond 4 sigma where that pays) or --dense (every pair), exclusive; otherwise `fallback`.
+  bool truncation(bool fallback);
   // Every option name any lookup asked for, in order (for --help checks and messages).
   const std::vector<std::string>& asked() const { return asked_; }
 

@@ -48,6 +48,11 @@ void require_readable(const std::string& path) {
 // fan-triangulated as in PLY). Everything else (vt, vn, o, g, usemtl, ...) is ignored.
 // Strict: non-finite coordinates, missing coordinates and out-of-range indices are errors
 // naming the line. Memory is bounded by the input: every stored value came from its bytes.
+// Not tinyobjloader (2.0.0rc10, Debian's): it reads "v 0 0" as the vertex (0, 0, 0), so a
+// missing coordinate cannot be detected once it has parsed, and without its triangulation it
+// keeps a face's corner count in 8 bits (a 300-gon comes back with 44 corners). The tests
+// "three coordinates" (test_io.cpp, bad_vertex.obj) and polygon_300.obj (test_reliability.cpp)
+// hold this reader to both.
 Mesh parse_obj(std::istream& in, const std::string& path) {
   std::vector<double> coordinates;
   std::vector<std::array<int, 3>> faces;

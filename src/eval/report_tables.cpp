@@ -1,4 +1,5 @@
 // Tables 1-4 of the evaluation report and the vertex-space methods.
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
@@ -98,8 +99,8 @@ SequenceMethod linear_method(const std::string& name) {
 
 SequenceMethod h2_geodesic_method(const Mesh& template_mesh, const EvalProtocol& protocol,
                                   const std::string& device) {
-  ComputeOptions c{Backend::OpenCL, Precision::Float64, device};
-  if (!cl::Context::get(device).device().fp64) c.precision = Precision::Float32;
+  const ComputeOptions c =
+      choose_compute({Backend::OpenCL, Precision::Float64, device}, Fp64Fallback::Float32).compute;
   auto metric = std::make_shared<const H2Metric>(template_mesh.F, template_mesh.V.rows(),
                                                  H2Parameters{}, c);
   GeodesicOptions go;

@@ -118,11 +118,11 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
       for (const auto& r : rep.table1.results)
         if (r.scan == static_cast<int>(s)) {
           regs.push_back(r.registration);
-          errors.push_back(vertex_distances_to_surface(r.registration, data.scans[s].scan));
+          errors.push_back(1e3 * vertex_distances_to_surface(r.registration, data.scans[s].scan));  // mm
         }
     double hi = 0.0;
     for (const auto& e : errors) hi = std::max(hi, e.maxCoeff());
-    hi = std::max(hi, 1e-6);
+    hi = std::max(hi, 1e-3);
     std::vector<VertexColors> colors;
     for (const auto& e : errors) colors.push_back(colormap(e, 0.0, hi));
     RenderOptions eo;
@@ -131,6 +131,7 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     eo.height = 300 * static_cast<int>(shown);
     eo.colorbar = true;
     eo.colorbar_range = {0.0, hi};
+    eo.colorbar_unit = "mm";  // distance of each registered vertex to its scan
     write_png(dir + "/figures/error_maps.png", render(regs, eo, colors));
     figures.push_back("figures/error_maps.png");
   }
@@ -339,7 +340,17 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   }
 
   md << "\n## Figures\n\n";
-  for (const auto& f : figures) md << "![" << f << "](" << f << ")\n\n";
+  // Captions say what the renders cannot (their cells carry no text): columns and units.
+  std::string methods;
+  for (const auto& m : rep.table1.methods) methods += (methods.empty() ? "" : " | ") + m;
+  for (const auto& f : figures) {
+    md << "![" << f << "](" << f << ")\n\n";
+    if (f == "figures/registrations.png")
+      md << "*Rows: held-out scans. Columns: ground truth | scan | " << methods << ".*\n\n";
+    else if (f == "figures/error_maps.png")
+      md << "*Rows: held-out scans. Columns: " << methods
+         << ". Colour: distance of each registered vertex to the scan surface, in mm (colour bar).*\n\n";
+  }
   write_text(dir + "/report.md", md.str());
   return figures;
 }

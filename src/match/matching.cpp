@@ -1,5 +1,5 @@
 #include <baresa/core/mesh_checks.hpp>
-#include <baresa/cl/context.hpp>
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/parametrization.hpp>
@@ -55,13 +55,10 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
   const Mesh& target = result.target;
   const double diag = diagonal(target);
 
-  ComputeOptions h2c = options.h2_compute;
-  if (h2c.backend == Backend::OpenCL && h2c.precision == Precision::Float64 &&
-      !cl::Context::get(h2c.device).device().fp64) {
-    // A device without doubles: fp32 energies still work, the last digits of convergence are lost.
-    h2c.precision = Precision::Float32;
-    if (options.progress) progress("match: device has no fp64, path energy in fp32");
-  }
+  // A device without doubles: fp32 energies still work, the last digits of convergence are lost.
+  const ComputeChoice h2_choice = choose_compute(options.h2_compute, Fp64Fallback::Float32);
+  const ComputeOptions h2c = h2_choice.compute;
+  if (h2_choice.fell_back && options.progress) progress("match: device has no fp64, path energy in fp32");
   auto metric = std::make_shared<H2Metric>(source.F, source.V.rows(), options.parameters, h2c);
   auto param = std::make_shared<VertexParametrization>(source.V.rows());
   PathProblem problem;

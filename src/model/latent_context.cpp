@@ -1,4 +1,6 @@
-#include <baresa/cl/context.hpp>
+#include <baresa/cl/compute_choice.hpp>
+#include <algorithm>
+#include <fstream>
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_preconditioner.hpp>
@@ -8,14 +10,13 @@
 namespace baresa {
 
 LatentContext make_latent_context(const LatentModel& model, ComputeOptions h2_compute, bool precondition) {
-  if (h2_compute.backend == Backend::OpenCL && h2_compute.precision == Precision::Float64 &&
-      !cl::Context::get(h2_compute.device).device().fp64) {
-    h2_compute.precision = Precision::Float32;
-    progress("latent: device has no fp64, path energy in fp32");
-  }
+  const ComputeChoice choice = choose_compute(h2_compute, Fp64Fallback::Float32);
+  if (choice.fell_back) progress("latent: device has no fp64, path energy in fp32");
+  h2_compute = choice.compute;
   LatentContext c;
   auto metric = std::make_shared<H2Metric>(model.faces(), model.num_vertices(), model.metric(), h2_compute);
   c.device = metric->device_description();
+  c.compute = h2_compute;
   c.metric = metric;
   if (precondition)
     c.preconditioner = h2_latent_preconditioner(*model.parametrization(), model.template_mesh(), model.metric());
@@ -102,6 +103,17 @@ const std::vector<std::string>& latent_schedule_names() {
 Schedule load_latent_schedule(const std::string& name_or_path) {
   for (const auto& s : latent_schedules())
     if (name_or_path == s.name) return parse_schedule(s.json, std::string("built-in schedule ") + s.name);
+  const auto& generic = builtin_schedule_names();
+  const bool looks_like_file = name_or_path.find('/') != std::string::npos ||
+                               name_or_path.find(".json") != std::string::npos;
+  if (!looks_like_file && std::find(generic.begin(), generic.end(), name_or_path) == generic.end() &&
+      !std::ifstream(name_or_path)) {
+    // An unknown name: say every name a latent command takes, latent ones first.
+    std::string known;
+    for (const auto& n : latent_schedule_names()) known += (known.empty() ? "" : ", ") + n;
+    for (const auto& n : generic) known += ", " + n;
+    throw InputError("unknown schedule \"" + name_or_path + "\" (built-in: " + known + "; or give a JSON file)");
+  }
   return load_schedule(name_or_path);
 }
 

@@ -3,7 +3,10 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -93,6 +96,39 @@ NpyArray basis_to_npy(const Eigen::MatrixXd& basis) {
   return a;
 }
 
+namespace {
+
+// The columns of [pose | shape] must be linearly independent. Test: the Gram matrix of the
+// unit-normalised columns, C = D^-1 B^T B D^-1 (D = diag of column norms), has eigenvalues
+// in (0, k]; a zero column or a smallest eigenvalue below 1e-12 (relative to the largest) is
+// refused. Normalising first makes the test blind to the bases' scale.
+void check_full_rank(const Eigen::MatrixXd& pose, const Eigen::MatrixXd& shape) {
+  const Eigen::Index n = pose.cols(), k = pose.cols() + shape.cols();
+  Eigen::MatrixXd B(pose.rows(), k);
+  B << pose, shape;
+  auto column_name = [n](Eigen::Index j) {
+    return j < n ? "pose basis vector " + std::to_string(j) : "shape basis vector " + std::to_string(j - n);
+  };
+  const Eigen::VectorXd norms = B.colwise().norm().transpose();
+  for (Eigen::Index j = 0; j < k; ++j)
+    if (!(norms[j] > 0)) throw InputError("latent model: " + column_name(j) + " is zero (rank-deficient basis)");
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(k, k);
+  C.selfadjointView<Eigen::Lower>().rankUpdate(B.transpose());
+  const Eigen::VectorXd inv = norms.cwiseInverse();
+  Eigen::MatrixXd full = C.selfadjointView<Eigen::Lower>();
+  C = inv.asDiagonal() * full * inv.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  if (!(lambda[0] > 1e-12 * lambda[k - 1])) {
+    Eigen::Index rank = 0;
+    for (Eigen::Index i = 0; i < k; ++i) rank += lambda[i] > 1e-12 * lambda[k - 1];
+    throw InputError("latent model: the " + std::to_string(k) + " basis vectors are linearly dependent (numerical rank " +
+                     std::to_string(rank) + "): the code would not be unique");
+  }
+}
+
+}  // namespace
+
 LatentModel::LatentModel(Mesh template_mesh, Eigen::MatrixXd pose_basis,
                          Eigen::MatrixXd shape_basis, H2Parameters metric)
     : template_(std::move(template_mesh)),
@@ -111,6 +147,28 @@ LatentModel::LatentModel(Mesh template_mesh, Eigen::MatrixXd pose_basis,
                      std::to_string(template_.V.rows()) + " template vertices");
   check_finite(pose_basis_, "pose basis");
   check_finite(shape_basis_, "shape basis");
+  check_full_rank(pose_basis_, shape_basis_);
+}
+
+std::string LatentModel::fingerprint() const {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a offset basis
+  auto bytes = [&h](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  const Eigen::MatrixXd V = template_.V;  // column-major copies: one byte order for the hash
+  const Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic> F = template_.F.cast<std::int64_t>();
+  const std::int64_t dims[4] = {V.rows(), F.rows(), pose_basis_.cols(), shape_basis_.cols()};
+  bytes(dims, sizeof dims);
+  bytes(V.data(), sizeof(double) * V.size());
+  bytes(F.data(), sizeof(std::int64_t) * F.size());
+  bytes(pose_basis_.data(), sizeof(double) * pose_basis_.size());
+  bytes(shape_basis_.data(), sizeof(double) * shape_basis_.size());
+  const double m[6] = {metric_.a0, metric_.a1, metric_.b1, metric_.c1, metric_.d1, metric_.a2};
+  bytes(m, sizeof m);
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
 }
 
 Eigen::MatrixXd LatentModel::basis() const {
@@ -130,13 +188,20 @@ Vertices LatentModel::decode(const Eigen::VectorXd& alpha) const {
     throw InputError("latent code of length " + std::to_string(alpha.size()) + ", expected " +
                      std::to_string(code_size()) + " (" + std::to_string(pose_dims()) + " pose + " +
                      std::to_string(shape_dims()) + " shape)");
+  if (!alpha.allFinite()) throw InputError("latent code has a non-finite entry");
   Eigen::VectorXd q = flatten(template_.V);
   if (pose_dims()) q.noalias() += pose_basis_ * alpha.head(pose_dims());
   if (shape_dims()) q.noalias() += shape_basis_ * alpha.tail(shape_dims());
   return unflatten(q);
 }
 
-Eigen::VectorXd LatentModel::encode(const Vertices& q) const { return parametrization()->encode(q); }
+Eigen::VectorXd LatentModel::encode(const Vertices& q) const {
+  if (q.rows() != num_vertices())
+    throw InputError("encode: " + std::to_string(q.rows()) + " positions, the template has " +
+                     std::to_string(num_vertices()) + " vertices");
+  if (!q.allFinite()) throw InputError("encode: non-finite vertex position");
+  return parametrization()->encode(q);
+}
 
 Eigen::VectorXd LatentModel::pose_part(const Eigen::VectorXd& alpha) const {
   if (alpha.size() != code_size()) decode(alpha);  // throws the size message
@@ -176,6 +241,10 @@ LatentModel LatentModel::load(const std::string& directory) {
     throw InputError(json_path + ": not a baresa model (\"format\" must be \"baresa-model\")");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
     throw InputError(json_path + ": unsupported model version (this build reads version 1)");
+  // Decoded meshes are in the template's units, and every length in baresa (sigma, Chamfer,
+  // the scan-scale check) is in metres.
+  if (j.contains("units") && !(j["units"].is_string() && j["units"].get<std::string>() == "metres"))
+    throw InputError(json_path + ": \"units\" must be \"metres\" (got " + j["units"].dump() + ")");
   const long long n = integer_key(j, "pose_dims", json_path);
   const long long m = integer_key(j, "shape_dims", json_path);
   const long long nv = integer_key(j, "vertices", json_path);

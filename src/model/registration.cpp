@@ -3,6 +3,7 @@
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_resample.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/scan_units.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -25,7 +26,7 @@ PreAlignment pre_alignment_from_string(const std::string& name) {
   if (name == "none") return PreAlignment::None;
   if (name == "rigid") return PreAlignment::Rigid;
   if (name == "similarity") return PreAlignment::Similarity;
-  throw UsageError("--align must be none, rigid or similarity (got '" + name + "')");
+  throw UsageError("alignment: expected none, rigid or similarity, got '" + name + "'");
 }
 
 namespace {
@@ -41,6 +42,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   if (scan.F.rows() == 0) throw InputError("scan: no faces");
   if (options.schedule.stages.empty()) throw InputError("registration schedule has no stages");
   if (options.steps < 2) throw InputError("registration needs N >= 2 path points");
+  check_scan_units(scan, model, options.alignment, "scan");
 
   LatentContext own;
   if (!context) {

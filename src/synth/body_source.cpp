@@ -23,7 +23,7 @@ std::vector<std::string> BodySource::motion_selection(const std::string& spec_te
     if (!name.empty()) out.push_back(name);
     start = comma + 1;
   }
-  if (out.empty()) throw InputError("--motions: empty list");
+  if (out.empty()) throw InputError("motions: empty list");
   const auto names = motion_names();
   for (const auto& n : out)
     if (std::find(names.begin(), names.end(), n) == names.end()) motion(n, 60.0, 1);  // throws, listing the known names
@@ -46,7 +46,7 @@ BodySource open_body(const std::string& spec, bool low_resolution, int resolutio
   BodySource s;
   s.spec = spec;
   if (spec == "mannequin") {
-    if (low_resolution) throw InputError("--lowres applies to MakeHuman-format directories only");
+    if (low_resolution) throw InputError("low-resolution bodies exist for MakeHuman-format directories only");
     s.model = make_mannequin({resolution});
     s.mannequin = true;
   } else {

@@ -22,7 +22,7 @@ const char* to_string(OrientationKernel k) {
 OrientationKernel orientation_kernel_from_string(const std::string& name) {
   if (name == "varifold") return OrientationKernel::Varifold;
   if (name == "current") return OrientationKernel::Current;
-  throw UsageError("--kernel: expected 'varifold' or 'current', got '" + name + "'");
+  throw UsageError("kernel: expected 'varifold' or 'current', got '" + name + "'");
 }
 
 const char* to_string(VarifoldVariant v) {
@@ -50,7 +50,7 @@ SumMethod sum_method_from_string(const std::string& name) {
   if (name == "truncated") return SumMethod::Truncated;
   if (name == "clustered") return SumMethod::Clustered;
   if (name == "clustered+truncated" || name == "both") return SumMethod::ClusteredTruncated;
-  throw UsageError("--method: expected auto, dense, truncated, clustered or clustered+truncated, got '" +
+  throw UsageError("sum method: expected auto, dense, truncated, clustered or clustered+truncated, got '" +
                    name + "'");
 }
 

@@ -51,6 +51,32 @@ TEST_CASE("baresa --help lists the commands and every subcommand has --help") {
   CHECK(run("frobnicate").code == 2);
 }
 
+TEST_CASE("docs/commands.md holds every command's --help text as the binary prints it") {
+  // The reference and the binary cannot drift apart: each "### baresa NAME" section's text
+  // block is NAME --help, byte for byte, for every command the overview lists.
+  const std::string doc = baresa::test::read_file(asset("../../docs/commands.md"));
+  REQUIRE_FALSE(doc.empty());
+  const Result r = run("--help");
+  std::istringstream in(r.out.substr(r.out.find("commands:")));
+  std::string line;
+  int checked = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("  ", 0) != 0) continue;
+    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+    const auto at = doc.find("\n### baresa " + name + "\n");
+    REQUIRE_MESSAGE(at != std::string::npos, "docs/commands.md has no section for " << name);
+    const auto open = doc.find("```text\n", at);
+    const auto close = doc.find("\n```", open + 8);
+    REQUIRE(open != std::string::npos);
+    REQUIRE(close != std::string::npos);
+    const Result h = run(name + " --help");
+    CHECK_MESSAGE(doc.substr(open + 8, close - open - 8) + "\n" == h.out,
+                  name << ": docs/commands.md differs from --help (regenerate the section)");
+    ++checked;
+  }
+  CHECK(checked >= 19);
+}
+
 TEST_CASE("devices --json names the selected device") {
   const Result r = run("devices --json");
   REQUIRE(r.code == 0);
@@ -150,7 +176,7 @@ TEST_CASE("one option grammar: short forms, unknown and repeated options, values
     CHECK(g.code == 2);
     CHECK(g.err.find("--grid") != std::string::npos);
     CHECK(run("synth sequences --frames " + std::string(v) + " --out '" + dir + "/s'").code == 2);
-    CHECK(run("match " + cube + " " + cube + " --out '" + dir + "/m' --steps " + v).code == 2);
+    CHECK(run("match " + cube + " " + cube + " --out '" + dir + "/m' --points " + v).code == 2);
   }
   // Mutually exclusive options and options that need another.
   const Result ex = run("match " + cube + " " + cube + " --out '" + dir + "/m' --align --align-scale");
@@ -252,7 +278,7 @@ TEST_CASE("match --max-iterations caps every stage without a schedule file") {
   baresa::write_mesh(dir + "/a.obj", cube);
   baresa::write_mesh(dir + "/b.obj", baresa::Mesh{cube.V * 1.3, cube.F});
   const Result r = run("match '" + dir + "/a.obj' '" + dir + "/b.obj' --out '" + dir +
-                       "/m' --schedule generic --steps 2 --max-iterations 2 --no-png --json -q");
+                       "/m' --schedule generic --points 2 --max-iterations 2 --no-png --json -q");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   REQUIRE(j["stages"].size() >= 1);

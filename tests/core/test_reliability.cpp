@@ -194,7 +194,7 @@ TEST_CASE("match on a zero-area face names the mesh and the face before solving"
 
   const std::string dir = baresa::test::scratch_dir("rel-match");
   const auto r = run_cli("match '" + asset("zero_area_face.obj") + "' '" + asset("tetra_relative.obj") +
-                         "' --out '" + dir + "/out' --reference --quiet");
+                         "' --out '" + dir + "/out' --backend reference --quiet");
   CHECK(r.code == 2);
   CHECK(lines(r.err) == 1);
   CHECK(contains(r.err, "zero_area_face.obj: face 4"));

@@ -39,7 +39,7 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
       {"sigma": 0.1, "lambda": 1e3, "kernel": "varifold", "iterations": 10, "steps": 3}]})";
   const std::string base = baresa::test::cli() + " match " + dir + "/s.obj " + dir + "/t.ply";
 
-  REQUIRE(run(base + " --out " + dir + "/out --schedule " + dir + "/sched.json --json --steps 4",
+  REQUIRE(run(base + " --out " + dir + "/out --schedule " + dir + "/sched.json --json --points 4",
               dir + "/stdout.json") == 0);
   const auto doc = nlohmann::json::parse(slurp(dir + "/out/match.json"));
   CHECK(doc == nlohmann::json::parse(slurp(dir + "/stdout.json")));
@@ -135,7 +135,7 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
   // Usage and input errors exit with 2.
   CHECK(run(base) == 2);                                        // no --out
   CHECK(run(base + " --out " + dir + "/o3 --schedule nope") == 2);  // unknown schedule
-  CHECK(run(base + " --out " + dir + "/o3 --steps 1") == 2);
+  CHECK(run(base + " --out " + dir + "/o3 --points 1") == 2);
   CHECK(run(base + " --out " + dir + "/o3 --params 1,2") == 2);
   CHECK(run(baresa::test::cli() + " match " + dir + "/missing.obj " + dir + "/t.ply --out " + dir +
             "/o3") == 2);

@@ -220,7 +220,7 @@ TEST_CASE("CLI interpolate and transfer with code files") {
   for (int k = 0; k < 3; ++k) m.row(k) = s.codes[k].transpose();
   write_npy(motion, m);
   const std::string out = s.dir + "/interp";
-  auto r = test::run_cli("interpolate '" + s.model + "' '" + a + "' '" + b + "' --points 4 --iterations 10 --out '" +
+  auto r = test::run_cli("interpolate '" + s.model + "' '" + a + "' '" + b + "' --points 4 --max-iterations 10 --out '" +
                          out + "' --quiet --json");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   for (const char* f : {"frame_000.obj", "frame_003.obj", "codes.npy", "strip.png", "result.json"})

@@ -32,9 +32,10 @@ TEST_CASE("fit metrics: parallel unit squares at distance d have Chamfer 2d, squ
 TEST_CASE("fit metrics: samples are area-uniform on the surface") {
   // Square of side 2: the samples' mean is the centre (1, 1), their x variance 4/12.
   const Vertices s = surface_samples(square(0.5, 2.0), 40000, 3);
-  CHECK((s.col(2).array() == 0.5).all());
-  CHECK(s.col(0).minCoeff() >= 0.0);
-  CHECK(s.col(0).maxCoeff() <= 2.0);
+  // On the plane z = 0.5 up to the rounding of a convex combination of the corners.
+  CHECK((s.col(2).array() - 0.5).abs().maxCoeff() <= 1e-15);
+  CHECK(s.col(0).minCoeff() >= -1e-15);
+  CHECK(s.col(0).maxCoeff() <= 2.0 + 1e-15);
   CHECK(s.col(0).mean() == doctest::Approx(1.0).epsilon(0.02));
   CHECK(s.col(1).mean() == doctest::Approx(1.0).epsilon(0.02));
   const double var = (s.col(0).array() - s.col(0).mean()).square().mean();

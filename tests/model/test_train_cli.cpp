@@ -88,7 +88,7 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
   const auto frames = round_folder_to_float(seqs);
   CHECK(frames.size() == 10);  // 2 identities x 5 train motions
 
-  const std::string opts = " --pose-dims 12 --shape-dims 2 --samples 50 --seed 9 --geodesic-iterations 8 --json --quiet";
+  const std::string opts = " --pose-dims 12 --shape-dims 2 --frame-pairs 50 --seed 9 --max-iterations 8 --json --quiet";
   auto r = test::run_cli("train --sequences " + seqs + " --identities " + ids + " --out " + root + "/folder" + opts);
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const json summary = json::parse(r.out);
@@ -146,7 +146,7 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
 TEST_CASE("baresa train --body draws the data in memory; synth --motions takes the split") {
   const std::string root = test::scratch_dir("train-body");
   auto r = test::run_cli("train" + kBody + " --identities 2 --motions test --frames 6 --pose-dims 6 --shape-dims 2" +
-                         " --shape-identities 3 --samples 40 --seed 2 --geodesic-iterations 5 --json --out " + root + "/m");
+                         " --shape-identities 3 --frame-pairs 40 --seed 2 --max-iterations 5 --json --out " + root + "/m");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const json s = json::parse(r.out);
   CHECK(s["pose_pairs_available"] == 30);  // 2 identities x 3 test motions x 5 pairs

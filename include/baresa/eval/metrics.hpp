@@ -1,7 +1,8 @@
 #pragma once
 // Evaluation metrics between two surfaces (MATH.md §6, paper appendix A).
 //
-// Surface samples: K points per mesh, area-uniform on its faces. Each point draws a face with
+// Surface samples and distances are scan/surface_distances.hpp's (shared with the fit metrics
+// of register, model/fit_metrics.hpp): K points per mesh, area-uniform on its faces. Each point draws a face with
 // probability a_f / Σa (inverse of the cumulative area table on one uniform u0), then the
 // point x = (1-√u1) q0 + √u1(1-u2) q1 + √u1 u2 q2 (uniform on the triangle), from
 // DeterministicRandom(seed); the same seed is used for both meshes, so every metric is
@@ -20,7 +21,7 @@
 //   mean vertex error = mean_v |a_v - b_v|  (m).
 #include <baresa/core/backend.hpp>
 #include <baresa/core/mesh.hpp>
-#include <baresa/scan/surface_bvh.hpp>
+#include <baresa/scan/surface_distances.hpp>
 #include <baresa/varifold/face_samples.hpp>
 #include <cstdint>
 #include <optional>
@@ -28,44 +29,8 @@
 
 namespace baresa {
 
-// Default number of surface samples per mesh and their seed.
-constexpr Eigen::Index kDefaultSurfaceSamples = 100000;
-constexpr std::uint64_t kDefaultSampleSeed = 20261216;
 // The paper's evaluation kernel width (metres).
 constexpr double kEvaluationSigma = 0.025;
-
-// K area-uniform points on the faces of `mesh` (see the header comment). Throws InputError
-// when the mesh has no face of positive area or K < 1.
-FacePoints sample_surface(const Mesh& mesh, Eigen::Index count, std::uint64_t seed);
-
-// Exact distance from every row of `points` to the surface of the BVH (parallel over points;
-// each entry independent of the thread count).
-Eigen::VectorXd distances_to_surface(const SurfaceBVH& surface, const FacePoints& points);
-
-// Summary of one direction: points of one set against the other surface.
-struct DirectedDistance {
-  double max = 0.0;           // sup of the point-to-surface distances
-  double mean = 0.0;          // their mean
-  double mean_squared = 0.0;  // mean of their squares
-};
-// Summary of `distances` (sums in index order: reproducible).
-DirectedDistance summarize_distances(const Eigen::VectorXd& distances);
-
-struct SurfaceDistanceOptions {
-  Eigen::Index samples = kDefaultSurfaceSamples;  // K per mesh
-  std::uint64_t seed = kDefaultSampleSeed;
-};
-
-struct SurfaceDistances {
-  double hausdorff = 0.0;
-  double chamfer = 0.0;
-  double chamfer_squared = 0.0;
-  DirectedDistance a_to_b, b_to_a;
-  Eigen::Index samples = 0;  // per mesh
-};
-
-SurfaceDistances surface_distances(const Mesh& A, const Mesh& B,
-                                   const SurfaceDistanceOptions& options = {});
 
 // Vertex errors; std::nullopt when A and B do not share the connectivity.
 struct VertexErrors {
@@ -75,9 +40,6 @@ struct VertexErrors {
 bool same_connectivity(const Mesh& A, const Mesh& B);
 std::optional<VertexErrors> vertex_errors(const Mesh& A, const Mesh& B);
 
-// Per-vertex error map of A against B: the exact distance of each vertex of A to B's surface
-// (what `compare --errors-ply` writes and `render --scalars` draws).
-Eigen::VectorXd vertex_distances_to_surface(const Mesh& A, const Mesh& B);
 
 struct CompareOptions {
   SurfaceDistanceOptions surface;

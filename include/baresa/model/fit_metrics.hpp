@@ -1,20 +1,26 @@
 #pragma once
-// How well a fitted mesh matches a scan (MATH.md §6), for the result files of register,
-// interpolate and the demo: Chamfer distance from area-uniform surface samples with exact
-// closest points (SurfaceBVH), the varifold D_σ with k = (n·n')² at σ = 0.025 m and its
-// square root, and per-vertex distances to a surface (the colours of compare.png).
+// How well a fitted mesh matches a scan, for the result files of register, interpolate and
+// the demo: the same metrics as `baresa compare` with its defaults (eval/metrics.hpp), from
+// the same implementation (scan/surface_distances.hpp): Chamfer from 100000 area-uniform
+// surface samples per mesh with exact closest points, the varifold D_σ with k = (n·n')² at
+// σ = 0.025 m (truncated sums, fp64 where the device has it) and its square root.
 #include <Eigen/Core>
 #include <baresa/core/backend.hpp>
 #include <baresa/core/mesh.hpp>
+#include <baresa/scan/surface_distances.hpp>
 #include <cstdint>
 
 namespace baresa {
 
-// `count` points uniformly distributed over the area of `mesh` (fixed seed), count x 3.
-Vertices surface_samples(const Mesh& mesh, int count, std::uint64_t seed = 1);
+// `count` area-uniform points of `mesh` (sample_surface).
+inline Vertices surface_samples(const Mesh& mesh, int count, std::uint64_t seed = kDefaultSampleSeed) {
+  return sample_surface(mesh, count, seed);
+}
 
 // For every row of `points`, the Euclidean distance to the surface `mesh`.
-Eigen::VectorXd distances_to_surface(const Vertices& points, const Mesh& mesh);
+inline Eigen::VectorXd distances_to_surface(const Vertices& points, const Mesh& mesh) {
+  return vertex_distances_to_surface(Mesh{points, Faces()}, mesh);
+}
 
 struct FitMetrics {
   double chamfer = 0.0;          // mean_a d(a, B) + mean_b d(b, A), metres, unsquared
@@ -24,7 +30,11 @@ struct FitMetrics {
   int samples = 0;               // per mesh
 };
 
+// The varifold width of the fit metrics (metres).
+constexpr double kFitSigma = 0.025;
+
 // Throws InputError for meshes without area.
-FitMetrics fit_metrics(const Mesh& a, const Mesh& b, int samples = 20000, ComputeOptions compute = {});
+FitMetrics fit_metrics(const Mesh& a, const Mesh& b, int samples = static_cast<int>(kDefaultSurfaceSamples),
+                       ComputeOptions compute = {Backend::OpenCL, Precision::Float64, ""});
 
 }  // namespace baresa

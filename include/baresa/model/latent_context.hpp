@@ -17,7 +17,8 @@ namespace baresa {
 struct LatentContext {
   std::shared_ptr<const H2Metric> metric;
   LinearOperator preconditioner;
-  std::string device;  // H2Metric::device_description()
+  std::string device;      // H2Metric::device_description()
+  ComputeOptions compute;  // what runs the path energy (after the fp64 decision)
 };
 
 // h2_compute runs the path energy (fp64 on OpenCL by default; falls back to fp32 on devices

@@ -33,7 +33,9 @@ class LatentModel {
   LatentModel() = default;
   // pose_basis and shape_basis are (3 V) x n and (3 V) x m, columns flattened row-major
   // (entry 3i+c is component c of vertex i), as AffineParametrization takes them. Either may
-  // have no columns, not both. Throws InputError on inconsistent sizes or non-finite entries.
+  // have no columns, not both. Throws InputError on inconsistent sizes, non-finite entries or
+  // a rank-deficient basis (a zero column, or columns that are numerically dependent: the
+  // code would not be unique and the latent Gram matrix B^T G B would be singular).
   LatentModel(Mesh template_mesh, Eigen::MatrixXd pose_basis, Eigen::MatrixXd shape_basis,
               H2Parameters metric = {});
 
@@ -52,6 +54,9 @@ class LatentModel {
   // B = [pose | shape], (3 V) x (n + m).
   Eigen::MatrixXd basis() const;
   const H2Parameters& metric() const { return metric_; }
+  // 16 hex digits identifying what decodes: a 64-bit FNV-1a hash of the template (vertices,
+  // faces), both bases and the metric. Batch folders record it to refuse another model.
+  std::string fingerprint() const;
 
   // q̄ + B α; throws InputError unless α has n + m entries.
   Vertices decode(const Eigen::VectorXd& alpha) const;

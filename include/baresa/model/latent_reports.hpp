@@ -1,0 +1,56 @@
+#pragma once
+// The reports of the latent problems, built once here so that the command-line tool (its
+// result.json files and --json output) and the Python module (its info dicts) say the same
+// thing under the same keys. Each returns a JSON object as text (two-space indents); the CLI
+// adds what only it knows (input and model paths, "files" it wrote, whole-command seconds),
+// Python adds NumPy arrays. Lengths are in metres ("units": "metres").
+//
+//   registration: model_fingerprint, units, code, pose_dims, shape_dims, schedule, align, N,
+//                 energy, terms {a0..a2}, varifold, sqrt_varifold, varifold_sigma, chamfer,
+//                 chamfer_squared, chamfer_samples, mean_distance_to_scan, stages [...],
+//                 alignment {...} | null, device, backend, precision, seconds
+//   interpolation: model_fingerprint, units, points, linear, sigma, lambda, max_iterations,
+//                 energy, terms, straight_energy, data_start, data_end, iterations, stop,
+//                 device, backend, precision, interpolation_seconds
+//   shooting:     model_fingerprint, method ("bare-esa" | "linear"), steps (K), frames (K + 1),
+//                 and for bare-esa jacobian, tolerance, max_iterations, shooting [...] (one
+//                 entry per step), seconds_per_step; device, backend, precision (null for linear)
+//   transfer:     model_fingerprint, frames, target_shape_code
+//   training:     model_fingerprint, units, pose_dims, shape_dims, vertices, pose_samples,
+//                 pose_pairs_available, pose_rank, shape_identities, shape_rank, pose_explained,
+//                 shape_explained, shape_variance_in_pose_span, notes, pose_seconds,
+//                 shape_seconds, geodesic_seconds, backend, precision
+#include <baresa/core/mesh.hpp>
+#include <baresa/match/shooting.hpp>
+#include <baresa/model/interpolation.hpp>
+#include <baresa/model/latent_context.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <baresa/model/registration.hpp>
+#include <baresa/model/training.hpp>
+#include <string>
+
+namespace baresa {
+
+// Fit metrics of the registered mesh (scan frame) against `scan` (model/fit_metrics.hpp).
+std::string registration_report_json(const LatentModel& model, const RegistrationResult& result,
+                                     const RegistrationOptions& options, const LatentContext& context,
+                                     const Mesh& scan);
+
+std::string interpolation_report_json(const LatentModel& model, const InterpolationResult& result,
+                                      const InterpolationOptions& options, const LatentContext& context);
+
+// `result` is null for the linear model; `metric` is the shooting metric (null for linear).
+std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* result,
+                                 const ShootingOptions& options, const H2Metric* metric,
+                                 const ComputeOptions& compute);
+
+std::string transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code);
+
+std::string training_report_json(const LatentModel& model, const TrainingReport& report,
+                                 const TrainingOptions& options);
+
+// The compute a latent geodesic shooting runs on: fp64 on the OpenCL device, else the C++
+// double reference (Newton with finite differences needs doubles; cl/compute_choice.hpp).
+ComputeOptions shooting_compute(const std::string& device);
+
+}  // namespace baresa

@@ -1,0 +1,19 @@
+#pragma once
+// The retrieval options shared by register, interpolate, extrapolate and transfer, parsed and
+// range-checked once: --schedule NAME|FILE, --points N (2..100), --align none|rigid|similarity,
+// --truncate/--dense, and the device of the common options.
+#include <baresa/model/registration.hpp>
+
+#include "cli/command.hpp"
+
+namespace baresa::cli {
+
+// `points_name` is the option that sets the retrieval's path points ("--points" for
+// register, "--retrieval-points" where --points means something else).
+RegistrationOptions registration_options(Args& args, const CommonOptions& common,
+                                         const std::string& points_name = "--points");
+
+// The help lines of those options (for every command's usage text).
+std::string registration_options_help(const std::string& points_name = "--points");
+
+}  // namespace baresa::cli

@@ -1,0 +1,74 @@
+#include "cli/output_folder.hpp"
+
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <filesystem>
+#include <system_error>
+#include <unistd.h>
+
+namespace baresa::cli {
+
+namespace fs = std::filesystem;
+
+OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir)) {
+  check_output_directory(dir_);
+  std::error_code ec;
+  fs::path target(dir_);
+  if (fs::is_symlink(target, ec)) {  // a link to a folder: the folder is replaced, the link stays
+    target = fs::canonical(target, ec);
+    if (ec) throw InputError(dir_ + ": " + ec.message());
+  }
+  ec.clear();
+  target = fs::absolute(target, ec).lexically_normal();  // "out/", "./out", "." name folders
+  if (ec) throw InputError(dir_ + ": " + ec.message());
+  while (target.has_filename() == false && target.has_parent_path() && target != target.parent_path())
+    target = target.parent_path();  // "out/" names "out"
+  target_ = target.string();
+  if (fs::is_directory(target, ec) && !fs::is_empty(target, ec) && !overwrite)
+    throw InputError(dir_ + ": folder exists and is not empty (--overwrite replaces its contents)");
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  // The outermost missing ancestor, so a failure removes exactly what was created.
+  for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    created_ = p.string();
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(dir_ + ": cannot create " + parent.string() + ": " + ec.message());
+  staging_ = (parent / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid()))).string();
+  fs::remove_all(staging_, ec);
+  if (!fs::create_directory(staging_, ec) || ec)
+    throw InputError(dir_ + ": cannot create a folder beside it: " + ec.message());
+}
+
+OutputFolder::~OutputFolder() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+  if (!created_.empty()) fs::remove_all(created_, ec);
+}
+
+std::string OutputFolder::file(const std::string& name) const { return (fs::path(staging_) / name).string(); }
+
+void OutputFolder::commit() {
+  std::error_code ec;
+  const fs::path target(target_);
+  if (fs::exists(target, ec)) {
+    // Empty: removed; not empty (overwrite was given): moved aside, replaced, then deleted.
+    const fs::path old = target.parent_path() / ("." + target.filename().string() + ".old-" + std::to_string(::getpid()));
+    fs::rename(target, old, ec);
+    if (ec) throw InputError(dir_ + ": cannot replace: " + ec.message());
+    fs::rename(staging_, target, ec);
+    if (ec) {
+      std::error_code back;
+      fs::rename(old, target, back);
+      throw InputError(dir_ + ": cannot replace: " + ec.message());
+    }
+    fs::remove_all(old, ec);
+  } else {
+    fs::rename(staging_, target, ec);
+    if (ec) throw InputError(dir_ + ": cannot create: " + ec.message());
+  }
+  committed_ = true;
+}
+
+}  // namespace baresa::cli

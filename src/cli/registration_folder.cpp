@@ -1,0 +1,160 @@
+#include "cli/registration_folder.hpp"
+
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/model/code_io.hpp>
+#include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/latent_reports.hpp>
+#include <baresa/model/scan_units.hpp>
+#include <baresa/render/render.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "cli/output_folder.hpp"
+
+namespace baresa::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string strip_name(int i, const char* prefix, const char* ext) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_%03d.%s", prefix, i, ext);
+  return name;
+}
+
+Mesh read_scan(const std::string& path, const LatentModel& model, PreAlignment alignment) {
+  const Mesh scan = read_mesh(path);
+  validate(scan, path);
+  if (scan.F.rows() == 0) throw InputError(path + ": no faces (a scan needs faces)");
+  check_scan_units(scan, model, alignment, path);
+  return scan;
+}
+
+json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
+                        const RegistrationOptions& options, const LatentContext& context, const Mesh& scan,
+                        const std::string& scan_path, const std::string& model_path, bool png) {
+  const fs::path d(dir);
+  json files = json::array();
+  const Mesh registered = r.registered_in_scan_frame();
+  write_mesh((d / "registered.obj").string(), registered);
+  files.push_back("registered.obj");
+  write_code((d / "code.npy").string(), r.code);
+  files.push_back("code.npy");
+  const SimilarityTransform back = r.scan_to_model.inverse();
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "path_%02zu.obj", i);
+    write_mesh((d / name).string(), Mesh{back.apply(r.vertices[i]), r.faces});
+    files.push_back(name);
+  }
+  if (png) {
+    // Left: the scan; right: the registration coloured by each vertex's distance to the scan
+    // surface, in millimetres (colour bar 0 .. half the largest distance, at least 5 mm).
+    const Eigen::VectorXd mm = 1e3 * distances_to_surface(registered.V, scan);
+    RenderOptions ro;
+    ro.width = 800;
+    ro.height = 520;
+    ro.view = "front";
+    ro.colorbar = true;
+    ro.colorbar_unit = "mm";
+    const double hi = std::max(5.0, mm.size() && mm.maxCoeff() > 0 ? mm.maxCoeff() * 0.5 : 10.0);
+    ro.colorbar_range = {0.0, hi};
+    write_png((d / "compare.png").string(),
+              render({scan, registered}, ro, {VertexColors(), colormap(mm, 0.0, hi)}));
+    files.push_back("compare.png");
+  }
+  json doc = {{"scan", scan_path}, {"model", model_path}};
+  doc.update(json::parse(registration_report_json(model, r, options, context, scan)));
+  files.push_back("result.json");
+  doc["files"] = files;
+  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  return doc;
+}
+
+std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs) {
+  return batch::collect(inputs, {".obj", ".ply"}, "_registration");
+}
+
+BatchOutcome register_one(const LatentModel& model, const LatentContext& context, const batch::Item& item,
+                          const std::string& out_dir, const RegistrationOptions& options,
+                          const std::string& model_path, bool png) {
+  BatchOutcome o;
+  o.name = item.name;
+  const fs::path dir = fs::path(out_dir) / item.name;
+  const fs::path result = dir / "result.json";
+  if (fs::exists(result)) {
+    o.status = "skipped (finished)";
+    return o;
+  }
+  std::string holder;
+  const auto claim = batch::Claim::acquire((fs::path(out_dir) / (item.name + ".claim")).string(), &holder);
+  if (!claim) {
+    o.status = "skipped (claimed by " + holder + ")";
+    return o;
+  }
+  if (fs::exists(result)) {  // finished between the check and the claim
+    o.status = "skipped (finished)";
+    return o;
+  }
+  try {
+    const Mesh scan = read_scan(item.input, model, options.alignment);
+    RegistrationOptions ro = options;
+    ro.label = "register " + item.name;
+    const RegistrationResult r = register_scan(model, scan, ro, &context);
+    // A folder left by a killed process (no result.json) is replaced.
+    OutputFolder folder(dir.string(), true);
+    o.result = write_registration(folder.staging(), model, r, ro, context, scan, item.input, model_path, png);
+    folder.commit();
+    batch::clear_failure(out_dir, item.name);
+    o.status = "done";
+  } catch (const InputError& e) {
+    o.status = "failed";
+    o.reason = e.what();
+    batch::record_failure(out_dir, item.name, o.reason);
+  }
+  return o;
+}
+
+json write_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {
+  json rows = json::array();
+  std::ostringstream csv;
+  const char* figures[] = {"pose_dims", "shape_dims", "energy", "varifold", "sqrt_varifold", "chamfer", "seconds"};
+  csv << "name,scan,status,reason";
+  for (const char* k : figures) csv << "," << k;
+  csv << "\n";
+  auto csv_field = [](std::string s) {  // RFC 4180: quote, double the quotes
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+    return q + "\"";
+  };
+  int done = 0, failed = 0;
+  for (const auto& s : batch::statuses(out_dir, items)) {
+    json row = {{"name", s.name}, {"scan", s.input}, {"status", s.status}};
+    if (!s.reason.empty()) row["reason"] = s.reason;
+    csv << csv_field(s.name) << "," << csv_field(s.input) << "," << s.status << "," << csv_field(s.reason);
+    if (s.status == "done") {
+      ++done;
+      const json doc = json::parse(s.result_json);
+      for (const char* k : figures) {
+        row[k] = doc.value(k, json());
+        csv << "," << (doc.contains(k) ? doc[k].dump() : "");
+      }
+    } else {
+      failed += s.status == "failed";
+      for (std::size_t k = 0; k < std::size(figures); ++k) csv << ",";
+    }
+    csv << "\n";
+    rows.push_back(row);
+  }
+  json summary = {{"scans", items.size()}, {"done", done}, {"failed", failed}, {"rows", rows}};
+  write_file_atomically((fs::path(out_dir) / "summary.csv").string(), csv.str());
+  write_file_atomically((fs::path(out_dir) / "summary.json").string(), summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace baresa::cli

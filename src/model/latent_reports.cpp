@@ -1,0 +1,185 @@
+#include <baresa/cl/compute_choice.hpp>
+#include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/latent_reports.hpp>
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+namespace baresa {
+
+using nlohmann::json;
+
+namespace {
+
+json terms_json(const H2Terms& t) {
+  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
+}
+
+json code_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
+
+void compute_keys(json& doc, const std::string& device, const ComputeOptions& compute) {
+  doc["device"] = device;
+  doc["backend"] = backend_key(compute);
+  doc["precision"] = precision_key(compute);
+}
+
+}  // namespace
+
+ComputeOptions shooting_compute(const std::string& device) {
+  return choose_compute({Backend::OpenCL, Precision::Float64, device}, Fp64Fallback::Reference).compute;
+}
+
+std::string registration_report_json(const LatentModel& model, const RegistrationResult& r,
+                                     const RegistrationOptions& options, const LatentContext& context,
+                                     const Mesh& scan) {
+  const Mesh registered = r.registered_in_scan_frame();
+  const FitMetrics fm = fit_metrics(registered, scan);
+  const Eigen::VectorXd dist = distances_to_surface(registered.V, scan);
+  json stages = json::array();
+  for (const auto& s : r.stages)
+    stages.push_back({{"index", s.index},
+                      {"sigma", s.sigma},
+                      {"lambda", s.stage.lambda},
+                      {"kernel", to_string(s.stage.kernel)},
+                      {"N", s.num_points},
+                      {"energy", s.energy},
+                      {"data", s.data},
+                      {"objective", s.objective},
+                      {"gradient_norm", s.gradient_norm},
+                      {"iterations", s.iterations},
+                      {"evaluations", s.evaluations},
+                      {"stop", s.stop_reason},
+                      {"seconds", s.seconds}});
+  json doc;
+  doc["model_fingerprint"] = model.fingerprint();
+  doc["units"] = "metres";
+  doc["code"] = code_json(r.code);
+  doc["pose_dims"] = model.pose_dims();
+  doc["shape_dims"] = model.shape_dims();
+  doc["schedule"] = options.schedule.name;
+  doc["align"] = to_string(options.alignment);
+  doc["N"] = r.path.size();
+  doc["energy"] = r.energy;
+  doc["terms"] = terms_json(r.terms);
+  doc["varifold"] = fm.varifold;
+  doc["sqrt_varifold"] = fm.sqrt_varifold;
+  doc["varifold_sigma"] = kFitSigma;
+  doc["chamfer"] = fm.chamfer;
+  doc["chamfer_squared"] = fm.chamfer_squared;
+  doc["chamfer_samples"] = fm.samples;
+  doc["mean_distance_to_scan"] = dist.size() ? dist.mean() : 0.0;
+  doc["stages"] = stages;
+  doc["alignment"] = nullptr;
+  if (r.alignment) {
+    const auto& g = r.scan_to_model;
+    json R = json::array();
+    for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
+    doc["alignment"] = {{"scan_to_model_rotation", R},
+                        {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
+                        {"scale", g.scale},
+                        {"sigma", r.alignment->sigma},
+                        {"data_before", r.alignment->distance_before},
+                        {"data_after", r.alignment->distance_after},
+                        {"seconds", r.alignment_seconds}};
+  }
+  compute_keys(doc, r.device, context.compute);
+  doc["seconds"] = r.seconds;
+  return doc.dump(2);
+}
+
+std::string interpolation_report_json(const LatentModel& model, const InterpolationResult& r,
+                                      const InterpolationOptions& o, const LatentContext& context) {
+  json doc;
+  doc["model_fingerprint"] = model.fingerprint();
+  doc["units"] = "metres";
+  doc["points"] = r.codes.size();
+  doc["linear"] = o.linear;
+  doc["sigma"] = o.sigma;
+  doc["lambda"] = o.lambda;
+  doc["max_iterations"] = o.linear ? json(nullptr) : json(o.iterations);
+  doc["energy"] = r.energy;
+  doc["terms"] = terms_json(r.terms);
+  doc["straight_energy"] = r.straight_energy;
+  doc["data_start"] = r.start_data;
+  doc["data_end"] = r.end_data;
+  doc["iterations"] = r.iterations;
+  doc["stop"] = r.stop_reason;
+  compute_keys(doc, context.device, context.compute);
+  doc["interpolation_seconds"] = r.seconds;
+  return doc.dump(2);
+}
+
+std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* r,
+                                 const ShootingOptions& options, const H2Metric* metric,
+                                 const ComputeOptions& compute) {
+  json doc;
+  doc["model_fingerprint"] = model.fingerprint();
+  doc["method"] = r ? "bare-esa" : "linear";
+  doc["steps"] = steps;
+  doc["frames"] = steps + 1;
+  if (!r || !metric) {
+    doc["device"] = doc["backend"] = doc["precision"] = nullptr;
+    return doc.dump(2);
+  }
+  doc["jacobian"] = r->jacobian;
+  doc["tolerance"] = options.tolerance;
+  doc["max_iterations"] = options.max_iterations;
+  compute_keys(doc, metric->device_description(), compute);
+  json per_step = json::array();
+  double total = 0;
+  for (const auto& s : r->steps) {
+    total += s.seconds;
+    per_step.push_back({{"index", s.index},
+                        {"residual", s.residual},
+                        {"initial_residual", s.initial_residual},
+                        {"momentum", s.scale},
+                        {"relative_residual", s.residual / std::max(s.scale, 1e-300)},
+                        {"iterations", s.iterations},
+                        {"gradient_evaluations", s.evaluations},
+                        {"jacobians", s.jacobians},
+                        {"linear_iterations", s.linear_iterations},
+                        {"step_length", s.step_length},
+                        {"seconds", s.seconds}});
+  }
+  doc["shooting"] = per_step;
+  doc["seconds_per_step"] = r->steps.empty() ? 0.0 : total / r->steps.size();
+  return doc.dump(2);
+}
+
+std::string transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code) {
+  json doc;
+  doc["model_fingerprint"] = model.fingerprint();
+  doc["frames"] = codes.size();
+  doc["target_shape_code"] = code_json(model.shape_part(target_code));
+  return doc.dump(2);
+}
+
+std::string training_report_json(const LatentModel& model, const TrainingReport& rep, const TrainingOptions& options) {
+  auto sum = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s;
+  };
+  json doc;
+  doc["model_fingerprint"] = model.fingerprint();
+  doc["units"] = "metres";
+  doc["pose_dims"] = model.pose_dims();
+  doc["shape_dims"] = model.shape_dims();
+  doc["vertices"] = model.num_vertices();
+  doc["pose_samples"] = rep.pose_samples;
+  doc["pose_pairs_available"] = rep.pose_pairs;
+  doc["pose_rank"] = rep.pose_rank;
+  doc["shape_identities"] = rep.identities;
+  doc["shape_rank"] = rep.shape_rank;
+  doc["pose_explained"] = sum(model.pose_explained_variance);
+  doc["shape_explained"] = sum(model.shape_explained_variance);
+  doc["shape_variance_in_pose_span"] = rep.shape_variance_in_pose_span;
+  doc["notes"] = model.notes;
+  doc["pose_seconds"] = rep.pose_seconds;
+  doc["shape_seconds"] = rep.shape_seconds;
+  doc["geodesic_seconds"] = rep.geodesic_seconds;
+  doc["backend"] = backend_key(options.geodesic_compute);
+  doc["precision"] = precision_key(options.geodesic_compute);
+  return doc.dump(2);
+}
+
+}  // namespace baresa
