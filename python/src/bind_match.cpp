@@ -20,15 +20,16 @@ Schedule to_schedule(const py::handle& schedule) {
 }
 
 py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& VT,
-                    const py::handle& FT, const py::handle& schedule, int steps,
+                    const py::handle& FT, const py::handle& schedule, int points,
                     const py::handle& params, bool symmetric, bool align, bool align_scale,
-                    bool truncate, const std::string& method, const py::handle& device,
+                    bool truncate, const std::string& backend, const py::handle& device,
                     bool quiet, const std::string& source_name, const std::string& target_name) {
   MatchOptions mo;
   mo.parameters = to_h2_parameters(params);
   mo.schedule = to_schedule(schedule);
-  if (steps != 0 && (steps < 2 || steps > 1000)) throw InputError("steps: must be in 2..1000");
-  mo.steps = steps;
+  if (points != 0 && (points < 2 || points > 1000))
+    throw InputError("points: expected 2..1000 (or 0: the schedule's), got " + std::to_string(points));
+  mo.steps = points;
   mo.symmetric = symmetric;
   mo.align = align || align_scale;
   mo.alignment.scale = align_scale;
@@ -36,11 +37,11 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
   mo.progress = !quiet;
   mo.alignment.progress = !quiet;
   mo.varifold_compute.device = mo.h2_compute.device = device_spec(device);
-  if (method == "reference") {
+  if (backend == "reference") {
     mo.varifold_compute.backend = Backend::Reference;
     mo.h2_compute.backend = Backend::Reference;
-  } else if (method != "auto" && method != "opencl") {
-    throw InputError("method: expected 'auto', 'opencl' or 'reference', got '" + method + "'");
+  } else if (backend != "opencl") {
+    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
   }
   const Mesh source = to_mesh(V, F, source_name);
   const Mesh target = to_mesh(VT, FT, target_name);
@@ -63,9 +64,9 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
 
 void bind_match(py::module_& m) {
   m.def("match", &run_match, py::arg("V"), py::arg("F"), py::arg("VT"), py::arg("FT"),
-        py::arg("schedule") = "body", py::arg("steps") = 0, py::arg("params") = py::none(),
+        py::arg("schedule") = "body", py::arg("points") = 0, py::arg("params") = py::none(),
         py::arg("symmetric") = false, py::arg("align") = false, py::arg("align_scale") = false,
-        py::arg("truncate") = false, py::arg("method") = "auto", py::arg("device") = py::none(),
+        py::arg("truncate") = false, py::arg("backend") = "opencl", py::arg("device") = py::none(),
         py::arg("quiet") = false, py::arg("source_name") = "source",
         py::arg("target_name") = "target",
         "Matches the source (V, F) onto the target (VT, FT) of any connectivity: a path\n"
@@ -76,9 +77,10 @@ void bind_match(py::module_& m) {
         "of `baresa match`'s match.json (source, target, schedule, parameters, symmetric,\n"
         "compute, N, energy, terms, seconds, stages, alignment with align) without 'files',\n"
         "plus 'target_vertices': the target's vertices as matched (aligned with align).\n"
-        "method: 'auto'/'opencl' or 'reference' (plain C++, slow). Progress goes to stderr\n"
-        "unless quiet=True. steps, params, symmetric, align, align_scale, truncate: as the\n"
-        "CLI's --steps, --params, --symmetric, --align, --align-scale, --truncate.");
+        "backend: 'opencl' or 'reference' (plain C++, slow), as the CLI's --backend. Progress\n"
+        "goes to stderr unless quiet=True. points, params, symmetric, align, align_scale,\n"
+        "truncate: as the CLI's --points, --params, --symmetric, --align, --align-scale,\n"
+        "--truncate.");
 }
 
 }  // namespace baresa::python

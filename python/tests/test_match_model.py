@@ -38,7 +38,7 @@ def test_match_equals_the_cli(cli, tmp_path, tiny_schedule, pair, capfd):
 
 def test_match_progress_and_options(pair, capfd):
     V, F, VT, FT = pair
-    path, info = baresa.match(V, F, VT, FT, schedule=TINY_SCHEDULE, steps=2, align=True)
+    path, info = baresa.match(V, F, VT, FT, schedule=TINY_SCHEDULE, points=2, align=True)
     err = capfd.readouterr().err
     assert "baresa: " in err  # progress on stderr by default
     assert path.shape[0] == 2 and info["N"] == 2
@@ -46,8 +46,8 @@ def test_match_progress_and_options(pair, capfd):
     assert info["stages"][0]["data"] < info["alignment"]["data_before"]
     with pytest.raises(ValueError, match="schedule"):
         baresa.match(V, F, VT, FT, schedule="no-such-schedule", quiet=True)
-    with pytest.raises(ValueError, match="steps"):
-        baresa.match(V, F, VT, FT, steps=1, quiet=True)
+    with pytest.raises(ValueError, match="points"):
+        baresa.match(V, F, VT, FT, points=1, quiet=True)
 
 
 def toy_model():
