@@ -22,7 +22,8 @@ struct LatentContext {
   // empty without preconditioning. The registration's data-aware preconditioner uses both.
   Eigen::MatrixXd metric_gram;
   Eigen::MatrixXd mass_gram;
-  std::string device;  // H2Metric::device_description()
+  std::string device;      // H2Metric::device_description()
+  ComputeOptions compute;  // what runs the path energy (after the fp64 decision)
 };
 
 // h2_compute runs the path energy (fp64 on OpenCL by default; falls back to fp32 on devices
