@@ -162,8 +162,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/baresaConfig.cmake
 if(BARESA_BUILD_TESTS)
   enable_testing()
   find_package(doctest REQUIRED)
-  # PoCL's kernel cache lives inside the build tree for tests (PERFORMANCE.md: cold builds
-  # cost 0.5-0.8 s per program, warm ones 0.03 s).
+  # PoCL's kernel cache lives inside the build tree for tests (docs/performance.md "Kernel
+  # compilation": cold builds cost 0.5-0.8 s per program, warm ones 0.03 s).
   set(BARESA_TEST_ENV
     "POCL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/pocl-cache"
     "BARESA_TEST_ASSETS=${CMAKE_CURRENT_SOURCE_DIR}/tests/assets"

@@ -168,7 +168,7 @@ static int run(int argc, char** argv) {
   double sigma = 0.1, body_sigma = 0.025;
   int mannequin_vertices = 13500;
   const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "/work/shared") + "/data/makehuman";
+  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
   body = mh + "/template.obj";
   body_target = mh + "/alt/female_generic.obj";
   for (int i = 1; i < argc; ++i) {

@@ -1,4 +1,4 @@
-// Split H2 metric (MATH.md §1-3): G_{m_s}(Δ_s, Δ_s) for S segments at once, its six terms and
+// Split H2 metric (docs/theory.md §1-3): G_{m_s}(Δ_s, Δ_s) for S segments at once, its six terms and
 // its hand-derived adjoint. Host defines: REAL_DOUBLE (fp64; else fp32) and LANES (8 or 16).
 //
 // Layout:
@@ -21,7 +21,8 @@
 //   5 h2_block_sums: fixed-order partial sums of the energies (finished on the host in double)
 //
 // The face kernels process LANES faces per work-item as the lanes of OpenCL vectors: PoCL 3.1
-// does not vectorise these kernels across work-items (PERFORMANCE.md), so it is done by hand.
+// does not vectorise these kernels across work-items (docs/performance.md "Kernels on CPUs
+// (PoCL)"), so it is done by hand.
 #ifdef REAL_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 typedef double real;

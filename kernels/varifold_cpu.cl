@@ -1,6 +1,6 @@
-// Kernel varifold / current sums, CPU variant (PERFORMANCE.md): 16 faces i per work-item as
-// float16 lanes, SoA inputs, one source j broadcast at a time, local size 1, explicit fma,
-// exp2 with log2(e)/σ² folded into the coordinates. PoCL 3.1 vectorises only the innermost
+// Kernel varifold / current sums, CPU variant (docs/performance.md "Kernels on CPUs (PoCL)"):
+// 16 faces i per work-item as float16 lanes, SoA inputs, one source j broadcast at a time,
+// local size 1, explicit fma, exp2 with log2(e)/σ² folded into the coordinates. PoCL 3.1 vectorises only the innermost
 // loop, which carries reductions it will not reorder; lanes over i side-step that.
 //
 // Build options: -DJB=<source block size> -DVARIFOLD_CURRENT=<0|1> [-DREAL_DOUBLE=1].
@@ -19,7 +19,7 @@
 #define JB 32
 #endif
 // Energy terms are summed in fp32 over EB sources at a time before each fold: the fp32
-// rounding of these short sums is what limits D near a match (PERFORMANCE.md, Accuracy).
+// rounding of these short sums is what limits D near a match (docs/performance.md "Accuracy").
 #ifndef EB
 #define EB 8
 #endif

@@ -15,7 +15,7 @@
 #define GROUP 64
 #endif
 // Energy terms are summed in fp32 over EB sources at a time before each fold: the fp32
-// rounding of these short sums is what limits D near a match (PERFORMANCE.md, Accuracy).
+// rounding of these short sums is what limits D near a match (docs/performance.md "Accuracy").
 #ifndef EB
 #define EB 8
 #endif

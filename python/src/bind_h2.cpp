@@ -1,4 +1,4 @@
-// baresa.H2Metric: the split H2 metric and the discrete path energy (MATH.md §2-3).
+// baresa.H2Metric: the split H2 metric and the discrete path energy (docs/theory.md §2-3).
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/h2/h2_metric.hpp>
@@ -137,7 +137,7 @@ void bind_h2(py::module_& m) {
       m, "H2Metric",
       "The split H2 metric G_q(h, k) with weights params = (a0, a1, b1, c1, d1, a2) (a sequence,\n"
       "a dict or 'a0,a1,b1,c1,d1,a2'; default 1,1000,100,1,1,1) and the path energy\n"
-      "E = (N-1) sum_i G_{m_i}(q_{i+1} - q_i, q_{i+1} - q_i) (MATH.md §2-3).\n\n"
+      "E = (N-1) sum_i G_{m_i}(q_{i+1} - q_i, q_{i+1} - q_i) (docs/theory.md §2-3).\n\n"
       "method: 'auto' or 'opencl' (OpenCL kernels), 'reference' (plain C++ double precision).\n"
       "precision: 'auto' (fp64 where the device has it, as `baresa energy`), 'fp32', 'fp64'.\n"
       "The faces F are given per call; the metric of the last connectivity is kept.")

@@ -1,4 +1,4 @@
-// The latent problems of a LatentModel (MATH.md §5): register (latent code retrieval of a
+// The latent problems of a LatentModel (docs/theory.md §5): register (latent code retrieval of a
 // scan), interpolate, transfer, and training a model from registered sequences. Results are
 // NumPy arrays and dicts with the keys of the CLI's result files (register's result.json,
 // interpolate's and train's JSON).

@@ -1,4 +1,4 @@
-// baresa.LatentModel: the BaRe-ESA latent model q = q̄ + B α (MATH.md §5), folder load/save,
+// baresa.LatentModel: the BaRe-ESA latent model q = q̄ + B α (docs/theory.md §5.1), folder load/save,
 // decode and encode.
 #include <baresa/core/error.hpp>
 #include <baresa/model/latent_model.hpp>

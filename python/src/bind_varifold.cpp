@@ -1,4 +1,4 @@
-// baresa.VarifoldKernel: the kernel varifold / current distance (MATH.md §4) and its gradient.
+// baresa.VarifoldKernel: the kernel varifold / current distance (docs/theory.md §4) and its gradient.
 #include <baresa/core/error.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <cmath>
@@ -139,7 +139,7 @@ void bind_varifold(py::module_& m) {
 
   py::class_<PyVarifoldKernel>(
       m, "VarifoldKernel",
-      "Kernel varifold or current distance (MATH.md §4):\n"
+      "Kernel varifold or current distance (docs/theory.md §4):\n"
       "  <S,T> = sum_ij a_i a_j exp(-|c_i - c_j|^2 / sigma^2) k(n_i, n_j),\n"
       "  D(S,T) = <S,S> - 2 <S,T> + <T,T>,  k = (n.n')^2 (varifold) or n.n' (current).\n\n"
       "sigma: kernel width in metres. kernel: 'varifold' or 'current'.\n"

@@ -1,4 +1,4 @@
-// baresa compare A B: the evaluation metrics of MATH.md §6 between two meshes.
+// baresa compare A B: the evaluation metrics of docs/theory.md §6 between two meshes.
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/metrics.hpp>
@@ -106,7 +106,7 @@ const CommandRegistration reg(
      "                      [--dense] [--backend opencl|reference] [--device SPEC]\n"
      "                      [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints the\n"
-     "evaluation metrics of the paper (MATH.md section 6):\n"
+     "evaluation metrics of the paper (docs/theory.md §6):\n"
      "  Hausdorff  max of the two directed sup-inf distances between the surfaces (m)\n"
      "  Chamfer    mean_x min_y |x-y| + mean_y min_x |x-y| (m); squared variant beside it (m^2)\n"
      "  varifold   D = <A,A> - 2<A,B> + <B,B> with k = (n.n')^2 at sigma S, and sqrt(D)\n"

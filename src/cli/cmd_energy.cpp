@@ -1,4 +1,4 @@
-// baresa energy: the H2 path energy (MATH.md §3) of a path of meshes and its six terms.
+// baresa energy: the H2 path energy (docs/theory.md §3) of a path of meshes and its six terms.
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/h2/h2_metric.hpp>
@@ -111,7 +111,7 @@ const CommandRegistration reg(
      "                     [--backend opencl|reference] [--precision auto|fp32|fp64]\n"
      "                     [--device SPEC] [--quiet] [--json]\n\n"
      "Prints the discrete path energy E = (N-1) sum_i G_{m_i}(q_{i+1}-q_i, q_{i+1}-q_i) of the\n"
-     "split H2 metric (MATH.md §2-3; midpoints m_i, lumped masses, cotangent Laplacian) of the\n"
+     "split H2 metric (docs/theory.md §2-3; midpoints m_i, lumped masses, cotangent Laplacian) of the\n"
      "path q_0 .. q_{N-1} given by the meshes, and its six terms, each multiplied by its\n"
      "coefficient (they sum to E). All meshes must share one connectivity (same vertex count and\n"
      "faces), else exit 2. An .npy vertex array (n x 3) may stand for a path point; it takes\n"

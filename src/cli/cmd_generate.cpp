@@ -1,5 +1,5 @@
 // baresa generate: random bodies from Gaussian mixtures of initial latent velocities of
-// retrieval results, shot from the template (MATH.md §5 "Random generation").
+// retrieval results, shot from the template (docs/theory.md §5.7).
 #include <baresa/cl/context.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>

@@ -1,5 +1,5 @@
-// Built-in matching schedules (see schedule.hpp for the format; /work/notes/README-match.md
-// and the project README for the measurements behind each value). In short, measured on
+// Built-in matching schedules (see schedule.hpp for the format; docs/schedules.md, "Why these
+// values", for the measurements behind each value). In short, measured on
 // template_low (1558 vertices) matched to the MakeHuman body re-posed (max displacement
 // 15 cm) and re-meshed as alt/female_generic (13868 vertices), 40 iterations per stage:
 //  * λ (weight of D/<T,T>) = 1e2 / 1e3 / 1e4 / 1e5 gave mean vertex errors to the ground

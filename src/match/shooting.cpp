@@ -201,7 +201,7 @@ ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
     st.index = k + 1;
     const Eigen::VectorXd& xk = result.codes[k];
     // Velocity start: c₀ = 4 Pᵀ G_{q_0}(h, ·), h = decode(x_0 + v/K) - q_0, the discrete
-    // momentum 2 G h of the continuous one (MATH.md §5 velocities live on [0, 1]).
+    // momentum 2 G h of the continuous one (docs/theory.md §5.5: velocities live on [0, 1]).
     StepResidual phi =
         k == 0 ? StepResidual(*metric, P, q[0],
                               Eigen::VectorXd(4.0 * P.pullback(metric->flat(

@@ -1,27 +1,37 @@
-// The README and the binary agree: a test generated from README.md.
+// The documentation and the binary agree: a test generated from README.md and every page in
+// docs/ (docs/*.md, in name order after the README).
 //
-//  * Every `baresa ...` command line in a README code block (fenced, or indented by four
+//  * Every `baresa ...` command line in a code block (fenced, or indented by four
 //    spaces; "$ " prompts, "\" continuations and trailing "# comments" allowed) runs and
 //    exits 0. Synopsis lines (with [options], A|B alternatives, "..." or upper-case
 //    placeholders such as MESH or DIR) are not commands and are skipped.
-//  * The lines run in README order in one scratch folder, so later lines can use the outputs
-//    of earlier ones. Input files a line names that do not exist yet are made up, small:
+//  * The lines of one page run in their order in one scratch folder per page, so later lines
+//    can use the outputs of earlier ones. Input files a line names that do not exist yet are made up, small:
 //    .obj/.ply a 162-vertex sphere of radius 0.15 m (one connectivity for all), .npy its
 //    vertex array, or one scalar per vertex after --scalars; globs (frame_*.npy) and
 //    {a,b} braces get three / each of their names. Paths under ../shared use the shared
 //    data; where it is absent the line is skipped with a printed reason.
 //  * `baresa match` lines get --max-iterations 2 appended unless they set it, to stay quick.
 //  * Every JSON key list "JSON keys of `baresa CMD`: `k1`, `k2`, `obj.k3`, `list[].k4`, ..."
-//    in the README is checked against the --json output of the README's own examples of that
-//    command (--json is appended when missing); a key followed by "(with `--opt`)" is checked
+//    on any page is checked against the --json output of every example of that command on any
+//    page (--json is appended when missing); a key followed by "(with `--opt`)" is checked
 //    only when the example uses --opt. A key list without a runnable example fails.
 //  * `<!-- readme-test: skip REASON -->` before a code block skips it (printing REASON).
 //  * BARESA_README_TIMES=1 prints the wall time of every line on stderr.
-// New README sections are picked up without changes here.
+//  * Every relative link and picture of a page names a file that exists, and a link with an
+//    #anchor into a page names one of its headings (GitHub's anchor rule). A link to a docs/
+//    page that is not in the tree is reported (MESSAGE), not failed.
+//  * Every citation of a page in the sources (src, include, kernels, tests, bench, python):
+//    `docs/theory.md §N[.M]` names a numbered section of docs/theory.md, and
+//    `docs/PAGE.md "Heading"` a heading of that page; no source cites notes outside the
+//    repository (MATH.md, PERFORMANCE.md).
+// New pages and sections are picked up without changes here.
 #include <doctest/doctest.h>
 
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <iostream>
 #include <filesystem>
@@ -41,11 +51,13 @@ using nlohmann::json;
 namespace {
 
 struct Example {
-  int line = 0;  // 1-based README line where the command starts
+  std::string page;  // "README.md", "docs/reference.md"
+  int line = 0;      // 1-based line where the command starts
   std::string text;
 };
 
 struct KeyList {
+  std::string page;
   int line = 0;
   std::string command;  // "distance", "synth sequences", ...
   struct Key {
@@ -79,12 +91,28 @@ bool is_synopsis(const std::string& cmd) {
   return false;
 }
 
-std::string readme_path() { return baresa::test::asset("../../README.md"); }
+// The source tree (tests/assets is two levels below it).
+fs::path source_root() { return fs::path(baresa::test::asset("../..")).lexically_normal(); }
 
-// Runnable command lines and JSON key lists of the README.
-void parse_readme(std::vector<Example>& examples, std::vector<KeyList>& key_lists,
-                  std::vector<std::string>& skipped) {
-  std::istringstream in(baresa::test::read_file(readme_path()));
+std::string readme_path() { return (source_root() / "README.md").string(); }
+
+// README.md, then docs/*.md in name order, as paths relative to the source tree.
+std::vector<std::string> doc_pages() {
+  std::vector<std::string> pages = {"README.md"};
+  std::vector<std::string> docs;
+  const fs::path dir = source_root() / "docs";
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && e.path().extension() == ".md") docs.push_back("docs/" + e.path().filename().string());
+  std::sort(docs.begin(), docs.end());
+  pages.insert(pages.end(), docs.begin(), docs.end());
+  return pages;
+}
+
+// Runnable command lines and JSON key lists of one page.
+void parse_page(const std::string& page, std::vector<Example>& examples, std::vector<KeyList>& key_lists,
+                std::vector<std::string>& skipped) {
+  std::istringstream in(baresa::test::read_file((source_root() / page).string()));
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   bool fenced = false, skip_block = false;
@@ -111,6 +139,7 @@ void parse_readme(std::vector<Example>& examples, std::vector<KeyList>& key_list
       std::smatch hm;
       if (std::regex_search(l, hm, head)) {
         KeyList kl;
+        kl.page = page;
         kl.line = static_cast<int>(i + 1);
         kl.command = trim(hm[1]);
         std::string para = l.substr(static_cast<size_t>(hm.position(0) + hm.length(0)));
@@ -140,21 +169,24 @@ void parse_readme(std::vector<Example>& examples, std::vector<KeyList>& key_list
     if (hash != std::string::npos) cmd = trim(cmd.substr(0, hash));
     if (is_synopsis(cmd)) continue;
     if (skip_block) {
-      skipped.push_back("README:" + std::to_string(start) + ": " + skip_reason);
+      skipped.push_back(page + ":" + std::to_string(start) + ": " + skip_reason);
       continue;
     }
-    examples.push_back({start, cmd});
+    examples.push_back({page, start, cmd});
   }
 }
 
-// The command name of an example that a key list names: its longest match.
-const KeyList* key_list_for(const std::vector<KeyList>& lists, const std::string& cmd) {
-  const KeyList* best = nullptr;
+// The key lists (of any page) of the command an example runs: those whose command name is the
+// longest that starts the example ("synth scans" before "synth").
+std::vector<const KeyList*> key_lists_for(const std::vector<KeyList>& lists, const std::string& cmd) {
+  size_t best = 0;
   for (const auto& kl : lists)
-    if ((cmd + " ").rfind("baresa " + kl.command + " ", 0) == 0 &&
-        (!best || kl.command.size() > best->command.size()))
-      best = &kl;
-  return best;
+    if ((cmd + " ").rfind("baresa " + kl.command + " ", 0) == 0) best = std::max(best, kl.command.size());
+  std::vector<const KeyList*> out;
+  for (const auto& kl : lists)
+    if (best > 0 && kl.command.size() == best && (cmd + " ").rfind("baresa " + kl.command + " ", 0) == 0)
+      out.push_back(&kl);
+  return out;
 }
 
 std::vector<std::string> expand_braces(const std::string& w) {
@@ -268,19 +300,27 @@ bool has_key(const json& j, const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("README: every baresa command line runs and every JSON key it lists is in the output") {
+TEST_CASE("README and docs: every baresa command line runs and every JSON key listed is in the output") {
   std::vector<Example> examples;
   std::vector<KeyList> key_lists;
   std::vector<std::string> skipped;
-  parse_readme(examples, key_lists, skipped);
+  const std::vector<std::string> pages = doc_pages();
+  for (const auto& page : pages) parse_page(page, examples, key_lists, skipped);
   REQUIRE(examples.size() >= 5);
   REQUIRE(key_lists.size() >= 3);
   for (const auto& s : skipped) MESSAGE("SKIP: " << s);
-  const std::string dir = fs::absolute(baresa::test::scratch_dir("readme")).string();
   const baresa::Mesh small = baresa::test::icosphere(2, 0.15);
   std::set<const KeyList*> checked;
+  std::map<std::string, std::string> scratch;  // page -> its scratch folder
+  for (const auto& page : pages) {
+    std::string tag = page;
+    for (char& c : tag)
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '-';
+    scratch[page] = fs::absolute(baresa::test::scratch_dir("readme-" + tag)).string();
+  }
   for (auto ex : examples) {
-    const std::string where = "README.md:" + std::to_string(ex.line) + ": " + ex.text;
+    const std::string dir = scratch[ex.page];
+    const std::string where = ex.page + ":" + std::to_string(ex.line) + ": " + ex.text;
     const std::string why = prepare(ex.text, dir, small);
     if (!why.empty()) {
       MESSAGE("SKIP: " << where << " (" << why << ")");
@@ -290,8 +330,8 @@ TEST_CASE("README: every baresa command line runs and every JSON key it lists is
     if (w.size() > 1 && w[1] == "match" && ex.text.find("--max-iterations") == std::string::npos &&
         ex.text.find("--print-schedule") == std::string::npos)
       ex.text += " --max-iterations 2";
-    const KeyList* kl = key_list_for(key_lists, ex.text);
-    const bool json_out = kl && ex.text.find("--print-schedule") == std::string::npos;
+    const std::vector<const KeyList*> lists = key_lists_for(key_lists, ex.text);
+    const bool json_out = !lists.empty() && ex.text.find("--print-schedule") == std::string::npos;
     std::string cmd = ex.text;
     if (json_out && cmd.find(" --json") == std::string::npos) cmd += " --json";
     const auto t0 = std::chrono::steady_clock::now();
@@ -308,22 +348,27 @@ TEST_CASE("README: every baresa command line runs and every JSON key it lists is
       FAIL_CHECK(where << ": --json output is not JSON: " << e.what());
       continue;
     }
-    checked.insert(kl);
-    for (const auto& key : kl->keys) {
-      if (!key.condition.empty() && (" " + ex.text + " ").find(" " + key.condition + " ") == std::string::npos)
-        continue;
-      CHECK_MESSAGE(has_key(j, key.path), where << "\n  README.md:" << kl->line << " lists key `" << key.path
-                                                << "` for baresa " << kl->command << ", the output lacks it");
+    for (const KeyList* kl : lists) {
+      checked.insert(kl);
+      for (const auto& key : kl->keys) {
+        if (!key.condition.empty() && (" " + ex.text + " ").find(" " + key.condition + " ") == std::string::npos)
+          continue;
+        CHECK_MESSAGE(has_key(j, key.path), where << "\n  " << kl->page << ":" << kl->line << " lists key `"
+                                                  << key.path << "` for baresa " << kl->command
+                                                  << ", the output lacks it");
+      }
     }
   }
   for (const auto& kl : key_lists)
-    CHECK_MESSAGE(checked.count(&kl) == 1, "README.md:" << kl.line << ": JSON keys of `baresa " << kl.command
-                                                        << "` are listed but no README example of it ran");
-  fs::remove_all(dir);
+    CHECK_MESSAGE(checked.count(&kl) == 1, kl.page << ":" << kl.line << ": JSON keys of `baresa " << kl.command
+                                                    << "` are listed but no example of it ran");
+  for (const auto& [page, dir] : scratch) fs::remove_all(dir);
 }
 
-TEST_CASE("README: the command-line reference lists every subcommand, and each has --help") {
+TEST_CASE("README and docs: the command table and the reference cover every subcommand, and each has --help") {
   const std::string readme = baresa::test::read_file(readme_path());
+  const std::string reference = baresa::test::read_file((source_root() / "docs/reference.md").string());
+  REQUIRE_MESSAGE(!reference.empty(), "docs/reference.md is missing");
   const auto overview = baresa::test::run_cli("--help");
   REQUIRE(overview.code == 0);
   std::istringstream in(overview.out.substr(overview.out.find("commands:")));
@@ -334,6 +379,154 @@ TEST_CASE("README: the command-line reference lists every subcommand, and each h
     ++listed;
     CHECK_MESSAGE(readme.find("| `" + name + "` |") != std::string::npos,
                   "README's command table lacks `" << name << "`");
+    CHECK_MESSAGE(reference.find("\n## `baresa " + name + "`\n") != std::string::npos,
+                  "docs/reference.md has no section \"## `baresa " << name << "`\"");
+    CHECK_MESSAGE(baresa::test::run_cli(name + " --help").code == 0, "baresa " << name << " --help fails");
   }
   CHECK(listed >= 8);
+}
+
+namespace {
+
+// GitHub's anchor of a heading: lower case, spaces to '-', only letters, digits, '-' and '_'
+// kept (bytes of non-ASCII characters are kept as they are); repeats get -1, -2, ...
+std::set<std::string> heading_anchors(const std::string& text) {
+  std::set<std::string> anchors;
+  std::map<std::string, int> seen;
+  std::istringstream in(text);
+  bool fenced = false;
+  for (std::string l; std::getline(in, l);) {
+    if (trim(l).rfind("```", 0) == 0) fenced = !fenced;
+    if (fenced || l.empty() || l[0] != '#') continue;
+    const auto start = l.find_first_not_of('#');
+    if (start == std::string::npos || l[start] != ' ') continue;
+    std::string a;
+    for (char c : trim(l.substr(start))) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if (u >= 0x80 || std::isalnum(u) || c == '-' || c == '_') a += static_cast<char>(std::tolower(u));
+      else if (c == ' ') a += '-';
+    }
+    const int n = seen[a]++;
+    anchors.insert(n == 0 ? a : a + "-" + std::to_string(n));
+  }
+  return anchors;
+}
+
+// The headings of a page (text after the #s), for citations by name.
+std::set<std::string> headings(const std::string& text) {
+  std::set<std::string> out;
+  std::istringstream in(text);
+  bool fenced = false;
+  for (std::string l; std::getline(in, l);) {
+    if (trim(l).rfind("```", 0) == 0) fenced = !fenced;
+    if (fenced || l.empty() || l[0] != '#') continue;
+    const auto start = l.find_first_not_of('#');
+    if (start != std::string::npos && l[start] == ' ') out.insert(trim(l.substr(start)));
+  }
+  return out;
+}
+
+// The text of a page without its code (fenced blocks and `inline code`), where links live.
+std::string prose(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  bool fenced = false;
+  for (std::string l; std::getline(in, l);) {
+    if (trim(l).rfind("```", 0) == 0) {
+      fenced = !fenced;
+      continue;
+    }
+    if (fenced) continue;
+    bool code = false;
+    for (char c : l) {
+      if (c == '`') code = !code;
+      else if (!code) out += c;
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("README and docs: every relative link and picture exists, every #anchor is a heading") {
+  int links = 0, anchors = 0;
+  for (const auto& page : doc_pages()) {
+    const fs::path file = source_root() / page;
+    const std::string text = prose(baresa::test::read_file(file.string()));
+    static const std::regex link_re("!?\\[[^\\]]*\\]\\(([^)\\s]+)\\)");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), link_re); it != std::sregex_iterator(); ++it) {
+      const std::string target = (*it)[1];
+      if (target.find("://") != std::string::npos || target.rfind("mailto:", 0) == 0) continue;
+      const auto hash = target.find('#');
+      const std::string path = target.substr(0, hash), anchor = hash == std::string::npos ? "" : target.substr(hash + 1);
+      const fs::path resolved = path.empty() ? file : (file.parent_path() / path).lexically_normal();
+      ++links;
+      if (!fs::exists(resolved)) {
+        const bool docs_page = resolved.extension() == ".md" && resolved.parent_path() == (source_root() / "docs").lexically_normal();
+        if (docs_page) {
+          MESSAGE(page << ": links to " << target << ", a docs page not in this tree");
+          continue;
+        }
+        CHECK_MESSAGE(false, page << ": link target " << target << " does not exist");
+        continue;
+      }
+      if (anchor.empty()) continue;
+      ++anchors;
+      CHECK_MESSAGE(heading_anchors(baresa::test::read_file(resolved.string())).count(anchor) == 1,
+                    page << ": link " << target << ": no heading with the anchor #" << anchor);
+    }
+  }
+  CHECK(links >= 20);
+  CHECK(anchors >= 10);
+}
+
+TEST_CASE("sources cite sections of the repository's own docs that exist") {
+  const fs::path root = source_root();
+  const std::string theory = baresa::test::read_file((root / "docs/theory.md").string());
+  REQUIRE_MESSAGE(!theory.empty(), "docs/theory.md is missing");
+  // Numbered sections of theory.md: "## 5. The latent ..." gives 5, "### 5.3 Registration" 5.3.
+  std::set<std::string> numbers;
+  for (const auto& h : headings(theory)) {
+    static const std::regex num("^(\\d+(\\.\\d+)?)\\.?\\s");
+    std::smatch m;
+    if (std::regex_search(h, m, num)) numbers.insert(m[1]);
+  }
+  REQUIRE(numbers.count("5.5") == 1);
+  static const std::regex theory_cite("docs/theory\\.md\\s+§\\s*(\\d+(\\.\\d+)?)(\\s*(-|–)\\s*(\\d+))?");
+  static const std::regex named_cite("docs/([a-z_-]+\\.md),?\\s+\"([^\"]+)\"");
+  int citations = 0;
+  for (const char* top : {"src", "include", "kernels", "tests", "bench", "python", "fuzz", "examples"}) {
+    if (!fs::is_directory(root / top)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root / top)) {
+      if (!e.is_regular_file()) continue;
+      const std::string ext = e.path().extension().string();
+      if (ext != ".cpp" && ext != ".hpp" && ext != ".cl" && ext != ".clh" && ext != ".py" && ext != ".h") continue;
+      std::string text = baresa::test::read_file(e.path().string());
+      const std::string rel = fs::relative(e.path(), root).string();
+      // This test's own patterns are not citations.
+      if (rel == "tests/core/test_readme.cpp") continue;
+      // Comments wrap lines: join "//" continuations so a citation may span two lines.
+      text = std::regex_replace(text, std::regex("\\n\\s*(//|#)\\s*"), " ");
+      for (const std::string gone : {"MATH.md", "PERFORMANCE.md", "ARCHITECTURE.md"})
+        CHECK_MESSAGE(text.find(gone) == std::string::npos, rel << " cites " << gone << ", which is not in the repository");
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), theory_cite); it != std::sregex_iterator(); ++it) {
+        ++citations;
+        CHECK_MESSAGE(numbers.count((*it)[1]) == 1, rel << ": docs/theory.md §" << (*it)[1] << " does not exist");
+        if ((*it)[5].matched)
+          CHECK_MESSAGE(numbers.count((*it)[5]) == 1, rel << ": docs/theory.md §" << (*it)[5] << " does not exist");
+      }
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), named_cite); it != std::sregex_iterator(); ++it) {
+        ++citations;
+        const std::string page = (*it)[1], heading = (*it)[2];
+        const std::string body = baresa::test::read_file((root / "docs" / page).string());
+        if (body.empty()) {
+          MESSAGE(rel << " cites docs/" << page << ", a docs page not in this tree");
+          continue;
+        }
+        CHECK_MESSAGE(headings(body).count(heading) == 1, rel << ": docs/" << page << " has no heading \"" << heading << "\"");
+      }
+    }
+  }
+  CHECK(citations >= 30);
 }

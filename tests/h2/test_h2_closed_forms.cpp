@@ -1,4 +1,4 @@
-// Closed forms of every term of the split H2 metric (MATH.md §2), each worked out by hand on
+// Closed forms of every term of the split H2 metric (docs/theory.md §2), each worked out by hand on
 // meshes whose geometry is known exactly, for every backend (reference, OpenCL fp64 and fp32)
 // and through every entry point (terms with h = k and with h != k, the path energy of a
 // two-point path whose midpoint is q, its gradient, the flat map, the foot-point gradient

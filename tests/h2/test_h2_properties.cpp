@@ -1,4 +1,4 @@
-// MATH.md §2 properties of the split H2 metric and §3 path identities, on the reference.
+// docs/theory.md §2 properties of the split H2 metric and §3 path identities, on the reference.
 #include <doctest/doctest.h>
 
 #include <Eigen/Eigenvalues>

@@ -1,5 +1,5 @@
 #pragma once
-// Methods in the latent space of a BaRe-ESA model (MATH.md §5), for Tables 1, 2 and 4.
+// Methods in the latent space of a BaRe-ESA model (docs/theory.md §5), for Tables 1, 2 and 4.
 // Table 2's end frames are registered meshes (template connectivity), so their codes are the
 // least-squares codes LatentModel::encode gives, and the ends are held fixed.
 //   latent_registration_method: latent code retrieval of a scan (register_scan, the paper's

@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation metrics between two surfaces (MATH.md §6, paper appendix A).
+// Evaluation metrics between two surfaces (docs/theory.md §6, paper appendix A).
 //
 // Surface samples: K points per mesh, area-uniform on its faces. Each point draws a face with
 // probability a_f / Σa (inverse of the cumulative area table on one uniform u0), then the
@@ -13,7 +13,7 @@
 //   Hausdorff  = max(max_i d_i(A→B), max_j d_j(B→A)),
 //   Chamfer    = mean_i d_i(A→B) + mean_j d_j(B→A)                  (metres),
 //   Chamfer²   = mean_i d_i(A→B)² + mean_j d_j(B→A)²                (m², deep-learning papers).
-// Varifold: D_σ(A,B) of MATH.md §4 with k = (n·n')² at σ = 0.025 m, and sqrt(D) (metres·m²
+// Varifold: D_σ(A,B) of docs/theory.md §4 with k = (n·n')² at σ = 0.025 m, and sqrt(D) (metres·m²
 // scale as in the paper's tables).
 // Vertex errors (only when A and B share the connectivity: same vertex count and identical F):
 //   MSE = mean_v |a_v - b_v|²  (m², squared Euclidean vertex distance),

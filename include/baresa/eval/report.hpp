@@ -48,7 +48,7 @@ RegistrationMethod vertex_match_method(const Mesh& template_mesh, const EvalProt
 // The linear model: q_k = q_0 + t_k (q_1 - q_0) (t_k = k/(N-1) to interpolate, t_k = k to
 // extrapolate from frames 0 and 1), in vertex space.
 SequenceMethod linear_method(const std::string& name = "linear (vertex space)");
-// Vertex-space H2 geodesic between the end frames (the BVP of MATH.md §3); interpolation only.
+// Vertex-space H2 geodesic between the end frames (the BVP of docs/theory.md §3); interpolation only.
 SequenceMethod h2_geodesic_method(const Mesh& template_mesh, const EvalProtocol& protocol,
                                   const std::string& device = {});
 

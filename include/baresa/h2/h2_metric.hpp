@@ -1,5 +1,5 @@
 #pragma once
-// The split H2 metric of MATH.md §2 and the discrete path energy of MATH.md §3.
+// The split H2 metric of docs/theory.md §2 and the discrete path energy of docs/theory.md §3.
 //
 //   G_q(h,k) = a0 Σ_i M_i <h_i,k_i>
 //            + Σ_f A_f [ a1 shear + b1 stretch + c1 bending + d1 rotation ]
@@ -49,7 +49,7 @@ class H2Metric {
   // G_q(h,k).
   double inner(const Vertices& q, const Vertices& h, const Vertices& k) const;
 
-  // E(q_0..q_{N-1}) of MATH.md §3 (N >= 2); optionally its gradient with respect to every q_i
+  // E(q_0..q_{N-1}) of docs/theory.md §3 (N >= 2); optionally its gradient with respect to every q_i
   // (resized to the path's size) and its six terms (each multiplied by its coefficient,
   // time factor N-1 included; they sum to E).
   double path_energy(const std::vector<Vertices>& path, std::vector<Vertices>* gradient = nullptr,

@@ -1,12 +1,12 @@
 #pragma once
-// Plain double-precision evaluation of the split H2 metric (MATH.md §1-2): the oracle the
+// Plain double-precision evaluation of the split H2 metric (docs/theory.md §1-2): the oracle the
 // OpenCL kernels are tested against, and the Backend::Reference path of H2Metric.
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/h2/mesh_connectivity.hpp>
 
 namespace baresa::h2ref {
 
-// G_q(h,k) term by term, written literally after MATH.md §2 (2x2 matrices X, Y, g⁻¹, their
+// G_q(h,k) term by term, written literally after docs/theory.md §2 (2x2 matrices X, Y, g⁻¹, their
 // symmetric and antisymmetric parts, lumped masses, cotangent stiffness).
 H2Terms terms(const Faces& F, const VertexFaceIncidence& incidence, const H2Parameters& p,
               const Vertices& q, const Vertices& h, const Vertices& k);

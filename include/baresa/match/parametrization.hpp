@@ -2,7 +2,7 @@
 // The unknowns of a path point. A Parametrization maps a code x (a plain vector) to vertex
 // positions q = decode(x), and pulls a vertex gradient g = dF/dq back to dF/dx. The path
 // solver only ever sees codes, so one solver serves vertex-space matching (x = q, flattened
-// row-major) and the latent space of MATH.md §5 (q = q̄ + B α, dF/dα = Bᵀ g) alike.
+// row-major) and the latent space of docs/theory.md §5.1 (q = q̄ + B α, dF/dα = Bᵀ g) alike.
 #include <Eigen/Core>
 #include <baresa/core/mesh.hpp>
 #include <memory>

@@ -5,7 +5,7 @@
 // is a bi-Laplacian (stiffness ~ h⁻⁴), which leaves plain L-BFGS crawling; using
 //   H0 = (2 (N-1) T ⊗ P)⁻¹,   P = a0 M + c L + a2 L M⁻¹ L   (per coordinate)
 // as the initial inverse Hessian of L-BFGS removes that stiffness. M is the lumped mass and L
-// the cotangent stiffness of MATH.md §1 at one mesh, c = sqrt(max · min) of (a1, b1, c1, d1)
+// the cotangent stiffness of docs/theory.md §1 at one mesh, c = sqrt(max · min) of (a1, b1, c1, d1)
 // stands in for the anisotropic first-order terms. P is factorised once (sparse LDLᵀ).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

@@ -1,5 +1,5 @@
 #pragma once
-// The objective every path problem minimises (MATH.md §3–5):
+// The objective every path problem minimises (docs/theory.md §3–5):
 //
 //   F(x_0..x_{N-1}) = E(q_0..q_{N-1}) + λ_0 D_0(q_0) + λ_1 D_1(q_{N-1}),   q_i = decode(x_i)
 //

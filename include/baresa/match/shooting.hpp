@@ -1,14 +1,14 @@
 #pragma once
-// Discrete geodesic shooting (initial value problem, MATH.md §5 "Extrapolation"): given the
+// Discrete geodesic shooting (initial value problem, docs/theory.md §5.5): given the
 // codes x_0 and x_1 of a Parametrization (vertex positions or latent codes), compute
 // x_2 .. x_K. With L(a, b) = G_{(a+b)/2}(b - a, b - a) the one-segment midpoint energy of
-// MATH.md §3, the three-point energy is E(x_{k-1}, x_k, x_{k+1}) = 2 [L(q_{k-1}, q_k) +
+// docs/theory.md §3, the three-point energy is E(x_{k-1}, x_k, x_{k+1}) = 2 [L(q_{k-1}, q_k) +
 // L(q_k, q_{k+1})] and step k solves the discrete geodesic equation
 //
 //   Φ_k(y) = ∂E/∂x_k = 2 Pᵀ [ D₂L(q_{k-1}, q_k) + D₁L(q_k, decode(y)) ] = 0     for y = x_{k+1}
 //
 // (Pᵀ the Parametrization's pullback; D₁, D₂ the gradients in the first and second argument,
-// both from H2Metric::path_energy). Because the boundary value problem of MATH.md §3 uses the
+// both from H2Metric::path_energy). Because the boundary value problem of docs/theory.md §3 uses the
 // same rule, ∂E_N/∂x_k = (N-1)/2 Φ_k for the whole path: a shot path is a critical point of the
 // BVP with both ends fixed.
 //
@@ -107,7 +107,7 @@ ShootingResult shoot(std::shared_ptr<const H2Metric> metric,
                      const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
                      const ShootingOptions& options = {});
 
-// From x_0 and an initial velocity v on the unit time interval (velocities as in MATH.md §5,
+// From x_0 and an initial velocity v on the unit time interval (velocities as in docs/theory.md §5.5,
 // (N-1)(α_1 - α_0)), so x_K is the time-1 point. x_1 is not the Euler step x_0 + v/K (that
 // makes the whole path only first-order accurate in 1/K) but the discrete Legendre transform
 // of the continuous momentum: it solves 2 Pᵀ [D₁L(q_0, decode(x_1)) + 2 G_{q_0}(h, ·)] = 0,

@@ -1,5 +1,5 @@
 #pragma once
-// How well a fitted mesh matches a scan (MATH.md §6), for the result files of register,
+// How well a fitted mesh matches a scan (docs/theory.md §6), for the result files of register,
 // interpolate and the demo: Chamfer distance from area-uniform surface samples with exact
 // closest points (SurfaceBVH), the varifold D_σ with k = (n·n')² at σ = 0.025 m and its
 // square root, and per-vertex distances to a surface (the colours of compare.png).

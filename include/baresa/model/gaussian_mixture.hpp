@@ -1,5 +1,5 @@
 #pragma once
-// Gaussian mixtures for random generation (MATH.md §5, paper §4.7: 10 components for the pose
+// Gaussian mixtures for random generation (docs/theory.md §5.7, paper §4.7: 10 components for the pose
 // velocities, 6 for the shape velocities):
 //
 //   p(x) = Σ_c w_c N(x; μ_c, Σ_c),   Σ_c full, Σ_c ⪰ floor · I

@@ -1,6 +1,6 @@
 #pragma once
 // Interpolation between two bodies in the latent space (the boundary value problem of
-// MATH.md §5): a latent path α_0 … α_{K−1} minimising
+// docs/theory.md §5.4): a latent path α_0 … α_{K−1} minimising
 //
 //   E(F(α_·)) + λ D_σ(F(α_0), A) / <A,A>_σ + λ D_σ(F(α_{K−1}), B) / <B,B>_σ
 //

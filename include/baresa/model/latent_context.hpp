@@ -1,5 +1,5 @@
 #pragma once
-// What every latent path problem of one model shares (MATH.md §5): the H2 metric on the
+// What every latent path problem of one model shares (docs/theory.md §5): the H2 metric on the
 // template's connectivity and the latent preconditioner (Bᵀ (P ⊗ I₃) B)⁻¹ at the template
 // (match/path_preconditioner.hpp). Building them costs a kernel compilation and a sparse
 // factorisation, so a batch of scans builds one context and passes it to every problem.

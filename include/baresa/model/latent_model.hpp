@@ -1,5 +1,5 @@
 #pragma once
-// The BaRe-ESA latent model of MATH.md §5: a template q̄ and two bases, decoded affinely,
+// The BaRe-ESA latent model of docs/theory.md §5.1: a template q̄ and two bases, decoded affinely,
 //
 //   F(α) = q̄ + Σ_{i<n} α_i k_i + Σ_{i<m} α_{n+i} h_i = q̄ + B α,   α = [pose (n); shape (m)],
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Discrete geodesic shooting in a LatentModel's code space (MATH.md §5 "Extrapolation"): the
+// Discrete geodesic shooting in a LatentModel's code space (docs/theory.md §5.5): the
 // same solver as match/shooting.hpp, through the model's affine parametrization q = q̄ + B α
 // and an H2Metric with the model's parameters on its template connectivity.
 #include <baresa/core/backend.hpp>

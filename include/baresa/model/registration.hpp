@@ -1,5 +1,5 @@
 #pragma once
-// Latent code retrieval of an unregistered scan T (MATH.md §5, the paper's Algorithm 1):
+// Latent code retrieval of an unregistered scan T (docs/theory.md §5.3, the paper's Algorithm 1):
 //
 //   1. pre-alignment: T is moved onto the template q̄ by a rigid (or similarity) motion
 //      minimising the kernel distance (match/rigid_alignment.hpp), T' = g T;

@@ -1,5 +1,5 @@
 #pragma once
-// Tangent PCA at a foot point q̄ under the split H2 metric (MATH.md §5, paper §3.1).
+// Tangent PCA at a foot point q̄ under the split H2 metric (docs/theory.md §5.2, paper §3.1).
 //
 // Samples v_1..v_K are tangent vectors at q̄ (frame differences, geodesic velocities). With the
 // uncentred Gram matrix of the metric

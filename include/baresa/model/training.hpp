@@ -1,5 +1,5 @@
 #pragma once
-// Training of a latent model's bases (MATH.md §5 "Bases", paper §3.1) by tangent PCA at the
+// Training of a latent model's bases (docs/theory.md §5.2, paper §3.1) by tangent PCA at the
 // template q̄ (tangent_pca.hpp):
 //
 //   pose basis   frame-to-frame differences v = q_{t+1} - q_t of registered motion sequences,

@@ -1,5 +1,5 @@
 #pragma once
-// Motion transfer (MATH.md §5): every code of a motion keeps its pose part and takes the
+// Motion transfer (docs/theory.md §5.6): every code of a motion keeps its pose part and takes the
 // target's shape part, α'_t = [pose(α_t); shape(α_target)], decoded with the model.
 #include <baresa/match/path_problem.hpp>
 #include <baresa/model/latent_model.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Per-face samples of a mesh for kernel sums (MATH.md §1, §4): centroid c = (q0+q1+q2)/3,
+// Per-face samples of a mesh for kernel sums (docs/theory.md §1, §4): centroid c = (q0+q1+q2)/3,
 // unit normal n = (e1 x e2)/|e1 x e2| and area a = |e1 x e2|/2, with e1 = q1-q0, e2 = q2-q0.
 // A zero-area face gets n = 0 and a = 0: it contributes nothing to any kernel sum.
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #pragma once
-// Kernel varifold and current data term (MATH.md §4):
+// Kernel varifold and current data term (docs/theory.md §4):
 //   <S,T> = Σ_{i∈S} Σ_{j∈T} a_i a_j exp(-|c_i - c_j|² / σ²) k(n_i, n_j),
 //   D_σ(S,T) = <S,S> - 2 <S,T> + <T,T>,
 // with k = (n·n')² (Varifold, unoriented) or k = n·n' (Current, oriented), and the gradient
@@ -30,7 +30,7 @@ OrientationKernel orientation_kernel_from_string(const std::string& name);
 // ("cpu" or "gpu") if set, else by device type (GPU -> Gpu, anything else -> Cpu).
 //   Cpu: 16 faces i per work-item as float16 lanes (fp64: 8 as double8), SoA, local size 1,
 //        explicit fma, exp2
-//        (PERFORMANCE.md: PoCL vectorises only this form).
+//        (docs/performance.md "Kernels on CPUs (PoCL)": PoCL vectorises only this form).
 //   Gpu: one face i per work-item, work-groups of 64, source blocks staged in local memory.
 enum class VarifoldVariant { Auto, Cpu, Gpu };
 const char* to_string(VarifoldVariant v);
