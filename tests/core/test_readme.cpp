@@ -16,7 +16,8 @@
 //    on any page is checked against the --json output of every example of that command on any
 //    page (--json is appended when missing); a key followed by "(with `--opt`)" is checked
 //    only when the example uses --opt. A key list without a runnable example fails.
-//  * `<!-- readme-test: skip REASON -->` before a code block skips it (printing REASON).
+//  * `<!-- readme-test: skip REASON -->` before a code block skips it (printing REASON); a
+//    ```text block (quoted --help or output) is never run.
 //  * BARESA_README_TIMES=1 prints the wall time of every line on stderr.
 //  * Every relative link and picture of a page names a file that exists, and a link with an
 //    #anchor into a page names one of its headings (GitHub's anchor rule). A link to a docs/
@@ -115,7 +116,7 @@ void parse_page(const std::string& page, std::vector<Example>& examples, std::ve
   std::istringstream in(baresa::test::read_file((source_root() / page).string()));
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
-  bool fenced = false, skip_block = false;
+  bool fenced = false, skip_block = false, text_block = false;
   std::string skip_reason;
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::string& l = lines[i];
@@ -130,8 +131,10 @@ void parse_page(const std::string& page, std::vector<Example>& examples, std::ve
     if (t.rfind("```", 0) == 0) {
       if (fenced) skip_block = false;  // the skip applies to one block
       fenced = !fenced;
+      text_block = fenced && trim(t.substr(3)) == "text";  // ```text: quoted output or --help
       continue;
     }
+    if (text_block) continue;
     const bool indented = l.rfind("    ", 0) == 0;
     if (!fenced && !indented) {
       // JSON key lists are prose paragraphs.
