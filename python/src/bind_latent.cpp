@@ -1,4 +1,4 @@
-// The latent problems of a LatentModel (MATH.md §5): register (latent code retrieval of a
+// The latent problems of a LatentModel (docs/theory.md §5): register (latent code retrieval of a
 // scan), interpolate, transfer, extrapolate, and training a model from registered sequences.
 // Results are NumPy arrays and dicts: the dicts are the library's reports
 // (model/latent_reports.hpp), the same keys and values as the CLI's result files, plus arrays.
