@@ -1,22 +1,28 @@
-// Kernel varifold throughput: D_σ(S,T) with <T,T> prepared, energy alone and energy +
-// gradient, dense and truncated, against a straightforward OpenMP C++ double loop measured in
-// the same run. Pairs per evaluation: |S|·(|S| + |T|) (the S-S and S-T sums).
+// Kernel varifold throughput and the cost of each sum method against dense sums.
+//
+// Part 1 (sizes): D_σ(S,T) with <T,T> prepared, energy alone and energy + gradient, dense
+// and truncated, against a straightforward OpenMP C++ double loop measured in the same run.
+// Pairs per evaluation: |S|·(|S| + |T|) (the S-S and S-T sums).
+// Part 2 (bodies): the MakeHuman template (26,756 faces) against a scan (--scan, e.g. one of
+// `baresa synth scans --topology alt/female_generic --noise 2 --holes 3`), E + gradient at
+// each --body-sigmas for the current and the varifold: every method (dense, truncated, grid,
+// and what auto picks) with its seconds, speed-up over the dense row of the same run,
+// relative error of D and of the gradient against dense, and the bound it reports.
 //
 //   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
-//                              [--body-target OBJ] [--body-sigma 0.025] [--mannequin 13500]
-//                              [--device SPEC] [--json]
+//                              [--scan PLY] [--body-sigmas 0.4,0.2,0.1,0.05,0.025]
+//                              [--mannequin 13500] [--skip-sizes] [--device SPEC] [--json]
 //
 // Sizes use body-like surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another one of
-// M = N faces). The truncation rows use the shared MakeHuman body (template.obj, 26,756
-// faces) against another topology of it (alt/female_generic.obj), a uniform body-like
-// surface of ~27k faces and the built-in mannequin (13,500 vertices: ~27k faces, uniformly
-// meshed) against a reshaped copy, at σ = 0.025 m.
+// M = N faces). Without --scan, part 2 uses alt/female_generic.obj of the shared data (a
+// re-meshed body in the rest pose) and the built-in mannequin against a reshaped copy.
 #include "bench_main.hpp"
 #include <baresa/cl/context.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -145,12 +151,30 @@ double seconds_per_call(F&& f, double budget = 1.5) {
 
 struct Row {
   std::string what;
+  std::string method;  // the method that ran (never "auto": auto rows say what it picked)
   std::string precision = "fp32";
   long long n = 0, m = 0;
-  bool gradient = false, truncated = false;
-  double seconds = 0, pairs_per_s = 0, baseline_pairs_per_s = 0, vs_dense = 0, rel_error = 0;
+  bool gradient = false;
+  double sigma = 0;
+  std::string kernel = "varifold";
+  double seconds = 0, cpu_seconds = 0, pairs_per_s = 0, baseline_pairs_per_s = 0, vs_dense = 0;
+  double rel_error = -1, grad_rel_error = -1, bound = -1, distance = 0;
   std::string note;
 };
+
+double cpu_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+std::vector<double> parse_list(const std::string& s, const std::string& option) {
+  std::vector<double> v;
+  std::stringstream in(s);
+  std::string tok;
+  while (std::getline(in, tok, ',')) v.push_back(bench::parse_positive(tok, option));
+  return v;
+}
 
 std::vector<int> parse_sizes(const std::string& s) {
   std::vector<int> v;
@@ -163,14 +187,13 @@ std::vector<int> parse_sizes(const std::string& s) {
 }  // namespace
 
 static int run(int argc, char** argv) {
-  bool json = false;
-  std::string sizes_arg = "4000,20000,80000", body, body_target, device;
-  double sigma = 0.1, body_sigma = 0.025;
+  bool json = false, skip_sizes = false;
+  std::string sizes_arg = "4000,20000,80000", body, scan, device, sigmas_arg = "0.4,0.2,0.1,0.05,0.025";
+  double sigma = 0.1;
   int mannequin_vertices = 13500;
   const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "/work/shared") + "/data/makehuman";
+  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
   body = mh + "/template.obj";
-  body_target = mh + "/alt/female_generic.obj";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -178,32 +201,36 @@ static int run(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--json") json = true;
+    else if (a == "--skip-sizes") skip_sizes = true;
     else if (a == "--sizes") sizes_arg = next();
     else if (a == "--sigma") sigma = bench::parse_positive(next(), a);
     else if (a == "--body") body = next();
-    else if (a == "--body-target") body_target = next();
-    else if (a == "--body-sigma") body_sigma = bench::parse_positive(next(), a);
+    else if (a == "--scan" || a == "--body-target") scan = next();
+    else if (a == "--body-sigmas") sigmas_arg = next();
+    else if (a == "--body-sigma") sigmas_arg = next();
     else if (a == "--device") device = next();
     else if (a == "--mannequin") mannequin_vertices = static_cast<int>(bench::parse_int(next(), a, 500));
     else {
-      std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--body OBJ] "
-                   "[--body-target OBJ] [--body-sigma S] [--mannequin VERTICES] [--device SPEC] [--json]\n";
+      std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--skip-sizes] [--body OBJ] [--scan PLY]\n"
+                   "                      [--body-sigmas S,S,..] [--mannequin VERTICES] [--device SPEC] [--json]\n";
       return a == "--help" ? 0 : 2;
     }
   }
+  const std::vector<double> body_sigmas = parse_list(sigmas_arg, "--body-sigmas");
+  if (scan.empty()) scan = mh + "/alt/female_generic.obj";
   const std::string device_name = cl::Context::get(device).device().name;
   std::vector<Row> rows;
 
-  auto opts = [&](double s, bool truncate, Precision p = Precision::Float32) {
+  auto opts = [&](double s, SumMethod m, Precision p = Precision::Float32) {
     VarifoldOptions o;
     o.sigma = s;
-    o.truncate = truncate;
+    o.method = m;
     o.compute.device = device;
     o.compute.precision = p;
     return o;
   };
 
-  for (int n : parse_sizes(sizes_arg)) {
+  for (int n : skip_sizes ? std::vector<int>{} : parse_sizes(sizes_arg)) {
     const Mesh S = body_like(n, 0.0), T = body_like(n, 0.4);
     const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
     const Plain ps = plain(face_samples(S)), pt = plain(face_samples(T));
@@ -218,13 +245,15 @@ static int run(int argc, char** argv) {
       for (int mode = 0; mode < 3; ++mode) {
         const bool truncate = mode == 1, fp64 = mode == 2;
         if (fp64 && (ns > 20000 || !cl::Context::get(device).device().fp64)) continue;
-        VarifoldKernel vk(
-            opts(sigma, truncate, fp64 ? Precision::Float64 : Precision::Float32));
+        VarifoldKernel vk(opts(sigma, truncate ? SumMethod::Truncated : SumMethod::Dense,
+                               fp64 ? Precision::Float64 : Precision::Float32));
         const auto target = vk.prepare_target(T);
         Vertices grad_v;
         const double t = seconds_per_call([&] { vk.distance(S, *target, grad ? &grad_v : nullptr); });
         Row r;
         r.what = "body-like";
+        r.method = to_string(target->method());
+        r.sigma = sigma;
         if (fp64) {
           r.precision = "fp64";
           char buf[64];
@@ -232,97 +261,124 @@ static int run(int argc, char** argv) {
           r.note = buf;
         }
         if (mode == 0) fp32_dense_t = t;
-        r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
+        r.n = ns, r.m = nt, r.gradient = grad, r.seconds = t;
         r.pairs_per_s = pairs / t;
         r.baseline_pairs_per_s = base_pps;
         if (brows < ns) r.note += (r.note.empty() ? "" : "; ") + std::string("baseline on ") + std::to_string(brows) + " rows";
         rows.push_back(r);
         if (!json)
           std::fprintf(stderr, "  done N=%lld %s %s %s\n", ns, grad ? "energy+grad" : "energy",
-                       truncate ? "truncated" : "dense", r.precision.c_str());
+                       r.method.c_str(), r.precision.c_str());
       }
     }
   }
 
-  // Truncation at the paper's σ on ~27k-face bodies: the MakeHuman template against another
-  // topology of it (non-uniform: head and hands are dense), and a uniform body-like surface.
+  // Bodies: every method against the dense row of the same run, E + gradient.
   std::vector<std::pair<std::string, std::pair<Mesh, Mesh>>> bodies;
-  if (std::filesystem::exists(body) && std::filesystem::exists(body_target))
-    bodies.push_back({"body " + std::filesystem::path(body).filename().string() + " vs " +
-                          std::filesystem::path(body_target).filename().string(),
-                      {read_mesh(body), read_mesh(body_target)}});
-  bodies.push_back({"body-like (uniform)", {body_like(27000, 0.0), body_like(27000, 0.4)}});
-  {
-    // The built-in mannequin (uniformly meshed body, ~27k faces) against a reshaped copy
-    // (shape coefficients 0.3, -0.2 on the first two modes: same connectivity, moved by cm).
+  if (std::filesystem::exists(body) && std::filesystem::exists(scan))
+    bodies.push_back({std::filesystem::path(body).filename().string() + " vs " +
+                          std::filesystem::path(scan).filename().string(),
+                      {read_mesh(body), read_mesh(scan)}});
+  else {
+    // The built-in mannequin (uniformly meshed body, ~27k faces) against a reshaped copy.
     const synth::BodyModel model = synth::make_mannequin({mannequin_vertices});
     Eigen::VectorXd c = Eigen::VectorXd::Zero(model.num_shapes());
     if (c.size() > 0) c[0] = 0.3;
     if (c.size() > 1) c[1] = -0.2;
-    bodies.push_back({"mannequin vs reshaped",
-                      {model.rest, model.output_mesh(model.shaped_vertices(c))}});
+    bodies.push_back({"mannequin vs reshaped", {model.rest, model.output_mesh(model.shaped_vertices(c))}});
   }
   for (const auto& [name, meshes] : bodies) {
     const Mesh& S = meshes.first;
     const Mesh& T = meshes.second;
     const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
-    for (bool grad : {false, true}) {
-      double dense_t = 0, dense_d = 0;
-      Vertices gd;
-      for (bool truncate : {false, true}) {
-        VarifoldKernel vk(opts(body_sigma, truncate));
-        const auto target = vk.prepare_target(T);
-        Vertices gv;
-        double d = 0;
-        const double t = seconds_per_call([&] { d = vk.distance(S, *target, grad ? &gv : nullptr); });
-        Row r;
-        r.what = name;
-        r.n = ns, r.m = nt, r.gradient = grad, r.truncated = truncate, r.seconds = t;
-        r.pairs_per_s = pairs / t;
-        if (!truncate) {
-          dense_t = t, dense_d = d, gd = gv;
-        } else {
-          r.vs_dense = dense_t / t;
-          r.rel_error = std::abs(d - dense_d) / std::abs(dense_d);
-          if (grad) {
-            char buf[64];
-            std::snprintf(buf, sizeof buf, "gradient max rel err %.2g",
-                          (gv - gd).cwiseAbs().maxCoeff() / gd.cwiseAbs().maxCoeff());
-            r.note = buf;
+    for (OrientationKernel kernel : {OrientationKernel::Current, OrientationKernel::Varifold})
+      for (double s : body_sigmas) {
+        double dense_t = 0, dense_d = 0;
+        Vertices gd;
+        for (SumMethod m : {SumMethod::Dense, SumMethod::Truncated, SumMethod::Grid, SumMethod::Auto}) {
+          VarifoldOptions o = opts(s, m);
+          o.kernel = kernel;
+          VarifoldKernel vk(o);
+          std::shared_ptr<const VarifoldKernel::Target> target;
+          try {
+            target = vk.prepare_target(T);
+          } catch (const InputError& e) {  // e.g. a grid too large at fine σ
+            if (!json) std::fprintf(stderr, "  %s sigma %g %s: %s\n", to_string(kernel), s, to_string(m), e.what());
+            continue;
           }
+          Vertices gv;
+          VarifoldBreakdown b;
+          const double c0 = cpu_now();
+          int calls = 0;
+          const double t = seconds_per_call([&] {
+            b = vk.breakdown(S, *target, &gv);
+            ++calls;
+          }, 1.0);
+          const double cpu = (cpu_now() - c0) / calls;
+          Row r;
+          r.what = name;
+          r.method = std::string(to_string(target->method()));
+          if (m == SumMethod::Auto) r.method = "auto: " + r.method;
+          if (target->method() == SumMethod::Grid) {
+            char buf[48];
+            std::snprintf(buf, sizeof buf, " k=%g p=%d", target->grid_ratio(), target->grid_order());
+            r.method += buf;
+          }
+          r.kernel = to_string(kernel);
+          r.sigma = s;
+          r.n = ns, r.m = nt, r.gradient = true, r.seconds = t, r.cpu_seconds = cpu;
+          r.pairs_per_s = pairs / t;
+          r.distance = b.distance();
+          r.bound = b.error_bound / std::abs(b.distance());
+          if (m == SumMethod::Dense) {
+            dense_t = t, dense_d = b.distance(), gd = gv;
+          } else if (dense_t > 0) {
+            r.vs_dense = dense_t / t;
+            r.rel_error = std::abs(b.distance() - dense_d) / std::abs(dense_d);
+            r.grad_rel_error = (gv - gd).norm() / gd.norm();
+          }
+          rows.push_back(r);
+          if (!json)
+            std::fprintf(stderr, "  done %s sigma %g %s: %.4f s\n", to_string(kernel), s, r.method.c_str(), t);
         }
-        rows.push_back(r);
       }
-    }
   }
 
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) < 0) load[0] = -1;
   if (json) {
-    nlohmann::json out = {{"device", device_name}, {"sigma", sigma}, {"body_sigma", body_sigma},
+    nlohmann::json out = {{"device", device_name}, {"sigma", sigma}, {"load_average_1min", load[0]},
                           {"threads", omp_get_max_threads()}, {"rows", nlohmann::json::array()}};
     for (const Row& r : rows)
-      out["rows"].push_back({{"mesh", r.what}, {"n", r.n}, {"m", r.m}, {"gradient", r.gradient},
-                             {"truncated", r.truncated}, {"precision", r.precision}, {"seconds", r.seconds},
+      out["rows"].push_back({{"mesh", r.what}, {"method", r.method}, {"kernel", r.kernel}, {"sigma", r.sigma},
+                             {"n", r.n}, {"m", r.m}, {"gradient", r.gradient},
+                             {"precision", r.precision}, {"seconds", r.seconds}, {"cpu_seconds", r.cpu_seconds},
                              {"pairs_per_s", r.pairs_per_s},
                              {"baseline_pairs_per_s", r.baseline_pairs_per_s},
                              {"speedup_vs_baseline", r.baseline_pairs_per_s > 0 ? r.pairs_per_s / r.baseline_pairs_per_s : 0.0},
-                             {"speedup_vs_dense", r.vs_dense}, {"rel_error_vs_dense", r.rel_error},
-                             {"note", r.note}});
+                             {"speedup_vs_dense", r.vs_dense}, {"distance", r.distance},
+                             {"rel_error_vs_dense", r.rel_error}, {"gradient_rel_error_vs_dense", r.grad_rel_error},
+                             {"bound_relative_to_d", r.bound}, {"note", r.note}});
     std::cout << out.dump(2) << "\n";
     return 0;
   }
-  std::printf("varifold_bench on %s (OpenMP baseline: %d threads, C++ double); sigma %.3g m, body sigma %.3g m\n",
-              device_name.c_str(), omp_get_max_threads(), sigma, body_sigma);
-  std::printf("pairs per evaluation = N*(N+M); truncated rows count the same (dense-equivalent) pairs; s/eval = fastest call\n\n");
-  std::printf("| mesh | N | M | terms | mode | prec | s/eval | pairs/s | vs baseline | vs dense | rel err vs dense | note |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("varifold_bench on %s (OpenMP baseline and grid: %d threads, C++ double); load average %.2f at the end\n",
+              device_name.c_str(), omp_get_max_threads(), load[0]);
+  std::printf("pairs per evaluation = N*(N+M); truncated and grid rows count the same (dense-equivalent) pairs;\n"
+              "s/eval = fastest call, cpu s = mean user+sys per call (all threads); vs dense = dense row's s/eval over this row's\n\n");
+  std::printf("| mesh | kernel | sigma | N | M | terms | method | prec | s/eval | cpu s | pairs/s | vs baseline | vs dense | rel err D | rel err grad | bound/D | note |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
-    char base[32] = "-", dense[32] = "-", err[32] = "-";
+    char base[32] = "-", dense[32] = "-", err[32] = "-", gerr[32] = "-", bound[32] = "-";
     if (r.baseline_pairs_per_s > 0) std::snprintf(base, sizeof base, "%.1fx", r.pairs_per_s / r.baseline_pairs_per_s);
     if (r.vs_dense > 0) std::snprintf(dense, sizeof dense, "%.1fx", r.vs_dense);
-    if (r.truncated && r.rel_error > 0) std::snprintf(err, sizeof err, "%.2g", r.rel_error);
-    std::printf("| %s | %lld | %lld | %s | %s | %s | %.4f | %.3g | %s | %s | %s | %s |\n", r.what.c_str(), r.n,
-                r.m, r.gradient ? "energy+grad" : "energy", r.truncated ? "truncated" : "dense",
-                r.precision.c_str(), r.seconds, r.pairs_per_s, base, dense, err, r.note.c_str());
+    if (r.rel_error >= 0) std::snprintf(err, sizeof err, "%.2g", r.rel_error);
+    if (r.grad_rel_error >= 0) std::snprintf(gerr, sizeof gerr, "%.2g", r.grad_rel_error);
+    if (r.bound >= 0) std::snprintf(bound, sizeof bound, "%.2g", r.bound);
+    std::printf("| %s | %s | %.3g | %lld | %lld | %s | %s | %s | %.4f | %.4f | %.3g | %s | %s | %s | %s | %s | %s |\n",
+                r.what.c_str(), r.kernel.c_str(), r.sigma, r.n, r.m, r.gradient ? "energy+grad" : "energy",
+                r.method.c_str(), r.precision.c_str(), r.seconds, r.cpu_seconds, r.pairs_per_s, base, dense, err,
+                gerr, bound, r.note.c_str());
   }
   return 0;
 }

@@ -26,6 +26,10 @@ int run_distance(Args& args) {
   o.method = sum_method_from_string(args.option("--method", "auto"));
   o.truncation_radius = args.number_positive("--radius", 0.0);
   o.cluster_ratio = args.number_positive("--kappa", 0.0);
+  o.grid_ratio = args.number_positive("--grid-ratio", 0.0);
+  o.grid_order = static_cast<int>(args.integer_in("--grid-order", 0, 2, 16));
+  if (o.grid_order % 2 != 0) throw UsageError("--grid-order: expected an even number, got " + std::to_string(o.grid_order));
+  o.tolerance = args.number_positive("--tolerance", 0.0);
   if (truncate_flag || o.truncation_radius > 0) {
     if (o.method != SumMethod::Auto && o.method != SumMethod::Truncated &&
         o.method != SumMethod::ClusteredTruncated)
@@ -81,6 +85,10 @@ int run_distance(Args& args) {
                         {"method", to_string(method)},
                         {"clusters", target->num_clusters()},
                         {"error_bound", sum_method_error_bound(method, o)},
+                        {"bound", b.error_bound},
+                        {"bound_relative", d != 0 ? b.error_bound / std::abs(d) : 0.0},
+                        {"grid_ratio", target->grid_ratio()},
+                        {"grid_order", target->grid_order()},
                         {"backend", to_string(o.compute.backend)},
                         {"precision", to_string(o.compute.precision)},
                         {"device", kernel.device_name()},
@@ -93,6 +101,7 @@ int run_distance(Args& args) {
   std::printf("<B,B>     %.12g\n", b.tt);
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
+  if (b.error_bound > 0) std::printf("|D~ - D| <= %.3g (%.2g of D; %s)\n", b.error_bound, b.error_bound / std::abs(d), sum_method_error_bound(method, o).c_str());
   std::printf("(<.,.> and D in m^4; sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma,
               to_string(o.kernel), to_string(method),
               o.compute.backend == Backend::Reference ? "double"

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace baresa::varifold_detail {
@@ -153,5 +154,106 @@ class DeviceEngine {
   int jb_ = kSourceBlock;  // sources per block (kSourceBlock, or kTruncatedSourceBlock)  // faces i per work-item (Cpu) or per work-group (Gpu)
   std::string program_, build_options_;
 };
+
+}  // namespace baresa::varifold_detail
+
+namespace baresa::varifold_detail {
+
+// --- Grid Gauss transform (varifold_grid.cpp) ------------------------------------------
+// The double sums as a quadratic form on a regular grid of spacing h = σ/κ (nodes at
+// anchor + h·k, k integer): each face's weight w_i (a n for the current; a (n nᵀ) as 6
+// components for the varifold) is spread onto the p^3 nodes around its centroid with the
+// tensor-product Lagrange weights L_g(c) of order p (p points per axis), the grid charges are
+// convolved with the sampled Gaussian K(g - g') (separable; truncated at `radius`·σ per
+// axis), and the field is read back with the same weights:
+//   <S,T>~ = Σ_g Σ_g' q_S(g)·K(g - g') q_T(g'),  q_X(g) = Σ_i L_g(c_i) w_i,
+// i.e. the exact sums with K(c_i - d_j) replaced by the interpolated kernel
+//   K~(x, y) = Σ_g Σ_g' L_g(x) K(g - g') L_g'(y)   (the Lagrange interpolant in both points).
+// The same K~ for <S,S>, <S,T> and <T,T>, so D~ = |q_S - q_T|²_K >= 0 and the gradient is the
+// exact adjoint of D~ (chain rule through L_g(c_i) and w_i).
+struct GridParameters {
+  int order = 8;        // p, even
+  double ratio = 6.0;   // κ = σ / h
+  double radius = 0.0;  // convolution truncated at radius·σ per axis (0: default_truncation_radius())
+};
+
+// A rigorous bound on sup_{x,y} |K~(x, y) - K(x - y)| (varifold.hpp, SumMethod::Grid):
+// per axis, with k(t) = exp(-t²/σ²), e_L = (h/σ)^p max_s|H_p(s) e^{-s²}| / p! · max_f Π_m|f - o_m|
+// (the Lagrange remainder), Λ the Lebesgue constant of the stencil and e_t = exp(-radius²) the
+// largest dropped kernel sample: e_1 = (Λ + 1) e_L + Λ² e_t; in 3-D ε = (1 + e_1)³ - 1.
+struct GridKernelBound {
+  double interpolation = 0, lebesgue = 0, truncation = 0, per_axis = 0, kernel = 0;
+};
+GridKernelBound grid_kernel_bound(const GridParameters& p);
+
+// Grid charges or fields on a box of nodes [lo, lo + n) (per axis), components interleaved:
+// v[((z·n_y + y)·n_x + x)·comps + c].
+struct GridBox {
+  Eigen::Vector3i lo = Eigen::Vector3i::Zero(), n = Eigen::Vector3i::Zero();
+  long long nodes() const { return static_cast<long long>(n[0]) * n[1] * n[2]; }
+};
+
+class GridTransform {
+ public:
+  GridTransform(double sigma, OrientationKernel kernel, const GridParameters& p,
+                const Eigen::Vector3d& anchor);
+  int comps() const { return comps_; }
+  double spacing() const { return h_; }
+  const GridParameters& parameters() const { return params_; }
+  // The nodes the stencils of X's faces touch (empty box for no face).
+  GridBox support(const FaceSamples& X) const;
+  // q = Σ_i L_g(c_i) w_i on `box` (which must contain support(X)).
+  std::vector<double> spread(const FaceSamples& X, const GridBox& box) const;
+  // K * q, q and the result on `box` (the truncated sampled Gaussian; nodes outside are 0).
+  std::vector<double> convolve(const std::vector<double>& q, const GridBox& box) const;
+  // The same, the output on `out` (a box containing `in`, e.g. in grown by the radius).
+  std::vector<double> convolve(const std::vector<double>& q, const GridBox& in, const GridBox& out) const;
+  // Σ_g Σ_c ω_c a(g)_c b(g)_c over the nodes of box a that box b holds (ω = 1, and 2 for the
+  // varifold's off-diagonal components: the Frobenius product of symmetric matrices).
+  double dot(const std::vector<double>& a, const GridBox& box_a, const std::vector<double>& b,
+             const GridBox& box_b) const;
+  // dD/d(c, n, a) per face of X for D with dD/dq = field (on `box`; nodes outside are 0).
+  void gather(const FaceSamples& X, const std::vector<double>& field, const GridBox& box,
+              FaceGradient& grad) const;
+  // Nodes within reach of the truncated convolution: box grown by ceil(radius·κ) per side.
+  GridBox grown(const GridBox& box) const;
+
+ private:
+  // Lagrange weights (and their derivatives in grid units) of the p nodes around coordinate t
+  // (grid units); returns the first node's index.
+  int weights(double t, double* w, double* dw) const;
+
+  double sigma_, h_;
+  OrientationKernel kernel_;
+  GridParameters params_;
+  Eigen::Vector3d anchor_;
+  int comps_, reach_;
+  std::vector<double> taps_;      // K(d h) for d = 0..reach_
+  std::vector<double> denom_;     // Π_{j≠m} (o_m - o_j)
+};
+
+}  // namespace baresa::varifold_detail
+
+namespace baresa::varifold_detail {
+
+// A target on the grid: its charges q_T on its support and the field K q_T on the support
+// grown by the convolution's reach (zero beyond it, exactly).
+struct GridTarget {
+  GridTarget(double sigma, OrientationKernel kernel, const GridParameters& p, const Eigen::Vector3d& anchor)
+      : transform(sigma, kernel, p, anchor) {}
+  GridTransform transform;
+  GridBox box, field_box;
+  std::vector<double> charges, field;
+  double tt = 0.0;
+};
+// Grid nodes (times components) above which a grid is not built (memory: 8 bytes each).
+constexpr long long kMaxGridValues = 40'000'000;
+// Node count of the support of points spanning `extent` (metres) at spacing h, order p.
+long long grid_nodes_estimate(const Eigen::Vector3d& extent, double h, int order);
+// Builds T's grid target (throws InputError when its grid would exceed kMaxGridValues).
+std::shared_ptr<GridTarget> make_grid_target(const FaceSamples& T, double sigma, OrientationKernel kernel,
+                                             const GridParameters& p);
+// <S,S>~, <S,T>~ and, if grad, the per-face gradient of D~ = <S,S>~ - 2<S,T>~ + <T,T>~.
+void grid_distance(const GridTarget& T, const FaceSamples& S, double& ss, double& st, FaceGradient* grad);
 
 }  // namespace baresa::varifold_detail

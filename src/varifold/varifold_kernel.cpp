@@ -40,6 +40,7 @@ const char* to_string(SumMethod m) {
     case SumMethod::Truncated: return "truncated";
     case SumMethod::Clustered: return "clustered";
     case SumMethod::ClusteredTruncated: return "clustered+truncated";
+    case SumMethod::Grid: return "grid";
     default: return "auto";
   }
 }
@@ -50,7 +51,8 @@ SumMethod sum_method_from_string(const std::string& name) {
   if (name == "truncated") return SumMethod::Truncated;
   if (name == "clustered") return SumMethod::Clustered;
   if (name == "clustered+truncated" || name == "both") return SumMethod::ClusteredTruncated;
-  throw UsageError("--method: expected auto, dense, truncated, clustered or clustered+truncated, got '" +
+  if (name == "grid") return SumMethod::Grid;
+  throw UsageError("--method: expected auto, dense, truncated, clustered, clustered+truncated or grid, got '" +
                    name + "'");
 }
 
@@ -67,15 +69,38 @@ double default_cluster_ratio() {
   return 8.0;
 }
 
+int default_grid_order() { return 8; }
+
+double default_auto_tolerance() {
+  // Coarse stages start at D/<T,T> ~ 0.1..1 and end above 1e-2 (normalised data terms of
+  // registrations); 1e-5 of <T,T> is then 1e-3 of D or better. The bound is worst-case (every
+  // pair with the largest kernel error, all of one sign): measured errors are far below it
+  // (docs/multiscale.md).
+  return 1e-5;
+}
+
 namespace {
 
 constexpr long long kDenseBelowFaces = 4000;
+// Grid ratios Auto tries, smallest (cheapest) first.
+constexpr double kGridRatios[] = {4.0, 5.0, 6.0, 8.0, 10.0, 12.0};
+constexpr double kDefaultGridRatio = 6.0;
 
 double truncation_r(const VarifoldOptions& o) {
   return o.truncation_radius > 0 ? o.truncation_radius : default_truncation_radius();
 }
 double cluster_kappa(const VarifoldOptions& o) {
   return o.cluster_ratio > 0 ? o.cluster_ratio : default_cluster_ratio();
+}
+double tolerance_of(const VarifoldOptions& o) { return o.tolerance > 0 ? o.tolerance : default_auto_tolerance(); }
+varifold_detail::GridParameters grid_parameters(const VarifoldOptions& o, double ratio) {
+  varifold_detail::GridParameters p;
+  p.order = o.grid_order > 0 ? o.grid_order : default_grid_order();
+  p.ratio = ratio;
+  // The grid's convolution is cheap at the σ it serves: truncated at 5σ (dropped samples
+  // below e^-25 = 1.4e-11), so that truncation adds nothing visible to its bound.
+  p.radius = o.truncation_radius > 0 ? o.truncation_radius : 5.0;
+  return p;
 }
 bool truncating(SumMethod m) { return m == SumMethod::Truncated || m == SumMethod::ClusteredTruncated; }
 bool clustering(SumMethod m) { return m == SumMethod::Clustered || m == SumMethod::ClusteredTruncated; }
@@ -87,24 +112,57 @@ double centroid_diagonal(const FaceSamples& s) {
 
 }  // namespace
 
-SumMethod resolve_sum_method(const VarifoldOptions& o, long long target_faces,
-                             double target_diagonal, long long /*target_clusters*/) {
+SumMethod resolve_sum_method(const VarifoldOptions& o, const TargetSummary& t) {
   if (o.method != SumMethod::Auto) return o.method;
   if (o.truncate) return SumMethod::Truncated;
-  if (target_faces < kDenseBelowFaces) return SumMethod::Dense;
-  // Auto never clusters: the monopole clusters miss the error targets at the speed-ups that
-  // would justify them (cluster_bench: the current's D is off by 1e-2 to 2e-1 at κ = 4..16,
-  // because a closed surface's current nearly cancels at coarse σ and what is left is exactly
-  // the first-order term the centroids drop; the varifold needs κ >= 8 for ~1e-3, where its
-  // three pseudo-faces per cluster leave little gain). Clustered stays available explicitly.
-  const bool truncation_pays = truncation_r(o) * o.sigma < 0.25 * target_diagonal;
+  if (t.faces < kDenseBelowFaces) return SumMethod::Dense;
+  // The grid where its worst-case bound meets the tolerance and it costs under a third of the
+  // OpenCL sums (estimates: the grid's nodes and faces, the OpenCL sums' pairs).
+  if (t.self_inner > 0 && t.grid_bound * 4.0 * t.area * t.area <= tolerance_of(o) * t.self_inner &&
+      t.grid_seconds * 3.0 < t.dense_seconds)
+    return SumMethod::Grid;
+  const bool truncation_pays = truncation_r(o) * o.sigma < 0.25 * t.diagonal;
   return truncation_pays ? SumMethod::Truncated : SumMethod::Dense;
 }
 
+SumMethod resolve_sum_method(const VarifoldOptions& o, long long target_faces,
+                             double target_diagonal, long long /*target_clusters*/) {
+  TargetSummary t;
+  t.faces = target_faces;
+  t.diagonal = target_diagonal;
+  return resolve_sum_method(o, t);
+}
+
+double sum_method_kernel_bound(SumMethod m, const VarifoldOptions& o) {
+  const double r = truncation_r(o);
+  switch (m) {
+    case SumMethod::Dense: return 0.0;
+    case SumMethod::Truncated: return std::exp(-r * r);
+    case SumMethod::Clustered:
+    case SumMethod::ClusteredTruncated:
+      // sup|∇K| = sqrt(2/e)/σ; each of the two faces of a pair moved by <= √3 h = √3 σ/κ.
+      return 2.0 * std::sqrt(2.0 / std::exp(1.0)) * std::sqrt(3.0) / cluster_kappa(o) +
+             (m == SumMethod::ClusteredTruncated ? std::exp(-r * r) : 0.0);
+    case SumMethod::Grid:
+      return varifold_detail::grid_kernel_bound(
+                 grid_parameters(o, o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio))
+          .kernel;
+    default: return 0.0;
+  }
+}
+
 std::string sum_method_error_bound(SumMethod m, const VarifoldOptions& o) {
-  char buf[256];
+  char buf[320];
   const double kappa = cluster_kappa(o);
   std::string out;
+  if (m == SumMethod::Grid) {
+    const double ratio = o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio;
+    std::snprintf(buf, sizeof buf,
+                  "grid of side sigma/%.3g, Lagrange order %d: |D~ - D| <= %.2e (|A| + |B|)^2 "
+                  "(sup |K~ - K|, worst case)",
+                  ratio, o.grid_order > 0 ? o.grid_order : default_grid_order(), sum_method_kernel_bound(m, o));
+    return buf;
+  }
   if (clustering(m)) {
     std::snprintf(buf, sizeof buf,
                   o.kernel == OrientationKernel::Varifold
@@ -170,7 +228,8 @@ class VarifoldKernel::Impl {
   bool same_options(const VarifoldOptions& o) const {
     return o.sigma == options.sigma && o.kernel == options.kernel && o.method == options.method &&
            o.truncate == options.truncate && o.truncation_radius == options.truncation_radius &&
-           o.cluster_ratio == options.cluster_ratio &&
+           o.cluster_ratio == options.cluster_ratio && o.grid_ratio == options.grid_ratio &&
+           o.grid_order == options.grid_order && o.tolerance == options.tolerance &&
            o.compute.backend == options.compute.backend && o.compute.device == options.compute.device &&
            o.compute.precision == options.compute.precision;
   }
@@ -191,6 +250,11 @@ class VarifoldKernel::Impl {
   mutable std::unique_ptr<DeviceEngine> engines[2];
   mutable std::unique_ptr<varifold_detail::FaceClustering> frozen;
   mutable Eigen::Index frozen_faces = -1;
+};
+
+// A target's grid (SumMethod::Grid).
+struct VarifoldKernel::Target::Grid {
+  std::shared_ptr<varifold_detail::GridTarget> target;
 };
 
 VarifoldKernel::Target::~Target() = default;
@@ -229,6 +293,13 @@ VarifoldKernel::VarifoldKernel(VarifoldOptions options) : options_(std::move(opt
     throw InputError("varifold: truncation radius must be >= 0 (0: default)");
   if (!(options_.cluster_ratio >= 0.0) || !std::isfinite(options_.cluster_ratio))
     throw InputError("varifold: cluster ratio must be >= 0 (0: default)");
+  if (!(options_.grid_ratio >= 0.0) || !std::isfinite(options_.grid_ratio))
+    throw InputError("varifold: grid ratio must be >= 0 (0: default)");
+  if (options_.grid_order < 0 || options_.grid_order % 2 != 0 || options_.grid_order > 16)
+    throw InputError("varifold: grid order must be 0 (default) or even, 2..16, got " +
+                     std::to_string(options_.grid_order));
+  if (!(options_.tolerance >= 0.0) || !std::isfinite(options_.tolerance))
+    throw InputError("varifold: tolerance must be >= 0 (0: default)");
   impl_ = std::make_unique<Impl>(options_);
 }
 
@@ -247,19 +318,102 @@ void VarifoldKernel::reset_source_clusters() const {
   impl_->frozen_faces = -1;
 }
 
+namespace {
+
+// Estimated seconds of one E + gradient on a 2-core x86 CPU (measured by bench/varifold_bench,
+// docs/multiscale.md): OpenCL fp32 sums ~1.4e9 pairs/s (|T|·2|T| pairs, S ~ T; truncated
+// ones pay for the pairs their blocks keep, ~2x those within the radius); the grid ~p³·C
+// multiply-adds per face (spread and read back) at ~1.5e9/s and its convolution,
+// 3 passes x (2 reach + 1) taps x C per node at ~2e9/s. Auto uses them only as a ratio.
+double dense_seconds_estimate(long long faces, double diagonal, const VarifoldOptions& o, bool gpu) {
+  double pairs = 2.0 * static_cast<double>(faces) * static_cast<double>(faces);
+  const double r = truncation_r(o) * o.sigma;
+  if (r < 0.25 * diagonal) {
+    // Kept fraction of a body-like surface (area ~ diagonal²/2): ~2 π r² / area, x2 for blocks.
+    const double area = 0.5 * diagonal * diagonal;
+    pairs *= std::min(1.0, 2.0 * M_PI * r * r / area * 2.0);
+  }
+  return pairs / (gpu ? 5e10 : 1.4e9);
+}
+
+double grid_seconds_estimate(long long faces, long long nodes, int order, double ratio, double radius,
+                             int comps) {
+  const double per_face = 4.0 * std::pow(order, 3) * comps;  // spread, read back with gradient
+  const double conv = 3.0 * (2.0 * std::ceil(radius * ratio) + 1.0) * comps * static_cast<double>(nodes);
+  return static_cast<double>(faces) * per_face / 1.5e9 + conv / 2e9;
+}
+
+}  // namespace
+
 std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(const Mesh& T) const {
   validate_for_kernel(T, options_, "varifold target mesh");
   std::shared_ptr<Target> t(new Target());
   FaceSamples faces = face_samples(T);
   t->options_ = options_;
   t->faces_ = faces.size();
+  t->area_ = faces.areas.sum();
   varifold_detail::FaceClustering clusters;
   long long count = 0;
-  if (clustering(options_.method) || options_.method == SumMethod::Auto) {
+  if (clustering(options_.method)) {
     clusters = varifold_detail::cluster_faces(faces, impl_->cell());
     count = clusters.count;
   }
-  t->method_ = resolve_sum_method(options_, faces.size(), centroid_diagonal(faces), count);
+  // Auto: the grid is tried where it may pay; Grid: built at the asked (or chosen) ratio.
+  TargetSummary summary;
+  summary.faces = faces.size();
+  summary.diagonal = centroid_diagonal(faces);
+  summary.area = t->area_;
+  std::shared_ptr<varifold_detail::GridTarget> grid;
+  const bool auto_method = options_.method == SumMethod::Auto && !options_.truncate;
+  if ((auto_method && summary.faces >= kDenseBelowFaces) || options_.method == SumMethod::Grid) {
+    const int comps = options_.kernel == OrientationKernel::Current ? 3 : 6;
+    const Eigen::Vector3d extent =
+        faces.size() > 0 ? Eigen::Vector3d((faces.centers.colwise().maxCoeff() - faces.centers.colwise().minCoeff()).transpose())
+                         : Eigen::Vector3d::Zero();
+    bool gpu = false;
+    if (!impl_->reference()) gpu = cl::Context::get(options_.compute.device).device().is_gpu();
+    summary.dense_seconds = dense_seconds_estimate(summary.faces, summary.diagonal, options_, gpu);
+    const bool fixed_ratio = options_.grid_ratio > 0;
+    const bool choose = !fixed_ratio && (auto_method || options_.tolerance > 0);
+    std::vector<double> ratios;
+    if (fixed_ratio) ratios = {options_.grid_ratio};
+    else if (choose) ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
+    else ratios = {kDefaultGridRatio};
+    for (size_t k = 0; k < ratios.size(); ++k) {
+      const varifold_detail::GridParameters gp = grid_parameters(options_, ratios[k]);
+      const double h = options_.sigma / gp.ratio;
+      const long long nodes = varifold_detail::grid_nodes_estimate(
+          extent + Eigen::Vector3d::Constant(2.0 * std::ceil(gp.radius * gp.ratio) * h), h, gp.order);
+      const double seconds = grid_seconds_estimate(summary.faces, nodes, gp.order, gp.ratio, gp.radius, comps);
+      if (auto_method && seconds * 3.0 >= summary.dense_seconds) break;  // larger ratios cost more
+      if (auto_method && static_cast<double>(nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
+        break;
+      grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, gp);
+      summary.self_inner = grid->tt;
+      summary.grid_bound = varifold_detail::grid_kernel_bound(gp).kernel;
+      summary.grid_seconds = seconds;
+      if (!choose) break;
+      if (summary.grid_bound * 4.0 * summary.area * summary.area <= tolerance_of(options_) * grid->tt) break;
+      if (k + 1 == ratios.size()) {
+        if (auto_method) grid.reset();  // no ratio met the tolerance
+        break;
+      }
+    }
+    if (!grid) summary.self_inner = 0.0;
+  }
+  t->method_ = resolve_sum_method(options_, summary);
+  if (t->method_ == SumMethod::Grid) {
+    t->grid_ = std::make_shared<Target::Grid>();
+    t->grid_->target = grid;
+    t->tt_ = grid->tt;
+    t->kernel_bound_ = summary.grid_bound;
+    t->grid_ratio_ = grid->transform.parameters().ratio;
+    t->grid_order_ = grid->transform.parameters().order;
+    t->samples_ = std::move(faces);
+    check_finite(t->tt_, "<T,T> of the target mesh");
+    return t;
+  }
+  t->kernel_bound_ = sum_method_kernel_bound(t->method_, options_);
   if (clustering(t->method_)) {
     t->clusters_ = count;
     t->samples_ = varifold_detail::aggregate_clusters(faces, clusters, options_.kernel).samples;
@@ -280,11 +434,11 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
   if (!impl_->same_options(T.options_))
     throw InputError("varifold: target prepared with other options (sigma, kernel, method, "
                      "backend, precision or device) than this kernel's");
-  if (!impl_->reference() && !T.device_)
+  const SumMethod method = T.method_;
+  if (method != SumMethod::Grid && !impl_->reference() && !T.device_)
     throw InputError("varifold: target prepared by the reference backend, used with OpenCL");
   validate_for_kernel(S, options_, "varifold source mesh");
   const FaceSamples faces = face_samples(S);
-  const SumMethod method = T.method_;
   varifold_detail::FaceClustering clusters;
   varifold_detail::ClusterSamples cs;
   if (clustering(method)) {
@@ -294,9 +448,13 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
   const FaceSamples& s = clustering(method) ? cs.samples : faces;
   VarifoldBreakdown b;
   b.tt = T.tt_;
+  const double mass = faces.areas.sum() + T.area_;
+  b.error_bound = T.kernel_bound_ * mass * mass;
   FaceGradient g;
   FaceGradient* gp = gradient ? &g : nullptr;
-  if (impl_->reference())
+  if (method == SumMethod::Grid)
+    varifold_detail::grid_distance(*T.grid_->target, faces, b.ss, b.st, gp);
+  else if (impl_->reference())
     varifold_detail::reference_distance(s, T.samples_, options_.sigma, options_.kernel,
                                         impl_->cutoff(method), b.ss, b.st, gp);
   else
@@ -324,10 +482,20 @@ double VarifoldKernel::distance(const Mesh& S, const Mesh& T) const { return bre
 double VarifoldKernel::inner(const Mesh& S, const Mesh& T) const {
   validate_for_kernel(S, options_, "varifold source mesh");
   validate_for_kernel(T, options_, "varifold target mesh");
+  if (options_.method == SumMethod::Grid ||
+      (options_.method == SumMethod::Auto && !options_.truncate && T.num_faces() >= kDenseBelowFaces)) {
+    // Auto and Grid decide on the prepared target (the grid's <T,T> is part of the decision).
+    const auto target = prepare_target(T);
+    if (target->method() == SumMethod::Grid) {
+      double ss = 0.0, st = 0.0;
+      varifold_detail::grid_distance(*target->grid_->target, face_samples(S), ss, st, nullptr);
+      check_finite(st, "<S,T> of the source and target meshes");
+      return st;
+    }
+  }
   FaceSamples s = face_samples(S), t = face_samples(T);
   varifold_detail::FaceClustering tc;
-  if (clustering(options_.method) || options_.method == SumMethod::Auto)
-    tc = varifold_detail::cluster_faces(t, impl_->cell());
+  if (clustering(options_.method)) tc = varifold_detail::cluster_faces(t, impl_->cell());
   const SumMethod method = resolve_sum_method(options_, t.size(), centroid_diagonal(t), tc.count);
   if (clustering(method)) {
     // Both sides clustered afresh (no optimisation runs through inner()).

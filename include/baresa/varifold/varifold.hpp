@@ -54,9 +54,21 @@ const char* to_string(VarifoldVariant v);
 //     (its clusters then move with their faces), so the objective stays smooth for L-BFGS:
 //     use one VarifoldKernel per optimisation stage, or reset_source_clusters().
 //   ClusteredTruncated: clusters, and pairs of clusters beyond the truncation radius skipped.
-//   Auto: chosen from σ and the target (resolve_sum_method()).
-enum class SumMethod { Auto, Dense, Truncated, Clustered, ClusteredTruncated };
-const char* to_string(SumMethod m);  // "auto", "dense", "truncated", "clustered", "clustered+truncated"
+//   Grid: a grid Gauss transform on the host (double precision, OpenMP; docs/multiscale.md).
+//     Every face's weight (a n for the current, a n nᵀ for the varifold) is spread onto the
+//     p³ nodes around its centroid of a grid of spacing h = σ/κ (κ = grid_ratio, p =
+//     grid_order) by tensor-product Lagrange interpolation, the charges are convolved with
+//     the sampled Gaussian (separable, truncated at the truncation radius) and read back with
+//     the same weights. This is the exact double sum with K(x - y) replaced by its Lagrange
+//     interpolant K~ in both points, the same K~ for <S,S>, <S,T> and <T,T>: D~ = |q_S - q_T|²
+//     >= 0, and the gradient is the exact adjoint of D~. Error: |D~ - D| <= ε (|S| + |T|)²
+//     (|S| the area of S), with ε >= sup |K~ - K| computed from p, κ and the radius
+//     (sum_method_kernel_bound()); reported per evaluation as VarifoldBreakdown::error_bound.
+//     Cost: O(p³) per face plus the grid convolution (nodes ~ (extent/h)³): cheap at coarse σ.
+//   Auto: chosen from σ, the target and the tolerance (resolve_sum_method()).
+enum class SumMethod { Auto, Dense, Truncated, Clustered, ClusteredTruncated, Grid };
+// "auto", "dense", "truncated", "clustered", "clustered+truncated", "grid"
+const char* to_string(SumMethod m);
 // Parses the names above (also "both" for clustered+truncated); throws UsageError otherwise.
 SumMethod sum_method_from_string(const std::string& name);
 
@@ -72,18 +84,49 @@ struct VarifoldOptions {
   double cluster_ratio = 0.0;
   ComputeOptions compute;
   VarifoldVariant variant = VarifoldVariant::Auto;
+  // Grid: κ = σ / h of the grid (0 = the smallest of 4, 5, 6, 8, 10, 12 whose bound meets the
+  // tolerance, see resolve_sum_method(); 6 when method is Grid and no tolerance is asked for)
+  // and p, the Lagrange order (points per axis; even, 0 = default_grid_order()).
+  double grid_ratio = 0.0;
+  int grid_order = 0;
+  // Auto (and Grid with grid_ratio 0): the largest accepted bound on |D~ - D| relative to
+  // <T,T>, i.e. ε (2|T|)² <= tolerance·<T,T>; 0 = default_auto_tolerance().
+  double tolerance = 0.0;
 };
 
 // κ used when VarifoldOptions::cluster_ratio is 0 (see its definition for the measurement).
 double default_cluster_ratio();
 
-// What Auto resolves to for a target of `target_faces` faces whose centroids span a bounding
-// box of diagonal `target_diagonal` (metres): Dense below 4000 faces (cheap, and exact);
-// Truncated when the truncation radius is below a quarter of the diagonal; else Dense. Auto
-// does not cluster (see Clustered for the measured errors); target_clusters is reserved for
-// a future multipole method.
+// p used when VarifoldOptions::grid_order is 0 (8).
+int default_grid_order();
+// The tolerance used when VarifoldOptions::tolerance is 0 (1e-5: with D/<T,T> >= 1e-2, the
+// coarse stages' range, D~ is then within 1e-3 of D).
+double default_auto_tolerance();
+
+// What the target looks like to Auto.
+struct TargetSummary {
+  long long faces = 0;
+  double diagonal = 0.0;       // of the centroids' bounding box (metres)
+  double area = 0.0;           // |T|
+  double self_inner = 0.0;     // <T,T> on the grid (0: grid not evaluated)
+  double grid_bound = 0.0;     // ε of the grid evaluated
+  double grid_seconds = 0.0;   // estimated seconds of one grid E + gradient
+  double dense_seconds = 0.0;  // estimated seconds of one dense (or truncated) E + gradient
+};
+// What Auto resolves to: Dense below 4000 target faces (cheap, and exact); Grid where its
+// bound meets the tolerance, ε (2|T|)² <= tolerance·<T,T>, and its estimated cost is below
+// a third of the OpenCL sums' (so it pays); else Truncated when the truncation radius is
+// below a quarter of the diagonal; else Dense. Auto does not use the monopole clusters (their
+// first-order error, see Clustered). The first overload has no grid summary (never Grid).
+SumMethod resolve_sum_method(const VarifoldOptions& options, const TargetSummary& target);
 SumMethod resolve_sum_method(const VarifoldOptions& options, long long target_faces,
                              double target_diagonal, long long target_clusters);
+// ε of a method: |D~ - D| <= ε (|S| + |T|)² for every S and T. Dense 0 (floating-point
+// rounding aside); Truncated exp(-r²) (each skipped kernel value is below it); Grid the
+// bound on sup |K~ - K| (see Grid); Clustered 2 sup|∇K| √3 h = 2.97/κ (a face moved by at most
+// the cell diagonal √3 h to its cluster's centroid), plus exp(-r²) when also truncated.
+// Grid with grid_ratio 0 reports the ratio 6.
+double sum_method_kernel_bound(SumMethod method, const VarifoldOptions& options);
 // A one-line statement of the method's error bound (for --json and progress output).
 std::string sum_method_error_bound(SumMethod method, const VarifoldOptions& options);
 
@@ -97,6 +140,9 @@ struct VarifoldBreakdown {
   double ss = 0.0;  // <S,S>
   double st = 0.0;  // <S,T>
   double tt = 0.0;  // <T,T>
+  // |D~ - D| <= error_bound: ε (|S| + |T|)² of the method (sum_method_kernel_bound()); 0
+  // for dense sums (whose floating-point error varifold.hpp's header states).
+  double error_bound = 0.0;
   double distance() const { return ss - 2.0 * st + tt; }
 };
 
@@ -149,8 +195,16 @@ class VarifoldKernel::Target {
   // clusters.
   SumMethod method() const { return method_; }
   long long num_clusters() const { return clusters_; }
+  // |T| (the target's area) and ε of its method: an evaluation against S is within
+  // ε (|S| + |T|)² of the dense D.
+  double area() const { return area_; }
+  double kernel_bound() const { return kernel_bound_; }
+  // Grid: the grid's κ = σ/h and p (0 for the other methods).
+  double grid_ratio() const { return grid_ratio_; }
+  int grid_order() const { return grid_order_; }
 
   struct Device;  // OpenCL buffers and blocks (varifold_device.cpp)
+  struct Grid;    // grid charges and field (varifold_grid.cpp)
 
  private:
   friend class VarifoldKernel;
@@ -162,7 +216,10 @@ class VarifoldKernel::Target {
   long long clusters_ = 0;
   FaceSamples samples_;
   double tt_ = 0.0;
+  double area_ = 0.0, kernel_bound_ = 0.0, grid_ratio_ = 0.0;
+  int grid_order_ = 0;
   std::shared_ptr<Device> device_;
+  std::shared_ptr<Grid> grid_;
 };
 
 }  // namespace baresa
