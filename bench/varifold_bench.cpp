@@ -11,6 +11,7 @@
 //
 //   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
 //                              [--scan PLY] [--body-sigmas 0.4,0.2,0.1,0.05,0.025]
+//                              [--methods dense,truncated,grid,auto] [--kernels current,varifold]
 //                              [--mannequin 13500] [--skip-sizes] [--device SPEC] [--json]
 //
 // Sizes use body-like surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another one of
@@ -189,6 +190,7 @@ std::vector<int> parse_sizes(const std::string& s) {
 static int run(int argc, char** argv) {
   bool json = false, skip_sizes = false;
   std::string sizes_arg = "4000,20000,80000", body, scan, device, sigmas_arg = "0.4,0.2,0.1,0.05,0.025";
+  std::string methods_arg = "dense,truncated,grid,auto", kernels_arg = "current,varifold";
   double sigma = 0.1;
   int mannequin_vertices = 13500;
   const char* shared = std::getenv("BARESA_SHARED_DIR");
@@ -208,6 +210,8 @@ static int run(int argc, char** argv) {
     else if (a == "--scan" || a == "--body-target") scan = next();
     else if (a == "--body-sigmas") sigmas_arg = next();
     else if (a == "--body-sigma") sigmas_arg = next();
+    else if (a == "--methods") methods_arg = next();
+    else if (a == "--kernels") kernels_arg = next();
     else if (a == "--device") device = next();
     else if (a == "--mannequin") mannequin_vertices = static_cast<int>(bench::parse_int(next(), a, 500));
     else {
@@ -217,6 +221,15 @@ static int run(int argc, char** argv) {
     }
   }
   const std::vector<double> body_sigmas = parse_list(sigmas_arg, "--body-sigmas");
+  std::vector<SumMethod> methods;
+  std::vector<OrientationKernel> kernels;
+  {
+    std::stringstream in(methods_arg);
+    std::string tok;
+    while (std::getline(in, tok, ',')) methods.push_back(sum_method_from_string(tok));
+    std::stringstream kin(kernels_arg);
+    while (std::getline(kin, tok, ',')) kernels.push_back(orientation_kernel_from_string(tok));
+  }
   if (scan.empty()) scan = mh + "/alt/female_generic.obj";
   const std::string device_name = cl::Context::get(device).device().name;
   std::vector<Row> rows;
@@ -291,11 +304,11 @@ static int run(int argc, char** argv) {
     const Mesh& S = meshes.first;
     const Mesh& T = meshes.second;
     const long long ns = S.num_faces(), nt = T.num_faces(), pairs = ns * (ns + nt);
-    for (OrientationKernel kernel : {OrientationKernel::Current, OrientationKernel::Varifold})
+    for (OrientationKernel kernel : kernels)
       for (double s : body_sigmas) {
         double dense_t = 0, dense_d = 0;
         Vertices gd;
-        for (SumMethod m : {SumMethod::Dense, SumMethod::Truncated, SumMethod::Grid, SumMethod::Auto}) {
+        for (SumMethod m : methods) {
           VarifoldOptions o = opts(s, m);
           o.kernel = kernel;
           VarifoldKernel vk(o);

@@ -66,6 +66,10 @@ int run_distance(Args& args) {
            " faces, sigma " + *sigma + " m, " + to_string(o.kernel) + ", " + to_string(method) +
            " on " + kernel.device_name());
   const VarifoldBreakdown b = kernel.breakdown(A, *target);
+  VarifoldOptions chosen = o;  // the grid's order and ratio as the target chose them
+  chosen.grid_ratio = target->grid_ratio();
+  chosen.grid_order = target->grid_order();
+  const std::string bound_text = sum_method_error_bound(method, chosen);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double d = b.distance();
@@ -84,7 +88,7 @@ int run_distance(Args& args) {
                         {"truncate", truncated},
                         {"method", to_string(method)},
                         {"clusters", target->num_clusters()},
-                        {"error_bound", sum_method_error_bound(method, o)},
+                        {"error_bound", bound_text},
                         {"bound", b.error_bound},
                         {"bound_relative", d != 0 ? b.error_bound / std::abs(d) : 0.0},
                         {"grid_ratio", target->grid_ratio()},
@@ -101,7 +105,7 @@ int run_distance(Args& args) {
   std::printf("<B,B>     %.12g\n", b.tt);
   std::printf("D         %.12g\n", d);
   std::printf("sqrt(D)   %.12g\n", sqrt_d);
-  if (b.error_bound > 0) std::printf("|D~ - D| <= %.3g (%.2g of D; %s)\n", b.error_bound, b.error_bound / std::abs(d), sum_method_error_bound(method, o).c_str());
+  if (b.error_bound > 0) std::printf("|D~ - D| <= %.3g (%.2g of D; %s)\n", b.error_bound, b.error_bound / std::abs(d), bound_text.c_str());
   std::printf("(<.,.> and D in m^4; sigma %g m, %s kernel, %s, %s, %s, %.3f s)\n", o.sigma,
               to_string(o.kernel), to_string(method),
               o.compute.backend == Backend::Reference ? "double"
@@ -113,7 +117,8 @@ int run_distance(Args& args) {
 const CommandRegistration reg(
     {"distance", "kernel varifold / current distance D_sigma between two meshes",
      "usage: baresa distance A B --sigma S [--kernel varifold|current] [--method M]\n"
-     "                       [--truncate] [--radius R] [--kappa K] [--precision fp32|fp64]\n"
+     "                       [--truncate] [--radius R] [--kappa K] [--tolerance T]\n"
+     "                       [--grid-ratio K] [--grid-order P] [--precision fp32|fp64]\n"
      "                       [--backend opencl|reference] [--device SPEC]\n"
      "                       [--quiet] [--json]\n\n"
      "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"
@@ -122,11 +127,18 @@ const CommandRegistration reg(
      "over face centroids c, unit normals n and areas a, and sqrt(D).\n\n"
      "  --sigma S      kernel width in metres (required; the paper's evaluation uses 0.025)\n"
      "  --kernel K     varifold: k = (n.n')^2, unoriented (default); current: k = n.n'\n"
-     "  --method M     auto (default: dense below 4000 target faces or where truncation\n"
-     "                 would skip little, else truncated), dense, truncated, clustered\n"
-     "                 (faces aggregated per cell of side sigma/K: exact orientation moments,\n"
-     "                 approximated positions; see the README for its measured errors) or\n"
+     "  --method M     auto (default): dense below 4000 target faces; grid where its\n"
+     "                 guaranteed error meets --tolerance and it is cheaper (coarse sigma);\n"
+     "                 truncated where truncation skips much (fine sigma); else dense.\n"
+     "                 Or dense, truncated, grid (a grid Gauss transform of side\n"
+     "                 sigma/K, Lagrange order P: |D~ - D| <= eps (|A| + |B|)^2 with eps\n"
+     "                 computed; docs/multiscale.md), clustered (faces aggregated per cell of\n"
+     "                 side sigma/K: exact orientation moments, approximated positions) or\n"
      "                 clustered+truncated\n"
+     "  --tolerance T  auto and grid: accept a guaranteed |D~ - D| <= T <B,B> (> 0, default\n"
+     "                 1e-3; measured errors are 1e-3..1e-4 of the guarantee)\n"
+     "  --grid-ratio K grid side sigma/K (> 0; default: the cheapest meeting the tolerance)\n"
+     "  --grid-order P grid interpolation points per axis (even, 2..16; default as above)\n"
      "  --truncate     the same as --method truncated\n"
      "  --radius R     truncation radius in units of sigma (> 0, default 4.01: the neglected\n"
      "                 Gaussian mass of a flat surface is 1e-7; implies truncation)\n"
@@ -138,7 +150,9 @@ const CommandRegistration reg(
      "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
      "  --quiet, -q    no progress line on stderr\n"
      "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
-     "                 \"kernel\", \"method\", \"clusters\", \"error_bound\", \"truncate\", \"backend\",\n"
+     "                 \"kernel\", \"method\", \"clusters\", \"error_bound\" (the bound in words),\n"
+     "                 \"bound\" (|D~ - D| <= bound), \"bound_relative\" (bound / D),\n"
+     "                 \"grid_ratio\", \"grid_order\", \"truncate\", \"backend\",\n"
      "                 \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n"
      "                 (inner products and D in m^4: areas squared; sqrt_distance in m^2)\n\n"
      "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"

@@ -1,6 +1,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/cl/device.hpp>
 #include <baresa/match/match_report.hpp>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace baresa {
@@ -48,6 +49,8 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
                              {"lambda", s.stage.lambda},
                              {"kernel", to_string(s.stage.kernel)},
                              {"method", to_string(s.method)},
+                             {"bound", s.error_bound},
+                             {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
                              {"N", s.num_points},
                              {"energy", s.energy},
                              {"data", s.end_data},

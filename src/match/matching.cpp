@@ -117,6 +117,10 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
     rep.stage = stage;
     rep.sigma = vo.sigma;
     rep.method = T->method();
+    {
+      const double end_area = face_samples(Mesh{param->decode(path.back()), source.F}).areas.sum();
+      rep.error_bound = T->kernel_bound() * (end_area + T->area()) * (end_area + T->area());
+    }
     rep.num_points = stage.steps;
     rep.energy = r.value.energy;
     rep.end_data = r.value.end_data;

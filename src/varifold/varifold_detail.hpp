@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace baresa::varifold_detail {
@@ -219,10 +220,6 @@ class GridTransform {
   GridBox grown(const GridBox& box) const;
 
  private:
-  // Lagrange weights (and their derivatives in grid units) of the p nodes around coordinate t
-  // (grid units); returns the first node's index.
-  int weights(double t, double* w, double* dw) const;
-
   double sigma_, h_;
   OrientationKernel kernel_;
   GridParameters params_;
@@ -236,15 +233,23 @@ class GridTransform {
 
 namespace baresa::varifold_detail {
 
-// A target on the grid: its charges q_T on its support and the field K q_T on the support
-// grown by the convolution's reach (zero beyond it, exactly).
+// A target on the grid: its charges q_T on its support, and the field K q_T on the support of
+// the last source it was evaluated against (sources move little between evaluations: an
+// unchanged support reuses it).
 struct GridTarget {
   GridTarget(double sigma, OrientationKernel kernel, const GridParameters& p, const Eigen::Vector3d& anchor)
       : transform(sigma, kernel, p, anchor) {}
   GridTransform transform;
-  GridBox box, field_box;
-  std::vector<double> charges, field;
+  GridBox box;
+  std::vector<double> charges;
   double tt = 0.0;
+  // K q_T on `field_box`, computed on first use for a source support.
+  std::shared_ptr<const std::vector<double>> field_on(const GridBox& source_box) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable GridBox field_box_;
+  mutable std::shared_ptr<const std::vector<double>> field_;
 };
 // Grid nodes (times components) above which a grid is not built (memory: 8 bytes each).
 constexpr long long kMaxGridValues = 40'000'000;

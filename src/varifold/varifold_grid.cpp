@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <omp.h>
+#include <mutex>
+#include <thread>
 
 #include "varifold/varifold_detail.hpp"
 
@@ -36,6 +37,54 @@ double stencil_denominator(int m, int p) {
   return d;
 }
 
+// Runs f(part, begin, end) over `parts` consecutive ranges of [0, n) on as many threads
+// (plain std::thread, joined: no spinning workers against the OpenCL runtime's threads or
+// other processes). Every part's range depends on n and parts only: reproducible results.
+template <class F>
+void parallel_ranges(long long n, int parts, F&& f) {
+  if (parts <= 1 || n < 2) {
+    f(0, 0LL, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 1; t < parts; ++t) pool.emplace_back([&, t] { f(t, n * t / parts, n * (t + 1) / parts); });
+  f(0, 0LL, n / parts);
+  for (auto& th : pool) th.join();
+}
+
+int worker_count(long long work) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  const int cap = static_cast<int>(std::min(8u, std::max(1u, hw)));
+  return static_cast<int>(std::max<long long>(1, std::min<long long>(cap, work / 4096 + 1)));
+}
+
+// Lagrange weights of the P-point stencil at fraction f (and derivatives).
+template <int P>
+inline void lagrange(double f, const double* denom, double* w, double* dw) {
+  for (int m = 0; m < P; ++m) {
+    double v = 1.0, d = 0.0;
+    for (int j = 0; j < P; ++j) {
+      if (j == m) continue;
+      const double x = f - (j - (P / 2 - 1));
+      d = d * x + v;
+      v *= x;
+    }
+    w[m] = v / denom[m];
+    if (dw) dw[m] = d / denom[m];
+  }
+}
+
+// A face's weight: a n (C = 3) or a (n_x², n_y², n_z², n_x n_y, n_x n_z, n_y n_z) (C = 6).
+template <int C>
+inline void face_weight(double a, const Eigen::Vector3d& n, double* w) {
+  if (C == 3) {
+    for (int k = 0; k < 3; ++k) w[k] = a * n[k];
+  } else {
+    w[0] = a * n[0] * n[0], w[1] = a * n[1] * n[1], w[2] = a * n[2] * n[2];
+    w[3] = a * n[0] * n[1], w[4] = a * n[0] * n[2], w[5] = a * n[1] * n[2];
+  }
+}
+
 // max_s |H_p(s)| exp(-s²) (physicists' Hermite polynomials; d^p/ds^p e^{-s²} = (-1)^p H_p e^{-s²}),
 // sampled finely on [0, 12] (the function is even in s and below 1e-50 beyond 12 for p <= 16)
 // with a relative margin for the sampling.
@@ -59,13 +108,25 @@ double hermite_function_max(int p) {
 
 }  // namespace
 
-GridKernelBound grid_kernel_bound(const GridParameters& gp) {
-  const int p = gp.order;
-  GridKernelBound b;
+namespace {
+
+// The order's constants of the bound: max_f |Π_m (f - o_m)|, the Lebesgue constant and
+// max_s |H_p e^{-s²}| / p!, computed once per order.
+struct OrderConstants {
+  double node_poly = 0, lebesgue = 0, derivative = 0;
+};
+
+OrderConstants order_constants(int p) {
+  static std::mutex mutex;
+  static std::vector<OrderConstants> cache(17);
+  static std::vector<bool> known(17, false);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (p >= 0 && p <= 16 && known[static_cast<size_t>(p)]) return cache[static_cast<size_t>(p)];
+  OrderConstants k;
   // max over f in [0, 1] of |Π_m (f - o_m)| and of the Lebesgue function Σ_m |l_m(f)|.
   double node_poly = 0.0, lebesgue = 0.0;
-  for (int k = 0; k <= 20000; ++k) {
-    const double f = k / 20000.0;
+  for (int q = 0; q <= 20000; ++q) {
+    const double f = q / 20000.0;
     double poly = 1.0, sum = 0.0;
     for (int m = 0; m < p; ++m) {
       poly *= f - offset(m, p);
@@ -76,12 +137,27 @@ GridKernelBound grid_kernel_bound(const GridParameters& gp) {
     node_poly = std::max(node_poly, std::abs(poly));
     lebesgue = std::max(lebesgue, sum);
   }
-  node_poly *= 1.0 + 1e-4;
-  lebesgue *= 1.0 + 1e-4;
   double factorial = 1.0;
-  for (int k = 2; k <= p; ++k) factorial *= k;
+  for (int j = 2; j <= p; ++j) factorial *= j;
+  k.node_poly = node_poly * (1.0 + 1e-4);
+  k.lebesgue = lebesgue * (1.0 + 1e-4);
+  k.derivative = hermite_function_max(p) / factorial;
+  if (p >= 0 && p <= 16) {
+    cache[static_cast<size_t>(p)] = k;
+    known[static_cast<size_t>(p)] = true;
+  }
+  return k;
+}
+
+}  // namespace
+
+GridKernelBound grid_kernel_bound(const GridParameters& gp) {
+  const int p = gp.order;
+  GridKernelBound b;
+  const OrderConstants k = order_constants(p);
+  const double lebesgue = k.lebesgue;
   const double r = gp.radius > 0 ? gp.radius : default_truncation_radius();
-  b.interpolation = std::pow(1.0 / gp.ratio, p) * hermite_function_max(p) / factorial * node_poly;
+  b.interpolation = std::pow(1.0 / gp.ratio, p) * k.derivative * k.node_poly;
   b.lebesgue = lebesgue;
   b.truncation = std::exp(-r * r);
   b.per_axis = (lebesgue + 1.0) * b.interpolation + lebesgue * lebesgue * b.truncation;
@@ -106,19 +182,6 @@ GridTransform::GridTransform(double sigma, OrientationKernel kernel, const GridP
   }
   denom_.resize(static_cast<size_t>(p.order));
   for (int m = 0; m < p.order; ++m) denom_[static_cast<size_t>(m)] = stencil_denominator(m, p.order);
-}
-
-int GridTransform::weights(double t, double* w, double* dw) const {
-  const int p = params_.order;
-  const double i = std::floor(t);
-  const double f = t - i;
-  for (int m = 0; m < p; ++m) {
-    double v, d;
-    stencil_product(f, m, p, v, d);
-    w[m] = v / denom_[static_cast<size_t>(m)];
-    if (dw) dw[m] = d / denom_[static_cast<size_t>(m)];
-  }
-  return static_cast<int>(i) - (p / 2 - 1);
 }
 
 GridBox GridTransform::support(const FaceSamples& X) const {
@@ -152,50 +215,181 @@ GridBox GridTransform::grown(const GridBox& box) const {
   return g;
 }
 
-std::vector<double> GridTransform::spread(const FaceSamples& X, const GridBox& box) const {
-  const int p = params_.order, C = comps_;
-  const size_t total = static_cast<size_t>(box.nodes()) * static_cast<size_t>(C);
+namespace {
+
+#define BARESA_INLINE inline __attribute__((always_inline))
+
+template <int P, int C>
+BARESA_INLINE void spread_faces(const FaceSamples& X, const GridBox& box, const Eigen::Vector3d& anchor, double h,
+                  const double* denom, long long begin, long long end, std::vector<double>& q) {
   const long long nx = box.n[0], ny = box.n[1];
-  const Eigen::Index n = X.size();
-  const int threads = std::max(1, std::min<int>(omp_get_max_threads(), static_cast<int>(n / 2048) + 1));
-  // Per-thread grids over static ranges of faces, added in thread order: deterministic for a
-  // given thread count.
-  std::vector<std::vector<double>> parts(static_cast<size_t>(threads));
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num();
-    std::vector<double>& local = parts[static_cast<size_t>(t)];
-    local.assign(total, 0.0);
-    double wx[16], wy[16], wz[16], row[16 * 6], wc[6];
-    const Eigen::Index begin = n * t / threads, end = n * (t + 1) / threads;
-    for (Eigen::Index i = begin; i < end; ++i) {
-      const double a = X.areas[i];
-      if (!(a > 0)) continue;
-      const Eigen::Vector3d c = X.centers.row(i), nn = X.normals.row(i);
-      if (C == 3) {
-        for (int k = 0; k < 3; ++k) wc[k] = a * nn[k];
-      } else {
-        wc[0] = a * nn[0] * nn[0], wc[1] = a * nn[1] * nn[1], wc[2] = a * nn[2] * nn[2];
-        wc[3] = a * nn[0] * nn[1], wc[4] = a * nn[0] * nn[2], wc[5] = a * nn[1] * nn[2];
+  double wx[P], wy[P], wz[P], row[P * C], wc[C];
+  for (long long i = begin; i < end; ++i) {
+    const double a = X.areas[i];
+    if (!(a > 0)) continue;
+    const Eigen::Vector3d c = X.centers.row(i), nn = X.normals.row(i);
+    face_weight<C>(a, nn, wc);
+    long long first[3];
+    double* ws[3] = {wx, wy, wz};
+    for (int k = 0; k < 3; ++k) {
+      const double t = (c[k] - anchor[k]) / h, fl = std::floor(t);
+      lagrange<P>(t - fl, denom, ws[k], nullptr);
+      first[k] = static_cast<long long>(fl) - (P / 2 - 1) - box.lo[k];
+    }
+    for (int xx = 0; xx < P; ++xx)
+      for (int k = 0; k < C; ++k) row[xx * C + k] = wx[xx] * wc[k];
+    for (int zz = 0; zz < P; ++zz)
+      for (int yy = 0; yy < P; ++yy) {
+        const double s = wz[zz] * wy[yy];
+        double* dst = &q[static_cast<size_t>(((first[2] + zz) * ny + (first[1] + yy)) * nx + first[0]) * C];
+        for (int k = 0; k < P * C; ++k) dst[k] += s * row[k];
       }
-      const long long x0 = weights((c[0] - anchor_[0]) / h_, wx, nullptr) - box.lo[0];
-      const long long y0 = weights((c[1] - anchor_[1]) / h_, wy, nullptr) - box.lo[1];
-      const long long z0 = weights((c[2] - anchor_[2]) / h_, wz, nullptr) - box.lo[2];
-      for (int xx = 0; xx < p; ++xx)
-        for (int k = 0; k < C; ++k) row[xx * C + k] = wx[xx] * wc[k];
-      for (int zz = 0; zz < p; ++zz)
-        for (int yy = 0; yy < p; ++yy) {
-          const double s = wz[zz] * wy[yy];
-          double* dst = &local[static_cast<size_t>(((z0 + zz) * ny + (y0 + yy)) * nx + x0) * C];
-          for (int k = 0; k < p * C; ++k) dst[k] += s * row[k];
+  }
+}
+
+template <int P, int C>
+BARESA_INLINE void gather_faces(const FaceSamples& X, const std::vector<double>& field, const GridBox& box,
+                  const Eigen::Vector3d& anchor, double h, const double* denom, long long begin,
+                  long long end, FaceGradient& grad) {
+  const long long nx = box.n[0], ny = box.n[1];
+  const double omega[6] = {1, 1, 1, 2, 2, 2};
+  for (long long i = begin; i < end; ++i) {
+    const double a = X.areas[i];
+    if (!(a > 0)) continue;
+    const Eigen::Vector3d c = X.centers.row(i), nn = X.normals.row(i);
+    double w[3][P], dw[3][P];
+    long long first[3];
+    for (int k = 0; k < 3; ++k) {
+      const double t = (c[k] - anchor[k]) / h, fl = std::floor(t);
+      lagrange<P>(t - fl, denom, w[k], dw[k]);
+      first[k] = static_cast<long long>(fl) - (P / 2 - 1) - box.lo[k];
+    }
+    // F = Σ_g L_g(c) field_g and its gradient in grid units (dF[axis]).
+    double F[C] = {0}, dF[3][C] = {{0}};
+    for (int zz = 0; zz < P; ++zz) {
+      double sy[C] = {0}, dsy_x[C] = {0}, dsy_y[C] = {0};
+      for (int yy = 0; yy < P; ++yy) {
+        const double* r = &field[static_cast<size_t>(((first[2] + zz) * ny + (first[1] + yy)) * nx + first[0]) * C];
+        double sx[C] = {0}, dsx[C] = {0};
+        for (int xx = 0; xx < P; ++xx)
+          for (int k = 0; k < C; ++k) {
+            sx[k] += w[0][xx] * r[xx * C + k];
+            dsx[k] += dw[0][xx] * r[xx * C + k];
+          }
+        for (int k = 0; k < C; ++k) {
+          sy[k] += w[1][yy] * sx[k];
+          dsy_x[k] += w[1][yy] * dsx[k];
+          dsy_y[k] += dw[1][yy] * sx[k];
         }
+      }
+      for (int k = 0; k < C; ++k) {
+        F[k] += w[2][zz] * sy[k];
+        dF[0][k] += w[2][zz] * dsy_x[k];
+        dF[1][k] += w[2][zz] * dsy_y[k];
+        dF[2][k] += dw[2][zz] * sy[k];
+      }
+    }
+    // dD/dw_c = ω_c F_c and dD/dc = Σ_c ω_c w_c ∇F_c (metres: / h).
+    double wc[C];
+    face_weight<C>(a, nn, wc);
+    for (int axis = 0; axis < 3; ++axis) {
+      double s = 0.0;
+      for (int k = 0; k < C; ++k) s += omega[k] * wc[k] * dF[axis][k];
+      grad.dc(i, axis) = s / h;
+    }
+    if (C == 3) {
+      grad.da[i] = nn[0] * F[0] + nn[1] * F[1] + nn[2] * F[2];
+      for (int k = 0; k < 3; ++k) grad.dn(i, k) = a * F[k];
+    } else {
+      Eigen::Matrix3d G;
+      G << F[0], F[3], F[4], F[3], F[1], F[C > 5 ? 5 : 0], F[4], F[C > 5 ? 5 : 0], F[2];
+      const Eigen::Vector3d Gn = G * nn;
+      grad.da[i] = nn.dot(Gn);
+      grad.dn.row(i) = (2.0 * a) * Gn.transpose();
     }
   }
-  std::vector<double> q = std::move(parts[0]);
-  const long long len = static_cast<long long>(total);
-#pragma omp parallel for schedule(static)
-  for (long long k = 0; k < len; ++k)
-    for (int t = 1; t < threads; ++t) q[static_cast<size_t>(k)] += parts[static_cast<size_t>(t)][static_cast<size_t>(k)];
+}
+
+// The same loops compiled for AVX2 + FMA (4 doubles per instruction), chosen at run time on
+// CPUs that have them; the library itself is built for the baseline x86-64.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define BARESA_HAVE_AVX2_CLONES 1
+template <int P, int C>
+__attribute__((target("avx2,fma"))) void spread_faces_avx2(const FaceSamples& X, const GridBox& box,
+                                                          const Eigen::Vector3d& anchor, double h,
+                                                          const double* denom, long long begin, long long end,
+                                                          std::vector<double>& q) {
+  spread_faces<P, C>(X, box, anchor, h, denom, begin, end, q);
+}
+template <int P, int C>
+__attribute__((target("avx2,fma"))) void gather_faces_avx2(const FaceSamples& X, const std::vector<double>& field,
+                                                          const GridBox& box, const Eigen::Vector3d& anchor,
+                                                          double h, const double* denom, long long begin,
+                                                          long long end, FaceGradient& grad) {
+  gather_faces<P, C>(X, field, box, anchor, h, denom, begin, end, grad);
+}
+__attribute__((target("avx2,fma"))) void axpy_avx2(double* y, const double* x, double a, long long n) {
+  for (long long e = 0; e < n; ++e) y[e] += a * x[e];
+}
+bool have_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+#endif
+
+inline void axpy(double* y, const double* x, double a, long long n) {
+#ifdef BARESA_HAVE_AVX2_CLONES
+  if (have_avx2()) return axpy_avx2(y, x, a, n);
+#endif
+  for (long long e = 0; e < n; ++e) y[e] += a * x[e];
+}
+
+// Calls f.template operator()<P, C>() for the runtime order p and comps.
+template <class F>
+void dispatch(int p, int comps, F&& f) {
+  auto with_c = [&](auto P) {
+    if (comps == 3) f(P, std::integral_constant<int, 3>{});
+    else f(P, std::integral_constant<int, 6>{});
+  };
+  switch (p) {
+    case 2: with_c(std::integral_constant<int, 2>{}); break;
+    case 4: with_c(std::integral_constant<int, 4>{}); break;
+    case 6: with_c(std::integral_constant<int, 6>{}); break;
+    case 8: with_c(std::integral_constant<int, 8>{}); break;
+    case 10: with_c(std::integral_constant<int, 10>{}); break;
+    case 12: with_c(std::integral_constant<int, 12>{}); break;
+    case 14: with_c(std::integral_constant<int, 14>{}); break;
+    default: with_c(std::integral_constant<int, 16>{}); break;
+  }
+}
+
+}  // namespace
+
+std::vector<double> GridTransform::spread(const FaceSamples& X, const GridBox& box) const {
+  const size_t total = static_cast<size_t>(box.nodes()) * static_cast<size_t>(comps_);
+  const long long n = X.size();
+  const int parts = worker_count(n);
+  // Per-part grids over fixed ranges of faces, added in part order: reproducible.
+  std::vector<std::vector<double>> grids(static_cast<size_t>(parts));
+  parallel_ranges(n, parts, [&](int t, long long begin, long long end) {
+    std::vector<double>& q = grids[static_cast<size_t>(t)];
+    q.assign(total, 0.0);
+    dispatch(params_.order, comps_, [&](auto P, auto C) {
+#ifdef BARESA_HAVE_AVX2_CLONES
+      if (have_avx2())
+        return spread_faces_avx2<decltype(P)::value, decltype(C)::value>(X, box, anchor_, h_, denom_.data(), begin,
+                                                                          end, q);
+#endif
+      spread_faces<decltype(P)::value, decltype(C)::value>(X, box, anchor_, h_, denom_.data(), begin, end, q);
+    });
+  });
+  std::vector<double> q = std::move(grids[0]);
+  parallel_ranges(static_cast<long long>(total), parts, [&](int, long long begin, long long end) {
+    for (int t = 1; t < parts; ++t) {
+      const double* g = grids[static_cast<size_t>(t)].data();
+      for (long long k = begin; k < end; ++k) q[static_cast<size_t>(k)] += g[k];
+    }
+  });
   return q;
 }
 
@@ -223,9 +417,12 @@ std::vector<double> GridTransform::convolve(const std::vector<double>& q, const 
                                       : (axis == 1 ? cur.n[2] : 1);
     const int nin = cur.n[axis], nout = next.n[axis];
     const int shift = next.lo[axis] - cur.lo[axis];  // input index of output index 0
-#pragma omp parallel for collapse(2) schedule(static)
-    for (long long o = 0; o < outer; ++o) {
-      for (int j = 0; j < nout; ++j) {
+    const long long items = outer * nout;
+    parallel_ranges(items, worker_count(items * run / 64), [&](int, long long begin, long long end) {
+    for (long long item = begin; item < end; ++item) {
+      {
+        const long long o = item / nout;
+        const int j = static_cast<int>(item % nout);
         const double* s = src.data() + o * nin * run;
         double* d = dst.data() + o * nout * run;
         const int lo = std::max(0, j + shift - R), hi = std::min(nin - 1, j + shift + R);
@@ -233,10 +430,11 @@ std::vector<double> GridTransform::convolve(const std::vector<double>& q, const 
         for (int k = lo; k <= hi; ++k) {
           const double w = taps_[static_cast<size_t>(std::abs(k - j - shift))];
           const double* sk = s + static_cast<long long>(k) * run;
-          for (long long e = 0; e < run; ++e) dj[e] += w * sk[e];
+          axpy(dj, sk, w, run);
         }
       }
     }
+    });
     src.swap(dst);
     cur = next;
   }
@@ -255,7 +453,6 @@ double GridTransform::dot(const std::vector<double>& a, const GridBox& A, const 
   double omega[6] = {1, 1, 1, 2, 2, 2};
   const int nz = hi[2] - lo[2];
   std::vector<double> planes(static_cast<size_t>(nz), 0.0);
-#pragma omp parallel for schedule(static)
   for (int z = lo[2]; z < hi[2]; ++z) {
     double sum = 0.0;
     for (int y = lo[1]; y < hi[1]; ++y) {
@@ -273,66 +470,21 @@ double GridTransform::dot(const std::vector<double>& a, const GridBox& A, const 
 
 void GridTransform::gather(const FaceSamples& X, const std::vector<double>& field, const GridBox& box,
                            FaceGradient& grad) const {
-  const int p = params_.order, C = comps_;
-  const Eigen::Index n = X.size();
+  const long long n = X.size();
   grad.dc = FacePoints::Zero(n, 3);
   grad.dn = FacePoints::Zero(n, 3);
   grad.da = Eigen::VectorXd::Zero(n);
-  const long long nx = box.n[0], ny = box.n[1];
-  const double omega[6] = {1, 1, 1, 2, 2, 2};
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double a = X.areas[i];
-    if (!(a > 0)) continue;
-    const Eigen::Vector3d c = X.centers.row(i), nn = X.normals.row(i);
-    double wx[16], wy[16], wz[16], dwx[16], dwy[16], dwz[16];
-    const long long x0 = weights((c[0] - anchor_[0]) / h_, wx, dwx) - box.lo[0];
-    const long long y0 = weights((c[1] - anchor_[1]) / h_, wy, dwy) - box.lo[1];
-    const long long z0 = weights((c[2] - anchor_[2]) / h_, wz, dwz) - box.lo[2];
-    // F = Σ_g L_g(c) field_g and its gradient (grid units) dF[axis].
-    double F[6] = {0}, dF[3][6] = {{0}};
-    for (int zz = 0; zz < p; ++zz)
-      for (int yy = 0; yy < p; ++yy) {
-        const double* r = &field[static_cast<size_t>(((z0 + zz) * ny + (y0 + yy)) * nx + x0) * C];
-        double sx[6] = {0}, dsx[6] = {0};
-        for (int xx = 0; xx < p; ++xx)
-          for (int k = 0; k < C; ++k) {
-            sx[k] += wx[xx] * r[xx * C + k];
-            dsx[k] += dwx[xx] * r[xx * C + k];
-          }
-        const double wyz = wy[yy] * wz[zz], dy = dwy[yy] * wz[zz], dz = wy[yy] * dwz[zz];
-        for (int k = 0; k < C; ++k) {
-          F[k] += wyz * sx[k];
-          dF[0][k] += wyz * dsx[k];
-          dF[1][k] += dy * sx[k];
-          dF[2][k] += dz * sx[k];
-        }
-      }
-    // w = a n (current) or a (n_x², n_y², n_z², n_x n_y, n_x n_z, n_y n_z) (varifold);
-    // dD/dw_c = ω_c F_c and dD/dc = Σ_c ω_c w_c ∇F_c.
-    double wc[6];
-    if (C == 3) {
-      for (int k = 0; k < 3; ++k) wc[k] = a * nn[k];
-    } else {
-      wc[0] = a * nn[0] * nn[0], wc[1] = a * nn[1] * nn[1], wc[2] = a * nn[2] * nn[2];
-      wc[3] = a * nn[0] * nn[1], wc[4] = a * nn[0] * nn[2], wc[5] = a * nn[1] * nn[2];
-    }
-    for (int axis = 0; axis < 3; ++axis) {
-      double s = 0.0;
-      for (int k = 0; k < C; ++k) s += omega[k] * wc[k] * dF[axis][k];
-      grad.dc(i, axis) = s / h_;
-    }
-    if (C == 3) {
-      grad.da[i] = nn[0] * F[0] + nn[1] * F[1] + nn[2] * F[2];
-      for (int k = 0; k < 3; ++k) grad.dn(i, k) = a * F[k];
-    } else {
-      Eigen::Matrix3d G;
-      G << F[0], F[3], F[4], F[3], F[1], F[5], F[4], F[5], F[2];
-      const Eigen::Vector3d Gn = G * nn;
-      grad.da[i] = nn.dot(Gn);
-      grad.dn.row(i) = (2.0 * a) * Gn.transpose();
-    }
-  }
+  parallel_ranges(n, worker_count(n), [&](int, long long begin, long long end) {
+    dispatch(params_.order, comps_, [&](auto P, auto C) {
+#ifdef BARESA_HAVE_AVX2_CLONES
+      if (have_avx2())
+        return gather_faces_avx2<decltype(P)::value, decltype(C)::value>(X, field, box, anchor_, h_,
+                                                                          denom_.data(), begin, end, grad);
+#endif
+      gather_faces<decltype(P)::value, decltype(C)::value>(X, field, box, anchor_, h_, denom_.data(), begin,
+                                                            end, grad);
+    });
+  });
 }
 
 }  // namespace baresa::varifold_detail
@@ -363,12 +515,19 @@ std::shared_ptr<GridTarget> make_grid_target(const FaceSamples& T, double sigma,
   if (T.size() > 0) anchor = T.centers.colwise().minCoeff().transpose();
   auto g = std::make_shared<GridTarget>(sigma, kernel, p, anchor);
   g->box = g->transform.support(T);
-  g->field_box = g->transform.grown(g->box);
-  check_grid_size(g->field_box, g->transform.comps(), "target mesh");
+  check_grid_size(g->box, g->transform.comps(), "target mesh");
   g->charges = g->transform.spread(T, g->box);
-  g->field = g->transform.convolve(g->charges, g->box, g->field_box);
-  g->tt = g->transform.dot(g->charges, g->box, g->field, g->field_box);
+  g->tt = g->transform.dot(g->charges, g->box, g->transform.convolve(g->charges, g->box), g->box);
   return g;
+}
+
+std::shared_ptr<const std::vector<double>> GridTarget::field_on(const GridBox& source_box) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!field_ || field_box_.lo != source_box.lo || field_box_.n != source_box.n) {
+    field_ = std::make_shared<const std::vector<double>>(transform.convolve(charges, box, source_box));
+    field_box_ = source_box;
+  }
+  return field_;
 }
 
 void grid_distance(const GridTarget& T, const FaceSamples& S, double& ss, double& st, FaceGradient* grad) {
@@ -386,24 +545,12 @@ void grid_distance(const GridTarget& T, const FaceSamples& S, double& ss, double
   }
   const std::vector<double> q = G.spread(S, box);
   std::vector<double> phi = G.convolve(q, box);  // K q_S on S's support
+  const auto phi_t = T.field_on(box);            // K q_T there
   ss = G.dot(q, box, phi, box);
-  st = G.dot(q, box, T.field, T.field_box);  // q_S·K q_T (K symmetric)
+  st = G.dot(q, box, *phi_t, box);  // q_S·K q_T (K symmetric)
   if (!grad) return;
   // dD~/dq_S = 2 ω (K q_S - K q_T): the field to read back at S's faces (ω applied there).
-  const int C = G.comps();
-  const GridBox& F = T.field_box;
-  for (int z = 0; z < box.n[2]; ++z)
-    for (int y = 0; y < box.n[1]; ++y)
-      for (int x = 0; x < box.n[0]; ++x) {
-        const long long k = ((static_cast<long long>(z) * box.n[1] + y) * box.n[0] + x) * C;
-        const int fx = box.lo[0] + x - F.lo[0], fy = box.lo[1] + y - F.lo[1], fz = box.lo[2] + z - F.lo[2];
-        const bool inside = fx >= 0 && fy >= 0 && fz >= 0 && fx < F.n[0] && fy < F.n[1] && fz < F.n[2];
-        const double* t =
-            inside ? &T.field[static_cast<size_t>(((static_cast<long long>(fz) * F.n[1] + fy) * F.n[0] + fx) * C)]
-                   : nullptr;
-        for (int c = 0; c < C; ++c)
-          phi[static_cast<size_t>(k + c)] = 2.0 * (phi[static_cast<size_t>(k + c)] - (t ? t[c] : 0.0));
-      }
+  for (size_t k = 0; k < phi.size(); ++k) phi[k] = 2.0 * (phi[k] - (*phi_t)[k]);
   G.gather(S, phi, box, *grad);
 }
 

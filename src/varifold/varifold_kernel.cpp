@@ -2,6 +2,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/varifold/varifold.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -72,11 +73,12 @@ double default_cluster_ratio() {
 int default_grid_order() { return 8; }
 
 double default_auto_tolerance() {
-  // Coarse stages start at D/<T,T> ~ 0.1..1 and end above 1e-2 (normalised data terms of
-  // registrations); 1e-5 of <T,T> is then 1e-3 of D or better. The bound is worst-case (every
-  // pair with the largest kernel error, all of one sign): measured errors are far below it
-  // (docs/multiscale.md).
-  return 1e-5;
+  // A guaranteed |D~ - D| <= 1e-3 <T,T>: of the order of what the truncated sums at the
+  // default radius guarantee a 27k-face body at σ = 0.025 (exp(-r²)(2|T|)² ~ 5e-4 <T,T>),
+  // which Auto has used there all along. The bounds are worst cases (every pair with the
+  // largest kernel error, all of one sign): the measured errors are 1e-3 to 1e-4 of the
+  // bound (docs/multiscale.md).
+  return 1e-3;
 }
 
 namespace {
@@ -320,11 +322,12 @@ void VarifoldKernel::reset_source_clusters() const {
 
 namespace {
 
-// Estimated seconds of one E + gradient on a 2-core x86 CPU (measured by bench/varifold_bench,
-// docs/multiscale.md): OpenCL fp32 sums ~1.4e9 pairs/s (|T|·2|T| pairs, S ~ T; truncated
-// ones pay for the pairs their blocks keep, ~2x those within the radius); the grid ~p³·C
-// multiply-adds per face (spread and read back) at ~1.5e9/s and its convolution,
-// 3 passes x (2 reach + 1) taps x C per node at ~2e9/s. Auto uses them only as a ratio.
+// Estimated CPU seconds of one E + gradient on an x86 CPU (calibrated with
+// bench/varifold_bench on 27k-face bodies, docs/multiscale.md), used by Auto only as a ratio:
+// OpenCL fp32 dense sums ~2.9e9 pairs per CPU second (|T|·2|T| pairs for S ~ T; truncated
+// ones pay for the pairs their blocks keep, ~2x those within the radius; a GPU ~30x more);
+// the grid 3 p³ C multiply-adds per face (spread, read back with the gradient) at ~7e9/s
+// and two convolutions of 3 passes x (2 reach + 1) taps x C per node at ~5e9/s.
 double dense_seconds_estimate(long long faces, double diagonal, const VarifoldOptions& o, bool gpu) {
   double pairs = 2.0 * static_cast<double>(faces) * static_cast<double>(faces);
   const double r = truncation_r(o) * o.sigma;
@@ -333,15 +336,21 @@ double dense_seconds_estimate(long long faces, double diagonal, const VarifoldOp
     const double area = 0.5 * diagonal * diagonal;
     pairs *= std::min(1.0, 2.0 * M_PI * r * r / area * 2.0);
   }
-  return pairs / (gpu ? 5e10 : 1.4e9);
+  return pairs / (gpu ? 9e10 : 2.9e9);
 }
 
-double grid_seconds_estimate(long long faces, long long nodes, int order, double ratio, double radius,
+double grid_seconds_estimate(long long faces, long long nodes, const varifold_detail::GridParameters& p,
                              int comps) {
-  const double per_face = 4.0 * std::pow(order, 3) * comps;  // spread, read back with gradient
-  const double conv = 3.0 * (2.0 * std::ceil(radius * ratio) + 1.0) * comps * static_cast<double>(nodes);
-  return static_cast<double>(faces) * per_face / 1.5e9 + conv / 2e9;
+  const double per_face = 3.0 * std::pow(p.order, 3) * comps;
+  const double conv = 2.0 * 3.0 * (2.0 * std::ceil(p.radius * p.ratio) + 1.0) * comps * static_cast<double>(nodes);
+  return static_cast<double>(faces) * per_face / 7e9 + conv / 5e9;
 }
+
+struct GridCandidate {
+  varifold_detail::GridParameters params;
+  long long nodes = 0;
+  double seconds = 0.0, bound = 0.0;
+};
 
 }  // namespace
 
@@ -358,7 +367,9 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
     clusters = varifold_detail::cluster_faces(faces, impl_->cell());
     count = clusters.count;
   }
-  // Auto: the grid is tried where it may pay; Grid: built at the asked (or chosen) ratio.
+  // Auto: the grid is tried where it may pay; Grid: built with the asked (or chosen) order and
+  // ratio. Choosing: the cheapest (order, ratio) whose bound meets the tolerance against a
+  // lower bound of <T,T> (a first grid's value minus its own bound).
   TargetSummary summary;
   summary.faces = faces.size();
   summary.diagonal = centroid_diagonal(faces);
@@ -373,33 +384,66 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
     bool gpu = false;
     if (!impl_->reference()) gpu = cl::Context::get(options_.compute.device).device().is_gpu();
     summary.dense_seconds = dense_seconds_estimate(summary.faces, summary.diagonal, options_, gpu);
-    const bool fixed_ratio = options_.grid_ratio > 0;
-    const bool choose = !fixed_ratio && (auto_method || options_.tolerance > 0);
+    std::vector<int> orders;
     std::vector<double> ratios;
-    if (fixed_ratio) ratios = {options_.grid_ratio};
-    else if (choose) ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
-    else ratios = {kDefaultGridRatio};
-    for (size_t k = 0; k < ratios.size(); ++k) {
-      const varifold_detail::GridParameters gp = grid_parameters(options_, ratios[k]);
-      const double h = options_.sigma / gp.ratio;
-      const long long nodes = varifold_detail::grid_nodes_estimate(
-          extent + Eigen::Vector3d::Constant(2.0 * std::ceil(gp.radius * gp.ratio) * h), h, gp.order);
-      const double seconds = grid_seconds_estimate(summary.faces, nodes, gp.order, gp.ratio, gp.radius, comps);
-      if (auto_method && seconds * 3.0 >= summary.dense_seconds) break;  // larger ratios cost more
-      if (auto_method && static_cast<double>(nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
-        break;
-      grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, gp);
-      summary.self_inner = grid->tt;
-      summary.grid_bound = varifold_detail::grid_kernel_bound(gp).kernel;
-      summary.grid_seconds = seconds;
-      if (!choose) break;
-      if (summary.grid_bound * 4.0 * summary.area * summary.area <= tolerance_of(options_) * grid->tt) break;
-      if (k + 1 == ratios.size()) {
-        if (auto_method) grid.reset();  // no ratio met the tolerance
+    if (options_.grid_order > 0) orders = {options_.grid_order};
+    else orders = {4, 6, 8, 10};
+    if (options_.grid_ratio > 0) ratios = {options_.grid_ratio};
+    else ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
+    const bool choose = (auto_method || options_.tolerance > 0) && orders.size() * ratios.size() > 1;
+    if (!choose) {
+      orders = {options_.grid_order > 0 ? options_.grid_order : default_grid_order()};
+      ratios = {options_.grid_ratio > 0 ? options_.grid_ratio : kDefaultGridRatio};
+    }
+    std::vector<GridCandidate> candidates;
+    for (int order : orders)
+      for (double ratio : ratios) {
+        GridCandidate c;
+        c.params = grid_parameters(options_, ratio);
+        c.params.order = order;
+        const double h = options_.sigma / ratio;
+        c.nodes = varifold_detail::grid_nodes_estimate(extent, h, order);
+        c.seconds = grid_seconds_estimate(summary.faces, c.nodes, c.params, comps);
+        c.bound = varifold_detail::grid_kernel_bound(c.params).kernel;
+        if (auto_method && static_cast<double>(c.nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
+          continue;
+        if (auto_method && c.seconds * 3.0 >= summary.dense_seconds) continue;  // would not pay
+        candidates.push_back(c);
+      }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const GridCandidate& a, const GridCandidate& b) { return a.seconds < b.seconds; });
+    const double mass2 = 4.0 * summary.area * summary.area;  // (|S| + |T|)² for S ~ T
+    if (!choose && !candidates.empty()) {
+      grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, candidates[0].params);
+      summary.grid_bound = candidates[0].bound;
+      summary.grid_seconds = candidates[0].seconds;
+    } else if (!candidates.empty()) {
+      // <T,T> from the most accurate affordable candidate among the cheap half.
+      const GridCandidate* probe = &candidates[0];
+      for (size_t k = 0; k < (candidates.size() + 1) / 2; ++k)
+        if (candidates[k].bound < probe->bound) probe = &candidates[k];
+      auto probe_grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, probe->params);
+      const double tt_lower = probe_grid->tt - probe->bound * 4.0 * summary.area * summary.area;
+      for (const GridCandidate& c : candidates) {
+        if (!(tt_lower > 0) || c.bound * mass2 > tolerance_of(options_) * tt_lower) continue;
+        grid = &c == probe ? probe_grid
+                           : varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, c.params);
+        summary.grid_bound = c.bound;
+        summary.grid_seconds = c.seconds;
         break;
       }
+      if (!grid && !auto_method) {  // Grid with a tolerance none meets: the most accurate one
+        const GridCandidate* best = &candidates[0];
+        for (const GridCandidate& c : candidates)
+          if (c.bound < best->bound) best = &c;
+        grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, best->params);
+        summary.grid_bound = best->bound;
+        summary.grid_seconds = best->seconds;
+      }
     }
-    if (!grid) summary.self_inner = 0.0;
+    if (grid) summary.self_inner = grid->tt;
+    if (!grid && options_.method == SumMethod::Grid)
+      throw InputError("varifold: no grid fits the target at this sigma (grid too large)");
   }
   t->method_ = resolve_sum_method(options_, summary);
   if (t->method_ == SumMethod::Grid) {

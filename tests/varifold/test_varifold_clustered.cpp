@@ -252,14 +252,14 @@ TEST_CASE("OpenCL clustered sums agree with the reference (both variants)") {
       }
 }
 
-TEST_CASE("auto: dense for small meshes and coarse sigma, truncated at fine sigma on large ones") {
+TEST_CASE("auto: dense for small meshes, grid at coarse sigma, truncated at fine sigma on large ones") {
   const Mesh small = test::icosphere(3);  // 1280 faces
   const Mesh big = test::bumpy(test::icosphere(5), 1.7);  // 20480 faces, a body-sized blob
   VarifoldOptions o = opts(0.4, OrientationKernel::Current, SumMethod::Auto);
   {
     VarifoldKernel k(o);
     CHECK(k.prepare_target(small)->method() == SumMethod::Dense);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Dense);
+    CHECK(k.prepare_target(big)->method() == SumMethod::Grid);  // test_varifold_grid.cpp: the rule
   }
   o.sigma = 0.02;
   {

@@ -45,6 +45,9 @@ struct MatchStageReport {
   ScheduleStage stage;
   double sigma = 0.0;        // metres
   SumMethod method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
+  // |D~ - D| <= error_bound for the stage's final D (VarifoldBreakdown::error_bound: the
+  // method's ε times (|q_{N-1}| + |T|)²; 0 for dense sums).
+  double error_bound = 0.0;
   int num_points = 0;
   double energy = 0.0;       // E at the end of the stage
   double end_data = 0.0;     // D_σ(q_{N-1}, T) / <T,T>_σ

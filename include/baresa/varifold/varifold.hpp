@@ -84,12 +84,12 @@ struct VarifoldOptions {
   double cluster_ratio = 0.0;
   ComputeOptions compute;
   VarifoldVariant variant = VarifoldVariant::Auto;
-  // Grid: κ = σ / h of the grid (0 = the smallest of 4, 5, 6, 8, 10, 12 whose bound meets the
-  // tolerance, see resolve_sum_method(); 6 when method is Grid and no tolerance is asked for)
-  // and p, the Lagrange order (points per axis; even, 0 = default_grid_order()).
+  // Grid: κ = σ / h of the grid and p, the Lagrange order (points per axis, even). 0 for
+  // either: Auto (and Grid with a tolerance) choose the cheapest of κ in 4, 5, 6, 8, 10, 12 and
+  // p in 4, 6, 8, 10 whose bound meets the tolerance; Grid without one takes κ = 6, p = 8.
   double grid_ratio = 0.0;
   int grid_order = 0;
-  // Auto (and Grid with grid_ratio 0): the largest accepted bound on |D~ - D| relative to
+  // Auto (and Grid with a tolerance): the largest accepted bound on |D~ - D| relative to
   // <T,T>, i.e. ε (2|T|)² <= tolerance·<T,T>; 0 = default_auto_tolerance().
   double tolerance = 0.0;
 };
@@ -99,8 +99,9 @@ double default_cluster_ratio();
 
 // p used when VarifoldOptions::grid_order is 0 (8).
 int default_grid_order();
-// The tolerance used when VarifoldOptions::tolerance is 0 (1e-5: with D/<T,T> >= 1e-2, the
-// coarse stages' range, D~ is then within 1e-3 of D).
+// The tolerance used when VarifoldOptions::tolerance is 0: 1e-3, a guaranteed
+// |D~ - D| <= 1e-3 <T,T> (what truncation at the default radius guarantees a 27k-face body at
+// σ = 0.025; measured errors are 1e-3 to 1e-4 of the bounds, docs/multiscale.md).
 double default_auto_tolerance();
 
 // What the target looks like to Auto.
@@ -115,9 +116,10 @@ struct TargetSummary {
 };
 // What Auto resolves to: Dense below 4000 target faces (cheap, and exact); Grid where its
 // bound meets the tolerance, ε (2|T|)² <= tolerance·<T,T>, and its estimated cost is below
-// a third of the OpenCL sums' (so it pays); else Truncated when the truncation radius is
-// below a quarter of the diagonal; else Dense. Auto does not use the monopole clusters (their
-// first-order error, see Clustered). The first overload has no grid summary (never Grid).
+// a third of the OpenCL sums' (prepare_target() picks the cheapest order and ratio that meet
+// it); else Truncated when the truncation radius is below a quarter of the diagonal (where it
+// pays; its bound is reported, not tested against the tolerance); else Dense. Auto does not use the monopole clusters (their first-order error, see Clustered).
+// The second overload has no grid summary (never Grid).
 SumMethod resolve_sum_method(const VarifoldOptions& options, const TargetSummary& target);
 SumMethod resolve_sum_method(const VarifoldOptions& options, long long target_faces,
                              double target_diagonal, long long target_clusters);
