@@ -175,7 +175,7 @@ namespace baresa::varifold_detail {
 struct GridParameters {
   int order = 8;        // p, even
   double ratio = 6.0;   // κ = σ / h
-  double radius = 0.0;  // convolution truncated at radius·σ per axis (0: default_truncation_radius())
+  double radius = 0.0;  // convolution truncated at radius·σ per axis (0: grid_radius(order, ratio))
 };
 
 // A rigorous bound on sup_{x,y} |K~(x, y) - K(x - y)| (varifold.hpp, SumMethod::Grid):
@@ -186,6 +186,9 @@ struct GridKernelBound {
   double interpolation = 0, lebesgue = 0, truncation = 0, per_axis = 0, kernel = 0;
 };
 GridKernelBound grid_kernel_bound(const GridParameters& p);
+// The convolution's radius (σ units) at which its dropped samples add at most 5 % to the
+// interpolation part of the bound, Λ² e^{-r²} <= 0.05 (Λ + 1) e_L, within [3.5, 5].
+double grid_radius(int order, double ratio);
 
 // Grid charges or fields on a box of nodes [lo, lo + n) (per axis), components interleaved:
 // v[((z·n_y + y)·n_x + x)·comps + c].

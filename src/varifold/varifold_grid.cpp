@@ -156,13 +156,24 @@ GridKernelBound grid_kernel_bound(const GridParameters& gp) {
   GridKernelBound b;
   const OrderConstants k = order_constants(p);
   const double lebesgue = k.lebesgue;
-  const double r = gp.radius > 0 ? gp.radius : default_truncation_radius();
+  const double r = gp.radius > 0 ? gp.radius : grid_radius(p, gp.ratio);
   b.interpolation = std::pow(1.0 / gp.ratio, p) * k.derivative * k.node_poly;
   b.lebesgue = lebesgue;
   b.truncation = std::exp(-r * r);
   b.per_axis = (lebesgue + 1.0) * b.interpolation + lebesgue * lebesgue * b.truncation;
   b.kernel = std::pow(1.0 + b.per_axis, 3) - 1.0;
   return b;
+}
+
+double grid_radius(int order, double ratio) {
+  GridParameters p;
+  p.order = order;
+  p.ratio = ratio;
+  p.radius = 5.0;
+  const GridKernelBound b = grid_kernel_bound(p);
+  const double target = 0.05 * (b.lebesgue + 1.0) * b.interpolation / (b.lebesgue * b.lebesgue);
+  const double r = target > 0 ? std::sqrt(std::max(0.0, -std::log(target))) : 5.0;
+  return std::clamp(r, 3.5, 5.0);
 }
 
 GridTransform::GridTransform(double sigma, OrientationKernel kernel, const GridParameters& p,
@@ -173,7 +184,7 @@ GridTransform::GridTransform(double sigma, OrientationKernel kernel, const GridP
   if (!(p.ratio > 0) || !std::isfinite(p.ratio))
     throw InputError("varifold: grid ratio must be a positive number");
   comps_ = kernel == OrientationKernel::Current ? 3 : 6;
-  const double r = p.radius > 0 ? p.radius : default_truncation_radius();
+  const double r = p.radius > 0 ? p.radius : grid_radius(p.order, p.ratio);
   reach_ = static_cast<int>(std::ceil(r * p.ratio));
   taps_.resize(static_cast<size_t>(reach_) + 1);
   for (int d = 0; d <= reach_; ++d) {
@@ -417,17 +428,32 @@ std::vector<double> GridTransform::convolve(const std::vector<double>& q, const 
                                       : (axis == 1 ? cur.n[2] : 1);
     const int nin = cur.n[axis], nout = next.n[axis];
     const int shift = next.lo[axis] - cur.lo[axis];  // input index of output index 0
+    // Rows that hold only zeros (a surface leaves most of its box empty) are skipped: for the
+    // x pass whole lines, for the others single rows. Skipping adds nothing, so the result is
+    // the same.
+    const long long rows = outer * nin, row_len = axis == 0 ? nin * run : run;
+    std::vector<char> nonzero(static_cast<size_t>(axis == 0 ? outer : rows), 0);
+    for (long long r = 0; r < static_cast<long long>(nonzero.size()); ++r) {
+      const double* x = src.data() + r * row_len;
+      for (long long e = 0; e < row_len; ++e)
+        if (x[e] != 0.0) {
+          nonzero[static_cast<size_t>(r)] = 1;
+          break;
+        }
+    }
     const long long items = outer * nout;
     parallel_ranges(items, worker_count(items * run / 64), [&](int, long long begin, long long end) {
     for (long long item = begin; item < end; ++item) {
       {
         const long long o = item / nout;
+        if (axis == 0 && !nonzero[static_cast<size_t>(o)]) continue;
         const int j = static_cast<int>(item % nout);
         const double* s = src.data() + o * nin * run;
         double* d = dst.data() + o * nout * run;
         const int lo = std::max(0, j + shift - R), hi = std::min(nin - 1, j + shift + R);
         double* dj = d + static_cast<long long>(j) * run;
         for (int k = lo; k <= hi; ++k) {
+          if (axis > 0 && !nonzero[static_cast<size_t>(o * nin + k)]) continue;
           const double w = taps_[static_cast<size_t>(std::abs(k - j - shift))];
           const double* sk = s + static_cast<long long>(k) * run;
           axpy(dj, sk, w, run);

@@ -99,9 +99,7 @@ varifold_detail::GridParameters grid_parameters(const VarifoldOptions& o, double
   varifold_detail::GridParameters p;
   p.order = o.grid_order > 0 ? o.grid_order : default_grid_order();
   p.ratio = ratio;
-  // The grid's convolution is cheap at the σ it serves: truncated at 5σ (dropped samples
-  // below e^-25 = 1.4e-11), so that truncation adds nothing visible to its bound.
-  p.radius = o.truncation_radius > 0 ? o.truncation_radius : 5.0;
+  p.radius = o.truncation_radius;  // 0: grid_radius() for the order and ratio
   return p;
 }
 bool truncating(SumMethod m) { return m == SumMethod::Truncated || m == SumMethod::ClusteredTruncated; }
@@ -145,10 +143,11 @@ double sum_method_kernel_bound(SumMethod m, const VarifoldOptions& o) {
       // sup|∇K| = sqrt(2/e)/σ; each of the two faces of a pair moved by <= √3 h = √3 σ/κ.
       return 2.0 * std::sqrt(2.0 / std::exp(1.0)) * std::sqrt(3.0) / cluster_kappa(o) +
              (m == SumMethod::ClusteredTruncated ? std::exp(-r * r) : 0.0);
-    case SumMethod::Grid:
-      return varifold_detail::grid_kernel_bound(
-                 grid_parameters(o, o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio))
-          .kernel;
+    case SumMethod::Grid: {
+      varifold_detail::GridParameters p = grid_parameters(o, o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio);
+      if (!(p.radius > 0)) p.radius = varifold_detail::grid_radius(p.order, p.ratio);
+      return varifold_detail::grid_kernel_bound(p).kernel;
+    }
     default: return 0.0;
   }
 }
@@ -387,7 +386,7 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
     std::vector<int> orders;
     std::vector<double> ratios;
     if (options_.grid_order > 0) orders = {options_.grid_order};
-    else orders = {4, 6, 8, 10};
+    else orders = {4, 6, 8};  // p = 10 measured slower than p = 8 at a finer ratio
     if (options_.grid_ratio > 0) ratios = {options_.grid_ratio};
     else ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
     const bool choose = (auto_method || options_.tolerance > 0) && orders.size() * ratios.size() > 1;
@@ -401,6 +400,7 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
         GridCandidate c;
         c.params = grid_parameters(options_, ratio);
         c.params.order = order;
+        if (!(c.params.radius > 0)) c.params.radius = varifold_detail::grid_radius(order, ratio);
         const double h = options_.sigma / ratio;
         c.nodes = varifold_detail::grid_nodes_estimate(extent, h, order);
         c.seconds = grid_seconds_estimate(summary.faces, c.nodes, c.params, comps);

@@ -126,8 +126,9 @@ TEST_CASE("single faces: the grid's kernel error stays within its computed bound
       GridParameters gp;
       gp.order = order;
       gp.ratio = ratio;
-      gp.radius = 5.0;
+      gp.radius = 0.0;  // the method's: grid_radius(order, ratio)
       CHECK(eps == doctest::Approx(varifold_detail::grid_kernel_bound(gp).kernel));
+      CHECK(varifold_detail::grid_radius(order, ratio) >= 3.5);
       double worst = 0.0;
       for (int trial = 0; trial < 40; ++trial) {
         const Eigen::Vector3d c(u(rng) * 0.2, u(rng) * 0.2, u(rng) * 0.2);
