@@ -51,6 +51,9 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
     CHECK(s["data"].get<double>() >= 0.0);
     CHECK(s["seconds"].get<double>() >= 0.0);
     CHECK(s["iterations"].get<int>() <= 10);
+    // The stage's sum method and the bound on its D (0 for dense sums: these meshes are small).
+    CHECK(s["method"] == "dense");
+    CHECK(s["bound"].get<double>() == 0.0);
   }
   // The data term decreased from the start (the ellipsoid is far from the sphere).
   CHECK(doc["stages"][0]["data"].get<double>() < 0.1);
