@@ -54,11 +54,12 @@ const char* to_string(VarifoldVariant v);
 //     (its clusters then move with their faces), so the objective stays smooth for L-BFGS:
 //     use one VarifoldKernel per optimisation stage, or reset_source_clusters().
 //   ClusteredTruncated: clusters, and pairs of clusters beyond the truncation radius skipped.
-//   Grid: a grid Gauss transform on the host (double precision, OpenMP; docs/multiscale.md).
+//   Grid: a grid Gauss transform on the host (double precision, threads; docs/multiscale.md).
 //     Every face's weight (a n for the current, a n nᵀ for the varifold) is spread onto the
 //     p³ nodes around its centroid of a grid of spacing h = σ/κ (κ = grid_ratio, p =
 //     grid_order) by tensor-product Lagrange interpolation, the charges are convolved with
-//     the sampled Gaussian (separable, truncated at the truncation radius) and read back with
+//     the sampled Gaussian (separable, truncated at 3.5..5 σ: the radius at which the dropped
+//     samples add <= 5 % to the bound, or truncation_radius if set) and read back with
 //     the same weights. This is the exact double sum with K(x - y) replaced by its Lagrange
 //     interpolant K~ in both points, the same K~ for <S,S>, <S,T> and <T,T>: D~ = |q_S - q_T|²
 //     >= 0, and the gradient is the exact adjoint of D~. Error: |D~ - D| <= ε (|S| + |T|)²
