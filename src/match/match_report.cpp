@@ -1,6 +1,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/cl/device.hpp>
 #include <baresa/match/match_report.hpp>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace baresa {
@@ -48,7 +49,9 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
                              {"lambda", s.stage.lambda},
                              {"kernel", to_string(s.stage.kernel)},
                              {"method", to_string(s.method)},
-                             {"error_bound", s.error_bound},
+                             {"bound", s.error_bound},
+                             {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
+                             {"error_model", s.error_model},
                              {"N", s.num_points},
                              {"energy", s.energy},
                              {"data", s.end_data},

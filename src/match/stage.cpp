@@ -51,7 +51,7 @@ StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup&
     problem.start_weight = stage.lambda;
     if (!end_target) rep.method = start_target->method();
   }
-  rep.error_bound = sum_method_error_bound(rep.method, vo);
+  rep.error_model = sum_method_error_bound(rep.method, vo);
 
   PathSolverOptions so;
   so.lbfgs.max_iterations = stage.iterations;
@@ -70,6 +70,11 @@ StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup&
   rep.end_data = r.value.end_data;
   rep.start_data = r.value.start_data;
   rep.end_distance = end_target ? r.value.end_data * end_target->self_inner() : 0.0;
+  if (end_target) {
+    const double end_area = face_samples(Mesh{problem.parametrization->decode(path.back()), setup.faces}).areas.sum();
+    const double a = end_area + end_target->area();
+    rep.error_bound = end_target->kernel_bound() * a * a;
+  }
   rep.objective = r.value.total;
   rep.gradient_norm = r.lbfgs.gradient_norm;
   rep.iterations = r.lbfgs.iterations;

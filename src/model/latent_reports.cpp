@@ -1,3 +1,4 @@
+#include <cmath>
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/latent_reports.hpp>
@@ -44,7 +45,9 @@ std::string registration_report_json(const LatentModel& model, const Registratio
                       {"energy", s.energy},
                       {"data", s.end_data},
                       {"method", to_string(s.method)},
-                      {"error_bound", s.error_bound},
+                      {"bound", s.error_bound},
+                      {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
+                      {"error_model", s.error_model},
                       {"objective", s.objective},
                       {"gradient_norm", s.gradient_norm},
                       {"iterations", s.iterations},

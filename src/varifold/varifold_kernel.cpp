@@ -2,6 +2,7 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/varifold/varifold.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -40,6 +41,7 @@ const char* to_string(SumMethod m) {
     case SumMethod::Truncated: return "truncated";
     case SumMethod::Clustered: return "clustered";
     case SumMethod::ClusteredTruncated: return "clustered+truncated";
+    case SumMethod::Grid: return "grid";
     default: return "auto";
   }
 }
@@ -50,7 +52,8 @@ SumMethod sum_method_from_string(const std::string& name) {
   if (name == "truncated") return SumMethod::Truncated;
   if (name == "clustered") return SumMethod::Clustered;
   if (name == "clustered+truncated" || name == "both") return SumMethod::ClusteredTruncated;
-  throw UsageError("sum method: expected auto, dense, truncated, clustered or clustered+truncated, got '" +
+  if (name == "grid") return SumMethod::Grid;
+  throw UsageError("sum method: expected auto, dense, truncated, clustered, clustered+truncated or grid, got '" +
                    name + "'");
 }
 
@@ -67,15 +70,37 @@ double default_cluster_ratio() {
   return 8.0;
 }
 
+int default_grid_order() { return 8; }
+
+double default_auto_tolerance() {
+  // A guaranteed |D~ - D| <= 1e-3 <T,T>: of the order of what the truncated sums at the
+  // default radius guarantee a 27k-face body at σ = 0.025 (exp(-r²)(2|T|)² ~ 5e-4 <T,T>),
+  // which Auto has used there all along. The bounds are worst cases (every pair with the
+  // largest kernel error, all of one sign): the measured errors are 1e-3 to 1e-4 of the
+  // bound (docs/multiscale.md).
+  return 1e-3;
+}
+
 namespace {
 
 constexpr long long kDenseBelowFaces = 4000;
+// Grid ratios Auto tries, smallest (cheapest) first.
+constexpr double kGridRatios[] = {4.0, 5.0, 6.0, 8.0, 10.0, 12.0};
+constexpr double kDefaultGridRatio = 6.0;
 
 double truncation_r(const VarifoldOptions& o) {
   return o.truncation_radius > 0 ? o.truncation_radius : default_truncation_radius();
 }
 double cluster_kappa(const VarifoldOptions& o) {
   return o.cluster_ratio > 0 ? o.cluster_ratio : default_cluster_ratio();
+}
+double tolerance_of(const VarifoldOptions& o) { return o.tolerance > 0 ? o.tolerance : default_auto_tolerance(); }
+varifold_detail::GridParameters grid_parameters(const VarifoldOptions& o, double ratio) {
+  varifold_detail::GridParameters p;
+  p.order = o.grid_order > 0 ? o.grid_order : default_grid_order();
+  p.ratio = ratio;
+  p.radius = o.truncation_radius;  // 0: grid_radius() for the order and ratio
+  return p;
 }
 bool truncating(SumMethod m) { return m == SumMethod::Truncated || m == SumMethod::ClusteredTruncated; }
 bool clustering(SumMethod m) { return m == SumMethod::Clustered || m == SumMethod::ClusteredTruncated; }
@@ -87,24 +112,58 @@ double centroid_diagonal(const FaceSamples& s) {
 
 }  // namespace
 
-SumMethod resolve_sum_method(const VarifoldOptions& o, long long target_faces,
-                             double target_diagonal, long long /*target_clusters*/) {
+SumMethod resolve_sum_method(const VarifoldOptions& o, const TargetSummary& t) {
   if (o.method != SumMethod::Auto) return o.method;
   if (o.truncate) return SumMethod::Truncated;
-  if (target_faces < kDenseBelowFaces) return SumMethod::Dense;
-  // Auto never clusters: the monopole clusters miss the error targets at the speed-ups that
-  // would justify them (cluster_bench: the current's D is off by 1e-2 to 2e-1 at κ = 4..16,
-  // because a closed surface's current nearly cancels at coarse σ and what is left is exactly
-  // the first-order term the centroids drop; the varifold needs κ >= 8 for ~1e-3, where its
-  // three pseudo-faces per cluster leave little gain). Clustered stays available explicitly.
-  const bool truncation_pays = truncation_r(o) * o.sigma < 0.25 * target_diagonal;
+  if (t.faces < kDenseBelowFaces) return SumMethod::Dense;
+  // The grid where its worst-case bound meets the tolerance and it costs under a third of the
+  // OpenCL sums (estimates: the grid's nodes and faces, the OpenCL sums' pairs).
+  if (t.self_inner > 0 && t.grid_bound * 4.0 * t.area * t.area <= tolerance_of(o) * t.self_inner &&
+      t.grid_seconds * 3.0 < t.dense_seconds)
+    return SumMethod::Grid;
+  const bool truncation_pays = truncation_r(o) * o.sigma < 0.25 * t.diagonal;
   return truncation_pays ? SumMethod::Truncated : SumMethod::Dense;
 }
 
+SumMethod resolve_sum_method(const VarifoldOptions& o, long long target_faces,
+                             double target_diagonal, long long /*target_clusters*/) {
+  TargetSummary t;
+  t.faces = target_faces;
+  t.diagonal = target_diagonal;
+  return resolve_sum_method(o, t);
+}
+
+double sum_method_kernel_bound(SumMethod m, const VarifoldOptions& o) {
+  const double r = truncation_r(o);
+  switch (m) {
+    case SumMethod::Dense: return 0.0;
+    case SumMethod::Truncated: return std::exp(-r * r);
+    case SumMethod::Clustered:
+    case SumMethod::ClusteredTruncated:
+      // sup|∇K| = sqrt(2/e)/σ; each of the two faces of a pair moved by <= √3 h = √3 σ/κ.
+      return 2.0 * std::sqrt(2.0 / std::exp(1.0)) * std::sqrt(3.0) / cluster_kappa(o) +
+             (m == SumMethod::ClusteredTruncated ? std::exp(-r * r) : 0.0);
+    case SumMethod::Grid: {
+      varifold_detail::GridParameters p = grid_parameters(o, o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio);
+      if (!(p.radius > 0)) p.radius = varifold_detail::grid_radius(p.order, p.ratio);
+      return varifold_detail::grid_kernel_bound(p).kernel;
+    }
+    default: return 0.0;
+  }
+}
+
 std::string sum_method_error_bound(SumMethod m, const VarifoldOptions& o) {
-  char buf[256];
+  char buf[320];
   const double kappa = cluster_kappa(o);
   std::string out;
+  if (m == SumMethod::Grid) {
+    const double ratio = o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio;
+    std::snprintf(buf, sizeof buf,
+                  "grid of side sigma/%.3g, Lagrange order %d: |D~ - D| <= %.2e (|A| + |B|)^2 "
+                  "(sup |K~ - K|, worst case)",
+                  ratio, o.grid_order > 0 ? o.grid_order : default_grid_order(), sum_method_kernel_bound(m, o));
+    return buf;
+  }
   if (clustering(m)) {
     std::snprintf(buf, sizeof buf,
                   o.kernel == OrientationKernel::Varifold
@@ -170,7 +229,8 @@ class VarifoldKernel::Impl {
   bool same_options(const VarifoldOptions& o) const {
     return o.sigma == options.sigma && o.kernel == options.kernel && o.method == options.method &&
            o.truncate == options.truncate && o.truncation_radius == options.truncation_radius &&
-           o.cluster_ratio == options.cluster_ratio &&
+           o.cluster_ratio == options.cluster_ratio && o.grid_ratio == options.grid_ratio &&
+           o.grid_order == options.grid_order && o.tolerance == options.tolerance &&
            o.compute.backend == options.compute.backend && o.compute.device == options.compute.device &&
            o.compute.precision == options.compute.precision;
   }
@@ -191,6 +251,11 @@ class VarifoldKernel::Impl {
   mutable std::unique_ptr<DeviceEngine> engines[2];
   mutable std::unique_ptr<varifold_detail::FaceClustering> frozen;
   mutable Eigen::Index frozen_faces = -1;
+};
+
+// A target's grid (SumMethod::Grid).
+struct VarifoldKernel::Target::Grid {
+  std::shared_ptr<varifold_detail::GridTarget> target;
 };
 
 VarifoldKernel::Target::~Target() = default;
@@ -229,6 +294,13 @@ VarifoldKernel::VarifoldKernel(VarifoldOptions options) : options_(std::move(opt
     throw InputError("varifold: truncation radius must be >= 0 (0: default)");
   if (!(options_.cluster_ratio >= 0.0) || !std::isfinite(options_.cluster_ratio))
     throw InputError("varifold: cluster ratio must be >= 0 (0: default)");
+  if (!(options_.grid_ratio >= 0.0) || !std::isfinite(options_.grid_ratio))
+    throw InputError("varifold: grid ratio must be >= 0 (0: default)");
+  if (options_.grid_order < 0 || options_.grid_order % 2 != 0 || options_.grid_order > 16)
+    throw InputError("varifold: grid order must be 0 (default) or even, 2..16, got " +
+                     std::to_string(options_.grid_order));
+  if (!(options_.tolerance >= 0.0) || !std::isfinite(options_.tolerance))
+    throw InputError("varifold: tolerance must be >= 0 (0: default)");
   impl_ = std::make_unique<Impl>(options_);
 }
 
@@ -247,19 +319,145 @@ void VarifoldKernel::reset_source_clusters() const {
   impl_->frozen_faces = -1;
 }
 
+namespace {
+
+// Estimated CPU seconds of one E + gradient on an x86 CPU (calibrated with
+// bench/varifold_bench on 27k-face bodies, docs/multiscale.md), used by Auto only as a ratio:
+// OpenCL fp32 dense sums ~2.9e9 pairs per CPU second (|T|·2|T| pairs for S ~ T; truncated
+// ones pay for the pairs their blocks keep, ~2x those within the radius; a GPU ~30x more);
+// the grid 3 p³ C multiply-adds per face (spread, read back with the gradient) at ~7e9/s
+// and two convolutions of 3 passes x (2 reach + 1) taps x C per node at ~5e9/s.
+double dense_seconds_estimate(long long faces, double diagonal, const VarifoldOptions& o, bool gpu) {
+  double pairs = 2.0 * static_cast<double>(faces) * static_cast<double>(faces);
+  const double r = truncation_r(o) * o.sigma;
+  if (r < 0.25 * diagonal) {
+    // Kept fraction of a body-like surface (area ~ diagonal²/2): ~2 π r² / area, x2 for blocks.
+    const double area = 0.5 * diagonal * diagonal;
+    pairs *= std::min(1.0, 2.0 * M_PI * r * r / area * 2.0);
+  }
+  return pairs / (gpu ? 9e10 : 2.9e9);
+}
+
+double grid_seconds_estimate(long long faces, long long nodes, const varifold_detail::GridParameters& p,
+                             int comps) {
+  const double per_face = 3.0 * std::pow(p.order, 3) * comps;
+  const double conv = 2.0 * 3.0 * (2.0 * std::ceil(p.radius * p.ratio) + 1.0) * comps * static_cast<double>(nodes);
+  return static_cast<double>(faces) * per_face / 7e9 + conv / 5e9;
+}
+
+struct GridCandidate {
+  varifold_detail::GridParameters params;
+  long long nodes = 0;
+  double seconds = 0.0, bound = 0.0;
+};
+
+}  // namespace
+
 std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(const Mesh& T) const {
   validate_for_kernel(T, options_, "varifold target mesh");
   std::shared_ptr<Target> t(new Target());
   FaceSamples faces = face_samples(T);
   t->options_ = options_;
   t->faces_ = faces.size();
+  t->area_ = faces.areas.sum();
   varifold_detail::FaceClustering clusters;
   long long count = 0;
-  if (clustering(options_.method) || options_.method == SumMethod::Auto) {
+  if (clustering(options_.method)) {
     clusters = varifold_detail::cluster_faces(faces, impl_->cell());
     count = clusters.count;
   }
-  t->method_ = resolve_sum_method(options_, faces.size(), centroid_diagonal(faces), count);
+  // Auto: the grid is tried where it may pay; Grid: built with the asked (or chosen) order and
+  // ratio. Choosing: the cheapest (order, ratio) whose bound meets the tolerance against a
+  // lower bound of <T,T> (a first grid's value minus its own bound).
+  TargetSummary summary;
+  summary.faces = faces.size();
+  summary.diagonal = centroid_diagonal(faces);
+  summary.area = t->area_;
+  std::shared_ptr<varifold_detail::GridTarget> grid;
+  const bool auto_method = options_.method == SumMethod::Auto && !options_.truncate;
+  if ((auto_method && summary.faces >= kDenseBelowFaces) || options_.method == SumMethod::Grid) {
+    const int comps = options_.kernel == OrientationKernel::Current ? 3 : 6;
+    const Eigen::Vector3d extent =
+        faces.size() > 0 ? Eigen::Vector3d((faces.centers.colwise().maxCoeff() - faces.centers.colwise().minCoeff()).transpose())
+                         : Eigen::Vector3d::Zero();
+    bool gpu = false;
+    if (!impl_->reference()) gpu = cl::Context::get(options_.compute.device).device().is_gpu();
+    summary.dense_seconds = dense_seconds_estimate(summary.faces, summary.diagonal, options_, gpu);
+    std::vector<int> orders;
+    std::vector<double> ratios;
+    if (options_.grid_order > 0) orders = {options_.grid_order};
+    else orders = {4, 6, 8};  // p = 10 measured slower than p = 8 at a finer ratio
+    if (options_.grid_ratio > 0) ratios = {options_.grid_ratio};
+    else ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
+    const bool choose = (auto_method || options_.tolerance > 0) && orders.size() * ratios.size() > 1;
+    if (!choose) {
+      orders = {options_.grid_order > 0 ? options_.grid_order : default_grid_order()};
+      ratios = {options_.grid_ratio > 0 ? options_.grid_ratio : kDefaultGridRatio};
+    }
+    std::vector<GridCandidate> candidates;
+    for (int order : orders)
+      for (double ratio : ratios) {
+        GridCandidate c;
+        c.params = grid_parameters(options_, ratio);
+        c.params.order = order;
+        if (!(c.params.radius > 0)) c.params.radius = varifold_detail::grid_radius(order, ratio);
+        const double h = options_.sigma / ratio;
+        c.nodes = varifold_detail::grid_nodes_estimate(extent, h, order);
+        c.seconds = grid_seconds_estimate(summary.faces, c.nodes, c.params, comps);
+        c.bound = varifold_detail::grid_kernel_bound(c.params).kernel;
+        if (auto_method && static_cast<double>(c.nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
+          continue;
+        if (auto_method && c.seconds * 3.0 >= summary.dense_seconds) continue;  // would not pay
+        candidates.push_back(c);
+      }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const GridCandidate& a, const GridCandidate& b) { return a.seconds < b.seconds; });
+    const double mass2 = 4.0 * summary.area * summary.area;  // (|S| + |T|)² for S ~ T
+    if (!choose && !candidates.empty()) {
+      grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, candidates[0].params);
+      summary.grid_bound = candidates[0].bound;
+      summary.grid_seconds = candidates[0].seconds;
+    } else if (!candidates.empty()) {
+      // <T,T> from the most accurate affordable candidate among the cheap half.
+      const GridCandidate* probe = &candidates[0];
+      for (size_t k = 0; k < (candidates.size() + 1) / 2; ++k)
+        if (candidates[k].bound < probe->bound) probe = &candidates[k];
+      auto probe_grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, probe->params);
+      const double tt_lower = probe_grid->tt - probe->bound * 4.0 * summary.area * summary.area;
+      for (const GridCandidate& c : candidates) {
+        if (!(tt_lower > 0) || c.bound * mass2 > tolerance_of(options_) * tt_lower) continue;
+        grid = &c == probe ? probe_grid
+                           : varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, c.params);
+        summary.grid_bound = c.bound;
+        summary.grid_seconds = c.seconds;
+        break;
+      }
+      if (!grid && !auto_method) {  // Grid with a tolerance none meets: the most accurate one
+        const GridCandidate* best = &candidates[0];
+        for (const GridCandidate& c : candidates)
+          if (c.bound < best->bound) best = &c;
+        grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, best->params);
+        summary.grid_bound = best->bound;
+        summary.grid_seconds = best->seconds;
+      }
+    }
+    if (grid) summary.self_inner = grid->tt;
+    if (!grid && options_.method == SumMethod::Grid)
+      throw InputError("varifold: no grid fits the target at this sigma (grid too large)");
+  }
+  t->method_ = resolve_sum_method(options_, summary);
+  if (t->method_ == SumMethod::Grid) {
+    t->grid_ = std::make_shared<Target::Grid>();
+    t->grid_->target = grid;
+    t->tt_ = grid->tt;
+    t->kernel_bound_ = summary.grid_bound;
+    t->grid_ratio_ = grid->transform.parameters().ratio;
+    t->grid_order_ = grid->transform.parameters().order;
+    t->samples_ = std::move(faces);
+    check_finite(t->tt_, "<T,T> of the target mesh");
+    return t;
+  }
+  t->kernel_bound_ = sum_method_kernel_bound(t->method_, options_);
   if (clustering(t->method_)) {
     t->clusters_ = count;
     t->samples_ = varifold_detail::aggregate_clusters(faces, clusters, options_.kernel).samples;
@@ -280,11 +478,11 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
   if (!impl_->same_options(T.options_))
     throw InputError("varifold: target prepared with other options (sigma, kernel, method, "
                      "backend, precision or device) than this kernel's");
-  if (!impl_->reference() && !T.device_)
+  const SumMethod method = T.method_;
+  if (method != SumMethod::Grid && !impl_->reference() && !T.device_)
     throw InputError("varifold: target prepared by the reference backend, used with OpenCL");
   validate_for_kernel(S, options_, "varifold source mesh");
   const FaceSamples faces = face_samples(S);
-  const SumMethod method = T.method_;
   varifold_detail::FaceClustering clusters;
   varifold_detail::ClusterSamples cs;
   if (clustering(method)) {
@@ -294,9 +492,13 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
   const FaceSamples& s = clustering(method) ? cs.samples : faces;
   VarifoldBreakdown b;
   b.tt = T.tt_;
+  const double mass = faces.areas.sum() + T.area_;
+  b.error_bound = T.kernel_bound_ * mass * mass;
   FaceGradient g;
   FaceGradient* gp = gradient ? &g : nullptr;
-  if (impl_->reference())
+  if (method == SumMethod::Grid)
+    varifold_detail::grid_distance(*T.grid_->target, faces, b.ss, b.st, gp);
+  else if (impl_->reference())
     varifold_detail::reference_distance(s, T.samples_, options_.sigma, options_.kernel,
                                         impl_->cutoff(method), b.ss, b.st, gp);
   else
@@ -324,10 +526,20 @@ double VarifoldKernel::distance(const Mesh& S, const Mesh& T) const { return bre
 double VarifoldKernel::inner(const Mesh& S, const Mesh& T) const {
   validate_for_kernel(S, options_, "varifold source mesh");
   validate_for_kernel(T, options_, "varifold target mesh");
+  if (options_.method == SumMethod::Grid ||
+      (options_.method == SumMethod::Auto && !options_.truncate && T.num_faces() >= kDenseBelowFaces)) {
+    // Auto and Grid decide on the prepared target (the grid's <T,T> is part of the decision).
+    const auto target = prepare_target(T);
+    if (target->method() == SumMethod::Grid) {
+      double ss = 0.0, st = 0.0;
+      varifold_detail::grid_distance(*target->grid_->target, face_samples(S), ss, st, nullptr);
+      check_finite(st, "<S,T> of the source and target meshes");
+      return st;
+    }
+  }
   FaceSamples s = face_samples(S), t = face_samples(T);
   varifold_detail::FaceClustering tc;
-  if (clustering(options_.method) || options_.method == SumMethod::Auto)
-    tc = varifold_detail::cluster_faces(t, impl_->cell());
+  if (clustering(options_.method)) tc = varifold_detail::cluster_faces(t, impl_->cell());
   const SumMethod method = resolve_sum_method(options_, t.size(), centroid_diagonal(t), tc.count);
   if (clustering(method)) {
     // Both sides clustered afresh (no optimisation runs through inner()).

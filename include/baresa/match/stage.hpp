@@ -24,7 +24,11 @@ struct StageReport {
   ScheduleStage stage;                 // as run (steps resolved)
   double sigma = 0.0;                  // metres
   SumMethod method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
-  std::string error_bound;             // sum_method_error_bound() of that method
+  // |D~ - D| <= error_bound for the stage's final D (the method's ε times (|q_{N-1}| + |T|)²,
+  // VarifoldBreakdown::error_bound; 0 for dense sums), and the method's error model in words
+  // (sum_method_error_bound()).
+  double error_bound = 0.0;
+  std::string error_model;
   int num_points = 0;
   double energy = 0.0;        // E at the end of the stage
   double end_data = 0.0;      // D_σ(q_{N-1}, T) / <T,T>_σ (0 without an end target)
