@@ -80,6 +80,7 @@ int run_extrapolate(Args& args) {
   ShootingOptions so;
   so.tolerance = args.number("--tolerance", so.tolerance);
   so.max_iterations = static_cast<int>(args.integer("--max-iterations", so.max_iterations));
+  const long long substeps = args.integer("--substeps", 0);
   RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
@@ -88,6 +89,8 @@ int run_extrapolate(Args& args) {
   if (K < 1 || K > 10000) throw UsageError("--steps must be in 1..10000");
   if (!(so.tolerance > 0) || so.max_iterations < 1)
     throw UsageError("--tolerance must be > 0 and --max-iterations >= 1");
+  if (substeps < 0 || substeps > 4096) throw UsageError("--substeps must be in 0..4096 (0: automatic)");
+  so.substeps = static_cast<int>(substeps);
   so.progress = !common.quiet;
   so.label = "extrapolate";
 
@@ -109,8 +112,19 @@ int run_extrapolate(Args& args) {
     const auto metric = shooting_metric(model, common.device);
     progress("extrapolate: " + std::to_string(K) + " steps in a " + std::to_string(model.code_size()) +
              "-dimensional latent space on " + metric->device_description());
-    const ShootingResult r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
+    ShootingResult r;
+    try {
+      r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
+    } catch (const ShootingError& e) {
+      // Frames too far apart or a degenerate path: the input's (exit 2). A numerical failure
+      // is named as such (exit 1); both messages end in a hint.
+      if (e.input_fault()) throw InputError(e.what());
+      std::cerr << "baresa extrapolate: numerical failure: " << e.what() << "\n";
+      return 1;
+    }
     codes = r.codes;
+    doc["substeps"] = so.substeps > 0 ? json(so.substeps) : json("automatic");
+    doc["start_substeps"] = r.start_substeps;
     doc["jacobian"] = r.jacobian;
     doc["tolerance"] = so.tolerance;
     doc["device"] = metric->device_description();
@@ -122,7 +136,9 @@ int run_extrapolate(Args& args) {
                        {"residual", s.residual},
                        {"initial_residual", s.initial_residual},
                        {"momentum", s.scale},
-                       {"relative_residual", s.residual / std::max(s.scale, 1e-300)},
+                       {"relative_residual", s.relative_residual},
+                       {"substeps", s.substeps},
+                       {"refinements", s.refinements},
                        {"iterations", s.iterations},
                        {"gradient_evaluations", s.evaluations},
                        {"jacobians", s.jacobians},
@@ -162,7 +178,8 @@ int run_extrapolate(Args& args) {
   if (common.json) std::cout << doc.dump(2) << "\n";
   else if (!common.quiet)
     std::cout << "extrapolate: " << codes.size() << " frames (" << (linear ? "linear" : "BaRe-ESA shooting")
-              << ") in " << *out_dir << "\n";
+              << ") from " << files[1] << " [" << a.kind << "] and " << files[2] << " [" << b.kind << "] in "
+              << *out_dir << "\n";
   return 0;
 }
 
@@ -170,21 +187,28 @@ const CommandRegistration reg({
     "extrapolate",
     "extrapolate a motion from two frames by discrete geodesic shooting in a latent model",
     "usage: baresa extrapolate MODEL A B --steps K --out DIR [--linear] [--tolerance T]\n"
-    "                          [--max-iterations I] [--no-png] [registration options] [--json]\n"
+    "                          [--max-iterations I] [--substeps N] [--no-png] [registration options]\n"
+    "                          [--json]\n"
     "\n"
     "A and B are two consecutive frames: codes (.npy of n+m entries, or a registration folder\n"
     "with code.npy), meshes in the model's template connectivity (least-squares encoded), or\n"
     "scans (a registration folder named after the scan next to it is reused; otherwise the scan\n"
     "is registered with --schedule/--points/--align as in `baresa register`). From alpha_0 = A and\n"
     "alpha_1 = B, each alpha_{k+1} solves the discrete geodesic equation dE/dalpha_k = 0 of the\n"
-    "three-point midpoint energy (Newton with a finite-difference Jacobian).\n"
+    "three-point midpoint energy (Newton with a finite-difference Jacobian), each step split into\n"
+    "sub-steps (a finer discrete geodesic) as far as it needs to converge.\n"
     "  --steps K          steps (default 10): frames alpha_0 .. alpha_K\n"
     "  --linear           the linear model alpha_k = alpha_0 + k (alpha_1 - alpha_0)\n"
     "  --tolerance T      per step |Phi| <= T * |momentum| (default 1e-10)\n"
-    "  --max-iterations I Newton iterations per step (default 25); a step that does not converge\n"
-    "                     is an error naming the step\n"
+    "  --max-iterations I Newton iterations per sub-step (default 25)\n"
+    "  --substeps N       sub-steps per step: 0 (default) chooses them (1, doubled while a step does\n"
+    "                     not converge, at most 64); N forces N. A step that still does not converge\n"
+    "                     is an error naming the step: exit 2 when the frames are too far apart for\n"
+    "                     the model (give closer frames or more --substeps), exit 1 for a numerical\n"
+    "                     failure (with a hint)\n"
     "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
-    "(K+1, n+m), strip.png and result.json (last: inputs, method, per-step residuals).\n",
+    "(K+1, n+m), strip.png and result.json (last: inputs and their kind, method, per-step\n"
+    "residuals and sub-steps).\n",
     run_extrapolate,
 });
 

@@ -49,15 +49,27 @@ int run_interpolate(Args& args) {
     if (!fs::exists(files[i])) throw InputError(files[i] + ": no such file");
   const LatentModel model = LatentModel::load(files[0]);
   // Read every input before any work.
+  // A mesh in the model's template connectivity is encoded exactly by least squares (a fixed
+  // end, as `extrapolate` does); any other mesh is a scan whose code is retrieved.
   InterpolationEnd ends[2];
   std::optional<Mesh> scans[2];
+  std::string kinds[2];
   for (int i = 0; i < 2; ++i) {
     const std::string& p = files[i + 1];
-    if (is_code_path(p)) ends[i].code = code_from_path(p, model);
-    else {
-      scans[i] = read_mesh(p);
-      validate(*scans[i], p);
-      if (scans[i]->F.rows() == 0) throw InputError(p + ": no faces");
+    if (is_code_path(p)) {
+      ends[i].code = code_from_path(p, model);
+      kinds[i] = "code (fixed)";
+    } else {
+      Mesh m = read_mesh(p);
+      validate(m, p);
+      if (m.F.rows() == 0) throw InputError(p + ": no faces");
+      if (m.V.rows() == model.num_vertices() && m.F.rows() == model.faces().rows() && m.F == model.faces()) {
+        ends[i].code = model.encode(m.V);
+        kinds[i] = "registered mesh (encoded, fixed)";
+      } else {
+        scans[i] = std::move(m);
+        kinds[i] = "scan (registered)";
+      }
     }
   }
   const LatentContext context = make_latent_context(model, ro.h2_compute);
@@ -69,12 +81,10 @@ int run_interpolate(Args& args) {
       const RegistrationResult r = register_scan(model, *scans[i], ro, &context);
       ends[i].code = r.code;
       if (!linear) ends[i].scan = r.scan;
-      e["kind"] = "scan";
       e["retrieval_seconds"] = r.seconds;
       e["retrieved_code"] = std::vector<double>(r.code.data(), r.code.data() + r.code.size());
-    } else {
-      e["kind"] = "code (fixed)";
     }
+    e["kind"] = kinds[i];
     ends_json.push_back(e);
   }
   const InterpolationResult res = interpolate(model, ends[0], ends[1], io, &context);
@@ -121,8 +131,9 @@ int run_interpolate(Args& args) {
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
-    std::printf("interpolated %s -> %s: K = %d%s, E = %.6g (straight line in codes: %.6g), %.1f s; wrote %zu files to %s\n",
-                files[1].c_str(), files[2].c_str(), io.points, linear ? " (linear model)" : "", res.energy,
+    std::printf("interpolated %s [%s] -> %s [%s]: K = %d%s, E = %.6g (straight line in codes: %.6g), %.1f s; wrote %zu files to %s\n",
+                files[1].c_str(), kinds[0].c_str(), files[2].c_str(), kinds[1].c_str(), io.points,
+                linear ? " (linear model)" : "", res.energy,
                 res.straight_energy, doc["seconds"].get<double>(), written.size(), out_dir->c_str());
   return 0;
 }
@@ -131,8 +142,10 @@ const CommandRegistration reg(
     {"interpolate", "latent interpolation (boundary value problem) between two scans or codes",
      "usage: baresa interpolate MODEL A B --out DIR [--points K] [--linear] [--lambda L] [--sigma S]\n"
      "                          [--iterations I] [retrieval options of `register`] [--no-png] [--json]\n\n"
-     "A and B are scans or meshes of any connectivity (their codes are retrieved as `register` does),\n"
-     "code .npy files or `register` output folders (fixed codes). Minimises\n"
+     "A and B are meshes in the model's template connectivity (encoded exactly by least squares:\n"
+     "fixed codes, as `extrapolate` does), scans of any other connectivity (their codes are retrieved\n"
+     "as `register` does; free ends with a data term), code .npy files or `register` output folders\n"
+     "(fixed codes). result.json's ends[].kind and the summary line say which. Minimises\n"
      "E + lambda D_sigma(F(alpha_0), A)/<A,A> + lambda D_sigma(F(alpha_{K-1}), B)/<B,B> over the codes\n"
      "(data terms only at scan ends), from the straight line between the codes.\n\n"
      "  --points K     path points (default 10)\n"

@@ -1,6 +1,8 @@
 // Discrete geodesic shooting (see shooting.hpp for the equations and the two Jacobian modes).
 #include <baresa/core/progress.hpp>
+#include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_preconditioner.hpp>
+#include <baresa/match/path_resample.hpp>
 #include <baresa/match/shooting.hpp>
 #include <Eigen/Dense>
 #include <chrono>
@@ -48,10 +50,14 @@ class StepResidual {
       : metric_(metric), param_(param), q_k_(q_k), c_(std::move(c)) {}
   const Eigen::VectorXd& momentum() const { return c_; }
   Eigen::VectorXd operator()(const Eigen::VectorXd& y) {
+    return c_ + 2.0 * param_.pullback(vertex_gradient(param_.decode(y)));
+  }
+  // D₁L(q_k, q_y), the vertex gradient Φ pulls back.
+  Vertices vertex_gradient(const Vertices& q_y) {
     std::vector<Vertices> g;
-    metric_.path_energy({q_k_, param_.decode(y)}, &g);  // g[0] = D₁L(q_k, q(y))
+    metric_.path_energy({q_k_, q_y}, &g);  // g[0] = D₁L(q_k, q(y))
     ++evaluations;
-    return c_ + 2.0 * param_.pullback(g[0]);
+    return std::move(g[0]);
   }
   int evaluations = 0;
 
@@ -144,6 +150,15 @@ double segment_length(const H2Metric& metric, const Parametrization& parametriza
   return std::sqrt(std::max(e, 0.0));
 }
 
+const char* to_string(ShootingError::Kind kind) {
+  switch (kind) {
+    case ShootingError::Kind::TooFarApart: return "too far apart";
+    case ShootingError::Kind::Degenerate: return "degenerate mesh";
+    case ShootingError::Kind::Numerical: break;
+  }
+  return "numerical failure";
+}
+
 PathCodes linear_extrapolation(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K) {
   if (K < 1) throw InputError("extrapolation needs at least one step, got " + std::to_string(K));
   if (x0.size() != x1.size())
@@ -156,8 +171,285 @@ PathCodes linear_extrapolation(const Eigen::VectorXd& x0, const Eigen::VectorXd&
 
 namespace {
 
-// With velocity_momentum set, x_1 is first solved from the discrete Legendre transform
-// c₀ + 2 Pᵀ D₁L(q_0, decode(x_1)) = 0, starting from the given x1.
+// A fine step that failed; the driver refines or reports it.
+struct StepFailure {
+  std::string why;
+  double residual = 0.0;
+  double relative = 0.0;  // residual / momentum
+  bool finite = true;     // false: the residual (the metric at a decoded mesh) was not finite
+};
+
+class Shooter {
+ public:
+  Shooter(std::shared_ptr<const H2Metric> metric, std::shared_ptr<const Parametrization> param,
+          const ShootingOptions& options, int K)
+      : metric_(std::move(metric)), param_(std::move(param)), P_(*param_), o_(options), K_(K) {
+    n_ = P_.code_size();
+    dense_ = o_.jacobian == ShootingJacobian::Dense ||
+             (o_.jacobian == ShootingJacobian::Automatic && n_ <= o_.dense_limit);
+    is_vertex_ = dynamic_cast<const VertexParametrization*>(&P_) != nullptr;
+    affine_ = dynamic_cast<const AffineParametrization*>(&P_);
+    metric_inverse_ = o_.metric_inverse;
+  }
+  bool dense() const { return dense_; }
+
+  // Solves Φ(y) = 0 from the predictor y (one fine step with its fixed parts in phi); q_cur is
+  // the foot point x_k. Throws StepFailure.
+  Eigen::VectorXd solve(StepResidual& phi, const Vertices& q_cur, Eigen::VectorXd y,
+                        ShootingStep& st, int fine_index) {
+    const double scale = phi.momentum().norm();
+    const Eigen::RowVector3d lo = q_cur.colwise().minCoeff(), hi = q_cur.colwise().maxCoeff();
+    const double target_move = o_.fd_step * std::max((hi - lo).norm(), 1e-12);
+    const double goal = o_.tolerance * scale;
+    Eigen::VectorXd r = phi(y);
+    st.initial_residual = r.norm();
+    st.scale = scale;
+    double mu = 0.0;
+    bool fresh = false;  // J was computed at the current y
+    int iterations = 0;
+    auto fail = [&](const std::string& why, bool finite = true) {
+      StepFailure f;
+      f.why = why;
+      f.residual = r.norm();
+      f.relative = r.norm() / std::max(scale, 1e-300);
+      f.finite = finite && std::isfinite(r.norm());
+      st.iterations += iterations;
+      throw f;
+    };
+    if (!dense_ && !o_.metric_inverse && is_vertex_ && fine_index % std::max(1, o_.preconditioner_every) == 0)
+      metric_inverse_ = h2_vertex_preconditioner(Mesh{q_cur, metric_->faces()}, metric_->parameters());
+
+    // Central difference of Φ along v at y (matrix-free products).
+    auto jacobian_times = [&](const Eigen::VectorXd& at, const Vertices& q_at,
+                              const Eigen::VectorXd& v) -> Eigen::VectorXd {
+      const double size = vertex_size(P_, q_at, at, v);
+      if (!(size > 0)) return Eigen::VectorXd::Zero(n_);
+      const double eps = target_move / size;
+      return (phi(at + eps * v) - phi(at - eps * v)) / (2.0 * eps);
+    };
+
+    while (!(r.norm() <= goal)) {
+      if (!std::isfinite(r.norm())) fail("non-finite residual", false);
+      if (iterations >= o_.max_iterations) fail("iteration limit");
+      Eigen::VectorXd d;
+      if (dense_) {
+        if (!have_J_) {
+          compute_jacobian(phi, y, target_move);
+          fresh = true;
+          ++st.jacobians;
+        }
+        if (mu == 0.0) {
+          d = -lu_.solve(r);
+        } else {
+          Eigen::MatrixXd A = J_.transpose() * J_;
+          A.diagonal() += mu * A.diagonal().cwiseMax(1e-300);
+          d = -A.ldlt().solve(J_.transpose() * r);
+        }
+      } else {
+        const Vertices qy = P_.decode(y);
+        auto A = [&](const Eigen::VectorXd& v) { return jacobian_times(y, qy, v); };
+        LinearOperator M;
+        if (metric_inverse_) M = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+            return -0.25 * metric_inverse_(v);
+          };
+        double rel = 0;
+        const Eigen::VectorXd b = -r;
+        st.linear_iterations += gmres(A, M, b, d, o_.gmres_tolerance, o_.gmres_restart,
+                                      o_.gmres_max_iterations, &rel);
+        if (!(rel < 0.5)) fail("GMRES reached only " + sci(rel) + " of the right-hand side");
+        if (mu > 0) d *= 1.0 / (1.0 + mu);  // backtracking in place of damping
+      }
+      if (!d.allFinite()) {
+        if (dense_ && !fresh) {  // a stale or updated Jacobian: recompute before giving up
+          have_J_ = false;
+          continue;
+        }
+        fail("singular Jacobian");
+      }
+      const Eigen::VectorXd y_try = y + d;
+      const Eigen::VectorXd r_try = phi(y_try);
+      ++iterations;
+      if (r_try.norm() < r.norm()) {
+        const double contraction = r_try.norm() / r.norm();
+        if (dense_) {
+          // Good Broyden: J += (Δr - J d) dᵀ / dᵀd, so J maps the step just taken exactly.
+          const double dd = d.squaredNorm();
+          if (dd > 0) {
+            J_ += ((r_try - r) - J_ * d) * (d.transpose() / dd);
+            lu_.compute(J_);
+          }
+          if (contraction > o_.refresh_ratio) have_J_ = false;
+        }
+        y = y_try;
+        r = r_try;
+        mu = mu > 1e-8 ? mu / 10.0 : 0.0;
+        fresh = false;
+      } else if (dense_ && !fresh) {
+        have_J_ = false;  // a stale Jacobian: recompute at y before damping
+      } else {
+        mu = mu > 0 ? 10.0 * mu : (dense_ ? 1e-6 : 1.0);
+        if (mu > 1e12) fail("no descent direction (damping exhausted)");
+      }
+    }
+    st.iterations += iterations;
+    st.residual = r.norm();
+    st.relative_residual = std::max(st.relative_residual, r.norm() / std::max(scale, 1e-300));
+    return y;
+  }
+
+  // The S-segment discrete geodesic between the ends of `fine` (kept fixed), started from
+  // `fine` resampled to S + 1 points.
+  PathCodes refine(const PathCodes& fine, int S, ShootingStep& st) {
+    PathCodes path = resample_path(fine, S + 1);
+    if (S < 2) return path;
+    PathProblem problem;
+    problem.parametrization = param_;
+    problem.energy = path_energy_function(metric_);
+    problem.start_fixed = problem.end_fixed = true;
+    PathSolverOptions so;
+    so.progress = false;
+    so.lbfgs.max_iterations = o_.refine_iterations;
+    so.lbfgs.relative_gradient_tolerance = o_.refine_tolerance;
+    so.lbfgs.function_tolerance = 0.0;
+    so.label = o_.label + " refine";
+    // Point preconditioner: G⁻¹ with G ≈ -(J + Jᵀ)/8 (dense) or the H2 preconditioner.
+    Eigen::LDLT<Eigen::MatrixXd> gram;
+    if (dense_ && !have_J_) {  // a Jacobian at the interval's end, for the preconditioner
+      const Vertices qa = P_.decode(fine[fine.size() - 2]), qb = P_.decode(fine.back());
+      StepResidual phi(*metric_, P_, qa, qb);
+      const Eigen::VectorXd y = 2.0 * fine.back() - fine[fine.size() - 2];
+      const Eigen::RowVector3d lo = qb.colwise().minCoeff(), hi = qb.colwise().maxCoeff();
+      const Eigen::VectorXd r = phi(y);
+      if (r.allFinite()) {
+        compute_jacobian(phi, y, o_.fd_step * std::max((hi - lo).norm(), 1e-12));
+        ++st.jacobians;
+      }
+      st.evaluations += phi.evaluations;
+    }
+    if (dense_ && have_J_) {
+      gram.compute(-(J_ + J_.transpose()) / 8.0);
+      if (gram.info() == Eigen::Success && (gram.vectorD().array() > 0).all())
+        so.point_preconditioner = [&gram](const Eigen::VectorXd& g) -> Eigen::VectorXd { return gram.solve(g); };
+    } else if (!dense_) {
+      if (o_.metric_inverse) so.point_preconditioner = o_.metric_inverse;
+      else if (is_vertex_)
+        so.point_preconditioner =
+            h2_vertex_preconditioner(Mesh{P_.decode(fine.back()), metric_->faces()}, metric_->parameters());
+    }
+    // Scale of the interior gradient: (N-1) |Pᵀ D₂L| of one fine segment, the size of the two
+    // momenta that cancel at every interior point.
+    double momentum = 0.0;
+    {
+      std::vector<Vertices> g;
+      metric_->path_energy({P_.decode(path[S - 1]), P_.decode(path[S])}, &g);
+      momentum = S * P_.pullback(g[1]).norm() * std::sqrt(double(S - 1));
+      st.evaluations += 1;
+    }
+    so.lbfgs.gradient_tolerance = 1e-9 * momentum;
+    PathSolveReport rep;
+    try {
+      rep = solve_path(problem, path, so);
+    } catch (const InputError& e) {
+      throw StepFailure{std::string("refinement: ") + e.what(), 0.0, 0.0, false};
+    }
+    st.refine_iterations += rep.lbfgs.iterations;
+    st.evaluations += rep.lbfgs.evaluations;
+    const double g = rep.lbfgs.gradient_norm;
+    if (!std::isfinite(g)) throw StepFailure{"refinement: non-finite path energy", g, 0.0, false};
+    // Good enough for a start when the interior residual is below 1e-6 of the momenta that
+    // cancel there (it sets the starting momentum of what follows; the fine steps themselves
+    // are solved to the full tolerance).
+    if (momentum > 0 && !(g <= 1e-6 * momentum)) {
+      StepFailure f;
+      f.why = "refinement to " + std::to_string(S) + " sub-steps stopped (" + rep.lbfgs.stop_reason +
+              ") at " + sci(g / momentum) + " of the momentum";
+      f.residual = g;
+      f.relative = g / momentum;
+      throw f;
+    }
+    return path;
+  }
+
+ private:
+  // Central differences J_j = (Φ(y + ε_j e_j) - Φ(y - ε_j e_j)) / 2ε_j with ε_j moving the
+  // decoded mesh by target_move at most (forward differences leave an O(ε) error that the
+  // small eigenvalues of vertex-space Jacobians, condition ~1e8, do not tolerate). Affine codes: the perturbed mesh is q(y) + ε_j b_j and the gradient
+  // differences are pulled back with one product Bᵀ [Δg_1 .. Δg_n].
+  void compute_jacobian(StepResidual& phi, const Eigen::VectorXd& y, double target_move) {
+    J_.resize(n_, n_);
+    const Vertices qy = P_.decode(y);
+    if (affine_) {
+      const Eigen::MatrixXd& B = affine_->basis();
+      const Eigen::Index rows = B.rows();
+      Eigen::MatrixXd dG(rows, n_);
+      for (Eigen::Index j = 0; j < n_; ++j) {
+        const double size = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(
+                                B.col(j).data(), 3, P_.num_vertices()).colwise().norm().maxCoeff();
+        if (!(size > 0)) {
+          dG.col(j).setZero();
+          continue;
+        }
+        const double eps = target_move / size;
+        Vertices qp = qy, qm = qy;
+        Eigen::Map<Eigen::VectorXd>(qp.data(), rows) += eps * B.col(j);
+        Eigen::Map<Eigen::VectorXd>(qm.data(), rows) -= eps * B.col(j);
+        dG.col(j) = (flatten(phi.vertex_gradient(qp)) - flatten(phi.vertex_gradient(qm))) / (2.0 * eps);
+      }
+      J_.noalias() = 2.0 * B.transpose() * dG;
+    } else {
+      for (Eigen::Index j = 0; j < n_; ++j) {
+        const double size = is_vertex_ ? 1.0 : vertex_size(P_, qy, y, Eigen::VectorXd::Unit(n_, j));
+        if (!(size > 0)) {
+          J_.col(j).setZero();
+          continue;
+        }
+        const double eps = target_move / size;
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(n_);
+        e[j] = eps;
+        J_.col(j) = (phi(y + e) - phi(y - e)) / (2.0 * eps);
+      }
+    }
+    lu_.compute(J_);
+    have_J_ = true;
+  }
+
+  std::shared_ptr<const H2Metric> metric_;
+  std::shared_ptr<const Parametrization> param_;
+  const Parametrization& P_;
+  const ShootingOptions& o_;
+  int K_;
+  Eigen::Index n_ = 0;
+  bool dense_ = true, is_vertex_ = false;
+  const AffineParametrization* affine_ = nullptr;
+  Eigen::MatrixXd J_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  bool have_J_ = false;
+  LinearOperator metric_inverse_;
+};
+
+std::string step_error_message(const ShootingOptions& o, int step, int K, int S, bool forced,
+                               const StepFailure& f, ShootingError::Kind kind) {
+  std::ostringstream s;
+  s << o.label << ": step " << step << " of " << K;
+  if (kind == ShootingError::Kind::Degenerate) {
+    s << " reaches a mesh where the metric is not finite (a collapsed face) with " << S
+      << " sub-steps (" << f.why << "): the motion leaves what the model represents; ask for fewer steps";
+  } else if (kind == ShootingError::Kind::TooFarApart) {
+    s << " did not converge with " << S << " sub-steps" << (forced ? " (--substeps)" : " (the automatic limit)")
+      << " (" << f.why << ", |Phi| " << sci(f.relative) << " of the momentum): the two frames are too far apart"
+      << " for the model; give closer frames (a higher frame rate) or "
+      << (forced ? "more sub-steps (--substeps " + std::to_string(2 * S) + ", or leave it out)"
+                 : "more sub-steps (--substeps " + std::to_string(2 * S) + ")");
+  } else {
+    s << ": numerical failure with " << S << " sub-steps (" << f.why << ", |Phi| " << sci(f.relative)
+      << " of the momentum); try a looser --tolerance (now " << sci(o.tolerance) << ") or --substeps "
+      << std::to_string(2 * S);
+  }
+  return s.str();
+}
+
+// With velocity set, the first fine point is the discrete Legendre transform of the velocity
+// (see shoot_velocity) and the path starts from x_0 alone.
 ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
                           std::shared_ptr<const Parametrization> parametrization,
                           const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
@@ -166,6 +458,8 @@ ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
   if (!metric) throw InputError("shoot: no H2 metric");
   if (!parametrization) throw InputError("shoot: no parametrization");
   if (K < 1) throw InputError("shoot: needs at least one step, got " + std::to_string(K));
+  if (options.substeps < 0 || options.max_substeps < 1)
+    throw InputError("shoot: sub-steps must be >= 0 (0: automatic) and the limit >= 1");
   if (parametrization->num_vertices() != metric->num_vertices())
     throw InputError("shoot: the parametrization decodes " +
                      std::to_string(parametrization->num_vertices()) +
@@ -175,159 +469,191 @@ ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
     throw InputError("shoot: codes of lengths " + std::to_string(x0.size()) + " and " +
                      std::to_string(x1.size()) + ", the parametrization takes " +
                      std::to_string(n));
+  if (!x0.allFinite() || !x1.allFinite()) throw InputError("shoot: a start code is not finite");
   if (metric->compute().backend == Backend::OpenCL &&
       metric->compute().precision != Precision::Float64)
     throw InputError("shoot: needs a Float64 H2 metric (the finite-difference Jacobian and the "
                      "residual tolerance need double-precision gradients)");
-  const bool dense = options.jacobian == ShootingJacobian::Dense ||
-                     (options.jacobian == ShootingJacobian::Automatic && n <= options.dense_limit);
-  const bool is_vertex = dynamic_cast<const VertexParametrization*>(parametrization.get()) != nullptr;
-  const auto* affine = dynamic_cast<const AffineParametrization*>(parametrization.get());
+  const Parametrization& P = *parametrization;
+  Shooter shooter(metric, parametrization, options, K);
+  const bool forced = options.substeps > 0;
+  int S = forced ? options.substeps : 1;
+  const int S_max = forced ? options.substeps : std::max(1, options.max_substeps);
 
   ShootingResult result;
-  result.jacobian = dense ? "dense finite differences" : "matrix-free Newton-Krylov (GMRES)";
-  result.codes = {x0, x1};
-  const Parametrization& P = *parametrization;
+  result.jacobian = shooter.dense() ? "dense finite differences" : "matrix-free Newton-Krylov (GMRES)";
+  result.codes = {x0};
+  int fine_index = 0;
 
-  Eigen::MatrixXd J;  // dense mode: kept between steps
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-  bool have_J = false;
-  LinearOperator metric_inverse = options.metric_inverse;
+  auto report = [&](const ShootingStep& st) {
+    if (!options.progress) return;
+    progress(options.label + " step " + std::to_string(st.index) + "/" + std::to_string(K) + ": " +
+             std::to_string(st.substeps) + " sub-step" + (st.substeps > 1 ? "s" : "") +
+             (st.refinements ? " (refined " + std::to_string(st.refinements) + "x)" : "") + ", |Phi| " +
+             sci(st.relative_residual) + " of the momentum, " + std::to_string(st.iterations) + " it, " +
+             std::to_string(st.evaluations) + " gradients" +
+             (shooter.dense() ? ", " + std::to_string(st.jacobians) + " Jacobians"
+                              : ", " + std::to_string(st.linear_iterations) + " GMRES it") +
+             ", " + sci(st.seconds) + " s");
+  };
+  auto raise = [&](int step, const StepFailure& f, int S_now) {
+    const ShootingError::Kind kind = !f.finite ? ShootingError::Kind::Degenerate
+                                     : (f.why.rfind("iteration limit", 0) == 0 || f.why.rfind("far root", 0) == 0 ||
+                                        f.why.rfind("no descent", 0) == 0)
+                                         ? ShootingError::Kind::TooFarApart
+                                         : ShootingError::Kind::Numerical;
+    throw ShootingError(step_error_message(options, step, K, S_now, forced, f, kind), step, f.residual, kind);
+  };
 
-  std::vector<Vertices> q = {P.decode(x0), P.decode(x1)};
-  for (int k = velocity ? 0 : 1; k < K; ++k) {
+  // S fine steps from (prev, cur) with prevprev for the predictor (may be empty); returns the
+  // fine points after cur (S of them). The first fine step's momentum is c0 when given.
+  auto fine_steps = [&](const Eigen::VectorXd* prevprev, Eigen::VectorXd prev, Eigen::VectorXd cur, int count,
+                        const Eigen::VectorXd* c0, const Eigen::VectorXd* guess0, double* previous_length,
+                        ShootingStep& st) {
+    PathCodes out;
+    Eigen::VectorXd pp = prevprev ? *prevprev : Eigen::VectorXd();
+    bool have_pp = prevprev != nullptr;
+    Vertices q_prev = c0 ? Vertices() : P.decode(prev), q_cur = P.decode(cur);
+    for (int j = 0; j < count; ++j) {
+      StepResidual phi = (j == 0 && c0) ? StepResidual(*metric, P, q_cur, *c0)
+                                        : StepResidual(*metric, P, q_prev, static_cast<const Vertices&>(q_cur));
+      Eigen::VectorXd y = (j == 0 && guess0) ? *guess0
+                          : have_pp ? Eigen::VectorXd(3.0 * cur - 3.0 * prev + pp)
+                                    : Eigen::VectorXd(2.0 * cur - prev);
+      try {
+        y = shooter.solve(phi, q_cur, y, st, fine_index);
+      } catch (StepFailure&) {
+        st.evaluations += phi.evaluations;
+        throw;
+      }
+      st.evaluations += phi.evaluations;
+      ++fine_index;
+      Vertices q_next = P.decode(y);
+      const double length = std::sqrt(std::max(metric->path_energy({q_cur, q_next}), 0.0));
+      if (!forced && previous_length && *previous_length > 0 &&
+          std::abs(length - *previous_length) > options.speed_change * *previous_length) {
+        StepFailure f;
+        f.why = "far root: fine step length " + sci(length) + " after " + sci(*previous_length);
+        f.residual = st.residual;
+        f.relative = st.relative_residual;
+        throw f;
+      }
+      if (previous_length) *previous_length = length;
+      pp = prev;
+      have_pp = !(j == 0 && c0);  // after a velocity start prev == cur == x_0: no third point yet
+      prev = cur;
+      cur = y;
+      q_prev = std::move(q_cur);
+      q_cur = std::move(q_next);
+      out.push_back(y);
+    }
+    return out;
+  };
+
+  // The fine path of the last frame interval: interval[0] = x_{k-1}, interval[S] = x_k.
+  PathCodes interval;
+  double fine_length = 0.0;  // √G of the last fine step
+  auto length_of = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return std::sqrt(std::max(metric->path_energy({P.decode(a), P.decode(b)}), 0.0));
+  };
+
+  if (velocity) {
+    // Step 1: x_1 from x_0 and the velocity. c₀ = 4 Pᵀ G_{q_0}(h, ·), h = decode(x_0 + v/(K S))
+    // - q_0, the discrete momentum 2 G h of the continuous one.
+    for (;;) {
+      const auto t_step = Clock::now();
+      ShootingStep st;
+      st.index = 1;
+      st.substeps = S;
+      try {
+        const Vertices q0 = P.decode(x0);
+        const Eigen::VectorXd c0 =
+            4.0 * P.pullback(metric->flat(q0, P.decode(x0 + *velocity / (K * S)) - q0));
+        const Eigen::VectorXd guess = x0 + *velocity / (K * S);
+        double len = 0.0;
+        PathCodes f = fine_steps(nullptr, x0, x0, S, &c0, &guess, S > 1 ? &len : nullptr, st);
+        interval = {x0};
+        interval.insert(interval.end(), f.begin(), f.end());
+        fine_length = length_of(interval[S - 1], interval[S]);
+      } catch (const StepFailure& f) {
+        if (forced || 2 * S > S_max) raise(1, f, S);
+        S *= 2;
+        continue;
+      }
+      st.step_length = length_of(x0, interval.back());
+      st.seconds = since(t_step);
+      report(st);
+      result.steps.push_back(st);
+      result.codes.push_back(interval.back());
+      break;
+    }
+  } else {
+    result.codes.push_back(x1);
+    interval = {x0, x1};
+    if (S > 1) {
+      ShootingStep scratch;
+      try {
+        interval = shooter.refine(interval, S, scratch);
+      } catch (const StepFailure& f) {
+        raise(2, f, S);
+      }
+    }
+    fine_length = length_of(interval[S - 1], interval[S]);
+  }
+  result.start_substeps = S;
+
+  for (int k = 1; k < K; ++k) {
     const auto t_step = Clock::now();
     ShootingStep st;
     st.index = k + 1;
-    const Eigen::VectorXd& xk = result.codes[k];
-    // Velocity start: c₀ = 4 Pᵀ G_{q_0}(h, ·), h = decode(x_0 + v/K) - q_0, the discrete
-    // momentum 2 G h of the continuous one (MATH.md §5 velocities live on [0, 1]).
-    StepResidual phi =
-        k == 0 ? StepResidual(*metric, P, q[0],
-                              Eigen::VectorXd(4.0 * P.pullback(metric->flat(
-                                                        q[0], P.decode(x0 + *velocity / K) - q[0]))))
-               : StepResidual(*metric, P, q[k - 1], static_cast<const Vertices&>(q[k]));
-    st.scale = phi.momentum().norm();
-    const Eigen::RowVector3d lo = q[k].colwise().minCoeff(), hi = q[k].colwise().maxCoeff();
-    const double diag = std::max((hi - lo).norm(), 1e-12);
-    const double target_move = options.fd_step * diag;
-
-    Eigen::VectorXd y = k == 0 ? Eigen::VectorXd(x1) : Eigen::VectorXd(2.0 * xk - result.codes[k - 1]);
-    Eigen::VectorXd r = phi(y);
-    st.initial_residual = r.norm();
-    const double goal = options.tolerance * st.scale;
-    double mu = 0.0;
-    bool fresh = false;  // J was computed at the current y
-
-    auto fail = [&](const std::string& why) {
-      std::ostringstream s;
-      s << options.label << ": step " << st.index << " of " << K << " did not converge (" << why
-        << "): |Phi| " << sci(r.norm()) << " after " << st.iterations << " iterations, goal "
-        << sci(goal) << " (" << sci(options.tolerance) << " of the momentum " << sci(st.scale)
-        << ")";
-      throw ShootingError(s.str(), st.index, r.norm());
-    };
-
-    if (!dense && !options.metric_inverse && is_vertex &&
-        (k - 1) % std::max(1, options.preconditioner_every) == 0)
-      metric_inverse = h2_vertex_preconditioner(Mesh{q[k], metric->faces()}, metric->parameters());
-
-    // Central difference of Φ along v at y.
-    auto jacobian_times = [&](const Eigen::VectorXd& at, const Vertices& q_at,
-                              const Eigen::VectorXd& v) -> Eigen::VectorXd {
-      const double size = vertex_size(P, q_at, at, v);
-      if (!(size > 0)) return Eigen::VectorXd::Zero(n);
-      const double eps = target_move / size;
-      return (phi(at + eps * v) - phi(at - eps * v)) / (2.0 * eps);
-    };
-
-    while (!(r.norm() <= goal)) {
-      if (!std::isfinite(r.norm())) fail("non-finite residual");
-      if (st.iterations >= options.max_iterations) fail("iteration limit");
-      Eigen::VectorXd d;
-      if (dense) {
-        if (!have_J) {
-          J.resize(n, n);
-          const Vertices qy = P.decode(y);
-          for (Eigen::Index j = 0; j < n; ++j) {
-            double size;
-            if (affine)
-              size = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(
-                         affine->basis().col(j).data(), 3, P.num_vertices())
-                         .colwise().norm().maxCoeff();
-            else if (is_vertex) size = 1.0;
-            else size = vertex_size(P, qy, y, Eigen::VectorXd::Unit(n, j));
-            Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
-            if (!(size > 0)) {
-              J.col(j).setZero();
-              continue;
-            }
-            const double eps = target_move / size;
-            e[j] = eps;
-            J.col(j) = (phi(y + e) - phi(y - e)) / (2.0 * eps);
-          }
-          lu.compute(J);
-          have_J = true;
-          fresh = true;
-          ++st.jacobians;
+    for (;;) {
+      st.substeps = S;
+      double len = fine_length;
+      try {
+        // Third point for the quadratic predictor: the fine point before x_{k-1}'s successor.
+        const Eigen::VectorXd* pp = S >= 2 ? &interval[S - 2] : (k >= 2 ? &result.codes[k - 2] : nullptr);
+        PathCodes f = fine_steps(pp, interval[S - 1], interval[S], S, nullptr, nullptr, &len, st);
+        PathCodes next = {interval[S]};
+        next.insert(next.end(), f.begin(), f.end());
+        interval = std::move(next);
+        fine_length = len;
+        break;
+      } catch (const StepFailure& f) {
+        if (forced || 2 * S > S_max) {
+          st.seconds = since(t_step);
+          raise(k + 1, f, S);
         }
-        if (mu == 0.0) {
-          d = -lu.solve(r);
-        } else {
-          Eigen::MatrixXd A = J.transpose() * J;
-          A.diagonal() += mu * A.diagonal().cwiseMax(1e-300);
-          d = -A.ldlt().solve(J.transpose() * r);
+        // Halve the fine step at x_k and try again: the new fine predecessor w of x_k carries
+        // half the momentum of the last fine segment (z, x_k), 2 Pᵀ D₂L(w, x_k) = Pᵀ D₂L(z, x_k),
+        // i.e. by L(a, b) = L(b, a) the step equation c' + 2 Pᵀ D₁L(x_k, w) = 0 with
+        // c' = -Pᵀ D₂L(z, x_k): one Newton solve of a half step, where a boundary value problem
+        // over the interval would be far dearer.
+        try {
+          const Vertices qz = P.decode(interval[S - 1]), qk = P.decode(interval[S]);
+          std::vector<Vertices> g;
+          metric->path_energy({qz, qk}, &g);
+          ++st.evaluations;
+          StepResidual back(*metric, P, qk, Eigen::VectorXd(-P.pullback(g[1])));
+          ShootingStep scratch;
+          const Eigen::VectorXd w = shooter.solve(back, qk, 0.5 * (interval[S - 1] + interval[S]), scratch, fine_index);
+          st.iterations += scratch.iterations;
+          st.jacobians += scratch.jacobians;
+          st.evaluations += back.evaluations;
+          PathCodes finer = resample_path(interval, 2 * S + 1);
+          finer[2 * S - 1] = w;
+          interval = std::move(finer);
+        } catch (const StepFailure& g) {
+          raise(k + 1, g, 2 * S);
         }
-      } else {
-        const Vertices qy = P.decode(y);
-        auto A = [&](const Eigen::VectorXd& v) { return jacobian_times(y, qy, v); };
-        LinearOperator M;
-        if (metric_inverse) M = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-            return -0.25 * metric_inverse(v);
-          };
-        double rel = 0;
-        const Eigen::VectorXd b = -r;
-        st.linear_iterations += gmres(A, M, b, d, options.gmres_tolerance, options.gmres_restart,
-                                      options.gmres_max_iterations, &rel);
-        if (!(rel < 0.5)) fail("GMRES reached only " + sci(rel) + " of the right-hand side");
-        if (mu > 0) d *= 1.0 / (1.0 + mu);  // backtracking in place of damping
-      }
-      if (!d.allFinite()) fail("singular Jacobian");
-      const Eigen::VectorXd y_try = y + d;
-      const Eigen::VectorXd r_try = phi(y_try);
-      ++st.iterations;
-      if (r_try.norm() < r.norm()) {
-        const double contraction = r_try.norm() / r.norm();
-        y = y_try;
-        r = r_try;
-        mu = mu > 1e-8 ? mu / 10.0 : 0.0;
-        if (dense && contraction > options.refresh_ratio) have_J = false;
-        fresh = false;
-      } else if (dense && !fresh) {
-        have_J = false;  // a stale Jacobian: recompute at y before damping
-      } else {
-        mu = mu > 0 ? 10.0 * mu : (dense ? 1e-6 : 1.0);
+        S *= 2;
+        ++st.refinements;
+        fine_length = length_of(interval[S - 1], interval[S]);
       }
     }
-    st.residual = r.norm();
-    if (k == 0) {
-      result.codes[1] = y;
-      q[1] = P.decode(y);
-    } else {
-      result.codes.push_back(y);
-      q.push_back(P.decode(y));
-    }
-    st.step_length = std::sqrt(std::max(metric->path_energy({q[k], q[k + 1]}), 0.0));
-    st.evaluations = phi.evaluations;
+    st.step_length = length_of(result.codes.back(), interval.back());
+    result.codes.push_back(interval.back());
     st.seconds = since(t_step);
-    if (options.progress)
-      progress(options.label + " step " + std::to_string(st.index) + "/" + std::to_string(K) +
-               ": |Phi| " + sci(st.residual) + " (" + sci(st.residual / std::max(st.scale, 1e-300)) +
-               " of the momentum), " + std::to_string(st.iterations) + " it, " +
-               std::to_string(st.evaluations) + " gradients" +
-               (dense ? ", " + std::to_string(st.jacobians) + " Jacobians"
-                      : ", " + std::to_string(st.linear_iterations) + " GMRES it") +
-               ", " + sci(st.seconds) + " s");
+    report(st);
     result.steps.push_back(st);
   }
   result.seconds = since(t_all);

@@ -312,3 +312,70 @@ TEST_CASE("shooting: a step that does not converge throws ShootingError naming t
   const PathCodes lin = linear_extrapolation(a0, a1, 3);
   CHECK((lin[3] - (3 * a1 - 2 * a0)).norm() < 1e-12);
 }
+
+TEST_CASE("shooting sub-steps: a whole 15 fps step that fails as one step converges split") {
+  set_progress_enabled(false);
+  const LatentModel& model = tiny_model();
+  const auto metric = latent_metric(model, kFp64);
+  const auto [a0, a1] = start_codes(1.0);  // one whole 15 fps frame
+  const int K = 3;
+  // One step per frame: the discrete geodesic equation has no solution near the predictor.
+  ShootingOptions one = quiet();
+  one.substeps = 1;
+  try {
+    shoot(model, a0, a1, K, one, metric);
+    FAIL("a whole 15 fps step converged without sub-steps: the test no longer tests sub-steps");
+  } catch (const ShootingError& e) {
+    MESSAGE("one sub-step: " << std::string(e.what()));
+    CHECK(e.step() == 2);
+    CHECK(e.kind() == ShootingError::Kind::TooFarApart);
+    CHECK(e.input_fault());
+    CHECK(std::string(e.what()).find("too far apart") != std::string::npos);
+    CHECK(std::string(e.what()).find("--substeps 2") != std::string::npos);
+  }
+  // Automatic: each step reports how many sub-steps it took; every fine step converged.
+  const ShootingResult r = shoot(model, a0, a1, K, quiet(), metric);
+  REQUIRE(r.codes.size() == K + 1);
+  for (const auto& s : r.steps) {
+    MESSAGE("step " << s.index << ": " << s.substeps << " sub-steps, " << s.refinements << " refinements, |Phi| "
+                    << s.relative_residual << " of the momentum");
+    CHECK(s.substeps >= 2);
+    CHECK(s.relative_residual <= 1e-10);
+  }
+  CHECK(r.steps[0].refinements >= 1);
+  // The automatic path (refined by halving fine steps from the frame-1 momentum) against the
+  // path with 8 sub-steps throughout (the first interval an 8-segment boundary value problem):
+  // the same geodesic up to the discretisation error, far below the motion itself.
+  ShootingOptions eight = quiet();
+  eight.substeps = 8;
+  const ShootingResult r8 = shoot(model, a0, a1, K, eight, metric);
+  const double gap = (r.codes[K] - r8.codes[K]).norm(), travel = (r8.codes[K] - a0).norm();
+  const double lin_gap = (r8.codes[K] - (a0 + K * (a1 - a0))).norm();
+  MESSAGE("automatic vs 8 sub-steps at x_K: " << gap << " (travel " << travel << ", linear model off by " << lin_gap << ")");
+  CHECK(gap < 0.1 * lin_gap);
+}
+
+TEST_CASE("shooting sub-steps: S, 2S and 4S agree to second order") {
+  set_progress_enabled(false);
+  const LatentModel& model = tiny_model();
+  const auto metric = latent_metric(model, kFp64);
+  const auto [a0, a1] = start_codes(0.5);  // half a 15 fps frame: converges with S = 1 too
+  const int K = 3;
+  std::vector<Eigen::VectorXd> ends;
+  for (int S : {1, 2, 4, 8}) {
+    ShootingOptions o = quiet();
+    o.substeps = S;
+    const ShootingResult r = shoot(model, a0, a1, K, o, metric);
+    for (const auto& s : r.steps) CHECK(s.substeps == S);
+    CHECK(r.start_substeps == S);
+    CHECK((r.codes[1] - a1).norm() == 0.0);  // the given frames are kept
+    ends.push_back(r.codes[K]);
+  }
+  const double d1 = (ends[0] - ends[1]).norm(), d2 = (ends[1] - ends[2]).norm(), d3 = (ends[2] - ends[3]).norm();
+  MESSAGE("x_K differences S=1/2: " << d1 << ", 2/4: " << d2 << ", 4/8: " << d3 << "; ratios " << d1 / d2 << ", "
+                                    << d2 / d3 << " (step " << (a1 - a0).norm() << ")");
+  CHECK(d1 > 1e-6 * (a1 - a0).norm());  // sub-steps change the result (the check has teeth)
+  CHECK(d2 / d3 > 3.0);                 // second order: differences fall ~4x per halving
+  CHECK(d2 / d3 < 5.5);
+  CHECK(d1 / d2 > 2.5);
+}

@@ -2,6 +2,7 @@
 // mannequin latent model saved to a scratch folder.
 #include <doctest/doctest.h>
 
+#include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/synth/mannequin.hpp>
@@ -19,6 +20,7 @@ namespace {
 struct CliModel {
   std::string dir;
   Eigen::VectorXd a, b;
+  Eigen::VectorXd far;  // frame 34: 14 frames at 60 fps after a, too far for one shooting step
 };
 
 const CliModel& cli_model() {
@@ -33,7 +35,10 @@ const CliModel& cli_model() {
     const synth::Motion fast = synth::mannequin_motion(body, "jumping_jacks", 60.0);
     out.a = model.encode(pose_body(body, c, fast.frames[20]).mesh.V);
     out.b = model.encode(pose_body(body, c, fast.frames[21]).mesh.V);
-    for (auto [name, code] : {std::pair{"a.npy", out.a}, std::pair{"b.npy", out.b}}) {
+    out.far = model.encode(pose_body(body, c, fast.frames[34]).mesh.V);
+    write_mesh(out.dir + "/../a.obj", model.decode_mesh(out.a));
+    write_mesh(out.dir + "/../far.obj", model.decode_mesh(out.far));
+    for (auto [name, code] : {std::pair{"a.npy", out.a}, std::pair{"b.npy", out.b}, std::pair{"far.npy", out.far}}) {
       NpyArray arr;
       arr.shape = {code.size()};
       arr.data.assign(code.data(), code.data() + code.size());
@@ -75,6 +80,50 @@ TEST_CASE("cli extrapolate: K+1 frames, codes, per-step residuals; --linear is l
 
   r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy --steps 3 --out " + lout);
   CHECK(r.code == 2);
+}
+
+TEST_CASE("cli extrapolate: sub-steps per step; frames too far apart for forced sub-steps are exit 2") {
+  const CliModel& m = cli_model();
+  const std::string base = fs::path(m.dir).parent_path().string();
+  // Forced single steps on frames far apart: the input's fault, one line with the hint.
+  auto r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/far.npy --steps 3 --substeps 1 --no-png --out " +
+                         base + "/far1 --quiet");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("too far apart") != std::string::npos);
+  CHECK(r.err.find("--substeps 2") != std::string::npos);
+  CHECK(r.err.find("internal error") == std::string::npos);
+  CHECK(!fs::exists(base + "/far1/result.json"));
+  // Automatic sub-steps: converges and reports the sub-steps of every step.
+  r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/far.npy --steps 3 --no-png --out " + base +
+                    "/far_auto --json --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["substeps"] == "automatic");
+  REQUIRE(j["shooting"].size() == 2);
+  for (const auto& s : j["shooting"]) {
+    CHECK(s["substeps"].get<int>() >= 2);
+    CHECK(s["relative_residual"].get<double>() <= 1e-10);
+  }
+  r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/b.npy --steps 3 --substeps -1 --out " + base + "/bad");
+  CHECK(r.code == 2);
+}
+
+TEST_CASE("cli interpolate: meshes in template connectivity are encoded exactly (fixed ends), and say so") {
+  const CliModel& m = cli_model();
+  const std::string base = fs::path(m.dir).parent_path().string();
+  auto r = test::run_cli("interpolate " + m.dir + " " + base + "/a.obj " + base + "/far.obj --points 4 --iterations 20 --no-png --out " +
+                         base + "/interp --json --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const auto& e : j["ends"]) CHECK(e["kind"] == "registered mesh (encoded, fixed)");
+  const auto C = read_npy(base + "/interp/codes.npy").matrix();
+  REQUIRE(C.rows() == 4);
+  // The OBJ rounds coordinates: the ends are the least-squares codes of the written meshes.
+  CHECK((C.row(0).transpose() - m.a).norm() < 1e-5 * m.a.norm());
+  CHECK((C.row(3).transpose() - m.far).norm() < 1e-5 * m.far.norm());
+  r = test::run_cli("interpolate " + m.dir + " " + base + "/a.obj " + base + "/far.obj --points 4 --no-png --out " + base + "/interp2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("[registered mesh (encoded, fixed)]") != std::string::npos);
 }
 
 TEST_CASE("cli generate: fits mixtures to retrieval folders, bit-for-bit reproducible per seed") {

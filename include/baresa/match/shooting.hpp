@@ -12,21 +12,51 @@
 // same rule, ∂E_N/∂x_k = (N-1)/2 Φ_k for the whole path: a shot path is a critical point of the
 // BVP with both ends fixed.
 //
-// Each step is a Newton iteration from y = 2 x_k - x_{k-1}, damped Levenberg–Marquardt style
-// when a full step does not reduce |Φ|. The Jacobian J = ∂Φ/∂y (2 Pᵀ times the mixed second
-// derivative of L, about -4 Pᵀ G P) is never formed analytically:
+// Sub-steps. Each requested step (frame k to k+1) is split into S sub-steps: the discrete
+// geodesic is taken with time step 1/S of a frame, so x_{k+1} is the point S fine steps after
+// x_k. The fine path of the first frame interval (x_0 .. x_1) is the S-segment discrete
+// geodesic between x_0 and x_1 (the boundary value problem of MATH.md §3, solved by
+// preconditioned L-BFGS); from there every fine step solves the equation above with fine
+// neighbours. As S grows the requested points converge at second order to the continuous
+// geodesic through x_0 (time 0) and x_1 (time 1) at times 2 .. K: S and 2S differ by about
+// four times less than S/2 and S. With S = 1 (what a step takes when it can) this is the
+// plain discrete geodesic equation above, and a shot path is a critical point of the BVP.
+//
+// Why sub-steps: the equation Φ(y) = 0 has a solution only if the step is short against the
+// change of the metric. With the midpoint rule D₁L(a, b) = -2 G_m Δ + ½ ∂_m G_m(Δ, Δ): the
+// second (foot-point) term grows like |Δ|² and, once it rivals the first, c + 2 Pᵀ D₁L no
+// longer reaches zero (measured: a 15 fps step of a body model stalls at |Φ| ~ 0.1 of the
+// momentum). Halving the step halves the first term and quarters the second.
+//
+// Automatic sub-steps (substeps = 0): a step starts with the sub-step count of the previous
+// one (1 for the first); when a fine step fails (Newton does not converge, the residual is not
+// finite, or the fine step's length √G differs from the previous fine step's by more than
+// `speed_change`: a far root, not the continuation of the path), the count is doubled and the
+// step is tried again, up to `max_substeps`. Doubling halves the last fine step at x_k: its
+// new predecessor w carries half the momentum of the last fine segment (z, x_k),
+// 2 Pᵀ D₂L(w, x_k) = Pᵀ D₂L(z, x_k), one Newton solve (the discrete Legendre transform; a
+// second-order approximation of the finer discrete geodesic, cheaper and more robust than a
+// boundary value problem over the interval). The count never decreases along a path.
+//
+// Each fine step is a Newton iteration from a quadratic predictor y = 3 x_k - 3 x_{k-1} +
+// x_{k-2} (linear 2 x_k - x_{k-1} for the very first fine step), damped Levenberg–Marquardt
+// style when a full step does not reduce |Φ|. The Jacobian J = ∂Φ/∂y (2 Pᵀ times the mixed
+// second derivative of L, about -4 Pᵀ G P) is never formed analytically:
 //   * Dense: J by central finite differences of Φ along every code direction (2 code_size
-//     evaluations of one segment gradient), LU-solved. For latent codes (tens to ~170
-//     unknowns). A Jacobian is kept from step to step and refreshed only when an iteration
-//     contracts |Φ| by less than `refresh_ratio` (a chord Newton method).
+//     segment gradients; affine codes perturb the decoded mesh by a basis column and pull the
+//     differences back with one matrix product), LU-solved. For latent codes (tens to ~170
+//     unknowns). J is kept from step to step (a chord Newton method), improved by a Broyden
+//     update after every iteration and recomputed only when an iteration contracts |Φ| by
+//     less than `refresh_ratio`.
 //   * MatrixFree: Newton–Krylov, J·v by central differences of Φ (two evaluations per
 //     product) inside restarted GMRES (J is not symmetric: the midpoint makes the mixed
 //     derivative's m–Δ block antisymmetric), right-preconditioned by -¼ P⁻¹ with P the H2
 //     preconditioner matrix at x_k (path_preconditioner.hpp; vertex codes only).
-// The step converges when |Φ| <= tolerance * s_k, s_k = |2 Pᵀ D₂L(q_{k-1}, q_k)| the incoming
+// A fine step converges when |Φ| <= tolerance * s, s = |2 Pᵀ D₂L(q_{k-1}, q_k)| the incoming
 // discrete momentum (the scale of the two terms that cancel). A step that does not converge
-// throws ShootingError naming the step. Use a Float64 metric: the finite differences and the
-// tolerance need double-precision gradients.
+// throws ShootingError naming the step, its kind (the input's fault or a numerical failure)
+// and a hint. Use a Float64 metric: the finite differences and the tolerance need
+// double-precision gradients.
 #include <Eigen/Core>
 #include <baresa/core/error.hpp>
 #include <baresa/h2/h2_metric.hpp>
@@ -47,13 +77,27 @@ enum class ShootingJacobian {
 
 struct ShootingOptions {
   double tolerance = 1e-10;   // relative: |Φ| <= tolerance * s_k
-  int max_iterations = 25;    // Newton iterations per step
+  int max_iterations = 25;    // Newton iterations per fine step
+  // Sub-steps per requested step: 0 chooses them automatically (1, doubled as needed, at most
+  // max_substeps); N >= 1 uses exactly N for every step (a step that fails is an error).
+  int substeps = 0;
+  int max_substeps = 64;
+  // Automatic mode: a fine step whose length √G_m(Δ, Δ) differs from the previous fine step's
+  // by more than this fraction is taken as a far root and refined (a geodesic keeps its speed
+  // to the discretisation error).
+  double speed_change = 0.25;
+  // Boundary value problems that refine a frame interval into sub-steps: L-BFGS iterations and
+  // the relative gradient the interior points are solved to.
+  int refine_iterations = 400;
+  double refine_tolerance = 1e-9;
   ShootingJacobian jacobian = ShootingJacobian::Automatic;
   int dense_limit = 400;
   // Finite-difference step: the largest vertex displacement of the perturbation is
   // fd_step times the bounding-box diagonal of q_k.
   double fd_step = 1e-5;
-  double refresh_ratio = 0.05;  // dense: recompute J when |Φ_new| > refresh_ratio |Φ_old|
+  // Dense: recompute J when |Φ_new| > refresh_ratio |Φ_old| (a Jacobian costs 2 code_size
+  // gradients, a chord iteration one: slow contraction is cheaper than a new J).
+  double refresh_ratio = 0.8;
   // GMRES (MatrixFree): relative residual of the inner solve, restart length, total cap.
   double gmres_tolerance = 1e-4;
   int gmres_restart = 60;
@@ -67,17 +111,22 @@ struct ShootingOptions {
   std::string label = "shoot";
 };
 
-// One solved step: x_{k+1} from x_{k-1}, x_k.
+// One solved step: x_{k+1} from x_{k-1}, x_k (S fine steps). Counts cover every fine step
+// and every refinement of this step, including tries that were refined away.
 struct ShootingStep {
   int index = 0;              // k + 1, the point computed (2 .. K; 1 for the velocity start)
+  int substeps = 1;           // S, fine steps that made this step
+  int refinements = 0;        // times the sub-step count was doubled in this step
   int iterations = 0;         // Newton iterations
   int evaluations = 0;        // segment gradient evaluations (residuals and differences)
   int jacobians = 0;          // dense Jacobians computed in this step
   int linear_iterations = 0;  // GMRES iterations (MatrixFree)
-  double initial_residual = 0.0;  // |Φ| at the initial guess 2 x_k - x_{k-1}
-  double residual = 0.0;          // |Φ| at the returned x_{k+1}
-  double scale = 0.0;             // s_k
-  double step_length = 0.0;       // √G_{m_k}(Δ_k, Δ_k) of the segment (x_k, x_{k+1})
+  int refine_iterations = 0;  // L-BFGS iterations of the refining boundary value problems
+  double initial_residual = 0.0;  // |Φ| at the predictor of the last fine step, relative to s
+  double residual = 0.0;          // |Φ| at the last fine step's solution
+  double scale = 0.0;             // s of the last fine step
+  double relative_residual = 0.0; // largest |Φ| / s over the fine steps of this step
+  double step_length = 0.0;       // √G_{m_k}(Δ_k, Δ_k) of the whole segment (x_k, x_{k+1})
   double seconds = 0.0;
 };
 
@@ -85,21 +134,36 @@ struct ShootingResult {
   PathCodes codes;  // x_0 .. x_K (K + 1 codes)
   std::vector<ShootingStep> steps;  // one per computed point x_2 .. x_K (x_1 .. x_K from a velocity)
   std::string jacobian;             // "dense finite differences" or "matrix-free Newton-Krylov (GMRES)"
+  int start_substeps = 1;           // sub-steps of the first frame interval x_0 .. x_1
   double seconds = 0.0;
 };
 
-// A step that did not converge.
+// A step that did not converge. kind() says whose fault it is:
+//   TooFarApart: no sub-step count up to the limit (or the forced one) converges: the frames are
+//                too far apart for the model (the metric changes too much within one step).
+//   Degenerate:  the path reaches a mesh where the metric is not finite (a collapsed face):
+//                the motion leaves what the model can represent this far.
+//   Numerical:   the linear algebra failed (singular Jacobian, GMRES, a refinement that did
+//                not converge) on finite values.
+// The first two are the input's (input_fault()); what() is one line ending in a hint.
 class ShootingError : public Error {
  public:
-  ShootingError(const std::string& message, int step, double residual)
-      : Error(message), step_(step), residual_(residual) {}
+  enum class Kind { TooFarApart, Degenerate, Numerical };
+  ShootingError(const std::string& message, int step, double residual, Kind kind = Kind::Numerical)
+      : Error(message), step_(step), residual_(residual), kind_(kind) {}
   int step() const { return step_; }
   double residual() const { return residual_; }
+  Kind kind() const { return kind_; }
+  bool input_fault() const { return kind_ != Kind::Numerical; }
 
  private:
   int step_;
   double residual_;
+  Kind kind_;
 };
+
+// "too far apart", "degenerate mesh" or "numerical failure".
+const char* to_string(ShootingError::Kind kind);
 
 // x_0 .. x_K from x_0 and x_1 (K >= 1; K = 1 returns {x_0, x_1}).
 ShootingResult shoot(std::shared_ptr<const H2Metric> metric,
@@ -112,7 +176,8 @@ ShootingResult shoot(std::shared_ptr<const H2Metric> metric,
 // makes the whole path only first-order accurate in 1/K) but the discrete Legendre transform
 // of the continuous momentum: it solves 2 Pᵀ [D₁L(q_0, decode(x_1)) + 2 G_{q_0}(h, ·)] = 0,
 // h = decode(x_0 + v/K) - q_0, with the same Newton solver (reported as step 1, starting
-// from x_0 + v/K); the path is then second-order accurate.
+// from x_0 + v/K); the path is then second-order accurate. With S sub-steps the first fine
+// point is the transform for the step 1/(K S) and x_1 is S fine steps on.
 ShootingResult shoot_velocity(std::shared_ptr<const H2Metric> metric,
                               std::shared_ptr<const Parametrization> parametrization,
                               const Eigen::VectorXd& x0, const Eigen::VectorXd& velocity, int K,

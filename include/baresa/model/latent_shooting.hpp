@@ -13,6 +13,16 @@ namespace baresa {
 // (shooting needs double-precision gradients).
 std::shared_ptr<const H2Metric> latent_metric(const LatentModel& model, ComputeOptions compute = {});
 
+// The model with the three rigid translations added to its pose basis: pose part [α_pose (n);
+// t (3)], F(α) = q̄ + Σ α_i k_i + 1 tᵀ + Σ α_{n+3+i} h_i (n + 3 + m entries). Why: a trained
+// basis spans translations only approximately, and the H2 metric charges the missing part
+// heavily: on the 130 + 40 MakeHuman model a unit z translation costs G = 1.2e-4, its best
+// approximation in the span (99.4 % of it) 0.88, as much as a pose change. Shooting in the
+// plain span therefore brakes or bends every travelling motion (a forward jump drifts back by
+// 0.23 m in ten 60 fps frames on the test basis); with exact translations it cannot.
+// Throws InputError if the model has fewer than one vertex.
+LatentModel with_translations(const LatentModel& model);
+
 // α_0 .. α_K from α_0 and α_1 (codes of n + m entries).
 ShootingResult shoot(const LatentModel& model, const Eigen::VectorXd& alpha0,
                      const Eigen::VectorXd& alpha1, int K, const ShootingOptions& options = {},
