@@ -165,6 +165,23 @@ int main(int argc, char** argv) {
                  static_cast<long>(model.num_vertices()), body_dir.c_str());
     return 2;
   }
+  {
+    // How well the basis spans rigid translations, and what the metric charges for the part
+    // it spans (the cause of shooting's drift on travelling motions without --translations).
+    const Eigen::MatrixXd B = model.basis();
+    const Eigen::Index nV = model.num_vertices();
+    const H2Metric g(model.faces(), nV, model.metric(), {Backend::OpenCL, Precision::Float64, ""});
+    const Eigen::MatrixXd gram = B.transpose() * B;
+    for (int c = 0; c < 3; ++c) {
+      Eigen::VectorXd t = Eigen::VectorXd::Zero(3 * nV);
+      for (Eigen::Index i = 0; i < nV; ++i) t[3 * i + c] = 1.0 / std::sqrt(double(nV));
+      const Eigen::VectorXd inside = B * gram.ldlt().solve(B.transpose() * t);
+      const Vertices tv = unflatten(t), iv = unflatten(inside);
+      std::printf("unit %c translation: %.4f of it outside the basis span; G(t, t) %.3e, G of its projection on the span %.3e\n",
+                  "xyz"[c], (t - inside).norm(), g.inner(model.template_mesh().V, tv, tv),
+                  g.inner(model.template_mesh().V, iv, iv));
+    }
+  }
   if (translations) {
     model = with_translations(model);
     model_name += " + exact translations";
