@@ -86,6 +86,7 @@ int run_extrapolate(Args& args) {
   ShootingOptions so;
   so.tolerance = args.number_positive("--tolerance", so.tolerance);
   so.max_iterations = static_cast<int>(args.integer_in("--max-iterations", so.max_iterations, 1, 100000));
+  so.substeps = static_cast<int>(args.integer_in("--substeps", 0, 0, 4096));  // 0: automatic
   const RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
@@ -115,7 +116,16 @@ int run_extrapolate(Args& args) {
     const auto metric = latent_metric(model, compute);
     progress("extrapolate: " + std::to_string(K) + " steps in a " + std::to_string(model.code_size()) +
              "-dimensional latent space on " + metric->device_description());
-    const ShootingResult r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
+    ShootingResult r;
+    try {
+      r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
+    } catch (const ShootingError& e) {
+      // Frames too far apart or a degenerate path: the input's (exit 2). A numerical failure
+      // is named as such (exit 1); both messages end in a hint.
+      if (e.input_fault()) throw InputError(e.what());
+      std::cerr << "baresa extrapolate: numerical failure: " << e.what() << "\n";
+      return 1;
+    }
     codes = r.codes;
     doc.update(json::parse(shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute)));
   }
@@ -147,7 +157,8 @@ int run_extrapolate(Args& args) {
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::cout << "extrapolate: " << codes.size() << " frames (" << (linear ? "linear" : "BaRe-ESA shooting")
-              << ") in " << *out_dir << "\n";
+              << ") from " << files[1] << " [" << a.kind << "] and " << files[2] << " [" << b.kind << "] in "
+              << *out_dir << "\n";
   return 0;
 }
 
@@ -155,25 +166,32 @@ const CommandRegistration reg({
     "extrapolate",
     "extrapolate a motion from two frames by discrete geodesic shooting in a latent model",
     "usage: baresa extrapolate MODEL A B --steps K --out DIR [--linear] [--tolerance T]\n"
-    "                          [--max-iterations I] [retrieval options] [--overwrite] [--no-png] [--json]\n"
+    "                          [--max-iterations I] [--substeps N] [retrieval options] [--overwrite]\n"
+    "                          [--no-png] [--json]\n"
     "\n"
     "A and B are two consecutive frames: codes (.npy of n+m entries, or a registration folder\n"
     "with code.npy), meshes in the model's template connectivity (least-squares encoded), or\n"
     "scans (a registration folder named after the scan next to it is reused; otherwise the scan\n"
     "is registered with --schedule/--points/--align as in `baresa register`). From alpha_0 = A and\n"
     "alpha_1 = B, each alpha_{k+1} solves the discrete geodesic equation dE/dalpha_k = 0 of the\n"
-    "three-point midpoint energy (Newton with a finite-difference Jacobian).\n"
+    "three-point midpoint energy (Newton with a finite-difference Jacobian), each step split into\n"
+    "sub-steps (a finer discrete geodesic) as far as it needs to converge.\n"
     "  --steps K          shooting steps, 1..10000 (default 10): frames alpha_0 .. alpha_K\n"
     "  --linear           the linear model alpha_k = alpha_0 + k (alpha_1 - alpha_0) (excludes\n"
-    "                     --tolerance and --max-iterations)\n"
+    "                     --tolerance, --max-iterations and --substeps)\n"
     "  --tolerance T      per step |Phi| <= T * |momentum| (default 1e-10)\n"
-    "  --max-iterations I Newton iterations per step, >= 1 (default 25); a step that does not\n"
-    "                     converge is an error naming the step\n"
+    "  --max-iterations I Newton iterations per sub-step, >= 1 (default 25)\n"
+    "  --substeps N       sub-steps per step, 0..4096: 0 (default) chooses them (1, doubled while a\n"
+    "                     step does not converge, at most 64); N forces N. A step that still does\n"
+    "                     not converge is an error naming the step: exit 2 when the frames are too\n"
+    "                     far apart for the model (give closer frames or more --substeps), exit 1\n"
+    "                     for a numerical failure (with a hint)\n"
     "Retrieval options (scan inputs, as `register`):\n" +
         registration_options_help() + std::string(overwrite_help()) +
         "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
-        "(K+1, n+m), strip.png and result.json (last: inputs, method, per-step residuals; the keys\n"
-        "are in docs/commands.md). A non-empty DIR is refused unless --overwrite.\n",
+        "(K+1, n+m), strip.png and result.json (last: inputs and their kind, method, per-step\n"
+        "residuals and sub-steps; the keys are in docs/commands.md). A non-empty DIR is refused\n"
+        "unless --overwrite.\n",
     run_extrapolate,
 });
 

@@ -130,6 +130,8 @@ std::string shooting_report_json(const LatentModel& model, int steps, const Shoo
     doc["device"] = doc["backend"] = doc["precision"] = nullptr;
     return doc.dump(2);
   }
+  doc["substeps"] = options.substeps > 0 ? json(options.substeps) : json("automatic");
+  doc["start_substeps"] = r->start_substeps;
   doc["jacobian"] = r->jacobian;
   doc["tolerance"] = options.tolerance;
   doc["max_iterations"] = options.max_iterations;
@@ -142,7 +144,9 @@ std::string shooting_report_json(const LatentModel& model, int steps, const Shoo
                         {"residual", s.residual},
                         {"initial_residual", s.initial_residual},
                         {"momentum", s.scale},
-                        {"relative_residual", s.residual / std::max(s.scale, 1e-300)},
+                        {"relative_residual", s.relative_residual},
+                        {"substeps", s.substeps},
+                        {"refinements", s.refinements},
                         {"iterations", s.iterations},
                         {"gradient_evaluations", s.evaluations},
                         {"jacobians", s.jacobians},
