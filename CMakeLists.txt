@@ -198,11 +198,41 @@ if(BARESA_BUILD_TESTS)
     add_test(NAME ${comp} COMMAND test_${comp})
     set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 1200)
   endforeach()
-  # Each libFuzzer target briefly (scripts/fuzz.sh, its build folder build-fuzz/ next to the
-  # sources, shared with manual fuzzing; skipped, exit 77, without clang and libFuzzer). The
-  # first run builds that folder (minutes); the corpus grows between runs.
-  add_test(NAME fuzz_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fuzz.sh 3)
-  set_tests_properties(fuzz_smoke PROPERTIES LABELS fuzz_smoke SKIP_RETURN_CODE 77 TIMEOUT 3000)
+  # The fuzz targets replayed over their committed inputs in this build (deterministic, no
+  # clang): fuzz/corpus/<target> (seeds and the corpus kept from fuzzing) and
+  # fuzz/crashes/<target> (every crash found, fixed since). Random fuzzing is scripts/fuzz.sh.
+  # Each target's LLVMFuzzerTestOneInput is renamed baresa_fuzz_<target> so that one
+  # executable, fuzz_replay, holds them all.
+  file(GLOB fuzz_target_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  set(fuzz_registry "")
+  set(fuzz_objects "")
+  foreach(src IN LISTS fuzz_target_sources)
+    get_filename_component(name ${src} NAME_WE)
+    string(APPEND fuzz_registry "BARESA_FUZZ_TARGET(${name})\n")
+    add_library(replay_${name} OBJECT ${src})
+    target_compile_definitions(replay_${name} PRIVATE LLVMFuzzerTestOneInput=baresa_fuzz_${name})
+    target_include_directories(replay_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_link_libraries(replay_${name} PRIVATE baresa nlohmann_json::nlohmann_json)
+    list(APPEND fuzz_objects $<TARGET_OBJECTS:replay_${name}>)
+  endforeach()
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/fuzz_registry.inc
+       CONTENT "${fuzz_registry}")
+  add_executable(fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp ${fuzz_objects})
+  target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_link_libraries(fuzz_replay PRIVATE baresa nlohmann_json::nlohmann_json)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(fuzz_replay PRIVATE OpenMP::OpenMP_CXX)
+  endif()
+  foreach(src IN LISTS fuzz_target_sources)
+    get_filename_component(name ${src} NAME_WE)
+    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes/${name})
+      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes/${name})
+    endif()
+    add_test(NAME fuzz_replay_${name} COMMAND fuzz_replay ${name} ${inputs})
+    set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS fuzz_replay TIMEOUT 600)
+  endforeach()
   # find_package(baresa) from an installed tree, and the installed CLI without the sources.
   add_test(NAME install_consumer
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_consumer.sh ${CMAKE_CURRENT_BINARY_DIR}
@@ -220,7 +250,7 @@ endif()
 
 # fuzz/*.cpp: one libFuzzer executable each (build/fuzz_<name>); scripts/fuzz.sh runs them.
 if(BARESA_FUZZ)
-  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.cpp)
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
   foreach(src IN LISTS fuzz_sources)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
@@ -231,7 +261,7 @@ if(BARESA_FUZZ)
     set(fuzz_lib baresa_core)
     if(name STREQUAL "fuzz_schedule")
       set(fuzz_lib baresa_match)
-    elseif(name STREQUAL "fuzz_model")
+    elseif(name MATCHES "^fuzz_(model|model_json|hdf5|batch_files|code_npy)$")
       set(fuzz_lib baresa_model)
     endif()
     target_link_libraries(${name} PRIVATE ${fuzz_lib} nlohmann_json::nlohmann_json)

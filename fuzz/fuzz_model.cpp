@@ -1,7 +1,7 @@
 // libFuzzer target: LatentModel::load on a model folder assembled from the fuzz bytes. The
 // input is split at the separator line "\n=====\n" into model.json, template.obj,
 // pose_basis.npy and shape_basis.npy (missing parts: file absent), written to a scratch folder.
-// Seeds (scripts/fuzz.sh) are small valid models in this form.
+// Seeds: fuzz/corpus/fuzz_model (small valid models in this form, and near misses).
 #include <baresa/model/latent_model.hpp>
 #include <filesystem>
 #include <string_view>

@@ -24,12 +24,18 @@ void expect_input_error_only(F&& body) {
   }
 }
 
-// A scratch folder of this process (fuzz targets that need files on disk).
+// A scratch folder of this process (fuzz targets that need files on disk), removed at exit.
 inline const std::string& scratch() {
   static const std::string dir = [] {
     const auto d = std::filesystem::temp_directory_path() /
                    ("baresa-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(std::filesystem::temp_directory_path() /
+                                      ("baresa-fuzz-" + std::to_string(::getpid())),
+                                  ec);
+    });
     return d.string();
   }();
   return dir;
@@ -38,6 +44,10 @@ inline const std::string& scratch() {
 inline void write_bytes(const std::string& path, const std::uint8_t* data, std::size_t size) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+}
+
+inline void write_text(const std::string& path, const std::string& text) {
+  write_bytes(path, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
 }
 
 }  // namespace baresa::fuzz

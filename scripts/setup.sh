@@ -5,8 +5,8 @@
 #   scripts/setup.sh sanitize builds the test suite with AddressSanitizer + UndefinedBehavior-
 #                             Sanitizer in build-sanitize (BUILD_DIR) and runs it (ctest; a
 #                             regex in SANITIZE_TESTS selects tests, default all but the
-#                             install and fuzz tests, which have their own builds)
-#   scripts/fuzz.sh [SECONDS] builds and runs the libFuzzer targets (clang, see README)
+#                             install test, which has its own build)
+#   scripts/fuzz.sh [SECONDS] builds and runs the libFuzzer targets (clang; docs/reliability.md)
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +16,7 @@ case "$mode" in demo|test|build|sanitize) ;; *) echo "usage: scripts/setup.sh [d
 packages=(cmake g++ make ocl-icd-opencl-dev opencl-headers pocl-opencl-icd libeigen3-dev
           libtinyobjloader-dev liblbfgspp-dev doctest-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
           python3-dev pybind11-dev python3-numpy python3-pytest)
-# Fuzzing (scripts/fuzz.sh, ctest fuzz_smoke) needs clang and libFuzzer; installed with sanitize.
+# Random fuzzing (scripts/fuzz.sh) needs clang and libFuzzer; installed with sanitize.
 [ "$mode" = sanitize ] && packages+=(clang-14 libfuzzer-14-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -52,6 +52,6 @@ case "$mode" in
     if [ -n "${SANITIZE_TESTS:-}" ]; then
       ctest --test-dir "$build" --output-on-failure --timeout 3000 -R "$SANITIZE_TESTS"
     else
-      ctest --test-dir "$build" --output-on-failure --timeout 3000 -E '^(install_consumer|fuzz_smoke)$'
+      ctest --test-dir "$build" --output-on-failure --timeout 3000 -E '^install_consumer$'
     fi ;;
 esac

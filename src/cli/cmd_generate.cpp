@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "core/json_input.hpp"
 #include "cli/latent_cli.hpp"
 
 namespace baresa::cli {
@@ -37,12 +38,7 @@ void add_folder(const fs::path& dir, const LatentModel& model, Velocities& out) 
   const fs::path rj = dir / "result.json";
   if (fs::exists(rj)) {
     std::ifstream in(rj);
-    json j;
-    try {
-      j = json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError(rj.string() + ": malformed JSON (" + std::string(e.what()) + ")");
-    }
+    const json j = json_input::parse(in, rj.string());
     if (j.contains("path_codes") && j["path_codes"].is_array() && j["path_codes"].size() >= 2) {
       const auto& pc = j["path_codes"];
       auto row = [&](std::size_t i) {
@@ -50,7 +46,11 @@ void add_folder(const fs::path& dir, const LatentModel& model, Velocities& out) 
           throw InputError(rj.string() + ": path_codes[" + std::to_string(i) + "] is not a code of " +
                            std::to_string(model.code_size()) + " numbers");
         Eigen::VectorXd c(model.code_size());
-        for (int k = 0; k < model.code_size(); ++k) c[k] = pc[i][k].get<double>();
+        for (int k = 0; k < model.code_size(); ++k) {
+          if (!pc[i][k].is_number())
+            throw InputError(rj.string() + ": path_codes[" + std::to_string(i) + "] holds a non-number");
+          c[k] = pc[i][k].get<double>();
+        }
         return c;
       };
       out.v.push_back(static_cast<double>(pc.size() - 1) * (row(1) - row(0)));

@@ -4,6 +4,8 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/batch_files.hpp>
+#include <baresa/model/code_files.hpp>
 #include <baresa/render/render.hpp>
 #include <algorithm>
 #include <cerrno>
@@ -37,26 +39,11 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
 }
 
 Eigen::VectorXd read_code(const std::string& path, const LatentModel& model) {
-  const NpyArray a = read_npy(path);
-  const bool ok = (a.shape.size() == 1 && a.shape[0] == model.code_size()) ||
-                  (a.shape.size() == 2 && a.shape[0] == 1 && a.shape[1] == model.code_size());
-  if (!ok) throw InputError(path + ": expected a code of " + std::to_string(model.code_size()) + " entries");
-  Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(a.data.data(), model.code_size());
-  if (!c.allFinite()) throw InputError(path + ": non-finite code entry");
-  return c;
+  return read_code_npy(path, model.code_size());
 }
 
 std::vector<Eigen::VectorXd> read_codes(const std::string& path, const LatentModel& model) {
-  const NpyArray a = read_npy(path);
-  if (a.shape.size() != 2 || a.shape[1] != model.code_size() || a.shape[0] < 1)
-    throw InputError(path + ": expected codes of shape (K, " + std::to_string(model.code_size()) + ")");
-  std::vector<Eigen::VectorXd> out;
-  for (std::int64_t k = 0; k < a.shape[0]; ++k) {
-    Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(a.data.data() + k * a.shape[1], a.shape[1]);
-    if (!c.allFinite()) throw InputError(path + ": non-finite code entry in row " + std::to_string(k));
-    out.push_back(c);
-  }
-  return out;
+  return read_codes_npy(path, model.code_size());
 }
 
 void write_code(const std::string& path, const Eigen::VectorXd& code) {
@@ -251,7 +238,7 @@ std::string claim(const std::string& path) {
   for (int attempt = 0; attempt < 2; ++attempt) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
     if (fd >= 0) {
-      const std::string text = host_name() + " " + std::to_string(::getpid()) + "\n";
+      const std::string text = claim_text(host_name(), ::getpid());
       const ssize_t w = ::write(fd, text.data(), text.size());
       ::close(fd);
       if (w != static_cast<ssize_t>(text.size())) {
@@ -261,10 +248,12 @@ std::string claim(const std::string& path) {
       return "";
     }
     if (errno != EEXIST) throw InputError(path + ": cannot create claim: " + std::strerror(errno));
-    std::ifstream in(path);
-    std::string host;
-    long pid = 0;
-    in >> host >> pid;
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    const ClaimRecord holder = parse_claim(text.str());
+    const std::string& host = holder.host;
+    const long long pid = holder.pid;
     // Dead: no such process, or a zombie nobody has reaped yet.
     bool dead = false;
     if (host == host_name() && pid > 0) {
@@ -344,9 +333,10 @@ json write_summary(const std::string& out_dir, const std::vector<BatchItem>& ite
       rows.push_back(row);
       continue;
     }
-    std::ifstream in(r);
-    json doc = json::parse(in, nullptr, false);
-    if (doc.is_discarded()) {
+    ResultRecord rec;
+    try {
+      rec = read_result_record(r.string());
+    } catch (const InputError&) {
       row["status"] = "unreadable";
       csv << it.name << "," << it.scan << ",unreadable,,,,,,,\n";
       rows.push_back(row);
@@ -354,12 +344,15 @@ json write_summary(const std::string& out_dir, const std::vector<BatchItem>& ite
     }
     ++done;
     row["status"] = "done";
-    for (const char* k : {"pose_dims", "shape_dims", "energy", "varifold", "sqrt_varifold", "chamfer", "seconds"})
-      row[k] = doc.value(k, json());
-    csv << it.name << "," << it.scan << ",done," << doc.value("pose_dims", 0) << "," << doc.value("shape_dims", 0)
-        << "," << doc.value("energy", 0.0) << "," << doc.value("varifold", 0.0) << ","
-        << doc.value("sqrt_varifold", 0.0) << "," << doc.value("chamfer", 0.0) << "," << doc.value("seconds", 0.0)
-        << "\n";
+    row["pose_dims"] = rec.pose_dims;
+    row["shape_dims"] = rec.shape_dims;
+    row["energy"] = rec.energy;
+    row["varifold"] = rec.varifold;
+    row["sqrt_varifold"] = rec.sqrt_varifold;
+    row["chamfer"] = rec.chamfer;
+    row["seconds"] = rec.seconds;
+    csv << it.name << "," << it.scan << ",done," << rec.pose_dims << "," << rec.shape_dims << "," << rec.energy
+        << "," << rec.varifold << "," << rec.sqrt_varifold << "," << rec.chamfer << "," << rec.seconds << "\n";
     rows.push_back(row);
   }
   json summary = {{"scans", items.size()}, {"done", done}, {"rows", rows}};

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/json_input.hpp"
+
 namespace baresa::eval {
 
 EvalProtocol quick_protocol() {
@@ -38,13 +40,10 @@ std::vector<std::string> test_split_motions(const std::string& data_dir) {
   const std::string path = data_dir + "/motions/index.json";
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open");
-  nlohmann::json j;
-  try {
-    in >> j;
-    return j.at("splits").at("test").get<std::vector<std::string>>();
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": no splits.test list (" + e.what() + ")");
-  }
+  const nlohmann::json j = json_input::parse(in, path);
+  if (!j.is_object() || !j.contains("splits") || !j["splits"].is_object() || !j["splits"].contains("test"))
+    throw InputError(path + ": no splits.test list");
+  return json_input::strings(j["splits"]["test"], path, "splits.test");
 }
 
 EvalProtocol full_protocol(const std::string& data_dir) {

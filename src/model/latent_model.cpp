@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+
+#include "core/json_input.hpp"
 
 namespace baresa {
 
@@ -44,9 +47,9 @@ H2Parameters metric_from_json(const json& j, const std::string& file) {
 
 std::vector<double> doubles(const json& j, const char* key, const std::string& file) {
   std::vector<double> out;
-  if (!j.contains(key)) return out;
-  if (!j[key].is_array()) throw InputError(file + ": \"" + std::string(key) + "\" must be an array");
-  for (const auto& v : j[key]) {
+  const json* a = json_input::optional_array(j, key, file);
+  if (!a) return out;
+  for (const auto& v : *a) {
     if (!v.is_number()) throw InputError(file + ": \"" + std::string(key) + "\" holds a non-number");
     out.push_back(v.get<double>());
   }
@@ -57,8 +60,47 @@ long long integer_key(const json& j, const char* key, const std::string& file) {
   if (!j.contains(key) || !j[key].is_number_integer())
     throw InputError(file + ": missing or non-integer \"" + std::string(key) + "\"");
   const long long v = j[key].get<long long>();
-  if (v < 0) throw InputError(file + ": \"" + std::string(key) + "\" is negative");
+  if (v < 0 || (j[key].is_number_unsigned() && j[key].get<unsigned long long>() > (1ULL << 62)))
+    throw InputError(file + ": \"" + std::string(key) + "\" is negative or out of range");
   return v;
+}
+
+// The fields of model.json (format 1), each type-checked.
+struct ModelJson {
+  long long pose_dims = 0, shape_dims = 0, vertices = 0;
+  std::optional<long long> faces;
+  std::optional<H2Parameters> metric;
+  std::vector<double> pose_explained_variance, shape_explained_variance;
+  std::vector<std::string> notes;
+  std::string provenance;  // JSON text, "" when absent
+};
+
+ModelJson read_model_json(const std::string& json_path) {
+  std::ifstream in(json_path);
+  if (!in) throw InputError(json_path + ": cannot open (a model folder holds model.json)");
+  const json j = json_input::parse(in, json_path);
+  return json_input::guarded(json_path, [&] {
+    if (!j.is_object()) throw InputError(json_path + ": not a baresa model (not a JSON object)");
+    const auto format = j.contains("format") && j["format"].is_string()
+                            ? std::optional<std::string>(j["format"].get<std::string>())
+                            : std::nullopt;
+    if (format != std::optional<std::string>("baresa-model"))
+      throw InputError(json_path + ": not a baresa model (\"format\" must be the string \"baresa-model\")");
+    if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<long long>() != 1)
+      throw InputError(json_path + ": unsupported model version (this build reads the integer version 1)");
+    ModelJson m;
+    m.pose_dims = integer_key(j, "pose_dims", json_path);
+    m.shape_dims = integer_key(j, "shape_dims", json_path);
+    m.vertices = integer_key(j, "vertices", json_path);
+    if (j.contains("faces")) m.faces = integer_key(j, "faces", json_path);
+    if (j.contains("metric")) m.metric = metric_from_json(j["metric"], json_path);
+    m.pose_explained_variance = doubles(j, "pose_explained_variance", json_path);
+    m.shape_explained_variance = doubles(j, "shape_explained_variance", json_path);
+    if (const json* notes = json_input::optional_array(j, "notes", json_path))
+      m.notes = json_input::strings(*notes, json_path, "\"notes\"");
+    if (j.contains("provenance")) m.provenance = j["provenance"].dump();
+    return m;
+  });
 }
 
 }  // namespace
@@ -164,30 +206,19 @@ LatentModel LatentModel::load(const std::string& directory) {
   const std::string json_path = (dir / "model.json").string();
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(directory + ": not a model folder (no such directory)");
-  std::ifstream in(json_path);
-  if (!in) throw InputError(json_path + ": cannot open (a model folder holds model.json)");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(json_path + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object() || j.value("format", std::string()) != "baresa-model")
-    throw InputError(json_path + ": not a baresa model (\"format\" must be \"baresa-model\")");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
-    throw InputError(json_path + ": unsupported model version (this build reads version 1)");
-  const long long n = integer_key(j, "pose_dims", json_path);
-  const long long m = integer_key(j, "shape_dims", json_path);
-  const long long nv = integer_key(j, "vertices", json_path);
+  const ModelJson mj = read_model_json(json_path);
+  const long long n = mj.pose_dims;
+  const long long m = mj.shape_dims;
+  const long long nv = mj.vertices;
 
   const std::string template_path = (dir / "template.obj").string();
   Mesh tmpl = read_mesh(template_path);
   if (tmpl.V.rows() != nv)
     throw InputError(template_path + ": " + std::to_string(tmpl.V.rows()) +
                      " vertices, model.json says " + std::to_string(nv));
-  if (j.contains("faces") && j["faces"].is_number_integer() && j["faces"].get<long long>() != tmpl.F.rows())
+  if (mj.faces && *mj.faces != tmpl.F.rows())
     throw InputError(template_path + ": " + std::to_string(tmpl.F.rows()) +
-                     " faces, model.json says " + std::to_string(j["faces"].get<long long>()));
+                     " faces, model.json says " + std::to_string(*mj.faces));
 
   auto read_basis = [&](const char* file, long long k) -> Eigen::MatrixXd {
     const std::string path = (dir / file).string();
@@ -201,15 +232,11 @@ LatentModel LatentModel::load(const std::string& directory) {
   };
   Eigen::MatrixXd P = read_basis("pose_basis.npy", n);
   Eigen::MatrixXd S = read_basis("shape_basis.npy", m);
-  H2Parameters metric;
-  if (j.contains("metric")) metric = metric_from_json(j["metric"], json_path);
-  LatentModel model(std::move(tmpl), std::move(P), std::move(S), metric);
-  model.pose_explained_variance = doubles(j, "pose_explained_variance", json_path);
-  model.shape_explained_variance = doubles(j, "shape_explained_variance", json_path);
-  if (j.contains("notes") && j["notes"].is_array())
-    for (const auto& s : j["notes"])
-      if (s.is_string()) model.notes.push_back(s.get<std::string>());
-  if (j.contains("provenance")) model.provenance_json = j["provenance"].dump();
+  LatentModel model(std::move(tmpl), std::move(P), std::move(S), mj.metric.value_or(H2Parameters{}));
+  model.pose_explained_variance = mj.pose_explained_variance;
+  model.shape_explained_variance = mj.shape_explained_variance;
+  model.notes = mj.notes;
+  model.provenance_json = mj.provenance;
   return model;
 }
 

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <numeric>
+
+#include "core/json_input.hpp"
 
 #ifdef BARESA_HAVE_HDF5
 #include <hdf5.h>
@@ -24,17 +27,16 @@ json read_manifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "manifest.json").string();
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open (expected a folder written by baresa synth)");
-  try {
-    return json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
+  const json m = json_input::parse(in, path);
+  json_input::require_object(m, path, "manifest.json");
+  return m;
 }
 
 void check_manifest_vertices(const json& m, const std::string& dir, Eigen::Index nV) {
-  if (m.contains("vertices") && m["vertices"].is_number_integer() && m["vertices"].get<long long>() != nV)
-    throw InputError((fs::path(dir) / "manifest.json").string() + ": meshes of " +
-                     std::to_string(m["vertices"].get<long long>()) + " vertices, the template has " +
+  const std::string path = (fs::path(dir) / "manifest.json").string();
+  const auto v = json_input::optional_integer(m, "vertices", path);
+  if (v && *v != nV)
+    throw InputError(path + ": meshes of " + std::to_string(*v) + " vertices, the template has " +
                      std::to_string(nV));
 }
 
@@ -62,20 +64,27 @@ class FolderSequences final : public SequenceSet {
     for (const auto& dir : dirs) {
       const json m = read_manifest(dir);
       const std::string mpath = (fs::path(dir) / "manifest.json").string();
-      if (m.value("command", std::string()) != "sequences" || !m.contains("identities"))
-        throw InputError(mpath + ": not a `baresa synth sequences` folder (no identities with sequences)");
-      check_manifest_vertices(m, dir, tmpl.V.rows());
-      std::vector<Entry> local;
-      for (const auto& id : m["identities"]) {
-        const std::string idname = id.value("name", std::string("id"));
-        if (!id.contains("sequences")) throw InputError(mpath + ": identity " + idname + " has no sequences");
-        for (const auto& seq : id["sequences"]) {
-          Entry e;
-          e.name = idname + "_" + seq.value("motion", std::string("motion"));
-          for (const auto& f : seq.at("meshes")) e.paths.push_back((fs::path(dir) / f.get<std::string>()).string());
-          local.push_back(std::move(e));
+      std::vector<Entry> local = json_input::guarded(mpath, [&] {
+        if (json_input::string_or(m, "command", "", mpath) != "sequences" || !m.contains("identities"))
+          throw InputError(mpath + ": not a `baresa synth sequences` folder (no identities with sequences)");
+        check_manifest_vertices(m, dir, tmpl.V.rows());
+        std::vector<Entry> entries;
+        for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+          json_input::require_object(id, mpath, "an identity");
+          const std::string idname = json_input::string_or(id, "name", "id", mpath);
+          if (!id.contains("sequences")) throw InputError(mpath + ": identity " + idname + " has no sequences");
+          for (const auto& seq : json_input::array_field(id, "sequences", mpath)) {
+            json_input::require_object(seq, mpath, "a sequence of " + idname);
+            Entry e;
+            e.name = idname + "_" + json_input::string_or(seq, "motion", "motion", mpath);
+            for (const auto& f : json_input::strings(json_input::array_field(seq, "meshes", mpath), mpath,
+                                                     "\"meshes\""))
+              e.paths.push_back((fs::path(dir) / f).string());
+            entries.push_back(std::move(e));
+          }
         }
-      }
+        return entries;
+      });
       std::sort(local.begin(), local.end(), [](const Entry& a, const Entry& b) { return a.name < b.name; });
       for (auto& e : local) entries_.push_back(std::move(e));
       if (!desc_.empty()) desc_ += ", ";
@@ -170,6 +179,8 @@ class Hdf5Sequences final : public SequenceSet {
         throw InputError(path + ": dataset " + name + " has shape " + dims_text(dims) + ", expected (" +
                          std::to_string(nV_) + ", 3, frames) to match the template");
       if (cls != H5T_FLOAT) throw InputError(path + ": dataset " + name + " is not floating point");
+      if (dims[2] > static_cast<hsize_t>(std::numeric_limits<int>::max()))
+        throw InputError(path + ": dataset " + name + " claims " + std::to_string(dims[2]) + " frames");
       names_.push_back(name);
       frames_.push_back(static_cast<int>(dims[2]));
     }
@@ -251,19 +262,22 @@ std::unique_ptr<SequenceSet> open_sequence_folders(const std::vector<std::string
 
 Mesh read_sequence_folder_template(const std::string& dir) {
   const json m = read_manifest(dir);
-  if (!m.contains("template") || !m["template"].is_string())
-    throw InputError((fs::path(dir) / "manifest.json").string() + ": no \"template\" entry");
-  return read_mesh((fs::path(dir) / m["template"].get<std::string>()).string());
+  const std::string mpath = (fs::path(dir) / "manifest.json").string();
+  if (!m.contains("template")) throw InputError(mpath + ": no \"template\" entry");
+  return read_mesh((fs::path(dir) / json_input::string_field(m, "template", mpath)).string());
 }
 
 std::vector<Vertices> read_identity_folder(const std::string& dir, const Mesh& tmpl) {
   const json m = read_manifest(dir);
   const std::string mpath = (fs::path(dir) / "manifest.json").string();
-  if (m.value("command", std::string()) != "identities" || !m.contains("identities"))
+  if (json_input::string_or(m, "command", "", mpath) != "identities" || !m.contains("identities"))
     throw InputError(mpath + ": not a `baresa synth identities` folder");
   check_manifest_vertices(m, dir, tmpl.V.rows());
   std::vector<Vertices> out;
-  for (const auto& id : m["identities"]) out.push_back(read_registered((fs::path(dir) / id.at("mesh").get<std::string>()).string(), tmpl));
+  for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+    json_input::require_object(id, mpath, "an identity");
+    out.push_back(read_registered((fs::path(dir) / json_input::string_field(id, "mesh", mpath)).string(), tmpl));
+  }
   if (out.empty()) throw InputError(mpath + ": no identities");
   return out;
 }

@@ -9,17 +9,15 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/json_input.hpp"
+
 namespace baresa::synth {
 namespace {
 
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path + ": invalid JSON (" + std::string(e.what()) + ")");
-  }
+  return json_input::parse(in, path);
 }
 
 NpyArray read_shaped(const std::string& path, std::vector<std::int64_t> shape) {
@@ -87,12 +85,17 @@ BodyModel load_makehuman(const std::string& dir, bool low_resolution) {
   m.rest = read_obj(dir + "/template.obj");
   const auto nV = m.rest.V.rows();
 
-  const nlohmann::json skel = read_json(dir + "/skeleton.json");
-  if (!skel.contains("joints") || !skel["joints"].is_array())
-    throw InputError(dir + "/skeleton.json: no \"joints\" array");
+  const std::string skel_path = dir + "/skeleton.json";
+  const nlohmann::json skel = read_json(skel_path);
+  if (!skel.is_object() || !skel.contains("joints") || !skel["joints"].is_array())
+    throw InputError(skel_path + ": no \"joints\" array");
   for (const auto& j : skel["joints"]) {
-    m.skeleton.names.push_back(j.at("name").get<std::string>());
-    m.skeleton.parents.push_back(j.at("parent_index").get<int>());
+    json_input::require_object(j, skel_path, "a joint");
+    m.skeleton.names.push_back(json_input::string_field(j, "name", skel_path));
+    const long long parent = json_input::integer_field(j, "parent_index", skel_path);
+    if (parent < -1 || parent >= static_cast<long long>(skel["joints"].size()))
+      throw InputError(skel_path + ": parent_index " + std::to_string(parent) + " is out of range");
+    m.skeleton.parents.push_back(static_cast<int>(parent));
   }
   const auto nJ = static_cast<std::int64_t>(m.skeleton.names.size());
 
@@ -103,8 +106,8 @@ BodyModel load_makehuman(const std::string& dir, bool low_resolution) {
   const NpyArray JB = read_shaped(dir + "/joint_shape_basis.npy", {B.shape[0], nJ, 3});
   m.joint_shape_basis = modes_to_columns(JB);
   if (std::filesystem::exists(dir + "/shape_names.json")) {
-    const nlohmann::json names = read_json(dir + "/shape_names.json");
-    for (const auto& n : names) m.shape_names.push_back(n.get<std::string>());
+    const std::string names_path = dir + "/shape_names.json";
+    m.shape_names = json_input::strings(read_json(names_path), names_path, "shape_names.json");
   } else {
     for (std::int64_t k = 0; k < B.shape[0]; ++k) m.shape_names.push_back("mode_" + std::to_string(k));
   }
@@ -126,23 +129,28 @@ BodyModel load_makehuman(const std::string& dir, bool low_resolution) {
 }
 
 std::vector<std::string> makehuman_motion_names(const std::string& dir) {
-  const nlohmann::json idx = read_json(dir + "/motions/index.json");
+  const std::string idx_path = dir + "/motions/index.json";
+  const nlohmann::json idx = read_json(idx_path);
+  if (!idx.is_object() || !idx.contains("motions")) throw InputError(idx_path + ": no \"motions\" object");
+  json_input::require_object(idx["motions"], idx_path, "\"motions\"");
   std::vector<std::string> names;
-  for (const auto& [name, _] : idx.at("motions").items()) names.push_back(name);
+  for (const auto& [name, _] : idx["motions"].items()) names.push_back(name);
   return names;  // nlohmann::json objects iterate in sorted key order
 }
 
 std::vector<std::string> makehuman_motion_split(const std::string& dir, const std::string& split) {
   const std::string idx_path = dir + "/motions/index.json";
   const nlohmann::json idx = read_json(idx_path);
+  json_input::require_object(idx, idx_path, "motions/index.json");
   std::vector<std::string> names;
   if (idx.contains("splits") && idx["splits"].is_object()) {
     if (!idx["splits"].contains(split) || !idx["splits"][split].is_array())
       throw InputError(idx_path + ": no motion split named '" + split + "'");
-    for (const auto& n : idx["splits"][split]) names.push_back(n.get<std::string>());
+    names = json_input::strings(idx["splits"][split], idx_path, "split " + split);
   } else if (idx.contains("motions")) {
+    json_input::require_object(idx["motions"], idx_path, "\"motions\"");
     for (const auto& [name, e] : idx["motions"].items())
-      if (e.is_object() && e.value("split", std::string()) == split) names.push_back(name);
+      if (e.is_object() && json_input::string_or(e, "split", "", idx_path) == split) names.push_back(name);
     if (names.empty()) throw InputError(idx_path + ": no motion split named '" + split + "'");
   }
   std::sort(names.begin(), names.end());
@@ -152,14 +160,17 @@ std::vector<std::string> makehuman_motion_split(const std::string& dir, const st
 Motion load_makehuman_motion(const std::string& dir, const std::string& name, int num_joints) {
   const std::string idx_path = dir + "/motions/index.json";
   const nlohmann::json idx = read_json(idx_path);
-  if (!idx.contains("motions") || !idx["motions"].contains(name))
+  if (!idx.is_object() || !idx.contains("motions") || !idx["motions"].is_object() ||
+      !idx["motions"].contains(name))
     throw InputError(idx_path + ": no motion named '" + name + "'");
   const auto& e = idx["motions"][name];
+  json_input::require_object(e, idx_path, "motion " + name);
   Motion mo;
   mo.name = name;
-  mo.fps = e.value("fps", idx.value("fps", 60.0));
-  const std::string rot_path = dir + "/" + e.at("file").get<std::string>();
-  const std::string root_path = dir + "/" + e.at("root_file").get<std::string>();
+  mo.fps = json_input::number_or(e, "fps", json_input::number_or(idx, "fps", 60.0, idx_path), idx_path);
+  if (!(mo.fps > 0)) throw InputError(idx_path + ": motion " + name + " has a non-positive fps");
+  const std::string rot_path = dir + "/" + json_input::string_field(e, "file", idx_path);
+  const std::string root_path = dir + "/" + json_input::string_field(e, "root_file", idx_path);
   const NpyArray R = read_shaped(rot_path, {-1, num_joints, 3});
   const NpyArray T = read_shaped(root_path, {R.shape[0], 3});
   for (std::int64_t f = 0; f < R.shape[0]; ++f) {
