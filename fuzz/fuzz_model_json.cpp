@@ -13,7 +13,7 @@ namespace {
 void write_fixed_parts(const std::string& dir) {
   baresa::fuzz::write_text(dir + "/template.obj",
                            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
-  std::string npy = "\x93NUMPY\x01\x00";
+  std::string npy("\x93NUMPY\x01\x00", 8);  // magic, version 1.0
   std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 4, 3), }";
   while ((10 + header.size() + 1) % 64) header += ' ';
   header += '\n';

@@ -7,7 +7,7 @@
 # A tiny mannequin model and scans, a 3-iteration schedule. Then
 #  1. reference: one uninterrupted batch over the scans;
 #  2. kills: a batch started again and again on one folder, each run killed with SIGKILL after a
-#     random delay, until KILLS kills have landed; then resumed to the end;
+#     random delay, then resumed to the end (further folders until KILLS kills have landed);
 #  3. two processes sharing one folder, one of them killed at a random moment (KILLS/4 rounds),
 #     the other running on; then resumed;
 #  after each kill and at the end: every result.json present is complete (parses, lists files
@@ -122,32 +122,42 @@ delay() { python3 -c "import random; random.seed($1); print(round(random.uniform
 total=$(echo "2 * $per_scan + 0.5" | bc -l)
 
 # ---- 2. SIGKILL at random moments, then resume ----------------------------------------------
-out="$work/killed"
-rm -rf "$out" "$work"/killed.*.log "$work/killed.ledger"
-landed=0
-audit_fail=0
-round=0
-while [ $landed -lt "$kills" ] && [ $round -lt $((kills * 3)) ]; do
-  round=$((round + 1))
-  "$baresa" register "$work/model" "$work/scans" --out "$out" "${opts[@]}" >"$work/killed.$round.log" 2>&1 &
-  pid=$!
-  sleep "$(delay "$seed$round" "$total")"
-  if kill -9 "$pid" 2>/dev/null; then landed=$((landed + 1)); fi
-  wait "$pid" 2>/dev/null || true
-  audit "$out" "$work/killed.ledger" || audit_fail=1
-  [ -f "$out/summary.json" ] && [ "$(python3 -c "import json;print(json.load(open('$out/summary.json'))['done'])")" = "$scans" ] && break
+# Runs on one folder, each killed after a random delay, until the folder is complete or all
+# KILLS kills have landed; then a resume run. When a folder completes before, the next kills
+# go to a fresh folder (each folder checked on its own).
+landed=0 round=0 folder=0
+audit_fail=0 finished_fail=0 twice_fail=0 summary_fail=0
+rm -rf "$work"/killed.*
+while [ $landed -lt "$kills" ]; do
+  folder=$((folder + 1))
+  out="$work/killed.$folder"
+  before=$landed
+  while [ $landed -lt "$kills" ] && [ $round -lt $((kills * 4)) ]; do
+    round=$((round + 1))
+    "$baresa" register "$work/model" "$work/scans" --out "$out" "${opts[@]}" >"$out.run$round.log" 2>&1 &
+    pid=$!
+    sleep "$(delay "$seed$round" "$total")"
+    if kill -9 "$pid" 2>/dev/null; then landed=$((landed + 1)); fi
+    wait "$pid" 2>/dev/null || true
+    audit "$out" "$out.ledger" || audit_fail=1
+    [ "$(find "$out" -name result.json | wc -l)" -eq "$scans" ] && break
+  done
+  partial=$(find "$out" -name result.json | wc -l)
+  "$baresa" register "$work/model" "$work/scans" --out "$out" "${opts[@]}" >"$out.final.log" 2>&1
+  audit "$out" "$out.ledger" || audit_fail=1
+  echo "batch_faults: folder $folder: $((landed - before)) SIGKILLs, $partial of $scans scans finished before resuming;" \
+    "leftovers: $(find "$out" -name '*.tmp.*' | wc -l) temporary files, $(find "$out" -name '*.claim' | wc -l) claims"
+  [ "$(find "$out" -name result.json | wc -l)" -eq "$scans" ] || finished_fail=1
+  done_once "$out".*.log || twice_fail=1
+  rows "$out/summary.json" >"$out.rows"
+  diff "$work/ref.rows" "$out.rows" >/dev/null || summary_fail=1
+  [ $round -ge $((kills * 4)) ] && break
 done
-echo "batch_faults: $landed SIGKILLs landed in $round runs; $(find "$out" -name result.json | wc -l) of $scans scans finished before resuming"
-"$baresa" register "$work/model" "$work/scans" --out "$out" "${opts[@]}" >"$work/killed.final.log" 2>&1
-audit "$out" "$work/killed.ledger" || audit_fail=1
-check "kills: $landed >= $kills SIGKILLs landed" $([ $landed -ge "$kills" ]; echo $?)
+check "kills: $landed >= $kills SIGKILLs landed ($round runs, $folder folders)" $([ $landed -ge "$kills" ]; echo $?)
 check "kills: every result.json complete and never rewritten" $audit_fail
-check "kills: every scan finished" $([ "$(find "$out" -name result.json | wc -l)" -eq "$scans" ]; echo $?)
-check "kills: no scan reported done twice" $(done_once "$work"/killed.*.log; echo $?)
-rows "$out/summary.json" >"$work/killed.rows"
-check "kills: summary.json equals the uninterrupted run's (seconds aside)" \
-  $(diff "$work/ref.rows" "$work/killed.rows" >/dev/null; echo $?)
-echo "batch_faults: leftover temporary files: $(find "$out" -name '*.tmp.*' | wc -l), claims: $(find "$out" -name '*.claim' | wc -l)"
+check "kills: every scan finished" $finished_fail
+check "kills: no scan reported done twice" $twice_fail
+check "kills: summary.json equals the uninterrupted run's (seconds aside)" $summary_fail
 
 # ---- 3. two processes sharing the folder, one killed --------------------------------------
 # Each round: a fresh folder, processes A and B started together, A killed after a random

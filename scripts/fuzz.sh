@@ -15,7 +15,8 @@
 # New inputs found while fuzzing go to $FUZZ_BUILD_DIR/corpus/<target> (kept between runs).
 # Exit 77 when clang or libFuzzer is missing.
 # Environment: FUZZ_BUILD_DIR, JOBS (build jobs, default 2), CXX_FUZZ (default clang++-14 or
-# clang++), NICE (default 15), FUZZ_MAX_LEN (longest input, default 16384 bytes).
+# clang++), NICE (default 15), FUZZ_MAX_LEN (longest input, default 16384 bytes),
+# FUZZ_NO_BUILD=1 (run the targets as built).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -47,8 +48,10 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DBARESA_BUILD_TESTS=OFF -DBARESA_BUILD_BENCH=OFF -DBARESA_BUILD_PYTHON=OFF \
     $(command -v ccache >/dev/null && echo -DCMAKE_CXX_COMPILER_LAUNCHER=ccache) >/dev/null
 fi
-nice -n "$niceness" cmake --build "$build" -j "$jobs" --target "${targets[@]}" >"$build/build.log" 2>&1 ||
-  { tail -20 "$build/build.log"; echo "fuzz: build failed (log: $build/build.log)"; exit 1; }
+if [ -z "${FUZZ_NO_BUILD:-}" ]; then
+  nice -n "$niceness" cmake --build "$build" -j "$jobs" --target "${targets[@]}" >"$build/build.log" 2>&1 ||
+    { tail -20 "$build/build.log"; echo "fuzz: build failed (log: $build/build.log)"; exit 1; }
+fi
 
 mkdir -p "$build/artifacts"
 # Leaks are checked per input (libFuzzer), except in the HDF5 library's own caches.
