@@ -257,11 +257,16 @@ if(BARESA_FUZZ)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
       ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-    # Only the component a target exercises (so the core readers build in seconds).
+    # Only the component a target exercises (so the core readers build in seconds); the batch
+    # and code file readers of the model component are compiled in on their own.
     set(fuzz_lib baresa_core)
     if(name STREQUAL "fuzz_schedule")
       set(fuzz_lib baresa_match)
-    elseif(name MATCHES "^fuzz_(model|model_json|hdf5|batch_files|code_npy)$")
+    elseif(name STREQUAL "fuzz_batch_files")
+      target_sources(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/model/batch_files.cpp)
+    elseif(name STREQUAL "fuzz_code_npy")
+      target_sources(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/model/code_files.cpp)
+    elseif(name MATCHES "^fuzz_(model|model_json|hdf5)$")
       set(fuzz_lib baresa_model)
     endif()
     target_link_libraries(${name} PRIVATE ${fuzz_lib} nlohmann_json::nlohmann_json)

@@ -37,7 +37,7 @@ std::string input_error(F&& f) {
   } catch (const InputError& e) {
     return e.what();
   } catch (const std::exception& e) {
-    FAIL("not an InputError: " << e.what());
+    FAIL("not an InputError: " << std::string(e.what()));
   }
   return {};
 }
