@@ -9,11 +9,14 @@
 # and exits 1 if any target crashed (the reproducer is under $FUZZ_BUILD_DIR/artifacts/;
 # add it to fuzz/crashes/<target>/ with the fix).
 #   scripts/fuzz.sh [SECONDS] [TARGET...]      e.g. scripts/fuzz.sh 60 fuzz_ply fuzz_npy
-#   FUZZ_RUNS=1000000 scripts/fuzz.sh 0 ...    N inputs per target instead of a time limit
+#   FUZZ_RUNS=1000000 scripts/fuzz.sh 0 ...    N inputs per target (with SECONDS > 0: whichever
+#                                              comes first)
 #   FUZZ_MERGE=1 scripts/fuzz.sh ...           afterwards, merge what grew the coverage into
 #                                              fuzz/corpus/<target> (inputs <= 4 KiB)
 # New inputs found while fuzzing go to $FUZZ_BUILD_DIR/corpus/<target> (kept between runs).
 # Exit 77 when clang or libFuzzer is missing.
+# Scratch files of the targets go to $TMPDIR (a tmpfs such as /dev/shm makes the file-based
+# targets several times faster).
 # Environment: FUZZ_BUILD_DIR, JOBS (build jobs, default 2), CXX_FUZZ (default clang++-14 or
 # clang++), NICE (default 15), FUZZ_MAX_LEN (longest input, default 16384 bytes),
 # FUZZ_NO_BUILD=1 (run the targets as built).
@@ -63,8 +66,8 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   seeds=(fuzz/corpus/"$t")
   [ -d fuzz/crashes/"$t" ] && seeds+=(fuzz/crashes/"$t")
-  limit=(-max_total_time="$seconds")
-  [ -n "${FUZZ_RUNS:-}" ] && limit=(-runs="$FUZZ_RUNS")
+  limit=(-max_total_time="$seconds")  # 0: no time limit
+  [ -n "${FUZZ_RUNS:-}" ] && limit+=(-runs="$FUZZ_RUNS")
   extra=()
   [ "$t" = fuzz_hdf5 ] && extra=(-detect_leaks=0)
   log="$build/$t.log"

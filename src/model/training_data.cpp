@@ -151,15 +151,17 @@ class Hdf5Sequences final : public SequenceSet {
   Hdf5Sequences(const std::string& path, const Mesh& tmpl) : path_(path), nV_(tmpl.V.rows()) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become our one-line messages
     if (!fs::exists(path)) throw InputError(path + ": no such file");
-    file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file_ < 0) throw InputError(path + ": not an HDF5 file (or unreadable)");
+    // Held by file_ (RAII), so a constructor that throws below still closes the file: a
+    // leaked handle kept the file open, and HDF5 then refused to open it again in-process.
+    file_.id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file_.id < 0) throw InputError(path + ": not an HDF5 file (or unreadable)");
     std::vector<std::string> names;
     hsize_t idx = 0;
-    if (H5Literate(file_, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
+    if (H5Literate(file_.id, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
       throw InputError(path + ": cannot list the file's datasets");
     std::sort(names.begin(), names.end());
     for (const auto& name : names) {
-      H5Id d(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
+      H5Id d(H5Dopen2(file_.id, name.c_str(), H5P_DEFAULT), H5Dclose);
       if (!d) throw InputError(path + ": '" + name + "' is not a dataset (DFAUST layout: one dataset per sequence)");
       const auto dims = dataset_dims(d.id);
       H5Id type(H5Dget_type(d.id), H5Tclose);
@@ -186,15 +188,12 @@ class Hdf5Sequences final : public SequenceSet {
     }
     if (names_.empty()) throw InputError(path + ": no sequence datasets");
   }
-  ~Hdf5Sequences() override {
-    if (file_ >= 0) H5Fclose(file_);
-  }
   int num_sequences() const override { return static_cast<int>(names_.size()); }
   std::string name(int s) const override { return names_.at(s); }
   int num_frames(int s) const override { return frames_.at(s); }
   std::vector<Vertices> frames(int s, const std::vector<int>& which) const override {
     check_which(which, num_frames(s), names_.at(s));
-    H5Id d(H5Dopen2(file_, names_[s].c_str(), H5P_DEFAULT), H5Dclose);
+    H5Id d(H5Dopen2(file_.id, names_[s].c_str(), H5P_DEFAULT), H5Dclose);
     if (!d) throw InputError(path_ + ": cannot open dataset " + names_[s]);
     H5Id fspace(H5Dget_space(d.id), H5Sclose);
     const hsize_t T = static_cast<hsize_t>(frames_[s]);
@@ -229,7 +228,7 @@ class Hdf5Sequences final : public SequenceSet {
  private:
   std::string path_;
   Eigen::Index nV_;
-  hid_t file_ = -1;
+  H5Id file_{-1, H5Fclose};
   std::vector<std::string> names_;
   std::vector<int> frames_;
 };

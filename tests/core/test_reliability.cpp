@@ -11,6 +11,7 @@
 #include <baresa/match/matching.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/training_data.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <filesystem>
 #include <regex>
@@ -425,4 +426,35 @@ TEST_CASE("fuzz: a PLY count whose byte total exceeds 2^64 is reported, not conv
       input_error([&] { baresa::read_ply(asset("fuzz_ply_count_bytes_overflow.ply")); });
   CHECK(contains(msg, "elements (at least 2"));
   CHECK(contains(msg, "bytes follow the header"));
+}
+
+TEST_CASE("fuzz: a DFAUST HDF5 file rejected after opening is closed (the next open of the path works)") {
+  // fuzz_hdf5: Hdf5Sequences threw from its constructor with the file open (no destructor
+  // runs), so the handle leaked and HDF5 refused to open that file again in the process: a
+  // valid file written over the path afterwards was "not an HDF5 file".
+  if (!baresa::have_hdf5()) {
+    MESSAGE("SKIP: built without HDF5");
+    return;
+  }
+  namespace fs = std::filesystem;
+  baresa::Mesh tetra;
+  tetra.V.resize(4, 3);
+  tetra.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  tetra.F.resize(4, 3);
+  tetra.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const std::string seeds = asset("../../fuzz/corpus/fuzz_hdf5");
+  const std::string path = baresa::test::scratch_dir("rel-hdf5") + "/regs.h5";
+  for (int round = 0; round < 3; ++round) {
+    fs::copy_file(seeds + "/wrong_vertices.h5", path, fs::copy_options::overwrite_existing);
+    CHECK(contains(input_error([&] { baresa::open_dfaust_hdf5(path, tetra); }), "expected (4, 3, frames)"));
+    fs::copy_file(seeds + "/valid_f32.h5", path, fs::copy_options::overwrite_existing);
+    const auto set = baresa::open_dfaust_hdf5(path, tetra);
+    REQUIRE(set->num_sequences() == 2);
+    CHECK(set->name(0) == "50002_jumping");
+    CHECK(set->num_frames(0) == 3);
+    // The seed's coordinates: element (v, c, t) of the (4, 3, T) array is 0.01 * its C-order
+    // index (v * 3 + c) * T + t, stored as float32 (fuzz/tools/make_hdf5_seeds.c).
+    const auto frames = set->frames(0, {2});
+    CHECK(frames[0](3, 1) == doctest::Approx(0.01f * ((3 * 3 + 1) * 3 + 2)));
+  }
 }
