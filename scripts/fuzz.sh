@@ -57,7 +57,7 @@ if [ -z "${FUZZ_NO_BUILD:-}" ]; then
 fi
 
 mkdir -p "$build/artifacts"
-# Leaks are checked per input (libFuzzer), except in the HDF5 library's own caches.
+# Leaks are checked per input (libFuzzer), except for fuzz_hdf5 (the HDF5 library's own caches).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=0
@@ -69,11 +69,14 @@ for t in "${targets[@]}"; do
   limit=(-max_total_time="$seconds")  # 0: no time limit
   [ -n "${FUZZ_RUNS:-}" ] && limit+=(-runs="$FUZZ_RUNS")
   extra=()
-  [ "$t" = fuzz_hdf5 ] && extra=(-detect_leaks=0)
+  # The HDF5 library (not instrumented) sizes allocations from file fields and handles a
+  # failed malloc itself (an error, then our InputError); ASan would abort on the request.
+  asan=$ASAN_OPTIONS
+  [ "$t" = fuzz_hdf5 ] && extra=(-detect_leaks=0) && asan="$asan:allocator_may_return_null=1"
   log="$build/$t.log"
   start=$(date +%s.%N)
   rc=0
-  nice -n "$niceness" "$build/$t" "${limit[@]}" "${extra[@]}" -print_final_stats=1 \
+  ASAN_OPTIONS=$asan nice -n "$niceness" "$build/$t" "${limit[@]}" "${extra[@]}" -print_final_stats=1 \
     -rss_limit_mb=2048 -max_len="${FUZZ_MAX_LEN:-16384}" -timeout=30 -artifact_prefix="$build/artifacts/$t-" \
     "$corpus" "${seeds[@]}" >"$log" 2>&1 || rc=$?
   end=$(date +%s.%N)
