@@ -3,6 +3,8 @@
 #include <baresa/model/training_data.hpp>
 #include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,8 @@
 
 #ifdef BARESA_HAVE_HDF5
 #include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #endif
 
 namespace baresa {
@@ -291,6 +295,34 @@ bool have_hdf5() {
 
 std::unique_ptr<SequenceSet> open_dfaust_hdf5(const std::string& path, const Mesh& tmpl) {
 #ifdef BARESA_HAVE_HDF5
+  // The HDF5 library (Debian's 1.10) can crash on a malformed file while reading its structure
+  // (fuzz_hdf5: a NULL dereference inside H5Literate on a damaged local heap). The structure is
+  // therefore read first in a child process: if that dies of a signal, the file is reported
+  // instead of crashing this process. The child only reads and exits (_exit, no destructors).
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    // Die plainly on a fault (no inherited crash handlers of the host program run here).
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+    int code = 0;
+    try {
+      Hdf5Sequences probe(path, tmpl);
+    } catch (...) {
+      code = 2;  // an ordinary input error: the parent reports it below
+    }
+    ::_exit(code);
+  }
+  if (child > 0) {
+    int status = 0;
+    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+    // 0: the structure reads; 2: an input error, reported below by reading it here; anything
+    // else (a signal, or an exit by a crash handler) is a crash of the library.
+    const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
+                                                 WEXITSTATUS(status) != 2);
+    if (crashed)
+      throw InputError(path + ": malformed HDF5 file (the HDF5 library crashed reading its structure)");
+  }  // fork failed: read it here
   return std::make_unique<Hdf5Sequences>(path, tmpl);
 #else
   (void)tmpl;

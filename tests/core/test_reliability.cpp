@@ -458,3 +458,33 @@ TEST_CASE("fuzz: a DFAUST HDF5 file rejected after opening is closed (the next o
     CHECK(frames[0](3, 1) == doctest::Approx(0.01f * ((3 * 3 + 1) * 3 + 2)));
   }
 }
+
+TEST_CASE("fuzz: an HDF5 file that crashes the HDF5 library is an input error, not a crash") {
+  // fuzz_hdf5: H5Literate dereferences NULL on this file's damaged local heap (a bug of the
+  // HDF5 library, not baresa's). open_dfaust_hdf5 reads the structure in a child process
+  // first and reports the file when that child dies.
+  if (!baresa::have_hdf5()) {
+    MESSAGE("SKIP: built without HDF5");
+    return;
+  }
+  baresa::Mesh tetra;
+  tetra.V.resize(4, 3);
+  tetra.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  tetra.F.resize(4, 3);
+  tetra.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const std::string file = asset("../../fuzz/crashes/fuzz_hdf5/hdf5_library_segv_in_literate.h5");
+  const std::string msg = input_error([&] { baresa::open_dfaust_hdf5(file, tetra); });
+  CHECK(contains(msg, "hdf5_library_segv_in_literate.h5: malformed HDF5 file"));
+  CHECK(lines(msg) == 0);
+  // Ordinary input errors still come from reading the file here, with their own message.
+  const std::string wrong = asset("../../fuzz/corpus/fuzz_hdf5/wrong_vertices.h5");
+  CHECK(contains(input_error([&] { baresa::open_dfaust_hdf5(wrong, tetra); }), "expected (4, 3, frames)"));
+  // And through the CLI: exit 2, one line naming the file.
+  const auto r = run_cli("train --hdf5 '" + file + "' --template '" + asset("tetra_relative.obj") +
+                         "' --identities '" + asset("model_tetra") + "' --out '" +
+                         baresa::test::scratch_dir("rel-hdf5-cli") + "/m' --quiet");
+  INFO(r.err);
+  CHECK(r.code == 2);
+  CHECK(lines(r.err) == 1);
+  CHECK(contains(r.err, "hdf5_library_segv_in_literate.h5"));
+}
