@@ -72,7 +72,8 @@ for t in "${targets[@]}"; do
   # The HDF5 library (not instrumented) sizes allocations from file fields and handles a
   # failed malloc itself (an error, then our InputError); ASan would abort on the request.
   asan=$ASAN_OPTIONS
-  [ "$t" = fuzz_hdf5 ] && extra=(-detect_leaks=0) && asan="$asan:allocator_may_return_null=1"
+  # Its global allocations also stay until exit, so leak checking is off for that target.
+  [ "$t" = fuzz_hdf5 ] && extra=(-detect_leaks=0) && asan="$asan:allocator_may_return_null=1:detect_leaks=0"
   log="$build/$t.log"
   start=$(date +%s.%N)
   rc=0
