@@ -144,6 +144,22 @@ std::vector<hsize_t> dataset_dims(hid_t dset) {
   return dims;
 }
 
+// A dataset name as messages show it: bytes outside printable ASCII as \xNN (a name is any
+// bytes in the file, a newline included, and messages are one line).
+std::string shown(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) {
+    if (c >= 32 && c < 127) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  return out;
+}
+
 std::string dims_text(const std::vector<hsize_t>& d) {
   std::string s = "(";
   for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
@@ -166,7 +182,7 @@ class Hdf5Sequences final : public SequenceSet {
     std::sort(names.begin(), names.end());
     for (const auto& name : names) {
       H5Id d(H5Dopen2(file_.id, name.c_str(), H5P_DEFAULT), H5Dclose);
-      if (!d) throw InputError(path + ": '" + name + "' is not a dataset (DFAUST layout: one dataset per sequence)");
+      if (!d) throw InputError(path + ": '" + shown(name) + "' is not a dataset (DFAUST layout: one dataset per sequence)");
       const auto dims = dataset_dims(d.id);
       H5Id type(H5Dget_type(d.id), H5Tclose);
       const H5T_class_t cls = H5Tget_class(type.id);
@@ -182,11 +198,11 @@ class Hdf5Sequences final : public SequenceSet {
         continue;
       }
       if (dims.size() != 3 || static_cast<Eigen::Index>(dims[0]) != nV_ || dims[1] != 3 || dims[2] < 1)
-        throw InputError(path + ": dataset " + name + " has shape " + dims_text(dims) + ", expected (" +
+        throw InputError(path + ": dataset " + shown(name) + " has shape " + dims_text(dims) + ", expected (" +
                          std::to_string(nV_) + ", 3, frames) to match the template");
-      if (cls != H5T_FLOAT) throw InputError(path + ": dataset " + name + " is not floating point");
+      if (cls != H5T_FLOAT) throw InputError(path + ": dataset " + shown(name) + " is not floating point");
       if (dims[2] > static_cast<hsize_t>(std::numeric_limits<int>::max()))
-        throw InputError(path + ": dataset " + name + " claims " + std::to_string(dims[2]) + " frames");
+        throw InputError(path + ": dataset " + shown(name) + " claims " + std::to_string(dims[2]) + " frames");
       names_.push_back(name);
       frames_.push_back(static_cast<int>(dims[2]));
     }
@@ -196,9 +212,9 @@ class Hdf5Sequences final : public SequenceSet {
   std::string name(int s) const override { return names_.at(s); }
   int num_frames(int s) const override { return frames_.at(s); }
   std::vector<Vertices> frames(int s, const std::vector<int>& which) const override {
-    check_which(which, num_frames(s), names_.at(s));
+    check_which(which, num_frames(s), shown(names_.at(s)));
     H5Id d(H5Dopen2(file_.id, names_[s].c_str(), H5P_DEFAULT), H5Dclose);
-    if (!d) throw InputError(path_ + ": cannot open dataset " + names_[s]);
+    if (!d) throw InputError(path_ + ": cannot open dataset " + shown(names_[s]));
     H5Id fspace(H5Dget_space(d.id), H5Sclose);
     const hsize_t T = static_cast<hsize_t>(frames_[s]);
     std::vector<Vertices> out;
@@ -214,12 +230,12 @@ class Hdf5Sequences final : public SequenceSet {
       H5Id mspace(H5Screate_simple(3, count, nullptr), H5Sclose);
       buf.resize(static_cast<std::size_t>(nV_) * 3 * run);
       if (H5Dread(d.id, H5T_NATIVE_DOUBLE, mspace.id, fspace.id, H5P_DEFAULT, buf.data()) < 0)
-        throw InputError(path_ + ": cannot read dataset " + names_[s]);
+        throw InputError(path_ + ": cannot read dataset " + shown(names_[s]));
       for (hsize_t r = 0; r < run; ++r) {
         Vertices V(nV_, 3);
         for (Eigen::Index v = 0; v < nV_; ++v)
           for (int c = 0; c < 3; ++c) V(v, c) = buf[(static_cast<std::size_t>(v) * 3 + c) * run + r];
-        if (!V.allFinite()) throw InputError(path_ + ": dataset " + names_[s] + " holds non-finite values");
+        if (!V.allFinite()) throw InputError(path_ + ": dataset " + shown(names_[s]) + " holds non-finite values");
         out.push_back(std::move(V));
       }
       i = j;
