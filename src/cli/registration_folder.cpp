@@ -1,3 +1,4 @@
+#include <baresa/model/batch_files.hpp>
 #include "cli/registration_folder.hpp"
 
 #include <baresa/core/atomic_file.hpp>
@@ -136,8 +137,19 @@ json write_summary(const std::string& out_dir, const std::vector<batch::Item>& i
   for (const auto& s : batch::statuses(out_dir, items)) {
     json row = {{"name", s.name}, {"scan", s.input}, {"status", s.status}};
     if (!s.reason.empty()) row["reason"] = s.reason;
-    csv << csv_field(s.name) << "," << csv_field(s.input) << "," << s.status << "," << csv_field(s.reason);
+    std::string status = s.status, reason = s.reason;
     if (s.status == "done") {
+      try {
+        parse_result_record(s.result_json, (fs::path(out_dir) / s.name / "result.json").string());
+      } catch (const InputError& e) {
+        status = "unreadable";
+        reason = e.what();
+        row["status"] = status;
+        row["reason"] = reason;
+      }
+    }
+    csv << csv_field(s.name) << "," << csv_field(s.input) << "," << status << "," << csv_field(reason);
+    if (status == "done") {
       ++done;
       const json doc = json::parse(s.result_json);
       for (const char* k : figures) {

@@ -3,14 +3,21 @@
 #include <baresa/model/training_data.hpp>
 #include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <numeric>
+
+#include "core/json_input.hpp"
 
 #ifdef BARESA_HAVE_HDF5
 #include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #endif
 
 namespace baresa {
@@ -24,17 +31,16 @@ json read_manifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "manifest.json").string();
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open (expected a folder written by baresa synth)");
-  try {
-    return json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
+  const json m = json_input::parse(in, path);
+  json_input::require_object(m, path, "manifest.json");
+  return m;
 }
 
 void check_manifest_vertices(const json& m, const std::string& dir, Eigen::Index nV) {
-  if (m.contains("vertices") && m["vertices"].is_number_integer() && m["vertices"].get<long long>() != nV)
-    throw InputError((fs::path(dir) / "manifest.json").string() + ": meshes of " +
-                     std::to_string(m["vertices"].get<long long>()) + " vertices, the template has " +
+  const std::string path = (fs::path(dir) / "manifest.json").string();
+  const auto v = json_input::optional_integer(m, "vertices", path);
+  if (v && *v != nV)
+    throw InputError(path + ": meshes of " + std::to_string(*v) + " vertices, the template has " +
                      std::to_string(nV));
 }
 
@@ -62,20 +68,27 @@ class FolderSequences final : public SequenceSet {
     for (const auto& dir : dirs) {
       const json m = read_manifest(dir);
       const std::string mpath = (fs::path(dir) / "manifest.json").string();
-      if (m.value("command", std::string()) != "sequences" || !m.contains("identities"))
-        throw InputError(mpath + ": not a `baresa synth sequences` folder (no identities with sequences)");
-      check_manifest_vertices(m, dir, tmpl.V.rows());
-      std::vector<Entry> local;
-      for (const auto& id : m["identities"]) {
-        const std::string idname = id.value("name", std::string("id"));
-        if (!id.contains("sequences")) throw InputError(mpath + ": identity " + idname + " has no sequences");
-        for (const auto& seq : id["sequences"]) {
-          Entry e;
-          e.name = idname + "_" + seq.value("motion", std::string("motion"));
-          for (const auto& f : seq.at("meshes")) e.paths.push_back((fs::path(dir) / f.get<std::string>()).string());
-          local.push_back(std::move(e));
+      std::vector<Entry> local = json_input::guarded(mpath, [&] {
+        if (json_input::string_or(m, "command", "", mpath) != "sequences" || !m.contains("identities"))
+          throw InputError(mpath + ": not a `baresa synth sequences` folder (no identities with sequences)");
+        check_manifest_vertices(m, dir, tmpl.V.rows());
+        std::vector<Entry> entries;
+        for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+          json_input::require_object(id, mpath, "an identity");
+          const std::string idname = json_input::string_or(id, "name", "id", mpath);
+          if (!id.contains("sequences")) throw InputError(mpath + ": identity " + idname + " has no sequences");
+          for (const auto& seq : json_input::array_field(id, "sequences", mpath)) {
+            json_input::require_object(seq, mpath, "a sequence of " + idname);
+            Entry e;
+            e.name = idname + "_" + json_input::string_or(seq, "motion", "motion", mpath);
+            for (const auto& f : json_input::strings(json_input::array_field(seq, "meshes", mpath), mpath,
+                                                     "\"meshes\""))
+              e.paths.push_back((fs::path(dir) / f).string());
+            entries.push_back(std::move(e));
+          }
         }
-      }
+        return entries;
+      });
       std::sort(local.begin(), local.end(), [](const Entry& a, const Entry& b) { return a.name < b.name; });
       for (auto& e : local) entries_.push_back(std::move(e));
       if (!desc_.empty()) desc_ += ", ";
@@ -131,6 +144,22 @@ std::vector<hsize_t> dataset_dims(hid_t dset) {
   return dims;
 }
 
+// A dataset name as messages show it: bytes outside printable ASCII as \xNN (a name is any
+// bytes in the file, a newline included, and messages are one line).
+std::string shown(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) {
+    if (c >= 32 && c < 127) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  return out;
+}
+
 std::string dims_text(const std::vector<hsize_t>& d) {
   std::string s = "(";
   for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
@@ -142,16 +171,18 @@ class Hdf5Sequences final : public SequenceSet {
   Hdf5Sequences(const std::string& path, const Mesh& tmpl) : path_(path), nV_(tmpl.V.rows()) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become our one-line messages
     if (!fs::exists(path)) throw InputError(path + ": no such file");
-    file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file_ < 0) throw InputError(path + ": not an HDF5 file (or unreadable)");
+    // Held by file_ (RAII), so a constructor that throws below still closes the file: a
+    // leaked handle kept the file open, and HDF5 then refused to open it again in-process.
+    file_.id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file_.id < 0) throw InputError(path + ": not an HDF5 file (or unreadable)");
     std::vector<std::string> names;
     hsize_t idx = 0;
-    if (H5Literate(file_, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
+    if (H5Literate(file_.id, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
       throw InputError(path + ": cannot list the file's datasets");
     std::sort(names.begin(), names.end());
     for (const auto& name : names) {
-      H5Id d(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
-      if (!d) throw InputError(path + ": '" + name + "' is not a dataset (DFAUST layout: one dataset per sequence)");
+      H5Id d(H5Dopen2(file_.id, name.c_str(), H5P_DEFAULT), H5Dclose);
+      if (!d) throw InputError(path + ": '" + shown(name) + "' is not a dataset (DFAUST layout: one dataset per sequence)");
       const auto dims = dataset_dims(d.id);
       H5Id type(H5Dget_type(d.id), H5Tclose);
       const H5T_class_t cls = H5Tget_class(type.id);
@@ -167,24 +198,23 @@ class Hdf5Sequences final : public SequenceSet {
         continue;
       }
       if (dims.size() != 3 || static_cast<Eigen::Index>(dims[0]) != nV_ || dims[1] != 3 || dims[2] < 1)
-        throw InputError(path + ": dataset " + name + " has shape " + dims_text(dims) + ", expected (" +
+        throw InputError(path + ": dataset " + shown(name) + " has shape " + dims_text(dims) + ", expected (" +
                          std::to_string(nV_) + ", 3, frames) to match the template");
-      if (cls != H5T_FLOAT) throw InputError(path + ": dataset " + name + " is not floating point");
+      if (cls != H5T_FLOAT) throw InputError(path + ": dataset " + shown(name) + " is not floating point");
+      if (dims[2] > static_cast<hsize_t>(std::numeric_limits<int>::max()))
+        throw InputError(path + ": dataset " + shown(name) + " claims " + std::to_string(dims[2]) + " frames");
       names_.push_back(name);
       frames_.push_back(static_cast<int>(dims[2]));
     }
     if (names_.empty()) throw InputError(path + ": no sequence datasets");
   }
-  ~Hdf5Sequences() override {
-    if (file_ >= 0) H5Fclose(file_);
-  }
   int num_sequences() const override { return static_cast<int>(names_.size()); }
   std::string name(int s) const override { return names_.at(s); }
   int num_frames(int s) const override { return frames_.at(s); }
   std::vector<Vertices> frames(int s, const std::vector<int>& which) const override {
-    check_which(which, num_frames(s), names_.at(s));
-    H5Id d(H5Dopen2(file_, names_[s].c_str(), H5P_DEFAULT), H5Dclose);
-    if (!d) throw InputError(path_ + ": cannot open dataset " + names_[s]);
+    check_which(which, num_frames(s), shown(names_.at(s)));
+    H5Id d(H5Dopen2(file_.id, names_[s].c_str(), H5P_DEFAULT), H5Dclose);
+    if (!d) throw InputError(path_ + ": cannot open dataset " + shown(names_[s]));
     H5Id fspace(H5Dget_space(d.id), H5Sclose);
     const hsize_t T = static_cast<hsize_t>(frames_[s]);
     std::vector<Vertices> out;
@@ -200,12 +230,12 @@ class Hdf5Sequences final : public SequenceSet {
       H5Id mspace(H5Screate_simple(3, count, nullptr), H5Sclose);
       buf.resize(static_cast<std::size_t>(nV_) * 3 * run);
       if (H5Dread(d.id, H5T_NATIVE_DOUBLE, mspace.id, fspace.id, H5P_DEFAULT, buf.data()) < 0)
-        throw InputError(path_ + ": cannot read dataset " + names_[s]);
+        throw InputError(path_ + ": cannot read dataset " + shown(names_[s]));
       for (hsize_t r = 0; r < run; ++r) {
         Vertices V(nV_, 3);
         for (Eigen::Index v = 0; v < nV_; ++v)
           for (int c = 0; c < 3; ++c) V(v, c) = buf[(static_cast<std::size_t>(v) * 3 + c) * run + r];
-        if (!V.allFinite()) throw InputError(path_ + ": dataset " + names_[s] + " holds non-finite values");
+        if (!V.allFinite()) throw InputError(path_ + ": dataset " + shown(names_[s]) + " holds non-finite values");
         out.push_back(std::move(V));
       }
       i = j;
@@ -218,7 +248,7 @@ class Hdf5Sequences final : public SequenceSet {
  private:
   std::string path_;
   Eigen::Index nV_;
-  hid_t file_ = -1;
+  H5Id file_{-1, H5Fclose};
   std::vector<std::string> names_;
   std::vector<int> frames_;
 };
@@ -251,19 +281,22 @@ std::unique_ptr<SequenceSet> open_sequence_folders(const std::vector<std::string
 
 Mesh read_sequence_folder_template(const std::string& dir) {
   const json m = read_manifest(dir);
-  if (!m.contains("template") || !m["template"].is_string())
-    throw InputError((fs::path(dir) / "manifest.json").string() + ": no \"template\" entry");
-  return read_mesh((fs::path(dir) / m["template"].get<std::string>()).string());
+  const std::string mpath = (fs::path(dir) / "manifest.json").string();
+  if (!m.contains("template")) throw InputError(mpath + ": no \"template\" entry");
+  return read_mesh((fs::path(dir) / json_input::string_field(m, "template", mpath)).string());
 }
 
 std::vector<Vertices> read_identity_folder(const std::string& dir, const Mesh& tmpl) {
   const json m = read_manifest(dir);
   const std::string mpath = (fs::path(dir) / "manifest.json").string();
-  if (m.value("command", std::string()) != "identities" || !m.contains("identities"))
+  if (json_input::string_or(m, "command", "", mpath) != "identities" || !m.contains("identities"))
     throw InputError(mpath + ": not a `baresa synth identities` folder");
   check_manifest_vertices(m, dir, tmpl.V.rows());
   std::vector<Vertices> out;
-  for (const auto& id : m["identities"]) out.push_back(read_registered((fs::path(dir) / id.at("mesh").get<std::string>()).string(), tmpl));
+  for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+    json_input::require_object(id, mpath, "an identity");
+    out.push_back(read_registered((fs::path(dir) / json_input::string_field(id, "mesh", mpath)).string(), tmpl));
+  }
   if (out.empty()) throw InputError(mpath + ": no identities");
   return out;
 }
@@ -278,6 +311,34 @@ bool have_hdf5() {
 
 std::unique_ptr<SequenceSet> open_dfaust_hdf5(const std::string& path, const Mesh& tmpl) {
 #ifdef BARESA_HAVE_HDF5
+  // The HDF5 library (Debian's 1.10) can crash on a malformed file while reading its structure
+  // (fuzz_hdf5: a NULL dereference inside H5Literate on a damaged local heap). The structure is
+  // therefore read first in a child process: if that dies of a signal, the file is reported
+  // instead of crashing this process. The child only reads and exits (_exit, no destructors).
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    // Die plainly on a fault (no inherited crash handlers of the host program run here).
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+    int code = 0;
+    try {
+      Hdf5Sequences probe(path, tmpl);
+    } catch (...) {
+      code = 2;  // an ordinary input error: the parent reports it below
+    }
+    ::_exit(code);
+  }
+  if (child > 0) {
+    int status = 0;
+    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+    // 0: the structure reads; 2: an input error, reported below by reading it here; anything
+    // else (a signal, or an exit by a crash handler) is a crash of the library.
+    const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
+                                                 WEXITSTATUS(status) != 2);
+    if (crashed)
+      throw InputError(path + ": malformed HDF5 file (the HDF5 library crashed reading its structure)");
+  }  // fork failed: read it here
   return std::make_unique<Hdf5Sequences>(path, tmpl);
 #else
   (void)tmpl;
