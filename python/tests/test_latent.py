@@ -91,13 +91,13 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     assert np.allclose(lin, model.decode(li["codes"]), atol=1e-15)
 
 
-def test_transfer_keeps_pose_takes_shape():
+def test_transfer_moves_the_target_by_the_motion_displacements():
     model = smooth_model()
     motion = np.array([[0.1, 0.2, 0.5, 0.5], [0.3, -0.2, 0.5, 0.5], [0.0, 0.4, 0.5, 0.5]])
     target = np.array([9.0, 9.0, -0.25, 0.75])
     out = model.transfer(motion, target)
-    assert np.array_equal(out[:, :2], motion[:, :2])
-    assert np.array_equal(out[:, 2:], np.tile(target[2:], (3, 1)))
+    # beta + (alpha_t - alpha_0), the library's rule (model/transfer.hpp)
+    assert np.allclose(out, target + (motion - motion[0]), rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="target"):
         model.transfer(motion, target[:3])
 

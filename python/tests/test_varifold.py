@@ -66,7 +66,7 @@ def test_a_long_call_releases_the_gil():
     # While a worker thread sits in a long C++ call, the main thread keeps running Python:
     # the longest pause between two of its loop iterations stays far below the call's length
     # (a call that kept the GIL would pause it for the whole call).
-    V, F = sphere(30, 60, 0.3)
+    V, F = sphere(60, 120, 0.3)  # 14k faces: the double-precision reference takes seconds
     W = 1.01 * V
     k = baresa.VarifoldKernel(0.05, method="reference")
     done = threading.Event()

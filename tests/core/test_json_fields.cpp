@@ -261,6 +261,10 @@ TEST_CASE("register: a finished scan whose result.json has a string energy is 'u
   bad["energy"] = "0.25";
   write(out + "/a/result.json", good.dump());
   write(out + "/b/result.json", bad.dump());
+  // The folder is a batch of this model (a rerun reads the results a first run left).
+  const std::string fingerprint = baresa::LatentModel::load(asset("model_tetra")).fingerprint();
+  write(out + "/batch.json",
+        json{{"format", "baresa-batch"}, {"kind", "register"}, {"fingerprint", fingerprint}}.dump());
   const auto r = baresa::test::run_cli("register '" + asset("model_tetra") + "' '" + scans + "' --out '" + out +
                                        "' --quiet --json");
   INFO(r.err);

@@ -111,7 +111,7 @@ TEST_CASE("cli extrapolate: sub-steps per step; frames too far apart for forced 
 TEST_CASE("cli interpolate: meshes in template connectivity are encoded exactly (fixed ends), and say so") {
   const CliModel& m = cli_model();
   const std::string base = fs::path(m.dir).parent_path().string();
-  auto r = test::run_cli("interpolate " + m.dir + " " + base + "/a.obj " + base + "/far.obj --points 4 --iterations 20 --no-png --out " +
+  auto r = test::run_cli("interpolate " + m.dir + " " + base + "/a.obj " + base + "/far.obj --points 4 --max-iterations 20 --no-png --out " +
                          base + "/interp --json --quiet");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const auto j = nlohmann::json::parse(r.out);
