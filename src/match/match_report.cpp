@@ -19,6 +19,28 @@ std::string compute_name(const ComputeOptions& c) {
   return std::string(to_string(c.backend)) + " " + to_string(c.precision);
 }
 
+std::string stage_report_json(const StageReport& s) {
+  const json stage = {{"index", s.index},
+                      {"sigma", s.sigma},
+                      {"lambda", s.stage.lambda},
+                      {"kernel", to_string(s.stage.kernel)},
+                      {"method", to_string(s.method)},
+                      {"bound", s.error_bound},
+                      {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
+                      {"error_model", s.error_model},
+                      {"N", s.num_points},
+                      {"energy", s.energy},
+                      {"data", s.end_data},
+                      {"distance", s.end_distance},
+                      {"objective", s.objective},
+                      {"gradient_norm", s.gradient_norm},
+                      {"iterations", s.iterations},
+                      {"evaluations", s.evaluations},
+                      {"stop", s.stop_reason},
+                      {"seconds", s.seconds}};
+  return stage.dump();
+}
+
 std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
                               const std::string& source, const std::string& target) {
   json doc;
@@ -44,24 +66,7 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
   doc["backend"] = to_string(mo.h2_compute.backend);
   doc["stages"] = json::array();
   for (const auto& s : r.stages) {
-    json stage = {{"index", s.index},
-                             {"sigma", s.sigma},
-                             {"lambda", s.stage.lambda},
-                             {"kernel", to_string(s.stage.kernel)},
-                             {"method", to_string(s.method)},
-                             {"bound", s.error_bound},
-                             {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
-                             {"error_model", s.error_model},
-                             {"N", s.num_points},
-                             {"energy", s.energy},
-                             {"data", s.end_data},
-                             {"distance", s.end_distance},
-                             {"objective", s.objective},
-                             {"gradient_norm", s.gradient_norm},
-                             {"iterations", s.iterations},
-                             {"evaluations", s.evaluations},
-                             {"stop", s.stop_reason},
-                             {"seconds", s.seconds}};
+    json stage = json::parse(stage_report_json(s));
     if (mo.symmetric) stage["data_start"] = s.start_data;  // D_σ(q_0, S)/<S,S>, symmetric only
     doc["stages"].push_back(stage);
   }

@@ -1,3 +1,4 @@
+#include <baresa/model/code_files.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/model/code_io.hpp>
@@ -8,27 +9,13 @@ namespace baresa {
 
 namespace fs = std::filesystem;
 
+// The fuzzed readers of model/code_files.hpp, at the model's code size.
 Eigen::VectorXd read_code(const std::string& path, const LatentModel& model) {
-  const NpyArray a = read_npy(path);
-  const bool ok = (a.shape.size() == 1 && a.shape[0] == model.code_size()) ||
-                  (a.shape.size() == 2 && a.shape[0] == 1 && a.shape[1] == model.code_size());
-  if (!ok) throw InputError(path + ": expected a code of " + std::to_string(model.code_size()) + " entries");
-  Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(a.data.data(), model.code_size());
-  if (!c.allFinite()) throw InputError(path + ": non-finite code entry");
-  return c;
+  return read_code_npy(path, model.code_size());
 }
 
 std::vector<Eigen::VectorXd> read_codes(const std::string& path, const LatentModel& model) {
-  const NpyArray a = read_npy(path);
-  if (a.shape.size() != 2 || a.shape[1] != model.code_size() || a.shape[0] < 1)
-    throw InputError(path + ": expected codes of shape (K, " + std::to_string(model.code_size()) + ")");
-  std::vector<Eigen::VectorXd> out;
-  for (std::int64_t k = 0; k < a.shape[0]; ++k) {
-    Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(a.data.data() + k * a.shape[1], a.shape[1]);
-    if (!c.allFinite()) throw InputError(path + ": non-finite code entry in row " + std::to_string(k));
-    out.push_back(c);
-  }
-  return out;
+  return read_codes_npy(path, model.code_size());
 }
 
 void write_code(const std::string& path, const Eigen::VectorXd& code) {

@@ -1,3 +1,4 @@
+#include <baresa/match/match_report.hpp>
 #include <cmath>
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/model/fit_metrics.hpp>
@@ -36,24 +37,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   const FitMetrics fm = fit_metrics(registered, scan);
   const Eigen::VectorXd dist = distances_to_surface(registered.V, scan);
   json stages = json::array();
-  for (const auto& s : r.stages)
-    stages.push_back({{"index", s.index},
-                      {"sigma", s.sigma},
-                      {"lambda", s.stage.lambda},
-                      {"kernel", to_string(s.stage.kernel)},
-                      {"N", s.num_points},
-                      {"energy", s.energy},
-                      {"data", s.end_data},
-                      {"method", to_string(s.method)},
-                      {"bound", s.error_bound},
-                      {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
-                      {"error_model", s.error_model},
-                      {"objective", s.objective},
-                      {"gradient_norm", s.gradient_norm},
-                      {"iterations", s.iterations},
-                      {"evaluations", s.evaluations},
-                      {"stop", s.stop_reason},
-                      {"seconds", s.seconds}});
+  for (const auto& s : r.stages) stages.push_back(json::parse(stage_report_json(s)));
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["units"] = "metres";

@@ -13,6 +13,9 @@ namespace baresa {
 std::string match_report_json(const MatchResult& result, const MatchOptions& options,
                               const std::string& source, const std::string& target);
 
+// One stage's report as a JSON object (match.json's and result.json's "stages" entries).
+std::string stage_report_json(const StageReport& stage);
+
 // "opencl fp64" and the like: the backend and precision of a ComputeOptions.
 std::string compute_name(const ComputeOptions& compute);
 
