@@ -20,8 +20,7 @@
 //    ```text block (quoted --help or output) is never run.
 //  * BARESA_README_TIMES=1 prints the wall time of every line on stderr.
 //  * Every relative link and picture of a page names a file that exists, and a link with an
-//    #anchor into a page names one of its headings (GitHub's anchor rule). A link to a docs/
-//    page that is not in the tree is reported (MESSAGE), not failed.
+//    #anchor into a page names one of its headings (GitHub's anchor rule).
 //  * Every citation of a page in the sources (src, include, kernels, tests, bench, python):
 //    `docs/theory.md §N[.M]` names a numbered section of docs/theory.md, and
 //    `docs/PAGE.md "Heading"` a heading of that page; no source cites notes outside the
@@ -466,11 +465,6 @@ TEST_CASE("README and docs: every relative link and picture exists, every #ancho
       const fs::path resolved = path.empty() ? file : (file.parent_path() / path).lexically_normal();
       ++links;
       if (!fs::exists(resolved)) {
-        const bool docs_page = resolved.extension() == ".md" && resolved.parent_path() == (source_root() / "docs").lexically_normal();
-        if (docs_page) {
-          MESSAGE(page << ": links to " << target << ", a docs page not in this tree");
-          continue;
-        }
         CHECK_MESSAGE(false, page << ": link target " << target << " does not exist");
         continue;
       }
