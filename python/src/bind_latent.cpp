@@ -21,7 +21,7 @@ namespace baresa::python {
 namespace {
 
 Schedule latent_schedule(const py::handle& schedule) {
-  if (schedule.is_none()) return load_latent_schedule(latent_schedule_names().front());
+  if (schedule.is_none()) return Schedule{};  // the model's own (registration.hpp)
   if (py::isinstance<py::str>(schedule)) return load_latent_schedule(schedule.cast<std::string>());
   if (py::isinstance<py::dict>(schedule))
     return parse_schedule(py::module_::import("json").attr("dumps")(schedule).cast<std::string>(), "schedule");
@@ -223,7 +223,7 @@ void bind_latent(py::module_& m) {
           py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
           "Latent code retrieval of a scan (VT, FT) of any connectivity, as `baresa register`:\n"
           "rigid pre-alignment (align: 'rigid', 'similarity' or 'none'), a latent path from the\n"
-          "template through the stages of a schedule (None: the default latent schedule; a name,\n"
+          "template through the stages of a schedule (None: the model's own, calibrated by training; a name,\n"
           "a JSON file or a dict), then re-alignment and the last stage again.\n"
           "The scan must be in metres like the model (a scan ~1000x larger raises ValueError:\n"
           "millimetres?) unless align='similarity'.\n"

@@ -49,7 +49,7 @@ int run_demo(Args& args) {
   const CommonOptions common = common_options(args);
   const std::string out = args.option("--out", "build/demo");
   const long long resolution = args.integer("--resolution", 1500);
-  const std::string schedule = args.option("--schedule", "latent");
+  const auto schedule = args.option("--schedule");  // default: the trained model's own
   const bool direct = args.flag("--direct-bases");
   const bool overwrite = args.flag("--overwrite");
   const auto files = args.positionals();
@@ -57,7 +57,7 @@ int run_demo(Args& args) {
   if (!files.empty()) throw UsageError("demo takes no positional arguments");
   if (resolution < 800 || resolution > 20000) throw UsageError("--resolution must be in 800..20000");
   // Everything that can be checked is checked before the training: the schedule, the folder.
-  const Schedule retrieval_schedule = load_latent_schedule(schedule);
+  const Schedule retrieval_schedule = schedule ? load_latent_schedule(*schedule) : Schedule{};
   OutputFolder folder(out, overwrite);
   const fs::path d(folder.staging());
   json timing;

@@ -5,7 +5,8 @@ namespace baresa::cli {
 RegistrationOptions registration_options(Args& args, const CommonOptions& common, const std::string& points_name) {
   args.retired("--no-truncate", "--dense");
   RegistrationOptions ro;
-  ro.schedule = load_latent_schedule(args.option("--schedule", latent_schedule_names().front()));
+  // Without --schedule the schedule stays empty: register_scan takes the model's own.
+  if (const auto schedule = args.option("--schedule")) ro.schedule = load_latent_schedule(*schedule);
   ro.steps = static_cast<int>(args.integer_in(points_name, 5, 2, 100));
   const std::string align = args.option("--align", "rigid");
   if (align != "none" && align != "rigid" && align != "similarity")
@@ -22,7 +23,8 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
 std::string registration_options_help(const std::string& points_name) {
   std::string points = points_name + " N";
   points += std::string(points.size() < 17 ? 17 - points.size() : 1, ' ');  // the help's column
-  return "  --schedule S     retrieval schedule: latent (default), latent-coarse, latent-tight, any `match`\n"
+  return "  --schedule S     retrieval schedule (default: the model's own, calibrated by `train`; a model\n"
+         "                   without one: latent): latent, latent-coarse, latent-tight, any `match`\n"
          "                   schedule name, or a JSON file (`baresa match --print-schedule NAME` prints one)\n"
          "  " + points + "retrieval path points, 2..100 (default 5)\n"
          "  --align A        pre-alignment of a scan to the template: none, rigid (default), similarity\n"

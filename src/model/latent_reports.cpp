@@ -44,7 +44,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["code"] = code_json(r.code);
   doc["pose_dims"] = model.pose_dims();
   doc["shape_dims"] = model.shape_dims();
-  doc["schedule"] = options.schedule.name;
+  doc["schedule"] = r.schedule_name;  // as run (the model's own unless one was given)
   doc["align"] = to_string(options.alignment);
   doc["N"] = r.path.size();
   doc["energy"] = r.energy;
