@@ -18,15 +18,20 @@ PointTermFunction normalised_distance_term(std::shared_ptr<const VarifoldKernel>
   };
 }
 
-StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup& setup) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const ScheduleStage& stage = setup.stage;
+VarifoldOptions stage_varifold_options(const StageSetup& setup) {
   VarifoldOptions vo;
   vo.sigma = setup.sigma;
-  vo.kernel = stage.kernel;
+  vo.kernel = setup.stage.kernel;
   vo.method = setup.method;
   vo.truncate = setup.truncate;
   vo.compute = setup.compute;
+  return vo;
+}
+
+StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup& setup) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ScheduleStage& stage = setup.stage;
+  const VarifoldOptions vo = stage_varifold_options(setup);
   auto kernel = std::make_shared<const VarifoldKernel>(vo);
 
   StageReport rep;

@@ -1,6 +1,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_resample.hpp>
+#include <baresa/match/stage.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <chrono>
@@ -40,11 +41,11 @@ InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd
     vo.compute = options.varifold_compute;
     auto kernel = std::make_shared<const VarifoldKernel>(vo);
     if (a.scan) {
-      problem.start_term = normalised_varifold_term(kernel, kernel->prepare_target(*a.scan), model.faces());
+      problem.start_term = normalised_distance_term(kernel, kernel->prepare_target(*a.scan), model.faces());
       problem.start_weight = options.lambda;
     }
     if (b.scan) {
-      problem.end_term = normalised_varifold_term(kernel, kernel->prepare_target(*b.scan), model.faces());
+      problem.end_term = normalised_distance_term(kernel, kernel->prepare_target(*b.scan), model.faces());
       problem.end_weight = options.lambda;
     }
     PathSolverOptions so;

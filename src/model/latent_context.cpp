@@ -23,7 +23,9 @@ LatentContext make_latent_context(const LatentModel& model, ComputeOptions h2_co
   if (precondition) {
     const auto& param = *model.parametrization();
     c.metric_gram = latent_gram(param, h2_preconditioner_matrix(model.template_mesh(), model.metric()));
-    c.mass_gram = latent_gram(param, lumped_mass_matrix(model.template_mesh()));
+    const Eigen::SparseMatrix<double> mass = lumped_mass_matrix(model.template_mesh());
+    c.mass_gram = latent_gram(param, mass);
+    c.template_area = mass.sum();
     Eigen::MatrixXd g = c.metric_gram;
     // A tiny ridge keeps a rank-deficient basis usable.
     g.diagonal().array() += 1e-12 * g.diagonal().cwiseAbs().maxCoeff();
@@ -33,12 +35,6 @@ LatentContext make_latent_context(const LatentModel& model, ComputeOptions h2_co
     c.preconditioner = [llt](const Eigen::VectorXd& x) { return Eigen::VectorXd(llt->solve(x)); };
   }
   return c;
-}
-
-PointTermFunction normalised_varifold_term(std::shared_ptr<const VarifoldKernel> kernel,
-                                           std::shared_ptr<const VarifoldKernel::Target> target,
-                                           const Faces& faces) {
-  return normalised_distance_term(std::move(kernel), std::move(target), faces);
 }
 
 namespace {

@@ -346,9 +346,7 @@ LatentModel LatentModel::load(const std::string& directory) {
     const NpyArray a = read_npy(path);
     if (a.shape.size() != 2 || a.shape[1] != n + m)
       throw InputError(path + ": expected shape (count, " + std::to_string(n + m) + ") for codes of this model");
-    Eigen::MatrixXd c(static_cast<Eigen::Index>(a.shape[0]), static_cast<Eigen::Index>(n + m));
-    for (Eigen::Index i = 0; i < c.rows(); ++i)
-      for (Eigen::Index k = 0; k < c.cols(); ++k) c(i, k) = a.data[static_cast<std::size_t>(i * c.cols() + k)];
+    Eigen::MatrixXd c = a.matrix();
     if (!c.allFinite()) throw InputError(path + ": non-finite code");
     model.start_codes = std::move(c);
   }

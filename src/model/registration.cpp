@@ -138,7 +138,7 @@ RegistrationOptions default_registration_options(const LatentModel& model) {
 }
 
 LinearOperator latent_data_preconditioner(const LatentContext& context, const Parametrization& param,
-                                          const Mesh& template_mesh, const PathProblem& problem,
+                                          const PathProblem& problem,
                                           const PathCodes& path, double lambda, double sigma) {
   const int N = static_cast<int>(path.size());
   const std::vector<int> free = free_points(problem, N);
@@ -158,13 +158,7 @@ LinearOperator latent_data_preconditioner(const LatentContext& context, const Pa
     const Eigen::VectorXd g0 = param.pullback(gv);
     const Eigen::LLT<Eigen::MatrixXd> llt(A);
     Eigen::VectorXd u = llt.solve(g0);
-    double area = 0;
-    for (Eigen::Index f = 0; f < template_mesh.F.rows(); ++f) {
-      const Eigen::Vector3d a = template_mesh.V.row(template_mesh.F(f, 0)).transpose();
-      const Eigen::Vector3d b = template_mesh.V.row(template_mesh.F(f, 1)).transpose();
-      const Eigen::Vector3d d = template_mesh.V.row(template_mesh.F(f, 2)).transpose();
-      area += 0.5 * (b - a).cross(d - a).norm();
-    }
+    const double area = context.template_area;
     const double uau = u.dot(A * u);
     if (uau > 0 && area > 0) {
       u *= (sigma / 20.0) / std::sqrt(uau / area);
@@ -285,7 +279,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
     if (options.data_preconditioner && context->mass_gram.size() > 0) {
       const double sigma = setup.sigma;
       setup.preconditioner = [&, sigma](const PathProblem& p, const PathCodes& x, double lambda) {
-        return latent_data_preconditioner(*context, *param, model.template_mesh(), p, x, lambda, sigma);
+        return latent_data_preconditioner(*context, *param, p, x, lambda, sigma);
       };
     }
     return setup;
@@ -310,13 +304,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
       // first stage's data term, try the best few (and the template) for a few iterations
       // each, and go on from the lowest objective (D/<T,T> is invariant under the heading, so
       // the objectives compare).
-      VarifoldOptions vo;
-      vo.sigma = setup.sigma;
-      vo.kernel = setup.stage.kernel;
-      vo.method = setup.method;
-      vo.truncate = setup.truncate;
-      vo.compute = setup.compute;
-      const VarifoldKernel kernel(vo);
+      const VarifoldKernel kernel(stage_varifold_options(setup));
       StageSetup trial = setup;
       trial.stage.iterations = options.start_iterations;
       trial.label = options.label + " start";

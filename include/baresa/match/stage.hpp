@@ -64,6 +64,9 @@ struct StageSetup {
   PreconditionerBuilder preconditioner;  // takes precedence over point_preconditioner
 };
 
+// The kernel options of a stage (σ, orientation kernel, sum method, compute).
+VarifoldOptions stage_varifold_options(const StageSetup& setup);
+
 // D_σ(q, T) / <T,T>_σ as a point term on `faces` (T prepared once by `kernel`). Throws
 // InputError for a target of zero mass.
 PointTermFunction normalised_distance_term(std::shared_ptr<const VarifoldKernel> kernel,

@@ -22,6 +22,7 @@ struct LatentContext {
   // empty without preconditioning. The registration's data-aware preconditioner uses both.
   Eigen::MatrixXd metric_gram;
   Eigen::MatrixXd mass_gram;
+  double template_area = 0.0;  // Σ of the lumped masses (0 without preconditioning)
   std::string device;      // H2Metric::device_description()
   ComputeOptions compute;  // what runs the path energy (after the fp64 decision)
 };
@@ -31,11 +32,6 @@ struct LatentContext {
 LatentContext make_latent_context(const LatentModel& model,
                                   ComputeOptions h2_compute = {Backend::OpenCL, Precision::Float64, ""},
                                   bool precondition = true);
-
-// D_σ(F(α), T) / <T,T>_σ as a point term on the model's connectivity (T prepared once).
-PointTermFunction normalised_varifold_term(std::shared_ptr<const VarifoldKernel> kernel,
-                                           std::shared_ptr<const VarifoldKernel::Target> target,
-                                           const Faces& faces);
 
 // Names of the built-in latent retrieval schedules (the first is the default) and lookup:
 // a built-in latent name, any match schedule name (match/schedule.hpp) or a JSON file.

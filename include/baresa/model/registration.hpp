@@ -129,7 +129,7 @@ struct RegistrationResult {
 // curvature is the data term's, the interior points' the metric's: one L-BFGS scale cannot
 // serve both. Empty when the Hessian model is not positive definite.
 LinearOperator latent_data_preconditioner(const LatentContext& context, const Parametrization& parametrization,
-                                          const Mesh& template_mesh, const PathProblem& problem,
+                                          const PathProblem& problem,
                                           const PathCodes& path, double lambda, double sigma);
 
 // Throws InputError for an invalid scan (no faces, non-finite, no area) or an empty
