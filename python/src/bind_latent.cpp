@@ -107,7 +107,8 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
                          const std::string& backend, const py::handle& device, bool quiet) {
   InterpolationOptions io;
   if (points < 2 || points > 1000) throw InputError("points: expected 2..1000, got " + std::to_string(points));
-  if (!(sigma > 0) || !(lambda > 0)) throw InputError("lambda_ and sigma: expected positive numbers");
+  if (!(sigma >= 0) || !(lambda >= 0))
+    throw InputError("lambda_ and sigma: expected non-negative numbers (0: the model's calibrated data term)");
   if (max_iterations < 1) throw InputError("max_iterations: expected >= 1");
   io.points = points, io.linear = linear, io.sigma = sigma, io.lambda = lambda;
   io.iterations = max_iterations, io.truncate = truncate, io.progress = !quiet;
@@ -160,6 +161,7 @@ py::tuple train_py(const py::handle& V, const py::handle& F, const py::list& seq
   TrainingOptions to;
   to.pose_dims = pose_dims, to.shape_dims = shape_dims, to.max_samples = frame_pairs, to.seed = seed;
   to.metric = to_h2_parameters(params);
+  to.choose_metric = params.is_none();  // as `baresa train` without --params
   to.progress = !quiet;
   ComputeOptions unused;
   set_backend(backend, unused, to.geodesic_compute, device);
@@ -232,11 +234,12 @@ void bind_latent(py::module_& m) {
           "frame and registered (V, 3) in the scan's frame.");
   cls.def("interpolate", &interpolate_py, py::arg("a"), py::arg("b"), py::arg("scan_a") = py::none(),
           py::arg("scan_b") = py::none(), py::arg("points") = 10, py::arg("linear") = false,
-          py::arg("sigma") = 0.025, py::arg("lambda_") = InterpolationOptions{}.lambda,
+          py::arg("sigma") = InterpolationOptions{}.sigma, py::arg("lambda_") = InterpolationOptions{}.lambda,
           py::arg("max_iterations") = InterpolationOptions{}.iterations, py::arg("truncate") = true,
           py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
           "Latent geodesic between codes a and b (the ends are fixed; with scan_a / scan_b = (V, F)\n"
-          "in the model's frame an end is free with a data term), as `baresa interpolate`.\n"
+          "in the model's frame an end is free with a data term), as `baresa interpolate`; sigma and\n"
+          "lambda_ 0: the model's calibrated data term (the last stage of its registration schedule).\n"
           "linear=True: the straight line between the codes. Returns (frames (K, V, 3), info):\n"
           "info has the keys and values of interpolate's result.json (all but model, ends, seconds\n"
           "and files: points, linear, sigma, lambda, max_iterations, energy, terms, straight_energy,\n"
@@ -268,7 +271,9 @@ void bind_latent(py::module_& m) {
         py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
         "Trains a LatentModel by tangent PCA at the template (V, F), as `baresa train`: the pose\n"
         "basis from frame differences of `sequences` (a list of (T_i, V, 3) arrays), the shape\n"
-        "basis from H2 geodesics to `identities` (M, V, 3). Returns (model, report): the report\n"
+        "basis from H2 geodesics to `identities` (M, V, 3). params=None: the metric is chosen on the\n"
+        "data as `baresa train` chooses it (each sequence counts as its own motion; fewer than 3 keep\n"
+        "the paper's weights); (a0, a1, b1, c1, d1, a2) fixes it. Returns (model, report): the report\n"
         "has the keys of `baresa train --json` (docs/commands.md) plus total_seconds,\n"
         "geodesic_energies and straight_energies.");
 }

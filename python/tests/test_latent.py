@@ -83,7 +83,7 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     frames, info = model.interpolate(a, b, points=4, max_iterations=10, quiet=True)
     assert frames.shape == (4,) + model.template[0].shape
     assert_same_report(info, ref, {"model", "ends", "files", "seconds"})  # seconds: the whole command
-    assert info["lambda"] == 1e3 and "data_start" in info and "backend" in info
+    assert info["lambda"] is None and "data_start" in info and "backend" in info  # no scan end
     assert np.array_equal(info["codes"][0], a) and np.array_equal(info["codes"][-1], b)  # fixed ends
     assert info["energy"] <= info["straight_energy"] * (1 + 1e-12)
     lin, li = model.interpolate(a, b, points=4, linear=True, quiet=True)

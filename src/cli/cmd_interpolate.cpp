@@ -140,7 +140,9 @@ const CommandRegistration reg(
      "  --points K       path points, 2..1000 (default 10)\n"
      "  --linear         the linear model: the straight line between the codes (no optimisation;\n"
      "                   excludes --max-iterations, --lambda, --sigma)\n"
-     "  --lambda L       weight of each normalised data term (default 1e3); --sigma S (default 0.025 m)\n"
+     "  --lambda L       weight of each normalised data term; --sigma S (metres); default: the model's\n"
+     "                   calibrated data term, the last stage of its registration schedule, so the\n"
+     "                   ends stay as close to the scans as `register` puts them\n"
      "  --max-iterations I  L-BFGS iterations, >= 1 (default 100)\n"
      "Retrieval options (scan ends, as `register`):\n" +
          registration_options_help("--retrieval-points") + std::string(overwrite_help()) +

@@ -65,7 +65,9 @@ int run_train(Args& args, const std::string& command_line) {
   o.geodesic.lbfgs.max_iterations = geo_iterations;
   o.geodesic.steps = {geo_points};
   o.progress = !common.quiet;
+  // Without --params the metric is chosen on the data (metric_choice.hpp); with it, fixed.
   if (params) o.metric = parse_h2_parameters(*params);
+  o.choose_metric = !params;
   o.geodesic_compute.device = common.device;
   o.provenance_json = json{{"command", command_line}}.dump();
 
@@ -166,9 +168,14 @@ const CommandRegistration reg(
      "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
      "Options:\n"
      "  --pose-dims n (130)  --shape-dims m (40)  --frame-pairs K (pose frame pairs, >= 1; default:\n"
-     "  as many as fit 1.5 GiB, at most 2000)  --seed S (0)  --params a0,a1,b1,c1,d1,a2 (H2 metric,\n"
-     "  default 1,1000,100,1,1,1)  --geodesic-points N (3)  --max-iterations I (L-BFGS iterations\n"
-     "  of each shape geodesic, default 40)\n"
+     "  as many as fit 1.5 GiB, at most 2000)  --seed S (0)  --geodesic-points N (3)\n"
+     "  --max-iterations I (L-BFGS iterations of each shape geodesic, default 40)\n"
+     "  --params a0,a1,b1,c1,d1,a2  a fixed H2 metric. Default: the metric is chosen on the data:\n"
+     "      candidates (the paper's 1,1000,100,1,1,1 and weights scaled to the data's term sizes)\n"
+     "      are scored by how well their latent geodesics predict the frames of training motions\n"
+     "      left out of the fit (every fourth motion name from the second; 7-frame windows, 4 frames\n"
+     "      apart); the bases are trained under the best. model.json provenance.metric_choice holds\n"
+     "      the scores. With fewer than 3 motions the paper's weights are kept (said so).\n"
      "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n"
      "  --overwrite  replace a non-empty MODEL folder (default: refuse it)\n\n"
      "Pose basis: tangent PCA of frame differences q_{t+1} - q_t (uncentred) with the Gram matrix\n"

@@ -3,11 +3,30 @@
 #include <baresa/match/path_resample.hpp>
 #include <baresa/match/stage.hpp>
 #include <baresa/model/interpolation.hpp>
+#include <baresa/model/registration.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <chrono>
 #include <cstdio>
 
 namespace baresa {
+
+InterpolationDataTerm interpolation_data_term(const LatentModel& model, const InterpolationOptions& o) {
+  InterpolationDataTerm d;
+  if (o.sigma > 0 && o.lambda > 0) {
+    d.sigma = o.sigma, d.lambda = o.lambda, d.kernel = o.kernel;
+    return d;
+  }
+  const Schedule schedule = registration_schedule(model);
+  if (schedule.stages.empty()) throw InputError("interpolation: the model's registration schedule has no stages");
+  if (schedule.sigma_unit != SigmaUnit::Metres)
+    throw InputError("interpolation: the model's registration schedule gives sigma relative to the scan; give --sigma");
+  const ScheduleStage& last = schedule.stages.back();
+  d.sigma = o.sigma > 0 ? o.sigma : last.sigma;
+  d.lambda = o.lambda > 0 ? o.lambda : last.lambda;
+  d.kernel = o.sigma > 0 ? o.kernel : last.kernel;
+  d.calibrated = true;
+  return d;
+}
 
 InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a, const InterpolationEnd& b,
                                 const InterpolationOptions& options, const LatentContext* context) {
@@ -27,6 +46,8 @@ InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd
   auto param = model.parametrization();
   InterpolationResult result;
   result.codes = resample_path(PathCodes{a.code, b.code}, options.points);
+  if (!options.linear && (a.scan || b.scan)) result.data_term = interpolation_data_term(model, options);
+  const InterpolationDataTerm& data = result.data_term;
 
   if (!options.linear && (a.scan || b.scan || options.points > 2)) {
     PathProblem problem;
@@ -34,19 +55,22 @@ InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd
     problem.energy = path_energy_function(context->metric);
     problem.start_fixed = !a.scan;
     problem.end_fixed = !b.scan;
-    VarifoldOptions vo;
-    vo.sigma = options.sigma;
-    vo.kernel = options.kernel;
-    vo.truncate = options.truncate;
-    vo.compute = options.varifold_compute;
-    auto kernel = std::make_shared<const VarifoldKernel>(vo);
+    std::shared_ptr<const VarifoldKernel> kernel;
+    if (a.scan || b.scan) {
+      VarifoldOptions vo;
+      vo.sigma = data.sigma;
+      vo.kernel = data.kernel;
+      vo.truncate = options.truncate;
+      vo.compute = options.varifold_compute;
+      kernel = std::make_shared<const VarifoldKernel>(vo);
+    }
     if (a.scan) {
       problem.start_term = normalised_distance_term(kernel, kernel->prepare_target(*a.scan), model.faces());
-      problem.start_weight = options.lambda;
+      problem.start_weight = data.lambda;
     }
     if (b.scan) {
       problem.end_term = normalised_distance_term(kernel, kernel->prepare_target(*b.scan), model.faces());
-      problem.end_weight = options.lambda;
+      problem.end_weight = data.lambda;
     }
     PathSolverOptions so;
     so.lbfgs.max_iterations = options.iterations;
@@ -55,7 +79,7 @@ InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd
     so.point_preconditioner = context->preconditioner;
     char label[96];
     std::snprintf(label, sizeof label, "interpolate (K %d, sigma %.4g, lambda %.3g)", options.points,
-                  options.sigma, options.lambda);
+                  data.sigma, data.lambda);
     so.label = label;
     const PathSolveReport r = solve_path(problem, result.codes, so);
     result.start_data = r.value.start_data;

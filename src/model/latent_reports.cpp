@@ -87,8 +87,12 @@ std::string interpolation_report_json(const LatentModel& model, const Interpolat
   doc["units"] = "metres";
   doc["points"] = r.codes.size();
   doc["linear"] = o.linear;
-  doc["sigma"] = o.sigma;
-  doc["lambda"] = o.lambda;
+  // The data term of scan ends as it ran (null without one).
+  const bool data = r.data_term.lambda > 0;
+  doc["sigma"] = data ? json(r.data_term.sigma) : json(nullptr);
+  doc["lambda"] = data ? json(r.data_term.lambda) : json(nullptr);
+  doc["data_kernel"] = data ? json(to_string(r.data_term.kernel)) : json(nullptr);
+  doc["data_term_calibrated"] = data ? json(r.data_term.calibrated) : json(nullptr);
   doc["max_iterations"] = o.linear ? json(nullptr) : json(o.iterations);
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
@@ -175,6 +179,13 @@ std::string training_report_json(const LatentModel& model, const TrainingReport&
   doc["pose_seconds"] = rep.pose_seconds;
   doc["shape_seconds"] = rep.shape_seconds;
   doc["geodesic_seconds"] = rep.geodesic_seconds;
+  const H2Parameters& p = model.metric();
+  doc["metric"] = {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
+  // How the metric was decided: "given", "chosen: <label>" or "kept (<why the choice was skipped>)".
+  doc["metric_source"] = !rep.metric_choice ? std::string("given")
+                         : rep.metric_choice->skipped.empty()
+                             ? "chosen: " + rep.metric_choice->chosen.label
+                             : "kept (" + rep.metric_choice->skipped + ")";
   doc["backend"] = backend_key(options.geodesic_compute);
   doc["precision"] = precision_key(options.geodesic_compute);
   return doc.dump(2);

@@ -43,56 +43,6 @@ std::vector<long long> draw_distinct(long long n, long long k, DeterministicRand
   return idx;
 }
 
-// Columns v = q_{t+1} - q_t for the drawn pairs, reading each sequence once.
-Eigen::MatrixXd pose_samples(const SequenceSet& seqs, Eigen::Index nV, int max_samples, std::uint64_t seed,
-                             bool verbose, TrainingReport& rep) {
-  std::vector<long long> offset(seqs.num_sequences() + 1, 0);
-  for (int s = 0; s < seqs.num_sequences(); ++s) offset[s + 1] = offset[s] + std::max(0, seqs.num_frames(s) - 1);
-  const long long pairs = offset.back();
-  if (pairs == 0) throw InputError(seqs.description() + ": no pair of consecutive frames to train a pose basis");
-  DeterministicRandom rng(seed);
-  const auto chosen = draw_distinct(pairs, max_samples, rng);
-  rep.pose_pairs = pairs;
-  rep.pose_samples = static_cast<int>(chosen.size());
-  if (verbose)
-    progress("train: pose: " + std::to_string(chosen.size()) + " of " + std::to_string(pairs) +
-             " frame pairs from " + std::to_string(seqs.num_sequences()) + " sequences (" + seqs.description() + ")");
-  Eigen::MatrixXd S(3 * nV, static_cast<Eigen::Index>(chosen.size()));
-  std::size_t c = 0;
-  const auto t0 = Clock::now();
-  auto last = t0;
-  for (int s = 0; s < seqs.num_sequences() && c < chosen.size(); ++s) {
-    std::vector<int> starts;
-    while (c + starts.size() < chosen.size() && chosen[c + starts.size()] < offset[s + 1])
-      starts.push_back(static_cast<int>(chosen[c + starts.size()] - offset[s]));
-    if (starts.empty()) continue;
-    std::vector<int> which;
-    for (int t : starts) {
-      if (which.empty() || which.back() < t) which.push_back(t);
-      which.push_back(t + 1);
-    }
-    const std::vector<Vertices> fr = seqs.frames(s, which);
-    for (std::size_t k = 0; k < fr.size(); ++k)
-      if (fr[k].rows() != nV || !fr[k].allFinite())
-        throw InputError(seqs.description() + ": sequence " + seqs.name(s) + " frame " + std::to_string(which[k]) +
-                         (fr[k].rows() != nV ? " has " + std::to_string(fr[k].rows()) + " vertices, the template has " +
-                                                   std::to_string(nV)
-                                             : std::string(" has non-finite coordinates")));
-    for (int t : starts) {
-      const auto a = std::lower_bound(which.begin(), which.end(), t) - which.begin();
-      const Vertices d = fr[a + 1] - fr[a];
-      S.col(static_cast<Eigen::Index>(c++)) = Eigen::Map<const Eigen::VectorXd>(d.data(), 3 * nV);
-    }
-    if (verbose && since(last) > 5) {
-      last = Clock::now();
-      char buf[120];
-      std::snprintf(buf, sizeof buf, "train: pose: %zu/%zu samples drawn, %.0f s", c, chosen.size(), since(t0));
-      progress(buf);
-    }
-  }
-  return S;
-}
-
 // Codes of training frames (at most max_codes, spread over every sequence; frames drawn by
 // DeterministicRandom) as the model's start codes, their median |α|² as its energy scale, and
 // the default registration schedule calibrated to that scale (registration.hpp).
@@ -143,6 +93,57 @@ std::string truncation_note(const char* what, int kept, int rank, int asked, int
 }
 
 }  // namespace
+
+Eigen::MatrixXd frame_difference_samples(const SequenceSet& seqs, Eigen::Index nV, int max_samples,
+                                         std::uint64_t seed, bool verbose, TrainingReport* report) {
+  TrainingReport local;
+  TrainingReport& rep = report ? *report : local;
+  std::vector<long long> offset(seqs.num_sequences() + 1, 0);
+  for (int s = 0; s < seqs.num_sequences(); ++s) offset[s + 1] = offset[s] + std::max(0, seqs.num_frames(s) - 1);
+  const long long pairs = offset.back();
+  if (pairs == 0) throw InputError(seqs.description() + ": no pair of consecutive frames to train a pose basis");
+  DeterministicRandom rng(seed);
+  const auto chosen = draw_distinct(pairs, max_samples, rng);
+  rep.pose_pairs = pairs;
+  rep.pose_samples = static_cast<int>(chosen.size());
+  if (verbose)
+    progress("train: pose: " + std::to_string(chosen.size()) + " of " + std::to_string(pairs) +
+             " frame pairs from " + std::to_string(seqs.num_sequences()) + " sequences (" + seqs.description() + ")");
+  Eigen::MatrixXd S(3 * nV, static_cast<Eigen::Index>(chosen.size()));
+  std::size_t c = 0;
+  const auto t0 = Clock::now();
+  auto last = t0;
+  for (int s = 0; s < seqs.num_sequences() && c < chosen.size(); ++s) {
+    std::vector<int> starts;
+    while (c + starts.size() < chosen.size() && chosen[c + starts.size()] < offset[s + 1])
+      starts.push_back(static_cast<int>(chosen[c + starts.size()] - offset[s]));
+    if (starts.empty()) continue;
+    std::vector<int> which;
+    for (int t : starts) {
+      if (which.empty() || which.back() < t) which.push_back(t);
+      which.push_back(t + 1);
+    }
+    const std::vector<Vertices> fr = seqs.frames(s, which);
+    for (std::size_t k = 0; k < fr.size(); ++k)
+      if (fr[k].rows() != nV || !fr[k].allFinite())
+        throw InputError(seqs.description() + ": sequence " + seqs.name(s) + " frame " + std::to_string(which[k]) +
+                         (fr[k].rows() != nV ? " has " + std::to_string(fr[k].rows()) + " vertices, the template has " +
+                                                   std::to_string(nV)
+                                             : std::string(" has non-finite coordinates")));
+    for (int t : starts) {
+      const auto a = std::lower_bound(which.begin(), which.end(), t) - which.begin();
+      const Vertices d = fr[a + 1] - fr[a];
+      S.col(static_cast<Eigen::Index>(c++)) = Eigen::Map<const Eigen::VectorXd>(d.data(), 3 * nV);
+    }
+    if (verbose && since(last) > 5) {
+      last = Clock::now();
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "train: pose: %zu/%zu samples drawn, %.0f s", c, chosen.size(), since(t0));
+      progress(buf);
+    }
+  }
+  return S;
+}
 
 Eigen::MatrixXd geodesic_velocities(const Mesh& tmpl, const std::vector<Vertices>& identities,
                                     const TrainingOptions& o, TrainingReport* report) {
@@ -198,7 +199,14 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
       throw InputError("train: identity " + std::to_string(i) + " has " + std::to_string(identities[i].rows()) +
                        " vertices, the template has " + std::to_string(nV));
   TrainingReport rep;
-  const H2Metric metric(tmpl.F, nV, o.metric, o.pca_compute);
+  H2Parameters chosen_metric = o.metric;
+  if (o.choose_metric) {
+    MetricChoiceOptions mo = o.metric_choice;
+    mo.progress = mo.progress && o.progress;
+    rep.metric_choice = choose_metric(tmpl, seqs, identities, o.pose_dims, o.shape_dims, o.seed, mo);
+    if (rep.metric_choice->skipped.empty()) chosen_metric = rep.metric_choice->chosen.params;
+  }
+  const H2Metric metric(tmpl.F, nV, chosen_metric, o.pca_compute);
   std::vector<std::string> notes;
   auto say = [&](const std::string& s) {
     if (o.progress) progress(s);
@@ -210,7 +218,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   if (o.pose_dims > 0) {
     const auto tp = Clock::now();
     const int K = o.max_samples > 0 ? o.max_samples : default_max_samples(nV);
-    Eigen::MatrixXd S = pose_samples(seqs, nV, K, o.seed, o.progress, rep);
+    Eigen::MatrixXd S = frame_difference_samples(seqs, nV, K, o.seed, o.progress, &rep);
     TangentPcaOptions po;
     po.max_dims = o.pose_dims;
     po.rank_tolerance = o.rank_tolerance;
@@ -232,7 +240,9 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   std::vector<double> shape_ev;
   if (o.shape_dims > 0) {
     const auto ts = Clock::now();
-    Eigen::MatrixXd U = geodesic_velocities(tmpl, identities, o, &rep);
+    TrainingOptions go = o;
+    go.metric = chosen_metric;
+    Eigen::MatrixXd U = geodesic_velocities(tmpl, identities, go, &rep);
     rep.geodesic_seconds = since(ts);
     TangentPcaOptions so;
     so.max_dims = o.shape_dims;
@@ -262,7 +272,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
     rep.shape_seconds = since(ts);
   }
 
-  LatentModel model(tmpl, std::move(P), std::move(H), o.metric);
+  LatentModel model(tmpl, std::move(P), std::move(H), chosen_metric);
   calibrate_registration(model, seqs, o.seed, o.progress);
   model.pose_explained_variance = pose_ev;
   model.shape_explained_variance = shape_ev;
@@ -279,6 +289,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   prov["data"]["sequences"] = seqs.description();
   prov["data"]["shape_identity_meshes"] = identities.size();
   prov["seeds"]["sampling"] = o.seed;
+  if (rep.metric_choice) prov["metric_choice"] = json::parse(rep.metric_choice->json());
   rep.total_seconds = since(t0);
   prov["training"] = {{"pose_pairs_available", rep.pose_pairs},
                       {"pose_samples", rep.pose_samples},

@@ -5,7 +5,10 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_resample.hpp>
+#include <baresa/match/path_problem.hpp>
 #include <baresa/model/interpolation.hpp>
+#include <baresa/model/latent_shooting.hpp>
+#include <baresa/model/registration.hpp>
 #include <baresa/model/transfer.hpp>
 #include <cmath>
 
@@ -65,6 +68,42 @@ TEST_CASE("interpolate: a scan end is free and moves towards the scan") {
   MESSAGE("end error " << before * 1e3 << " mm -> " << after * 1e3 << " mm");
   CHECK((r.codes.front() - a).norm() == 0.0);
   CHECK(after < 0.5 * before);
+}
+
+TEST_CASE("interpolate: scan ends are held by the model's calibrated data term") {
+  set_progress_enabled(false);
+  LatentModel model = test::fixture_model();
+  const Eigen::VectorXd a = code(model, 5, 1.0), b = code(model, 6, 1.0);
+  // A model whose registration pays κ ε per unit of normalised data term (registration.hpp).
+  model.energy_scale = 10.0 * (a - b).squaredNorm();
+  const Schedule schedule = registration_schedule(model);
+  const ScheduleStage& last = schedule.stages.back();
+  const Mesh sa = model.decode_mesh(a), sb = model.decode_mesh(b);
+  InterpolationOptions o;
+  o.points = 4;
+  o.iterations = 60;
+  o.progress = false;
+  const InterpolationResult r = interpolate(model, {a, sa}, {b, sb}, o);
+  CHECK(r.data_term.calibrated);
+  CHECK(r.data_term.lambda == last.lambda);
+  CHECK(r.data_term.sigma == last.sigma);
+  CHECK(r.data_term.kernel == last.kernel);
+  // Both ends start on their scans: the calibrated weight keeps them there, while the weight
+  // of an uncalibrated λ = 1e3 lets the path shorten by pulling the ends together.
+  o.sigma = last.sigma, o.lambda = 1e3, o.kernel = last.kernel;
+  const InterpolationResult weak = interpolate(model, {a, sa}, {b, sb}, o);
+  CHECK(!weak.data_term.calibrated);
+  const auto end_error = [&](const InterpolationResult& x) {
+    return (x.frames.front() - sa.V).rowwise().norm().mean() + (x.frames.back() - sb.V).rowwise().norm().mean();
+  };
+  MESSAGE("ends off their scans: calibrated " << 1e3 * end_error(r) << " mm, lambda 1e3 " << 1e3 * end_error(weak)
+                                              << " mm; straight " << r.straight_energy << ", energy " << r.energy);
+  CHECK(end_error(r) < 0.4 * end_error(weak));
+  CHECK(end_error(r) < 5e-3);
+  // straight_energy is the energy of the line between the solved end codes.
+  const auto metric = latent_metric(model);
+  const PathCodes line = resample_path(PathCodes{r.codes.front(), r.codes.back()}, o.points);
+  CHECK(r.straight_energy == doctest::Approx(metric->path_energy(decode_path(*model.parametrization(), line))).epsilon(1e-6));
 }
 
 TEST_CASE("transfer moves the target by the motion's code displacements") {

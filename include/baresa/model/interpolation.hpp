@@ -24,9 +24,13 @@ struct InterpolationEnd {
 struct InterpolationOptions {
   int points = 10;  // K >= 2
   bool linear = false;
-  double sigma = 0.025;  // metres, data terms
-  double lambda = 1e3;   // weight of each normalised data term (as the latent schedule)
-  OrientationKernel kernel = OrientationKernel::Varifold;
+  // The data terms of scan ends. 0 (the default): the model's calibrated data term, the last
+  // stage of its registration schedule (registration.hpp): its σ, kernel and λ, so that an end
+  // is held to its scan exactly as `register` holds the code it retrieved (a weaker λ lets the
+  // ends drift towards each other, a shorter and cheaper path).
+  double sigma = 0.0;   // metres
+  double lambda = 0.0;  // weight of each normalised data term
+  OrientationKernel kernel = OrientationKernel::Varifold;  // used with an explicit sigma
   int iterations = 100;
   double tolerance = 1e-5;  // relative gradient norm
   ComputeOptions varifold_compute;
@@ -35,8 +39,17 @@ struct InterpolationOptions {
   bool progress = true;
 };
 
+// The data term an interpolation uses (options resolved against the model's schedule).
+struct InterpolationDataTerm {
+  double sigma = 0.0, lambda = 0.0;
+  OrientationKernel kernel = OrientationKernel::Varifold;
+  bool calibrated = false;  // taken from the model's registration schedule
+};
+InterpolationDataTerm interpolation_data_term(const LatentModel& model, const InterpolationOptions& options);
+
 struct InterpolationResult {
   PathCodes codes;              // K codes
+  InterpolationDataTerm data_term;
   std::vector<Vertices> frames;  // decoded, template connectivity
   double energy = 0.0;          // H2 path energy E of the result
   H2Terms terms;

@@ -21,9 +21,11 @@
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/metric_choice.hpp>
 #include <baresa/model/training_data.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +41,12 @@ struct TrainingOptions {
   int shape_dims = 40;
   int max_samples = 0;  // pose samples K (0: default_max_samples)
   std::uint64_t seed = 0;
-  H2Parameters metric;  // stored in the model
+  H2Parameters metric;  // stored in the model (unless choose_metric replaces it)
+  // Choose the metric on the data first (metric_choice.hpp) and train the bases under the
+  // chosen one; the measurement goes into the model's provenance ("metric_choice"). When the
+  // data cannot validate a choice (fewer than 3 motions), `metric` is kept and that is said.
+  bool choose_metric = false;
+  MetricChoiceOptions metric_choice;
   ComputeOptions pca_compute{Backend::Reference, Precision::Float64, ""};
   ComputeOptions geodesic_compute;  // OpenCL fp32 by default
   GeodesicOptions geodesic = [] {
@@ -67,6 +74,7 @@ struct TrainingReport {
   std::vector<double> geodesic_energies;   // per identity
   std::vector<double> straight_energies;   // per identity (straight path, same N)
   Eigen::MatrixXd shape_velocities;        // the geodesic velocities, (3V) x identities
+  std::optional<MetricChoice> metric_choice;  // with choose_metric
 };
 
 // Sequences and identities in the template's connectivity. identities may be empty only when
@@ -78,6 +86,13 @@ LatentModel train_latent_model(const Mesh& template_mesh, const SequenceSet& seq
 LatentModel train_latent_model(const Mesh& template_mesh, const std::vector<std::vector<Vertices>>& sequences,
                                const std::vector<Vertices>& identities, const TrainingOptions& options,
                                TrainingReport* report = nullptr);
+
+// The pose basis' samples: columns v = q_{t+1} - q_t ((3V) x K, flattened) of at most
+// max_samples pairs of consecutive frames drawn uniformly without replacement
+// (DeterministicRandom(seed)) from all sequences, each sequence read once. Fills report's
+// pose_pairs and pose_samples. Throws InputError on frames of the wrong size or non-finite.
+Eigen::MatrixXd frame_difference_samples(const SequenceSet& sequences, Eigen::Index num_vertices, int max_samples,
+                                         std::uint64_t seed, bool verbose, TrainingReport* report = nullptr);
 
 // The shape basis' samples: initial velocities (N-1)(q_1 - q_0) of the H2 geodesics
 // q̄ -> identity (options.geodesic on options.geodesic_compute), (3V) x count columns. Fills
