@@ -3,6 +3,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/match/rigid_alignment.hpp>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,8 @@ Eigen::Matrix3d quaternion_rotation(const Eigen::Vector4d& q, Eigen::Matrix3d* d
 }
 
 Eigen::Vector3d centroid(const Vertices& V) { return V.colwise().mean().transpose(); }
+
+double box_diagonal(const Vertices& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
 
 }  // namespace
 
@@ -145,6 +148,12 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     return g;
   };
   const auto starts = opt.start_rotations.empty() ? initial_rotations(opt.starts) : opt.start_rotations;
+  // With scale, every start begins at the ratio of the bounding-box diagonals, s₀ = diag T /
+  // diag S: from s = 1 a few L-BFGS iterations cannot cross three orders of magnitude (a
+  // millimetre scan ended at s = 1.77), and poses change the diagonal by tens of percent only.
+  const double size_ratio = box_diagonal(target.V) / std::max(box_diagonal(source.V), 1e-300);
+  if (opt.scale && !(size_ratio > 0 && std::isfinite(size_ratio)))
+    throw InputError("alignment with scale: the source or the target has no extent");
   LbfgsOptions lo_start;
   lo_start.max_iterations = opt.start_iterations;
   lo_start.relative_gradient_tolerance = 1e-6;
@@ -155,6 +164,7 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     const Eigen::Quaterniond q0(starts[k]);
     Eigen::VectorXd p = Eigen::VectorXd::Zero(opt.scale ? 8 : 7);
     p.head<4>() << q0.w(), q0.x(), q0.y(), q0.z();
+    if (opt.scale) p[7] = std::log(size_ratio);
     const LbfgsReport r = minimize_lbfgs(f, p, lo_start);
     res.start_distances.push_back(r.value);
     res.start_transforms.push_back(motion_of(p).inverse());
@@ -181,6 +191,19 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
     progress(buf);
   }
   res.target_to_source = motion_of(best_p).inverse();
+  // A fitted scale more than kScaleMismatch away from the size ratio did not find the body (it
+  // fits a part of it, or shrinks onto a detail): refuse rather than return a body of the wrong size.
+  if (opt.scale) {
+    const double fitted = 1.0 / res.target_to_source.scale;
+    if (!(fitted > size_ratio / kScaleMismatch && fitted < size_ratio * kScaleMismatch)) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "alignment with scale fitted %.4g, but the target is %.4g times the source's size "
+                    "(bounding-box diagonals); convert it to the source's units and align without scale",
+                    fitted, size_ratio);
+      throw InputError(buf);
+    }
+  }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -132,3 +132,28 @@ TEST_CASE("rigid motion objective gradient agrees with central differences") {
     CHECK(std::abs(g.head<4>().dot(p.head<4>())) < 1e-9);
   }
 }
+
+TEST_CASE("rigid_align with scale recovers a millimetre copy (1000x) of the body") {
+  set_progress_enabled(false);
+  const Mesh S = match_test::mannequin_posed("knees", 6);
+  check_recovery(S, small_rotation(), Eigen::Vector3d(0.1, 0.05, -0.2), true, 1000.0);
+}
+
+TEST_CASE("rigid_align with scale refuses a fit far from the size ratio") {
+  set_progress_enabled(false);
+  const Mesh S = match_test::mannequin_posed("knees", 6);
+  // A target whose bounding box is inflated by one far-away triangle: the body inside is the
+  // source's size, the diagonal 20x; the scale the fit reaches is far from the ratio.
+  Mesh T = S;
+  const Eigen::Index n = T.V.rows();
+  T.V.conservativeResize(n + 3, 3);
+  T.V.row(n) << 40.0, 0.0, 0.0;
+  T.V.row(n + 1) << 40.0, 1e-3, 0.0;
+  T.V.row(n + 2) << 40.0, 0.0, 1e-3;
+  T.F.conservativeResize(T.F.rows() + 1, 3);
+  T.F.row(T.F.rows() - 1) << int(n), int(n + 1), int(n + 2);
+  RigidAlignmentOptions o;
+  o.scale = true;
+  o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
+  CHECK_THROWS_WITH_AS(rigid_align(S, T, o), doctest::Contains("times the source's size"), InputError);
+}

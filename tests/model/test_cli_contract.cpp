@@ -431,3 +431,17 @@ TEST_CASE("model fingerprint: what decodes, unchanged by save and load, changed 
   P(7, 3) = std::nextafter(P(7, 3), 1.0);  // one ulp
   CHECK(LatentModel(m.template_mesh(), P, m.shape_basis(), m.metric()).fingerprint() != m.fingerprint());
 }
+
+TEST_CASE("register --align similarity recovers the scale of a millimetre scan") {
+  const Contract& c = contract();
+  const std::string out = c.dir + "/similarity";
+  const auto r = test::run_cli("register " + q(c.model) + " " + q(c.scan_mm) + " --out " + q(out) + " --schedule " +
+                               q(c.schedule) + " --align similarity --points 3 --no-png -q --json");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(json::parse(r.out)["alignment"]["scale"].get<double>() == doctest::Approx(1e-3).epsilon(0.1));
+  // registered.obj is in the scan's frame: the scan's size, in millimetres.
+  const Mesh body = read_mesh(out + "/registered.obj"), scan = read_mesh(c.scan_mm);
+  const double h = body.V.col(1).maxCoeff() - body.V.col(1).minCoeff();
+  const double hs = scan.V.col(1).maxCoeff() - scan.V.col(1).minCoeff();
+  CHECK(h == doctest::Approx(hs).epsilon(0.1));
+}

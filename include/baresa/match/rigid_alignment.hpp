@@ -68,6 +68,10 @@ double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel
 // The initial rotations for `count` in {1, 4, 24}; throws InputError otherwise.
 std::vector<Eigen::Matrix3d> initial_rotations(int count);
 
+// With scale the fit starts at s = diag(T) / diag(S) (bounding boxes) and must end within a
+// factor kScaleMismatch of it; otherwise InputError (the hint: convert the units).
+inline constexpr double kScaleMismatch = 2.0;
+
 RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
                                  const RigidAlignmentOptions& options = {});
 
