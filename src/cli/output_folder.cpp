@@ -2,6 +2,8 @@
 
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/error.hpp>
+#include <cerrno>
+#include <csignal>
 #include <filesystem>
 #include <system_error>
 #include <unistd.h>
@@ -9,6 +11,30 @@
 namespace baresa::cli {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Removes "<parent>/.<name>.partial-<pid>" folders whose process no longer exists: a run that
+// was killed (SIGINT, SIGTERM, SIGKILL) never reached its destructor. A folder of a live
+// process (another run writing the same DIR) is left alone; kill(pid, 0) failing with ESRCH
+// is the one proof that nobody owns it.
+void remove_stale_staging(const fs::path& parent, const std::string& name) {
+  const std::string prefix = "." + name + ".partial-";
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if (f.size() <= prefix.size() || f.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = f.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::stol(digits);
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code rm;
+    fs::remove_all(it->path(), rm);
+  }
+}
+
+}  // namespace
 
 OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir)) {
   check_output_directory(dir_);
@@ -34,6 +60,7 @@ OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir
   }
   fs::create_directories(parent, ec);
   if (ec) throw InputError(dir_ + ": cannot create " + parent.string() + ": " + ec.message());
+  remove_stale_staging(parent, target.filename().string());
   staging_ = (parent / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid()))).string();
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec)

@@ -8,6 +8,8 @@
 //    frames, and never silently replaces a model).
 //  * Files are written into a staging folder beside DIR, "<parent>/.<name>.partial-<pid>";
 //    commit() puts it in DIR's place (the old content, with overwrite, is removed only then).
+//  * Staging folders of the same DIR left by runs that were killed (their process no longer
+//    exists) are removed when the next run claims DIR.
 //  * Destroyed without commit() (an error, an exception): the staging folder and any parent
 //    folders it had to create are removed, so a failed run leaves nothing behind.
 #include <string>

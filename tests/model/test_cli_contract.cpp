@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "model/latent_fixtures.hpp"
 #include "test_support.hpp"
@@ -430,6 +432,30 @@ TEST_CASE("model fingerprint: what decodes, unchanged by save and load, changed 
   Eigen::MatrixXd P = m.pose_basis();
   P(7, 3) = std::nextafter(P(7, 3), 1.0);  // one ulp
   CHECK(LatentModel(m.template_mesh(), P, m.shape_basis(), m.metric()).fingerprint() != m.fingerprint());
+}
+
+TEST_CASE("a killed run's staging folder is removed by the next run into the same folder") {
+  const Contract& c = contract();
+  const std::string parent = c.dir + "/stale", out = parent + "/out";
+  fs::create_directories(parent);
+  // A dead process's id: a child that has exited and been reaped.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  ::waitpid(child, nullptr, 0);
+  const std::string dead = parent + "/.out.partial-" + std::to_string(child);
+  const std::string live = parent + "/.out.partial-" + std::to_string(::getpid());  // this test: alive
+  const std::string other = parent + "/.other.partial-" + std::to_string(child);    // another folder's
+  for (const auto& d : {dead, live, other}) {
+    fs::create_directories(d);
+    std::ofstream(d + "/frame_000.obj") << "# left by a killed run\n";
+  }
+  const auto r = test::run_cli("interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) +
+                               " --points 3 --max-iterations 2 --no-png -q --out " + q(out));
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK_FALSE(fs::exists(dead));
+  CHECK(fs::exists(live));   // its owner may still be writing
+  CHECK(fs::exists(other));  // not the folder this run writes
 }
 
 TEST_CASE("register --align similarity recovers the scale of a millimetre scan") {
