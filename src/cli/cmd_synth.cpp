@@ -18,6 +18,7 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
+#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -29,8 +30,9 @@ using synth::BodySource;
 constexpr int max_count = 100000;  // identities, scans
 
 struct Output {
-  std::string dir;
+  std::string dir;     // the staging folder of `folder`
   std::string format;  // "ply" | "obj"
+  OutputFolder* folder = nullptr;
   json files = json::array();
 
   std::string mesh(const std::string& rel, const Mesh& m) {
@@ -69,6 +71,7 @@ struct Common {
   int resolution = 2500;
   std::uint64_t seed = 0;
   std::string out;
+  bool overwrite = false;
   std::string format;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
@@ -83,6 +86,7 @@ Common parse_common(Args& args) {
   c.resolution = static_cast<int>(args.integer_in("--resolution", 2500, 500, 100000));
   c.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   c.out = args.required("--out");
+  c.overwrite = args.flag("--overwrite");
   c.format = args.option("--format", "ply");
   if (c.format != "ply" && c.format != "obj") throw UsageError("--format must be ply or obj, got '" + c.format + "'");
   return c;
@@ -115,11 +119,12 @@ std::vector<std::string> motion_list(const std::string& arg, const BodySource& b
 
 json coeffs_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
 
-// Writes the manifest (listing itself last) and prints the summary.
+// Writes the manifest (listing itself last), puts the folder in place and prints the summary.
 int finish(const Common& c, Output& out, json manifest, json summary) {
   out.files.push_back("manifest.json");
   manifest["files"] = out.files;
-  write_file_atomically((fs::path(c.out) / "manifest.json").string(), manifest.dump(1) + "\n");
+  write_file_atomically((fs::path(out.dir) / "manifest.json").string(), manifest.dump(1) + "\n");
+  out.folder->commit();
   summary["out"] = c.out;
   summary["manifest"] = (fs::path(c.out) / "manifest.json").string();
   summary["files"] = out.files.size();
@@ -343,7 +348,7 @@ int run_export(Args& args, const Common& c, Output& out) {
   std::vector<synth::Motion> motions;
   for (const auto& m : motion_list(motions_arg, b)) motions.push_back(b.motion(m, fps, frames));
   progress("synth: writing " + b.model.name + " in MakeHuman format with " + std::to_string(motions.size()) + " motions");
-  for (const auto& f : synth::save_makehuman_format(b.model, motions, c.out)) out.files.push_back(f);
+  for (const auto& f : synth::save_makehuman_format(b.model, motions, out.dir)) out.files.push_back(f);
   json manifest = {{"command", "export"}, {"fps", fps}};
   manifest.update(body_json(c, b));
   return finish(c, out, manifest, {{"command", "export"}, {"motions", motions.size()}});
@@ -354,25 +359,15 @@ int run_synth(Args& args) {
   const std::string verb = args.verb({"sequences", "identities", "scans", "export"});
   if (verb.empty()) throw UsageError("synth: expected sequences, identities, scans or export first (see --help)");
   const Common c = parse_common(args);
-  // The folder is checked now and created only when the first file is written, after every
-  // option and input was validated; a run that fails anyway takes back what it wrote.
-  check_output_directory(c.out);
-  const bool existed = fs::exists(c.out);
-  Output out{c.out, c.format};
-  try {
-    if (verb == "sequences") return run_sequences(args, c, out);
-    if (verb == "identities") return run_identities(args, c, out);
-    if (verb == "export") return run_export(args, c, out);
-    return run_scans(args, c, out);
-  } catch (...) {
-    std::error_code ec;
-    if (!existed) {
-      fs::remove_all(c.out, ec);
-    } else {
-      for (const auto& f : out.files) fs::remove(fs::path(c.out) / f.get<std::string>(), ec);
-    }
-    throw;
-  }
+  // Written into a staging folder beside --out, put in its place when complete: a non-empty
+  // --out is refused unless --overwrite (no stale scans beside a new manifest), and a run that
+  // fails leaves nothing.
+  OutputFolder folder(c.out, c.overwrite);
+  Output out{folder.staging(), c.format, &folder};
+  if (verb == "sequences") return run_sequences(args, c, out);
+  if (verb == "identities") return run_identities(args, c, out);
+  if (verb == "export") return run_export(args, c, out);
+  return run_scans(args, c, out);
 }
 
 const CommandRegistration reg(
@@ -383,7 +378,7 @@ const CommandRegistration reg(
      "                               [--topology NAME] --out DIR\n"
      "       baresa synth export     [BODY] [--motions a,b,...|all] [--fps F] [--frames N] --out DIR\n"
      "BODY:  --body mannequin|DIR [--resolution R] [--lowres]\n"
-     "common: [--seed S] [--format ply|obj] [--quiet] [--json]\n\n"
+     "common: [--seed S] [--format ply|obj] [--overwrite] [--quiet] [--json]\n\n"
      "--body mannequin (default) is the built-in procedural body (--resolution R vertices,\n"
      "500..100000, default 2500; 12 shape parameters, 19 joints, motions jumping_jacks punching knees\n"
      "running_on_spot shake_arms chicken_wings one_leg_jump hips). --body DIR reads a\n"
@@ -409,8 +404,9 @@ const CommandRegistration reg(
      "  (MakeHuman: motions/index.json \"splits\"; mannequin: train = jumping_jacks punching knees\n"
      "  running_on_spot hips, test = shake_arms chicken_wings one_leg_jump).\n\n"
      "manifest.json lists every file written, the shape coefficients and the motions.\n"
-     "Output is written atomically; the folder is created only once every option is valid, and\n"
-     "a failed run removes what it wrote. --json prints a summary on stdout (command, out,\n"
+     "Output is written atomically: into a folder beside DIR, put in its place when complete; a\n"
+     "non-empty DIR is refused unless --overwrite (which replaces its contents), and a failed run\n"
+     "leaves nothing. --json prints a summary on stdout (command, out,\n"
      "manifest, files, count or motions, meshes for sequences, seconds, device, precision,\n"
      "backend); progress goes to stderr. --resolution needs --body mannequin.\n",
      run_synth});

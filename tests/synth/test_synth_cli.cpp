@@ -171,3 +171,20 @@ TEST_CASE("baresa synth export: the mannequin in MakeHuman format reads back exa
   REQUIRE(run(" synth identities --body " + root + " --pose knees:5 --count 2 --quiet --out " + root + "/ids") == 0);
   fs::remove_all(root);
 }
+
+TEST_CASE("baresa synth: a non-empty --out is refused unless --overwrite, which replaces its contents") {
+  const std::string root = test::scratch_dir("synth-reuse");
+  const std::string out = root + "/out";
+  const std::string cmd = " synth identities --count 1 --resolution 800 --quiet --out " + out;
+  REQUIRE(run(cmd) == 0);
+  std::ofstream(out + "/stale_scan.ply") << "left from an earlier run\n";
+  CHECK(run(cmd) == 2);
+  CHECK(fs::exists(out + "/stale_scan.ply"));  // untouched
+  REQUIRE(run(cmd + " --overwrite") == 0);
+  CHECK_FALSE(fs::exists(out + "/stale_scan.ply"));  // no stale file beside the new manifest
+  check_listing(out);
+  // A failed run leaves nothing (the folder did not exist before).
+  CHECK(run(" synth sequences --motions moonwalk --quiet --out " + root + "/never") == 2);
+  CHECK_FALSE(fs::exists(root + "/never"));
+  fs::remove_all(root);
+}
