@@ -65,6 +65,7 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
   auto metric = latent_metric(*model, ComputeOptions{Backend::OpenCL, Precision::Float64, device});
   ShootingOptions so;
   so.progress = false;
+  so.substeps_option = so.tolerance_option = "";  // eval sets neither: its hints name none
   m.extrapolate = [model, metric, so](const Mesh& a, const Mesh& b, int n) {
     const ShootingResult r = shoot(*model, model->encode(a.V), model->encode(b.V), n - 1, so, metric);
     std::vector<Mesh> out;

@@ -436,19 +436,31 @@ std::string step_error_message(const ShootingOptions& o, int step, int K, int S,
                                const StepFailure& f, ShootingError::Kind kind) {
   std::ostringstream s;
   s << o.label << ": step " << step << " of " << K;
+  const std::string more = o.substeps_option.empty()
+                               ? std::string()
+                               : o.substeps_option + " " + std::to_string(2 * S);
   if (kind == ShootingError::Kind::Degenerate) {
     s << " reaches a mesh where the metric is not finite (a collapsed face) with " << S
       << " sub-steps (" << f.why << "): the motion leaves what the model represents; ask for fewer steps";
   } else if (kind == ShootingError::Kind::TooFarApart) {
-    s << " did not converge with " << S << " sub-steps" << (forced ? " (--substeps)" : " (the automatic limit)")
-      << " (" << f.why << ", |Phi| " << sci(f.relative) << " of the momentum): the two frames are too far apart"
-      << " for the model; give closer frames (a higher frame rate) or "
-      << (forced ? "more sub-steps (--substeps " + std::to_string(2 * S) + ", or leave it out)"
-                 : "more sub-steps (--substeps " + std::to_string(2 * S) + ")");
+    s << " did not converge with " << S << " sub-steps"
+      << (forced ? " (" + (o.substeps_option.empty() ? std::string("forced") : o.substeps_option) + ")"
+                 : std::string(" (the automatic limit)"))
+      << " (" << f.why << ", |Phi| " << sci(f.relative) << " of the momentum): ";
+    if (!o.too_far_hint.empty()) {
+      s << o.too_far_hint;
+    } else {
+      s << "the two frames are too far apart for the model; give closer frames (a higher frame rate)";
+      if (!more.empty()) s << " or more sub-steps (" << more << (forced ? ", or leave it out)" : ")");
+    }
   } else {
     s << ": numerical failure with " << S << " sub-steps (" << f.why << ", |Phi| " << sci(f.relative)
-      << " of the momentum); try a looser --tolerance (now " << sci(o.tolerance) << ") or --substeps "
-      << std::to_string(2 * S);
+      << " of the momentum)";
+    if (!o.tolerance_option.empty())
+      s << "; try a looser " << o.tolerance_option << " (now " << sci(o.tolerance) << ")"
+        << (more.empty() ? "" : " or " + more);
+    else if (!more.empty())
+      s << "; try " << more;
   }
   return s.str();
 }

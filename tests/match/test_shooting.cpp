@@ -333,6 +333,16 @@ TEST_CASE("shooting sub-steps: a whole 15 fps step that fails as one step conver
     CHECK(std::string(e.what()).find("too far apart") != std::string::npos);
     CHECK(std::string(e.what()).find("--substeps 2") != std::string::npos);
   }
+  // A caller without such options (eval, generate): the hint names none of them.
+  ShootingOptions none = one;
+  none.substeps_option = none.tolerance_option = "";
+  try {
+    shoot(model, a0, a1, K, none, metric);
+    FAIL("converged without sub-steps");
+  } catch (const ShootingError& e) {
+    CHECK(std::string(e.what()).find("too far apart") != std::string::npos);
+    CHECK(std::string(e.what()).find("--") == std::string::npos);
+  }
   // Automatic: each step reports how many sub-steps it took; every fine step converged.
   const ShootingResult r = shoot(model, a0, a1, K, quiet(), metric);
   REQUIRE(r.codes.size() == K + 1);
