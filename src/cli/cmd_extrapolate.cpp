@@ -1,10 +1,10 @@
 // baresa extrapolate: discrete geodesic shooting in a latent model (match/shooting.hpp,
 // model/latent_shooting.hpp) from two consecutive frames, or the linear model.
-#include <baresa/model/scan_units.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
@@ -26,51 +26,14 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Input {
-  Eigen::VectorXd code;
-  std::string kind;  // "code", "registered mesh (encoded)", "scan (registered)", "scan (reused registration)"
-  double seconds = 0.0;
-  std::optional<Mesh> scan;  // a scan still to register
-};
-
-// A code (.npy / registration folder), a mesh in the template's connectivity (least-squares
-// encoded), or a scan: a registration folder <dir>/<stem>/ with code.npy and result.json next
-// to it is reused, otherwise the scan is read and checked now and registered by register().
-Input read_input(const std::string& path, const LatentModel& model, const RegistrationOptions& ro) {
-  Input in;
-  if (!fs::exists(path)) throw InputError(path + ": no such file");
-  if (is_code_path(path)) {
-    in.code = code_from_path(path, model);
-    in.kind = "code";
-    return in;
-  }
-  Mesh m = read_mesh(path);
-  validate(m, path);
-  if (m.V.rows() == model.num_vertices() && m.F.rows() == model.faces().rows() && m.F == model.faces()) {
-    check_scan_units(m, model, PreAlignment::None, path);  // encoded as it is: no scale is fitted
-    in.code = model.encode(m.V);
-    in.kind = "registered mesh (encoded)";
-    return in;
-  }
-  if (m.F.rows() == 0) throw InputError(path + ": no faces (a scan needs faces)");
-  const fs::path reuse = fs::path(path).parent_path() / fs::path(path).stem();
-  if (fs::exists(reuse / "code.npy") && fs::exists(reuse / "result.json")) {
-    in.code = read_code((reuse / "code.npy").string(), model);
-    in.kind = "scan (reused registration " + reuse.string() + ")";
-    return in;
-  }
-  check_scan_units(m, model, ro.alignment, path);
-  in.scan = std::move(m);
-  in.kind = "scan (registered)";
-  return in;
-}
-
-void register_input(Input& in, const LatentModel& model, RegistrationOptions ro, const char* label) {
+// Registers a scan input (kind Scan) and records its seconds.
+void register_input(LatentInput& in, double& seconds, const LatentModel& model, RegistrationOptions ro,
+                    const char* label) {
   if (!in.scan) return;
   ro.label = label;
   const RegistrationResult r = register_scan(model, *in.scan, ro);
   in.code = r.code;
-  in.seconds = r.seconds;
+  seconds = r.seconds;
 }
 
 int run_extrapolate(Args& args) {
@@ -97,16 +60,17 @@ int run_extrapolate(Args& args) {
 
   const LatentModel model = LatentModel::load(files[0]);
   // Every input and the output folder are checked before any work.
-  Input a = read_input(files[1], model, ro);
-  Input b = read_input(files[2], model, ro);
+  LatentInput a = read_latent_input(files[1], model, ro.alignment, true);
+  LatentInput b = read_latent_input(files[2], model, ro.alignment, true);
   OutputFolder folder(*out_dir, overwrite);
-  register_input(a, model, ro, "register A");
-  register_input(b, model, ro, "register B");
+  double a_seconds = 0.0, b_seconds = 0.0;
+  register_input(a, a_seconds, model, ro, "register A");
+  register_input(b, b_seconds, model, ro, "register B");
 
   json doc;
   doc["model"] = files[0];
-  doc["inputs"] = json::array({{{"input", files[1]}, {"kind", a.kind}, {"seconds", a.seconds}},
-                               {{"input", files[2]}, {"kind", b.kind}, {"seconds", b.seconds}}});
+  doc["inputs"] = json::array({{{"input", files[1]}, {"kind", input_kind_label(a)}, {"seconds", a_seconds}},
+                               {{"input", files[2]}, {"kind", input_kind_label(b)}, {"seconds", b_seconds}}});
   PathCodes codes;
   if (linear) {
     codes = linear_extrapolation(a.code, b.code, static_cast<int>(K));
@@ -157,7 +121,7 @@ int run_extrapolate(Args& args) {
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::cout << "extrapolate: " << codes.size() << " frames (" << (linear ? "linear" : "BaRe-ESA shooting")
-              << ") from " << files[1] << " [" << a.kind << "] and " << files[2] << " [" << b.kind << "] in "
+              << ") from " << files[1] << " [" << input_kind_label(a) << "] and " << files[2] << " [" << input_kind_label(b) << "] in "
               << *out_dir << "\n";
   return 0;
 }

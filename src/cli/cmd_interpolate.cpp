@@ -3,6 +3,7 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/interpolation.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/render/render.hpp>
@@ -59,20 +60,10 @@ int run_interpolate(Args& args) {
   std::optional<Mesh> scans[2];
   std::string kinds[2];
   for (int i = 0; i < 2; ++i) {
-    const std::string& p = files[i + 1];
-    if (is_code_path(p)) {
-      ends[i].code = code_from_path(p, model);
-      kinds[i] = "code (fixed)";
-    } else {
-      Mesh m = read_scan(p, model, ro.alignment);
-      if (m.V.rows() == model.num_vertices() && m.F.rows() == model.faces().rows() && m.F == model.faces()) {
-        ends[i].code = model.encode(m.V);
-        kinds[i] = "registered mesh (encoded, fixed)";
-      } else {
-        scans[i] = std::move(m);
-        kinds[i] = "scan (registered)";
-      }
-    }
+    LatentInput in = read_latent_input(files[i + 1], model, ro.alignment);
+    kinds[i] = input_kind_label(in, true);
+    if (in.scan) scans[i] = std::move(in.scan);
+    else ends[i].code = std::move(in.code);
   }
   OutputFolder folder(*out_dir, overwrite);
   const LatentContext context = make_latent_context(model, ro.h2_compute);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
@@ -80,8 +81,15 @@ int run_register(Args& args) {
   const LatentContext context = make_latent_context(model, ro.h2_compute);
   const auto t0 = std::chrono::steady_clock::now();
   int failed = 0, done = 0, skipped = 0;
+  std::set<std::string> unreadable;
+  for (const BatchOutcome& o : check_scans(model, all, shard, *out_dir, ro.alignment)) {
+    ++failed;
+    unreadable.insert(o.name);
+    std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());
+    if (!common.json) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
+  }
   for (std::size_t i = 0; i < all.size(); ++i) {
-    if (!shard.owns(i)) continue;
+    if (!shard.owns(i) || unreadable.count(all[i].name)) continue;
     progress("register: scan " + std::to_string(i + 1) + "/" + std::to_string(all.size()) + " " + all[i].name);
     const BatchOutcome o = register_one(model, context, all[i], *out_dir, ro, files[0], !no_png);
     if (o.status == "done") ++done;

@@ -1,8 +1,10 @@
 // baresa transfer: motion transfer in the latent space (model/transfer.hpp).
+#include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
@@ -51,32 +53,31 @@ int run_transfer(Args& args) {
   if (!fs::exists(*target)) throw InputError(*target + ": no such file");
   const LatentModel model = LatentModel::load(files[0]);
 
-  // Inputs first: codes that exist are read now, meshes are listed (and read when registered).
-  std::vector<Eigen::VectorXd> codes;
-  std::vector<batch::Item> frames_to_register;
+  // Inputs first, every one read and checked now: codes, template-connectivity meshes
+  // (encoded exactly) and scans (registered below).
+  std::vector<LatentInput> frames;
   std::string motion_kind;
   if (fs::is_directory(*motion)) {
     const auto regs = registration_folders(*motion);
     if (!regs.empty()) {
-      for (const auto& r : regs) codes.push_back(read_code((r / "code.npy").string(), model));
+      for (const auto& r : regs) frames.push_back(read_latent_input(r.string(), model, ro.alignment));
       motion_kind = "registrations";
     } else {
-      frames_to_register = collect_scans({*motion});
-      if (frames_to_register.empty()) throw InputError(*motion + ": no frames (.obj/.ply or registrations)");
+      const std::vector<batch::Item> items = collect_scans({*motion});
+      if (items.empty()) throw InputError(*motion + ": no frames (.obj/.ply or registrations)");
+      for (const auto& item : items) frames.push_back(read_latent_input(item.input, model, ro.alignment));
       motion_kind = "meshes";
     }
   } else {
-    codes = read_codes(*motion, model);
+    for (Eigen::VectorXd& c : read_codes(*motion, model)) {
+      LatentInput in;
+      in.path = *motion;
+      in.code = std::move(c);
+      frames.push_back(std::move(in));
+    }
     motion_kind = "codes";
   }
-  std::optional<Eigen::VectorXd> target_code;
-  std::optional<Mesh> target_scan;
-  if (is_code_path(*target)) target_code = code_from_path(*target, model);
-  else
-    target_scan = read_scan(*target, model, ro.alignment);
-  // Motion frames that are scans are read (and checked) now, before any work.
-  std::vector<Mesh> motion_scans;
-  for (const auto& item : frames_to_register) motion_scans.push_back(read_scan(item.input, model, ro.alignment));
+  LatentInput target_in = read_latent_input(*target, model, ro.alignment);
 
   OutputFolder folder(*out_dir, overwrite);
   const fs::path d(folder.staging());
@@ -87,25 +88,33 @@ int run_transfer(Args& args) {
   };
   // Registrations go into DIR/target and DIR/motion/<frame> (to reuse them, pass those
   // folders as --target and --motion next time, or register a motion folder with `register`).
-  if (target_scan) {
+  if (target_in.scan) {
     const fs::path tdir = d / "target";
     ro.label = "register target";
-    const RegistrationResult r = register_scan(model, *target_scan, ro, &ctx());
+    const RegistrationResult r = register_scan(model, *target_in.scan, ro, &ctx());
     fs::create_directories(tdir);
-    write_registration(tdir.string(), model, r, ro, ctx(), *target_scan, *target, files[0], !no_png);
-    target_code = r.code;
+    write_registration(tdir.string(), model, r, ro, ctx(), *target_in.scan, *target, files[0], !no_png);
+    target_in.code = r.code;
   }
-  for (std::size_t i = 0; i < frames_to_register.size(); ++i) {
-    const fs::path fdir = d / "motion" / frames_to_register[i].name;
-    ro.label = "register " + frames_to_register[i].name;
-    const RegistrationResult r = register_scan(model, motion_scans[i], ro, &ctx());
-    fs::create_directories(fdir);
-    write_registration(fdir.string(), model, r, ro, ctx(), motion_scans[i], frames_to_register[i].input, files[0],
-                       !no_png);
-    codes.push_back(r.code);
+  std::vector<Eigen::VectorXd> codes;
+  int registered = 0, encoded = 0;
+  for (LatentInput& f : frames) {
+    if (f.scan) {
+      const std::string name = fs::path(f.path).stem().string();
+      const fs::path fdir = d / "motion" / name;
+      ro.label = "register " + name;
+      const RegistrationResult r = register_scan(model, *f.scan, ro, &ctx());
+      fs::create_directories(fdir);
+      write_registration(fdir.string(), model, r, ro, ctx(), *f.scan, f.path, files[0], !no_png);
+      f.code = r.code;
+      ++registered;
+    } else if (f.kind == LatentInputKind::EncodedMesh) {
+      ++encoded;
+    }
+    codes.push_back(f.code);
   }
 
-  const PathCodes out = transfer_motion(model, codes, *target_code);
+  const PathCodes out = transfer_motion(model, codes, target_in.code);
   json written = json::array();
   std::vector<Mesh> meshes;
   for (std::size_t k = 0; k < out.size(); ++k) {
@@ -128,10 +137,18 @@ int run_transfer(Args& args) {
     written.push_back("strip.png");
   }
   written.push_back("result.json");
-  json doc = {{"model", files[0]}, {"motion", *motion}, {"motion_kind", motion_kind}, {"target", *target}};
-  doc.update(json::parse(transfer_report_json(model, out, *target_code)));
-  // The device that registered scans (null when every input was a code).
+  json doc = {{"model", files[0]},
+              {"motion", *motion},
+              {"motion_kind", motion_kind},
+              {"motion_frames_registered", registered},
+              {"motion_frames_encoded", encoded},
+              {"target", *target},
+              {"target_kind", input_kind_label(target_in)}};
+  doc.update(json::parse(transfer_report_json(model, out, target_in.code)));
+  // What registered scans (null when no input was a scan).
   doc["device"] = context ? json(context->device) : json(nullptr);
+  doc["backend"] = context ? json(backend_key(context->compute)) : json(nullptr);
+  doc["precision"] = context ? json(precision_key(context->compute)) : json(nullptr);
   doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   doc["files"] = written;
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
@@ -144,13 +161,15 @@ int run_transfer(Args& args) {
 }
 
 const CommandRegistration reg(
-    {"transfer", "motion transfer: a motion's pose codes with a target's shape code",
+    {"transfer", "motion transfer: a motion's code displacements added to a target's code",
      "usage: baresa transfer MODEL --motion M --target T --out DIR [retrieval options]\n"
      "                       [--overwrite] [--no-png] [--json]\n\n"
      "M is a codes .npy (K, n + m), a `register` batch folder (its sub-folders' code.npy, sorted), or\n"
-     "a folder of frames (.obj/.ply scans or meshes, sorted by name; registered into\n"
-     "DIR/motion/<frame>/). T is a scan or mesh (registered into DIR/target/), a code .npy or a\n"
-     "`register` output folder. Every frame keeps its pose code and takes T's shape code.\n"
+     "a folder of frames (.obj/.ply, sorted by name: meshes in the model's template connectivity\n"
+     "are encoded exactly by least squares, scans are registered into DIR/motion/<frame>/). T is a\n"
+     "scan (registered into DIR/target/), a template-connectivity mesh (encoded), a code .npy or a\n"
+     "`register` output folder. Frame t becomes T's code plus the motion's displacement from its\n"
+     "first frame, beta + (alpha_t - alpha_0): T plays the part of the motion's first frame.\n"
      "To reuse registrations, pass DIR/motion and DIR/target of an earlier run (or a `register`\n"
      "batch folder) as M and T.\n"
      "Retrieval options (scan inputs, as `register`):\n" +

@@ -27,14 +27,6 @@ std::string strip_name(int i, const char* prefix, const char* ext) {
   return name;
 }
 
-Mesh read_scan(const std::string& path, const LatentModel& model, PreAlignment alignment) {
-  const Mesh scan = read_mesh(path);
-  validate(scan, path);
-  if (scan.F.rows() == 0) throw InputError(path + ": no faces (a scan needs faces)");
-  check_scan_units(scan, model, alignment, path);
-  return scan;
-}
-
 json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
                         const RegistrationOptions& options, const LatentContext& context, const Mesh& scan,
                         const std::string& scan_path, const std::string& model_path, bool png) {
@@ -118,6 +110,26 @@ BatchOutcome register_one(const LatentModel& model, const LatentContext& context
     batch::record_failure(out_dir, item.name, o.reason);
   }
   return o;
+}
+
+std::vector<BatchOutcome> check_scans(const LatentModel& model, const std::vector<batch::Item>& items,
+                                      const batch::Shard& shard, const std::string& out_dir,
+                                      PreAlignment alignment) {
+  std::vector<BatchOutcome> failed;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!shard.owns(i) || fs::exists(fs::path(out_dir) / items[i].name / "result.json")) continue;
+    try {
+      read_scan(items[i].input, model, alignment);
+    } catch (const InputError& e) {
+      BatchOutcome o;
+      o.name = items[i].name;
+      o.status = "failed";
+      o.reason = e.what();
+      batch::record_failure(out_dir, o.name, o.reason);
+      failed.push_back(std::move(o));
+    }
+  }
+  return failed;
 }
 
 json write_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {

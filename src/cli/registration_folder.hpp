@@ -8,6 +8,7 @@
 #include <baresa/batch/batch.hpp>
 #include <baresa/core/mesh.hpp>
 #include <baresa/model/latent_context.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
 #include <nlohmann/json.hpp>
@@ -21,10 +22,6 @@ nlohmann::json write_registration(const std::string& dir, const LatentModel& mod
                                   const RegistrationOptions& options, const LatentContext& context,
                                   const Mesh& scan, const std::string& scan_path, const std::string& model_path,
                                   bool png);
-
-// Reads and checks a scan: a mesh with faces, finite, in the model's units (unless the
-// alignment fits a scale). Throws InputError naming the file.
-Mesh read_scan(const std::string& path, const LatentModel& model, PreAlignment alignment);
 
 // Scans of a batch: files, or every .obj/.ply in folders but *_registration.* (ground truth).
 std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs);
@@ -40,6 +37,13 @@ struct BatchOutcome {
 BatchOutcome register_one(const LatentModel& model, const LatentContext& context, const batch::Item& item,
                           const std::string& out_dir, const RegistrationOptions& options,
                           const std::string& model_path, bool png);
+
+// Reads every scan of `items` that `shard` owns and that has no result yet (read_scan), before
+// any registration, so an unreadable scan is told at once rather than when the batch reaches
+// it: each is recorded as failed in out_dir (as register_one would) and returned.
+std::vector<BatchOutcome> check_scans(const LatentModel& model, const std::vector<batch::Item>& items,
+                                      const batch::Shard& shard, const std::string& out_dir,
+                                      PreAlignment alignment);
 
 // summary.csv and summary.json over every item (atomic): status done/failed/running/pending
 // with the reason of failures and each done scan's figures.

@@ -471,3 +471,51 @@ TEST_CASE("register --align similarity recovers the scale of a millimetre scan")
   const double hs = scan.V.col(1).maxCoeff() - scan.V.col(1).minCoeff();
   CHECK(h == doctest::Approx(hs).epsilon(0.1));
 }
+
+TEST_CASE("batch register reads every scan before the first registration") {
+  const Contract& c = contract();
+  const std::string scans = c.dir + "/late_bad", out = c.dir + "/late_bad_out";
+  fs::create_directories(scans);
+  fs::copy_file(c.scan, scans + "/a_good.ply", fs::copy_options::overwrite_existing);
+  std::ofstream(scans + "/z_bad.obj") << "v 0 0 0\nf 1 2 3\n";  // sorts last; index out of range
+  const auto r = test::run_cli("register " + q(c.model) + " " + q(scans) + " --out " + q(out) + fast());
+  CHECK(r.code == 2);
+  const auto bad = r.err.find("z_bad.obj"), first = r.err.find("scan 1/2");
+  REQUIRE(bad != std::string::npos);
+  REQUIRE(first != std::string::npos);
+  CHECK(bad < first);  // told before the good scan's registration started
+  CHECK(read_json(out + "/summary.json")["done"] == 1);
+  CHECK(read_json(out + "/summary.json")["failed"] == 1);
+}
+
+TEST_CASE("transfer --motion FOLDER encodes template-connectivity meshes instead of registering them") {
+  const Contract& c = contract();
+  const LatentModel& m = test::fixture_model();
+  const std::string motion = c.dir + "/encoded_motion", out = c.dir + "/encoded_transfer";
+  fs::create_directories(motion);
+  std::vector<Eigen::VectorXd> alpha;
+  for (int t = 0; t < 3; ++t) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(m.code_size());
+    a[0] = 0.1 * t;
+    a[1] = -0.05 * t;
+    alpha.push_back(a);
+    write_mesh(motion + "/f" + std::to_string(t) + ".obj", m.decode_mesh(a));
+  }
+  const auto r = test::run_cli("transfer " + q(c.model) + " --motion " + q(motion) + " --target " + q(c.b) +
+                               " --no-png -q --json --out " + q(out));
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const json doc = json::parse(r.out);
+  CHECK(doc["motion_frames_encoded"] == 3);
+  CHECK(doc["motion_frames_registered"] == 0);
+  CHECK(doc["device"].is_null());  // nothing was registered
+  CHECK(doc.contains("backend"));
+  CHECK(doc.contains("precision"));
+  CHECK_FALSE(fs::exists(out + "/motion"));
+  const NpyArray codes = read_npy(out + "/codes.npy");
+  const NpyArray beta = read_npy(c.b);
+  REQUIRE(codes.shape == std::vector<std::int64_t>{3, m.code_size()});
+  for (int t = 0; t < 3; ++t)
+    for (int k = 0; k < m.code_size(); ++k)
+      CHECK(codes.data[t * m.code_size() + k] ==
+            doctest::Approx(beta.data[k] + alpha[t][k] - alpha[0][k]).epsilon(1e-6).scale(1.0));
+}
