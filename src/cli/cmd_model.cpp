@@ -53,6 +53,7 @@ int run_info(Args& args, const CommonOptions& common) {
   std::printf("  template            %lld vertices, %lld faces\n", static_cast<long long>(m.num_vertices()),
               static_cast<long long>(m.faces().rows()));
   std::printf("  code                %d pose + %d shape = %d\n", m.pose_dims(), m.shape_dims(), m.code_size());
+  std::printf("  fingerprint         %s\n", m.fingerprint().c_str());
   std::printf("  metric              a0=%g a1=%g b1=%g c1=%g d1=%g a2=%g\n", p.a0, p.a1, p.b1, p.c1, p.d1, p.a2);
   if (!m.pose_explained_variance.empty())
     std::printf("  pose explained      %.6f (first %.4f)\n", sum(m.pose_explained_variance), m.pose_explained_variance[0]);

@@ -104,6 +104,14 @@ int run_render(Args& args) {
   args.finish();
   if (files.empty()) throw UsageError("expected at least one MESH (see --help)");
   if (unit && !scalars_opt) throw UsageError("--unit needs --scalars");
+  // --unit converts: the scalars are lengths in metres, the colour bar shows them in U.
+  double unit_factor = 1.0;
+  if (unit) {
+    if (*unit == "mm") unit_factor = 1000.0;
+    else if (*unit == "cm") unit_factor = 100.0;
+    else if (*unit != "m")
+      throw UsageError("--unit: expected m, cm or mm (the scalars are lengths in metres), got '" + *unit + "'");
+  }
   check_output_file(out);
   view_rotation(opts.view);                // reject a bad view before reading meshes
   colormap(Eigen::VectorXd(), 0, 1, cmap);  // and a bad colormap name
@@ -150,7 +158,7 @@ int run_render(Args& args) {
       if (!names[k].empty()) colors[k] = colormap(values[k], range[0], range[1], cmap);
     have_scalars = true;
     opts.colorbar = colorbar;
-    opts.colorbar_range = range;
+    opts.colorbar_range = {range[0] * unit_factor, range[1] * unit_factor};
     opts.colorbar_colormap = cmap;
     opts.colorbar_unit = unit ? *unit : "m";
   } else if (range_opt || colorbar) {
@@ -169,6 +177,7 @@ int run_render(Args& args) {
       j["scalar_range"] = {range[0], range[1]};
       j["colormap"] = cmap;
       j["unit"] = opts.colorbar_unit;
+      j["colorbar_range"] = {opts.colorbar_range[0], opts.colorbar_range[1]};  // in unit
     }
     add_host_compute_fields(j, seconds);
     std::cout << j.dump(2) << "\n";
@@ -208,11 +217,13 @@ const CommandRegistration reg(
      "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values: white\n"
      "                   is 0 whenever the range contains it)\n"
      "  --colorbar       add a labelled colour bar (range ends and middle) on the right\n"
-     "  --unit U         unit printed on the colour bar labels (default m)\n"
+     "  --unit U         m (default), cm or mm: the scalars are lengths in metres and the colour\n"
+     "                   bar labels show them in U (x100, x1000); --range stays in metres\n"
      "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
      "  --quiet, -q      no progress line\n"
      "  --json           print {out, width, height, view, meshes, columns, seconds, device,\n"
-     "                   precision, backend[, scalar_range, colormap, unit]}\n\n"
+     "                   precision, backend[, scalar_range (metres), colormap, unit,\n"
+     "                   colorbar_range (in unit)]}\n\n"
      "Exit status: 0 success, 2 bad input or usage.\n",
      run_render});
 

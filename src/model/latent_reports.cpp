@@ -175,6 +175,10 @@ std::string training_report_json(const LatentModel& model, const TrainingReport&
   doc["pose_seconds"] = rep.pose_seconds;
   doc["shape_seconds"] = rep.shape_seconds;
   doc["geodesic_seconds"] = rep.geodesic_seconds;
+  // The device the geodesics ran on (the metric of the model on geodesic_compute; opening it
+  // again reuses the context the training opened).
+  doc["device"] =
+      H2Metric(model.faces(), model.num_vertices(), model.metric(), options.geodesic_compute).device_description();
   doc["backend"] = backend_key(options.geodesic_compute);
   doc["precision"] = precision_key(options.geodesic_compute);
   return doc.dump(2);

@@ -97,7 +97,7 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
   CHECK(summary["pose_samples"] == 50);
   CHECK(summary["pose_pairs_available"] == 70);  // 10 sequences x 7 pairs
   CHECK(summary["shape_identities"] == 3);
-  for (const char* key : {"seconds", "peak_rss_mib", "pose_explained", "shape_explained", "notes", "out"})
+  for (const char* key : {"seconds", "peak_rss_mib", "pose_explained", "shape_explained", "notes", "out", "device", "backend", "precision"})
     CHECK_MESSAGE(summary.contains(key), key);
   const LatentModel folder = LatentModel::load(root + "/folder");
   const auto prov = json::parse(folder.provenance_json);

@@ -1,4 +1,5 @@
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
 #include <baresa/core/error.hpp>
 #include <baresa/render/image.hpp>
@@ -515,6 +516,15 @@ TEST_CASE("baresa render CLI") {
   std::system((test::cli() + " render " + dir + "/s.obj --out " + dir + "/d.png --scalars " + dir +
                "/h.npy --json 2>/dev/null > " + json).c_str());
   CHECK(read_all(json).find("\"scalar_range\"") != std::string::npos);
+  // --unit mm converts the labels from metres (it does not relabel metres as millimetres).
+  std::system((test::cli() + " render " + dir + "/s.obj --out " + dir + "/mm.png --scalars " + dir +
+               "/h.npy --colorbar --unit mm --json 2>/dev/null > " + json).c_str());
+  {
+    const auto j = nlohmann::json::parse(read_all(json));
+    CHECK(j["unit"] == "mm");
+    CHECK(j["colorbar_range"][1].get<double>() == doctest::Approx(1000.0 * j["scalar_range"][1].get<double>()));
+  }
+  CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --scalars " + dir + "/h.npy --unit furlong") == 2);
   CHECK(run("render --help") == 0);
   CHECK(run("render " + dir + "/s.obj --out " + dir + "/e.png --view top") == 2);
   CHECK(run("render " + dir + "/s.obj") == 2);                               // no --out

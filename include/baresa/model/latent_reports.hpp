@@ -19,7 +19,7 @@
 //   training:     model_fingerprint, units, pose_dims, shape_dims, vertices, pose_samples,
 //                 pose_pairs_available, pose_rank, shape_identities, shape_rank, pose_explained,
 //                 shape_explained, shape_variance_in_pose_span, notes, pose_seconds,
-//                 shape_seconds, geodesic_seconds, backend, precision
+//                 shape_seconds, geodesic_seconds, device, backend, precision
 #include <baresa/core/mesh.hpp>
 #include <baresa/match/shooting.hpp>
 #include <baresa/model/interpolation.hpp>
