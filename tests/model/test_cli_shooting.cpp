@@ -4,7 +4,9 @@
 
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/model/generation.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/core/progress.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -149,7 +151,7 @@ TEST_CASE("cli generate: fits mixtures to retrieval folders, bit-for-bit reprodu
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["fit"]["samples"] == 6);
-  CHECK(j["fit"]["velocities_from_path_codes"] == 1);
+  CHECK(j["fit"]["codes_from_path_codes"] == 1);
   CHECK(j["fit"]["pose"]["components"] == 2);
   for (const auto& s : j["samples"]) CHECK(s["max_relative_residual"].get<double>() <= 1e-10);
   CHECK(fs::exists(o1 + "/body_002.obj"));
@@ -161,4 +163,29 @@ TEST_CASE("cli generate: fits mixtures to retrieval folders, bit-for-bit reprodu
   r = test::run_cli("generate " + m.dir + " --fit " + results + " --count 3 --seed 8 --components 2,2 --no-png --out " + o3 + " --quiet");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(test::read_file(o1 + "/codes.npy") != test::read_file(o3 + "/codes.npy"));
+}
+
+TEST_CASE("generate: a velocity of the data is shot back onto its own code") {
+  // The velocity of a code is that of the discrete geodesic template -> code, and bodies are
+  // shot in the same discretisation: a mixture fitted to one code (one component, no spread)
+  // draws exactly its velocity, and the body is the code. The straight-line velocity (the code
+  // itself) shot as a geodesic ends elsewhere.
+  set_progress_enabled(false);
+  const CliModel& m = cli_model();
+  const LatentModel model = LatentModel::load(m.dir);
+  GenerationOptions o;
+  o.count = 2;
+  o.pose_components = o.shape_components = 1;
+  o.progress = false;
+  o.compute = ComputeOptions{Backend::OpenCL, Precision::Float64, ""};
+  for (const Eigen::VectorXd& code : {m.far, Eigen::VectorXd(0.5 * m.far)}) {
+    const GenerationResult r = generate_bodies(model, {code}, o);
+    REQUIRE(r.bodies.size() == 2);
+    for (const auto& b : r.bodies) {
+      MESSAGE("|code| " << code.norm() << ", |v| " << b.velocity.norm() << ", body - code " << (b.code - code).norm());
+      CHECK((b.code - code).norm() <= 1e-4 * code.norm());  // the geodesic solved to 1e-5 of its gradient
+    }
+    // The straight line is not the geodesic: its velocity differs from the geodesic's.
+    CHECK((r.data[0].velocity - code).norm() > 1e-3 * code.norm());
+  }
 }
