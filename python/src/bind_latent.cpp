@@ -12,6 +12,8 @@
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
+#include <baresa/model/generation.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/transfer.hpp>
 #include <cstring>
 
@@ -132,6 +134,18 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
   }
   py::dict info = report_dict(report);
   info["codes"] = codes_to_numpy(r.codes);
+  // The CLI's "model" (where the model came from: None for an object in memory) and "ends"
+  // (each end's input and kind, in the CLI's words for a fixed code).
+  info["model"] = py::none();
+  py::list ends;
+  for (const auto& [name, end] : {std::pair<const char*, const InterpolationEnd*>{"a", &ea}, {"b", &eb}}) {
+    py::dict e;
+    e["input"] = name;
+    if (end->scan) e["kind"] = "code with scan (free, data term)";
+    else e["kind"] = input_kind_label(LatentInput{}, true);
+    ends.append(e);
+  }
+  info["ends"] = ends;
   return py::make_tuple(path_to_numpy(r.frames), info);
 }
 
@@ -189,6 +203,8 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
   so.tolerance = tolerance;
   so.max_iterations = max_iterations;
   so.progress = !quiet;
+  so.substeps_option = "";             // automatic sub-steps only here
+  so.tolerance_option = "tolerance";  // the keyword this call takes
   if (jacobian == "dense") so.jacobian = ShootingJacobian::Dense;
   else if (jacobian == "matrix-free") so.jacobian = ShootingJacobian::MatrixFree;
   else if (jacobian != "auto") throw InputError("jacobian: expected 'auto', 'dense' or 'matrix-free'");
@@ -212,6 +228,53 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
   info["seconds"] = r.seconds;
   info["codes"] = codes_to_numpy(r.codes);
   return py::make_tuple(path_to_numpy(frames), info);
+}
+
+// fit: a path (as `baresa generate --fit`) or a (k, n+m) array of codes.
+py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count, std::uint64_t seed, int steps,
+                      int pose_components, int shape_components, const std::string& backend,
+                      const py::handle& device, bool quiet) {
+  GenerationCodes vel;
+  if (py::isinstance<py::str>(fit)) {
+    vel = read_generation_codes(fit.cast<std::string>(), model);
+  } else {
+    vel.codes = codes_arg(model, fit, "fit");
+    vel.from_codes = static_cast<int>(vel.codes.size());
+  }
+  if (count < 1 || count > 100000) throw InputError("count: expected 1..100000, got " + std::to_string(count));
+  if (steps < 1 || steps > 1000) throw InputError("steps: expected 1..1000, got " + std::to_string(steps));
+  if (backend != "opencl" && backend != "reference")
+    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  GenerationOptions go;
+  go.count = count, go.seed = seed, go.steps = steps;
+  go.pose_components = pose_components, go.shape_components = shape_components;
+  go.progress = !quiet;
+  go.shooting.substeps_option = go.shooting.tolerance_option = "";
+  go.shooting.too_far_hint = "the sampled velocity is too long for the model to shoot in " + std::to_string(steps) +
+                             " steps; ask for more steps= or another seed=";
+  GenerationResult r;
+  std::string report;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    go.compute = backend == "reference" ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
+                                        : shooting_compute(device_spec(device));
+    try {
+      r = generate_bodies(model, vel.codes, go);
+    } catch (const ShootingError& e) {
+      if (e.input_fault()) throw InputError(e.what());  // as the CLI's exit 2
+      throw;
+    }
+    report = generation_report_json(model, r, vel, go);
+  }
+  py::dict info = report_dict(report);
+  std::vector<Eigen::VectorXd> codes, velocities;
+  for (const auto& b : r.bodies) {
+    codes.push_back(b.code);
+    velocities.push_back(b.velocity);
+  }
+  info["velocities"] = codes_to_numpy(velocities);
+  return py::make_tuple(codes_to_numpy(codes), info);
 }
 
 }  // namespace
@@ -238,8 +301,8 @@ void bind_latent(py::module_& m) {
           "Latent geodesic between codes a and b (the ends are fixed; with scan_a / scan_b = (V, F)\n"
           "in the model's frame an end is free with a data term), as `baresa interpolate`.\n"
           "linear=True: the straight line between the codes. Returns (frames (K, V, 3), info):\n"
-          "info has the keys and values of interpolate's result.json (all but model, ends, seconds\n"
-          "and files: points, linear, sigma, lambda, max_iterations, energy, terms, straight_energy,\n"
+          "info has the keys and values of interpolate's result.json (all but seconds and files;\n"
+          "model is None, ends[] names the ends 'a' and 'b' with their kind: points, linear, sigma, lambda, max_iterations, energy, terms, straight_energy,\n"
           "data_start, data_end, iterations, stop, device, backend, precision,\n"
           "interpolation_seconds, ...) and codes (K, k).");
   cls.def(
@@ -248,8 +311,9 @@ void bind_latent(py::module_& m) {
         return codes_to_numpy(transfer_motion(model, codes_arg(model, motion, "motion"), code_arg(model, target, "target")));
       },
       py::arg("motion"), py::arg("target"),
-      "Motion transfer: every code of motion (T, k) keeps its pose part and takes target's shape\n"
-      "part; returns the codes (T, k) (decode them with decode()).");
+      "Motion transfer by code displacements: frame t of motion (T, k) becomes\n"
+      "target + (motion[t] - motion[0]), the motion's latent displacements from its first frame\n"
+      "added to the target's code; returns the codes (T, k) (decode them with decode()).");
   cls.def("extrapolate", &extrapolate_py, py::arg("alpha0"), py::arg("alpha1"), py::arg("K"),
           py::arg("velocity") = false, py::arg("tolerance") = ShootingOptions{}.tolerance,
           py::arg("max_iterations") = ShootingOptions{}.max_iterations, py::arg("jacobian") = "auto",
@@ -262,6 +326,18 @@ void bind_latent(py::module_& m) {
           "tolerance, max_iterations, device, backend, precision, shooting [...], seconds_per_step,\n"
           "...), seconds and codes (K+1, k). A step that does not converge raises RuntimeError\n"
           "naming the step.");
+  cls.def("generate", &generate_py, py::arg("fit"), py::arg("count") = GenerationOptions{}.count,
+          py::arg("seed") = 1, py::arg("steps") = GenerationOptions{}.steps,
+          py::arg("pose_components") = GenerationOptions{}.pose_components,
+          py::arg("shape_components") = GenerationOptions{}.shape_components, py::arg("backend") = "opencl",
+          py::arg("device") = py::none(), py::arg("quiet") = false,
+          "Random bodies, as `baresa generate`: Gaussian mixtures fitted to initial latent velocities\n"
+          "(fit: a folder of retrieval results or one, or a .npy path, as --fit; or a (k, k_code)\n"
+          "array of codes), one pose and one shape draw per body, each shot from the template for\n"
+          "one unit of time in `steps` steps (model/generation.hpp). Returns (codes (count, k), info):\n"
+          "info has generate's result.json keys (all but model, files and seconds: fit, seed, count,\n"
+          "steps, samples [...], device, backend, precision, generation_seconds) and velocities\n"
+          "(count, k). A body too far to shoot raises InputError (a ValueError) naming it.");
   m.def("train_model", &train_py, py::arg("V"), py::arg("F"), py::arg("sequences"),
         py::arg("identities") = py::none(), py::arg("pose_dims") = 130, py::arg("shape_dims") = 40,
         py::arg("frame_pairs") = 0, py::arg("seed") = 0, py::arg("params") = py::none(),

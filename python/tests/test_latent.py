@@ -1,6 +1,6 @@
 """The latent problems of baresa.LatentModel: register and interpolate equal `baresa register`
-and `baresa interpolate` (the C++ library), transfer is pose-of-the-motion + shape-of-the-
-target, train_model recovers the span of the training motions."""
+and `baresa interpolate` (the C++ library), transfer adds the motion's code displacements to
+the target's code, train_model recovers the span of the training motions."""
 import json
 
 import numpy as np
@@ -83,6 +83,8 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     frames, info = model.interpolate(a, b, points=4, max_iterations=10, quiet=True)
     assert frames.shape == (4,) + model.template[0].shape
     assert_same_report(info, ref, {"model", "ends", "files", "seconds"})  # seconds: the whole command
+    assert info["model"] is None  # a model in memory: no path
+    assert [e["kind"] for e in info["ends"]] == [e["kind"] for e in ref["ends"]] == ["code (fixed)"] * 2
     assert info["lambda"] == 1e3 and "data_start" in info and "backend" in info
     assert np.array_equal(info["codes"][0], a) and np.array_equal(info["codes"][-1], b)  # fixed ends
     assert info["energy"] <= info["straight_energy"] * (1 + 1e-12)
