@@ -59,11 +59,6 @@ void Kernel::set_arg(cl_uint index, const Buffer& buffer) {
         name_ + " argument " + std::to_string(index));
 }
 
-void Kernel::set_local(cl_uint index, size_t bytes) {
-  check(clSetKernelArg(kernel_.get(), index, bytes, nullptr), "clSetKernelArg",
-        name_ + " local argument " + std::to_string(index));
-}
-
 Kernel Program::kernel(const std::string& name) const {
   cl_int status = CL_SUCCESS;
   cl_kernel k = clCreateKernel(program_.get(), name.c_str(), &status);

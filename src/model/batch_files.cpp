@@ -1,8 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/model/batch_files.hpp>
 #include <cctype>
-#include <fstream>
-#include <sstream>
 
 #include "core/json_input.hpp"
 
@@ -52,14 +50,6 @@ ResultRecord parse_result_record(const std::string& text, const std::string& pat
   r.chamfer = number("chamfer");
   r.seconds = number("seconds");
   return r;
-}
-
-ResultRecord read_result_record(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_result_record(ss.str(), path);
 }
 
 }  // namespace baresa

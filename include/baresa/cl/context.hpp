@@ -46,8 +46,6 @@ class Kernel {
   cl_kernel get() const { return kernel_.get(); }
 
   void set_arg(cl_uint index, const Buffer& buffer);
-  // Local memory of `bytes` bytes.
-  void set_local(cl_uint index, size_t bytes);
   template <class T>
   void set_arg(cl_uint index, const T& value) {
     check(clSetKernelArg(kernel_.get(), index, sizeof(T), &value), "clSetKernelArg",
@@ -116,6 +114,5 @@ class Context {
 
 // Kernel sources embedded from kernels/*.cl (nullptr for an unknown name).
 const char* embedded_kernel_source(const std::string& name);
-std::vector<std::string> embedded_kernel_names();
 
 }  // namespace baresa::cl

@@ -25,6 +25,5 @@ struct ResultRecord {
   double energy = 0, varifold = 0, sqrt_varifold = 0, chamfer = 0, seconds = 0;
 };
 ResultRecord parse_result_record(const std::string& text, const std::string& path);
-ResultRecord read_result_record(const std::string& path);
 
 }  // namespace baresa
