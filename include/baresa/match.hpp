@@ -11,3 +11,4 @@
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/match/shooting.hpp>
+#include <baresa/match/stage.hpp>

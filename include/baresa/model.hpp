@@ -1,13 +1,20 @@
 #pragma once
 // Umbrella header of the model component: every public header of src/model/.
+#include <baresa/model/batch_files.hpp>
+#include <baresa/model/code_files.hpp>
+#include <baresa/model/code_io.hpp>
 #include <baresa/model/direct_bases.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
+#include <baresa/model/generation.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_context.hpp>
+#include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/scan_units.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>

@@ -5,3 +5,4 @@
 #include <baresa/scan/remesh.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/scan/surface_bvh.hpp>
+#include <baresa/scan/surface_distances.hpp>
