@@ -82,7 +82,9 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     ref = json.loads(out)
     frames, info = model.interpolate(a, b, points=4, max_iterations=10, quiet=True)
     assert frames.shape == (4,) + model.template[0].shape
-    assert_same_report(info, ref, {"model", "ends", "files", "seconds"})  # seconds: the whole command
+    # model and ends hold the CLI's paths; Python's say None and "a", "b"
+    assert_same_report({k: v for k, v in info.items() if k not in ("model", "ends")}, ref,
+                       {"model", "ends", "files", "seconds"})  # seconds: the whole command
     assert info["model"] is None  # a model in memory: no path
     assert [e["kind"] for e in info["ends"]] == [e["kind"] for e in ref["ends"]] == ["code (fixed)"] * 2
     assert info["lambda"] == 1e3 and "data_start" in info and "backend" in info
