@@ -146,7 +146,7 @@ TEST_CASE("convert between OBJ, PLY and NPY") {
   std::filesystem::remove_all(dir);
 }
 
-// ---- The command-line contract (issue 16) ------------------------------------------------
+// ---- The command-line contract -------------------------------------------------------------
 
 TEST_CASE("one option grammar: short forms, unknown and repeated options, values, exclusions") {
   const std::string cube = "'" + asset("cube_quads.obj") + "'";

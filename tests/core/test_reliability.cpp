@@ -1,4 +1,4 @@
-// Reliability (issue #15): header sizes backed by bytes, precision limits, degenerate faces
+// Reliability: header sizes backed by bytes, precision limits, degenerate faces
 // named before a solver starts, finite results, benches that end with a message, and the CLI
 // exit-code contract (0 ok / 2 input / 1 device) for every subcommand that reads a file.
 #include <doctest/doctest.h>
@@ -49,7 +49,7 @@ bool contains(const std::string& s, const std::string& part) {
 
 }  // namespace
 
-// ---- Defect 1: header counts are checked against the bytes before allocation -----------
+// ---- Header counts are checked against the bytes before allocation -----------
 
 TEST_CASE("PLY header with 4e9 vertices and no data: one-line input error, exit 2") {
   const std::string f = asset("bad_huge_count.ply");
@@ -117,7 +117,7 @@ TEST_CASE("OBJ polygons with more than 255 corners are fan-triangulated in full"
   CHECK(m.F(297, 2) == 299);
 }
 
-// ---- Defect 2: coordinates beyond fp32 ---------------------------------------------------
+// ---- Coordinates beyond fp32 ---------------------------------------------------
 
 TEST_CASE("a coordinate of 1e40 is rejected for fp32 and computed in fp64") {
   const std::string f = asset("bad_huge_coordinate.obj");
@@ -165,7 +165,7 @@ TEST_CASE("varifold results leaving a kernel are checked finite") {
   CHECK(contains(msg, "target mesh"));
 }
 
-// ---- Defect 3: degenerate faces are named before a solver starts -------------------------
+// ---- Degenerate faces are named before a solver starts -------------------------
 
 TEST_CASE("validate_nondegenerate names the mesh and the face (zero area, repeated vertex)") {
   const baresa::Mesh z = baresa::read_obj(asset("zero_area_face.obj"));
@@ -215,7 +215,7 @@ TEST_CASE("H2 path energy that is not finite names the term and the degenerate f
   CHECK(contains(msg, "path point 0: face 4"));
 }
 
-// ---- Defect 4: benches end bad input with a message -----------------------------------
+// ---- Benches end bad input with a message -----------------------------------
 
 TEST_CASE("bench/varifold_bench --mannequin 0 ends with a message, not terminate") {
   const char* dir = std::getenv("BARESA_BENCH_DIR");
@@ -386,8 +386,8 @@ TEST_CASE("exit codes: every subcommand that reads a file exits 2 on a missing a
     }
   }
   CHECK(covered >= 5);
-  // A device spec that matches no device is a usage error (exit 2, the CLI contract of
-  // issue 16), one line naming the spec; exit 1 stays for failures of a device that exists.
+  // A device spec that matches no device is a usage error (exit 2, the command-line
+  // contract), one line naming the spec; exit 1 stays for failures of a device that exists.
   const auto r = run_cli("distance '" + asset("tetra_relative.obj") + "' '" +
                          asset("tetra_relative.obj") + "' --sigma 1 --device no-such-device-xyz");
   CHECK(r.code == 2);

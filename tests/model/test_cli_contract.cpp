@@ -1,6 +1,6 @@
-// One contract for every latent command: regression tests of the defects a new user found
-// (units, checks before work, leftovers, reused folders, rank-deficient models, batch
-// summaries, option grammar, one name per concept, JSON keys). Each test names its defect.
+// One contract for every latent command: units, checks before work, leftovers, reused
+// folders, rank-deficient models, batch summaries, option grammar, one name per concept, JSON
+// keys. Each test is named for the behaviour it checks.
 // A one-stage, three-iteration schedule keeps every retrieval short.
 #include <doctest/doctest.h>
 
@@ -80,7 +80,7 @@ bool nothing_left(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("defect 1, units: a scan in millimetres is refused by the library and by every latent command") {
+TEST_CASE("units: a scan in millimetres is refused by the library and by every latent command") {
   const Contract& c = contract();
   const LatentModel& m = test::fixture_model();
   const Mesh scan = read_mesh(c.scan), mm = read_mesh(c.scan_mm);
@@ -121,7 +121,7 @@ TEST_CASE("defect 1, units: a scan in millimetres is refused by the library and 
   CHECK(nothing_left(out));
 }
 
-TEST_CASE("defect 2, checks before work: unwritable outputs, a missing model, an unknown motion") {
+TEST_CASE("checks before work: unwritable outputs, a missing model, an unknown motion") {
   const Contract& c = contract();
   const std::vector<std::string> commands = {
       "register " + q(c.model) + " " + q(c.scan) + " --out /proc/baresa-x" + fast(),
@@ -144,7 +144,7 @@ TEST_CASE("defect 2, checks before work: unwritable outputs, a missing model, an
   CHECK(nothing_left(c.dir + "/never"));
 }
 
-TEST_CASE("defect 3, leftovers: a run that fails after it started leaves nothing, parents included") {
+TEST_CASE("leftovers: a run that fails after it started leaves nothing, parents included") {
   const Contract& c = contract();
   // --device that matches nothing fails when the device is first opened, after the output
   // folder was claimed; nested parents the run had to create go too.
@@ -164,7 +164,7 @@ TEST_CASE("defect 3, leftovers: a run that fails after it started leaves nothing
   }
 }
 
-TEST_CASE("defect 4, reused folders: a non-empty --out is refused unless --overwrite, which replaces it") {
+TEST_CASE("reused folders: a non-empty --out is refused unless --overwrite, which replaces it") {
   const Contract& c = contract();
   const std::string out = c.dir + "/reuse";
   const std::string base = "interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --max-iterations 2 --no-png -q --out " + q(out);
@@ -208,7 +208,7 @@ TEST_CASE("defect 4, reused folders: a non-empty --out is refused unless --overw
   CHECK(foreign.err.find("not a batch folder") != std::string::npos);
 }
 
-TEST_CASE("defect 5, rank-deficient models are refused at import and load, not at the first solve") {
+TEST_CASE("rank-deficient models are refused at import and load, not at the first solve") {
   const Contract& c = contract();
   const LatentModel& m = test::fixture_model();
   const std::string zero = c.dir + "/zero.npy", twice = c.dir + "/twice.npy", small = c.dir + "/small_i32.npy";
@@ -256,7 +256,7 @@ TEST_CASE("defect 5, rank-deficient models are refused at import and load, not a
   CHECK(r.err.find("internal error") == std::string::npos);
 }
 
-TEST_CASE("defect 6, batch summaries: failed rows say why; a message names its path once") {
+TEST_CASE("batch summaries: failed rows say why; a message names its path once") {
   const Contract& c = contract();
   const std::string scans = c.dir + "/mixed", out = c.dir + "/mixed_out";
   fs::create_directories(scans);
@@ -289,7 +289,7 @@ TEST_CASE("defect 6, batch summaries: failed rows say why; a message names its p
   CHECK(read_json(out + "/summary.json")["failed"] == 0);
 }
 
-TEST_CASE("defect 7, option grammar: every option is range-checked or refused where it does nothing") {
+TEST_CASE("option grammar: every option is range-checked or refused where it does nothing") {
   const Contract& c = contract();
   const std::string never = q(c.dir + "/never7");
   const std::string interp = "interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never;
@@ -328,7 +328,7 @@ TEST_CASE("defect 7, option grammar: every option is range-checked or refused wh
   CHECK(json::parse(r.out)["points"] == 3);
 }
 
-TEST_CASE("defect 8, one name per concept: old spellings fail with the new one; schedules are one list") {
+TEST_CASE("one name per concept: old spellings fail with the new one; schedules are one list") {
   const Contract& c = contract();
   const std::string cube = q(test::asset("cube_quads.obj")), never = q(c.dir + "/never8");
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -359,7 +359,7 @@ TEST_CASE("defect 8, one name per concept: old spellings fail with the new one; 
   CHECK(lines(x.out) == 1);
 }
 
-TEST_CASE("defect 9, JSON keys: result files say device, backend, precision, units and the model") {
+TEST_CASE("JSON keys: result files say device, backend, precision, units and the model") {
   const Contract& c = contract();
   const std::string reg = c.dir + "/keys_reg";
   auto r = test::run_cli("register " + q(c.model) + " " + q(c.scan) + " --out " + q(reg) + fast() + " -q --json");
