@@ -1,6 +1,6 @@
-// One contract for every latent command: regression tests of the defects a new user found
-// (units, checks before work, leftovers, reused folders, rank-deficient models, batch
-// summaries, option grammar, one name per concept, JSON keys). Each test names its defect.
+// One contract for every latent command: units, checks before work, leftovers, reused
+// folders, rank-deficient models, batch summaries, option grammar, one name per concept, JSON
+// keys. Each test is named for the behaviour it checks.
 // A one-stage, three-iteration schedule keeps every retrieval short.
 #include <doctest/doctest.h>
 
@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "model/latent_fixtures.hpp"
 #include "test_support.hpp"
@@ -78,7 +80,7 @@ bool nothing_left(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("defect 1, units: a scan in millimetres is refused by the library and by every latent command") {
+TEST_CASE("units: a scan in millimetres is refused by the library and by every latent command") {
   const Contract& c = contract();
   const LatentModel& m = test::fixture_model();
   const Mesh scan = read_mesh(c.scan), mm = read_mesh(c.scan_mm);
@@ -119,7 +121,7 @@ TEST_CASE("defect 1, units: a scan in millimetres is refused by the library and 
   CHECK(nothing_left(out));
 }
 
-TEST_CASE("defect 2, checks before work: unwritable outputs, a missing model, an unknown motion") {
+TEST_CASE("checks before work: unwritable outputs, a missing model, an unknown motion") {
   const Contract& c = contract();
   const std::vector<std::string> commands = {
       "register " + q(c.model) + " " + q(c.scan) + " --out /proc/baresa-x" + fast(),
@@ -142,7 +144,7 @@ TEST_CASE("defect 2, checks before work: unwritable outputs, a missing model, an
   CHECK(nothing_left(c.dir + "/never"));
 }
 
-TEST_CASE("defect 3, leftovers: a run that fails after it started leaves nothing, parents included") {
+TEST_CASE("leftovers: a run that fails after it started leaves nothing, parents included") {
   const Contract& c = contract();
   // --device that matches nothing fails when the device is first opened, after the output
   // folder was claimed; nested parents the run had to create go too.
@@ -162,7 +164,7 @@ TEST_CASE("defect 3, leftovers: a run that fails after it started leaves nothing
   }
 }
 
-TEST_CASE("defect 4, reused folders: a non-empty --out is refused unless --overwrite, which replaces it") {
+TEST_CASE("reused folders: a non-empty --out is refused unless --overwrite, which replaces it") {
   const Contract& c = contract();
   const std::string out = c.dir + "/reuse";
   const std::string base = "interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --max-iterations 2 --no-png -q --out " + q(out);
@@ -206,7 +208,7 @@ TEST_CASE("defect 4, reused folders: a non-empty --out is refused unless --overw
   CHECK(foreign.err.find("not a batch folder") != std::string::npos);
 }
 
-TEST_CASE("defect 5, rank-deficient models are refused at import and load, not at the first solve") {
+TEST_CASE("rank-deficient models are refused at import and load, not at the first solve") {
   const Contract& c = contract();
   const LatentModel& m = test::fixture_model();
   const std::string zero = c.dir + "/zero.npy", twice = c.dir + "/twice.npy", small = c.dir + "/small_i32.npy";
@@ -254,7 +256,7 @@ TEST_CASE("defect 5, rank-deficient models are refused at import and load, not a
   CHECK(r.err.find("internal error") == std::string::npos);
 }
 
-TEST_CASE("defect 6, batch summaries: failed rows say why; a message names its path once") {
+TEST_CASE("batch summaries: failed rows say why; a message names its path once") {
   const Contract& c = contract();
   const std::string scans = c.dir + "/mixed", out = c.dir + "/mixed_out";
   fs::create_directories(scans);
@@ -287,7 +289,7 @@ TEST_CASE("defect 6, batch summaries: failed rows say why; a message names its p
   CHECK(read_json(out + "/summary.json")["failed"] == 0);
 }
 
-TEST_CASE("defect 7, option grammar: every option is range-checked or refused where it does nothing") {
+TEST_CASE("option grammar: every option is range-checked or refused where it does nothing") {
   const Contract& c = contract();
   const std::string never = q(c.dir + "/never7");
   const std::string interp = "interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never;
@@ -326,7 +328,7 @@ TEST_CASE("defect 7, option grammar: every option is range-checked or refused wh
   CHECK(json::parse(r.out)["points"] == 3);
 }
 
-TEST_CASE("defect 8, one name per concept: old spellings fail with the new one; schedules are one list") {
+TEST_CASE("one name per concept: old spellings fail with the new one; schedules are one list") {
   const Contract& c = contract();
   const std::string cube = q(test::asset("cube_quads.obj")), never = q(c.dir + "/never8");
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -357,7 +359,7 @@ TEST_CASE("defect 8, one name per concept: old spellings fail with the new one; 
   CHECK(lines(x.out) == 1);
 }
 
-TEST_CASE("defect 9, JSON keys: result files say device, backend, precision, units and the model") {
+TEST_CASE("JSON keys: result files say device, backend, precision, units and the model") {
   const Contract& c = contract();
   const std::string reg = c.dir + "/keys_reg";
   auto r = test::run_cli("register " + q(c.model) + " " + q(c.scan) + " --out " + q(reg) + fast() + " -q --json");
@@ -430,4 +432,90 @@ TEST_CASE("model fingerprint: what decodes, unchanged by save and load, changed 
   Eigen::MatrixXd P = m.pose_basis();
   P(7, 3) = std::nextafter(P(7, 3), 1.0);  // one ulp
   CHECK(LatentModel(m.template_mesh(), P, m.shape_basis(), m.metric()).fingerprint() != m.fingerprint());
+}
+
+TEST_CASE("a killed run's staging folder is removed by the next run into the same folder") {
+  const Contract& c = contract();
+  const std::string parent = c.dir + "/stale", out = parent + "/out";
+  fs::create_directories(parent);
+  // A dead process's id: a child that has exited and been reaped.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  ::waitpid(child, nullptr, 0);
+  const std::string dead = parent + "/.out.partial-" + std::to_string(child);
+  const std::string live = parent + "/.out.partial-" + std::to_string(::getpid());  // this test: alive
+  const std::string other = parent + "/.other.partial-" + std::to_string(child);    // another folder's
+  for (const auto& d : {dead, live, other}) {
+    fs::create_directories(d);
+    std::ofstream(d + "/frame_000.obj") << "# left by a killed run\n";
+  }
+  const auto r = test::run_cli("interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) +
+                               " --points 3 --max-iterations 2 --no-png -q --out " + q(out));
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK_FALSE(fs::exists(dead));
+  CHECK(fs::exists(live));   // its owner may still be writing
+  CHECK(fs::exists(other));  // not the folder this run writes
+}
+
+TEST_CASE("register --align similarity recovers the scale of a millimetre scan") {
+  const Contract& c = contract();
+  const std::string out = c.dir + "/similarity";
+  const auto r = test::run_cli("register " + q(c.model) + " " + q(c.scan_mm) + " --out " + q(out) + " --schedule " +
+                               q(c.schedule) + " --align similarity --points 3 --no-png -q --json");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(json::parse(r.out)["alignment"]["scale"].get<double>() == doctest::Approx(1e-3).epsilon(0.1));
+  // registered.obj is in the scan's frame: the scan's size, in millimetres.
+  const Mesh body = read_mesh(out + "/registered.obj"), scan = read_mesh(c.scan_mm);
+  const double h = body.V.col(1).maxCoeff() - body.V.col(1).minCoeff();
+  const double hs = scan.V.col(1).maxCoeff() - scan.V.col(1).minCoeff();
+  CHECK(h == doctest::Approx(hs).epsilon(0.1));
+}
+
+TEST_CASE("batch register reads every scan before the first registration") {
+  const Contract& c = contract();
+  const std::string scans = c.dir + "/late_bad", out = c.dir + "/late_bad_out";
+  fs::create_directories(scans);
+  fs::copy_file(c.scan, scans + "/a_good.ply", fs::copy_options::overwrite_existing);
+  std::ofstream(scans + "/z_bad.obj") << "v 0 0 0\nf 1 2 3\n";  // sorts last; index out of range
+  const auto r = test::run_cli("register " + q(c.model) + " " + q(scans) + " --out " + q(out) + fast());
+  CHECK(r.code == 2);
+  const auto bad = r.err.find("z_bad.obj"), first = r.err.find("scan 1/2");
+  REQUIRE(bad != std::string::npos);
+  REQUIRE(first != std::string::npos);
+  CHECK(bad < first);  // told before the good scan's registration started
+  CHECK(read_json(out + "/summary.json")["done"] == 1);
+  CHECK(read_json(out + "/summary.json")["failed"] == 1);
+}
+
+TEST_CASE("transfer --motion FOLDER encodes template-connectivity meshes instead of registering them") {
+  const Contract& c = contract();
+  const LatentModel& m = test::fixture_model();
+  const std::string motion = c.dir + "/encoded_motion", out = c.dir + "/encoded_transfer";
+  fs::create_directories(motion);
+  std::vector<Eigen::VectorXd> alpha;
+  for (int t = 0; t < 3; ++t) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(m.code_size());
+    a[0] = 0.1 * t;
+    a[1] = -0.05 * t;
+    alpha.push_back(a);
+    write_mesh(motion + "/f" + std::to_string(t) + ".obj", m.decode_mesh(a));
+  }
+  const auto r = test::run_cli("transfer " + q(c.model) + " --motion " + q(motion) + " --target " + q(c.b) +
+                               " --no-png -q --json --out " + q(out));
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const json doc = json::parse(r.out);
+  CHECK(doc["motion_frames_encoded"] == 3);
+  CHECK(doc["motion_frames_registered"] == 0);
+  CHECK(doc["device"].is_null());  // nothing was registered
+  CHECK(doc.contains("backend"));
+  CHECK(doc.contains("precision"));
+  CHECK_FALSE(fs::exists(out + "/motion"));
+  const NpyArray codes = read_npy(out + "/codes.npy");
+  const NpyArray beta = read_npy(c.b);
+  REQUIRE(codes.shape == std::vector<std::int64_t>{3, m.code_size()});
+  for (int t = 0; t < 3; ++t)
+    for (int k = 0; k < m.code_size(); ++k)
+      CHECK(codes.data[t * m.code_size() + k] ==
+            doctest::Approx(beta.data[k] + alpha[t][k] - alpha[0][k]).epsilon(1e-6).scale(1.0));
 }
