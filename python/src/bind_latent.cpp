@@ -71,8 +71,10 @@ py::array_t<double> codes_to_numpy(const PathCodes& codes) {
 
 py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const py::handle& FT,
                            const py::handle& schedule, int points, const std::string& align,
-                           bool truncate, const std::string& backend, const py::handle& device, bool quiet) {
+                           bool truncate, bool refine, const std::string& backend, const py::handle& device,
+                           bool quiet) {
   RegistrationOptions ro;
+  ro.refine = refine;
   ro.schedule = latent_schedule(schedule);
   if (points < 2 || points > 100) throw InputError("points: expected 2..100, got " + std::to_string(points));
   ro.steps = points;
@@ -97,6 +99,7 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
   info["codes"] = codes_to_numpy(r.path);
   info["vertices"] = path_to_numpy(r.vertices);
   info["registered"] = to_numpy(r.registered_in_scan_frame().V);
+  if (r.refinement) info["refined"] = to_numpy(r.refined_in_scan_frame().V);
   Eigen::VectorXd code = r.code;
   return py::make_tuple(to_numpy(std::move(code)), info);
 }
@@ -220,16 +223,19 @@ void bind_latent(py::module_& m) {
   py::class_<LatentModel> cls = py::reinterpret_borrow<py::class_<LatentModel>>(m.attr("LatentModel"));
   cls.def("register", &register_scan_py, py::arg("VT"), py::arg("FT"), py::arg("schedule") = py::none(),
           py::arg("points") = 5, py::arg("align") = "rigid", py::arg("truncate") = true,
-          py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
+          py::arg("refine") = true, py::arg("backend") = "opencl", py::arg("device") = py::none(),
+          py::arg("quiet") = false,
           "Latent code retrieval of a scan (VT, FT) of any connectivity, as `baresa register`:\n"
           "rigid pre-alignment (align: 'rigid', 'similarity' or 'none'), a latent path from the\n"
           "template through the stages of a schedule (None: the model's own, calibrated by training; a name,\n"
-          "a JSON file or a dict), then re-alignment and the last stage again.\n"
+          "a JSON file or a dict) started from the best bodies and headings of a global search, then\n"
+          "re-alignment and the last stage again; refine=True: a vertex-space match from the latent body\n"
+          "(info['refined'], info['refinement']; the code stays the latent fit).\n"
           "The scan must be in metres like the model (a scan ~1000x larger raises ValueError:\n"
           "millimetres?) unless align='similarity'.\n"
           "Returns (code, info): info has result.json's keys and values (all but scan, model and\n"
           "files: docs/commands.md) and the arrays codes (N, k), vertices (N, V, 3) in the model's\n"
-          "frame and registered (V, 3) in the scan's frame.");
+          "frame, registered (V, 3) and refined (V, 3, with refine) in the scan's frame.");
   cls.def("interpolate", &interpolate_py, py::arg("a"), py::arg("b"), py::arg("scan_a") = py::none(),
           py::arg("scan_b") = py::none(), py::arg("points") = 10, py::arg("linear") = false,
           py::arg("sigma") = 0.025, py::arg("lambda_") = InterpolationOptions{}.lambda,

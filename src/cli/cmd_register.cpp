@@ -27,6 +27,11 @@ void print_result(const json& doc) {
               doc["scan"].get<std::string>().c_str(), doc["energy"].get<double>(),
               doc["sqrt_varifold"].get<double>(), 1e3 * doc["chamfer"].get<double>(), doc["seconds"].get<double>(),
               doc["device"].get<std::string>().c_str());
+  std::printf("  start: %s (%s)\n", doc["start"].get<std::string>().c_str(), doc["start_reason"].get<std::string>().c_str());
+  if (!doc["refinement"].is_null())
+    std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s\n",
+                doc["refinement"]["sqrt_varifold"].get<double>(), 1e3 * doc["refinement"]["chamfer"].get<double>(),
+                doc["refinement"]["seconds"].get<double>());
   std::printf("  %-5s %-8s %-9s %-8s %-3s %-12s %-12s %-5s %-8s\n", "stage", "sigma", "lambda", "kernel", "N", "E",
               "D/<T,T>", "iter", "seconds");
   for (const auto& s : doc["stages"])
@@ -43,7 +48,8 @@ int run_register(Args& args) {
   const bool no_png = args.flag("--no-png");
   const bool batch_flag = args.flag("--batch");
   const bool overwrite = args.flag("--overwrite");
-  const RegistrationOptions ro = registration_options(args, common);
+  RegistrationOptions ro = registration_options(args, common);
+  ro.refine = !args.flag("--no-refine");
   const auto files = args.positionals();
   args.finish();
   if (files.size() < 2) throw UsageError("expected MODEL and at least one SCAN (see --help)");
@@ -113,14 +119,18 @@ const CommandRegistration reg(
     {"register", "latent code retrieval of scans with a model (one, several, or a folder)",
      "usage: baresa register MODEL SCAN... --out DIR [--schedule NAME|FILE] [--points N]\n"
      "                       [--align none|rigid|similarity] [--truncate|--dense] [--shard I/N] [--batch]\n"
-     "                       [--overwrite] [--no-png] [--json]\n\n"
+     "                       [--overwrite] [--no-refine] [--no-png] [--json]\n\n"
      "Finds the latent code of each SCAN (any connectivity, noise, holes; in metres, like the\n"
      "model: a scan 1000x the model's size is refused as millimetres unless --align similarity):\n"
      "the scan is aligned to the template (rigid by default), then a latent path alpha_0 = 0 (the\n"
      "template), alpha_1..alpha_{N-1} minimises E + lambda * D_sigma(F(alpha_{N-1}), SCAN) / <SCAN,SCAN>\n"
-     "through the stages of a schedule; the code is alpha_{N-1}.\n\n"
+     "through the stages of a schedule; the code is alpha_{N-1}. The first stages start from the\n"
+     "best bodies and headings of a global search (the template and training codes turned about the\n"
+     "vertical, ranked on coarse data); the one with the lowest objective at sigma 0.2 m goes on.\n"
+     "Then a vertex-space match from the latent body refines the fit below what the model spans.\n\n"
      "  --out DIR        one scan: DIR/registered.obj (template connectivity, scan frame), code.npy\n"
-     "                   (n + m), path_00.obj.., compare.png (scan | registration coloured by its\n"
+     "                   (n + m), path_00.obj.., refined.obj (the vertex-space refinement, scan frame),\n"
+     "                   compare.png (scan | registration coloured by its\n"
      "                   distance to the scan in mm), result.json (written last)\n"
      "                   several scans or a folder (every .obj/.ply but *_registration.*):\n"
      "                   DIR/<scan name>/ each, DIR/summary.csv and summary.json, DIR/batch.json\n" +
@@ -129,6 +139,7 @@ const CommandRegistration reg(
          "                   SLURM_ARRAY_TASK_COUNT when set, else all)\n"
          "  --batch          batch layout even for a single scan\n" +
          std::string(overwrite_help()) +
+         "  --no-refine      no vertex-space refinement (no refined.obj; result.json refinement null)\n"
          "  --no-png         no compare.png\n"
          "One scan: a non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n"
          "Batches resume: DIR/batch.json records the model's fingerprint (another model is refused);\n"

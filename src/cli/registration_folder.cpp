@@ -45,6 +45,10 @@ json write_registration(const std::string& dir, const LatentModel& model, const 
   files.push_back("registered.obj");
   write_code((d / "code.npy").string(), r.code);
   files.push_back("code.npy");
+  if (r.refinement) {
+    write_mesh((d / "refined.obj").string(), r.refined_in_scan_frame());
+    files.push_back("refined.obj");
+  }
   const SimilarityTransform back = r.scan_to_model.inverse();
   for (std::size_t i = 0; i < r.vertices.size(); ++i) {
     char name[32];

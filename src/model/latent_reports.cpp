@@ -58,10 +58,35 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["mean_distance_to_scan"] = dist.size() ? dist.mean() : 0.0;
   doc["stages"] = stages;
   doc["start"] = r.start_label;
+  doc["start_reason"] = r.start_reason;
   json starts = json::array();
   for (const auto& st : r.starts)
-    starts.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
+    starts.push_back({{"start", st.label}, {"heading_degrees", st.heading_degrees}, {"ranking", st.ranking},
+                      {"objective", st.objective}, {"stage_objectives", st.stage_objectives}});
   doc["starts"] = starts;
+  doc["search"] = nullptr;
+  if (r.search.bank_size > 0) {
+    json pairs = json::array();
+    for (const auto& c : r.search.candidates)
+      pairs.push_back({{"start", c.label}, {"heading_degrees", c.heading_degrees}, {"coarse", c.coarse},
+                       {"fitted", c.fitted}});
+    doc["search"] = {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"sigma", r.search.sigma},
+                     {"kernel", "varifold"}, {"method", "clustered"}, {"evaluations", r.search.evaluations},
+                     {"fitted", pairs}, {"kept", r.starts.size()}, {"seconds", r.search.seconds}};
+  }
+  doc["refinement"] = nullptr;
+  if (r.refinement) {
+    const Mesh refined = r.refined_in_scan_frame();
+    const FitMetrics rf = fit_metrics(refined, scan);
+    const Eigen::VectorXd rd = distances_to_surface(refined.V, scan);
+    json rstages = json::array();
+    for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
+    doc["refinement"] = {{"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
+                         {"varifold", rf.varifold}, {"sqrt_varifold", rf.sqrt_varifold}, {"chamfer", rf.chamfer},
+                         {"chamfer_squared", rf.chamfer_squared},
+                         {"mean_distance_to_scan", rd.size() ? rd.mean() : 0.0}, {"stages", rstages},
+                         {"seconds", r.refinement->seconds}};
+  }
   doc["alignment"] = nullptr;
   if (r.alignment) {
     const auto& g = r.scan_to_model;

@@ -1,5 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/match/matching.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_resample.hpp>
 #include <baresa/model/registration.hpp>
@@ -185,16 +186,321 @@ LinearOperator latent_data_preconditioner(const LatentContext& context, const Pa
   return [llt](const Eigen::VectorXd& g) { return Eigen::VectorXd(llt->solve(g)); };
 }
 
-RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
-                                 const RegistrationOptions& options_in, const LatentContext* context) {
-  const auto t0 = std::chrono::steady_clock::now();
-  RegistrationOptions options = options_in;
+Schedule refinement_schedule(const Schedule& latent) {
+  Schedule s;
+  s.name = "refine";
+  s.description = "vertex-space refinement from the latent body: current 0.05 m, varifold at the latent "
+                  "schedule's last sigma, N = 2, lambda 1e3";
+  s.sigma_unit = SigmaUnit::Metres;
+  const double last = latent.stages.empty() || latent.sigma_unit != SigmaUnit::Metres ? 0.025
+                                                                                        : latent.stages.back().sigma;
+  ScheduleStage st;
+  st.lambda = 1e3;
+  st.steps = 2;
+  st.tolerance = 1e-5;
+  if (last < 0.05 - 1e-9) {
+    st.sigma = 0.05;
+    st.kernel = OrientationKernel::Current;
+    st.iterations = 40;
+    s.stages.push_back(st);
+  }
+  st.sigma = last;
+  st.kernel = OrientationKernel::Varifold;
+  st.iterations = 60;
+  s.stages.push_back(st);
+  return s;
+}
+
+namespace {
+
+// What the steps of one registration share.
+struct Registration {
+  const LatentModel& model;
+  const RegistrationOptions& options;
+  const LatentContext& context;
+  const Mesh& scan;  // as given
+  std::shared_ptr<const AffineParametrization> param;
+  PathProblem problem;
+  int nstages = 0;
+  double diag = 0.0;  // the scan's bounding-box diagonal
+  bool upright = false;  // the scan's longest extent along the template's vertical
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+
+  // Stage s of the schedule against `target` (the scan in the model frame).
+  StageSetup setup_for(int s, const Mesh* target) const {
+    ScheduleStage stage = options.schedule.stages[static_cast<std::size_t>(s)];
+    stage.steps = (s >= nstages - 1) ? options.steps : std::max(2, std::min(stage.steps, options.steps));
+    StageSetup setup;
+    setup.index = s;
+    setup.count = nstages;
+    setup.stage = stage;
+    setup.sigma = options.schedule.sigma_metres(stage, diag);
+    setup.method = options.sum_method != SumMethod::Auto ? options.sum_method : stage.method;
+    // Truncated sums pay off once the cutoff radius (4 σ) is small against the body.
+    setup.truncate = options.truncate && 4.0 * setup.sigma < 0.25 * diag;
+    setup.compute = options.varifold_compute;
+    setup.end_target = target;
+    setup.faces = model.faces();
+    setup.label = options.label + " stage";
+    setup.progress = options.progress;
+    setup.point_preconditioner = context.preconditioner;
+    if (options.data_preconditioner && context.mass_gram.size() > 0) {
+      const double sigma = setup.sigma;
+      const LatentContext* ctx = &context;
+      const auto param_ptr = param;
+      setup.preconditioner = [ctx, param_ptr, sigma](const PathProblem& p, const PathCodes& x, double lambda) {
+        return latent_data_preconditioner(*ctx, *param_ptr, p, x, lambda, sigma);
+      };
+    }
+    return setup;
+  }
+  // Runs stage s on `path` (resampled to the stage's N first).
+  StageReport run_stage(int s, PathCodes& path, const Mesh& target) {
+    const StageSetup setup = setup_for(s, &target);
+    if (path.empty()) path = PathCodes(setup.stage.steps, Eigen::VectorXd::Zero(model.code_size()));
+    else if (static_cast<int>(path.size()) != setup.stage.steps) path = resample_path(path, setup.stage.steps);
+    return solve_stage(problem, path, setup);
+  }
+};
+
+// Step 1, units and input: the schedule resolved, the scan checked before any work.
+RegistrationOptions checked_options(const LatentModel& model, const Mesh& scan, const RegistrationOptions& in) {
+  RegistrationOptions options = in;
   if (options.schedule.stages.empty()) options.schedule = registration_schedule(model);
   validate(scan, "scan");
   if (scan.F.rows() == 0) throw InputError("scan: no faces");
   if (options.steps < 2) throw InputError("registration needs N >= 2 path points");
   check_scan_units(scan, model, options.alignment, "scan");
+  return options;
+}
 
+// Step 2, the frame: the scan in the model's frame up to its heading. An upright scan (its
+// longest extent along the template's vertical) aligned rigidly is only moved (centroid onto
+// the template's): the search turns it about the vertical, since a rigid fit of a posed body
+// to the A-pose would tilt it (a squat leans forwards by 30° onto the template). Otherwise the
+// rigid (or similarity) pre-alignment: about the vertical from four headings for an upright
+// scan, from the 24 rotations of the cube for a scan in another frame.
+SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  SimilarityTransform frame;
+  if (options.alignment == PreAlignment::None) return frame;
+  const auto ta = std::chrono::steady_clock::now();
+  const auto [up, up_ratio] = longest_axis(reg.model.template_mesh().V);
+  const auto [scan_up, scan_ratio] = longest_axis(reg.scan.V);
+  (void)scan_ratio;
+  reg.upright = up_ratio > 1.2 && scan_up == up && options.alignment_options.start_rotations.empty();
+  reg.up = Eigen::Vector3d::Unit(up);
+  const bool searched = options.starts > 0 && options.search_headings > 1;
+  if (reg.upright && options.alignment == PreAlignment::Rigid && searched) {
+    frame.translation = reg.model.template_mesh().V.colwise().mean().transpose() -
+                        reg.scan.V.colwise().mean().transpose();
+    return frame;
+  }
+  RigidAlignmentOptions ao = options.alignment_options;
+  ao.scale = options.alignment == PreAlignment::Similarity;
+  ao.compute = options.varifold_compute;
+  ao.truncate = options.truncate;
+  if (ao.method == SumMethod::Auto)
+    ao.method = options.sum_method != SumMethod::Auto ? options.sum_method : SumMethod::Clustered;
+  ao.progress = options.progress;
+  if (ao.start_rotations.empty() && reg.upright) {
+    ao.axis = reg.up;
+    for (int q = 0; q < 4; ++q)
+      ao.start_rotations.push_back(Eigen::AngleAxisd(q * M_PI / 2, ao.axis).toRotationMatrix());
+  } else if (ao.start_rotations.empty()) {
+    ao.starts = 24;
+  }
+  result.alignment = rigid_align(reg.model.template_mesh(), reg.scan, ao);
+  result.alignment_seconds = seconds_since(ta);
+  return result.alignment->target_to_source;
+}
+
+// Step 3, the global search: candidate (body, heading) pairs, best first. Without a search
+// (starts = 0) the template at the frame's heading.
+std::vector<BasinCandidate> start_candidates(Registration& reg, const SimilarityTransform& frame,
+                                             RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  if (options.starts <= 0) {
+    BasinCandidate c;
+    c.label = "template";
+    c.code = Eigen::VectorXd::Zero(reg.model.code_size());
+    c.scan_to_model = frame;
+    return {c};
+  }
+  BasinSearchOptions so;
+  so.bank = options.search_bank;
+  // Headings about the vertical when the scan is upright and may be moved; a scan in the
+  // model's frame (no alignment) is only ranked against the bank as it stands.
+  so.rotate = options.alignment != PreAlignment::None && reg.upright;
+  so.headings = so.rotate ? options.search_headings : 1;
+  so.sigma = options.search_sigma;
+  so.fits = std::max(options.search_fits, options.starts);
+  so.fit_iterations = options.alignment != PreAlignment::None ? options.start_iterations : 0;
+  so.up = reg.up;
+  so.compute = options.varifold_compute;
+  so.progress = options.progress;
+  result.search = search_basin(reg.model, reg.scan, frame, so);
+  if (!result.alignment) {
+    // The search was the alignment: record it as one (its σ and distances).
+    RigidAlignmentResult a;
+    a.target_to_source = result.search.candidates.front().scan_to_model;
+    a.sigma = result.search.sigma;
+    a.distance_after = result.search.candidates.front().fitted;
+    a.distance_before = result.search.candidates.front().coarse;
+    a.seconds = result.search.seconds;
+    if (options.alignment != PreAlignment::None) result.alignment = a;
+  }
+  result.alignment_seconds += result.search.seconds;
+  std::vector<BasinCandidate> kept(result.search.candidates.begin(),
+                                   result.search.candidates.begin() +
+                                       std::min<std::ptrdiff_t>(options.starts, result.search.candidates.size()));
+  return kept;
+}
+
+// Step 4, the start trials: every candidate through the stages 0..decide_stage; the lowest
+// objective at the deciding stage wins (F is invariant under the scan's rigid motion, so the
+// candidates' objectives compare). Returns the winner's path; result gets its stages and frame.
+PathCodes run_start_trials(Registration& reg, const std::vector<BasinCandidate>& candidates,
+                           RegistrationResult& result, int* next_stage) {
+  const RegistrationOptions& options = reg.options;
+  const int decide = std::clamp(options.decide_stage, 0, reg.nstages - 1);
+  double best = std::numeric_limits<double>::infinity();
+  PathCodes best_path;
+  for (const BasinCandidate& c : candidates) {
+    const Mesh target{c.scan_to_model.apply(reg.scan.V), reg.scan.F};
+    const int steps = reg.setup_for(0, &target).stage.steps;
+    PathCodes path(steps);
+    for (int i = 0; i < steps; ++i) path[i] = (static_cast<double>(i) / (steps - 1)) * c.code;
+    std::vector<StageReport> stages;
+    RegistrationStart start{c.label, c.heading_degrees, c.fitted, 0.0, {}};
+    const int last = candidates.size() > 1 ? decide : 0;
+    for (int s = 0; s <= last; ++s) {
+      stages.push_back(reg.run_stage(s, path, target));
+      start.stage_objectives.push_back(stages.back().objective);
+    }
+    start.objective = stages.back().objective;
+    if (options.progress && candidates.size() > 1) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s: start %s at %.0f deg: stage %d F %.6e", options.label.c_str(),
+                    c.label.c_str(), c.heading_degrees, last + 1, start.objective);
+      progress(buf);
+    }
+    if (candidates.size() > 1) result.starts.push_back(start);
+    if (start.objective < best) {
+      best = start.objective;
+      best_path = path;
+      result.stages = stages;
+      result.scan_to_model = c.scan_to_model;
+      result.start_label = c.label;
+      *next_stage = last + 1;
+    }
+  }
+  result.scan.V = result.scan_to_model.apply(reg.scan.V);
+  char buf[300];
+  if (candidates.size() > 1) {
+    const RegistrationStart* w = nullptr;
+    for (const auto& st : result.starts)
+      if (st.objective == best) w = &st;
+    double second = std::numeric_limits<double>::infinity();
+    for (const auto& st : result.starts)
+      if (&st != w) second = std::min(second, st.objective);
+    std::snprintf(buf, sizeof buf,
+                  "lowest objective at stage %d (sigma %.3g m) of %zu starts kept from the search: F %.6g, next %.6g",
+                  *next_stage, result.stages.back().sigma, candidates.size(), best, second);
+  } else {
+    std::snprintf(buf, sizeof buf, "%s", options.starts > 0 ? "the search's only candidate" : "no search (starts = 0)");
+  }
+  result.start_reason = buf;
+  if (options.progress) progress(options.label + ": went on from " + result.start_label + ": " + result.start_reason);
+  return best_path;
+}
+
+// Step 6, alignment refinement: the template differs from the scan in pose and shape, so the
+// pre-alignment is biased (measured on the fixture: 4.2 mm mean vertex error with it, 1.3 mm
+// without, on a scan already in the model frame), and the pose basis cannot absorb a global
+// rotation. The registered body now resembles the scan: align the scan to it (one start, from
+// the current motion), then repeat the last stage.
+void refine_alignment(Registration& reg, PathCodes& path, RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  const auto ta = std::chrono::steady_clock::now();
+  // Minimise D_σ(g S, T') / <T',T'> over the motion g of the registered body S, starting
+  // from the identity (not from matched centroids: a holed scan's centroid is off).
+  const Mesh current{decode_path(*reg.param, {path.back()}).front(), reg.model.faces()};
+  VarifoldOptions vo;
+  vo.sigma = options.refine_sigma > 0 ? options.refine_sigma : result.stages.back().sigma;
+  vo.kernel = OrientationKernel::Current;
+  vo.truncate = options.truncate && 4.0 * vo.sigma < 0.25 * reg.diag;
+  vo.method = options.sum_method;
+  vo.compute = options.varifold_compute;
+  const VarifoldKernel kernel(vo);
+  const auto T = kernel.prepare_target(result.scan);
+  const Eigen::Vector3d cS = current.V.colwise().mean().transpose();
+  const Eigen::Vector3d cT = result.scan.V.colwise().mean().transpose();
+  const bool scale = options.alignment == PreAlignment::Similarity;
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(scale ? 8 : 7);
+  p[0] = 1.0;
+  p.segment<3>(4) = cS - cT;
+  LbfgsOptions lo;
+  lo.max_iterations = options.refine_iterations;
+  lo.relative_gradient_tolerance = 1e-6;
+  lo.initial_step_length = 1e-3;
+  const LbfgsReport lr = minimize_lbfgs(
+      [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+        return rigid_motion_objective(kernel, *T, current, cS, cT, x, &g);
+      },
+      p, lo);
+  if (options.progress) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s: alignment refinement D/<T,T> %.6e -> %.6e (%d it)", options.label.c_str(),
+                  lr.initial_value, lr.value, lr.iterations);
+    progress(buf);
+  }
+  // g x = s R(q/|q|) (x - cS) + cT + t maps S onto T'; T' is mapped onto S by g⁻¹.
+  const Eigen::Quaterniond q(p[0], p[1], p[2], p[3]);
+  SimilarityTransform g;
+  g.rotation = q.normalized().toRotationMatrix();
+  g.scale = scale ? std::exp(p[7]) : 1.0;
+  g.translation = cT + p.segment<3>(4) - g.scale * (g.rotation * cS);
+  const SimilarityTransform b = g.inverse();
+  const SimilarityTransform& a = result.scan_to_model;
+  SimilarityTransform c;  // b ∘ a
+  c.rotation = b.rotation * a.rotation;
+  c.scale = b.scale * a.scale;
+  c.translation = b.scale * b.rotation * a.translation + b.translation;
+  result.scan_to_model = c;
+  result.scan.V = c.apply(reg.scan.V);
+  result.alignment_seconds += seconds_since(ta);
+  result.stages.push_back(reg.run_stage(reg.nstages - 1, path, result.scan));
+}
+
+// Step 8, the refinement below the model's floor: a vertex-space match from the latent body
+// onto the aligned scan (the path energy measured from the latent body).
+RegistrationRefinement refine_below_floor(const Registration& reg, const RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  MatchOptions mo;
+  mo.parameters = reg.model.metric();
+  mo.schedule = options.refine_schedule.stages.empty() ? refinement_schedule(options.schedule) : options.refine_schedule;
+  mo.varifold_compute = options.varifold_compute;
+  mo.h2_compute = options.h2_compute;
+  mo.truncate = options.truncate;
+  mo.method = options.sum_method;
+  mo.progress = options.progress;
+  const MatchResult m = match(result.registered(), result.scan, mo);
+  RegistrationRefinement r;
+  r.vertices = m.path.back();
+  r.stages = m.stages;
+  r.energy = m.energy;
+  r.terms = m.terms;
+  r.seconds = m.seconds;
+  return r;
+}
+
+}  // namespace
+
+RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
+                                 const RegistrationOptions& options_in, const LatentContext* context) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const RegistrationOptions options = checked_options(model, scan, options_in);
   LatentContext own;
   if (!context) {
     own = make_latent_context(model, options.h2_compute);
@@ -206,239 +512,28 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   result.scan = scan;
   result.schedule_name = options.schedule.name;
 
-  // 1. Pre-alignment of the scan onto the template. An upright scan (its longest extent along
-  // the template's vertical) is only turned about that vertical, from four headings: a rigid fit
-  // of a posed body to the template's A-pose would otherwise tilt it (a squat leans forward by
-  // 30° onto the template). A scan in another frame is tried from the 24 rotations of the cube.
-  if (options.alignment != PreAlignment::None) {
-    const auto ta = std::chrono::steady_clock::now();
-    RigidAlignmentOptions ao = options.alignment_options;
-    ao.scale = options.alignment == PreAlignment::Similarity;
-    ao.compute = options.varifold_compute;
-    ao.truncate = options.truncate;
-    if (ao.method == SumMethod::Auto)
-      ao.method = options.sum_method != SumMethod::Auto ? options.sum_method : SumMethod::Clustered;
-    ao.progress = options.progress;
-    const auto [up, up_ratio] = longest_axis(model.template_mesh().V);
-    const auto [scan_up, scan_ratio] = longest_axis(scan.V);
-    (void)scan_ratio;
-    if (ao.start_rotations.empty() && up_ratio > 1.2 && scan_up == up) {
-      ao.axis = Eigen::Vector3d::Unit(up);
-      for (int q = 0; q < 4; ++q)
-        ao.start_rotations.push_back(Eigen::AngleAxisd(q * M_PI / 2, ao.axis).toRotationMatrix());
-    } else if (ao.start_rotations.empty()) {
-      ao.starts = 24;
-    }
-    result.alignment = rigid_align(model.template_mesh(), scan, ao);
-    result.scan_to_model = result.alignment->target_to_source;
-    result.scan.V = result.scan_to_model.apply(scan.V);
-    result.alignment_seconds = seconds_since(ta);
-  }
-  const double diag = (result.scan.V.colwise().maxCoeff() - result.scan.V.colwise().minCoeff()).norm();
-  // Headings the first stage tries: the alignment's, and its runner-up start when that fits
-  // nearly as well (a body seen from behind differs from its front only in detail at the
-  // alignment's σ, so the two headings are told apart by the posed fit, not by the rigid one).
-  std::vector<std::pair<std::string, SimilarityTransform>> headings = {{"aligned", result.scan_to_model}};
-  if (result.alignment && result.alignment->start_distances.size() > 1) {
-    const auto& d = result.alignment->start_distances;
-    const int b = result.alignment->best_start;
-    int runner = -1;
-    for (int i = 0; i < static_cast<int>(d.size()); ++i)
-      if (i != b && (runner < 0 || d[i] < d[runner])) runner = i;
-    if (runner >= 0 && d[runner] <= 2.0 * d[b])
-      headings.push_back({"alignment start " + std::to_string(runner + 1),
-                          result.alignment->start_transforms[runner]});
-  }
+  Registration reg{model, options, *context, scan, model.parametrization(), {}, 0, 0.0, false, Eigen::Vector3d::UnitY()};
+  reg.problem.parametrization = reg.param;
+  reg.problem.energy = path_energy_function(context->metric);
+  reg.problem.start_fixed = true;  // α_0 = 0, the template
+  reg.problem.end_fixed = false;
+  reg.nstages = static_cast<int>(options.schedule.stages.size());
+  reg.diag = (scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff()).norm();
 
-  // 2. The latent path α_0 = 0 fixed, α_1..α_{N-1} free, through the schedule.
-  auto param = model.parametrization();
-  PathProblem problem;
-  problem.parametrization = param;
-  problem.energy = path_energy_function(context->metric);
-  problem.start_fixed = true;
-  problem.end_fixed = false;
+  const SimilarityTransform frame = align_frame(reg, result);
+  const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);
+  int next = 0;
+  PathCodes path = run_start_trials(reg, candidates, result, &next);
+  // Step 5, the remaining stages from the winner.
+  for (int s = next; s < reg.nstages; ++s) result.stages.push_back(reg.run_stage(s, path, result.scan));
+  if (options.alignment != PreAlignment::None && options.refine_alignment) refine_alignment(reg, path, result);
 
-  const int nstages = static_cast<int>(options.schedule.stages.size());
-  PathCodes path;
-  auto setup_for = [&](int s, ScheduleStage stage) {
-    stage.steps = (s >= nstages - 1) ? options.steps : std::max(2, std::min(stage.steps, options.steps));
-    StageSetup setup;
-    setup.index = s;
-    setup.count = nstages;
-    setup.stage = stage;
-    setup.sigma = options.schedule.sigma_metres(stage, diag);
-    setup.method = options.sum_method != SumMethod::Auto ? options.sum_method : stage.method;
-    // Truncated sums pay off once the cutoff radius (4 σ) is small against the body.
-    setup.truncate = options.truncate && 4.0 * setup.sigma < 0.25 * diag;
-    setup.compute = options.varifold_compute;
-    setup.end_target = &result.scan;
-    setup.faces = model.faces();
-    setup.label = options.label + " stage";
-    setup.progress = options.progress;
-    setup.point_preconditioner = context->preconditioner;
-    if (options.data_preconditioner && context->mass_gram.size() > 0) {
-      const double sigma = setup.sigma;
-      setup.preconditioner = [&, sigma](const PathProblem& p, const PathCodes& x, double lambda) {
-        return latent_data_preconditioner(*context, *param, p, x, lambda, sigma);
-      };
-    }
-    return setup;
-  };
-  auto fit_path = [&](PathCodes& x, int steps) {
-    if (x.empty())
-      x = PathCodes(steps, Eigen::VectorXd::Zero(model.code_size()));
-    else if (static_cast<int>(x.size()) != steps)
-      x = resample_path(x, steps);
-  };
-  auto straight = [&](const Eigen::VectorXd& end, int steps) {
-    PathCodes x(steps);
-    for (int i = 0; i < steps; ++i) x[i] = (static_cast<double>(i) / (steps - 1)) * end;
-    return x;
-  };
-
-  for (int s = 0; s < nstages; ++s) {
-    StageSetup setup = setup_for(s, options.schedule.stages[s]);
-    const bool try_starts = options.starts > 0 && model.start_codes.rows() > 0;
-    if (s == 0 && (try_starts || headings.size() > 1)) {
-      // Candidate starts: for every heading of the scan, rank the model's start codes by the
-      // first stage's data term, try the best few (and the template) for a few iterations
-      // each, and go on from the lowest objective (D/<T,T> is invariant under the heading, so
-      // the objectives compare).
-      const VarifoldKernel kernel(stage_varifold_options(setup));
-      StageSetup trial = setup;
-      trial.stage.iterations = options.start_iterations;
-      trial.label = options.label + " start";
-      // Per heading: the best trial start, then the whole first stage from it; the heading whose
-      // first stage ends lowest wins (a squat seen from behind fits the template's A-pose about
-      // as well as from the front: the posed fit, not the rigid one, tells them apart).
-      double best_stage = std::numeric_limits<double>::infinity();
-      for (std::size_t h = 0; h < headings.size(); ++h) {
-        const Mesh scan_h{headings[h].second.apply(scan.V), scan.F};
-        const auto T = kernel.prepare_target(scan_h);
-        const double tt = T->self_inner();
-        auto rank = [&](const Mesh& m) {
-          kernel.reset_source_clusters();
-          return kernel.distance(m, *T, nullptr) / tt;
-        };
-        std::vector<std::pair<std::string, Eigen::VectorXd>> candidates = {
-            {"template", Eigen::VectorXd::Zero(model.code_size())}};
-        std::vector<double> rank_values = {rank(model.template_mesh())};
-        if (try_starts) {
-          std::vector<std::pair<double, int>> ranked;
-          for (Eigen::Index i = 0; i < model.start_codes.rows(); ++i)
-            ranked.push_back({rank(Mesh{param->decode(model.start_codes.row(i).transpose()), model.faces()}),
-                              static_cast<int>(i)});
-          std::sort(ranked.begin(), ranked.end());
-          for (int c = 0; c < options.starts && c < static_cast<int>(ranked.size()); ++c) {
-            candidates.push_back({"training code " + std::to_string(ranked[c].second),
-                                  model.start_codes.row(ranked[c].second).transpose()});
-            rank_values.push_back(ranked[c].first);
-          }
-        }
-        trial.end_target = &scan_h;
-        double best_trial = std::numeric_limits<double>::infinity();
-        PathCodes x_h;
-        std::string label_h;
-        for (std::size_t c = 0; c < candidates.size(); ++c) {
-          PathCodes x = straight(candidates[c].second, setup.stage.steps);
-          const StageReport r = candidates.size() > 1 ? solve_stage(problem, x, trial) : StageReport{};
-          const std::string label = candidates[c].first + (headings.size() > 1 ? ", " + headings[h].first : "");
-          if (candidates.size() > 1) result.starts.push_back({label, rank_values[c], r.objective});
-          if (candidates.size() == 1 || r.objective < best_trial) {
-            best_trial = r.objective;
-            x_h = x;
-            label_h = label;
-          }
-        }
-        StageSetup full = setup;
-        full.end_target = &scan_h;
-        const StageReport r = solve_stage(problem, x_h, full);
-        if (headings.size() > 1 && options.progress) {
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "%s: heading %s: first stage F %.6e", options.label.c_str(),
-                        headings[h].first.c_str(), r.objective);
-          progress(buf);
-        }
-        if (r.objective < best_stage) {
-          best_stage = r.objective;
-          path = x_h;
-          result.scan_to_model = headings[h].second;
-          result.start_label = label_h;
-          if (result.stages.empty()) result.stages.push_back(r);
-          else result.stages.back() = r;
-        }
-      }
-      result.scan.V = result.scan_to_model.apply(scan.V);
-      if (options.progress) progress(options.label + ": first stage went on from " + result.start_label);
-      continue;
-    }
-    fit_path(path, setup.stage.steps);
-    result.stages.push_back(solve_stage(problem, path, setup));
-  }
-
-  // 3. Alignment refinement: the template differs from the scan in pose and shape, so the
-  // pre-alignment is biased (measured on the fixture: 4.2 mm mean vertex error with it,
-  // 1.3 mm without, on a scan already in the model frame), and the pose basis cannot absorb
-  // a global rotation. The registered body now resembles the scan: align the scan to it
-  // (one start, from the current motion), then repeat the last stage.
-  if (options.alignment != PreAlignment::None && options.refine_alignment) {
-    const auto ta = std::chrono::steady_clock::now();
-    // Minimise D_σ(g S, T') / <T',T'> over the motion g of the registered body S, starting
-    // from the identity (not from matched centroids: a holed scan's centroid is off).
-    const Mesh current{decode_path(*param, {path.back()}).front(), model.faces()};
-    VarifoldOptions vo;
-    vo.sigma = options.refine_sigma > 0 ? options.refine_sigma : result.stages.back().sigma;
-    vo.kernel = OrientationKernel::Current;
-    vo.truncate = options.truncate && 4.0 * vo.sigma < 0.25 * diag;
-    vo.method = options.sum_method;
-    vo.compute = options.varifold_compute;
-    const VarifoldKernel kernel(vo);
-    const auto T = kernel.prepare_target(result.scan);
-    const Eigen::Vector3d cS = current.V.colwise().mean().transpose();
-    const Eigen::Vector3d cT = result.scan.V.colwise().mean().transpose();
-    const bool scale = options.alignment == PreAlignment::Similarity;
-    Eigen::VectorXd p = Eigen::VectorXd::Zero(scale ? 8 : 7);
-    p[0] = 1.0;
-    p.segment<3>(4) = cS - cT;
-    LbfgsOptions lo;
-    lo.max_iterations = options.refine_iterations;
-    lo.relative_gradient_tolerance = 1e-6;
-    lo.initial_step_length = 1e-3;
-    const LbfgsReport lr = minimize_lbfgs(
-        [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
-          return rigid_motion_objective(kernel, *T, current, cS, cT, x, &g);
-        },
-        p, lo);
-    if (options.progress) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%s: alignment refinement D/<T,T> %.6e -> %.6e (%d it)", options.label.c_str(),
-                    lr.initial_value, lr.value, lr.iterations);
-      progress(buf);
-    }
-    // g x = s R(q/|q|) (x - cS) + cT + t maps S onto T'; T' is mapped onto S by g⁻¹.
-    const Eigen::Quaterniond q(p[0], p[1], p[2], p[3]);
-    SimilarityTransform g;
-    g.rotation = q.normalized().toRotationMatrix();
-    g.scale = scale ? std::exp(p[7]) : 1.0;
-    g.translation = cT + p.segment<3>(4) - g.scale * (g.rotation * cS);
-    const SimilarityTransform b = g.inverse();
-    const SimilarityTransform& a = result.scan_to_model;
-    SimilarityTransform c;  // b ∘ a
-    c.rotation = b.rotation * a.rotation;
-    c.scale = b.scale * a.scale;
-    c.translation = b.scale * b.rotation * a.translation + b.translation;
-    result.scan_to_model = c;
-    result.scan.V = c.apply(scan.V);
-    result.alignment_seconds += seconds_since(ta);
-    StageSetup setup = setup_for(nstages - 1, options.schedule.stages.back());
-    setup.label = options.label + " refined";
-    fit_path(path, setup.stage.steps);
-    result.stages.push_back(solve_stage(problem, path, setup));
-  }
+  // Step 7, the latent result.
   result.path = path;
   result.code = path.back();
-  result.vertices = decode_path(*param, path);
+  result.vertices = decode_path(*reg.param, path);
   result.energy = context->metric->path_energy(result.vertices, nullptr, &result.terms);
+  if (options.refine) result.refinement = refine_below_floor(reg, result);
   result.seconds = seconds_since(t0);
   return result;
 }

@@ -6,6 +6,8 @@
 // 130 + 40 MakeHuman model, whose energy scale is 4.7·10³: λ = 0.2 ε) stays far from the pose.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <cstdlib>
 
 #include <baresa/core/deterministic_random.hpp>
@@ -94,4 +96,48 @@ TEST_CASE("register with a trained low-res MakeHuman model: the model's defaults
   CHECK(err < c.floor + 0.020);
   // The weak data weight (what the fixed default amounted to on the full model) fails here.
   CHECK(weak_err > 1.5 * err);
+}
+
+TEST_CASE("register a pose no training motion contains (one arm overhead, turned away): the global search finds it") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  // The left arm straight up (raised 130° from the A-pose's 48° below horizontal, about the
+  // forward axis), the right arm down at the side: no train motion (jumping jacks raise both)
+  // holds it. The body is turned 150° about the vertical and moved 1 m from the origin.
+  DeterministicRandom rng(777);
+  const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  synth::Pose pose = synth::rest_pose(body.model.num_joints());
+  pose.rotations.row(body.model.skeleton.index("LeftArm")) << 0.0, 0.0, 130.0 * M_PI / 180.0;
+  pose.rotations.row(body.model.skeleton.index("RightArm")) << 0.0, 0.0, 35.0 * M_PI / 180.0;
+  Mesh truth = synth::pose_body(body.model, shape, pose).mesh;
+  const Eigen::Matrix3d H = Eigen::AngleAxisd(150.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.8, 0.0, -0.6);
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.holes = 2;
+  so.seed = 21;
+  const Mesh scan = simulate_scan(truth, so);
+
+  RegistrationOptions ro = default_registration_options(c.model);
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  const RegistrationResult r = register_scan(c.model, scan, ro);
+  const Mesh reg = r.registered_in_scan_frame();
+  const Eigen::VectorXd err = (reg.V - truth.V).rowwise().norm();
+  // The raised hand: the template vertices highest above the floor in the truth.
+  Eigen::Index top = 0;
+  truth.V.col(1).maxCoeff(&top);
+  MESSAGE("arm overhead, heading 150 deg: start " << r.start_label << " (" << r.start_reason << "), mean error "
+                                                  << 1e3 * err.mean() << " mm, at the raised hand " << 1e3 * err[top]
+                                                  << " mm");
+  // Turned the right way round (the registration's scan-to-model rotation undoes the turn) ...
+  const Eigen::Matrix3d M = r.scan_to_model.rotation * H;
+  CHECK(std::abs(std::atan2(M(0, 2), M(2, 2))) < 20.0 * M_PI / 180.0);
+  // ... and the arm up: the hand within 10 cm, the body within 2.5 cm on average.
+  CHECK(err[top] < 0.10);
+  CHECK(err.mean() < 0.025);
+  CHECK(!r.starts.empty());
 }

@@ -20,9 +20,15 @@
 // schedule into model.json; a model without one (imported bases) uses the fixed "latent"
 // schedule.
 //
-// Wrong-pose minima: the first stage is run from the template and from the best-ranked
-// start codes (codes of training frames kept in the model), a few iterations each, and the
-// stage goes on from the start that fits best.
+// Wrong-pose and wrong-heading minima: a global search (registration_search.hpp) ranks a bank
+// of bodies (the template and training codes) at a grid of headings about the vertical on
+// coarse data, fits the heading continuously for the best pairs, and the first stages run from
+// the best `starts` of them; the registration goes on from the one whose objective is lowest
+// at the stage `decide_stage` (a finer σ than the search's).
+//
+// Refinement below the model's floor (refine): from the latent body, a vertex-space H2 match
+// (matching.hpp) onto the aligned scan, its path energy measured from the latent body; the
+// code stays the latent fit.
 //
 // The registered mesh
 // F(α_{N-1}) lives in the model's frame; registered_in_scan_frame() maps it back onto T by
@@ -33,6 +39,7 @@
 #include <baresa/match/stage.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/registration_search.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,12 +78,24 @@ struct RegistrationOptions {
   bool truncate = true;
   // Not Auto: every stage's sum method (e.g. Dense, to measure what the defaults save).
   SumMethod sum_method = SumMethod::Auto;
-  // Candidate starts of the first stage besides the template: the model's start codes ranked by
-  // the first stage's data term; the best `starts` of them are each run `start_iterations`
-  // L-BFGS iterations and the stage goes on from the one with the lowest objective. 0: the
-  // template only.
-  int starts = 6;
-  int start_iterations = 8;
+  // The global search: `search_bank` bodies (the template and start codes by farthest-point
+  // sampling) at `search_headings` headings about the vertical (upright scans aligned rigidly;
+  // otherwise the pre-alignment's heading only), ranked by D/<T,T> at `search_sigma` (varifold,
+  // clustered); the best `search_fits` distinct pairs get `start_iterations` L-BFGS iterations
+  // of a heading and translation fit. The best `starts` run the stages 0..decide_stage each,
+  // and the registration goes on from the lowest objective there. starts = 0: no search (the
+  // template at the pre-alignment's heading).
+  int search_bank = 24;
+  int search_headings = 12;
+  double search_sigma = 0.2;
+  int search_fits = 8;
+  int starts = 3;
+  int start_iterations = 15;
+  int decide_stage = 1;
+  // After the latent fit, a vertex-space match from the latent body onto the scan (the code
+  // stays the latent fit). Empty refine_schedule: refinement_schedule(schedule).
+  bool refine = false;
+  Schedule refine_schedule;
   // Precondition each stage by the data term's curvature as well as the metric's
   // (latent_data_preconditioner); false: the metric's alone.
   bool data_preconditioner = true;
@@ -90,11 +109,27 @@ RegistrationOptions default_registration_options(const LatentModel& model);
 
 using RegistrationStage = StageReport;  // match/stage.hpp
 
-// One candidate start of the first stage.
+// The vertex-space refinement's schedule after a latent schedule: from the latent body, current
+// at 0.05 m then varifold at the latent schedule's last σ (varifold only when that is 0.05 m or
+// more), N = 2, λ = 10³ (the body match's weight, schedule_defaults.cpp).
+Schedule refinement_schedule(const Schedule& latent);
+
+// One candidate start of the first stages (a pair of the global search).
 struct RegistrationStart {
-  std::string label;      // "template" or "training code K"
-  double ranking = 0.0;   // D/<T,T> of the first stage at the start (the ranking)
-  double objective = 0.0; // F after the trial iterations
+  std::string label;       // "template" or "training code K"
+  double heading_degrees = 0.0;  // about the vertical, relative to the pre-alignment
+  double ranking = 0.0;    // D/<T,T> at the search σ after the heading fit (the ranking)
+  double objective = 0.0;  // F at the end of the deciding stage (the decision)
+  std::vector<double> stage_objectives;  // F at the end of each of its stages
+};
+
+// The vertex-space refinement of a registration.
+struct RegistrationRefinement {
+  Vertices vertices;  // model frame, template connectivity
+  std::vector<StageReport> stages;
+  double energy = 0.0;  // E of the match's path from the latent body
+  H2Terms terms;
+  double seconds = 0.0;
 };
 
 struct RegistrationResult {
@@ -108,6 +143,9 @@ struct RegistrationResult {
   std::vector<RegistrationStage> stages;
   std::vector<RegistrationStart> starts;  // tried (empty: the template only)
   std::string start_label = "template";   // the start the first stage went on from
+  std::string start_reason;               // why it won, in words
+  BasinSearchResult search;               // every fitted pair (empty without a search)
+  std::optional<RegistrationRefinement> refinement;
   std::string schedule_name;
   double energy = 0.0;  // E of the final path
   H2Terms terms;
@@ -118,6 +156,10 @@ struct RegistrationResult {
   Mesh registered() const { return Mesh{vertices.back(), faces}; }
   Mesh registered_in_scan_frame() const {
     return Mesh{scan_to_model.inverse().apply(vertices.back()), faces};
+  }
+  // The refinement's body (requires refinement).
+  Mesh refined_in_scan_frame() const {
+    return Mesh{scan_to_model.inverse().apply(refinement.value().vertices), faces};
   }
 };
 

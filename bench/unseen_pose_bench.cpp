@@ -1,0 +1,437 @@
+// Registration of scans in poses that no training motion contains. Held-out identities (shape
+// seed 7001) in poses drawn at random within joint limits of the shared MakeHuman skeleton, one
+// pose family per scan in turn:
+//   trunk flexion 45–90°, side bend 20–45°, twist 25–60°, arms overhead, arms crossed,
+//   squat, lunge, one leg raised (forwards or sideways),
+// each with random secondary joints (neck, shoulders, elbows, wrists) inside their limits; the
+// body is stood on the floor, turned to a random heading about the vertical and moved up to
+// 1.5 m from the origin, carried to one of the four other topologies (alt/*, 26–28k faces),
+// noised (2 mm) and holed (3 holes), as register_bench does. Per scan, in the same run:
+//   * the model's floor: the least-squares projection of the rigidly aligned truth, found by
+//     alternating Kabsch (truth onto its projection) and projection until the error settles;
+//   * latent and refined mean vertex errors to the truth, Chamfer to the scan;
+//   * the heading error: the turn about the vertical between the registration's scan-to-model
+//     rotation and the floor's;
+//   * the objective of the truth: E of the latent geodesic from the template to the floor's code
+//     plus λ D/<T,T> of the last stage, with the scan in the floor's frame, against the
+//     objective registration reached (truth lower: a search defect; truth higher: the
+//     objective prefers a wrong body, a model/metric defect);
+//   * seconds, and the time of one dense σ = 0.025 m distance + gradient (template vs scan).
+//
+//   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
+//       [--starts K] [--json] [--dump DIR]
+#include <baresa/core/deterministic_random.hpp>
+#include <baresa/core/mesh_io.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/registration.hpp>
+#include <baresa/scan/scan.hpp>
+#include <baresa/synth/body_source.hpp>
+#include <baresa/synth/makehuman.hpp>
+#include <baresa/varifold/varifold.hpp>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "bench_main.hpp"
+
+using namespace baresa;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+constexpr double kDeg = M_PI / 180.0;
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// Joint indices of the shared skeleton (skeleton.json).
+enum Joint {
+  Hips = 0, LeftUpLeg = 2, LeftLeg = 3, LeftFoot = 4, RightUpLeg = 7, RightLeg = 8, RightFoot = 9,
+  LowerBack = 11, Spine = 12, Spine1 = 13, Neck = 14, Head = 16, LeftArm = 18, LeftForeArm = 19,
+  LeftHand = 20, RightArm = 25, RightForeArm = 26, RightHand = 27
+};
+
+// World axes of the rest pose: +X the body's left, +Y up, +Z forwards. A positive turn about +X
+// bends forwards (+Y towards +Z), about +Z bends to the body's right (+Y towards -X), about +Y
+// twists to the body's left (+Z towards +X).
+Eigen::Matrix3d rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+struct PoseBuilder {
+  synth::Pose pose;
+  DeterministicRandom& rng;
+  PoseBuilder(int joints, DeterministicRandom& r) : pose(synth::rest_pose(joints)), rng(r) {}
+  double u(double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
+  double sign() { return rng.uniform() < 0.5 ? -1.0 : 1.0; }
+  // Composes a local rotation (world axes) onto the joint's current one: R_j <- R R_j.
+  void turn(int j, const Eigen::Matrix3d& R) {
+    const Eigen::Vector3d r = pose.rotations.row(j).transpose();
+    const Eigen::Matrix3d cur = synth::rodrigues(r);
+    const Eigen::AngleAxisd aa(R * cur);
+    pose.rotations.row(j) = (aa.angle() * aa.axis()).transpose();
+  }
+  // A spine rotation spread over LowerBack, Spine, Spine1.
+  void spine_x(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, rx(a / 3)); }
+  void spine_y(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, ry(a / 3)); }
+  void spine_z(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, rz(a / 3)); }
+  // Upper arm raised in the frontal plane by `raise` from the rest A-pose (side: +1 left,
+  // -1 right; the left arm points to +X, raised by +Z), swung forwards by `forward`, elbow bent.
+  void arm(int side, double raise, double forward, double elbow) {
+    const int a = side > 0 ? LeftArm : RightArm, f = side > 0 ? LeftForeArm : RightForeArm;
+    turn(a, ry(-side * forward) * rz(side * raise));
+    turn(f, ry(-side * elbow));
+  }
+  // Hip flexion (+: thigh forwards), abduction (+: outwards), knee flexion (+: shank back).
+  void leg(int side, double flex, double abduct, double knee) {
+    const int h = side > 0 ? LeftUpLeg : RightUpLeg, k = side > 0 ? LeftLeg : RightLeg;
+    const int ft = side > 0 ? LeftFoot : RightFoot;
+    turn(h, rz(side * abduct) * rx(-flex));
+    turn(k, rx(knee));
+    turn(ft, rx(0.5 * (flex - knee)));  // the foot partly back towards flat
+  }
+  // Secondary joints inside modest limits: head and neck, wrists, a little of each arm.
+  void secondary() {
+    turn(Neck, rx(u(-15, 25) * kDeg) * ry(u(-30, 30) * kDeg));
+    turn(Head, rz(u(-15, 15) * kDeg));
+    turn(LeftHand, rx(u(-30, 30) * kDeg));
+    turn(RightHand, rx(u(-30, 30) * kDeg));
+  }
+  void random_arms() {
+    for (int side : {1, -1}) arm(side, u(-20, 70) * kDeg, u(-20, 60) * kDeg, u(0, 90) * kDeg);
+  }
+};
+
+const char* family_names[] = {"trunk flexion", "side bend", "twist", "arms overhead", "arms crossed",
+                              "squat", "lunge", "one leg raised"};
+
+// A random pose of family `family` (0..7) within joint limits.
+synth::Pose random_pose(int family, int joints, DeterministicRandom& rng, std::string* what) {
+  PoseBuilder b(joints, rng);
+  char buf[160] = "";
+  switch (family) {
+    case 0: {  // flexion at the hips (legs stay upright) and in the spine
+      const double f = b.u(45, 90) * kDeg;
+      b.turn(Hips, rx(0.6 * f));
+      b.turn(LeftUpLeg, rx(-0.6 * f));
+      b.turn(RightUpLeg, rx(-0.6 * f));
+      b.spine_x(0.4 * f);
+      b.random_arms();
+      std::snprintf(buf, sizeof buf, "trunk flexion %.0f deg", f / kDeg);
+      break;
+    }
+    case 1: {
+      const double s = b.sign() * b.u(20, 45) * kDeg;
+      b.spine_z(s);
+      b.arm(s > 0 ? -1 : 1, b.u(60, 130) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 30) * kDeg);
+      b.arm(s > 0 ? 1 : -1, b.u(-20, 30) * kDeg, b.u(-10, 30) * kDeg, b.u(0, 60) * kDeg);
+      std::snprintf(buf, sizeof buf, "side bend %.0f deg", s / kDeg);
+      break;
+    }
+    case 2: {
+      const double t = b.sign() * b.u(25, 60) * kDeg;
+      b.spine_y(t);
+      b.random_arms();
+      std::snprintf(buf, sizeof buf, "twist %.0f deg", t / kDeg);
+      break;
+    }
+    case 3: {
+      const bool both = b.rng.uniform() < 0.5;
+      const int side = static_cast<int>(b.sign());
+      const double raise = b.u(100, 135) * kDeg;
+      b.arm(side, raise, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
+      if (both) b.arm(-side, b.u(100, 135) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
+      else b.arm(-side, b.u(-20, 40) * kDeg, b.u(-10, 40) * kDeg, b.u(0, 90) * kDeg);
+      std::snprintf(buf, sizeof buf, "%s overhead %.0f deg", both ? "arms" : (side > 0 ? "left arm" : "right arm"),
+                    raise / kDeg);
+      break;
+    }
+    case 4: {  // upper arms forwards and up, forearms folded across the chest
+      for (int side : {1, -1}) b.arm(side, b.u(30, 50) * kDeg, b.u(60, 85) * kDeg, b.u(70, 110) * kDeg);
+      std::snprintf(buf, sizeof buf, "arms crossed");
+      break;
+    }
+    case 5: {
+      const double a = b.u(60, 105) * kDeg, lean = b.u(15, 35) * kDeg;
+      b.turn(Hips, rx(lean));
+      for (int side : {1, -1}) b.leg(side, a + lean, b.u(5, 20) * kDeg, std::min(130 * kDeg, 1.6 * a + lean));
+      for (int side : {1, -1}) b.arm(side, b.u(20, 50) * kDeg, b.u(40, 80) * kDeg, b.u(0, 40) * kDeg);
+      std::snprintf(buf, sizeof buf, "squat %.0f deg", a / kDeg);
+      break;
+    }
+    case 6: {
+      const int side = static_cast<int>(b.sign());
+      const double front = b.u(50, 85) * kDeg;
+      b.leg(side, front, b.u(0, 10) * kDeg, b.u(50, 95) * kDeg);
+      b.leg(-side, -b.u(10, 30) * kDeg, b.u(0, 10) * kDeg, b.u(20, 60) * kDeg);
+      b.spine_x(b.u(-10, 20) * kDeg);
+      b.random_arms();
+      std::snprintf(buf, sizeof buf, "lunge, %s leg forwards %.0f deg", side > 0 ? "left" : "right", front / kDeg);
+      break;
+    }
+    default: {
+      const int side = static_cast<int>(b.sign());
+      if (b.rng.uniform() < 0.5) {
+        const double f = b.u(60, 100) * kDeg;
+        b.leg(side, f, b.u(0, 15) * kDeg, b.u(0, 100) * kDeg);
+        std::snprintf(buf, sizeof buf, "%s leg raised forwards %.0f deg", side > 0 ? "left" : "right", f / kDeg);
+      } else {
+        const double s = b.u(30, 60) * kDeg;
+        b.leg(side, b.u(0, 20) * kDeg, s, b.u(0, 40) * kDeg);
+        std::snprintf(buf, sizeof buf, "%s leg raised sideways %.0f deg", side > 0 ? "left" : "right", s / kDeg);
+      }
+      b.spine_z(b.u(-10, 10) * kDeg);
+      b.random_arms();
+    }
+  }
+  b.secondary();
+  *what = buf;
+  return b.pose;
+}
+
+// Kabsch: the rotation R and translation t minimising Σ |R a_i + t - b_i|².
+std::pair<Eigen::Matrix3d, Eigen::Vector3d> kabsch(const Vertices& A, const Vertices& B) {
+  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
+  const Eigen::Matrix3d H = (A.rowwise() - ca).transpose() * (B.rowwise() - cb);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
+  return {R, cb.transpose() - R * ca.transpose()};
+}
+
+struct Floor {
+  Eigen::VectorXd code;
+  Eigen::Matrix3d R;  // truth (scan frame) -> model frame: x -> R x + t
+  Eigen::Vector3d t;
+  double error = 0.0;  // mean vertex error of the projection, scan frame
+};
+
+// min over codes α and rigid motions (R, t) of Σ |decode(α) - (R x + t)|², alternating the
+// projection α = encode(R X + t) and Kabsch of X onto decode(α), started from the template.
+Floor model_floor(const LatentModel& model, const Vertices& X) {
+  Floor f;
+  auto [R, t] = kabsch(X, model.template_mesh().V);
+  double last = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 30; ++it) {
+    const Vertices Y = (X * R.transpose()).rowwise() + t.transpose();
+    f.code = model.encode(Y);
+    const Vertices P = model.decode(f.code);
+    f.R = R, f.t = t;
+    f.error = (P - Y).rowwise().norm().mean();
+    std::tie(R, t) = kabsch(X, P);
+    if (last - f.error < 1e-6) break;
+    last = f.error;
+  }
+  return f;
+}
+
+// Turn about the vertical (model frame +Y) of a rotation, radians in (-π, π].
+double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
+
+int run(int argc, char** argv) {
+  std::string model_dir, dump;
+  int scans = 20, first = 0, starts = -1;
+  long long seed = 7001;
+  bool as_json = false, refine = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw UsageError(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--model") model_dir = next();
+    else if (a == "--scans") scans = static_cast<int>(bench::parse_int(next(), "--scans", 1));
+    else if (a == "--first") first = static_cast<int>(bench::parse_int(next(), "--first", 0));
+    else if (a == "--seed") seed = bench::parse_int(next(), "--seed", 0);
+    else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
+    else if (a == "--no-refine") refine = false;
+    else if (a == "--dump") dump = next();
+    else if (a == "--json") as_json = true;
+    else
+      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
+                       "[--no-refine] [--json] [--dump DIR]");
+  }
+  if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
+  const char* shared = std::getenv("BARESA_SHARED_DIR");
+  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  set_progress_enabled(std::getenv("BENCH_PROGRESS") != nullptr);
+  const synth::BodySource source = synth::open_body(mh, false);
+  const LatentModel model = LatentModel::load(model_dir);
+  // A model on the low-resolution template is compared with the truth carried to it.
+  std::optional<synth::SurfaceBinding> to_model;
+  if (model.num_vertices() != source.model.rest.V.rows())
+    to_model = synth::load_makehuman_binding(mh, "template_low", source.model.rest.F.rows());
+  if (to_model && to_model->faces.size() != model.num_vertices())
+    throw InputError(model_dir + ": the template is neither the shared template nor template_low");
+
+  RegistrationOptions ro = default_registration_options(model);
+  if (starts >= 0) ro.starts = starts;
+  ro.refine = refine;
+  ro.progress = std::getenv("BENCH_PROGRESS") != nullptr;
+  const LatentContext context = make_latent_context(model, ro.h2_compute);
+  auto param = model.parametrization();
+
+  const std::vector<std::string> topologies = {"alt/male_generic", "alt/female_generic", "alt/male_muscle_13290",
+                                               "alt/female_muscle_13442"};
+  const double floor_y = source.model.rest.V.col(1).minCoeff();
+  DeterministicRandom rng(static_cast<std::uint64_t>(seed));
+  struct Row {
+    double floor, latent, refined, heading, seconds, dense;
+    bool truth_worse;
+  };
+  std::vector<Row> sums;
+  nlohmann::json rows = nlohmann::json::array();
+  for (int s = 0; s < first + scans; ++s) {
+    // Every scan draws the same numbers whether or not the earlier ones are registered.
+    const Eigen::VectorXd shape = synth::sample_shape(rng, source.model.num_shapes());
+    std::string what;
+    const synth::Pose pose = random_pose(s % 8, source.model.num_joints(), rng, &what);
+    const double heading = 2 * M_PI * rng.uniform();
+    const Eigen::Vector3d offset(3.0 * rng.uniform() - 1.5, 0.0, 3.0 * rng.uniform() - 1.5);
+    if (s < first) continue;
+    Mesh body = synth::pose_body(source.model, shape, pose).mesh;
+    body.V.col(1).array() += floor_y - body.V.col(1).minCoeff();  // stood on the floor
+    const Eigen::Matrix3d H = ry(heading);
+    body.V = (body.V * H.transpose()).rowwise() + offset.transpose();
+    const Mesh truth = to_model ? Mesh{to_model->apply(body.V, body.F), to_model->output_faces} : body;
+
+    const std::string topology = topologies[s % topologies.size()];
+    ScanOptions so;
+    so.voxel = 0.015;
+    so.noise = 0.002;
+    so.holes = 3;
+    so.seed = 500 + s;
+    const synth::SurfaceBinding binding = synth::load_makehuman_binding(mh, topology, body.F.rows());
+    const Mesh surface{binding.apply(body.V, body.F), binding.output_faces};
+    const Mesh scan = scan_meshed_surface(surface, binding.faces, binding.bary, so).mesh;
+    if (!dump.empty()) {
+      write_mesh(dump + "/scan_" + std::to_string(s) + ".ply", scan);
+      write_mesh(dump + "/truth_" + std::to_string(s) + ".obj", truth);
+    }
+
+    // The unit of time: one dense distance + gradient at σ = 0.025 m, template against scan.
+    VarifoldOptions dvo;
+    dvo.sigma = 0.025;
+    dvo.method = SumMethod::Dense;
+    const VarifoldKernel dk(dvo);
+    const auto dt = dk.prepare_target(scan);
+    Vertices dg;
+    dk.distance(model.template_mesh(), *dt, &dg);  // warm
+    auto t = Clock::now();
+    dk.distance(model.template_mesh(), *dt, &dg);
+    const double dense_seconds = since(t);
+
+    const Floor fl = model_floor(model, truth.V);
+
+    t = Clock::now();
+    const RegistrationResult r = register_scan(model, scan, ro, &context);
+    const double seconds = since(t);
+    const Mesh reg = r.registered_in_scan_frame();
+    const Eigen::VectorXd verr = (reg.V - truth.V).rowwise().norm();
+    const FitMetrics lf = fit_metrics(reg, scan);
+    double refined_err = std::numeric_limits<double>::quiet_NaN(), refined_chamfer = refined_err;
+    if (r.refinement) {
+      const Mesh rm = r.refined_in_scan_frame();
+      refined_err = (rm.V - truth.V).rowwise().norm().mean();
+      refined_chamfer = fit_metrics(rm, scan).chamfer;
+    }
+    const double heading_error = std::abs(yaw(r.scan_to_model.rotation * fl.R.transpose())) / kDeg;
+
+    // The truth's objective under the last latent stage: the scan in the floor's frame, the
+    // latent geodesic from the template to the floor's code (N of that stage).
+    const RegistrationStage& last = r.stages.back();
+    const Mesh scan_f{(scan.V * fl.R.transpose()).rowwise() + fl.t.transpose(), scan.F};
+    StageSetup ts;
+    ts.stage = last.stage;
+    ts.sigma = last.sigma;
+    ts.method = last.method;
+    ts.compute = ro.varifold_compute;
+    ts.faces = model.faces();
+    const auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(ts));
+    const auto target = std::shared_ptr<const VarifoldKernel::Target>(kernel->prepare_target(scan_f));
+    const double truth_data = normalised_distance_term(kernel, target, model.faces())(model.decode(fl.code), nullptr);
+    GeodesicOptions go;
+    go.steps = {last.stage.steps};
+    go.progress = false;
+    go.point_preconditioner = context.preconditioner;
+    go.lbfgs.max_iterations = 100;
+    const GeodesicResult geo = geodesic(context.metric, param, Eigen::VectorXd::Zero(model.code_size()), fl.code, go);
+    const double truth_objective = geo.energy + last.stage.lambda * truth_data;
+    const bool truth_worse = truth_objective > last.objective;
+
+    sums.push_back({fl.error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse});
+    nlohmann::json starts_json = nlohmann::json::array();
+    for (const auto& st : r.starts) starts_json.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
+    rows.push_back({{"scan", s}, {"pose", what}, {"heading_deg", heading / kDeg}, {"topology", topology},
+                    {"scan_faces", scan.F.rows()}, {"floor", fl.error}, {"latent", verr.mean()},
+                    {"latent_max", verr.maxCoeff()}, {"latent_chamfer", lf.chamfer},
+                    {"refined", r.refinement ? nlohmann::json(refined_err) : nlohmann::json(nullptr)},
+                    {"refined_chamfer", r.refinement ? nlohmann::json(refined_chamfer) : nlohmann::json(nullptr)},
+                    {"heading_error_deg", heading_error}, {"seconds", seconds},
+                    {"refine_seconds", r.refinement ? r.refinement->seconds : 0.0},
+                    {"dense_distance_seconds", dense_seconds}, {"start", r.start_label}, {"starts", starts_json},
+                    {"objective_reached", last.objective}, {"objective_truth", truth_objective},
+                    {"truth_energy", geo.energy}, {"truth_data", truth_data},
+                    {"verdict", truth_worse ? "model/metric defect (the truth scores worse)"
+                                            : (verr.mean() > fl.error + 0.008 ? "search defect" : "ok")}});
+    std::fprintf(stderr,
+                 "scan %2d %-34s heading %5.1f %-24s: floor %5.1f latent %6.1f refined %6.1f mm, heading err %5.1f deg, "
+                 "F %.4g vs truth %.4g%s, %5.1f s = %5.1f x dense\n",
+                 s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.error, 1e3 * verr.mean(),
+                 1e3 * refined_err, heading_error, last.objective, truth_objective, truth_worse ? " (truth worse)" : "",
+                 seconds, seconds / dense_seconds);
+  }
+  double fsum = 0, lsum = 0, rsum = 0, rmax = 0, ssum = 0, dsum = 0, excess = 0;
+  int within = 0, worse = 0, heading_wrong = 0;
+  for (const Row& x : sums) {
+    fsum += x.floor, lsum += x.latent, rsum += x.refined, rmax = std::max(rmax, x.refined), ssum += x.seconds,
+        dsum += x.dense, excess = std::max(excess, x.latent - x.floor);
+    within += x.latent <= x.floor + 0.008;
+    worse += x.truth_worse;
+    heading_wrong += x.heading > 20.0;
+  }
+  const double k = static_cast<double>(sums.size());
+  nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
+                        {"shape_dims", model.shape_dims()}, {"schedule", ro.schedule.name}, {"seed", seed},
+                        {"device", context.device}, {"cpu", cpu_name()}, {"scans", rows},
+                        {"mean_floor", fsum / k}, {"mean_latent", lsum / k},
+                        {"mean_refined", refine ? nlohmann::json(rsum / k) : nlohmann::json(nullptr)},
+                        {"max_refined", refine ? nlohmann::json(rmax) : nlohmann::json(nullptr)},
+                        {"scans_within_floor_8mm", within}, {"max_latent_minus_floor", excess},
+                        {"headings_off_20deg", heading_wrong}, {"truth_scores_worse", worse},
+                        {"seconds_per_scan", ssum / k}, {"dense_distance_seconds", dsum / k}};
+  if (as_json) {
+    std::cout << doc.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("unseen_pose_bench: model %s (%lld vertices, %d + %d dims), schedule %s, seed %lld; device %s; CPU %s\n",
+              model_dir.c_str(), static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(),
+              ro.schedule.name.c_str(), seed, context.device.c_str(), cpu_name().c_str());
+  std::printf("  %d scans: floor %.2f mm, latent %.2f mm (%d within floor + 8 mm, worst excess %.1f mm), refined "
+              "%.2f mm (max %.1f)\n",
+              static_cast<int>(k), 1e3 * fsum / k, 1e3 * lsum / k, within, 1e3 * excess, 1e3 * rsum / k, 1e3 * rmax);
+  std::printf("  headings off by > 20 deg: %d; truth scores worse than the result: %d\n", heading_wrong, worse);
+  std::printf("  time per scan %.1f s = %.1f x one dense sigma 0.025 distance + gradient (%.3f s)\n", ssum / k,
+              ssum / dsum, dsum / k);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return bench::guarded_main("unseen_pose_bench", run, argc, argv); }

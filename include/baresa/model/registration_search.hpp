@@ -1,0 +1,70 @@
+#pragma once
+// The global search of a registration: which body and which heading the latent stages start
+// from. A scan in a pose far from the template's A-pose, or turned away from it, has several
+// basins; a local descent from the template finds the nearest, often a wrong pose or the body
+// seen from behind. The search:
+//
+//   1. a pose bank: the template and the model's start codes (codes of training frames)
+//      thinned by farthest-point sampling in the code metric (the bases are G-orthonormal at
+//      the template, so |α − β| is the straight latent path's length), each with the mean
+//      shape (the scan's shape is unknown; shape is fitted by the stages);
+//   2. every bank body against the scan at every heading of a grid about the vertical (the
+//      rotation about the model's up axis through the body's centroid, centroids matched),
+//      ranked by D_σ/<T,T> at a coarse σ with clustered sums: cheap, and at σ ≈ 0.2 m a raised
+//      arm, a bent trunk or a lifted leg already weighs;
+//   3. the best distinct (body, heading) pairs (a pair within 45° of a better one with the same
+//      body is a duplicate) get a continuous fit of the heading and translation (L-BFGS on the
+//      same objective, rotations restricted to the vertical axis), and are re-ranked;
+//   4. the registration runs the first stages from the best `keep` of them and goes on from the
+//      one whose objective is lowest at a finer σ (registration.cpp).
+#include <baresa/match/rigid_alignment.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <string>
+#include <vector>
+
+namespace baresa {
+
+struct PoseBankEntry {
+  std::string label;    // "template" or "training code K"
+  Eigen::VectorXd code;  // n + m entries, shape part zero
+};
+
+// The template and up to size − 1 start codes chosen by farthest-point sampling on their pose
+// parts (deterministic: the first pick is the code farthest from the template).
+std::vector<PoseBankEntry> pose_bank(const LatentModel& model, int size);
+
+struct BasinSearchOptions {
+  int bank = 24;          // bodies (0 or 1: the template only)
+  int headings = 12;      // grid headings about the vertical (1: only the given frame)
+  double sigma = 0.2;     // metres, varifold kernel, clustered sums
+  int fits = 8;           // pairs given the continuous heading and translation fit
+  int fit_iterations = 15;
+  bool rotate = true;     // false: no heading search, translation fit only
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();  // the model's vertical
+  ComputeOptions compute;
+  bool progress = true;
+};
+
+struct BasinCandidate {
+  std::string label;             // the bank body's
+  Eigen::VectorXd code;
+  SimilarityTransform scan_to_model;  // the scan as given onto the body (composed with the frame)
+  double heading_degrees = 0.0;  // turn about the vertical relative to the given frame
+  double coarse = 0.0;           // D/<T,T> at the grid heading
+  double fitted = 0.0;           // after the continuous fit
+};
+
+struct BasinSearchResult {
+  std::vector<BasinCandidate> candidates;  // fitted pairs, best (lowest fitted) first
+  int bank_size = 0;
+  int headings = 0;
+  int evaluations = 0;
+  double sigma = 0.0;
+  double seconds = 0.0;
+};
+
+// `frame` maps the scan into the model's frame up to the heading (its vertical along `up`).
+BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const SimilarityTransform& frame,
+                               const BasinSearchOptions& options);
+
+}  // namespace baresa
