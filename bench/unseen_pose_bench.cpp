@@ -385,6 +385,13 @@ int run(int argc, char** argv) {
                     {"refined_chamfer", r.refinement ? nlohmann::json(refined_chamfer) : nlohmann::json(nullptr)},
                     {"heading_error_deg", heading_error}, {"seconds", seconds},
                     {"refine_seconds", r.refinement ? r.refinement->seconds : 0.0},
+                    {"search_seconds", r.search.seconds}, {"alignment_seconds", r.alignment_seconds},
+                    {"stage_seconds", [&] {
+                       std::vector<double> v;
+                       for (const auto& st : r.stages) v.push_back(st.seconds);
+                       return v;
+                     }()},
+                    {"start_reason", r.start_reason},
                     {"dense_distance_seconds", dense_seconds}, {"start", r.start_label}, {"starts", starts_json},
                     {"objective_reached", last.objective}, {"objective_truth", truth_objective},
                     {"truth_energy", geo.energy}, {"truth_data", truth_data},

@@ -98,21 +98,29 @@ TEST_CASE("register with a trained low-res MakeHuman model: the model's defaults
   CHECK(weak_err > 1.5 * err);
 }
 
-TEST_CASE("register a pose no training motion contains (one arm overhead, turned away): the global search finds it") {
+TEST_CASE("register a pose no training motion contains (arms overhead, bent forwards, turned away): the global search finds its heading and arms") {
   if (!test::have_makehuman()) return;
   set_progress_enabled(false);
   const LowResCase& c = low_res_case();
   const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
-  // The left arm straight up (raised 130° from the A-pose's 48° below horizontal, about the
-  // forward axis), the right arm down at the side: no train motion (jumping jacks raise both)
-  // holds it. The body is turned 150° about the vertical and moved 1 m from the origin.
+  // Both arms straight up (raised about 130° from the A-pose's 48° below horizontal, about the
+  // forward axis) with the trunk bent forwards 50° at the hips and spine, legs upright: no train
+  // motion holds it (jumping jacks raise the arms upright with the legs apart). The body is
+  // turned 150° about the vertical and moved 1 m from the origin.
   DeterministicRandom rng(777);
   const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  const synth::Skeleton& sk = body.model.skeleton;
   synth::Pose pose = synth::rest_pose(body.model.num_joints());
-  pose.rotations.row(body.model.skeleton.index("LeftArm")) << 0.0, 0.0, 130.0 * M_PI / 180.0;
-  pose.rotations.row(body.model.skeleton.index("RightArm")) << 0.0, 0.0, 35.0 * M_PI / 180.0;
+  const double deg = M_PI / 180.0, bend = 50.0 * deg;
+  pose.rotations.row(sk.index("LeftArm")) << 0.0, 0.0, 130.0 * deg;
+  pose.rotations.row(sk.index("RightArm")) << 0.0, 0.0, -125.0 * deg;
+  pose.rotations.row(sk.index("Hips")) << 0.6 * bend, 0.0, 0.0;  // +X: forwards
+  pose.rotations.row(sk.index("LeftUpLeg")) << -0.6 * bend, 0.0, 0.0;
+  pose.rotations.row(sk.index("RightUpLeg")) << -0.6 * bend, 0.0, 0.0;
+  for (const char* j : {"LowerBack", "Spine", "Spine1"}) pose.rotations.row(sk.index(j)) << 0.4 * bend / 3, 0.0, 0.0;
   Mesh truth = synth::pose_body(body.model, shape, pose).mesh;
-  const Eigen::Matrix3d H = Eigen::AngleAxisd(150.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const double template_error = (c.model.template_mesh().V - truth.V).rowwise().norm().mean();
+  const Eigen::Matrix3d H = Eigen::AngleAxisd(150.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
   truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.8, 0.0, -0.6);
   ScanOptions so;
   so.voxel = 0.02;
@@ -125,19 +133,21 @@ TEST_CASE("register a pose no training motion contains (one arm overhead, turned
   ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
   set_progress_enabled(ro.progress);
   const RegistrationResult r = register_scan(c.model, scan, ro);
-  const Mesh reg = r.registered_in_scan_frame();
-  const Eigen::VectorXd err = (reg.V - truth.V).rowwise().norm();
-  // The raised hand: the template vertices highest above the floor in the truth.
-  Eigen::Index top = 0;
+  const Eigen::VectorXd err = (r.registered_in_scan_frame().V - truth.V).rowwise().norm();
+  Eigen::Index top = 0;  // the highest vertex of the truth: a raised hand
   truth.V.col(1).maxCoeff(&top);
-  MESSAGE("arm overhead, heading 150 deg: start " << r.start_label << " (" << r.start_reason << "), mean error "
-                                                  << 1e3 * err.mean() << " mm, at the raised hand " << 1e3 * err[top]
-                                                  << " mm");
-  // Turned the right way round (the registration's scan-to-model rotation undoes the turn) ...
+  MESSAGE("arms overhead, bent 50 deg, heading 150 deg: start " << r.start_label << " (" << r.start_reason
+                                                                 << "), mean error " << 1e3 * err.mean()
+                                                                 << " mm (template " << 1e3 * template_error
+                                                                 << "), at the raised hand " << 1e3 * err[top] << " mm");
+  // Turned the right way round: the scan-to-model rotation undoes the turn (measured: within a
+  // degree; the pre-alignment's four headings alone take the back for the front, 530 mm) ...
   const Eigen::Matrix3d M = r.scan_to_model.rotation * H;
-  CHECK(std::abs(std::atan2(M(0, 2), M(2, 2))) < 20.0 * M_PI / 180.0);
-  // ... and the arm up: the hand within 10 cm, the body within 2.5 cm on average.
+  CHECK(std::abs(std::atan2(M(0, 2), M(2, 2))) < 20.0 * deg);
+  // ... the arms up (measured 45 mm at the hand) and the body far closer than the template's
+  // 449 mm (measured 132 mm: this small model's floor here is 29 mm, and it does not span the
+  // bent trunk with raised arms).
   CHECK(err[top] < 0.10);
-  CHECK(err.mean() < 0.025);
-  CHECK(!r.starts.empty());
+  CHECK(err.mean() < 0.4 * template_error);
+  CHECK(r.starts.size() >= 2);
 }
