@@ -331,11 +331,12 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   so.bank = options.search_bank;
   // Headings about the vertical when the scan is upright and may be moved; a scan in the
   // model's frame (no alignment) is only ranked against the bank as it stands.
-  so.rotate = options.alignment != PreAlignment::None && reg.upright;
+  so.move = options.alignment != PreAlignment::None;
+  so.rotate = so.move && reg.upright;
   so.headings = so.rotate ? options.search_headings : 1;
   so.sigma = options.search_sigma;
   so.fits = std::max(options.search_fits, options.starts);
-  so.fit_iterations = options.alignment != PreAlignment::None ? options.start_iterations : 0;
+  so.fit_iterations = options.start_iterations;
   so.up = reg.up;
   so.compute = options.varifold_compute;
   so.progress = options.progress;

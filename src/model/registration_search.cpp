@@ -61,7 +61,7 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   res.sigma = o.sigma;
   const std::vector<PoseBankEntry> bank = pose_bank(model, o.bank);
   res.bank_size = static_cast<int>(bank.size());
-  const int headings = o.rotate ? std::max(1, o.headings) : 1;
+  const int headings = o.move && o.rotate ? std::max(1, o.headings) : 1;
   res.headings = headings;
   const Eigen::Vector3d up = o.up.normalized();
 
@@ -86,10 +86,13 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   std::vector<Mesh> bodies;
   std::vector<Eigen::Vector3d> centres;
   std::vector<Pair> pairs;
-  auto params = [&](double phi) {
+  // The motion's parameters at heading φ (centroids matched), or, for a scan that must not be
+  // moved, the identity (t = c_S − c_T undoes the centroid matching).
+  auto params = [&](double phi, const Eigen::Vector3d& cS) {
     Eigen::VectorXd p = Eigen::VectorXd::Zero(7);
     p[0] = std::cos(phi / 2);
     p.segment<3>(1) = std::sin(phi / 2) * up;
+    if (!o.move) p.segment<3>(4) = cS - cT;
     return p;
   };
   for (std::size_t b = 0; b < bank.size(); ++b) {
@@ -99,7 +102,7 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
     for (int h = 0; h < headings; ++h) {
       const double phi = 2 * M_PI * h / headings;
       pairs.push_back({static_cast<int>(b), phi,
-                       rigid_motion_objective(kernel, *T, bodies[b], centres[b], cT, params(phi), nullptr)});
+                       rigid_motion_objective(kernel, *T, bodies[b], centres[b], cT, params(phi, centres[b]), nullptr)});
       ++res.evaluations;
     }
   }
@@ -122,9 +125,9 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   for (const Pair& k : kept) {
     const Mesh& S = bodies[static_cast<std::size_t>(k.body)];
     const Eigen::Vector3d& cS = centres[static_cast<std::size_t>(k.body)];
-    Eigen::VectorXd p = params(k.phi);
+    Eigen::VectorXd p = params(k.phi, cS);
     double fitted = k.coarse;
-    if (o.fit_iterations > 0) {
+    if (o.move && o.fit_iterations > 0) {
       kernel.reset_source_clusters();  // one assignment for the whole fit: a smooth objective
       const LbfgsReport r = minimize_lbfgs(
           [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {

@@ -12,6 +12,7 @@
 
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
@@ -150,4 +151,30 @@ TEST_CASE("register a pose no training motion contains (arms overhead, bent forw
   CHECK(err[top] < 0.10);
   CHECK(err.mean() < 0.4 * template_error);
   CHECK(r.starts.size() >= 2);
+}
+
+TEST_CASE("register with refine: the vertex-space refinement from the latent body lands closer to the truth and the scan") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  RegistrationOptions ro = default_registration_options(c.model);
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  ro.refine = true;
+  const RegistrationResult r = register_scan(c.model, c.scan, ro);
+  REQUIRE(r.refinement);
+  const Mesh latent = r.registered_in_scan_frame(), refined = r.refined_in_scan_frame();
+  const double latent_err = (latent.V - c.truth.V).rowwise().norm().mean();
+  const double refined_err = (refined.V - c.truth.V).rowwise().norm().mean();
+  const double latent_chamfer = fit_metrics(latent, c.scan).chamfer, refined_chamfer = fit_metrics(refined, c.scan).chamfer;
+  MESSAGE("floor " << 1e3 * c.floor << " mm; latent " << 1e3 * latent_err << " mm (Chamfer " << 1e3 * latent_chamfer
+                   << "), refined " << 1e3 * refined_err << " mm (Chamfer " << 1e3 * refined_chamfer << "), "
+                   << r.refinement->seconds << " s");
+  // The code stays the latent fit; the refinement is a separate body on the template's faces.
+  CHECK(r.vertices.back().isApprox(c.model.decode(r.code)));
+  CHECK(refined.F.rows() == c.model.faces().rows());
+  CHECK(refined_chamfer < latent_chamfer);
+  CHECK(refined_err < latent_err);
+  CHECK(r.refinement->energy > 0);
+  CHECK(r.refinement->stages.size() == refinement_schedule(ro.schedule).stages.size());
 }

@@ -40,6 +40,7 @@ struct BasinSearchOptions {
   int fits = 8;           // pairs given the continuous heading and translation fit
   int fit_iterations = 15;
   bool rotate = true;     // false: no heading search, translation fit only
+  bool move = true;       // false: the scan stays where `frame` puts it (ranking only)
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();  // the model's vertical
   ComputeOptions compute;
   bool progress = true;
