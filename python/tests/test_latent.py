@@ -14,7 +14,7 @@ LATENT_TINY = {"name": "tiny-latent", "stages": [
 
 
 TIMINGS = {"seconds", "interpolation_seconds", "seconds_per_step", "retrieval_seconds"}
-ARRAYS = {"codes", "vertices", "registered"}
+ARRAYS = {"codes", "vertices", "registered", "refined"}
 
 
 def without_timings(value):
@@ -68,6 +68,12 @@ def test_register_equals_the_cli(cli, tmp_path):
     assert np.allclose(info["vertices"][-1], model.decode(code), rtol=0, atol=1e-15)
     # The scan was stretched along x and z: the shape code moves that way.
     assert code[2] > 0.01 and code[3] > 0.01
+    # The refinement (on by default, as in the CLI): the same body as refined.obj.
+    assert info["refined"].shape == info["registered"].shape and info["refinement"] is not None
+    VR, _ = baresa.load_mesh(str(tmp_path / "reg" / "refined.obj"))
+    assert np.allclose(VR, info["refined"], rtol=0, atol=1e-5)
+    _, plain = model.register(VT, FT, schedule=LATENT_TINY, points=3, align="none", refine=False, quiet=True)
+    assert "refined" not in plain and plain["refinement"] is None
 
 
 def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_path):
