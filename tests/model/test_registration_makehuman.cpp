@@ -6,10 +6,13 @@
 // 130 + 40 MakeHuman model, whose energy scale is 4.7·10³: λ = 0.2 ε) stays far from the pose.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <cstdlib>
 
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
@@ -94,4 +97,84 @@ TEST_CASE("register with a trained low-res MakeHuman model: the model's defaults
   CHECK(err < c.floor + 0.020);
   // The weak data weight (what the fixed default amounted to on the full model) fails here.
   CHECK(weak_err > 1.5 * err);
+}
+
+TEST_CASE("register a pose no training motion contains (arms overhead, bent forwards, turned away): the global search finds its heading and arms") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  // Both arms straight up (raised about 130° from the A-pose's 48° below horizontal, about the
+  // forward axis) with the trunk bent forwards 50° at the hips and spine, legs upright: no train
+  // motion holds it (jumping jacks raise the arms upright with the legs apart). The body is
+  // turned 150° about the vertical and moved 1 m from the origin.
+  DeterministicRandom rng(777);
+  const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  const synth::Skeleton& sk = body.model.skeleton;
+  synth::Pose pose = synth::rest_pose(body.model.num_joints());
+  const double deg = M_PI / 180.0, bend = 50.0 * deg;
+  pose.rotations.row(sk.index("LeftArm")) << 0.0, 0.0, 130.0 * deg;
+  pose.rotations.row(sk.index("RightArm")) << 0.0, 0.0, -125.0 * deg;
+  pose.rotations.row(sk.index("Hips")) << 0.6 * bend, 0.0, 0.0;  // +X: forwards
+  pose.rotations.row(sk.index("LeftUpLeg")) << -0.6 * bend, 0.0, 0.0;
+  pose.rotations.row(sk.index("RightUpLeg")) << -0.6 * bend, 0.0, 0.0;
+  for (const char* j : {"LowerBack", "Spine", "Spine1"}) pose.rotations.row(sk.index(j)) << 0.4 * bend / 3, 0.0, 0.0;
+  Mesh truth = synth::pose_body(body.model, shape, pose).mesh;
+  const double template_error = (c.model.template_mesh().V - truth.V).rowwise().norm().mean();
+  const Eigen::Matrix3d H = Eigen::AngleAxisd(150.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.8, 0.0, -0.6);
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.holes = 2;
+  so.seed = 21;
+  const Mesh scan = simulate_scan(truth, so);
+
+  RegistrationOptions ro = default_registration_options(c.model);
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  const RegistrationResult r = register_scan(c.model, scan, ro);
+  const Eigen::VectorXd err = (r.registered_in_scan_frame().V - truth.V).rowwise().norm();
+  Eigen::Index top = 0;  // the highest vertex of the truth: a raised hand
+  truth.V.col(1).maxCoeff(&top);
+  MESSAGE("arms overhead, bent 50 deg, heading 150 deg: start " << r.start_label << " (" << r.start_reason
+                                                                 << "), mean error " << 1e3 * err.mean()
+                                                                 << " mm (template " << 1e3 * template_error
+                                                                 << "), at the raised hand " << 1e3 * err[top] << " mm");
+  // Turned the right way round: the scan-to-model rotation undoes the turn (measured: within a
+  // degree; the pre-alignment's four headings alone take the back for the front, 530 mm) ...
+  const Eigen::Matrix3d M = r.scan_to_model.rotation * H;
+  CHECK(std::abs(std::atan2(M(0, 2), M(2, 2))) < 20.0 * deg);
+  // ... the arms up (measured 45 mm at the hand) and the body far closer than the template's
+  // 449 mm (measured 132 mm: this small model's floor here is 29 mm, and it does not span the
+  // bent trunk with raised arms).
+  CHECK(err[top] < 0.10);
+  CHECK(err.mean() < 0.4 * template_error);
+  CHECK(r.starts.size() >= 2);
+}
+
+TEST_CASE("register with refine: the vertex-space refinement from the latent body lands closer to the truth and the scan") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  RegistrationOptions ro = default_registration_options(c.model);
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  ro.refine = true;
+  const RegistrationResult r = register_scan(c.model, c.scan, ro);
+  REQUIRE(r.refinement);
+  const Mesh latent = r.registered_in_scan_frame(), refined = r.refined_in_scan_frame();
+  const double latent_err = (latent.V - c.truth.V).rowwise().norm().mean();
+  const double refined_err = (refined.V - c.truth.V).rowwise().norm().mean();
+  const double latent_chamfer = fit_metrics(latent, c.scan).chamfer, refined_chamfer = fit_metrics(refined, c.scan).chamfer;
+  MESSAGE("floor " << 1e3 * c.floor << " mm; latent " << 1e3 * latent_err << " mm (Chamfer " << 1e3 * latent_chamfer
+                   << "), refined " << 1e3 * refined_err << " mm (Chamfer " << 1e3 * refined_chamfer << "), "
+                   << r.refinement->seconds << " s");
+  // The code stays the latent fit; the refinement is a separate body on the template's faces.
+  CHECK(r.vertices.back().isApprox(c.model.decode(r.code)));
+  CHECK(refined.F.rows() == c.model.faces().rows());
+  CHECK(refined_chamfer < latent_chamfer);
+  CHECK(refined_err < latent_err);
+  CHECK(r.refinement->energy > 0);
+  CHECK(r.refinement->stages.size() == refinement_schedule(ro.schedule).stages.size());
 }
