@@ -37,7 +37,8 @@ Mesh read_scan(const std::string& path, const LatentModel& model, PreAlignment a
 
 json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
                         const RegistrationOptions& options, const LatentContext& context, const Mesh& scan,
-                        const std::string& scan_path, const std::string& model_path, bool png) {
+                        const std::string& scan_path, const std::string& model_path, bool png,
+                        const json& extra) {
   const fs::path d(dir);
   json files = json::array();
   const Mesh registered = r.registered_in_scan_frame();
@@ -70,6 +71,7 @@ json write_registration(const std::string& dir, const LatentModel& model, const 
   }
   json doc = {{"scan", scan_path}, {"model", model_path}};
   doc.update(json::parse(registration_report_json(model, r, options, context, scan)));
+  doc.update(extra);
   files.push_back("result.json");
   doc["files"] = files;
   write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");

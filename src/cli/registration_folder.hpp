@@ -17,10 +17,11 @@
 
 namespace baresa::cli {
 
+// `extra` keys are added to result.json (e.g. a sequence frame's figures).
 nlohmann::json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
                                   const RegistrationOptions& options, const LatentContext& context,
                                   const Mesh& scan, const std::string& scan_path, const std::string& model_path,
-                                  bool png);
+                                  bool png, const nlohmann::json& extra = nlohmann::json::object());
 
 // Reads and checks a scan: a mesh with faces, finite, in the model's units (unless the
 // alignment fits a scale). Throws InputError naming the file.

@@ -248,6 +248,9 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   if (opts.columns < 0) throw InputError("render: negative number of grid columns");
   if (!(opts.margin >= 0 && opts.margin < 0.5))
     throw InputError("render: margin must lie in [0, 0.5)");
+  if (!opts.cell_labels.empty() && opts.cell_labels.size() != meshes.size())
+    throw InputError("render: " + std::to_string(opts.cell_labels.size()) + " cell labels for " +
+                     std::to_string(meshes.size()) + " meshes");
   if (!colors.empty() && colors.size() != meshes.size())
     throw InputError("render: " + std::to_string(colors.size()) + " colour arrays for " +
                      std::to_string(meshes.size()) + " meshes");
@@ -378,6 +381,12 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
       for (int c = 0; c < 3; ++c)
         px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
     }
+  for (size_t k = 0; k < opts.cell_labels.size() && k < meshes.size(); ++k) {
+    const int cx = static_cast<int>(k) % cols, cy = static_cast<int>(k) / cols;
+    const double cw = static_cast<double>(grid_width) / cols, ch = static_cast<double>(opts.height) / rows;
+    draw_text(img, static_cast<int>(cx * cw) + 2 * text_scale, static_cast<int>(cy * ch) + 2 * text_scale,
+              opts.cell_labels[k], text_scale);
+  }
   if (opts.colorbar) {
     // Bar from 10 % to 90 % of the height, top = high end; labels at top, middle, bottom.
     const int bar_x = grid_width + 8, bar_w = 6 * text_scale * 3;

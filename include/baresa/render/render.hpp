@@ -48,6 +48,9 @@ struct RenderOptions {
   std::array<double, 2> colorbar_range{0.0, 1.0};
   std::string colorbar_colormap = "viridis";
   std::string colorbar_unit;  // appended to the labels ("m", "mm", "rad"; letters acdgkmnrsu%^)
+  // Text at the top-left corner of each cell (one entry per mesh, or empty: none), in the
+  // colour bar's font (digits, . - + e, space and the letters acdgkmnrsu%^).
+  std::vector<std::string> cell_labels;
 };
 
 // Upper bound on width x height x supersample^2 (each sample holds a colour and a depth,

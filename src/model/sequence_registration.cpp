@@ -1,0 +1,687 @@
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/match/path_geodesic.hpp>
+#include <baresa/match/stage.hpp>
+#include <baresa/model/sequence_registration.hpp>
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace baresa {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// b ∘ a (first a, then b).
+SimilarityTransform compose(const SimilarityTransform& b, const SimilarityTransform& a) {
+  SimilarityTransform c;
+  c.rotation = b.rotation * a.rotation;
+  c.scale = b.scale * a.scale;
+  c.translation = b.scale * (b.rotation * a.translation) + b.translation;
+  return c;
+}
+
+// One frame while it is not final.
+struct Frame {
+  int index = 0;
+  std::string name, reason;
+  std::optional<Mesh> scan;  // own frame
+  Mesh scan_model;           // g T (model frame)
+  SimilarityTransform g;
+  std::optional<RigidAlignmentResult> alignment;
+  Eigen::VectorXd code;
+  bool has_code = false;
+  PointTermFunction data;  // λ-free D/<T,T> at the last stage, on the current g
+  double sigma = 0.0;
+  SumMethod method = SumMethod::Dense;
+  bool searched = false, search_kept = false;
+  double predicted_data = 0.0;
+  std::vector<StageReport> stages;
+  std::vector<RegistrationStart> starts;
+  std::string start_label = "prediction";
+  double seconds = 0.0;
+};
+
+class Solver {
+ public:
+  Solver(const LatentModel& model, const SequenceOptions& options, const LatentContext& context)
+      : model_(model), o_(options), ctx_(context), param_(model.parametrization()), n_(model.pose_dims()),
+        m_(model.shape_dims()), k_(model.code_size()) {
+    ro_ = o_.registration;
+    if (ro_.schedule.stages.empty()) ro_.schedule = registration_schedule(model);
+    mu_ = sequence_temporal_weight(o_);
+    const Vertices& V = model.template_mesh().V;
+    const Eigen::Vector3d e = V.colwise().maxCoeff() - V.colwise().minCoeff();
+    Eigen::Index up = 0;
+    e.maxCoeff(&up);
+    Eigen::Vector3d rest = e;
+    rest[up] = 0;
+    if (e[up] > 1.2 * rest.maxCoeff()) up_ = Eigen::Vector3d::Unit(up);
+    const Eigen::LLT<Eigen::MatrixXd> llt(ctx_.metric_gram);
+    if (ctx_.metric_gram.size() > 0 && llt.info() == Eigen::Success) gram_llt_ = llt;
+  }
+
+  double mu() const { return mu_; }
+
+  std::size_t last_stage() const { return ro_.schedule.stages.size() - 1; }
+
+  // D/<T,T> of a frame's scan at its current alignment with the kernel of schedule stage `stage`.
+  PointTermFunction data_term(const Frame& f, std::size_t stage, double* sigma, SumMethod* method) const {
+    const Mesh moved{f.g.apply(f.scan->V), f.scan->F};
+    const StageSetup s = setup(stage, moved);
+    auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(s));
+    if (sigma) *sigma = s.sigma;
+    if (method) *method = s.method != SumMethod::Auto ? s.method : SumMethod::Dense;
+    return normalised_distance_term(kernel, kernel->prepare_target(moved), model_.faces());
+  }
+
+  // The data term of a frame at its current alignment (last stage of the schedule).
+  void set_data_term(Frame& f) const {
+    f.scan_model = Mesh{f.g.apply(f.scan->V), f.scan->F};
+    f.data = data_term(f, last_stage(), &f.sigma, &f.method);
+  }
+
+  double lambda() const { return lambda_; }
+  const Schedule& schedule() const { return ro_.schedule; }
+
+  StageSetup setup(std::size_t stage, const Mesh& scan_model) const {
+    const double diag = (scan_model.V.colwise().maxCoeff() - scan_model.V.colwise().minCoeff()).norm();
+    StageSetup s;
+    s.index = static_cast<int>(stage);
+    s.count = static_cast<int>(ro_.schedule.stages.size());
+    s.stage = ro_.schedule.stages[stage];
+    s.stage.steps = 2;
+    s.sigma = ro_.schedule.sigma_metres(s.stage, diag);
+    s.method = ro_.sum_method != SumMethod::Auto ? ro_.sum_method : s.stage.method;
+    s.truncate = ro_.truncate && 4.0 * s.sigma < 0.25 * diag;
+    s.compute = ro_.varifold_compute;
+    s.faces = model_.faces();
+    return s;
+  }
+
+  // E(q_a, q_b) for one step and its gradient with respect to q_b (and q_a when asked).
+  double step_energy(const Vertices& qa, const Vertices& qb, Vertices* ga, Vertices* gb) const {
+    std::vector<Vertices> grad;
+    const double e = ctx_.metric->path_energy({qa, qb}, (ga || gb) ? &grad : nullptr);
+    if (ga) *ga = grad[0];
+    if (gb) *gb = grad[1];
+    return e;
+  }
+
+  // The objective over frames w[0..W-1] (their codes are unknowns as the layout says), with
+  // `left` the fixed code before them (null: none). Layout: per frame its pose (n) or, with
+  // free shape, its whole code; then the shared shape (m) when `shape_free`.
+  struct Layout {
+    int frames = 0;
+    bool whole_codes = false;  // free shape: each frame's whole code
+    bool shape_free = false;
+    Eigen::Index per_frame = 0, size = 0;
+  };
+  Layout layout(int frames, bool shape_free) const {
+    Layout l;
+    l.frames = frames;
+    l.whole_codes = o_.free_shape;
+    l.shape_free = shape_free && !o_.free_shape && m_ > 0;
+    l.per_frame = l.whole_codes ? k_ : n_;
+    l.size = l.per_frame * frames + (l.shape_free ? m_ : 0);
+    return l;
+  }
+  Eigen::VectorXd pack(const Layout& l, const std::vector<Frame*>& w) const {
+    Eigen::VectorXd x(l.size);
+    for (int j = 0; j < l.frames; ++j) x.segment(j * l.per_frame, l.per_frame) = w[j]->code.head(l.per_frame);
+    if (l.shape_free) x.tail(m_) = shape_;
+    return x;
+  }
+  Eigen::VectorXd code_of(const Layout& l, const Eigen::VectorXd& x, int j) const {
+    if (l.whole_codes) return x.segment(j * k_, k_);
+    Eigen::VectorXd c(k_);
+    c.head(n_) = x.segment(j * n_, n_);
+    if (m_ > 0) c.tail(m_) = l.shape_free ? Eigen::VectorXd(x.tail(m_)) : shape_;
+    return c;
+  }
+  void unpack(const Layout& l, const Eigen::VectorXd& x, const std::vector<Frame*>& w) {
+    if (l.shape_free) shape_ = x.tail(m_);
+    for (int j = 0; j < l.frames; ++j) w[j]->code = code_of(l, x, j);
+  }
+
+  struct Parts {
+    double total = 0, data = 0, prior = 0, temporal = 0;
+  };
+  Parts objective(const Layout& l, const std::vector<Frame*>& w, const Eigen::VectorXd* left,
+                  const Eigen::VectorXd& x, Eigen::VectorXd* g) const {
+    Parts p;
+    std::vector<Vertices> q;
+    if (left) q.push_back(param_->decode(*left));
+    const int off = left ? 1 : 0;
+    for (int j = 0; j < l.frames; ++j) q.push_back(param_->decode(code_of(l, x, j)));
+    std::vector<Vertices> vg(q.size(), Vertices::Zero(q[0].rows(), 3));
+    const Vertices& mean = model_.template_mesh().V;
+    for (int j = 0; j < l.frames; ++j) {
+      const Frame& f = *w[j];
+      if (!f.scan) continue;  // bridged: the temporal term alone
+      Vertices gd, gp;
+      const double d = f.data(q[off + j], g ? &gd : nullptr);
+      const double e = step_energy(mean, q[off + j], nullptr, g ? &gp : nullptr);
+      p.data += lambda() * d;
+      p.prior += e;
+      if (g) vg[off + j] += lambda() * gd + gp;
+    }
+    if (mu_ > 0 && q.size() >= 2) {
+      // Σ_k E(q_k, q_{k+1}) = path_energy / (N − 1) (the path energy carries the time factor).
+      std::vector<Vertices> pg;
+      const double scale = mu_ / static_cast<double>(q.size() - 1);
+      p.temporal = scale * ctx_.metric->path_energy(q, g ? &pg : nullptr);
+      if (g)
+        for (std::size_t i = 0; i < q.size(); ++i) vg[i] += scale * pg[i];
+    }
+    p.total = p.data + p.prior + p.temporal;
+    if (g) {
+      g->setZero(l.size);
+      for (int j = 0; j < l.frames; ++j) {
+        const Eigen::VectorXd gc = param_->pullback(vg[off + j]);
+        g->segment(j * l.per_frame, l.per_frame) += gc.head(l.per_frame);
+        if (l.shape_free) g->tail(m_) += gc.tail(m_);
+      }
+    }
+    return p;
+  }
+
+  // Block-diagonal approximate inverse Hessian: per scanned frame the single-frame registration
+  // model [2 G + λ c A]⁻¹ (latent_data_preconditioner with N = 2), per bridged frame (4 μ G)⁻¹
+  // (two temporal neighbours); the shared shape averages the frames' blocks, H_ss ≈ W H_j,ss:
+  // P = Sᵀ diag(H_j⁻¹) S with S g = [g_pose,j ; g_shape / W]_j (symmetric positive definite).
+  LinearOperator preconditioner(const Layout& l, const std::vector<Frame*>& w) const {
+    if (ctx_.metric_gram.size() == 0) return {};
+    std::vector<LinearOperator> blocks;
+    for (const Frame* f : w) {
+      LinearOperator b;
+      if (f->scan) {
+        PathProblem problem;
+        problem.parametrization = param_;
+        problem.energy = path_energy_function(ctx_.metric);
+        problem.start_fixed = true;
+        problem.end_fixed = false;
+        problem.end_term = f->data;
+        problem.end_weight = lambda();
+        const PathCodes path = {Eigen::VectorXd(Eigen::VectorXd::Zero(k_)), f->code};
+        b = latent_data_preconditioner(ctx_, *param_, problem, path, lambda(), f->sigma);
+      } else if (gram_llt_ && mu_ > 0) {
+        const double s = 1.0 / (4.0 * mu_);
+        const auto& llt = *gram_llt_;
+        b = [llt, s](const Eigen::VectorXd& v) { return Eigen::VectorXd(s * llt.solve(v)); };
+      }
+      if (!b) return {};
+      blocks.push_back(b);
+    }
+    const int W = l.frames;
+    const Eigen::Index n = n_, m = m_, k = k_;
+    return [l, blocks, W, n, m, k](const Eigen::VectorXd& g) {
+      Eigen::VectorXd out = Eigen::VectorXd::Zero(g.size());
+      for (int j = 0; j < W; ++j) {
+        Eigen::VectorXd full = Eigen::VectorXd::Zero(k);
+        if (l.whole_codes) full = g.segment(j * k, k);
+        else {
+          full.head(n) = g.segment(j * n, n);
+          if (l.shape_free) full.tail(m) = g.tail(m) / W;
+        }
+        const Eigen::VectorXd h = blocks[j](full);
+        if (l.whole_codes) out.segment(j * k, k) = h;
+        else {
+          out.segment(j * n, n) = h.head(n);
+          if (l.shape_free) out.tail(m) += h.tail(m) / W;
+        }
+      }
+      return out;
+    };
+  }
+
+  // Minimises the objective over the frames of w; returns the stage-like report.
+  // `stage`: the schedule stage whose kernel and λ the data terms take (default: the last).
+  StageReport solve(const std::vector<Frame*>& w, const Eigen::VectorXd* left, bool shape_free, int iterations,
+                    const std::string& what, std::optional<std::size_t> stage_in = std::nullopt) {
+    const auto t0 = Clock::now();
+    const std::size_t stage = stage_in.value_or(last_stage());
+    lambda_ = ro_.schedule.stages[stage].lambda;
+    std::vector<PointTermFunction> kept;
+    std::vector<double> kept_sigma;
+    if (stage != last_stage())
+      for (Frame* f : w) {
+        kept.push_back(f->data);
+        kept_sigma.push_back(f->sigma);
+        if (f->scan) f->data = data_term(*f, stage, &f->sigma, nullptr);
+      }
+    const Layout l = layout(static_cast<int>(w.size()), shape_free);
+    Eigen::VectorXd x = pack(l, w);
+    LbfgsOptions lo;
+    lo.max_iterations = iterations;
+    lo.relative_gradient_tolerance = 1e-5;
+    lo.function_tolerance = 1e-9;
+    LinearOperator pre = preconditioner(l, w);
+    int evaluations = 0;
+    const LbfgsObjective f = [&](const Eigen::VectorXd& y, Eigen::VectorXd& g) {
+      ++evaluations;
+      return objective(l, w, left, y, &g).total;
+    };
+    const LbfgsReport r = minimize_lbfgs(f, x, lo, {}, pre);
+    unpack(l, x, w);
+    const Parts p = objective(l, w, left, x, nullptr);
+    if (o_.progress) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf, "%s: %s of %zu frames from %d, sigma %.3g: F %.6e -> %.6e (data %.4e, prior %.4g, "
+                    "temporal %.4g), %d it, %s", o_.label.c_str(), what.c_str(), w.size(), w.front()->index,
+                    w.front()->sigma, r.initial_value, p.total, p.data / lambda_, p.prior, p.temporal, r.iterations,
+                    r.stop_reason.c_str());
+      progress(buf);
+    }
+    for (std::size_t i = 0; i < kept.size(); ++i) w[i]->data = kept[i], w[i]->sigma = kept_sigma[i];
+    StageReport rep;
+    rep.index = static_cast<int>(stage);
+    rep.stage = ro_.schedule.stages[stage];
+    rep.stage.steps = 2;
+    rep.stage.iterations = iterations;
+    rep.sigma = w.front()->sigma;
+    rep.method = w.front()->method;
+    rep.num_points = 2;
+    rep.energy = p.prior + p.temporal;
+    rep.end_data = p.data / lambda();
+    rep.objective = p.total;
+    rep.gradient_norm = r.gradient_norm;
+    rep.iterations = r.iterations;
+    rep.evaluations = evaluations;
+    rep.stop_reason = what + ": " + r.stop_reason;
+    rep.seconds = since(t0);
+    return rep;
+  }
+
+  // The rigid refit of a frame's alignment to the body of its current code, from its g.
+  void refit_alignment(Frame& f) const {
+    const Mesh body{param_->decode(f.code), model_.faces()};
+    const Mesh moved{f.g.apply(f.scan->V), f.scan->F};
+    RigidAlignmentOptions ao = ro_.alignment_options;
+    ao.scale = ro_.alignment == PreAlignment::Similarity;
+    ao.start_rotations = {Eigen::Matrix3d::Identity()};
+    // An upright body turns about the template's vertical (its longest extent) only, as the
+    // single-scan pre-alignment does: a free rotation refitted frame after frame drifts into a tilt.
+    ao.axis = up_;
+    ao.start_iterations = std::max(1, o_.rigid_iterations / 2);
+    ao.iterations = o_.rigid_iterations;
+    ao.sigma = ro_.refine_sigma > 0 ? ro_.refine_sigma : setup(ro_.schedule.stages.size() - 1, moved).sigma;
+    ao.kernel = OrientationKernel::Current;
+    ao.compute = ro_.varifold_compute;
+    const double diag = (moved.V.colwise().maxCoeff() - moved.V.colwise().minCoeff()).norm();
+    ao.truncate = ro_.truncate && 4.0 * ao.sigma < 0.25 * diag;
+    ao.method = ro_.sum_method;
+    ao.progress = false;
+    const RigidAlignmentResult r = rigid_align(body, moved, ao);
+    f.g = compose(r.target_to_source, f.g);
+    f.alignment = r;
+    f.alignment->target_to_source = f.g;
+  }
+
+  // A frame's own solve (the code before it fixed) through the last `warm_stages` stages.
+  void warm(Frame& f, const Eigen::VectorXd& left) {
+    if (o_.warm_iterations <= 0) return;
+    const std::size_t count = std::min<std::size_t>(std::max(1, o_.warm_stages), ro_.schedule.stages.size());
+    for (std::size_t st = ro_.schedule.stages.size() - count; st < ro_.schedule.stages.size(); ++st)
+      f.stages.push_back(solve({&f}, &left, false, o_.warm_iterations, "warm", st));
+  }
+
+  double frame_data(const Frame& f) const { return f.scan ? f.data(param_->decode(f.code), nullptr) : 0.0; }
+
+  const LatentModel& model_;
+  SequenceOptions o_;
+  RegistrationOptions ro_;
+  const LatentContext& ctx_;
+  std::shared_ptr<const AffineParametrization> param_;
+  Eigen::Index n_, m_, k_;
+  double mu_ = 0.0;
+  double lambda_ = 0.0;  // the data weight of the solve under way
+  Eigen::Vector3d up_ = Eigen::Vector3d::Zero();  // the template's vertical (zero: not upright)
+  std::optional<Eigen::LLT<Eigen::MatrixXd>> gram_llt_;
+  Eigen::VectorXd shape_;
+};
+
+}  // namespace
+
+SequenceResult register_sequence(const LatentModel& model, int count, const SequenceReader& read,
+                                 const SequenceOptions& options, const LatentContext* context,
+                                 const SequencePrefix& prefix, const SequenceFrameDone& done) {
+  const auto t0 = Clock::now();
+  if (count < 1) throw InputError("sequence: no frames");
+  if (!(options.fps > 0) || !std::isfinite(options.fps)) throw InputError("sequence: fps must be a positive number");
+  if (!(options.temporal_weight >= 0) || !std::isfinite(options.temporal_weight))
+    throw InputError("sequence: temporal weight must be a number >= 0");
+  if (options.window < 1) throw InputError("sequence: window must be at least 1 frame");
+  if (options.warm_iterations < 0 || options.window_iterations < 0 || options.rigid_iterations < 0)
+    throw InputError("sequence: iteration counts must be >= 0");
+  if (prefix.codes.size() != prefix.scan_to_model.size() || static_cast<int>(prefix.codes.size()) > count)
+    throw InputError("sequence: the resumed frames do not fit the sequence");
+  for (const auto& c : prefix.codes)
+    if (c.size() != model.code_size()) throw InputError("sequence: a resumed code has the wrong size");
+  LatentContext own;
+  if (!context) {
+    own = make_latent_context(model, options.registration.h2_compute);
+    context = &own;
+  }
+  Solver s(model, options, *context);
+  const auto param = model.parametrization();
+  SequenceResult result;
+  result.mu = s.mu();
+  result.device = context->device;
+  result.codes = Eigen::MatrixXd::Zero(count, model.code_size());
+
+  // Final codes and alignments (the prefix, then every frame that leaves the window).
+  std::vector<Eigen::VectorXd> final_codes = prefix.codes;
+  std::vector<SimilarityTransform> final_g = prefix.scan_to_model;
+  for (std::size_t i = 0; i < final_codes.size(); ++i) result.codes.row(i) = final_codes[i].transpose();
+  bool shape_frozen = !final_codes.empty();
+  if (shape_frozen) s.shape_ = model.shape_part(final_codes.front());
+  std::vector<double> data_history;  // the data terms of registered frames (the search test)
+  std::deque<Frame> window;          // frames not final yet, in order
+  const auto log = [&](const std::string& line) {
+    if (options.progress) progress(options.label + ": " + line);
+  };
+
+  auto finalize_front = [&]() {
+    Frame& f = window.front();
+    SequenceFrameResult fr;
+    fr.index = f.index;
+    fr.name = f.name;
+    fr.status = f.scan ? "registered" : "bridged";
+    fr.reason = f.reason;
+    fr.searched = f.searched;
+    fr.search_kept = f.search_kept;
+    fr.predicted_data = f.predicted_data;
+    fr.data = s.frame_data(f);
+    const Vertices q = param->decode(f.code);
+    if (!final_codes.empty())
+      fr.energy_to_previous = s.step_energy(param->decode(final_codes.back()), q, nullptr, nullptr);
+    fr.seconds = f.seconds;
+    RegistrationResult& r = fr.registration;
+    r.code = f.code;
+    r.path = {Eigen::VectorXd::Zero(model.code_size()), f.code};
+    r.vertices = {model.template_mesh().V, q};
+    r.faces = model.faces();
+    r.scan_to_model = f.g;
+    r.alignment = f.alignment;
+    r.stages = f.stages;
+    r.starts = f.starts;
+    r.start_label = f.start_label;
+    r.schedule_name = s.schedule().name;
+    r.energy = context->metric->path_energy(r.vertices, nullptr, &r.terms);
+    r.device = context->device;
+    r.seconds = f.seconds;
+    if (f.scan) {
+      r.scan = Mesh{f.g.apply(f.scan->V), f.scan->F};
+      fr.scan = *f.scan;
+    }
+    if (f.scan) data_history.push_back(fr.data);
+    final_codes.push_back(f.code);
+    final_g.push_back(f.g);
+    result.codes.row(f.index) = f.code.transpose();
+    if (!shape_frozen) shape_frozen = true;  // the first window has solved the shape
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "frame %d %s: D/<T,T> %.4e, E to previous %.4g, %.1f s%s", f.index,
+                  fr.status.c_str(), fr.data, fr.energy_to_previous, fr.seconds,
+                  f.searched ? (f.search_kept ? " (searched, kept)" : " (searched)") : "");
+    log(buf);
+    window.pop_front();
+    if (done) done(fr);
+    result.frames.push_back(std::move(fr));
+  };
+
+  const int start = static_cast<int>(final_codes.size());
+  // Frames without a code yet (missing frames before the first scan): they take the first code.
+  for (int k = start; k < count; ++k) {
+    const auto tf = Clock::now();
+    SequenceFrame in = read(k);
+    Frame f;
+    f.index = k;
+    f.name = in.name;
+    f.reason = in.problem;
+    f.scan = std::move(in.scan);
+    if (f.scan) {
+      try {
+        validate(*f.scan, f.name);
+        if (f.scan->F.rows() == 0) throw InputError(f.name + ": no faces");
+      } catch (const InputError& e) {
+        f.scan.reset();
+        f.reason = e.what();
+      }
+    }
+    // The codes before k, most recent last (window, then final).
+    std::vector<const Eigen::VectorXd*> before;
+    for (auto it = window.rbegin(); it != window.rend() && before.size() < 2; ++it)
+      if (it->has_code) before.push_back(&it->code);
+    for (auto it = final_codes.rbegin(); it != final_codes.rend() && before.size() < 2; ++it) before.push_back(&*it);
+    const SimilarityTransform* g_prev = nullptr;
+    if (!window.empty()) g_prev = &window.back().g;
+    else if (!final_g.empty()) g_prev = &final_g.back();
+    const bool have_code = !before.empty();
+
+    if (!f.scan) {
+      log("frame " + std::to_string(k) + " bridged: " + f.reason);
+      if (have_code) {
+        f.code = *before[0];
+        if (before.size() > 1) f.code.head(model.pose_dims()) += before[0]->head(model.pose_dims()) - before[1]->head(model.pose_dims());
+        f.has_code = true;
+      }
+      if (g_prev) f.g = *g_prev;
+    } else if (!have_code) {
+      // The first scan: the single-scan registration with its global search.
+      RegistrationOptions ro = s.ro_;
+      ro.progress = options.progress;
+      ro.label = options.label + " frame " + std::to_string(k);
+      const RegistrationResult r = register_scan(model, *f.scan, ro, context);
+      f.code = r.code;
+      f.has_code = true;
+      f.g = r.scan_to_model;
+      f.alignment = r.alignment;
+      if (f.alignment) f.alignment->target_to_source = f.g;
+      f.stages = r.stages;
+      f.starts = r.starts;
+      f.start_label = r.start_label;
+      f.searched = f.search_kept = true;
+      if (!options.free_shape && !shape_frozen) s.shape_ = model.shape_part(r.code);
+      s.set_data_term(f);
+      f.predicted_data = s.frame_data(f);
+      for (Frame& w : window)  // missing frames before it take its code and alignment
+        if (!w.has_code) w.code = f.code, w.has_code = true, w.g = f.g;
+    } else {
+      // Prediction: the previous code extrapolated by the last step (pose part), the shape shared.
+      const Eigen::Index n = model.pose_dims();
+      f.code = *before[0];
+      if (before.size() > 1) f.code.head(n) += before[0]->head(n) - before[1]->head(n);
+      if (!options.free_shape && model.shape_dims() > 0) f.code = model.with_shape(f.code, s.shape_);
+      f.has_code = true;
+      f.g = g_prev ? *g_prev : SimilarityTransform{};
+      if (s.ro_.alignment != PreAlignment::None && options.rigid_iterations > 0) s.refit_alignment(f);
+      s.set_data_term(f);
+      f.predicted_data = s.frame_data(f);
+      // The frame's own solve, the code before it fixed.
+      const Eigen::VectorXd left = *before[0];
+      s.warm(f, left);
+      const double warm_data = s.frame_data(f);
+      const double med = median(data_history);
+      if (options.search_ratio > 0 && med > 0 && warm_data > options.search_ratio * med) {
+        // Disagrees with its prediction: the global search, then the same solve from its result.
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "frame %d: D/<T,T> %.4e > %.3g x median %.4e: global search", k, warm_data,
+                      options.search_ratio, med);
+        log(buf);
+        RegistrationOptions ro = s.ro_;
+        ro.progress = options.progress;
+        ro.label = options.label + " frame " + std::to_string(k);
+        const RegistrationResult r = register_scan(model, *f.scan, ro, context);
+        Frame c = f;
+        c.code = options.free_shape || model.shape_dims() == 0 ? r.code : model.with_shape(r.code, s.shape_);
+        c.g = r.scan_to_model;
+        c.alignment = r.alignment;
+        if (c.alignment) c.alignment->target_to_source = c.g;
+        s.set_data_term(c);
+        Frame* cp = &c;
+        c.stages = r.stages;
+        s.warm(*cp, left);
+        f.searched = c.searched = true;
+        const double of = f.stages.empty() ? 0 : f.stages.back().objective;
+        const double oc = c.stages.back().objective;
+        if (oc < of || f.stages.empty()) {
+          c.search_kept = true;
+          c.starts = r.starts;
+          c.start_label = r.start_label;
+          f = std::move(c);
+        }
+      }
+    }
+    f.seconds += since(tf);
+    window.push_back(std::move(f));
+
+    // The joint solve of the window (codes before it fixed), once a frame has a scan.
+    bool any_scan = false;
+    for (const Frame& w : window) any_scan = any_scan || (w.has_code && w.scan);
+    if (any_scan && options.window_iterations > 0 && (window.size() > 1 || !shape_frozen)) {
+      std::vector<Frame*> w;
+      for (Frame& x : window)
+        if (x.has_code) w.push_back(&x);
+      const Eigen::VectorXd* left = final_codes.empty() ? nullptr : &final_codes.back();
+      const StageReport rep = s.solve(w, left, !shape_frozen, options.window_iterations, "window");
+      for (Frame* x : w) {
+        x->seconds += rep.seconds / static_cast<double>(w.size());
+        if (!x->stages.empty() && x->stages.back().stop_reason.rfind("window", 0) == 0) x->stages.back() = rep;
+        else x->stages.push_back(rep);
+      }
+    }
+    while (static_cast<int>(window.size()) >= options.window && !window.empty() && window.front().has_code)
+      finalize_front();
+  }
+  if (final_codes.empty() && std::none_of(window.begin(), window.end(), [](const Frame& f) { return f.has_code; }))
+    throw InputError("sequence: no frame has a readable scan");
+  while (!window.empty()) finalize_front();
+  result.seconds = since(t0);
+  return result;
+}
+
+double sequence_temporal_weight(const SequenceOptions& options) {
+  return options.temporal_weight * (options.fps / 15.0) * (options.fps / 15.0);
+}
+
+double mean_second_difference(const Eigen::MatrixXd& codes) {
+  if (codes.rows() < 3) return 0.0;
+  double sum = 0;
+  for (Eigen::Index k = 1; k + 1 < codes.rows(); ++k)
+    sum += (codes.row(k + 1) - 2.0 * codes.row(k) + codes.row(k - 1)).norm();
+  return sum / static_cast<double>(codes.rows() - 2);
+}
+
+std::string sequence_frame_json(const SequenceFrameResult& f) {
+  const nlohmann::json doc = {{"index", f.index},
+                              {"name", f.name},
+                              {"status", f.status},
+                              {"reason", f.reason},
+                              {"searched", f.searched},
+                              {"search_kept", f.search_kept},
+                              {"data", f.data},
+                              {"predicted_data", f.predicted_data},
+                              {"energy_to_previous", f.energy_to_previous},
+                              {"seconds", f.seconds}};
+  return doc.dump(2);
+}
+
+std::string bridged_frame_report_json(const LatentModel& model, const SequenceFrameResult& f) {
+  const auto& g = f.registration.scan_to_model;
+  nlohmann::json R = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
+  const Eigen::VectorXd& c = f.registration.code;
+  const nlohmann::json doc = {
+      {"model_fingerprint", model.fingerprint()},
+      {"units", "metres"},
+      {"code", std::vector<double>(c.data(), c.data() + c.size())},
+      {"pose_dims", model.pose_dims()},
+      {"shape_dims", model.shape_dims()},
+      {"alignment",
+       {{"scan_to_model_rotation", R}, {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
+        {"scale", g.scale}}},
+      {"status", "bridged"},
+      {"reason", f.reason}};
+  return doc.dump(2);
+}
+
+SimilarityTransform alignment_from_report(const std::string& text, const std::string& what) {
+  SimilarityTransform g;
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(text);
+    const auto& a = doc.at("alignment");
+    if (a.is_null()) return g;
+    const auto& R = a.at("scan_to_model_rotation");
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) g.rotation(i, j) = R.at(i).at(j).get<double>();
+    for (int i = 0; i < 3; ++i) g.translation[i] = a.at("translation").at(i).get<double>();
+    g.scale = a.at("scale").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(what + ": no readable alignment (" + e.what() + ")");
+  }
+  if (!g.rotation.allFinite() || !g.translation.allFinite() || !(g.scale > 0))
+    throw InputError(what + ": the alignment is not finite");
+  return g;
+}
+
+std::string sequence_summary_json(const std::vector<std::string>& frame_rows, const Eigen::MatrixXd& codes,
+                                  const SequenceOptions& options) {
+  nlohmann::json frames = nlohmann::json::array();
+  int registered = 0, bridged = 0, searched = 0;
+  for (const auto& r : frame_rows) {
+    frames.push_back(nlohmann::json::parse(r));
+    registered += frames.back().value("status", "") == "registered";
+    bridged += frames.back().value("status", "") == "bridged";
+    searched += frames.back().value("searched", false);
+  }
+  const nlohmann::json doc = {{"frames", frames},
+                              {"registered", registered},
+                              {"bridged", bridged},
+                              {"searched", searched},
+                              {"fps", options.fps},
+                              {"temporal_weight", options.temporal_weight},
+                              {"mu", sequence_temporal_weight(options)},
+                              {"window", options.window},
+                              {"free_shape", options.free_shape},
+                              {"mean_second_difference", mean_second_difference(codes)}};
+  return doc.dump(2);
+}
+
+std::string sequence_summary_csv(const std::vector<std::string>& frame_rows) {
+  std::ostringstream csv;
+  csv << "index,name,status,data,energy_to_previous,seconds,searched,reason\n";
+  auto field = [](const std::string& s) {  // RFC 4180
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+    return q + "\"";
+  };
+  char buf[128];
+  for (const auto& text : frame_rows) {
+    const nlohmann::json f = nlohmann::json::parse(text);
+    std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.3f,%d", f.value("data", 0.0), f.value("energy_to_previous", 0.0),
+                  f.value("seconds", 0.0), f.value("searched", false) ? 1 : 0);
+    csv << f.value("index", 0) << "," << field(f.value("name", "")) << "," << f.value("status", "") << "," << buf
+        << "," << field(f.value("reason", "")) << "\n";
+  }
+  return csv.str();
+}
+
+}  // namespace baresa

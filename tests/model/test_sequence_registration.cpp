@@ -1,0 +1,130 @@
+// Sequence registration with a TRAINED low-resolution MakeHuman model (the setup of
+// test_registration_makehuman.cpp): a held-out identity in six frames of a test motion at 15 fps,
+// re-meshed, noised and holed; frame 2 loses its left arm (every scan face beyond 20 cm of the
+// body's outermost left point is cut), frame 4 is missing. The temporal term must pull the cut
+// frame back to its neighbours' pose (with it removed, the sequence is a chain of warm-started
+// independent fits, compared in the same test), bridge the missing frame, and keep one shape.
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+
+#include <baresa/core/deterministic_random.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/model/sequence_registration.hpp>
+#include <baresa/model/training.hpp>
+#include <baresa/scan/scan.hpp>
+#include <baresa/synth/body_source.hpp>
+
+#include "test_support.hpp"
+
+using namespace baresa;
+
+namespace {
+
+struct SequenceCase {
+  LatentModel model;
+  std::vector<Mesh> truths;
+  std::vector<std::optional<Mesh>> scans;
+};
+
+const SequenceCase& sequence_case() {
+  static const SequenceCase c = [] {
+    SequenceCase out;
+    const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+    BodyTrainingData data;
+    data.identities = 4;
+    data.seed = 11;
+    data.motions = "train";
+    data.fps = 6.0;
+    data.shape_identities = 10;
+    TrainingOptions to;
+    to.pose_dims = 40;
+    to.shape_dims = 8;
+    to.progress = false;
+    out.model = train_latent_model(body, data, to);
+    DeterministicRandom rng(4242);  // a fresh identity
+    const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+    const synth::Motion m = body.motion("shake_arms", 15.0);
+    for (int k = 0; k < 6; ++k) {
+      const Mesh truth = synth::pose_body(body.model, shape, m.frames[6 + k]).mesh;
+      ScanOptions so;
+      so.voxel = 0.02;
+      so.noise = 0.001;
+      so.holes = 2;
+      so.seed = 9 + k;
+      Mesh scan = simulate_scan(truth, so);
+      if (k == 2) {  // the left arm cut off (+X is the body's left)
+        const double cut = scan.V.col(0).maxCoeff() - 0.20;
+        std::vector<int> keep;
+        for (Eigen::Index f = 0; f < scan.F.rows(); ++f) {
+          double x = 0;
+          for (int j = 0; j < 3; ++j) x += scan.V(scan.F(f, j), 0) / 3.0;
+          if (x < cut) keep.push_back(static_cast<int>(f));
+        }
+        Faces F(keep.size(), 3);
+        for (std::size_t i = 0; i < keep.size(); ++i) F.row(i) = scan.F.row(keep[i]);
+        scan.F = F;
+      }
+      out.truths.push_back(truth);
+      if (k == 4) out.scans.push_back(std::nullopt);
+      else out.scans.push_back(scan);
+    }
+    return out;
+  }();
+  return c;
+}
+
+SequenceResult run(const SequenceCase& c, double temporal_weight) {
+  SequenceOptions so;
+  so.registration = default_registration_options(c.model);
+  so.registration.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  so.progress = so.registration.progress;
+  so.temporal_weight = temporal_weight;
+  so.search_ratio = 0;  // the test is about the temporal term, not the search
+  return register_sequence(
+      c.model, static_cast<int>(c.scans.size()),
+      [&](int k) {
+        SequenceFrame f;
+        f.name = "frame " + std::to_string(k);
+        f.scan = c.scans[k];
+        if (!f.scan) f.problem = "missing";
+        return f;
+      },
+      so);
+}
+
+double frame_error(const SequenceCase& c, const SequenceResult& r, int k) {
+  return (r.frames[k].registration.registered_in_scan_frame().V - c.truths[k].V).rowwise().norm().mean();
+}
+
+}  // namespace
+
+TEST_CASE("register_sequence: the path energy pulls a frame without its arm back to its neighbours, bridges a missing frame, shares the shape") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(std::getenv("TEST_PROGRESS") != nullptr);
+  const SequenceCase& c = sequence_case();
+  const SequenceResult tied = run(c, SequenceOptions{}.temporal_weight);
+  const SequenceResult free = run(c, 0.0);
+  REQUIRE(tied.frames.size() == 6);
+  REQUIRE(tied.codes.rows() == 6);
+  CHECK(tied.frames[4].status == "bridged");
+  CHECK(tied.frames[2].status == "registered");
+  for (int k = 0; k < 6; ++k)
+    MESSAGE("frame " << k << ": tied " << 1e3 * frame_error(c, tied, k) << " mm, without the temporal term "
+                     << 1e3 * frame_error(c, free, k) << " mm");
+  const double cut_tied = frame_error(c, tied, 2), cut_free = frame_error(c, free, 2);
+  // The cut frame: pulled back by its neighbours, not by the warm start alone.
+  CHECK(cut_tied < 0.8 * cut_free);
+  // The missing frame lies between its neighbours (the path energy's interpolation), close to
+  // the truth; without the temporal term nothing places it but the extrapolated start.
+  CHECK(frame_error(c, tied, 4) < 0.030);
+  CHECK(frame_error(c, tied, 4) <= frame_error(c, free, 4) + 1e-3);
+  // One body: every frame's shape part is the same code.
+  for (int k = 1; k < 6; ++k)
+    CHECK((c.model.shape_part(tied.codes.row(k).transpose()) - c.model.shape_part(tied.codes.row(0).transpose()))
+              .norm() == doctest::Approx(0.0));
+  // Smoother than the untied chain.
+  MESSAGE("mean second difference: tied " << mean_second_difference(tied.codes) << ", untied "
+                                          << mean_second_difference(free.codes));
+  CHECK(mean_second_difference(tied.codes) < mean_second_difference(free.codes));
+}
