@@ -10,8 +10,11 @@
 //
 //   build/bench/sequence_bench --model DIR [--motion NAME] [--frames T] [--fps F] [--start K]
 //       [--topology I] [--temporal-weight T] [--window W] [--single K] [--warm-stages S]
-//       [--warm-iterations I] [--window-iterations I] [--search-ratio R] [--json]
-//   --single K: the single-scan registration of every K-th frame (0: none).
+//       [--warm-iterations I] [--window-iterations I] [--search-ratio R] [--cut K] [--drop K]
+//       [--no-sequence] [--json]
+//   --single K: the single-scan registration of every K-th frame (0: none); --no-sequence: those
+//   alone; --cut K: frame K loses its left arm (faces beyond 20 cm of its outermost left point);
+//   --drop K: frame K is missing (bridged).
 //   --model: a model trained on the shared MakeHuman data (full or --template low).
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
@@ -44,7 +47,8 @@ static std::string cpu_name() {
 int main(int argc, char** argv) {
   std::string model_dir, motion_name;
   int frames = 12, start = 0, topology_index = 0, single_every = 1, window = -1;
-  int warm_stages = -1, warm_iterations = -1, window_iterations = -1;
+  int warm_stages = -1, warm_iterations = -1, window_iterations = -1, cut_frame = -1, drop_frame = -1;
+  bool run_sequence = true;
   double fps = 15.0, weight = -1, search_ratio = -1;
   bool as_json = false;
   for (int i = 1; i < argc; ++i) {
@@ -69,11 +73,14 @@ int main(int argc, char** argv) {
     else if (a == "--warm-iterations") warm_iterations = std::atoi(next().c_str());
     else if (a == "--window-iterations") window_iterations = std::atoi(next().c_str());
     else if (a == "--search-ratio") search_ratio = std::atof(next().c_str());
+    else if (a == "--cut") cut_frame = std::atoi(next().c_str());
+    else if (a == "--drop") drop_frame = std::atoi(next().c_str());
+    else if (a == "--no-sequence") run_sequence = false;
     else if (a == "--json") as_json = true;
     else {
       std::fprintf(stderr, "usage: sequence_bench --model DIR [--motion NAME] [--frames T] [--fps F] [--start K] "
                            "[--topology I] [--temporal-weight T] [--window W] [--single K] [--warm-stages S] "
-                           "[--warm-iterations I] [--window-iterations I] [--search-ratio R] [--json]\n");
+                           "[--warm-iterations I] [--window-iterations I] [--search-ratio R] [--cut K] [--drop K] [--no-sequence] [--json]\n");
       return 2;
     }
   }
@@ -121,6 +128,17 @@ int main(int argc, char** argv) {
       const Mesh surface{binding.apply(truth.V, truth.F), binding.output_faces};
       scans.push_back(scan_meshed_surface(surface, binding.faces, binding.bary, so).mesh);
     }
+    if (k == cut_frame) {  // the left arm cut off: every face beyond 20 cm of the outermost left point (+X)
+      Mesh& scan = scans.back();
+      const double cut = scan.V.col(0).maxCoeff() - 0.20;
+      std::vector<int> keep;
+      for (Eigen::Index f = 0; f < scan.F.rows(); ++f)
+        if ((scan.V(scan.F(f, 0), 0) + scan.V(scan.F(f, 1), 0) + scan.V(scan.F(f, 2), 0)) / 3.0 < cut)
+          keep.push_back(static_cast<int>(f));
+      Faces F(keep.size(), 3);
+      for (std::size_t i = 0; i < keep.size(); ++i) F.row(i) = scan.F.row(keep[i]);
+      scan.F = F;
+    }
     truths.push_back(truth);
   }
 
@@ -137,15 +155,23 @@ int main(int argc, char** argv) {
   if (search_ratio >= 0) so.search_ratio = search_ratio;
   const LatentContext context = make_latent_context(model, so.registration.h2_compute);
   auto t = Clock::now();
-  const SequenceResult r = register_sequence(
-      model, frames,
-      [&](int k) {
-        SequenceFrame f;
-        f.name = "frame " + std::to_string(k);
-        f.scan = scans[k];
-        return f;
-      },
-      so, &context);
+  SequenceResult r;
+  if (run_sequence)
+    r = register_sequence(
+        model, frames,
+        [&](int k) {
+          SequenceFrame f;
+          f.name = "frame " + std::to_string(k);
+          if (k == drop_frame) f.problem = "dropped";
+          else f.scan = scans[k];
+          return f;
+        },
+        so, &context);
+  else {  // the references alone: every frame at the template
+    r.codes = Eigen::MatrixXd::Zero(frames, model.code_size());
+    r.frames.resize(frames);
+    for (auto& f : r.frames) f.registration.vertices = {model.template_mesh().V}, f.registration.faces = model.faces();
+  }
   const double seq_seconds = since(t);
 
   nlohmann::json rows = nlohmann::json::array();

@@ -560,6 +560,22 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
       for (Frame& x : window)
         if (x.has_code) w.push_back(&x);
       const Eigen::VectorXd* left = final_codes.empty() ? nullptr : &final_codes.back();
+      // A bridged frame with scanned frames on both sides starts from the straight
+      // interpolation of their codes (its extrapolated start may lie far off); the path energy
+      // then places it.
+      for (std::size_t j = 0; j < w.size(); ++j) {
+        if (w[j]->scan) continue;
+        int a = -1, b = -1;
+        for (int i = static_cast<int>(j) - 1; i >= 0 && a < 0; --i)
+          if (w[i]->scan) a = i;
+        for (std::size_t i = j + 1; i < w.size() && b < 0; ++i)
+          if (w[i]->scan) b = static_cast<int>(i);
+        if (b < 0) continue;
+        const Eigen::VectorXd& ca = a >= 0 ? w[a]->code : (left ? *left : w[b]->code);
+        const double ia = a >= 0 ? w[a]->index : (left ? w[0]->index - 1.0 : w[b]->index);
+        const double t = w[b]->index > ia ? (w[j]->index - ia) / (w[b]->index - ia) : 1.0;
+        w[j]->code = (1.0 - t) * ca + t * w[b]->code;
+      }
       const StageReport rep = s.solve(w, left, !shape_frozen, options.window_iterations, "window");
       for (Frame* x : w) {
         x->seconds += rep.seconds / static_cast<double>(w.size());

@@ -43,7 +43,7 @@ struct SequenceOptions {
   // the frames' data term and its whole run the global search. Empty schedule: the model's.
   RegistrationOptions registration;
   double fps = 15.0;             // frames per second of the capture (15..120 typical)
-  double temporal_weight = 1.0;  // τ: μ = τ (fps / 15)²; 0: frames independent but warm-started
+  double temporal_weight = 10.0;  // τ: μ = τ (fps / 15)²; 0: frames independent but warm-started
   bool free_shape = false;       // every frame its own shape code
   int window = 4;                // frames solved jointly (>= 1)
   int warm_iterations = 15;      // L-BFGS iterations of a frame's own solve (per stage)
