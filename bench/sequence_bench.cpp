@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
   const double seq_seconds = since(t);
 
   nlohmann::json rows = nlohmann::json::array();
-  Eigen::MatrixXd single_codes(frames, model.code_size());
+  Eigen::MatrixXd single_codes = Eigen::MatrixXd::Zero(frames, model.code_size());
   bool all_single = single_every == 1;
   double worst_excess_floor = -1e9, worst_excess_single = -1e9, single_seconds = 0, err_sum = 0;
   int singles = 0;
@@ -244,6 +244,14 @@ int main(int argc, char** argv) {
                         {"device", context.device},
                         {"cpu", cpu_name()},
                         {"threads", std::thread::hardware_concurrency()}};
+  nlohmann::json seq_codes = nlohmann::json::array(), single_rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < r.codes.rows(); ++i) {
+    const Eigen::VectorXd a = r.codes.row(i).transpose(), b = single_codes.row(i).transpose();
+    seq_codes.push_back(std::vector<double>(a.data(), a.data() + a.size()));
+    single_rows.push_back(std::vector<double>(b.data(), b.data() + b.size()));
+  }
+  doc["codes"] = seq_codes;
+  if (singles) doc["single_codes"] = single_rows;
   if (as_json) {
     std::cout << doc.dump(2) << "\n";
     return 0;

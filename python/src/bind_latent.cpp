@@ -1,5 +1,5 @@
 // The latent problems of a LatentModel (docs/theory.md §5): register (latent code retrieval of a
-// scan), interpolate, transfer, extrapolate, and training a model from registered sequences.
+// scan) and of a sequence of scans, interpolate, transfer, extrapolate, and training a model from registered sequences.
 // Results are NumPy arrays and dicts: the dicts are the library's reports
 // (model/latent_reports.hpp), the same keys and values as the CLI's result files, plus arrays.
 #include <baresa/core/error.hpp>
@@ -10,6 +10,7 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
 #include <baresa/model/transfer.hpp>
@@ -99,6 +100,69 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
   info["registered"] = to_numpy(r.registered_in_scan_frame().V);
   Eigen::VectorXd code = r.code;
   return py::make_tuple(to_numpy(std::move(code)), info);
+}
+
+// As `baresa register-sequence` without its folders (model/sequence_registration.hpp).
+py::tuple register_sequence_py(const LatentModel& model, const py::sequence& scans, double fps,
+                               double temporal_weight, int window, bool free_shape, double search_ratio,
+                               const py::handle& schedule, const std::string& align, const std::string& backend,
+                               const py::handle& device, bool quiet) {
+  SequenceOptions so;
+  so.registration.schedule = latent_schedule(schedule);
+  so.fps = fps;
+  so.temporal_weight = temporal_weight;
+  so.window = window;
+  so.free_shape = free_shape;
+  so.search_ratio = search_ratio;
+  so.progress = !quiet;
+  so.registration.alignment = pre_alignment_from_string(align);
+  so.registration.progress = !quiet;
+  so.registration.alignment_options.progress = !quiet;
+  set_backend(backend, so.registration.varifold_compute, so.registration.h2_compute, device);
+  // Every scan converted (and checked) while the GIL is held; None is a missing frame.
+  std::vector<SequenceFrame> frames;
+  for (py::ssize_t k = 0; k < static_cast<py::ssize_t>(scans.size()); ++k) {
+    SequenceFrame f;
+    f.name = "frame " + std::to_string(k);
+    const py::handle item = scans[k];
+    if (item.is_none()) {
+      f.problem = "frame " + std::to_string(k) + ": missing (None)";
+    } else {
+      const py::tuple t = py::reinterpret_borrow<py::object>(item).cast<py::tuple>();
+      if (t.size() != 2) throw InputError("scans[" + std::to_string(k) + "]: expected (V, F) or None");
+      Mesh scan = to_mesh(t[0], t[1], "scans[" + std::to_string(k) + "]");
+      if (scan.F.rows() == 0) throw InputError("scans[" + std::to_string(k) + "]: no faces (a scan needs faces)");
+      check_scan_units(scan, model, so.registration.alignment, "scans[" + std::to_string(k) + "]");
+      f.scan = std::move(scan);
+    }
+    frames.push_back(std::move(f));
+  }
+  SequenceResult r;
+  std::vector<std::string> reports;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    const LatentContext context = make_latent_context(model, so.registration.h2_compute);
+    r = register_sequence(
+        model, static_cast<int>(frames.size()), [&](int k) { return frames[k]; }, so, &context);
+    for (const auto& f : r.frames) {
+      std::string report = f.status == "registered"
+                               ? registration_report_json(model, f.registration, so.registration, context, f.scan)
+                               : bridged_frame_report_json(model, f);
+      reports.push_back(std::move(report));
+    }
+  }
+  py::list infos;
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    py::dict info = report_dict(reports[i]);
+    info["sequence"] = report_dict(sequence_frame_json(r.frames[i]));
+    info["registered"] = to_numpy(r.frames[i].registration.registered_in_scan_frame().V);
+    infos.append(info);
+  }
+  py::array_t<double> codes({static_cast<py::ssize_t>(r.codes.rows()), static_cast<py::ssize_t>(r.codes.cols())});
+  for (Eigen::Index i = 0; i < r.codes.rows(); ++i)
+    for (Eigen::Index j = 0; j < r.codes.cols(); ++j) codes.mutable_at(i, j) = r.codes(i, j);
+  return py::make_tuple(codes, infos);
 }
 
 py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py::handle& b,
@@ -230,6 +294,17 @@ void bind_latent(py::module_& m) {
           "Returns (code, info): info has result.json's keys and values (all but scan, model and\n"
           "files: docs/commands.md) and the arrays codes (N, k), vertices (N, V, 3) in the model's\n"
           "frame and registered (V, 3) in the scan's frame.");
+  cls.def("register_sequence", &register_sequence_py, py::arg("scans"), py::arg("fps") = 15.0,
+          py::arg("temporal_weight") = SequenceOptions{}.temporal_weight, py::arg("window") = SequenceOptions{}.window,
+          py::arg("free_shape") = false, py::arg("search_ratio") = SequenceOptions{}.search_ratio,
+          py::arg("schedule") = py::none(), py::arg("align") = "rigid", py::arg("backend") = "opencl",
+          py::arg("device") = py::none(), py::arg("quiet") = false,
+          "A sequence of scans as one latent path, as `baresa register-sequence`: scans is a list of\n"
+          "(V, F) pairs in metres, None for a missing frame (bridged: its code interpolated by the\n"
+          "path energy). Returns (codes (T, k), infos): one dict per frame with the keys of\n"
+          "register's result.json (a bridged frame: status, reason, code, alignment), 'sequence'\n"
+          "(data, energy_to_previous, seconds, searched, status) and registered (V, 3) in the\n"
+          "scan's frame.");
   cls.def("interpolate", &interpolate_py, py::arg("a"), py::arg("b"), py::arg("scan_a") = py::none(),
           py::arg("scan_b") = py::none(), py::arg("points") = 10, py::arg("linear") = false,
           py::arg("sigma") = 0.025, py::arg("lambda_") = InterpolationOptions{}.lambda,

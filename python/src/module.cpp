@@ -96,5 +96,4 @@ PYBIND11_MODULE(baresa, m) {
   bp::bind_match(m);
   bp::bind_model(m);
   bp::bind_latent(m);
-  bp::bind_sequence(m);
 }

@@ -176,3 +176,47 @@ def test_library_checks_reach_python(tmp_path):
         baresa.LatentModel(V, F, pose, model.shape_basis)
     with pytest.raises(ValueError, match="zero"):
         baresa.LatentModel(V, F, np.zeros_like(model.pose_basis), model.shape_basis)
+
+
+def test_register_sequence_equals_the_cli_and_bridges_a_missing_frame(cli, tmp_path):
+    model = smooth_model()
+    folder = str(tmp_path / "model")
+    model.save(folder)
+    sched = tmp_path / "tiny.json"
+    sched.write_text(json.dumps(LATENT_TINY))
+    seq = tmp_path / "seq"
+    seq.mkdir()
+    scans = []
+    for k in range(4):  # a sphere bending along its first pose direction; frame 2 is missing
+        VT, FT = sphere(11, 17, 0.3)
+        VT = VT * (1 + 0.3 * np.array([0.1, 0, 0.1]))
+        VT[:, 1] += 0.1 * VT[:, 2] * VT[:, 0] * (0.5 * k)
+        scans.append(None if k == 2 else (VT, FT))
+        if k != 2:
+            baresa.save_mesh(str(seq / f"f{k}.obj"), VT, FT)
+    listing = tmp_path / "frames.txt"
+    listing.write_text("".join(f"seq/f{k}.obj\n" for k in range(4)))
+    out, _ = run_cli(cli, "register-sequence", folder, listing, "--out", tmp_path / "reg", "--schedule", sched,
+                     "--align", "none", "--no-png", "--json", "--quiet")
+    assert json.loads(out)["sequences"][0]["bridged"] == 1
+    ref = np.load(str(tmp_path / "reg" / "codes.npy"))
+    codes, infos = model.register_sequence(scans, schedule=LATENT_TINY, align="none", quiet=True)
+    assert codes.shape == (4, 4)
+    assert np.array_equal(codes, ref)
+    assert [i["sequence"]["status"] for i in infos] == ["registered", "registered", "bridged", "registered"]
+    assert infos[2]["status"] == "bridged" and "missing" in infos[2]["reason"]
+    # One shape for the whole sequence; the bend grows with the frames.
+    assert np.array_equal(codes[:, 2:], np.repeat(codes[:1, 2:], 4, axis=0))
+    assert codes[3, 0] > codes[0, 0]
+    summary = json.loads((tmp_path / "reg" / "summary.json").read_text())
+    assert [f["status"] for f in summary["frames"]] == ["registered", "registered", "bridged", "registered"]
+    assert (tmp_path / "reg" / "frame_0003" / "result.json").exists()
+    # Resumed after a kill: the final frames are kept, the rest solved again.
+    (tmp_path / "reg" / "frame_0003" / "result.json").unlink()
+    before = (tmp_path / "reg" / "frame_0001" / "result.json").read_text()
+    out, _ = run_cli(cli, "register-sequence", folder, listing, "--out", tmp_path / "reg", "--schedule", sched,
+                     "--align", "none", "--no-png", "--json", "--quiet")
+    assert json.loads(out)["sequences"][0]["resumed"] == 3
+    assert (tmp_path / "reg" / "frame_0001" / "result.json").read_text() == before
+    assert (tmp_path / "reg" / "frame_0003" / "result.json").exists()
+    assert np.load(str(tmp_path / "reg" / "codes.npy")).shape == (4, 4)

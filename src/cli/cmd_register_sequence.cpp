@@ -209,7 +209,7 @@ int run_register_sequence(Args& args) {
 
 const CommandRegistration reg(
     {"register-sequence", "a sequence of scans (a 4D capture) as one latent path",
-     "usage: baresa register-sequence MODEL SEQUENCE... --out DIR [--fps F] [--temporal-weight T]\n"
+     "usage: baresa register-sequence MODEL SEQUENCE... --out DIR [--fps F] [--temporal-weight TAU]\n"
      "                       [--window W] [--free-shape] [--search-ratio R] [--sheet-every K]\n"
      "                       [--schedule NAME|FILE] [--align none|rigid|similarity] [--truncate|--dense]\n"
      "                       [--shard I/N] [--no-png] [--json]\n\n"
@@ -217,7 +217,7 @@ const CommandRegistration reg(
      "*_registration.*; or a list file, one scan path per line, relative to the list) as one latent\n"
      "path alpha_0..alpha_{T-1}: every frame's code fits its scan (the data term of register's last\n"
      "stage), consecutive codes are tied by the metric's path energy, mu * E(alpha_k, alpha_{k+1})\n"
-     "with mu = T * (fps / 15)^2, and one shape code serves the whole sequence. The first frame is\n"
+     "with mu = TAU * (fps / 15)^2, and one shape code serves the whole sequence. The first frame is\n"
      "registered like `register`; every later one starts from the previous code extrapolated by the\n"
      "last step and is searched like `register` only when its fit is worse than R times the median\n"
      "so far; the last W frames are solved jointly, and a frame leaving that window is final. A\n"
@@ -229,8 +229,8 @@ const CommandRegistration reg(
      "                   (per frame: data term, energy to the previous frame, seconds, searched),\n"
      "                   DIR/contact_sheet.png; several sequences: DIR/<name>/ each\n"
      "  --fps F          frames per second of the capture (default 15)\n"
-     "  --temporal-weight T  weight of the path energy at 15 fps (default 1; 0: frames tied only\n"
-     "                   by their warm starts)\n"
+     "  --temporal-weight TAU  weight of the path energy at 15 fps (default 10; 0: frames tied\n"
+     "                   only by their warm starts)\n"
      "  --window W       frames solved jointly, 1..64 (default 4)\n"
      "  --free-shape     every frame its own shape code\n"
      "  --search-ratio R global search of a frame whose data term exceeds R x the median (default 2;\n"

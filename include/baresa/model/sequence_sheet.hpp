@@ -2,7 +2,8 @@
 // The contact sheet of a registered sequence: for every shown frame the scan beside its
 // registration (scan frame), the registration coloured by each vertex's distance to the scan
 // surface (mm, 0 .. `range_mm`), each pair labelled with the frame number and the mean of that
-// distance (mm). Bridged frames show the registration alone, labelled with the frame number.
+// distance (mm). A bridged frame (no scan) shows its registration uncoloured in both cells,
+// labelled with the frame number and "--".
 #include <baresa/core/mesh.hpp>
 #include <baresa/render/image.hpp>
 #include <optional>
