@@ -18,10 +18,11 @@
 
 namespace baresa::cli {
 
+// `extra` keys are added to result.json (e.g. a sequence frame's figures).
 nlohmann::json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
                                   const RegistrationOptions& options, const LatentContext& context,
                                   const Mesh& scan, const std::string& scan_path, const std::string& model_path,
-                                  bool png);
+                                  bool png, const nlohmann::json& extra = nlohmann::json::object());
 
 // Scans of a batch: files, or every .obj/.ply in folders but *_registration.* (ground truth).
 std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs);
