@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <string>
 
 namespace baresa::bench {
@@ -45,6 +46,23 @@ inline double parse_positive(const std::string& text, const std::string& option)
   if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0))
     throw UsageError(option + ": expected a positive number, got '" + text + "'");
   return v;
+}
+
+// The CPU's model name (/proc/cpuinfo), for the line every bench prints about its machine.
+inline std::string cpu_name() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// The 1, 5 and 15 minute load averages (/proc/loadavg): a timing is a measurement only at low load.
+inline std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
 }
 
 }  // namespace baresa::bench

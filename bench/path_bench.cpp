@@ -41,24 +41,15 @@
 #include <sstream>
 #include <thread>
 
+#include "bench_main.hpp"
+
 using namespace baresa;
+using baresa::bench::cpu_name;
+using baresa::bench::load_average;
 
 namespace {
 
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
 
-std::string cpu_name() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
 
 double mean_vertex_error(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().mean(); }
 
@@ -120,7 +111,7 @@ void score(const LatentModel& model, const Mesh& decoded, const Vertices& truth,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string model_dir, motions_arg = "test", json_path, params_arg;
   const char* shared = std::getenv("BARESA_SHARED_DIR");
   std::string body_dir = std::string(shared ? shared : "../shared") + "/data/makehuman";
@@ -140,9 +131,9 @@ int main(int argc, char** argv) {
     if (a == "--model") model_dir = next();
     else if (a == "--body") body_dir = next();
     else if (a == "--motions") motions_arg = next();
-    else if (a == "--identity-seed") identity_seed = std::strtoull(next().c_str(), nullptr, 10);
-    else if (a == "--window") window = std::atoi(next().c_str());
-    else if (a == "--windows") windows = std::atoi(next().c_str());
+    else if (a == "--identity-seed") identity_seed = static_cast<std::uint64_t>(bench::parse_int(next(), a, 0));
+    else if (a == "--window") window = static_cast<int>(bench::parse_int(next(), a, 2));
+    else if (a == "--windows") windows = static_cast<int>(bench::parse_int(next(), a, 1));
     else if (a == "--params") params_arg = next();
     else if (a == "--no-extrapolation") extrapolation = false;
     else if (a == "--surface") surface = true;
@@ -151,7 +142,7 @@ int main(int argc, char** argv) {
       fps_list.clear();
       std::stringstream ss(next());
       std::string t;
-      while (std::getline(ss, t, ',')) fps_list.push_back(std::atof(t.c_str()));
+      while (std::getline(ss, t, ',')) fps_list.push_back(bench::parse_positive(t, a));
     } else {
       std::fprintf(stderr,
                    "usage: path_bench --model DIR [--body DIR] [--fps 15,60] [--motions test|a,b] [--window W]\n"
@@ -320,3 +311,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return bench::guarded_main("path_bench", run, argc, argv); }

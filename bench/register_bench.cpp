@@ -37,18 +37,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bench_main.hpp"
+
 using namespace baresa;
+using baresa::bench::cpu_name;
 using Clock = std::chrono::steady_clock;
 
 static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-static std::string cpu_name() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
 
 int main(int argc, char** argv) {
   std::string body_name = "mannequin", model_dir, schedule;

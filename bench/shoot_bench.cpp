@@ -41,7 +41,11 @@
 
 #include "../tests/match/shooting_fixtures.hpp"
 
+#include "bench_main.hpp"
+
 using namespace baresa;
+using baresa::bench::cpu_name;
+using baresa::bench::load_average;
 
 namespace {
 
@@ -51,20 +55,7 @@ double cpu_seconds() {
   return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
 
-std::string cpu_name() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
 
 struct Scores {
   double vertex = 0, hausdorff = 0, chamfer = 0, sqrt_varifold = 0;

@@ -44,6 +44,7 @@
 #include "bench_main.hpp"
 
 using namespace baresa;
+using baresa::bench::cpu_name;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -51,13 +52,6 @@ namespace {
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 constexpr double kDeg = M_PI / 180.0;
 
-std::string cpu_name() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
 
 // Joint indices of the shared skeleton (skeleton.json).
 enum Joint {

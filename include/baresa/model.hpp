@@ -13,8 +13,12 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
+#include <baresa/model/metric_choice.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/registration_search.hpp>
 #include <baresa/model/scan_units.hpp>
+#include <baresa/model/sequence_registration.hpp>
+#include <baresa/model/sequence_sheet.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
