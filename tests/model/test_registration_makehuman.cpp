@@ -18,6 +18,7 @@
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 
+#include "model/makehuman_low_model.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -36,17 +37,7 @@ const LowResCase& low_res_case() {
   static const LowResCase c = [] {
     LowResCase out;
     const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
-    BodyTrainingData data;
-    data.identities = 4;
-    data.seed = 11;
-    data.motions = "train";
-    data.fps = 6.0;
-    data.shape_identities = 10;
-    TrainingOptions to;
-    to.pose_dims = 40;
-    to.shape_dims = 8;
-    to.progress = false;
-    out.model = train_latent_model(body, data, to);
+    out.model = test::trained_low_res_model();
     // A fresh identity (seed never used in training) in a frame of a test-split motion with the
     // arms far from the template's A-pose.
     DeterministicRandom rng(4242);

@@ -15,6 +15,7 @@
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 
+#include "model/makehuman_low_model.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
@@ -31,17 +32,7 @@ const SequenceCase& sequence_case() {
   static const SequenceCase c = [] {
     SequenceCase out;
     const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
-    BodyTrainingData data;
-    data.identities = 4;
-    data.seed = 11;
-    data.motions = "train";
-    data.fps = 6.0;
-    data.shape_identities = 10;
-    TrainingOptions to;
-    to.pose_dims = 40;
-    to.shape_dims = 8;
-    to.progress = false;
-    out.model = train_latent_model(body, data, to);
+    out.model = test::trained_low_res_model();
     DeterministicRandom rng(4242);  // a fresh identity
     const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
     const synth::Motion m = body.motion("chicken_wings", 30.0);
