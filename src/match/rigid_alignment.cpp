@@ -25,6 +25,14 @@ SimilarityTransform SimilarityTransform::inverse() const {
   return inv;
 }
 
+SimilarityTransform SimilarityTransform::after(const SimilarityTransform& first) const {
+  SimilarityTransform c;
+  c.rotation = rotation * first.rotation;
+  c.scale = scale * first.scale;
+  c.translation = scale * (rotation * first.translation) + translation;
+  return c;
+}
+
 std::vector<Eigen::Matrix3d> initial_rotations(int count) {
   if (count == 1) return {Eigen::Matrix3d::Identity()};
   if (count == 4) {

@@ -1,5 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/match/parametrization.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/metric_choice.hpp>
@@ -65,8 +66,7 @@ H2Terms metric_term_scales(const Mesh& tmpl, const Eigen::MatrixXd& samples) {
   H2Terms s;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index c = n == 1 ? 0 : i * (K - 1) / (n - 1);
-    Vertices v(nV, 3);
-    for (Eigen::Index r = 0; r < nV; ++r) v.row(r) = samples.col(c).segment<3>(3 * r).transpose();
+    const Vertices v = unflatten(samples.col(c));
     const H2Terms t = unit.terms(tmpl.V, v, v);
     s.a0 += t.a0 / n, s.a1 += t.a1 / n, s.b1 += t.b1 / n, s.c1 += t.c1 / n, s.d1 += t.d1 / n, s.a2 += t.a2 / n;
   }

@@ -42,15 +42,6 @@ SimilarityTransform motion_of(const Eigen::VectorXd& p, const Eigen::Vector3d& c
   return g;
 }
 
-// a ∘ b.
-SimilarityTransform compose(const SimilarityTransform& a, const SimilarityTransform& b) {
-  SimilarityTransform c;
-  c.rotation = a.rotation * b.rotation;
-  c.scale = a.scale * b.scale;
-  c.translation = a.scale * (a.rotation * b.translation) + a.translation;
-  return c;
-}
-
 }  // namespace
 
 BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const SimilarityTransform& frame,
@@ -145,7 +136,7 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
     c.label = bank[static_cast<std::size_t>(k.body)].label;
     c.code = bank[static_cast<std::size_t>(k.body)].code;
     // g maps the body onto the framed scan; the scan goes onto the body by g⁻¹ ∘ frame.
-    c.scan_to_model = compose(motion_of(p, cS, cT).inverse(), frame);
+    c.scan_to_model = motion_of(p, cS, cT).inverse().after(frame);
     const Eigen::Matrix3d R = motion_of(p, cS, cT).rotation;
     // The turn about the vertical: the angle of R's action on a horizontal direction.
     const Eigen::Vector3d h = up.unitOrthogonal(), hr = R * h;

@@ -28,14 +28,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
 }
 
-// b ∘ a (first a, then b).
-SimilarityTransform compose(const SimilarityTransform& b, const SimilarityTransform& a) {
-  SimilarityTransform c;
-  c.rotation = b.rotation * a.rotation;
-  c.scale = b.scale * a.scale;
-  c.translation = b.scale * (b.rotation * a.translation) + b.translation;
-  return c;
-}
 
 // One frame while it is not final.
 struct Frame {
@@ -329,7 +321,7 @@ class Solver {
     ao.method = ro_.sum_method;
     ao.progress = false;
     const RigidAlignmentResult r = rigid_align(body, moved, ao);
-    f.g = compose(r.target_to_source, f.g);
+    f.g = r.target_to_source.after(f.g);
     f.alignment = r;
     f.alignment->target_to_source = f.g;
   }

@@ -24,6 +24,8 @@ struct SimilarityTransform {
 
   Vertices apply(const Vertices& V) const;
   SimilarityTransform inverse() const;
+  // this ∘ first: first applied, then this.
+  SimilarityTransform after(const SimilarityTransform& first) const;
 };
 
 struct RigidAlignmentOptions {
