@@ -112,6 +112,13 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
 endforeach()
 # PNG compression (render/png.cpp).
 target_link_libraries(baresa_render PRIVATE ZLIB::ZLIB)
+# Words in pictures (render/text_canvas.cpp): Cairo (Debian libcairo2-dev) draws the DejaVu
+# Sans font (fonts-dejavu-core) found through fontconfig. Linked by full path, so the installed
+# package needs no pkg-config module of its own.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED cairo)
+target_include_directories(baresa_render PRIVATE ${CAIRO_INCLUDE_DIRS})
+target_link_libraries(baresa_render PRIVATE ${CAIRO_LINK_LIBRARIES})
 # HDF5 (C library, Debian libhdf5-dev) reads DFAUST-layout registration files for training;
 # without it `baresa train --hdf5` says so.
 enable_language(C)  # FindHDF5 test-compiles a C program

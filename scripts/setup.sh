@@ -15,6 +15,7 @@ case "$mode" in demo|test|build|sanitize) ;; *) echo "usage: scripts/setup.sh [d
 
 packages=(cmake g++ make ocl-icd-opencl-dev opencl-headers pocl-opencl-icd libeigen3-dev
           liblbfgspp-dev doctest-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
+          libcairo2-dev fonts-dejavu-core pkg-config
           python3-dev pybind11-dev python3-numpy python3-pytest)
 # Random fuzzing (scripts/fuzz.sh) needs clang and libFuzzer; installed with sanitize.
 [ "$mode" = sanitize ] && packages+=(clang-14 libfuzzer-14-dev)

@@ -114,7 +114,11 @@ int run_demo(Args& args) {
     Mesh truth, scan;
   };
   std::vector<Subject> subjects;
-  const std::pair<std::string, int> poses[2] = {{kHeldOut.at(0), 9}, {kHeldOut.at(2 % kHeldOut.size()), 12}};
+  // Scan a is caught at frame 8 of 16 of a held-out motion, whose remaining frames are the
+  // motion transferred onto it (step 5); scan b in another held-out motion.
+  constexpr int kTransferStart = 8, kTransferFrames = 8;
+  const std::pair<std::string, int> poses[2] = {{kHeldOut.at(0), kTransferStart},
+                                                {kHeldOut.at(2 % kHeldOut.size()), 12}};
   for (int i = 0; i < 2; ++i) {
     Subject s;
     s.name = i == 0 ? "a" : "b";
@@ -202,57 +206,95 @@ int run_demo(Args& args) {
                   {"iterations", ip.iterations},
                   {"seconds", ip.seconds}};
 
-  // 5. Motion transfer: a held-out motion (mean shape, registered meshes encoded by least
-  // squares) onto identity a's retrieved shape code.
-  const std::string moved_name = kHeldOut.at(1 % kHeldOut.size());
-  say("transfer the held-out motion '" + moved_name + "' (8 frames) onto scan a's body");
+  // 5. Motion transfer, β + (α_t − α_0): the held-out motion scan a was caught in, from that
+  // pose on (frames 8..15 of 16), as the mean body performs it (its meshes encoded by least
+  // squares), onto scan a's retrieved code β. The motion starts in the pose β was scanned in,
+  // so every transferred frame has a truth: a's body in that frame of the motion.
+  const std::string moved_name = poses[0].first;
+  say("transfer the rest of the held-out motion '" + moved_name + "' (" + std::to_string(kTransferFrames) +
+      " frames, as the mean body performs it) onto scan a's body");
   t = Clock::now();
-  const synth::Motion punch = sampled(body, moved_name, 8);
+  const synth::Motion whole = sampled(body, moved_name, 16);
+  std::vector<synth::Pose> punch_frames(whole.frames.begin() + kTransferStart,
+                                        whole.frames.begin() + kTransferStart + kTransferFrames);
   PathCodes motion_codes;
-  for (const auto& p : punch.frames)
+  for (const auto& p : punch_frames)
     motion_codes.push_back(model.encode(synth::pose_body(body, Eigen::VectorXd::Zero(body.num_shapes()), p).mesh.V));
   const PathCodes moved = transfer_motion(model, motion_codes, regs[0].code);
   const fs::path tdir = d / "transfer";
   fs::create_directories(tdir);
   std::vector<Mesh> tr_meshes;
   double tr_err = 0.0, tr_best = 0.0;
+  std::vector<Vertices> tr_truth;
+  std::vector<double> tr_errors;
   for (std::size_t k = 0; k < moved.size(); ++k) {
-    tr_meshes.push_back(model.decode_mesh(moved[k]));
+    // In scan a's frame, where its truth is (the code lives in the model's frame).
+    tr_meshes.push_back(Mesh{regs[0].scan_to_model.inverse().apply(model.decode(moved[k])), model.faces()});
     write_mesh((tdir / strip_name(static_cast<int>(k), "frame", "obj")).string(), tr_meshes.back());
-    const Vertices truth_k = synth::pose_body(body, subjects[0].shape, punch.frames[k]).mesh.V;
-    tr_err += mean_error(tr_meshes.back().V, truth_k);
-    tr_best += mean_error(model.decode(model.encode(truth_k)), truth_k);  // the model's best
+    tr_truth.push_back(synth::pose_body(body, subjects[0].shape, punch_frames[k]).mesh.V);
+    tr_errors.push_back(mean_error(tr_meshes.back().V, tr_truth.back()));
+    tr_err += tr_errors.back();
+    tr_best += mean_error(model.decode(model.encode(tr_truth.back())), tr_truth.back());  // the model's best
   }
   write_codes((tdir / "codes.npy").string(), moved);
   timing["transfer"] = since(t);
   json tr_json = {{"frames", moved.size()}, {"mean_vertex_error_mm", 1e3 * tr_err / moved.size()},
                   {"model_projection_error_mm", 1e3 * tr_best / moved.size()}};
 
-  // 6. Contact sheet: scan | registration coloured by its error to the truth | truth (a and b),
-  // then the interpolation and the transfer.
+  // 6. Contact sheet, every cell labelled. Row 1: scan | registration coloured by its error
+  // to the truth | truth, for a and b, then the model's best for a and b (the least-squares
+  // projection of the truth, same colours); row 2: the interpolation a -> b; row 3: the
+  // transfer, coloured by its error to the true motion re-shaped.
   t = Clock::now();
-  std::vector<Mesh> sheet;
-  std::vector<VertexColors> colors;
+  std::vector<Mesh> sheet(3 * 8);
+  std::vector<VertexColors> colors(3 * 8);
+  std::vector<std::string> cells(3 * 8);
+  auto error_colours = [](const Vertices& v, const Vertices& truth) {
+    return colormap(1e3 * (v - truth).rowwise().norm(), 0.0, 20.0);
+  };
   for (int i = 0; i < 2; ++i) {
+    const Subject& sub = subjects[i];
     const Mesh reg = regs[i].registered_in_scan_frame();
-    const Eigen::VectorXd e_mm = 1e3 * (reg.V - subjects[i].truth.V).rowwise().norm();
-    sheet.push_back(subjects[i].scan);
-    colors.push_back(VertexColors());
-    sheet.push_back(reg);
-    colors.push_back(colormap(e_mm, 0.0, 20.0));
-    sheet.push_back(subjects[i].truth);
-    colors.push_back(VertexColors());
+    const Mesh best{model.decode(model.encode(sub.truth.V)), model.faces()};
+    char text[96];
+    sheet[3 * i] = sub.scan;
+    cells[3 * i] = "scan " + sub.name;
+    sheet[3 * i + 1] = reg;
+    colors[3 * i + 1] = error_colours(reg.V, sub.truth.V);
+    std::snprintf(text, sizeof text, "registered %s: %.1f mm", sub.name.c_str(),
+                  reg_json[i]["mean_vertex_error_mm"].get<double>());
+    cells[3 * i + 1] = text;
+    sheet[3 * i + 2] = sub.truth;
+    cells[3 * i + 2] = "truth " + sub.name;
+    sheet[6 + i] = best;
+    colors[6 + i] = error_colours(best.V, sub.truth.V);
+    std::snprintf(text, sizeof text, "model's best %s: %.1f mm", sub.name.c_str(),
+                  reg_json[i]["model_projection_error_mm"].get<double>());
+    cells[6 + i] = text;
   }
-  for (int i = 0; i < 2; ++i) sheet.push_back(sheet[3 * i + 1]), colors.push_back(VertexColors());
-  for (int k = 0; k < io.points; ++k) sheet.push_back(ip_meshes[k]), colors.push_back(VertexColors());
-  for (const auto& m : tr_meshes) sheet.push_back(m), colors.push_back(VertexColors());
+  for (int k = 0; k < io.points; ++k) {
+    sheet[8 + k] = ip_meshes[k];
+    cells[8 + k] = "frame " + std::to_string(k) + (k == 0 ? " (a)" : k + 1 == io.points ? " (b)" : "");
+  }
+  for (std::size_t k = 0; k < tr_meshes.size() && k < 8; ++k) {
+    sheet[16 + k] = tr_meshes[k];
+    colors[16 + k] = error_colours(tr_meshes[k].V, tr_truth[k]);
+    char text[64];
+    std::snprintf(text, sizeof text, "frame %zu: %.1f mm", kTransferStart + k, 1e3 * tr_errors[k]);
+    cells[16 + k] = text;
+  }
   RenderOptions rend;
   rend.columns = 8;
-  rend.width = 1600;
-  rend.height = 3 * 400;
+  rend.width = 1800;
+  rend.height = 3 * 400 + 80;
+  rend.text_size = 22;
+  rend.title = "baresa demo: a latent model of the mannequin, used on new bodies in poses it was not trained on";
+  rend.row_labels = {"registration of noisy scans with holes", "interpolation a \u2192 b",
+                     "transfer: rest of '" + moved_name + "' onto a"};
+  rend.cell_labels = cells;
   rend.colorbar = true;
   rend.colorbar_range = {0.0, 20.0};
-  rend.colorbar_unit = "mm";
+  rend.colorbar_label = "error to the truth, mm (registrations, model's best, transfer)";
   write_png((d / "contact_sheet.png").string(), render(sheet, rend, colors));
   timing["pictures"] = since(t);
   timing["total"] = since(t_all);
@@ -269,9 +311,11 @@ int run_demo(Args& args) {
                   {"precision", precision_key(context.compute)},
                   {"seconds", timing},
                   {"contact_sheet", (fs::path(out) / "contact_sheet.png").string()},
-                  {"contact_sheet_rows", "row 1: scan a | registration a (colour: error to truth, 0-2 cm) | truth a | "
-                                         "scan b | registration b | truth b | registrations a, b; row 2: "
-                                         "interpolation a -> b; row 3: motion transfer onto a"}};
+                  {"contact_sheet_rows", "row 1: scan a | registration a (colour: error to the truth, 0-20 mm) | "
+                                         "truth a | scan b | registration b | truth b | the model's best a, b "
+                                         "(least-squares projection of the truth, same colours); row 2: "
+                                         "interpolation a -> b; row 3: motion transfer onto a (colour: error "
+                                         "to the true motion re-shaped)"}};
   write_file_atomically((d / "summary.json").string(), summary.dump(2) + "\n");
   folder.commit();
   if (common.json) {

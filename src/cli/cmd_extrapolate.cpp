@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/strip_labels.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
 #include "cli/registration_folder.hpp"
@@ -110,6 +111,10 @@ int run_extrapolate(Args& args) {
     rend.height = 400;
     rend.width = static_cast<int>(std::min<std::size_t>(200 * frames.size(), 4000));
     rend.shared_frame = true;
+    rend.title = "extrapolation: the geodesic shot from " + fs::path(files[1]).filename().string() + " (frame 0) through " +
+                 fs::path(files[2]).filename().string() + " (frame 1), " + std::to_string(K) + " steps";
+    rend.column_labels = frame_labels(numbers_upto(static_cast<int>(frames.size())), "A", "");
+    if (rend.column_labels.size() > 1) rend.column_labels[1] += " (B)";
     write_png((d / "strip.png").string(), render(frames, rend));
     written.push_back("strip.png");
   }

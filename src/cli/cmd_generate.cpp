@@ -99,7 +99,9 @@ int run_generate(Args& args) {
     rend.columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
     const int rows = static_cast<int>((count + rend.columns - 1) / rend.columns);
     rend.width = std::min(200 * rend.columns, 4000);
-    rend.height = std::min(320 * rows, 6000);
+    rend.height = std::min(320 * rows + 40, 6000);
+    rend.title = std::to_string(count) + " bodies sampled from the model (body_NNN.obj)";
+    for (long long k = 0; k < count; ++k) rend.cell_labels.push_back("body " + std::to_string(k));
     write_png((d / "contact_sheet.png").string(), render(bodies, rend));
     written.push_back("contact_sheet.png");
   }

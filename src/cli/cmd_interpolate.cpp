@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/strip_labels.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
 #include "cli/registration_folder.hpp"
@@ -99,6 +100,10 @@ int run_interpolate(Args& args) {
     rend.height = 400;
     rend.width = std::min(200 * io.points, 4000);
     rend.view = "front";
+    rend.title = std::string(io.linear ? "straight line" : "geodesic") + " interpolation from " +
+                 fs::path(files[1]).filename().string() + " to " + fs::path(files[2]).filename().string() + ", " +
+                 std::to_string(io.points) + " points";
+    rend.column_labels = frame_labels(numbers_upto(io.points), "A", "B");
     write_png((d / "strip.png").string(), render(frames, rend));
     written.push_back("strip.png");
   }

@@ -17,6 +17,7 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
+#include "cli/strip_labels.hpp"
 #include "cli/output_folder.hpp"
 
 namespace baresa::cli {
@@ -116,6 +117,9 @@ int run_match(Args& args) {
     ro.height = 480;
     ro.width = 240 * static_cast<int>(strip.size());
     ro.view = "front";
+    ro.title = "path from the source to the target, " + std::to_string(r.path.size()) + " points, then the target";
+    ro.column_labels = frame_labels(numbers_upto(static_cast<int>(r.path.size())), "source", "");
+    ro.column_labels.push_back("target");
     const std::string p = (dir / "path.png").string();
     write_png(p, render(strip, ro));
     written.push_back((shown / "path.png").string());

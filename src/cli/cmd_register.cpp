@@ -6,6 +6,7 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -28,6 +29,10 @@ void print_result(const json& doc) {
               doc["scan"].get<std::string>().c_str(), doc["energy"].get<double>(),
               doc["sqrt_varifold"].get<double>(), 1e3 * doc["chamfer"].get<double>(), doc["seconds"].get<double>(),
               doc["device"].get<std::string>().c_str());
+  // Lengths are the model's metres (result.json "units"); say so when the scan has other units.
+  const double unit = doc.value("metres_per_scan_unit", 1.0);
+  if (std::abs(unit - 1.0) > 1e-3)
+    std::printf("  lengths in the model's metres (shown in mm); the scan's unit is %.4g m (fitted scale)\n", unit);
   std::printf("  start: %s (%s)\n", doc["start"].get<std::string>().c_str(), doc["start_reason"].get<std::string>().c_str());
   if (!doc["refinement"].is_null())
     std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s\n",

@@ -10,6 +10,7 @@
 #include <baresa/model/sequence_sheet.hpp>
 #include <baresa/render/image.hpp>
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,13 @@ using nlohmann::json;
 // The frames of a sequence: a folder's .obj/.ply files in name order (but *_registration.*),
 // or a list file, one path per line (relative to the list's folder; blank lines and lines
 // starting with # skipped). A listed file that does not exist is a missing frame.
+// .obj, .ply or .npy, in any case: what names a mesh, not a list.
+bool is_mesh_file_name(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".obj" || ext == ".ply" || ext == ".npy";
+}
+
 std::vector<std::string> sequence_frames(const std::string& input) {
   std::vector<std::string> frames;
   if (fs::is_directory(input)) {
@@ -39,7 +47,14 @@ std::vector<std::string> sequence_frames(const std::string& input) {
     std::ifstream in(input);
     if (!in) throw InputError(input + ": cannot read the frame list");
     std::string line;
+    long long line_no = 0;
     while (std::getline(in, line)) {
+      ++line_no;
+      // A list is text: a NUL or another control byte means a binary file (a mesh, an archive).
+      if (std::any_of(line.begin(), line.end(), [](char c) { return (c >= 0 && c < 32 && c != '\t' && c != '\r'); }))
+        throw InputError(input + ":" + std::to_string(line_no) +
+                         ": not a frame list (binary bytes); a SEQUENCE is a folder of scans or a text file of "
+                         "scan paths, one per line");
       while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
       if (line.empty() || line[0] == '#') continue;
       const fs::path p(line);
@@ -145,7 +160,12 @@ Outcome run_sequence(const LatentModel& model, const LatentContext& context, con
       SheetFrame f;
       f.index = k;
       f.registered = read_mesh((fs::path(out) / frame_dir(k) / "registered.obj").string());
-      if (json::parse(rows[k]).value("status", "") == "registered") f.scan = read_scan(files[k], model, so.registration.alignment);
+      if (json::parse(rows[k]).value("status", "") == "registered") {
+        f.scan = read_scan(files[k], model, so.registration.alignment);
+        std::ifstream in(fs::path(out) / frame_dir(k) / "result.json");
+        const json doc = json::parse(in);
+        f.metres_per_unit = doc.value("metres_per_scan_unit", 1.0);
+      }
       sheet.push_back(std::move(f));
     }
     write_png((fs::path(out) / "contact_sheet.png").string(), sequence_contact_sheet(sheet));
@@ -159,7 +179,7 @@ int run_register_sequence(Args& args) {
   const auto shard_text = args.option("--shard");
   const bool no_png = args.flag("--no-png");
   SequenceOptions so;
-  so.registration = registration_options(args, common);
+  so.registration = registration_options(args, common, "");
   so.fps = args.number_positive("--fps", 15.0);
   so.temporal_weight = args.number_nonnegative("--temporal-weight", so.temporal_weight);
   so.window = static_cast<int>(args.integer_in("--window", so.window, 1, 64));
@@ -173,11 +193,14 @@ int run_register_sequence(Args& args) {
   if (!out_dir) throw UsageError("--out DIR is required");
   if (so.fps > 1000) throw UsageError("--fps: expected at most 1000, got " + std::to_string(so.fps));
   const std::vector<std::string> sequences(inputs.begin() + 1, inputs.end());
+  const LatentModel model = LatentModel::load(inputs[0]);  // the first argument is checked first
   for (const auto& s : sequences) {
     if (!fs::exists(s)) throw InputError(s + ": no such file or folder");
+    if (!fs::is_directory(s) && is_mesh_file_name(s))
+      throw InputError(s + ": a mesh file, but a SEQUENCE is a folder of scans or a list file of scan paths "
+                           "(one scan: baresa register)");
     sequence_frames(s);  // a sequence without frames is refused before any work
   }
-  const LatentModel model = LatentModel::load(inputs[0]);
   check_output_directory(*out_dir);
   const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
   const LatentContext context = make_latent_context(model, so.registration.h2_compute);
@@ -236,7 +259,7 @@ const CommandRegistration reg(
      "  --search-ratio R global search of a frame whose data term exceeds R x the median (default 2;\n"
      "                   0: never)\n"
      "  --sheet-every K  every K-th frame on the contact sheet (default 4)\n" +
-         registration_options_help() +
+         registration_options_help("") +
          "  --shard I/N      several sequences: only sequence i with i % N == I (default: SLURM_ARRAY_TASK_ID\n"
          "                   / SLURM_ARRAY_TASK_COUNT when set, else all)\n"
          "  --no-png         no compare.png or contact_sheet.png\n"

@@ -100,10 +100,21 @@ int run_render(Args& args) {
   const auto unit = args.option("--unit");
   const auto faces_opt = args.option("--faces");
   const bool colorbar = args.flag("--colorbar");
+  const auto colorbar_label = args.option("--colorbar-label");
+  const auto title = args.option("--title");
+  const auto labels = args.option("--labels");
   const auto files = args.positionals();
   args.finish();
   if (files.empty()) throw UsageError("expected at least one MESH (see --help)");
   if (unit && !scalars_opt) throw UsageError("--unit needs --scalars");
+  if (colorbar_label && !colorbar) throw UsageError("--colorbar-label needs --colorbar");
+  if (title) opts.title = *title;
+  if (labels) {
+    opts.cell_labels = split_commas(*labels);
+    if (opts.cell_labels.size() != files.size())
+      throw UsageError("--labels: " + std::to_string(opts.cell_labels.size()) + " labels for " +
+                       std::to_string(files.size()) + " meshes (one per mesh, comma-separated)");
+  }
   // --unit converts: the scalars are lengths in metres, the colour bar shows them in U.
   double unit_factor = 1.0;
   if (unit) {
@@ -160,7 +171,12 @@ int run_render(Args& args) {
     opts.colorbar = colorbar;
     opts.colorbar_range = {range[0] * unit_factor, range[1] * unit_factor};
     opts.colorbar_colormap = cmap;
-    opts.colorbar_unit = unit ? *unit : "m";
+    // The bar says what it shows: the given label, or the scalar file's name and the unit.
+    opts.colorbar_label = colorbar_label ? *colorbar_label
+                                         : std::filesystem::path(names.front().empty() ? *scalars_opt : names.front())
+                                                   .filename()
+                                                   .string() +
+                                               ", " + (unit ? *unit : "m");
   } else if (range_opt || colorbar) {
     throw UsageError(std::string(range_opt ? "--range" : "--colorbar") + " needs --scalars");
   }
@@ -176,7 +192,7 @@ int run_render(Args& args) {
     if (have_scalars) {
       j["scalar_range"] = {range[0], range[1]};
       j["colormap"] = cmap;
-      j["unit"] = opts.colorbar_unit;
+      j["unit"] = unit ? *unit : "m";
       j["colorbar_range"] = {opts.colorbar_range[0], opts.colorbar_range[1]};  // in unit
     }
     add_host_compute_fields(j, seconds);
@@ -191,6 +207,7 @@ const CommandRegistration reg(
      "                     [--grid C] [--size WxH] [--supersample S] [--flat] [--same-frame]\n"
      "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
      "                     [--colormap viridis|coolwarm] [--colorbar] [--unit U]\n"
+     "                     [--colorbar-label TEXT] [--title TEXT] [--labels L1,L2,...]\n"
      "                     [--faces MESH] [--quiet] [--json]\n\n"
      "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
      "buffer, S x S supersampling (default 2). Several meshes go side by side in a grid of C\n"
@@ -219,6 +236,10 @@ const CommandRegistration reg(
      "  --colorbar       add a labelled colour bar (range ends and middle) on the right\n"
      "  --unit U         m (default), cm or mm: the scalars are lengths in metres and the colour\n"
      "                   bar labels show them in U (x100, x1000); --range stays in metres\n"
+     "  --colorbar-label TEXT  the bar's quantity and unit, written along it (default: the first\n"
+     "                   scalar file's name and U)\n"
+     "  --title TEXT     a title above the grid\n"
+     "  --labels LIST    one text per mesh, comma-separated, at the top left of its cell\n"
      "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
      "  --quiet, -q      no progress line\n"
      "  --json           print {out, width, height, view, meshes, columns, seconds, device,\n"

@@ -259,6 +259,25 @@ int run_identities(Args& args, const Common& c, Output& out) {
 // scan's vertices (exact correspondences: the binding's face and barycentrics), then the
 // scan simulator's steps after meshing (scan_meshed_surface): partial view, holes, clean-up,
 // noise along normals.
+// The bound topologies of a MakeHuman-format body folder: every "<prefix>.obj" beside a
+// "<prefix>_binding_faces.npy", in the folder and in alt/, as "<prefix>" ("alt/male_generic").
+std::vector<std::string> bound_topologies(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const std::string sub : {"", "alt"}) {
+    std::error_code ec;
+    const fs::path d = sub.empty() ? fs::path(dir) : fs::path(dir) / sub;
+    for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string f = it->path().filename().string();
+      const std::string tail = "_binding_faces.npy";
+      if (f.size() <= tail.size() || f.compare(f.size() - tail.size(), tail.size(), tail) != 0) continue;
+      const std::string prefix = f.substr(0, f.size() - tail.size());
+      if (fs::exists(d / (prefix + ".obj"))) names.push_back(sub.empty() ? prefix : sub + "/" + prefix);
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 ScanResult topology_scan(const Mesh& posed_template, const synth::SurfaceBinding& binding, const ScanOptions& so) {
   const Mesh surface{binding.apply(posed_template.V, posed_template.F), binding.output_faces};
   return scan_meshed_surface(surface, binding.faces, binding.bary, so);
@@ -282,6 +301,13 @@ int run_scans(Args& args, const Common& c, Output& out) {
   if (!topology.empty()) {
     if (b.mannequin || c.lowres)
       throw UsageError("--topology needs a full-resolution MakeHuman-format --body DIR (no --lowres)");
+    const std::vector<std::string> known = bound_topologies(b.spec);
+    if (std::find(known.begin(), known.end(), topology) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw UsageError("--topology: no bound topology '" + topology + "' in " + b.spec + " (" +
+                       (list.empty() ? std::string("it has none") : "expected one of " + list) + ")");
+    }
     binding = synth::load_makehuman_binding(b.spec, topology, b.model.rest.F.rows());
   }
   const auto motions = motion_list(motions_arg, b);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/strip_labels.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
 #include "cli/registration_folder.hpp"
@@ -127,12 +128,16 @@ int run_transfer(Args& args) {
   written.push_back("codes.npy");
   if (!no_png) {
     std::vector<Mesh> shown;
+    std::vector<int> numbers;
     const std::size_t step = std::max<std::size_t>(1, meshes.size() / 8);
-    for (std::size_t k = 0; k < meshes.size(); k += step) shown.push_back(meshes[k]);
+    for (std::size_t k = 0; k < meshes.size(); k += step) shown.push_back(meshes[k]), numbers.push_back(static_cast<int>(k));
     RenderOptions rend;
     rend.height = 400;
-    rend.width = 200 * static_cast<int>(shown.size());
+    rend.width = std::max(480, 200 * static_cast<int>(shown.size()));
     rend.shared_frame = true;
+    rend.title = "motion transfer onto " + fs::path(*target).filename().string() + ": " + std::to_string(meshes.size()) +
+                 " frames" + (step > 1 ? ", one in " + std::to_string(step) + " shown" : std::string());
+    rend.column_labels = frame_labels(numbers);
     write_png((d / "strip.png").string(), render(shown, rend));
     written.push_back("strip.png");
   }

@@ -9,7 +9,8 @@
 namespace baresa::cli {
 
 // `points_name` is the option that sets the retrieval's path points ("--points" for
-// register, "--retrieval-points" where --points means something else).
+// register, "--retrieval-points" where --points means something else, "" where the command
+// has no such option: register-sequence, whose frames are tied by the sequence's own path).
 RegistrationOptions registration_options(Args& args, const CommonOptions& common,
                                          const std::string& points_name = "--points");
 

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "cli/command.hpp"
+#include "cli/interrupt.hpp"
 
 namespace {
 
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
     std::cerr << "baresa: unknown command '" << name << "' (see baresa --help)\n";
     return 2;
   }
+  baresa::cli::watch_interrupts(name);  // before any thread starts (threads inherit the mask)
   std::vector<std::string> tokens(argv + 2, argv + argc);
   if (baresa::cli::wants_help(tokens)) {
     std::cout << it->usage;

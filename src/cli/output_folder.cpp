@@ -1,5 +1,7 @@
 #include "cli/output_folder.hpp"
 
+#include "cli/interrupt.hpp"
+
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/error.hpp>
 #include <cerrno>
@@ -63,8 +65,11 @@ OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir
   remove_stale_staging(parent, target.filename().string());
   staging_ = (parent / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid()))).string();
   fs::remove_all(staging_, ec);
-  if (!fs::create_directory(staging_, ec) || ec)
+  track_staging_folder(staging_, created_);  // before it exists: an interrupt now removes it too
+  if (!fs::create_directory(staging_, ec) || ec) {
+    release_staging_folder(staging_);
     throw InputError(dir_ + ": cannot create a folder beside it: " + ec.message());
+  }
 }
 
 OutputFolder::~OutputFolder() {
@@ -72,11 +77,18 @@ OutputFolder::~OutputFolder() {
   std::error_code ec;
   fs::remove_all(staging_, ec);
   if (!created_.empty()) fs::remove_all(created_, ec);
+  release_staging_folder(staging_);
 }
 
 std::string OutputFolder::file(const std::string& name) const { return (fs::path(staging_) / name).string(); }
 
 void OutputFolder::commit() {
+  without_interrupts([this] { put_in_place(); });
+  release_staging_folder(staging_);
+  committed_ = true;
+}
+
+void OutputFolder::put_in_place() {
   std::error_code ec;
   const fs::path target(target_);
   if (fs::exists(target, ec)) {
@@ -95,7 +107,6 @@ void OutputFolder::commit() {
     fs::rename(staging_, target, ec);
     if (ec) throw InputError(dir_ + ": cannot create: " + ec.message());
   }
-  committed_ = true;
 }
 
 }  // namespace baresa::cli

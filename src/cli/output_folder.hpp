@@ -12,6 +12,8 @@
 //    exists) are removed when the next run claims DIR.
 //  * Destroyed without commit() (an error, an exception): the staging folder and any parent
 //    folders it had to create are removed, so a failed run leaves nothing behind.
+//  * Interrupted (SIGINT, SIGTERM; cli/interrupt.hpp): the same folders are removed before the
+//    process exits; commit()'s renames are never cut in half.
 #include <string>
 
 namespace baresa::cli {
@@ -31,6 +33,7 @@ class OutputFolder {
   void commit();
 
  private:
+  void put_in_place();    // the renames of commit()
   std::string dir_;       // as given
   std::string target_;    // DIR with a symbolic link to a folder followed
   std::string staging_;

@@ -51,16 +51,24 @@ json write_registration(const std::string& dir, const LatentModel& model, const 
   }
   if (png) {
     // Left: the scan; right: the registration coloured by each vertex's distance to the scan
-    // surface, in millimetres (colour bar 0 .. half the largest distance, at least 5 mm).
-    const Eigen::VectorXd mm = 1e3 * distances_to_surface(registered.V, scan);
+    // surface, in millimetres of the model's frame (colour bar 0 .. half the largest
+    // distance, at least 5 mm). The distance to the scan, not to any truth: a body facing the
+    // wrong way can still lie close to the scan's surface.
+    const Mesh scan_m{r.scan_to_model.apply(scan.V), scan.F};
+    const Eigen::VectorXd mm = 1e3 * distances_to_surface(r.vertices.back(), scan_m);
     RenderOptions ro;
-    ro.width = 800;
-    ro.height = 520;
+    ro.width = 900;
+    ro.height = 600;
     ro.view = "front";
     ro.colorbar = true;
-    ro.colorbar_unit = "mm";
+    ro.colorbar_label = "distance to the scan, mm";
     const double hi = std::max(5.0, mm.size() && mm.maxCoeff() > 0 ? mm.maxCoeff() * 0.5 : 10.0);
     ro.colorbar_range = {0.0, hi};
+    char title[256];
+    std::snprintf(title, sizeof title, "%s: mean distance to the scan %.1f mm",
+                  fs::path(scan_path).filename().string().c_str(), mm.size() ? mm.mean() : 0.0);
+    ro.title = title;
+    ro.column_labels = {"scan", "registration (colour: distance to the scan)"};
     write_png((d / "compare.png").string(),
               render({scan, registered}, ro, {VertexColors(), colormap(mm, 0.0, hi)}));
     files.push_back("compare.png");

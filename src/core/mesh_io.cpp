@@ -64,6 +64,12 @@ Mesh parse_obj(std::istream& in, const std::string& path) {
     const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
     size_t i = line.find_first_not_of(" \t\r");
     if (i == std::string::npos || line[i] == '#') continue;
+    // A vertex or face line that the file's end cuts off (no newline after it): the file was
+    // truncated, and what the line still holds ("f 1 2 3" of "f 1 2 34") proves nothing.
+    const bool element = line.compare(i, 2, "v ") == 0 || line.compare(i, 2, "v\t") == 0 ||
+                         line.compare(i, 2, "f ") == 0 || line.compare(i, 2, "f\t") == 0;
+    if (element && in.eof())
+      throw InputError(where() + "the file ends inside this line (cut off?); every line of an OBJ ends with a newline");
     if (line.compare(i, 2, "v ") == 0 || line.compare(i, 2, "v\t") == 0) {
       const char* p = line.c_str() + i + 1;
       for (int k = 0; k < 3; ++k) {
@@ -84,7 +90,7 @@ Mesh parse_obj(std::istream& in, const std::string& path) {
         char* end = nullptr;
         errno = 0;
         const long long idx = std::strtoll(tok.c_str(), &end, 10);
-        if (end == tok.c_str() || (*end != '\0' && *end != '/') || errno == ERANGE)
+        if (end == tok.c_str() || (*end != '\0' && *end != '/') || errno == ERANGE || tok.back() == '/')
           throw InputError(where() + "bad face index '" + excerpt(tok) + "'");
         const long long zero_based = idx > 0 ? idx - 1 : vertices + idx;
         if (idx == 0 || zero_based < 0 || zero_based >= vertices)

@@ -108,7 +108,13 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     RenderOptions ro;
     ro.columns = 2 + static_cast<int>(rep.table1.methods.size());
     ro.width = 220 * ro.columns;
-    ro.height = 300 * static_cast<int>(shown);
+    ro.height = 300 * static_cast<int>(shown) + 60;
+    ro.title = "registrations beside their scans and the ground truth";
+    if (meshes.size() == shown * ro.columns) {  // every method registered every scan shown: one row each
+      ro.column_labels = {"truth", "scan"};
+      for (const auto& m : rep.table1.methods) ro.column_labels.push_back(m);
+      for (size_t s = 0; s < shown; ++s) ro.row_labels.push_back("scan " + std::to_string(s));
+    }
     write_png(dir + "/figures/registrations.png", render(meshes, ro));
     figures.push_back("figures/registrations.png");
 
@@ -128,10 +134,15 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     RenderOptions eo;
     eo.columns = static_cast<int>(rep.table1.methods.size());
     eo.width = 240 * eo.columns + 120;
-    eo.height = 300 * static_cast<int>(shown);
+    eo.height = 300 * static_cast<int>(shown) + 60;
     eo.colorbar = true;
     eo.colorbar_range = {0.0, hi};
-    eo.colorbar_unit = "mm";  // distance of each registered vertex to its scan
+    eo.colorbar_label = "distance to the scan, mm";  // of each registered vertex
+    eo.title = "registrations coloured by each vertex's distance to its scan";
+    if (regs.size() == shown * eo.columns) {
+      eo.column_labels = rep.table1.methods;
+      for (size_t s = 0; s < shown; ++s) eo.row_labels.push_back("scan " + std::to_string(s));
+    }
     write_png(dir + "/figures/error_maps.png", render(regs, eo, colors));
     figures.push_back("figures/error_maps.png");
   }

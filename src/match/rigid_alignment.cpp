@@ -113,8 +113,12 @@ double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel
   return D;
 }
 
-RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
-                                 const RigidAlignmentOptions& opt) {
+namespace {
+
+// rigid_align on a target already brought to the source's size when opt.scale (`prescale`: the
+// factor it was divided by, for the messages).
+RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& target, const RigidAlignmentOptions& opt,
+                                           double prescale) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(target, "alignment target");
   validate(source, "alignment source");
@@ -202,18 +206,56 @@ RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
   // A fitted scale more than kScaleMismatch away from the size ratio did not find the body (it
   // fits a part of it, or shrinks onto a detail): refuse rather than return a body of the wrong size.
   if (opt.scale) {
+    // A fit whose data term did not fall never overlapped the target (relative distance 1 is
+    // no overlap at all; a current of the wrong orientation is minimised by shrinking the
+    // source towards it): its scale is the optimiser's drift, not the target's size.
+    if ((!(res.distance_after < res.distance_before) && res.distance_after > 1e-2) ||
+        !(res.distance_after < kNoOverlap)) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "alignment with scale did not fit: its data term went %.4g -> %.4g (relative; 1 is no "
+                    "overlap) with scale %.4g; check that the target is a whole body with outward normals, or "
+                    "convert it to the source's units and align without scale",
+                    res.distance_before, res.distance_after, prescale / res.target_to_source.scale);
+      throw InputError(buf);
+    }
     const double fitted = 1.0 / res.target_to_source.scale;
     if (!(fitted > size_ratio / kScaleMismatch && fitted < size_ratio * kScaleMismatch)) {
       char buf[320];
       std::snprintf(buf, sizeof buf,
                     "alignment with scale fitted %.4g, but the target is %.4g times the source's size "
                     "(bounding-box diagonals); convert it to the source's units and align without scale",
-                    fitted, size_ratio);
+                    prescale * fitted, prescale * size_ratio);
       throw InputError(buf);
     }
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+}  // namespace
+
+RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target, const RigidAlignmentOptions& opt) {
+  if (!opt.scale) return align_in_source_units(source, target, opt, 1.0);
+  // With scale the target is first divided by the ratio of the bounding-box diagonals, so the
+  // fit runs at the source's size (σ, step lengths and tolerances mean the same for a scan in
+  // millimetres as in metres; at 1000× the kernel sums never overlapped), then the division
+  // is composed into the result.
+  validate(target, "alignment target");
+  validate(source, "alignment source");
+  const double ratio = box_diagonal(target.V) / std::max(box_diagonal(source.V), 1e-300);
+  if (!(ratio > 0 && std::isfinite(ratio)))
+    throw InputError("alignment with scale: the source or the target has no extent");
+  const Mesh sized{(target.V / ratio).eval(), target.F};
+  RigidAlignmentOptions o = opt;
+  if (o.sigma > 0) o.sigma /= ratio;
+  RigidAlignmentResult r = align_in_source_units(source, sized, o, ratio);
+  SimilarityTransform shrink;
+  shrink.scale = 1.0 / ratio;
+  r.target_to_source = r.target_to_source.after(shrink);
+  for (auto& t : r.start_transforms) t = t.after(shrink);
+  r.sigma *= ratio;
+  return r;
 }
 
 }  // namespace baresa

@@ -33,14 +33,19 @@ ComputeOptions shooting_compute(const std::string& device) {
 std::string registration_report_json(const LatentModel& model, const RegistrationResult& r,
                                      const RegistrationOptions& options, const LatentContext& context,
                                      const Mesh& scan) {
-  const Mesh registered = r.registered_in_scan_frame();
-  const FitMetrics fm = fit_metrics(registered, scan);
-  const Eigen::VectorXd dist = distances_to_surface(registered.V, scan);
+  // Every length in metres: the fit is measured in the model's frame (the scan mapped by
+  // scan_to_model, its scale included), so a scan in millimetres reports the same Chamfer
+  // distance as its copy in metres and σ = kFitSigma means metres.
+  const Mesh scan_m{r.scan_to_model.apply(scan.V), scan.F};
+  const Mesh registered{r.vertices.back(), r.faces};
+  const FitMetrics fm = fit_metrics(registered, scan_m);
+  const Eigen::VectorXd dist = distances_to_surface(registered.V, scan_m);
   json stages = json::array();
   for (const auto& s : r.stages) stages.push_back(json::parse(stage_report_json(s)));
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["units"] = "metres";
+  doc["metres_per_scan_unit"] = r.scan_to_model.scale;  // the scan's files keep the scan's units
   doc["code"] = code_json(r.code);
   doc["pose_dims"] = model.pose_dims();
   doc["shape_dims"] = model.shape_dims();
@@ -76,9 +81,9 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   }
   doc["refinement"] = nullptr;
   if (r.refinement) {
-    const Mesh refined = r.refined_in_scan_frame();
-    const FitMetrics rf = fit_metrics(refined, scan);
-    const Eigen::VectorXd rd = distances_to_surface(refined.V, scan);
+    const Mesh refined{r.refinement->vertices, r.faces};
+    const FitMetrics rf = fit_metrics(refined, scan_m);
+    const Eigen::VectorXd rd = distances_to_surface(refined.V, scan_m);
     json rstages = json::array();
     for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
     doc["refinement"] = {{"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},

@@ -3,6 +3,7 @@
 #include <utility>
 #include <baresa/core/error.hpp>
 #include <baresa/render/render.hpp>
+#include "render/text_canvas.hpp"
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -173,59 +174,18 @@ void rasterise(const Mesh& mesh, const Placed& p, const VertexColors* colors,
 
 namespace {
 
-// 5 x 7 pixel glyphs (one 5-bit row each, top first) for the characters of numbers.
-const unsigned char* glyph(char c) {
-  static const unsigned char digits[10][7] = {
-      {14, 17, 19, 21, 25, 17, 14}, {4, 12, 4, 4, 4, 4, 14},   {14, 17, 1, 2, 4, 8, 31},
-      {31, 2, 4, 2, 1, 17, 14},     {2, 6, 10, 18, 31, 2, 2},  {31, 16, 30, 1, 1, 17, 14},
-      {6, 8, 16, 30, 17, 17, 14},   {31, 1, 2, 4, 8, 8, 8},    {14, 17, 17, 14, 17, 17, 14},
-      {14, 17, 17, 15, 1, 2, 12}};
-  static const unsigned char dot[7] = {0, 0, 0, 0, 0, 12, 12};
-  static const unsigned char minus[7] = {0, 0, 0, 31, 0, 0, 0};
-  static const unsigned char plus[7] = {0, 4, 4, 31, 4, 4, 0};
-  static const unsigned char e[7] = {0, 0, 14, 17, 31, 16, 14};
-  static const unsigned char blank[7] = {0, 0, 0, 0, 0, 0, 0};
-  // Lower-case letters for units (m, mm, cm, rad, deg, s, ...) and the per cent sign.
-  static const std::pair<char, std::array<unsigned char, 7>> letters[] = {
-      {'a', {0, 0, 14, 1, 15, 17, 15}},   {'c', {0, 0, 14, 16, 16, 17, 14}},
-      {'d', {1, 1, 13, 19, 17, 17, 15}},  {'g', {0, 15, 17, 17, 15, 1, 14}},
-      {'k', {16, 16, 18, 20, 24, 20, 18}}, {'m', {0, 0, 26, 21, 21, 21, 21}},
-      {'n', {0, 0, 22, 25, 17, 17, 17}},  {'r', {0, 0, 22, 25, 16, 16, 16}},
-      {'s', {0, 0, 15, 16, 14, 1, 30}},   {'u', {0, 0, 17, 17, 17, 19, 13}},
-      {'%', {24, 25, 2, 4, 8, 19, 3}},    {'^', {4, 10, 17, 0, 0, 0, 0}}};
-  for (const auto& [ch, g] : letters)
-    if (c == ch) return g.data();
-  if (c >= '0' && c <= '9') return digits[c - '0'];
-  if (c == '.') return dot;
-  if (c == '-') return minus;
-  if (c == '+') return plus;
-  if (c == 'e') return e;
-  return blank;
-}
-
-// Draws text with its top-left corner at (x, y), each font pixel a scale x scale block.
-void draw_text(Image& img, int x, int y, const std::string& text, int scale) {
-  for (size_t i = 0; i < text.size(); ++i) {
-    const unsigned char* g = glyph(text[i]);
-    for (int row = 0; row < 7; ++row)
-      for (int col = 0; col < 5; ++col) {
-        if (!((g[row] >> (4 - col)) & 1)) continue;
-        for (int dy = 0; dy < scale; ++dy)
-          for (int dx = 0; dx < scale; ++dx) {
-            const int px = x + static_cast<int>(i) * 6 * scale + col * scale + dx;
-            const int py = y + row * scale + dy;
-            if (px < 0 || py < 0 || px >= img.width || py >= img.height) continue;
-            unsigned char* p = img.pixel(px, py);
-            p[0] = p[1] = p[2] = 0;
-          }
-      }
-  }
-}
+using render_detail::Anchor;
+using render_detail::TextCanvas;
+using render_detail::TextStyle;
 
 std::string label(double v, const std::string& unit) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
   return unit.empty() ? std::string(buf) : std::string(buf) + " " + unit;
+}
+
+bool any_text(const std::vector<std::string>& texts) {
+  return std::any_of(texts.begin(), texts.end(), [](const std::string& t) { return !t.empty(); });
 }
 
 }  // namespace
@@ -263,8 +223,24 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   }
   const Eigen::Matrix3d R = view_rotation(opts.view);
   const int n = static_cast<int>(meshes.size());
-  // Colour bar strip: bar, gap, the longest label; the grid gets the remaining width.
-  const int text_scale = std::max(1, opts.height / 300);
+  const int cols = opts.columns > 0 ? std::min(opts.columns, n) : n;
+  const int rows = (n + cols - 1) / cols;
+  if (!opts.column_labels.empty() && static_cast<int>(opts.column_labels.size()) != cols)
+    throw InputError("render: " + std::to_string(opts.column_labels.size()) + " column labels for " +
+                     std::to_string(cols) + " columns");
+  if (!opts.row_labels.empty() && static_cast<int>(opts.row_labels.size()) != rows)
+    throw InputError("render: " + std::to_string(opts.row_labels.size()) + " row labels for " +
+                     std::to_string(rows) + " rows");
+  if (opts.text_size < 0 || opts.text_size > 512) throw InputError("render: text size must lie in 0..512 pixels");
+  // Bands for the words (each only when it has text), then the colour bar's strip: bar, the
+  // longest number, the bar's label; the grid of cells gets the rest.
+  const double fs = opts.text_size > 0 ? opts.text_size : std::clamp(opts.height / 40.0, 11.0, 24.0);
+  const TextStyle title_style{1.2 * fs, true, false};
+  const TextStyle band_style{fs, false, false};
+  const TextStyle row_style{fs, false, true};
+  const int title_band = opts.title.empty() ? 0 : static_cast<int>(std::ceil(1.8 * title_style.size));
+  const int column_band = any_text(opts.column_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
+  const int row_band = any_text(opts.row_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
   const double bar_lo = opts.colorbar_range[0], bar_hi = opts.colorbar_range[1];
   // The middle of the bar is the middle of the map: 0 for a diverging map over a range
   // that contains it (colormap_position), the mean of the ends otherwise.
@@ -273,21 +249,25 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   const std::string labels[3] = {label(bar_hi, opts.colorbar_unit),
                                  label(middle, opts.colorbar_unit),
                                  label(bar_lo, opts.colorbar_unit)};
-  int strip = 0;
+  const int pad = static_cast<int>(std::ceil(0.5 * fs));
+  const int bar_w = static_cast<int>(std::ceil(1.2 * fs));
+  int strip = 0, numbers_w = 0;
   if (opts.colorbar) {
     if (!(opts.colorbar_range[1] > opts.colorbar_range[0]))
       throw InputError("render: colour bar range is empty");
     colormap(Eigen::VectorXd(), 0, 1, opts.colorbar_colormap);  // validates the name
-    size_t longest = 0;
-    for (const auto& l : labels) longest = std::max(longest, l.size());
-    strip = 8 + 6 * text_scale * 3 + 6 * text_scale + static_cast<int>(longest) * 6 * text_scale + 8;
+    double longest = 0;
+    for (const auto& l : labels) longest = std::max(longest, render_detail::text_width(l, band_style));
+    numbers_w = static_cast<int>(std::ceil(longest));
+    strip = pad + bar_w + pad + numbers_w + pad + (opts.colorbar_label.empty() ? 0 : static_cast<int>(std::ceil(1.6 * fs)));
     if (strip > opts.width / 2) throw InputError("render: image too narrow for a colour bar");
   }
-  const int grid_width = opts.width - strip;
-  const int cols = opts.columns > 0 ? std::min(opts.columns, n) : n;
-  const int rows = (n + cols - 1) / cols;
+  const int grid_x0 = row_band, grid_y0 = title_band + column_band;
+  const int grid_width = opts.width - strip - row_band;
+  const int grid_height = opts.height - grid_y0;
+  if (grid_width < 1 || grid_height < 1) throw InputError("render: image too small for its labels");
   const int ss = opts.supersample;
-  Frame frame{grid_width * ss, opts.height * ss, {}, {}};
+  Frame frame{grid_width * ss, grid_height * ss, {}, {}};
   frame.color.assign(static_cast<size_t>(frame.width) * frame.height * 3, 0.0f);
   frame.depth.assign(static_cast<size_t>(frame.width) * frame.height,
                      -std::numeric_limits<double>::infinity());
@@ -367,7 +347,7 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
   // Box-filter the s x s samples of each pixel; empty samples show the background.
   Image img(opts.width, opts.height, opts.background[0], opts.background[1], opts.background[2]);
   const double inv = 1.0 / (ss * ss);
-  for (int y = 0; y < opts.height; ++y)
+  for (int y = 0; y < grid_height; ++y)
     for (int x = 0; x < grid_width; ++x) {
       double acc[3] = {0, 0, 0};
       for (int j = 0; j < ss; ++j)
@@ -377,39 +357,77 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
           for (int c = 0; c < 3; ++c)
             acc[c] += hit ? static_cast<double>(frame.color[3 * s + c]) : opts.background[c];
         }
-      unsigned char* px = img.pixel(x, y);
+      unsigned char* px = img.pixel(grid_x0 + x, grid_y0 + y);
       for (int c = 0; c < 3; ++c)
         px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
     }
-  for (size_t k = 0; k < opts.cell_labels.size() && k < meshes.size(); ++k) {
-    const int cx = static_cast<int>(k) % cols, cy = static_cast<int>(k) / cols;
-    const double cw = static_cast<double>(grid_width) / cols, ch = static_cast<double>(opts.height) / rows;
-    draw_text(img, static_cast<int>(cx * cw) + 2 * text_scale, static_cast<int>(cy * ch) + 2 * text_scale,
-              opts.cell_labels[k], text_scale);
-  }
+  // The bar from 10 % to 90 % of the grid's height, top = high end.
+  const int bar_x = grid_x0 + grid_width + pad;
+  const int bar_top = grid_y0 + grid_height / 10, bar_bottom = grid_y0 + grid_height - grid_height / 10;
   if (opts.colorbar) {
-    // Bar from 10 % to 90 % of the height, top = high end; labels at top, middle, bottom.
-    const int bar_x = grid_width + 8, bar_w = 6 * text_scale * 3;
-    const int top = opts.height / 10, bottom = opts.height - opts.height / 10;
-    const int rows = std::max(1, bottom - top);
-    Eigen::VectorXd t(rows);
-    for (int r = 0; r < rows; ++r) {
-      const double u = static_cast<double>(r) / std::max(1, rows - 1);  // 0 top .. 1 bottom
+    const int bar_rows = std::max(1, bar_bottom - bar_top);
+    Eigen::VectorXd t(bar_rows);
+    for (int r = 0; r < bar_rows; ++r) {
+      const double u = static_cast<double>(r) / std::max(1, bar_rows - 1);  // 0 top .. 1 bottom
       t[r] = u < 0.5 ? bar_hi + (middle - bar_hi) * 2 * u : middle + (bar_lo - middle) * (2 * u - 1);
     }
     const VertexColors bar =
         colormap(t, opts.colorbar_range[0], opts.colorbar_range[1], opts.colorbar_colormap);
-    for (int r = 0; r < rows; ++r)
+    for (int r = 0; r < bar_rows; ++r)
       for (int x = bar_x; x < bar_x + bar_w && x < opts.width; ++x) {
-        unsigned char* p = img.pixel(x, top + r);
+        unsigned char* p = img.pixel(x, bar_top + r);
         for (int c = 0; c < 3; ++c) p[c] = bar(r, c);
       }
-    const int text_x = bar_x + bar_w + 6 * text_scale;
-    const int half = 7 * text_scale / 2;
-    draw_text(img, text_x, top - half, labels[0], text_scale);
-    draw_text(img, text_x, (top + bottom) / 2 - half, labels[1], text_scale);
-    draw_text(img, text_x, bottom - 1 - half, labels[2], text_scale);
   }
+  const bool words = !opts.title.empty() || any_text(opts.column_labels) || any_text(opts.row_labels) ||
+                     any_text(opts.cell_labels) || opts.colorbar;
+  if (!words) return img;
+  TextCanvas canvas(img);
+  const double cw = static_cast<double>(grid_width) / cols, ch = static_cast<double>(grid_height) / rows;
+  if (!opts.title.empty()) {
+    TextStyle style = title_style;  // shrunk to the image's width
+    const double w = render_detail::text_width(opts.title, style);
+    if (w > 0.98 * opts.width) style.size *= 0.98 * opts.width / w;
+    canvas.centred(opts.title, 0.5 * opts.width, 0.5 * title_band, style);
+  }
+  for (size_t c = 0; c < opts.column_labels.size(); ++c) {
+    TextStyle style = band_style;  // shrunk to the column's width
+    const double w = render_detail::text_width(opts.column_labels[c], style);
+    if (w > 0.95 * cw) style.size *= 0.95 * cw / w;
+    canvas.centred(opts.column_labels[c], grid_x0 + (c + 0.5) * cw, title_band + 0.5 * column_band, style);
+  }
+
+  for (size_t r = 0; r < opts.row_labels.size(); ++r) {
+    TextStyle style = row_style;  // shrunk to the row's height
+    const double w = render_detail::text_width(opts.row_labels[r], style);
+    if (w > 0.95 * ch) style.size *= 0.95 * ch / w;
+    canvas.centred(opts.row_labels[r], 0.5 * row_band, grid_y0 + (r + 0.5) * ch, style);
+  }
+  for (size_t k = 0; k < opts.cell_labels.size() && k < meshes.size(); ++k) {
+    if (opts.cell_labels[k].empty()) continue;
+    const int cx = static_cast<int>(k) % cols, cy = static_cast<int>(k) / cols;
+    // At most 0.8 fs tall and as wide as the cell less its margins.
+    TextStyle cell{std::min(0.8 * fs, ch / 8), false, false};
+    const double w = render_detail::text_width(opts.cell_labels[k], cell);
+    if (w > 0.94 * cw) cell.size *= 0.94 * cw / w;
+    canvas.text(opts.cell_labels[k], grid_x0 + cx * cw + 0.03 * cw, grid_y0 + cy * ch + 1.1 * cell.size, cell,
+                Anchor::Start);
+  }
+  if (opts.colorbar) {
+    const double text_x = bar_x + bar_w + pad;
+    const double drop = 0.35 * fs;  // half a digit's height: numbers centred on their level
+    canvas.text(labels[0], text_x, bar_top + drop, band_style, Anchor::Start);
+    canvas.text(labels[1], text_x, 0.5 * (bar_top + bar_bottom) + drop, band_style, Anchor::Start);
+    canvas.text(labels[2], text_x, bar_bottom - 1 + drop, band_style, Anchor::Start);
+    if (!opts.colorbar_label.empty()) {
+      TextStyle along{fs, false, true};
+      const double room = 0.98 * (opts.height - grid_y0);
+      const double w = render_detail::text_width(opts.colorbar_label, along);
+      if (w > room) along.size *= room / w;
+      canvas.centred(opts.colorbar_label, text_x + numbers_w + pad + 0.8 * fs, 0.5 * (bar_top + bar_bottom), along);
+    }
+  }
+  canvas.finish();
   return img;
 }
 

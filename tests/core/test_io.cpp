@@ -144,6 +144,15 @@ TEST_CASE("malformed OBJ files are rejected with the file and line") {
   CHECK(contains(input_error([] { read_mesh(asset("empty.obj")); }), "empty.obj: no vertices"));
   CHECK(contains(input_error([] { read_mesh(asset("no_faces.obj")); }), "no faces"));
   CHECK(contains(input_error([] { read_mesh(asset("bad_vertex.obj")); }), "three coordinates"));
+  // A file cut off inside its last face line (no newline after it) is refused at that line;
+  // the same faces ending with the newline load.
+  const std::string cut = input_error([] { read_mesh(asset("bad_truncated.obj")); });
+  CHECK(contains(cut, "bad_truncated.obj:8"));
+  CHECK(contains(cut, "cut off"));
+  std::istringstream whole(baresa::test::read_file(asset("bad_truncated.obj")) + "\n");
+  CHECK(read_obj(whole, "whole.obj").F.rows() == 4);
+  std::istringstream slash("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/\n");
+  CHECK_THROWS_WITH_AS(read_obj(slash, "slash.obj"), doctest::Contains("slash.obj:4"), InputError);
   CHECK(contains(input_error([] { read_mesh(asset("does_not_exist.obj")); }), "cannot open"));
   CHECK(contains(input_error([] { read_mesh(asset("mesh.stl")); }), "unknown mesh format"));
 }

@@ -157,3 +157,22 @@ TEST_CASE("rigid_align with scale refuses a fit far from the size ratio") {
   o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
   CHECK_THROWS_WITH_AS(rigid_align(S, T, o), doctest::Contains("times the source's size"), InputError);
 }
+
+TEST_CASE("rigid_align with scale refuses a fit whose data term did not fall") {
+  set_progress_enabled(false);
+  const Mesh S = match_test::mannequin_posed("knees", 6);
+  // A millimetre copy turned inside out (every face reversed): under the oriented kernel no
+  // motion overlaps it, the fit can only shrink the source towards a relative distance of 1,
+  // and the scale it ends at means nothing. Refused, never returned.
+  Mesh T{(1000.0 * S.V).eval(), S.F};
+  T.F.col(1).swap(T.F.col(2));
+  RigidAlignmentOptions o;
+  o.scale = true;
+  o.compute = ComputeOptions{Backend::OpenCL, Precision::Float32, ""};
+  CHECK_THROWS_WITH_AS(rigid_align(S, T, o), doctest::Contains("did not fit"), InputError);
+  // The same copy the right way out is fitted (the data term falls to nearly 0).
+  T.F = S.F;
+  const RigidAlignmentResult r = rigid_align(S, T, o);
+  CHECK(r.distance_after < 1e-2 * r.distance_before);
+  CHECK(r.target_to_source.scale == doctest::Approx(1e-3).epsilon(5e-3));
+}

@@ -247,3 +247,34 @@ TEST_CASE("CLI interpolate and transfer with code files") {
   CHECK(fs::exists(tout + "/frame_002.obj"));
   CHECK(fs::exists(tout + "/result.json"));
 }
+
+TEST_CASE("CLI register --align similarity: a millimetre scan reports its lengths in metres, as its metre copy") {
+  // The same scan in metres and in millimetres: the alignment finds the scale (about 1/1000),
+  // and result.json and stdout give the same Chamfer distance for both, in metres ("units")
+  // and millimetres on stdout, with the scan's unit in metres beside them.
+  const Setup& s = setup();
+  Mesh scan = read_mesh(s.scans + "/scan_002.ply");
+  const std::string mm_scan = s.dir + "/scan_mm.ply";
+  write_mesh(mm_scan, Mesh{(1000.0 * scan.V).eval(), scan.F});
+  json docs[2];
+  std::string outs[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = s.dir + (k == 0 ? "/units_m" : "/units_mm");
+    const auto r = test::run_cli("register '" + s.model + "' '" + (k == 0 ? s.scans + "/scan_002.ply" : mm_scan) +
+                                 "' --out '" + out + "' --schedule '" + s.schedule +
+                                 "' --align similarity --points 3 --no-png --no-refine --quiet");
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    docs[k] = read_json(out + "/result.json");
+    outs[k] = r.out;
+  }
+  CHECK(docs[1]["units"] == "metres");
+  CHECK(docs[0]["metres_per_scan_unit"].get<double>() == doctest::Approx(1.0).epsilon(0.1));
+  CHECK(docs[1]["metres_per_scan_unit"].get<double>() == doctest::Approx(1e-3).epsilon(0.1));
+  const double c0 = docs[0]["chamfer"].get<double>(), c1 = docs[1]["chamfer"].get<double>();
+  CHECK(c0 < 0.1);  // metres: a body-sized fit, not a millimetre figure
+  CHECK(c1 == doctest::Approx(c0).epsilon(0.25));
+  // stdout prints the result.json figure in millimetres.
+  char printed[64];
+  std::snprintf(printed, sizeof printed, "Chamfer = %.4g mm", 1e3 * c1);
+  CHECK_MESSAGE(outs[1].find(printed) != std::string::npos, outs[1]);
+}

@@ -44,6 +44,17 @@ Coverage coverage(const Image& img, int x0, int y0, int x1, int y1) {
   return c;
 }
 
+// Pixels darker than any shading of the default surface or background: text.
+long dark_pixels(const Image& img, int x0, int y0, int x1, int y1) {
+  long n = 0;
+  for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
+    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) {
+      const unsigned char* p = img.pixel(x, y);
+      if (p[0] < 60 && p[1] < 60 && p[2] < 60) ++n;
+    }
+  return n;
+}
+
 std::string read_all(const std::string& path) { return baresa::test::read_file(path); }
 
 int run(const std::string& args) {
@@ -336,14 +347,8 @@ TEST_CASE("a colour bar shows the colormap's ends, labelled, beside the grid") {
   const unsigned char* low = img.pixel(bar_x, 300 - 30 - 1);
   CHECK(int(low[0]) == 68);  // viridis(0) at the bottom
   CHECK(int(low[2]) == 84);
-  // Black label pixels to the right of the bar, none elsewhere in the strip's background.
-  int black = 0;
-  for (int y = 0; y < 300; ++y)
-    for (int x = bar_x; x < 400; ++x) {
-      const unsigned char* p = img.pixel(x, y);
-      if (p[0] == 0 && p[1] == 0 && p[2] == 0) ++black;
-    }
-  CHECK(black > 50);
+  // Dark text pixels (the three numbers) to the right of the bar.
+  CHECK(dark_pixels(img, bar_x, 0, 400, 300) > 50);
   // The sphere is centred in the narrower grid area, left of the strip.
   const Coverage c = coverage(img, 0, 0, bar_x - 8, 300);
   CHECK(c.xmax < bar_x - 8);
@@ -549,4 +554,65 @@ TEST_CASE("the MakeHuman template renders as a standing figure") {
   CHECK(c.ymax - c.ymin + 1 == doctest::Approx(180).epsilon(0.02));
   CHECK(c.xmax - c.xmin + 1 < 140);
   CHECK(c.xmax - c.xmin + 1 > 60);
+}
+
+TEST_CASE("words: title, column, row and cell labels and the colour bar's quantity take their bands") {
+  // Two spheres in one row with every kind of text: text pixels appear in each band; with the
+  // texts empty the bands take no room and no text pixel is drawn anywhere.
+  const Mesh sphere = test::icosphere(3);
+  const std::vector<Mesh> two = {sphere, sphere};
+  const std::vector<VertexColors> colors = {colormap(sphere.V.col(1), -1, 1), VertexColors()};
+  RenderOptions o;
+  o.width = 600;
+  o.height = 400;
+  o.text_size = 16;
+  o.ambient = 0.9;  // light shading only: every dark pixel is text
+  o.diffuse = 0.1;
+  o.back_face_dim = 1.0;
+  o.colorbar = true;
+  o.colorbar_range = {-1, 1};
+  const Image bare = render(two, o, colors);
+  CHECK(dark_pixels(bare, 0, 0, 600, 400) > 0);  // the bar's numbers only
+  const long numbers = dark_pixels(bare, 0, 0, 600, 400);
+  o.colorbar_label = "height above the centre, m";
+  const Image with_bar_label = render(two, o, colors);
+  CHECK(dark_pixels(with_bar_label, 0, 0, 600, 400) > numbers + 50);  // the quantity along the bar
+  // The bar's label sits right of the numbers, in the image's last columns.
+  CHECK(dark_pixels(with_bar_label, 600 - 20, 0, 600, 400) > 20);
+  CHECK(dark_pixels(bare, 600 - 8, 0, 600, 400) == 0);  // the strip ends half a letter after the numbers
+
+  RenderOptions t = o;
+  t.title = "Two spheres";
+  t.column_labels = {"left", "right"};
+  t.row_labels = {"row"};
+  t.cell_labels = {"cell 0", ""};
+  const Image img = render(two, t, colors);
+  const int title_band = static_cast<int>(std::ceil(1.8 * 1.2 * 16));  // 1.8 x the title's size
+  const int column_band = static_cast<int>(std::ceil(1.6 * 16));
+  const int row_band = static_cast<int>(std::ceil(1.6 * 16));
+  CHECK(dark_pixels(img, 0, 0, 600, title_band) > 30);                           // the title
+  CHECK(dark_pixels(img, row_band, title_band, 300, title_band + column_band) > 10);  // "left"
+  CHECK(dark_pixels(img, 300, title_band, 480, title_band + column_band) > 10);       // "right"
+  CHECK(dark_pixels(img, 0, title_band + column_band, row_band, 400) > 10);            // "row", vertical
+  // The bands push the grid: nothing of the spheres in the bands, so no text without text.
+  CHECK(coverage(bare, 0, 0, 600, title_band).count > 0);  // without a title the grid starts at the top
+  t.title.clear();
+  t.column_labels = {"", ""};
+  t.row_labels = {""};
+  t.cell_labels = {"", ""};
+  const Image empty = render(two, t, colors);
+  CHECK(empty.rgb == with_bar_label.rgb);  // empty texts: no bands, nothing drawn
+  // Cell labels: text in the first cell's top-left corner, none in the second's.
+  RenderOptions c = o;
+  c.colorbar = false;
+  c.cell_labels = {"cell 0", ""};
+  const Image cells = render(two, c, colors);
+  CHECK(dark_pixels(cells, 0, 0, 150, 40) > 10);
+  CHECK(dark_pixels(cells, 300, 0, 450, 40) == 0);
+  // Label counts must match the grid.
+  t.column_labels = {"one"};
+  CHECK_THROWS_AS(render(two, t, colors), InputError);
+  t.column_labels.clear();
+  t.row_labels = {"a", "b"};
+  CHECK_THROWS_AS(render(two, t, colors), InputError);
 }

@@ -72,7 +72,10 @@ std::vector<Eigen::Matrix3d> initial_rotations(int count);
 
 // With scale the fit starts at s = diag(T) / diag(S) (bounding boxes) and must end within a
 // factor kScaleMismatch of it; otherwise InputError (the hint: convert the units).
+// The fit must also lower the data term, and below kNoOverlap (a relative distance of 1 is no
+// overlap at all); otherwise InputError as well.
 inline constexpr double kScaleMismatch = 2.0;
+inline constexpr double kNoOverlap = 0.9;
 
 RigidAlignmentResult rigid_align(const Mesh& source, const Mesh& target,
                                  const RigidAlignmentOptions& options = {});

@@ -42,22 +42,31 @@ struct RenderOptions {
   double back_face_dim = 0.55;  // back faces (seen through holes) are shaded darker by this
   bool smooth = true;       // interpolate area-weighted vertex normals (false: flat faces)
   // A colour bar for scalar colours: a strip on the right of the image (the grid gets the
-  // rest) with the colormap from colorbar_range[0] (bottom) to [1] (top), labelled with
-  // the two ends and the middle.
+  // rest) with the colormap from colorbar_range[0] (bottom) to [1] (top), its two ends and
+  // its middle written beside it and colorbar_label (what the colours measure, with the
+  // unit: "distance to the scan, mm") along it.
   bool colorbar = false;
   std::array<double, 2> colorbar_range{0.0, 1.0};
   std::string colorbar_colormap = "viridis";
-  std::string colorbar_unit;  // appended to the labels ("m", "mm", "rad"; letters acdgkmnrsu%^)
-  // Text at the top-left corner of each cell (one entry per mesh, or empty: none), in the
-  // colour bar's font (digits, . - + e, space and the letters acdgkmnrsu%^).
+  std::string colorbar_label;  // quantity and unit, e.g. "error to the truth, mm"
+  std::string colorbar_unit;   // appended to the three numbers ("" when the label says it)
+  // Words, drawn with the DejaVu Sans font (Cairo); an empty text takes no room.
+  std::string title;                       // a band at the top, centred
+  std::vector<std::string> column_labels;  // a band under the title, one text per grid column
+  std::vector<std::string> row_labels;     // a band on the left, one text per grid row (vertical)
+  // Text at the top-left corner of each cell (one entry per mesh, or empty: none), shrunk to
+  // fit the cell's width.
   std::vector<std::string> cell_labels;
+  double text_size = 0;  // font size in pixels; 0: height / 40, within 11..24
 };
 
 // Upper bound on width x height x supersample^2 (each sample holds a colour and a depth,
 // 20 bytes: 64 Mi samples are 1.3 GB), checked before anything is allocated.
 constexpr long long max_render_samples = 1LL << 26;
 
-// Renders meshes (at least one; each validated) into one image. `colors`, when not empty,
+// Renders meshes (at least one; each validated) into one image: the title band, the
+// column-label band and the row-label band take their room first, then the colour bar's
+// strip; the grid of cells fills the rest. `colors`, when not empty,
 // has one entry per mesh; an entry with zero rows means "base colour", otherwise it needs
 // one row per vertex. Throws InputError for bad meshes, sizes or views.
 Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
