@@ -145,6 +145,12 @@ TEST_CASE("baresa synth scans --topology: a MakeHuman alternative topology as th
   }
   CHECK(worst < 0.02);
   CHECK(run(" synth scans --topology alt/male_generic --count 1 --out " + root + "/m") == 2);  // mannequin: no topologies
+  // An unknown name is refused with the folder's bound topologies listed, nothing written.
+  const auto bogus = test::run_cli("synth scans --body " + dir + " --topology bogus --count 1 --quiet --out " + root + "/b");
+  CHECK(bogus.code == 2);
+  CHECK_MESSAGE(bogus.err.find("expected one of alt/female_generic") != std::string::npos, bogus.err);
+  CHECK(bogus.err.find("template_low") != std::string::npos);
+  CHECK_FALSE(fs::exists(root + "/b"));
   fs::remove_all(root);
 }
 
