@@ -3,5 +3,7 @@
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/eval/line_chart.hpp>
 #include <baresa/eval/metrics.hpp>
+#include <baresa/eval/model_floor.hpp>
 #include <baresa/eval/protocol.hpp>
 #include <baresa/eval/report.hpp>
+#include <baresa/eval/unseen_poses.hpp>

@@ -1,15 +1,16 @@
+#include <baresa/core/error.hpp>
 #include <baresa/eval/latent_methods.hpp>
+#include <baresa/eval/model_floor.hpp>
+#include <chrono>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
 
 namespace baresa::eval {
 
-RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel> model,
-                                              std::shared_ptr<const LatentContext> context,
-                                              const EvalProtocol& protocol,
-                                              const std::string& device,
-                                              const std::string& name) {
+namespace {
+
+RegistrationOptions eval_registration_options(const EvalProtocol& protocol, const std::string& device) {
   RegistrationOptions o;
   o.schedule = load_latent_schedule(protocol.latent_schedule);
   if (protocol.match_iterations > 0)
@@ -17,9 +18,57 @@ RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel>
   o.progress = false;
   o.varifold_compute.device = device;
   o.h2_compute.device = device;
-  return {name, [model, context, o](const Mesh& scan) {
-            return register_scan(*model, scan, o, context.get()).registered_in_scan_frame();
+  return o;
+}
+
+// Decoded latent frames placed in the scans' frame. The latent path carries no rigid motion;
+// every frame is mapped back by the first scan's inverse transform, as `interpolate` and
+// `extrapolate` place their frames.
+std::vector<Mesh> in_scan_frame(const LatentModel& model, const std::vector<Vertices>& frames,
+                                const ScanRegistration& a) {
+  const SimilarityTransform back = a.scan_to_model.inverse();
+  std::vector<Mesh> out;
+  for (const auto& q : frames) out.push_back(Mesh{back.apply(q), model.faces()});
+  return out;
+}
+
+}  // namespace
+
+RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel> model,
+                                              std::shared_ptr<const LatentContext> context,
+                                              const EvalProtocol& protocol,
+                                              const std::string& device,
+                                              const std::string& name) {
+  RegistrationOptions o = eval_registration_options(protocol, device);
+  o.refine = true;  // one registration gives both rows: the latent fit and its refinement
+  return {{name + " latent fit", name + " + refinement"},
+          [model, context, o](const EvalScan& scan) {
+            const baresa::RegistrationResult r = register_scan(*model, scan.scan, o, context.get());
+            const double refine = r.refinement ? r.refinement->seconds : 0.0;
+            std::vector<RegistrationOutput> out = {{r.registered_in_scan_frame(), r.seconds - refine}};
+            if (!r.refinement) throw Error("the registration returned no refinement");
+            out.push_back({r.refined_in_scan_frame(), r.seconds});
+            return out;
           }};
+}
+
+RegistrationMethod floor_method(std::shared_ptr<const LatentModel> model, const std::string& name) {
+  return {{name}, [model](const EvalScan& scan) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const ModelFloor f = model_floor(*model, scan.truth.V);
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            return std::vector<RegistrationOutput>{{Mesh{f.in_truth_frame, model->faces()}, s}};
+          }};
+}
+
+ScanRegistrar latent_scan_registrar(std::shared_ptr<const LatentModel> model,
+                                    std::shared_ptr<const LatentContext> context,
+                                    const EvalProtocol& protocol, const std::string& device) {
+  const RegistrationOptions o = eval_registration_options(protocol, device);
+  return [model, context, o](const Mesh& scan) {
+    const baresa::RegistrationResult r = register_scan(*model, scan, o, context.get());
+    return ScanRegistration{r.code, r.scan_to_model, r.scan, r.seconds};
+  };
 }
 
 SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
@@ -37,6 +86,20 @@ SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
   };
   m.interpolate = [path](const Mesh& a, const Mesh& b, int n) { return path(a, b, n, false); };
   m.extrapolate = [path](const Mesh& a, const Mesh& b, int n) { return path(a, b, n, true); };
+  auto scan_path = [model](const ScanRegistration& a, const ScanRegistration& b, int n, bool extrapolate) {
+    std::vector<Vertices> frames;
+    for (int k = 0; k < n; ++k) {
+      const double t = extrapolate ? k : static_cast<double>(k) / (n - 1);
+      frames.push_back(model->decode(a.code + t * (b.code - a.code)));
+    }
+    return in_scan_frame(*model, frames, a);
+  };
+  m.interpolate_scans = [scan_path](const ScanRegistration& a, const ScanRegistration& b, int n) {
+    return scan_path(a, b, n, false);
+  };
+  m.extrapolate_scans = [scan_path](const ScanRegistration& a, const ScanRegistration& b, int n) {
+    return scan_path(a, b, n, true);
+  };
   return m;
 }
 
@@ -71,6 +134,21 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
     std::vector<Mesh> out;
     for (const auto& x : r.codes) out.push_back(model->decode_mesh(x));
     return out;
+  };
+  // From scans: the retrieved codes; interpolation holds the ends to their scans (in the model
+  // frame) by the calibrated data term, as `interpolate` does with two scans.
+  m.interpolate_scans = [model, context, o](const ScanRegistration& a, const ScanRegistration& b, int n) {
+    InterpolationOptions io = o;
+    io.points = n;
+    const InterpolationResult r = interpolate(*model, {a.code, a.scan_in_model_frame},
+                                              {b.code, b.scan_in_model_frame}, io, context.get());
+    return in_scan_frame(*model, r.frames, a);
+  };
+  m.extrapolate_scans = [model, metric, so](const ScanRegistration& a, const ScanRegistration& b, int n) {
+    const ShootingResult r = shoot(*model, a.code, b.code, n - 1, so, metric);
+    std::vector<Vertices> frames;
+    for (const auto& x : r.codes) frames.push_back(model->decode(x));
+    return in_scan_frame(*model, frames, a);
   };
   return m;
 }

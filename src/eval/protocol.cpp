@@ -2,7 +2,11 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/protocol.hpp>
 #include <baresa/core/deterministic_random.hpp>
+#include <baresa/eval/unseen_poses.hpp>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +37,11 @@ EvalProtocol quick_protocol() {
   p.pose_dims = 16;
   p.shape_dims = 4;
   p.train_max_samples = 300;
+  p.unseen_poses = 2;
+  p.window_scan_sequences = 1;
+  p.generation_count = 2;
+  p.generation_steps = 4;
+  p.generation_geodesic_iterations = 60;
   return p;
 }
 
@@ -46,10 +55,11 @@ std::vector<std::string> test_split_motions(const std::string& data_dir) {
   return json_input::strings(j["splits"]["test"], path, "splits.test");
 }
 
-EvalProtocol full_protocol(const std::string& data_dir) {
+EvalProtocol full_protocol(const std::string& data_dir, bool full_size) {
   EvalProtocol p;
-  p.name = "full";
+  p.name = full_size ? "full, full-size template" : "full";
   p.body = data_dir;
+  p.full_size = full_size;
   p.identities = 3;
   p.motions = test_split_motions(data_dir);
   p.window = 5;
@@ -71,19 +81,27 @@ EvalProtocol full_protocol(const std::string& data_dir) {
   return p;
 }
 
+const Mesh* EvalSequence::scan_at(int position) const {
+  for (const auto& w : scans)
+    if (w.position == position) return &w.scan;
+  return nullptr;
+}
+
 EvalData generate_eval_data(const EvalProtocol& p) {
   const auto t0 = std::chrono::steady_clock::now();
   if (p.window < 3) throw InputError("eval: a window needs at least 3 frames");
   if (p.stride < 1 || p.identities < 1) throw InputError("eval: stride and identities must be >= 1");
   EvalData d;
   const bool mannequin = p.body == "mannequin";
-  d.body = synth::open_body(p.body, !mannequin, p.mannequin_resolution);
+  d.body = synth::open_body(p.body, !mannequin && !p.full_size, p.mannequin_resolution);
   const synth::BodyModel& model = d.body.model;
   d.template_mesh = model.output_mesh(model.rest.V);
 
   DeterministicRandom rng(p.identity_seed);
   for (int k = 0; k < p.identities; ++k)
     d.identities.push_back(synth::sample_shape(rng, model.num_shapes(), p.shape_limit));
+  // The transfer target: the next draw of the same stream (not a held-out identity of Table 1).
+  if (p.transfer) d.transfer_identity = synth::sample_shape(rng, model.num_shapes(), p.shape_limit);
 
   const int span = (p.window - 1) * p.stride;
   for (int id = 0; id < p.identities; ++id)
@@ -100,6 +118,8 @@ EvalData generate_eval_data(const EvalProtocol& p) {
         const int f = start + k * p.stride;
         s.frames.push_back(f);
         s.truth.push_back(synth::pose_body(model, d.identities[id], motion.frames[f]).mesh);
+        if (p.transfer && id == 0)
+          s.transfer_truth.push_back(synth::pose_body(model, d.transfer_identity, motion.frames[f]).mesh);
       }
       d.sequences.push_back(std::move(s));
     }
@@ -117,10 +137,59 @@ EvalData generate_eval_data(const EvalProtocol& p) {
     sc.kind = o.partial ? "partial (4 cameras) + noise + holes" : "noise + holes";
     sc.label = s.motion + " id" + std::to_string(s.identity) + " frame " +
                std::to_string(s.frames[mid]);
+    sc.set = "test motion";
     progress("eval: scanning " + sc.label);
     sc.scan = simulate_scan(sc.truth, o);
     d.scans.push_back(std::move(sc));
   }
+
+  // Unseen poses: a fresh identity per scan, one pose family in turn, stood on the floor,
+  // turned to a random heading about the vertical and moved up to 1.5 m from the origin.
+  DeterministicRandom urng(p.unseen_seed);
+  const double floor_y = model.rest.V.col(1).minCoeff();
+  for (int u = 0; u < p.unseen_poses; ++u) {
+    const Eigen::VectorXd shape = synth::sample_shape(urng, model.num_shapes(), p.shape_limit);
+    std::string what;
+    const synth::Pose pose = unseen_pose(u % kUnseenPoseFamilies, model.skeleton.names, urng, &what);
+    const double heading = 2 * M_PI * urng.uniform();
+    const Eigen::Vector3d offset(3.0 * urng.uniform() - 1.5, 0.0, 3.0 * urng.uniform() - 1.5);
+    EvalScan sc;
+    sc.truth = synth::pose_body(model, shape, pose).mesh;
+    sc.truth.V.col(1).array() += floor_y - sc.truth.V.col(1).minCoeff();
+    const Eigen::Matrix3d H = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    sc.truth.V = (sc.truth.V * H.transpose()).rowwise() + offset.transpose();
+    sc.seed = p.unseen_seed + 1 + static_cast<std::uint64_t>(u);
+    ScanOptions o = p.scan;
+    o.seed = sc.seed;
+    sc.kind = "noise + holes";
+    sc.set = "unseen pose";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", heading %.0f deg", heading * 180.0 / M_PI);
+    sc.label = "unseen " + std::to_string(u) + ": " + what + buf;
+    progress("eval: scanning " + sc.label);
+    sc.scan = simulate_scan(sc.truth, o);
+    d.scans.push_back(std::move(sc));
+  }
+
+  // Window scans for Table 2 from scans: positions 0, 1 and N-1.
+  if (p.window_scans)
+    for (size_t i = 0; i < d.sequences.size(); ++i) {
+      if (p.window_scan_sequences > 0 && static_cast<int>(i) >= p.window_scan_sequences) break;
+      EvalSequence& s = d.sequences[i];
+      const int positions[3] = {0, 1, p.window - 1};
+      for (int slot = 0; slot < 3; ++slot) {
+        WindowScan w;
+        w.position = positions[slot];
+        w.seed = p.window_scan_seed + 3 * i + static_cast<std::uint64_t>(slot);
+        ScanOptions o = p.scan;
+        o.seed = w.seed;
+        progress("eval: scanning " + s.motion + " id" + std::to_string(s.identity) + " frame " +
+                 std::to_string(s.frames[w.position]) + " (window position " +
+                 std::to_string(w.position) + ")");
+        w.scan = simulate_scan(s.truth[w.position], o);
+        s.scans.push_back(std::move(w));
+      }
+    }
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }

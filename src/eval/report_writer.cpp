@@ -5,6 +5,9 @@
 #include <baresa/eval/report.hpp>
 #include <baresa/render/image.hpp>
 #include <baresa/render/render.hpp>
+
+#include "eval/cell_store.hpp"
+#include "eval/report_json.hpp"
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,16 +25,10 @@ std::string fmt(double v, const char* f = "%.4g") {
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
-std::string fmt_opt(const std::optional<double>& v) { return v ? fmt(*v) : "n/a"; }
 
-nlohmann::json to_json(const MetricValues& m) {
-  return {{"mse", m.mse ? nlohmann::json(*m.mse) : nlohmann::json(nullptr)},
-          {"hausdorff", m.hausdorff},
-          {"chamfer", m.chamfer},
-          {"chamfer_squared", m.chamfer_squared},
-          {"varifold", m.varifold},
-          {"sqrt_varifold", m.sqrt_varifold}};
-}
+nlohmann::json to_json(const MetricValues& m) { return metrics_json(m); }
+
+}  // namespace
 
 nlohmann::json protocol_json(const EvalProtocol& p, const CompareOptions& c) {
   return {{"name", p.name},
@@ -51,6 +48,17 @@ nlohmann::json protocol_json(const EvalProtocol& p, const CompareOptions& c) {
                     {"partial", "every third scan, 4 cameras"},
                     {"seed", "scan_seed + scan index"}}},
           {"scan_seed", p.scan_seed},
+          {"full_size", p.full_size},
+          {"unseen_poses", p.unseen_poses},
+          {"unseen_seed", p.unseen_seed},
+          {"window_scans", p.window_scans},
+          {"window_scan_seed", p.window_scan_seed},
+          {"window_scan_sequences", p.window_scan_sequences},
+          {"transfer", p.transfer},
+          {"generation", {{"count", p.generation_count},
+                          {"steps", p.generation_steps},
+                          {"geodesic_iterations", p.generation_geodesic_iterations},
+                          {"seed", p.generation_seed}}},
           {"match_schedule", p.match_schedule},
           {"match_iterations", p.match_iterations},
           {"geodesic_iterations", p.geodesic_iterations},
@@ -69,20 +77,85 @@ nlohmann::json protocol_json(const EvalProtocol& p, const CompareOptions& c) {
                        {"varifold", c.dense ? "dense" : "truncated at 4.01 sigma"}}}};
 }
 
+namespace {
+
 void write_text(const std::string& path, const std::string& text) {
   write_file_atomically(path, text);
 }
 
-// The methods of a table that have results for `task`.
-std::vector<std::string> methods_with(const SequenceTable& t, const std::string& task) {
+std::string mm(const nlohmann::json& v) { return v.is_number() ? fmt(1e3 * v.get<double>(), "%.1f") : "n/a"; }
+std::string num(const nlohmann::json& v) { return v.is_number() ? fmt(v.get<double>()) : "n/a"; }
+
+// The (task, input) pairs a table has, in the report's order.
+std::vector<std::pair<std::string, std::string>> task_inputs(const SequenceTable& t) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string input : {"ground truth", "scans"})
+    for (const std::string task : {"interpolation", "extrapolation"})
+      for (const auto& r : t.results)
+        if (r.task == task && r.input == input) {
+          out.emplace_back(task, input);
+          break;
+        }
+  return out;
+}
+std::vector<std::string> methods_with(const SequenceTable& t, const std::string& task,
+                                      const std::string& input) {
   std::vector<std::string> out;
   for (const auto& m : t.methods)
     for (const auto& r : t.results)
-      if (r.method == m && r.task == task) {
+      if (r.method == m && r.task == task && r.input == input) {
         out.push_back(m);
         break;
       }
   return out;
+}
+
+// The markdown tables shared by report.md and the README block, from report.json.
+std::string table1_md(const nlohmann::json& j) {
+  std::ostringstream md;
+  for (const auto& entry : j["table1"]["means"]) {
+    const auto& means = entry["methods"];
+    md << "\n**" << entry["set"].get<std::string>() << "** (mean over the scans every method registered)\n\n"
+       << "| method | vertex error (mm) | Chamfer to the scan (mm) | sqrt varifold | Hausdorff (mm) | "
+          "seconds | scans | failed |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& m : means)
+      md << "| " << m["method"].get<std::string>() << " | " << mm(m["mean"]["vertex_error"]) << " | "
+         << mm(m["mean"]["chamfer"]) << " | " << num(m["mean"]["sqrt_varifold"]) << " | "
+         << mm(m["mean"]["hausdorff"]) << " | " << fmt(m["seconds"].get<double>(), "%.1f") << " | "
+         << m["scans"].get<int>() << " | " << m["failed"].get<int>() << " |\n";
+  }
+  return md.str();
+}
+std::string table2_md(const nlohmann::json& j) {
+  std::ostringstream md;
+  md << "\n| task | from | method | Chamfer, paper (mm) | Chamfer, strict (mm) | Hausdorff, strict (mm) | "
+        "sqrt varifold, strict | vertex error, strict (mm) | windows | failed |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : j["table2"]["means"])
+    md << "| " << m["task"].get<std::string>() << " | " << m["input"].get<std::string>() << " | "
+       << m["method"].get<std::string>() << " | " << mm(m["paper"]["chamfer"]) << " | "
+       << mm(m["strict"]["chamfer"]) << " | " << mm(m["strict"]["hausdorff"]) << " | "
+       << num(m["strict"]["sqrt_varifold"]) << " | " << mm(m["strict"]["vertex_error"]) << " | "
+       << m["sequences"].get<int>() << " | " << m["failed"].get<int>() << " |\n";
+  return md.str();
+}
+std::string table4_md(const nlohmann::json& j) {
+  std::ostringstream md;
+  md << "\n| task | from | method | Hausdorff (mm) | Chamfer (mm) | sqrt varifold | vertex error (mm) | "
+        "windows | failed |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : j["table4"]["rows"])
+    md << "| " << r["task"].get<std::string>() << " | " << r["input"].get<std::string>() << " | "
+       << r["method"].get<std::string>() << " | " << mm(r["mean"]["hausdorff"]) << " | "
+       << mm(r["mean"]["chamfer"]) << " | " << num(r["mean"]["sqrt_varifold"]) << " | "
+       << mm(r["mean"]["vertex_error"]) << " | " << r["sequences"].get<int>() << " | "
+       << r["failed"].get<int>() << " |\n";
+  return md.str();
+}
+std::string status_line(const nlohmann::json& j) {
+  const size_t failed = j["failed"].size();
+  return failed == 0 ? "Every cell filled (" + std::to_string(j["cells"].get<int>()) + " cells)."
+                     : "**" + std::to_string(failed) + " of " + std::to_string(j["cells"].get<int>()) +
+                           " cells failed** (listed under \"Failed cells\"; eval exited with status 3).";
 }
 
 }  // namespace
@@ -95,30 +168,35 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   if (ec) throw InputError(dir + ": cannot create the report directory: " + ec.message());
   std::vector<std::string> figures;
 
-  // ---- figures: registrations beside scans, error maps ----
-  const size_t shown = std::min<size_t>(data.scans.size(), 3);
-  if (!rep.table1.results.empty() && shown > 0) {
+  // ---- figures: registrations beside scans, error maps (the kept scans every method registered) ----
+  std::vector<int> shown;
+  for (size_t s = 0; s < data.scans.size() && shown.size() < 3; ++s) {
+    int kept = 0;
+    for (const auto& r : rep.table1.results) kept += r.scan == static_cast<int>(s) && r.registration.has_value();
+    if (kept > 0 && kept == static_cast<int>(rep.table1.methods.size())) shown.push_back(static_cast<int>(s));
+  }
+  if (!shown.empty()) {
     std::vector<Mesh> meshes;
-    for (size_t s = 0; s < shown; ++s) {
+    for (int s : shown) {
       meshes.push_back(data.scans[s].truth);
       meshes.push_back(data.scans[s].scan);
       for (const auto& r : rep.table1.results)
-        if (r.scan == static_cast<int>(s)) meshes.push_back(r.registration);
+        if (r.scan == s) meshes.push_back(*r.registration);
     }
     RenderOptions ro;
     ro.columns = 2 + static_cast<int>(rep.table1.methods.size());
-    ro.width = 220 * ro.columns;
-    ro.height = 300 * static_cast<int>(shown);
+    ro.width = 200 * ro.columns;
+    ro.height = 300 * static_cast<int>(shown.size());
     write_png(dir + "/figures/registrations.png", render(meshes, ro));
     figures.push_back("figures/registrations.png");
 
     std::vector<Mesh> regs;
     std::vector<Eigen::VectorXd> errors;
-    for (size_t s = 0; s < shown; ++s)
+    for (int s : shown)
       for (const auto& r : rep.table1.results)
-        if (r.scan == static_cast<int>(s)) {
-          regs.push_back(r.registration);
-          errors.push_back(1e3 * vertex_distances_to_surface(r.registration, data.scans[s].scan));  // mm
+        if (r.scan == s) {
+          regs.push_back(*r.registration);
+          errors.push_back(1e3 * vertex_distances_to_surface(*r.registration, data.scans[s].scan));  // mm
         }
     double hi = 0.0;
     for (const auto& e : errors) hi = std::max(hi, e.maxCoeff());
@@ -127,8 +205,8 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     for (const auto& e : errors) colors.push_back(colormap(e, 0.0, hi));
     RenderOptions eo;
     eo.columns = static_cast<int>(rep.table1.methods.size());
-    eo.width = 240 * eo.columns + 120;
-    eo.height = 300 * static_cast<int>(shown);
+    eo.width = 220 * eo.columns + 120;
+    eo.height = 300 * static_cast<int>(shown.size());
     eo.colorbar = true;
     eo.colorbar_range = {0.0, hi};
     eo.colorbar_unit = "mm";  // distance of each registered vertex to its scan
@@ -136,21 +214,26 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     figures.push_back("figures/error_maps.png");
   }
 
-  // ---- figures: error against time along the paths ----
+  // ---- figures: error against time along the paths (ground-truth inputs, common windows) ----
   for (const std::string task : {"interpolation", "extrapolation"})
     for (const auto& metric : {std::string("chamfer"), std::string("sqrt_varifold")}) {
+      const auto ms = methods_with(rep.table2, task, "ground truth");
+      std::map<int, int> ok;
+      for (const auto& r : rep.table2.results)
+        if (r.task == task && r.input == "ground truth" && r.failure.empty()) ++ok[r.sequence];
       LineChart chart;
       chart.title = task + ": " + (metric == "chamfer" ? "Chamfer (m)" : "sqrt varifold") +
-                    " against the ground truth, mean over sequences";
+                    " against the ground truth, mean over windows";
       chart.x_label = "window position k (frame = start + k * stride)";
       chart.y_label = metric == "chamfer" ? "Chamfer distance (m)" : "sqrt(D) at 0.025 m";
-      for (const auto& m : methods_with(rep.table2, task)) {
+      for (const auto& m : ms) {
         std::map<int, std::pair<double, int>> acc;
         for (const auto& r : rep.table2.results)
-          if (r.task == task && r.method == m)
-            for (size_t i = 0; i < r.compared.size(); ++i) {
-              auto& a = acc[r.compared[i]];
-              a.first += metric == "chamfer" ? r.per_frame[i].chamfer : r.per_frame[i].sqrt_varifold;
+          if (r.task == task && r.input == "ground truth" && r.method == m && r.failure.empty() &&
+              ok[r.sequence] == static_cast<int>(ms.size()))
+            for (size_t k = 0; k < r.per_frame.size(); ++k) {
+              auto& a = acc[static_cast<int>(k)];
+              a.first += metric == "chamfer" ? r.per_frame[k].chamfer : r.per_frame[k].sqrt_varifold;
               ++a.second;
             }
         ChartSeries s;
@@ -159,7 +242,7 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
           s.x.push_back(k);
           s.y.push_back(a.first / a.second);
         }
-        chart.series.push_back(s);
+        if (!s.x.empty()) chart.series.push_back(s);
       }
       if (chart.series.empty()) continue;
       chart.width = 760;
@@ -169,9 +252,12 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     }
 
   // ---- report.json ----
+  const std::vector<std::string> failed = failed_cells(rep, data);
+  int cells = static_cast<int>(rep.table1.results.size() + rep.table2.results.size() + rep.transfer.size()) +
+              (rep.generation ? 1 : 0);
   nlohmann::json j;
   j["format"] = "baresa-eval-report";
-  j["version"] = 1;
+  j["version"] = 2;
   j["command"] = rep.command;
   j["model"] = rep.model;
   j["protocol"] = protocol_json(rep.protocol, rep.metrics);
@@ -179,65 +265,115 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
                   {"os", rep.machine.os},     {"device", rep.machine.device},
                   {"compiler", rep.machine.compiler}, {"baresa_version", rep.machine.version}};
   j["seconds"] = rep.seconds;
+  j["stages"] = rep.stages;
+  j["cells"] = cells;
+  j["failed"] = failed;
   j["missing"] = rep.missing;
   j["figures"] = figures;
   nlohmann::json scans = nlohmann::json::array();
   for (const auto& s : data.scans)
-    scans.push_back({{"label", s.label}, {"kind", s.kind}, {"seed", s.seed},
+    scans.push_back({{"label", s.label}, {"set", s.set}, {"kind", s.kind}, {"seed", s.seed},
                      {"vertices", s.scan.V.rows()}, {"faces", s.scan.F.rows()}});
   j["scans"] = scans;
   nlohmann::json t1 = nlohmann::json::array();
   for (const auto& r : rep.table1.results) {
     nlohmann::json row = to_json(r.metrics);
     row["scan"] = data.scans[r.scan].label;
+    row["set"] = data.scans[r.scan].set;
     row["method"] = r.method;
+    row["failure"] = r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure);
     row["seconds"] = r.seconds;
     t1.push_back(row);
   }
-  nlohmann::json t1mean = nlohmann::json::object();
-  for (const auto& m : rep.table1.methods) {
-    std::vector<MetricValues> v;
-    for (const auto& r : rep.table1.results) if (r.method == m) v.push_back(r.metrics);
-    t1mean[m] = to_json(mean_metrics(v));
+  nlohmann::json t1means = nlohmann::json::array();
+  for (const std::string set : {"test motion", "unseen pose"}) {
+    bool any = false;
+    for (const auto& s : data.scans) any = any || s.set == set;
+    if (!any) continue;
+    nlohmann::json ms = nlohmann::json::array();
+    for (const auto& m : registration_means(data, rep.table1, set))
+      ms.push_back({{"method", m.method}, {"mean", to_json(m.mean)}, {"seconds", m.seconds},
+                    {"scans", m.scans}, {"failed", m.failed}});
+    t1means.push_back({{"set", set == "test motion" ? "scans of test-motion frames" : "scans in unseen poses"},
+                       {"methods", ms}});
   }
-  j["table1"] = {{"methods", rep.table1.methods}, {"rows", t1}, {"mean", t1mean}};
+  j["table1"] = {{"methods", rep.table1.methods}, {"rows", t1}, {"means", t1means}};
   nlohmann::json t2 = nlohmann::json::array();
   for (const auto& r : rep.table2.results) {
     nlohmann::json frames = nlohmann::json::array();
-    for (size_t i = 0; i < r.compared.size(); ++i) {
-      nlohmann::json f = to_json(r.per_frame[i]);
-      f["k"] = r.compared[i];
-      f["frame"] = data.sequences[r.sequence].frames[r.compared[i]];
+    for (size_t k = 0; k < r.per_frame.size(); ++k) {
+      nlohmann::json f = to_json(r.per_frame[k]);
+      f["k"] = k;
+      f["frame"] = data.sequences[r.sequence].frames[k];
       frames.push_back(f);
     }
     t2.push_back({{"motion", data.sequences[r.sequence].motion},
                   {"identity", data.sequences[r.sequence].identity},
-                  {"task", r.task}, {"method", r.method}, {"seconds", r.seconds},
-                  {"mean", to_json(r.mean)}, {"frames", frames}});
+                  {"task", r.task}, {"input", r.input}, {"method", r.method},
+                  {"failure", r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure)},
+                  {"seconds", r.seconds}, {"strict", to_json(r.mean)}, {"paper", to_json(r.paper)},
+                  {"frames", frames}});
   }
-  j["table2"] = {{"methods", rep.table2.methods}, {"rows", t2}};
+  nlohmann::json t2means = nlohmann::json::array();
+  for (const auto& [task, input] : task_inputs(rep.table2)) {
+    const auto ms = methods_with(rep.table2, task, input);
+    for (const auto& m : ms) {
+      int n = 0;
+      const auto strict = sequence_mean(data, rep.table2, task, m, {}, input, ms, false, &n);
+      const auto paper = sequence_mean(data, rep.table2, task, m, {}, input, ms, true);
+      t2means.push_back({{"task", task}, {"input", input}, {"method", m}, {"sequences", n},
+                         {"failed", sequence_failures(rep.table2, task, input, m)},
+                         {"strict", strict ? to_json(*strict) : nlohmann::json(nullptr)},
+                         {"paper", paper ? to_json(*paper) : nlohmann::json(nullptr)}});
+    }
+  }
+  j["table2"] = {{"methods", rep.table2.methods}, {"rows", t2}, {"means", t2means},
+                 {"strict_positions", "interpolation 1..N-2, extrapolation 2..N-1"},
+                 {"paper_positions", "0..N-1"}};
   nlohmann::json t3 = nlohmann::json::array();
   for (const auto& r : rep.table3)
     t3.push_back({{"task", r.task}, {"method", r.method}, {"count", r.count},
-                  {"mean_seconds", r.mean_seconds}, {"total_seconds", r.total_seconds}});
+                  {"mean_seconds", r.mean_seconds}, {"total_seconds", r.total_seconds},
+                  {"paper_gpu", r.paper}});
   j["table3"] = t3;
   nlohmann::json t4 = nlohmann::json::array();
   for (const auto& r : rep.table4)
-    t4.push_back({{"task", r.task}, {"method", r.method}, {"mean", to_json(r.mean)},
-                  {"sequences", r.sequences}});
+    t4.push_back({{"task", r.task}, {"input", r.input}, {"method", r.method}, {"mean", to_json(r.mean)},
+                  {"sequences", r.sequences}, {"failed", r.failed}});
   j["table4"] = {{"methods", rep.table4_methods}, {"rows", t4}};
+  nlohmann::json tr = nlohmann::json::array();
+  for (const auto& r : rep.transfer)
+    tr.push_back({{"motion", data.sequences[r.sequence].motion}, {"method", r.method},
+                  {"failure", r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure)},
+                  {"mean", to_json(r.mean)}});
+  j["transfer"] = tr;
+  if (rep.generation) {
+    const GenerationSummary& g = *rep.generation;
+    j["generation"] = {{"requested", g.requested}, {"generated", g.generated},
+                       {"failure", g.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.failure)},
+                       {"fitted_codes", g.fitted_codes}, {"nearest_fit", g.nearest_fit},
+                       {"residual", g.residual}, {"seconds", g.seconds}};
+  }
   write_text(dir + "/report.json", j.dump(1) + "\n");
 
   // ---- report.md ----
   std::ostringstream md;
   const EvalProtocol& p = rep.protocol;
-  md << "# baresa evaluation report (" << p.name << ")\n\n"
+  md << status_line(j) << "\n\n# baresa evaluation report (" << p.name << ")\n\n"
      << "Regenerate with:\n\n```\n" << rep.command << "\n```\n\n"
-     << "Every number below is deterministic for this command, build and OpenCL device "
-        "(fixed seeds, fixed summation orders). Total time " << fmt(rep.seconds, "%.1f")
-     << " s.\n\n## Protocol\n\n"
-     << "* body: `" << p.body << "`" << (p.body == "mannequin" ? " (built-in, " +
-        std::to_string(p.mannequin_resolution) + " vertices)" : " (template_low connectivity)")
+     << "Every number below except the seconds is deterministic for this command, build and OpenCL "
+        "device (fixed seeds, fixed summation orders). Total time " << fmt(rep.seconds, "%.1f")
+     << " s.\n";
+  if (!failed.empty()) {
+    md << "\n## Failed cells\n\n";
+    for (const auto& f : failed) md << "* " << f << "\n";
+  }
+  md << "\n## Stages\n\n";
+  for (const auto& s : rep.stages) md << "* " << s << "\n";
+  md << "\n## Protocol\n\n"
+     << "* body: `" << p.body << "`"
+     << (p.body == "mannequin" ? " (built-in, " + std::to_string(p.mannequin_resolution) + " vertices)"
+                               : p.full_size ? " (the full template)" : " (template_low connectivity)")
      << "; template " << data.template_mesh.V.rows() << " vertices\n"
      << "* held-out identities: " << p.identities << ", shape c ~ N(0,1) clamped to +-"
      << p.shape_limit << ", seed " << p.identity_seed << "\n"
@@ -245,71 +381,67 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   for (const auto& m : p.motions) md << " `" << m << "`";
   md << "; windows of N = " << p.window << " frames, " << p.stride
      << " frames apart at 60 fps, centred in each motion\n"
-     << "* scans (Table 1): the middle frame of every window, re-meshed at " << p.scan.voxel
-     << " m, normal noise " << p.scan.noise << " m, " << p.scan.holes << " holes of radius ~"
-     << p.scan.hole_radius << " m, every third scan partial (4 cameras); seed " << p.scan_seed
-     << " + index\n"
+     << "* scans: re-meshed at " << p.scan.voxel << " m, normal noise " << p.scan.noise << " m, "
+     << p.scan.holes << " holes of radius ~" << p.scan.hole_radius
+     << " m; Table 1: the middle frame of every window (every third partial, 4 cameras; seed "
+     << p.scan_seed << " + index) and " << p.unseen_poses
+     << " unseen poses (fresh identities, one pose family each, random heading and position; seed "
+     << p.unseen_seed << "); Table 2 from scans: window positions 0, 1 and N-1 of "
+     << (p.window_scan_sequences > 0 ? "the first " + std::to_string(p.window_scan_sequences) + " window(s)"
+                                     : std::string("every window"))
+     << " (seed " << p.window_scan_seed << " + 3 window + slot)\n"
      << "* metrics: " << rep.metrics.surface.samples
      << " area-uniform surface samples per mesh (seed " << rep.metrics.surface.seed
      << "), exact point-to-triangle distances; varifold sigma " << rep.metrics.sigma
-     << " m, k = (n.n')^2; MSE = mean squared vertex distance (m^2) to the ground truth\n"
-     << "* vertex-space match: schedule `" << p.match_schedule << "`"
+     << " m, k = (n.n')^2; vertex error = mean vertex distance to the ground truth\n"
+     << "* Table 1 methods: BaRe-ESA latent fit (`register_scan`, schedule `" << p.latent_schedule
+     << "`) and its vertex-space refinement (the same registration), vertex-space `match` (`"
+     << p.match_schedule << "`"
      << (p.match_iterations > 0 ? ", " + std::to_string(p.match_iterations) + " iterations per stage" : "")
-     << "; H2 geodesic: " << p.geodesic_iterations << " L-BFGS iterations per level\n"
-     << "* interpolation gets the first and last ground-truth frames of a window, extrapolation "
-        "the first two; all other frames are compared with the ground truth\n";
+     << "), the model's floor (least-squares projection of the truth up to a rigid motion)\n"
+     << "* Table 2: interpolation from window positions 0 and N-1, extrapolation from 0 and 1, "
+        "given as ground-truth frames or as raw scans (latent methods: codes retrieved by the "
+        "latent fit); the paper's protocol averages every window position, the strict one only "
+        "the positions not given; H2 geodesic: " << p.geodesic_iterations << " L-BFGS iterations\n";
   md << "* latent model: " << rep.model << "; training (without --model): "
      << p.train_identities << " identities (seeds " << p.train_seed << ", " << p.train_shape_seed
      << ") performing the train split" << (p.train_frames > 0 ? " (first " +
         std::to_string(p.train_frames) + " frames of each motion)" : "")
      << ", at most " << p.pose_dims << " pose and " << p.shape_dims << " shape dimensions, "
-     << p.train_max_samples << " pose samples; latent retrieval schedule `" << p.latent_schedule
-     << "`\n";
-  if (!rep.missing.empty()) {
-    md << "\n## Missing\n\n";
-    for (const auto& m : rep.missing) md << "* " << m << "\n";
-  }
+     << p.train_max_samples << " pose samples\n";
 
   md << "\n## Table 1: registration of held-out scans\n\n"
-     << "MSE (m^2) against the ground-truth registration; Hausdorff and Chamfer (m) and "
-        "sqrt(varifold) against the scan.\n\n"
-     << "| scan | kind | method | MSE | Hausdorff | Chamfer | sqrt varifold | seconds |\n"
+     << "Vertex error (mean vertex distance) to the ground truth; Chamfer, sqrt(varifold) and "
+        "Hausdorff to the scan. Means over the scans on which every method succeeded.\n"
+     << table1_md(j) << "\nPer scan:\n\n"
+     << "| scan | kind | method | vertex error (mm) | Chamfer (mm) | sqrt varifold | Hausdorff (mm) | seconds |\n"
      << "|---|---|---|---|---|---|---|---|\n";
-  for (const auto& r : rep.table1.results)
-    md << "| " << data.scans[r.scan].label << " | " << data.scans[r.scan].kind << " | "
-       << r.method << " | " << fmt_opt(r.metrics.mse) << " | " << fmt(r.metrics.hausdorff)
-       << " | " << fmt(r.metrics.chamfer) << " | " << fmt(r.metrics.sqrt_varifold) << " | "
-       << fmt(r.seconds, "%.2f") << " |\n";
-  for (const auto& m : rep.table1.methods) {
-    std::vector<MetricValues> v;
-    for (const auto& r : rep.table1.results) if (r.method == m) v.push_back(r.metrics);
-    const MetricValues mean = mean_metrics(v);
-    md << "| **mean** | | " << m << " | " << fmt_opt(mean.mse) << " | " << fmt(mean.hausdorff)
-       << " | " << fmt(mean.chamfer) << " | " << fmt(mean.sqrt_varifold) << " | |\n";
+  for (const auto& r : rep.table1.results) {
+    md << "| " << data.scans[r.scan].label << " | " << data.scans[r.scan].kind << " | " << r.method << " | ";
+    if (!r.failure.empty()) md << "FAILED: " << r.failure << " | | | | |\n";
+    else
+      md << (r.metrics.vertex_error ? fmt(1e3 * *r.metrics.vertex_error, "%.1f") : "n/a") << " | "
+         << fmt(1e3 * r.metrics.chamfer, "%.1f") << " | " << fmt(r.metrics.sqrt_varifold) << " | "
+         << fmt(1e3 * r.metrics.hausdorff, "%.1f") << " | " << fmt(r.seconds, "%.1f") << " |\n";
   }
 
   md << "\n## Table 2: interpolation and extrapolation\n\n"
-     << "Mean over the frames not given to the method and over identities; Hausdorff and "
-        "Chamfer in metres, sqrt(varifold).\n";
-  std::vector<std::string> motions = p.motions;
-  motions.push_back("");
-  for (const std::string task : {"interpolation", "extrapolation"}) {
-    const auto ms = methods_with(rep.table2, task);
-    if (ms.empty()) continue;
-    md << "\n### " << task << "\n\n| motion |";
-    for (const auto& m : ms) md << " H " << m << " | C " << m << " | V " << m << " |";
+     << "Against the ground-truth frames; means over the windows on which every method of the row's "
+        "task and input succeeded.\n" << table2_md(j);
+  for (const auto& [task, input] : task_inputs(rep.table2)) {
+    const auto ms = methods_with(rep.table2, task, input);
+    std::vector<std::string> motions = p.motions;
+    motions.push_back("");
+    md << "\n### " << task << " from " << input << ", strict, per motion: Chamfer (mm)\n\n| motion |";
+    for (const auto& m : ms) md << " " << m << " |";
     md << "\n|---|";
-    for (size_t i = 0; i < 3 * ms.size(); ++i) md << "---|";
+    for (size_t i = 0; i < ms.size(); ++i) md << "---|";
     md << "\n";
     for (const auto& motion : motions) {
       md << "| " << (motion.empty() ? "**mean**" : motion) << " |";
       for (const auto& m : ms) {
-        const auto v = sequence_mean(data, rep.table2, task, m, motion);
-        if (v)
-          md << " " << fmt(v->hausdorff) << " | " << fmt(v->chamfer) << " | "
-             << fmt(v->sqrt_varifold) << " |";
-        else
-          md << " n/a | n/a | n/a |";
+        const auto v = sequence_mean(data, rep.table2, task, m, motion, input, ms);
+        md << " " << (v ? fmt(1e3 * v->chamfer, "%.1f") : "n/a") << " |";
       }
       md << "\n";
     }
@@ -319,24 +451,37 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
      << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads, "
      << rep.machine.os << "; OpenCL device: " << rep.machine.device << "; baresa "
      << rep.machine.version << ", " << rep.machine.compiler
-     << ". Wall-clock seconds (upper bounds on a shared machine).\n\n"
-     << "| task | method | count | mean s | total s |\n|---|---|---|---|---|\n";
+     << ". Wall-clock seconds. The paper's column: BaRe-ESA on a GeForce GTX 2070 GPU with an "
+        "Intel 3.2 GHz CPU, D-FAUST (6,890 vertices), from its Table 3.\n\n"
+     << "| task | method | count | mean s | total s | paper (GPU) |\n|---|---|---|---|---|---|\n";
   for (const auto& r : rep.table3)
     md << "| " << r.task << " | " << r.method << " | " << r.count << " | "
-       << fmt(r.mean_seconds, "%.2f") << " | " << fmt(r.total_seconds, "%.2f") << " |\n";
+       << fmt(r.mean_seconds, "%.2f") << " | " << fmt(r.total_seconds, "%.2f") << " | " << r.paper << " |\n";
 
   md << "\n## Table 4: BaRe-ESA against the linear model\n\n"
-     << "Means of Table 2 (Hausdorff, Chamfer in metres; sqrt varifold).\n\n"
-     << "| task | method | Hausdorff | Chamfer | sqrt varifold | MSE | sequences |\n"
-     << "|---|---|---|---|---|---|---|\n";
-  for (const auto& r : rep.table4)
-    md << "| " << r.task << " | " << r.method << " | " << fmt(r.mean.hausdorff) << " | "
-       << fmt(r.mean.chamfer) << " | " << fmt(r.mean.sqrt_varifold) << " | "
-       << fmt_opt(r.mean.mse) << " | " << r.sequences << " |\n";
-  for (const auto& m : rep.table4_methods) {
-    bool present = false;
-    for (const auto& r : rep.table4) present = present || r.method == m;
-    if (!present) md << "| (all) | " << m << " | n/a | n/a | n/a | n/a | 0 |\n";
+     << "Strict means of Table 2 over the windows on which both succeeded.\n" << table4_md(j);
+
+  md << "\n## Motion transfer\n\n"
+     << "Each test motion of identity 0 carried onto another identity (alpha'_t = beta + alpha_t - "
+        "alpha_0, codes by least squares), against that identity's own performance, window "
+        "positions 1..N-1.\n\n| motion | method | vertex error (mm) | Chamfer (mm) |\n|---|---|---|---|\n";
+  for (const auto& r : rep.transfer)
+    md << "| " << data.sequences[r.sequence].motion << " | " << r.method << " | "
+       << (r.failure.empty() ? (r.mean.vertex_error ? fmt(1e3 * *r.mean.vertex_error, "%.1f") : "n/a") +
+                                   " | " + fmt(1e3 * r.mean.chamfer, "%.1f")
+                             : "FAILED: " + r.failure + " |")
+       << " |\n";
+  if (rep.generation) {
+    const GenerationSummary& g = *rep.generation;
+    md << "\n## Random generation\n\n" << g.generated << " of " << g.requested
+       << " bodies generated (mixtures fitted to " << g.fitted_codes << " retrieved codes) in "
+       << fmt(g.seconds, "%.1f") << " s" << (g.failure.empty() ? "" : "; FAILED: " + g.failure) << ".\n";
+    if (!g.nearest_fit.empty()) {
+      md << "\n| body | distance to the nearest fitted body (mm) | largest shooting residual |\n|---|---|---|\n";
+      for (size_t b = 0; b < g.nearest_fit.size(); ++b)
+        md << "| " << b << " | " << fmt(1e3 * g.nearest_fit[b], "%.1f") << " | "
+           << (b < g.residual.size() ? fmt(g.residual[b], "%.2g") : "n/a") << " |\n";
+    }
   }
 
   md << "\n## Figures\n\n";
@@ -353,6 +498,32 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   }
   write_text(dir + "/report.md", md.str());
   return figures;
+}
+
+std::string readme_results_block(const std::string& report_json, const std::string& prefix) {
+  const nlohmann::json j = nlohmann::json::parse(report_json, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("format", "") != "baresa-eval-report" ||
+      j.value("version", 0) < 2)
+    throw InputError("report.json: not a baresa eval report (format baresa-eval-report, version 2)");
+  // The command with its output folder as a placeholder (where the run wrote is no part of it).
+  std::string command = j["command"].get<std::string>();
+  if (const auto at = command.rfind(" --out "); at != std::string::npos) command = command.substr(0, at) + " --out DIR";
+  std::ostringstream md;
+  md << "<!-- results: written by `baresa eval --readme` from report.json; do not edit by hand -->\n\n"
+     << "From `" << command << "` at baresa " << j["machine"]["baresa_version"].get<std::string>() << " (" << j["protocol"]["name"].get<std::string>()
+     << " protocol, " << j["machine"]["cpu"].get<std::string>() << ", " << j["machine"]["cores"].get<int>()
+     << " threads, " << fmt(j["seconds"].get<double>(), "%.0f") << " s). " << status_line(j) << "\n\n"
+     << "**Table 1: registration of raw scans** (vertex error to the truth; Chamfer, sqrt varifold, "
+        "Hausdorff to the scan)\n"
+     << table1_md(j) << "\n**Table 2: interpolation and extrapolation** against the ground truth "
+        "(paper: every window frame; strict: the frames not given)\n"
+     << table2_md(j) << "\n**Table 4: BaRe-ESA against the linear model** (strict means)\n" << table4_md(j)
+     << "\n";
+  for (const std::string f : {"figures/registrations.png", "figures/interpolation_chamfer.svg"})
+    for (const auto& g : j["figures"])
+      if (g == f) md << "![" << f << "](" << prefix << f << ")\n\n";
+  md << "<!-- end of results -->\n";
+  return md.str();
 }
 
 }  // namespace baresa::eval

@@ -1,5 +1,6 @@
 // The report's pieces on synthetic data with known answers: line charts, the linear model,
 // Tables 1, 2 and 4 with oracle methods, the latent methods on a hand-built model.
+#include <baresa/core/error.hpp>
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/eval/line_chart.hpp>
 #include <baresa/eval/report.hpp>
@@ -32,6 +33,7 @@ EvalData translating_sphere(int n, double step) {
   sc.kind = "exact";
   sc.truth = s.truth[2];
   sc.scan = s.truth[2];
+  sc.set = "test motion";
   d.scans.push_back(sc);
   return d;
 }
@@ -88,17 +90,22 @@ TEST_CASE("Table 2: the linear model is exact on a linear motion; a frozen path 
   const SequenceTable t = sequence_table(d, {linear_method(), frozen}, small_metrics());
   REQUIRE(t.results.size() == 4);
   for (const auto& r : t.results) {
-    CHECK(r.compared == (r.task == "interpolation" ? std::vector<int>{1, 2, 3}
-                                                   : std::vector<int>{2, 3, 4}));
+    REQUIRE(r.per_frame.size() == 5);  // every window position is measured
+    CHECK(r.input == "ground truth");
     if (r.method == "frozen") {
       // Frame k of a translated sphere: Hausdorff = the translation, sampled from below.
-      for (size_t i = 0; i < r.compared.size(); ++i) {
-        const double shift = step * r.compared[i];
-        CHECK(r.per_frame[i].hausdorff <= shift + 1e-12);
-        CHECK(r.per_frame[i].hausdorff > 0.95 * shift);
-        REQUIRE(r.per_frame[i].mse);
-        CHECK(*r.per_frame[i].mse == doctest::Approx(shift * shift));
+      for (int k = 0; k < 5; ++k) {
+        const double shift = step * k;
+        CHECK(r.per_frame[k].hausdorff <= shift + 1e-12);
+        CHECK(r.per_frame[k].hausdorff >= 0.95 * shift);
+        REQUIRE(r.per_frame[k].mse);
+        CHECK(*r.per_frame[k].mse == doctest::Approx(shift * shift));
+        CHECK(*r.per_frame[k].vertex_error == doctest::Approx(shift));
       }
+      // Strict: the positions not given; the paper's protocol: all five.
+      const double strict = r.task == "interpolation" ? (1 + 2 + 3) / 3.0 : (2 + 3 + 4) / 3.0;
+      CHECK(*r.mean.vertex_error == doctest::Approx(step * strict));
+      CHECK(*r.paper.vertex_error == doctest::Approx(step * (0 + 1 + 2 + 3 + 4) / 5.0));
     } else {
       CHECK(r.mean.hausdorff < 1e-12);
       CHECK(r.mean.chamfer < 1e-12);
@@ -109,28 +116,96 @@ TEST_CASE("Table 2: the linear model is exact on a linear motion; a frozen path 
   REQUIRE(mean);
   CHECK(*mean->mse == doctest::Approx(step * step * (4 + 9 + 16) / 3.0));
   CHECK_FALSE(sequence_mean(d, t, "extrapolation", "nobody").has_value());
-  const auto t4 = model_comparison_table(d, t, {"linear (vertex space)", "frozen", "absent"});
-  CHECK(t4.size() == 4);  // two tasks x two present methods
+  const auto t4 = model_comparison_table(d, t, {"linear (vertex space)", "frozen"});
+  CHECK(t4.size() == 4);  // two tasks x two methods
   CHECK(t4[0].sequences == 1);
+  CHECK(t4[0].failed == 0);
+}
+
+TEST_CASE("a failing method keeps its rows, and means compare the methods over the same windows") {
+  // Two windows; "fragile" fails on the second. The linear model's mean must then be over the
+  // first window only (the same inputs), and the failure is counted, not dropped.
+  EvalData d = translating_sphere(5, 0.05);
+  EvalSequence second = d.sequences[0];
+  second.motion = "slide2";
+  for (auto& m : second.truth) m.V.col(0).array() *= 1.5;  // a different motion: another mean
+  d.sequences.push_back(second);
+  SequenceMethod fragile = linear_method("fragile");
+  const auto base = fragile.interpolate;
+  fragile.interpolate = [base](const Mesh& a, const Mesh& b, int n) {
+    if (a.V.col(0).maxCoeff() > 0.3 * 1.4) throw InputError("does not converge");
+    return base(a, b, n);
+  };
+  fragile.extrapolate = nullptr;
+  const SequenceMethod frozen = [] {
+    SequenceMethod m;
+    m.name = "frozen";
+    m.interpolate = [](const Mesh& a, const Mesh&, int n) { return std::vector<Mesh>(n, a); };
+    return m;
+  }();
+  const SequenceTable t = sequence_table(d, {frozen, fragile}, small_metrics());
+  REQUIRE(t.results.size() == 4);  // 2 windows x 2 methods, the failure included
+  int failures = 0;
+  for (const auto& r : t.results) failures += !r.failure.empty();
+  CHECK(failures == 1);
+  CHECK(sequence_failures(t, "interpolation", "ground truth", "fragile") == 1);
+  int n_alone = 0, n_common = 0;
+  const auto alone = sequence_mean(d, t, "interpolation", "frozen", {}, "ground truth", {}, false, &n_alone);
+  const auto common = sequence_mean(d, t, "interpolation", "frozen", {}, "ground truth", {"frozen", "fragile"},
+                                    false, &n_common);
+  CHECK(n_alone == 2);
+  CHECK(n_common == 1);
+  REQUIRE(common);
+  // Over the first window alone: positions 1..3 at 0.05 k.
+  CHECK(*common->vertex_error == doctest::Approx(0.05 * 2.0));
+  CHECK(*alone->vertex_error > *common->vertex_error);
+  const auto t4 = model_comparison_table(d, t, {"frozen", "fragile"});
+  REQUIRE(t4.size() == 2);  // interpolation only
+  CHECK(t4[0].sequences == 1);
+  CHECK(t4[1].sequences == 1);
+  CHECK(t4[1].failed == 1);
+  Report rep;
+  rep.table2 = t;
+  const auto failed = failed_cells(rep, d);
+  REQUIRE(failed.size() == 1);
+  CHECK(failed[0].find("fragile interpolation of slide2") != std::string::npos);
 }
 
 TEST_CASE("Table 1 with an oracle and a wrong registration; Table 3 sums the times") {
   const EvalData d = translating_sphere(5, 0.05);
-  const RegistrationMethod oracle{"oracle", [](const Mesh& scan) { return scan; }};
-  const RegistrationMethod offset{"offset", [](const Mesh& scan) {
-                                    Mesh m = scan;
-                                    m.V.col(1).array() += 0.02;
-                                    return m;
+  const RegistrationMethod oracle{{"oracle"}, [](const EvalScan& scan) {
+                                    return std::vector<RegistrationOutput>{{scan.scan, 1.0}};
                                   }};
-  const RegistrationTable t = registration_table(d, {oracle, offset}, small_metrics());
-  REQUIRE(t.results.size() == 2);
+  const RegistrationMethod offset{{"offset", "offset twice"}, [](const EvalScan& scan) {
+                                    Mesh m = scan.scan, m2 = scan.scan;
+                                    m.V.col(1).array() += 0.02;
+                                    m2.V.col(1).array() += 0.04;
+                                    return std::vector<RegistrationOutput>{{m, 1.0}, {m2, 2.0}};
+                                  }};
+  const RegistrationMethod broken{{"broken"}, [](const EvalScan&) -> std::vector<RegistrationOutput> {
+                                    throw InputError("no basin");
+                                  }};
+  const RegistrationTable t = registration_table(d, {oracle, offset, broken}, small_metrics());
+  REQUIRE(t.results.size() == 4);
+  CHECK(t.methods == std::vector<std::string>{"oracle", "offset", "offset twice", "broken"});
+  CHECK(t.results[3].failure == "no basin");
+  CHECK(*t.results[2].metrics.vertex_error == doctest::Approx(0.04));
+  // The broken method failed on the only scan: no scan is common to all, every mean is empty
+  // and the failure is counted.
+  const auto means = registration_means(d, t);
+  REQUIRE(means.size() == 4);
+  CHECK(means[0].scans == 0);
+  CHECK(means[3].failed == 1);
+  const auto ok = registration_means(d, registration_table(d, {oracle, offset}, small_metrics()));
+  CHECK(ok[1].scans == 1);
+  CHECK(*ok[1].mean.vertex_error == doctest::Approx(0.02));
   CHECK(*t.results[0].metrics.mse == 0.0);
   CHECK(t.results[0].metrics.hausdorff < 1e-12);
   CHECK(*t.results[1].metrics.mse == doctest::Approx(0.02 * 0.02));
   CHECK(t.results[1].metrics.hausdorff <= 0.02 + 1e-12);
   CHECK(t.results[1].metrics.hausdorff > 0.019);
-  const auto rows = timing_table(t, SequenceTable{}, {{"data", "synth", 1, 2.0, 2.0}});
-  REQUIRE(rows.size() == 3);
+  const auto rows = timing_table(t, SequenceTable{}, {{"data", "synth", 1, 2.0, 2.0, ""}});
+  REQUIRE(rows.size() == 4);  // data + three methods that succeeded
   CHECK(rows[0].total_seconds == 2.0);
   CHECK(rows[1].count == 1);
   const MachineInfo m = machine_info();
