@@ -16,10 +16,15 @@
 //     plus λ D/<T,T> of the last stage, with the scan in the floor's frame, against the
 //     objective registration reached (truth lower: a search defect; truth higher: the
 //     objective prefers a wrong body, a model/metric defect);
-//   * seconds, and the time of one dense σ = 0.025 m distance + gradient (template vs scan).
+//   * the result from the truth's projection offered as the only start (its code and frame, no
+//     search, no refinement): the objective's own verdict, without the search;
+//   * the runner-up's objective margin and whether register warned (the margin's calibration);
+//   * whether the refinement was kept, its strain;
+//   * seconds, and the time of one dense σ = 0.025 m distance + gradient (template vs scan);
+//   * the registration targets, met or unmet on these scans.
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--json] [--dump DIR]
+//       [--starts K] [--no-truth-start] [--max-stages K] [--json FILE] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -240,9 +245,10 @@ double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
 
 int run(int argc, char** argv) {
   std::string model_dir, dump;
-  int scans = 20, first = 0, starts = -1;
+  int scans = 20, first = 0, starts = -1, max_stages = 0;
   long long seed = 7001;
-  bool as_json = false, refine = true;
+  std::string json_path;
+  bool refine = true, truth_start = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -256,10 +262,12 @@ int run(int argc, char** argv) {
     else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
     else if (a == "--no-refine") refine = false;
     else if (a == "--dump") dump = next();
-    else if (a == "--json") as_json = true;
+    else if (a == "--json") json_path = next();
+    else if (a == "--no-truth-start") truth_start = false;
+    else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
-                       "[--no-refine] [--json] [--dump DIR]");
+                       "[--no-refine] [--no-truth-start] [--max-stages K] [--json FILE] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
   const char* shared = std::getenv("BARESA_SHARED_DIR");
@@ -276,6 +284,13 @@ int run(int argc, char** argv) {
 
   RegistrationOptions ro = default_registration_options(model);
   if (starts >= 0) ro.starts = starts;
+  // --max-stages K: the schedule's first K stages only (the last kept takes the varifold), to
+  // measure what the finest stages do to a true start.
+  if (max_stages > 0 && max_stages < static_cast<int>(ro.schedule.stages.size())) {
+    ro.schedule.stages.resize(static_cast<std::size_t>(max_stages));
+    ro.schedule.stages.back().kernel = OrientationKernel::Varifold;
+    ro.schedule.name += " (first " + std::to_string(max_stages) + " stages)";
+  }
   ro.refine = refine;
   ro.progress = std::getenv("BENCH_PROGRESS") != nullptr;
   const LatentContext context = make_latent_context(model, ro.h2_compute);
@@ -288,6 +303,9 @@ int run(int argc, char** argv) {
   struct Row {
     double floor, latent, refined, heading, seconds, dense;
     bool truth_worse;
+    double truth_start;  // latent error from the truth's projection as the only start (NaN: not run)
+    double margin;       // the runner-up's relative objective margin (NaN: none)
+    bool warned;
   };
   std::vector<Row> sums;
   nlohmann::json rows = nlohmann::json::array();
@@ -369,7 +387,36 @@ int run(int argc, char** argv) {
     const double truth_objective = geo.energy + last.stage.lambda * truth_data;
     const bool truth_worse = truth_objective > last.objective;
 
-    sums.push_back({fl.error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse});
+    // The truth's projection offered as the only start (code and frame of the floor): where the
+    // result drifts from it, the objective prefers another body.
+    double truth_start_err = std::numeric_limits<double>::quiet_NaN(), truth_start_objective = truth_start_err;
+    double truth_start_heading = truth_start_err, truth_start_seconds = 0.0;
+    if (truth_start) {
+      RegistrationOptions to = ro;
+      to.starts = 0;
+      to.refine = false;
+      BasinCandidate tc;
+      tc.label = "truth's projection";
+      tc.code = fl.code;
+      tc.scan_to_model.rotation = fl.R;
+      tc.scan_to_model.translation = fl.t;
+      to.offered_starts = {tc};
+      t = Clock::now();
+      const RegistrationResult tr = register_scan(model, scan, to, &context);
+      truth_start_seconds = since(t);
+      truth_start_err = (tr.registered_in_scan_frame().V - truth.V).rowwise().norm().mean();
+      truth_start_objective = tr.stages.back().objective;
+      truth_start_heading = std::abs(yaw(tr.scan_to_model.rotation * fl.R.transpose())) / kDeg;
+    }
+    const double margin = r.runner_up ? r.runner_up->margin : std::numeric_limits<double>::quiet_NaN();
+    nlohmann::json runner_up = nullptr;
+    if (r.runner_up)
+      runner_up = {{"start", r.runner_up->label}, {"heading_difference_deg", r.runner_up->heading_difference},
+                   {"code_distance", r.runner_up->code_distance}, {"objective", r.runner_up->objective},
+                   {"margin", r.runner_up->margin}, {"sigma", r.runner_up->sigma}};
+
+    sums.push_back({fl.error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse,
+                    truth_start_err, margin, !r.warnings.empty()});
     nlohmann::json starts_json = nlohmann::json::array();
     for (const auto& st : r.starts) starts_json.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
     rows.push_back({{"scan", s}, {"pose", what}, {"heading_deg", heading / kDeg}, {"topology", topology},
@@ -389,45 +436,84 @@ int run(int argc, char** argv) {
                     {"dense_distance_seconds", dense_seconds}, {"start", r.start_label}, {"starts", starts_json},
                     {"objective_reached", last.objective}, {"objective_truth", truth_objective},
                     {"truth_energy", geo.energy}, {"truth_data", truth_data},
+                    {"truth_start", truth_start ? nlohmann::json(truth_start_err) : nlohmann::json(nullptr)},
+                    {"truth_start_objective", truth_start ? nlohmann::json(truth_start_objective) : nlohmann::json(nullptr)},
+                    {"truth_start_heading_error_deg", truth_start ? nlohmann::json(truth_start_heading) : nlohmann::json(nullptr)},
+                    {"truth_start_seconds", truth_start_seconds},
+                    {"runner_up", runner_up}, {"warnings", r.warnings},
+                    {"refinement_accepted", r.refinement ? nlohmann::json(r.refinement->accepted) : nlohmann::json(nullptr)},
+                    {"refinement_reason", r.refinement ? nlohmann::json(r.refinement->reason) : nlohmann::json(nullptr)},
+                    {"refinement_strain", r.refinement ? nlohmann::json(r.refinement->strain) : nlohmann::json(nullptr)},
                     {"verdict", truth_worse ? "model/metric defect (the truth scores worse)"
                                             : (verr.mean() > fl.error + 0.008 ? "search defect" : "ok")}});
     std::fprintf(stderr,
                  "scan %2d %-34s heading %5.1f %-24s: floor %5.1f latent %6.1f refined %6.1f mm, heading err %5.1f deg, "
-                 "F %.4g vs truth %.4g%s, %5.1f s = %5.1f x dense\n",
+                 "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g%s, %5.1f s = %5.1f x dense\n",
                  s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.error, 1e3 * verr.mean(),
                  1e3 * refined_err, heading_error, last.objective, truth_objective, truth_worse ? " (truth worse)" : "",
-                 seconds, seconds / dense_seconds);
+                 1e3 * truth_start_err, truth_start_objective, margin, r.warnings.empty() ? "" : " (warned)", seconds,
+                 seconds / dense_seconds);
   }
-  double fsum = 0, lsum = 0, rsum = 0, rmax = 0, ssum = 0, dsum = 0, excess = 0;
-  int within = 0, worse = 0, heading_wrong = 0;
+  // The registration targets, each met or not on these scans (NaN entries: not measured).
+  double fsum = 0, lsum = 0, rsum = 0, rmax = 0, ssum = 0, dsum = 0, excess = 0, truth_excess = 0;
+  int within = 0, worse = 0, heading_wrong = 0, refined_worse = 0, warned = 0, warned_wrong = 0, wrong_unwarned = 0;
   for (const Row& x : sums) {
     fsum += x.floor, lsum += x.latent, rsum += x.refined, rmax = std::max(rmax, x.refined), ssum += x.seconds,
         dsum += x.dense, excess = std::max(excess, x.latent - x.floor);
-    within += x.latent <= x.floor + 0.008;
+    if (!std::isnan(x.truth_start)) truth_excess = std::max(truth_excess, x.truth_start - x.floor);
+    within += x.latent <= x.floor + 0.005;
     worse += x.truth_worse;
-    heading_wrong += x.heading > 20.0;
+    heading_wrong += x.heading > 10.0;
+    refined_worse += refine && x.refined > x.latent + 1e-6;
+    warned += x.warned;
+    warned_wrong += x.warned && x.heading > 10.0;
+    wrong_unwarned += !x.warned && x.heading > 10.0;
   }
   const double k = static_cast<double>(sums.size());
+  auto verdict = [](bool met) { return met ? "met" : "unmet"; };
+  nlohmann::json targets = {
+      {"floor_mean_le_3mm", verdict(fsum / k <= 0.003)},
+      {"latent_le_floor_plus_5mm_every_scan", verdict(within == static_cast<int>(k))},
+      {"heading_within_10deg_every_scan", verdict(heading_wrong == 0)},
+      {"truth_start_within_floor_plus_3mm_every_scan",
+       truth_start ? nlohmann::json(verdict(truth_excess <= 0.003)) : nlohmann::json(nullptr)},
+      {"refined_le_latent_every_scan", refine ? nlohmann::json(verdict(refined_worse == 0)) : nlohmann::json(nullptr)},
+      {"refined_mean_le_6mm_none_above_10mm",
+       refine ? nlohmann::json(verdict(rsum / k <= 0.006 && rmax <= 0.010)) : nlohmann::json(nullptr)}};
   nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
                         {"shape_dims", model.shape_dims()}, {"schedule", ro.schedule.name}, {"seed", seed},
-                        {"device", context.device}, {"cpu", cpu_name()}, {"scans", rows},
+                        {"device", context.device}, {"cpu", cpu_name()}, {"load_average", bench::load_average()},
+                        {"scans", rows},
                         {"mean_floor", fsum / k}, {"mean_latent", lsum / k},
                         {"mean_refined", refine ? nlohmann::json(rsum / k) : nlohmann::json(nullptr)},
                         {"max_refined", refine ? nlohmann::json(rmax) : nlohmann::json(nullptr)},
-                        {"scans_within_floor_8mm", within}, {"max_latent_minus_floor", excess},
-                        {"headings_off_20deg", heading_wrong}, {"truth_scores_worse", worse},
+                        {"scans_within_floor_5mm", within}, {"max_latent_minus_floor", excess},
+                        {"max_truth_start_minus_floor", truth_start ? nlohmann::json(truth_excess) : nlohmann::json(nullptr)},
+                        {"refined_worse_than_latent", refine ? nlohmann::json(refined_worse) : nlohmann::json(nullptr)},
+                        {"headings_off_10deg", heading_wrong}, {"truth_scores_worse", worse},
+                        {"warned", warned}, {"warned_and_heading_off", warned_wrong},
+                        {"heading_off_unwarned", wrong_unwarned}, {"decision_margin", ro.decision_margin},
+                        {"targets", targets},
                         {"seconds_per_scan", ssum / k}, {"dense_distance_seconds", dsum / k}};
-  if (as_json) {
-    std::cout << doc.dump(2) << "\n";
-    return 0;
+  if (!json_path.empty()) {
+    std::ofstream out(json_path);
+    out << doc.dump(2) << "\n";
+    if (!out) throw InputError(json_path + ": cannot write");
   }
-  std::printf("unseen_pose_bench: model %s (%lld vertices, %d + %d dims), schedule %s, seed %lld; device %s; CPU %s\n",
+  std::printf("unseen_pose_bench: model %s (%lld vertices, %d + %d dims), schedule %s, seed %lld; device %s; CPU %s; "
+              "load %s\n",
               model_dir.c_str(), static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(),
-              ro.schedule.name.c_str(), seed, context.device.c_str(), cpu_name().c_str());
-  std::printf("  %d scans: floor %.2f mm, latent %.2f mm (%d within floor + 8 mm, worst excess %.1f mm), refined "
-              "%.2f mm (max %.1f)\n",
-              static_cast<int>(k), 1e3 * fsum / k, 1e3 * lsum / k, within, 1e3 * excess, 1e3 * rsum / k, 1e3 * rmax);
-  std::printf("  headings off by > 20 deg: %d; truth scores worse than the result: %d\n", heading_wrong, worse);
+              ro.schedule.name.c_str(), seed, context.device.c_str(), cpu_name().c_str(),
+              bench::load_average().c_str());
+  std::printf("  %d scans: floor %.2f mm, latent %.2f mm (%d within floor + 5 mm, worst excess %.1f mm), refined "
+              "%.2f mm (max %.1f, worse than latent on %d)\n",
+              static_cast<int>(k), 1e3 * fsum / k, 1e3 * lsum / k, within, 1e3 * excess, 1e3 * rsum / k, 1e3 * rmax,
+              refined_worse);
+  std::printf("  headings off by > 10 deg: %d (warned %d, unwarned %d); warnings %d; truth scores worse than the "
+              "result: %d; from the truth's projection: worst excess over the floor %.1f mm\n",
+              heading_wrong, warned_wrong, wrong_unwarned, warned, worse, 1e3 * truth_excess);
+  for (const auto& [name, v] : targets.items())
+    std::printf("  target %-46s %s\n", name.c_str(), v.is_null() ? "not measured" : v.get<std::string>().c_str());
   std::printf("  time per scan %.1f s = %.1f x one dense sigma 0.025 distance + gradient (%.3f s)\n", ssum / k,
               ssum / dsum, dsum / k);
   return 0;

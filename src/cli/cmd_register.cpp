@@ -30,16 +30,30 @@ void print_result(const json& doc) {
               doc["device"].get<std::string>().c_str());
   std::printf("  start: %s (%s)\n", doc["start"].get<std::string>().c_str(), doc["start_reason"].get<std::string>().c_str());
   if (!doc["refinement"].is_null())
-    std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s\n",
+    std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s; %s\n",
                 doc["refinement"]["sqrt_varifold"].get<double>(), 1e3 * doc["refinement"]["chamfer"].get<double>(),
-                doc["refinement"]["seconds"].get<double>());
-  std::printf("  %-5s %-8s %-9s %-8s %-3s %-12s %-12s %-5s %-8s\n", "stage", "sigma", "lambda", "kernel", "N", "E",
+                doc["refinement"]["seconds"].get<double>(), doc["refinement"]["reason"].get<std::string>().c_str());
+  std::printf("  %-8s %-8s %-9s %-8s %-3s %-12s %-12s %-5s %-8s\n", "stage", "sigma", "lambda", "kernel", "N", "E",
               "D/<T,T>", "iter", "seconds");
-  for (const auto& s : doc["stages"])
-    std::printf("  %-5d %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-5d %-8.2f\n", s["index"].get<int>() + 1,
+  bool repeated = false;
+  for (const auto& s : doc["stages"]) {
+    // A stage's repeat after the alignment refinement is marked "(re)".
+    const bool repeat = s.value("role", "schedule") != "schedule";
+    repeated = repeated || repeat;
+    const std::string index = std::to_string(s["index"].get<int>() + 1) + (repeat ? " (re)" : "");
+    std::printf("  %-8s %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-5d %-8.2f\n", index.c_str(),
                 s["sigma"].get<double>(), s["lambda"].get<double>(), s["kernel"].get<std::string>().c_str(),
                 s["N"].get<int>(), s["energy"].get<double>(), s["data"].get<double>(), s["iterations"].get<int>(),
                 s["seconds"].get<double>());
+  }
+  if (repeated) std::printf("  (re): the last stage repeated after the alignment refinement\n");
+}
+
+// The library's warnings on stderr, one line each (also in result.json's "warnings").
+void print_warnings(const json& doc) {
+  for (const auto& w : doc["warnings"])
+    std::fprintf(stderr, "baresa register: warning: %s: %s\n", doc["scan"].get<std::string>().c_str(),
+                 w.get<std::string>().c_str());
 }
 
 int run_register(Args& args) {
@@ -71,6 +85,7 @@ int run_register(Args& args) {
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     const json doc = write_registration(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png);
     folder.commit();
+    print_warnings(doc);
     if (common.json) std::cout << doc.dump(2) << "\n";
     else {
       print_result(doc);
@@ -98,7 +113,10 @@ int run_register(Args& args) {
     if (!shard.owns(i) || unreadable.count(all[i].name)) continue;
     progress("register: scan " + std::to_string(i + 1) + "/" + std::to_string(all.size()) + " " + all[i].name);
     const BatchOutcome o = register_one(model, context, all[i], *out_dir, ro, files[0], !no_png);
-    if (o.status == "done") ++done;
+    if (o.status == "done") {
+      ++done;
+      if (o.result) print_warnings(*o.result);
+    }
     else if (o.status == "failed") {
       ++failed;
       std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());  // the reason names the file
@@ -134,8 +152,11 @@ const CommandRegistration reg(
      "template), alpha_1..alpha_{N-1} minimises E + lambda * D_sigma(F(alpha_{N-1}), SCAN) / <SCAN,SCAN>\n"
      "through the stages of a schedule; the code is alpha_{N-1}. The first stages start from the\n"
      "best bodies and headings of a global search (the template and training codes turned about the\n"
-     "vertical, ranked on coarse data); the one with the lowest objective at sigma 0.2 m goes on.\n"
-     "Then a vertex-space match from the latent body refines the fit below what the model spans.\n\n"
+     "vertical, ranked on coarse data); the best of each heading half-plane (front and back) run on\n"
+     "until sigma 0.05 m, where the lowest objective wins. A runner-up within the decision margin\n"
+     "is a warning on stderr (result.json: runner_up, warnings). Then a vertex-space match from the\n"
+     "latent body under a stiff elastic metric refines the fit below what the model spans (kept only\n"
+     "when it lowers the data term with a bounded strain; otherwise refined.obj is the latent body).\n\n"
      "  --out DIR        one scan: DIR/registered.obj (template connectivity, scan frame), code.npy\n"
      "                   (n + m), path_00.obj.., refined.obj (the vertex-space refinement, scan frame),\n"
      "                   compare.png (scan | registration coloured by its\n"

@@ -37,7 +37,12 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   const FitMetrics fm = fit_metrics(registered, scan);
   const Eigen::VectorXd dist = distances_to_surface(registered.V, scan);
   json stages = json::array();
-  for (const auto& s : r.stages) stages.push_back(json::parse(stage_report_json(s)));
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    json st = json::parse(stage_report_json(r.stages[i]));
+    // The last stage repeated after the alignment refinement carries the same index.
+    st["role"] = static_cast<int>(i) == r.realigned_stage ? "repeat after the alignment refinement" : "schedule";
+    stages.push_back(st);
+  }
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["units"] = "metres";
@@ -64,6 +69,21 @@ std::string registration_report_json(const LatentModel& model, const Registratio
     starts.push_back({{"start", st.label}, {"heading_degrees", st.heading_degrees}, {"ranking", st.ranking},
                       {"objective", st.objective}, {"stage_objectives", st.stage_objectives}});
   doc["starts"] = starts;
+  doc["runner_up"] = nullptr;
+  if (r.runner_up) {
+    const auto& u = *r.runner_up;
+    doc["runner_up"] = {{"start", u.label},
+                        {"heading_degrees", u.heading_degrees},
+                        {"heading_difference_degrees", u.heading_difference},
+                        {"code_distance", u.code_distance},
+                        {"objective", u.objective},
+                        {"winner_objective", u.winner_objective},
+                        {"margin", u.margin},
+                        {"decision_margin", options.decision_margin},
+                        {"stage", u.stage},
+                        {"sigma", u.sigma}};
+  }
+  doc["warnings"] = r.warnings;
   doc["search"] = nullptr;
   if (r.search.bank_size > 0) {
     json pairs = json::array();
@@ -81,7 +101,12 @@ std::string registration_report_json(const LatentModel& model, const Registratio
     const Eigen::VectorXd rd = distances_to_surface(refined.V, scan);
     json rstages = json::array();
     for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
-    doc["refinement"] = {{"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
+    const H2Parameters& p = r.refinement->metric;
+    doc["refinement"] = {{"accepted", r.refinement->accepted}, {"reason", r.refinement->reason},
+                         {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
+                         {"latent_data", r.refinement->latent_data}, {"refined_data", r.refinement->refined_data},
+                         {"strain", r.refinement->strain}, {"max_strain", options.refine_max_strain},
+                         {"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
                          {"varifold", rf.varifold}, {"sqrt_varifold", rf.sqrt_varifold}, {"chamfer", rf.chamfer},
                          {"chamfer_squared", rf.chamfer_squared},
                          {"mean_distance_to_scan", rd.size() ? rd.mean() : 0.0}, {"stages", rstages},

@@ -186,6 +186,17 @@ LinearOperator latent_data_preconditioner(const LatentContext& context, const Pa
   return [llt](const Eigen::VectorXd& g) { return Eigen::VectorXd(llt->solve(g)); };
 }
 
+H2Parameters refinement_metric() {
+  H2Parameters p;
+  p.a0 = 1.0;
+  p.a1 = 1000.0;  // shear
+  p.b1 = 1000.0;  // stretch, charged like shear
+  p.c1 = 100.0;   // bending (change of normal direction)
+  p.d1 = 1.0;
+  p.a2 = 0.01;
+  return p;
+}
+
 Schedule refinement_schedule(const Schedule& latent) {
   Schedule s;
   s.name = "refine";
@@ -315,12 +326,32 @@ SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   return result.alignment->target_to_source;
 }
 
-// Step 3, the global search: candidate (body, heading) pairs, best first. Without a search
-// (starts = 0) the template at the frame's heading.
+// Heading difference b − a in degrees, wrapped to (−180, 180].
+double heading_difference(double a, double b) { return std::remainder(b - a, 360.0); }
+
+// The leader's back view: the same body with the scan turned 180° about the vertical through
+// the scan's centroid (in the model frame).
+BasinCandidate turned_around(const Registration& reg, const BasinCandidate& leader) {
+  BasinCandidate c = leader;
+  const Eigen::Vector3d centre = leader.scan_to_model.apply(reg.scan.V).colwise().mean().transpose();
+  SimilarityTransform turn;
+  turn.rotation = Eigen::AngleAxisd(M_PI, reg.up).toRotationMatrix();
+  turn.translation = centre - turn.rotation * centre;
+  c.scan_to_model = turn.after(leader.scan_to_model);
+  c.heading_degrees = heading_difference(0.0, leader.heading_degrees + 180.0);
+  c.label = leader.label + " turned 180 deg";
+  return c;
+}
+
+// Step 3, the global search: candidate (body, heading) pairs, best first, among them the best
+// of the leader's opposite heading half-plane (the leader turned around when the search has
+// none). Without a search (starts = 0) the template at the frame's heading, or the offered
+// starts alone.
 std::vector<BasinCandidate> start_candidates(Registration& reg, const SimilarityTransform& frame,
                                              RegistrationResult& result) {
   const RegistrationOptions& options = reg.options;
   if (options.starts <= 0) {
+    if (!options.offered_starts.empty()) return options.offered_starts;
     BasinCandidate c;
     c.label = "template";
     c.code = Eigen::VectorXd::Zero(reg.model.code_size());
@@ -352,68 +383,138 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
     if (options.alignment != PreAlignment::None) result.alignment = a;
   }
   result.alignment_seconds += result.search.seconds;
-  std::vector<BasinCandidate> kept(result.search.candidates.begin(),
-                                   result.search.candidates.begin() +
-                                       std::min<std::ptrdiff_t>(options.starts, result.search.candidates.size()));
+  const auto& all = result.search.candidates;
+  std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(options.starts, all.size()));
+  if (so.rotate && !kept.empty()) {
+    auto opposite = [&](const BasinCandidate& c) {
+      return std::abs(heading_difference(kept.front().heading_degrees, c.heading_degrees)) > 90.0;
+    };
+    if (std::none_of(kept.begin(), kept.end(), opposite)) {
+      const auto it = std::find_if(all.begin(), all.end(), opposite);
+      const BasinCandidate back = it != all.end() ? *it : turned_around(reg, kept.front());
+      if (static_cast<int>(kept.size()) >= std::max(2, options.starts)) kept.back() = back;
+      else kept.push_back(back);
+    }
+  }
+  for (const BasinCandidate& c : options.offered_starts) kept.push_back(c);
   return kept;
 }
 
-// Step 4, the start trials: every candidate through the stages 0..decide_stage; the lowest
-// objective at the deciding stage wins (F is invariant under the scan's rigid motion, so the
-// candidates' objectives compare). Returns the winner's path; result gets its stages and frame.
+// Step 4, the start trials. Every candidate runs the stages 0..decide_stage; then the leader
+// and the best start of the other heading half-plane (the second best when none faces away)
+// run on to the first stage with σ <= decide_sigma, where the lowest objective wins (F is
+// invariant under the scan's rigid motion, so the candidates' objectives compare). Returns the
+// winner's path; result gets its stages and frame, the runner-up and its warning.
 PathCodes run_start_trials(Registration& reg, const std::vector<BasinCandidate>& candidates,
                            RegistrationResult& result, int* next_stage) {
   const RegistrationOptions& options = reg.options;
-  const int decide = std::clamp(options.decide_stage, 0, reg.nstages - 1);
-  double best = std::numeric_limits<double>::infinity();
-  PathCodes best_path;
-  for (const BasinCandidate& c : candidates) {
-    const Mesh target{c.scan_to_model.apply(reg.scan.V), reg.scan.F};
-    const int steps = reg.setup_for(0, &target).stage.steps;
-    PathCodes path(steps);
-    for (int i = 0; i < steps; ++i) path[i] = (static_cast<double>(i) / (steps - 1)) * c.code;
+  int decide = reg.nstages - 1;
+  for (int s = 0; s < reg.nstages; ++s)
+    if (reg.setup_for(s, nullptr).sigma <= options.decide_sigma * (1 + 1e-9)) {
+      decide = s;
+      break;
+    }
+  const int thin = std::clamp(options.decide_stage, 0, decide);
+  struct Trial {
+    const BasinCandidate* candidate;
+    Mesh target;
+    PathCodes path;
     std::vector<StageReport> stages;
-    RegistrationStart start{c.label, c.heading_degrees, c.fitted, 0.0, {}};
-    const int last = candidates.size() > 1 ? decide : 0;
-    for (int s = 0; s <= last; ++s) {
-      stages.push_back(reg.run_stage(s, path, target));
-      start.stage_objectives.push_back(stages.back().objective);
+    RegistrationStart start;
+    bool alive = true;
+  };
+  std::vector<Trial> trials;
+  for (const BasinCandidate& c : candidates) {
+    Trial t{&c, Mesh{c.scan_to_model.apply(reg.scan.V), reg.scan.F}, {}, {}, {c.label, c.heading_degrees, c.fitted, 0.0, {}}};
+    const int steps = reg.setup_for(0, &t.target).stage.steps;
+    t.path.resize(steps);
+    for (int i = 0; i < steps; ++i) t.path[i] = (static_cast<double>(i) / (steps - 1)) * c.code;
+    trials.push_back(std::move(t));
+  }
+  const bool several = trials.size() > 1;
+  const int last = several ? decide : 0;
+  auto leader = [&] {
+    std::size_t w = trials.size();
+    for (std::size_t i = 0; i < trials.size(); ++i)
+      if (trials[i].alive && (w == trials.size() || trials[i].start.objective < trials[w].start.objective)) w = i;
+    return w;
+  };
+  for (int s = 0; s <= last; ++s) {
+    for (Trial& t : trials) {
+      if (!t.alive) continue;
+      t.stages.push_back(reg.run_stage(s, t.path, t.target));
+      t.start.objective = t.stages.back().objective;
+      t.start.stage_objectives.push_back(t.start.objective);
+      if (options.progress && several) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%s: start %s at %.0f deg: stage %d F %.6e", options.label.c_str(),
+                      t.start.label.c_str(), t.start.heading_degrees, s + 1, t.start.objective);
+        progress(buf);
+      }
     }
-    start.objective = stages.back().objective;
-    if (options.progress && candidates.size() > 1) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "%s: start %s at %.0f deg: stage %d F %.6e", options.label.c_str(),
-                    c.label.c_str(), c.heading_degrees, last + 1, start.objective);
-      progress(buf);
-    }
-    if (candidates.size() > 1) result.starts.push_back(start);
-    if (start.objective < best) {
-      best = start.objective;
-      best_path = path;
-      result.stages = stages;
-      result.scan_to_model = c.scan_to_model;
-      result.start_label = c.label;
-      *next_stage = last + 1;
+    if (s == thin && s < last) {
+      // Thin to the leader and the best of the other half-plane (else the second best).
+      const std::size_t w = leader();
+      std::size_t other = trials.size(), second = trials.size();
+      for (std::size_t i = 0; i < trials.size(); ++i) {
+        if (i == w || !trials[i].alive) continue;
+        const bool away = std::abs(heading_difference(trials[w].start.heading_degrees, trials[i].start.heading_degrees)) > 90.0;
+        if (away && (other == trials.size() || trials[i].start.objective < trials[other].start.objective)) other = i;
+        if (second == trials.size() || trials[i].start.objective < trials[second].start.objective) second = i;
+      }
+      const std::size_t keep = other != trials.size() ? other : second;
+      for (std::size_t i = 0; i < trials.size(); ++i) trials[i].alive = i == w || i == keep;
     }
   }
+  const std::size_t w = leader();
+  Trial& win = trials[w];
+  result.stages = win.stages;
+  result.scan_to_model = win.candidate->scan_to_model;
+  result.start_label = win.start.label;
+  *next_stage = last + 1;
+  if (several)
+    for (const Trial& t : trials) result.starts.push_back(t.start);
   result.scan.V = result.scan_to_model.apply(reg.scan.V);
-  char buf[300];
-  if (candidates.size() > 1) {
-    const RegistrationStart* w = nullptr;
-    for (const auto& st : result.starts)
-      if (st.objective == best) w = &st;
-    double second = std::numeric_limits<double>::infinity();
-    for (const auto& st : result.starts)
-      if (&st != w) second = std::min(second, st.objective);
+  char buf[400];
+  if (several) {
+    std::size_t r = trials.size();
+    for (std::size_t i = 0; i < trials.size(); ++i)
+      if (i != w && trials[i].alive && (r == trials.size() || trials[i].start.objective < trials[r].start.objective)) r = i;
+    const Trial& run = trials[r];
+    RegistrationRunnerUp ru;
+    ru.label = run.start.label;
+    ru.heading_degrees = run.start.heading_degrees;
+    ru.heading_difference = heading_difference(win.start.heading_degrees, run.start.heading_degrees);
+    ru.code_distance = (run.path.back() - win.path.back()).norm();
+    ru.objective = run.start.objective;
+    ru.winner_objective = win.start.objective;
+    ru.margin = win.start.objective > 0 ? (ru.objective - ru.winner_objective) / ru.winner_objective : 0.0;
+    ru.stage = last;
+    ru.sigma = win.stages.back().sigma;
+    result.runner_up = ru;
     std::snprintf(buf, sizeof buf,
-                  "lowest objective at stage %d (sigma %.3g m) of %zu starts kept from the search: F %.6g, next %.6g",
-                  *next_stage, result.stages.back().sigma, candidates.size(), best, second);
+                  "lowest objective at stage %d (sigma %.3g m) of %zu starts: F %.6g; runner-up %s at %.0f deg "
+                  "(%.0f deg from the winner, code distance %.3g): F %.6g, %.1f %% higher",
+                  last + 1, ru.sigma, trials.size(), ru.winner_objective, ru.label.c_str(), ru.heading_degrees,
+                  ru.heading_difference, ru.code_distance, ru.objective, 100.0 * ru.margin);
+    if (ru.margin < options.decision_margin) {
+      char warn[400];
+      std::snprintf(warn, sizeof warn,
+                    "the runner-up start (%s, %.0f deg from the winner's heading, code distance %.3g) scores within "
+                    "%.1f %% of the winner at sigma %.3g m (margin %.0f %%): the heading or pose may be wrong; "
+                    "compare registered.obj with the scan",
+                    ru.label.c_str(), ru.heading_difference, ru.code_distance, 100.0 * ru.margin, ru.sigma,
+                    100.0 * options.decision_margin);
+      result.warnings.push_back(warn);
+    }
   } else {
-    std::snprintf(buf, sizeof buf, "%s", options.starts > 0 ? "the search's only candidate" : "no search (starts = 0)");
+    std::snprintf(buf, sizeof buf, "%s",
+                  options.starts > 0 ? "the search's only candidate"
+                                     : (options.offered_starts.empty() ? "no search (starts = 0)" : "the offered start"));
   }
   result.start_reason = buf;
   if (options.progress) progress(options.label + ": went on from " + result.start_label + ": " + result.start_reason);
-  return best_path;
+  return win.path;
 }
 
 // Step 6, alignment refinement: the template differs from the scan in pose and shape, so the
@@ -472,27 +573,66 @@ void refine_alignment(Registration& reg, PathCodes& path, RegistrationResult& re
   result.scan.V = c.apply(reg.scan.V);
   result.alignment_seconds += seconds_since(ta);
   result.stages.push_back(reg.run_stage(reg.nstages - 1, path, result.scan));
+  result.realigned_stage = static_cast<int>(result.stages.size()) - 1;
+}
+
+// The latent body's normalised data term under the refinement's last stage.
+double refinement_data(const Registration& reg, const StageReport& last, const Mesh& target, const Vertices& body) {
+  StageSetup ts;
+  ts.stage = last.stage;
+  ts.sigma = last.sigma;
+  ts.method = last.method;
+  ts.compute = reg.options.varifold_compute;
+  ts.faces = reg.model.faces();
+  const auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(ts));
+  const auto prepared = std::shared_ptr<const VarifoldKernel::Target>(kernel->prepare_target(target));
+  return normalised_distance_term(kernel, prepared, reg.model.faces())(body, nullptr);
 }
 
 // Step 8, the refinement below the model's floor: a vertex-space match from the latent body
-// onto the aligned scan (the path energy measured from the latent body).
+// onto the aligned scan under a stiff elastic metric (the path energy measured from the latent
+// body), kept only when it lowers the data term with a bounded strain.
 RegistrationRefinement refine_below_floor(const Registration& reg, const RegistrationResult& result) {
   const RegistrationOptions& options = reg.options;
   MatchOptions mo;
-  mo.parameters = reg.model.metric();
+  mo.parameters = options.refine_metric;
   mo.schedule = options.refine_schedule.stages.empty() ? refinement_schedule(options.schedule) : options.refine_schedule;
   mo.varifold_compute = options.varifold_compute;
   mo.h2_compute = options.h2_compute;
   mo.truncate = options.truncate;
   mo.method = options.sum_method;
   mo.progress = options.progress;
-  const MatchResult m = match(result.registered(), result.scan, mo);
+  const Mesh latent = result.registered();
+  const MatchResult m = match(latent, result.scan, mo);
   RegistrationRefinement r;
-  r.vertices = m.path.back();
   r.stages = m.stages;
+  r.metric = mo.parameters;
   r.energy = m.energy;
   r.terms = m.terms;
   r.seconds = m.seconds;
+  r.latent_data = refinement_data(reg, m.stages.back(), result.scan, latent.V);
+  r.refined_data = m.stages.back().end_data;
+  // RMS strain of the displacement h = q_{N-1} − q_0 (a path of N equal steps h/(N−1) has
+  // E = (N−1)² G(h/(N−1), h/(N−1)) = G(h, h)): the shear and stretch densities sum to |ε|² per
+  // unit area.
+  double area = 0;
+  for (Eigen::Index f = 0; f < latent.F.rows(); ++f)
+    area += 0.5 * (latent.V.row(latent.F(f, 1)) - latent.V.row(latent.F(f, 0)))
+                      .cross(latent.V.row(latent.F(f, 2)) - latent.V.row(latent.F(f, 0)))
+                      .norm();
+  const double strain2 = (mo.parameters.a1 > 0 ? m.terms.a1 / mo.parameters.a1 : 0.0) +
+                         (mo.parameters.b1 > 0 ? m.terms.b1 / mo.parameters.b1 : 0.0);
+  r.strain = area > 0 ? std::sqrt(std::max(0.0, strain2) / area) : 0.0;
+  const bool lower = r.refined_data < r.latent_data;
+  const bool bounded = r.strain <= options.refine_max_strain;
+  r.accepted = lower && bounded;
+  char buf[300];
+  std::snprintf(buf, sizeof buf, "%s: data %.4g -> %.4g at sigma %.3g m, RMS strain %.3g (bound %.3g)",
+                r.accepted ? "kept" : (lower ? "refused, strain above the bound" : "refused, the data term did not fall"),
+                r.latent_data, r.refined_data, m.stages.back().sigma, r.strain, options.refine_max_strain);
+  r.reason = buf;
+  r.vertices = r.accepted ? m.path.back() : latent.V;
+  if (options.progress) progress(options.label + ": refinement " + r.reason);
   return r;
 }
 

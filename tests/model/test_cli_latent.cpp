@@ -93,7 +93,12 @@ TEST_CASE("CLI register: one scan writes every listed output, result.json last w
                         "device", "seconds"})
     CHECK_MESSAGE(doc.contains(k), k);
   CHECK(doc["code"].size() == static_cast<size_t>(test::fixture_model().code_size()));
-  CHECK(doc["stages"].size() == 2);  // the tiny stage, then the refined repeat after re-alignment
+  REQUIRE(doc["stages"].size() == 2);  // the tiny stage, then its repeat after re-alignment, labelled so
+  CHECK(doc["stages"][0]["role"] == "schedule");
+  CHECK(doc["stages"][1]["role"] == "repeat after the alignment refinement");
+  CHECK(doc["stages"][0]["index"] == doc["stages"][1]["index"]);
+  CHECK(doc.contains("runner_up"));
+  CHECK(doc["warnings"].is_array());
   const NpyArray c = read_npy(out + "/code.npy");
   REQUIRE(c.shape.size() == 1);
   CHECK(c.shape[0] == test::fixture_model().code_size());

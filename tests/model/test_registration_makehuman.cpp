@@ -164,8 +164,157 @@ TEST_CASE("register with refine: the vertex-space refinement from the latent bod
   // The code stays the latent fit; the refinement is a separate body on the template's faces.
   CHECK(r.vertices.back().isApprox(c.model.decode(r.code)));
   CHECK(refined.F.rows() == c.model.faces().rows());
-  CHECK(refined_chamfer < latent_chamfer);
-  CHECK(refined_err < latent_err);
+  CHECK(refined_err <= latent_err + 1e-4);
+  if (r.refinement->accepted) {
+    CHECK(refined_chamfer < latent_chamfer);
+    CHECK(r.refinement->refined_data < r.refinement->latent_data);
+    CHECK(r.refinement->strain <= ro.refine_max_strain);
+  } else {
+    CHECK(refined.V.isApprox(latent.V));
+  }
   CHECK(r.refinement->energy > 0);
   CHECK(r.refinement->stages.size() == refinement_schedule(ro.schedule).stages.size());
 }
+
+namespace {
+
+// Turn about the vertical (+Y) of a rotation, radians in (−π, π].
+double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
+
+struct HardCase {
+  Mesh truth;  // scan frame
+  Mesh scan;
+  Eigen::Matrix3d heading;  // the turn applied to the body
+  double floor = 0.0;       // mean vertex error of the truth's least-squares code (truth turned back)
+};
+
+// A held-out identity in `pose`, turned by `heading_deg` about the vertical and moved, scanned
+// with `so`.
+HardCase hard_case(const synth::Pose& pose, double heading_deg, const ScanOptions& so, std::uint64_t shape_seed) {
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  const LatentModel& model = test::trained_low_res_model();
+  DeterministicRandom rng(shape_seed);
+  const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  HardCase c;
+  const Mesh posed = synth::pose_body(body.model, shape, pose).mesh;
+  c.floor = (model.decode(model.encode(posed.V)) - posed.V).rowwise().norm().mean();
+  c.heading = Eigen::AngleAxisd(heading_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  c.truth = posed;
+  c.truth.V = (posed.V * c.heading.transpose()).rowwise() + Eigen::RowVector3d(-0.7, 0.0, 0.9);
+  c.scan = simulate_scan(c.truth, so);
+  return c;
+}
+
+struct HardOutcome {
+  double latent = 0.0, refined = 0.0, heading_error_deg = 0.0;
+  RegistrationResult result;
+};
+
+HardOutcome register_hard(const HardCase& c, const RegistrationOptions& ro) {
+  HardOutcome o;
+  o.result = register_scan(test::trained_low_res_model(), c.scan, ro);
+  o.latent = (o.result.registered_in_scan_frame().V - c.truth.V).rowwise().norm().mean();
+  o.refined = o.result.refinement ? (o.result.refined_in_scan_frame().V - c.truth.V).rowwise().norm().mean() : o.latent;
+  o.heading_error_deg = std::abs(yaw(o.result.scan_to_model.rotation * c.heading)) * 180.0 / M_PI;
+  return o;
+}
+
+synth::Pose side_bend_arm_overhead() {
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  const synth::Skeleton& sk = body.model.skeleton;
+  synth::Pose pose = synth::rest_pose(body.model.num_joints());
+  const double deg = M_PI / 180.0;
+  // The trunk bent 36° to the body's right (about +Z, spread over three spine joints), the left
+  // arm straight overhead (raised 125° from the A-pose in the frontal plane), the right arm
+  // hanging: no train motion holds it, and from behind it looks like the mirrored bend.
+  for (const char* j : {"LowerBack", "Spine", "Spine1"}) pose.rotations.row(sk.index(j)) << 0.0, 0.0, 12.0 * deg;
+  pose.rotations.row(sk.index("LeftArm")) << 0.0, 0.0, 125.0 * deg;
+  pose.rotations.row(sk.index("RightArm")) << 0.0, 0.0, 10.0 * deg;
+  return pose;
+}
+
+}  // namespace
+
+TEST_CASE("register a side bend with an arm overhead turned 180 deg: front and back stay alive until sigma 0.05 m; the runner-up is the other half-plane") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.holes = 2;
+  so.seed = 31;
+  const HardCase c = hard_case(side_bend_arm_overhead(), 180.0, so, 9191);
+  RegistrationOptions ro = default_registration_options(test::trained_low_res_model());
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  ro.refine = true;
+  const HardOutcome o = register_hard(c, ro);
+  REQUIRE(o.result.runner_up);
+  const RegistrationRunnerUp& u = *o.result.runner_up;
+  MESSAGE("side bend, arm overhead, turned 180 deg: floor " << 1e3 * c.floor << " mm, latent " << 1e3 * o.latent
+                                                            << " mm, refined " << 1e3 * o.refined << " mm, heading error "
+                                                            << o.heading_error_deg << " deg; " << o.result.start_reason
+                                                            << "; refinement " << o.result.refinement->reason);
+  // Facing the right way (decided at σ 0.2 m, it faces backwards). This small model does not
+  // span the pose (floor 70 mm, latent 314 mm measured): the check is the heading.
+  CHECK(o.heading_error_deg < 20.0);
+  // The decision was taken at the first stage at or below 0.05 m against the other half-plane.
+  CHECK(u.sigma <= 0.05 + 1e-9);
+  CHECK(std::abs(u.heading_difference) > 90.0);
+  CHECK(u.objective >= u.winner_objective);
+  CHECK(u.margin == doctest::Approx((u.objective - u.winner_objective) / u.winner_objective));
+  // The refinement never makes the vertex error worse.
+  CHECK(o.refined <= o.latent + 1e-4);
+}
+
+TEST_CASE("register a single-view partial scan turned 120 deg: the heading is right and the refinement keeps the latent fit's correspondences") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  const synth::Motion m = body.motion("chicken_wings", 60.0);
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.partial = true;
+  so.cameras = 1;
+  so.seed = 41;
+  const HardCase c = hard_case(m.frames[30], 120.0, so, 5151);
+  RegistrationOptions ro = default_registration_options(test::trained_low_res_model());
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  ro.refine = true;
+  const HardOutcome o = register_hard(c, ro);
+  REQUIRE(o.result.refinement);
+  const Eigen::RowVector3d shift = (o.result.registered_in_scan_frame().V - c.truth.V).colwise().mean();
+  MESSAGE("single view: mean offset of the registration from the truth " << 1e3 * shift << " mm");
+  MESSAGE("single view, turned 120 deg (" << c.scan.F.rows() << " faces): floor " << 1e3 * c.floor << " mm, latent "
+                                          << 1e3 * o.latent << " mm, refined " << 1e3 * o.refined << " mm, heading error "
+                                          << o.heading_error_deg << " deg; " << o.result.start_reason << "; refinement "
+                                          << o.result.refinement->reason);
+  // The heading is right; the latent fit is not (measured 174 mm against a 12.6 mm floor, the
+  // body displaced by some 110 mm: one side of a body does not fix its depth), and so the check
+  // is the heading and that the refinement does not make it worse.
+  CHECK(o.heading_error_deg < 20.0);
+  CHECK(o.refined <= o.latent + 1e-4);
+  // Kept or refused, the reason is stated; a refused refinement returns the latent body.
+  CHECK(!o.result.refinement->reason.empty());
+  if (!o.result.refinement->accepted) CHECK(o.refined == doctest::Approx(o.latent));
+}
+
+TEST_CASE("register warns when the runner-up is within the decision margin, and not otherwise") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  RegistrationOptions ro = default_registration_options(c.model);
+  ro.progress = false;
+  ro.refine = false;
+  ro.decision_margin = 1e9;  // every runner-up is "within"
+  const RegistrationResult r = register_scan(c.model, c.scan, ro);
+  REQUIRE(r.runner_up);
+  REQUIRE(r.warnings.size() == 1);
+  CHECK(r.warnings.front().find("runner-up") != std::string::npos);
+  RegistrationOptions strict = ro;
+  strict.decision_margin = 0.0;  // none is
+  CHECK(register_scan(c.model, c.scan, strict).warnings.empty());
+}
+

@@ -61,6 +61,9 @@ Schedule calibrated_registration_schedule(double energy_scale, double edge_lengt
 // Mean edge length of a mesh (every face's three edges).
 double mean_edge_length(const Mesh& mesh);
 
+// The vertex refinement's elastic metric (registration.cpp: the measurement behind it).
+H2Parameters refinement_metric();
+
 struct RegistrationOptions {
   // Empty (no stages): the model's registration_schedule().
   Schedule schedule;
@@ -91,11 +94,31 @@ struct RegistrationOptions {
   int search_fits = 8;
   int starts = 3;
   int start_iterations = 15;
+  // Decisions where they can be seen: the kept starts run the stages 0..decide_stage, are then
+  // thinned to the best of each heading half-plane (the leader and the best start facing more
+  // than 90° away from it, the body's back view when the search kept none), and those two run
+  // on until the first stage with σ <= decide_sigma (metres; the last stage when none is that
+  // narrow). There the lowest objective wins and the other is the runner-up: a side-bent body
+  // and its back view score alike at σ = 0.2 m, not at 0.05 m.
   int decide_stage = 1;
+  double decide_sigma = 0.05;
+  // Winner and runner-up closer than this relative objective margin, (F_runner − F_winner) /
+  // F_winner, at the deciding stage: the result carries a warning that the heading or pose may
+  // be wrong (calibrated on bench/unseen_pose_bench: docs/registration.md).
+  double decision_margin = 0.05;
+  // Starts offered besides the search's (a known code and frame, e.g. a previous registration):
+  // each runs the trials like a kept start. With starts = 0 they are the only starts.
+  std::vector<BasinCandidate> offered_starts;
   // After the latent fit, a vertex-space match from the latent body onto the scan (the code
   // stays the latent fit). Empty refine_schedule: refinement_schedule(schedule).
   bool refine = false;
   Schedule refine_schedule;
+  // The refinement's metric: stiff and elastic (strain and bending charged, refinement_metric()),
+  // not the model's, under which sliding along the surface is nearly free. The refined body is
+  // kept only when it lowers the data term and its RMS strain from the latent body is at most
+  // refine_max_strain; otherwise refined.obj is the latent body.
+  H2Parameters refine_metric = refinement_metric();
+  double refine_max_strain = 0.05;
   // Precondition each stage by the data term's curvature as well as the metric's
   // (latent_data_preconditioner); false: the metric's alone.
   bool data_preconditioner = true;
@@ -119,16 +142,35 @@ struct RegistrationStart {
   std::string label;       // "template" or "training code K"
   double heading_degrees = 0.0;  // about the vertical, relative to the pre-alignment
   double ranking = 0.0;    // D/<T,T> at the search σ after the heading fit (the ranking)
-  double objective = 0.0;  // F at the end of the deciding stage (the decision)
+  double objective = 0.0;  // F at the end of the last stage it ran
   std::vector<double> stage_objectives;  // F at the end of each of its stages
+};
+
+// The start that lost the decision by the least (the other heading half-plane's best).
+struct RegistrationRunnerUp {
+  std::string label;
+  double heading_degrees = 0.0;     // as RegistrationStart's
+  double heading_difference = 0.0;  // degrees from the winner's heading, (−180, 180]
+  double code_distance = 0.0;       // |α_runner − α_winner| at the deciding stage (code metric)
+  double objective = 0.0;           // F at the deciding stage
+  double winner_objective = 0.0;
+  double margin = 0.0;              // (objective − winner_objective) / winner_objective
+  int stage = 0;                    // the deciding stage (0-based)
+  double sigma = 0.0;               // its σ, metres
 };
 
 // The vertex-space refinement of a registration.
 struct RegistrationRefinement {
-  Vertices vertices;  // model frame, template connectivity
+  Vertices vertices;  // model frame, template connectivity (the latent body when not accepted)
   std::vector<StageReport> stages;
-  double energy = 0.0;  // E of the match's path from the latent body
+  H2Parameters metric;  // the elastic metric the match ran under
+  double energy = 0.0;  // E of the match's path from the latent body, under `metric`
   H2Terms terms;
+  double latent_data = 0.0;   // D/<T,T> of the latent body at the last refinement σ
+  double refined_data = 0.0;  // of the match's end
+  double strain = 0.0;        // RMS strain of the match's displacement: sqrt((shear + stretch) / area)
+  bool accepted = false;      // refined_data < latent_data and strain <= the bound
+  std::string reason;         // why (not) accepted, in words
   double seconds = 0.0;
 };
 
@@ -142,6 +184,12 @@ struct RegistrationResult {
   std::optional<RigidAlignmentResult> alignment;
   std::vector<RegistrationStage> stages;
   std::vector<RegistrationStart> starts;  // tried (empty: the template only)
+  std::optional<RegistrationRunnerUp> runner_up;  // with two or more starts
+  // Things a user must know about this result (e.g. a runner-up within the decision margin),
+  // one sentence each; register prints them on stderr, result.json lists them.
+  std::vector<std::string> warnings;
+  // Index in `stages` of the last stage's repeat after the alignment refinement (−1: none).
+  int realigned_stage = -1;
   std::string start_label = "template";   // the start the first stage went on from
   std::string start_reason;               // why it won, in words
   BasinSearchResult search;               // every fitted pair (empty without a search)
