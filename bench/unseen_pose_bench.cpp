@@ -24,7 +24,7 @@
 //   * the registration targets, met or unmet on these scans.
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--no-truth-start] [--max-stages K] [--json FILE] [--dump DIR]
+//       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--json FILE] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -248,7 +248,7 @@ int run(int argc, char** argv) {
   int scans = 20, first = 0, starts = -1, max_stages = 0;
   long long seed = 7001;
   std::string json_path;
-  bool refine = true, truth_start = true;
+  bool refine = true, truth_start = true, partial = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -264,10 +264,11 @@ int run(int argc, char** argv) {
     else if (a == "--dump") dump = next();
     else if (a == "--json") json_path = next();
     else if (a == "--no-truth-start") truth_start = false;
+    else if (a == "--partial") partial = true;
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
-                       "[--no-refine] [--no-truth-start] [--max-stages K] [--json FILE] [--dump DIR]");
+                       "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--json FILE] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
   const char* shared = std::getenv("BARESA_SHARED_DIR");
@@ -327,8 +328,11 @@ int run(int argc, char** argv) {
     ScanOptions so;
     so.voxel = 0.015;
     so.noise = 0.002;
-    so.holes = 3;
+    so.holes = partial ? 0 : 3;
     so.seed = 500 + s;
+    // --partial: what one camera in front (+Z) sees of the turned body, no holes cut.
+    so.partial = partial;
+    so.cameras = 1;
     const synth::SurfaceBinding binding = synth::load_makehuman_binding(mh, topology, body.F.rows());
     const Mesh surface{binding.apply(body.V, body.F), binding.output_faces};
     const Mesh scan = scan_meshed_surface(surface, binding.faces, binding.bary, so).mesh;
@@ -482,6 +486,7 @@ int run(int argc, char** argv) {
        refine ? nlohmann::json(verdict(rsum / k <= 0.006 && rmax <= 0.010)) : nlohmann::json(nullptr)}};
   nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
                         {"shape_dims", model.shape_dims()}, {"schedule", ro.schedule.name}, {"seed", seed},
+                        {"partial", partial},
                         {"device", context.device}, {"cpu", cpu_name()}, {"load_average", bench::load_average()},
                         {"scans", rows},
                         {"mean_floor", fsum / k}, {"mean_latent", lsum / k},
