@@ -22,7 +22,7 @@
 //
 //   build/bench/path_bench --model DIR [--body DIR] [--fps 15,60] [--motions test|a,b]
 //                          [--window W] [--windows K] [--identity-seed S] [--params P]
-//                          [--no-extrapolation] [--surface] [--json FILE]
+//                          [--no-extrapolation] [--no-interpolation] [--surface] [--json FILE]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/metrics.hpp>
@@ -32,6 +32,7 @@
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -118,7 +119,7 @@ int run(int argc, char** argv) {
   std::vector<double> fps_list = {15, 60};
   std::uint64_t identity_seed = 2026;
   int window = 6, windows = 1;
-  bool extrapolation = true, surface = false;
+  bool extrapolation = true, interpolation = true, surface = false;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) {
@@ -136,6 +137,7 @@ int run(int argc, char** argv) {
     else if (a == "--windows") windows = static_cast<int>(bench::parse_int(next(), a, 1));
     else if (a == "--params") params_arg = next();
     else if (a == "--no-extrapolation") extrapolation = false;
+    else if (a == "--no-interpolation") interpolation = false;
     else if (a == "--surface") surface = true;
     else if (a == "--json") json_path = next();
     else if (a == "--fps") {
@@ -147,7 +149,7 @@ int run(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: path_bench --model DIR [--body DIR] [--fps 15,60] [--motions test|a,b] [--window W]\n"
                    "                  [--windows K] [--identity-seed S] [--params a0,a1,b1,c1,d1,a2]\n"
-                   "                  [--no-extrapolation] [--surface] [--json FILE]\n");
+                   "                  [--no-extrapolation] [--no-interpolation] [--surface] [--json FILE]\n");
       return 2;
     }
   }
@@ -207,7 +209,7 @@ int run(int argc, char** argv) {
           codes.push_back(model.encode(truth.back()));
         }
         const PathCodes line = resample_path(PathCodes{codes.front(), codes.back()}, window + 1);
-        {
+        if (interpolation) {
           Row row;
           row.motion = motions[mi], row.task = "interpolation", row.fps = fps, row.window_start = start;
           InterpolationOptions io;
@@ -245,6 +247,16 @@ int run(int argc, char** argv) {
             const auto t0 = std::chrono::steady_clock::now();
             const ShootingResult r = shoot(model, codes[0], codes[1], window, so, metric);
             row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            int max_substeps = r.start_substeps, round_off = 0;
+            double max_relative = 0.0;
+            for (const auto& st : r.steps) {
+              max_substeps = std::max(max_substeps, st.substeps);
+              round_off += st.round_off;
+              max_relative = std::max(max_relative, st.relative_residual);
+            }
+            std::fprintf(stderr, "%s %g fps [%d..]: shot with at most %d sub-steps, largest |Phi|/s %.2e, %d fine steps "
+                                 "accepted at the round-off floor\n",
+                         motions[mi].c_str(), fps, start, max_substeps, max_relative, round_off);
             for (int k = 2; k <= window; ++k) {
               score(model, model.decode_mesh(r.codes[k]), truth[k], r.codes, model.faces(), surface, co, row.geodesic);
               score(model, model.decode_mesh(lin[k]), truth[k], lin, model.faces(), surface, co, row.linear);

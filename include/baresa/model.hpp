@@ -14,6 +14,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/metric_choice.hpp>
+#include <baresa/model/path_placement.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/registration_search.hpp>
 #include <baresa/model/scan_units.hpp>

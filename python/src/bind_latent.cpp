@@ -170,50 +170,99 @@ py::tuple register_sequence_py(const LatentModel& model, const py::sequence& sca
   return py::make_tuple(codes, infos);
 }
 
+// As `baresa interpolate`: a scan end is a raw scan (V, F) in its own frame, registered as the
+// CLI registers it (its code retrieved, the scan as fitted the end's data term, its alignment
+// placing the frames back on it); a code end is fixed.
 py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py::handle& b,
                          const py::handle& scan_a, const py::handle& scan_b, int points, bool linear,
-                         double sigma, double lambda, int max_iterations, bool truncate,
-                         const std::string& backend, const py::handle& device, bool quiet) {
+                         double sigma, double lambda, int max_iterations, bool truncate, const std::string& align,
+                         int retrieval_points, const py::handle& schedule, const std::string& backend,
+                         const py::handle& device, bool quiet) {
   InterpolationOptions io;
   if (points < 2 || points > 1000) throw InputError("points: expected 2..1000, got " + std::to_string(points));
   if (!(sigma >= 0) || !(lambda >= 0))
     throw InputError("lambda_ and sigma: expected non-negative numbers (0: the model's calibrated data term)");
   if (max_iterations < 1) throw InputError("max_iterations: expected >= 1");
+  if (retrieval_points < 2 || retrieval_points > 100)
+    throw InputError("retrieval_points: expected 2..100, got " + std::to_string(retrieval_points));
   io.points = points, io.linear = linear, io.sigma = sigma, io.lambda = lambda;
   io.iterations = max_iterations, io.truncate = truncate, io.progress = !quiet;
   set_backend(backend, io.varifold_compute, io.h2_compute, device);
-  InterpolationEnd ea{code_arg(model, a, "a"), std::nullopt}, eb{code_arg(model, b, "b"), std::nullopt};
-  auto scan_end = [](const py::handle& s, const std::string& name) -> std::optional<Mesh> {
-    if (s.is_none()) return std::nullopt;
-    const py::tuple t = py::reinterpret_borrow<py::object>(s).cast<py::tuple>();
-    if (t.size() != 2) throw InputError(name + ": expected a (V, F) pair");
-    return to_mesh(t[0], t[1], name);
+  // The CLI's retrieval options (latent_options.cpp): its defaults, with align and points.
+  RegistrationOptions ro;
+  ro.schedule = latent_schedule(schedule);
+  ro.steps = retrieval_points;
+  ro.alignment = pre_alignment_from_string(align);
+  ro.truncate = truncate;
+  ro.progress = !quiet;
+  ro.alignment_options.progress = !quiet;
+  ro.varifold_compute = io.varifold_compute;
+  ro.h2_compute = io.h2_compute;
+  struct End {
+    const char* name;
+    std::optional<Mesh> scan;  // raw, its own frame
+    InterpolationEnd end;
+    double seconds = 0.0;
   };
-  ea.scan = scan_end(scan_a, "scan_a");
-  eb.scan = scan_end(scan_b, "scan_b");
+  End ends[2] = {{"a", {}, {}}, {"b", {}, {}}};
+  const py::handle codes[2] = {a, b}, scans[2] = {scan_a, scan_b};
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = ends[i].name, scan_name = "scan_" + name;
+    if (!scans[i].is_none()) {
+      if (!codes[i].is_none())
+        throw InputError(name + " and " + scan_name + ": give one (" + scan_name +
+                         " is registered as `baresa interpolate` registers a scan; its code is retrieved)");
+      const py::tuple t = py::reinterpret_borrow<py::object>(scans[i]).cast<py::tuple>();
+      if (t.size() != 2) throw InputError(scan_name + ": expected a (V, F) pair");
+      Mesh scan = to_mesh(t[0], t[1], scan_name);
+      if (scan.F.rows() == 0) throw InputError(scan_name + ": no faces (a scan needs faces)");
+      check_scan_units(scan, model, ro.alignment, scan_name);
+      ends[i].scan = std::move(scan);
+    } else {
+      if (codes[i].is_none()) throw InputError(name + ": expected a code (or " + scan_name + ")");
+      ends[i].end.code = code_arg(model, codes[i], name);
+    }
+  }
   InterpolationResult r;
   std::string report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
     const LatentContext context = make_latent_context(model, io.h2_compute);
-    r = interpolate(model, ea, eb, io, &context);
+    for (int i = 0; i < 2; ++i) {
+      if (!ends[i].scan) continue;
+      ro.label = i == 0 ? "register A" : "register B";
+      const RegistrationResult reg = register_scan(model, *ends[i].scan, ro, &context);
+      ends[i].end = interpolation_end(reg);
+      if (io.linear) ends[i].end.scan.reset();
+      ends[i].seconds = reg.seconds;
+    }
+    r = interpolate(model, ends[0].end, ends[1].end, io, &context);
     report = interpolation_report_json(model, r, io, context);
   }
   py::dict info = report_dict(report);
   info["codes"] = codes_to_numpy(r.codes);
+  info["model_frames"] = path_to_numpy(r.model_frames);
   // The CLI's "model" (where the model came from: None for an object in memory) and "ends"
-  // (each end's input and kind, in the CLI's words for a fixed code).
+  // (each end's input, kind in the CLI's words, and a scan end's retrieval).
   info["model"] = py::none();
-  py::list ends;
-  for (const auto& [name, end] : {std::pair<const char*, const InterpolationEnd*>{"a", &ea}, {"b", &eb}}) {
-    py::dict e;
-    e["input"] = name;
-    if (end->scan) e["kind"] = "code with scan (free, data term)";
-    else e["kind"] = input_kind_label(LatentInput{}, true);
-    ends.append(e);
+  py::list ends_list;
+  for (const auto& e : ends) {
+    py::dict d;
+    d["input"] = std::string(e.scan ? "scan_" : "") + e.name;
+    if (e.scan) {
+      LatentInput scan_input;
+      scan_input.kind = LatentInputKind::Scan;
+      d["kind"] = input_kind_label(scan_input, true);
+      d["retrieval_seconds"] = e.seconds;
+      Eigen::VectorXd c = e.end.code;
+      d["retrieved_code"] = to_numpy(std::move(c));
+    } else {
+      d["kind"] = input_kind_label(LatentInput{}, true);
+    }
+    ends_list.append(d);
   }
-  info["ends"] = ends;
+  info["ends"] = ends_list;
   return py::make_tuple(path_to_numpy(r.frames), info);
 }
 
@@ -290,8 +339,10 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
                                                           : shooting_compute(device_spec(device));
     const auto metric = latent_metric(model, compute);
     r = velocity ? shoot_velocity(model, x0, x1, K, so, metric) : shoot(model, x0, x1, K, so, metric);
-    for (const auto& c : r.codes) frames.push_back(model.decode(c));
-    report = shooting_report_json(model, K, &r, so, metric.get(), compute);
+    // Codes are in the model's frame: identity placements (frame "model"), as the CLI reports codes.
+    PlacedFrames placed = placed_shot_frames(model, r.codes, SimilarityTransform{}, SimilarityTransform{});
+    frames = std::move(placed.frames);
+    report = shooting_report_json(model, K, &r, so, metric.get(), compute, &placed.placements);
   }
   py::dict info = report_dict(report);
   info["seconds"] = r.seconds;
@@ -376,19 +427,25 @@ void bind_latent(py::module_& m) {
           "register's result.json (a bridged frame: status, reason, code, alignment), 'sequence'\n"
           "(data, energy_to_previous, seconds, searched, status) and registered (V, 3) in the\n"
           "scan's frame.");
-  cls.def("interpolate", &interpolate_py, py::arg("a"), py::arg("b"), py::arg("scan_a") = py::none(),
-          py::arg("scan_b") = py::none(), py::arg("points") = 10, py::arg("linear") = false,
-          py::arg("sigma") = InterpolationOptions{}.sigma, py::arg("lambda_") = InterpolationOptions{}.lambda,
+  cls.def("interpolate", &interpolate_py, py::arg("a") = py::none(), py::arg("b") = py::none(),
+          py::arg("scan_a") = py::none(), py::arg("scan_b") = py::none(), py::arg("points") = 10,
+          py::arg("linear") = false, py::arg("sigma") = InterpolationOptions{}.sigma,
+          py::arg("lambda_") = InterpolationOptions{}.lambda,
           py::arg("max_iterations") = InterpolationOptions{}.iterations, py::arg("truncate") = true,
-          py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
-          "Latent geodesic between codes a and b (the ends are fixed; with scan_a / scan_b = (V, F)\n"
-          "in the model's frame an end is free with a data term), as `baresa interpolate`; sigma and\n"
-          "lambda_ 0: the model's calibrated data term (the last stage of its registration schedule).\n"
-          "linear=True: the straight line between the codes. Returns (frames (K, V, 3), info):\n"
-          "info has the keys and values of interpolate's result.json (all but seconds and files;\n"
-          "model is None, ends[] names the ends 'a' and 'b' with their kind: points, linear, sigma, lambda, max_iterations, energy, terms, straight_energy,\n"
-          "data_start, data_end, iterations, stop, device, backend, precision,\n"
-          "interpolation_seconds, ...) and codes (K, k).");
+          py::arg("align") = "rigid", py::arg("retrieval_points") = 5, py::arg("schedule") = py::none(),
+          py::arg("backend") = "opencl",
+          py::arg("device") = py::none(), py::arg("quiet") = false,
+          "Latent geodesic between two ends, as `baresa interpolate`: an end is a code (a, b: fixed)\n"
+          "or a raw scan (scan_a, scan_b = (V, F) in the scan's own frame, metres, as the CLI takes a\n"
+          "scan file; give a or scan_a, not both): the scan is registered as the CLI does (align,\n"
+          "retrieval_points, schedule), and the end is free with a data term. sigma and lambda_ 0: the model's\n"
+          "calibrated data term. linear=True: the straight line between the codes. Returns\n"
+          "(frames (K, V, 3), info): frames as the CLI writes them, in the scans' frame (frame 0 on\n"
+          "scan_a, the frames between moved by the screw motion between the two alignments; code\n"
+          "ends are in the model's frame); info has interpolate's result.json keys (all but seconds\n"
+          "and files; model is None; ends[] names each end 'a', 'b', 'scan_a' or 'scan_b' with its\n"
+          "kind: points, linear, sigma, lambda, energy, frame, placements, data_start, data_end, ...),\n"
+          "codes (K, k) and model_frames (K, V, 3), the frames in the model's frame.");
   cls.def(
       "transfer",
       [](const LatentModel& model, const py::handle& motion, const py::handle& target) {

@@ -14,7 +14,7 @@ LATENT_TINY = {"name": "tiny-latent", "stages": [
 
 
 TIMINGS = {"seconds", "interpolation_seconds", "seconds_per_step", "retrieval_seconds"}
-ARRAYS = {"codes", "vertices", "registered", "refined"}
+ARRAYS = {"codes", "vertices", "registered", "refined", "model_frames"}
 
 
 def without_timings(value):
@@ -99,6 +99,51 @@ def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_pat
     lin, li = model.interpolate(a, b, points=4, linear=True, quiet=True)
     assert np.allclose(li["codes"], np.linspace(a, b, 4), atol=1e-15)
     assert np.allclose(lin, model.decode(li["codes"]), atol=1e-15)
+
+
+def turned(V, degrees, shift):
+    """V turned about the vertical (y) by `degrees`, then moved by `shift` (metres)."""
+    t = np.radians(degrees)
+    R = np.array([[np.cos(t), 0, np.sin(t)], [0, 1, 0], [-np.sin(t), 0, np.cos(t)]])
+    return V @ R.T + np.asarray(shift)
+
+
+def test_interpolate_takes_raw_scans_in_the_frame_the_cli_takes_them(cli, tmp_path):
+    model = smooth_model()
+    folder = str(tmp_path / "model")
+    model.save(folder)
+    sched = tmp_path / "tiny.json"
+    sched.write_text(json.dumps(LATENT_TINY))
+    # Two scans of another connectivity, in their own frame: the second body stretched, turned
+    # by 30 degrees and moved 0.6 m away from the first.
+    VS, FS = sphere(11, 17, 0.3)
+    files = []
+    for name, stretch, deg, shift in [("a", 0.0, 0.0, (0.2, 0.0, 0.1)), ("b", 0.3, 30.0, (0.8, 0.05, 0.1))]:
+        V = turned(VS * (1 + np.array([stretch, 0, 0.5 * stretch])), deg, shift)
+        baresa.save_mesh(str(tmp_path / f"scan_{name}.ply"), V, FS)
+        files.append(tmp_path / f"scan_{name}.ply")
+    scans = [baresa.load_mesh(str(f)) for f in files]  # exactly what the CLI reads
+    out, _ = run_cli(cli, "interpolate", folder, files[0], files[1], "--out", tmp_path / "i", "--points", 4,
+                     "--max-iterations", 10, "--schedule", sched, "--retrieval-points", 3, "--no-png", "--json",
+                     "--quiet")
+    ref = json.loads(out)
+    frames, info = model.interpolate(scan_a=scans[0], scan_b=scans[1], points=4, max_iterations=10,
+                                     schedule=LATENT_TINY, retrieval_points=3, quiet=True)
+    assert [e["input"] for e in info["ends"]] == ["scan_a", "scan_b"]
+    assert [e["kind"] for e in info["ends"]] == [e["kind"] for e in ref["ends"]] == ["scan (registered)"] * 2
+    assert info["frame"] == ref["frame"] == "inputs"
+    for key in ("data_start", "data_end", "energy"):
+        assert info[key] == pytest.approx(ref[key], rel=1e-9), key
+    assert np.allclose(info["placements"][0]["translation"], ref["placements"][0]["translation"], atol=1e-12)
+    for k in range(4):
+        VF, _ = baresa.load_mesh(str(tmp_path / "i" / f"frame_{k:03d}.obj"))
+        assert np.allclose(frames[k], VF, rtol=0, atol=1e-5), k
+    # The frames lie where the scans are: frame 0 on scan a, frame 3 on scan b (0.6 m away).
+    for k, (V, _) in [(0, scans[0]), (3, scans[1])]:
+        assert np.linalg.norm(frames[k].mean(0) - V.mean(0)) < 0.05, k
+    assert np.linalg.norm(info["model_frames"][0].mean(0) - scans[0][0].mean(0)) > 0.1  # not the model's frame
+    with pytest.raises(ValueError, match="give one"):
+        model.interpolate(np.zeros(4), None, scan_a=scans[0], scan_b=scans[1], quiet=True)
 
 
 def test_transfer_moves_the_target_by_the_motion_displacements():

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
@@ -32,7 +33,7 @@ void register_input(LatentInput& in, double& seconds, const LatentModel& model, 
   if (!in.scan) return;
   ro.label = label;
   const RegistrationResult r = register_scan(model, *in.scan, ro);
-  in.code = r.code;
+  set_registration(in, r);
   seconds = r.seconds;
 }
 
@@ -57,6 +58,7 @@ int run_extrapolate(Args& args) {
   if (!out_dir) throw UsageError("--out DIR is required");
   so.progress = !common.quiet;
   so.label = "extrapolate";
+  so.keep_partial = true;  // a step that fails ends the path: the frames so far are written (exit 3)
 
   const LatentModel model = LatentModel::load(files[0]);
   // Every input and the output folder are checked before any work.
@@ -72,33 +74,35 @@ int run_extrapolate(Args& args) {
   doc["inputs"] = json::array({{{"input", files[1]}, {"kind", input_kind_label(a)}, {"seconds", a_seconds}},
                                {{"input", files[2]}, {"kind", input_kind_label(b)}, {"seconds", b_seconds}}});
   PathCodes codes;
+  std::optional<ShootingFailure> failure;
+  PlacedFrames placed;
   if (linear) {
     codes = linear_extrapolation(a.code, b.code, static_cast<int>(K));
-    doc.update(json::parse(shooting_report_json(model, static_cast<int>(K), nullptr, so, nullptr, {})));
+    placed = placed_shot_frames(model, codes, a.scan_to_model, b.scan_to_model);
+    doc.update(json::parse(
+        shooting_report_json(model, static_cast<int>(K), nullptr, so, nullptr, {}, &placed.placements)));
   } else {
     const ComputeOptions compute = shooting_compute(common.device);
     const auto metric = latent_metric(model, compute);
     progress("extrapolate: " + std::to_string(K) + " steps in a " + std::to_string(model.code_size()) +
              "-dimensional latent space on " + metric->device_description());
-    ShootingResult r;
-    try {
-      r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
-    } catch (const ShootingError& e) {
-      // Frames too far apart or a degenerate path: the input's (exit 2). A numerical failure
-      // is named as such (exit 1); both messages end in a hint.
-      if (e.input_fault()) throw InputError(e.what());
-      std::cerr << "baresa extrapolate: numerical failure: " << e.what() << "\n";
-      return 1;
-    }
+    // A step that does not converge ends the path (keep_partial): the frames solved so far
+    // are written with result.json's failure and the exit status is 3.
+    const ShootingResult r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
     codes = r.codes;
-    doc.update(json::parse(shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute)));
+    failure = r.failure;
+    if (failure && failure->kind == to_string(ShootingError::Kind::Numerical))
+      std::cerr << "baresa extrapolate: numerical failure: " << failure->message << "\n";
+    placed = placed_shot_frames(model, codes, a.scan_to_model, b.scan_to_model);
+    doc.update(json::parse(
+        shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute, &placed.placements)));
   }
 
   const fs::path d(folder.staging());
   json written = json::array();
   std::vector<Mesh> frames;
   for (std::size_t k = 0; k < codes.size(); ++k) {
-    frames.push_back(model.decode_mesh(codes[k]));
+    frames.push_back(Mesh{placed.frames[k], model.faces()});
     const std::string name = strip_name(static_cast<int>(k), "frame", "obj");
     write_mesh((d / name).string(), frames.back());
     written.push_back(name);
@@ -122,7 +126,12 @@ int run_extrapolate(Args& args) {
   else
     std::cout << "extrapolate: " << codes.size() << " frames (" << (linear ? "linear" : "BaRe-ESA shooting")
               << ") from " << files[1] << " [" << input_kind_label(a) << "] and " << files[2] << " [" << input_kind_label(b) << "] in "
-              << *out_dir << "\n";
+              << *out_dir << (failure ? " (stopped early)" : "") << "\n";
+  if (failure) {
+    std::cerr << "baresa extrapolate: stopped at step " << failure->step << " of " << K << " (" << failure->kind
+              << "); wrote the " << codes.size() << " frames before it: " << failure->message << "\n";
+    return kExitPartialPath;
+  }
   return 0;
 }
 
@@ -147,15 +156,16 @@ const CommandRegistration reg({
     "  --max-iterations I Newton iterations per sub-step, >= 1 (default 25)\n"
     "  --substeps N       sub-steps per step, 0..4096: 0 (default) chooses them (1, doubled while a\n"
     "                     step does not converge, at most 64); N forces N. A step that still does\n"
-    "                     not converge is an error naming the step: exit 2 when the frames are too\n"
-    "                     far apart for the model (give closer frames or more --substeps), exit 1\n"
-    "                     for a numerical failure (with a hint)\n"
+    "                     not converge ends the path: the frames before it are written, result.json\n"
+    "                     says converged false and failure {step, kind, message}, exit status 3\n"
     "Retrieval options (scan inputs, as `register`):\n" +
         registration_options_help() + std::string(overwrite_help()) +
         "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
         "(K+1, n+m), strip.png and result.json (last: inputs and their kind, method, per-step\n"
-        "residuals and sub-steps; the keys are in docs/commands.md). A non-empty DIR is refused\n"
-        "unless --overwrite.\n",
+        "residuals and sub-steps; the keys are in docs/commands.md). Scan inputs: every frame lies\n"
+        "where the motion is, the rigid motion from A's alignment to B's continued as a constant\n"
+        "screw motion (result.json placements); codes and template meshes stay in the model's frame.\n"
+        "A non-empty DIR is refused unless --overwrite.\n",
     run_extrapolate,
 });
 

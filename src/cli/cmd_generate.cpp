@@ -75,6 +75,10 @@ int run_generate(Args& args) {
     std::cerr << "baresa generate: numerical failure: " << e.what() << "\n";
     return 1;
   }
+  // Mixture components widened for too few fits: said on stderr even with --quiet.
+  for (const auto& [part, fit] : {std::pair{"pose", &res.pose_fit}, std::pair{"shape", &res.shape_fit}})
+    if (*fit)
+      for (const auto& w : (*fit)->warnings) std::cerr << "baresa generate: warning: " << part << " mixture: " << w << "\n";
   std::vector<Eigen::VectorXd> codes, velocities;
   for (const auto& b : res.bodies) {
     codes.push_back(b.code);

@@ -73,8 +73,10 @@ int run_interpolate(Args& args) {
     if (scans[i]) {
       ro.label = i == 0 ? "register A" : "register B";
       const RegistrationResult r = register_scan(model, *scans[i], ro, &context);
-      ends[i].code = r.code;
-      if (!io.linear) ends[i].scan = r.scan;
+      // The retrieved code, the scan as fitted (the data term; not for the linear model) and
+      // its alignment (the frames are placed back on the scans).
+      ends[i] = interpolation_end(r);
+      if (io.linear) ends[i].scan.reset();
       e["retrieval_seconds"] = r.seconds;
       e["retrieved_code"] = std::vector<double>(r.code.data(), r.code.data() + r.code.size());
     }
@@ -137,9 +139,11 @@ const CommandRegistration reg(
      "  --max-iterations I  L-BFGS iterations, >= 1 (default 100)\n"
      "Retrieval options (scan ends, as `register`):\n" +
          registration_options_help("--retrieval-points") + std::string(overwrite_help()) +
-         "Writes DIR/frame_000.obj .. frame_{K-1}.obj (model frame), codes.npy (K, n + m), strip.png and\n"
-         "result.json (last; the keys are in docs/commands.md). A non-empty DIR is refused unless\n"
-         "--overwrite; a failed run leaves nothing.\n",
+         "Writes DIR/frame_000.obj .. frame_{K-1}.obj, codes.npy (K, n + m), strip.png and result.json\n"
+         "(last; the keys are in docs/commands.md). The frames lie where the inputs are: a scan end's\n"
+         "frame on its scan as given, the frames between moved by the screw motion between the two\n"
+         "ends' alignments (result.json placements); codes and template meshes are in the model's frame.\n"
+         "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
      run_interpolate});
 
 }  // namespace

@@ -10,6 +10,10 @@
 
 namespace baresa::cli {
 
+// Exit status of a command whose path stopped early (a shooting step that did not converge):
+// the frames before that step were written, result.json says why (docs/commands.md).
+constexpr int kExitPartialPath = 3;
+
 // Command-line arguments after the subcommand name, with one grammar for every subcommand
 // (README "Option grammar"):
 //  * Every token that starts with '-' (other than "-" alone) is an option, never a file name.

@@ -207,6 +207,15 @@ class Shooter {
     double mu = 0.0;
     bool fresh = false;  // J was computed at the current y
     int iterations = 0;
+    // Round-off floor: Φ is the difference of two momenta of size s computed from vertex
+    // positions (|q| ~ 1 m) whose differences Δ are small (a 60 fps frame over 64 sub-steps:
+    // ~1e-4 m), so its rounding error relative to s grows like ε |q| / |Δ| times the metric's
+    // conditioning. Once Newton no longer contracts (`stalls` steps from a fresh Jacobian
+    // without halving the best |Φ|), the residual is that floor: accepted when it is below
+    // round_off_tolerance · s. (Refining the step would not help: smaller Δ, higher floor.)
+    double best = r.norm();
+    int stalls = 0;
+    auto at_round_off = [&] { return stalls >= 3 && r.norm() <= o_.round_off_tolerance * scale; };
     auto fail = [&](const std::string& why, bool finite = true) {
       StepFailure f;
       f.why = why;
@@ -230,6 +239,10 @@ class Shooter {
 
     while (!(r.norm() <= goal)) {
       if (!std::isfinite(r.norm())) fail("non-finite residual", false);
+      if (at_round_off()) {
+        ++st.round_off;
+        break;
+      }
       if (iterations >= o_.max_iterations) {
         // Within 100x of the goal Newton has reached the round-off of the gradients (seen at
         // ~2e-9 of the momentum on 13380-vertex meshes): accept, the residual is reported.
@@ -274,6 +287,14 @@ class Shooter {
       const Eigen::VectorXd y_try = y + d;
       const Eigen::VectorXd r_try = phi(y_try);
       ++iterations;
+      // A stall counts only for a step from a Jacobian at y (a chord step from an older one
+      // may contract slowly for other reasons; it is refreshed instead).
+      if (r_try.norm() < 0.5 * best) {
+        best = r_try.norm();
+        stalls = 0;
+      } else if (!dense_ || fresh) {
+        ++stalls;
+      }
       if (r_try.norm() < r.norm()) {
         const double contraction = r_try.norm() / r.norm();
         if (dense_) {
@@ -293,7 +314,7 @@ class Shooter {
         have_J_ = false;  // a stale Jacobian: recompute at y before damping
       } else {
         mu = mu > 0 ? 10.0 * mu : (dense_ ? 1e-6 : 1.0);
-        if (mu > 1e12) fail("no descent direction (damping exhausted)");
+        if (mu > 1e12 && !at_round_off()) fail("no descent direction (damping exhausted)");
       }
     }
     st.iterations += iterations;
@@ -467,10 +488,10 @@ std::string step_error_message(const ShootingOptions& o, int step, int K, int S,
 
 // With velocity set, the first fine point is the discrete Legendre transform of the velocity
 // (see shoot_velocity) and the path starts from x_0 alone.
-ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
-                          std::shared_ptr<const Parametrization> parametrization,
-                          const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
-                          const ShootingOptions& options, const Eigen::VectorXd* velocity) {
+void shoot_into(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
+                std::shared_ptr<const Parametrization> parametrization,
+                const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
+                const ShootingOptions& options, const Eigen::VectorXd* velocity) {
   const auto t_all = Clock::now();
   if (!metric) throw InputError("shoot: no H2 metric");
   if (!parametrization) throw InputError("shoot: no parametrization");
@@ -497,7 +518,7 @@ ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
   int S = forced ? options.substeps : 1;
   const int S_max = forced ? options.substeps : std::max(1, options.max_substeps);
 
-  ShootingResult result;
+  result = ShootingResult{};
   result.jacobian = shooter.dense() ? "dense finite differences" : "matrix-free Newton-Krylov (GMRES)";
   result.codes = {x0};
   int fine_index = 0;
@@ -681,6 +702,29 @@ ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
     result.steps.push_back(st);
   }
   result.seconds = since(t_all);
+}
+
+// The path, or with keep_partial the path up to the step that failed (ShootingFailure).
+ShootingResult shoot_impl(std::shared_ptr<const H2Metric> metric,
+                          std::shared_ptr<const Parametrization> parametrization,
+                          const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
+                          const ShootingOptions& options, const Eigen::VectorXd* velocity) {
+  const auto t_all = Clock::now();
+  ShootingResult result;
+  try {
+    shoot_into(result, std::move(metric), std::move(parametrization), x0, x1, K, options, velocity);
+  } catch (const ShootingError& e) {
+    if (!options.keep_partial || result.codes.empty()) throw;
+    ShootingFailure f;
+    f.step = e.step();
+    f.kind = to_string(e.kind());
+    f.input_fault = e.input_fault();
+    f.message = e.what();
+    f.residual = e.residual();
+    result.failure = f;
+    // x_1 is given, not computed: a path that fails at its first step still holds x_0, x_1.
+    result.seconds = since(t_all);
+  }
   return result;
 }
 

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <baresa/core/error.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
 #include <Eigen/Dense>
@@ -76,6 +77,12 @@ GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const Gaussian
   const Eigen::RowVectorXd mean_all = X.colwise().mean();
   const double var = (X.rowwise() - mean_all).squaredNorm() / (static_cast<double>(n) * d);
   fit.floor = o.covariance_floor * var + 1e-300;
+  // The prior of a component with fewer fits than dimensions: the data's per-coordinate
+  // variance (its diagonal covariance), with ν = d + 1 − n_c pseudo-samples (see the header).
+  const Eigen::VectorXd coordinate_variance =
+      ((X.rowwise() - mean_all).colwise().squaredNorm() / static_cast<double>(n)).transpose();
+  const double prior_mean_variance = coordinate_variance.mean();
+  std::vector<char> widened;
 
   // k-means++ centres, then hard assignment.
   DeterministicRandom rng(o.seed);
@@ -118,6 +125,7 @@ GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const Gaussian
   double previous = -std::numeric_limits<double>::infinity();
   for (int it = 1; it <= o.max_iterations; ++it) {
     // M-step.
+    widened.assign(static_cast<std::size_t>(C), 0);
     for (int c = 0; c < C; ++c) {
       const double nc = R.col(c).sum();
       g.weights[c] = nc / static_cast<double>(n);
@@ -130,6 +138,11 @@ GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const Gaussian
         g.covariances[c] = Eigen::MatrixXd::Identity(d, d) * var;
       }
       g.covariances[c] = 0.5 * (g.covariances[c] + g.covariances[c].transpose()).eval();
+      const double nu = o.widen_small_components ? static_cast<double>(d + 1) - nc : 0.0;
+      if (nu > 0 && nc > 0 && prior_mean_variance > 0) {
+        g.covariances[c] = (nc * g.covariances[c] + nu * Eigen::MatrixXd(coordinate_variance.asDiagonal())) / (nc + nu);
+        widened[static_cast<std::size_t>(c)] = 1;
+      }
       g.covariances[c].diagonal().array() += fit.floor;
     }
     g.weights = g.weights.cwiseMax(1e-300);
@@ -155,6 +168,21 @@ GaussianMixtureFit fit_gaussian_mixture(const Eigen::MatrixXd& X, const Gaussian
       break;
     }
     previous = ll;
+  }
+  int count = 0;
+  for (char w : widened) count += w;
+  if (count > 0) {
+    double fewest = static_cast<double>(n);
+    for (int c = 0; c < C; ++c)
+      if (widened[static_cast<std::size_t>(c)])
+        fewest = std::min(fewest, g.weights[c] * static_cast<double>(n));
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%d of %d components have fewer fits than the %lld dimensions (fewest %.3g of %lld fits): their "
+                  "covariances were widened towards the data's per-coordinate variance (%d pseudo-fits), so "
+                  "draws are spread like the data instead of copies of the fits",
+                  count, C, static_cast<long long>(d), fewest, static_cast<long long>(n), static_cast<int>(d + 1));
+    fit.warnings.push_back(line);
   }
   return fit;
 }

@@ -59,7 +59,8 @@ json fit_json(const GaussianMixtureFit& f) {
           {"mean_log_likelihood", f.log_likelihood},
           {"covariance_floor", f.floor},
           {"weights", std::vector<double>(f.mixture.weights.data(), f.mixture.weights.data() + f.mixture.weights.size())},
-          {"notes", f.notes}};
+          {"notes", f.notes},
+          {"warnings", f.warnings}};
 }
 
 }  // namespace
@@ -163,7 +164,7 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.code_size());
   for (std::size_t i = 0; i < result.bodies.size(); ++i) {
     GeneratedBody& b = result.bodies[i];
-    so.label = "generate body " + std::to_string(i);
+    so.label = "generate body " + std::to_string(i);  // i: the index of body_00i.obj and samples[i]
     const auto tb = std::chrono::steady_clock::now();
     // The discretisation the velocity came from: α_1 = α_0 + v / K (see the header).
     b.shot = shoot(model, zero, b.velocity / K, K, so, metric);
@@ -172,8 +173,8 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
       b.max_relative_residual = std::max(b.max_relative_residual, s.residual / std::max(s.scale, 1e-300));
     b.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
     if (options.progress)
-      progress("generate: body " + std::to_string(i + 1) + "/" + std::to_string(result.bodies.size()) + " (" +
-               std::to_string(b.seconds) + " s)");
+      progress("generate: body " + std::to_string(i) + " done (" + std::to_string(i + 1) + " of " +
+               std::to_string(result.bodies.size()) + ", " + std::to_string(b.seconds) + " s)");
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

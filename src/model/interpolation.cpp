@@ -28,6 +28,14 @@ InterpolationDataTerm interpolation_data_term(const LatentModel& model, const In
   return d;
 }
 
+InterpolationEnd interpolation_end(const RegistrationResult& r) {
+  InterpolationEnd e;
+  e.code = r.code;
+  e.scan = r.scan;
+  e.scan_to_model = r.scan_to_model;
+  return e;
+}
+
 InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a, const InterpolationEnd& b,
                                 const InterpolationOptions& options, const LatentContext* context) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -89,8 +97,11 @@ InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd
   } else {
     result.stop_reason = "linear";
   }
-  result.frames = decode_path(*param, result.codes);
-  result.energy = context->metric->path_energy(result.frames, nullptr, &result.terms);
+  result.model_frames = decode_path(*param, result.codes);
+  result.energy = context->metric->path_energy(result.model_frames, nullptr, &result.terms);
+  result.placements =
+      interpolated_placements(a.scan_to_model.inverse(), b.scan_to_model.inverse(), options.points);
+  result.frames = place_frames(result.model_frames, result.placements);
   const PathCodes straight = resample_path(PathCodes{result.codes.front(), result.codes.back()}, options.points);
   result.straight_energy = context->metric->path_energy(decode_path(*param, straight));
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -3,7 +3,10 @@
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/scan_units.hpp>
+#include <baresa/model/sequence_registration.hpp>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace baresa {
 
@@ -45,12 +48,22 @@ LatentInput read_latent_input(const std::string& path, const LatentModel& model,
     in.code = read_code((reuse / "code.npy").string(), model);
     in.kind = LatentInputKind::ReusedRegistration;
     in.reused = reuse.string();
+    std::ifstream f(reuse / "result.json");
+    std::stringstream text;
+    text << f.rdbuf();
+    if (!f) throw InputError((reuse / "result.json").string() + ": cannot read");
+    in.scan_to_model = alignment_from_report(text.str(), (reuse / "result.json").string());
     return in;
   }
   check_scan_units(m, model, alignment, path);
   in.scan = std::move(m);
   in.kind = LatentInputKind::Scan;
   return in;
+}
+
+void set_registration(LatentInput& input, const RegistrationResult& r) {
+  input.code = r.code;
+  input.scan_to_model = r.scan_to_model;
 }
 
 std::string input_kind_label(const LatentInput& input, bool fixed) {

@@ -16,6 +16,19 @@ json terms_json(const H2Terms& t) {
   return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
 }
 
+json placement_json(const SimilarityTransform& g) {
+  json R = json::array();
+  for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
+  return {{"rotation", R}, {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
+          {"scale", g.scale}};
+}
+
+json placements_json(const std::vector<SimilarityTransform>& placements) {
+  json out = json::array();
+  for (const auto& g : placements) out.push_back(placement_json(g));
+  return out;
+}
+
 json code_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
 
 void compute_keys(json& doc, const std::string& device, const ComputeOptions& compute) {
@@ -25,6 +38,12 @@ void compute_keys(json& doc, const std::string& device, const ComputeOptions& co
 }
 
 }  // namespace
+
+std::string frame_label(const std::vector<SimilarityTransform>& placements) {
+  for (const auto& g : placements)
+    if (!is_identity(g)) return "inputs";
+  return "model";
+}
 
 ComputeOptions shooting_compute(const std::string& device) {
   return choose_compute({Backend::OpenCL, Precision::Float64, device}, Fp64Fallback::Reference).compute;
@@ -122,6 +141,9 @@ std::string interpolation_report_json(const LatentModel& model, const Interpolat
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
   doc["straight_energy"] = r.straight_energy;
+  // Frame k = placements[k] (model frame -> the scans' frame) applied to F(α_k).
+  doc["frame"] = frame_label(r.placements);
+  doc["placements"] = placements_json(r.placements);
   doc["data_start"] = r.start_data;
   doc["data_end"] = r.end_data;
   doc["iterations"] = r.iterations;
@@ -133,12 +155,23 @@ std::string interpolation_report_json(const LatentModel& model, const Interpolat
 
 std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* r,
                                  const ShootingOptions& options, const H2Metric* metric,
-                                 const ComputeOptions& compute) {
+                                 const ComputeOptions& compute, const std::vector<SimilarityTransform>* placements) {
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["method"] = r ? "bare-esa" : "linear";
   doc["steps"] = steps;
-  doc["frames"] = steps + 1;
+  doc["frames"] = r ? r->codes.size() : steps + 1;  // fewer when a step failed
+  if (placements) {
+    doc["frame"] = frame_label(*placements);
+    doc["placements"] = placements_json(*placements);
+  }
+  // Whether every step converged; failure: why the path ends early (keep_partial).
+  doc["converged"] = !r || r->converged();
+  doc["failure"] = nullptr;
+  if (r && r->failure)
+    doc["failure"] = {{"step", r->failure->step}, {"kind", r->failure->kind},
+                      {"input_fault", r->failure->input_fault}, {"message", r->failure->message},
+                      {"residual", r->failure->residual}};
   if (!r || !metric) {
     doc["device"] = doc["backend"] = doc["precision"] = nullptr;
     return doc.dump(2);
@@ -160,6 +193,7 @@ std::string shooting_report_json(const LatentModel& model, int steps, const Shoo
                         {"relative_residual", s.relative_residual},
                         {"substeps", s.substeps},
                         {"refinements", s.refinements},
+                        {"round_off_accepted", s.round_off},
                         {"iterations", s.iterations},
                         {"gradient_evaluations", s.evaluations},
                         {"jacobians", s.jacobians},

@@ -41,4 +41,18 @@ ShootingResult shoot_velocity(const LatentModel& model, const Eigen::VectorXd& a
   return shoot_velocity(metric, model.parametrization(), alpha0, velocity, K, options);
 }
 
+PlacedFrames placed_shot_frames(const LatentModel& model, const PathCodes& codes,
+                                const SimilarityTransform& a_scan_to_model,
+                                const SimilarityTransform& b_scan_to_model) {
+  if (codes.empty()) throw InputError("placed_shot_frames: no codes");
+  PlacedFrames out;
+  out.placements = codes.size() == 1 ? std::vector<SimilarityTransform>{a_scan_to_model.inverse()}
+                                     : extrapolated_placements(a_scan_to_model.inverse(), b_scan_to_model.inverse(),
+                                                               static_cast<int>(codes.size()) - 1);
+  std::vector<Vertices> decoded;
+  for (const auto& c : codes) decoded.push_back(model.decode(c));
+  out.frames = place_frames(decoded, out.placements);
+  return out;
+}
+
 }  // namespace baresa

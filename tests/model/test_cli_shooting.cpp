@@ -84,17 +84,28 @@ TEST_CASE("cli extrapolate: K+1 frames, codes, per-step residuals; --linear is l
   CHECK(r.code == 2);
 }
 
-TEST_CASE("cli extrapolate: sub-steps per step; frames too far apart for forced sub-steps are exit 2") {
+TEST_CASE("cli extrapolate: sub-steps per step; a step that does not converge ends the path with exit 3") {
   const CliModel& m = cli_model();
   const std::string base = fs::path(m.dir).parent_path().string();
-  // Forced single steps on frames far apart: the input's fault, one line with the hint.
+  // Forced single steps on frames far apart: the path stops at step 2 with its own exit status
+  // (not 2, bad input), the frames before it written and result.json saying why.
   auto r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/far.npy --steps 3 --substeps 1 --no-png --out " +
                          base + "/far1 --quiet");
-  CHECK(r.code == 2);
+  CHECK(r.code == 3);
   CHECK(r.err.find("too far apart") != std::string::npos);
   CHECK(r.err.find("--substeps 2") != std::string::npos);
   CHECK(r.err.find("internal error") == std::string::npos);
-  CHECK(!fs::exists(base + "/far1/result.json"));
+  REQUIRE(fs::exists(base + "/far1/result.json"));
+  {
+    const auto j = nlohmann::json::parse(test::read_file(base + "/far1/result.json"));
+    CHECK(j["converged"] == false);
+    CHECK(j["failure"]["step"] == 2);
+    CHECK(j["failure"]["kind"] == "too far apart");
+    CHECK(j["frames"] == 2);
+    CHECK(fs::exists(base + "/far1/frame_001.obj"));
+    CHECK(!fs::exists(base + "/far1/frame_002.obj"));
+    CHECK(read_npy(base + "/far1/codes.npy").shape == std::vector<std::int64_t>{2, 7});
+  }
   // Automatic sub-steps: converges and reports the sub-steps of every step.
   r = test::run_cli("extrapolate " + m.dir + " " + base + "/a.npy " + base + "/far.npy --steps 3 --no-png --out " + base +
                     "/far_auto --json --quiet");

@@ -98,3 +98,46 @@ TEST_CASE("Gaussian mixture: floor on collinear data, fewer samples than compone
   CHECK((f1.mixture.sample(s1, 20) - f2.mixture.sample(s2, 20)).cwiseAbs().maxCoeff() == 0.0);
   CHECK_THROWS_AS(fit_gaussian_mixture(Eigen::MatrixXd(0, 2), o), InputError);
 }
+
+TEST_CASE("Gaussian mixture: components with fewer fits than dimensions are widened to the data's spread") {
+  // Three fits in 10 dimensions, ten components asked: one fit per component.
+  Eigen::MatrixXd X(3, 10);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 10; ++j) X(i, j) = std::sin(1.0 + 3.1 * i + 0.7 * j) * (1.0 + 0.2 * j);
+  const Eigen::RowVectorXd mean = X.colwise().mean();
+  const Eigen::VectorXd D = ((X.rowwise() - mean).colwise().squaredNorm() / 3.0).transpose();
+  GaussianMixtureOptions o;
+  o.components = 10;
+  const GaussianMixtureFit fit = fit_gaussian_mixture(X, o);
+  REQUIRE(fit.mixture.components() == 3);
+  REQUIRE(fit.warnings.size() == 1);
+  MESSAGE(fit.warnings[0]);
+  // About one fit per component: Σ_c ≈ (n_c S_c + (11 − n_c) D) / 11, at least ~ (10/11) D on
+  // the diagonal (the prior with ν = d + 1 − n_c pseudo-fits).
+  for (const auto& S : fit.mixture.covariances)
+    for (int j = 0; j < 10; ++j) CHECK(S(j, j) >= 0.5 * D[j]);
+  // Draws spread like the data about the fits, not copies of them.
+  auto nearest_fit = [&](const GaussianMixture& g) {
+    DeterministicRandom rng(4);
+    const Eigen::MatrixXd Y = g.sample(rng, 200);
+    double mean_distance = 0;
+    for (int i = 0; i < Y.rows(); ++i) mean_distance += (X.rowwise() - Y.row(i)).rowwise().norm().minCoeff();
+    return mean_distance / Y.rows();
+  };
+  const double spread = std::sqrt(D.sum());
+  const double widened = nearest_fit(fit.mixture);
+  GaussianMixtureOptions narrow = o;
+  narrow.widen_small_components = false;
+  const GaussianMixtureFit copies = fit_gaussian_mixture(X, narrow);
+  CHECK(copies.warnings.empty());
+  const double unwidened = nearest_fit(copies.mixture);
+  MESSAGE("draws from the nearest fit: " << widened << " widened, " << unwidened << " without; data spread " << spread);
+  CHECK(widened > 0.5 * spread);
+  CHECK(unwidened < 0.01 * spread);
+  // Enough fits per component (n_c >= d + 1): left alone, no warning.
+  Eigen::MatrixXd many(200, 2);
+  for (int i = 0; i < 200; ++i) many.row(i) << std::sin(0.37 * i), std::cos(1.3 * i) + 0.1 * std::sin(0.11 * i);
+  GaussianMixtureOptions two;
+  two.components = 2;
+  CHECK(fit_gaussian_mixture(many, two).warnings.empty());
+}

@@ -64,6 +64,7 @@
 #include <baresa/match/path_problem.hpp>
 #include <baresa/match/path_solver.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,11 @@ enum class ShootingJacobian {
 
 struct ShootingOptions {
   double tolerance = 1e-10;   // relative: |Φ| <= tolerance * s_k
+  // Where Newton stagnates (three iterations in a row without halving |Φ|) the residual is the
+  // round-off of the gradients, not a missing root: accepted when |Φ| <= round_off_tolerance
+  // s_k (counted in ShootingStep::round_off). Fine steps of a slow motion (small Δ against
+  // |q| ~ 1 m) reach 1e-8 .. 1e-7 of s there; a step too long to solve stalls near 1e-2.
+  double round_off_tolerance = 1e-6;
   int max_iterations = 25;    // Newton iterations per fine step
   // Sub-steps per requested step: 0 chooses them automatically (1, doubled as needed, at most
   // max_substeps); N >= 1 uses exactly N for every step (a step that fails is an error).
@@ -117,6 +123,10 @@ struct ShootingOptions {
   // What a TooFarApart error tells the caller to change; empty: closer frames (a higher
   // frame rate) or more sub-steps, the advice for two given frames.
   std::string too_far_hint;
+  // A step that does not converge: false throws ShootingError; true ends the path there and
+  // returns the frames computed so far with ShootingResult::failure set (what the error would
+  // have said), so a caller can keep what was solved.
+  bool keep_partial = false;
 };
 
 // One solved step: x_{k+1} from x_{k-1}, x_k (S fine steps). Counts cover every fine step
@@ -130,6 +140,7 @@ struct ShootingStep {
   int jacobians = 0;          // dense Jacobians computed in this step
   int linear_iterations = 0;  // GMRES iterations (MatrixFree)
   int refine_iterations = 0;  // L-BFGS iterations of the refining boundary value problems
+  int round_off = 0;          // fine steps accepted at the round-off floor (round_off_tolerance)
   double initial_residual = 0.0;  // |Φ| at the predictor of the last fine step, relative to s
   double residual = 0.0;          // |Φ| at the last fine step's solution
   double scale = 0.0;             // s of the last fine step
@@ -138,12 +149,23 @@ struct ShootingStep {
   double seconds = 0.0;
 };
 
+// Why a path stopped early (ShootingOptions::keep_partial).
+struct ShootingFailure {
+  int step = 0;          // the point that could not be computed (codes hold x_0 .. x_{step-1})
+  std::string kind;      // to_string(ShootingError::Kind): "too far apart", "degenerate mesh", "numerical failure"
+  bool input_fault = false;
+  std::string message;   // ShootingError::what()
+  double residual = 0.0;
+};
+
 struct ShootingResult {
-  PathCodes codes;  // x_0 .. x_K (K + 1 codes)
+  PathCodes codes;  // x_0 .. x_K (K + 1 codes; fewer when failure is set)
   std::vector<ShootingStep> steps;  // one per computed point x_2 .. x_K (x_1 .. x_K from a velocity)
   std::string jacobian;             // "dense finite differences" or "matrix-free Newton-Krylov (GMRES)"
   int start_substeps = 1;           // sub-steps of the first frame interval x_0 .. x_1
   double seconds = 0.0;
+  std::optional<ShootingFailure> failure;  // set only with keep_partial, when a step failed
+  bool converged() const { return !failure; }
 };
 
 // A step that did not converge. kind() says whose fault it is:

@@ -9,7 +9,16 @@
 // assignment to the nearest centre). Every M-step adds the floor to the covariance diagonal,
 // floor = covariance_floor × (mean per-coordinate variance of the data) (+1e-300), so a
 // component on few or collinear samples stays positive definite. Responsibilities by
-// log-sum-exp. Deterministic for a seed (DeterministicRandom; all loops in a fixed order), so a
+// log-sum-exp.
+//
+// Few fits: a component whose weight n_c (its expected count of fits) is below d + 1 has a
+// sample covariance of rank < d, and its draws would be copies of its fits. Its covariance is
+// widened as the posterior mean under an inverse-Wishart prior centred on the data's
+// per-coordinate variance D = diag(Var x_j) with ν = d + 1 − n_c pseudo-fits:
+//   Σ_c = (n_c S_c + ν D) / (n_c + ν)
+// (S_c its weighted sample covariance; n_c >= d + 1 is left alone), and the fit says so in
+// `warnings`. With one fit per component Σ_c ≈ D: draws spread like the data around each fit.
+// Deterministic for a seed (DeterministicRandom; all loops in a fixed order), so a
 // fit and the samples drawn from it are bit-for-bit reproducible.
 #include <Eigen/Core>
 #include <baresa/core/deterministic_random.hpp>
@@ -40,6 +49,7 @@ struct GaussianMixtureOptions {
   int max_iterations = 500;
   double tolerance = 1e-10;  // stop when the mean log-likelihood changes by less (relative, + absolute 1e-12)
   double covariance_floor = 1e-6;  // relative to the mean per-coordinate variance
+  bool widen_small_components = true;  // components with fewer than d + 1 fits (see above)
   std::uint64_t seed = 1;
 };
 
@@ -50,6 +60,7 @@ struct GaussianMixtureFit {
   double log_likelihood = 0.0;  // mean over the samples
   double floor = 0.0;           // the absolute floor added to every covariance diagonal
   std::vector<std::string> notes;  // e.g. "3 components asked, 2 samples: using 2"
+  std::vector<std::string> warnings;  // components widened for too few fits (see above)
 };
 
 // Fits a mixture to the rows of X (n x d, n >= 1). More components than samples are reduced

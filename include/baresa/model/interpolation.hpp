@@ -6,11 +6,20 @@
 //
 // over all codes, started from the straight line between the ends' codes. An end given by a
 // code alone is fixed (no data term); an end with a scan (in the model's frame, e.g.
-// RegistrationResult::scan) is free with the data term. The linear model (the paper's
+// RegistrationResult::scan) is free with the data term.
+//
+// Frames in the scans' frame: each end may carry the alignment g that moved its scan onto the
+// model (scan_to_model; identity for a code or a template mesh). The latent path is solved in
+// the model's frame, where both registered bodies lie on the template, and frame k is placed
+// by P(k/(K−1)), the screw motion from g_a⁻¹ to g_b⁻¹ (path_placement.hpp): frame 0 lies on
+// scan A, frame K−1 on scan B, the frames between follow the rigid motion between them.
+// interpolation_end(registration) builds a scan end from a registration. The linear model (the paper's
 // Table 4) replaces E by the Euclidean length of the latent path: its minimiser is the straight
 // line between the codes, which `linear` returns without optimising (energy still reported).
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/path_placement.hpp>
+#include <baresa/model/registration.hpp>
 #include <optional>
 #include <string>
 
@@ -18,8 +27,13 @@ namespace baresa {
 
 struct InterpolationEnd {
   Eigen::VectorXd code;      // retrieved or given
-  std::optional<Mesh> scan;  // set: the end is free with a data term to this mesh
+  std::optional<Mesh> scan;  // set: the end is free with a data term to this mesh (model frame)
+  SimilarityTransform scan_to_model;  // g: the end's own frame onto the model's (identity: the model's)
 };
+
+// A scan end from its registration: the retrieved code, the scan as fitted (model frame) and
+// its alignment, so that frame 0 (or K−1) lies on the scan as given.
+InterpolationEnd interpolation_end(const RegistrationResult& registration);
 
 struct InterpolationOptions {
   int points = 10;  // K >= 2
@@ -50,7 +64,9 @@ InterpolationDataTerm interpolation_data_term(const LatentModel& model, const In
 struct InterpolationResult {
   PathCodes codes;              // K codes
   InterpolationDataTerm data_term;
-  std::vector<Vertices> frames;  // decoded, template connectivity
+  std::vector<Vertices> frames;  // decoded and placed in the scans' frame, template connectivity
+  std::vector<Vertices> model_frames;  // decoded, the model's frame (frames before placement)
+  std::vector<SimilarityTransform> placements;  // model frame -> scans' frame, one per frame
   double energy = 0.0;          // H2 path energy E of the result
   H2Terms terms;
   double straight_energy = 0.0;  // E of the straight line between the result's end codes

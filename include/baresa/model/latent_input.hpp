@@ -25,7 +25,15 @@ struct LatentInput {
   Eigen::VectorXd code;      // set unless kind == Scan (until the scan is registered)
   std::optional<Mesh> scan;  // kind == Scan: the checked scan to register
   std::string reused;        // kind == ReusedRegistration: the folder whose code.npy was read
+  // The alignment of the input's frame onto the model's (RegistrationResult::scan_to_model):
+  // a reused registration's from its result.json, a scan's once registered; the identity for
+  // codes and template meshes (already in the model's frame). Its inverse places frames back
+  // on the input (path_placement.hpp).
+  SimilarityTransform scan_to_model;
 };
+
+// A Scan input registered: its code and alignment (kind stays Scan, scan is kept).
+void set_registration(LatentInput& input, const RegistrationResult& registration);
 
 // Reads a scan: a mesh with faces, finite, in the model's units unless the alignment fits a
 // scale (check_scan_units). Throws InputError naming the file.

@@ -10,11 +10,16 @@
 //                 chamfer_squared, chamfer_samples, mean_distance_to_scan, stages [...],
 //                 alignment {...} | null, device, backend, precision, seconds
 //   interpolation: model_fingerprint, units, points, linear, sigma, lambda, max_iterations,
-//                 energy, terms, straight_energy, data_start, data_end, iterations, stop,
-//                 device, backend, precision, interpolation_seconds
-//   shooting:     model_fingerprint, method ("bare-esa" | "linear"), steps (K), frames (K + 1),
-//                 and for bare-esa jacobian, tolerance, max_iterations, shooting [...] (one
-//                 entry per step), seconds_per_step; device, backend, precision (null for linear)
+//                 energy, terms, straight_energy, frame, placements [...], data_start, data_end,
+//                 iterations, stop, device, backend, precision, interpolation_seconds
+//   shooting:     model_fingerprint, method ("bare-esa" | "linear"), steps (K), frames (K + 1;
+//                 fewer when a step failed), frame and placements [...] (given placements),
+//                 converged, failure {step, kind, input_fault, message, residual} | null, and
+//                 for bare-esa jacobian, tolerance, max_iterations, shooting [...] (one entry per
+//                 step), seconds_per_step; device, backend, precision (null for linear)
+//   placements:   one {rotation (3 x 3), translation, scale} per frame, x -> scale R x + t from
+//                 the model's frame to the inputs' (path_placement.hpp); frame: "inputs" when any
+//                 is not the identity, else "model"
 //   transfer:     model_fingerprint, frames, target_shape_code
 //   training:     model_fingerprint, units, pose_dims, shape_dims, vertices, pose_samples,
 //                 pose_pairs_available, pose_rank, shape_identities, shape_rank, pose_explained,
@@ -39,10 +44,15 @@ std::string registration_report_json(const LatentModel& model, const Registratio
 std::string interpolation_report_json(const LatentModel& model, const InterpolationResult& result,
                                       const InterpolationOptions& options, const LatentContext& context);
 
-// `result` is null for the linear model; `metric` is the shooting metric (null for linear).
+// `result` is null for the linear model; `metric` is the shooting metric (null for linear);
+// `placements` the frames' placements (placed_shot_frames), null: not reported.
 std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* result,
                                  const ShootingOptions& options, const H2Metric* metric,
-                                 const ComputeOptions& compute);
+                                 const ComputeOptions& compute,
+                                 const std::vector<SimilarityTransform>* placements = nullptr);
+
+// "inputs" when a placement is not the identity (frames moved onto the inputs), else "model".
+std::string frame_label(const std::vector<SimilarityTransform>& placements);
 
 std::string transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code);
 

@@ -5,6 +5,7 @@
 #include <baresa/core/backend.hpp>
 #include <baresa/match/shooting.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/path_placement.hpp>
 #include <memory>
 
 namespace baresa {
@@ -33,5 +34,19 @@ ShootingResult shoot_velocity(const LatentModel& model, const Eigen::VectorXd& a
                               const Eigen::VectorXd& velocity, int K,
                               const ShootingOptions& options = {},
                               std::shared_ptr<const H2Metric> metric = nullptr);
+
+// The frames of a shot path in its inputs' frame. Two scans are registered in the model's frame
+// (each moved onto the template by its alignment g_a, g_b), so the shot codes carry no rigid
+// motion; frame k is F(α_k) placed by P(k), the constant screw motion through P(0) = g_a⁻¹ and
+// P(1) = g_b⁻¹ (path_placement.hpp): the rigid motion between the two inputs continued by the
+// same motion every step. Inputs already in the model's frame (codes, template meshes) have
+// identity alignments and their frames stay as decoded. Works for a partial path (fewer codes).
+struct PlacedFrames {
+  std::vector<Vertices> frames;                 // template connectivity, the inputs' frame
+  std::vector<SimilarityTransform> placements;  // model frame -> inputs' frame, one per frame
+};
+PlacedFrames placed_shot_frames(const LatentModel& model, const PathCodes& codes,
+                                const SimilarityTransform& a_scan_to_model,
+                                const SimilarityTransform& b_scan_to_model);
 
 }  // namespace baresa
