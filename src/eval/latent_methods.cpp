@@ -4,6 +4,7 @@
 #include <chrono>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_shooting.hpp>
+#include <baresa/model/path_placement.hpp>
 #include <baresa/model/registration.hpp>
 
 namespace baresa::eval {
@@ -22,13 +23,17 @@ RegistrationOptions eval_registration_options(const EvalProtocol& protocol, cons
 }
 
 // Decoded latent frames placed in the scans' frame. The latent path carries no rigid motion;
-// every frame is mapped back by the first scan's inverse transform, as `interpolate` and
-// `extrapolate` place their frames.
-std::vector<Mesh> in_scan_frame(const LatentModel& model, const std::vector<Vertices>& frames,
-                                const ScanRegistration& a) {
-  const SimilarityTransform back = a.scan_to_model.inverse();
+// frame k is placed by the similarity motion through the two ends' placements P_a = g_a^-1,
+// P_b = g_b^-1 (model/path_placement.hpp): P(k / (K-1)) between them for an interpolation,
+// the constant screw P(k) for an extrapolation, as `interpolate` and `extrapolate` place theirs.
+std::vector<Mesh> in_scans_frame(const LatentModel& model, const std::vector<Vertices>& frames,
+                                 const ScanRegistration& a, const ScanRegistration& b, bool extrapolate) {
+  const SimilarityTransform pa = a.scan_to_model.inverse(), pb = b.scan_to_model.inverse();
+  const int count = static_cast<int>(frames.size());
+  const std::vector<SimilarityTransform> placements =
+      extrapolate ? extrapolated_placements(pa, pb, count - 1) : interpolated_placements(pa, pb, count);
   std::vector<Mesh> out;
-  for (const auto& q : frames) out.push_back(Mesh{back.apply(q), model.faces()});
+  for (auto& q : place_frames(frames, placements)) out.push_back(Mesh{std::move(q), model.faces()});
   return out;
 }
 
@@ -92,7 +97,7 @@ SequenceMethod latent_linear_method(std::shared_ptr<const LatentModel> model,
       const double t = extrapolate ? k : static_cast<double>(k) / (n - 1);
       frames.push_back(model->decode(a.code + t * (b.code - a.code)));
     }
-    return in_scan_frame(*model, frames, a);
+    return in_scans_frame(*model, frames, a, b, extrapolate);
   };
   m.interpolate_scans = [scan_path](const ScanRegistration& a, const ScanRegistration& b, int n) {
     return scan_path(a, b, n, false);
@@ -142,13 +147,13 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
     io.points = n;
     const InterpolationResult r = interpolate(*model, {a.code, a.scan_in_model_frame},
                                               {b.code, b.scan_in_model_frame}, io, context.get());
-    return in_scan_frame(*model, r.frames, a);
+    return in_scans_frame(*model, r.frames, a, b, false);
   };
   m.extrapolate_scans = [model, metric, so](const ScanRegistration& a, const ScanRegistration& b, int n) {
     const ShootingResult r = shoot(*model, a.code, b.code, n - 1, so, metric);
     std::vector<Vertices> frames;
     for (const auto& x : r.codes) frames.push_back(model->decode(x));
-    return in_scan_frame(*model, frames, a);
+    return in_scans_frame(*model, frames, a, b, true);
   };
   return m;
 }
