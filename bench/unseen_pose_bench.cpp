@@ -1,10 +1,9 @@
 // Registration of scans in poses that no training motion contains. Held-out identities (shape
-// seed 7001) in poses drawn at random within joint limits of the shared MakeHuman skeleton, one
-// pose family per scan in turn:
-//   trunk flexion 45–90°, side bend 20–45°, twist 25–60°, arms overhead, arms crossed,
-//   squat, lunge, one leg raised (forwards or sideways),
-// each with random secondary joints (neck, shoulders, elbows, wrists) inside their limits; the
-// body is stood on the floor, turned to a random heading about the vertical and moved up to
+// seed 7001) in poses of the library's pose sampler (synth/pose_sampler.hpp: every joint within
+// the ranges of design/JOINT_LIMITS.md, coupled joints, self-intersecting poses rejected), scan
+// s from pose_stream(seed, s), a stream no training motion (motion_stream) ever uses; with
+// --poses test instead random frames of the shared held-out test motions. The body is stood on
+// the floor, turned to a random heading about the vertical and moved up to
 // 1.5 m from the origin, carried to one of the four other topologies (alt/*, 26–28k faces),
 // noised (2 mm) and holed (3 holes), as register_bench does. Per scan, in the same run:
 //   * the model's floor: the least-squares projection of the rigidly aligned truth, found by
@@ -18,8 +17,10 @@
 //     objective prefers a wrong body, a model/metric defect);
 //   * seconds, and the time of one dense σ = 0.025 m distance + gradient (template vs scan).
 //
+// --floor-only computes the floor alone (no scan, no registration): the floor curve of a model.
+//
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--json] [--dump DIR]
+//       [--starts K] [--poses sampler|test] [--floor-only] [--json] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -29,9 +30,11 @@
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>
+#include <baresa/synth/pose_sampler.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,150 +56,8 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 constexpr double kDeg = M_PI / 180.0;
 
 
-// Joint indices of the shared skeleton (skeleton.json).
-enum Joint {
-  Hips = 0, LeftUpLeg = 2, LeftLeg = 3, LeftFoot = 4, RightUpLeg = 7, RightLeg = 8, RightFoot = 9,
-  LowerBack = 11, Spine = 12, Spine1 = 13, Neck = 14, Head = 16, LeftArm = 18, LeftForeArm = 19,
-  LeftHand = 20, RightArm = 25, RightForeArm = 26, RightHand = 27
-};
-
-// World axes of the rest pose: +X the body's left, +Y up, +Z forwards. A positive turn about +X
-// bends forwards (+Y towards +Z), about +Z bends to the body's right (+Y towards -X), about +Y
-// twists to the body's left (+Z towards +X).
-Eigen::Matrix3d rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+// Turn about the vertical (+Y): the scan's heading.
 Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-
-struct PoseBuilder {
-  synth::Pose pose;
-  DeterministicRandom& rng;
-  PoseBuilder(int joints, DeterministicRandom& r) : pose(synth::rest_pose(joints)), rng(r) {}
-  double u(double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
-  double sign() { return rng.uniform() < 0.5 ? -1.0 : 1.0; }
-  // Composes a local rotation (world axes) onto the joint's current one: R_j <- R R_j.
-  void turn(int j, const Eigen::Matrix3d& R) {
-    const Eigen::Vector3d r = pose.rotations.row(j).transpose();
-    const Eigen::Matrix3d cur = synth::rodrigues(r);
-    const Eigen::AngleAxisd aa(R * cur);
-    pose.rotations.row(j) = (aa.angle() * aa.axis()).transpose();
-  }
-  // A spine rotation spread over LowerBack, Spine, Spine1.
-  void spine_x(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, rx(a / 3)); }
-  void spine_y(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, ry(a / 3)); }
-  void spine_z(double a) { for (int j : {LowerBack, Spine, Spine1}) turn(j, rz(a / 3)); }
-  // Upper arm raised in the frontal plane by `raise` from the rest A-pose (side: +1 left,
-  // -1 right; the left arm points to +X, raised by +Z), swung forwards by `forward`, elbow bent.
-  void arm(int side, double raise, double forward, double elbow) {
-    const int a = side > 0 ? LeftArm : RightArm, f = side > 0 ? LeftForeArm : RightForeArm;
-    turn(a, ry(-side * forward) * rz(side * raise));
-    turn(f, ry(-side * elbow));
-  }
-  // Hip flexion (+: thigh forwards), abduction (+: outwards), knee flexion (+: shank back).
-  void leg(int side, double flex, double abduct, double knee) {
-    const int h = side > 0 ? LeftUpLeg : RightUpLeg, k = side > 0 ? LeftLeg : RightLeg;
-    const int ft = side > 0 ? LeftFoot : RightFoot;
-    turn(h, rz(side * abduct) * rx(-flex));
-    turn(k, rx(knee));
-    turn(ft, rx(0.5 * (flex - knee)));  // the foot partly back towards flat
-  }
-  // Secondary joints inside modest limits: head and neck, wrists, a little of each arm.
-  void secondary() {
-    turn(Neck, rx(u(-15, 25) * kDeg) * ry(u(-30, 30) * kDeg));
-    turn(Head, rz(u(-15, 15) * kDeg));
-    turn(LeftHand, rx(u(-30, 30) * kDeg));
-    turn(RightHand, rx(u(-30, 30) * kDeg));
-  }
-  void random_arms() {
-    for (int side : {1, -1}) arm(side, u(-20, 70) * kDeg, u(-20, 60) * kDeg, u(0, 90) * kDeg);
-  }
-};
-
-const char* family_names[] = {"trunk flexion", "side bend", "twist", "arms overhead", "arms crossed",
-                              "squat", "lunge", "one leg raised"};
-
-// A random pose of family `family` (0..7) within joint limits.
-synth::Pose random_pose(int family, int joints, DeterministicRandom& rng, std::string* what) {
-  PoseBuilder b(joints, rng);
-  char buf[160] = "";
-  switch (family) {
-    case 0: {  // flexion at the hips (legs stay upright) and in the spine
-      const double f = b.u(45, 90) * kDeg;
-      b.turn(Hips, rx(0.6 * f));
-      b.turn(LeftUpLeg, rx(-0.6 * f));
-      b.turn(RightUpLeg, rx(-0.6 * f));
-      b.spine_x(0.4 * f);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "trunk flexion %.0f deg", f / kDeg);
-      break;
-    }
-    case 1: {
-      const double s = b.sign() * b.u(20, 45) * kDeg;
-      b.spine_z(s);
-      b.arm(s > 0 ? -1 : 1, b.u(60, 130) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 30) * kDeg);
-      b.arm(s > 0 ? 1 : -1, b.u(-20, 30) * kDeg, b.u(-10, 30) * kDeg, b.u(0, 60) * kDeg);
-      std::snprintf(buf, sizeof buf, "side bend %.0f deg", s / kDeg);
-      break;
-    }
-    case 2: {
-      const double t = b.sign() * b.u(25, 60) * kDeg;
-      b.spine_y(t);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "twist %.0f deg", t / kDeg);
-      break;
-    }
-    case 3: {
-      const bool both = b.rng.uniform() < 0.5;
-      const int side = static_cast<int>(b.sign());
-      const double raise = b.u(100, 135) * kDeg;
-      b.arm(side, raise, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
-      if (both) b.arm(-side, b.u(100, 135) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
-      else b.arm(-side, b.u(-20, 40) * kDeg, b.u(-10, 40) * kDeg, b.u(0, 90) * kDeg);
-      std::snprintf(buf, sizeof buf, "%s overhead %.0f deg", both ? "arms" : (side > 0 ? "left arm" : "right arm"),
-                    raise / kDeg);
-      break;
-    }
-    case 4: {  // upper arms forwards and up, forearms folded across the chest
-      for (int side : {1, -1}) b.arm(side, b.u(30, 50) * kDeg, b.u(60, 85) * kDeg, b.u(70, 110) * kDeg);
-      std::snprintf(buf, sizeof buf, "arms crossed");
-      break;
-    }
-    case 5: {
-      const double a = b.u(60, 105) * kDeg, lean = b.u(15, 35) * kDeg;
-      b.turn(Hips, rx(lean));
-      for (int side : {1, -1}) b.leg(side, a + lean, b.u(5, 20) * kDeg, std::min(130 * kDeg, 1.6 * a + lean));
-      for (int side : {1, -1}) b.arm(side, b.u(20, 50) * kDeg, b.u(40, 80) * kDeg, b.u(0, 40) * kDeg);
-      std::snprintf(buf, sizeof buf, "squat %.0f deg", a / kDeg);
-      break;
-    }
-    case 6: {
-      const int side = static_cast<int>(b.sign());
-      const double front = b.u(50, 85) * kDeg;
-      b.leg(side, front, b.u(0, 10) * kDeg, b.u(50, 95) * kDeg);
-      b.leg(-side, -b.u(10, 30) * kDeg, b.u(0, 10) * kDeg, b.u(20, 60) * kDeg);
-      b.spine_x(b.u(-10, 20) * kDeg);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "lunge, %s leg forwards %.0f deg", side > 0 ? "left" : "right", front / kDeg);
-      break;
-    }
-    default: {
-      const int side = static_cast<int>(b.sign());
-      if (b.rng.uniform() < 0.5) {
-        const double f = b.u(60, 100) * kDeg;
-        b.leg(side, f, b.u(0, 15) * kDeg, b.u(0, 100) * kDeg);
-        std::snprintf(buf, sizeof buf, "%s leg raised forwards %.0f deg", side > 0 ? "left" : "right", f / kDeg);
-      } else {
-        const double s = b.u(30, 60) * kDeg;
-        b.leg(side, b.u(0, 20) * kDeg, s, b.u(0, 40) * kDeg);
-        std::snprintf(buf, sizeof buf, "%s leg raised sideways %.0f deg", side > 0 ? "left" : "right", s / kDeg);
-      }
-      b.spine_z(b.u(-10, 10) * kDeg);
-      b.random_arms();
-    }
-  }
-  b.secondary();
-  *what = buf;
-  return b.pose;
-}
 
 // Kabsch: the rotation R and translation t minimising Σ |R a_i + t - b_i|².
 std::pair<Eigen::Matrix3d, Eigen::Vector3d> kabsch(const Vertices& A, const Vertices& B) {
@@ -242,7 +103,8 @@ int run(int argc, char** argv) {
   std::string model_dir, dump;
   int scans = 20, first = 0, starts = -1;
   long long seed = 7001;
-  bool as_json = false, refine = true;
+  bool as_json = false, refine = true, floor_only = false;
+  std::string poses = "sampler";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -255,11 +117,16 @@ int run(int argc, char** argv) {
     else if (a == "--seed") seed = bench::parse_int(next(), "--seed", 0);
     else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
     else if (a == "--no-refine") refine = false;
+    else if (a == "--floor-only") floor_only = true;
+    else if (a == "--poses") {
+      poses = next();
+      if (poses != "sampler" && poses != "test") throw UsageError("--poses must be sampler or test, got '" + poses + "'");
+    }
     else if (a == "--dump") dump = next();
     else if (a == "--json") as_json = true;
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
-                       "[--no-refine] [--json] [--dump DIR]");
+                       "[--no-refine] [--poses sampler|test] [--floor-only] [--json] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
   const char* shared = std::getenv("BARESA_SHARED_DIR");
@@ -285,6 +152,10 @@ int run(int argc, char** argv) {
                                                "alt/female_muscle_13442"};
   const double floor_y = source.model.rest.V.col(1).minCoeff();
   DeterministicRandom rng(static_cast<std::uint64_t>(seed));
+  const synth::PoseSampler sampler = synth::PoseSampler::open(mh);
+  std::vector<synth::Motion> test_motions;
+  if (poses == "test")
+    for (const auto& m : source.motion_selection("test")) test_motions.push_back(source.motion(m, 60.0));
   struct Row {
     double floor, latent, refined, heading, seconds, dense;
     bool truth_worse;
@@ -295,15 +166,33 @@ int run(int argc, char** argv) {
     // Every scan draws the same numbers whether or not the earlier ones are registered.
     const Eigen::VectorXd shape = synth::sample_shape(rng, source.model.num_shapes());
     std::string what;
-    const synth::Pose pose = random_pose(s % 8, source.model.num_joints(), rng, &what);
+    synth::Pose pose;
+    if (poses == "test") {
+      const synth::Motion& mo = test_motions[s % test_motions.size()];
+      const int frame = static_cast<int>(rng.below(static_cast<std::uint64_t>(mo.num_frames())));
+      pose = mo.frames[frame];
+      what = mo.name + " frame " + std::to_string(frame);
+    }
     const double heading = 2 * M_PI * rng.uniform();
     const Eigen::Vector3d offset(3.0 * rng.uniform() - 1.5, 0.0, 3.0 * rng.uniform() - 1.5);
     if (s < first) continue;
+    if (poses == "sampler") {
+      synth::SampledPose sp = sampler.sample(synth::pose_stream(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(s)));
+      pose = std::move(sp.pose);
+      what = sp.description;
+    }
     Mesh body = synth::pose_body(source.model, shape, pose).mesh;
     body.V.col(1).array() += floor_y - body.V.col(1).minCoeff();  // stood on the floor
     const Eigen::Matrix3d H = ry(heading);
     body.V = (body.V * H.transpose()).rowwise() + offset.transpose();
     const Mesh truth = to_model ? Mesh{to_model->apply(body.V, body.F), to_model->output_faces} : body;
+    if (floor_only) {
+      const Floor fl = model_floor(model, truth.V);
+      sums.push_back({fl.error, 0, 0, 0, 0, 0, false});
+      rows.push_back({{"scan", s}, {"pose", what}, {"floor", fl.error}});
+      std::fprintf(stderr, "scan %2d %-60s: floor %5.2f mm\n", s, what.c_str(), 1e3 * fl.error);
+      continue;
+    }
 
     const std::string topology = topologies[s % topologies.size()];
     ScanOptions so;
@@ -408,6 +297,24 @@ int run(int argc, char** argv) {
     heading_wrong += x.heading > 20.0;
   }
   const double k = static_cast<double>(sums.size());
+  if (floor_only) {
+    std::vector<double> f;
+    for (const Row& x : sums) f.push_back(x.floor);
+    std::sort(f.begin(), f.end());
+    const double fmax = f.back(), median = f[f.size() / 2];
+    nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
+                          {"shape_dims", model.shape_dims()}, {"seed", seed}, {"poses", poses}, {"cpu", cpu_name()},
+                          {"scans", rows}, {"mean_floor", fsum / k}, {"median_floor", median},
+                          {"max_floor", fmax}};
+    if (as_json) std::cout << doc.dump(2) << "\n";
+    else
+      std::printf("unseen_pose_bench --floor-only: model %s (%lld vertices, %d + %d dims), poses %s, seed %lld, %d scans: "
+                  "floor mean %.2f mm, median %.2f, max %.2f; CPU %s\n",
+                  model_dir.c_str(), static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(),
+                  poses.c_str(), seed, static_cast<int>(k), 1e3 * fsum / k, 1e3 * median, 1e3 * fmax,
+                  cpu_name().c_str());
+    return 0;
+  }
   nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
                         {"shape_dims", model.shape_dims()}, {"schedule", ro.schedule.name}, {"seed", seed},
                         {"device", context.device}, {"cpu", cpu_name()}, {"scans", rows},

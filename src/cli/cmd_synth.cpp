@@ -7,6 +7,7 @@
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <baresa/synth/pose_sampler.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -146,12 +147,17 @@ int count_option(Args& args) {
 
 int run_sequences(Args& args, const Common& c, Output& out) {
   const int identities = count_option(args);
-  const std::string motions_arg = args.option("--motions", "all");
+  // With --random-motions and no --motions, only the random motions are written.
+  const int random_motions = static_cast<int>(args.integer_in("--random-motions", 0, 0, 100000));
+  const std::string motions_arg = args.option("--motions", random_motions > 0 ? "none" : "all");
   const double fps = args.number_positive("--fps", 60.0);
   const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: full length
   args.finish();
+  if (random_motions > 0 && c.body == "mannequin")
+    throw UsageError("--random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
+  if (motions_arg == "none" && random_motions == 0) throw UsageError("--motions none needs --random-motions N");
   const BodySource b = open(c);
-  const auto motions = motion_list(motions_arg, b);
+  const auto motions = motions_arg == "none" ? std::vector<std::string>{} : motion_list(motions_arg, b);
   for (const auto& m : motions) b.motion(m, fps, 1);  // validate names before writing anything
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(b.model.num_shapes());
   json manifest = {{"command", "sequences"}, {"seed", c.seed}, {"fps", fps}, {"format", c.format}};
@@ -169,6 +175,16 @@ int run_sequences(Args& args, const Common& c, Output& out) {
 
   std::vector<synth::Motion> loaded;
   for (const auto& m : motions) loaded.push_back(b.motion(m, fps, frames));
+  json random_names = json::array();
+  if (random_motions > 0) {
+    progress("synth: drawing " + std::to_string(random_motions) + " random motions (seed " + std::to_string(c.seed) + ")");
+    const synth::PoseSampler sampler = synth::PoseSampler::open(b.spec);
+    for (auto& m : sampler.motions(c.seed, random_motions, fps)) {
+      random_names.push_back(m.name);
+      loaded.push_back(frames > 0 ? synth::resample(m, fps, frames) : std::move(m));
+    }
+  }
+  manifest["random_motions"] = random_names;
   long long meshes = 0;
   json ids = json::array();
   for (int i = 0; i < identities; ++i) {
@@ -204,7 +220,8 @@ int run_sequences(Args& args, const Common& c, Output& out) {
     ids.push_back(ident);
   }
   manifest["identities"] = ids;
-  return finish(c, out, manifest, {{"command", "sequences"}, {"count", identities}, {"motions", motions}, {"meshes", meshes}});
+  return finish(c, out, manifest, {{"command", "sequences"}, {"count", identities}, {"motions", motions},
+                                   {"random_motions", random_names}, {"meshes", meshes}});
 }
 
 // "NAME" or "NAME:FRAME"; "rest" = all rotations zero.
@@ -372,7 +389,8 @@ int run_synth(Args& args) {
 
 const CommandRegistration reg(
     {"synth", "synthetic bodies with ground truth: motion sequences, identities, scans",
-     "usage: baresa synth sequences  [BODY] --count K [--motions train|test|all|a,b,...] [--fps F] [--frames N] --out DIR\n"
+     "usage: baresa synth sequences  [BODY] --count K [--motions train|test|all|none|a,b,...] [--random-motions N]\n"
+     "                               [--fps F] [--frames N] --out DIR\n"
      "       baresa synth identities [BODY] --count K [--pose NAME[:FRAME]|rest] --out DIR\n"
      "       baresa synth scans      [BODY] --count K [--motions train|test|all|a,b,...] [--noise MM] [--holes H] [--partial]\n"
      "                               [--topology NAME] --out DIR\n"
@@ -389,6 +407,9 @@ const CommandRegistration reg(
      "sequences: K (--count, default 1) identities each perform every motion (at --fps,\n"
      "  default 60; --frames N >= 1 caps or sets the length, default the motion's); writes idNNN/MOTION/frame_FFFF.ply and rotations.npy (frames, J, 3\n"
      "  axis-angle), root.npy (frames, 3), joints.npy (posed joints), template.ply, shapes.npy.\n"
+     "  --random-motions N (MakeHuman bodies) adds N random smooth motions random_s<seed>_<i>\n"
+     "  through poses within the joint limits of design/JOINT_LIMITS.md, self-intersecting poses\n"
+     "  rejected (docs/synth.md); without --motions they are the only ones (--motions none).\n"
      "identities: K identities in one pose (a motion frame NAME:FRAME, or rest = the A-pose).\n"
      "scans: K shaped bodies in random frames of --motions (default all), each re-meshed by the\n"
      "  scan simulator (--voxel M, default 0.01), with Gaussian noise along normals (--noise MM),\n"

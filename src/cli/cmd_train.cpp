@@ -44,6 +44,8 @@ int run_train(Args& args, const std::string& command_line) {
   const int shape_identities = static_cast<int>(args.integer_in("--shape-identities", 0, 1, 100000));
   const double fps = args.number_positive("--fps", 60.0);
   const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: the whole motion
+  const int random_motions = static_cast<int>(args.integer_in("--random-motions", 0, 0, 100000));
+  const auto motion_seed = args.option("--motion-seed");
   const int geo_iterations =
       static_cast<int>(args.integer_in("--max-iterations", o.geodesic.lbfgs.max_iterations, 1, 100000));
   const int geo_points = static_cast<int>(args.integer_in("--geodesic-points", 3, 2, 1000));
@@ -59,7 +61,7 @@ int run_train(Args& args, const std::string& command_line) {
   if (orth != "yes" && orth != "no") throw UsageError("--shape-orthogonal must be yes or no");
   if (!body)
     for (const char* only : {"--resolution", "--motions", "--fps", "--frames", "--shape-seed", "--shape-identities",
-                             "--lowres"})
+                             "--lowres", "--random-motions", "--motion-seed"})
       if (args.given(only)) throw UsageError(std::string(only) + " applies to --body only");
   o.shape_orthogonal_to_pose = orth == "yes";
   o.geodesic.lbfgs.max_iterations = geo_iterations;
@@ -86,6 +88,12 @@ int run_train(Args& args, const std::string& command_line) {
       throw UsageError("--shape-seed: expected an integer >= 0, got '" + *shape_seed + "'");
     d.shape_seed = shape_seed ? static_cast<std::uint64_t>(parse_integer(*shape_seed, "--shape-seed")) : o.seed + 1;
     d.motions = motions;
+    if (motion_seed && parse_integer(*motion_seed, "--motion-seed") < 0)
+      throw UsageError("--motion-seed: expected an integer >= 0, got '" + *motion_seed + "'");
+    if (motion_seed && random_motions == 0) throw UsageError("--motion-seed needs --random-motions N");
+    d.random_motions = random_motions;
+    d.motion_seed = motion_seed ? static_cast<std::uint64_t>(parse_integer(*motion_seed, "--motion-seed")) : o.seed;
+    if (motions == "none" && random_motions == 0) throw UsageError("--motions none needs --random-motions N");
     d.fps = fps;
     d.frames = frames;
     d.shape_identities = shape_identities;
@@ -96,12 +104,16 @@ int run_train(Args& args, const std::string& command_line) {
       synth::BodySource names;
       names.spec = *body;
       names.mannequin = *body == "mannequin";
-      names.motion_selection(motions);
+      if (motions != "none") names.motion_selection(motions);
+      if (random_motions > 0 && names.mannequin)
+        throw UsageError("--random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
     }
     progress("train: opening body " + *body);
     const synth::BodySource src = synth::open_body(*body, lowres, resolution);
     model = train_latent_model(src, d, o, &rep);
-    data = {{"body", *body}, {"identities", d.identities}, {"motions", motions}, {"shape_seed", d.shape_seed}};
+    data = {{"body", *body}, {"identities", d.identities}, {"motions", motions}, {"shape_seed", d.shape_seed},
+            {"random_motions", d.random_motions},
+            {"motion_seed", d.random_motions > 0 ? json(d.motion_seed) : json(nullptr)}};
   } else {
     if (o.shape_dims > 0 && !identities) throw UsageError("a shape basis needs --identities DIR (or --shape-dims 0)");
     Mesh tmpl;
@@ -166,6 +178,11 @@ const CommandRegistration reg(
      "                      train) at --fps F (default 60, --frames N per motion); the shape basis\n"
      "                      uses --shape-identities M (default max(K, m)) other shapes (seed\n"
      "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
+     "  --random-motions N  (--body DIR) add N random smooth motions of the pose sampler through\n"
+     "                      poses within joint limits (docs/synth.md), seed --motion-seed S\n"
+     "                      (default --seed), performed by the same identities; --motions none\n"
+     "                      trains on them alone. The recipe that spans the pose space\n"
+     "                      (docs/models.md): --motions train --random-motions 40\n"
      "Options:\n"
      "  --pose-dims n (130)  --shape-dims m (40)  --frame-pairs K (pose frame pairs, >= 1; default:\n"
      "  as many as fit 1.5 GiB, at most 2000)  --seed S (0)  --geodesic-points N (3)\n"

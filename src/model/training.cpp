@@ -3,6 +3,7 @@
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
+#include <baresa/synth/pose_sampler.hpp>
 #include <baresa/core/deterministic_random.hpp>
 #include <algorithm>
 #include <chrono>
@@ -319,12 +320,35 @@ Mesh body_template(const synth::BodySource& body) { return body.model.output_mes
 LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
                                const TrainingOptions& options, TrainingReport* report) {
   if (data.identities < 1) throw InputError("train: --identities must be >= 1");
-  const auto motions = body.motion_selection(data.motions);
+  if (data.random_motions < 0) throw InputError("train: --random-motions must be >= 0");
+  if (data.random_motions > 0 && body.mannequin)
+    throw InputError("train: --random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
+  const auto motions = data.motions == "none" ? std::vector<std::string>{} : body.motion_selection(data.motions);
+  if (motions.empty() && data.random_motions == 0) throw InputError("train: --motions none needs --random-motions N");
   const Mesh tmpl = body_template(body);
   if (options.progress)
     progress("train: body " + body.spec + ": " + std::to_string(data.identities) + " identities (seed " +
-             std::to_string(data.seed) + ") x " + std::to_string(motions.size()) + " motions (" + data.motions + ")");
-  const BodySequences seqs(body, draw_shapes(body, data.identities, data.seed), motions, data.fps, data.frames);
+             std::to_string(data.seed) + ") x " + std::to_string(motions.size()) + " motions (" + data.motions + ")" +
+             (data.random_motions > 0 ? " + " + std::to_string(data.random_motions) + " random motions (seed " +
+                                            std::to_string(data.motion_seed) + ")"
+                                      : std::string()));
+  std::vector<synth::Motion> all;
+  for (const auto& m : motions) all.push_back(body.motion(m, data.fps, data.frames));
+  std::vector<std::string> random_names;
+  if (data.random_motions > 0) {
+    const auto tr = Clock::now();
+    const synth::PoseSampler sampler = synth::PoseSampler::open(body.spec);
+    for (auto& m : sampler.motions(data.motion_seed, data.random_motions, data.fps)) {
+      random_names.push_back(m.name);
+      all.push_back(data.frames > 0 ? synth::resample(m, data.fps, data.frames) : std::move(m));
+    }
+    if (options.progress) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "train: %d random motions drawn in %.1f s", data.random_motions, since(tr));
+      progress(buf);
+    }
+  }
+  const BodySequences seqs(body, draw_shapes(body, data.identities, data.seed), std::move(all));
   std::vector<Vertices> ids;
   int nshape = 0;
   if (options.shape_dims > 0) {
@@ -339,10 +363,12 @@ LatentModel train_latent_model(const synth::BodySource& body, const BodyTraining
                   {"identities", data.identities},
                   {"motions", motions},
                   {"motion_selection", data.motions},
+                  {"random_motions", data.random_motions},
+                  {"random_motion_names", random_names},
                   {"fps", data.fps},
                   {"frames", data.frames},
                   {"shape_identities", nshape}};
-  prov["seeds"] = {{"identities", data.seed}, {"shape_identities", data.shape_seed}};
+  prov["seeds"] = {{"identities", data.seed}, {"shape_identities", data.shape_seed}, {"random_motions", data.motion_seed}};
   o.provenance_json = prov.dump();
   return train_latent_model(tmpl, seqs, ids, o, report);
 }

@@ -350,6 +350,21 @@ BodySequences::BodySequences(const synth::BodySource& body, std::vector<Eigen::V
                              const std::vector<std::string>& motions, double fps, int frames)
     : body_(body), shapes_(std::move(shapes)) {
   for (const auto& m : motions) motions_.push_back(body.motion(m, fps, frames));
+  index_entries();
+}
+
+BodySequences::BodySequences(const synth::BodySource& body, std::vector<Eigen::VectorXd> shapes,
+                             std::vector<synth::Motion> motions)
+    : body_(body), shapes_(std::move(shapes)), motions_(std::move(motions)) {
+  for (const auto& m : motions_)
+    for (const auto& p : m.frames)
+      if (p.rotations.rows() != body.model.num_joints())
+        throw InputError("motion " + m.name + ": " + std::to_string(p.rotations.rows()) + " joints, the body has " +
+                         std::to_string(body.model.num_joints()));
+  index_entries();
+}
+
+void BodySequences::index_entries() {
   for (std::size_t i = 0; i < shapes_.size(); ++i)
     for (std::size_t k = 0; k < motions_.size(); ++k) {
       char id[32];

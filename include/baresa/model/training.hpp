@@ -105,11 +105,16 @@ Eigen::MatrixXd geodesic_velocities(const Mesh& template_mesh, const std::vector
 // perform the motions of `motions` (train | test | all | a,b,...) at `fps`; the shape basis
 // uses `shape_identities` other shapes (0: max(identities, shape_dims)) drawn from
 // DeterministicRandom(shape_seed), in the rest pose. The template is the body's rest mesh at
-// shape 0 (on its output connectivity).
+// shape 0 (on its output connectivity). random_motions > 0 adds that many random smooth
+// motions of the pose sampler (synth/pose_sampler.hpp; MakeHuman-format bodies only),
+// "random_s<motion_seed>_<i>" from motion_stream(motion_seed, i), performed by the same
+// identities; motions "none" leaves only them.
 struct BodyTrainingData {
   int identities = 24;
   std::uint64_t seed = 1;
   std::string motions = "train";
+  int random_motions = 0;
+  std::uint64_t motion_seed = 0;
   double fps = 60.0;
   int frames = 0;  // per motion (0: whole motions)
   int shape_identities = 0;

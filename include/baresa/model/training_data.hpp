@@ -74,6 +74,9 @@ class BodySequences final : public SequenceSet {
  public:
   BodySequences(const synth::BodySource& body, std::vector<Eigen::VectorXd> shapes,
                 const std::vector<std::string>& motions, double fps = 60.0, int frames = 0);
+  // The same with the motions given (e.g. the pose sampler's random motions beside the body's).
+  BodySequences(const synth::BodySource& body, std::vector<Eigen::VectorXd> shapes,
+                std::vector<synth::Motion> motions);
   int num_sequences() const override { return static_cast<int>(entries_.size()); }
   std::string name(int s) const override { return entries_.at(s).name; }
   int num_frames(int s) const override;
@@ -89,6 +92,7 @@ class BodySequences final : public SequenceSet {
   std::vector<Eigen::VectorXd> shapes_;
   std::vector<synth::Motion> motions_;
   std::vector<Entry> entries_;
+  void index_entries();
 };
 
 // Template-connectivity positions of shaped bodies in the rest pose (the common pose of the
