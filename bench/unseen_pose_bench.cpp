@@ -17,10 +17,11 @@
 //     objective prefers a wrong body, a model/metric defect);
 //   * seconds, and the time of one dense σ = 0.025 m distance + gradient (template vs scan).
 //
-// --floor-only computes the floor alone (no scan, no registration): the floor curve of a model.
+// --floor-only computes the floor alone (no scan, no registration): the floor curve of a model;
+// --pose-prefix N keeps the first N pose vectors of the model (its shape basis whole).
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--poses sampler|test] [--floor-only] [--json] [--dump DIR]
+//       [--starts K] [--poses sampler|test] [--floor-only [--pose-prefix N]] [--json] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -105,6 +106,7 @@ int run(int argc, char** argv) {
   long long seed = 7001;
   bool as_json = false, refine = true, floor_only = false;
   std::string poses = "sampler";
+  int pose_prefix = 0;  // --floor-only: the floor of the model cut to its first N pose vectors
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -118,6 +120,7 @@ int run(int argc, char** argv) {
     else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
     else if (a == "--no-refine") refine = false;
     else if (a == "--floor-only") floor_only = true;
+    else if (a == "--pose-prefix") pose_prefix = static_cast<int>(bench::parse_int(next(), "--pose-prefix", 1));
     else if (a == "--poses") {
       poses = next();
       if (poses != "sampler" && poses != "test") throw UsageError("--poses must be sampler or test, got '" + poses + "'");
@@ -126,14 +129,22 @@ int run(int argc, char** argv) {
     else if (a == "--json") as_json = true;
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
-                       "[--no-refine] [--poses sampler|test] [--floor-only] [--json] [--dump DIR]");
+                       "[--no-refine] [--poses sampler|test] [--floor-only [--pose-prefix N]] [--json] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
   const char* shared = std::getenv("BARESA_SHARED_DIR");
   const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
   set_progress_enabled(std::getenv("BENCH_PROGRESS") != nullptr);
   const synth::BodySource source = synth::open_body(mh, false);
-  const LatentModel model = LatentModel::load(model_dir);
+  const LatentModel model = [&] {
+    LatentModel m = LatentModel::load(model_dir);
+    if (pose_prefix <= 0) return m;
+    if (!floor_only) throw UsageError("--pose-prefix needs --floor-only");
+    if (pose_prefix > m.pose_dims())
+      throw UsageError("--pose-prefix " + std::to_string(pose_prefix) + ": the model has " + std::to_string(m.pose_dims()) +
+                       " pose dimensions");
+    return LatentModel(m.template_mesh(), m.pose_basis().leftCols(pose_prefix), m.shape_basis(), m.metric());
+  }();
   // A model on the low-resolution template is compared with the truth carried to it.
   std::optional<synth::SurfaceBinding> to_model;
   if (model.num_vertices() != source.model.rest.V.rows())

@@ -188,3 +188,30 @@ TEST_CASE("baresa synth: a non-empty --out is refused unless --overwrite, which 
   CHECK_FALSE(fs::exists(root + "/never"));
   fs::remove_all(root);
 }
+
+TEST_CASE("baresa synth sequences --random-motions: the pose sampler's motions in the sequences layout") {
+  if (!test::have_makehuman()) return;
+  const std::string root = test::scratch_dir("synth-random");
+  const std::string body = " --body " + test::makehuman_dir() + " --lowres";
+  REQUIRE(run(" synth sequences" + body + " --count 1 --random-motions 2 --frames 6 --seed 3 --quiet --out " + root + "/a") == 0);
+  check_listing(root + "/a");
+  const auto m = manifest(root + "/a");
+  REQUIRE(m["random_motions"].size() == 2);
+  CHECK(m["random_motions"][0] == "random_s3_000");
+  const auto& seqs = m["identities"][0]["sequences"];
+  REQUIRE(seqs.size() == 2);  // without --motions only the random ones
+  CHECK(seqs[1]["motion"] == "random_s3_001");
+  CHECK(seqs[1]["frames"] == 6);
+  const NpyArray rot = read_npy(root + "/a/" + seqs[1]["rotations"].get<std::string>());
+  CHECK(rot.shape == std::vector<std::int64_t>{6, 31, 3});
+  // --motions adds the shipped motions; the random ones are the same for the same seed.
+  REQUIRE(run(" synth sequences" + body + " --count 1 --motions knees --random-motions 2 --frames 6 --seed 3 --quiet --out " +
+              root + "/b") == 0);
+  const auto mb = manifest(root + "/b");
+  REQUIRE(mb["identities"][0]["sequences"].size() == 3);
+  CHECK(slurp(root + "/a/id000/random_s3_001/rotations.npy") == slurp(root + "/b/id000/random_s3_001/rotations.npy"));
+  CHECK(run(" synth sequences --random-motions 1 --out " + root + "/c") == 2);  // the mannequin has no cmu_mb rig
+  CHECK(run(" synth sequences" + body + " --motions none --out " + root + "/d") == 2);
+  CHECK_FALSE(fs::exists(root + "/c"));
+  fs::remove_all(root);
+}
