@@ -5,6 +5,7 @@
 #include <baresa/model/training.hpp>
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/synth/makehuman.hpp>
+#include <baresa/synth/pose_sampler.hpp>
 #include <cmath>
 
 #include "model/model_fixtures.hpp"
@@ -235,4 +236,29 @@ TEST_CASE("motion splits: the mannequin's fixed split, MakeHuman's from motions/
   const auto mh = synth::makehuman_motion_split(test::makehuman_dir(), "test");
   CHECK(mh == std::vector<std::string>{"chicken_wings", "cmu_01_01_d", "one_leg_jump", "shake_arms"});
   CHECK(synth::makehuman_motion_split(test::makehuman_dir(), "train").size() == 9);
+}
+
+TEST_CASE("training on a body with random motions: the sampler's motions join the data, the mannequin refuses them") {
+  BodyTrainingData d;
+  d.identities = 1;
+  d.random_motions = 1;
+  TrainingOptions o;
+  o.pose_dims = 6;
+  o.shape_dims = 0;
+  o.max_samples = 40;
+  o.progress = false;
+  CHECK_THROWS_AS(train_latent_model(mannequin(), d, o), InputError);
+  if (!test::have_makehuman()) return;
+  const synth::BodySource mh = synth::open_body(test::makehuman_dir(), true);
+  d.motions = "none";
+  d.motion_seed = 4;
+  TrainingReport rep;
+  const LatentModel m = train_latent_model(mh, d, o, &rep);
+  CHECK(m.pose_dims() == 6);
+  // Only the random motion's frame pairs are available: its frames minus one.
+  const synth::Motion mo = synth::PoseSampler::open(test::makehuman_dir()).motion(synth::motion_stream(4, 0), "x");
+  CHECK(rep.pose_pairs == mo.num_frames() - 1);
+  CHECK(m.provenance_json.find("random_s4_000") != std::string::npos);
+  d.random_motions = 0;
+  CHECK_THROWS_AS(train_latent_model(mh, d, o), InputError);  // --motions none and no random motions
 }
