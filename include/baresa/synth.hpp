@@ -6,4 +6,6 @@
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/mannequin.hpp>
 #include <baresa/synth/motion.hpp>
+#include <baresa/synth/pose_sampler.hpp>
+#include <baresa/synth/self_intersection.hpp>
 #include <baresa/synth/skinning.hpp>
