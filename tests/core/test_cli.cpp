@@ -8,7 +8,11 @@
 #include <sys/stat.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <regex>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -290,4 +294,110 @@ TEST_CASE("match --max-iterations caps every stage without a schedule file") {
   CHECK(j["parameters"].is_object());
   CHECK(run("match '" + dir + "/a.obj' '" + dir + "/b.obj' --out '" + dir + "/n' --max-iterations 0").code == 2);
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+// The options an --help text names ("--name" anywhere in it), and for each option line
+// ("  --name ..." plus its indented continuation lines) the values it calls its default.
+struct HelpOptions {
+  std::set<std::string> names;
+  std::map<std::string, std::vector<std::string>> defaults;
+};
+
+HelpOptions help_options(const std::string& help) {
+  HelpOptions h;
+  const std::regex name_re(R"((?:^|[^\w-])(--[a-z][a-z0-9-]*))");
+  for (auto it = std::sregex_iterator(help.begin(), help.end(), name_re);
+       it != std::sregex_iterator(); ++it)
+    h.names.insert((*it)[1]);
+  const std::regex line_re(R"(^ {2,4}(--[a-z][a-z0-9-]*))");
+  const std::regex default_re(R"(default:? ([^),;\s]+))");
+  std::istringstream in(help);
+  std::string line, current, text;
+  auto flush = [&] {
+    if (current.empty()) return;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), default_re);
+         it != std::sregex_iterator(); ++it) {
+      std::string value = (*it)[1];
+      while (!value.empty() && (value.back() == '.' || value.back() == '`' || value.back() == ':'))
+        value.pop_back();
+      if (!value.empty() && value.front() == '`') value.erase(0, 1);
+      // Words that start a phrase ("default: the model's own") are not values to compare.
+      static const std::set<std::string> phrase_words = {"the", "a", "an", "one", "every", "all",
+                                                          "each", "as", "same", "none:"};
+      if (!value.empty() && !phrase_words.count(value)) h.defaults[current].push_back(value);
+    }
+    current.clear();
+  };
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, line_re)) {
+      flush();
+      current = m[1];
+      text = line;
+    } else if (!current.empty() && line.rfind("      ", 0) == 0) {
+      text += " " + line;
+    } else {
+      flush();
+    }
+  }
+  flush();
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("docs/reference.md documents every option of every command's --help, with its default") {
+  // Each "## `baresa NAME`" section names every option NAME --help names (in backticks), and
+  // the table row of an option whose --help states a default carries the same value.
+  std::string doc = baresa::test::read_file(asset("../../docs/reference.md")) + "\n## ";
+  REQUIRE(doc.size() > 10);
+  // Digit groups as the prose writes them ("100,000") compare equal to --help's "100000".
+  doc = std::regex_replace(doc, std::regex(R"((\d),(\d{3}))"), "$1$2");
+  // Options every command shares are documented once, under "Conventions".
+  const auto conventions_at = doc.find("\n## Conventions\n");
+  REQUIRE(conventions_at != std::string::npos);
+  const std::string conventions =
+      doc.substr(conventions_at, doc.find("\n## ", conventions_at + 4) - conventions_at);
+  const Result r = run("--help");
+  std::istringstream in(r.out.substr(r.out.find("commands:")));
+  std::string line;
+  int commands = 0, options = 0, defaults = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("  ", 0) != 0 || line.size() < 3) continue;
+    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+    const auto at = doc.find("\n## `baresa " + name + "`\n");
+    REQUIRE_MESSAGE(at != std::string::npos, "docs/reference.md has no section for " << name);
+    const auto end = doc.find("\n## ", at + 4);
+    const std::string section = doc.substr(at, end - at);
+    const HelpOptions help = help_options(run(name + " --help").out);
+    for (const std::string& option : help.names) {
+      const std::regex in_code_anywhere("`[^`\\n]*" + option + "(?![a-z0-9-])[^`\\n]*`");
+      if (std::regex_search(conventions, in_code_anywhere)) continue;
+      const std::regex in_code("`[^`\\n]*" + option + "(?![a-z0-9-])[^`\\n]*`");
+      CHECK_MESSAGE(std::regex_search(section, in_code),
+                    "docs/reference.md, baresa " << name << ": " << option << " is not documented");
+      ++options;
+    }
+    for (const auto& [option, values] : help.defaults) {
+      // The rows of the option's table entry (lines that name it in backticks).
+      std::istringstream rows(section);
+      std::string row, named;
+      const std::regex names_it("`[^`\\n]*" + option + "(?![a-z0-9-])");
+      while (std::getline(rows, row))
+        if (row.rfind("|", 0) == 0 && std::regex_search(row, names_it)) named += row + "\n";
+      if (named.empty()) continue;  // documented in prose (checked above), not in a table
+      for (const std::string& value : values) {
+        CHECK_MESSAGE(named.find(value) != std::string::npos,
+                      "docs/reference.md, baresa " << name << " " << option << ": --help says default "
+                                                   << value << ", the reference's row does not");
+        ++defaults;
+      }
+    }
+    ++commands;
+  }
+  CHECK(commands >= 19);
+  CHECK(options > 100);
+  CHECK(defaults > 20);
 }
