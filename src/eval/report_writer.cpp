@@ -85,6 +85,14 @@ void write_text(const std::string& path, const std::string& text) {
 
 std::string mm(const nlohmann::json& v) { return v.is_number() ? fmt(1e3 * v.get<double>(), "%.1f") : "n/a"; }
 std::string num(const nlohmann::json& v) { return v.is_number() ? fmt(v.get<double>()) : "n/a"; }
+// j[group][key], or null where the group is null (a mean over no common input: every window of
+// that method failed), so that such a row prints "n/a" instead of stopping the report.
+nlohmann::json at(const nlohmann::json& j, const char* group, const char* key) {
+  const auto g = j.find(group);
+  if (g == j.end() || !g->is_object()) return nullptr;
+  const auto v = g->find(key);
+  return v == g->end() ? nlohmann::json(nullptr) : *v;
+}
 
 // The (task, input) pairs a table has, in the report's order.
 std::vector<std::pair<std::string, std::string>> task_inputs(const SequenceTable& t) {
@@ -119,9 +127,9 @@ std::string table1_md(const nlohmann::json& j) {
        << "| method | vertex error (mm) | Chamfer to the scan (mm) | sqrt varifold | Hausdorff (mm) | "
           "seconds | scans | failed |\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& m : means)
-      md << "| " << m["method"].get<std::string>() << " | " << mm(m["mean"]["vertex_error"]) << " | "
-         << mm(m["mean"]["chamfer"]) << " | " << num(m["mean"]["sqrt_varifold"]) << " | "
-         << mm(m["mean"]["hausdorff"]) << " | " << fmt(m["seconds"].get<double>(), "%.1f") << " | "
+      md << "| " << m["method"].get<std::string>() << " | " << mm(at(m, "mean", "vertex_error")) << " | "
+         << mm(at(m, "mean", "chamfer")) << " | " << num(at(m, "mean", "sqrt_varifold")) << " | "
+         << mm(at(m, "mean", "hausdorff")) << " | " << fmt(m["seconds"].get<double>(), "%.1f") << " | "
          << m["scans"].get<int>() << " | " << m["failed"].get<int>() << " |\n";
   }
   return md.str();
@@ -133,9 +141,9 @@ std::string table2_md(const nlohmann::json& j) {
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : j["table2"]["means"])
     md << "| " << m["task"].get<std::string>() << " | " << m["input"].get<std::string>() << " | "
-       << m["method"].get<std::string>() << " | " << mm(m["paper"]["chamfer"]) << " | "
-       << mm(m["strict"]["chamfer"]) << " | " << mm(m["strict"]["hausdorff"]) << " | "
-       << num(m["strict"]["sqrt_varifold"]) << " | " << mm(m["strict"]["vertex_error"]) << " | "
+       << m["method"].get<std::string>() << " | " << mm(at(m, "paper", "chamfer")) << " | "
+       << mm(at(m, "strict", "chamfer")) << " | " << mm(at(m, "strict", "hausdorff")) << " | "
+       << num(at(m, "strict", "sqrt_varifold")) << " | " << mm(at(m, "strict", "vertex_error")) << " | "
        << m["sequences"].get<int>() << " | " << m["failed"].get<int>() << " |\n";
   return md.str();
 }
@@ -145,9 +153,9 @@ std::string table4_md(const nlohmann::json& j) {
         "windows | failed |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : j["table4"]["rows"])
     md << "| " << r["task"].get<std::string>() << " | " << r["input"].get<std::string>() << " | "
-       << r["method"].get<std::string>() << " | " << mm(r["mean"]["hausdorff"]) << " | "
-       << mm(r["mean"]["chamfer"]) << " | " << num(r["mean"]["sqrt_varifold"]) << " | "
-       << mm(r["mean"]["vertex_error"]) << " | " << r["sequences"].get<int>() << " | "
+       << r["method"].get<std::string>() << " | " << mm(at(r, "mean", "hausdorff")) << " | "
+       << mm(at(r, "mean", "chamfer")) << " | " << num(at(r, "mean", "sqrt_varifold")) << " | "
+       << mm(at(r, "mean", "vertex_error")) << " | " << r["sequences"].get<int>() << " | "
        << r["failed"].get<int>() << " |\n";
   return md.str();
 }
