@@ -159,6 +159,13 @@ std::string table4_md(const nlohmann::json& j) {
        << r["failed"].get<int>() << " |\n";
   return md.str();
 }
+// Seconds of computation summed over the run's cells (Table 3's totals): a resumed run's own
+// time covers only the cells it computed.
+double cells_seconds(const nlohmann::json& j) {
+  double total = 0.0;
+  for (const auto& r : j["table3"]) total += r["total_seconds"].get<double>();
+  return total;
+}
 std::string status_line(const nlohmann::json& j) {
   const size_t failed = j["failed"].size();
   return failed == 0 ? "Every cell filled (" + std::to_string(j["cells"].get<int>()) + " cells)."
@@ -377,8 +384,9 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   md << status_line(j) << "\n\n# baresa evaluation report (" << p.name << ")\n\n"
      << "Regenerate with:\n\n```\n" << rep.command << "\n```\n\n"
      << "Every number below except the seconds is deterministic for this command, build and OpenCL "
-        "device (fixed seeds, fixed summation orders). Total time " << fmt(rep.seconds, "%.1f")
-     << " s.\n";
+        "device (fixed seeds, fixed summation orders). Computation summed over the cells (Table 3): "
+     << fmt(cells_seconds(j), "%.1f") << " s; this invocation " << fmt(rep.seconds, "%.1f")
+     << " s (a resumed run reuses the cells stored in the report folder).\n";
   if (!failed.empty()) {
     md << "\n## Failed cells\n\n";
     for (const auto& f : failed) md << "* " << f << "\n";
@@ -527,7 +535,7 @@ std::string readme_results_block(const std::string& report_json, const std::stri
   md << "<!-- results: written by `baresa eval --readme` from report.json; do not edit by hand -->\n\n"
      << "From `" << command << "` at baresa " << j["machine"]["baresa_version"].get<std::string>() << " (" << j["protocol"]["name"].get<std::string>()
      << " protocol, " << j["machine"]["cpu"].get<std::string>() << ", " << j["machine"]["cores"].get<int>()
-     << " threads, " << fmt(j["seconds"].get<double>(), "%.0f") << " s). " << status_line(j) << "\n\n"
+     << " threads, " << fmt(cells_seconds(j), "%.0f") << " s of computation summed over its cells). " << status_line(j) << "\n\n"
      << "**Table 1: registration of raw scans** (vertex error to the truth; Chamfer, sqrt varifold, "
         "Hausdorff to the scan)\n"
      << table1_md(j) << "\n**Table 2: interpolation and extrapolation** against the ground truth "
