@@ -10,6 +10,7 @@
 // significant digits); a cell whose inputs differ is computed again and overwritten. Failed
 // cells are stored too (their failure is their result), so a rerun neither drops nor retries
 // them silently.
+#include <baresa/core/error.hpp>
 #include <baresa/eval/metrics.hpp>
 #include <baresa/eval/protocol.hpp>
 #include <nlohmann/json.hpp>
@@ -49,6 +50,23 @@ class CellStore {
   nlohmann::json inputs_;
   int reused_ = 0, computed_ = 0;
 };
+
+// The cell `key` of a method on one input: stored (store may be null: nothing is kept), or
+// computed. A method that fails on its input (an Error) gives the cell {"failure": what}, kept
+// like any result; a DeviceError is the device, not the method, and stops the run.
+template <class F>
+nlohmann::json method_cell(CellStore* store, const std::string& key, F&& compute) {
+  auto guarded = [&]() -> nlohmann::json {
+    try {
+      return compute();
+    } catch (const DeviceError&) {
+      throw;
+    } catch (const Error& e) {
+      return {{"failure", e.what()}};
+    }
+  };
+  return store ? store->get(key, guarded) : guarded();
+}
 
 // A file name for a key: letters, digits, '-', '_' and '.' kept, everything else '_', with a
 // 64-bit FNV-1a hash of the whole key appended (two keys never share a file).

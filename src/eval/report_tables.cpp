@@ -268,21 +268,12 @@ WindowRegistrations register_window_scans(const EvalData& data, const ScanRegist
     for (size_t slot = 0; slot < seq.scans.size(); ++slot) {
       const WindowScan& ws = seq.scans[slot];
       const std::string key = "window/" + std::to_string(s) + "/" + std::to_string(ws.position);
-      auto compute = [&]() {
-        nlohmann::json cell;
-        try {
-          const ScanRegistration r = registrar(ws.scan);
-          cell = {{"code", std::vector<double>(r.code.data(), r.code.data() + r.code.size())},
-                  {"scan_to_model", transform_json(r.scan_to_model)},
-                  {"seconds", r.seconds}};
-        } catch (const DeviceError&) {
-          throw;
-        } catch (const Error& e) {
-          cell = {{"failure", e.what()}};
-        }
-        return cell;
-      };
-      const nlohmann::json cell = store ? store->get(key, compute) : compute();
+      const nlohmann::json cell = method_cell(store, key, [&]() -> nlohmann::json {
+        const ScanRegistration r = registrar(ws.scan);
+        return {{"code", std::vector<double>(r.code.data(), r.code.data() + r.code.size())},
+                {"scan_to_model", transform_json(r.scan_to_model)},
+                {"seconds", r.seconds}};
+      });
       const std::string label = sequence_label(seq) + " frame " + std::to_string(seq.frames[ws.position]);
       if (cell.contains("failure")) {
         w.failure[s][slot] = cell["failure"].get<std::string>();
@@ -526,29 +517,22 @@ std::vector<TransferResult> transfer_table(const EvalData& data, const LatentMod
     for (const std::string method :
          {"BaRe-ESA transfer", "target held still", "floor (projection of the truth)"}) {
       const std::string key = "transfer/" + std::to_string(s) + "/" + method;
-      auto compute = [&]() {
+      const nlohmann::json cell = method_cell(store, key, [&]() {
         nlohmann::json cell = {{"frames", nlohmann::json::array()}};
-        try {
-          // The source motion's codes (least-squares, template connectivity) carried onto the
-          // target's code in frame 0: α'_t = β + (α_t − α_0).
-          PathCodes motion;
-          for (const auto& m : seq.truth) motion.push_back(model.encode(m.V));
-          const Eigen::VectorXd beta = model.encode(seq.transfer_truth[0].V);
-          PathCodes pred;
-          if (method == "BaRe-ESA transfer") pred = transfer_motion(model, motion, beta);
-          else if (method == "target held still") pred.assign(n, beta);
-          else
-            for (const auto& m : seq.transfer_truth) pred.push_back(model.encode(m.V));
-          for (int k = 1; k < n; ++k)
-            cell["frames"].push_back(metrics_json(measure(model.decode_mesh(pred[k]), seq.transfer_truth[k], options)));
-        } catch (const DeviceError&) {
-          throw;
-        } catch (const Error& e) {
-          cell = {{"failure", e.what()}};
-        }
+        // The source motion's codes (least-squares, template connectivity) carried onto the
+        // target's code in frame 0: α'_t = β + (α_t − α_0).
+        PathCodes motion;
+        for (const auto& m : seq.truth) motion.push_back(model.encode(m.V));
+        const Eigen::VectorXd beta = model.encode(seq.transfer_truth[0].V);
+        PathCodes pred;
+        if (method == "BaRe-ESA transfer") pred = transfer_motion(model, motion, beta);
+        else if (method == "target held still") pred.assign(n, beta);
+        else
+          for (const auto& m : seq.transfer_truth) pred.push_back(model.encode(m.V));
+        for (int k = 1; k < n; ++k)
+          cell["frames"].push_back(metrics_json(measure(model.decode_mesh(pred[k]), seq.transfer_truth[k], options)));
         return cell;
-      };
-      const nlohmann::json cell = store ? store->get(key, compute) : compute();
+      });
       TransferResult r;
       r.sequence = static_cast<int>(s);
       r.method = method;

@@ -528,7 +528,7 @@ std::string readme_results_block(const std::string& report_json, const std::stri
   if (j.is_discarded() || !j.is_object() || j.value("format", "") != "baresa-eval-report" ||
       j.value("version", 0) < 2)
     throw InputError("report.json: not a baresa eval report (format baresa-eval-report, version 2)");
-  // The command with its output folder as a placeholder (where the run wrote is no part of it).
+  // The command with its output folder written as DIR (where the run wrote is no part of it).
   std::string command = j["command"].get<std::string>();
   if (const auto at = command.rfind(" --out "); at != std::string::npos) command = command.substr(0, at) + " --out DIR";
   std::ostringstream md;
