@@ -9,8 +9,8 @@
 //   * the model's floor: the least-squares projection of the rigidly aligned truth, found by
 //     alternating Kabsch (truth onto its projection) and projection until the error settles;
 //   * latent and refined mean vertex errors to the truth, Chamfer to the scan;
-//   * the heading error: the turn about the vertical between the registration's scan-to-model
-//     rotation and the floor's;
+//   * the heading error: the turn about the vertical that best maps the registered body onto the
+//     truth (Kabsch on the vertices; 180° for a body registered facing backwards);
 //   * the objective of the truth: E of the latent geodesic from the template to the floor's code
 //     plus λ D/<T,T> of the last stage, with the scan in the floor's frame, against the
 //     objective registration reached (truth lower: a search defect; truth higher: the
@@ -106,12 +106,21 @@ Floor model_floor(const LatentModel& model, const Vertices& X) {
 // Turn about the vertical (model frame +Y) of a rotation, radians in (-π, π].
 double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
 
+// Degrees the registered body (scan frame) is turned about the vertical from the truth: the yaw
+// of the rotation that best maps its vertices onto the truth's (Kabsch). Measured on the bodies,
+// not on the scan-to-model transforms: the pose basis can turn the body itself (a root rotation),
+// so a transform 20° from the floor's may carry a body that faces the right way.
+double body_heading_error(const Vertices& registered, const Vertices& truth) {
+  return std::abs(yaw(kabsch(registered, truth).first)) / kDeg;
+}
+
 int run(int argc, char** argv) {
   std::string model_dir, dump;
-  int scans = 20, first = 0, starts = -1, max_stages = 0;
+  int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1;
   long long seed = 7001;
   std::string json_path;
-  bool refine = true, truth_start = true, partial = false, floor_only = false;
+  bool refine = true, truth_start = true, partial = false, floor_only = false, truth_only = false;
+  double lambda_scale = 1.0, prior_weight = -1.0;
   std::string poses = "sampler";
   int pose_prefix = 0;  // --floor-only: the floor of the model cut to its first N pose vectors
   for (int i = 1; i < argc; ++i) {
@@ -125,6 +134,9 @@ int run(int argc, char** argv) {
     else if (a == "--first") first = static_cast<int>(bench::parse_int(next(), "--first", 0));
     else if (a == "--seed") seed = bench::parse_int(next(), "--seed", 0);
     else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
+    else if (a == "--bank") bank = static_cast<int>(bench::parse_int(next(), "--bank", 1));
+    else if (a == "--fits") fits = static_cast<int>(bench::parse_int(next(), "--fits", 1));
+    else if (a == "--decide-stage") decide_stage = static_cast<int>(bench::parse_int(next(), "--decide-stage", 0));
     else if (a == "--no-refine") refine = false;
     else if (a == "--floor-only") floor_only = true;
     else if (a == "--pose-prefix") pose_prefix = static_cast<int>(bench::parse_int(next(), "--pose-prefix", 1));
@@ -135,10 +147,14 @@ int run(int argc, char** argv) {
     else if (a == "--dump") dump = next();
     else if (a == "--json") json_path = next();
     else if (a == "--no-truth-start") truth_start = false;
+    else if (a == "--truth-only") truth_only = true, truth_start = false;
+    else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
+    else if (a == "--lambda-scale") lambda_scale = bench::parse_positive(next(), "--lambda-scale");
     else if (a == "--partial") partial = true;
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
-      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] "
+      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
+                       "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] "
                        "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
@@ -165,6 +181,9 @@ int run(int argc, char** argv) {
 
   RegistrationOptions ro = default_registration_options(model);
   if (starts >= 0) ro.starts = starts;
+  if (bank >= 0) ro.search_bank = bank;
+  if (fits >= 0) ro.search_fits = fits;
+  if (decide_stage >= 0) ro.decide_stage = decide_stage;
   // --max-stages K: the schedule's first K stages only (the last kept takes the varifold), to
   // measure what the finest stages do to a true start.
   if (max_stages > 0 && max_stages < static_cast<int>(ro.schedule.stages.size())) {
@@ -172,6 +191,9 @@ int run(int argc, char** argv) {
     ro.schedule.stages.back().kernel = OrientationKernel::Varifold;
     ro.schedule.name += " (first " + std::to_string(max_stages) + " stages)";
   }
+  // --lambda-scale X: every stage's data weight times X (what the path energy's pull costs).
+  for (auto& st : ro.schedule.stages) st.lambda *= lambda_scale;
+  if (prior_weight >= 0) ro.code_prior_weight = prior_weight;
   ro.refine = refine;
   ro.progress = std::getenv("BENCH_PROGRESS") != nullptr;
   const LatentContext context = make_latent_context(model, ro.h2_compute);
@@ -258,9 +280,25 @@ int run(int argc, char** argv) {
     const Floor fl = model_floor(model, truth.V);
 
     t = Clock::now();
-    const RegistrationResult r = register_scan(model, scan, ro, &context);
+    // --truth-only: the registration is the truth-start run (no search): the objective's verdict.
+    RegistrationOptions main_options = ro;
+    if (truth_only) {
+      BasinCandidate tc;
+      tc.label = "truth's projection";
+      tc.code = fl.code;
+      tc.scan_to_model.rotation = fl.R;
+      tc.scan_to_model.translation = fl.t;
+      main_options.starts = 0;
+      main_options.offered_starts = {tc};
+    }
+    const RegistrationResult r = register_scan(model, scan, main_options, &context);
     const double seconds = since(t);
     const Mesh reg = r.registered_in_scan_frame();
+    if (!dump.empty()) {
+      write_mesh(dump + "/registered_" + std::to_string(s) + ".obj", reg);
+      write_mesh(dump + "/floor_" + std::to_string(s) + ".obj",
+                 Mesh{((model.decode(fl.code).rowwise() - fl.t.transpose()) * fl.R), model.faces()});
+    }
     const Eigen::VectorXd verr = (reg.V - truth.V).rowwise().norm();
     const FitMetrics lf = fit_metrics(reg, scan);
     double refined_err = std::numeric_limits<double>::quiet_NaN(), refined_chamfer = refined_err;
@@ -269,7 +307,7 @@ int run(int argc, char** argv) {
       refined_err = (rm.V - truth.V).rowwise().norm().mean();
       refined_chamfer = fit_metrics(rm, scan).chamfer;
     }
-    const double heading_error = std::abs(yaw(r.scan_to_model.rotation * fl.R.transpose())) / kDeg;
+    const double heading_error = body_heading_error(reg.V, truth.V);
 
     // The truth's objective under the last latent stage: the scan in the floor's frame, the
     // latent geodesic from the template to the floor's code (N of that stage).
@@ -290,7 +328,11 @@ int run(int argc, char** argv) {
     go.point_preconditioner = context.preconditioner;
     go.lbfgs.max_iterations = 100;
     const GeodesicResult geo = geodesic(context.metric, param, Eigen::VectorXd::Zero(model.code_size()), fl.code, go);
-    const double truth_objective = geo.energy + last.stage.lambda * truth_data;
+    // With a code prior, its term at the floor's code as the registration charges it.
+    const std::optional<CodePrior> prior = code_prior(model);
+    const double prior_mu = ro.code_prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
+    const double truth_prior = prior && ro.code_prior_weight > 0 ? prior_mu * prior->value(fl.code) : 0.0;
+    const double truth_objective = geo.energy + last.stage.lambda * truth_data + truth_prior;
     const bool truth_worse = truth_objective > last.objective;
 
     // The truth's projection offered as the only start (code and frame of the floor): where the
@@ -312,7 +354,7 @@ int run(int argc, char** argv) {
       truth_start_seconds = since(t);
       truth_start_err = (tr.registered_in_scan_frame().V - truth.V).rowwise().norm().mean();
       truth_start_objective = tr.stages.back().objective;
-      truth_start_heading = std::abs(yaw(tr.scan_to_model.rotation * fl.R.transpose())) / kDeg;
+      truth_start_heading = body_heading_error(tr.registered_in_scan_frame().V, truth.V);
     }
     const double margin = r.runner_up ? r.runner_up->margin : std::numeric_limits<double>::quiet_NaN();
     nlohmann::json runner_up = nullptr;

@@ -180,6 +180,8 @@ int run_eval(Args& args) {
       td.shape_seed = protocol.train_shape_seed;
       td.motions = "train";
       td.frames = protocol.train_frames;
+      td.random_motions = protocol.train_random_motions;
+      td.motion_seed = protocol.train_motion_seed;
       TrainingOptions to;
       to.pose_dims = protocol.pose_dims;
       to.shape_dims = protocol.shape_dims;

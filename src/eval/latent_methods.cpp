@@ -11,9 +11,12 @@ namespace baresa::eval {
 
 namespace {
 
-RegistrationOptions eval_registration_options(const EvalProtocol& protocol, const std::string& device) {
-  RegistrationOptions o;
-  o.schedule = load_latent_schedule(protocol.latent_schedule);
+// What `register` runs (default_registration_options: the model's own schedule, search and
+// prior), or the protocol's named schedule.
+RegistrationOptions eval_registration_options(const LatentModel& model, const EvalProtocol& protocol,
+                                              const std::string& device) {
+  RegistrationOptions o = default_registration_options(model);
+  if (!protocol.latent_schedule.empty()) o.schedule = load_latent_schedule(protocol.latent_schedule);
   if (protocol.match_iterations > 0)
     for (auto& st : o.schedule.stages) st.iterations = protocol.match_iterations;
   o.progress = false;
@@ -44,7 +47,7 @@ RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel>
                                               const EvalProtocol& protocol,
                                               const std::string& device,
                                               const std::string& name) {
-  RegistrationOptions o = eval_registration_options(protocol, device);
+  RegistrationOptions o = eval_registration_options(*model, protocol, device);
   o.refine = true;  // one registration gives both rows: the latent fit and its refinement
   return {{name + " latent fit", name + " + refinement"},
           [model, context, o](const EvalScan& scan) {
@@ -69,7 +72,7 @@ RegistrationMethod floor_method(std::shared_ptr<const LatentModel> model, const 
 ScanRegistrar latent_scan_registrar(std::shared_ptr<const LatentModel> model,
                                     std::shared_ptr<const LatentContext> context,
                                     const EvalProtocol& protocol, const std::string& device) {
-  const RegistrationOptions o = eval_registration_options(protocol, device);
+  const RegistrationOptions o = eval_registration_options(*model, protocol, device);
   return [model, context, o](const Mesh& scan) {
     const baresa::RegistrationResult r = register_scan(*model, scan, o, context.get());
     return ScanRegistration{r.code, r.scan_to_model, r.scan, r.seconds};

@@ -72,12 +72,18 @@ EvalProtocol full_protocol(const std::string& data_dir, bool full_size) {
   p.match_schedule = "body-coarse";
   p.match_iterations = 0;
   p.geodesic_iterations = 200;
-  p.latent_schedule = "latent-coarse";  // template_low: ~3.6 cm faces, sigma down to 0.05 m
-  p.train_identities = 8;
+  p.latent_schedule = "";  // the model's own: what `register` runs on it
+  // The recipe `train` is documented with (README, docs/models.md): 24 identities performing
+  // the train split and 40 random motions, 300 pose + 40 shape dimensions.
+  p.train_identities = 24;
+  p.train_seed = 11;
+  p.train_shape_seed = 12;
   p.train_frames = 0;
-  p.pose_dims = 40;
-  p.shape_dims = 10;
-  p.train_max_samples = 1500;
+  p.train_random_motions = 40;
+  p.train_motion_seed = 11;
+  p.pose_dims = 300;
+  p.shape_dims = 40;
+  p.train_max_samples = 0;  // train's default
   return p;
 }
 

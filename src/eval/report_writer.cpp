@@ -68,6 +68,8 @@ nlohmann::json protocol_json(const EvalProtocol& p, const CompareOptions& c) {
                         {"shape_seed", p.train_shape_seed},
                         {"motions", "train split"},
                         {"frames_per_motion", p.train_frames},
+                        {"random_motions", p.train_random_motions},
+                        {"motion_seed", p.train_motion_seed},
                         {"pose_dims", p.pose_dims},
                         {"shape_dims", p.shape_dims},
                         {"max_samples", p.train_max_samples}}},
@@ -417,8 +419,10 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
      << " area-uniform surface samples per mesh (seed " << rep.metrics.surface.seed
      << "), exact point-to-triangle distances; varifold sigma " << rep.metrics.sigma
      << " m, k = (n.n')^2; vertex error = mean vertex distance to the ground truth\n"
-     << "* Table 1 methods: BaRe-ESA latent fit (`register_scan`, schedule `" << p.latent_schedule
-     << "`) and its vertex-space refinement (the same registration), vertex-space `match` (`"
+     << "* Table 1 methods: BaRe-ESA latent fit (`register_scan`, "
+     << (p.latent_schedule.empty() ? std::string("the model's own registration schedule, as `register` runs it")
+                                   : "schedule `" + p.latent_schedule + "`")
+     << ") and its vertex-space refinement (the same registration), vertex-space `match` (`"
      << p.match_schedule << "`"
      << (p.match_iterations > 0 ? ", " + std::to_string(p.match_iterations) + " iterations per stage" : "")
      << "), the model's floor (least-squares projection of the truth up to a rigid motion)\n"
@@ -430,8 +434,11 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
      << p.train_identities << " identities (seeds " << p.train_seed << ", " << p.train_shape_seed
      << ") performing the train split" << (p.train_frames > 0 ? " (first " +
         std::to_string(p.train_frames) + " frames of each motion)" : "")
+     << (p.train_random_motions > 0 ? " and " + std::to_string(p.train_random_motions) +
+        " random motions of the pose sampler (seed " + std::to_string(p.train_motion_seed) + ")" : "")
      << ", at most " << p.pose_dims << " pose and " << p.shape_dims << " shape dimensions, "
-     << p.train_max_samples << " pose samples\n";
+     << (p.train_max_samples > 0 ? std::to_string(p.train_max_samples) : std::string("train's default number of"))
+     << " pose samples\n";
 
   md << "\n## Table 1: registration of held-out scans\n\n"
      << "Vertex error (mean vertex distance) to the ground truth; Chamfer, sqrt(varifold) and "

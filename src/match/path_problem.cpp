@@ -63,12 +63,15 @@ PathObjectiveValue evaluate(const PathProblem& problem, const PathCodes& path,
     value.end_data = problem.end_term(q.back(), gradient ? &gd : nullptr);
     if (gradient) gq.back() += problem.end_weight * gd;
   }
+  Eigen::VectorXd gc;
+  if (problem.end_code_term) value.end_code = problem.end_code_term(path.back(), gradient ? &gc : nullptr);
   value.total = value.energy + problem.start_weight * value.start_data +
-                problem.end_weight * value.end_data;
+                problem.end_weight * value.end_data + problem.end_code_weight * value.end_code;
 
   if (gradient) {
     gradient->resize(N);
     for (std::size_t i = 0; i < N; ++i) (*gradient)[i] = param.pullback(gq[i]);
+    if (problem.end_code_term) gradient->back() += problem.end_code_weight * gc;
   }
   return value;
 }

@@ -140,7 +140,8 @@ RegistrationOptions default_registration_options(const LatentModel& model) {
 
 LinearOperator latent_data_preconditioner(const LatentContext& context, const Parametrization& param,
                                           const PathProblem& problem,
-                                          const PathCodes& path, double lambda, double sigma) {
+                                          const PathCodes& path, double lambda, double sigma,
+                                          const Eigen::VectorXd* end_code_curvature) {
   const int N = static_cast<int>(path.size());
   const std::vector<int> free = free_points(problem, N);
   const Eigen::Index n = param.code_size();
@@ -180,6 +181,8 @@ LinearOperator latent_data_preconditioner(const LatentContext& context, const Pa
       H.block(n * (a + 1), n * a, n, n) -= 2.0 * (N - 1) * G;
     }
     if (i == N - 1) H.block(n * a, n * a, n, n) += lambda * c * A;
+    if (i == N - 1 && end_code_curvature && end_code_curvature->size() == n)
+      H.block(n * a, n * a, n, n).diagonal() += *end_code_curvature;
   }
   auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>(H);
   if (llt->info() != Eigen::Success) return {};  // the solver falls back to the metric's
@@ -236,6 +239,8 @@ struct Registration {
   double diag = 0.0;  // the scan's bounding-box diagonal
   bool upright = false;  // the scan's longest extent along the template's vertical
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  // μ ∇²C of the code prior (empty without one): the preconditioner's end block.
+  std::shared_ptr<const Eigen::VectorXd> prior_curvature;
 
   // Stage s of the schedule against `target` (the scan in the model frame).
   StageSetup setup_for(int s, const Mesh* target) const {
@@ -259,8 +264,9 @@ struct Registration {
       const double sigma = setup.sigma;
       const LatentContext* ctx = &context;
       const auto param_ptr = param;
-      setup.preconditioner = [ctx, param_ptr, sigma](const PathProblem& p, const PathCodes& x, double lambda) {
-        return latent_data_preconditioner(*ctx, *param_ptr, p, x, lambda, sigma);
+      const auto prior = prior_curvature;
+      setup.preconditioner = [ctx, param_ptr, sigma, prior](const PathProblem& p, const PathCodes& x, double lambda) {
+        return latent_data_preconditioner(*ctx, *param_ptr, p, x, lambda, sigma, prior.get());
       };
     }
     return setup;
@@ -653,13 +659,23 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   result.scan = scan;
   result.schedule_name = options.schedule.name;
 
-  Registration reg{model, options, *context, scan, model.parametrization(), {}, 0, 0.0, false, Eigen::Vector3d::UnitY()};
+  Registration reg{model, options, *context, scan, model.parametrization(), {}, 0, 0.0, false, Eigen::Vector3d::UnitY(), {}};
   reg.problem.parametrization = reg.param;
   reg.problem.energy = path_energy_function(context->metric);
   reg.problem.start_fixed = true;  // α_0 = 0, the template
   reg.problem.end_fixed = false;
   reg.nstages = static_cast<int>(options.schedule.stages.size());
   reg.diag = (scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff()).norm();
+  if (options.code_prior_weight > 0) {
+    if (const std::optional<CodePrior> prior = code_prior(model)) {
+      const double mu = options.code_prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
+      reg.problem.end_code_term = [prior = *prior](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
+        return prior.value(x, g);
+      };
+      reg.problem.end_code_weight = mu;
+      reg.prior_curvature = std::make_shared<const Eigen::VectorXd>(mu * prior->inverse_variance);
+    }
+  }
 
   const SimilarityTransform frame = align_frame(reg, result);
   const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);

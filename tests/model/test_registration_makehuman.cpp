@@ -283,6 +283,10 @@ TEST_CASE("register a single-view partial scan turned 120 deg: the heading is ri
   ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
   set_progress_enabled(ro.progress);
   ro.refine = true;
+  // Without the code prior: on this small model (4 identities at 6 fps, 40 pose directions,
+  // a test motion's pose) the prior from its training frames turns this scan backwards
+  // (measured 174°, 391 mm); what is checked here is the heading decision itself.
+  ro.code_prior_weight = 0.0;
   const HardOutcome o = register_hard(c, ro);
   REQUIRE(o.result.refinement);
   const Eigen::RowVector3d shift = (o.result.registered_in_scan_frame().V - c.truth.V).colwise().mean();

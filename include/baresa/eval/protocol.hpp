@@ -55,12 +55,16 @@ struct EvalProtocol {
   std::string match_schedule = "body-coarse";
   int match_iterations = 0;            // > 0 overrides every stage's iteration count
   int geodesic_iterations = 200;       // L-BFGS iterations of the BVPs (vertex and latent)
-  std::string latent_schedule = "latent-coarse";  // latent code retrieval (Table 1)
+  // Latent code retrieval (Table 1, the codes of Table 2 from scans): a built-in schedule's
+  // name, or empty for the model's own registration schedule (what `register` runs).
+  std::string latent_schedule;
   // Training of the latent model when no --model is given (model/training.hpp): identities
   // from seeds train_seed / train_shape_seed (not identity_seed) perform the train split.
   int train_identities = 8;
   std::uint64_t train_seed = 1, train_shape_seed = 2;
   int train_frames = 0;                // frames per motion (0: whole motions)
+  int train_random_motions = 0;        // random motions of the pose sampler beside the train split
+  std::uint64_t train_motion_seed = 0;
   int pose_dims = 40, shape_dims = 10;
   int train_max_samples = 1500;        // pose difference samples
 };

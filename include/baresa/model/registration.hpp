@@ -37,6 +37,7 @@
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/match/stage.hpp>
+#include <baresa/model/code_prior.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration_search.hpp>
@@ -122,6 +123,11 @@ struct RegistrationOptions {
   // Precondition each stage by the data term's curvature as well as the metric's
   // (latent_data_preconditioner); false: the metric's alone.
   bool data_preconditioner = true;
+  // A Gaussian prior over the codes of the model's training frames (model/code_prior.hpp) in
+  // every stage's objective, F = E + λ D/<T,T> + μ C(α_{N-1}), with μ = code_prior_weight × ε
+  // (the model's energy scale; 1 without one). 0, or a model without start codes: none. 0.1
+  // was the best of 0.01 / 0.1 / 1 on bench/unseen_pose_bench (docs/registration.md).
+  double code_prior_weight = 0.1;
   bool progress = true;
   std::string label = "register";
 };
@@ -218,9 +224,12 @@ struct RegistrationResult {
 // direction at the path's end (two gradient evaluations). With a large λ the end point's
 // curvature is the data term's, the interior points' the metric's: one L-BFGS scale cannot
 // serve both. Empty when the Hessian model is not positive definite.
+// With end_code_curvature (the diagonal of μ ∇²C, e.g. a code prior's μ / v), it is added to
+// the end point's block.
 LinearOperator latent_data_preconditioner(const LatentContext& context, const Parametrization& parametrization,
                                           const PathProblem& problem,
-                                          const PathCodes& path, double lambda, double sigma);
+                                          const PathCodes& path, double lambda, double sigma,
+                                          const Eigen::VectorXd* end_code_curvature = nullptr);
 
 // Throws InputError for an invalid scan (no faces, non-finite, no area) or an empty
 // schedule. `context` (from make_latent_context) is built when null.
