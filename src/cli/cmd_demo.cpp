@@ -38,7 +38,8 @@ int run_demo(Args& args) {
   const CommonOptions common = common_options(args);
   const std::string out = args.option("--out", "build/demo");
   eval::DemoOptions options;
-  options.resolution = args.integer("--resolution", 1500);
+  options.resolution = args.integer("--resolution", options.resolution);
+  options.alignment = pre_alignment_from_string(args.option("--align", "none"));
   const auto schedule = args.option("--schedule");  // default: the trained model's own
   options.direct_bases = args.flag("--direct-bases");
   const bool overwrite = args.flag("--overwrite");
@@ -72,15 +73,18 @@ int run_demo(Args& args) {
 
 const CommandRegistration reg(
     {"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer",
-     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--direct-bases]\n"
-     "                   [--overwrite] [--json]\n\n"
-     "Builds the mannequin (V vertices, default 1500), trains a small latent model on its train\n"
+     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--align A]\n"
+     "                   [--direct-bases] [--overwrite] [--json]\n\n"
+     "Builds the mannequin (V vertices, default 2500), trains a small latent model on its train\n"
      "motions (--direct-bases: Euclidean SVD and the mannequin's shape modes instead, faster),\n"
      "simulates noisy holed scans (2.5 cm re-meshing, 2 mm noise, 3 holes) of two fresh identities in\n"
      "poses of the test motions, retrieves their codes, interpolates between them, transfers a test\n"
      "motion onto the first body, and writes DIR (default\n"
      "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
-     "contact_sheet.png and summary.json (vertex errors to the ground truth, Chamfer, varifold).\n"
+     "contact_sheet.png and summary.json (vertex errors to the ground truth beside the model's\n"
+     "best, Chamfer, varifold).\n"
+     "  --align A   pre-alignment of the scans: none (default: they are simulated in the model's\n"
+     "              frame), rigid, similarity (as register)\n"
      "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
      run_demo});
 

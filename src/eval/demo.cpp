@@ -207,6 +207,11 @@ DemoResult run_demo(const DemoOptions& o) {
              " shape dims");
   make_subjects(source.model, r);
   r.registration_options.schedule = o.schedule;
+  // The scans are simulated where the training bodies stand (the model's frame), so none is
+  // pre-aligned: a rigid alignment onto the template moves a body of other proportions (scan
+  // a: 6.8 cm up at σ = 0.2 m, D/<T,T> 0.0995 -> 0.0951) and the code absorbs the shift
+  // (scan a at 1,500 vertices: 25.4 mm with it, 20.6 mm without; docs/registration.md).
+  r.registration_options.alignment = o.alignment;
   r.registration_options.progress = o.progress;
   r.registration_options.varifold_compute.device = o.device;
   r.registration_options.h2_compute.device = o.device;
@@ -235,7 +240,8 @@ Image demo_contact_sheet(const DemoResult& r) {
     cells[3 * i] = "scan " + sub.name;
     sheet[3 * i + 1] = registered;
     colors[3 * i + 1] = error_colours(registered.V, sub.truth.V);
-    std::snprintf(text, sizeof text, "registered %s: %.1f mm", sub.name.c_str(), 1e3 * reg.error);
+    std::snprintf(text, sizeof text, "registered %s: %.1f mm (%.2f x best)", sub.name.c_str(), 1e3 * reg.error,
+                  reg.error / reg.best_error);
     cells[3 * i + 1] = text;
     sheet[3 * i + 2] = sub.truth;
     cells[3 * i + 2] = "truth " + sub.name;
@@ -254,7 +260,8 @@ Image demo_contact_sheet(const DemoResult& r) {
   for (int k = 0; k < static_cast<int>(tr.frames.size()) && k < kColumns; ++k) {
     sheet[2 * kColumns + k] = tr.frames[k];
     colors[2 * kColumns + k] = error_colours(tr.frames[k].V, tr.truth[k]);
-    std::snprintf(text, sizeof text, "frame %d: %.1f mm", tr.first_frame + k, 1e3 * tr.errors[k]);
+    std::snprintf(text, sizeof text, "frame %d: %.1f mm (best %.1f)", tr.first_frame + k, 1e3 * tr.errors[k],
+                  1e3 * tr.best_errors[k]);
     cells[2 * kColumns + k] = text;
   }
   RenderOptions rend;

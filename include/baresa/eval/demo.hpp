@@ -33,9 +33,15 @@
 namespace baresa::eval {
 
 struct DemoOptions {
-  long long resolution = 1500;  // mannequin vertices, 800..20000
+  // Mannequin vertices, 800..20000. 2500: mean edge 2.8 cm, fine enough for the calibrated
+  // schedule's σ = 0.05 m stage (calibrated_registration_schedule drops stages narrower than
+  // 1.4 edges; at 1500 vertices, 3.6 cm, the retrieval ended at σ = 0.1 m).
+  long long resolution = 2500;
   bool direct_bases = false;  // no training: SVD of frame differences, the mannequin's shape modes
   Schedule schedule;          // retrieval schedule; empty: the trained model's own
+  // Pre-alignment of the scans. None: they are simulated in the model's frame, where a rigid
+  // alignment onto the template would only move them (run_demo says why).
+  PreAlignment alignment = PreAlignment::None;
   std::string device;         // OpenCL device selection ("" the first)
   bool progress = true;       // progress lines on stderr
 };
