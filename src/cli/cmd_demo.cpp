@@ -83,8 +83,8 @@ const CommandRegistration reg(
      "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
      "contact_sheet.png and summary.json (vertex errors to the ground truth beside the model's\n"
      "best, Chamfer, varifold).\n"
-     "  --align A   pre-alignment of the scans: none (default: they are simulated in the model's\n"
-     "              frame), rigid, similarity (as register)\n"
+     "  --align A   pre-alignment of the scans: none (default none: they are simulated in the\n"
+     "              model's frame), rigid, similarity (as register)\n"
      "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
      run_demo});
 
