@@ -9,6 +9,7 @@
 #include "eval/cell_store.hpp"
 #include "eval/report_json.hpp"
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -159,6 +160,22 @@ std::string table4_md(const nlohmann::json& j) {
        << r["failed"].get<int>() << " |\n";
   return md.str();
 }
+// A figure row's name: the scan's label (motion, identity and frame, or the unseen pose),
+// "(partial)" for a partial scan.
+// An unseen pose's heading is left out (a vertical band of one row holds about 40 characters).
+std::string scan_row_label(const EvalScan& scan) {
+  const std::string label = scan.label.substr(0, scan.label.find(", heading"));
+  return label + (scan.kind.rfind("partial", 0) == 0 ? " (partial)" : "");
+}
+// The error maps' fixed colour range (mm).
+constexpr double kErrorMapRangeMm = 20.0;
+// Per-vertex distance of a registration to its truth in mm (NaN, drawn grey, where the
+// vertex counts differ).
+Eigen::VectorXd registration_error_mm(const Mesh& registration, const Mesh& truth) {
+  if (registration.V.rows() != truth.V.rows())
+    return Eigen::VectorXd::Constant(registration.V.rows(), std::numeric_limits<double>::quiet_NaN());
+  return 1e3 * (registration.V - truth.V).rowwise().norm();
+}
 // Seconds of computation summed over the run's cells (Table 3's totals): a resumed run's own
 // time covers only the cells it computed.
 double cells_seconds(const nlohmann::json& j) {
@@ -205,33 +222,38 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
     ro.title = "registrations beside their scans and the ground truth";
     ro.column_labels = {"truth", "scan"};  // every shown scan was registered by every method
     for (const auto& m : rep.table1.methods) ro.column_labels.push_back(m);
-    for (int s : shown) ro.row_labels.push_back("scan " + std::to_string(s));
+    for (int s : shown) ro.row_labels.push_back(scan_row_label(data.scans[s]));
     write_png(dir + "/figures/registrations.png", render(meshes, ro));
     figures.push_back("figures/registrations.png");
 
+    // Each registered vertex's error to its truth (template connectivity both), on one fixed
+    // range for every scan (clipped at the top), so a good scan is not all blue beside a bad one.
     std::vector<Mesh> regs;
-    std::vector<Eigen::VectorXd> errors;
+    std::vector<VertexColors> colors;
+    std::vector<std::string> cells;
     for (int s : shown)
       for (const auto& r : rep.table1.results)
         if (r.scan == s) {
           regs.push_back(*r.registration);
-          errors.push_back(1e3 * vertex_distances_to_surface(*r.registration, data.scans[s].scan));  // mm
+          const Eigen::VectorXd mm = registration_error_mm(*r.registration, data.scans[s].truth);
+          colors.push_back(colormap(mm, 0.0, kErrorMapRangeMm));
+          char text[64];
+          std::snprintf(text, sizeof text, "mean %.1f mm", mm.size() ? mm.mean() : 0.0);
+          cells.push_back(text);
         }
-    double hi = 0.0;
-    for (const auto& e : errors) hi = std::max(hi, e.maxCoeff());
-    hi = std::max(hi, 1e-3);
-    std::vector<VertexColors> colors;
-    for (const auto& e : errors) colors.push_back(colormap(e, 0.0, hi));
     RenderOptions eo;
     eo.columns = static_cast<int>(rep.table1.methods.size());
-    eo.width = 240 * eo.columns + 120;
+    eo.width = 240 * eo.columns + 160;
     eo.height = 300 * static_cast<int>(shown.size()) + 60;
     eo.colorbar = true;
-    eo.colorbar_range = {0.0, hi};
-    eo.colorbar_label = "distance to the scan, mm";  // of each registered vertex
-    eo.title = "registrations coloured by each vertex's distance to its scan";
+    eo.colorbar_range = {0.0, kErrorMapRangeMm};
+    char bar[96];
+    std::snprintf(bar, sizeof bar, "error to the truth, mm (clipped at %g)", kErrorMapRangeMm);
+    eo.colorbar_label = bar;
+    eo.title = "registrations coloured by each vertex's error to the truth";
     eo.column_labels = rep.table1.methods;
-    for (int s : shown) eo.row_labels.push_back("scan " + std::to_string(s));
+    eo.cell_labels = cells;
+    for (int s : shown) eo.row_labels.push_back(scan_row_label(data.scans[s]));
     write_png(dir + "/figures/error_maps.png", render(regs, eo, colors));
     figures.push_back("figures/error_maps.png");
   }
