@@ -240,8 +240,7 @@ Image demo_contact_sheet(const DemoResult& r) {
     cells[3 * i] = "scan " + sub.name;
     sheet[3 * i + 1] = registered;
     colors[3 * i + 1] = error_colours(registered.V, sub.truth.V);
-    std::snprintf(text, sizeof text, "registered %s: %.1f mm (%.2f x best)", sub.name.c_str(), 1e3 * reg.error,
-                  reg.error / reg.best_error);
+    std::snprintf(text, sizeof text, "registered %s: %.1f mm", sub.name.c_str(), 1e3 * reg.error);
     cells[3 * i + 1] = text;
     sheet[3 * i + 2] = sub.truth;
     cells[3 * i + 2] = "truth " + sub.name;
@@ -260,7 +259,7 @@ Image demo_contact_sheet(const DemoResult& r) {
   for (int k = 0; k < static_cast<int>(tr.frames.size()) && k < kColumns; ++k) {
     sheet[2 * kColumns + k] = tr.frames[k];
     colors[2 * kColumns + k] = error_colours(tr.frames[k].V, tr.truth[k]);
-    std::snprintf(text, sizeof text, "frame %d: %.1f mm (best %.1f)", tr.first_frame + k, 1e3 * tr.errors[k],
+    std::snprintf(text, sizeof text, "frame %d: %.1f | best %.1f", tr.first_frame + k, 1e3 * tr.errors[k],
                   1e3 * tr.best_errors[k]);
     cells[2 * kColumns + k] = text;
   }
