@@ -70,7 +70,7 @@ set(BARESA_COMPONENT_DEPS_render core)
 set(BARESA_COMPONENT_DEPS_scan core)
 set(BARESA_COMPONENT_DEPS_synth core scan)
 set(BARESA_COMPONENT_DEPS_match core cl varifold h2)
-set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan)
+set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render batch)
 set(BARESA_COMPONENT_DEPS_eval core varifold scan h2 match synth render model)
 set(BARESA_COMPONENT_DEPS_batch core)
 

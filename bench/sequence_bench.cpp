@@ -1,20 +1,32 @@
-// Sequence registration benchmark: sequences of scans simulated from a held-out identity in a
-// test-split motion (shape seed 9001 like register_bench; frames at --fps), each scan as
+// Sequence registration benchmark: sequences of scans simulated from a held-out identity (shape
+// seed 9001 like register_bench; frames at --fps), in a test-split motion of the shared data or a
+// random smooth motion of the pose sampler (--motion random:SEED:I, motion_stream(SEED, I): no
+// training motion shares its random numbers when SEED differs from the model's motion seed; the
+// body stood on the floor and turned to a random heading about the vertical). Each scan as
 // register_bench makes them (2 mm noise along normals, 3 holes; on the full MakeHuman template
 // carried to one of the four other topologies of the shared data, on the low-resolution one an
-// iso-surface at 1.5 cm), registered as one latent path by the library's defaults. Per frame:
-// the vertex error to the truth, the model's floor (least-squares code of the truth), the
-// single-scan registration of the same scan (register_scan, every --single-th frame), seconds.
-// Over the sequence: the mean second difference |α_{k+1} − 2 α_k + α_{k−1}| of the path against
-// that of the independent registrations (when every frame has one).
+// iso-surface at 1.5 cm), registered as one latent path by the library's defaults, once per
+// --temporal-weight value (a comma list: the weight is chosen on this bench). Per frame: the
+// vertex error to the truth, the model's floor (least-squares code and rigid motion of the
+// truth), the single-scan registration of the same scan (register_scan, every --single-th
+// frame), seconds, and seconds over one dense σ = 0.025 m distance + gradient (template against
+// the frame's scan, the unit of time of unseen_pose_bench; the least of three runs). Over the sequence: the mean second
+// difference |α_{k+1} − 2 α_k + α_{k−1}| of the path (whole codes and pose parts) against that of
+// the independent registrations (when every frame has one), and the targets: every frame
+// within 1 mm of its single-scan registration, the mean below theirs, second differences 3 x
+// smaller, at most 12 (15 fps) or 6 (60 fps) dense distances per frame after the first (the first
+// is a single-scan registration), no frame above 1.5 x the median.
 //
-//   build/bench/sequence_bench --model DIR [--motion NAME] [--frames T] [--fps F] [--start K]
-//       [--topology I] [--temporal-weight T] [--window W] [--single K] [--warm-stages S]
-//       [--warm-iterations I] [--window-iterations I] [--search-ratio R] [--cut K] [--drop K]
-//       [--no-sequence] [--json]
+//   build/bench/sequence_bench --model DIR [--motion NAME|random:SEED:I] [--frames T] [--fps F]
+//       [--start K] [--topology I] [--temporal-weight T[,T..]] [--window W] [--single K]
+//       [--frame-sigma S] [--frame-iterations I] [--window-iterations I] [--search-ratio R]
+//       [--free-shape] [--exact-coarse] [--cut K] [--drop K] [--no-sequence] [--singles-from FILE]
+//       [--json]
 //   --single K: the single-scan registration of every K-th frame (0: none); --no-sequence: those
 //   alone; --cut K: frame K loses its left arm (faces beyond 20 cm of its outermost left point);
-//   --drop K: frame K is missing (bridged).
+//   --drop K: frame K is missing (bridged); --exact-coarse: the frames' coarse stages with the
+//   schedule's sums (not clustered); --singles-from FILE: the single-scan registrations of a
+//   previous --json run of the same scans instead of new ones.
 //   --model: a model trained on the shared MakeHuman data (full or --template low).
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
@@ -22,12 +34,20 @@
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
 #include <baresa/synth/makehuman.hpp>
+#include <baresa/synth/pose_sampler.hpp>
+#include <baresa/varifold/varifold.hpp>
+#include <Eigen/SVD>
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -39,50 +59,99 @@ using Clock = std::chrono::steady_clock;
 
 static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Kabsch: the rotation R and translation t minimising Σ |R a_i + t - b_i|² (as unseen_pose_bench).
+static std::pair<Eigen::Matrix3d, Eigen::Vector3d> kabsch(const Vertices& A, const Vertices& B) {
+  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
+  const Eigen::Matrix3d H = (A.rowwise() - ca).transpose() * (B.rowwise() - cb);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
+  return {R, cb.transpose() - R * ca.transpose()};
+}
 
-int main(int argc, char** argv) {
-  std::string model_dir, motion_name;
+// The model's floor: min over codes α and rigid motions of Σ |decode(α) − (R x + t)|², alternating
+// the projection α = encode(R X + t) and Kabsch of X onto decode(α); mean vertex error.
+static double model_floor(const LatentModel& model, const Vertices& X) {
+  auto [R, t] = kabsch(X, model.template_mesh().V);
+  double last = std::numeric_limits<double>::infinity(), error = 0;
+  for (int it = 0; it < 30; ++it) {
+    const Vertices Y = (X * R.transpose()).rowwise() + t.transpose();
+    const Vertices P = model.decode(model.encode(Y));
+    error = (P - Y).rowwise().norm().mean();
+    std::tie(R, t) = kabsch(X, P);
+    if (last - error < 1e-6) break;
+    last = error;
+  }
+  return error;
+}
+
+static double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+static double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+static Eigen::MatrixXd pose_columns(const Eigen::MatrixXd& codes, int n) { return codes.leftCols(n); }
+
+static int run(int argc, char** argv);
+int main(int argc, char** argv) { return baresa::bench::guarded_main("sequence_bench", run, argc, argv); }
+
+static int run(int argc, char** argv) {
+  std::string model_dir, motion_name, weights_text, singles_from;
   int frames = 12, start = 0, topology_index = 0, single_every = 1, window = -1;
-  int warm_stages = -1, warm_iterations = -1, window_iterations = -1, cut_frame = -1, drop_frame = -1;
-  bool run_sequence = true;
-  double fps = 15.0, weight = -1, search_ratio = -1;
-  bool as_json = false;
+  int frame_iterations = -1, window_iterations = -1, cut_frame = -1, drop_frame = -1;
+  bool run_sequence = true, free_shape = false, as_json = false, exact_coarse = false;
+  double fps = 15.0, search_ratio = -1, frame_sigma = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "sequence_bench: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
+      if (i + 1 >= argc) throw UsageError(a + " needs a value");
       return argv[++i];
     };
     if (a == "--model") model_dir = next();
     else if (a == "--motion") motion_name = next();
-    else if (a == "--frames") frames = std::atoi(next().c_str());
+    else if (a == "--frames") frames = static_cast<int>(bench::parse_int(next(), a, 1));
     else if (a == "--fps") fps = std::atof(next().c_str());
-    else if (a == "--start") start = std::atoi(next().c_str());
-    else if (a == "--topology") topology_index = std::atoi(next().c_str());
-    else if (a == "--temporal-weight") weight = std::atof(next().c_str());
-    else if (a == "--window") window = std::atoi(next().c_str());
-    else if (a == "--single") single_every = std::atoi(next().c_str());
-    else if (a == "--warm-stages") warm_stages = std::atoi(next().c_str());
-    else if (a == "--warm-iterations") warm_iterations = std::atoi(next().c_str());
-    else if (a == "--window-iterations") window_iterations = std::atoi(next().c_str());
+    else if (a == "--start") start = static_cast<int>(bench::parse_int(next(), a, 0));
+    else if (a == "--topology") topology_index = static_cast<int>(bench::parse_int(next(), a, 0));
+    else if (a == "--temporal-weight") weights_text = next();
+    else if (a == "--window") window = static_cast<int>(bench::parse_int(next(), a, 1));
+    else if (a == "--single") single_every = static_cast<int>(bench::parse_int(next(), a, 0));
+    else if (a == "--frame-sigma") frame_sigma = std::atof(next().c_str());
+    else if (a == "--frame-iterations") frame_iterations = static_cast<int>(bench::parse_int(next(), a, 0));
+    else if (a == "--window-iterations") window_iterations = static_cast<int>(bench::parse_int(next(), a, 0));
     else if (a == "--search-ratio") search_ratio = std::atof(next().c_str());
-    else if (a == "--cut") cut_frame = std::atoi(next().c_str());
-    else if (a == "--drop") drop_frame = std::atoi(next().c_str());
+    else if (a == "--free-shape") free_shape = true;
+    else if (a == "--exact-coarse") exact_coarse = true;
+    else if (a == "--cut") cut_frame = static_cast<int>(bench::parse_int(next(), a, 0));
+    else if (a == "--drop") drop_frame = static_cast<int>(bench::parse_int(next(), a, 0));
     else if (a == "--no-sequence") run_sequence = false;
+    else if (a == "--singles-from") singles_from = next();
     else if (a == "--json") as_json = true;
-    else {
-      std::fprintf(stderr, "usage: sequence_bench --model DIR [--motion NAME] [--frames T] [--fps F] [--start K] "
-                           "[--topology I] [--temporal-weight T] [--window W] [--single K] [--warm-stages S] "
-                           "[--warm-iterations I] [--window-iterations I] [--search-ratio R] [--cut K] [--drop K] [--no-sequence] [--json]\n");
-      return 2;
-    }
+    else
+      throw UsageError("usage: sequence_bench --model DIR [--motion NAME|random:SEED:I] [--frames T] [--fps F] "
+                       "[--start K] [--topology I] [--temporal-weight T[,T..]] [--window W] [--single K] "
+                       "[--frame-sigma S] [--frame-iterations I] [--window-iterations I] [--search-ratio R] "
+                       "[--free-shape] [--exact-coarse] [--cut K] [--drop K] [--no-sequence] [--singles-from FILE] [--json]");
   }
-  if (model_dir.empty() || frames < 1 || !(fps > 0) || single_every < 0) {
-    std::fprintf(stderr, "sequence_bench: --model DIR is required; --frames >= 1, --fps > 0, --single >= 0\n");
-    return 2;
+  if (model_dir.empty() || !(fps > 0)) throw UsageError("--model DIR is required; --fps > 0");
+  std::vector<double> weights;
+  {
+    std::stringstream ss(weights_text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double w = std::strtod(item.c_str(), &end);
+      if (end == item.c_str() || *end != '\0' || !(w >= 0)) throw UsageError("--temporal-weight: expected numbers >= 0, got '" + weights_text + "'");
+      weights.push_back(w);
+    }
+    if (weights.empty()) weights.push_back(SequenceOptions{}.temporal_weight);
   }
   const char* shared = std::getenv("BARESA_SHARED_DIR");
   const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
@@ -93,25 +162,43 @@ int main(int argc, char** argv) {
   auto vertices = [](const synth::BodySource& b) { return b.model.output_mesh(b.model.rest.V).V.rows(); };
   const bool low = vertices(source) != model.num_vertices();
   if (low) source = synth::open_body(mh, true);
-  if (vertices(source) != model.num_vertices()) {
-    std::fprintf(stderr, "sequence_bench: the model's template is neither MakeHuman template\n");
-    return 2;
-  }
+  if (vertices(source) != model.num_vertices())
+    throw InputError("the model's template is neither MakeHuman template");
   const std::vector<std::string> motions = source.motion_selection("test");
   if (motion_name.empty()) motion_name = motions.front();
-  const synth::Motion m = source.motion(motion_name, fps);
-  if (start < 0 || start + frames > m.num_frames()) {
-    std::fprintf(stderr, "sequence_bench: %s has %d frames at %g fps\n", motion_name.c_str(), m.num_frames(), fps);
-    return 2;
+  DeterministicRandom rng(9001);  // fresh identities
+  const Eigen::VectorXd shape = synth::sample_shape(rng, source.model.num_shapes());
+  synth::Motion m;
+  Eigen::Matrix3d heading = Eigen::Matrix3d::Identity();
+  double heading_degrees = 0.0;
+  const bool random = motion_name.rfind("random:", 0) == 0;
+  if (random) {  // random:SEED:I
+    const auto colon = motion_name.find(':', 7);
+    if (colon == std::string::npos) throw UsageError("--motion random:SEED:I, got '" + motion_name + "'");
+    const auto seed = static_cast<std::uint64_t>(bench::parse_int(motion_name.substr(7, colon - 7), "--motion", 0));
+    const auto index = static_cast<std::uint64_t>(bench::parse_int(motion_name.substr(colon + 1), "--motion", 0));
+    const synth::PoseSampler sampler = synth::PoseSampler::open(mh);
+    m = sampler.motion(synth::motion_stream(seed, index), motion_name, 5, fps);
+    DeterministicRandom hr(seed * 1000003 + index);
+    heading_degrees = 360.0 * hr.uniform() - 180.0;
+    heading = Eigen::AngleAxisd(heading_degrees * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  } else {
+    m = source.motion(motion_name, fps);
   }
+  if (start + frames > m.num_frames())
+    throw InputError(motion_name + " has " + std::to_string(m.num_frames()) + " frames at " + std::to_string(fps) + " fps");
   const std::vector<std::string> topologies = {"alt/male_generic", "alt/female_generic", "alt/male_muscle_13290",
                                                "alt/female_muscle_13442"};
   const std::string topology = low ? "iso-surface" : topologies[topology_index % topologies.size()];
-  DeterministicRandom rng(9001);  // fresh identities
-  const Eigen::VectorXd shape = synth::sample_shape(rng, source.model.num_shapes());
+  const double floor_y = source.model.rest.V.col(1).minCoeff();
   std::vector<Mesh> truths, scans;
+  std::vector<double> floors, dense;
   for (int k = 0; k < frames; ++k) {
-    const Mesh truth = synth::pose_body(source.model, shape, m.frames[start + k]).mesh;
+    Mesh truth = synth::pose_body(source.model, shape, m.frames[start + k]).mesh;
+    if (random) {  // stood on the floor, turned to the motion's heading
+      truth.V.col(1).array() += floor_y - truth.V.col(1).minCoeff();
+      truth.V = truth.V * heading.transpose();
+    }
     ScanOptions so;
     so.voxel = 0.015;
     so.noise = 0.002;
@@ -135,6 +222,22 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < keep.size(); ++i) F.row(i) = scan.F.row(keep[i]);
       scan.F = F;
     }
+    floors.push_back(model_floor(model, truth.V));
+    // The unit of time: one dense distance + gradient at σ = 0.025 m, template against the scan.
+    VarifoldOptions dvo;
+    dvo.sigma = 0.025;
+    dvo.method = SumMethod::Dense;
+    const VarifoldKernel dk(dvo);
+    const auto dt = dk.prepare_target(scans.back());
+    Vertices dg;
+    dk.distance(model.template_mesh(), *dt, &dg);  // warm
+    double best = std::numeric_limits<double>::infinity();
+    for (int rep = 0; rep < 3; ++rep) {  // the least of three: the unit, not the load's noise
+      const auto td = Clock::now();
+      dk.distance(model.template_mesh(), *dt, &dg);
+      best = std::min(best, since(td));
+    }
+    dense.push_back(best);
     truths.push_back(truth);
   }
 
@@ -143,17 +246,61 @@ int main(int argc, char** argv) {
   so.registration.progress = verbose;
   so.progress = verbose;
   so.fps = fps;
-  if (weight >= 0) so.temporal_weight = weight;
+  so.free_shape = free_shape;
+  so.coarse_clustered = !exact_coarse;
   if (window > 0) so.window = window;
-  if (warm_stages > 0) so.warm_stages = warm_stages;
-  if (warm_iterations >= 0) so.warm_iterations = warm_iterations;
+  if (frame_sigma > 0) so.frame_sigma = frame_sigma;
+  if (frame_iterations >= 0) so.frame_iterations = frame_iterations;
   if (window_iterations >= 0) so.window_iterations = window_iterations;
   if (search_ratio >= 0) so.search_ratio = search_ratio;
   const LatentContext context = make_latent_context(model, so.registration.h2_compute);
-  auto t = Clock::now();
-  SequenceResult r;
-  if (run_sequence)
-    r = register_sequence(
+  const int n = model.pose_dims();
+
+  // The independent registrations, once for every weight.
+  Eigen::MatrixXd single_codes = Eigen::MatrixXd::Zero(frames, model.code_size());
+  std::vector<double> single_err(frames, std::numeric_limits<double>::quiet_NaN()), single_sec(frames, 0.0);
+  bool all_single = single_every == 1;
+  if (!singles_from.empty()) {  // a previous --json run of the same scans: its registrations
+    std::ifstream in(singles_from);
+    const nlohmann::json prev = nlohmann::json::parse(in);
+    if (prev.at("motion") != motion_name || prev.at("fps").get<double>() != fps || prev.at("start").get<int>() != start ||
+        static_cast<int>(prev.at("single_codes").size()) != frames || prev.at("model") != model_dir)
+      throw InputError(singles_from + ": not a run of the same scans");
+    for (int k = 0; k < frames; ++k) {
+      const nlohmann::json& row = prev.at("single_frames").at(k);
+      if (row.is_null()) continue;
+      single_err[k] = row.at("vertex_error").get<double>();
+      single_sec[k] = row.at("seconds").get<double>();
+      const std::vector<double> c = prev.at("single_codes").at(k).get<std::vector<double>>();
+      single_codes.row(k) = Eigen::Map<const Eigen::RowVectorXd>(c.data(), static_cast<Eigen::Index>(c.size()));
+    }
+    single_every = prev.at("single_every").get<int>();
+  }
+  for (int k = 0; singles_from.empty() && single_every > 0 && k < frames; k += single_every) {
+    RegistrationOptions ro = so.registration;
+    const auto t = Clock::now();
+    const RegistrationResult r = register_scan(model, scans[k], ro, &context);
+    single_sec[k] = since(t);
+    single_err[k] = (r.registered_in_scan_frame().V - truths[k].V).rowwise().norm().mean();
+    single_codes.row(k) = r.code.transpose();
+    std::fprintf(stderr, "frame %2d: single %.1f mm (floor %.1f) %.1f s = %.1f x dense\n", k, 1e3 * single_err[k],
+                 1e3 * floors[k], single_sec[k], single_sec[k] / dense[k]);
+  }
+  all_single = single_every == 1;
+  std::vector<double> singles;
+  for (double e : single_err)
+    if (std::isfinite(e)) singles.push_back(e);
+  const double single_mean = mean_of(singles);
+  const double single_smooth = all_single ? mean_second_difference(single_codes) : 0.0;
+  const double single_smooth_pose = all_single ? mean_second_difference(pose_columns(single_codes, n)) : 0.0;
+  const double dense_limit = fps >= 60.0 - 1e-9 ? 6.0 : 12.0;  // the targets' per-frame budget
+
+  nlohmann::json runs = nlohmann::json::array();
+  for (double weight : weights) {
+    if (!run_sequence) break;
+    so.temporal_weight = weight;
+    const auto t = Clock::now();
+    const SequenceResult r = register_sequence(
         model, frames,
         [&](int k) {
           SequenceFrame f;
@@ -163,108 +310,104 @@ int main(int argc, char** argv) {
           return f;
         },
         so, &context);
-  else {  // the references alone: every frame at the template
-    r.codes = Eigen::MatrixXd::Zero(frames, model.code_size());
-    r.frames.resize(frames);
-    for (auto& f : r.frames) f.registration.vertices = {model.template_mesh().V}, f.registration.faces = model.faces();
-  }
-  const double seq_seconds = since(t);
-
-  nlohmann::json rows = nlohmann::json::array();
-  Eigen::MatrixXd single_codes = Eigen::MatrixXd::Zero(frames, model.code_size());
-  bool all_single = single_every == 1;
-  double worst_excess_floor = -1e9, worst_excess_single = -1e9, single_seconds = 0, err_sum = 0;
-  int singles = 0;
-  std::vector<double> errors;
-  for (int k = 0; k < frames; ++k) {
-    const Mesh reg = r.frames[k].registration.registered_in_scan_frame();
-    const double err = (reg.V - truths[k].V).rowwise().norm().mean();
-    const double floor = (model.decode(model.encode(truths[k].V)) - truths[k].V).rowwise().norm().mean();
-    errors.push_back(err);
-    err_sum += err;
-    worst_excess_floor = std::max(worst_excess_floor, err - floor);
-    nlohmann::json row = {{"frame", k},
-                          {"vertex_error", err},
-                          {"floor", floor},
-                          {"data", r.frames[k].data},
-                          {"searched", r.frames[k].searched},
-                          {"seconds", r.frames[k].seconds}};
-    std::string single_text;
-    if (single_every > 0 && k % single_every == 0) {
-      RegistrationOptions ro = so.registration;
-      ro.progress = verbose;
-      t = Clock::now();
-      const RegistrationResult s = register_scan(model, scans[k], ro, &context);
-      const double sec = since(t);
-      single_seconds += sec;
-      ++singles;
-      const double serr = (s.registered_in_scan_frame().V - truths[k].V).rowwise().norm().mean();
-      single_codes.row(k) = s.code.transpose();
-      worst_excess_single = std::max(worst_excess_single, err - serr);
-      row["single"] = {{"vertex_error", serr}, {"seconds", sec}};
-      char buf[64];
-      std::snprintf(buf, sizeof buf, ", single %.1f mm %.1f s", 1e3 * serr, sec);
-      single_text = buf;
+    const double seq_seconds = since(t);
+    nlohmann::json rows = nlohmann::json::array();
+    std::vector<double> errors;
+    double worst_excess_single = -1e9, worst_dense_ratio = 0, later_dense_sum = 0;
+    for (int k = 0; k < frames; ++k) {
+      const SequenceFrameResult& fr = r.frames[k];
+      const double err = (fr.registration.registered_in_scan_frame().V - truths[k].V).rowwise().norm().mean();
+      errors.push_back(err);
+      const double ratio = fr.seconds / dense[k];
+      // The budget is for the frames that follow the path; the first is a single-scan registration.
+      if (k > 0) worst_dense_ratio = std::max(worst_dense_ratio, ratio), later_dense_sum += ratio;
+      if (std::isfinite(single_err[k])) worst_excess_single = std::max(worst_excess_single, err - single_err[k]);
+      nlohmann::json row = {{"frame", k}, {"vertex_error", err}, {"floor", floors[k]}, {"data", fr.data},
+                            {"predicted_data", fr.predicted_data}, {"start_sigma", fr.start_sigma},
+                            {"searched", fr.searched}, {"search_kept", fr.search_kept},
+                            {"heading_degrees", fr.heading_degrees}, {"seconds", fr.seconds},
+                            {"dense_distance_seconds", dense[k]}, {"seconds_over_dense", ratio}};
+      if (std::isfinite(single_err[k])) row["single"] = {{"vertex_error", single_err[k]}, {"seconds", single_sec[k]}};
+      std::fprintf(stderr,
+                   "tau %g frame %2d: %.1f mm (floor %.1f, single %.1f), D %.3g (predicted %.3g), from sigma %.3g, "
+                   "heading %+.0f deg, %.1f s = %.1f x dense%s\n",
+                   weight, k, 1e3 * err, 1e3 * floors[k], 1e3 * single_err[k], fr.data, fr.predicted_data,
+                   fr.start_sigma, fr.heading_degrees, fr.seconds, ratio,
+                   fr.searched ? (fr.search_kept ? " (searched, kept)" : " (searched)") : "");
+      rows.push_back(row);
     }
-    std::fprintf(stderr, "frame %2d: %.1f mm (floor %.1f)%s, D %.3g (predicted %.3g), %.1f s%s\n", k, 1e3 * err,
-                 1e3 * floor, single_text.c_str(), r.frames[k].data, r.frames[k].predicted_data, r.frames[k].seconds,
-                 r.frames[k].searched ? (r.frames[k].search_kept ? " (searched, kept)" : " (searched)") : "");
-    rows.push_back(row);
+    const double mean = mean_of(errors), median = median_of(errors);
+    const double worst = *std::max_element(errors.begin(), errors.end());
+    const double smooth = mean_second_difference(r.codes);
+    const double smooth_pose = mean_second_difference(pose_columns(r.codes, n));
+    nlohmann::json targets = {
+        {"every_frame_within_1mm_of_single", !singles.empty() && worst_excess_single <= 0.001},
+        {"mean_below_single_mean", !singles.empty() && mean < single_mean},
+        {"second_difference_3x_smaller", all_single && smooth > 0 && single_smooth >= 3.0 * smooth},
+        {"seconds_within_dense_budget", worst_dense_ratio <= dense_limit},
+        {"no_frame_above_1_5_median", worst <= 1.5 * median}};
+    runs.push_back({{"temporal_weight", weight}, {"mu", r.mu}, {"frames", rows}, {"mean_vertex_error", mean},
+                    {"median_vertex_error", median}, {"worst_over_median", worst / median},
+                    {"worst_excess_over_single", singles.empty() ? nlohmann::json(nullptr) : nlohmann::json(worst_excess_single)},
+                    {"seconds_per_frame", seq_seconds / frames}, {"worst_seconds_over_dense", worst_dense_ratio},
+                    {"mean_seconds_over_dense", frames > 1 ? later_dense_sum / (frames - 1) : 0.0},
+                    {"first_seconds_over_dense", r.frames[0].seconds / dense[0]},
+                    {"mean_second_difference", smooth}, {"mean_second_difference_pose", smooth_pose},
+                    {"targets", targets}});
+    if (!as_json) {
+      std::printf("tau %g (mu %g): mean %.2f mm (single-scan %.2f), median %.2f, worst %.2f (%.2f x median); "
+                  "worst frame minus its single-scan %.2f mm\n",
+                  weight, r.mu, 1e3 * mean, 1e3 * single_mean, 1e3 * median, 1e3 * worst, worst / median,
+                  1e3 * worst_excess_single);
+      std::printf("  %.2f s per frame; frames after the first: worst %.1f x dense, mean %.1f x (budget %.0f); the "
+                  "first %.1f x; second difference %.4g (pose %.4g) vs independent %.4g (pose %.4g): %.2f x smaller\n",
+                  seq_seconds / frames, worst_dense_ratio, frames > 1 ? later_dense_sum / (frames - 1) : 0.0,
+                  dense_limit, r.frames[0].seconds / dense[0], smooth, smooth_pose, single_smooth, single_smooth_pose,
+                  smooth > 0 ? single_smooth / smooth : 0.0);
+      std::printf("  targets: %s\n", targets.dump().c_str());
+    }
   }
-  std::vector<double> sorted = errors;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
-  const double worst = sorted.back();
-  const double smooth = mean_second_difference(r.codes);
-  const double single_smooth = all_single ? mean_second_difference(single_codes) : 0.0;
   nlohmann::json doc = {{"model", model_dir},
                         {"vertices", model.num_vertices()},
                         {"pose_dims", model.pose_dims()},
                         {"shape_dims", model.shape_dims()},
                         {"motion", motion_name},
+                        {"motion_heading_degrees", heading_degrees},
                         {"fps", fps},
                         {"start", start},
                         {"topology", topology},
-                        {"temporal_weight", so.temporal_weight},
                         {"window", so.window},
-                        {"frames", rows},
-                        {"mean_vertex_error", err_sum / frames},
-                        {"median_vertex_error", median},
-                        {"worst_over_median", worst / median},
-                        {"worst_excess_over_floor", worst_excess_floor},
-                        {"worst_excess_over_single", singles ? worst_excess_single : 0.0},
-                        {"seconds_per_frame", seq_seconds / frames},
-                        {"single_seconds_per_frame", singles ? single_seconds / singles : 0.0},
-                        {"mean_second_difference", smooth},
+                        {"free_shape", so.free_shape},
+                        {"single_mean_vertex_error", single_mean},
+                        {"single_seconds_per_frame", mean_of(single_sec)},
                         {"single_mean_second_difference", single_smooth},
+                        {"single_mean_second_difference_pose", single_smooth_pose},
+                        {"dense_distance_seconds", mean_of(dense)},
+                        {"runs", runs},
+                        {"single_every", single_every},
                         {"device", context.device},
                         {"cpu", cpu_name()},
                         {"threads", std::thread::hardware_concurrency()}};
-  nlohmann::json seq_codes = nlohmann::json::array(), single_rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < r.codes.rows(); ++i) {
-    const Eigen::VectorXd a = r.codes.row(i).transpose(), b = single_codes.row(i).transpose();
-    seq_codes.push_back(std::vector<double>(a.data(), a.data() + a.size()));
-    single_rows.push_back(std::vector<double>(b.data(), b.data() + b.size()));
+  nlohmann::json single_rows = nlohmann::json::array(), single_frames = nlohmann::json::array();
+  for (int k = 0; k < frames; ++k) {
+    const Eigen::VectorXd c = single_codes.row(k).transpose();
+    single_rows.push_back(std::vector<double>(c.data(), c.data() + c.size()));
+    single_frames.push_back(std::isfinite(single_err[k])
+                                ? nlohmann::json{{"vertex_error", single_err[k]}, {"seconds", single_sec[k]}}
+                                : nlohmann::json(nullptr));
   }
-  doc["codes"] = seq_codes;
-  if (singles) doc["single_codes"] = single_rows;
+  doc["single_codes"] = single_rows;
+  doc["single_frames"] = single_frames;
   if (as_json) {
     std::cout << doc.dump(2) << "\n";
     return 0;
   }
-  std::printf("sequence_bench: %s, %d frames at %g fps from %d, topology %s, model %lld vertices %d + %d dims\n",
-              motion_name.c_str(), frames, fps, start, topology.c_str(), static_cast<long long>(model.num_vertices()),
-              model.pose_dims(), model.shape_dims());
-  std::printf("  temporal weight %g (mu %g), window %d; device %s; CPU %s\n", so.temporal_weight, r.mu, so.window,
-              context.device.c_str(), cpu_name().c_str());
-  std::printf("  mean vertex error %.2f mm, median %.2f, worst %.2f (%.2f x median)\n", 1e3 * err_sum / frames,
-              1e3 * median, 1e3 * worst, worst / median);
-  std::printf("  worst frame minus its floor %.2f mm", 1e3 * worst_excess_floor);
-  if (singles) std::printf("; worst frame minus its single-scan registration %.2f mm", 1e3 * worst_excess_single);
-  std::printf("\n  %.2f s per frame (sequence)", seq_seconds / frames);
-  if (singles) std::printf(", single-scan %.2f s per frame", single_seconds / singles);
-  std::printf("\n  mean second difference %.4g", smooth);
-  if (all_single) std::printf(", independent registrations %.4g (ratio %.2f)", single_smooth, single_smooth / smooth);
-  std::printf("\n");
+  std::printf("sequence_bench: %s (heading %.0f deg), %d frames at %g fps from %d, topology %s, model %lld vertices "
+              "%d + %d dims, window %d%s; device %s; CPU %s\n",
+              motion_name.c_str(), heading_degrees, frames, fps, start, topology.c_str(),
+              static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(), so.window,
+              so.free_shape ? ", free shape" : "", context.device.c_str(), cpu_name().c_str());
+  std::printf("  single-scan: mean %.2f mm, %.2f s per frame; one dense distance %.3f s\n", 1e3 * single_mean,
+              mean_of(single_sec), mean_of(dense));
   return 0;
 }

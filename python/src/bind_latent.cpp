@@ -10,6 +10,7 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/sequence_folder.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
@@ -108,11 +109,12 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
 }
 
 // As `baresa register-sequence` without its folders (model/sequence_registration.hpp).
-py::tuple register_sequence_py(const LatentModel& model, const py::sequence& scans, double fps,
-                               double temporal_weight, int window, bool free_shape, double search_ratio,
-                               const py::handle& schedule, const std::string& align, const std::string& backend,
-                               const py::handle& device, bool quiet) {
+SequenceOptions sequence_options(double fps, double temporal_weight, int window, bool free_shape,
+                                 double search_ratio, bool refine, const py::handle& schedule,
+                                 const std::string& align, const std::string& backend, const py::handle& device,
+                                 bool quiet) {
   SequenceOptions so;
+  so.refine = refine;
   so.registration.schedule = latent_schedule(schedule);
   so.fps = fps;
   so.temporal_weight = temporal_weight;
@@ -124,6 +126,15 @@ py::tuple register_sequence_py(const LatentModel& model, const py::sequence& sca
   so.registration.progress = !quiet;
   so.registration.alignment_options.progress = !quiet;
   set_backend(backend, so.registration.varifold_compute, so.registration.h2_compute, device);
+  return so;
+}
+
+py::tuple register_sequence_py(const LatentModel& model, const py::sequence& scans, double fps,
+                               double temporal_weight, int window, bool free_shape, double search_ratio, bool refine,
+                               const py::handle& schedule, const std::string& align, const std::string& backend,
+                               const py::handle& device, bool quiet) {
+  const SequenceOptions so = sequence_options(fps, temporal_weight, window, free_shape, search_ratio, refine, schedule,
+                                              align, backend, device, quiet);
   // Every scan converted (and checked) while the GIL is held; None is a missing frame.
   std::vector<SequenceFrame> frames;
   for (py::ssize_t k = 0; k < static_cast<py::ssize_t>(scans.size()); ++k) {
@@ -162,12 +173,45 @@ py::tuple register_sequence_py(const LatentModel& model, const py::sequence& sca
     py::dict info = report_dict(reports[i]);
     info["sequence"] = report_dict(sequence_frame_json(r.frames[i]));
     info["registered"] = to_numpy(r.frames[i].registration.registered_in_scan_frame().V);
+    if (r.frames[i].registration.refinement) info["refined"] = to_numpy(r.frames[i].registration.refined_in_scan_frame().V);
     infos.append(info);
   }
   py::array_t<double> codes({static_cast<py::ssize_t>(r.codes.rows()), static_cast<py::ssize_t>(r.codes.cols())});
   for (Eigen::Index i = 0; i < r.codes.rows(); ++i)
     for (Eigen::Index j = 0; j < r.codes.cols(); ++j) codes.mutable_at(i, j) = r.codes(i, j);
   return py::make_tuple(codes, infos);
+}
+
+// As `baresa register-sequence MODEL SEQUENCE --out OUT`: the same folder (model/sequence_folder.hpp).
+py::dict register_sequence_folder_py(const LatentModel& model, const std::string& sequence, const std::string& out,
+                                     double fps, double temporal_weight, int window, bool free_shape,
+                                     double search_ratio, bool refine, bool png, int sheet_every,
+                                     const std::string& model_path, const py::handle& schedule,
+                                     const std::string& align, const std::string& backend, const py::handle& device,
+                                     bool quiet) {
+  const SequenceOptions so = sequence_options(fps, temporal_weight, window, free_shape, search_ratio, refine, schedule,
+                                              align, backend, device, quiet);
+  SequenceFolderOptions fo;
+  fo.model_path = model_path;
+  fo.png = png;
+  fo.sheet_every = sheet_every;
+  sequence_frame_files(sequence);  // refused before any work
+  SequenceFolderOutcome o;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    const LatentContext context = make_latent_context(model, so.registration.h2_compute);
+    o = register_sequence_folder(model, context, sequence, out, so, fo);
+  }
+  py::dict d;
+  d["sequence"] = sequence;
+  d["out"] = out;
+  d["frames"] = o.frames;
+  d["resumed"] = o.resumed;
+  d["registered"] = o.registered;
+  d["bridged"] = o.bridged;
+  d["seconds"] = o.seconds;
+  return d;
 }
 
 // As `baresa interpolate`: a scan end is a raw scan (V, F) in its own frame, registered as the
@@ -419,14 +463,24 @@ void bind_latent(py::module_& m) {
   cls.def("register_sequence", &register_sequence_py, py::arg("scans"), py::arg("fps") = 15.0,
           py::arg("temporal_weight") = SequenceOptions{}.temporal_weight, py::arg("window") = SequenceOptions{}.window,
           py::arg("free_shape") = false, py::arg("search_ratio") = SequenceOptions{}.search_ratio,
-          py::arg("schedule") = py::none(), py::arg("align") = "rigid", py::arg("backend") = "opencl",
-          py::arg("device") = py::none(), py::arg("quiet") = false,
+          py::arg("refine") = false, py::arg("schedule") = py::none(), py::arg("align") = "rigid",
+          py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("quiet") = false,
           "A sequence of scans as one latent path, as `baresa register-sequence`: scans is a list of\n"
           "(V, F) pairs in metres, None for a missing frame (bridged: its code interpolated by the\n"
           "path energy). Returns (codes (T, k), infos): one dict per frame with the keys of\n"
           "register's result.json (a bridged frame: status, reason, code, alignment), 'sequence'\n"
-          "(data, energy_to_previous, seconds, searched, status) and registered (V, 3) in the\n"
-          "scan's frame.");
+          "(data, energy_to_previous, seconds, searched, status, ...), registered (V, 3) and\n"
+          "refined (V, 3, with refine) in the scan's frame.");
+  cls.def("register_sequence_folder", &register_sequence_folder_py, py::arg("sequence"), py::arg("out"),
+          py::arg("fps") = 15.0, py::arg("temporal_weight") = SequenceOptions{}.temporal_weight,
+          py::arg("window") = SequenceOptions{}.window, py::arg("free_shape") = false,
+          py::arg("search_ratio") = SequenceOptions{}.search_ratio, py::arg("refine") = true, py::arg("png") = true,
+          py::arg("sheet_every") = 4, py::arg("model_path") = "", py::arg("schedule") = py::none(),
+          py::arg("align") = "rigid", py::arg("backend") = "opencl", py::arg("device") = py::none(),
+          py::arg("quiet") = false,
+          "The folder `baresa register-sequence MODEL SEQUENCE --out OUT` writes, from Python: sequence\n"
+          "a folder of scans or a list file, out the folder (resumed after its finished frames).\n"
+          "Returns {sequence, out, frames, resumed, registered, bridged, seconds}.");
   cls.def("interpolate", &interpolate_py, py::arg("a") = py::none(), py::arg("b") = py::none(),
           py::arg("scan_a") = py::none(), py::arg("scan_b") = py::none(), py::arg("points") = 10,
           py::arg("linear") = false, py::arg("sigma") = InterpolationOptions{}.sigma,

@@ -266,6 +266,16 @@ def test_register_sequence_equals_the_cli_and_bridges_a_missing_frame(cli, tmp_p
     summary = json.loads((tmp_path / "reg" / "summary.json").read_text())
     assert [f["status"] for f in summary["frames"]] == ["registered", "registered", "bridged", "registered"]
     assert (tmp_path / "reg" / "frame_0003" / "result.json").exists()
+    # Every registered frame as register writes one scan, refined.obj included; a bridged one without.
+    assert (tmp_path / "reg" / "frame_0000" / "refined.obj").exists()
+    assert not (tmp_path / "reg" / "frame_0002" / "refined.obj").exists()
+    # Python writes the same folder.
+    outcome = model.register_sequence_folder(str(listing), str(tmp_path / "reg_py"), schedule=LATENT_TINY,
+                                             align="none", png=False, quiet=True)
+    assert outcome["frames"] == 4 and outcome["bridged"] == 1 and outcome["resumed"] == 0
+    assert np.array_equal(np.load(str(tmp_path / "reg_py" / "codes.npy")), ref)
+    assert sorted(p.name for p in (tmp_path / "reg_py" / "frame_0001").iterdir()) == \
+        sorted(p.name for p in (tmp_path / "reg" / "frame_0001").iterdir())
     # Resumed after a kill: the final frames are kept, the rest solved again.
     (tmp_path / "reg" / "frame_0003" / "result.json").unlink()
     before = (tmp_path / "reg" / "frame_0001" / "result.json").read_text()

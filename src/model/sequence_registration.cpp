@@ -43,6 +43,8 @@ struct Frame {
   double sigma = 0.0;
   SumMethod method = SumMethod::Dense;
   bool searched = false, search_kept = false;
+  std::string search_note;
+  double start_sigma = 0.0;
   double predicted_data = 0.0;
   std::vector<StageReport> stages;
   std::vector<RegistrationStart> starts;
@@ -101,6 +103,10 @@ class Solver {
     s.stage.steps = 2;
     s.sigma = ro_.schedule.sigma_metres(s.stage, diag);
     s.method = ro_.sum_method != SumMethod::Auto ? ro_.sum_method : s.stage.method;
+    // A frame's coarser stages only bring it near: clustered sums there (the last stage, the
+    // frames' data term, keeps the schedule's method).
+    if (o_.coarse_clustered && stage + 1 < ro_.schedule.stages.size() && s.method == SumMethod::Auto)
+      s.method = SumMethod::Clustered;
     s.truncate = ro_.truncate && 4.0 * s.sigma < 0.25 * diag;
     s.compute = ro_.varifold_compute;
     s.faces = model_.faces();
@@ -252,11 +258,13 @@ class Solver {
     lambda_ = ro_.schedule.stages[stage].lambda;
     std::vector<PointTermFunction> kept;
     std::vector<double> kept_sigma;
+    std::vector<SumMethod> kept_method;
     if (stage != last_stage())
       for (Frame* f : w) {
         kept.push_back(f->data);
         kept_sigma.push_back(f->sigma);
-        if (f->scan) f->data = data_term(*f, stage, &f->sigma, nullptr);
+        kept_method.push_back(f->method);
+        if (f->scan) f->data = data_term(*f, stage, &f->sigma, &f->method);
       }
     const Layout l = layout(static_cast<int>(w.size()), shape_free);
     Eigen::VectorXd x = pack(l, w);
@@ -276,19 +284,22 @@ class Solver {
     if (o_.progress) {
       char buf[240];
       std::snprintf(buf, sizeof buf, "%s: %s of %zu frames from %d, sigma %.3g: F %.6e -> %.6e (data %.4e, prior %.4g, "
-                    "temporal %.4g), %d it, %s", o_.label.c_str(), what.c_str(), w.size(), w.front()->index,
+                    "temporal %.4g), %d it, %s, %.2f s", o_.label.c_str(), what.c_str(), w.size(), w.front()->index,
                     w.front()->sigma, r.initial_value, p.total, p.data / lambda_, p.prior, p.temporal, r.iterations,
-                    r.stop_reason.c_str());
+                    r.stop_reason.c_str(), since(t0));
       progress(buf);
     }
-    for (std::size_t i = 0; i < kept.size(); ++i) w[i]->data = kept[i], w[i]->sigma = kept_sigma[i];
+    const double stage_sigma = w.front()->sigma;  // this stage's (the frames' own is restored below)
+    const SumMethod stage_method = w.front()->method;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      w[i]->data = kept[i], w[i]->sigma = kept_sigma[i], w[i]->method = kept_method[i];
     StageReport rep;
     rep.index = static_cast<int>(stage);
     rep.stage = ro_.schedule.stages[stage];
     rep.stage.steps = 2;
     rep.stage.iterations = iterations;
-    rep.sigma = w.front()->sigma;
-    rep.method = w.front()->method;
+    rep.sigma = stage_sigma;
+    rep.method = stage_method;
     rep.num_points = 2;
     rep.energy = p.prior + p.temporal;
     rep.end_data = p.data / lambda();
@@ -326,12 +337,54 @@ class Solver {
     f.alignment->target_to_source = f.g;
   }
 
-  // A frame's own solve (the code before it fixed) through the last `warm_stages` stages.
-  void warm(Frame& f, const Eigen::VectorXd& left) {
-    if (o_.warm_iterations <= 0) return;
-    const std::size_t count = std::min<std::size_t>(std::max(1, o_.warm_stages), ro_.schedule.stages.size());
-    for (std::size_t st = ro_.schedule.stages.size() - count; st < ro_.schedule.stages.size(); ++st)
-      f.stages.push_back(solve({&f}, &left, false, o_.warm_iterations, "warm", st));
+  // The first stage of a frame's own solve: the finest stage whose σ is at least `motion` (the
+  // largest vertex step of the last frame pair, metres: how far the prediction may be off), the
+  // coarsest allowed the first with σ <= frame_sigma (the last stage when none is).
+  std::size_t frame_first_stage(const Frame& f, double motion) const {
+    const std::size_t last = last_stage();
+    std::size_t first = last;
+    for (std::size_t st = 0; st <= last; ++st)
+      if (setup(st, f.scan_model).sigma <= o_.frame_sigma * (1 + 1e-9)) {
+        first = st;
+        break;
+      }
+    std::size_t start = first;
+    while (start < last && setup(start + 1, f.scan_model).sigma >= motion) ++start;
+    return start;
+  }
+
+  // A frame's own solve (the code before it fixed), coarse to fine from `first` to the last
+  // stage, each with its σ and λ until converged or frame_iterations.
+  void frame_solve(Frame& f, const Eigen::VectorXd& left, std::size_t first) {
+    if (o_.frame_iterations <= 0) return;
+    f.start_sigma = setup(first, f.scan_model).sigma;
+    for (std::size_t st = first; st <= last_stage(); ++st)
+      f.stages.push_back(solve({&f}, &left, false, o_.frame_iterations, "frame", st));
+  }
+
+  const Eigen::Vector3d& up() const { return up_; }
+
+  // register's vertex-space refinement of the body of `code` onto `scan_model` (the scan in the
+  // model frame): register_scan from that code in that frame with no latent iterations (one
+  // stage of 0 iterations, no search, no alignment), so the code stays and only its refinement
+  // runs.
+  std::optional<RegistrationRefinement> refinement(const Mesh& scan_model, const Eigen::VectorXd& code) const {
+    RegistrationOptions ro = ro_;
+    ro.refine = true;
+    if (ro.refine_schedule.stages.empty()) ro.refine_schedule = refinement_schedule(ro_.schedule);
+    ro.schedule.stages = {ro_.schedule.stages.back()};
+    ro.schedule.stages.back().iterations = 0;
+    ro.steps = 2;
+    ro.alignment = PreAlignment::None;
+    ro.refine_alignment = false;
+    ro.starts = 0;
+    BasinCandidate c;
+    c.label = "sequence frame";
+    c.code = code;
+    ro.offered_starts = {c};
+    ro.progress = o_.progress;
+    ro.label = o_.label + " refinement";
+    return register_scan(model_, scan_model, ro, &ctx_).refinement;
   }
 
   double frame_data(const Frame& f) const { return f.scan ? f.data(param_->decode(f.code), nullptr) : 0.0; }
@@ -360,7 +413,9 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
   if (!(options.temporal_weight >= 0) || !std::isfinite(options.temporal_weight))
     throw InputError("sequence: temporal weight must be a number >= 0");
   if (options.window < 1) throw InputError("sequence: window must be at least 1 frame");
-  if (options.warm_iterations < 0 || options.window_iterations < 0 || options.rigid_iterations < 0)
+  if (!(options.frame_sigma > 0) || !std::isfinite(options.frame_sigma))
+    throw InputError("sequence: frame sigma must be a positive number of metres");
+  if (options.frame_iterations < 0 || options.window_iterations < 0 || options.rigid_iterations < 0)
     throw InputError("sequence: iteration counts must be >= 0");
   if (prefix.codes.size() != prefix.scan_to_model.size() || static_cast<int>(prefix.codes.size()) > count)
     throw InputError("sequence: the resumed frames do not fit the sequence");
@@ -385,6 +440,7 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
   bool shape_frozen = !final_codes.empty();
   if (shape_frozen) s.shape_ = model.shape_part(final_codes.front());
   std::vector<double> data_history;  // the data terms of registered frames (the search test)
+  std::optional<Eigen::Vector3d> prev_centroid;  // the previous frame's scan centroid (its own frame)
   std::deque<Frame> window;          // frames not final yet, in order
   const auto log = [&](const std::string& line) {
     if (options.progress) progress(options.label + ": " + line);
@@ -399,6 +455,10 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
     fr.reason = f.reason;
     fr.searched = f.searched;
     fr.search_kept = f.search_kept;
+    fr.search_note = f.search_note;
+    fr.start_sigma = f.start_sigma;
+    if (!final_g.empty() && s.up().squaredNorm() > 0)
+      fr.heading_degrees = heading_difference_degrees(final_g.front(), f.g, s.up());
     fr.predicted_data = f.predicted_data;
     fr.data = s.frame_data(f);
     const Vertices q = param->decode(f.code);
@@ -422,8 +482,8 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
     if (f.scan) {
       r.scan = Mesh{f.g.apply(f.scan->V), f.scan->F};
       fr.scan = *f.scan;
+      if (options.refine) r.refinement = s.refinement(r.scan, f.code);
     }
-    if (f.scan) data_history.push_back(fr.data);
     final_codes.push_back(f.code);
     final_g.push_back(f.g);
     result.codes.row(f.index) = f.code.transpose();
@@ -496,50 +556,110 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
       for (Frame& w : window)  // missing frames before it take its code and alignment
         if (!w.has_code) w.code = f.code, w.has_code = true, w.g = f.g;
     } else {
-      // Prediction: the previous code extrapolated by the last step (pose part), the shape shared.
+      // Prediction: the previous code extrapolated by the last step (pose part), the shape shared;
+      // the alignment keeps the scan where it lay on the previous body (same rotation; the
+      // translation follows the body's centroid and the scan's). The previous code itself
+      // (no motion) when its data term is lower: a jump in the last step is not doubled.
       const Eigen::Index n = model.pose_dims();
-      f.code = *before[0];
-      if (before.size() > 1) f.code.head(n) += before[0]->head(n) - before[1]->head(n);
-      if (!options.free_shape && model.shape_dims() > 0) f.code = model.with_shape(f.code, s.shape_);
+      const SimilarityTransform g0 = g_prev ? *g_prev : SimilarityTransform{};
+      const Eigen::Vector3d centroid = f.scan->V.colwise().mean().transpose();
+      const Eigen::Vector3d body_prev = param->decode(*before[0]).colwise().mean().transpose();
+      auto placed = [&](const Eigen::VectorXd& code) {
+        SimilarityTransform g = g0;
+        if (prev_centroid && before.size() >= 1) {
+          const Eigen::Vector3d body = param->decode(code).colwise().mean().transpose();
+          g.translation += body - body_prev - g.scale * g.rotation * (centroid - *prev_centroid);
+        }
+        return g;
+      };
+      Eigen::VectorXd still = *before[0];
+      if (!options.free_shape && model.shape_dims() > 0) still = model.with_shape(still, s.shape_);
+      f.code = still;
+      f.g = placed(still);
       f.has_code = true;
-      f.g = g_prev ? *g_prev : SimilarityTransform{};
-      if (s.ro_.alignment != PreAlignment::None && options.rigid_iterations > 0) s.refit_alignment(f);
       s.set_data_term(f);
       f.predicted_data = s.frame_data(f);
-      // The frame's own solve, the code before it fixed.
+      if (before.size() > 1) {
+        Frame moving = f;
+        moving.code.head(n) += before[0]->head(n) - before[1]->head(n);
+        moving.g = placed(moving.code);
+        s.set_data_term(moving);
+        const double d = s.frame_data(moving);
+        if (d <= f.predicted_data) {
+          f = std::move(moving);
+          f.predicted_data = d;
+        }
+      }
+      const Eigen::VectorXd predicted = f.code;
+      const SimilarityTransform predicted_g = f.g;
+      // The frame's own solve, the code before it fixed, from the stage its motion calls for.
       const Eigen::VectorXd left = *before[0];
-      s.warm(f, left);
-      const double warm_data = s.frame_data(f);
+      double motion = std::numeric_limits<double>::infinity();
+      if (before.size() > 1)
+        motion = (param->decode(*before[0]) - param->decode(*before[1])).rowwise().norm().maxCoeff();
+      s.frame_solve(f, left, s.frame_first_stage(f, motion));
+      // The alignment refitted to the solved body (about the vertical), kept when it turns the
+      // scan by at most max_turn_degrees: the heading is the sequence's, not refitted per frame.
+      if (s.ro_.alignment != PreAlignment::None && options.rigid_iterations > 0) {
+        Frame refit = f;
+        s.refit_alignment(refit);
+        const double turn = s.up().squaredNorm() > 0 ? heading_difference_degrees(f.g, refit.g, s.up()) : 0.0;
+        s.set_data_term(refit);
+        if (std::abs(turn) <= options.max_turn_degrees && s.frame_data(refit) < s.frame_data(f)) f = std::move(refit);
+        else s.set_data_term(f);
+      }
+      const double own_data = s.frame_data(f);
       const double med = median(data_history);
-      if (options.search_ratio > 0 && med > 0 && warm_data > options.search_ratio * med) {
-        // Disagrees with its prediction: the global search, then the same solve from its result.
+      if (options.search_ratio > 0 && med > 0 && own_data > options.search_ratio * med) {
+        // Not at the level of the frames so far: the global search, the prediction offered as
+        // one of its starts, then the last stage of the frame's own objective from its result.
         char buf[160];
-        std::snprintf(buf, sizeof buf, "frame %d: D/<T,T> %.4e > %.3g x median %.4e: global search", k, warm_data,
+        std::snprintf(buf, sizeof buf, "frame %d: D/<T,T> %.4e > %.3g x median %.4e: global search", k, own_data,
                       options.search_ratio, med);
         log(buf);
         RegistrationOptions ro = s.ro_;
         ro.progress = options.progress;
         ro.label = options.label + " frame " + std::to_string(k);
+        BasinCandidate offered;
+        offered.label = "prediction";
+        offered.code = predicted;
+        offered.scan_to_model = predicted_g;
+        ro.offered_starts.push_back(offered);
         const RegistrationResult r = register_scan(model, *f.scan, ro, context);
-        Frame c = f;
-        c.code = options.free_shape || model.shape_dims() == 0 ? r.code : model.with_shape(r.code, s.shape_);
-        c.g = r.scan_to_model;
-        c.alignment = r.alignment;
-        if (c.alignment) c.alignment->target_to_source = c.g;
-        s.set_data_term(c);
-        Frame* cp = &c;
-        c.stages = r.stages;
-        s.warm(*cp, left);
-        f.searched = c.searched = true;
-        const double of = f.stages.empty() ? 0 : f.stages.back().objective;
-        const double oc = c.stages.back().objective;
-        if (oc < of || f.stages.empty()) {
-          c.search_kept = true;
-          c.starts = r.starts;
-          c.start_label = r.start_label;
-          f = std::move(c);
+        f.searched = true;
+        const double turn = heading_difference_degrees(g_prev ? *g_prev : f.g, r.scan_to_model, s.up());
+        if (s.up().squaredNorm() > 0 && std::abs(turn) > 90.0) {
+          std::snprintf(buf, sizeof buf, "the search turned the body %.0f deg from the sequence's heading", turn);
+          f.search_note = buf;
+          log("frame " + std::to_string(k) + ": " + f.search_note + ": not kept");
+        } else {
+          Frame c = f;
+          c.code = options.free_shape || model.shape_dims() == 0 ? r.code : model.with_shape(r.code, s.shape_);
+          c.g = r.scan_to_model;
+          c.alignment = r.alignment;
+          if (c.alignment) c.alignment->target_to_source = c.g;
+          s.set_data_term(c);
+          c.stages = r.stages;
+          s.frame_solve(c, left, s.last_stage());
+          c.start_sigma = f.start_sigma;
+          const double of = f.stages.empty() ? 0 : f.stages.back().objective;
+          const double oc = c.stages.back().objective;
+          if (oc < of || f.stages.empty()) {
+            c.search_kept = true;
+            c.starts = r.starts;
+            c.start_label = r.start_label;
+            f = std::move(c);
+          } else {
+            f.search_note = "the search's objective is not lower";
+          }
         }
       }
+    }
+    if (f.scan && f.has_code) {
+      data_history.push_back(s.frame_data(f));  // the level of the frames so far (the search test)
+      prev_centroid = f.scan->V.colwise().mean().transpose();
+    } else {
+      prev_centroid.reset();
     }
     f.seconds += since(tf);
     window.push_back(std::move(f));
@@ -597,6 +717,16 @@ double mean_second_difference(const Eigen::MatrixXd& codes) {
   return sum / static_cast<double>(codes.rows() - 2);
 }
 
+double heading_difference_degrees(const SimilarityTransform& a, const SimilarityTransform& b,
+                                  const Eigen::Vector3d& up_in) {
+  const Eigen::Vector3d up = up_in.normalized();
+  // A direction normal to `up`, turned by b·aᵀ and projected back on the plane normal to up.
+  Eigen::Vector3d x = up.unitOrthogonal();
+  const Eigen::Vector3d y = up.cross(x);
+  const Eigen::Vector3d t = b.rotation * a.rotation.transpose() * x;
+  return std::atan2(t.dot(y), t.dot(x)) * 180.0 / M_PI;
+}
+
 std::string sequence_frame_json(const SequenceFrameResult& f) {
   const nlohmann::json doc = {{"index", f.index},
                               {"name", f.name},
@@ -604,6 +734,9 @@ std::string sequence_frame_json(const SequenceFrameResult& f) {
                               {"reason", f.reason},
                               {"searched", f.searched},
                               {"search_kept", f.search_kept},
+                              {"search_note", f.search_note},
+                              {"start_sigma", f.start_sigma},
+                              {"heading_degrees", f.heading_degrees},
                               {"data", f.data},
                               {"predicted_data", f.predicted_data},
                               {"energy_to_previous", f.energy_to_previous},

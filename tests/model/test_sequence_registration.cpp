@@ -6,6 +6,8 @@
 // independent fits, compared in the same test), bridge the missing frame, and keep one shape.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <cstdlib>
 
 #include <baresa/core/deterministic_random.hpp>
@@ -65,8 +67,9 @@ const SequenceCase& sequence_case() {
   return c;
 }
 
-SequenceResult run(const SequenceCase& c, double temporal_weight) {
+SequenceResult run(const SequenceCase& c, double temporal_weight, int window_iterations = SequenceOptions{}.window_iterations) {
   SequenceOptions so;
+  so.window_iterations = window_iterations;
   so.registration = default_registration_options(c.model);
   so.registration.progress = std::getenv("TEST_PROGRESS") != nullptr;
   so.progress = so.registration.progress;
@@ -95,7 +98,7 @@ TEST_CASE("register_sequence: the path energy pulls a frame without its arm back
   if (!test::have_makehuman()) return;
   set_progress_enabled(std::getenv("TEST_PROGRESS") != nullptr);
   const SequenceCase& c = sequence_case();
-  const SequenceResult tied = run(c, SequenceOptions{}.temporal_weight);
+  const SequenceResult tied = run(c, 10.0);  // a strong tie: what the term does, not its default
   const SequenceResult free = run(c, 0.0);
   REQUIRE(tied.frames.size() == 6);
   REQUIRE(tied.codes.rows() == 6);
@@ -122,4 +125,50 @@ TEST_CASE("register_sequence: the path energy pulls a frame without its arm back
   MESSAGE("mean second difference: tied " << mean_second_difference(tied.codes) << ", untied "
                                           << mean_second_difference(free.codes));
   CHECK(mean_second_difference(tied.codes) < 0.6 * mean_second_difference(free.codes));
+}
+
+TEST_CASE("register_sequence: a frame's own solve from its prediction reaches the data level of the single-scan registration") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(std::getenv("TEST_PROGRESS") != nullptr);
+  const SequenceCase& c = sequence_case();
+  // No temporal term, no window solve, no search: every frame after the first is its own solve
+  // from the prediction; the first is register_scan's, the level a frame must reach.
+  const SequenceResult r = run(c, 0.0, 0);
+  REQUIRE(r.frames.size() == 6);
+  CHECK(r.frames[0].searched);
+  const double level = r.frames[0].data;
+  for (int k : {1, 3, 5}) {  // the whole scans (2 lost an arm, 4 is missing)
+    const SequenceFrameResult& f = r.frames[k];
+    MESSAGE("frame " << k << ": D/<T,T> " << f.data << " (predicted " << f.predicted_data << ", first frame " << level
+                     << "), from sigma " << f.start_sigma << ", " << 1e3 * frame_error(c, r, k) << " mm");
+    CHECK_FALSE(f.searched);
+    // Coarse to fine from at most σ = 0.1 m (the frame's own solve ran).
+    CHECK(f.start_sigma > 0.0);
+    CHECK(f.start_sigma <= 0.1 + 1e-9);
+    // Down to the schedule's last stage (its σ: the frames' data term), from the prediction to
+    // near the single-scan registration's level.
+    const auto& stages = f.registration.stages;
+    REQUIRE_FALSE(stages.empty());
+    CHECK(stages.back().stop_reason.rfind("frame", 0) == 0);
+    CHECK(stages.back().sigma == doctest::Approx(r.frames[0].registration.stages.back().sigma));
+    CHECK(f.data <= f.predicted_data);
+    CHECK(f.data < 1.25 * level);
+  }
+}
+
+TEST_CASE("heading_difference_degrees: the turn about the vertical between two alignments") {
+  auto turn = [](double degrees) {
+    SimilarityTransform g;
+    g.rotation = Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return g;
+  };
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  CHECK(heading_difference_degrees(turn(20), turn(20), up) == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(heading_difference_degrees(turn(20), turn(-130), up) == doctest::Approx(-150.0));
+  CHECK(heading_difference_degrees(turn(170), turn(-170), up) == doctest::Approx(20.0));  // wrapped
+  CHECK(heading_difference_degrees(turn(-80), turn(90), up) == doctest::Approx(170.0));
+  // A tilt about a horizontal axis after the turn changes little of the heading.
+  SimilarityTransform tilted = turn(60);
+  tilted.rotation = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()).toRotationMatrix() * tilted.rotation;
+  CHECK(heading_difference_degrees(turn(0), tilted, up) == doctest::Approx(60.0).epsilon(0.02));
 }

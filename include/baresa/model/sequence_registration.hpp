@@ -15,17 +15,28 @@
 //
 // Solved online, as a fixed-lag smoother:
 //   1. the first readable frame by register_scan (the global pose and heading search);
-//   2. frame k warm-started from its prediction α_{k−1} + (α_{k−1} − α_{k−2}) (the motion so far,
-//      pose part), g_k from g_{k−1} refined by a rigid fit of the scan to the predicted body, then
-//      a few iterations of its own objective with α_{k−1} fixed; a frame that disagrees with its
-//      prediction (its data term above `search_ratio` times the median of the frames so far) is
-//      also registered by register_scan, and keeps whichever of the two has the lower objective;
+//   2. frame k from its prediction α_{k−1} + (α_{k−1} − α_{k−2}) (the motion so far, pose part;
+//      α_{k−1} itself when that fits the scan better), g_k from g_{k−1} with the translation
+//      that keeps the scan where it lay on the previous body, then its own objective with
+//      α_{k−1} fixed, coarse to fine through the
+//      schedule's stages from where the prediction's error sits: the finest stage whose σ is at
+//      least the largest vertex step of the last frame pair (the distance a body part moved),
+//      but no coarser than `frame_sigma`; each stage with its σ and λ until converged (at most
+//      `frame_iterations`); then g_k refitted rigidly to the solved body (about the vertical,
+//      kept when it turns the scan by at most `max_turn_degrees`). A frame whose data term then
+//      stays above `search_ratio` times the
+//      median of the frames so far (the level a single-scan registration reaches: the first
+//      frame is one) is searched by register_scan with the prediction offered as a start, and
+//      keeps the lower objective of the two, unless the search turned the body by more than
+//      90° from the sequence's heading (a flipped frame is the sequence's error, not the scan's);
 //   3. a joint solve of the last `window` frames (α before the window fixed), after which the
 //      frame leaving the window is final. The shape is solved jointly over the first window and
 //      then frozen, so every frame carries the same shape code.
 // A frame that is missing or unreadable has no data term: its code is the path energy's
 // minimiser between its neighbours in the window (the code interpolated by the metric), its
 // alignment the previous frame's; it is reported as "bridged" with the reason.
+// With `refine`, every registered frame also gets register's vertex-space refinement
+// (RegistrationOptions::refine; refined.obj).
 #include <Eigen/Core>
 #include <baresa/core/mesh.hpp>
 #include <baresa/model/latent_context.hpp>
@@ -43,16 +54,28 @@ struct SequenceOptions {
   // the frames' data term and its whole run the global search. Empty schedule: the model's.
   RegistrationOptions registration;
   double fps = 15.0;             // frames per second of the capture (15..120 typical)
-  double temporal_weight = 10.0;  // τ: μ = τ (fps / 15)²; 0: frames independent but warm-started
+  // τ: μ = τ (fps / 15)²; 0: frames independent but started from their predictions. 1: chosen on
+  // bench/sequence_bench (the lowest mean error at 15 fps, second differences 3 x smaller).
+  double temporal_weight = 1.0;
   bool free_shape = false;       // every frame its own shape code
   int window = 4;                // frames solved jointly (>= 1)
-  int warm_iterations = 15;      // L-BFGS iterations of a frame's own solve (per stage)
-  int warm_stages = 2;           // the frame's own solve runs the schedule's last this many stages
+  // The frame's own solve: from the stage with σ <= frame_sigma (metres) that the last step's
+  // largest vertex motion calls for, to the last; at most frame_iterations L-BFGS iterations each.
+  double frame_sigma = 0.1;
+  int frame_iterations = 20;
+  // The frame's stages before the last with clustered kernel sums (where the schedule leaves the
+  // method to the kernel): they only bring the frame near, and cost most at their wide σ.
+  bool coarse_clustered = true;
   int window_iterations = 10;    // L-BFGS iterations of each window solve
-  // A frame whose data term after its warm solve exceeds this multiple of the median over the
+  // A frame whose data term after its own solve exceeds this multiple of the median over the
   // frames registered so far is searched globally (register_scan); 0: never.
   double search_ratio = 2.0;
-  int rigid_iterations = 20;  // iterations of the rigid refit of a frame's alignment
+  int rigid_iterations = 0;  // iterations of the rigid refit of a frame's alignment (0: none)
+  // The refit is kept only when it turns the scan about the vertical by at most this much from
+  // the frame's predicted alignment (degrees): the heading is the sequence's.
+  double max_turn_degrees = 10.0;
+  // register's vertex-space refinement of every registered frame (its result's refinement).
+  bool refine = false;
   bool progress = true;
   std::string label = "register-sequence";
 };
@@ -73,7 +96,10 @@ struct SequenceFrameResult {
   std::string status;  // "registered" | "bridged"
   std::string reason;  // why bridged
   bool searched = false;     // register_scan ran on it (first frame, or it disagreed)
-  bool search_kept = false;  // ... and its result was kept over the warm start
+  bool search_kept = false;  // ... and its result was kept over the frame's own solve
+  std::string search_note;   // why the search's result was not kept (e.g. it turned the body)
+  double start_sigma = 0.0;  // σ of the stage the frame's own solve started at (metres; 0: none)
+  double heading_degrees = 0.0;  // its turn about the vertical from the first frame's, (−180, 180]
   double predicted_data = 0.0;  // D/<T,T> at the prediction (0 when bridged)
   double data = 0.0;            // D/<T,T> at the final code, last stage's σ (0 when bridged)
   double energy_to_previous = 0.0;  // E(F(α_{k−1}), F(α_k)) (0 for the first frame)
@@ -115,8 +141,15 @@ double sequence_temporal_weight(const SequenceOptions& options);
 // difference; 0 for fewer than three frames): how smooth a latent path is.
 double mean_second_difference(const Eigen::MatrixXd& codes);
 
+// The turn of `b` relative to `a` about the unit axis `up`, degrees in (−180, 180]: the angle of
+// the rotation b.rotation · a.rotationᵀ projected on the plane normal to `up` (how a frame's
+// heading differs from another's).
+double heading_difference_degrees(const SimilarityTransform& a, const SimilarityTransform& b,
+                                  const Eigen::Vector3d& up);
+
 // Reports (JSON object text). One frame's sequence figures: index, name, status, reason,
-// searched, search_kept, data, predicted_data, energy_to_previous, seconds.
+// searched, search_kept, search_note, start_sigma, heading_degrees, data, predicted_data,
+// energy_to_previous, seconds.
 std::string sequence_frame_json(const SequenceFrameResult& frame);
 // A bridged frame's result.json body (it has no scan to report a fit against):
 // model_fingerprint, units, code, pose_dims, shape_dims, alignment {scan_to_model_rotation,
