@@ -61,7 +61,7 @@ add_custom_command(
 # synth: body models, skinning, motions; match: path optimiser and schedules; model: BaRe-ESA
 # latent model (model folders, training) and its problems; eval: evaluation metrics; batch:
 # jobs shared by processes in one folder (claims, shards, a fingerprint manifest).
-set(BARESA_COMPONENTS core cl varifold h2 render scan synth match model eval batch)
+set(BARESA_COMPONENTS core cl varifold h2 render scan synth match batch model eval)
 set(BARESA_COMPONENT_DEPS_core "")
 set(BARESA_COMPONENT_DEPS_cl core)
 set(BARESA_COMPONENT_DEPS_varifold core cl)
@@ -69,8 +69,8 @@ set(BARESA_COMPONENT_DEPS_h2 core cl)
 set(BARESA_COMPONENT_DEPS_render core)
 set(BARESA_COMPONENT_DEPS_scan core)
 set(BARESA_COMPONENT_DEPS_synth core scan)
-set(BARESA_COMPONENT_DEPS_match core cl varifold h2)
-set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan)
+set(BARESA_COMPONENT_DEPS_match core cl varifold h2 render)
+set(BARESA_COMPONENT_DEPS_model core varifold h2 match synth scan render batch)
 set(BARESA_COMPONENT_DEPS_eval core varifold scan h2 match synth render model)
 set(BARESA_COMPONENT_DEPS_batch core)
 
@@ -147,7 +147,18 @@ list(APPEND BARESA_INSTALLED_TARGETS baresa)
 # ---------------------------------------------------------------------------
 # Command-line tool: one file per subcommand in src/cli/.
 file(GLOB BARESA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(baresa_cli ${BARESA_CLI_SOURCES})
+# Each command's --help text is its section of docs/commands.md, embedded at build time
+# (cli/command_help.cpp): the reference and the binary print one text.
+set(BARESA_COMMANDS_DOC_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/commands_document.cpp)
+add_custom_command(
+  OUTPUT ${BARESA_COMMANDS_DOC_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${BARESA_COMMANDS_DOC_CPP}
+          -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/docs/commands.md
+          -DNAMESPACE=baresa::cli -DFUNCTION=commands_document
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedDocument.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/docs/commands.md ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedDocument.cmake
+  COMMENT "Embedding docs/commands.md")
+add_executable(baresa_cli ${BARESA_CLI_SOURCES} ${BARESA_COMMANDS_DOC_CPP})
 set_target_properties(baresa_cli PROPERTIES OUTPUT_NAME baresa)
 target_compile_options(baresa_cli PRIVATE -Wall -Wextra)
 target_include_directories(baresa_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

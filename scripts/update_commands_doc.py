@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Rewrites the "## Commands" part of docs/commands.md from the binary's --help texts
-(tests/core/test_cli.cpp checks that they agree byte for byte).
+(tests/core/test_cli.cpp checks that they agree byte for byte). Most commands print their
+section of docs/commands.md (embedded at build time: edit the page, not the source); this
+script carries the text of the commands whose usage is still written in their source.
 
 usage: scripts/update_commands_doc.py [path/to/baresa]   (default: build/baresa)
 """

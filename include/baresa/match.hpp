@@ -1,5 +1,6 @@
 #pragma once
 // Umbrella header of the match component: every public header of src/match/.
+#include <baresa/match/match_folder.hpp>
 #include <baresa/match/match_report.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/parametrization.hpp>

@@ -14,8 +14,10 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/metric_choice.hpp>
+#include <baresa/model/path_folder.hpp>
 #include <baresa/model/path_placement.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/registration_folder.hpp>
 #include <baresa/model/registration_search.hpp>
 #include <baresa/model/scan_units.hpp>
 #include <baresa/model/sequence_registration.hpp>
@@ -24,3 +26,4 @@
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
 #include <baresa/model/transfer.hpp>
+#include <baresa/model/transfer_inputs.hpp>

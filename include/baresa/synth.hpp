@@ -2,6 +2,7 @@
 // Umbrella header of the synth component: every public header of src/synth/.
 #include <baresa/synth/body_model.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <baresa/synth/dataset_folders.hpp>
 #include <baresa/synth/isosurface.hpp>
 #include <baresa/synth/makehuman.hpp>
 #include <baresa/synth/mannequin.hpp>

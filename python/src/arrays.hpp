@@ -63,5 +63,6 @@ void bind_h2(py::module_& m);
 void bind_match(py::module_& m);
 void bind_model(py::module_& m);
 void bind_latent(py::module_& m);  // after bind_model: adds methods to LatentModel
+void bind_synth(py::module_& m);
 
 }  // namespace baresa::python

@@ -10,6 +10,7 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/model/registration_folder.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
@@ -36,11 +37,7 @@ Schedule latent_schedule(const py::handle& schedule) {
 void set_backend(const std::string& backend, ComputeOptions& varifold, ComputeOptions& h2,
                  const py::handle& device) {
   varifold.device = h2.device = device_spec(device);
-  if (backend == "reference") {
-    varifold.backend = h2.backend = Backend::Reference;
-  } else if (backend != "opencl") {
-    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
-  }
+  varifold.backend = h2.backend = backend_from_string(backend, "backend");
 }
 
 py::dict report_dict(const std::string& json_text) {
@@ -326,8 +323,7 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
   if (jacobian == "dense") so.jacobian = ShootingJacobian::Dense;
   else if (jacobian == "matrix-free") so.jacobian = ShootingJacobian::MatrixFree;
   else if (jacobian != "auto") throw InputError("jacobian: expected 'auto', 'dense' or 'matrix-free'");
-  if (backend != "opencl" && backend != "reference")
-    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  backend_from_string(backend, "backend");  // checked before any work
   ShootingResult r;
   std::vector<Vertices> frames;
   std::string report;
@@ -363,8 +359,7 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
   }
   if (count < 1 || count > 100000) throw InputError("count: expected 1..100000, got " + std::to_string(count));
   if (steps < 1 || steps > 1000) throw InputError("steps: expected 1..1000, got " + std::to_string(steps));
-  if (backend != "opencl" && backend != "reference")
-    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  backend_from_string(backend, "backend");  // checked before any work
   GenerationOptions go;
   go.count = count, go.seed = seed, go.steps = steps;
   go.pose_components = pose_components, go.shape_components = shape_components;
@@ -397,6 +392,41 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
   return py::make_tuple(codes_to_numpy(codes), info);
 }
 
+// As `baresa register SCAN... --out DIR` in batch layout (model/registration_folder.hpp): one
+// registration folder per scan, summary.csv/summary.json, resumable; returns the summary.
+py::dict register_batch_py(const LatentModel& model, const std::vector<std::string>& scans, const std::string& out,
+                           const py::handle& schedule, int points, const std::string& align, bool truncate,
+                           bool refine, bool png, const std::string& shard, const std::string& backend,
+                           const py::handle& device, bool quiet) {
+  RegistrationOptions ro;
+  ro.refine = refine;
+  ro.schedule = latent_schedule(schedule);
+  if (points < 2 || points > 100) throw InputError("points: expected 2..100, got " + std::to_string(points));
+  ro.steps = points;
+  ro.alignment = pre_alignment_from_string(align);
+  ro.truncate = truncate;
+  ro.progress = !quiet;
+  ro.alignment_options.progress = !quiet;
+  set_backend(backend, ro.varifold_compute, ro.h2_compute, device);
+  const std::vector<batch::Item> items = collect_scans(scans);
+  if (items.empty()) throw InputError((scans.empty() ? std::string("scans") : scans[0]) + ": no .obj or .ply scans found");
+  const batch::Shard part = batch::parse_shard(shard, "shard");
+  BatchRun run;
+  {
+    py::gil_scoped_release release;
+    QuietScope silence(quiet);
+    run = register_batch(model, items, part, out, ro, "", png);
+  }
+  py::dict info;
+  info["done"] = run.done;
+  info["skipped"] = run.skipped;
+  info["failed"] = run.failed;
+  info["device"] = run.device;
+  info["seconds"] = run.seconds;
+  info["summary"] = report_dict(run.summary_json);
+  return info;
+}
+
 }  // namespace
 
 void bind_latent(py::module_& m) {
@@ -416,6 +446,16 @@ void bind_latent(py::module_& m) {
           "Returns (code, info): info has result.json's keys and values (all but scan, model and\n"
           "files: docs/commands.md) and the arrays codes (N, k), vertices (N, V, 3) in the model's\n"
           "frame, registered (V, 3) and refined (V, 3, with refine) in the scan's frame.");
+  cls.def("register_batch", &register_batch_py, py::arg("scans"), py::arg("out"), py::arg("schedule") = py::none(),
+          py::arg("points") = 5, py::arg("align") = "rigid", py::arg("truncate") = true,
+          py::arg("refine") = true, py::arg("png") = true, py::arg("shard") = "0/1", py::arg("backend") = "opencl",
+          py::arg("device") = py::none(), py::arg("quiet") = false,
+          "Registers scan files (or every .obj/.ply of folders but *_registration.*) into the batch\n"
+          "folder out, as `baresa register SCAN... --out DIR`: out/<scan name>/ per scan (the\n"
+          "registration folder: registered.obj, code.npy, path_NN.obj, refined.obj, compare.png\n"
+          "with png, result.json), out/summary.csv and summary.json; a rerun resumes (finished scans\n"
+          "are skipped, failed ones retried); shard 'I/N' takes scans i with i % N == I.\n"
+          "Returns {done, skipped, failed, device, seconds, summary} (summary: summary.json).");
   cls.def("register_sequence", &register_sequence_py, py::arg("scans"), py::arg("fps") = 15.0,
           py::arg("temporal_weight") = SequenceOptions{}.temporal_weight, py::arg("window") = SequenceOptions{}.window,
           py::arg("free_shape") = false, py::arg("search_ratio") = SequenceOptions{}.search_ratio,

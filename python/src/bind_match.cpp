@@ -37,12 +37,7 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
   mo.progress = !quiet;
   mo.alignment.progress = !quiet;
   mo.varifold_compute.device = mo.h2_compute.device = device_spec(device);
-  if (backend == "reference") {
-    mo.varifold_compute.backend = Backend::Reference;
-    mo.h2_compute.backend = Backend::Reference;
-  } else if (backend != "opencl") {
-    throw InputError("backend: expected 'opencl' or 'reference', got '" + backend + "'");
-  }
+  mo.varifold_compute.backend = mo.h2_compute.backend = backend_from_string(backend, "backend");
   const Mesh source = to_mesh(V, F, source_name);
   const Mesh target = to_mesh(VT, FT, target_name);
   MatchResult r;

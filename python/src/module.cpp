@@ -96,4 +96,5 @@ PYBIND11_MODULE(baresa, m) {
   bp::bind_match(m);
   bp::bind_model(m);
   bp::bind_latent(m);
+  bp::bind_synth(m);
 }

@@ -31,11 +31,7 @@ int run_compare(Args& args) {
   o.sigma = args.number("--sigma", kEvaluationSigma);
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number of metres");
   o.dense = !args.truncation(true);
-  const std::string backend = args.option("--backend", "opencl");
-  if (backend == "reference")
-    o.compute.backend = Backend::Reference;
-  else if (backend != "opencl")
-    throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   o.compute.device = common.device;
   const auto errors_ply = args.option("--errors-ply");
   const auto files = args.positionals();
@@ -110,41 +106,8 @@ int run_compare(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"compare", "evaluation metrics between two meshes (Hausdorff, Chamfer, varifold, MSE)",
-     "usage: baresa compare A B [--samples K] [--seed N] [--sigma S] [--errors-ply OUT.ply]\n"
-     "                      [--truncate|--dense] [--backend opencl|reference] [--device SPEC]\n"
-     "                      [--quiet] [--json]\n\n"
-     "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints the\n"
-     "evaluation metrics of the paper (docs/theory.md §6):\n"
-     "  Hausdorff  max of the two directed sup-inf distances between the surfaces (m)\n"
-     "  Chamfer    mean_x min_y |x-y| + mean_y min_x |x-y| (m); squared variant beside it (m^2)\n"
-     "  varifold   D = <A,A> - 2<A,B> + <B,B> with k = (n.n')^2 at sigma S, and sqrt(D)\n"
-     "  MSE        mean_v |a_v - b_v|^2 (m^2) and mean_v |a_v - b_v| (m), only when A and B\n"
-     "             share the connectivity (same vertices and faces), else null\n\n"
-     "Sampling: K points per mesh (default 100000), area-uniform on the faces: a face with\n"
-     "probability area/total area, then a uniform point in it (barycentric (1-sqrt u1,\n"
-     "sqrt u1 (1-u2), sqrt u1 u2)), from a fixed-seed mt19937_64; both meshes use the same\n"
-     "seed, so the metrics are symmetric in A and B and identical from run to run. Each\n"
-     "sample's distance to the other surface is the exact point-to-triangle distance (closest\n"
-     "point through a bounding-volume hierarchy), so Hausdorff is exact up to the sampling of\n"
-     "the surfaces.\n\n"
-     "  --samples K      points per mesh (default 100000)\n"
-     "  --seed N         sampling seed (default 20261216)\n"
-     "  --sigma S        varifold kernel width in metres (default 0.025, the paper's)\n"
-     "  --errors-ply F   write A with a per-vertex property 'error' = distance of the vertex\n"
-     "                   to B's surface (m); `baresa render A.ply --scalars F` draws it\n"
-     "  --truncate | --dense  varifold sums: pairs beyond 4.01 sigma skipped (default; neglected\n"
-     "                   kernel mass < 1e-7) | every pair\n"
-     "  --backend B      varifold on opencl (default: fp64 where the device has it, else fp32)\n"
-     "                   or reference (plain C++ double precision, slow)\n"
-     "  --device SPEC    OpenCL device index or name substring (see `baresa devices`)\n"
-     "  --json           print {\"hausdorff\", \"chamfer\", \"chamfer_squared\", \"varifold\",\n"
-     "                   \"sqrt_varifold\", \"mse\", \"mean_vertex_error\", \"samples\", \"seconds\",\n"
-     "                   \"device\", \"seed\", \"sigma\", \"backend\", \"precision\", \"a_to_b\", \"b_to_a\", \"a\",\n"
-     "                   \"b\"} (and \"errors_ply\")\n\n"
-     "Exit status: 0 success, 2 bad input or usage, 1 device error.\n",
-     run_compare});
+// --help: the "### baresa compare" section of docs/commands.md.
+const CommandRegistration reg({"compare", "evaluation metrics between two meshes (Hausdorff, Chamfer, varifold, MSE)", "", run_compare});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -36,15 +36,8 @@ int run_convert(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg({"convert", "convert meshes between OBJ and PLY (and V arrays to NPY)",
-                               "usage: baresa convert IN OUT [--quiet] [--json]\n\n"
-                               "Formats follow the extensions: .obj, .ply (read: ascii and binary;\n"
-                               "written: binary little-endian, double coordinates), .npy (vertex\n"
-                               "positions only, an (n, 3) float32/float64 array). OBJ or PLY to NPY\n"
-                               "writes V; NPY to NPY re-writes the array as float64. The output is\n"
-                               "written atomically (a symbolic link is written through, a device\n"
-                               "or FIFO in place). --json prints {in, out, vertices, faces}.\n",
-                               run_convert});
+// --help: the "### baresa convert" section of docs/commands.md.
+const CommandRegistration reg({"convert", "convert meshes between OBJ and PLY (and V arrays to NPY)", "", run_convert});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -47,16 +47,8 @@ int run_devices(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg({"devices", "list OpenCL platforms and devices",
-                               "usage: baresa devices [--device SPEC] [--quiet] [--json]\n\n"
-                               "Lists every OpenCL device of every platform: type, compute units,\n"
-                               "memory, fp64 support, and which one baresa selects (--device INDEX\n"
-                               "or a case-insensitive name substring, else BARESA_DEVICE, else the\n"
-                               "first GPU, else the first CPU; a SPEC that matches nothing exits 2).\n"
-                               "--json prints {selected, devices: [{index, platform, name, vendor,\n"
-                               "type, version, driver, compute_units, global_memory_bytes,\n"
-                               "local_memory_bytes, max_work_group_size, fp64, selected}]}.\n",
-                               run_devices});
+// --help: the "### baresa devices" section of docs/commands.md.
+const CommandRegistration reg({"devices", "list OpenCL platforms and devices", "", run_devices});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -36,11 +36,7 @@ int run_distance(Args& args) {
       throw UsageError("--truncate/--radius contradict --method " + std::string(to_string(o.method)));
     if (o.method == SumMethod::Auto) o.method = SumMethod::Truncated;
   }
-  const std::string backend = args.option("--backend", "opencl");
-  if (backend == "reference")
-    o.compute.backend = Backend::Reference;
-  else if (backend != "opencl")
-    throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
+  o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   const std::string precision = args.option("--precision", "fp32");
   if (precision == "fp64")
     o.compute.precision = Precision::Float64;
@@ -114,51 +110,8 @@ int run_distance(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"distance", "kernel varifold / current distance D_sigma between two meshes",
-     "usage: baresa distance A B --sigma S [--kernel varifold|current] [--method M]\n"
-     "                       [--truncate|--dense] [--radius R] [--kappa K] [--tolerance T]\n"
-     "                       [--grid-ratio K] [--grid-order P] [--precision fp32|fp64]\n"
-     "                       [--backend opencl|reference] [--device SPEC]\n"
-     "                       [--quiet] [--json]\n\n"
-     "Reads meshes A and B (OBJ or PLY; any connectivity, resolution or holes) and prints\n"
-     "the inner products <A,A>, <A,B>, <B,B>, the distance\n"
-     "  D = <A,A> - 2<A,B> + <B,B>,  <S,T> = sum_ij a_i a_j exp(-|c_i-c_j|^2/S^2) k(n_i,n_j)\n"
-     "over face centroids c, unit normals n and areas a, and sqrt(D).\n\n"
-     "  --sigma S      kernel width in metres (required; the paper's evaluation uses 0.025)\n"
-     "  --kernel K     varifold: k = (n.n')^2, unoriented (default); current: k = n.n'\n"
-     "  --method M     auto (default): dense below 4000 target faces; grid where its\n"
-     "                 guaranteed error meets --tolerance and it is cheaper (coarse sigma);\n"
-     "                 truncated where truncation skips much (fine sigma); else dense.\n"
-     "                 Or dense, truncated, grid (a grid Gauss transform of side\n"
-     "                 sigma/K, Lagrange order P: |D~ - D| <= eps (|A| + |B|)^2 with eps\n"
-     "                 computed; docs/multiscale.md), clustered (faces aggregated per cell of\n"
-     "                 side sigma/K: exact orientation moments, approximated positions) or\n"
-     "                 clustered+truncated\n"
-     "  --tolerance T  auto and grid: accept a guaranteed |D~ - D| <= T <B,B> (> 0, default\n"
-     "                 1e-3; measured errors are 1e-3..1e-4 of the guarantee)\n"
-     "  --grid-ratio K grid side sigma/K (> 0; default: the cheapest meeting the tolerance)\n"
-     "  --grid-order P grid interpolation points per axis (even, 2..16; default as above)\n"
-     "  --truncate     the same as --method truncated\n"
-     "  --radius R     truncation radius in units of sigma (> 0, default 4.01: the neglected\n"
-     "                 Gaussian mass of a flat surface is 1e-7; implies truncation)\n"
-     "  --kappa K      cluster cells of side sigma/K (> 0, default 8)\n"
-     "  --precision P  fp32 (default: fp32 terms, double-float sums; an absolute error of a\n"
-     "                 few 1e-9 <A,A> on D) or fp64 (double terms: 1e-4 relative on D even\n"
-     "                 when D/<A,A> ~ 1e-7, near a match; slower, needs a device with fp64)\n"
-     "  --backend B    opencl (default) or reference (plain C++ double precision, slow)\n"
-     "  --device SPEC  OpenCL device index or name substring (see `baresa devices`)\n"
-     "  --quiet, -q    no progress line on stderr\n"
-     "  --json         print {\"aa\", \"ab\", \"bb\", \"distance\", \"sqrt_distance\", \"sigma\",\n"
-     "                 \"kernel\", \"method\", \"clusters\", \"error_bound\" (the bound in words),\n"
-     "                 \"bound\" (|D~ - D| <= bound), \"bound_relative\" (bound / D),\n"
-     "                 \"grid_ratio\", \"grid_order\", \"truncate\", \"backend\",\n"
-     "                 \"precision\", \"device\", \"seconds\", \"a\", \"b\"}\n"
-     "                 (inner products and D in m^4: areas squared; sqrt_distance in m^2)\n\n"
-     "The variant of the OpenCL kernel follows the device type; BARESA_VARIFOLD_VARIANT=cpu|gpu\n"
-     "overrides it. Results are bitwise identical from run to run. Exit status: 0 success,\n"
-     "2 bad input or usage, 1 device error.\n",
-     run_distance});
+// --help: the "### baresa distance" section of docs/commands.md.
+const CommandRegistration reg({"distance", "kernel varifold / current distance D_sigma between two meshes", "", run_distance});
 
 }  // namespace
 }  // namespace baresa::cli

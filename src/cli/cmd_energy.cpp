@@ -19,13 +19,11 @@ namespace {
 int run_energy(Args& args) {
   const CommonOptions common = common_options(args);
   const H2Parameters params = parse_h2_parameters(args.option("--params", "1,1000,100,1,1,1"));
-  const std::string backend = args.option("--backend", "opencl");
+  const Backend backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   const std::string precision = args.option("--precision", "auto");
   const auto files = args.positionals();
   args.finish();
   if (files.size() < 2) throw UsageError("expected at least two meshes MESH0 MESH1 (see --help)");
-  if (backend != "opencl" && backend != "reference")
-    throw UsageError("--backend: expected opencl or reference, got '" + backend + "'");
   if (precision != "auto" && precision != "fp32" && precision != "fp64")
     throw UsageError("--precision: expected auto, fp32 or fp64, got '" + precision + "'");
 
@@ -61,7 +59,7 @@ int run_energy(Args& args) {
 
   ComputeOptions compute;
   compute.device = common.device;
-  if (backend == "reference") {
+  if (backend == Backend::Reference) {
     compute.backend = Backend::Reference;
     compute.precision = Precision::Float64;
   } else {
@@ -104,26 +102,8 @@ int run_energy(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"energy", "H2 path energy of a path of meshes and its six terms",
-     "usage: baresa energy MESH0 MESH1 [MESH2 ...] [--params a0,a1,b1,c1,d1,a2]\n"
-     "                     [--backend opencl|reference] [--precision auto|fp32|fp64]\n"
-     "                     [--device SPEC] [--quiet] [--json]\n\n"
-     "Prints the discrete path energy E = (N-1) sum_i G_{m_i}(q_{i+1}-q_i, q_{i+1}-q_i) of the\n"
-     "split H2 metric (docs/theory.md §2-3; midpoints m_i, lumped masses, cotangent Laplacian) of the\n"
-     "path q_0 .. q_{N-1} given by the meshes, and its six terms, each multiplied by its\n"
-     "coefficient (they sum to E). All meshes must share one connectivity (same vertex count and\n"
-     "faces), else exit 2. An .npy vertex array (n x 3) may stand for a path point; it takes\n"
-     "the faces of the first OBJ/PLY.\n\n"
-     "  --params LIST     a0,a1,b1,c1,d1,a2 (default 1,1000,100,1,1,1, the paper's body setting)\n"
-     "  --backend B       opencl (default) or reference (plain C++ double precision)\n"
-     "  --precision P     auto (fp64 if the device has it, default), fp32 or fp64\n"
-     "  --device SPEC     OpenCL device index or name substring (see `baresa devices`)\n"
-     "  --quiet, -q       no progress lines on stderr\n"
-     "  --json            {\"energy\", \"terms\": {\"a0\",\"a1\",\"b1\",\"c1\",\"d1\",\"a2\"}, \"N\",\n"
-     "                    \"meshes\", \"parameters\": {\"a0\",...,\"a2\"}, \"seconds\", \"device\",\n"
-     "                    \"precision\", \"backend\"}; seconds: the energy evaluation\n",
-     run_energy});
+// --help: the "### baresa energy" section of docs/commands.md.
+const CommandRegistration reg({"energy", "H2 path energy of a path of meshes and its six terms", "", run_energy});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -1,14 +1,11 @@
 // baresa extrapolate: discrete geodesic shooting in a latent model (match/shooting.hpp,
 // model/latent_shooting.hpp) from two consecutive frames, or the linear model.
-#include <baresa/core/atomic_file.hpp>
-#include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
-#include <baresa/model/code_io.hpp>
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
+#include <baresa/model/path_folder.hpp>
 #include <baresa/model/registration.hpp>
-#include <baresa/render/render.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -17,10 +14,8 @@
 #include <optional>
 
 #include "cli/command.hpp"
-#include "cli/strip_labels.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
-#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -99,33 +94,23 @@ int run_extrapolate(Args& args) {
         shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute, &placed.placements)));
   }
 
-  const fs::path d(folder.staging());
-  json written = json::array();
-  std::vector<Mesh> frames;
-  for (std::size_t k = 0; k < codes.size(); ++k) {
-    frames.push_back(Mesh{placed.frames[k], model.faces()});
-    const std::string name = strip_name(static_cast<int>(k), "frame", "obj");
-    write_mesh((d / name).string(), frames.back());
-    written.push_back(name);
-  }
-  write_codes((d / "codes.npy").string(), codes);
-  written.push_back("codes.npy");
+  PathFolderContents contents;
+  for (std::size_t k = 0; k < codes.size(); ++k) contents.meshes.push_back(Mesh{placed.frames[k], model.faces()});
+  contents.code_files = {{"codes.npy", codes}};
   if (!no_png) {
-    RenderOptions rend;
-    rend.height = 400;
-    rend.width = static_cast<int>(std::min<std::size_t>(200 * frames.size(), 4000));
-    rend.shared_frame = true;
-    rend.title = "extrapolation: the geodesic shot from " + fs::path(files[1]).filename().string() + " (frame 0) through " +
-                 fs::path(files[2]).filename().string() + " (frame 1), " + std::to_string(K) + " steps";
-    rend.column_labels = frame_labels(numbers_upto(static_cast<int>(frames.size())), "A", "");
-    if (rend.column_labels.size() > 1) rend.column_labels[1] += " (B)";
-    write_png((d / "strip.png").string(), render(frames, rend));
-    written.push_back("strip.png");
+    PathPicture pic;
+    pic.options.height = 400;
+    pic.options.width = static_cast<int>(std::min<std::size_t>(200 * codes.size(), 4000));
+    pic.options.shared_frame = true;
+    pic.options.title = "extrapolation: the geodesic shot from " + fs::path(files[1]).filename().string() +
+                        " (frame 0) through " + fs::path(files[2]).filename().string() + " (frame 1), " +
+                        std::to_string(K) + " steps";
+    pic.options.column_labels = frame_labels(numbers_upto(static_cast<int>(codes.size())), "A", "");
+    if (pic.options.column_labels.size() > 1) pic.options.column_labels[1] += " (B)";
+    contents.picture = pic;
   }
-  written.push_back("result.json");
-  doc["files"] = written;
-  doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  contents.start = t0;
+  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
@@ -140,39 +125,8 @@ int run_extrapolate(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg({
-    "extrapolate",
-    "extrapolate a motion from two frames by discrete geodesic shooting in a latent model",
-    "usage: baresa extrapolate MODEL A B --steps K --out DIR [--linear] [--tolerance T]\n"
-    "                          [--max-iterations I] [--substeps N] [retrieval options] [--overwrite]\n"
-    "                          [--no-png] [--json]\n"
-    "\n"
-    "A and B are two consecutive frames: codes (.npy of n+m entries, or a registration folder\n"
-    "with code.npy), meshes in the model's template connectivity (least-squares encoded), or\n"
-    "scans (a registration folder named after the scan next to it is reused; otherwise the scan\n"
-    "is registered with --schedule/--points/--align as in `baresa register`). From alpha_0 = A and\n"
-    "alpha_1 = B, each alpha_{k+1} solves the discrete geodesic equation dE/dalpha_k = 0 of the\n"
-    "three-point midpoint energy (Newton with a finite-difference Jacobian), each step split into\n"
-    "sub-steps (a finer discrete geodesic) as far as it needs to converge.\n"
-    "  --steps K          shooting steps, 1..10000 (default 10): frames alpha_0 .. alpha_K\n"
-    "  --linear           the linear model alpha_k = alpha_0 + k (alpha_1 - alpha_0) (excludes\n"
-    "                     --tolerance, --max-iterations and --substeps)\n"
-    "  --tolerance T      per step |Phi| <= T * |momentum| (default 1e-10)\n"
-    "  --max-iterations I Newton iterations per sub-step, >= 1 (default 25)\n"
-    "  --substeps N       sub-steps per step, 0..4096: 0 (default) chooses them (1, doubled while a\n"
-    "                     step does not converge, at most 64); N forces N. A step that still does\n"
-    "                     not converge ends the path: the frames before it are written, result.json\n"
-    "                     says converged false and failure {step, kind, message}, exit status 3\n"
-    "Retrieval options (scan inputs, as `register`):\n" +
-        registration_options_help() + std::string(overwrite_help()) +
-        "Writes DIR/frame_000.obj .. frame_K.obj (K+1 frames; frame_000 = A's decoding), codes.npy\n"
-        "(K+1, n+m), strip.png and result.json (last: inputs and their kind, method, per-step\n"
-        "residuals and sub-steps; the keys are in docs/commands.md). Scan inputs: every frame lies\n"
-        "where the motion is, the rigid motion from A's alignment to B's continued as a constant\n"
-        "screw motion (result.json placements); codes and template meshes stay in the model's frame.\n"
-        "A non-empty DIR is refused unless --overwrite.\n",
-    run_extrapolate,
-});
+// --help: the "### baresa extrapolate" section of docs/commands.md.
+const CommandRegistration reg({"extrapolate", "extrapolate a motion from two frames by discrete geodesic shooting in a latent model", "", run_extrapolate});
 
 }  // namespace
 }  // namespace baresa::cli

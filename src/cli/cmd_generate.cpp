@@ -1,26 +1,20 @@
 // baresa generate: random bodies from Gaussian mixtures of initial latent velocities of
 // retrieval results, shot from the template (model/generation.hpp, docs/theory.md §5.7).
 #include <baresa/cl/compute_choice.hpp>
-#include <baresa/core/atomic_file.hpp>
-#include <baresa/core/mesh_io.hpp>
-#include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
-#include <baresa/model/code_io.hpp>
 #include <baresa/model/generation.hpp>
 #include <baresa/model/latent_reports.hpp>
+#include <baresa/model/path_folder.hpp>
 #include <baresa/render/render.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
 #include "cli/output_folder.hpp"
-#include "cli/registration_folder.hpp"
-#include "core/json_input.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -85,70 +79,36 @@ int run_generate(Args& args) {
     velocities.push_back(b.velocity);
   }
 
-  const fs::path d(folder.staging());
-  json written = json::array();
-  std::vector<Mesh> bodies;
-  for (long long i = 0; i < count; ++i) {
-    bodies.push_back(model.decode_mesh(codes[i]));
-    const std::string name = strip_name(static_cast<int>(i), "body", "obj");
-    write_mesh((d / name).string(), bodies.back());
-    written.push_back(name);
-  }
-  write_codes((d / "codes.npy").string(), codes);
-  write_codes((d / "velocities.npy").string(), velocities);
-  written.push_back("codes.npy");
-  written.push_back("velocities.npy");
+  PathFolderContents contents;
+  contents.prefix = "body";
+  for (const Eigen::VectorXd& code : codes) contents.meshes.push_back(model.decode_mesh(code));
+  contents.code_files = {{"codes.npy", codes}, {"velocities.npy", velocities}};
   if (!no_png) {
-    RenderOptions rend;
+    PathPicture pic;
+    pic.file = "contact_sheet.png";
+    RenderOptions& rend = pic.options;
     rend.columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
     const int rows = static_cast<int>((count + rend.columns - 1) / rend.columns);
     rend.width = std::min(200 * rend.columns, 4000);
     rend.height = std::min(320 * rows + 40, 6000);
     rend.title = std::to_string(count) + " bodies sampled from the model (body_NNN.obj)";
     for (long long k = 0; k < count; ++k) rend.cell_labels.push_back("body " + std::to_string(k));
-    write_png((d / "contact_sheet.png").string(), render(bodies, rend));
-    written.push_back("contact_sheet.png");
+    contents.picture = pic;
   }
-  written.push_back("result.json");
+  contents.start = t0;
   json doc;
   doc["model"] = files[0];
   doc.update(json::parse(generation_report_json(model, res, vel, go)));
   doc["fit"]["input"] = *fit_path;
-  doc["files"] = written;
-  doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else std::cout << "generate: " << count << " bodies in " << *out_dir << "\n";
   return 0;
 }
 
-const CommandRegistration reg({
-    "generate",
-    "random bodies: Gaussian mixtures of initial latent velocities, shot from the template",
-    "usage: baresa generate MODEL --fit RESULTS --out DIR [--count C] [--seed S]\n"
-    "                       [--components P,S] [--steps K] [--overwrite] [--no-png] [--json]\n"
-    "\n"
-    "RESULTS: a folder of retrieval results (`baresa register` sub-folders with code.npy and\n"
-    "result.json; the code is code.npy, or the last row of result.json's \"path_codes\"), one such\n"
-    "folder, or a (k, n+m) .npy of codes. The initial latent velocity of a code beta is that of the\n"
-    "K-segment discrete geodesic from the template to beta (the boundary value problem with both\n"
-    "ends fixed): v = K (alpha_1 - alpha_0). Mixtures (EM, k-means++ start, full covariances with\n"
-    "a floor) are fitted to the pose part and the shape part separately; each body draws a pose\n"
-    "and a shape velocity v and is shot from alpha_0 = 0 (the template), alpha_1 = v / K in K\n"
-    "steps, the discretisation v came from (a velocity of the data is shot back onto its code);\n"
-    "the body is alpha_K.\n"
-    "  --count C          bodies, 1..100000 (default 8)\n"
-    "  --seed S           seed >= 0 (default 1); the same seed gives the same bodies bit for bit\n"
-    "  --components P,S   mixture components for pose and shape (default 10,6; fewer when there\n"
-    "                     are fewer results)\n"
-    "  --steps K          shooting steps, 1..1000 (default 4, the paper's N = 5)\n" +
-        std::string(overwrite_help()) +
-        "Writes DIR/body_000.obj .., codes.npy (C, n+m: alpha_K of each body), velocities.npy (C, n+m),\n"
-        "contact_sheet.png and result.json (last: fits, per-body residuals). A non-empty DIR is\n"
-        "refused unless --overwrite; a failed run leaves nothing.\n",
-    run_generate,
-});
+// --help: the "### baresa generate" section of docs/commands.md.
+const CommandRegistration reg({"generate", "random bodies: Gaussian mixtures of initial latent velocities, shot from the template", "", run_generate});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -53,18 +53,8 @@ int run_info(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg({"info", "vertices, faces, area, bounding box and topology of meshes",
-                               "usage: baresa info MESH... [--json]\n\n"
-                               "Reads each mesh (OBJ or PLY) strictly and prints vertices, faces,\n"
-                               "total area (m^2, coordinates taken as metres), bounding box (m),\n"
-                               "boundary edges, connected components, non-manifold edges,\n"
-                               "zero-area faces, unreferenced vertices, Euler characteristic and\n"
-                               "the signed volume (m^3). With one MESH, --json prints one object\n"
-                               "{file, vertices, faces, area, bbox_min, bbox_max, edges,\n"
-                               "boundary_edges, non_manifold_edges, components, zero_area_faces,\n"
-                               "unreferenced_vertices, euler_characteristic, signed_volume}; with\n"
-                               "more, an array of them.\n",
-                               run_info});
+// --help: the "### baresa info" section of docs/commands.md.
+const CommandRegistration reg({"info", "vertices, faces, area, bounding box and topology of meshes", "", run_info});
 
 }  // namespace
 }  // namespace baresa::cli

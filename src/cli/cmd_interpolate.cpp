@@ -1,12 +1,9 @@
 // baresa interpolate: the latent boundary value problem between two scans, meshes or codes.
-#include <baresa/core/atomic_file.hpp>
-#include <baresa/core/mesh_io.hpp>
-#include <baresa/model/code_io.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
+#include <baresa/model/path_folder.hpp>
 #include <baresa/model/registration.hpp>
-#include <baresa/render/render.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,10 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/strip_labels.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
-#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -86,70 +81,36 @@ int run_interpolate(Args& args) {
   }
   const InterpolationResult res = interpolate(model, ends[0], ends[1], io, &context);
 
-  const fs::path d(folder.staging());
-  json written = json::array();
-  std::vector<Mesh> frames;
-  for (int k = 0; k < io.points; ++k) {
-    frames.push_back(Mesh{res.frames[k], model.faces()});
-    const std::string name = strip_name(k, "frame", "obj");
-    write_mesh((d / name).string(), frames.back());
-    written.push_back(name);
-  }
-  write_codes((d / "codes.npy").string(), res.codes);
-  written.push_back("codes.npy");
+  PathFolderContents contents;
+  for (int k = 0; k < io.points; ++k) contents.meshes.push_back(Mesh{res.frames[k], model.faces()});
+  contents.code_files = {{"codes.npy", res.codes}};
   if (!no_png) {
-    RenderOptions rend;
-    rend.height = 400;
-    rend.width = std::min(200 * io.points, 4000);
-    rend.view = "front";
-    rend.title = std::string(io.linear ? "straight line" : "geodesic") + " interpolation from " +
-                 fs::path(files[1]).filename().string() + " to " + fs::path(files[2]).filename().string() + ", " +
-                 std::to_string(io.points) + " points";
-    rend.column_labels = frame_labels(numbers_upto(io.points), "A", "B");
-    write_png((d / "strip.png").string(), render(frames, rend));
-    written.push_back("strip.png");
+    PathPicture pic;
+    pic.options.height = 400;
+    pic.options.width = std::min(200 * io.points, 4000);
+    pic.options.view = "front";
+    pic.options.title = std::string(io.linear ? "straight line" : "geodesic") + " interpolation from " +
+                        fs::path(files[1]).filename().string() + " to " + fs::path(files[2]).filename().string() +
+                        ", " + std::to_string(io.points) + " points";
+    pic.options.column_labels = frame_labels(numbers_upto(io.points), "A", "B");
+    contents.picture = pic;
   }
-  written.push_back("result.json");
+  contents.start = t0;
   json doc = {{"model", files[0]}, {"ends", ends_json}};
   doc.update(json::parse(interpolation_report_json(model, res, io, context)));
-  doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  doc["files"] = written;
-  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::printf("interpolated %s [%s] -> %s [%s]: K = %d%s, E = %.6g (straight line in codes: %.6g), %.1f s; wrote %zu files to %s\n",
                 files[1].c_str(), kinds[0].c_str(), files[2].c_str(), kinds[1].c_str(), io.points,
                 io.linear ? " (linear model)" : "", res.energy,
-                res.straight_energy, doc["seconds"].get<double>(), written.size(), out_dir->c_str());
+                res.straight_energy, doc["seconds"].get<double>(), doc["files"].size(), out_dir->c_str());
   return 0;
 }
 
-const CommandRegistration reg(
-    {"interpolate", "latent interpolation (boundary value problem) between two scans or codes",
-     "usage: baresa interpolate MODEL A B --out DIR [--points K] [--linear] [--lambda L] [--sigma S]\n"
-     "                          [--max-iterations I] [retrieval options] [--overwrite] [--no-png] [--json]\n\n"
-     "A and B are meshes in the model's template connectivity (encoded exactly by least squares:\n"
-     "fixed codes, as `extrapolate` does), scans of any other connectivity (their codes are retrieved\n"
-     "as `register` does; free ends with a data term), code .npy files or `register` output folders\n"
-     "(fixed codes). result.json's ends[].kind and the summary line say which. Minimises\n"
-     "E + lambda D_sigma(F(alpha_0), A)/<A,A> + lambda D_sigma(F(alpha_{K-1}), B)/<B,B> over the codes\n"
-     "(data terms only at scan ends), from the straight line between the codes.\n\n"
-     "  --points K       path points, 2..1000 (default 10)\n"
-     "  --linear         the linear model: the straight line between the codes (no optimisation;\n"
-     "                   excludes --max-iterations, --lambda, --sigma)\n"
-     "  --lambda L       weight of each normalised data term; --sigma S (metres); default: the model's\n"
-     "                   calibrated data term, the last stage of its registration schedule, so the\n"
-     "                   ends stay as close to the scans as `register` puts them\n"
-     "  --max-iterations I  L-BFGS iterations, >= 1 (default 100)\n"
-     "Retrieval options (scan ends, as `register`):\n" +
-         registration_options_help("--retrieval-points") + std::string(overwrite_help()) +
-         "Writes DIR/frame_000.obj .. frame_{K-1}.obj, codes.npy (K, n + m), strip.png and result.json\n"
-         "(last; the keys are in docs/commands.md). The frames lie where the inputs are: a scan end's\n"
-         "frame on its scan as given, the frames between moved by the screw motion between the two\n"
-         "ends' alignments (result.json placements); codes and template meshes are in the model's frame.\n"
-         "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
-     run_interpolate});
+// --help: the "### baresa interpolate" section of docs/commands.md.
+const CommandRegistration reg({"interpolate", "latent interpolation (boundary value problem) between two scans or codes", "", run_interpolate});
 
 }  // namespace
 }  // namespace baresa::cli

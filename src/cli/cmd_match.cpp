@@ -1,5 +1,6 @@
 // baresa match: unparametrised H2 matching of SOURCE onto TARGET through a schedule.
 #include <baresa/cl/context.hpp>
+#include <baresa/match/match_folder.hpp>
 #include <baresa/match/match_report.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/core/mesh_checks.hpp>
@@ -17,7 +18,6 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
-#include "cli/strip_labels.hpp"
 #include "cli/output_folder.hpp"
 
 namespace baresa::cli {
@@ -44,10 +44,7 @@ int run_match(Args& args) {
   const bool align_scale = args.flag("--align-scale");
   const bool truncate = args.truncation(false);
   const SumMethod method = sum_method_from_string(args.option("--method", "auto"));
-  const std::string backend = args.option("--backend", "opencl");
-  if (backend != "opencl" && backend != "reference")
-    throw UsageError("--backend: expected 'opencl' or 'reference', got '" + backend + "'");
-  const bool reference = backend == "reference";
+  const bool reference = backend_from_string(args.option("--backend", "opencl"), "--backend") == Backend::Reference;
   const std::string format = args.option("--format", "obj");
   const bool no_png = args.flag("--no-png");
   const auto files = args.positionals();
@@ -93,41 +90,7 @@ int run_match(Args& args) {
   }
   const MatchResult r = match(source, target, mo);
 
-  json doc = json::parse(match_report_json(r, mo, files[0], files[1]));
-
-  json written = json::array();
-  const std::filesystem::path dir(folder.staging());
-  const std::filesystem::path shown(*out_dir);  // the names the report gives
-  for (std::size_t i = 0; i < r.path.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "path_%02zu.%s", i, format.c_str());
-    write_mesh((dir / name).string(), r.mesh(i));
-    written.push_back((shown / name).string());
-  }
-  if (r.alignment) {
-    const std::string p = (dir / ("target_aligned." + format)).string();
-    write_mesh(p, r.target);
-    written.push_back((shown / ("target_aligned." + format)).string());
-  }
-  if (!no_png) {
-    std::vector<Mesh> strip;
-    for (std::size_t i = 0; i < r.path.size(); ++i) strip.push_back(r.mesh(i));
-    strip.push_back(r.target);
-    RenderOptions ro;
-    ro.height = 480;
-    ro.width = 240 * static_cast<int>(strip.size());
-    ro.view = "front";
-    ro.title = "path from the source to the target, " + std::to_string(r.path.size()) + " points, then the target";
-    ro.column_labels = frame_labels(numbers_upto(static_cast<int>(r.path.size())), "source", "");
-    ro.column_labels.push_back("target");
-    const std::string p = (dir / "path.png").string();
-    write_png(p, render(strip, ro));
-    written.push_back((shown / "path.png").string());
-  }
-  const std::string json_path = (dir / "match.json").string();
-  written.push_back((shown / "match.json").string());
-  doc["files"] = written;
-  write_file_atomically(json_path, doc.dump(2) + "\n");
+  const json doc = json::parse(write_match_folder(folder.staging(), *out_dir, r, mo, files[0], files[1], format, !no_png));
   folder.commit();
 
   if (common.json) {
@@ -146,47 +109,12 @@ int run_match(Args& args) {
     std::printf("  %-5d %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-10.3g %-5d %-8.2f\n", s.index + 1,
                 s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.num_points, s.energy,
                 s.end_data, s.gradient_norm, s.iterations, s.seconds);
-  std::printf("  wrote %zu files to %s\n", written.size(), out_dir->c_str());
+  std::printf("  wrote %zu files to %s\n", doc["files"].size(), out_dir->c_str());
   return 0;
 }
 
-const CommandRegistration reg(
-    {"match", "H2 matching of a source mesh onto a target of any connectivity",
-     "usage: baresa match SOURCE TARGET --out DIR [--points N] [--params a0,a1,b1,c1,d1,a2]\n"
-     "                    [--schedule FILE|NAME] [--max-iterations K] [--symmetric]\n"
-     "                    [--align | --align-scale] [--truncate|--dense] [--format obj|ply] [--no-png]\n"
-     "                    [--backend opencl|reference] [--overwrite] [--device SPEC] [--quiet] [--json]\n"
-     "       baresa match --print-schedule NAME|FILE\n\n"
-     "Finds a path q_0 = SOURCE, ..., q_{N-1} of SOURCE's connectivity minimising the H2 path\n"
-     "energy E plus lambda * D_sigma(q_{N-1}, TARGET) / <TARGET,TARGET>, through the stages of a\n"
-     "schedule (sigma, lambda, kernel, iterations, N), each starting from the last.\n\n"
-     "  --out DIR          output directory: path_00.obj ... path_{N-1}.obj, match.json (per-stage\n"
-     "                     energies, data terms, timings), path.png (the path and the target)\n"
-     "  --points N         number of path points of the last stage, 2..1000 (earlier stages\n"
-     "                     capped at N; default: the schedule's)\n"
-     "  --params LIST      H2 weights a0,a1,b1,c1,d1,a2 (default 1,1000,100,1,1,1)\n"
-     "  --schedule S       built-in name (body [default], body-coarse, generic) or a JSON file;\n"
-     "                     --print-schedule S shows one as JSON (also the latent schedules of\n"
-     "                     `register`: latent, latent-tight, latent-coarse)\n"
-     "  --max-iterations K at most K L-BFGS iterations per stage (K >= 1; caps the schedule's)\n"
-     "  --symmetric        q_0 is free too, with lambda * D_sigma(q_0, SOURCE) / <SOURCE,SOURCE>\n"
-     "  --align            first align TARGET rigidly to SOURCE (4 initial rotations);\n"
-     "                     --align-scale also fits a uniform scale (the two exclude each\n"
-     "                     other); writes target_aligned.obj\n"
-     "  --truncate | --dense  truncated varifold sums (faster at small sigma) | every pair (default)\n"
-     "  --method M         kernel sums for every stage: auto (default; the schedule's\n"
-     "                     \"method\" per stage), dense, truncated, clustered, clustered+truncated\n"
-     "  --format F         path mesh format, obj (default) or ply\n"
-     "  --no-png           do not render path.png (saves the picture's time)\n"
-     "  --backend B        opencl (default) or reference (plain C++ double precision)\n"
-     "  --overwrite        replace the contents of a non-empty --out folder (default: refuse it)\n"
-     "  --device SPEC      OpenCL device index or name substring (see `baresa devices`)\n"
-     "  --quiet, -q        no progress lines\n"
-     "  --json             print match.json on stdout\n"
-     "Progress per stage and iteration (F, E, data, |g|) goes to stderr. data is\n"
-     "D_sigma(q_{N-1}, TARGET) / <TARGET,TARGET>, the same quantity in the progress lines, the\n"
-     "table and match.json.\n",
-     run_match});
+// --help: the "### baresa match" section of docs/commands.md.
+const CommandRegistration reg({"match", "H2 matching of a source mesh onto a target of any connectivity", "", run_match});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -123,24 +123,8 @@ int run_model(Args& args) {
   return verb == "info" ? run_info(args, common) : run_import(args, common);
 }
 
-const CommandRegistration reg(
-    {"model", "inspect a latent model folder, or make one from bases computed elsewhere",
-     "usage: baresa model info MODEL [--json]\n"
-     "       baresa model import --template T --pose P.npy [--shape S.npy] [--params a0,..,a2] --out MODEL\n"
-     "                           [--overwrite]\n\n"
-     "A model folder holds template.obj (q̄), pose_basis.npy (n, V, 3), shape_basis.npy (m, V, 3)\n"
-     "(float64) and model.json (format, dimensions, metric, explained variance, notes,\n"
-     "provenance). Loading checks every array against the template, \"units\" (metres) and the\n"
-     "bases' rank (a zero or dependent basis vector is refused); a mismatched or truncated file is\n"
-     "an error naming it (exit 2).\n"
-     "info: dimensions, metric, explained variance, notes and provenance (--json: one object with\n"
-     "  keys model, vertices, faces, pose_dims, shape_dims, code_size, units, fingerprint, metric,\n"
-     "  pose_explained_variance, shape_explained_variance, pose_explained, shape_explained, notes,\n"
-     "  provenance).\n"
-     "import: wraps bases (k, V, 3) in the template's vertex order (float32 or float64 NPY) as a\n"
-     "  model folder; either basis may be omitted, not both. A non-empty MODEL folder is refused\n"
-     "  unless --overwrite.\n",
-     run_model});
+// --help: the "### baresa model" section of docs/commands.md.
+const CommandRegistration reg({"model", "inspect a latent model folder, or make one from bases computed elsewhere", "", run_model});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -11,12 +11,11 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
 #include "cli/output_folder.hpp"
-#include "cli/registration_folder.hpp"
+#include <baresa/model/registration_folder.hpp>
 
 namespace baresa::cli {
 namespace {
@@ -88,7 +87,7 @@ int run_register(Args& args) {
     OutputFolder folder(*out_dir, overwrite);
     const LatentContext context = make_latent_context(model, ro.h2_compute);
     const RegistrationResult r = register_scan(model, scan, ro, &context);
-    const json doc = write_registration(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png);
+    const json doc = json::parse(write_registration_folder(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png));
     folder.commit();
     print_warnings(doc);
     if (common.json) std::cout << doc.dump(2) << "\n";
@@ -102,89 +101,30 @@ int run_register(Args& args) {
   const std::vector<batch::Item> all = collect_scans(inputs);
   if (all.empty()) throw InputError(inputs[0] + ": no .obj or .ply scans found");
   const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
-  check_output_directory(*out_dir);
-  batch::open_folder(*out_dir, "register", model.fingerprint(), json{{"model", files[0]}}.dump());
-  const LatentContext context = make_latent_context(model, ro.h2_compute);
-  const auto t0 = std::chrono::steady_clock::now();
-  int failed = 0, done = 0, skipped = 0;
-  std::set<std::string> unreadable;
-  for (const BatchOutcome& o : check_scans(model, all, shard, *out_dir, ro.alignment)) {
-    ++failed;
-    unreadable.insert(o.name);
-    std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());
+  const BatchRun run = register_batch(model, all, shard, *out_dir, ro, files[0], !no_png, [&](const BatchOutcome& o) {
+    if (o.status == "failed") std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());  // it names the file
+    if (o.result_json) print_warnings(json::parse(*o.result_json));
     if (!common.json) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
-  }
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (!shard.owns(i) || unreadable.count(all[i].name)) continue;
-    progress("register: scan " + std::to_string(i + 1) + "/" + std::to_string(all.size()) + " " + all[i].name);
-    const BatchOutcome o = register_one(model, context, all[i], *out_dir, ro, files[0], !no_png);
-    if (o.status == "done") {
-      ++done;
-      if (o.result) print_warnings(*o.result);
-    }
-    else if (o.status == "failed") {
-      ++failed;
-      std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());  // the reason names the file
-    } else
-      ++skipped;
-    if (!common.json) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
-  }
-  const json summary = write_summary(*out_dir, all);
+  });
+  const json summary = json::parse(run.summary_json);
   const json doc = {{"shard", {shard.index, shard.count}},
-                    {"done", done},
-                    {"skipped", skipped},
-                    {"failed", failed},
+                    {"done", run.done},
+                    {"skipped", run.skipped},
+                    {"failed", run.failed},
                     {"model_fingerprint", model.fingerprint()},
-                    {"device", context.device},
-                    {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+                    {"device", run.device},
+                    {"seconds", run.seconds},
                     {"summary", summary}};
   if (common.json) std::cout << doc.dump(2) << "\n";
   else
     std::printf("shard %d/%d: %d registered, %d skipped, %d failed; %d of %zu scans finished (%s/summary.csv)\n",
-                shard.index, shard.count, done, skipped, failed, summary["done"].get<int>(), all.size(),
+                shard.index, shard.count, run.done, run.skipped, run.failed, summary["done"].get<int>(), all.size(),
                 out_dir->c_str());
-  return failed ? 2 : 0;
+  return run.failed ? 2 : 0;
 }
 
-const CommandRegistration reg(
-    {"register", "latent code retrieval of scans with a model (one, several, or a folder)",
-     "usage: baresa register MODEL SCAN... --out DIR [--schedule NAME|FILE] [--points N]\n"
-     "                       [--align none|rigid|similarity] [--truncate|--dense] [--shard I/N] [--batch]\n"
-     "                       [--overwrite] [--no-refine] [--no-png] [--json]\n\n"
-     "Finds the latent code of each SCAN (any connectivity, noise, holes; in metres, like the\n"
-     "model: a scan 1000x the model's size is refused as millimetres unless --align similarity):\n"
-     "the scan is aligned to the template (rigid by default), then a latent path alpha_0 = 0 (the\n"
-     "template), alpha_1..alpha_{N-1} minimises E + lambda * D_sigma(F(alpha_{N-1}), SCAN) / <SCAN,SCAN>\n"
-     "through the stages of a schedule; the code is alpha_{N-1}. The first stages start from the\n"
-     "best bodies and headings of a global search (the template and training codes turned about the\n"
-     "vertical, ranked on coarse data); the best of each heading half-plane (front and back) run on\n"
-     "until sigma 0.05 m, where the lowest objective wins. A runner-up within the decision margin\n"
-     "is a warning on stderr (result.json: runner_up, warnings). Then a vertex-space match from the\n"
-     "latent body under a stiff elastic metric refines the fit below what the model spans (kept only\n"
-     "when it lowers the data term with a bounded strain; otherwise refined.obj is the latent body).\n\n"
-     "  --out DIR        one scan: DIR/registered.obj (template connectivity, scan frame), code.npy\n"
-     "                   (n + m), path_00.obj.., refined.obj (the vertex-space refinement, scan frame),\n"
-     "                   compare.png (scan | registration coloured by its\n"
-     "                   distance to the scan in mm), result.json (written last)\n"
-     "                   several scans or a folder (every .obj/.ply but *_registration.*):\n"
-     "                   DIR/<scan name>/ each, DIR/summary.csv and summary.json, DIR/batch.json\n" +
-         registration_options_help() +
-         "  --shard I/N      batch: only scans i with i % N == I (default: SLURM_ARRAY_TASK_ID /\n"
-         "                   SLURM_ARRAY_TASK_COUNT when set, else all)\n"
-         "  --batch          batch layout even for a single scan\n" +
-         std::string(overwrite_help()) +
-         "  --no-refine      no vertex-space refinement (no refined.obj; result.json refinement null)\n"
-         "  --no-png         no compare.png\n"
-         "One scan: a non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n"
-         "Batches resume: DIR/batch.json records the model's fingerprint (another model is refused);\n"
-         "a scan whose result.json exists is skipped; a scan is claimed by creating DIR/<name>.claim\n"
-         "exclusively, so processes sharing DIR never do one scan twice (a claim of a dead process on\n"
-         "the same host is taken over); a failed scan's reason is kept in DIR/<name>.failed and in the\n"
-         "summary (status failed, reason), and it is tried again on the next run. Exit 2 if any scan\n"
-         "of this run failed.\n"
-         "--json: one scan: result.json; a batch: shard, done, skipped, failed, model_fingerprint,\n"
-         "device, seconds, summary.\n",
-     run_register});
+// --help: the "### baresa register" section of docs/commands.md.
+const CommandRegistration reg({"register", "latent code retrieval of scans with a model (one, several, or a folder)", "", run_register});
 
 }  // namespace
 }  // namespace baresa::cli

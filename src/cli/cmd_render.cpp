@@ -4,7 +4,6 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/render/render.hpp>
 #include <baresa/core/atomic_file.hpp>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -37,41 +36,6 @@ void parse_size(const std::string& text, int& w, int& h) {
   }
   if (w < 1 || h < 1 || w > 16384 || h > 16384)
     throw UsageError("--size: expected WxH with 1..16384 pixels each, got '" + text + "'");
-}
-
-// PLY by extension; anything else is read as NPY.
-MeshFormat mesh_format_from_path_or_npy(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == "ply" ? MeshFormat::Ply : MeshFormat::Npy;
-}
-
-Eigen::VectorXd read_scalars(const std::string& path, Eigen::Index vertices) {
-  if (mesh_format_from_path_or_npy(path) == MeshFormat::Ply) {  // e.g. compare --errors-ply
-    const Eigen::VectorXd v = read_ply_vertex_scalar(path);
-    if (v.size() != vertices)
-      throw InputError(path + ": " + std::to_string(v.size()) + " scalars for a mesh of " +
-                       std::to_string(vertices) + " vertices");
-    return v;
-  }
-  const NpyArray a = read_npy(path);
-  const bool column = a.shape.size() == 1 || (a.shape.size() == 2 && a.shape[1] == 1);
-  if (!column)
-    throw InputError(path + ": expected one scalar per vertex, shape (n,) or (n, 1)");
-  if (a.size() != vertices)
-    throw InputError(path + ": " + std::to_string(a.size()) + " scalars for a mesh of " +
-                     std::to_string(vertices) + " vertices");
-  return Eigen::Map<const Eigen::VectorXd>(a.data.data(), a.size());
-}
-
-std::string lower_extension(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-  std::string ext = path.substr(dot + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
 }
 
 int run_render(Args& args) {
@@ -152,7 +116,7 @@ int run_render(Args& args) {
                        " meshes (give one per mesh, comma-separated; an empty entry for none)");
     std::vector<Eigen::VectorXd> values(meshes.size());
     for (size_t k = 0; k < names.size(); ++k)
-      if (!names[k].empty()) values[k] = read_scalars(names[k], meshes[k].V.rows());
+      if (!names[k].empty()) values[k] = read_vertex_scalars(names[k], meshes[k].V.rows());
     range = scalar_range(values);
     if (is_diverging(cmap)) {  // centred on zero: [-m, m], m = max |value|
       const double m = std::max(std::abs(range[0]), std::abs(range[1]));
@@ -201,52 +165,8 @@ int run_render(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"render", "render meshes to a PNG (shaded, depth-buffered, grid, error maps)",
-     "usage: baresa render MESH... --out FILE.png [--view front|side|three-quarter|back]\n"
-     "                     [--grid C] [--size WxH] [--supersample S] [--flat] [--same-frame]\n"
-     "                     [--scalars F1.npy,F2.npy,...] [--range LO,HI]\n"
-     "                     [--colormap viridis|coolwarm] [--colorbar] [--unit U]\n"
-     "                     [--colorbar-label TEXT] [--title TEXT] [--labels L1,L2,...]\n"
-     "                     [--faces MESH] [--quiet] [--json]\n\n"
-     "Software rasteriser: orthographic view, Lambert shading plus ambient light, depth\n"
-     "buffer, S x S supersampling (default 2). Several meshes go side by side in a grid of C\n"
-     "columns (default: one row), all at one common scale so sizes compare, standing on a\n"
-     "common floor line. Axes as in the shared data: +Y up, the body faces +Z; 'front' looks\n"
-     "at the face, 'side' at the body's left (+X) side, 'three-quarter' from between them.\n"
-     "Back faces (seen through holes) are drawn darker.\n\n"
-     "  --out FILE.png   output image, PNG only (other extensions are refused); written\n"
-     "                   atomically (a symbolic link is written through, a device in place)\n"
-     "  --view V         front (default), side, three-quarter or back\n"
-     "  --grid C         C >= 1 columns; rows as needed (default: one row)\n"
-     "  --size WxH       image size in pixels, 1..16384 each (default 800x800; N means NxN)\n"
-     "  --supersample S  samples per pixel along each axis, 1..8 (default 2); W x H x S^2 is\n"
-     "                   at most 67108864 (e.g. 4096x4096 at S = 2)\n"
-     "  --flat           flat shading (one normal per face) instead of smooth\n"
-     "  --same-frame     every cell shows the same world window, so translations between\n"
-     "                   meshes (the frames of a jump) stay visible\n"
-     "  --scalars LIST   per-vertex scalars as .npy files of shape (n,) or (n, 1), or .ply\n"
-     "                   files whose first vertex property after x, y, z is the scalar (as\n"
-     "                   `compare --errors-ply` writes), one per mesh, comma-separated (an empty entry leaves that mesh uncoloured);\n"
-     "                   drawn through the colormap over one common range\n"
-     "  --range LO,HI    scalar range (default: min and max over all scalar files; for\n"
-     "                   coolwarm -m,m with m the largest |value|)\n"
-     "  --colormap NAME  viridis (default) or coolwarm (diverging, for signed values: white\n"
-     "                   is 0 whenever the range contains it)\n"
-     "  --colorbar       add a labelled colour bar (range ends and middle) on the right\n"
-     "  --unit U         m (default), cm or mm: the scalars are lengths in metres and the colour\n"
-     "                   bar labels show them in U (x100, x1000); --range stays in metres\n"
-     "  --colorbar-label TEXT  the bar's quantity and unit, written along it (default: the first\n"
-     "                   scalar file's name and U)\n"
-     "  --title TEXT     a title above the grid\n"
-     "  --labels LIST    one text per mesh, comma-separated, at the top left of its cell\n"
-     "  --faces MESH     connectivity for MESH arguments given as .npy vertex arrays\n"
-     "  --quiet, -q      no progress line\n"
-     "  --json           print {out, width, height, view, meshes, columns, seconds, device,\n"
-     "                   precision, backend[, scalar_range (metres), colormap, unit,\n"
-     "                   colorbar_range (in unit)]}\n\n"
-     "Exit status: 0 success, 2 bad input or usage.\n",
-     run_render});
+// --help: the "### baresa render" section of docs/commands.md.
+const CommandRegistration reg({"render", "render meshes to a PNG (shaded, depth-buffered, grid, error maps)", "", run_render});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -83,32 +83,8 @@ int run_scan(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"scan", "simulate a 3-D scan of a mesh (re-meshing, partial view, holes, noise)",
-     "usage: baresa scan MESH --out SCAN.ply|.obj [--voxel M] [--noise MM] [--holes H]\n"
-     "                   [--hole-radius M] [--partial] [--cameras C] [--close R]\n"
-     "                   [--no-project] [--seed S] [--correspondence PREFIX] [--quiet] [--json]\n\n"
-     "An unregistered scan of any triangle mesh (closed, or with small holes): its signed\n"
-     "distance is re-meshed by marching tetrahedra on a grid of --voxel metres (default\n"
-     "0.01; the mean edge is about half of it), the vertices are projected onto the input\n"
-     "(unless --no-project), outside space narrower than --close R voxels (default 1;\n"
-     "cavities, slits) is filled; then optionally only what --cameras C (default 4) around\n"
-     "the vertical axis see is kept (--partial), H patches of radius about --hole-radius\n"
-     "metres (default 0.05) are removed, and Gaussian noise of --noise millimetres is added\n"
-     "along the normals. The same --seed gives a bitwise identical file.\n\n"
-     "  --voxel M        > 0 metres; --noise MM >= 0 millimetres; --holes H 0..1000;\n"
-     "                   --hole-radius M > 0 (needs --holes); --cameras C 1..64 (needs\n"
-     "                   --partial); --close R 0..16 voxels (0: no closing); --seed S >= 0\n"
-     "  --correspondence PREFIX  also write PREFIX_source_face.npy (int32, the input face of\n"
-     "                   each scan vertex), PREFIX_source_barycentric.npy (its weights) and\n"
-     "                   PREFIX_noise_offset.npy (metres): the ground truth\n"
-     "  --quiet, -q      no progress line\n"
-     "  --json           print {in, out, vertices, faces, remeshed_vertices, boundary_edges,\n"
-     "                   components, holes_cut, signed_volume, seconds, device, precision,\n"
-     "                   backend[, correspondence]}\n\n"
-     "Every output path is checked before the scan starts; nothing is written on failure.\n"
-     "Exit status: 0 success, 2 bad input or usage.\n",
-     run_scan});
+// --help: the "### baresa scan" section of docs/commands.md.
+const CommandRegistration reg({"scan", "simulate a 3-D scan of a mesh (re-meshing, partial view, holes, noise)", "", run_scan});
 
 }  // namespace
 }  // namespace baresa::cli

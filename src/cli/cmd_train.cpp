@@ -162,46 +162,8 @@ std::string command_line() {
 
 int run(Args& args) { return run_train(args, command_line()); }
 
-const CommandRegistration reg(
-    {"train", "train a latent model's pose and shape bases (tangent PCA under the H2 metric)",
-     "usage: baresa train --sequences DIR... --identities DIR --out MODEL [options]\n"
-     "       baresa train --hdf5 FILE --template MESH --identities DIR --out MODEL [options]\n"
-     "       baresa train --body mannequin|DIR --identities K [--motions SPLIT] --out MODEL [options]\n\n"
-     "Data (registered meshes in the template's connectivity):\n"
-     "  --sequences DIR...  folders written by `baresa synth sequences` (template: the first's)\n"
-     "  --hdf5 FILE         Dynamic FAUST registration layout: one dataset <subject>_<sequence> of\n"
-     "                      shape (V, 3, frames) float32 per sequence, plus faces (F, 3)\n"
-     "  --template MESH     the registrations' template q̄ (required with --hdf5)\n"
-     "  --identities DIR    a `baresa synth identities` folder: identities in the template's pose\n"
-     "  --body B            draw the data in memory with the synth code instead: --identities K\n"
-     "                      shapes (seed --seed) perform --motions train|test|all|a,b,... (default\n"
-     "                      train) at --fps F (default 60, --frames N per motion); the shape basis\n"
-     "                      uses --shape-identities M (default max(K, m)) other shapes (seed\n"
-     "                      --shape-seed, default seed+1) in the rest pose. [--resolution R] [--lowres]\n"
-     "  --random-motions N  (--body DIR) add N random smooth motions of the pose sampler through\n"
-     "                      poses within joint limits (docs/synth.md), seed --motion-seed S\n"
-     "                      (default --seed), performed by the same identities; --motions none\n"
-     "                      trains on them alone. The recipe that spans the pose space\n"
-     "                      (docs/models.md): --motions train --random-motions 40\n"
-     "Options:\n"
-     "  --pose-dims n (130)  --shape-dims m (40)  --frame-pairs K (pose frame pairs, >= 1; default:\n"
-     "  as many as fit 1.5 GiB, at most 2000)  --seed S (0)  --geodesic-points N (3)\n"
-     "  --max-iterations I (L-BFGS iterations of each shape geodesic, default 40)\n"
-     "  --params a0,a1,b1,c1,d1,a2  a fixed H2 metric. Default: the metric is chosen on the data:\n"
-     "      candidates (the paper's 1,1000,100,1,1,1 and weights scaled to the data's term sizes)\n"
-     "      are scored by how well their latent geodesics predict the frames of training motions\n"
-     "      left out of the fit (every fourth motion name from the second; 7-frame windows, 4 frames\n"
-     "      apart); the bases are trained under the best. model.json provenance.metric_choice holds\n"
-     "      the scores. With fewer than 3 motions the paper's weights are kept (said so).\n"
-     "  --shape-orthogonal yes|no (yes: the shape basis is G-orthogonal to the pose basis)\n"
-     "  --overwrite  replace a non-empty MODEL folder (default: refuse it)\n\n"
-     "Pose basis: tangent PCA of frame differences q_{t+1} - q_t (uncentred) with the Gram matrix\n"
-     "of the split H2 metric at the template; shape basis: the same PCA of the initial velocities\n"
-     "(N-1)(q_1 - q_0) of the H2 geodesics template -> identity. Both are G-orthonormal. n and m\n"
-     "are cut to the data's numerical rank (said on stderr and in model.json notes).\n"
-     "Progress on stderr; --json prints a summary (dimensions, samples, ranks, explained\n"
-     "variance, seconds, peak_rss_mib; keys in docs/commands.md). Deterministic for a seed.\n",
-     run});
+// --help: the "### baresa train" section of docs/commands.md.
+const CommandRegistration reg({"train", "train a latent model's pose and shape bases (tangent PCA under the H2 metric)", "", run});
 
 }  // namespace
 }  // namespace baresa::cli

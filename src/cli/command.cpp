@@ -13,6 +13,18 @@ std::vector<Command>& commands() {
   return all;
 }
 
+const char* commands_document();  // docs/commands.md (generated/commands_document.cpp)
+
+std::string usage_text(const Command& command) {
+  if (!command.usage.empty()) return command.usage;
+  const std::string doc = commands_document();
+  const auto at = doc.find("\n### baresa " + command.name + "\n");
+  const auto open = at == std::string::npos ? at : doc.find("```text\n", at);
+  const auto close = open == std::string::npos ? open : doc.find("\n```", open + 8);
+  if (close == std::string::npos) return "usage: baresa " + command.name + " (docs/commands.md has no section)\n";
+  return doc.substr(open + 8, close - open - 8) + "\n";
+}
+
 namespace {
 
 // The conventional short forms; every other single-dash token is an unknown option.

@@ -81,9 +81,13 @@ class Args {
 struct Command {
   std::string name;
   std::string summary;  // one line, for `baresa --help`
-  std::string usage;    // full text for `baresa NAME --help`
+  std::string usage;    // full text for `baresa NAME --help`; "": its docs/commands.md section
   std::function<int(Args&)> run;
 };
+
+// What `baresa NAME --help` prints: the command's usage, or (usage "") the text block of the
+// "### baresa NAME" section of docs/commands.md, embedded in the binary at build time.
+std::string usage_text(const Command& command);
 
 std::vector<Command>& commands();
 

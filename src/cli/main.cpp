@@ -53,8 +53,9 @@ int main(int argc, char** argv) {
   baresa::cli::watch_interrupts(name);  // before any thread starts (threads inherit the mask)
   std::vector<std::string> tokens(argv + 2, argv + argc);
   if (baresa::cli::wants_help(tokens)) {
-    std::cout << it->usage;
-    if (!it->usage.empty() && it->usage.back() != '\n') std::cout << "\n";
+    const std::string usage = baresa::cli::usage_text(*it);
+    std::cout << usage;
+    if (!usage.empty() && usage.back() != '\n') std::cout << "\n";
     return 0;
   }
   try {

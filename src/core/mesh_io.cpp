@@ -18,7 +18,6 @@
 
 
 namespace baresa {
-namespace {
 
 std::string lower_extension(const std::string& path) {
   const auto dot = path.find_last_of('.');
@@ -28,6 +27,25 @@ std::string lower_extension(const std::string& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
+
+Eigen::VectorXd read_vertex_scalars(const std::string& path, Eigen::Index vertices) {
+  if (lower_extension(path) == "ply") {
+    const Eigen::VectorXd v = read_ply_vertex_scalar(path);
+    if (v.size() != vertices)
+      throw InputError(path + ": " + std::to_string(v.size()) + " scalars for a mesh of " +
+                       std::to_string(vertices) + " vertices");
+    return v;
+  }
+  const NpyArray a = read_npy(path);
+  const bool column = a.shape.size() == 1 || (a.shape.size() == 2 && a.shape[1] == 1);
+  if (!column) throw InputError(path + ": expected one scalar per vertex, shape (n,) or (n, 1)");
+  if (a.size() != vertices)
+    throw InputError(path + ": " + std::to_string(a.size()) + " scalars for a mesh of " +
+                     std::to_string(vertices) + " vertices");
+  return Eigen::Map<const Eigen::VectorXd>(a.data.data(), a.size());
+}
+
+namespace {
 
 // File text quoted in a message: printable ASCII only (errors are one line), at most 60 chars.
 std::string excerpt(const std::string& text) {

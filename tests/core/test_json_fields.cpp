@@ -271,6 +271,7 @@ TEST_CASE("register: a finished scan whose result.json has a string energy is 'u
   REQUIRE(r.code == 0);
   const json summary = json::parse(baresa::test::read_file(out + "/summary.json"));
   CHECK(summary["done"] == 1);
+  CHECK(summary["failed"] == 1);  // an unreadable result counts as failed: done + failed = scans
   CHECK(summary["rows"][0]["status"] == "done");
   CHECK(summary["rows"][0]["energy"] == 0.25);
   CHECK(summary["rows"][1]["status"] == "unreadable");

@@ -21,6 +21,9 @@ struct ComputeOptions {
 };
 
 const char* to_string(Backend b);
+// The one parser of a backend's name, "opencl" or "reference"; anything else is an InputError
+// "WHAT: expected 'opencl' or 'reference', got 'TEXT'" (WHAT names the option).
+Backend backend_from_string(const std::string& text, const std::string& what);
 const char* to_string(Precision p);
 
 }  // namespace baresa

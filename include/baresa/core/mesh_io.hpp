@@ -15,6 +15,8 @@ enum class MeshFormat { Obj, Ply, Npy };
 
 // From the extension (case-insensitive); throws InputError for anything else.
 MeshFormat mesh_format_from_path(const std::string& path);
+// The file name's extension in lower case, without the dot ("" when it has none).
+std::string lower_extension(const std::string& path);
 
 Mesh read_mesh(const std::string& path);
 Mesh read_obj(const std::string& path);
@@ -35,5 +37,9 @@ void write_ply(const std::string& path, const Mesh& mesh);
 void write_ply_with_scalar(const std::string& path, const Mesh& mesh, const std::string& name,
                            const Eigen::VectorXd& values);
 Eigen::VectorXd read_ply_vertex_scalar(const std::string& path, const std::string& name = {});
+// One scalar per vertex of a mesh of `vertices` vertices: a .ply as read_ply_vertex_scalar
+// (as `compare --errors-ply` writes it), anything else an .npy of shape (n,) or (n, 1).
+// InputError naming the file when the count or the shape is wrong.
+Eigen::VectorXd read_vertex_scalars(const std::string& path, Eigen::Index vertices);
 
 }  // namespace baresa

@@ -1,8 +1,10 @@
+#include <baresa/model/registration_folder.hpp>
+
 #include <baresa/model/batch_files.hpp>
-#include "cli/registration_folder.hpp"
 
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/mesh_io.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/fit_metrics.hpp>
@@ -10,27 +12,28 @@
 #include <baresa/model/scan_units.hpp>
 #include <baresa/render/render.hpp>
 #include <algorithm>
+#include <chrono>
+#include <set>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/output_folder.hpp"
-
-namespace baresa::cli {
+namespace baresa {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string strip_name(int i, const char* prefix, const char* ext) {
+std::string numbered_file_name(int i, const char* prefix, const char* ext) {
   char name[64];
   std::snprintf(name, sizeof name, "%s_%03d.%s", prefix, i, ext);
   return name;
 }
 
-json write_registration(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
-                        const RegistrationOptions& options, const LatentContext& context, const Mesh& scan,
-                        const std::string& scan_path, const std::string& model_path, bool png,
-                        const json& extra) {
+std::string write_registration_folder(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
+                                      const RegistrationOptions& options, const LatentContext& context,
+                                      const Mesh& scan, const std::string& scan_path, const std::string& model_path,
+                                      bool png, const std::string& extra_json) {
   const fs::path d(dir);
   json files = json::array();
   const Mesh registered = r.registered_in_scan_frame();
@@ -75,20 +78,21 @@ json write_registration(const std::string& dir, const LatentModel& model, const 
   }
   json doc = {{"scan", scan_path}, {"model", model_path}};
   doc.update(json::parse(registration_report_json(model, r, options, context, scan)));
-  doc.update(extra);
+  doc.update(json::parse(extra_json));
   files.push_back("result.json");
   doc["files"] = files;
-  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
-  return doc;
+  const std::string text = doc.dump(2) + "\n";
+  write_file_atomically((d / "result.json").string(), text);
+  return text;
 }
 
 std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs) {
   return batch::collect(inputs, {".obj", ".ply"}, "_registration");
 }
 
-BatchOutcome register_one(const LatentModel& model, const LatentContext& context, const batch::Item& item,
-                          const std::string& out_dir, const RegistrationOptions& options,
-                          const std::string& model_path, bool png) {
+BatchOutcome register_batch_item(const LatentModel& model, const LatentContext& context, const batch::Item& item,
+                                 const std::string& out_dir, const RegistrationOptions& options,
+                                 const std::string& model_path, bool png) {
   BatchOutcome o;
   o.name = item.name;
   const fs::path dir = fs::path(out_dir) / item.name;
@@ -114,7 +118,7 @@ BatchOutcome register_one(const LatentModel& model, const LatentContext& context
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     // A folder left by a killed process (no result.json) is replaced.
     OutputFolder folder(dir.string(), true);
-    o.result = write_registration(folder.staging(), model, r, ro, context, scan, item.input, model_path, png);
+    o.result_json = write_registration_folder(folder.staging(), model, r, ro, context, scan, item.input, model_path, png);
     folder.commit();
     batch::clear_failure(out_dir, item.name);
     o.status = "done";
@@ -126,9 +130,9 @@ BatchOutcome register_one(const LatentModel& model, const LatentContext& context
   return o;
 }
 
-std::vector<BatchOutcome> check_scans(const LatentModel& model, const std::vector<batch::Item>& items,
-                                      const batch::Shard& shard, const std::string& out_dir,
-                                      PreAlignment alignment) {
+std::vector<BatchOutcome> check_batch_scans(const LatentModel& model, const std::vector<batch::Item>& items,
+                                            const batch::Shard& shard, const std::string& out_dir,
+                                            PreAlignment alignment) {
   std::vector<BatchOutcome> failed;
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (!shard.owns(i) || fs::exists(fs::path(out_dir) / items[i].name / "result.json")) continue;
@@ -146,7 +150,37 @@ std::vector<BatchOutcome> check_scans(const LatentModel& model, const std::vecto
   return failed;
 }
 
-json write_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {
+BatchRun register_batch(const LatentModel& model, const std::vector<batch::Item>& items, const batch::Shard& shard,
+                        const std::string& out_dir, const RegistrationOptions& options,
+                        const std::string& model_path, bool png,
+                        const std::function<void(const BatchOutcome&)>& on_outcome) {
+  check_output_directory(out_dir);
+  batch::open_folder(out_dir, "register", model.fingerprint(), json{{"model", model_path}}.dump());
+  const LatentContext context = make_latent_context(model, options.h2_compute);
+  const auto t0 = std::chrono::steady_clock::now();
+  BatchRun run;
+  run.device = context.device;
+  std::set<std::string> unreadable;
+  for (const BatchOutcome& o : check_batch_scans(model, items, shard, out_dir, options.alignment)) {
+    ++run.failed;
+    unreadable.insert(o.name);
+    if (on_outcome) on_outcome(o);
+  }
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!shard.owns(i) || unreadable.count(items[i].name)) continue;
+    progress("register: scan " + std::to_string(i + 1) + "/" + std::to_string(items.size()) + " " + items[i].name);
+    const BatchOutcome o = register_batch_item(model, context, items[i], out_dir, options, model_path, png);
+    if (o.status == "done") ++run.done;
+    else if (o.status == "failed") ++run.failed;
+    else ++run.skipped;
+    if (on_outcome) on_outcome(o);
+  }
+  run.summary_json = write_batch_summary(out_dir, items);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
+}
+
+std::string write_batch_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {
   json rows = json::array();
   std::ostringstream csv;
   const char* figures[] = {"pose_dims", "shape_dims", "energy", "varifold", "sqrt_varifold", "chamfer", "seconds"};
@@ -183,7 +217,7 @@ json write_summary(const std::string& out_dir, const std::vector<batch::Item>& i
         csv << "," << (doc.contains(k) ? doc[k].dump() : "");
       }
     } else {
-      failed += s.status == "failed";
+      failed += status == "failed" || status == "unreadable";
       for (std::size_t k = 0; k < std::size(figures); ++k) csv << ",";
     }
     csv << "\n";
@@ -191,8 +225,9 @@ json write_summary(const std::string& out_dir, const std::vector<batch::Item>& i
   }
   json summary = {{"scans", items.size()}, {"done", done}, {"failed", failed}, {"rows", rows}};
   write_file_atomically((fs::path(out_dir) / "summary.csv").string(), csv.str());
-  write_file_atomically((fs::path(out_dir) / "summary.json").string(), summary.dump(2) + "\n");
-  return summary;
+  const std::string text = summary.dump(2) + "\n";
+  write_file_atomically((fs::path(out_dir) / "summary.json").string(), text);
+  return text;
 }
 
-}  // namespace baresa::cli
+}  // namespace baresa

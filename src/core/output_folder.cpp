@@ -1,16 +1,15 @@
-#include "cli/output_folder.hpp"
-
-#include "cli/interrupt.hpp"
+#include <baresa/core/output_folder.hpp>
 
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/unfinished_outputs.hpp>
 #include <cerrno>
 #include <csignal>
 #include <filesystem>
 #include <system_error>
 #include <unistd.h>
 
-namespace baresa::cli {
+namespace baresa {
 
 namespace fs = std::filesystem;
 
@@ -65,9 +64,9 @@ OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir
   remove_stale_staging(parent, target.filename().string());
   staging_ = (parent / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid()))).string();
   fs::remove_all(staging_, ec);
-  track_staging_folder(staging_, created_);  // before it exists: an interrupt now removes it too
+  track_unfinished_folder(staging_, created_);  // before it exists: an interrupt now removes it too
   if (!fs::create_directory(staging_, ec) || ec) {
-    release_staging_folder(staging_);
+    release_unfinished_folder(staging_);
     throw InputError(dir_ + ": cannot create a folder beside it: " + ec.message());
   }
 }
@@ -77,14 +76,14 @@ OutputFolder::~OutputFolder() {
   std::error_code ec;
   fs::remove_all(staging_, ec);
   if (!created_.empty()) fs::remove_all(created_, ec);
-  release_staging_folder(staging_);
+  release_unfinished_folder(staging_);
 }
 
 std::string OutputFolder::file(const std::string& name) const { return (fs::path(staging_) / name).string(); }
 
 void OutputFolder::commit() {
-  without_interrupts([this] { put_in_place(); });
-  release_staging_folder(staging_);
+  without_removal([this] { put_in_place(); });
+  release_unfinished_folder(staging_);
   committed_ = true;
 }
 
@@ -109,4 +108,4 @@ void OutputFolder::put_in_place() {
   }
 }
 
-}  // namespace baresa::cli
+}  // namespace baresa

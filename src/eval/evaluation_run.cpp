@@ -1,0 +1,267 @@
+#include <baresa/eval/evaluation_run.hpp>
+
+#include <baresa/core/atomic_file.hpp>
+#include <baresa/core/error.hpp>
+#include <baresa/core/progress.hpp>
+#include <baresa/eval/latent_methods.hpp>
+#include <baresa/eval/report.hpp>
+#include <baresa/model/latent_model.hpp>
+#include <baresa/model/training.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "eval/cell_store.hpp"
+
+namespace baresa::eval {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One line per stage with its elapsed seconds, and the stage list of the report.
+struct StageClock {
+  std::chrono::steady_clock::time_point run_start = std::chrono::steady_clock::now(), start;
+  std::vector<std::string>* lines;
+  CellStore* cells;
+  int reused0 = 0, computed0 = 0, index = 0, total;
+  std::string name;
+  StageClock(std::vector<std::string>* l, CellStore* c, int n) : lines(l), cells(c), total(n) {}
+  void begin(const std::string& stage) {
+    name = stage;
+    ++index;
+    start = std::chrono::steady_clock::now();
+    reused0 = cells->reused();
+    computed0 = cells->computed();
+    progress("eval: stage " + std::to_string(index) + "/" + std::to_string(total) + " " + name +
+             " [" + seconds(run_start) + " s into the run]");
+  }
+  static std::string seconds(std::chrono::steady_clock::time_point t) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+    return buf;
+  }
+  void end() {
+    const int computed = cells->computed() - computed0, reused = cells->reused() - reused0;
+    const std::string line = name + ": " + seconds(start) + " s (" + std::to_string(computed) +
+                             " cells computed, " + std::to_string(reused) + " reused)";
+    lines->push_back(line);
+    progress("eval: stage " + std::to_string(index) + "/" + std::to_string(total) + " done, " + line +
+             " [" + seconds(run_start) + " s into the run]");
+  }
+};
+
+}  // namespace
+
+void claim_evaluation_folder(const std::string& out, bool overwrite) {
+  check_output_directory(out);
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out + ": not a directory");
+  if (fs::is_directory(out, ec) && !fs::is_empty(out, ec)) {
+    const bool eval_folder = fs::is_directory(fs::path(out) / "cells", ec);
+    if (overwrite) {
+      for (const auto& e : fs::directory_iterator(out)) fs::remove_all(e.path());
+    } else if (!eval_folder) {
+      throw InputError(out + ": exists and is not empty (and holds no evaluation cells to resume); "
+                       "give --overwrite to replace it");
+    }
+  }
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+}
+
+namespace {
+
+// DIR/<name> replaced by STAGING/<name> (a file or a folder).
+void move_into(const std::string& staging, const std::string& dir, const std::string& name) {
+  const fs::path from = fs::path(staging) / name, to = fs::path(dir) / name;
+  if (!fs::exists(from)) return;
+  std::error_code ec;
+  if (fs::is_directory(to, ec)) fs::remove_all(to, ec);
+  fs::rename(from, to);
+}
+
+}  // namespace
+
+EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string& out = o.out;
+  // Every input and the output folder are checked before any work.
+  std::shared_ptr<const LatentModel> model;
+  if (o.model) model = std::make_shared<const LatentModel>(LatentModel::load(*o.model));
+  EvalProtocol protocol = o.quick ? quick_protocol() : full_protocol(*o.data, o.full_size);
+  if (o.identities > 0) protocol.identities = o.identities;
+  if (o.unseen >= 0) protocol.unseen_poses = o.unseen;
+  CompareOptions metrics;
+  metrics.surface.samples = o.samples > 0 ? o.samples : protocol.samples;
+  protocol.samples = metrics.surface.samples;
+  metrics.compute.device = o.device;
+  claim_evaluation_folder(out, o.overwrite);
+
+  // What every stored cell depends on: the protocol, the metrics, the build, then the model.
+  nlohmann::json inputs = {{"protocol", protocol_json(protocol, metrics)},
+                           {"baresa_version", machine_version()},
+                           {"device", o.device}};
+  CellStore model_cells(out + "/cells", inputs);
+  Report rep;
+  StageClock stage(&rep.stages, &model_cells, 8);
+
+  stage.begin("held-out data (bodies and scans)");
+  const EvalData data = generate_eval_data(protocol);
+  stage.end();
+  rep.protocol = protocol;
+  rep.command = o.command;
+  rep.metrics = metrics;
+
+  stage.begin("latent model");
+  double train_seconds = 0.0;
+  if (o.model) {
+    rep.model = *o.model;
+  } else {
+    // Trained on the train split (other identities than the held-out ones), kept in OUT/model
+    // and reused by a rerun with the same protocol.
+    const std::string model_path = out + "/model";
+    if (const auto stored = model_cells.find("model"); stored && fs::exists(model_path + "/model.json")) {
+      auto loaded = std::make_shared<const LatentModel>(LatentModel::load(model_path));
+      if (loaded->fingerprint() == (*stored)["fingerprint"].get<std::string>()) {
+        model = loaded;
+        train_seconds = (*stored)["seconds"].get<double>();
+        progress("eval: the latent model of an earlier run with the same inputs: " + model_path);
+      }
+    }
+    if (!model) {
+      progress("eval: training the latent model on the train split");
+      const auto tt = std::chrono::steady_clock::now();
+      BodyTrainingData td;
+      td.identities = protocol.train_identities;
+      td.seed = protocol.train_seed;
+      td.shape_seed = protocol.train_shape_seed;
+      td.motions = "train";
+      td.frames = protocol.train_frames;
+      TrainingOptions to;
+      to.pose_dims = protocol.pose_dims;
+      to.shape_dims = protocol.shape_dims;
+      to.max_samples = protocol.train_max_samples;
+      to.seed = protocol.train_seed;
+      to.geodesic_compute.device = o.device;
+      to.progress = o.progress;
+      to.provenance_json = nlohmann::json({{"command", o.command}}).dump();
+      LatentModel trained = train_latent_model(data.body, td, to);
+      train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tt).count();
+      const std::string partial = out + "/.model.partial";
+      std::error_code ec;
+      fs::remove_all(partial, ec);
+      trained.save(partial);
+      fs::remove_all(model_path, ec);
+      fs::rename(partial, model_path);
+      model_cells.store("model", {{"fingerprint", trained.fingerprint()}, {"seconds", train_seconds}});
+      model = std::make_shared<const LatentModel>(std::move(trained));
+    }
+    rep.model = out + "/model (trained by this run: " + std::to_string(model->pose_dims()) +
+                " pose + " + std::to_string(model->shape_dims()) + " shape dimensions)";
+  }
+  if (model->num_vertices() != data.template_mesh.V.rows() ||
+      model->faces() != data.template_mesh.F)
+    throw InputError((o.model ? *o.model : out + "/model") +
+                     ": the model's template does not have the evaluation body's connectivity (" +
+                     std::to_string(data.template_mesh.V.rows()) + " vertices)");
+  stage.end();
+
+  inputs["model_fingerprint"] = model->fingerprint();
+  CellStore cells(out + "/cells", inputs);
+  stage.cells = &cells;
+
+  auto context = std::make_shared<const LatentContext>(make_latent_context(
+      *model, ComputeOptions{Backend::OpenCL, Precision::Float64, o.device}));
+  std::vector<RegistrationMethod> registration = {
+      latent_registration_method(model, context, protocol, o.device),
+      vertex_match_method(data.template_mesh, protocol, o.device), floor_method(model)};
+  const SequenceMethod lin = latent_linear_method(model);
+  std::vector<SequenceMethod> sequences = {linear_method(),
+                                           h2_geodesic_method(data.template_mesh, protocol, o.device),
+                                           lin, latent_geodesic_method(model, context, protocol, o.device)};
+  const std::vector<std::string> table4 = {lin.name, "BaRe-ESA"};
+
+  stage.begin("Table 1: registration of the scans");
+  rep.table1 = registration_table(data, registration, metrics, &cells);
+  stage.end();
+
+  stage.begin("registration of the window scans (Table 2 from scans)");
+  const WindowRegistrations windows =
+      register_window_scans(data, latent_scan_registrar(model, context, protocol, o.device), &cells);
+  stage.end();
+
+  stage.begin("Table 2: interpolation and extrapolation");
+  rep.table2 = sequence_table(data, sequences, metrics, &cells, &windows);
+  stage.end();
+  rep.table4_methods = table4;
+  rep.table4 = model_comparison_table(data, rep.table2, table4);
+
+  stage.begin("motion transfer");
+  rep.transfer = transfer_table(data, *model, metrics, &cells);
+  stage.end();
+
+  stage.begin("random generation");
+  if (protocol.generation_count > 0) {
+    std::vector<Eigen::VectorXd> codes;  // the codes retrieved from the window scans
+    for (const auto& seq : windows.done)
+      for (const auto& r : seq)
+        if (r) codes.push_back(r->code);
+    if (codes.empty())
+      for (const auto& seq : data.sequences)
+        for (const auto& m : seq.truth) codes.push_back(model->encode(m.V));
+    rep.generation = generation_summary(*model, codes, protocol, o.device, &cells);
+  }
+  stage.end();
+
+  stage.begin("report");
+  rep.machine = machine_info(o.device);
+  rep.table3 = timing_table(rep.table1, rep.table2,
+                            {{"held-out data (bodies and scans)", "synth + scan", 1,
+                              data.seconds, data.seconds, ""}});
+  if (!o.model)
+    rep.table3.insert(rep.table3.begin() + 1, TimingRow{"training (train split)", "BaRe-ESA", 1,
+                                                        train_seconds, train_seconds, "< 1 h"});
+  if (rep.generation)
+    rep.table3.push_back({"random generation", "BaRe-ESA", rep.generation->requested,
+                          rep.generation->seconds / std::max(1, rep.generation->requested),
+                          rep.generation->seconds, ""});
+  const std::vector<std::string> failed = failed_cells(rep, data);
+  for (const auto& e : failed) rep.missing.push_back("failed: " + e);
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The report's files go to a staging folder inside OUT, then each replaces its old copy.
+  const std::string staging = out + "/.report.partial-" + std::to_string(::getpid());
+  std::vector<std::string> figures;
+  try {
+    figures = write_report(staging, rep, data);
+    for (const char* name : {"figures", "report.json", "report.md"}) move_into(staging, out, name);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  stage.end();
+  progress("eval: wrote " + out + "/report.md, report.json and " + std::to_string(figures.size()) +
+           " figures in " + StageClock::seconds(t0) + " s (" + std::to_string(cells.computed()) +
+           " cells computed, " + std::to_string(cells.reused()) + " reused from an earlier run)");
+  if (!failed.empty())
+    progress("eval: " + std::to_string(failed.size()) + " cells failed (listed first in report.md); exit status 3");
+
+  EvaluationRunResult result;
+  result.figures = figures;
+  result.failed = failed;
+  result.missing = rep.missing;
+  result.stages = rep.stages;
+  result.cells_computed = cells.computed();
+  result.cells_reused = cells.reused();
+  result.seconds = rep.seconds;
+  result.device = rep.machine.device;
+  return result;
+}
+
+}  // namespace baresa::eval
