@@ -69,10 +69,10 @@ py::array_t<double> codes_to_numpy(const PathCodes& codes) {
   return a;
 }
 
-py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const py::handle& FT,
-                           const py::handle& schedule, int points, const std::string& align,
-                           bool truncate, bool refine, const std::string& backend, const py::handle& device,
-                           bool quiet) {
+// The options of register and register_batch (as the CLI's retrieval options).
+RegistrationOptions registration_options(const py::handle& schedule, int points, const std::string& align,
+                                         bool truncate, bool refine, const std::string& backend,
+                                         const py::handle& device, bool quiet) {
   RegistrationOptions ro;
   ro.refine = refine;
   ro.schedule = latent_schedule(schedule);
@@ -83,6 +83,14 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
   ro.progress = !quiet;
   ro.alignment_options.progress = !quiet;
   set_backend(backend, ro.varifold_compute, ro.h2_compute, device);
+  return ro;
+}
+
+py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const py::handle& FT,
+                           const py::handle& schedule, int points, const std::string& align,
+                           bool truncate, bool refine, const std::string& backend, const py::handle& device,
+                           bool quiet) {
+  RegistrationOptions ro = registration_options(schedule, points, align, truncate, refine, backend, device, quiet);
   const Mesh scan = to_mesh(VT, FT, "scan");
   if (scan.F.rows() == 0) throw InputError("scan: no faces (a scan needs faces)");
   check_scan_units(scan, model, ro.alignment, "scan");
@@ -398,16 +406,7 @@ py::dict register_batch_py(const LatentModel& model, const std::vector<std::stri
                            const py::handle& schedule, int points, const std::string& align, bool truncate,
                            bool refine, bool png, const std::string& shard, const std::string& backend,
                            const py::handle& device, bool quiet) {
-  RegistrationOptions ro;
-  ro.refine = refine;
-  ro.schedule = latent_schedule(schedule);
-  if (points < 2 || points > 100) throw InputError("points: expected 2..100, got " + std::to_string(points));
-  ro.steps = points;
-  ro.alignment = pre_alignment_from_string(align);
-  ro.truncate = truncate;
-  ro.progress = !quiet;
-  ro.alignment_options.progress = !quiet;
-  set_backend(backend, ro.varifold_compute, ro.h2_compute, device);
+  RegistrationOptions ro = registration_options(schedule, points, align, truncate, refine, backend, device, quiet);
   const std::vector<batch::Item> items = collect_scans(scans);
   if (items.empty()) throw InputError((scans.empty() ? std::string("scans") : scans[0]) + ": no .obj or .ply scans found");
   const batch::Shard part = batch::parse_shard(shard, "shard");
@@ -417,14 +416,9 @@ py::dict register_batch_py(const LatentModel& model, const std::vector<std::stri
     QuietScope silence(quiet);
     run = register_batch(model, items, part, out, ro, "", png);
   }
-  py::dict info;
-  info["done"] = run.done;
-  info["skipped"] = run.skipped;
-  info["failed"] = run.failed;
-  info["device"] = run.device;
-  info["seconds"] = run.seconds;
-  info["summary"] = report_dict(run.summary_json);
-  return info;
+  using namespace pybind11::literals;
+  return py::dict("done"_a = run.done, "skipped"_a = run.skipped, "failed"_a = run.failed, "device"_a = run.device,
+                  "seconds"_a = run.seconds, "summary"_a = report_dict(run.summary_json));
 }
 
 }  // namespace

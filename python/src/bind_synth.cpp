@@ -46,16 +46,7 @@ void bind_synth(py::module_& m) {
          double noise_mm, int holes, double hole_radius, bool partial, int cameras, double voxel,
          const std::string& topology, int resolution, bool lowres, const std::string& format, bool overwrite,
          bool quiet) {
-        synth::ScanSetOptions o;
-        o.count = count;
-        o.motions = motions;
-        o.noise_mm = noise_mm;
-        o.holes = holes;
-        o.hole_radius = hole_radius;
-        o.partial = partial;
-        o.cameras = cameras;
-        o.voxel = voxel;
-        o.topology = topology;
+        const synth::ScanSetOptions o{count, motions, noise_mm, holes, hole_radius, partial, cameras, voxel, topology};
         const synth::DatasetOptions d = dataset_options(body, resolution, lowres, seed, format);
         return write_dataset(out, overwrite, quiet, [&](const std::string& dir) { return synth::write_scan_set(dir, d, o); });
       },
@@ -71,9 +62,7 @@ void bind_synth(py::module_& m) {
       "synth_identities",
       [](const std::string& out, const std::string& body, int count, const std::string& pose, std::uint64_t seed,
          int resolution, bool lowres, const std::string& format, bool overwrite, bool quiet) {
-        synth::IdentitySetOptions o;
-        o.count = count;
-        o.pose = pose;
+        const synth::IdentitySetOptions o{count, pose};
         const synth::DatasetOptions d = dataset_options(body, resolution, lowres, seed, format);
         return write_dataset(out, overwrite, quiet,
                              [&](const std::string& dir) { return synth::write_identity_set(dir, d, o); });
