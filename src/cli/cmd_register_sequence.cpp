@@ -4,6 +4,7 @@
 // claims each sequence's folder and prints the outcome.
 #include <baresa/batch/batch.hpp>
 #include <baresa/core/atomic_file.hpp>
+#include <baresa/core/unfinished_outputs.hpp>
 #include <baresa/model/sequence_folder.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <cstdio>
@@ -66,9 +67,9 @@ int run_register_sequence(Args& args) {
     fo.model_path = inputs[0];
     fo.png = !no_png;
     fo.sheet_every = sheet_every;
-    fo.staging_begins = [](const std::string& d) { track_staging_folder(d, ""); };
-    fo.staging_ends = [](const std::string& d) { release_staging_folder(d); };
-    fo.uninterrupted = [](const std::function<void()>& step) { without_interrupts(step); };
+    fo.staging_begins = [](const std::string& d) { track_unfinished_folder(d, ""); };
+    fo.staging_ends = [](const std::string& d) { release_unfinished_folder(d); };
+    fo.uninterrupted = [](const std::function<void()>& step) { without_removal(step); };
     const SequenceFolderOutcome o = register_sequence_folder(model, context, sequences[i], out, so, fo);
     results.push_back({{"sequence", sequences[i]}, {"out", out}, {"frames", o.frames}, {"resumed", o.resumed},
                        {"registered", o.registered}, {"bridged", o.bridged}, {"seconds", o.seconds}});
