@@ -1,5 +1,6 @@
 #pragma once
 // Umbrella header of the eval component: every public header of src/eval/.
+#include <baresa/eval/demo.hpp>
 #include <baresa/eval/evaluation_run.hpp>
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/eval/line_chart.hpp>

@@ -2,6 +2,7 @@
 // Umbrella header of the model component: every public header of src/model/.
 #include <baresa/model/batch_files.hpp>
 #include <baresa/model/code_files.hpp>
+#include <baresa/model/code_prior.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/direct_bases.hpp>
 #include <baresa/model/fit_metrics.hpp>
@@ -20,6 +21,7 @@
 #include <baresa/model/registration_folder.hpp>
 #include <baresa/model/registration_search.hpp>
 #include <baresa/model/scan_units.hpp>
+#include <baresa/model/sequence_folder.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/sequence_sheet.hpp>
 #include <baresa/model/tangent_pca.hpp>
