@@ -30,6 +30,7 @@
 //   --model: a model trained on the shared MakeHuman data (full or --template low).
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/eval/model_floor.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
@@ -59,32 +60,9 @@ using Clock = std::chrono::steady_clock;
 
 static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Kabsch: the rotation R and translation t minimising Σ |R a_i + t - b_i|² (as unseen_pose_bench).
-static std::pair<Eigen::Matrix3d, Eigen::Vector3d> kabsch(const Vertices& A, const Vertices& B) {
-  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
-  const Eigen::Matrix3d H = (A.rowwise() - ca).transpose() * (B.rowwise() - cb);
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
-  return {R, cb.transpose() - R * ca.transpose()};
-}
-
-// The model's floor: min over codes α and rigid motions of Σ |decode(α) − (R x + t)|², alternating
-// the projection α = encode(R X + t) and Kabsch of X onto decode(α); mean vertex error.
-static double model_floor(const LatentModel& model, const Vertices& X) {
-  auto [R, t] = kabsch(X, model.template_mesh().V);
-  double last = std::numeric_limits<double>::infinity(), error = 0;
-  for (int it = 0; it < 30; ++it) {
-    const Vertices Y = (X * R.transpose()).rowwise() + t.transpose();
-    const Vertices P = model.decode(model.encode(Y));
-    error = (P - Y).rowwise().norm().mean();
-    std::tie(R, t) = kabsch(X, P);
-    if (last - error < 1e-6) break;
-    last = error;
-  }
-  return error;
-}
+// The model's floor: eval::model_floor's mean vertex error (the least-squares projection of the
+// truth up to a rigid motion).
+static double model_floor(const LatentModel& model, const Vertices& X) { return eval::model_floor(model, X).mean_error; }
 
 static double mean_of(const std::vector<double>& v) {
   double s = 0;

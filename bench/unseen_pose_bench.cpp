@@ -32,6 +32,7 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_geodesic.hpp>
+#include <baresa/eval/model_floor.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/scan/scan.hpp>
@@ -66,43 +67,6 @@ constexpr double kDeg = M_PI / 180.0;
 // Turn about the vertical (+Y): the scan's heading.
 Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
 
-// Kabsch: the rotation R and translation t minimising Σ |R a_i + t - b_i|².
-std::pair<Eigen::Matrix3d, Eigen::Vector3d> kabsch(const Vertices& A, const Vertices& B) {
-  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
-  const Eigen::Matrix3d H = (A.rowwise() - ca).transpose() * (B.rowwise() - cb);
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
-  return {R, cb.transpose() - R * ca.transpose()};
-}
-
-struct Floor {
-  Eigen::VectorXd code;
-  Eigen::Matrix3d R;  // truth (scan frame) -> model frame: x -> R x + t
-  Eigen::Vector3d t;
-  double error = 0.0;  // mean vertex error of the projection, scan frame
-};
-
-// min over codes α and rigid motions (R, t) of Σ |decode(α) - (R x + t)|², alternating the
-// projection α = encode(R X + t) and Kabsch of X onto decode(α), started from the template.
-Floor model_floor(const LatentModel& model, const Vertices& X) {
-  Floor f;
-  auto [R, t] = kabsch(X, model.template_mesh().V);
-  double last = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < 30; ++it) {
-    const Vertices Y = (X * R.transpose()).rowwise() + t.transpose();
-    f.code = model.encode(Y);
-    const Vertices P = model.decode(f.code);
-    f.R = R, f.t = t;
-    f.error = (P - Y).rowwise().norm().mean();
-    std::tie(R, t) = kabsch(X, P);
-    if (last - f.error < 1e-6) break;
-    last = f.error;
-  }
-  return f;
-}
-
 // Turn about the vertical (model frame +Y) of a rotation, radians in (-π, π].
 double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
 
@@ -111,7 +75,10 @@ double yaw(const Eigen::Matrix3d& M) { return std::atan2(M(0, 2), M(2, 2)); }
 // not on the scan-to-model transforms: the pose basis can turn the body itself (a root rotation),
 // so a transform 20° from the floor's may carry a body that faces the right way.
 double body_heading_error(const Vertices& registered, const Vertices& truth) {
-  return std::abs(yaw(kabsch(registered, truth).first)) / kDeg;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  eval::kabsch(registered, truth, &R, &t);
+  return std::abs(yaw(R)) / kDeg;
 }
 
 int run(int argc, char** argv) {
@@ -241,10 +208,10 @@ int run(int argc, char** argv) {
     body.V = (body.V * H.transpose()).rowwise() + offset.transpose();
     const Mesh truth = to_model ? Mesh{to_model->apply(body.V, body.F), to_model->output_faces} : body;
     if (floor_only) {
-      const Floor fl = model_floor(model, truth.V);
-      sums.push_back({fl.error, 0, 0, 0, 0, 0, false});
-      rows.push_back({{"scan", s}, {"pose", what}, {"floor", fl.error}});
-      std::fprintf(stderr, "scan %2d %-60s: floor %5.2f mm\n", s, what.c_str(), 1e3 * fl.error);
+      const eval::ModelFloor fl = eval::model_floor(model, truth.V);
+      sums.push_back({fl.mean_error, 0, 0, 0, 0, 0, false});
+      rows.push_back({{"scan", s}, {"pose", what}, {"floor", fl.mean_error}});
+      std::fprintf(stderr, "scan %2d %-60s: floor %5.2f mm\n", s, what.c_str(), 1e3 * fl.mean_error);
       continue;
     }
 
@@ -277,7 +244,7 @@ int run(int argc, char** argv) {
     dk.distance(model.template_mesh(), *dt, &dg);
     const double dense_seconds = since(t);
 
-    const Floor fl = model_floor(model, truth.V);
+    const eval::ModelFloor fl = eval::model_floor(model, truth.V);
 
     t = Clock::now();
     // --truth-only: the registration is the truth-start run (no search): the objective's verdict.
@@ -286,8 +253,8 @@ int run(int argc, char** argv) {
       BasinCandidate tc;
       tc.label = "truth's projection";
       tc.code = fl.code;
-      tc.scan_to_model.rotation = fl.R;
-      tc.scan_to_model.translation = fl.t;
+      tc.scan_to_model.rotation = fl.rotation;
+      tc.scan_to_model.translation = fl.translation;
       main_options.starts = 0;
       main_options.offered_starts = {tc};
     }
@@ -297,7 +264,7 @@ int run(int argc, char** argv) {
     if (!dump.empty()) {
       write_mesh(dump + "/registered_" + std::to_string(s) + ".obj", reg);
       write_mesh(dump + "/floor_" + std::to_string(s) + ".obj",
-                 Mesh{((model.decode(fl.code).rowwise() - fl.t.transpose()) * fl.R), model.faces()});
+                 Mesh{((model.decode(fl.code).rowwise() - fl.translation.transpose()) * fl.rotation), model.faces()});
     }
     const Eigen::VectorXd verr = (reg.V - truth.V).rowwise().norm();
     const FitMetrics lf = fit_metrics(reg, scan);
@@ -312,7 +279,7 @@ int run(int argc, char** argv) {
     // The truth's objective under the last latent stage: the scan in the floor's frame, the
     // latent geodesic from the template to the floor's code (N of that stage).
     const RegistrationStage& last = r.stages.back();
-    const Mesh scan_f{(scan.V * fl.R.transpose()).rowwise() + fl.t.transpose(), scan.F};
+    const Mesh scan_f{(scan.V * fl.rotation.transpose()).rowwise() + fl.translation.transpose(), scan.F};
     StageSetup ts;
     ts.stage = last.stage;
     ts.sigma = last.sigma;
@@ -346,8 +313,8 @@ int run(int argc, char** argv) {
       BasinCandidate tc;
       tc.label = "truth's projection";
       tc.code = fl.code;
-      tc.scan_to_model.rotation = fl.R;
-      tc.scan_to_model.translation = fl.t;
+      tc.scan_to_model.rotation = fl.rotation;
+      tc.scan_to_model.translation = fl.translation;
       to.offered_starts = {tc};
       t = Clock::now();
       const RegistrationResult tr = register_scan(model, scan, to, &context);
@@ -363,12 +330,12 @@ int run(int argc, char** argv) {
                    {"code_distance", r.runner_up->code_distance}, {"objective", r.runner_up->objective},
                    {"margin", r.runner_up->margin}, {"sigma", r.runner_up->sigma}};
 
-    sums.push_back({fl.error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse,
+    sums.push_back({fl.mean_error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse,
                     truth_start_err, margin, !r.warnings.empty()});
     nlohmann::json starts_json = nlohmann::json::array();
     for (const auto& st : r.starts) starts_json.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
     rows.push_back({{"scan", s}, {"pose", what}, {"heading_deg", heading / kDeg}, {"topology", topology},
-                    {"scan_faces", scan.F.rows()}, {"floor", fl.error}, {"latent", verr.mean()},
+                    {"scan_faces", scan.F.rows()}, {"floor", fl.mean_error}, {"latent", verr.mean()},
                     {"latent_max", verr.maxCoeff()}, {"latent_chamfer", lf.chamfer},
                     {"refined", r.refinement ? nlohmann::json(refined_err) : nlohmann::json(nullptr)},
                     {"refined_chamfer", r.refinement ? nlohmann::json(refined_chamfer) : nlohmann::json(nullptr)},
@@ -393,11 +360,11 @@ int run(int argc, char** argv) {
                     {"refinement_reason", r.refinement ? nlohmann::json(r.refinement->reason) : nlohmann::json(nullptr)},
                     {"refinement_strain", r.refinement ? nlohmann::json(r.refinement->strain) : nlohmann::json(nullptr)},
                     {"verdict", truth_worse ? "model/metric defect (the truth scores worse)"
-                                            : (verr.mean() > fl.error + 0.008 ? "search defect" : "ok")}});
+                                            : (verr.mean() > fl.mean_error + 0.008 ? "search defect" : "ok")}});
     std::fprintf(stderr,
                  "scan %2d %-34s heading %5.1f %-24s: floor %5.1f latent %6.1f refined %6.1f mm, heading err %5.1f deg, "
                  "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g%s, %5.1f s = %5.1f x dense\n",
-                 s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.error, 1e3 * verr.mean(),
+                 s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.mean_error, 1e3 * verr.mean(),
                  1e3 * refined_err, heading_error, last.objective, truth_objective, truth_worse ? " (truth worse)" : "",
                  1e3 * truth_start_err, truth_start_objective, margin, r.warnings.empty() ? "" : " (warned)", seconds,
                  seconds / dense_seconds);
