@@ -165,6 +165,17 @@ EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
     rep.model = out + "/model (trained by this run: " + std::to_string(model->pose_dims()) +
                 " pose + " + std::to_string(model->shape_dims()) + " shape dimensions)";
   }
+  {
+    // The metric every latent method runs under, and how it was decided (the model's provenance).
+    const H2Parameters& mp = model->metric();
+    char weights[160];
+    std::snprintf(weights, sizeof weights, "; split H2 metric (a0, a1, b1, c1, d1, a2) = (%.4g, %.4g, %.4g, %.4g, %.4g, %.4g)",
+                  mp.a0, mp.a1, mp.b1, mp.c1, mp.d1, mp.a2);
+    rep.model += weights;
+    const auto prov = nlohmann::json::parse(model->provenance_json.empty() ? "{}" : model->provenance_json, nullptr, false);
+    if (prov.is_object() && prov.contains("metric_choice") && prov["metric_choice"].contains("chosen"))
+      rep.model += ", chosen on the training data: " + prov["metric_choice"]["chosen"].value("label", std::string());
+  }
   if (model->num_vertices() != data.template_mesh.V.rows() ||
       model->faces() != data.template_mesh.F)
     throw InputError((o.model ? *o.model : out + "/model") +

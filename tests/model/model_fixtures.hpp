@@ -23,6 +23,7 @@ inline TrainingOptions small_options(int n = 20, int m = 3) {
   o.max_samples = 150;
   o.seed = 5;
   o.geodesic.lbfgs.max_iterations = 15;
+  o.choose_metric = false;  // the paper's weights: quick, and what these tests' figures assume
   o.progress = false;
   return o;
 }

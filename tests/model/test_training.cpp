@@ -246,6 +246,7 @@ TEST_CASE("training on a body with random motions: the sampler's motions join th
   o.pose_dims = 6;
   o.shape_dims = 0;
   o.max_samples = 40;
+  o.choose_metric = false;
   o.progress = false;
   CHECK_THROWS_AS(train_latent_model(mannequin(), d, o), InputError);
   if (!test::have_makehuman()) return;

@@ -45,7 +45,10 @@ struct TrainingOptions {
   // Choose the metric on the data first (metric_choice.hpp) and train the bases under the
   // chosen one; the measurement goes into the model's provenance ("metric_choice"). When the
   // data cannot validate a choice (fewer than 3 motions), `metric` is kept and that is said.
-  bool choose_metric = false;
+  // On by default, as `baresa train` without --params: the paper's weights put nearly all of a
+  // body motion's energy in the a2 term, and their geodesics leave the motion (docs/models.md).
+  // A caller that gives `metric` sets this to false.
+  bool choose_metric = true;
   MetricChoiceOptions metric_choice;
   ComputeOptions pca_compute{Backend::Reference, Precision::Float64, ""};
   ComputeOptions geodesic_compute;  // OpenCL fp32 by default
