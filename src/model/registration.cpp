@@ -392,9 +392,20 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   const auto& all = result.search.candidates;
   std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(options.starts, all.size()));
   if (so.rotate && !kept.empty()) {
+    const BasinCandidate lead = kept.front();
     auto opposite = [&](const BasinCandidate& c) {
-      return std::abs(heading_difference(kept.front().heading_degrees, c.heading_degrees)) > 90.0;
+      return std::abs(heading_difference(lead.heading_degrees, c.heading_degrees)) > 90.0;
     };
+    // The leader's own body facing the other way (the search's best such pair, else the leader
+    // turned around), so that front and back are also decided between one body turned
+    // around, not only between different bodies: on a walking frame the template seen from
+    // behind beat a training code facing the right way at sigma 0.05 m, while the template
+    // facing the right way, fourth in the search's ranking, was the truth's basin.
+    auto leaders_twin = [&](const BasinCandidate& c) { return c.label == lead.label && opposite(c); };
+    if (std::none_of(kept.begin(), kept.end(), leaders_twin)) {
+      const auto it = std::find_if(all.begin(), all.end(), leaders_twin);
+      kept.push_back(it != all.end() ? *it : turned_around(reg, lead));
+    }
     if (std::none_of(kept.begin(), kept.end(), opposite)) {
       const auto it = std::find_if(all.begin(), all.end(), opposite);
       const BasinCandidate back = it != all.end() ? *it : turned_around(reg, kept.front());

@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -263,6 +264,15 @@ TEST_CASE("register a side bend with an arm overhead turned 180 deg: front and b
   CHECK(std::abs(u.heading_difference) > 90.0);
   CHECK(u.objective >= u.winner_objective);
   CHECK(u.margin == doctest::Approx((u.objective - u.winner_objective) / u.winner_objective));
+  // Among the starts, the search leader's own body facing the other way (front and back are
+  // weighed on one body turned around, not only between different bodies).
+  REQUIRE(!o.result.search.candidates.empty());
+  const BasinCandidate& lead = o.result.search.candidates.front();
+  const bool leaders_twin = std::any_of(o.result.starts.begin(), o.result.starts.end(), [&](const RegistrationStart& s) {
+    return (s.label == lead.label || s.label == lead.label + " turned 180 deg") &&
+           std::abs(std::remainder(s.heading_degrees - lead.heading_degrees, 360.0)) > 90.0;
+  });
+  CHECK(leaders_twin);
   // The refinement never makes the vertex error worse.
   CHECK(o.refined <= o.latent + 1e-4);
 }
