@@ -52,6 +52,8 @@ TEST_CASE("baresa eval --quick: every table, failures counted, resumed run equal
                               "## Table 4", "## Motion transfer", "## Random generation", "## Figures"})
     CHECK_MESSAGE(md.find(heading) != std::string::npos, heading);
   CHECK(md.find("baresa eval --quick") != std::string::npos);  // the command that regenerates it
+  // The metric every latent method ran under is named (the paper's weights or a chosen one).
+  CHECK(md.find("split H2 metric (a0, a1, b1, c1, d1, a2) = (") != std::string::npos);
   CHECK(out["stages"].size() == 8);
 
   const auto j = nlohmann::json::parse(test::read_file(dir + "/report.json"));

@@ -238,6 +238,12 @@ TEST_CASE("motion splits: the mannequin's fixed split, MakeHuman's from motions/
   CHECK(synth::makehuman_motion_split(test::makehuman_dir(), "train").size() == 9);
 }
 
+TEST_CASE("training chooses the metric on the data unless a caller gives one, as train without --params does") {
+  // eval and the demo train through the library's defaults: under the paper's weights the
+  // latent geodesics leave the motion (docs/models.md), so the default must be the choice.
+  CHECK(TrainingOptions{}.choose_metric);
+}
+
 TEST_CASE("training on a body with random motions: the sampler's motions join the data, the mannequin refuses them") {
   BodyTrainingData d;
   d.identities = 1;
