@@ -349,9 +349,8 @@ BasinCandidate turned_around(const Registration& reg, const BasinCandidate& lead
   return c;
 }
 
-// Step 3, the global search: candidate (body, heading) pairs, best first, among them the best
-// of the leader's opposite heading half-plane (the leader turned around when the search has
-// none). Without a search (starts = 0) the template at the frame's heading, or the offered
+// Step 3, the global search: candidate (body, heading) pairs, best first, each kept body also
+// facing the other way (so the leader's opposite heading half-plane is always represented). Without a search (starts = 0) the template at the frame's heading, or the offered
 // starts alone.
 std::vector<BasinCandidate> start_candidates(Registration& reg, const SimilarityTransform& frame,
                                              RegistrationResult& result) {
@@ -392,25 +391,22 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   const auto& all = result.search.candidates;
   std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(options.starts, all.size()));
   if (so.rotate && !kept.empty()) {
-    const BasinCandidate lead = kept.front();
-    auto opposite = [&](const BasinCandidate& c) {
-      return std::abs(heading_difference(lead.heading_degrees, c.heading_degrees)) > 90.0;
-    };
-    // The leader's own body facing the other way (the search's best such pair, else the leader
-    // turned around), so that front and back are also decided between one body turned
-    // around, not only between different bodies: on a walking frame the template seen from
-    // behind beat a training code facing the right way at sigma 0.05 m, while the template
-    // facing the right way, fourth in the search's ranking, was the truth's basin.
-    auto leaders_twin = [&](const BasinCandidate& c) { return c.label == lead.label && opposite(c); };
-    if (std::none_of(kept.begin(), kept.end(), leaders_twin)) {
-      const auto it = std::find_if(all.begin(), all.end(), leaders_twin);
-      kept.push_back(it != all.end() ? *it : turned_around(reg, lead));
-    }
-    if (std::none_of(kept.begin(), kept.end(), opposite)) {
-      const auto it = std::find_if(all.begin(), all.end(), opposite);
-      const BasinCandidate back = it != all.end() ? *it : turned_around(reg, kept.front());
-      if (static_cast<int>(kept.size()) >= std::max(2, options.starts)) kept.back() = back;
-      else kept.push_back(back);
+    // Every kept body also faces the other way (the search's best such pair, else the body
+    // turned around), so that front and back are weighed on one body turned around, not only
+    // between different bodies: the start that leads at the thinning stage is often not the
+    // search's leader (a path from the template costs less energy than one from a training
+    // code), and on a walking frame the template seen from behind won at sigma 0.05 m over a
+    // training code facing the right way, while the template facing the right way, fourth in
+    // the search's ranking, was the truth's basin.
+    const std::vector<BasinCandidate> firsts = kept;
+    for (const BasinCandidate& c : firsts) {
+      auto twin = [&](const BasinCandidate& o) {
+        return (o.label == c.label || o.label == c.label + " turned 180 deg") &&
+               std::abs(heading_difference(c.heading_degrees, o.heading_degrees)) > 90.0;
+      };
+      if (std::any_of(kept.begin(), kept.end(), twin)) continue;
+      const auto it = std::find_if(all.begin(), all.end(), twin);
+      kept.push_back(it != all.end() ? *it : turned_around(reg, c));
     }
   }
   for (const BasinCandidate& c : options.offered_starts) kept.push_back(c);

@@ -95,9 +95,8 @@ struct RegistrationOptions {
   int search_fits = 8;
   int starts = 3;
   int start_iterations = 15;
-  // Decisions where they can be seen: the kept starts (the best `starts`, the best of the other
-  // heading half-plane and the leader's own body facing the other way) run the stages
-  // 0..decide_stage, are then
+  // Decisions where they can be seen: the kept starts (the best `starts`, each also facing the
+  // other way: up to 2 × starts) run the stages 0..decide_stage, are then
   // thinned to the best of each heading half-plane (the leader and the best start facing more
   // than 90° away from it, the body's back view when the search kept none), and those two run
   // on until the first stage with σ <= decide_sigma (metres; the last stage when none is that
