@@ -1,14 +1,14 @@
 // baresa demo: the library's demo (eval/demo.hpp) on built-in data only, its folder written
 // through a staging folder, the registration folders by register's writer, and its summary.
 #include <baresa/eval/demo.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <baresa/model/latent_context.hpp>
+#include <baresa/model/registration_folder.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
-#include "cli/registration_folder.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -58,7 +58,7 @@ int run_demo(Args& args) {
   for (std::size_t i = 0; i < r.subjects.size(); ++i) {
     const std::string name = r.subjects[i].name;
     fs::create_directories(d / ("register_" + name));
-    write_registration((d / ("register_" + name)).string(), r.model, r.registrations[i].result,
+    write_registration_folder((d / ("register_" + name)).string(), r.model, r.registrations[i].result,
                        r.registration_options, r.context, r.subjects[i].scan,
                        (fs::path(out) / ("scan_" + name + ".ply")).string(), (fs::path(out) / "model").string(), true);
   }
@@ -71,22 +71,8 @@ int run_demo(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer",
-     "usage: baresa demo [--out DIR] [--resolution V] [--schedule NAME|FILE] [--align A]\n"
-     "                   [--direct-bases] [--overwrite] [--json]\n\n"
-     "Builds the mannequin (V vertices, default 2500), trains a small latent model on its train\n"
-     "motions (--direct-bases: Euclidean SVD and the mannequin's shape modes instead, faster),\n"
-     "simulates noisy holed scans (2.5 cm re-meshing, 2 mm noise, 3 holes) of two fresh identities in\n"
-     "poses of the test motions, retrieves their codes, interpolates between them, transfers a test\n"
-     "motion onto the first body, and writes DIR (default\n"
-     "build/demo): model/, scan_*.ply, truth_*.obj, register_*/, interpolation/, transfer/,\n"
-     "contact_sheet.png and summary.json (vertex errors to the ground truth beside the model's\n"
-     "best, Chamfer, varifold).\n"
-     "  --align A   pre-alignment of the scans: none (default none: they are simulated in the\n"
-     "              model's frame), rigid, similarity (as register)\n"
-     "A non-empty DIR is refused unless --overwrite; a failed run leaves nothing.\n",
-     run_demo});
+// --help: the "### baresa demo" section of docs/commands.md.
+const CommandRegistration reg({"demo", "BaRe-ESA on built-in data: model, scan retrieval, interpolation, transfer", "", run_demo});
 
 }  // namespace
 }  // namespace baresa::cli

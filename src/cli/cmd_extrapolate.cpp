@@ -6,6 +6,7 @@
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/path_folder.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -15,7 +16,6 @@
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

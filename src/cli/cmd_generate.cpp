@@ -6,6 +6,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
 #include <baresa/render/render.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,7 +15,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

@@ -4,6 +4,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +13,6 @@
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

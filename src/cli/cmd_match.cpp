@@ -10,6 +10,7 @@
 #include <baresa/match/schedule.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <baresa/core/atomic_file.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,6 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

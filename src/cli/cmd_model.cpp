@@ -2,13 +2,13 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

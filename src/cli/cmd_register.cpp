@@ -5,6 +5,8 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/core/output_folder.hpp>
+#include <baresa/model/registration_folder.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,8 +16,6 @@
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
-#include "cli/output_folder.hpp"
-#include <baresa/model/registration_folder.hpp>
 
 namespace baresa::cli {
 namespace {

@@ -81,48 +81,9 @@ int run_register_sequence(Args& args) {
   return 0;
 }
 
-const CommandRegistration reg(
-    {"register-sequence", "a sequence of scans (a 4D capture) as one latent path",
-     "usage: baresa register-sequence MODEL SEQUENCE... --out DIR [--fps F] [--temporal-weight TAU]\n"
-     "                       [--window W] [--free-shape] [--search-ratio R] [--sheet-every K]\n"
-     "                       [--schedule NAME|FILE] [--align none|rigid|similarity] [--truncate|--dense]\n"
-     "                       [--shard I/N] [--no-refine] [--no-png] [--json]\n\n"
-     "Registers the frames of each SEQUENCE (a folder: its .obj/.ply files in name order but\n"
-     "*_registration.*; or a list file, one scan path per line, relative to the list) as one latent\n"
-     "path alpha_0..alpha_{T-1}: every frame's code fits its scan (the data term of register's last\n"
-     "stage), consecutive codes are tied by the metric's path energy, mu * E(alpha_k, alpha_{k+1})\n"
-     "with mu = TAU * (fps / 15)^2, and one shape code serves the whole sequence. The first frame is\n"
-     "registered like `register`; every later one starts from the previous code extrapolated by the\n"
-     "last step and runs register's stages coarse to fine from the one its motion calls for (sigma\n"
-     "at most 0.1 m); it is searched like `register` only when its fit is then worse than R times the\n"
-     "median so far, and a search that turns the body by more than 90 degrees from the sequence's\n"
-     "heading is not kept; the last W frames are solved jointly, and a frame leaving that window is\n"
-     "final. Every registered frame gets register's vertex-space refinement (refined.obj). A\n"
-     "missing or unreadable frame is reported and bridged: its code is the path energy's choice\n"
-     "between its neighbours.\n\n"
-     "  --out DIR        DIR/frame_0000/.. as `register` writes one scan, refined.obj included (a\n"
-     "                   bridged frame: code.npy,\n"
-     "                   registered.obj, result.json with status bridged), each result.json with a\n"
-     "                   \"sequence\" entry; DIR/codes.npy (T, n + m), DIR/summary.json and summary.csv\n"
-     "                   (per frame: data term, energy to the previous frame, seconds, searched),\n"
-     "                   DIR/contact_sheet.png; several sequences: DIR/<name>/ each\n"
-     "  --fps F          frames per second of the capture (default 15)\n"
-     "  --temporal-weight TAU  weight of the path energy at 15 fps (default 1; 0: frames tied\n"
-     "                   only by their predictions)\n"
-     "  --window W       frames solved jointly, 1..64 (default 4)\n"
-     "  --free-shape     every frame its own shape code\n"
-     "  --search-ratio R global search of a frame whose data term exceeds R x the median (default 2;\n"
-     "                   0: never)\n"
-     "  --sheet-every K  every K-th frame on the contact sheet (default 4)\n" +
-         registration_options_help("") +
-         "  --shard I/N      several sequences: only sequence i with i % N == I (default: SLURM_ARRAY_TASK_ID\n"
-         "                   / SLURM_ARRAY_TASK_COUNT when set, else all)\n"
-         "  --no-refine      no vertex-space refinement of the frames (no refined.obj)\n"
-         "  --no-png         no compare.png or contact_sheet.png\n"
-         "Resumes: DIR/batch.json records the model's fingerprint (another model is refused); frames\n"
-         "whose result.json exists are final and are not solved again, the run goes on after them.\n"
-         "--json: sequences [{sequence, out, frames, resumed, registered, bridged, seconds}], device.\n",
-     run_register_sequence});
+// --help: the "### baresa register-sequence" section of docs/commands.md.
+const CommandRegistration reg({"register-sequence", "a sequence of scans (a 4D capture) as one latent path", "",
+                               run_register_sequence});
 
 }  // namespace
 }  // namespace baresa::cli

@@ -4,6 +4,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,7 +14,6 @@
 #include <sys/resource.h>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

@@ -8,6 +8,7 @@
 #include <baresa/model/registration_folder.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/model/transfer_inputs.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,7 +18,6 @@
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {

@@ -21,16 +21,4 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
   return ro;
 }
 
-std::string registration_options_help(const std::string& points_name) {
-  std::string points = points_name + " N";
-  points += std::string(points.size() < 17 ? 17 - points.size() : 1, ' ');  // the help's column
-  return "  --schedule S     retrieval schedule (default: the model's own, calibrated by `train`; a model\n"
-         "                   without one: latent): latent, latent-coarse, latent-tight, any `match`\n"
-         "                   schedule name, or a JSON file (`baresa match --print-schedule NAME` prints one)\n" +
-         (points_name.empty() ? std::string() : "  " + points + "retrieval path points, 2..100 (default 5)\n") +
-         "  --align A        pre-alignment of a scan to the template: none, rigid (default), similarity\n"
-         "                   (similarity also fits the scale: the only way to use a scan in other units)\n"
-         "  --truncate | --dense  truncated varifold sums where 4 sigma < diagonal / 4 (default) | every pair\n";
-}
-
 }  // namespace baresa::cli

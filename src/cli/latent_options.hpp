@@ -14,7 +14,4 @@ namespace baresa::cli {
 RegistrationOptions registration_options(Args& args, const CommonOptions& common,
                                          const std::string& points_name = "--points");
 
-// The help lines of those options (for every command's usage text).
-std::string registration_options_help(const std::string& points_name = "--points");
-
 }  // namespace baresa::cli
