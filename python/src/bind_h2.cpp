@@ -18,20 +18,11 @@ class PyH2Metric {
   PyH2Metric(const py::handle& params, const std::string& method, const std::string& precision,
              const py::handle& device)
       : params_(to_h2_parameters(params)) {
-    compute_.device = device_spec(device);
-    if (method == "reference") {
-      compute_.backend = Backend::Reference;
-      compute_.precision = Precision::Float64;
-    } else if (method == "opencl" || method == "auto") {
-      compute_.backend = Backend::OpenCL;
-      if (precision != "auto" && precision != "fp32" && precision != "fp64")
-        throw InputError("precision: expected 'auto', 'fp32' or 'fp64', got '" + precision + "'");
-      compute_.precision = precision == "fp32" ? Precision::Float32 : Precision::Float64;
-      py::gil_scoped_release release;  // as `baresa energy` decides
-      compute_ = choose_compute(compute_, precision == "auto" ? Fp64Fallback::Float32 : Fp64Fallback::None).compute;
-    } else {
-      throw InputError("method: expected 'auto', 'opencl' or 'reference', got '" + method + "'");
-    }
+    // method "auto" is the device (the module's name for the CLI's --backend opencl).
+    const ComputeRequest request =
+        compute_request(method == "auto" ? "opencl" : method, precision, device_spec(device), "method", "precision");
+    py::gil_scoped_release release;  // as `baresa energy` decides
+    compute_ = request.choose();
   }
 
   const H2Parameters& parameters() const { return params_; }

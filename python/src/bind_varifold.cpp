@@ -32,10 +32,7 @@ class PyVarifoldKernel {
     } else if (method != "dense") {
       throw InputError("method: expected 'auto', 'dense' or 'reference', got '" + method + "'");
     }
-    if (precision == "fp64")
-      o.compute.precision = Precision::Float64;
-    else if (precision != "fp32")
-      throw InputError("precision: expected 'fp32' or 'fp64', got '" + precision + "'");
+    o.compute.precision = precision_from_string(precision, "precision");
     if (radius < 0 || !std::isfinite(radius))
       throw InputError("radius: expected a number >= 0 (0: the default 4.01 sigma)");
     o.truncation_radius = radius;

@@ -23,6 +23,22 @@ ComputeChoice choose_compute(const ComputeOptions& requested, Fp64Fallback fallb
   return c;
 }
 
+ComputeRequest compute_request(const std::string& backend, const std::string& precision, const std::string& device,
+                               const std::string& backend_option, const std::string& precision_option) {
+  ComputeRequest r;
+  r.compute.device = device;
+  r.compute.backend = backend_from_string(backend, backend_option);
+  if (precision != "auto" && precision != "fp32" && precision != "fp64")
+    throw InputError(precision_option + ": expected 'auto', 'fp32' or 'fp64', got '" + precision + "'");
+  if (r.compute.backend == Backend::Reference) {
+    r.compute.precision = Precision::Float64;
+    return r;
+  }
+  r.compute.precision = precision == "fp32" ? Precision::Float32 : Precision::Float64;
+  r.fallback = precision == "auto" ? Fp64Fallback::Float32 : Fp64Fallback::None;
+  return r;
+}
+
 std::string backend_key(const ComputeOptions& compute) {
   return compute.backend == Backend::Reference ? "reference" : "opencl";
 }

@@ -37,11 +37,7 @@ int run_distance(Args& args) {
     if (o.method == SumMethod::Auto) o.method = SumMethod::Truncated;
   }
   o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
-  const std::string precision = args.option("--precision", "fp32");
-  if (precision == "fp64")
-    o.compute.precision = Precision::Float64;
-  else if (precision != "fp32")
-    throw UsageError("--precision: expected 'fp32' or 'fp64', got '" + precision + "'");
+  o.compute.precision = precision_from_string(args.option("--precision", "fp32"), "--precision");
   o.compute.device = common.device;
   const auto files = args.positionals();
   args.finish();

@@ -2,8 +2,7 @@
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/h2/h2_metric.hpp>
-#include <baresa/core/mesh_io.hpp>
-#include <baresa/core/npy.hpp>
+#include <baresa/core/mesh_path_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <chrono>
 #include <cstdio>
@@ -19,57 +18,19 @@ namespace {
 int run_energy(Args& args) {
   const CommonOptions common = common_options(args);
   const H2Parameters params = parse_h2_parameters(args.option("--params", "1,1000,100,1,1,1"));
-  const Backend backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
-  const std::string precision = args.option("--precision", "auto");
+  const auto backend = args.option("--backend", "opencl");
+  const auto precision = args.option("--precision", "auto");
   const auto files = args.positionals();
   args.finish();
   if (files.size() < 2) throw UsageError("expected at least two meshes MESH0 MESH1 (see --help)");
-  if (precision != "auto" && precision != "fp32" && precision != "fp64")
-    throw UsageError("--precision: expected auto, fp32 or fp64, got '" + precision + "'");
+  const ComputeRequest request = compute_request(backend, precision, common.device, "--backend", "--precision");
 
-  // The first mesh with faces gives the connectivity; NPY vertex arrays (n x 3) borrow it.
-  std::vector<Mesh> meshes;
-  for (const auto& f : files) {
-    if (mesh_format_from_path(f) == MeshFormat::Npy) {
-      Mesh m;
-      m.V = read_npy_vertices(f);
-      meshes.push_back(std::move(m));
-    } else {
-      meshes.push_back(read_mesh(f));
-    }
-  }
-  size_t first = 0;
-  while (first < meshes.size() && meshes[first].F.rows() == 0) ++first;
-  if (first == meshes.size())
-    throw InputError(files[0] + ": no point of the path is an OBJ/PLY mesh (NPY vertex arrays take the faces of one)");
-  const Mesh& ref = meshes[first];
-  std::vector<Vertices> path;
-  for (size_t i = 0; i < meshes.size(); ++i) {
-    const Mesh& m = meshes[i];
-    if (m.V.rows() != ref.V.rows())
-      throw InputError(files[i] + ": has " + std::to_string(m.V.rows()) + " vertices, " +
-                       files[first] + " has " + std::to_string(ref.V.rows()) +
-                       " (all meshes of a path need one connectivity)");
-    if (m.F.rows() != 0 && m.F != ref.F)
-      throw InputError(files[i] + ": its faces differ from those of " + files[first] +
-                       " (all meshes of a path need one connectivity)");
-    if (m.F.rows() == 0) validate(Mesh{m.V, ref.F}, files[i]);
-    path.push_back(m.V);
-  }
-
-  ComputeOptions compute;
-  compute.device = common.device;
-  if (backend == Backend::Reference) {
-    compute.backend = Backend::Reference;
-    compute.precision = Precision::Float64;
-  } else {
-    compute.backend = Backend::OpenCL;
-    compute.precision = precision == "fp32" ? Precision::Float32 : Precision::Float64;
-    compute = choose_compute(compute, precision == "auto" ? Fp64Fallback::Float32 : Fp64Fallback::None).compute;
-  }
+  const MeshPath mesh_path = read_mesh_path(files);
+  const std::vector<Vertices>& path = mesh_path.points;
+  const ComputeOptions compute = request.choose();
   if (compute.backend == Backend::OpenCL)  // fp32 kernels: coordinates within range
     for (size_t i = 0; i < path.size(); ++i) validate_precision(path[i], compute.precision, files[i]);
-  const H2Metric metric(ref.F, ref.V.rows(), params, compute);
+  const H2Metric metric(mesh_path.F, path[0].rows(), params, compute);
   progress("energy of a " + std::to_string(path.size()) + "-point path on " +
            metric.device_description());
   const auto t0 = std::chrono::steady_clock::now();

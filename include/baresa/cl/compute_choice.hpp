@@ -28,6 +28,21 @@ struct ComputeChoice {
 // Opens the device (cl::Context::get) only for OpenCL fp64 requests.
 ComputeChoice choose_compute(const ComputeOptions& requested, Fp64Fallback fallback);
 
+// A computation asked for by name, checked without opening a device: backend "opencl" |
+// "reference", precision "auto" | "fp32" | "fp64". The reference is C++ double whatever the
+// precision; OpenCL "auto" is fp64 where the device has it, else fp32 (fallback Float32), and
+// an explicit "fp64" on a device without it is choose_compute's DeviceError (fallback None).
+// A bad name is an InputError naming `backend_option` or `precision_option` (the caller's
+// names for the two: "backend", "method", "--backend", ...).
+struct ComputeRequest {
+  ComputeOptions compute;
+  Fp64Fallback fallback = Fp64Fallback::None;
+  ComputeOptions choose() const { return choose_compute(compute, fallback).compute; }
+};
+ComputeRequest compute_request(const std::string& backend, const std::string& precision, const std::string& device,
+                               const std::string& backend_option = "backend",
+                               const std::string& precision_option = "precision");
+
 // "opencl" | "reference" and "fp32" | "fp64" ("fp64" for the reference, which is C++ double):
 // the values of the "backend" and "precision" keys of every result file.
 std::string backend_key(const ComputeOptions& compute);

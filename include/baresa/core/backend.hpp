@@ -25,5 +25,8 @@ const char* to_string(Backend b);
 // "WHAT: expected 'opencl' or 'reference', got 'TEXT'" (WHAT names the option).
 Backend backend_from_string(const std::string& text, const std::string& what);
 const char* to_string(Precision p);
+// The one parser of a precision's name, "fp32" or "fp64"; anything else is an InputError
+// "WHAT: expected 'fp32' or 'fp64', got 'TEXT'".
+Precision precision_from_string(const std::string& text, const std::string& what);
 
 }  // namespace baresa
