@@ -3,6 +3,7 @@
 #include <baresa/core/npy.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/render/render.hpp>
+#include <baresa/render/scalar_coloring.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <chrono>
 #include <cmath>
@@ -79,14 +80,7 @@ int run_render(Args& args) {
       throw UsageError("--labels: " + std::to_string(opts.cell_labels.size()) + " labels for " +
                        std::to_string(files.size()) + " meshes (one per mesh, comma-separated)");
   }
-  // --unit converts: the scalars are lengths in metres, the colour bar shows them in U.
-  double unit_factor = 1.0;
-  if (unit) {
-    if (*unit == "mm") unit_factor = 1000.0;
-    else if (*unit == "cm") unit_factor = 100.0;
-    else if (*unit != "m")
-      throw UsageError("--unit: expected m, cm or mm (the scalars are lengths in metres), got '" + *unit + "'");
-  }
+  if (unit) length_unit_factor(*unit, "--unit");  // a bad unit is refused before reading meshes
   check_output_file(out);
   view_rotation(opts.view);                // reject a bad view before reading meshes
   colormap(Eigen::VectorXd(), 0, 1, cmap);  // and a bad colormap name
@@ -105,58 +99,36 @@ int run_render(Args& args) {
     }
   }
 
-  std::vector<VertexColors> colors;
-  std::array<double, 2> range{0, 0};
-  bool have_scalars = false;
+  ScalarColoring coloring;
+  ScalarColoringOptions so;
   if (scalars_opt) {
-    const auto names = split_commas(*scalars_opt);
-    if (names.size() != meshes.size())
-      throw UsageError("--scalars: " + std::to_string(names.size()) + " files for " +
-                       std::to_string(meshes.size()) +
-                       " meshes (give one per mesh, comma-separated; an empty entry for none)");
-    std::vector<Eigen::VectorXd> values(meshes.size());
-    for (size_t k = 0; k < names.size(); ++k)
-      if (!names[k].empty()) values[k] = read_vertex_scalars(names[k], meshes[k].V.rows());
-    range = scalar_range(values);
-    if (is_diverging(cmap)) {  // centred on zero: [-m, m], m = max |value|
-      const double m = std::max(std::abs(range[0]), std::abs(range[1]));
-      range = {-m, m};
-    }
+    so.files = split_commas(*scalars_opt);
+    so.colormap = cmap;
     if (range_opt) {
       const auto parts = split_commas(*range_opt);
       if (parts.size() != 2) throw UsageError("--range: expected LO,HI");
-      range = {parse_double(parts[0], "--range LO"), parse_double(parts[1], "--range HI")};
-      if (!(range[1] > range[0])) throw UsageError("--range: HI must exceed LO");
+      so.range = std::array<double, 2>{parse_double(parts[0], "--range LO"), parse_double(parts[1], "--range HI")};
     }
-    colors.resize(meshes.size());
-    for (size_t k = 0; k < names.size(); ++k)
-      if (!names[k].empty()) colors[k] = colormap(values[k], range[0], range[1], cmap);
-    have_scalars = true;
-    opts.colorbar = colorbar;
-    opts.colorbar_range = {range[0] * unit_factor, range[1] * unit_factor};
-    opts.colorbar_colormap = cmap;
-    // The bar says what it shows: the given label, or the scalar file's name and the unit.
-    opts.colorbar_label = colorbar_label ? *colorbar_label
-                                         : std::filesystem::path(names.front().empty() ? *scalars_opt : names.front())
-                                                   .filename()
-                                                   .string() +
-                                               ", " + (unit ? *unit : "m");
+    so.unit = unit ? *unit : "m";
+    so.label = colorbar_label ? *colorbar_label : "";
+    so.colorbar = colorbar;
+    coloring = color_by_scalars(meshes, so, opts);
   } else if (range_opt || colorbar) {
     throw UsageError(std::string(range_opt ? "--range" : "--colorbar") + " needs --scalars");
   }
 
   progress("rendering " + std::to_string(meshes.size()) + " mesh(es), view " + opts.view);
   const auto t0 = std::chrono::steady_clock::now();
-  const Image img = render(meshes, opts, colors);
+  const Image img = render(meshes, opts, coloring.colors);
   write_png(out, img);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (common.json) {
     nlohmann::json j{{"out", out},   {"width", img.width}, {"height", img.height},
                      {"view", opts.view}, {"meshes", files}, {"columns", opts.columns > 0 ? std::min<int>(opts.columns, static_cast<int>(files.size())) : static_cast<int>(files.size())}};
-    if (have_scalars) {
-      j["scalar_range"] = {range[0], range[1]};
+    if (scalars_opt) {
+      j["scalar_range"] = {coloring.range[0], coloring.range[1]};
       j["colormap"] = cmap;
-      j["unit"] = unit ? *unit : "m";
+      j["unit"] = so.unit;
       j["colorbar_range"] = {opts.colorbar_range[0], opts.colorbar_range[1]};  // in unit
     }
     add_host_compute_fields(j, seconds);
