@@ -2,10 +2,8 @@
 #include <baresa/core/error.hpp>
 #include <baresa/eval/evaluation_run.hpp>
 #include <baresa/eval/report.hpp>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli/command.hpp"
 
@@ -21,12 +19,7 @@ int run_eval(Args& args) {
     // The README's results block from a report folder's report.json (no evaluation).
     const auto prefix = args.option("--figure-prefix");
     args.finish();
-    const std::string path = *readme + "/report.json";
-    std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot open");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::cout << eval::readme_results_block(ss.str(), prefix ? *prefix : *readme + "/");
+    std::cout << eval::readme_results_block_of_folder(*readme, prefix);
     return 0;
   }
   args.exclusive({"--quick", "--data"});
@@ -54,16 +47,7 @@ int run_eval(Args& args) {
   o.overwrite = overwrite;
   o.device = common.device;
   o.progress = !common.quiet;
-  o.command = "baresa eval";
-  if (quick) o.command += " --quick";
-  if (data_dir) o.command += " --data " + *data_dir;
-  if (full_size) o.command += " --full-size";
-  if (model_dir) o.command += " --model " + *model_dir;
-  if (identities > 0) o.command += " --identities " + std::to_string(identities);
-  if (samples > 0) o.command += " --samples " + std::to_string(samples);
-  if (unseen >= 0) o.command += " --unseen " + std::to_string(unseen);
-  if (!common.device.empty()) o.command += " --device '" + common.device + "'";
-  o.command += " --out " + out;
+  // o.command stays empty: the report records evaluation_command(o).
   const eval::EvaluationRunResult rep = eval::run_evaluation(o);
   const std::vector<std::string>& figures = rep.figures;
   const std::vector<std::string>& failed = rep.failed;

@@ -1,10 +1,8 @@
 // baresa model info | import: inspect model folders, wrap bases made elsewhere.
-#include <baresa/core/mesh_io.hpp>
-#include <baresa/core/npy.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/model_import.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <cstdio>
-#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -77,37 +75,20 @@ int run_import(Args& args, const CommonOptions& common) {
   args.finish();
   if (!pose && !shape) throw UsageError("model import: give --pose P.npy and/or --shape S.npy");
   OutputFolder folder(out, overwrite);
-  const Mesh tmpl = read_mesh(tmpl_path);
-  const Eigen::Index nV = tmpl.V.rows();
-  Eigen::MatrixXd P(3 * nV, 0), S(3 * nV, 0);
-  if (pose) P = basis_from_npy(read_npy(*pose), nV, *pose);
-  if (shape) S = basis_from_npy(read_npy(*shape), nV, *shape);
-  LatentModel m(tmpl, P, S, params ? parse_h2_parameters(*params) : H2Parameters{});
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char date[32];
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  m.provenance_json = json{{"command", "baresa model import"},
-                           {"date", date},
-                           {"data", {{"template", tmpl_path},
-                                     {"pose_basis", pose ? json(*pose) : json(nullptr)},
-                                     {"shape_basis", shape ? json(*shape) : json(nullptr)}}}}
-                          .dump();
-  m.notes.push_back("imported: bases made elsewhere, not checked for G-orthonormality");
+  const LatentModel m = import_latent_model({tmpl_path, pose, shape, params ? parse_h2_parameters(*params) : H2Parameters{}});
   m.save(folder.staging());
   folder.commit();
   if (common.json)
     std::cout << json{{"out", out},
                       {"pose_dims", m.pose_dims()},
                       {"shape_dims", m.shape_dims()},
-                      {"vertices", nV},
+                      {"vertices", m.num_vertices()},
                       {"fingerprint", m.fingerprint()}}
                      .dump(2)
               << "\n";
   else
     std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices\n", out.c_str(), m.pose_dims(),
-                m.shape_dims(), static_cast<long long>(nV));
+                m.shape_dims(), static_cast<long long>(m.num_vertices()));
   return 0;
 }
 

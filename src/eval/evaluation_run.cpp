@@ -86,6 +86,19 @@ void move_into(const std::string& staging, const std::string& dir, const std::st
 
 }  // namespace
 
+std::string evaluation_command(const EvaluationRunOptions& o) {
+  std::string c = "baresa eval";
+  if (o.quick) c += " --quick";
+  if (o.data) c += " --data " + *o.data;
+  if (o.full_size) c += " --full-size";
+  if (o.model) c += " --model " + *o.model;
+  if (o.identities > 0) c += " --identities " + std::to_string(o.identities);
+  if (o.samples > 0) c += " --samples " + std::to_string(o.samples);
+  if (o.unseen >= 0) c += " --unseen " + std::to_string(o.unseen);
+  if (!o.device.empty()) c += " --device '" + o.device + "'";
+  return c + " --out " + o.out;
+}
+
 EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string& out = o.out;
@@ -113,7 +126,7 @@ EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
   const EvalData data = generate_eval_data(protocol);
   stage.end();
   rep.protocol = protocol;
-  rep.command = o.command;
+  rep.command = o.command.empty() ? evaluation_command(o) : o.command;
   rep.metrics = metrics;
 
   stage.begin("latent model");
@@ -150,7 +163,7 @@ EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
       to.seed = protocol.train_seed;
       to.geodesic_compute.device = o.device;
       to.progress = o.progress;
-      to.provenance_json = nlohmann::json({{"command", o.command}}).dump();
+      to.provenance_json = nlohmann::json({{"command", rep.command}}).dump();
       LatentModel trained = train_latent_model(data.body, td, to);
       train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tt).count();
       const std::string partial = out + "/.model.partial";

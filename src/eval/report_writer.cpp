@@ -12,6 +12,7 @@
 #include <limits>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -576,6 +577,19 @@ std::string readme_results_block(const std::string& report_json, const std::stri
       if (g == f) md << "![" << f << "](" << prefix << f << ")\n\n";
   md << "<!-- end of results -->\n";
   return md.str();
+}
+
+}  // namespace baresa::eval
+
+namespace baresa::eval {
+
+std::string readme_results_block_of_folder(const std::string& report_dir, const std::optional<std::string>& prefix) {
+  const std::string path = report_dir + "/report.json";
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  return readme_results_block(text.str(), prefix ? *prefix : report_dir + "/");
 }
 
 }  // namespace baresa::eval

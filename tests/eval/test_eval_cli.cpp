@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include <baresa/core/error.hpp>
+#include <baresa/eval/evaluation_run.hpp>
 #include <baresa/eval/report.hpp>
 #include <functional>
 #include "test_support.hpp"
@@ -189,4 +191,31 @@ TEST_CASE("the README's results block is the one the checked-in report gives") {
   // Every figure it names is checked in.
   for (const char* f : {"docs/results/figures/registrations.png", "docs/results/figures/interpolation_chamfer.svg"})
     if (block.find(f) != std::string::npos) CHECK_MESSAGE(fs::exists(repo + "/" + f), f);
+}
+
+TEST_CASE("the README's block of a report folder is the block of its report.json, its figures under the folder") {
+  const std::string results = test::asset("../../docs/results");
+  const std::string report = test::read_file(results + "/report.json");
+  CHECK(eval::readme_results_block_of_folder(results) == eval::readme_results_block(report, results + "/"));
+  CHECK(eval::readme_results_block_of_folder(results, std::string("docs/results/")) ==
+        eval::readme_results_block(report, "docs/results/"));
+  CHECK_THROWS_AS(eval::readme_results_block_of_folder(results + "/no-such-folder"), InputError);
+}
+
+TEST_CASE("evaluation_command: the options that differ from the protocol's, the device quoted, --out last") {
+  eval::EvaluationRunOptions o;
+  o.out = "build/eval";
+  o.quick = true;
+  CHECK(eval::evaluation_command(o) == "baresa eval --quick --out build/eval");
+  o.quick = false;
+  o.data = "../shared/data/makehuman";
+  o.full_size = true;
+  o.model = "m";
+  o.identities = 3;
+  o.samples = 1000;
+  o.unseen = 0;  // 0 differs from the protocol's (-1: its own)
+  o.device = "pthread cpu";
+  CHECK(eval::evaluation_command(o) ==
+        "baresa eval --data ../shared/data/makehuman --full-size --model m --identities 3 --samples 1000 --unseen 0 "
+        "--device 'pthread cpu' --out build/eval");
 }

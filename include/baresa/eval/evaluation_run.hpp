@@ -24,8 +24,12 @@ struct EvaluationRunOptions {
   bool overwrite = false;
   std::string device;                    // OpenCL device spec ("" the default)
   bool progress = true;
-  std::string command;                   // the command line the report records
+  std::string command;                   // the command line the report records ("": evaluation_command)
 };
+
+// The `baresa eval` command line that runs these options (the report's "Regenerate with"):
+// only the options that differ from the protocol's, the device quoted, --out last.
+std::string evaluation_command(const EvaluationRunOptions& options);
 
 struct EvaluationRunResult {
   std::vector<std::string> figures;  // relative to OUT

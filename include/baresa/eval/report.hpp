@@ -234,5 +234,9 @@ std::vector<std::string> write_report(const std::string& dir, const Report& repo
 // `figure_prefix` is prepended to the figure paths (e.g. "docs/results/"). Throws InputError
 // for a document that is not an eval report.
 std::string readme_results_block(const std::string& report_json, const std::string& figure_prefix);
+// The same from a report folder's report.json (InputError naming it when it cannot be read);
+// the figure paths prefixed by `figure_prefix`, by default "REPORT_DIR/".
+std::string readme_results_block_of_folder(const std::string& report_dir,
+                                           const std::optional<std::string>& figure_prefix = std::nullopt);
 
 }  // namespace baresa::eval
