@@ -5,6 +5,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/path_folder.hpp>
+#include <baresa/model/path_pictures.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <algorithm>
@@ -97,18 +98,8 @@ int run_extrapolate(Args& args) {
   PathFolderContents contents;
   for (std::size_t k = 0; k < codes.size(); ++k) contents.meshes.push_back(Mesh{placed.frames[k], model.faces()});
   contents.code_files = {{"codes.npy", codes}};
-  if (!no_png) {
-    PathPicture pic;
-    pic.options.height = 400;
-    pic.options.width = static_cast<int>(std::min<std::size_t>(200 * codes.size(), 4000));
-    pic.options.shared_frame = true;
-    pic.options.title = "extrapolation: the geodesic shot from " + fs::path(files[1]).filename().string() +
-                        " (frame 0) through " + fs::path(files[2]).filename().string() + " (frame 1), " +
-                        std::to_string(K) + " steps";
-    pic.options.column_labels = frame_labels(numbers_upto(static_cast<int>(codes.size())), "A", "");
-    if (pic.options.column_labels.size() > 1) pic.options.column_labels[1] += " (B)";
-    contents.picture = pic;
-  }
+  if (!no_png)
+    contents.picture = extrapolation_picture(files[1], files[2], static_cast<int>(codes.size()), static_cast<int>(K));
   contents.start = t0;
   doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
   folder.commit();

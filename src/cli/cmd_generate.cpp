@@ -5,6 +5,7 @@
 #include <baresa/model/generation.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
+#include <baresa/model/path_pictures.hpp>
 #include <baresa/render/render.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <algorithm>
@@ -83,18 +84,7 @@ int run_generate(Args& args) {
   contents.prefix = "body";
   for (const Eigen::VectorXd& code : codes) contents.meshes.push_back(model.decode_mesh(code));
   contents.code_files = {{"codes.npy", codes}, {"velocities.npy", velocities}};
-  if (!no_png) {
-    PathPicture pic;
-    pic.file = "contact_sheet.png";
-    RenderOptions& rend = pic.options;
-    rend.columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
-    const int rows = static_cast<int>((count + rend.columns - 1) / rend.columns);
-    rend.width = std::min(200 * rend.columns, 4000);
-    rend.height = std::min(320 * rows + 40, 6000);
-    rend.title = std::to_string(count) + " bodies sampled from the model (body_NNN.obj)";
-    for (long long k = 0; k < count; ++k) rend.cell_labels.push_back("body " + std::to_string(k));
-    contents.picture = pic;
-  }
+  if (!no_png) contents.picture = generation_picture(static_cast<int>(count));
   contents.start = t0;
   json doc;
   doc["model"] = files[0];

@@ -3,6 +3,7 @@
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
+#include <baresa/model/path_pictures.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <chrono>
@@ -84,17 +85,7 @@ int run_interpolate(Args& args) {
   PathFolderContents contents;
   for (int k = 0; k < io.points; ++k) contents.meshes.push_back(Mesh{res.frames[k], model.faces()});
   contents.code_files = {{"codes.npy", res.codes}};
-  if (!no_png) {
-    PathPicture pic;
-    pic.options.height = 400;
-    pic.options.width = std::min(200 * io.points, 4000);
-    pic.options.view = "front";
-    pic.options.title = std::string(io.linear ? "straight line" : "geodesic") + " interpolation from " +
-                        fs::path(files[1]).filename().string() + " to " + fs::path(files[2]).filename().string() +
-                        ", " + std::to_string(io.points) + " points";
-    pic.options.column_labels = frame_labels(numbers_upto(io.points), "A", "B");
-    contents.picture = pic;
-  }
+  if (!no_png) contents.picture = interpolation_picture(files[1], files[2], io.points, io.linear);
   contents.start = t0;
   json doc = {{"model", files[0]}, {"ends", ends_json}};
   doc.update(json::parse(interpolation_report_json(model, res, io, context)));

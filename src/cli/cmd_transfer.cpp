@@ -5,6 +5,7 @@
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
+#include <baresa/model/path_pictures.hpp>
 #include <baresa/model/registration_folder.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/model/transfer_inputs.hpp>
@@ -57,19 +58,7 @@ int run_transfer(Args& args) {
   PathFolderContents contents;
   for (const Eigen::VectorXd& code : out) contents.meshes.push_back(model.decode_mesh(code));
   contents.code_files = {{"codes.npy", out}};
-  if (!no_png) {
-    PathPicture pic;
-    const std::size_t step = std::max<std::size_t>(1, out.size() / 8);
-    for (std::size_t k = 0; k < out.size(); k += step) pic.shown.push_back(static_cast<int>(k));
-    pic.options.height = 400;
-    pic.options.width = std::max(480, 200 * static_cast<int>(pic.shown.size()));
-    pic.options.shared_frame = true;
-    pic.options.title = "motion transfer onto " + fs::path(*target).filename().string() + ": " +
-                        std::to_string(out.size()) + " frames" +
-                        (step > 1 ? ", one in " + std::to_string(step) + " shown" : std::string());
-    pic.options.column_labels = frame_labels(pic.shown);
-    contents.picture = pic;
-  }
+  if (!no_png) contents.picture = transfer_picture(*target, static_cast<int>(out.size()));
   contents.start = t0;
   json doc = {{"model", files[0]},
               {"motion", *motion},
