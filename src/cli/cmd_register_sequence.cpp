@@ -1,7 +1,7 @@
 // baresa register-sequence: a sequence of scans as one latent path
 // (model/sequence_registration.hpp), written as the library's sequence folder
 // (model/sequence_folder.hpp). This file parses the options, checks the inputs before any work,
-// claims each sequence's folder and prints the outcome.
+// and prints each sequence's outcome (register_sequence_folders claims their folders).
 #include <baresa/batch/batch.hpp>
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/unfinished_outputs.hpp>
@@ -48,35 +48,26 @@ int run_register_sequence(Args& args) {
   check_output_directory(*out_dir);
   const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
   const LatentContext context = make_latent_context(model, so.registration.h2_compute);
+  SequenceFolderOptions fo;
+  fo.model_path = inputs[0];
+  fo.png = !no_png;
+  fo.sheet_every = sheet_every;
+  fo.staging_begins = [](const std::string& d) { track_unfinished_folder(d, ""); };
+  fo.staging_ends = [](const std::string& d) { release_unfinished_folder(d); };
+  fo.uninterrupted = [](const std::function<void()>& step) { without_removal(step); };
   json results = json::array();
-  for (std::size_t i = 0; i < sequences.size(); ++i) {
-    if (!shard.owns(i)) continue;
-    // One sequence: DIR holds its frames; several: DIR/<name>/ each (claimed, like batches).
-    const bool several = sequences.size() > 1;
-    const std::string name = fs::path(sequences[i]).stem().string();
-    const std::string out = several ? (fs::path(*out_dir) / name).string() : *out_dir;
-    if (several) fs::create_directories(*out_dir);
-    std::string holder;
-    const std::optional<batch::Claim> claim =
-        several ? batch::Claim::acquire((fs::path(*out_dir) / (name + ".claim")).string(), &holder) : std::nullopt;
-    if (several && !claim) {
-      if (!common.json) std::printf("%s: skipped (claimed by %s)\n", sequences[i].c_str(), holder.c_str());
-      continue;
+  register_sequence_folders(model, context, sequences, *out_dir, shard, so, fo, [&](const SequenceRun& r) {
+    const SequenceFolderOutcome& o = r.outcome;
+    if (r.claimed_by) {
+      if (!common.json) std::printf("%s: skipped (claimed by %s)\n", r.sequence.c_str(), r.claimed_by->c_str());
+      return;
     }
-    SequenceFolderOptions fo;
-    fo.model_path = inputs[0];
-    fo.png = !no_png;
-    fo.sheet_every = sheet_every;
-    fo.staging_begins = [](const std::string& d) { track_unfinished_folder(d, ""); };
-    fo.staging_ends = [](const std::string& d) { release_unfinished_folder(d); };
-    fo.uninterrupted = [](const std::function<void()>& step) { without_removal(step); };
-    const SequenceFolderOutcome o = register_sequence_folder(model, context, sequences[i], out, so, fo);
-    results.push_back({{"sequence", sequences[i]}, {"out", out}, {"frames", o.frames}, {"resumed", o.resumed},
+    results.push_back({{"sequence", r.sequence}, {"out", r.out}, {"frames", o.frames}, {"resumed", o.resumed},
                        {"registered", o.registered}, {"bridged", o.bridged}, {"seconds", o.seconds}});
     if (!common.json)
-      std::printf("%s: %d frames (%d resumed, %d registered, %d bridged) in %.1f s -> %s\n", sequences[i].c_str(),
-                  o.frames, o.resumed, o.registered, o.bridged, o.seconds, out.c_str());
-  }
+      std::printf("%s: %d frames (%d resumed, %d registered, %d bridged) in %.1f s -> %s\n", r.sequence.c_str(),
+                  o.frames, o.resumed, o.registered, o.bridged, o.seconds, r.out.c_str());
+  });
   if (common.json) std::cout << json{{"sequences", results}, {"device", context.device}}.dump(2) << "\n";
   return 0;
 }

@@ -215,4 +215,30 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
   return o;
 }
 
+std::vector<SequenceRun> register_sequence_folders(const LatentModel& model, const LatentContext& context,
+                                                   const std::vector<std::string>& inputs, const std::string& out_dir,
+                                                   const batch::Shard& shard, const SequenceOptions& options,
+                                                   const SequenceFolderOptions& folder,
+                                                   const std::function<void(const SequenceRun&)>& on_run) {
+  namespace fs = std::filesystem;
+  const bool several = inputs.size() > 1;
+  std::vector<SequenceRun> runs;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (!shard.owns(i)) continue;
+    SequenceRun run;
+    run.sequence = inputs[i];
+    const std::string name = fs::path(inputs[i]).stem().string();
+    run.out = several ? (fs::path(out_dir) / name).string() : out_dir;
+    if (several) fs::create_directories(out_dir);
+    std::string holder;
+    const std::optional<batch::Claim> claim =
+        several ? batch::Claim::acquire((fs::path(out_dir) / (name + ".claim")).string(), &holder) : std::nullopt;
+    if (several && !claim) run.claimed_by = holder;
+    else run.outcome = register_sequence_folder(model, context, inputs[i], run.out, options, folder);
+    if (on_run) on_run(run);
+    runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
 }  // namespace baresa

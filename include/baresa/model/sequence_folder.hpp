@@ -12,10 +12,12 @@
 // Each frame folder is written in a staging folder beside it and renamed into place when
 // complete (result.json last); a run that is killed leaves the frames before it done, and the
 // next run resumes after them: frames whose result.json exists are final and not solved again.
+#include <baresa/batch/batch.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,5 +59,22 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
                                                const std::string& input, const std::string& out,
                                                const SequenceOptions& options,
                                                const SequenceFolderOptions& folder = {});
+
+struct SequenceRun {
+  std::string sequence;          // the input
+  std::string out;               // its folder
+  std::optional<std::string> claimed_by;  // skipped: the holder of its claim ("host pid N")
+  SequenceFolderOutcome outcome;
+};
+
+// Sequences into one folder: one sequence into `out_dir` itself; several into out_dir/<name>/
+// each (<name>: the input's file name without extension), each claimed like a batch's jobs
+// (out_dir/<name>.claim, batch::Claim; a sequence another live process holds is skipped). Only
+// the sequences `shard` owns (by index) are run; `on_run` hears each as it ends.
+std::vector<SequenceRun> register_sequence_folders(const LatentModel& model, const LatentContext& context,
+                                                   const std::vector<std::string>& inputs, const std::string& out_dir,
+                                                   const batch::Shard& shard, const SequenceOptions& options,
+                                                   const SequenceFolderOptions& folder = {},
+                                                   const std::function<void(const SequenceRun&)>& on_run = {});
 
 }  // namespace baresa
