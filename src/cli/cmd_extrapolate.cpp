@@ -1,16 +1,12 @@
 // baresa extrapolate: discrete geodesic shooting in a latent model (match/shooting.hpp,
 // model/latent_shooting.hpp) from two consecutive frames, or the linear model.
-#include <baresa/core/progress.hpp>
+#include <baresa/model/extrapolation.hpp>
 #include <baresa/model/latent_input.hpp>
-#include <baresa/model/latent_reports.hpp>
-#include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/path_folder.hpp>
 #include <baresa/model/path_pictures.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/core/output_folder.hpp>
-#include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -21,18 +17,7 @@
 namespace baresa::cli {
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Registers a scan input (kind Scan) and records its seconds.
-void register_input(LatentInput& in, double& seconds, const LatentModel& model, RegistrationOptions ro,
-                    const char* label) {
-  if (!in.scan) return;
-  ro.label = label;
-  const RegistrationResult r = register_scan(model, *in.scan, ro);
-  set_registration(in, r);
-  seconds = r.seconds;
-}
 
 int run_extrapolate(Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -62,41 +47,19 @@ int run_extrapolate(Args& args) {
   LatentInput a = read_latent_input(files[1], model, ro.alignment, true);
   LatentInput b = read_latent_input(files[2], model, ro.alignment, true);
   OutputFolder folder(*out_dir, overwrite);
-  double a_seconds = 0.0, b_seconds = 0.0;
-  register_input(a, a_seconds, model, ro, "register A");
-  register_input(b, b_seconds, model, ro, "register B");
-
+  const Extrapolation x = extrapolate(model, a, b, static_cast<int>(K), linear, so, ro, common.device);
+  const PathCodes& codes = x.codes;
+  const std::optional<ShootingFailure>& failure = x.failure;
+  if (failure && failure->kind == to_string(ShootingError::Kind::Numerical))
+    std::cerr << "baresa extrapolate: numerical failure: " << failure->message << "\n";
   json doc;
   doc["model"] = files[0];
-  doc["inputs"] = json::array({{{"input", files[1]}, {"kind", input_kind_label(a)}, {"seconds", a_seconds}},
-                               {{"input", files[2]}, {"kind", input_kind_label(b)}, {"seconds", b_seconds}}});
-  PathCodes codes;
-  std::optional<ShootingFailure> failure;
-  PlacedFrames placed;
-  if (linear) {
-    codes = linear_extrapolation(a.code, b.code, static_cast<int>(K));
-    placed = placed_shot_frames(model, codes, a.scan_to_model, b.scan_to_model);
-    doc.update(json::parse(
-        shooting_report_json(model, static_cast<int>(K), nullptr, so, nullptr, {}, &placed.placements)));
-  } else {
-    const ComputeOptions compute = shooting_compute(common.device);
-    const auto metric = latent_metric(model, compute);
-    progress("extrapolate: " + std::to_string(K) + " steps in a " + std::to_string(model.code_size()) +
-             "-dimensional latent space on " + metric->device_description());
-    // A step that does not converge ends the path (keep_partial): the frames solved so far
-    // are written with result.json's failure and the exit status is 3.
-    const ShootingResult r = shoot(model, a.code, b.code, static_cast<int>(K), so, metric);
-    codes = r.codes;
-    failure = r.failure;
-    if (failure && failure->kind == to_string(ShootingError::Kind::Numerical))
-      std::cerr << "baresa extrapolate: numerical failure: " << failure->message << "\n";
-    placed = placed_shot_frames(model, codes, a.scan_to_model, b.scan_to_model);
-    doc.update(json::parse(
-        shooting_report_json(model, static_cast<int>(K), &r, so, metric.get(), compute, &placed.placements)));
-  }
+  doc["inputs"] = json::array({{{"input", files[1]}, {"kind", input_kind_label(a)}, {"seconds", x.a_seconds}},
+                               {{"input", files[2]}, {"kind", input_kind_label(b)}, {"seconds", x.b_seconds}}});
+  doc.update(json::parse(x.report_json));
 
   PathFolderContents contents;
-  for (std::size_t k = 0; k < codes.size(); ++k) contents.meshes.push_back(Mesh{placed.frames[k], model.faces()});
+  for (std::size_t k = 0; k < codes.size(); ++k) contents.meshes.push_back(Mesh{x.placed.frames[k], model.faces()});
   contents.code_files = {{"codes.npy", codes}};
   if (!no_png)
     contents.picture = extrapolation_picture(files[1], files[2], static_cast<int>(codes.size()), static_cast<int>(K));

@@ -6,12 +6,8 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
 #include <baresa/model/path_pictures.hpp>
-#include <baresa/render/render.hpp>
 #include <baresa/core/output_folder.hpp>
-#include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -20,7 +16,6 @@
 namespace baresa::cli {
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 int run_generate(Args& args) {

@@ -10,7 +10,6 @@
 #include <baresa/model/transfer.hpp>
 #include <baresa/model/transfer_inputs.hpp>
 #include <baresa/core/output_folder.hpp>
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
