@@ -416,9 +416,8 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
   go.count = count, go.seed = seed, go.steps = steps;
   go.pose_components = pose_components, go.shape_components = shape_components;
   go.progress = !quiet;
-  go.shooting.substeps_option = go.shooting.tolerance_option = "";
-  go.shooting.too_far_hint = "the sampled velocity is too long for the model to shoot in " + std::to_string(steps) +
-                             " steps; ask for more steps= or another seed=";
+  go.steps_option = "steps=";
+  go.seed_option = "seed=";
   GenerationResult r;
   std::string report;
   {
@@ -426,12 +425,7 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
     QuietScope silence(quiet);
     go.compute = backend == "reference" ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
                                         : shooting_compute(device_spec(device));
-    try {
-      r = generate_bodies(model, vel.codes, go);
-    } catch (const ShootingError& e) {
-      if (e.input_fault()) throw InputError(e.what());  // as the CLI's exit 2
-      throw;
-    }
+    r = generate_bodies(model, vel.codes, go);  // a body too far to shoot: InputError
     report = generation_report_json(model, r, vel, go);
   }
   py::dict info = report_dict(report);

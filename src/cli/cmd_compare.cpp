@@ -3,9 +3,7 @@
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/metrics.hpp>
-#include <cctype>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -21,15 +19,9 @@ nlohmann::json optional_number(const std::optional<double>& v) {
 int run_compare(Args& args) {
   const CommonOptions common = common_options(args);
   CompareOptions o;
-  const long long samples = args.integer("--samples", kDefaultSurfaceSamples);
-  if (samples < 1 || samples > 100000000)
-    throw UsageError("--samples: expected 1..100000000 points per mesh");
-  o.surface.samples = samples;
-  const long long seed = args.integer("--seed", static_cast<long long>(kDefaultSampleSeed));
-  if (seed < 0) throw UsageError("--seed: expected a non-negative integer");
-  o.surface.seed = static_cast<std::uint64_t>(seed);
+  o.surface.samples = args.integer("--samples", kDefaultSurfaceSamples);  // ranges: compare_meshes checks
+  o.surface.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", kDefaultSampleSeed));
   o.sigma = args.number("--sigma", kEvaluationSigma);
-  if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number of metres");
   o.dense = !args.truncation(true);
   o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   o.compute.device = common.device;
@@ -38,9 +30,7 @@ int run_compare(Args& args) {
   args.finish();
   if (files.size() != 2) throw UsageError("expected two meshes A and B (see --help)");
   if (errors_ply) {
-    std::string ext = std::filesystem::path(*errors_ply).extension().string();
-    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".ply") throw UsageError("--errors-ply writes PLY: expected a .ply file name, got '" + *errors_ply + "'");
+    if (lower_extension(*errors_ply) != "ply") throw UsageError("--errors-ply writes PLY: expected a .ply file name, got '" + *errors_ply + "'");
     check_output_file(*errors_ply);  // before any work
   }
 
@@ -49,7 +39,7 @@ int run_compare(Args& args) {
   validate(A, files[0]);
   validate(B, files[1]);
   progress("compare: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +
-           " faces, " + std::to_string(samples) + " samples per mesh");
+           " faces, " + std::to_string(o.surface.samples) + " samples per mesh");
   const Comparison c = compare_meshes(A, B, o);
   if (errors_ply)
     write_ply_with_scalar(*errors_ply, A, "error", vertex_distances_to_surface(A, B));

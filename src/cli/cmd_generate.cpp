@@ -49,19 +49,14 @@ int run_generate(Args& args) {
   go.pose_components = static_cast<int>(P);
   go.shape_components = static_cast<int>(S);
   go.compute = shooting_compute(common.device);
-  // Hints name what generate offers: more --steps (shorter steps), another --seed.
-  go.shooting.substeps_option = go.shooting.tolerance_option = "";
-  go.shooting.too_far_hint = "the sampled velocity is too long for the model to shoot in " + std::to_string(K) +
-                             " steps; ask for more --steps (now " + std::to_string(K) + ") or another --seed";
+  go.steps_option = "--steps";
+  go.seed_option = "--seed";
   go.progress = !common.quiet;
   progress("generate: " + std::to_string(vel.codes.size()) + " codes from " + *fit_path);
   GenerationResult res;
   try {
     res = generate_bodies(model, vel.codes, go);
-  } catch (const ShootingError& e) {
-    // A body the model cannot shoot is the input's fault (exit 2); a numerical failure is
-    // named as such (exit 1).
-    if (e.input_fault()) throw InputError(e.what());
+  } catch (const ShootingError& e) {  // numerical (a body too far to shoot is an InputError)
     std::cerr << "baresa generate: numerical failure: " << e.what() << "\n";
     return 1;
   }

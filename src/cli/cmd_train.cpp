@@ -82,7 +82,6 @@ int run_train(Args& args, const std::string& command_line) {
     if (!identities) throw UsageError("--body needs --identities K (a count)");
     BodyTrainingData d;
     d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
-    if (d.identities < 1) throw UsageError("--identities must be >= 1");
     d.seed = o.seed;
     if (shape_seed && parse_integer(*shape_seed, "--shape-seed") < 0)
       throw UsageError("--shape-seed: expected an integer >= 0, got '" + *shape_seed + "'");
@@ -93,21 +92,11 @@ int run_train(Args& args, const std::string& command_line) {
     if (motion_seed && random_motions == 0) throw UsageError("--motion-seed needs --random-motions N");
     d.random_motions = random_motions;
     d.motion_seed = motion_seed ? static_cast<std::uint64_t>(parse_integer(*motion_seed, "--motion-seed")) : o.seed;
-    if (motions == "none" && random_motions == 0) throw UsageError("--motions none needs --random-motions N");
     d.fps = fps;
     d.frames = frames;
     d.shape_identities = shape_identities;
     if (template_path) throw UsageError("--template applies to --sequences and --hdf5 input only");
-    {
-      // The motion names depend on the body's folder, not on its mesh: an unknown motion is
-      // an error now, before the body is built.
-      synth::BodySource names;
-      names.spec = *body;
-      names.mannequin = *body == "mannequin";
-      if (motions != "none") names.motion_selection(motions);
-      if (random_motions > 0 && names.mannequin)
-        throw UsageError("--random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
-    }
+    check_body_training_data(*body, d);  // before the body is built
     progress("train: opening body " + *body);
     const synth::BodySource src = synth::open_body(*body, lowres, resolution);
     model = train_latent_model(src, d, o, &rep);

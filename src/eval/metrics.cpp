@@ -30,6 +30,9 @@ std::optional<VertexErrors> vertex_errors(const Mesh& A, const Mesh& B) {
 Comparison compare_meshes(const Mesh& A, const Mesh& B, const CompareOptions& options) {
   if (!(options.sigma > 0) || !std::isfinite(options.sigma))
     throw InputError("compare: sigma must be a positive number of metres");
+  if (options.surface.samples < 1 || options.surface.samples > kMaxSurfaceSamples)
+    throw InputError("compare: samples: expected 1 .. " + std::to_string(kMaxSurfaceSamples) +
+                     " points per mesh, got " + std::to_string(options.surface.samples));
   const auto t0 = std::chrono::steady_clock::now();
   Comparison c;
   c.sigma = options.sigma;

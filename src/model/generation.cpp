@@ -161,13 +161,23 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
   result.compute = metric->compute();
   ShootingOptions so = options.shooting;
   so.progress = false;
+  // Hints name what generate offers: more steps (shorter ones), another seed.
+  so.substeps_option = so.tolerance_option = "";
+  so.too_far_hint = "the sampled velocity is too long for the model to shoot in " + std::to_string(K) +
+                    " steps; ask for more " + options.steps_option + " (now " + std::to_string(K) + ") or another " +
+                    options.seed_option;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.code_size());
   for (std::size_t i = 0; i < result.bodies.size(); ++i) {
     GeneratedBody& b = result.bodies[i];
     so.label = "generate body " + std::to_string(i);  // i: the index of body_00i.obj and samples[i]
     const auto tb = std::chrono::steady_clock::now();
     // The discretisation the velocity came from: α_1 = α_0 + v / K (see the header).
-    b.shot = shoot(model, zero, b.velocity / K, K, so, metric);
+    try {
+      b.shot = shoot(model, zero, b.velocity / K, K, so, metric);
+    } catch (const ShootingError& e) {
+      if (e.input_fault()) throw InputError(e.what());  // the draw's fault, not the computation's
+      throw;
+    }
     b.code = b.shot.codes.back();
     for (const auto& s : b.shot.steps)
       b.max_relative_residual = std::max(b.max_relative_residual, s.residual / std::max(s.scale, 1e-300));

@@ -317,14 +317,23 @@ LatentModel train_latent_model(const Mesh& tmpl, const std::vector<std::vector<V
 
 Mesh body_template(const synth::BodySource& body) { return body.model.output_mesh(body.model.rest.V); }
 
+void check_body_training_data(const std::string& body, const BodyTrainingData& data) {
+  if (data.identities < 1) throw InputError("train: at least one identity is needed, got " + std::to_string(data.identities));
+  if (data.random_motions < 0) throw InputError("train: a negative number of random motions");
+  synth::BodySource names;  // the motion names without the body's mesh
+  names.spec = body;
+  names.mannequin = body == "mannequin";
+  if (data.random_motions > 0 && names.mannequin)
+    throw InputError("train: random motions need a MakeHuman-format body folder (the pose sampler works on its cmu_mb "
+                     "rig), not the mannequin");
+  if (data.motions != "none") names.motion_selection(data.motions);
+  else if (data.random_motions == 0) throw InputError("train: no motions (motions none) and no random motions");
+}
+
 LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
                                const TrainingOptions& options, TrainingReport* report) {
-  if (data.identities < 1) throw InputError("train: --identities must be >= 1");
-  if (data.random_motions < 0) throw InputError("train: --random-motions must be >= 0");
-  if (data.random_motions > 0 && body.mannequin)
-    throw InputError("train: --random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
+  check_body_training_data(body.spec, data);
   const auto motions = data.motions == "none" ? std::vector<std::string>{} : body.motion_selection(data.motions);
-  if (motions.empty() && data.random_motions == 0) throw InputError("train: --motions none needs --random-motions N");
   const Mesh tmpl = body_template(body);
   if (options.progress)
     progress("train: body " + body.spec + ": " + std::to_string(data.identities) + " identities (seed " +

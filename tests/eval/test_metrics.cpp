@@ -332,3 +332,15 @@ TEST_CASE("compare_meshes varifold: closed form for two single triangles") {
   o.compute.backend = Backend::OpenCL;
   CHECK(compare_meshes(S, T, o).varifold == doctest::Approx(expected).epsilon(1e-6));
 }
+
+TEST_CASE("compare_meshes refuses samples outside 1 .. kMaxSurfaceSamples and a sigma not > 0, before any work") {
+  const Mesh A = test::icosphere(1, 0.3);
+  CompareOptions o;
+  for (const long long samples : {0LL, -3LL, kMaxSurfaceSamples + 1}) {
+    o.surface.samples = samples;
+    CHECK_THROWS_AS(compare_meshes(A, A, o), InputError);
+  }
+  o.surface.samples = 100;
+  o.sigma = 0.0;
+  CHECK_THROWS_WITH_AS(compare_meshes(A, A, o), "compare: sigma must be a positive number of metres", InputError);
+}

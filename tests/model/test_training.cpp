@@ -263,3 +263,21 @@ TEST_CASE("training on a body with random motions: the sampler's motions join th
   d.random_motions = 0;
   CHECK_THROWS_AS(train_latent_model(mh, d, o), InputError);  // --motions none and no random motions
 }
+
+TEST_CASE("check_body_training_data refuses, before any body is built, what train_latent_model would") {
+  BodyTrainingData d;
+  d.identities = 1;
+  CHECK_NOTHROW(check_body_training_data("mannequin", d));  // the mannequin's train motions
+  d.identities = 0;
+  CHECK_THROWS_WITH_AS(check_body_training_data("mannequin", d), "train: at least one identity is needed, got 0",
+                       InputError);
+  d.identities = 1;
+  d.random_motions = 2;  // the pose sampler needs a MakeHuman rig
+  CHECK_THROWS_AS(check_body_training_data("mannequin", d), InputError);
+  d.random_motions = 0;
+  d.motions = "none";  // no data at all
+  CHECK_THROWS_WITH_AS(check_body_training_data("mannequin", d), "train: no motions (motions none) and no random motions",
+                       InputError);
+  d.motions = "no_such_motion";
+  CHECK_THROWS_AS(check_body_training_data("mannequin", d), InputError);
+}

@@ -41,9 +41,14 @@ bool same_connectivity(const Mesh& A, const Mesh& B);
 std::optional<VertexErrors> vertex_errors(const Mesh& A, const Mesh& B);
 
 
+// The most surface samples per mesh compare_meshes takes (its allocation bound).
+constexpr long long kMaxSurfaceSamples = 100000000;
+
 struct CompareOptions {
   SurfaceDistanceOptions surface;
   double sigma = kEvaluationSigma;  // varifold kernel width (metres, > 0)
+  // compare_meshes refuses (InputError) a sigma that is not > 0 and samples outside
+  // 1 .. kMaxSurfaceSamples.
   // Varifold evaluation: OpenCL fp64 by default (D near a match is ~1e-7 of <A,A>, below
   // what fp32 resolves), falling back to fp32 on devices without fp64; truncated at the
   // default radius (neglected kernel mass < 1e-7) unless `dense`.

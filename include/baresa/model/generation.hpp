@@ -56,8 +56,11 @@ struct GenerationOptions {
   int shape_components = 6;
   int geodesic_iterations = 1000;  // L-BFGS cap of each velocity's boundary value problem
   ComputeOptions compute;      // the geodesics' and the shooting's (fp64 on OpenCL, else the C++ reference)
-  ShootingOptions shooting;    // per-body shooting (label and progress are set per body)
+  ShootingOptions shooting;    // per-body shooting (label, progress and hints are set here)
   bool progress = true;
+  // The caller's names of `steps` and `seed` ("--steps" and "--seed" on the CLI): a body too
+  // far to shoot asks for more of the one or another of the other.
+  std::string steps_option = "steps", seed_option = "seed";
 };
 
 struct GeneratedBody {
@@ -82,8 +85,9 @@ struct GenerationResult {
 // The velocity of every code (geodesic_velocity), then the mixtures fitted to them (pose and
 // shape parts separately, seeds seed and seed + 1), options.count draws (per body one pose
 // draw, then one shape draw, from one stream seeded seed ^ 0x9e3779b97f4a7c15), each shot
-// from α_0 = 0, α_1 = v / K. Throws InputError for bad options or no codes, ShootingError for
-// a body that cannot be shot (its message names the body).
+// from α_0 = 0, α_1 = v / K. Throws InputError for bad options, no codes, or a body the model
+// cannot shoot (too far, degenerate: the draw's fault; the message names the body and asks for
+// more steps or another seed), ShootingError for a numerical failure.
 GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
                                  const GenerationOptions& options);
 

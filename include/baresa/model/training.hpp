@@ -124,6 +124,13 @@ struct BodyTrainingData {
   std::uint64_t shape_seed = 2;
 };
 
+// What a body's training data asks for, checked before the body is built (its motion names
+// depend on the body's folder, not on its mesh): at least one identity, random motions only on
+// a MakeHuman-format body folder (the pose sampler works on its cmu_mb rig), motions that the
+// body has (synth::BodySource::motion_selection), some motion at all. `body` is the body's
+// spec ("mannequin" or a folder). Throws InputError; train_latent_model checks the same.
+void check_body_training_data(const std::string& body, const BodyTrainingData& data);
+
 LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
                                const TrainingOptions& options, TrainingReport* report = nullptr);
 
