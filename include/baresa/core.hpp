@@ -7,6 +7,7 @@
 #include <baresa/core/mesh.hpp>
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/core/mesh_io.hpp>
+#include <baresa/core/mesh_path_io.hpp>
 #include <baresa/core/mesh_report.hpp>
 #include <baresa/core/npy.hpp>
 #include <baresa/core/output_folder.hpp>

@@ -5,6 +5,7 @@
 #include <baresa/model/code_prior.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/direct_bases.hpp>
+#include <baresa/model/extrapolation.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
 #include <baresa/model/generation.hpp>
@@ -15,7 +16,9 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/metric_choice.hpp>
+#include <baresa/model/model_import.hpp>
 #include <baresa/model/path_folder.hpp>
+#include <baresa/model/path_pictures.hpp>
 #include <baresa/model/path_placement.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/registration_folder.hpp>
