@@ -99,7 +99,7 @@ std::vector<DeviceInfo> enumerate_devices() {
 const DeviceInfo& select_device(const std::vector<DeviceInfo>& devices, const std::string& spec_in) {
   if (devices.empty()) throw DeviceError("no OpenCL device found on any platform");
   std::string spec = spec_in;
-  std::string source = "--device";
+  std::string source = "device";  // the spec given (CLI --device, Python device=)
   if (spec.empty()) {
     if (const char* env = std::getenv("BARESA_DEVICE"); env && *env) {
       spec = env;

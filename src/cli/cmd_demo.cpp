@@ -52,7 +52,7 @@ int run_demo(Args& args) {
   if (schedule) options.schedule = load_latent_schedule(*schedule);
   options.device = common.device;
   options.progress = !common.quiet;
-  OutputFolder folder(out, overwrite);
+  OutputFolder folder(out, overwrite, "--overwrite");
   eval::DemoResult r = eval::run_demo(options);
   const fs::path d(folder.staging());
   for (std::size_t i = 0; i < r.subjects.size(); ++i) {

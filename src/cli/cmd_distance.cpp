@@ -46,8 +46,8 @@ int run_distance(Args& args) {
   const Mesh A = read_mesh(files[0]);
   const Mesh B = read_mesh(files[1]);
   if (o.compute.backend == Backend::OpenCL) {  // fp32 kernels: coordinates within range
-    validate_precision(A.V, o.compute.precision, files[0]);
-    validate_precision(B.V, o.compute.precision, files[1]);
+    validate_precision(A.V, o.compute.precision, files[0], "--precision");
+    validate_precision(B.V, o.compute.precision, files[1], "--precision");
   }
   const auto t0 = std::chrono::steady_clock::now();
   VarifoldKernel kernel(o);

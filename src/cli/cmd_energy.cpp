@@ -17,7 +17,7 @@ namespace {
 
 int run_energy(Args& args) {
   const CommonOptions common = common_options(args);
-  const H2Parameters params = parse_h2_parameters(args.option("--params", "1,1000,100,1,1,1"));
+  const H2Parameters params = parse_h2_parameters(args.option("--params", "1,1000,100,1,1,1"), "--params");
   const auto backend = args.option("--backend", "opencl");
   const auto precision = args.option("--precision", "auto");
   const auto files = args.positionals();
@@ -29,7 +29,7 @@ int run_energy(Args& args) {
   const std::vector<Vertices>& path = mesh_path.points;
   const ComputeOptions compute = request.choose();
   if (compute.backend == Backend::OpenCL)  // fp32 kernels: coordinates within range
-    for (size_t i = 0; i < path.size(); ++i) validate_precision(path[i], compute.precision, files[i]);
+    for (size_t i = 0; i < path.size(); ++i) validate_precision(path[i], compute.precision, files[i], "--precision");
   const H2Metric metric(mesh_path.F, path[0].rows(), params, compute);
   progress("energy of a " + std::to_string(path.size()) + "-point path on " +
            metric.device_description());

@@ -40,13 +40,15 @@ int run_extrapolate(Args& args) {
   if (!out_dir) throw UsageError("--out DIR is required");
   so.progress = !common.quiet;
   so.label = "extrapolate";
+  so.substeps_option = "--substeps";  // the hints name this command's options
+  so.tolerance_option = "--tolerance";
   so.keep_partial = true;  // a step that fails ends the path: the frames so far are written (exit 3)
 
   const LatentModel model = LatentModel::load(files[0]);
   // Every input and the output folder are checked before any work.
   LatentInput a = read_latent_input(files[1], model, ro.alignment, true);
   LatentInput b = read_latent_input(files[2], model, ro.alignment, true);
-  OutputFolder folder(*out_dir, overwrite);
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");
   const Extrapolation x = extrapolate(model, a, b, static_cast<int>(K), linear, so, ro, common.device);
   const PathCodes& codes = x.codes;
   const std::optional<ShootingFailure>& failure = x.failure;

@@ -41,7 +41,7 @@ int run_generate(Args& args) {
 
   const LatentModel model = LatentModel::load(files[0]);
   const GenerationCodes vel = read_generation_codes(*fit_path, model);
-  OutputFolder folder(*out_dir, overwrite);
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");
   GenerationOptions go;
   go.count = static_cast<int>(count);
   go.seed = static_cast<std::uint64_t>(seed);

@@ -62,7 +62,7 @@ int run_interpolate(Args& args) {
     if (in.scan) scans[i] = std::move(in.scan);
     else ends[i].code = std::move(in.code);
   }
-  OutputFolder folder(*out_dir, overwrite);
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");
   const LatentContext context = make_latent_context(model, ro.h2_compute);
   json ends_json = json::array();
   for (int i = 0; i < 2; ++i) {

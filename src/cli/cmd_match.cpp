@@ -58,7 +58,7 @@ int run_match(Args& args) {
   if (files.size() != 2) throw UsageError("expected SOURCE and TARGET meshes (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
   if (format != "obj" && format != "ply") throw UsageError("--format must be obj or ply");
-  OutputFolder folder(*out_dir, overwrite);  // checked before any work
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");  // checked before any work
 
   MatchOptions mo;
   if (params) mo.parameters = parse_h2_parameters(*params, "--params");
@@ -85,8 +85,8 @@ int run_match(Args& args) {
   validate_nondegenerate(source, files[0]);  // the H2 metric lives on the source's faces
   validate(target, files[1]);
   if (!reference) {
-    validate_precision(source.V, mo.varifold_compute.precision, files[0]);
-    validate_precision(target.V, mo.varifold_compute.precision, files[1]);
+    validate_precision(source.V, mo.varifold_compute.precision, files[0], "");
+    validate_precision(target.V, mo.varifold_compute.precision, files[1], "");
   }
   const MatchResult r = match(source, target, mo);
 

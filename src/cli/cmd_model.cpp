@@ -74,8 +74,8 @@ int run_import(Args& args, const CommonOptions& common) {
   const bool overwrite = args.flag("--overwrite");
   args.finish();
   if (!pose && !shape) throw UsageError("model import: give --pose P.npy and/or --shape S.npy");
-  OutputFolder folder(out, overwrite);
-  const LatentModel m = import_latent_model({tmpl_path, pose, shape, params ? parse_h2_parameters(*params) : H2Parameters{}});
+  OutputFolder folder(out, overwrite, "--overwrite");
+  const LatentModel m = import_latent_model({tmpl_path, pose, shape, params ? parse_h2_parameters(*params, "--params") : H2Parameters{}});
   m.save(folder.staging());
   folder.commit();
   if (common.json)

@@ -84,7 +84,7 @@ int run_register(Args& args) {
   if (!batch_mode) {
     // One scan: every input and the output folder are checked before any work.
     const Mesh scan = read_scan(inputs[0], model, ro.alignment);
-    OutputFolder folder(*out_dir, overwrite);
+    OutputFolder folder(*out_dir, overwrite, "--overwrite");
     const LatentContext context = make_latent_context(model, ro.h2_compute);
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     const json doc = json::parse(write_registration_folder(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png));

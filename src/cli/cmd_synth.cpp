@@ -94,7 +94,7 @@ int run_synth(Args& args) {
   // Written into a staging folder beside --out, put in its place when complete: a non-empty
   // --out is refused unless --overwrite (no stale scans beside a new manifest), and a run that
   // fails leaves nothing.
-  OutputFolder folder(out, overwrite);
+  OutputFolder folder(out, overwrite, "--overwrite");
   const synth::DatasetSummary written = write_set(verb, args, folder.staging(), body);
   folder.commit();
   json summary = json::parse(written.summary_json);

@@ -68,12 +68,12 @@ int run_train(Args& args, const std::string& command_line) {
   o.geodesic.steps = {geo_points};
   o.progress = !common.quiet;
   // Without --params the metric is chosen on the data (metric_choice.hpp); with it, fixed.
-  if (params) o.metric = parse_h2_parameters(*params);
+  if (params) o.metric = parse_h2_parameters(*params, "--params");
   o.choose_metric = !params;
   o.geodesic_compute.device = common.device;
   o.provenance_json = json{{"command", command_line}}.dump();
 
-  OutputFolder folder(out, overwrite);  // checked before any work
+  OutputFolder folder(out, overwrite, "--overwrite");  // checked before any work
   const auto t0 = std::chrono::steady_clock::now();
   TrainingReport rep;
   LatentModel model;

@@ -47,7 +47,7 @@ int run_transfer(Args& args) {
   MotionInput frames = read_motion_input(*motion, model, ro.alignment);
   LatentInput target_in = read_latent_input(*target, model, ro.alignment);
 
-  OutputFolder folder(*out_dir, overwrite);
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");
   const fs::path d(folder.staging());
   // Registrations go into DIR/target and DIR/motion/<frame> (to reuse them, pass those
   // folders as --target and --motion next time, or register a motion folder with `register`).

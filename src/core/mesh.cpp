@@ -66,8 +66,10 @@ void validate_nondegenerate(const Mesh& mesh, const std::string& name) {
                      "; remove or collapse them before matching)");
 }
 
-void validate_precision(const Vertices& V, Precision precision, const std::string& name) {
+void validate_precision(const Vertices& V, Precision precision, const std::string& name,
+                        const std::string& precision_option) {
   if (precision != Precision::Float32 || V.rows() == 0) return;
+  const std::string hint = precision_option.empty() ? std::string() : "; use " + precision_option + " fp64";
   Eigen::Index worst = -1;
   double largest = 0.0;
   for (Eigen::Index i = 0; i < V.rows(); ++i)
@@ -80,17 +82,17 @@ void validate_precision(const Vertices& V, Precision precision, const std::strin
   if (!(largest <= kFloat32MaxCoordinate)) {
     std::snprintf(buf, sizeof buf,
                   ": vertex %lld has a coordinate of magnitude %.3g m, beyond the %.0e m that an "
-                  "fp32 computation represents (products of areas overflow); use --precision fp64",
+                  "fp32 computation represents (products of areas overflow)",
                   static_cast<long long>(worst), largest, kFloat32MaxCoordinate);
-    throw InputError(name + buf);
+    throw InputError(name + buf + hint);
   }
   const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
   if (diag > 0.0 && diag < kFloat32MinDiagonal) {
     std::snprintf(buf, sizeof buf,
                   ": bounding-box diagonal %.3g m is below the %.0e m that an fp32 computation "
-                  "represents (products of areas underflow); use --precision fp64",
+                  "represents (products of areas underflow)",
                   diag, kFloat32MinDiagonal);
-    throw InputError(name + buf);
+    throw InputError(name + buf + hint);
   }
 }
 

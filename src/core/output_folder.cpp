@@ -37,7 +37,8 @@ void remove_stale_staging(const fs::path& parent, const std::string& name) {
 
 }  // namespace
 
-OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir)) {
+OutputFolder::OutputFolder(std::string dir, bool overwrite, const std::string& overwrite_option)
+    : dir_(std::move(dir)) {
   check_output_directory(dir_);
   std::error_code ec;
   fs::path target(dir_);
@@ -52,7 +53,7 @@ OutputFolder::OutputFolder(std::string dir, bool overwrite) : dir_(std::move(dir
     target = target.parent_path();  // "out/" names "out"
   target_ = target.string();
   if (fs::is_directory(target, ec) && !fs::is_empty(target, ec) && !overwrite)
-    throw InputError(dir_ + ": folder exists and is not empty (--overwrite replaces its contents)");
+    throw InputError(dir_ + ": folder exists and is not empty (" + overwrite_option + " replaces its contents)");
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   // The outermost missing ancestor, so a failure removes exactly what was created.
   for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {

@@ -19,7 +19,7 @@ InterpolationDataTerm interpolation_data_term(const LatentModel& model, const In
   const Schedule schedule = registration_schedule(model);
   if (schedule.stages.empty()) throw InputError("interpolation: the model's registration schedule has no stages");
   if (schedule.sigma_unit != SigmaUnit::Metres)
-    throw InputError("interpolation: the model's registration schedule gives sigma relative to the scan; give --sigma");
+    throw InputError("interpolation: the model's registration schedule gives sigma relative to the scan; give sigma (the data term's kernel width, metres)");
   const ScheduleStage& last = schedule.stages.back();
   d.sigma = o.sigma > 0 ? o.sigma : last.sigma;
   d.lambda = o.lambda > 0 ? o.lambda : last.lambda;

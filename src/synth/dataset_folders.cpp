@@ -111,8 +111,8 @@ DatasetSummary write_sequence_set(const std::string& dir, const DatasetOptions& 
   const std::string& motions_arg = o.motions;
   const double fps = o.fps;
   if (random_motions > 0 && c.body == "mannequin")
-    throw UsageError("--random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
-  if (motions_arg == "none" && random_motions == 0) throw UsageError("--motions none needs --random-motions N");
+    throw UsageError("random_motions needs a MakeHuman-format body folder (the pose sampler works on its cmu_mb rig)");
+  if (motions_arg == "none" && random_motions == 0) throw UsageError("motions none needs random_motions > 0");
   const BodySource b = open(c);
   const auto motions = motions_arg == "none" ? std::vector<std::string>{} : motion_list(motions_arg, b);
   for (const auto& m : motions) b.motion(m, fps, 1);  // validate names before writing anything
@@ -194,13 +194,13 @@ Pose named_pose(const BodySource& b, const std::string& spec, std::string& motio
     errno = 0;
     const long long v = std::strtoll(text.c_str(), &end, 10);
     if (text.empty() || *end != '\0' || errno == ERANGE)
-      throw UsageError("--pose frame: expected an integer, got '" + text + "'");
+      throw UsageError("pose: the frame of '" + spec + "' is not an integer");
     frame = v < INT_MIN || v > INT_MAX ? -1 : static_cast<int>(v);  // -1: out of range below
   }
   if (motion == "rest") return rest_pose(b.model.num_joints());
   const Motion mo = b.motion(motion, 60.0);
   if (frame < 0 || frame >= mo.num_frames())
-    throw UsageError("--pose " + spec + ": frame out of range (the motion has " + std::to_string(mo.num_frames()) + " frames)");
+    throw UsageError("pose " + spec + ": frame out of range (the motion has " + std::to_string(mo.num_frames()) + " frames)");
   return mo.frames[frame];
 }
 
@@ -285,12 +285,12 @@ DatasetSummary write_scan_set(const std::string& dir, const DatasetOptions& c, c
   std::optional<SurfaceBinding> binding;
   if (!topology.empty()) {
     if (b.mannequin || c.lowres)
-      throw UsageError("--topology needs a full-resolution MakeHuman-format --body DIR (no --lowres)");
+      throw UsageError("topology needs a full-resolution MakeHuman-format body folder (not lowres)");
     const std::vector<std::string> known = bound_topologies(b.spec);
     if (std::find(known.begin(), known.end(), topology) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw UsageError("--topology: no bound topology '" + topology + "' in " + b.spec + " (" +
+      throw UsageError("topology: no bound topology '" + topology + "' in " + b.spec + " (" +
                        (list.empty() ? std::string("it has none") : "expected one of " + list) + ")");
     }
     binding = load_makehuman_binding(b.spec, topology, b.model.rest.F.rows());
@@ -354,7 +354,7 @@ DatasetSummary write_makehuman_export(const std::string& dir, const DatasetOptio
   const std::string& motions_arg = o.motions;
   const double fps = o.fps;
   const int frames = o.frames;
-  if (c.lowres) throw UsageError("export: --lowres models cannot be exported (the binding is not linear)");
+  if (c.lowres) throw UsageError("export: lowres models cannot be exported (the binding is not linear)");
   const BodySource b = open(c);
   std::vector<Motion> motions;
   for (const auto& m : motion_list(motions_arg, b)) motions.push_back(b.motion(m, fps, frames));

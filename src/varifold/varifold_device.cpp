@@ -86,7 +86,7 @@ DeviceEngine::DeviceEngine(const VarifoldOptions& options, VarifoldVariant varia
   context_ = &cl::Context::get(options.compute.device);
   fp64_ = options.compute.precision == Precision::Float64;
   if (fp64_ && !context_->device().fp64)
-    throw DeviceError("varifold: --precision fp64 needs cl_khr_fp64, which device '" +
+    throw DeviceError("varifold: fp64 precision needs cl_khr_fp64, which device '" +
                       context_->device().name + "' lacks");
   const bool gpu = variant == VarifoldVariant::Gpu;
   group_ = gpu ? kGpuGroup : (fp64_ ? 8 : 16);

@@ -529,7 +529,7 @@ void check_grid_size(const GridBox& box, int comps, const char* what) {
   if (static_cast<double>(box.nodes()) * comps > static_cast<double>(kMaxGridValues))
     throw InputError(std::string("varifold: the ") + what + " spans " + std::to_string(box.nodes()) +
                      " grid nodes at this sigma and grid ratio (more than the grid method holds); "
-                     "use --method dense or truncated");
+                     "use the dense or truncated sum method");
 }
 
 }  // namespace

@@ -53,3 +53,22 @@ TEST_CASE("OutputFolder: staged beside DIR, in place on commit; refused non-empt
   CHECK(entries(dir.parent_path()) == 1);
   fs::remove_all(root);
 }
+
+TEST_CASE("OutputFolder: a non-empty folder is refused naming the caller's overwrite setting") {
+  const fs::path dir = fs::path(baresa::test::scratch_dir("output-folder-name")) / "out";
+  fs::create_directories(dir);
+  std::ofstream(dir / "old.txt") << "x";
+  const auto message = [&](const std::string* option) {
+    try {
+      if (option) baresa::OutputFolder f(dir.string(), false, *option);
+      else baresa::OutputFolder f(dir.string(), false);
+    } catch (const baresa::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(message(nullptr) == dir.string() + ": folder exists and is not empty (overwrite replaces its contents)");
+  const std::string flag = "--overwrite";
+  CHECK(message(&flag) == dir.string() + ": folder exists and is not empty (--overwrite replaces its contents)");
+  fs::remove_all(dir.parent_path());
+}

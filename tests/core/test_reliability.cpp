@@ -125,7 +125,9 @@ TEST_CASE("a coordinate of 1e40 is rejected for fp32 and computed in fp64") {
   const std::string msg =
       input_error([&] { baresa::validate_precision(m.V, baresa::Precision::Float32, f); });
   CHECK(contains(msg, "bad_huge_coordinate.obj: vertex 3"));
-  CHECK(contains(msg, "--precision fp64"));
+  CHECK(contains(msg, "; use precision fp64"));  // the library's name; the CLI passes its flag
+  CHECK(contains(input_error([&] { baresa::validate_precision(m.V, baresa::Precision::Float32, f, "--precision"); }),
+                 "; use --precision fp64"));
   CHECK(input_error([&] { baresa::validate_precision(m.V, baresa::Precision::Float64, f); }).empty());
 
   const std::string cube = asset("cube_quads.obj");

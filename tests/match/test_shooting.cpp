@@ -331,7 +331,10 @@ TEST_CASE("shooting sub-steps: a whole 15 fps step that fails as one step conver
     CHECK(e.kind() == ShootingError::Kind::TooFarApart);
     CHECK(e.input_fault());
     CHECK(std::string(e.what()).find("too far apart") != std::string::npos);
-    CHECK(std::string(e.what()).find("--substeps 2") != std::string::npos);
+    // The library's own name of the setting by default (a Python user reads no CLI flag);
+    // the CLI sets substeps_option = "--substeps".
+    CHECK(std::string(e.what()).find("substeps 2") != std::string::npos);
+    CHECK(std::string(e.what()).find("--") == std::string::npos);
   }
   // A caller without such options (eval, generate): the hint names none of them.
   ShootingOptions none = one;

@@ -25,8 +25,10 @@ constexpr double kFloat32MaxCoordinate = 1e9;
 constexpr double kFloat32MinDiagonal = 1e-9;
 
 // Throws InputError("<name>: vertex I has a coordinate of magnitude X m, beyond ...; use
-// --precision fp64") when `precision` is Float32 and V leaves the range above; Float64
-// accepts every finite coordinate.
-void validate_precision(const Vertices& V, Precision precision, const std::string& name);
+// PRECISION_OPTION fp64") when `precision` is Float32 and V leaves the range above (the
+// caller's name of its precision setting, "--precision" on the CLI; "": no such hint);
+// Float64 accepts every finite coordinate.
+void validate_precision(const Vertices& V, Precision precision, const std::string& name,
+                        const std::string& precision_option = "precision");
 
 }  // namespace baresa

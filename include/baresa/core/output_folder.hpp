@@ -20,7 +20,9 @@ namespace baresa {
 
 class OutputFolder {
  public:
-  OutputFolder(std::string dir, bool overwrite);
+  // A non-empty DIR is refused (InputError) unless `overwrite`; the message names the
+  // caller's setting `overwrite_option` ("--overwrite" on the CLI).
+  OutputFolder(std::string dir, bool overwrite, const std::string& overwrite_option = "overwrite");
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;

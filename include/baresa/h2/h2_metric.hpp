@@ -28,7 +28,7 @@ struct H2Parameters {
 };
 
 // "a0,a1,b1,c1,d1,a2" -> parameters; throws InputError naming `what` on anything else.
-H2Parameters parse_h2_parameters(const std::string& text, const std::string& what = "--params");
+H2Parameters parse_h2_parameters(const std::string& text, const std::string& what = "params");
 
 // G split into its six terms; each term is already multiplied by its coefficient.
 struct H2Terms {

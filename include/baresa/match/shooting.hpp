@@ -116,10 +116,10 @@ struct ShootingOptions {
   bool progress = true;
   std::string label = "shoot";
   // The caller's names for `substeps` and `tolerance`, named in the hints of ShootingError
-  // (the CLI's --substeps, --tolerance); empty where the caller offers no such setting, so a
-  // hint never names an option the command that prints it does not have.
-  std::string substeps_option = "--substeps";
-  std::string tolerance_option = "--tolerance";
+  // (these fields' names by default; the CLI's --substeps, --tolerance); empty where the caller
+  // offers no such setting, so a hint never names an option the caller does not have.
+  std::string substeps_option = "substeps";
+  std::string tolerance_option = "tolerance";
   // What a TooFarApart error tells the caller to change; empty: closer frames (a higher
   // frame rate) or more sub-steps, the advice for two given frames.
   std::string too_far_hint;
