@@ -350,7 +350,9 @@ HelpOptions help_options(const std::string& help) {
 
 TEST_CASE("docs/reference.md documents every option of every command's --help, with its default") {
   // Each "## `baresa NAME`" section names every option NAME --help names (in backticks), and
-  // the table row of an option whose --help states a default carries the same value.
+  // the table row of an option whose --help states a default carries the same value (an
+  // option documented in prose: the paragraphs that name it). --help is NAME's
+  // docs/commands.md section, so the two documents cannot drift apart.
   std::string doc = baresa::test::read_file(asset("../../docs/reference.md")) + "\n## ";
   REQUIRE(doc.size() > 10);
   // Digit groups as the prose writes them ("100,000") compare equal to --help's "100000".
@@ -387,11 +389,25 @@ TEST_CASE("docs/reference.md documents every option of every command's --help, w
       const std::regex names_it("`[^`\\n]*" + option + "(?![a-z0-9-])");
       while (std::getline(rows, row))
         if (row.rfind("|", 0) == 0 && std::regex_search(row, names_it)) named += row + "\n";
-      if (named.empty()) continue;  // documented in prose (checked above), not in a table
+      // Documented in prose, not in a table: the sentence or list item that names it (its line
+      // and the lines that continue it, up to a blank line or the next item) carries the value.
+      const bool prose = named.empty();
+      if (prose) {
+        std::istringstream lines(section);
+        bool in_item = false;
+        while (std::getline(lines, row)) {
+          const bool starts_item = row.empty() || row.rfind("* ", 0) == 0 || row.rfind("- ", 0) == 0 ||
+                                   row.rfind("|", 0) == 0 || row.rfind("#", 0) == 0;
+          if (std::regex_search(row, names_it)) in_item = true;
+          else if (starts_item) in_item = false;
+          if (in_item) named += row + "\n";
+        }
+      }
       for (const std::string& value : values) {
         CHECK_MESSAGE(named.find(value) != std::string::npos,
-                      "docs/reference.md, baresa " << name << " " << option << ": --help says default "
-                                                   << value << ", the reference's row does not");
+                      "docs/reference.md, baresa " << name << " " << option << ": --help says default " << value
+                                                   << ", the reference's " << std::string(prose ? "text on it does" : "row does")
+                                                   << " not");
         ++defaults;
       }
     }
@@ -399,5 +415,5 @@ TEST_CASE("docs/reference.md documents every option of every command's --help, w
   }
   CHECK(commands >= 19);
   CHECK(options > 100);
-  CHECK(defaults > 20);
+  CHECK(defaults > 40);  // 47 defaults stated in --help when written
 }
