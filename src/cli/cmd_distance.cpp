@@ -14,6 +14,8 @@
 namespace baresa::cli {
 namespace {
 
+// Above 80 lines: the option list, one library call (VarifoldKernel::breakdown) and the two
+// printed forms of its result (--json and text), each a flat list of fields.
 int run_distance(Args& args) {
   const CommonOptions common = common_options(args);
   VarifoldOptions o;
@@ -30,12 +32,7 @@ int run_distance(Args& args) {
   o.grid_order = static_cast<int>(args.integer_in("--grid-order", 0, 2, 16));
   if (o.grid_order % 2 != 0) throw UsageError("--grid-order: expected an even number, got " + std::to_string(o.grid_order));
   o.tolerance = args.number_positive("--tolerance", 0.0);
-  if (truncate_flag || o.truncation_radius > 0) {
-    if (o.method != SumMethod::Auto && o.method != SumMethod::Truncated &&
-        o.method != SumMethod::ClusteredTruncated)
-      throw UsageError("--truncate/--radius contradict --method " + std::string(to_string(o.method)));
-    if (o.method == SumMethod::Auto) o.method = SumMethod::Truncated;
-  }
+  if (truncate_flag || o.truncation_radius > 0) o.method = truncated_sum_method(o.method);  // --truncate, --radius
   o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   o.compute.precision = precision_from_string(args.option("--precision", "fp32"), "--precision");
   o.compute.device = common.device;

@@ -25,6 +25,8 @@ namespace {
 
 using nlohmann::json;
 
+// Above 80 lines: the option list into MatchOptions, one library call (match), the folder
+// (write_match_folder) and the text table of its stages.
 int run_match(Args& args) {
   const CommonOptions common = common_options(args);
   args.retired("--steps", "--points (path points)");

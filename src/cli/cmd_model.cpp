@@ -13,12 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-double sum(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s;
-}
-
 int run_info(Args& args, const CommonOptions& common) {
   const auto pos = args.positionals();
   args.finish();
@@ -39,8 +33,8 @@ int run_info(Args& args, const CommonOptions& common) {
                       {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
                       {"pose_explained_variance", m.pose_explained_variance},
                       {"shape_explained_variance", m.shape_explained_variance},
-                      {"pose_explained", sum(m.pose_explained_variance)},
-                      {"shape_explained", sum(m.shape_explained_variance)},
+                      {"pose_explained", total_explained_variance(m.pose_explained_variance)},
+                      {"shape_explained", total_explained_variance(m.shape_explained_variance)},
                       {"notes", m.notes},
                       {"provenance", prov}}
                      .dump(2)
@@ -54,9 +48,9 @@ int run_info(Args& args, const CommonOptions& common) {
   std::printf("  fingerprint         %s\n", m.fingerprint().c_str());
   std::printf("  metric              a0=%g a1=%g b1=%g c1=%g d1=%g a2=%g\n", p.a0, p.a1, p.b1, p.c1, p.d1, p.a2);
   if (!m.pose_explained_variance.empty())
-    std::printf("  pose explained      %.6f (first %.4f)\n", sum(m.pose_explained_variance), m.pose_explained_variance[0]);
+    std::printf("  pose explained      %.6f (first %.4f)\n", total_explained_variance(m.pose_explained_variance), m.pose_explained_variance[0]);
   if (!m.shape_explained_variance.empty())
-    std::printf("  shape explained     %.6f (first %.4f)\n", sum(m.shape_explained_variance), m.shape_explained_variance[0]);
+    std::printf("  shape explained     %.6f (first %.4f)\n", total_explained_variance(m.shape_explained_variance), m.shape_explained_variance[0]);
   for (const auto& n : m.notes) std::printf("  note                %s\n", n.c_str());
   if (prov.is_object()) {
     if (prov.contains("command")) std::printf("  command             %s\n", prov["command"].dump().c_str());

@@ -39,6 +39,9 @@ void parse_size(const std::string& text, int& w, int& h) {
     throw UsageError("--size: expected WxH with 1..16384 pixels each, got '" + text + "'");
 }
 
+// Above 80 lines: the command's option list and their mutual requirements, read in one place
+// so --help and the code list the same options; the colouring is color_by_scalars', the
+// picture render()'s.
 int run_render(Args& args) {
   const CommonOptions common = common_options(args);
   RenderOptions opts;

@@ -20,6 +20,9 @@ namespace {
 
 using nlohmann::json;
 
+// Above 80 lines: the command's option list (about 30 options of three data sources, each
+// read once, in --help order) followed by one library call per source; every check beyond the
+// options' own grammar is the library's (check_body_training_data, train_latent_model).
 int run_train(Args& args, const std::string& command_line) {
   const CommonOptions common = common_options(args);
   args.retired("--samples", "--frame-pairs");

@@ -145,6 +145,12 @@ ModelJson read_model_json(const std::string& json_path) {
 
 }  // namespace
 
+double total_explained_variance(const std::vector<double>& fractions) {
+  double s = 0;
+  for (double x : fractions) s += x;
+  return s;
+}
+
 Eigen::MatrixXd basis_from_npy(const NpyArray& array, Eigen::Index num_vertices,
                                const std::string& name) {
   if (array.shape.size() != 3 || array.shape[1] != num_vertices || array.shape[2] != 3) {

@@ -46,6 +46,12 @@ const char* to_string(SumMethod m) {
   }
 }
 
+SumMethod truncated_sum_method(SumMethod method) {
+  if (method == SumMethod::Auto) return SumMethod::Truncated;
+  if (method == SumMethod::Truncated || method == SumMethod::ClusteredTruncated) return method;
+  throw InputError(std::string("a truncated sum contradicts sum method ") + to_string(method));
+}
+
 SumMethod sum_method_from_string(const std::string& name) {
   if (name == "auto") return SumMethod::Auto;
   if (name == "dense") return SumMethod::Dense;

@@ -49,3 +49,8 @@ TEST_CASE("import_latent_model: the bases' columns, the metric, the files in the
   CHECK_THROWS_AS(baresa::import_latent_model(f), baresa::InputError);
   std::filesystem::remove_all(d);
 }
+
+TEST_CASE("total_explained_variance is the sum of the fractions") {
+  CHECK(baresa::total_explained_variance({}) == 0.0);
+  CHECK(baresa::total_explained_variance({0.5, 0.25, 0.125}) == doctest::Approx(0.875));
+}

@@ -97,6 +97,10 @@ class LatentModel {
   mutable std::shared_ptr<const AffineParametrization> parametrization_;
 };
 
+// The variance a basis explains in all: the sum of its vectors' fractions
+// (pose_explained_variance, shape_explained_variance).
+double total_explained_variance(const std::vector<double>& fractions);
+
 // (k, V, 3) array of a basis <-> (3 V) x k matrix of columns.
 Eigen::MatrixXd basis_from_npy(const NpyArray& array, Eigen::Index num_vertices,
                                const std::string& name);

@@ -72,6 +72,10 @@ enum class SumMethod { Auto, Dense, Truncated, Clustered, ClusteredTruncated, Gr
 const char* to_string(SumMethod m);
 // Parses the names above (also "both" for clustered+truncated); throws UsageError otherwise.
 SumMethod sum_method_from_string(const std::string& name);
+// The method of a sum asked to be truncated (skip pairs beyond the truncation radius): Auto
+// becomes Truncated, Truncated and ClusteredTruncated stay; any other method contradicts the
+// truncation (InputError naming it).
+SumMethod truncated_sum_method(SumMethod method);
 
 struct VarifoldOptions {
   double sigma = 0.0;  // kernel width in metres (> 0)
