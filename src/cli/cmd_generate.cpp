@@ -5,21 +5,17 @@
 #include <baresa/model/generation.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/path_folder.hpp>
-#include <baresa/render/render.hpp>
-#include <algorithm>
+#include <baresa/model/path_pictures.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <chrono>
-#include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 int run_generate(Args& args) {
@@ -45,7 +41,7 @@ int run_generate(Args& args) {
 
   const LatentModel model = LatentModel::load(files[0]);
   const GenerationCodes vel = read_generation_codes(*fit_path, model);
-  OutputFolder folder(*out_dir, overwrite);
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");
   GenerationOptions go;
   go.count = static_cast<int>(count);
   go.seed = static_cast<std::uint64_t>(seed);
@@ -53,19 +49,14 @@ int run_generate(Args& args) {
   go.pose_components = static_cast<int>(P);
   go.shape_components = static_cast<int>(S);
   go.compute = shooting_compute(common.device);
-  // Hints name what generate offers: more --steps (shorter steps), another --seed.
-  go.shooting.substeps_option = go.shooting.tolerance_option = "";
-  go.shooting.too_far_hint = "the sampled velocity is too long for the model to shoot in " + std::to_string(K) +
-                             " steps; ask for more --steps (now " + std::to_string(K) + ") or another --seed";
+  go.steps_option = "--steps";
+  go.seed_option = "--seed";
   go.progress = !common.quiet;
   progress("generate: " + std::to_string(vel.codes.size()) + " codes from " + *fit_path);
   GenerationResult res;
   try {
     res = generate_bodies(model, vel.codes, go);
-  } catch (const ShootingError& e) {
-    // A body the model cannot shoot is the input's fault (exit 2); a numerical failure is
-    // named as such (exit 1).
-    if (e.input_fault()) throw InputError(e.what());
+  } catch (const ShootingError& e) {  // numerical (a body too far to shoot is an InputError)
     std::cerr << "baresa generate: numerical failure: " << e.what() << "\n";
     return 1;
   }
@@ -83,18 +74,7 @@ int run_generate(Args& args) {
   contents.prefix = "body";
   for (const Eigen::VectorXd& code : codes) contents.meshes.push_back(model.decode_mesh(code));
   contents.code_files = {{"codes.npy", codes}, {"velocities.npy", velocities}};
-  if (!no_png) {
-    PathPicture pic;
-    pic.file = "contact_sheet.png";
-    RenderOptions& rend = pic.options;
-    rend.columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
-    const int rows = static_cast<int>((count + rend.columns - 1) / rend.columns);
-    rend.width = std::min(200 * rend.columns, 4000);
-    rend.height = std::min(320 * rows + 40, 6000);
-    rend.title = std::to_string(count) + " bodies sampled from the model (body_NNN.obj)";
-    for (long long k = 0; k < count; ++k) rend.cell_labels.push_back("body " + std::to_string(k));
-    contents.picture = pic;
-  }
+  if (!no_png) contents.picture = generation_picture(static_cast<int>(count));
   contents.start = t0;
   json doc;
   doc["model"] = files[0];

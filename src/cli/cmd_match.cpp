@@ -10,6 +10,7 @@
 #include <baresa/match/schedule.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <baresa/core/atomic_file.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,13 +19,14 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
 
 using nlohmann::json;
 
+// Above 80 lines: the option list into MatchOptions, one library call (match), the folder
+// (write_match_folder) and the text table of its stages.
 int run_match(Args& args) {
   const CommonOptions common = common_options(args);
   args.retired("--steps", "--points (path points)");
@@ -58,7 +60,7 @@ int run_match(Args& args) {
   if (files.size() != 2) throw UsageError("expected SOURCE and TARGET meshes (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
   if (format != "obj" && format != "ply") throw UsageError("--format must be obj or ply");
-  OutputFolder folder(*out_dir, overwrite);  // checked before any work
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");  // checked before any work
 
   MatchOptions mo;
   if (params) mo.parameters = parse_h2_parameters(*params, "--params");
@@ -85,8 +87,8 @@ int run_match(Args& args) {
   validate_nondegenerate(source, files[0]);  // the H2 metric lives on the source's faces
   validate(target, files[1]);
   if (!reference) {
-    validate_precision(source.V, mo.varifold_compute.precision, files[0]);
-    validate_precision(target.V, mo.varifold_compute.precision, files[1]);
+    validate_precision(source.V, mo.varifold_compute.precision, files[0], "");
+    validate_precision(target.V, mo.varifold_compute.precision, files[1], "");
   }
   const MatchResult r = match(source, target, mo);
 

@@ -1,25 +1,17 @@
 // baresa model info | import: inspect model folders, wrap bases made elsewhere.
-#include <baresa/core/mesh_io.hpp>
-#include <baresa/core/npy.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/model_import.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <cstdio>
-#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
 
 using nlohmann::json;
-
-double sum(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s;
-}
 
 int run_info(Args& args, const CommonOptions& common) {
   const auto pos = args.positionals();
@@ -41,8 +33,8 @@ int run_info(Args& args, const CommonOptions& common) {
                       {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
                       {"pose_explained_variance", m.pose_explained_variance},
                       {"shape_explained_variance", m.shape_explained_variance},
-                      {"pose_explained", sum(m.pose_explained_variance)},
-                      {"shape_explained", sum(m.shape_explained_variance)},
+                      {"pose_explained", total_explained_variance(m.pose_explained_variance)},
+                      {"shape_explained", total_explained_variance(m.shape_explained_variance)},
                       {"notes", m.notes},
                       {"provenance", prov}}
                      .dump(2)
@@ -56,9 +48,9 @@ int run_info(Args& args, const CommonOptions& common) {
   std::printf("  fingerprint         %s\n", m.fingerprint().c_str());
   std::printf("  metric              a0=%g a1=%g b1=%g c1=%g d1=%g a2=%g\n", p.a0, p.a1, p.b1, p.c1, p.d1, p.a2);
   if (!m.pose_explained_variance.empty())
-    std::printf("  pose explained      %.6f (first %.4f)\n", sum(m.pose_explained_variance), m.pose_explained_variance[0]);
+    std::printf("  pose explained      %.6f (first %.4f)\n", total_explained_variance(m.pose_explained_variance), m.pose_explained_variance[0]);
   if (!m.shape_explained_variance.empty())
-    std::printf("  shape explained     %.6f (first %.4f)\n", sum(m.shape_explained_variance), m.shape_explained_variance[0]);
+    std::printf("  shape explained     %.6f (first %.4f)\n", total_explained_variance(m.shape_explained_variance), m.shape_explained_variance[0]);
   for (const auto& n : m.notes) std::printf("  note                %s\n", n.c_str());
   if (prov.is_object()) {
     if (prov.contains("command")) std::printf("  command             %s\n", prov["command"].dump().c_str());
@@ -76,38 +68,21 @@ int run_import(Args& args, const CommonOptions& common) {
   const bool overwrite = args.flag("--overwrite");
   args.finish();
   if (!pose && !shape) throw UsageError("model import: give --pose P.npy and/or --shape S.npy");
-  OutputFolder folder(out, overwrite);
-  const Mesh tmpl = read_mesh(tmpl_path);
-  const Eigen::Index nV = tmpl.V.rows();
-  Eigen::MatrixXd P(3 * nV, 0), S(3 * nV, 0);
-  if (pose) P = basis_from_npy(read_npy(*pose), nV, *pose);
-  if (shape) S = basis_from_npy(read_npy(*shape), nV, *shape);
-  LatentModel m(tmpl, P, S, params ? parse_h2_parameters(*params) : H2Parameters{});
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char date[32];
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  m.provenance_json = json{{"command", "baresa model import"},
-                           {"date", date},
-                           {"data", {{"template", tmpl_path},
-                                     {"pose_basis", pose ? json(*pose) : json(nullptr)},
-                                     {"shape_basis", shape ? json(*shape) : json(nullptr)}}}}
-                          .dump();
-  m.notes.push_back("imported: bases made elsewhere, not checked for G-orthonormality");
+  OutputFolder folder(out, overwrite, "--overwrite");
+  const LatentModel m = import_latent_model({tmpl_path, pose, shape, params ? parse_h2_parameters(*params, "--params") : H2Parameters{}});
   m.save(folder.staging());
   folder.commit();
   if (common.json)
     std::cout << json{{"out", out},
                       {"pose_dims", m.pose_dims()},
                       {"shape_dims", m.shape_dims()},
-                      {"vertices", nV},
+                      {"vertices", m.num_vertices()},
                       {"fingerprint", m.fingerprint()}}
                      .dump(2)
               << "\n";
   else
     std::printf("wrote %s: %d pose + %d shape dimensions on %lld vertices\n", out.c_str(), m.pose_dims(),
-                m.shape_dims(), static_cast<long long>(nV));
+                m.shape_dims(), static_cast<long long>(m.num_vertices()));
   return 0;
 }
 

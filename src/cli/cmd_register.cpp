@@ -5,6 +5,8 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
+#include <baresa/core/output_folder.hpp>
+#include <baresa/model/registration_folder.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,8 +16,6 @@
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
-#include "cli/output_folder.hpp"
-#include <baresa/model/registration_folder.hpp>
 
 namespace baresa::cli {
 namespace {
@@ -84,7 +84,7 @@ int run_register(Args& args) {
   if (!batch_mode) {
     // One scan: every input and the output folder are checked before any work.
     const Mesh scan = read_scan(inputs[0], model, ro.alignment);
-    OutputFolder folder(*out_dir, overwrite);
+    OutputFolder folder(*out_dir, overwrite, "--overwrite");
     const LatentContext context = make_latent_context(model, ro.h2_compute);
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     const json doc = json::parse(write_registration_folder(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png));

@@ -4,6 +4,7 @@
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <baresa/core/output_folder.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,13 +14,15 @@
 #include <sys/resource.h>
 
 #include "cli/command.hpp"
-#include "cli/output_folder.hpp"
 
 namespace baresa::cli {
 namespace {
 
 using nlohmann::json;
 
+// Above 80 lines: the command's option list (about 30 options of three data sources, each
+// read once, in --help order) followed by one library call per source; every check beyond the
+// options' own grammar is the library's (check_body_training_data, train_latent_model).
 int run_train(Args& args, const std::string& command_line) {
   const CommonOptions common = common_options(args);
   args.retired("--samples", "--frame-pairs");
@@ -68,12 +71,12 @@ int run_train(Args& args, const std::string& command_line) {
   o.geodesic.steps = {geo_points};
   o.progress = !common.quiet;
   // Without --params the metric is chosen on the data (metric_choice.hpp); with it, fixed.
-  if (params) o.metric = parse_h2_parameters(*params);
+  if (params) o.metric = parse_h2_parameters(*params, "--params");
   o.choose_metric = !params;
   o.geodesic_compute.device = common.device;
   o.provenance_json = json{{"command", command_line}}.dump();
 
-  OutputFolder folder(out, overwrite);  // checked before any work
+  OutputFolder folder(out, overwrite, "--overwrite");  // checked before any work
   const auto t0 = std::chrono::steady_clock::now();
   TrainingReport rep;
   LatentModel model;
@@ -82,7 +85,6 @@ int run_train(Args& args, const std::string& command_line) {
     if (!identities) throw UsageError("--body needs --identities K (a count)");
     BodyTrainingData d;
     d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
-    if (d.identities < 1) throw UsageError("--identities must be >= 1");
     d.seed = o.seed;
     if (shape_seed && parse_integer(*shape_seed, "--shape-seed") < 0)
       throw UsageError("--shape-seed: expected an integer >= 0, got '" + *shape_seed + "'");
@@ -93,21 +95,11 @@ int run_train(Args& args, const std::string& command_line) {
     if (motion_seed && random_motions == 0) throw UsageError("--motion-seed needs --random-motions N");
     d.random_motions = random_motions;
     d.motion_seed = motion_seed ? static_cast<std::uint64_t>(parse_integer(*motion_seed, "--motion-seed")) : o.seed;
-    if (motions == "none" && random_motions == 0) throw UsageError("--motions none needs --random-motions N");
     d.fps = fps;
     d.frames = frames;
     d.shape_identities = shape_identities;
     if (template_path) throw UsageError("--template applies to --sequences and --hdf5 input only");
-    {
-      // The motion names depend on the body's folder, not on its mesh: an unknown motion is
-      // an error now, before the body is built.
-      synth::BodySource names;
-      names.spec = *body;
-      names.mannequin = *body == "mannequin";
-      if (motions != "none") names.motion_selection(motions);
-      if (random_motions > 0 && names.mannequin)
-        throw UsageError("--random-motions needs a MakeHuman-format --body DIR (the pose sampler works on its cmu_mb rig)");
-    }
+    check_body_training_data(*body, d);  // before the body is built
     progress("train: opening body " + *body);
     const synth::BodySource src = synth::open_body(*body, lowres, resolution);
     model = train_latent_model(src, d, o, &rep);
