@@ -13,3 +13,4 @@
 #include <baresa/core/output_folder.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/core/unfinished_outputs.hpp>
+#include <baresa/core/utc_time.hpp>

@@ -3,23 +3,10 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
-#include <ctime>
+#include <baresa/core/utc_time.hpp>
 #include <nlohmann/json.hpp>
 
 namespace baresa {
-
-namespace {
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char date[32];
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return date;
-}
-
-}  // namespace
 
 LatentModel import_latent_model(const ModelImportFiles& f) {
   using nlohmann::json;
@@ -31,7 +18,7 @@ LatentModel import_latent_model(const ModelImportFiles& f) {
   if (f.shape_basis) S = basis_from_npy(read_npy(*f.shape_basis), nV, *f.shape_basis);
   LatentModel m(tmpl, P, S, f.metric);
   m.provenance_json = json{{"command", "baresa model import"},
-                           {"date", utc_now()},
+                           {"date", utc_timestamp()},
                            {"data", {{"template", f.template_mesh},
                                      {"pose_basis", f.pose_basis ? json(*f.pose_basis) : json(nullptr)},
                                      {"shape_basis", f.shape_basis ? json(*f.shape_basis) : json(nullptr)}}}}

@@ -1,5 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/core/utc_time.hpp>
 #include <baresa/model/tangent_pca.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
@@ -8,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -20,15 +20,6 @@ using Clock = std::chrono::steady_clock;
 using json = nlohmann::json;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 // k distinct indices of [0, n) drawn uniformly (partial Fisher-Yates), sorted.
 std::vector<long long> draw_distinct(long long n, long long k, DeterministicRandom& rng) {
@@ -285,7 +276,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
     throw InputError(std::string("train: provenance is not JSON (") + e.what() + ")");
   }
   if (!prov.is_object()) prov = json{{"note", prov}};
-  if (!prov.contains("date")) prov["date"] = utc_now();
+  if (!prov.contains("date")) prov["date"] = utc_timestamp();
   if (!prov.contains("data")) prov["data"] = json::object();
   prov["data"]["sequences"] = seqs.description();
   prov["data"]["shape_identity_meshes"] = identities.size();
