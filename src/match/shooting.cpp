@@ -247,6 +247,14 @@ class Shooter {
         // Within 100x of the goal Newton has reached the round-off of the gradients (seen at
         // ~2e-9 of the momentum on 13380-vertex meshes): accept, the residual is reported.
         if (r.norm() <= 100.0 * goal) break;
+        // Below round_off_tolerance the step is solved to the round-off floor whether Newton
+        // stalled there or still contracts slowly: the floor grows with the sub-step count
+        // (smaller Δ), and a 15 fps walk refined to 256 sub-steps stopped at the limit at
+        // 5.3e-8 of the momentum, far from the ~1e-2 of a step without a root.
+        if (r.norm() <= o_.round_off_tolerance * scale) {
+          ++st.round_off;
+          break;
+        }
         fail("iteration limit");
       }
       Eigen::VectorXd d;
@@ -284,9 +292,27 @@ class Shooter {
         }
         fail("singular Jacobian");
       }
-      const Eigen::VectorXd y_try = y + d;
-      const Eigen::VectorXd r_try = phi(y_try);
+      Eigen::VectorXd y_try = y + d;
+      Eigen::VectorXd r_try = phi(y_try);
       ++iterations;
+      // Backtracking along a Newton direction from a Jacobian at y: where Φ bends within the
+      // step (a metric that changes fast over one fine step) the full step overshoots while a
+      // fraction of it still lowers |Φ|. Each trial costs one residual, against 2 code_size
+      // for the Jacobian that damping would recompute (measured on a stiff 15 fps walk: the
+      // damped iteration alternated between an overshooting and a short step, one Jacobian
+      // per iteration, and stopped at the iteration limit at 3e-2 of the momentum).
+      if (o_.line_search && dense_ && fresh && mu == 0.0 && !(r_try.norm() < r.norm())) {
+        for (double alpha = 0.5; alpha >= 1.0 / 64.0; alpha *= 0.5) {
+          const Eigen::VectorXd y_a = y + alpha * d;
+          const Eigen::VectorXd r_a = phi(y_a);
+          if (r_a.norm() < r.norm()) {
+            d *= alpha;
+            y_try = y_a;
+            r_try = r_a;
+            break;
+          }
+        }
+      }
       // A stall counts only for a step from a Jacobian at y (a chord step from an older one
       // may contract slowly for other reasons; it is refreshed instead).
       if (r_try.norm() < 0.5 * best) {

@@ -281,20 +281,21 @@ DatasetSummary write_scan_set(const std::string& dir, const DatasetOptions& c, c
   const double noise_mm = o.noise_mm, voxel = o.voxel, hole_radius = o.hole_radius;
   const bool partial = o.partial;
   const std::string &motions_arg = o.motions, &topology = o.topology;
-  const BodySource b = open(c);
-  std::optional<SurfaceBinding> binding;
+  // The topology is checked before the body is opened (building the mannequin takes seconds).
   if (!topology.empty()) {
-    if (b.mannequin || c.lowres)
+    if (c.body == "mannequin" || c.lowres)
       throw UsageError("topology needs a full-resolution MakeHuman-format body folder (not lowres)");
-    const std::vector<std::string> known = bound_topologies(b.spec);
+    const std::vector<std::string> known = bound_topologies(c.body);
     if (std::find(known.begin(), known.end(), topology) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw UsageError("topology: no bound topology '" + topology + "' in " + b.spec + " (" +
+      throw UsageError("topology: no bound topology '" + topology + "' in " + c.body + " (" +
                        (list.empty() ? std::string("it has none") : "expected one of " + list) + ")");
     }
-    binding = load_makehuman_binding(b.spec, topology, b.model.rest.F.rows());
   }
+  const BodySource b = open(c);
+  std::optional<SurfaceBinding> binding;
+  if (!topology.empty()) binding = load_makehuman_binding(b.spec, topology, b.model.rest.F.rows());
   const auto motions = motion_list(motions_arg, b);
   std::vector<Motion> loaded;
   for (const auto& m : motions) loaded.push_back(b.motion(m, 60.0));

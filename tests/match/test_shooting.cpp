@@ -296,6 +296,7 @@ TEST_CASE("shooting: a step that does not converge throws ShootingError naming t
   ShootingOptions o = quiet();
   o.max_iterations = 1;
   o.tolerance = 1e-300;
+  o.round_off_tolerance = 1e-300;
   try {
     shoot(model, a0, a1, 4, o);
     FAIL("no error");
@@ -366,6 +367,64 @@ TEST_CASE("shooting sub-steps: a whole 15 fps step that fails as one step conver
   const double lin_gap = (r8.codes[K] - (a0 + K * (a1 - a0))).norm();
   MESSAGE("automatic vs 8 sub-steps at x_K: " << gap << " (travel " << travel << ", linear model off by " << lin_gap << ")");
   CHECK(gap < 0.1 * lin_gap);
+}
+
+TEST_CASE("shooting: a fine step at the iteration limit below the round-off tolerance is accepted and counted") {
+  set_progress_enabled(false);
+  const LatentModel& model = tiny_model();
+  const auto metric = latent_metric(model, kFp64);
+  const auto [a0, a1] = start_codes();
+  // An unreachable goal and four Newton iterations per fine step: each fine step stops at the
+  // limit while Newton still contracts, below 1e-6 of the momentum.
+  ShootingOptions o = quiet();
+  o.tolerance = 1e-300;
+  o.max_iterations = 4;
+  o.substeps = 1;
+  const ShootingResult r = shoot(model, a0, a1, 3, o, metric);
+  REQUIRE(r.codes.size() == 4);
+  for (const auto& s : r.steps) {
+    MESSAGE("step " << s.index << ": |Phi| " << s.relative_residual << " of the momentum, " << s.round_off
+                    << " fine steps accepted at the round-off tolerance");
+    CHECK(s.round_off >= 1);
+    CHECK(s.relative_residual <= o.round_off_tolerance);
+  }
+  // The same path as one solved to the default tolerance, to the accepted residual.
+  const ShootingResult full = shoot(model, a0, a1, 3, quiet(), metric);
+  CHECK((r.codes.back() - full.codes.back()).norm() < 1e-4 * (full.codes.back() - a0).norm());
+  // Below that tolerance nothing is accepted at the limit: the step fails.
+  o.round_off_tolerance = 1e-300;
+  CHECK_THROWS_AS(shoot(model, a0, a1, 3, o, metric), ShootingError);
+}
+
+TEST_CASE("shooting: backtracking along the Newton direction converges where damping alone stops") {
+  set_progress_enabled(false);
+  const LatentModel& model = tiny_model();
+  const auto metric = latent_metric(model, kFp64);
+  // A whole 15 fps frame in two sub-steps: at some fine steps the full Newton step from a fresh
+  // Jacobian overshoots. With 12 iterations per fine step, Levenberg-Marquardt damping alone
+  // (a Jacobian per rejected step) runs out; trying fractions of the Newton step first does not.
+  const auto [a0, a1] = start_codes(1.0);
+  ShootingOptions o = quiet();
+  o.substeps = 2;
+  o.max_iterations = 12;
+  o.line_search = false;
+  CHECK_THROWS_AS(shoot(model, a0, a1, 4, o, metric), ShootingError);
+  o.line_search = true;
+  const ShootingResult r = shoot(model, a0, a1, 4, o, metric);
+  REQUIRE(r.codes.size() == 5);
+  for (const auto& s : r.steps) CHECK(s.relative_residual <= 100 * o.tolerance);  // what the iteration limit accepts
+  // With the default iteration limit both converge, to the same path; backtracking with fewer
+  // Jacobians (measured 7 against 9).
+  o.max_iterations = ShootingOptions{}.max_iterations;
+  const ShootingResult with = shoot(model, a0, a1, 4, o, metric);
+  o.line_search = false;
+  const ShootingResult without = shoot(model, a0, a1, 4, o, metric);
+  int j_with = 0, j_without = 0;
+  for (const auto& s : with.steps) j_with += s.jacobians;
+  for (const auto& s : without.steps) j_without += s.jacobians;
+  MESSAGE("Jacobians with backtracking " << j_with << ", without " << j_without);
+  CHECK(j_with < j_without);
+  CHECK((with.codes.back() - without.codes.back()).norm() < 1e-6 * (with.codes.back() - a0).norm());
 }
 
 TEST_CASE("shooting sub-steps: S, 2S and 4S agree to second order") {

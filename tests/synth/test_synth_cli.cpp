@@ -144,7 +144,10 @@ TEST_CASE("baresa synth scans --topology: a MakeHuman alternative topology as th
     worst = std::max(worst, (p - scan.V.row(i).transpose()).norm());
   }
   CHECK(worst < 0.02);
-  CHECK(run(" synth scans --topology alt/male_generic --count 1 --out " + root + "/m") == 2);  // mannequin: no topologies
+  // The mannequin has no bound topologies: refused before the body is built.
+  const auto on_mannequin = test::run_cli("synth scans --topology alt/male_generic --count 1 --out " + root + "/m");
+  CHECK(on_mannequin.code == 2);
+  CHECK_MESSAGE(on_mannequin.err.find("polygonising") == std::string::npos, on_mannequin.err);
   // An unknown name is refused with the folder's bound topologies listed, nothing written.
   const auto bogus = test::run_cli("synth scans --body " + dir + " --topology bogus --count 1 --quiet --out " + root + "/b");
   CHECK(bogus.code == 2);

@@ -80,14 +80,19 @@ struct ShootingOptions {
   double tolerance = 1e-10;   // relative: |Φ| <= tolerance * s_k
   // Where Newton stagnates (three iterations in a row without halving |Φ|) the residual is the
   // round-off of the gradients, not a missing root: accepted when |Φ| <= round_off_tolerance
-  // s_k (counted in ShootingStep::round_off). Fine steps of a slow motion (small Δ against
-  // |q| ~ 1 m) reach 1e-8 .. 1e-7 of s there; a step too long to solve stalls near 1e-2.
+  // s_k (counted in ShootingStep::round_off), and so is a step at the iteration limit below it.
+  // Fine steps of a slow motion (small Δ against |q| ~ 1 m) reach 1e-8 .. 1e-7 of s there; a
+  // step too long to solve stalls near 1e-2.
   double round_off_tolerance = 1e-6;
   int max_iterations = 25;    // Newton iterations per fine step
+  // Dense: when a full Newton step from a fresh Jacobian does not lower |Φ|, try 1/2, 1/4 ..
+  // 1/64 of it (one residual each) before Levenberg–Marquardt damping (which recomputes the
+  // Jacobian, 2 code_size residuals, at every rejected step).
+  bool line_search = true;
   // Sub-steps per requested step: 0 chooses them automatically (1, doubled as needed, at most
   // max_substeps); N >= 1 uses exactly N for every step (a step that fails is an error).
   int substeps = 0;
-  int max_substeps = 64;
+  int max_substeps = 256;
   // Automatic mode: a fine step whose length √G_m(Δ, Δ) differs from the previous fine step's
   // by more than this fraction is taken as a far root and refined (a geodesic keeps its speed
   // to the discretisation error).
