@@ -165,11 +165,11 @@ int main(int argc, char** argv) {
           VarifoldOptions o;
           o.sigma = sigma;
           o.kernel = k;
-          o.method = SumMethod::Dense;
+          o.sum_method = SumMethod::Dense;
           const Row dense = run(o, S, T, repeats);
           const FaceSamples fs = face_samples(S), ft = face_samples(T);
           for (double kappa : {4.0, 8.0}) {
-            o.method = SumMethod::Clustered;
+            o.sum_method = SumMethod::Clustered;
             o.cluster_ratio = kappa;
             const Row mono = run(o, S, T, repeats);
             const double h = sigma / kappa;
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
             const double dip = dipole_inner(ds, ds, sigma) - 2.0 * dipole_inner(ds, dt, sigma) +
                                dipole_inner(dt, dt, sigma);
             VarifoldOptions g = o;
-            g.method = SumMethod::Grid;
+            g.sum_method = SumMethod::Grid;
             g.grid_ratio = kappa;
             g.grid_order = 8;
             const Row grid = run(g, S, T, repeats);

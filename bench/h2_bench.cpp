@@ -159,7 +159,7 @@ static int run(int argc, char** argv) {
       j["mesh"] = mesh_path;
       j["vertices"] = mesh.V.rows();
       j["faces"] = mesh.F.rows();
-      j["N"] = N;
+      j["points"] = N;
       j["params"] = {params.a0, params.a1, params.b1, params.c1, params.d1, params.a2};
       j["terms_reference"] = {{"a0", t_ref.a0}, {"a1", t_ref.a1}, {"b1", t_ref.b1},
                               {"c1", t_ref.c1}, {"d1", t_ref.d1}, {"a2", t_ref.a2}};

@@ -97,12 +97,12 @@ static int run(int argc, char** argv) {
                   "kernel", "N", "iter", "evals", "seconds", "D/<T,T>", "E");
     for (const auto& s : r.stages) {
       run["stages"].push_back({{"sigma", s.sigma}, {"lambda", s.stage.lambda},
-                               {"kernel", to_string(s.stage.kernel)}, {"N", s.num_points},
+                               {"kernel", to_string(s.stage.kernel)}, {"points", s.points},
                                {"iterations", s.iterations}, {"evaluations", s.evaluations},
                                {"seconds", s.seconds}, {"data", s.end_data}, {"energy", s.energy}});
       if (!as_json)
         std::printf("  %-5d %-7.3g %-8.3g %-8s %-3d %-5d %-6d %-9.2f %-11.4e %-9.4g\n", s.index + 1,
-                    s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.num_points, s.iterations,
+                    s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.points, s.iterations,
                     s.evaluations, s.seconds, s.end_data, s.energy);
     }
     if (!as_json)

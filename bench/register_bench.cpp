@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
     // The unit of time: one dense distance + gradient at σ = 0.025 m, template against scan.
     VarifoldOptions dvo;
     dvo.sigma = 0.025;
-    dvo.method = SumMethod::Dense;
+    dvo.sum_method = SumMethod::Dense;
     const VarifoldKernel dk(dvo);
     const auto dt = dk.prepare_target(scan);
     Vertices dg;
@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
     for (std::size_t j = 0; j < r.stages.size(); ++j) {
       stage_seconds[static_cast<int>(j)] += r.stages[j].seconds;
       stages.push_back({{"sigma", r.stages[j].sigma}, {"lambda", r.stages[j].stage.lambda},
-                        {"kernel", to_string(r.stages[j].stage.kernel)}, {"method", to_string(r.stages[j].method)},
+                        {"kernel", to_string(r.stages[j].stage.kernel)}, {"sum_method", to_string(r.stages[j].sum_method)},
                         {"data", r.stages[j].end_data}, {"energy", r.stages[j].energy},
                         {"iterations", r.stages[j].iterations}, {"evaluations", r.stages[j].evaluations},
                         {"seconds", r.stages[j].seconds}});

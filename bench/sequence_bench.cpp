@@ -204,7 +204,7 @@ static int run(int argc, char** argv) {
     // The unit of time: one dense distance + gradient at σ = 0.025 m, template against the scan.
     VarifoldOptions dvo;
     dvo.sigma = 0.025;
-    dvo.method = SumMethod::Dense;
+    dvo.sum_method = SumMethod::Dense;
     const VarifoldKernel dk(dvo);
     const auto dt = dk.prepare_target(scans.back());
     Vertices dg;

@@ -235,7 +235,7 @@ int run(int argc, char** argv) {
     // The unit of time: one dense distance + gradient at σ = 0.025 m, template against scan.
     VarifoldOptions dvo;
     dvo.sigma = 0.025;
-    dvo.method = SumMethod::Dense;
+    dvo.sum_method = SumMethod::Dense;
     const VarifoldKernel dk(dvo);
     const auto dt = dk.prepare_target(scan);
     Vertices dg;
@@ -283,14 +283,14 @@ int run(int argc, char** argv) {
     StageSetup ts;
     ts.stage = last.stage;
     ts.sigma = last.sigma;
-    ts.method = last.method;
+    ts.sum_method = last.sum_method;
     ts.compute = ro.varifold_compute;
     ts.faces = model.faces();
     const auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(ts));
     const auto target = std::shared_ptr<const VarifoldKernel::Target>(kernel->prepare_target(scan_f));
     const double truth_data = normalised_distance_term(kernel, target, model.faces())(model.decode(fl.code), nullptr);
     GeodesicOptions go;
-    go.steps = {last.stage.steps};
+    go.points = {last.stage.points};
     go.progress = false;
     go.point_preconditioner = context.preconditioner;
     go.lbfgs.max_iterations = 100;

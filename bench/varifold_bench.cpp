@@ -237,7 +237,7 @@ static int run(int argc, char** argv) {
   auto opts = [&](double s, SumMethod m, Precision p = Precision::Float32) {
     VarifoldOptions o;
     o.sigma = s;
-    o.method = m;
+    o.sum_method = m;
     o.compute.device = device;
     o.compute.precision = p;
     return o;
@@ -265,7 +265,7 @@ static int run(int argc, char** argv) {
         const double t = seconds_per_call([&] { vk.distance(S, *target, grad ? &grad_v : nullptr); });
         Row r;
         r.what = "body-like";
-        r.method = to_string(target->method());
+        r.method = to_string(target->sum_method());
         r.sigma = sigma;
         if (fp64) {
           r.precision = "fp64";
@@ -330,9 +330,9 @@ static int run(int argc, char** argv) {
           const double cpu = (cpu_now() - c0) / calls;
           Row r;
           r.what = name;
-          r.method = std::string(to_string(target->method()));
+          r.method = std::string(to_string(target->sum_method()));
           if (m == SumMethod::Auto) r.method = "auto: " + r.method;
-          if (target->method() == SumMethod::Grid) {
+          if (target->sum_method() == SumMethod::Grid) {
             char buf[48];
             std::snprintf(buf, sizeof buf, " k=%g p=%d", target->grid_ratio(), target->grid_order());
             r.method += buf;

@@ -53,7 +53,7 @@ if [ ! -d "$work/scans" ]; then
   mv "$work/scans.part" "$work/scans"
 fi
 cat >"$work/tiny.json" <<'EOF'
-{"name": "tiny", "stages": [{"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "steps": 3}]}
+{"name": "tiny", "stages": [{"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]}
 EOF
 opts=(--schedule "$work/tiny.json" --align none --points 3 --no-png)
 scans=$(find "$work/scans" -maxdepth 1 \( -name '*.ply' -o -name '*.obj' \) ! -name '*_registration.*' | wc -l)

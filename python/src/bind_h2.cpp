@@ -15,12 +15,11 @@ namespace {
 // incidence tables and device buffers.
 class PyH2Metric {
  public:
-  PyH2Metric(const py::handle& params, const std::string& method, const std::string& precision,
+  PyH2Metric(const py::handle& params, const std::string& backend, const std::string& precision,
              const py::handle& device)
       : params_(to_h2_parameters(params)) {
-    // method "auto" is the device (the module's name for the CLI's --backend opencl).
-    const ComputeRequest request =
-        compute_request(method == "auto" ? "opencl" : method, precision, device_spec(device), "method", "precision");
+    // As `baresa energy --backend/--precision`.
+    const ComputeRequest request = compute_request(backend, precision, device_spec(device), "backend", "precision");
     py::gil_scoped_release release;  // as `baresa energy` decides
     compute_ = request.choose();
   }
@@ -126,11 +125,11 @@ void bind_h2(py::module_& m) {
       "The split H2 metric G_q(h, k) with weights params = (a0, a1, b1, c1, d1, a2) (a sequence,\n"
       "a dict or 'a0,a1,b1,c1,d1,a2'; default 1,1000,100,1,1,1) and the path energy\n"
       "E = (N-1) sum_i G_{m_i}(q_{i+1} - q_i, q_{i+1} - q_i) (docs/theory.md §2-3).\n\n"
-      "method: 'auto' or 'opencl' (OpenCL kernels), 'reference' (plain C++ double precision).\n"
+      "backend: 'opencl' (OpenCL kernels, default) or 'reference' (plain C++ double precision).\n"
       "precision: 'auto' (fp64 where the device has it, as `baresa energy`), 'fp32', 'fp64'.\n"
       "The faces F are given per call; the metric of the last connectivity is kept.")
       .def(py::init<const py::handle&, const std::string&, const std::string&, const py::handle&>(),
-           py::arg("params") = py::none(), py::arg("method") = "auto", py::arg("precision") = "auto",
+           py::arg("params") = py::none(), py::arg("backend") = "opencl", py::arg("precision") = "auto",
            py::arg("device") = py::none())
       .def_property_readonly("params", [](const PyH2Metric& g) { return h2_parameters_dict(g.parameters()); })
       .def_property_readonly("compute", &PyH2Metric::compute_text, "e.g. 'opencl fp64'")

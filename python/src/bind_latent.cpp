@@ -78,7 +78,7 @@ RegistrationOptions registration_options(const py::handle& schedule, int points,
   ro.refine = refine;
   ro.schedule = latent_schedule(schedule);
   if (points < 2 || points > 100) throw InputError("points: expected 2..100, got " + std::to_string(points));
-  ro.steps = points;
+  ro.points = points;
   ro.alignment = pre_alignment_from_string(align);
   ro.truncate = truncate;
   ro.progress = !quiet;
@@ -240,7 +240,7 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
   // The CLI's retrieval options (latent_options.cpp): its defaults, with align and points.
   RegistrationOptions ro;
   ro.schedule = latent_schedule(schedule);
-  ro.steps = retrieval_points;
+  ro.points = retrieval_points;
   ro.alignment = pre_alignment_from_string(align);
   ro.truncate = truncate;
   ro.progress = !quiet;

@@ -4,6 +4,7 @@
 #include <baresa/match/match_report.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/schedule.hpp>
+#include <baresa/model/registration.hpp>
 
 #include "arrays.hpp"
 
@@ -21,19 +22,21 @@ Schedule to_schedule(const py::handle& schedule) {
 
 py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& VT,
                     const py::handle& FT, const py::handle& schedule, int points,
-                    const py::handle& params, bool symmetric, bool align, bool align_scale,
-                    bool truncate, const std::string& backend, const py::handle& device,
+                    const py::handle& params, bool symmetric, const std::string& align,
+                    bool truncate, const std::string& sum_method, const std::string& backend, const py::handle& device,
                     bool quiet, const std::string& source_name, const std::string& target_name) {
   MatchOptions mo;
   mo.parameters = to_h2_parameters(params);
   mo.schedule = to_schedule(schedule);
   if (points != 0 && (points < 2 || points > 1000))
     throw InputError("points: expected 2..1000 (or 0: the schedule's), got " + std::to_string(points));
-  mo.steps = points;
+  mo.points = points;
   mo.symmetric = symmetric;
-  mo.align = align || align_scale;
-  mo.alignment.scale = align_scale;
+  const PreAlignment alignment = pre_alignment_from_string(align);  // as the CLI's --align
+  mo.align = alignment != PreAlignment::None;
+  mo.alignment.scale = alignment == PreAlignment::Similarity;
   mo.truncate = truncate;
+  mo.sum_method = sum_method_from_string(sum_method);
   mo.progress = !quiet;
   mo.alignment.progress = !quiet;
   mo.varifold_compute.device = mo.h2_compute.device = device_spec(device);
@@ -60,8 +63,8 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
 void bind_match(py::module_& m) {
   m.def("match", &run_match, py::arg("V"), py::arg("F"), py::arg("VT"), py::arg("FT"),
         py::arg("schedule") = "body", py::arg("points") = 0, py::arg("params") = py::none(),
-        py::arg("symmetric") = false, py::arg("align") = false, py::arg("align_scale") = false,
-        py::arg("truncate") = false, py::arg("backend") = "opencl", py::arg("device") = py::none(),
+        py::arg("symmetric") = false, py::arg("align") = "none", py::arg("truncate") = false,
+        py::arg("sum_method") = "auto", py::arg("backend") = "opencl", py::arg("device") = py::none(),
         py::arg("quiet") = false, py::arg("source_name") = "source",
         py::arg("target_name") = "target",
         "Matches the source (V, F) onto the target (VT, FT) of any connectivity: a path\n"
@@ -70,12 +73,12 @@ void bind_match(py::module_& m) {
         "dict of the JSON form), as `baresa match` does.\n\n"
         "Returns (path, info): path float64 (N, n, 3) with the source's faces F; info the dict\n"
         "of `baresa match`'s match.json (source, target, schedule, parameters, symmetric,\n"
-        "compute, N, energy, terms, seconds, stages, alignment with align) without 'files',\n"
+        "compute, points, energy, terms, seconds, stages, alignment with align) without 'files',\n"
         "plus 'target_vertices': the target's vertices as matched (aligned with align).\n"
         "backend: 'opencl' or 'reference' (plain C++, slow), as the CLI's --backend. Progress\n"
-        "goes to stderr unless quiet=True. points, params, symmetric, align, align_scale,\n"
-        "truncate: as the CLI's --points, --params, --symmetric, --align, --align-scale,\n"
-        "--truncate.");
+        "goes to stderr unless quiet=True. points, params, symmetric, align ('none', 'rigid',\n"
+        "'similarity'), truncate, sum_method: as the CLI's --points, --params, --symmetric,\n"
+        "--align, --truncate, --sum-method.");
 }
 
 }  // namespace baresa::python

@@ -18,32 +18,28 @@ struct PreparedTarget {
 
 class PyVarifoldKernel {
  public:
-  PyVarifoldKernel(double sigma, const std::string& kernel, const std::string& method,
-                   const py::handle& device, const std::string& precision, double radius) {
+  PyVarifoldKernel(double sigma, const std::string& kernel, const std::string& sum_method,
+                   const std::string& backend, const py::handle& device, const std::string& precision,
+                   double radius) {
     VarifoldOptions o;
     if (!(sigma > 0) || !std::isfinite(sigma))
       throw InputError("sigma: expected a positive number, got " + std::to_string(sigma));
     o.sigma = sigma;
     o.kernel = orientation_kernel_from_string(kernel);
-    if (method == "auto") {
-      o.truncate = true;  // the library itself takes the dense loop where culling does not pay
-    } else if (method == "reference") {
-      o.compute.backend = Backend::Reference;
-    } else if (method != "dense") {
-      throw InputError("method: expected 'auto', 'dense' or 'reference', got '" + method + "'");
-    }
+    // The names and rules of `baresa distance --sum-method/--backend/--radius`.
+    o.sum_method = sum_method_from_string(sum_method);
+    o.compute.backend = backend_from_string(backend, "backend");
     o.compute.precision = precision_from_string(precision, "precision");
     if (radius < 0 || !std::isfinite(radius))
       throw InputError("radius: expected a number >= 0 (0: the default 4.01 sigma)");
     o.truncation_radius = radius;
+    if (radius > 0) o.sum_method = truncated_sum_method(o.sum_method);
     o.compute.device = device_spec(device);
-    method_ = method;
     py::gil_scoped_release release;
     kernel_ = std::make_unique<VarifoldKernel>(o);
   }
 
   const VarifoldOptions& options() const { return kernel_->options(); }
-  const std::string& method() const { return method_; }
   std::string device_name() const { return kernel_->device_name(); }
 
   double inner(const py::handle& V, const py::handle& F, const py::handle& VT,
@@ -120,7 +116,6 @@ class PyVarifoldKernel {
 
  private:
   std::unique_ptr<VarifoldKernel> kernel_;
-  std::string method_;
   std::mutex mutex_;  // one call at a time per kernel (device buffers are per object)
 };
 
@@ -140,18 +135,23 @@ void bind_varifold(py::module_& m) {
       "  <S,T> = sum_ij a_i a_j exp(-|c_i - c_j|^2 / sigma^2) k(n_i, n_j),\n"
       "  D(S,T) = <S,S> - 2 <S,T> + <T,T>,  k = (n.n')^2 (varifold) or n.n' (current).\n\n"
       "sigma: kernel width in metres. kernel: 'varifold' or 'current'.\n"
-      "method: 'auto' (OpenCL, face pairs beyond radius*sigma skipped where that pays; the\n"
-      "        dense loop otherwise), 'dense' (OpenCL, every pair) or 'reference' (plain C++\n"
-      "        double precision, slow). precision: 'fp32' (default) or 'fp64' OpenCL kernels.\n"
+      "sum_method: how the double sums run, as `baresa distance --sum-method`: 'auto' (default:\n"
+      "        chosen from sigma and the target), 'dense' (every pair), 'truncated' (face pairs\n"
+      "        beyond radius*sigma skipped), 'clustered', 'clustered+truncated', 'grid'.\n"
+      "backend: 'opencl' (default) or 'reference' (plain C++ double precision, slow), as the\n"
+      "        CLI's --backend. precision: 'fp32' (default) or 'fp64' OpenCL kernels.\n"
       "device: None (BARESA_DEVICE or the first GPU, else CPU), an index or a name substring.\n"
-      "radius: truncation radius in units of sigma for 'auto' (0: 4.01).")
-      .def(py::init<double, const std::string&, const std::string&, const py::handle&,
+      "radius: truncation radius in units of sigma (0: 4.01); > 0 truncates, as --radius.")
+      .def(py::init<double, const std::string&, const std::string&, const std::string&, const py::handle&,
                     const std::string&, double>(),
-           py::arg("sigma"), py::arg("kernel") = "varifold", py::arg("method") = "auto",
-           py::arg("device") = py::none(), py::arg("precision") = "fp32", py::arg("radius") = 0.0)
+           py::arg("sigma"), py::arg("kernel") = "varifold", py::arg("sum_method") = "auto",
+           py::arg("backend") = "opencl", py::arg("device") = py::none(), py::arg("precision") = "fp32",
+           py::arg("radius") = 0.0)
       .def_property_readonly("sigma", [](const PyVarifoldKernel& k) { return k.options().sigma; })
       .def_property_readonly("kernel", [](const PyVarifoldKernel& k) { return std::string(to_string(k.options().kernel)); })
-      .def_property_readonly("method", &PyVarifoldKernel::method)
+      .def_property_readonly("sum_method", [](const PyVarifoldKernel& k) { return std::string(to_string(k.options().sum_method)); },
+                             "the sum method asked for ('auto' until a target resolves it)")
+      .def_property_readonly("backend", [](const PyVarifoldKernel& k) { return std::string(to_string(k.options().compute.backend)); })
       .def_property_readonly("device", &PyVarifoldKernel::device_name, "the device the sums run on")
       .def("inner", &PyVarifoldKernel::inner, py::arg("V"), py::arg("F"), py::arg("VT"), py::arg("FT"),
            "<S,T> for S = (V, F), T = (VT, FT).")

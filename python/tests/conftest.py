@@ -78,7 +78,7 @@ TINY_SCHEDULE = {
     "name": "tiny",
     "description": "one short stage for the tests",
     "sigma_unit": "metres",
-    "stages": [{"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 8, "steps": 3}],
+    "stages": [{"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 8, "points": 3}],
 }
 
 

@@ -17,8 +17,8 @@ def bent_path(N=3):
     return path, F
 
 
-@pytest.mark.parametrize("method,flags", [("auto", []), ("reference", ["--backend", "reference"])])
-def test_path_energy_equals_the_cli(cli, tmp_path, method, flags):
+@pytest.mark.parametrize("backend,flags", [("opencl", []), ("reference", ["--backend", "reference"])])
+def test_path_energy_equals_the_cli(cli, tmp_path, backend, flags):
     path, F = bent_path(3)
     files = []
     for i, q in enumerate(path):
@@ -26,7 +26,7 @@ def test_path_energy_equals_the_cli(cli, tmp_path, method, flags):
         baresa.save_mesh(files[-1], q, F)
     out, _ = run_cli(cli, "energy", *files, "--params", ",".join(map(str, PARAMS)), "--json", "--quiet", *flags)
     ref = json.loads(out)
-    G = baresa.H2Metric(PARAMS, method=method)
+    G = baresa.H2Metric(PARAMS, backend=backend)
     assert G.path_energy(path, F) == ref["energy"]
     assert G.path_terms(path, F) == ref["terms"]
     assert G.params == dict(zip(["a0", "a1", "b1", "c1", "d1", "a2"], PARAMS))
@@ -34,7 +34,7 @@ def test_path_energy_equals_the_cli(cli, tmp_path, method, flags):
 
 def test_path_energy_gradient_matches_central_differences():
     path, F = bent_path(4)
-    G = baresa.H2Metric(PARAMS, method="reference")
+    G = baresa.H2Metric(PARAMS, backend="reference")
     E, grad = G.path_energy(path, F, gradient=True)
     assert grad.shape == path.shape
     rng = np.random.default_rng(3)
@@ -51,7 +51,7 @@ def test_metric_is_the_energy_of_a_two_point_path_and_flat_is_its_row():
     rng = np.random.default_rng(5)
     h = 0.01 * rng.standard_normal(q.shape)
     k = 0.01 * rng.standard_normal(q.shape)
-    G = baresa.H2Metric(PARAMS, method="reference")
+    G = baresa.H2Metric(PARAMS, backend="reference")
     # E(q - h/2, q + h/2) = G_q(h, h): midpoint q, difference h, N - 1 = 1.
     assert G.path_energy(np.stack([q - h / 2, q + h / 2]), F) == pytest.approx(G.inner(q, F, h, h), rel=1e-12)
     assert np.sum(G.flat(q, F, h) * k) == pytest.approx(G.inner(q, F, h, k), rel=1e-10)
@@ -67,7 +67,7 @@ def test_metric_is_the_energy_of_a_two_point_path_and_flat_is_its_row():
 
 def test_opencl_agrees_with_the_reference_and_a_new_connectivity_is_picked_up():
     path, F = bent_path(3)
-    Gr = baresa.H2Metric(PARAMS, method="reference")
+    Gr = baresa.H2Metric(PARAMS, backend="reference")
     Go = baresa.H2Metric(PARAMS, precision="fp64")
     assert Go.compute == "opencl fp64" or Go.compute == "opencl fp32"
     Er, gr = Gr.path_energy(path, F, gradient=True)
@@ -82,7 +82,7 @@ def test_opencl_agrees_with_the_reference_and_a_new_connectivity_is_picked_up():
 
 def test_h2_input_errors():
     path, F = bent_path(3)
-    G = baresa.H2Metric(PARAMS, method="reference")
+    G = baresa.H2Metric(PARAMS, backend="reference")
     with pytest.raises(ValueError, match="at least 2"):
         G.path_energy(path[:1], F)
     with pytest.raises(ValueError, match="path"):

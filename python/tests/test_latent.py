@@ -10,7 +10,7 @@ import baresa
 from conftest import run_cli, sphere
 
 LATENT_TINY = {"name": "tiny-latent", "stages": [
-    {"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 6, "steps": 3}]}
+    {"sigma": 0.15, "lambda": 1e3, "kernel": "varifold", "iterations": 6, "points": 3}]}
 
 
 TIMINGS = {"seconds", "interpolation_seconds", "seconds_per_step", "retrieval_seconds"}
@@ -181,7 +181,7 @@ def test_extrapolate_is_a_critical_point_of_the_path_energy():
     frames, info = model.extrapolate(a0, a1, 4, quiet=True)
     assert frames.shape == (5,) + model.template[0].shape and info["codes"].shape == (5, 4)
     assert np.array_equal(info["codes"][1], a1) and len(info["shooting"]) == 3 and info["steps"] == 4
-    G = baresa.H2Metric(tuple(model.metric[k] for k in ["a0", "a1", "b1", "c1", "d1", "a2"]), method="reference")
+    G = baresa.H2Metric(tuple(model.metric[k] for k in ["a0", "a1", "b1", "c1", "d1", "a2"]), backend="reference")
     E, g = G.path_energy(frames, model.faces, gradient=True)
     B = np.concatenate([model.pose_basis, model.shape_basis]).reshape(4, -1)
     momentum = np.abs(B @ g[1].ravel()).max() + np.abs(B @ g[0].ravel()).max()

@@ -27,7 +27,7 @@ def test_match_equals_the_cli(cli, tmp_path, tiny_schedule, pair, capfd):
         assert np.array_equal(path[i], Vi)  # OBJ keeps 17 digits
         assert np.array_equal(Fi, F)
     assert set(info) == (set(ref) - {"files"}) | {"target_vertices"}
-    for key in ["source", "target", "schedule", "parameters", "symmetric", "compute", "N", "energy", "terms"]:
+    for key in ["source", "target", "schedule", "parameters", "symmetric", "compute", "points", "energy", "terms"]:
         assert info[key] == ref[key], key
     for s, r in zip(info["stages"], ref["stages"]):
         for key in s:
@@ -38,16 +38,23 @@ def test_match_equals_the_cli(cli, tmp_path, tiny_schedule, pair, capfd):
 
 def test_match_progress_and_options(pair, capfd):
     V, F, VT, FT = pair
-    path, info = baresa.match(V, F, VT, FT, schedule=TINY_SCHEDULE, points=2, align=True)
+    path, info = baresa.match(V, F, VT, FT, schedule=TINY_SCHEDULE, points=2, align="rigid")
     err = capfd.readouterr().err
     assert "baresa: " in err  # progress on stderr by default
-    assert path.shape[0] == 2 and info["N"] == 2
+    assert path.shape[0] == 2 and info["points"] == 2
     assert set(info["alignment"]) >= {"rotation", "translation", "scale", "data_before", "data_after"}
     assert info["stages"][0]["data"] < info["alignment"]["data_before"]
     with pytest.raises(ValueError, match="schedule"):
         baresa.match(V, F, VT, FT, schedule="no-such-schedule", quiet=True)
     with pytest.raises(ValueError, match="points"):
         baresa.match(V, F, VT, FT, points=1, quiet=True)
+    # One alignment grammar with register: align is none|rigid|similarity, align_scale is gone.
+    with pytest.raises(ValueError, match="none, rigid or similarity"):
+        baresa.match(V, F, VT, FT, align="sideways", quiet=True)
+    with pytest.raises(TypeError):
+        baresa.match(V, F, VT, FT, align=True, align_scale=True, quiet=True)
+    with pytest.raises(ValueError, match="sum method"):
+        baresa.match(V, F, VT, FT, sum_method="fast", quiet=True)
 
 
 def toy_model():

@@ -54,7 +54,7 @@ def test_device_errors_are_runtime_errors_with_the_opencl_name(cli, tmp_path):
 
 def test_bad_arrays_raise_value_errors_naming_the_argument():
     V, F = sphere(4, 6)
-    k = baresa.VarifoldKernel(0.5, method="reference")
+    k = baresa.VarifoldKernel(0.5, backend="reference")
     bad = [
         ((V[:, :2], F, V, F), "source V"),                       # (n, 2)
         ((V, F.astype(np.float64), V, F), "source F"),           # float faces
@@ -67,8 +67,14 @@ def test_bad_arrays_raise_value_errors_naming_the_argument():
     for args, name in bad:
         with pytest.raises(ValueError, match=name):
             k.distance(*args)
-    with pytest.raises(ValueError, match="method"):
-        baresa.VarifoldKernel(0.1, method="fast")
+    with pytest.raises(ValueError, match="sum method"):
+        baresa.VarifoldKernel(0.1, sum_method="fast")
+    with pytest.raises(ValueError, match="backend"):
+        baresa.VarifoldKernel(0.1, backend="fast")
+    with pytest.raises(TypeError):  # the sum method and the backend have their own names
+        baresa.VarifoldKernel(0.1, method="dense")
+    with pytest.raises(TypeError):
+        baresa.H2Metric(method="reference")
     with pytest.raises(ValueError, match="sigma"):
         baresa.VarifoldKernel(-1.0)
     with pytest.raises(ValueError, match="kernel"):
@@ -77,7 +83,7 @@ def test_bad_arrays_raise_value_errors_naming_the_argument():
 
 def test_any_float_and_integer_layout_is_accepted():
     V, F = sphere(5, 9)
-    k = baresa.VarifoldKernel(0.4, method="reference")
+    k = baresa.VarifoldKernel(0.4, backend="reference")
     d = k.distance(V, F, 1.1 * V, F)
     same = [
         (V.astype(np.float32).astype(np.float64), F.astype(np.int32)),

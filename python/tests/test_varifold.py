@@ -13,17 +13,22 @@ from conftest import run_cli, sphere
 
 @pytest.mark.parametrize("kernel", ["varifold", "current"])
 @pytest.mark.parametrize(
-    "method,flags",
-    [("dense", []), ("auto", ["--truncate"]), ("reference", ["--backend", "reference"])],
+    "options,flags",
+    [
+        ({}, []),
+        ({"sum_method": "dense"}, ["--sum-method", "dense"]),
+        ({"sum_method": "truncated"}, ["--truncate"]),
+        ({"backend": "reference"}, ["--backend", "reference"]),
+    ],
 )
-def test_distance_equals_the_cli(cli, tmp_path, pair, kernel, method, flags):
+def test_distance_equals_the_cli(cli, tmp_path, pair, kernel, options, flags):
     V, F, VT, FT = pair
     a, b = str(tmp_path / "a.obj"), str(tmp_path / "b.ply")
     baresa.save_mesh(a, V, F)
     baresa.save_mesh(b, VT, FT)
     out, _ = run_cli(cli, "distance", a, b, "--sigma", "0.1", "--kernel", kernel, "--json", "--quiet", *flags)
     ref = json.loads(out)
-    k = baresa.VarifoldKernel(0.1, kernel=kernel, method=method)
+    k = baresa.VarifoldKernel(0.1, kernel=kernel, **options)
     got = k.breakdown(V, F, VT, FT)
     for key in ["aa", "ab", "bb", "distance", "sqrt_distance"]:
         assert got[key] == ref[key], key  # the same library, the same order of sums
@@ -40,7 +45,7 @@ def test_gradient_matches_central_differences():
     VT, FT = sphere(7, 13, 0.3, wobble=0.1)
     rng = np.random.default_rng(7)
     for kernel in ["varifold", "current"]:
-        k = baresa.VarifoldKernel(0.12, kernel=kernel, method="reference")
+        k = baresa.VarifoldKernel(0.12, kernel=kernel, backend="reference")
         D, G = k.distance(V, F, VT, FT, gradient=True)
         assert G.shape == V.shape and G.dtype == np.float64
         target = k.prepare(VT, FT)
@@ -56,8 +61,8 @@ def test_gradient_matches_central_differences():
 def test_opencl_fp64_gradient_agrees_with_the_reference():
     V, F = sphere(8, 14, 0.3)
     VT, FT = sphere(9, 17, 0.3, wobble=0.1)
-    Dr, Gr = baresa.VarifoldKernel(0.1, method="reference").distance(V, F, VT, FT, gradient=True)
-    Do, Go = baresa.VarifoldKernel(0.1, method="dense", precision="fp64").distance(V, F, VT, FT, gradient=True)
+    Dr, Gr = baresa.VarifoldKernel(0.1, backend="reference").distance(V, F, VT, FT, gradient=True)
+    Do, Go = baresa.VarifoldKernel(0.1, sum_method="dense", precision="fp64").distance(V, F, VT, FT, gradient=True)
     assert Do == pytest.approx(Dr, rel=1e-9)
     assert np.abs(Go - Gr).max() <= 1e-8 * np.abs(Gr).max()
 
@@ -68,7 +73,7 @@ def test_a_long_call_releases_the_gil():
     # (a call that kept the GIL would pause it for the whole call).
     V, F = sphere(60, 120, 0.3)  # 14k faces: the double-precision reference takes seconds
     W = 1.01 * V
-    k = baresa.VarifoldKernel(0.05, method="reference")
+    k = baresa.VarifoldKernel(0.05, backend="reference")
     done = threading.Event()
     seconds = []
 

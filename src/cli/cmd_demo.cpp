@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "cli/command.hpp"
+#include "cli/latent_options.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -39,7 +40,7 @@ int run_demo(Args& args) {
   const std::string out = args.option("--out", "build/demo");
   eval::DemoOptions options;
   options.resolution = args.integer("--resolution", options.resolution);
-  options.alignment = pre_alignment_from_string(args.option("--align", "none"));
+  options.alignment = alignment_option(args, "none");
   const auto schedule = args.option("--schedule");  // default: the trained model's own
   options.direct_bases = args.flag("--direct-bases");
   const bool overwrite = args.flag("--overwrite");

@@ -24,15 +24,16 @@ int run_distance(Args& args) {
   o.sigma = parse_double(*sigma, "--sigma");
   if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
+  args.retired("--method", "--sum-method");
   const bool truncate_flag = args.truncation(false);
-  o.method = sum_method_from_string(args.option("--method", "auto"));
+  o.sum_method = sum_method_from_string(args.option("--sum-method", "auto"));
   o.truncation_radius = args.number_positive("--radius", 0.0);
   o.cluster_ratio = args.number_positive("--kappa", 0.0);
   o.grid_ratio = args.number_positive("--grid-ratio", 0.0);
   o.grid_order = static_cast<int>(args.integer_in("--grid-order", 0, 2, 16));
   if (o.grid_order % 2 != 0) throw UsageError("--grid-order: expected an even number, got " + std::to_string(o.grid_order));
   o.tolerance = args.number_positive("--tolerance", 0.0);
-  if (truncate_flag || o.truncation_radius > 0) o.method = truncated_sum_method(o.method);  // --truncate, --radius
+  if (truncate_flag || o.truncation_radius > 0) o.sum_method = truncated_sum_method(o.sum_method);  // --truncate, --radius
   o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   o.compute.precision = precision_from_string(args.option("--precision", "fp32"), "--precision");
   o.compute.device = common.device;
@@ -49,7 +50,7 @@ int run_distance(Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   VarifoldKernel kernel(o);
   const auto target = kernel.prepare_target(B);
-  const SumMethod method = target->method();
+  const SumMethod method = target->sum_method();
   const bool truncated = method == SumMethod::Truncated || method == SumMethod::ClusteredTruncated;
   progress("distance: " + std::to_string(A.num_faces()) + " x " + std::to_string(B.num_faces()) +
            " faces, sigma " + *sigma + " m, " + to_string(o.kernel) + ", " + to_string(method) +
@@ -75,7 +76,7 @@ int run_distance(Args& args) {
                         {"sigma", o.sigma},
                         {"kernel", to_string(o.kernel)},
                         {"truncate", truncated},
-                        {"method", to_string(method)},
+                        {"sum_method", to_string(method)},
                         {"clusters", target->num_clusters()},
                         {"error_bound", bound_text},
                         {"bound", b.error_bound},

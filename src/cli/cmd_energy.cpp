@@ -42,7 +42,7 @@ int run_energy(Args& args) {
   if (common.json) {
     nlohmann::json j = {{"energy", energy},
                         {"terms", terms_json(t)},
-                        {"N", path.size()},
+                        {"points", path.size()},
                         {"meshes", files},
                         {"parameters", parameters_json(params)}};
     add_compute_fields(j, seconds, metric.device_description(), to_string(compute.precision),

@@ -19,6 +19,7 @@
 
 #include "cli/cli_json.hpp"
 #include "cli/command.hpp"
+#include "cli/latent_options.hpp"
 
 namespace baresa::cli {
 namespace {
@@ -31,21 +32,21 @@ int run_match(Args& args) {
   const CommonOptions common = common_options(args);
   args.retired("--steps", "--points (path points)");
   args.retired("--reference", "--backend reference");
-  args.exclusive({"--align", "--align-scale"});
+  args.retired("--align-scale", "--align similarity");
+  args.retired("--method", "--sum-method");
   args.exclusive({"--print-schedule", "--out"});
   args.exclusive({"--print-schedule", "--schedule"});
   const auto print_schedule = args.option("--print-schedule");
   const auto out_dir = args.option("--out");
-  const long long steps = args.integer_in("--points", 0, 2, 1000);
+  const long long points = args.integer_in("--points", 0, 2, 1000);
   const bool overwrite = args.flag("--overwrite");
   const long long max_iterations = args.integer_positive("--max-iterations", 0);
   const auto params = args.option("--params");
   const std::string schedule_name = args.option("--schedule", builtin_schedule_names().front());
   const bool symmetric = args.flag("--symmetric");
-  const bool align = args.flag("--align");
-  const bool align_scale = args.flag("--align-scale");
+  const PreAlignment align = alignment_option(args, "none");
   const bool truncate = args.truncation(false);
-  const SumMethod method = sum_method_from_string(args.option("--method", "auto"));
+  const SumMethod method = sum_method_from_string(args.option("--sum-method", "auto"));
   const bool reference = backend_from_string(args.option("--backend", "opencl"), "--backend") == Backend::Reference;
   const std::string format = args.option("--format", "obj");
   const bool no_png = args.flag("--no-png");
@@ -69,11 +70,11 @@ int run_match(Args& args) {
     for (auto& stage : mo.schedule.stages)
       stage.iterations = static_cast<int>(std::min<long long>(stage.iterations, max_iterations));
   mo.symmetric = symmetric;
-  mo.steps = static_cast<int>(steps);
-  mo.align = align || align_scale;
-  mo.alignment.scale = align_scale;
+  mo.points = static_cast<int>(points);
+  mo.align = align != PreAlignment::None;
+  mo.alignment.scale = align == PreAlignment::Similarity;
   mo.truncate = truncate;
-  mo.method = method;
+  mo.sum_method = method;
   mo.progress = !common.quiet;
   mo.varifold_compute.device = common.device;
   mo.h2_compute.device = common.device;
@@ -109,7 +110,7 @@ int run_match(Args& args) {
               "kernel", "N", "E", "data", "|g|", "iter", "seconds");
   for (const auto& s : r.stages)
     std::printf("  %-5d %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-10.3g %-5d %-8.2f\n", s.index + 1,
-                s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.num_points, s.energy,
+                s.sigma, s.stage.lambda, to_string(s.stage.kernel), s.points, s.energy,
                 s.end_data, s.gradient_norm, s.iterations, s.seconds);
   std::printf("  wrote %zu files to %s\n", doc["files"].size(), out_dir->c_str());
   return 0;

@@ -47,7 +47,7 @@ void print_result(const json& doc) {
     const std::string index = std::to_string(s["index"].get<int>() + 1) + (repeat ? " (re)" : "");
     std::printf("  %-8s %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-5d %-8.2f\n", index.c_str(),
                 s["sigma"].get<double>(), s["lambda"].get<double>(), s["kernel"].get<std::string>().c_str(),
-                s["N"].get<int>(), s["energy"].get<double>(), s["data"].get<double>(), s["iterations"].get<int>(),
+                s["points"].get<int>(), s["energy"].get<double>(), s["data"].get<double>(), s["iterations"].get<int>(),
                 s["seconds"].get<double>());
   }
   if (repeated) std::printf("  (re): the last stage repeated after the alignment refinement\n");

@@ -19,13 +19,9 @@ using nlohmann::json;
 
 constexpr int max_count = 100000;  // identities, scans
 
-// --count K (the one name for counts); --identities K, its old name, still works with a warning.
+// --count K (the one name for counts); --identities K, its old name, is refused with it.
 int count_option(Args& args) {
-  args.exclusive({"--count", "--identities"});
-  if (args.given("--identities")) {
-    std::fprintf(stderr, "baresa synth: warning: --identities is now --count\n");
-    return static_cast<int>(args.integer_in("--identities", 1, 1, max_count));
-  }
+  args.retired("--identities", "--count");
   return static_cast<int>(args.integer_in("--count", 1, 1, max_count));
 }
 

@@ -31,7 +31,8 @@ int run_train(Args& args, const std::string& command_line) {
   const auto sequences_first = args.option("--sequences");
   const auto hdf5 = args.option("--hdf5");
   const auto body = args.option("--body");
-  const auto identities = args.option("--identities");
+  const auto identities = args.option("--identities");  // a count, with --body
+  const auto identities_dir = args.option("--identities-dir");  // a folder, with --sequences/--hdf5
   const auto template_path = args.option("--template");
   const std::string out = args.required("--out");
   const std::string motions = args.option("--motions", "train");
@@ -66,9 +67,12 @@ int run_train(Args& args, const std::string& command_line) {
     for (const char* only : {"--resolution", "--motions", "--fps", "--frames", "--shape-seed", "--shape-identities",
                              "--lowres", "--random-motions", "--motion-seed"})
       if (args.given(only)) throw UsageError(std::string(only) + " applies to --body only");
+  // --identities is a count in every command; the folder of the file sources has its own name.
+  if (!body && identities) throw UsageError("--identities is a count (with --body); the folder is --identities-dir DIR");
+  if (body && identities_dir) throw UsageError("--identities-dir applies to --sequences and --hdf5; --body takes --identities K");
   o.shape_orthogonal_to_pose = orth == "yes";
   o.geodesic.lbfgs.max_iterations = geo_iterations;
-  o.geodesic.steps = {geo_points};
+  o.geodesic.points = {geo_points};
   o.progress = !common.quiet;
   // Without --params the metric is chosen on the data (metric_choice.hpp); with it, fixed.
   if (params) o.metric = parse_h2_parameters(*params, "--params");
@@ -107,7 +111,7 @@ int run_train(Args& args, const std::string& command_line) {
             {"random_motions", d.random_motions},
             {"motion_seed", d.random_motions > 0 ? json(d.motion_seed) : json(nullptr)}};
   } else {
-    if (o.shape_dims > 0 && !identities) throw UsageError("a shape basis needs --identities DIR (or --shape-dims 0)");
+    if (o.shape_dims > 0 && !identities_dir) throw UsageError("a shape basis needs --identities-dir DIR (or --shape-dims 0)");
     Mesh tmpl;
     if (template_path) tmpl = read_mesh(*template_path);
     else if (!seq_dirs.empty()) tmpl = read_sequence_folder_template(seq_dirs[0]);
@@ -116,9 +120,9 @@ int run_train(Args& args, const std::string& command_line) {
     if (o.pose_dims > 0 || !seq_dirs.empty() || hdf5)
       seqs = hdf5 ? open_dfaust_hdf5(*hdf5, tmpl) : open_sequence_folders(seq_dirs, tmpl);
     std::vector<Vertices> ids;
-    if (identities && o.shape_dims > 0) ids = read_identity_folder(*identities, tmpl);
+    if (identities_dir && o.shape_dims > 0) ids = read_identity_folder(*identities_dir, tmpl);
     model = train_latent_model(tmpl, *seqs, ids, o, &rep);
-    data = {{"sequences", hdf5 ? json(*hdf5) : json(seq_dirs)}, {"identities", identities ? json(*identities) : json(nullptr)}};
+    data = {{"sequences", hdf5 ? json(*hdf5) : json(seq_dirs)}, {"identities_dir", identities_dir ? json(*identities_dir) : json(nullptr)}};
   }
   model.save(folder.staging());
   folder.commit();

@@ -44,7 +44,7 @@ class Args {
   // Whether NAME appears among the tokens (consumed or not), as "NAME", "NAME=..." or its
   // short form.
   bool given(const std::string& name) const;
-  // UsageError when more than one of NAMES is given ("--align and --align-scale exclude
+  // UsageError when more than one of NAMES is given ("--out and --print-schedule exclude
   // each other").
   void exclusive(const std::vector<std::string>& names) const;
   // UsageError "NAME needs OTHER" when NAME is given without OTHER.

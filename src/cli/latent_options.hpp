@@ -8,6 +8,10 @@
 
 namespace baresa::cli {
 
+// --align none|rigid|similarity, one grammar for every command that aligns a mesh before it
+// fits it (register and the retrieval commands: rigid; match and demo: none).
+PreAlignment alignment_option(Args& args, const std::string& fallback);
+
 // `points_name` is the option that sets the retrieval's path points ("--points" for
 // register, "--retrieval-points" where --points means something else, "" where the command
 // has no such option: register-sequence, whose frames are tied by the sequence's own path).

@@ -131,7 +131,7 @@ SequenceMethod h2_geodesic_method(const Mesh& template_mesh, const EvalProtocol&
   m.name = "H2 geodesic (vertex space)";
   m.interpolate = [metric, go](const Mesh& a, const Mesh& b, int n) {
     GeodesicOptions o = go;
-    o.steps = n > 3 ? std::vector<int>{3, n} : std::vector<int>{n};
+    o.points = n > 3 ? std::vector<int>{3, n} : std::vector<int>{n};
     const GeodesicResult r = geodesic(metric, a.V, b.V, o);
     std::vector<Mesh> path;
     for (const auto& q : r.path) path.push_back(Mesh{q, a.F});

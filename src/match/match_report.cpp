@@ -24,11 +24,11 @@ std::string stage_report_json(const StageReport& s) {
                       {"sigma", s.sigma},
                       {"lambda", s.stage.lambda},
                       {"kernel", to_string(s.stage.kernel)},
-                      {"method", to_string(s.method)},
+                      {"sum_method", to_string(s.sum_method)},
                       {"bound", s.error_bound},
                       {"bound_relative", s.end_distance != 0 ? s.error_bound / std::abs(s.end_distance) : 0.0},
                       {"error_model", s.error_model},
-                      {"N", s.num_points},
+                      {"points", s.points},
                       {"energy", s.energy},
                       {"data", s.end_data},
                       {"distance", s.end_distance},
@@ -53,7 +53,7 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
   doc["symmetric"] = mo.symmetric;
   doc["compute"] = {{"varifold", compute_name(mo.varifold_compute)},
                     {"h2", compute_name(mo.h2_compute)}};
-  doc["N"] = r.path.size();
+  doc["points"] = r.path.size();
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
   doc["seconds"] = r.seconds;

@@ -61,20 +61,20 @@ MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions&
   PathCodes path;
   for (int s = 0; s < nstages; ++s) {
     ScheduleStage stage = options.schedule.stages[s];
-    if (options.steps > 0) stage.steps = (s == nstages - 1) ? options.steps : std::min(stage.steps, options.steps);
-    stage.steps = std::max(stage.steps, 2);
+    if (options.points > 0) stage.points = (s == nstages - 1) ? options.points : std::min(stage.points, options.points);
+    stage.points = std::max(stage.points, 2);
 
     if (path.empty())
-      path = PathCodes(stage.steps, param->encode(source.V));
-    else if (static_cast<int>(path.size()) != stage.steps)
-      path = resample_path(path, stage.steps);
+      path = PathCodes(stage.points, param->encode(source.V));
+    else if (static_cast<int>(path.size()) != stage.points)
+      path = resample_path(path, stage.points);
 
     StageSetup setup;
     setup.index = s;
     setup.count = nstages;
     setup.stage = stage;
     setup.sigma = options.schedule.sigma_metres(stage, diag);
-    setup.method = options.method != SumMethod::Auto ? options.method : stage.method;
+    setup.sum_method = options.sum_method != SumMethod::Auto ? options.sum_method : stage.sum_method;
     setup.truncate = options.truncate;
     setup.compute = options.varifold_compute;
     setup.end_target = &target;

@@ -24,8 +24,8 @@ GeodesicResult geodesic(std::shared_ptr<const H2Metric> metric,
     throw InputError("geodesic: the parametrization decodes " +
                      std::to_string(parametrization->num_vertices()) +
                      " vertices, the metric's mesh has " + std::to_string(metric->num_vertices()));
-  if (options.steps.empty()) throw InputError("geodesic: no time steps given");
-  for (int n : options.steps)
+  if (options.points.empty()) throw InputError("geodesic: no time steps given");
+  for (int n : options.points)
     if (n < 2) throw InputError("geodesic: a path needs at least 2 points, got " + std::to_string(n));
 
   PathProblem problem;
@@ -34,16 +34,16 @@ GeodesicResult geodesic(std::shared_ptr<const H2Metric> metric,
   problem.start_fixed = problem.end_fixed = true;
 
   GeodesicResult result;
-  PathCodes path = resample_path(PathCodes{x0, x1}, options.steps.front());
-  for (std::size_t level = 0; level < options.steps.size(); ++level) {
-    if (level > 0) path = resample_path(path, options.steps[level]);
+  PathCodes path = resample_path(PathCodes{x0, x1}, options.points.front());
+  for (std::size_t level = 0; level < options.points.size(); ++level) {
+    if (level > 0) path = resample_path(path, options.points[level]);
     PathSolverOptions so;
     so.lbfgs = options.lbfgs;
     so.progress = options.progress;
     so.label = options.label + " N=" + std::to_string(path.size());
     so.point_preconditioner = options.point_preconditioner;
     GeodesicLevel lv;
-    lv.num_points = static_cast<int>(path.size());
+    lv.points = static_cast<int>(path.size());
     lv.solve = solve_path(problem, path, so);
     result.levels.push_back(lv);
   }

@@ -18,11 +18,11 @@ PathCodes encode_path(const Parametrization& p, const std::vector<Vertices>& pat
   return x;
 }
 
-std::vector<int> free_points(const PathProblem& problem, int num_points) {
+std::vector<int> free_points(const PathProblem& problem, int points) {
   std::vector<int> idx;
-  for (int i = 0; i < num_points; ++i) {
+  for (int i = 0; i < points; ++i) {
     if (i == 0 && problem.start_fixed) continue;
-    if (i == num_points - 1 && problem.end_fixed) continue;
+    if (i == points - 1 && problem.end_fixed) continue;
     idx.push_back(i);
   }
   return idx;

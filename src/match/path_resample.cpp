@@ -31,17 +31,17 @@ std::vector<T> resample(const std::vector<T>& path, int M) {
 
 }  // namespace
 
-PathCodes resample_path(const PathCodes& path, int num_points) { return resample(path, num_points); }
+PathCodes resample_path(const PathCodes& path, int points) { return resample(path, points); }
 
-std::vector<Vertices> resample_path(const std::vector<Vertices>& path, int num_points) {
-  return resample(path, num_points);
+std::vector<Vertices> resample_path(const std::vector<Vertices>& path, int points) {
+  return resample(path, points);
 }
 
-std::vector<Vertices> straight_path(const Vertices& a, const Vertices& b, int num_points) {
+std::vector<Vertices> straight_path(const Vertices& a, const Vertices& b, int points) {
   if (a.rows() != b.rows())
     throw InputError("straight path between meshes of " + std::to_string(a.rows()) + " and " +
                      std::to_string(b.rows()) + " vertices");
-  return resample(std::vector<Vertices>{a, b}, num_points);
+  return resample(std::vector<Vertices>{a, b}, points);
 }
 
 }  // namespace baresa

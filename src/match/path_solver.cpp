@@ -235,7 +235,7 @@ PathSolveReport solve_path(const PathProblem& problem, PathCodes& path,
   }
 
   PathSolveReport rep;
-  rep.num_points = N;
+  rep.points = N;
   Eigen::VectorXd z = pack(path);
   rep.lbfgs = minimize_lbfgs(f, z, options.lbfgs, cb, h0);
   unpack(z, path);

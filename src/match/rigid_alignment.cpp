@@ -130,7 +130,7 @@ RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& targe
   vo.sigma = res.sigma;
   vo.kernel = opt.kernel;
   vo.truncate = opt.truncate;
-  vo.method = opt.method;
+  vo.sum_method = opt.sum_method;
   vo.compute = opt.compute;
   const VarifoldKernel kernel(vo);
   const auto T = kernel.prepare_target(target);

@@ -2,6 +2,7 @@
 #include <baresa/match/schedule.hpp>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -17,10 +18,21 @@ using nlohmann::json;
   throw InputError(source + ": " + what);
 }
 
+// A key that was renamed: its old spelling fails with the new one instead of being ignored.
+const std::map<std::string, std::string>& renamed_stage_keys() {
+  static const std::map<std::string, std::string> renamed = {{"steps", "points"}, {"method", "sum_method"}};
+  return renamed;
+}
+
 void check_keys(const json& obj, const std::set<std::string>& allowed, const std::string& source,
                 const std::string& where) {
-  for (auto it = obj.begin(); it != obj.end(); ++it)
-    if (!allowed.count(it.key())) fail(source, "unknown key \"" + it.key() + "\" in " + where);
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (allowed.count(it.key())) continue;
+    const auto renamed = renamed_stage_keys().find(it.key());
+    if (renamed != renamed_stage_keys().end())
+      fail(source, where + ": \"" + it.key() + "\" is now \"" + renamed->second + "\"");
+    fail(source, "unknown key \"" + it.key() + "\" in " + where);
+  }
 }
 
 double number(const json& obj, const char* key, double fallback, const std::string& source,
@@ -65,12 +77,12 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   }
   if (!doc.contains("stages") || !doc["stages"].is_array() || doc["stages"].empty())
     fail(source, "\"stages\" must be a non-empty array");
-  int prev_steps = 2;
+  int prev_points = 2;
   int index = 0;
   for (const json& st : doc["stages"]) {
     const std::string where = "stage " + std::to_string(index);
     if (!st.is_object()) fail(source, where + " must be an object");
-    check_keys(st, {"sigma", "lambda", "kernel", "method", "iterations", "steps", "tolerance"}, source, where);
+    check_keys(st, {"sigma", "lambda", "kernel", "sum_method", "iterations", "points", "tolerance"}, source, where);
     if (!st.contains("sigma") || !st.contains("lambda"))
       fail(source, where + " needs \"sigma\" and \"lambda\"");
     ScheduleStage stage;
@@ -78,7 +90,7 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
     stage.lambda = number(st, "lambda", 0, source, where);
     stage.tolerance = number(st, "tolerance", stage.tolerance, source, where);
     const double it = number(st, "iterations", stage.iterations, source, where);
-    const double steps = number(st, "steps", prev_steps, source, where);
+    const double points = number(st, "points", prev_points, source, where);
     if (!(stage.sigma > 0) || !std::isfinite(stage.sigma))
       fail(source, where + ": \"sigma\" must be positive");
     if (!(stage.lambda >= 0) || !std::isfinite(stage.lambda))
@@ -86,10 +98,10 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
     if (!(stage.tolerance >= 0)) fail(source, where + ": \"tolerance\" must be >= 0");
     if (it < 0 || it != std::floor(it) || it > 1e7)
       fail(source, where + ": \"iterations\" must be a non-negative integer");
-    if (steps < 2 || steps != std::floor(steps) || steps > 1000)
-      fail(source, where + ": \"steps\" must be an integer >= 2");
+    if (points < 2 || points != std::floor(points) || points > 1000)
+      fail(source, where + ": \"points\" must be an integer in 2 .. 1000");
     stage.iterations = static_cast<int>(it);
-    stage.steps = static_cast<int>(steps);
+    stage.points = static_cast<int>(points);
     if (st.contains("kernel")) {
       if (!st["kernel"].is_string()) fail(source, where + ": \"kernel\" must be a string");
       try {
@@ -98,15 +110,15 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
         fail(source, where + ": \"kernel\" must be \"varifold\" or \"current\"");
       }
     }
-    if (st.contains("method")) {
-      if (!st["method"].is_string()) fail(source, where + ": \"method\" must be a string");
+    if (st.contains("sum_method")) {
+      if (!st["sum_method"].is_string()) fail(source, where + ": \"sum_method\" must be a string");
       try {
-        stage.method = sum_method_from_string(st["method"].get<std::string>());
+        stage.sum_method = sum_method_from_string(st["sum_method"].get<std::string>());
       } catch (const InputError&) {
-        fail(source, where + ": \"method\" must be auto, dense, truncated, clustered or clustered+truncated");
+        fail(source, where + ": \"sum_method\" must be auto, dense, truncated, clustered or clustered+truncated");
       }
     }
-    prev_steps = stage.steps;
+    prev_points = stage.points;
     s.stages.push_back(stage);
     ++index;
   }
@@ -123,9 +135,9 @@ std::string to_json(const Schedule& s) {
     doc["stages"].push_back({{"sigma", st.sigma},
                              {"lambda", st.lambda},
                              {"kernel", to_string(st.kernel)},
-                             {"method", to_string(st.method)},
+                             {"sum_method", to_string(st.sum_method)},
                              {"iterations", st.iterations},
-                             {"steps", st.steps},
+                             {"points", st.points},
                              {"tolerance", st.tolerance}});
   return doc.dump(2) + "\n";
 }

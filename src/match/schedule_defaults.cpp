@@ -31,11 +31,11 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
   "description": "human bodies in metres with ~1 cm edges (MakeHuman template, mannequin >= 10k vertices): current 0.4 -> 0.2 -> 0.1 -> 0.05 m, varifold 0.025 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
   "sigma_unit": "metres",
   "stages": [
-    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
-    {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 5},
-    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5}
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 3},
+    {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 5},
+    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "points": 5}
   ]
 })"},
       {"body-coarse", R"({
@@ -43,10 +43,10 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
   "description": "coarse human bodies in metres (~3-4 cm edges, e.g. template_low, mannequin ~2k vertices): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N 2 -> 3 -> 5",
   "sigma_unit": "metres",
   "stages": [
-    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
-    {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
+    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 3},
+    {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "points": 5}
   ]
 })"},
       {"generic", R"({
@@ -54,10 +54,10 @@ const std::vector<BuiltinSchedule>& builtin_schedules() {
   "description": "any shape: sigma as a fraction of the target's bounding-box diagonal (the coarse body schedule's 0.4/0.2/0.1/0.05 m on a 1.9 m diagonal), lambda 1e3 on D/<T,T>",
   "sigma_unit": "diagonal",
   "stages": [
-    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 2},
-    {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "steps": 3},
-    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 2},
+    {"sigma": 0.05,  "lambda": 1e3, "kernel": "current",  "iterations": 60, "points": 3},
+    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "points": 5}
   ]
 })"},
   };

@@ -22,7 +22,7 @@ VarifoldOptions stage_varifold_options(const StageSetup& setup) {
   VarifoldOptions vo;
   vo.sigma = setup.sigma;
   vo.kernel = setup.stage.kernel;
-  vo.method = setup.method;
+  vo.sum_method = setup.sum_method;
   vo.truncate = setup.truncate;
   vo.compute = setup.compute;
   return vo;
@@ -38,7 +38,7 @@ StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup&
   rep.index = setup.index;
   rep.stage = stage;
   rep.sigma = setup.sigma;
-  rep.num_points = static_cast<int>(path.size());
+  rep.points = static_cast<int>(path.size());
   std::shared_ptr<const VarifoldKernel::Target> end_target;
   problem.end_term = {};
   problem.end_weight = 0.0;
@@ -48,15 +48,15 @@ StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup&
     end_target = kernel->prepare_target(*setup.end_target);
     problem.end_term = normalised_distance_term(kernel, end_target, setup.faces);
     problem.end_weight = stage.lambda;
-    rep.method = end_target->method();
+    rep.sum_method = end_target->sum_method();
   }
   if (setup.start_target) {
     auto start_target = kernel->prepare_target(*setup.start_target);
     problem.start_term = normalised_distance_term(kernel, start_target, setup.faces);
     problem.start_weight = stage.lambda;
-    if (!end_target) rep.method = start_target->method();
+    if (!end_target) rep.sum_method = start_target->sum_method();
   }
-  rep.error_model = sum_method_error_bound(rep.method, vo);
+  rep.error_model = sum_method_error_bound(rep.sum_method, vo);
 
   PathSolverOptions so;
   so.lbfgs.max_iterations = stage.iterations;
@@ -67,7 +67,7 @@ StageReport solve_stage(PathProblem& problem, PathCodes& path, const StageSetup&
   char label[200];
   std::snprintf(label, sizeof label, "%s %d/%d (sigma %.4g, %s, lambda %.3g, N %d)", setup.label.c_str(),
                 setup.index + 1, setup.count, setup.sigma, to_string(stage.kernel), stage.lambda,
-                rep.num_points);
+                rep.points);
   so.label = label;
   const PathSolveReport r = solve_path(problem, path, so);
 

@@ -56,11 +56,11 @@ const std::vector<LatentSchedule>& latent_schedules() {
   "description": "latent code retrieval of human bodies in metres: current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 -> 0.025 m, lambda 1e3 on D/<T,T>, N = 5",
   "sigma_unit": "metres",
   "stages": [
-    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.05,  "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5},
-    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "steps": 5}
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.05,  "lambda": 1e3, "kernel": "varifold", "iterations": 60, "points": 5},
+    {"sigma": 0.025, "lambda": 1e3, "kernel": "varifold", "iterations": 60, "points": 5}
   ]
 })"},
       {"latent-tight", R"({
@@ -68,11 +68,11 @@ const std::vector<LatentSchedule>& latent_schedules() {
   "description": "latent code retrieval when the model spans the scans well (e.g. bodies decoded from the model): as latent, lambda 1e4 in the varifold stages",
   "sigma_unit": "metres",
   "stages": [
-    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.05,  "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5},
-    {"sigma": 0.025, "lambda": 1e4, "kernel": "varifold", "iterations": 60, "steps": 5}
+    {"sigma": 0.4,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.2,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.1,   "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.05,  "lambda": 1e4, "kernel": "varifold", "iterations": 60, "points": 5},
+    {"sigma": 0.025, "lambda": 1e4, "kernel": "varifold", "iterations": 60, "points": 5}
   ]
 })"},
       {"latent-coarse", R"({
@@ -80,10 +80,10 @@ const std::vector<LatentSchedule>& latent_schedules() {
   "description": "latent code retrieval, coarse templates (~3 cm edges): current 0.4 -> 0.2 -> 0.1 m, varifold 0.05 m, lambda 1e3 on D/<T,T>, N = 5",
   "sigma_unit": "metres",
   "stages": [
-    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "steps": 5},
-    {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "steps": 5}
+    {"sigma": 0.4,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.2,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.1,  "lambda": 1e3, "kernel": "current",  "iterations": 40, "points": 5},
+    {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 80, "points": 5}
   ]
 })"},
   };

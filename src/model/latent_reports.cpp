@@ -75,7 +75,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["shape_dims"] = model.shape_dims();
   doc["schedule"] = r.schedule_name;  // as run (the model's own unless one was given)
   doc["align"] = to_string(options.alignment);
-  doc["N"] = r.path.size();
+  doc["points"] = r.path.size();
   doc["energy"] = r.energy;
   doc["terms"] = terms_json(r.terms);
   doc["varifold"] = fm.varifold;
@@ -115,7 +115,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
       pairs.push_back({{"start", c.label}, {"heading_degrees", c.heading_degrees}, {"coarse", c.coarse},
                        {"fitted", c.fitted}});
     doc["search"] = {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"sigma", r.search.sigma},
-                     {"kernel", "varifold"}, {"method", "clustered"}, {"evaluations", r.search.evaluations},
+                     {"kernel", "varifold"}, {"sum_method", "clustered"}, {"evaluations", r.search.evaluations},
                      {"fitted", pairs}, {"kept", r.starts.size()}, {"seconds", r.search.seconds}};
   }
   doc["refinement"] = nullptr;

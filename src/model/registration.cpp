@@ -52,8 +52,8 @@ struct RelativeStage {
   OrientationKernel kernel;
   double kappa;
   int iterations;
-  int steps;
-  SumMethod method;
+  int points;
+  SumMethod sum_method;
 };
 const RelativeStage calibrated_stages[] = {
     {0.4, OrientationKernel::Varifold, 10.0, 40, 2, SumMethod::Clustered},
@@ -116,8 +116,8 @@ Schedule calibrated_registration_schedule(double energy_scale, double edge_lengt
     std::snprintf(l, sizeof l, "%.3g", r.kappa * energy_scale);
     st.lambda = std::stod(l);
     st.iterations = r.iterations;
-    st.steps = r.steps;
-    st.method = r.method;
+    st.points = r.points;
+    st.sum_method = r.sum_method;
     st.tolerance = 1e-5;
     s.stages.push_back(st);
   }
@@ -210,7 +210,7 @@ Schedule refinement_schedule(const Schedule& latent) {
                                                                                         : latent.stages.back().sigma;
   ScheduleStage st;
   st.lambda = 1e3;
-  st.steps = 2;
+  st.points = 2;
   st.tolerance = 1e-5;
   if (last < 0.05 - 1e-9) {
     st.sigma = 0.05;
@@ -245,13 +245,13 @@ struct Registration {
   // Stage s of the schedule against `target` (the scan in the model frame).
   StageSetup setup_for(int s, const Mesh* target) const {
     ScheduleStage stage = options.schedule.stages[static_cast<std::size_t>(s)];
-    stage.steps = (s >= nstages - 1) ? options.steps : std::max(2, std::min(stage.steps, options.steps));
+    stage.points = (s >= nstages - 1) ? options.points : std::max(2, std::min(stage.points, options.points));
     StageSetup setup;
     setup.index = s;
     setup.count = nstages;
     setup.stage = stage;
     setup.sigma = options.schedule.sigma_metres(stage, diag);
-    setup.method = options.sum_method != SumMethod::Auto ? options.sum_method : stage.method;
+    setup.sum_method = options.sum_method != SumMethod::Auto ? options.sum_method : stage.sum_method;
     // Truncated sums pay off once the cutoff radius (4 σ) is small against the body.
     setup.truncate = options.truncate && 4.0 * setup.sigma < 0.25 * diag;
     setup.compute = options.varifold_compute;
@@ -274,8 +274,8 @@ struct Registration {
   // Runs stage s on `path` (resampled to the stage's N first).
   StageReport run_stage(int s, PathCodes& path, const Mesh& target) {
     const StageSetup setup = setup_for(s, &target);
-    if (path.empty()) path = PathCodes(setup.stage.steps, Eigen::VectorXd::Zero(model.code_size()));
-    else if (static_cast<int>(path.size()) != setup.stage.steps) path = resample_path(path, setup.stage.steps);
+    if (path.empty()) path = PathCodes(setup.stage.points, Eigen::VectorXd::Zero(model.code_size()));
+    else if (static_cast<int>(path.size()) != setup.stage.points) path = resample_path(path, setup.stage.points);
     return solve_stage(problem, path, setup);
   }
 };
@@ -286,7 +286,7 @@ RegistrationOptions checked_options(const LatentModel& model, const Mesh& scan, 
   if (options.schedule.stages.empty()) options.schedule = registration_schedule(model);
   validate(scan, "scan");
   if (scan.F.rows() == 0) throw InputError("scan: no faces");
-  if (options.steps < 2) throw InputError("registration needs N >= 2 path points");
+  if (options.points < 2) throw InputError("registration needs N >= 2 path points");
   check_scan_units(scan, model, options.alignment, "scan");
   return options;
 }
@@ -317,8 +317,8 @@ SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   ao.scale = options.alignment == PreAlignment::Similarity;
   ao.compute = options.varifold_compute;
   ao.truncate = options.truncate;
-  if (ao.method == SumMethod::Auto)
-    ao.method = options.sum_method != SumMethod::Auto ? options.sum_method : SumMethod::Clustered;
+  if (ao.sum_method == SumMethod::Auto)
+    ao.sum_method = options.sum_method != SumMethod::Auto ? options.sum_method : SumMethod::Clustered;
   ao.progress = options.progress;
   if (ao.start_rotations.empty() && reg.upright) {
     ao.axis = reg.up;
@@ -439,7 +439,7 @@ PathCodes run_start_trials(Registration& reg, const std::vector<BasinCandidate>&
   std::vector<Trial> trials;
   for (const BasinCandidate& c : candidates) {
     Trial t{&c, Mesh{c.scan_to_model.apply(reg.scan.V), reg.scan.F}, {}, {}, {c.label, c.heading_degrees, c.fitted, 0.0, {}}};
-    const int steps = reg.setup_for(0, &t.target).stage.steps;
+    const int steps = reg.setup_for(0, &t.target).stage.points;
     t.path.resize(steps);
     for (int i = 0; i < steps; ++i) t.path[i] = (static_cast<double>(i) / (steps - 1)) * c.code;
     trials.push_back(std::move(t));
@@ -545,7 +545,7 @@ void refine_alignment(Registration& reg, PathCodes& path, RegistrationResult& re
   vo.sigma = options.refine_sigma > 0 ? options.refine_sigma : result.stages.back().sigma;
   vo.kernel = OrientationKernel::Current;
   vo.truncate = options.truncate && 4.0 * vo.sigma < 0.25 * reg.diag;
-  vo.method = options.sum_method;
+  vo.sum_method = options.sum_method;
   vo.compute = options.varifold_compute;
   const VarifoldKernel kernel(vo);
   const auto T = kernel.prepare_target(result.scan);
@@ -594,7 +594,7 @@ double refinement_data(const Registration& reg, const StageReport& last, const M
   StageSetup ts;
   ts.stage = last.stage;
   ts.sigma = last.sigma;
-  ts.method = last.method;
+  ts.sum_method = last.sum_method;
   ts.compute = reg.options.varifold_compute;
   ts.faces = reg.model.faces();
   const auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(ts));
@@ -613,7 +613,7 @@ RegistrationRefinement refine_below_floor(const Registration& reg, const Registr
   mo.varifold_compute = options.varifold_compute;
   mo.h2_compute = options.h2_compute;
   mo.truncate = options.truncate;
-  mo.method = options.sum_method;
+  mo.sum_method = options.sum_method;
   mo.progress = options.progress;
   const Mesh latent = result.registered();
   const MatchResult m = match(latent, result.scan, mo);

@@ -59,7 +59,7 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   VarifoldOptions vo;
   vo.sigma = o.sigma;
   vo.kernel = OrientationKernel::Varifold;
-  vo.method = SumMethod::Clustered;
+  vo.sum_method = SumMethod::Clustered;
   // Clusters of side σ/4: D within about 0.15/κ² ≈ 1 % (varifold_kernel.cpp), a quarter of the
   // default's pairs; the candidates' distances differ by far more.
   vo.cluster_ratio = 4.0;

@@ -41,7 +41,7 @@ struct Frame {
   bool has_code = false;
   PointTermFunction data;  // λ-free D/<T,T> at the last stage, on the current g
   double sigma = 0.0;
-  SumMethod method = SumMethod::Dense;
+  SumMethod sum_method = SumMethod::Dense;
   bool searched = false, search_kept = false;
   std::string search_note;
   double start_sigma = 0.0;
@@ -81,14 +81,14 @@ class Solver {
     const StageSetup s = setup(stage, moved);
     auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(s));
     if (sigma) *sigma = s.sigma;
-    if (method) *method = s.method != SumMethod::Auto ? s.method : SumMethod::Dense;
+    if (method) *method = s.sum_method != SumMethod::Auto ? s.sum_method : SumMethod::Dense;
     return normalised_distance_term(kernel, kernel->prepare_target(moved), model_.faces());
   }
 
   // The data term of a frame at its current alignment (last stage of the schedule).
   void set_data_term(Frame& f) const {
     f.scan_model = Mesh{f.g.apply(f.scan->V), f.scan->F};
-    f.data = data_term(f, last_stage(), &f.sigma, &f.method);
+    f.data = data_term(f, last_stage(), &f.sigma, &f.sum_method);
   }
 
   double lambda() const { return lambda_; }
@@ -100,13 +100,13 @@ class Solver {
     s.index = static_cast<int>(stage);
     s.count = static_cast<int>(ro_.schedule.stages.size());
     s.stage = ro_.schedule.stages[stage];
-    s.stage.steps = 2;
+    s.stage.points = 2;
     s.sigma = ro_.schedule.sigma_metres(s.stage, diag);
-    s.method = ro_.sum_method != SumMethod::Auto ? ro_.sum_method : s.stage.method;
+    s.sum_method = ro_.sum_method != SumMethod::Auto ? ro_.sum_method : s.stage.sum_method;
     // A frame's coarser stages only bring it near: clustered sums there (the last stage, the
     // frames' data term, keeps the schedule's method).
-    if (o_.coarse_clustered && stage + 1 < ro_.schedule.stages.size() && s.method == SumMethod::Auto)
-      s.method = SumMethod::Clustered;
+    if (o_.coarse_clustered && stage + 1 < ro_.schedule.stages.size() && s.sum_method == SumMethod::Auto)
+      s.sum_method = SumMethod::Clustered;
     s.truncate = ro_.truncate && 4.0 * s.sigma < 0.25 * diag;
     s.compute = ro_.varifold_compute;
     s.faces = model_.faces();
@@ -263,8 +263,8 @@ class Solver {
       for (Frame* f : w) {
         kept.push_back(f->data);
         kept_sigma.push_back(f->sigma);
-        kept_method.push_back(f->method);
-        if (f->scan) f->data = data_term(*f, stage, &f->sigma, &f->method);
+        kept_method.push_back(f->sum_method);
+        if (f->scan) f->data = data_term(*f, stage, &f->sigma, &f->sum_method);
       }
     const Layout l = layout(static_cast<int>(w.size()), shape_free);
     Eigen::VectorXd x = pack(l, w);
@@ -290,17 +290,17 @@ class Solver {
       progress(buf);
     }
     const double stage_sigma = w.front()->sigma;  // this stage's (the frames' own is restored below)
-    const SumMethod stage_method = w.front()->method;
+    const SumMethod stage_method = w.front()->sum_method;
     for (std::size_t i = 0; i < kept.size(); ++i)
-      w[i]->data = kept[i], w[i]->sigma = kept_sigma[i], w[i]->method = kept_method[i];
+      w[i]->data = kept[i], w[i]->sigma = kept_sigma[i], w[i]->sum_method = kept_method[i];
     StageReport rep;
     rep.index = static_cast<int>(stage);
     rep.stage = ro_.schedule.stages[stage];
-    rep.stage.steps = 2;
+    rep.stage.points = 2;
     rep.stage.iterations = iterations;
     rep.sigma = stage_sigma;
-    rep.method = stage_method;
-    rep.num_points = 2;
+    rep.sum_method = stage_method;
+    rep.points = 2;
     rep.energy = p.prior + p.temporal;
     rep.end_data = p.data / lambda();
     rep.objective = p.total;
@@ -329,7 +329,7 @@ class Solver {
     ao.compute = ro_.varifold_compute;
     const double diag = (moved.V.colwise().maxCoeff() - moved.V.colwise().minCoeff()).norm();
     ao.truncate = ro_.truncate && 4.0 * ao.sigma < 0.25 * diag;
-    ao.method = ro_.sum_method;
+    ao.sum_method = ro_.sum_method;
     ao.progress = false;
     const RigidAlignmentResult r = rigid_align(body, moved, ao);
     f.g = r.target_to_source.after(f.g);
@@ -374,7 +374,7 @@ class Solver {
     if (ro.refine_schedule.stages.empty()) ro.refine_schedule = refinement_schedule(ro_.schedule);
     ro.schedule.stages = {ro_.schedule.stages.back()};
     ro.schedule.stages.back().iterations = 0;
-    ro.steps = 2;
+    ro.points = 2;
     ro.alignment = PreAlignment::None;
     ro.refine_alignment = false;
     ro.starts = 0;

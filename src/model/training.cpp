@@ -290,7 +290,7 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
                       {"shape_orthogonal_to_pose", o.shape_orthogonal_to_pose},
                       {"shape_variance_in_pose_span", rep.shape_variance_in_pose_span},
                       {"rank_tolerance", o.rank_tolerance},
-                      {"geodesic_steps", o.geodesic.steps},
+                      {"geodesic_points", o.geodesic.points},
                       {"geodesic_max_iterations", o.geodesic.lbfgs.max_iterations},
                       {"geodesic_energies", rep.geodesic_energies},
                       {"seconds", rep.total_seconds}};

@@ -119,7 +119,7 @@ double centroid_diagonal(const FaceSamples& s) {
 }  // namespace
 
 SumMethod resolve_sum_method(const VarifoldOptions& o, const TargetSummary& t) {
-  if (o.method != SumMethod::Auto) return o.method;
+  if (o.sum_method != SumMethod::Auto) return o.sum_method;
   if (o.truncate) return SumMethod::Truncated;
   if (t.faces < kDenseBelowFaces) return SumMethod::Dense;
   // The grid where its worst-case bound meets the tolerance and it costs under a third of the
@@ -212,7 +212,7 @@ class VarifoldKernel::Impl {
       }
     }
     // Build the engine the options name now, so device errors surface at construction.
-    engine(o.truncate || truncating(o.method));
+    engine(o.truncate || truncating(o.sum_method));
   }
 
   bool reference() const { return options.compute.backend == Backend::Reference; }
@@ -233,7 +233,7 @@ class VarifoldKernel::Impl {
   }
   // Targets are tied to the options that made them (σ, kernel, method, backend, device).
   bool same_options(const VarifoldOptions& o) const {
-    return o.sigma == options.sigma && o.kernel == options.kernel && o.method == options.method &&
+    return o.sigma == options.sigma && o.kernel == options.kernel && o.sum_method == options.sum_method &&
            o.truncate == options.truncate && o.truncation_radius == options.truncation_radius &&
            o.cluster_ratio == options.cluster_ratio && o.grid_ratio == options.grid_ratio &&
            o.grid_order == options.grid_order && o.tolerance == options.tolerance &&
@@ -368,7 +368,7 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
   t->area_ = faces.areas.sum();
   varifold_detail::FaceClustering clusters;
   long long count = 0;
-  if (clustering(options_.method)) {
+  if (clustering(options_.sum_method)) {
     clusters = varifold_detail::cluster_faces(faces, impl_->cell());
     count = clusters.count;
   }
@@ -380,8 +380,8 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
   summary.diagonal = centroid_diagonal(faces);
   summary.area = t->area_;
   std::shared_ptr<varifold_detail::GridTarget> grid;
-  const bool auto_method = options_.method == SumMethod::Auto && !options_.truncate;
-  if ((auto_method && summary.faces >= kDenseBelowFaces) || options_.method == SumMethod::Grid) {
+  const bool auto_method = options_.sum_method == SumMethod::Auto && !options_.truncate;
+  if ((auto_method && summary.faces >= kDenseBelowFaces) || options_.sum_method == SumMethod::Grid) {
     const int comps = options_.kernel == OrientationKernel::Current ? 3 : 6;
     const Eigen::Vector3d extent =
         faces.size() > 0 ? Eigen::Vector3d((faces.centers.colwise().maxCoeff() - faces.centers.colwise().minCoeff()).transpose())
@@ -448,11 +448,11 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
       }
     }
     if (grid) summary.self_inner = grid->tt;
-    if (!grid && options_.method == SumMethod::Grid)
+    if (!grid && options_.sum_method == SumMethod::Grid)
       throw InputError("varifold: no grid fits the target at this sigma (grid too large)");
   }
-  t->method_ = resolve_sum_method(options_, summary);
-  if (t->method_ == SumMethod::Grid) {
+  t->sum_method_ = resolve_sum_method(options_, summary);
+  if (t->sum_method_ == SumMethod::Grid) {
     t->grid_ = std::make_shared<Target::Grid>();
     t->grid_->target = grid;
     t->tt_ = grid->tt;
@@ -463,8 +463,8 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
     check_finite(t->tt_, "<T,T> of the target mesh");
     return t;
   }
-  t->kernel_bound_ = sum_method_kernel_bound(t->method_, options_);
-  if (clustering(t->method_)) {
+  t->kernel_bound_ = sum_method_kernel_bound(t->sum_method_, options_);
+  if (clustering(t->sum_method_)) {
     t->clusters_ = count;
     t->samples_ = varifold_detail::aggregate_clusters(faces, clusters, options_.kernel).samples;
   } else {
@@ -472,9 +472,9 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
   }
   if (impl_->reference()) {
     t->tt_ = varifold_detail::reference_inner(t->samples_, t->samples_, options_.sigma,
-                                              options_.kernel, impl_->cutoff(t->method_));
+                                              options_.kernel, impl_->cutoff(t->sum_method_));
   } else {
-    t->device_ = impl_->engine(truncating(t->method_)).prepare(t->samples_, t->tt_);
+    t->device_ = impl_->engine(truncating(t->sum_method_)).prepare(t->samples_, t->tt_);
   }
   check_finite(t->tt_, "<T,T> of the target mesh");
   return t;
@@ -484,7 +484,7 @@ VarifoldBreakdown VarifoldKernel::breakdown(const Mesh& S, const Target& T, Vert
   if (!impl_->same_options(T.options_))
     throw InputError("varifold: target prepared with other options (sigma, kernel, method, "
                      "backend, precision or device) than this kernel's");
-  const SumMethod method = T.method_;
+  const SumMethod method = T.sum_method_;
   if (method != SumMethod::Grid && !impl_->reference() && !T.device_)
     throw InputError("varifold: target prepared by the reference backend, used with OpenCL");
   validate_for_kernel(S, options_, "varifold source mesh");
@@ -532,11 +532,11 @@ double VarifoldKernel::distance(const Mesh& S, const Mesh& T) const { return bre
 double VarifoldKernel::inner(const Mesh& S, const Mesh& T) const {
   validate_for_kernel(S, options_, "varifold source mesh");
   validate_for_kernel(T, options_, "varifold target mesh");
-  if (options_.method == SumMethod::Grid ||
-      (options_.method == SumMethod::Auto && !options_.truncate && T.num_faces() >= kDenseBelowFaces)) {
+  if (options_.sum_method == SumMethod::Grid ||
+      (options_.sum_method == SumMethod::Auto && !options_.truncate && T.num_faces() >= kDenseBelowFaces)) {
     // Auto and Grid decide on the prepared target (the grid's <T,T> is part of the decision).
     const auto target = prepare_target(T);
-    if (target->method() == SumMethod::Grid) {
+    if (target->sum_method() == SumMethod::Grid) {
       double ss = 0.0, st = 0.0;
       varifold_detail::grid_distance(*target->grid_->target, face_samples(S), ss, st, nullptr);
       check_finite(st, "<S,T> of the source and target meshes");
@@ -545,7 +545,7 @@ double VarifoldKernel::inner(const Mesh& S, const Mesh& T) const {
   }
   FaceSamples s = face_samples(S), t = face_samples(T);
   varifold_detail::FaceClustering tc;
-  if (clustering(options_.method)) tc = varifold_detail::cluster_faces(t, impl_->cell());
+  if (clustering(options_.sum_method)) tc = varifold_detail::cluster_faces(t, impl_->cell());
   const SumMethod method = resolve_sum_method(options_, t.size(), centroid_diagonal(t), tc.count);
   if (clustering(method)) {
     // Both sides clustered afresh (no optimisation runs through inner()).

@@ -4,6 +4,7 @@
 
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <sys/stat.h>
 #include <fstream>
@@ -183,7 +184,7 @@ TEST_CASE("one option grammar: short forms, unknown and repeated options, values
     CHECK(run("match " + cube + " " + cube + " --out '" + dir + "/m' --points " + v).code == 2);
   }
   // Mutually exclusive options and options that need another.
-  const Result ex = run("match " + cube + " " + cube + " --out '" + dir + "/m' --align --align-scale");
+  const Result ex = run("match " + cube + " " + cube + " --out '" + dir + "/m' --print-schedule body");
   CHECK(ex.code == 2);
   CHECK(ex.err.find("exclude each other") != std::string::npos);
   CHECK(run("synth identities --body /tmp --resolution 1000 --out '" + dir + "/r'").code == 2);
@@ -195,6 +196,44 @@ TEST_CASE("one option grammar: short forms, unknown and repeated options, values
   const Result h = run("render -h");
   CHECK(h.code == 0);
   CHECK(h.out.find("usage: baresa render") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("renamed options and schedule keys fail with their new names, before any work") {
+  // One name per concept: an old spelling is refused (exit 2, one line naming the new name),
+  // never silently read as something else.
+  const std::string cube = "'" + asset("cube_quads.obj") + "'";
+  const std::string dir = baresa::test::scratch_dir("renamed-options");
+  const std::string out = " --out '" + dir + "/o'";
+  {
+    std::ofstream(dir + "/steps.json") << R"({"stages": [{"sigma": 0.1, "lambda": 1e3, "steps": 3}]})";
+    std::ofstream(dir + "/method.json") << R"({"stages": [{"sigma": 0.1, "lambda": 1e3, "method": "dense"}]})";
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"distance " + cube + " " + cube + " --sigma 0.1 --method dense", "--method is now --sum-method"},
+      {"match " + cube + " " + cube + out + " --method dense", "--method is now --sum-method"},
+      {"match " + cube + " " + cube + out + " --align-scale", "--align-scale is now --align similarity"},
+      {"match " + cube + " " + cube + out + " --align yes", "--align: expected none, rigid or similarity"},
+      {"match " + cube + " " + cube + out + " --steps 3", "--steps is now --points"},
+      {"match " + cube + " " + cube + out + " --schedule '" + dir + "/steps.json'", "\"steps\" is now \"points\""},
+      {"match " + cube + " " + cube + out + " --schedule '" + dir + "/method.json'",
+       "\"method\" is now \"sum_method\""},
+      {"train --sequences '" + dir + "/s' --identities '" + dir + "/i'" + out, "--identities-dir"},
+      {"train --body mannequin --identities 2 --identities-dir '" + dir + "/i'" + out, "--identities-dir applies"},
+      {"synth sequences --identities 2" + out, "--identities is now --count"},
+  };
+  for (const auto& [command, expected] : cases) {
+    const Result r = run(command);
+    INFO(command << ": " << r.err);
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK(r.err.find(expected) != std::string::npos);
+  }
+  CHECK(!std::filesystem::exists(dir + "/o"));
+  // The new spellings are accepted where the old ones were.
+  const Result d = run("distance " + cube + " " + cube + " --sigma 0.1 --sum-method dense --json --quiet");
+  CHECK(d.code == 0);
+  CHECK(nlohmann::json::parse(d.out)["sum_method"] == "dense");
   std::filesystem::remove_all(dir);
 }
 
@@ -416,4 +455,37 @@ TEST_CASE("docs/reference.md documents every option of every command's --help, w
   CHECK(commands >= 19);
   CHECK(options > 100);
   CHECK(defaults > 40);  // 47 defaults stated in --help when written
+}
+
+TEST_CASE("every option a command's parser reads is named by its --help (and so by the docs)") {
+  // --help is the command's docs/commands.md section and docs/reference.md must name every
+  // option --help names (the two tests above); this closes the loop to the code: an option
+  // renamed or added in src/cli/cmd_NAME.cpp without the pages fails here. The option names
+  // are the string literals the parser looks up (args.option("--x"), flag, integer_in, ...);
+  // a retired name (args.retired) is a refusal, not an option.
+  namespace fs = std::filesystem;
+  const fs::path cli_dir = fs::path(asset("../../src/cli"));
+  REQUIRE(fs::is_directory(cli_dir));
+  const std::regex lookup_re(
+      R"(args\.(?:option|flag|number|integer|required|integer_positive|integer_nonnegative|integer_in|number_positive|number_nonnegative)\("(--[a-z][a-z0-9-]*)\")");
+  int files = 0, checked = 0;
+  for (const auto& entry : fs::directory_iterator(cli_dir)) {
+    const std::string file = entry.path().filename().string();
+    if (file.rfind("cmd_", 0) != 0 || entry.path().extension() != ".cpp") continue;
+    std::string name = file.substr(4, file.size() - 8);
+    std::replace(name.begin(), name.end(), '_', '-');
+    const std::string source = baresa::test::read_file(entry.path().string());
+    const Result h = run(name + " --help");
+    REQUIRE_MESSAGE(h.code == 0, file << ": no command " << name);
+    const HelpOptions help = help_options(h.out);
+    for (auto it = std::sregex_iterator(source.begin(), source.end(), lookup_re); it != std::sregex_iterator(); ++it) {
+      const std::string option = (*it)[1];
+      CHECK_MESSAGE(help.names.count(option) == 1,
+                    file << " reads " << option << ", which baresa " << name << " --help (docs/commands.md) does not name");
+      ++checked;
+    }
+    ++files;
+  }
+  CHECK(files >= 19);
+  CHECK(checked > 150);
 }

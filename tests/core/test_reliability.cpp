@@ -483,7 +483,7 @@ TEST_CASE("fuzz: an HDF5 file that crashes the HDF5 library is an input error, n
   CHECK(contains(input_error([&] { baresa::open_dfaust_hdf5(wrong, tetra); }), "expected (4, 3, frames)"));
   // And through the CLI: exit 2, one line naming the file.
   const auto r = run_cli("train --hdf5 '" + file + "' --template '" + asset("tetra_relative.obj") +
-                         "' --identities '" + asset("model_tetra") + "' --out '" +
+                         "' --identities-dir '" + asset("model_tetra") + "' --out '" +
                          baresa::test::scratch_dir("rel-hdf5-cli") + "/m' --quiet");
   INFO(r.err);
   CHECK(r.code == 2);

@@ -31,7 +31,7 @@ const DemoResult& small_demo() {
     st.lambda = 1e3;
     st.kernel = OrientationKernel::Varifold;
     st.iterations = 8;
-    st.steps = 2;
+    st.points = 2;
     o.schedule.stages = {st};
     return run_demo(o);
   }();

@@ -45,7 +45,7 @@ TEST_CASE("h2 cli: baresa energy --json matches the library; bad paths exit 2") 
     REQUIRE(r.code == 0);
     CHECK(r.err.empty());
     const auto j = nlohmann::json::parse(r.out);
-    CHECK(j["N"] == 3);
+    CHECK(j["points"] == 3);
     CHECK(j["energy"].get<double>() == doctest::Approx(e).epsilon(1e-6));
     CHECK(j["terms"]["a1"].get<double>() == doctest::Approx(t.a1).epsilon(1e-6));
     CHECK(j["terms"]["a2"].get<double>() == doctest::Approx(t.a2).epsilon(1e-6));

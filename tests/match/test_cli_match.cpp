@@ -35,24 +35,24 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
   write_mesh(dir + "/s.obj", S);
   write_mesh(dir + "/t.ply", T);
   std::ofstream(dir + "/sched.json") << R"({"name": "tiny", "sigma_unit": "diagonal", "stages": [
-      {"sigma": 0.2, "lambda": 1e3, "iterations": 10, "steps": 2},
-      {"sigma": 0.1, "lambda": 1e3, "kernel": "varifold", "iterations": 10, "steps": 3}]})";
+      {"sigma": 0.2, "lambda": 1e3, "iterations": 10, "points": 2},
+      {"sigma": 0.1, "lambda": 1e3, "kernel": "varifold", "iterations": 10, "points": 3}]})";
   const std::string base = baresa::test::cli() + " match " + dir + "/s.obj " + dir + "/t.ply";
 
   REQUIRE(run(base + " --out " + dir + "/out --schedule " + dir + "/sched.json --json --points 4",
               dir + "/stdout.json") == 0);
   const auto doc = nlohmann::json::parse(slurp(dir + "/out/match.json"));
   CHECK(doc == nlohmann::json::parse(slurp(dir + "/stdout.json")));
-  CHECK(doc["N"] == 4);
+  CHECK(doc["points"] == 4);
   REQUIRE(doc["stages"].size() == 2);
-  CHECK(doc["stages"][1]["N"] == 4);
+  CHECK(doc["stages"][1]["points"] == 4);
   CHECK(doc["stages"][1]["kernel"] == "varifold");
   for (const auto& s : doc["stages"]) {
     CHECK(s["data"].get<double>() >= 0.0);
     CHECK(s["seconds"].get<double>() >= 0.0);
     CHECK(s["iterations"].get<int>() <= 10);
     // The stage's sum method and the bound on its D (0 for dense sums: these meshes are small).
-    CHECK(s["method"] == "dense");
+    CHECK(s["sum_method"] == "dense");
     CHECK(s["bound"].get<double>() == 0.0);
   }
   // The data term decreased from the start (the ellipsoid is far from the sphere).
@@ -82,7 +82,7 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
   CHECK((read_mesh(dir + "/out/path_00.obj").V - S.V).cwiseAbs().maxCoeff() < 1e-6);
   CHECK(!std::filesystem::exists(dir + "/out/path_04.obj"));
 
-  // --align moves the target onto the source; --symmetric frees q_0. Source: an ellipsoid
+  // --align rigid moves the target onto the source; --symmetric frees q_0. Source: an ellipsoid
   // (semi-axes 0.65, 0.5, 0.4); target: a finer ellipsoid of the same shape, rotated and
   // moved. After alignment every target vertex lies on the source ellipsoid, whichever of
   // its symmetric poses the alignment picked.
@@ -106,7 +106,7 @@ TEST_CASE("baresa match writes the path, match.json and path.png") {
   };
   REQUIRE(off_ellipsoid(E2m.V) > 0.3);
   REQUIRE(run(baresa::test::cli() + " match " + dir + "/e.obj " + dir + "/e2.ply --out " + dir +
-              "/out2 --schedule " + dir + "/sched.json --align --symmetric --no-png --format ply --quiet") == 0);
+              "/out2 --schedule " + dir + "/sched.json --align rigid --symmetric --no-png --format ply --quiet") == 0);
   const auto doc2 = nlohmann::json::parse(slurp(dir + "/out2/match.json"));
   CHECK(doc2["symmetric"] == true);
   REQUIRE(doc2.contains("alignment"));

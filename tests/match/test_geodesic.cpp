@@ -82,14 +82,14 @@ TEST_CASE("parametrised BVP: body to the same body slightly re-posed converges b
   const Mesh posed = poser.bind("template_low", poser.example_pose(0.3));
   auto metric = std::make_shared<H2Metric>(rest.F, rest.V.rows(), H2Parameters{}, kFp64);
   GeodesicOptions opt;
-  opt.steps = {3, 5};
+  opt.points = {3, 5};
   opt.progress = false;
   opt.lbfgs.max_iterations = 150;
   opt.lbfgs.relative_gradient_tolerance = 1e-4;
   const GeodesicResult g = geodesic(metric, rest.V, posed.V, opt);
   REQUIRE(g.levels.size() == 2);
   for (const auto& lv : g.levels) {
-    MESSAGE("N=" << lv.num_points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
+    MESSAGE("N=" << lv.points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
                  << lv.solve.lbfgs.gradient_norm << " of " << lv.solve.lbfgs.initial_gradient_norm
                  << " (" << lv.solve.lbfgs.stop_reason << ")");
     CHECK(lv.solve.lbfgs.converged);

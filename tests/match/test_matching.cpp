@@ -17,8 +17,8 @@ namespace {
 // Short schedule for tests: two stages of the coarse-body kind, few iterations.
 Schedule test_schedule() {
   return parse_schedule(R"({"name": "test", "stages": [
-      {"sigma": 0.1, "lambda": 1e4, "kernel": "current", "iterations": 25, "steps": 2},
-      {"sigma": 0.05, "lambda": 1e4, "kernel": "varifold", "iterations": 25, "steps": 3}]})",
+      {"sigma": 0.1, "lambda": 1e4, "kernel": "current", "iterations": 25, "points": 2},
+      {"sigma": 0.05, "lambda": 1e4, "kernel": "varifold", "iterations": 25, "points": 3}]})",
                         "test schedule");
 }
 

@@ -41,14 +41,14 @@ TEST_CASE("mannequin: parametrised BVP to a slightly re-posed copy converges bel
   auto metric = std::make_shared<H2Metric>(rest.F, rest.V.rows(), H2Parameters{},
                                            ComputeOptions{Backend::OpenCL, Precision::Float64, ""});
   GeodesicOptions opt;
-  opt.steps = {3, 5};
+  opt.points = {3, 5};
   opt.progress = false;
   opt.lbfgs.max_iterations = 150;
   opt.lbfgs.relative_gradient_tolerance = 1e-4;
   const GeodesicResult g = geodesic(metric, rest.V, moved.V, opt);
   REQUIRE(g.levels.size() == 2);
   for (const auto& lv : g.levels) {
-    MESSAGE("N=" << lv.num_points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
+    MESSAGE("N=" << lv.points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
                  << lv.solve.lbfgs.gradient_norm << " of " << lv.solve.lbfgs.initial_gradient_norm);
     CHECK(lv.solve.lbfgs.gradient_norm <= 1e-3 * lv.solve.lbfgs.initial_gradient_norm);
   }
@@ -68,8 +68,8 @@ TEST_CASE("mannequin: matching a re-meshed, slightly re-posed copy: D drops, the
   REQUIRE(report(T).boundary_edges == 0);
   MatchOptions mo;
   mo.schedule = parse_schedule(R"({"name": "test", "stages": [
-      {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 25, "steps": 2},
-      {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 25, "steps": 3}]})",
+      {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 25, "points": 2},
+      {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 25, "points": 3}]})",
                                "test schedule");
   mo.progress = false;
   const MatchResult r = match(S, T, mo);
@@ -118,7 +118,7 @@ TEST_CASE("mannequin: matching recovers a translation of a re-meshed copy; symme
   T.V.rowwise() += v;
   MatchOptions mo;
   mo.schedule = parse_schedule(R"({"name": "test", "stages": [
-      {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 30, "steps": 2}]})",
+      {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 30, "points": 2}]})",
                                "test schedule");
   mo.progress = false;
   const MatchResult r = match(S, T, mo);

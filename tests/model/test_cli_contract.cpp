@@ -44,7 +44,7 @@ const Contract& contract() {
     LatentModel(m.template_mesh(), 1.5 * m.pose_basis(), m.shape_basis(), m.metric()).save(c.other_model);
     c.schedule = c.dir + "/tiny.json";
     std::ofstream(c.schedule) << R"({"name": "tiny", "stages": [
-        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "steps": 3}]})";
+        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]})";
     Eigen::VectorXd code = Eigen::VectorXd::Zero(m.code_size());
     code[0] = 0.3;
     code[m.pose_dims()] = 0.2;

@@ -95,7 +95,7 @@ const Files& files() {
     test::fixture_model().save(f.model);
     f.slow = f.dir + "/slow.json";
     std::ofstream(f.slow) << R"({"name": "slow", "stages": [
-        {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 500, "steps": 5, "tolerance": 1e-12}]})";
+        {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 500, "points": 5, "tolerance": 1e-12}]})";
     ScanOptions so;
     so.voxel = 0.03;
     f.frames = f.dir + "/frames";

@@ -45,7 +45,7 @@ const Setup& setup() {
     test::fixture_model().save(s.model);
     s.schedule = s.dir + "/tiny.json";
     std::ofstream(s.schedule) << R"({"name": "tiny", "stages": [
-        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "steps": 3}]})";
+        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]})";
     s.scans = s.dir + "/scans";
     fs::create_directories(s.scans);
     ScanOptions so;
@@ -158,7 +158,7 @@ TEST_CASE("CLI register batch: a killed process leaves nothing that counts as do
   const std::string out = s.dir + "/killed";
   const std::string slow = s.dir + "/slow.json";
   std::ofstream(slow) << R"({"name": "slow", "stages": [
-      {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 500, "steps": 5, "tolerance": 1e-12}]})";
+      {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 500, "points": 5, "tolerance": 1e-12}]})";
   const std::string pidfile = s.dir + "/pid.txt";
   const std::string cmd = "'" + test::cli() + "' register '" + s.model + "' '" + s.scans + "/scan_000.ply' '" +
                           s.scans + "/scan_001.ply' --out '" + out + "' --schedule '" + slow +

@@ -152,7 +152,7 @@ TEST_CASE("cli generate: fits mixtures to retrieval folders, bit-for-bit reprodu
     arr.shape = {c.size()};
     arr.data.assign(c.data(), c.data() + c.size());
     write_npy(d + "/code.npy", arr);
-    nlohmann::json j = {{"N", 3}};
+    nlohmann::json j = {{"points", 3}};
     if (i == 0) j["path_codes"] = {std::vector<double>(c.size(), 0.0), std::vector<double>(c.data(), c.data() + c.size()),
                                    std::vector<double>(c.data(), c.data() + c.size())};
     std::ofstream(d + "/result.json") << j.dump();

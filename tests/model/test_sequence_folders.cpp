@@ -29,7 +29,7 @@ TEST_CASE("register_sequence_folders: DIR/<name>/ per sequence, the shard's only
   }
   SequenceOptions so;
   so.registration.schedule = parse_schedule(
-      R"({"name": "tiny", "stages": [{"sigma": 0.1, "lambda": 1e2, "kernel": "varifold", "iterations": 2, "steps": 2}]})",
+      R"({"name": "tiny", "stages": [{"sigma": 0.1, "lambda": 1e2, "kernel": "varifold", "iterations": 2, "points": 2}]})",
       "tiny");
   so.registration.alignment = PreAlignment::None;
   so.registration.progress = so.progress = false;

@@ -83,13 +83,13 @@ void write_dfaust(const std::string& path, const std::vector<Frames>& seqs, cons
 TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains the same model") {
   const std::string root = test::scratch_dir("train-cli");
   const std::string seqs = root + "/seqs", ids = root + "/ids";
-  REQUIRE(test::run_cli("synth sequences" + kBody + " --identities 2 --motions train --frames 8 --seed 3 --out " + seqs).code == 0);
+  REQUIRE(test::run_cli("synth sequences" + kBody + " --count 2 --motions train --frames 8 --seed 3 --out " + seqs).code == 0);
   REQUIRE(test::run_cli("synth identities" + kBody + " --count 3 --seed 4 --out " + ids).code == 0);
   const auto frames = round_folder_to_float(seqs);
   CHECK(frames.size() == 10);  // 2 identities x 5 train motions
 
   const std::string opts = " --pose-dims 12 --shape-dims 2 --frame-pairs 50 --seed 9 --max-iterations 8 --json --quiet";
-  auto r = test::run_cli("train --sequences " + seqs + " --identities " + ids + " --out " + root + "/folder" + opts);
+  auto r = test::run_cli("train --sequences " + seqs + " --identities-dir " + ids + " --out " + root + "/folder" + opts);
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const json summary = json::parse(r.out);
   CHECK(summary["pose_dims"] == 12);
@@ -105,14 +105,14 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
   CHECK(prov.contains("date"));
 
   // Several folders (--sequences A B): twice the pairs.
-  r = test::run_cli("train --sequences " + seqs + " " + seqs + " --identities " + ids + " --out " + root + "/two" + opts);
+  r = test::run_cli("train --sequences " + seqs + " " + seqs + " --identities-dir " + ids + " --out " + root + "/two" + opts);
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(json::parse(r.out)["pose_pairs_available"] == 140);
 
 #ifdef BARESA_HAVE_HDF5
   const std::string h5 = root + "/regs.hdf5";
   write_dfaust(h5, frames, read_mesh(seqs + "/template.ply").F);
-  r = test::run_cli("train --hdf5 " + h5 + " --template " + seqs + "/template.ply --identities " + ids + " --out " + root +
+  r = test::run_cli("train --hdf5 " + h5 + " --template " + seqs + "/template.ply --identities-dir " + ids + " --out " + root +
                     "/hdf5" + opts);
   REQUIRE_MESSAGE(r.code == 0, r.err);
   const LatentModel hdf5 = LatentModel::load(root + "/hdf5");
@@ -123,13 +123,13 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
   // A dataset whose vertex count is not the template's: exit 2, one line naming the file.
   const std::string bad = root + "/bad.hdf5";
   write_dfaust(bad, {frames[0]}, read_mesh(seqs + "/template.ply").F, -1);
-  r = test::run_cli("train --hdf5 " + bad + " --template " + seqs + "/template.ply --identities " + ids + " --out " + root + "/bad" + opts);
+  r = test::run_cli("train --hdf5 " + bad + " --template " + seqs + "/template.ply --identities-dir " + ids + " --out " + root + "/bad" + opts);
   CHECK(r.code == 2);
   CHECK(r.err.find(bad) != std::string::npos);
   CHECK(r.err.find("expected (1200, 3, frames)") != std::string::npos);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
   // Not an HDF5 file at all.
-  r = test::run_cli("train --hdf5 " + seqs + "/manifest.json --template " + seqs + "/template.ply --identities " + ids +
+  r = test::run_cli("train --hdf5 " + seqs + "/manifest.json --template " + seqs + "/template.ply --identities-dir " + ids +
                     " --out " + root + "/bad2" + opts);
   CHECK(r.code == 2);
 #else
@@ -140,7 +140,7 @@ TEST_CASE("baresa train from synth folders; an HDF5 file in DFAUST layout trains
   CHECK(test::run_cli("train --out " + root + "/x").code == 2);
   CHECK(test::run_cli("train --sequences " + seqs + " --hdf5 x --out " + root + "/x").code == 2);
   CHECK(test::run_cli("train --sequences " + seqs + " --out " + root + "/x --quiet").code == 2);  // shape needs identities
-  CHECK(test::run_cli("train --sequences " + root + "/nothing --identities " + ids + " --out " + root + "/x --quiet").code == 2);
+  CHECK(test::run_cli("train --sequences " + root + "/nothing --identities-dir " + ids + " --out " + root + "/x --quiet").code == 2);
 }
 
 TEST_CASE("baresa train --body draws the data in memory; synth --motions takes the split") {
@@ -157,7 +157,7 @@ TEST_CASE("baresa train --body draws the data in memory; synth --motions takes t
   CHECK(prov["seeds"]["identities"] == 2);
   CHECK(prov["seeds"]["shape_identities"] == 3);
 
-  r = test::run_cli("synth sequences" + kBody + " --identities 1 --motions test --frames 2 --out " + root + "/s");
+  r = test::run_cli("synth sequences" + kBody + " --count 1 --motions test --frames 2 --out " + root + "/s");
   REQUIRE(r.code == 0);
   const json man = json::parse(test::read_file(root + "/s/manifest.json"));
   std::vector<std::string> motions;
@@ -168,5 +168,5 @@ TEST_CASE("baresa train --body draws the data in memory; synth --motions takes t
   const auto train = model_test::mannequin().motion_selection("train");
   for (const auto& e : json::parse(test::read_file(root + "/sc/manifest.json"))["scans"])
     CHECK(std::find(train.begin(), train.end(), e["motion"].get<std::string>()) != train.end());
-  CHECK(test::run_cli("synth sequences" + kBody + " --identities 1 --motions nosuch --out " + root + "/z").code == 2);
+  CHECK(test::run_cli("synth sequences" + kBody + " --count 1 --motions nosuch --out " + root + "/z").code == 2);
 }

@@ -82,18 +82,18 @@ TEST_CASE("baresa distance: JSON matches the library; usage errors exit 2") {
     CHECK(j["distance"].get<double>() == doctest::Approx(ref.distance()).epsilon(1e-12));
     CHECK(run(files + " --sigma 0.2 --precision fp16").status == 2);
   }
-  // --method grid: the grid's D, its bound and the grid's order and ratio, as the library's.
+  // --sum-method grid: the grid's D, its bound and the grid's order and ratio, as the library's.
   {
-    const Run r = run(files + " --sigma 0.3 --kernel current --method grid --grid-ratio 5 --grid-order 6 --json");
+    const Run r = run(files + " --sigma 0.3 --kernel current --sum-method grid --grid-ratio 5 --grid-order 6 --json");
     REQUIRE(r.status == 0);
     const auto j = nlohmann::json::parse(r.out);
-    CHECK(j["method"] == "grid");
+    CHECK(j["sum_method"] == "grid");
     CHECK(j["grid_ratio"].get<double>() == 5.0);
     CHECK(j["grid_order"].get<int>() == 6);
     VarifoldOptions o;
     o.sigma = 0.3;
     o.kernel = OrientationKernel::Current;
-    o.method = SumMethod::Grid;
+    o.sum_method = SumMethod::Grid;
     o.grid_ratio = 5;
     o.grid_order = 6;
     const Mesh a = read_mesh(dir + "/a.obj"), b = read_mesh(dir + "/b.ply");
@@ -103,9 +103,9 @@ TEST_CASE("baresa distance: JSON matches the library; usage errors exit 2") {
     CHECK(j["bound"].get<double>() == doctest::Approx(ref.error_bound).epsilon(1e-12));
     CHECK(j["bound"].get<double>() > 0.0);
     CHECK(j["bound_relative"].get<double>() == doctest::Approx(ref.error_bound / ref.distance()).epsilon(1e-9));
-    CHECK(run(files + " --sigma 0.3 --method grid --grid-order 5").status == 2);
+    CHECK(run(files + " --sigma 0.3 --sum-method grid --grid-order 5").status == 2);
     // Dense: bound 0.
-    const auto jd = nlohmann::json::parse(run(files + " --sigma 0.3 --method dense --json").out);
+    const auto jd = nlohmann::json::parse(run(files + " --sigma 0.3 --sum-method dense --json").out);
     CHECK(jd["bound"].get<double>() == 0.0);
   }
   // Human-readable output names every quantity.

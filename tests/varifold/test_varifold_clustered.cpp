@@ -21,7 +21,7 @@ VarifoldOptions opts(double sigma, OrientationKernel k, SumMethod m, double kapp
   VarifoldOptions o;
   o.sigma = sigma;
   o.kernel = k;
-  o.method = m;
+  o.sum_method = m;
   o.cluster_ratio = kappa;
   o.compute.backend = backend;
   o.variant = VarifoldVariant::Cpu;
@@ -258,27 +258,27 @@ TEST_CASE("auto: dense for small meshes, grid at coarse sigma, truncated at fine
   VarifoldOptions o = opts(0.4, OrientationKernel::Current, SumMethod::Auto);
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(small)->method() == SumMethod::Dense);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Grid);  // test_varifold_grid.cpp: the rule
+    CHECK(k.prepare_target(small)->sum_method() == SumMethod::Dense);
+    CHECK(k.prepare_target(big)->sum_method() == SumMethod::Grid);  // test_varifold_grid.cpp: the rule
   }
   o.sigma = 0.02;
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(small)->method() == SumMethod::Dense);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Truncated);
+    CHECK(k.prepare_target(small)->sum_method() == SumMethod::Dense);
+    CHECK(k.prepare_target(big)->sum_method() == SumMethod::Truncated);
   }
   o.truncate = true;  // the older spelling still means truncated
   o.sigma = 0.4;
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Truncated);
+    CHECK(k.prepare_target(big)->sum_method() == SumMethod::Truncated);
   }
   o.truncate = false;
-  o.method = SumMethod::Clustered;
+  o.sum_method = SumMethod::Clustered;
   {
     VarifoldKernel k(o);
     auto t = k.prepare_target(big);
-    CHECK(t->method() == SumMethod::Clustered);
+    CHECK(t->sum_method() == SumMethod::Clustered);
     CHECK(t->num_clusters() > 0);
     CHECK(t->num_clusters() < big.num_faces());
   }

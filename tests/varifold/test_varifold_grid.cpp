@@ -22,7 +22,7 @@ VarifoldOptions grid_opts(double sigma, OrientationKernel k, double ratio = 6, i
   VarifoldOptions o;
   o.sigma = sigma;
   o.kernel = k;
-  o.method = SumMethod::Grid;
+  o.sum_method = SumMethod::Grid;
   o.grid_ratio = ratio;
   o.grid_order = order;
   o.compute.backend = Backend::Reference;
@@ -33,7 +33,7 @@ VarifoldOptions dense_opts(double sigma, OrientationKernel k) {
   VarifoldOptions o;
   o.sigma = sigma;
   o.kernel = k;
-  o.method = SumMethod::Dense;
+  o.sum_method = SumMethod::Dense;
   o.compute.backend = Backend::Reference;
   return o;
 }
@@ -166,7 +166,7 @@ TEST_CASE("grid sums against the dense reference on bodies (both kernels)") {
         const VarifoldBreakdown d = dk.breakdown(S, *dk.prepare_target(*T), &gd);
         VarifoldKernel vk(grid_opts(sigma, k, 6, 8));
         const auto target = vk.prepare_target(*T);
-        CHECK(target->method() == SumMethod::Grid);
+        CHECK(target->sum_method() == SumMethod::Grid);
         CHECK(target->grid_ratio() == 6.0);
         CHECK(target->grid_order() == 8);
         const VarifoldBreakdown g = vk.breakdown(S, *target, &gg);
@@ -252,9 +252,9 @@ TEST_CASE("auto: grid at coarse sigma on large targets where the bound meets the
   o.sigma = 0.4;
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(small)->method() == SumMethod::Dense);
+    CHECK(k.prepare_target(small)->sum_method() == SumMethod::Dense);
     const auto t = k.prepare_target(big);
-    REQUIRE(t->method() == SumMethod::Grid);
+    REQUIRE(t->sum_method() == SumMethod::Grid);
     // The rule: ε (2|T|)² <= tolerance·<T,T>.
     CHECK(t->kernel_bound() * 4.0 * t->area() * t->area() <= default_auto_tolerance() * t->self_inner());
     const VarifoldBreakdown b = k.breakdown(test::smooth_shift(big, 0.01), *t);
@@ -263,17 +263,17 @@ TEST_CASE("auto: grid at coarse sigma on large targets where the bound meets the
   o.tolerance = 1e-12;  // no grid can promise this: the OpenCL sums (dense at this sigma)
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Dense);
+    CHECK(k.prepare_target(big)->sum_method() == SumMethod::Dense);
   }
   o.tolerance = 0.0;
   o.sigma = 0.02;  // fine sigma: the grid would not pay; truncation does
   {
     VarifoldKernel k(o);
-    CHECK(k.prepare_target(big)->method() == SumMethod::Truncated);
+    CHECK(k.prepare_target(big)->sum_method() == SumMethod::Truncated);
   }
-  o.method = SumMethod::Dense;  // an explicit method is kept
+  o.sum_method = SumMethod::Dense;  // an explicit method is kept
   o.sigma = 0.4;
-  CHECK(VarifoldKernel(o).prepare_target(big)->method() == SumMethod::Dense);
+  CHECK(VarifoldKernel(o).prepare_target(big)->sum_method() == SumMethod::Dense);
   CHECK(sum_method_from_string("grid") == SumMethod::Grid);
   CHECK(std::string(to_string(SumMethod::Grid)) == "grid");
 }

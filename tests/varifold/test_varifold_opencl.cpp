@@ -24,7 +24,7 @@ VarifoldOptions options(double sigma, OrientationKernel k, Backend backend,
   o.compute.backend = backend;
   o.variant = variant;
   o.truncate = truncate;
-  o.method = truncate ? SumMethod::Truncated : SumMethod::Dense;  // compared with dense sums
+  o.sum_method = truncate ? SumMethod::Truncated : SumMethod::Dense;  // compared with dense sums
   return o;
 }
 
@@ -249,7 +249,7 @@ TEST_CASE("opencl: zero-area faces and sizes that are not multiples of the block
       CAPTURE(truncate);
       VarifoldOptions o = options(0.3, OrientationKernel::Varifold, Backend::Reference);
       o.truncate = truncate;
-      o.method = truncate ? SumMethod::Truncated : SumMethod::Dense;
+      o.sum_method = truncate ? SumMethod::Truncated : SumMethod::Dense;
       const Result ref = evaluate(o, S, T);
       o.compute.backend = Backend::OpenCL;
       o.variant = variant;

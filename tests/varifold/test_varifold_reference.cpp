@@ -18,7 +18,7 @@ VarifoldOptions reference_options(double sigma, OrientationKernel k) {
   o.sigma = sigma;
   o.kernel = k;
   o.compute.backend = Backend::Reference;
-  o.method = SumMethod::Dense;
+  o.sum_method = SumMethod::Dense;
   return o;
 }
 
@@ -85,7 +85,7 @@ TEST_CASE("reference: gradient of D agrees with central differences") {
       CAPTURE(truncate);
       VarifoldOptions o = reference_options(0.3, k);
       o.truncate = truncate;
-      o.method = truncate ? SumMethod::Truncated : SumMethod::Dense;
+      o.sum_method = truncate ? SumMethod::Truncated : SumMethod::Dense;
       o.truncation_radius = truncate ? 2.0 : 0.0;  // a real cut at this size
       VarifoldKernel vk(o);
       const auto target = vk.prepare_target(T);

@@ -25,7 +25,7 @@ struct MatchOptions {
   Schedule schedule = builtin_schedule(builtin_schedule_names().front());
   bool symmetric = false;
   // > 0: the number of path points of the last stage; earlier stages are capped at it.
-  int steps = 0;
+  int points = 0;
   bool align = false;
   RigidAlignmentOptions alignment;
   // The varifold sums run in fp32 with compensated accumulation (varifold.hpp); the path
@@ -35,8 +35,8 @@ struct MatchOptions {
   ComputeOptions varifold_compute;
   ComputeOptions h2_compute{Backend::OpenCL, Precision::Float64, ""};
   bool truncate = false;  // truncated varifold sums (faster at small σ)
-  // Overrides every stage's method when not Auto (varifold.hpp: SumMethod).
-  SumMethod method = SumMethod::Auto;
+  // Overrides every stage's sum method when not Auto (varifold.hpp: SumMethod).
+  SumMethod sum_method = SumMethod::Auto;
   bool precondition = true;  // h2_vertex_preconditioner at the source
   bool progress = true;
 };

@@ -17,7 +17,7 @@ namespace baresa {
 PathEnergyFunction path_energy_function(std::shared_ptr<const H2Metric> metric);
 
 struct GeodesicOptions {
-  std::vector<int> steps = {3, 5};  // numbers of path points, one optimisation per entry
+  std::vector<int> points = {3, 5};  // numbers of path points, one optimisation per entry
   LbfgsOptions lbfgs = [] {
     LbfgsOptions o;
     o.max_iterations = 200;
@@ -33,7 +33,7 @@ struct GeodesicOptions {
 };
 
 struct GeodesicLevel {
-  int num_points = 0;
+  int points = 0;
   PathSolveReport solve;
 };
 

@@ -57,7 +57,7 @@ std::vector<Vertices> decode_path(const Parametrization& parametrization, const 
 PathCodes encode_path(const Parametrization& parametrization, const std::vector<Vertices>& path);
 
 // Indices of the points the solver moves (all but the fixed ends).
-std::vector<int> free_points(const PathProblem& problem, int num_points);
+std::vector<int> free_points(const PathProblem& problem, int points);
 
 // F at the path; with gradient != nullptr, dF/dx_i for every point (free or not).
 PathObjectiveValue evaluate(const PathProblem& problem, const PathCodes& path,

@@ -10,11 +10,11 @@
 
 namespace baresa {
 
-// Throws InputError if path.size() < 2 or num_points < 2.
-PathCodes resample_path(const PathCodes& path, int num_points);
-std::vector<Vertices> resample_path(const std::vector<Vertices>& path, int num_points);
+// Throws InputError if path.size() < 2 or points < 2.
+PathCodes resample_path(const PathCodes& path, int points);
+std::vector<Vertices> resample_path(const std::vector<Vertices>& path, int points);
 
-// The straight path from a to b with num_points points (num_points >= 2).
-std::vector<Vertices> straight_path(const Vertices& a, const Vertices& b, int num_points);
+// The straight path from a to b with points points (points >= 2).
+std::vector<Vertices> straight_path(const Vertices& a, const Vertices& b, int points);
 
 }  // namespace baresa

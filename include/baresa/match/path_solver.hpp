@@ -73,7 +73,7 @@ struct PathSolverOptions {
 struct PathSolveReport {
   LbfgsReport lbfgs;
   PathObjectiveValue value;  // at the returned path
-  int num_points = 0;
+  int points = 0;
 };
 
 // Minimises the problem's objective over the free points of `path` (in/out).

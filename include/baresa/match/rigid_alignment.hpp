@@ -42,7 +42,7 @@ struct RigidAlignmentOptions {
   // rotations about it (the quaternion's vector part stays parallel to the axis).
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();
   ComputeOptions compute;
-  SumMethod method = SumMethod::Auto;  // the kernel sums' method (varifold.hpp)
+  SumMethod sum_method = SumMethod::Auto;  // the kernel sums' method (varifold.hpp)
   bool truncate = false;
   bool progress = true;
 };

@@ -12,9 +12,9 @@
 // JSON form (what load/parse accept and to_json writes):
 //   {"name": "body", "description": "...", "sigma_unit": "metres",
 //    "stages": [{"sigma": 0.2, "lambda": 1e3, "kernel": "current", "iterations": 60,
-//                "steps": 3, "tolerance": 1e-5}, ...]}
-// "kernel" defaults to "current", "method" (auto|dense|truncated|clustered|clustered+truncated)
-// to "auto", "steps" to the previous stage's (2 for the first),
+//                "points": 3, "tolerance": 1e-5}, ...]}
+// "kernel" defaults to "current", "sum_method" (auto|dense|truncated|clustered|clustered+truncated)
+// to "auto", "points" (N) to the previous stage's (2 for the first),
 // "iterations" to 100, "tolerance" (L-BFGS gradient norm relative to the stage's start) to 1e-5.
 #include <baresa/varifold/varifold.hpp>
 #include <string>
@@ -28,9 +28,9 @@ struct ScheduleStage {
   double sigma = 0.1;  // kernel width (see SigmaUnit)
   double lambda = 1e3;  // weight of D/<T,T>
   OrientationKernel kernel = OrientationKernel::Current;
-  SumMethod method = SumMethod::Auto;  // how the kernel sums run (varifold.hpp)
+  SumMethod sum_method = SumMethod::Auto;  // how the kernel sums run (varifold.hpp)
   int iterations = 100;  // L-BFGS iterations at most
-  int steps = 2;         // N, number of path points (>= 2)
+  int points = 2;        // N, number of path points (>= 2)
   double tolerance = 1e-5;  // relative gradient tolerance
 };
 

@@ -23,13 +23,13 @@ struct StageReport {
   int index = 0;
   ScheduleStage stage;                 // as run (steps resolved)
   double sigma = 0.0;                  // metres
-  SumMethod method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
+  SumMethod sum_method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
   // |D~ - D| <= error_bound for the stage's final D (the method's ε times (|q_{N-1}| + |T|)²,
   // VarifoldBreakdown::error_bound; 0 for dense sums), and the method's error model in words
   // (sum_method_error_bound()).
   double error_bound = 0.0;
   std::string error_model;
-  int num_points = 0;
+  int points = 0;
   double energy = 0.0;        // E at the end of the stage
   double end_data = 0.0;      // D_σ(q_{N-1}, T) / <T,T>_σ (0 without an end target)
   double start_data = 0.0;    // D_σ(q_0, S) / <S,S>_σ (0 without a start target)
@@ -52,8 +52,8 @@ struct StageSetup {
   int count = 1;      // stages in the schedule
   ScheduleStage stage;  // steps already resolved by the caller; path has that many points
   double sigma = 0.0;   // metres
-  SumMethod method = SumMethod::Auto;  // Auto: the kernel resolves it per target
-  bool truncate = false;  // legacy spelling of method = Truncated when method is Auto
+  SumMethod sum_method = SumMethod::Auto;  // Auto: the kernel resolves it per target
+  bool truncate = false;  // legacy spelling of sum_method = Truncated when sum_method is Auto
   ComputeOptions compute;
   const Mesh* end_target = nullptr;    // data term at q_{N-1} (requires a free end)
   const Mesh* start_target = nullptr;  // data term at q_0 (requires a free start)

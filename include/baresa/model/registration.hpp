@@ -68,7 +68,7 @@ H2Parameters refinement_metric();
 struct RegistrationOptions {
   // Empty (no stages): the model's registration_schedule().
   Schedule schedule;
-  int steps = 5;  // N of the last stage (earlier stages use min(stage.steps, N))
+  int points = 5;  // N of the last stage (earlier stages use min(stage.points, N))
   PreAlignment alignment = PreAlignment::Rigid;
   RigidAlignmentOptions alignment_options;
   // After the schedule, re-align the scan to the registered body and repeat the last stage.

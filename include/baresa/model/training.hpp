@@ -54,7 +54,7 @@ struct TrainingOptions {
   ComputeOptions geodesic_compute;  // OpenCL fp32 by default
   GeodesicOptions geodesic = [] {
     GeodesicOptions g;
-    g.steps = {3};
+    g.points = {3};
     g.lbfgs.max_iterations = 40;
     g.lbfgs.relative_gradient_tolerance = 1e-4;
     g.progress = false;

@@ -80,8 +80,8 @@ SumMethod truncated_sum_method(SumMethod method);
 struct VarifoldOptions {
   double sigma = 0.0;  // kernel width in metres (> 0)
   OrientationKernel kernel = OrientationKernel::Varifold;
-  SumMethod method = SumMethod::Auto;
-  // Older spelling of method = Truncated: when true and method is Auto, Truncated is used.
+  SumMethod sum_method = SumMethod::Auto;
+  // Older spelling of sum_method = Truncated: when true and sum_method is Auto, Truncated is used.
   bool truncate = false;
   // r in units of σ; 0 = default_truncation_radius() (neglected kernel mass < 1e-7).
   double truncation_radius = 0.0;
@@ -200,7 +200,7 @@ class VarifoldKernel::Target {
   Eigen::Index num_faces() const { return faces_; }
   // The method used with this target (never Auto) and, for the clustered ones, the number of
   // clusters.
-  SumMethod method() const { return method_; }
+  SumMethod sum_method() const { return sum_method_; }
   long long num_clusters() const { return clusters_; }
   // |T| (the target's area) and ε of its method: an evaluation against S is within
   // ε (|S| + |T|)² of the dense D.
@@ -218,7 +218,7 @@ class VarifoldKernel::Target {
   friend class VarifoldKernel::Impl;
   Target() = default;
   VarifoldOptions options_;  // those of the kernel that prepared it
-  SumMethod method_ = SumMethod::Dense;
+  SumMethod sum_method_ = SumMethod::Dense;
   Eigen::Index faces_ = 0;
   long long clusters_ = 0;
   FaceSamples samples_;
