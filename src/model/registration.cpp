@@ -439,9 +439,9 @@ PathCodes run_start_trials(Registration& reg, const std::vector<BasinCandidate>&
   std::vector<Trial> trials;
   for (const BasinCandidate& c : candidates) {
     Trial t{&c, Mesh{c.scan_to_model.apply(reg.scan.V), reg.scan.F}, {}, {}, {c.label, c.heading_degrees, c.fitted, 0.0, {}}};
-    const int steps = reg.setup_for(0, &t.target).stage.points;
-    t.path.resize(steps);
-    for (int i = 0; i < steps; ++i) t.path[i] = (static_cast<double>(i) / (steps - 1)) * c.code;
+    const int points = reg.setup_for(0, &t.target).stage.points;
+    t.path.resize(points);
+    for (int i = 0; i < points; ++i) t.path[i] = (static_cast<double>(i) / (points - 1)) * c.code;
     trials.push_back(std::move(t));
   }
   const bool several = trials.size() > 1;

@@ -1,7 +1,7 @@
 #pragma once
 // Parametrised geodesics (boundary value problem of docs/theory.md §3): q_0 and q_{N-1} of one
 // connectivity are fixed, the interior minimises the H2 path energy. Time refinement: the
-// path starts straight with steps[0] points, is optimised, resampled linearly to steps[1]
+// path starts straight with points[0] points, is optimised, resampled linearly to points[1]
 // points, optimised again, and so on (default 3 -> 5; a level with N = 2 has nothing free).
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/match/parametrization.hpp>

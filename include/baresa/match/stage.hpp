@@ -21,7 +21,7 @@ namespace baresa {
 
 struct StageReport {
   int index = 0;
-  ScheduleStage stage;                 // as run (steps resolved)
+  ScheduleStage stage;                 // as run (points resolved)
   double sigma = 0.0;                  // metres
   SumMethod sum_method = SumMethod::Dense;  // how its kernel sums ran (Auto resolved)
   // |D~ - D| <= error_bound for the stage's final D (the method's ε times (|q_{N-1}| + |T|)²,
@@ -50,7 +50,7 @@ using PreconditionerBuilder =
 struct StageSetup {
   int index = 0;      // 0-based, for the label and the report
   int count = 1;      // stages in the schedule
-  ScheduleStage stage;  // steps already resolved by the caller; path has that many points
+  ScheduleStage stage;  // points already resolved by the caller; path has that many points
   double sigma = 0.0;   // metres
   SumMethod sum_method = SumMethod::Auto;  // Auto: the kernel resolves it per target
   bool truncate = false;  // legacy spelling of sum_method = Truncated when sum_method is Auto
