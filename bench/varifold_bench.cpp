@@ -11,7 +11,7 @@
 //
 //   build/bench/varifold_bench [--sizes 4000,20000,80000] [--sigma 0.1] [--body OBJ]
 //                              [--scan PLY] [--body-sigmas 0.4,0.2,0.1,0.05,0.025]
-//                              [--methods dense,truncated,grid,auto] [--kernels current,varifold]
+//                              [--sum-methods dense,truncated,grid,auto] [--kernels current,varifold]
 //                              [--mannequin 13500] [--skip-sizes] [--device SPEC] [--json]
 //
 // Sizes use body-like surfaces (a bumpy closed capsule of ~1.7 m, N faces; T another one of
@@ -210,13 +210,18 @@ static int run(int argc, char** argv) {
     else if (a == "--scan" || a == "--body-target") scan = next();
     else if (a == "--body-sigmas") sigmas_arg = next();
     else if (a == "--body-sigma") sigmas_arg = next();
-    else if (a == "--methods") methods_arg = next();
+    else if (a == "--sum-methods") methods_arg = next();
+    else if (a == "--methods") {  // the old name: the sum methods are --sum-methods everywhere
+      std::cerr << "varifold_bench: --methods is now --sum-methods\n";
+      return 2;
+    }
     else if (a == "--kernels") kernels_arg = next();
     else if (a == "--device") device = next();
     else if (a == "--mannequin") mannequin_vertices = static_cast<int>(bench::parse_int(next(), a, 500));
     else {
       std::cerr << "usage: varifold_bench [--sizes N,N,..] [--sigma S] [--skip-sizes] [--body OBJ] [--scan PLY]\n"
-                   "                      [--body-sigmas S,S,..] [--mannequin VERTICES] [--device SPEC] [--json]\n";
+                   "                      [--body-sigmas S,S,..] [--mannequin VERTICES] [--sum-methods M,M,..]\n"
+                   "                      [--kernels K,K] [--device SPEC] [--json]\n";
       return a == "--help" ? 0 : 2;
     }
   }
