@@ -6,6 +6,7 @@
 
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/match/schedule.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <baresa/model/scan_units.hpp>
 #include <baresa/scan/scan.hpp>
@@ -254,6 +255,40 @@ TEST_CASE("rank-deficient models are refused at import and load, not at the firs
   const auto r = test::run_cli("register " + q(edited) + " " + q(c.scan) + " --out " + q(c.dir + "/never5") + fast());
   CHECK(r.code == 2);
   CHECK(r.err.find("internal error") == std::string::npos);
+}
+
+TEST_CASE("model folders written before the schedule keys were renamed load with the same schedule") {
+  const Contract& c = contract();
+  LatentModel m = test::fixture_model();
+  const Schedule body = builtin_schedule(builtin_schedule_names().front());
+  m.registration_schedule_json = to_json(body);
+  const std::string dir = c.dir + "/old_keys";
+  m.save(dir);
+  // Rewrite the stored schedule with the old stage keys ("steps", "method").
+  json j = read_json(dir + "/model.json");
+  int renamed = 0;
+  for (json& st : j["schedules"]["register"]["stages"]) {
+    st["steps"] = st["points"];
+    st.erase("points");
+    if (st.contains("sum_method")) {
+      st["method"] = st["sum_method"];
+      st.erase("sum_method");
+      ++renamed;
+    }
+  }
+  REQUIRE(renamed > 0);
+  std::ofstream(dir + "/model.json") << j.dump(2);
+  const LatentModel back = LatentModel::load(dir);
+  const Schedule read = parse_schedule(back.registration_schedule_json, "reloaded");
+  REQUIRE(read.stages.size() == body.stages.size());
+  for (std::size_t i = 0; i < body.stages.size(); ++i) {
+    CHECK(read.stages[i].points == body.stages[i].points);
+    CHECK(read.stages[i].sum_method == body.stages[i].sum_method);
+    CHECK(read.stages[i].sigma == body.stages[i].sigma);
+  }
+  // A schedule file written by hand with an old key is refused with the new name.
+  std::ofstream(c.dir + "/old_schedule.json") << j["schedules"]["register"].dump();
+  CHECK_THROWS_WITH_AS(load_schedule(c.dir + "/old_schedule.json"), doctest::Contains("is now"), InputError);
 }
 
 TEST_CASE("batch summaries: failed rows say why; a message names its path once") {
