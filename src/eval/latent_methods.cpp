@@ -126,7 +126,7 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
     InterpolationOptions io = o;
     io.points = n;
     const InterpolationResult r =
-        interpolate(*model, {model->encode(a.V), std::nullopt}, {model->encode(b.V), std::nullopt},
+        interpolate(*model, {model->encode(a.V), std::nullopt, {}}, {model->encode(b.V), std::nullopt, {}},
                     io, context.get());
     std::vector<Mesh> out;
     for (const auto& q : r.frames) out.push_back(Mesh{q, model->faces()});
@@ -148,8 +148,8 @@ SequenceMethod latent_geodesic_method(std::shared_ptr<const LatentModel> model,
   m.interpolate_scans = [model, context, o](const ScanRegistration& a, const ScanRegistration& b, int n) {
     InterpolationOptions io = o;
     io.points = n;
-    const InterpolationResult r = interpolate(*model, {a.code, a.scan_in_model_frame},
-                                              {b.code, b.scan_in_model_frame}, io, context.get());
+    const InterpolationResult r = interpolate(*model, {a.code, a.scan_in_model_frame, {}},
+                                              {b.code, b.scan_in_model_frame, {}}, io, context.get());
     return in_scans_frame(*model, r.frames, a, b, false);
   };
   m.extrapolate_scans = [model, metric, so](const ScanRegistration& a, const ScanRegistration& b, int n) {

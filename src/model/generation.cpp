@@ -100,7 +100,7 @@ GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::Vector
   io.iterations = iterations;
   io.h2_compute = compute;
   io.progress = false;
-  const InterpolationResult r = interpolate(model, {zero, std::nullopt}, {code, std::nullopt}, io);
+  const InterpolationResult r = interpolate(model, {zero, std::nullopt, {}}, {code, std::nullopt, {}}, io);
   out.velocity = static_cast<double>(K) * (r.codes[1] - r.codes[0]);
   out.iterations = r.iterations;
   out.energy = r.energy;
