@@ -125,6 +125,25 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   return s;
 }
 
+std::string with_current_stage_keys(const std::string& json_text) {
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::exception&) {
+    return json_text;  // not JSON: parse_schedule says so with its source
+  }
+  if (doc.is_object() && doc.contains("stages") && doc["stages"].is_array())
+    for (json& st : doc["stages"]) {
+      if (!st.is_object()) continue;
+      for (const auto& [old_key, new_key] : renamed_stage_keys())
+        if (st.contains(old_key) && !st.contains(new_key)) {
+          st[new_key] = st[old_key];
+          st.erase(old_key);
+        }
+    }
+  return doc.dump();
+}
+
 std::string to_json(const Schedule& s) {
   json doc;
   doc["name"] = s.name;

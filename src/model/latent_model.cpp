@@ -135,21 +135,8 @@ ModelJson read_model_json(const std::string& json_path) {
       if (sc.contains("register")) {
         if (!sc["register"].is_object())
           throw InputError(json_path + ": schedules.register must be a schedule object");
-        // Model folders written before the stage keys were renamed ("steps" -> "points",
-        // "method" -> "sum_method") read as they were written; schedule files given by hand
-        // are refused with the new names instead (match/schedule.cpp).
-        json reg = sc["register"];
-        if (reg.contains("stages") && reg["stages"].is_array())
-          for (json& st : reg["stages"]) {
-            if (!st.is_object()) continue;
-            for (const auto& [old_key, new_key] : {std::pair<const char*, const char*>{"steps", "points"},
-                                                   {"method", "sum_method"}})
-              if (st.contains(old_key) && !st.contains(new_key)) {
-                st[new_key] = st[old_key];
-                st.erase(old_key);
-              }
-          }
-        m.registration_schedule = reg.dump();
+        // Model folders written before the stage keys were renamed read as they were written.
+        m.registration_schedule = with_current_stage_keys(sc["register"].dump());
         parse_schedule(m.registration_schedule, json_path + " (schedules.register)");  // validates
       }
     }

@@ -245,7 +245,7 @@ MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std:
       io.iterations = o.iterations;
       io.progress = false;
       io.h2_compute = o.h2_compute;
-      const InterpolationResult r = interpolate(model, {ends[w].first, std::nullopt}, {ends[w].second, std::nullopt},
+      const InterpolationResult r = interpolate(model, {ends[w].first, std::nullopt, {}}, {ends[w].second, std::nullopt, {}},
                                                 io, &context);
       double e = 0;
       for (int k = 1; k < o.window; ++k) e += mean_vertex_error(r.frames[k], windows[w].frames[k]);

@@ -53,6 +53,11 @@ Schedule parse_schedule(const std::string& json_text, const std::string& source)
 Schedule load_schedule(const std::string& name_or_path);
 // The JSON form (pretty-printed).
 std::string to_json(const Schedule& schedule);
+// A schedule object (JSON text) with its stages' renamed keys under their current names
+// ("steps" -> "points", "method" -> "sum_method"), for schedules stored before the rename (a
+// model folder's); a key already present under its new name is kept. parse_schedule refuses
+// the old names, so hand-written files say what to change.
+std::string with_current_stage_keys(const std::string& json_text);
 
 // Names of the schedules compiled into the library; the first is the default.
 const std::vector<std::string>& builtin_schedule_names();
