@@ -75,6 +75,10 @@ void make_model(const synth::BodySource& source, const DemoOptions& o, DemoResul
   to.progress = o.progress;
   to.geodesic_compute.device = o.device;
   r.model = train_latent_model(source, data, to);
+  // The code prior's weight for this small model (24 + 8 directions, the mannequin at 2.8 cm
+  // edges, where the template rule gives 0.1), measured on the demo's scan a: μ/ε 0.1 -> 20.7 mm,
+  // 0.03 -> 19.2, 0.01 -> 17.3, 0 -> 18.7 (the model's best 13.3 mm); 0.03 keeps a prior.
+  r.model.code_prior_weight = 0.03;
   r.bases = "trained (train_latent_model): tangent PCA of frame differences (pose), of H2 geodesic velocities "
             "(shape)";
 }

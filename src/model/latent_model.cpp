@@ -78,6 +78,7 @@ struct ModelJson {
   std::vector<std::string> notes;
   std::string provenance;  // JSON text, "" when absent
   double energy_scale = 0.0;                // registration.energy_scale
+  double code_prior_weight = -1.0;          // registration.code_prior_weight (negative: absent)
   std::optional<std::string> start_codes;   // registration.start_codes (a file in the folder)
   std::string registration_schedule;        // schedules.register (JSON text), "" when absent
 };
@@ -119,6 +120,13 @@ ModelJson read_model_json(const std::string& json_path) {
         m.energy_scale = r["energy_scale"].get<double>();
         if (!std::isfinite(m.energy_scale) || m.energy_scale < 0)
           throw InputError(json_path + ": registration.energy_scale must be a finite number >= 0");
+      }
+      if (r.contains("code_prior_weight")) {
+        if (!r["code_prior_weight"].is_number())
+          throw InputError(json_path + ": registration.code_prior_weight must be a number");
+        m.code_prior_weight = r["code_prior_weight"].get<double>();
+        if (!std::isfinite(m.code_prior_weight) || m.code_prior_weight < 0)
+          throw InputError(json_path + ": registration.code_prior_weight must be a finite number >= 0");
       }
       if (r.contains("start_codes")) {
         if (!r["start_codes"].is_string())
@@ -347,6 +355,7 @@ LatentModel LatentModel::load(const std::string& directory) {
   model.notes = mj.notes;
   model.provenance_json = mj.provenance;
   model.energy_scale = mj.energy_scale;
+  model.code_prior_weight = mj.code_prior_weight;
   model.registration_schedule_json = mj.registration_schedule;
   if (mj.start_codes) {
     const std::string path = (dir / *mj.start_codes).string();
@@ -396,9 +405,10 @@ void LatentModel::save(const std::string& directory) const {
   } catch (const std::exception&) {
     j["provenance"] = provenance_json;
   }
-  if (energy_scale > 0 || start_codes.rows() > 0) {
+  if (energy_scale > 0 || start_codes.rows() > 0 || code_prior_weight >= 0) {
     j["registration"] = json::object();
     if (energy_scale > 0) j["registration"]["energy_scale"] = energy_scale;
+    if (code_prior_weight >= 0) j["registration"]["code_prior_weight"] = code_prior_weight;
     if (start_codes.rows() > 0) j["registration"]["start_codes"] = "start_codes.npy";
   }
   if (!registration_schedule_json.empty()) j["schedules"] = {{"register", json::parse(registration_schedule_json)}};

@@ -77,6 +77,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["align"] = to_string(options.alignment);
   doc["points"] = r.path.size();
   doc["energy"] = r.energy;
+  doc["code_prior_weight"] = r.code_prior_weight;
   doc["terms"] = terms_json(r.terms);
   doc["varifold"] = fm.varifold;
   doc["sqrt_varifold"] = fm.sqrt_varifold;

@@ -132,9 +132,17 @@ Schedule registration_schedule(const LatentModel& model) {
   return load_latent_schedule(latent_schedule_names().front());
 }
 
+double calibrated_code_prior_weight(double edge_length) { return edge_length <= 0.02 ? 0.03 : 0.1; }
+
+double default_code_prior_weight(const LatentModel& model) {
+  return model.code_prior_weight >= 0 ? model.code_prior_weight
+                                     : calibrated_code_prior_weight(mean_edge_length(model.template_mesh()));
+}
+
 RegistrationOptions default_registration_options(const LatentModel& model) {
   RegistrationOptions o;
   o.schedule = registration_schedule(model);
+  o.code_prior_weight = default_code_prior_weight(model);
   return o;
 }
 
@@ -673,9 +681,11 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   reg.problem.end_fixed = false;
   reg.nstages = static_cast<int>(options.schedule.stages.size());
   reg.diag = (scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff()).norm();
-  if (options.code_prior_weight > 0) {
+  const double prior_weight = options.code_prior_weight < 0 ? default_code_prior_weight(model) : options.code_prior_weight;
+  if (prior_weight > 0) {
     if (const std::optional<CodePrior> prior = code_prior(model)) {
-      const double mu = options.code_prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
+      result.code_prior_weight = prior_weight;
+      const double mu = prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
       reg.problem.end_code_term = [prior = *prior](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
         return prior.value(x, g);
       };

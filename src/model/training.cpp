@@ -66,8 +66,9 @@ void calibrate_registration(LatentModel& model, const SequenceSet& seqs, std::ui
   }
   std::nth_element(sq.begin(), sq.begin() + sq.size() / 2, sq.end());
   model.energy_scale = sq[sq.size() / 2];
-  model.registration_schedule_json =
-      to_json(calibrated_registration_schedule(model.energy_scale, mean_edge_length(model.template_mesh())));
+  const double edge = mean_edge_length(model.template_mesh());
+  model.registration_schedule_json = to_json(calibrated_registration_schedule(model.energy_scale, edge));
+  model.code_prior_weight = calibrated_code_prior_weight(edge);
   if (verbose) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "train: registration: %zu start codes, energy scale %.4g (median |code|^2)",

@@ -3,8 +3,13 @@
 #include <baresa/core/error.hpp>
 #include <baresa/match/path_problem.hpp>
 #include <baresa/model/code_prior.hpp>
+#include <baresa/model/registration.hpp>
+
+#include <fstream>
+#include <iterator>
 
 #include "fd_check.hpp"
+#include "test_support.hpp"
 
 using namespace baresa;
 
@@ -87,4 +92,49 @@ TEST_CASE("a path problem's end code term enters F as mu C(x_{N-1}) and its grad
   Eigen::VectorXd expected(3);
   expected << 2.5 * 1.0, 2.5 * 4.0, 2.5 * 0.001 * 1e6;
   CHECK((grad[2] - expected).norm() == doctest::Approx(0.0).epsilon(1e-9));
+}
+
+TEST_CASE("the code prior's weight: the model's stored one, else 0.03 for a fine template and 0.1 for a coarse one; stored in model.json") {
+  LatentModel coarse = hand_model();  // edges 1, 1 and 1.41 m
+  CHECK(calibrated_code_prior_weight(0.0105) == 0.03);  // the 13,380-vertex MakeHuman body
+  CHECK(calibrated_code_prior_weight(0.0308) == 0.1);   // the 1,558-vertex one
+  CHECK(default_code_prior_weight(coarse) == 0.1);
+  CHECK(default_registration_options(coarse).code_prior_weight == 0.1);
+  Mesh small = coarse.template_mesh();
+  small.V *= 0.01;  // edges of 1-1.4 cm
+  LatentModel fine(small, coarse.pose_basis(), coarse.shape_basis());
+  fine.start_codes = coarse.start_codes;
+  CHECK(default_code_prior_weight(fine) == 0.03);
+  // A stored weight wins, 0 included (the prior off).
+  coarse.code_prior_weight = 0.0;
+  CHECK(default_code_prior_weight(coarse) == 0.0);
+  coarse.code_prior_weight = 0.05;
+  CHECK(default_registration_options(coarse).code_prior_weight == 0.05);
+  const std::string dir = test::scratch_dir("code-prior-weight");
+  coarse.save(dir);
+  CHECK(LatentModel::load(dir).code_prior_weight == doctest::Approx(0.05));
+  // Not stored: read back as absent, the rule applies.
+  fine.save(dir + "/fine");
+  CHECK(LatentModel::load(dir + "/fine").code_prior_weight < 0);
+  CHECK(default_code_prior_weight(LatentModel::load(dir + "/fine")) == 0.03);
+  // A negative or non-numeric weight in model.json is refused with the file's name.
+  std::string json;
+  {
+    std::ifstream in(dir + "/model.json");
+    json.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = json.find("\"code_prior_weight\": 0.05");
+  REQUIRE(at != std::string::npos);
+  for (const char* bad : {"\"code_prior_weight\": -1", "\"code_prior_weight\": \"x\""}) {
+    std::string edited = json;
+    edited.replace(at, std::string("\"code_prior_weight\": 0.05").size(), bad);
+    std::ofstream(dir + "/model.json") << edited;
+    try {
+      LatentModel::load(dir);
+      FAIL("accepted " << bad);
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("code_prior_weight") != std::string::npos);
+      CHECK(std::string(e.what()).find("model.json") != std::string::npos);
+    }
+  }
 }

@@ -84,8 +84,11 @@ class LatentModel {
   //                 metric (the bases are G-orthonormal there, so |α|² is that energy);
   //   start_codes   codes of training frames (one per row, n + m entries; start_codes.npy),
   //                 the candidate starts of a registration's first stage;
-  //   registration_schedule_json  the calibrated default schedule (schedule.hpp JSON form).
+  //   registration_schedule_json  the calibrated default schedule (schedule.hpp JSON form);
+  //   code_prior_weight  μ / ε of the code prior (registration.hpp; 0: none; negative: not
+  //                 stored, the rule of calibrated_code_prior_weight is used).
   double energy_scale = 0.0;
+  double code_prior_weight = -1.0;
   Eigen::MatrixXd start_codes;
   std::string registration_schedule_json;
 

@@ -61,6 +61,18 @@ Schedule registration_schedule(const LatentModel& model);
 Schedule calibrated_registration_schedule(double energy_scale, double edge_length = 0.0);
 // Mean edge length of a mesh (every face's three edges).
 double mean_edge_length(const Mesh& mesh);
+// The code prior's weight μ / ε for a template of mean edge length h (metres): 0.03 for a fine
+// template (h ≤ 2 cm, e.g. the 13,380-vertex MakeHuman body, 1.05 cm), 0.1 for a coarse one
+// (the 1,558-vertex MakeHuman body, 3.1 cm). Measured on bench/unseen_pose_bench
+// (docs/registration.md): on the fine 300 + 40 model 0.03 gave a mean latent error of 19.3 mm
+// over 10 scans against 29.2 at 0.1 and 23.5 at 0.01; on the coarse one 0.1 gave 22.1 mm over 20
+// scans against 27.6 at 0.03. On a coarse template the data term cannot follow the scan's
+// surface, and the prior keeps the body from sliding along it; on a fine one the prior's pull
+// towards the training codes costs more on poses they do not contain than it saves.
+double calibrated_code_prior_weight(double edge_length);
+// The model's own weight: the one its model.json stores (registration.code_prior_weight, which
+// train writes; 0 turns the prior off), else the rule above for its template.
+double default_code_prior_weight(const LatentModel& model);
 
 // The vertex refinement's elastic metric (registration.cpp: the measurement behind it).
 H2Parameters refinement_metric();
@@ -126,9 +138,9 @@ struct RegistrationOptions {
   bool data_preconditioner = true;
   // A Gaussian prior over the codes of the model's training frames (model/code_prior.hpp) in
   // every stage's objective, F = E + λ D/<T,T> + μ C(α_{N-1}), with μ = code_prior_weight × ε
-  // (the model's energy scale; 1 without one). 0, or a model without start codes: none. 0.1
-  // was the best of 0.01 / 0.1 / 1 on bench/unseen_pose_bench (docs/registration.md).
-  double code_prior_weight = 0.1;
+  // (the model's energy scale; 1 without one). 0, or a model without start codes: none.
+  // Negative: the model's own (default_code_prior_weight), as default_registration_options sets.
+  double code_prior_weight = -1.0;
   bool progress = true;
   std::string label = "register";
 };
@@ -203,6 +215,7 @@ struct RegistrationResult {
   std::optional<RegistrationRefinement> refinement;
   std::string schedule_name;
   double energy = 0.0;  // E of the final path
+  double code_prior_weight = 0.0;  // μ / ε of the code prior as run (0: none)
   H2Terms terms;
   double alignment_seconds = 0.0;
   double seconds = 0.0;  // all of it
