@@ -73,6 +73,8 @@ TEST_CASE("docs/commands.md names every key each command's --json prints") {
       {"synth", "identities --resolution 500 --count 1 --out " + dir + "/ids"},
       {"synth", "scans --resolution 500 --count 1 --voxel 0.05 --out " + dir + "/scans"},
       {"model", "info " + model},
+      {"register", model + " " + b + " --out " + dir + "/reg"},
+      {"match", a + " " + b + " --out " + dir + "/m --schedule body-coarse --points 2 --max-iterations 2 --no-png"},
   };
   int keys_checked = 0;
   for (const auto& [name, arguments] : runs) {
