@@ -131,7 +131,7 @@ TEST_CASE("the code prior's weight: the model's stored one, else 0.03 for a fine
     std::ofstream(dir + "/model.json") << edited;
     try {
       LatentModel::load(dir);
-      FAIL("accepted " << bad);
+      FAIL("accepted " << std::string(bad));
     } catch (const InputError& e) {
       CHECK(std::string(e.what()).find("code_prior_weight") != std::string::npos);
       CHECK(std::string(e.what()).find("model.json") != std::string::npos);
