@@ -286,16 +286,36 @@ Mesh read_ply(const std::string& path) {
 }
 
 namespace {
-// The PLY reader; when `scalar` is given it also collects the vertex property `scalar_name`
-// (empty: the first non-list vertex property other than x, y, z).
-Mesh read_ply_impl(std::istream& in, const std::string& path, const std::string& scalar_name,
-                   Eigen::VectorXd* scalar) {
-  std::string line;
-  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
-    throw InputError(path + ": not a PLY file (first line is not 'ply')");
+
+// A PLY header: the body's format and its elements with their properties.
+struct PlyHeader {
   PlyFormat format = PlyFormat::Ascii;
-  bool have_format = false;
   std::vector<PlyElement> elements;
+};
+
+// A property line of the header (after the word "property").
+PlyProperty read_ply_property(std::istringstream& ss, const std::string& path) {
+  PlyProperty p;
+  std::string t;
+  ss >> t;
+  if (t == "list") {
+    std::string ct, it;
+    ss >> ct >> it >> p.name;
+    p.is_list = true;
+    p.count_type = ply_scalar(ct, path);
+    p.type = ply_scalar(it, path);
+  } else {
+    p.type = ply_scalar(t, path);
+    ss >> p.name;
+  }
+  return p;
+}
+
+// The header, from the line after "ply" to end_header.
+PlyHeader read_ply_header(std::istream& in, const std::string& path) {
+  PlyHeader h;
+  bool have_format = false;
+  std::string line;
   int line_no = 1;
   for (;;) {
     if (!std::getline(in, line)) throw InputError(path + ": PLY header has no end_header");
@@ -310,9 +330,9 @@ Mesh read_ply_impl(std::istream& in, const std::string& path, const std::string&
     if (word == "format") {
       std::string f, version;
       ss >> f >> version;
-      if (f == "ascii") format = PlyFormat::Ascii;
-      else if (f == "binary_little_endian") format = PlyFormat::BinaryLE;
-      else if (f == "binary_big_endian") format = PlyFormat::BinaryBE;
+      if (f == "ascii") h.format = PlyFormat::Ascii;
+      else if (f == "binary_little_endian") h.format = PlyFormat::BinaryLE;
+      else if (f == "binary_big_endian") h.format = PlyFormat::BinaryBE;
       else throw InputError(where() + "unknown PLY format '" + excerpt(f) + "'");
       have_format = true;
     } else if (word == "element") {
@@ -324,114 +344,143 @@ Mesh read_ply_impl(std::istream& in, const std::string& path, const std::string&
       e.count = std::strtoll(count.c_str(), &end, 10);
       if (end == count.c_str() || *end != '\0' || e.count < 0 || errno == ERANGE)
         throw InputError(where() + "bad element count '" + excerpt(count) + "'");
-      elements.push_back(e);
+      h.elements.push_back(e);
     } else if (word == "property") {
-      if (elements.empty()) throw InputError(where() + "property before any element");
-      PlyProperty p;
-      std::string t;
-      ss >> t;
-      if (t == "list") {
-        std::string ct, it;
-        ss >> ct >> it >> p.name;
-        p.is_list = true;
-        p.count_type = ply_scalar(ct, path);
-        p.type = ply_scalar(it, path);
-      } else {
-        p.type = ply_scalar(t, path);
-        ss >> p.name;
-      }
+      if (h.elements.empty()) throw InputError(where() + "property before any element");
+      const PlyProperty p = read_ply_property(ss, path);
       if (p.name.empty()) throw InputError(where() + "property without a name");
-      elements.back().properties.push_back(p);
+      h.elements.back().properties.push_back(p);
     } else {
       throw InputError(where() + "unexpected PLY header line '" + excerpt(word) + "'");
     }
   }
   if (!have_format) throw InputError(path + ": PLY header has no format line");
-  check_ply_counts(elements, format, remaining_bytes(in), path);
+  return h;
+}
+
+// Which properties of an element the reader keeps (-1: none): the vertex coordinates and
+// scalar, the face's index list.
+struct PlyColumns {
+  bool is_vertex = false, is_face = false;
+  int ix = -1, iy = -1, iz = -1, iface = -1, iscalar = -1;
+};
+
+PlyColumns ply_columns(const PlyElement& e, const std::string& scalar_name, bool want_scalar) {
+  PlyColumns c;
+  c.is_vertex = e.name == "vertex";
+  c.is_face = e.name == "face";
+  for (size_t k = 0; k < e.properties.size(); ++k) {
+    const auto& p = e.properties[k];
+    if (c.is_vertex && !p.is_list) {
+      if (p.name == "x") c.ix = static_cast<int>(k);
+      if (p.name == "y") c.iy = static_cast<int>(k);
+      if (p.name == "z") c.iz = static_cast<int>(k);
+      const bool coordinate = p.name == "x" || p.name == "y" || p.name == "z";
+      if (want_scalar && c.iscalar < 0 && (scalar_name.empty() ? !coordinate : p.name == scalar_name))
+        c.iscalar = static_cast<int>(k);
+    }
+    if (c.is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+      c.iface = static_cast<int>(k);
+  }
+  return c;
+}
+
+// The checks of a vertex or face element before its body is read; sizes the vertices (and
+// the scalar) for a vertex element.
+void start_ply_element(const PlyElement& e, const PlyColumns& c, const std::string& path,
+                       const std::string& scalar_name, Mesh& mesh, Eigen::VectorXd* scalar) {
+  if (c.is_vertex) {
+    if (c.ix < 0 || c.iy < 0 || c.iz < 0) throw InputError(path + ": PLY vertex element lacks x, y or z");
+    for (int k : {c.ix, c.iy, c.iz})
+      if (is_integer_type(e.properties[static_cast<size_t>(k)].type))
+        throw InputError(path + ": PLY vertex coordinates must be float or double");
+    mesh.V.resize(e.count, 3);
+    if (scalar) {
+      if (c.iscalar < 0)
+        throw InputError(path + ": PLY vertex element has no scalar property" +
+                         (scalar_name.empty() ? std::string() : " '" + scalar_name + "'"));
+      scalar->resize(e.count);
+    }
+  }
+  if (c.is_face) {
+    if (c.iface < 0)
+      throw InputError(path + ": PLY face element has no list 'vertex_indices' or 'vertex_index'");
+    const auto& p = e.properties[static_cast<size_t>(c.iface)];
+    if (!is_integer_type(p.type) || !is_integer_type(p.count_type))
+      throw InputError(path + ": PLY face indices must be integers");
+  }
+}
+
+// One face's index list, range-checked (a uint32 index may not fit an int; `vertices` < 0:
+// the vertices are not read yet), then fan-triangulated into faces.
+void add_ply_face(const std::vector<double>& list, long long vertices, const std::string& path,
+                  const std::string& where, std::vector<std::array<int, 3>>& faces) {
+  const size_t n = list.size();
+  if (n < 3) throw InputError(path + ": " + where + " has fewer than three vertices");
+  const bool have_vertices = vertices >= 0;
+  const double limit = have_vertices ? static_cast<double>(vertices)
+                                     : static_cast<double>(std::numeric_limits<int>::max());
+  for (double x : list)
+    if (x < 0 || x >= limit)
+      throw InputError(path + ": " + where + " references vertex " +
+                       std::to_string(static_cast<long long>(x)) +
+                       (have_vertices ? " but there are only " + std::to_string(vertices) + " vertices"
+                                      : std::string(" (out of range)")));
+  for (size_t j = 1; j + 1 < n; ++j)
+    faces.push_back({static_cast<int>(list[0]), static_cast<int>(list[j]), static_cast<int>(list[j + 1])});
+}
+
+// The body of one element: every property of every item read in order, the kept ones stored.
+void read_ply_element(const PlyElement& e, const PlyColumns& c, PlyValueReader& reader, const std::string& path,
+                      bool have_vertices, Mesh& mesh, Eigen::VectorXd* scalar,
+                      std::vector<std::array<int, 3>>& faces) {
+  std::vector<double> list;
+  for (long long i = 0; i < e.count; ++i) {
+    const std::string where = "element '" + excerpt(e.name) + "' " + std::to_string(i);
+    for (size_t k = 0; k < e.properties.size(); ++k) {
+      const auto& p = e.properties[k];
+      if (!p.is_list) {
+        const double v = reader.read(p.type, where);
+        if (c.is_vertex) {
+          if (static_cast<int>(k) == c.ix) mesh.V(i, 0) = v;
+          if (static_cast<int>(k) == c.iy) mesh.V(i, 1) = v;
+          if (static_cast<int>(k) == c.iz) mesh.V(i, 2) = v;
+          if (static_cast<int>(k) == c.iscalar) (*scalar)[i] = v;
+        }
+        continue;
+      }
+      const double count = reader.read(p.count_type, where);
+      if (count < 0 || count > 1e6 || count != std::floor(count))
+        throw InputError(path + ": bad list length in " + where);
+      const size_t n = static_cast<size_t>(count);
+      list.resize(n);
+      for (size_t j = 0; j < n; ++j) list[j] = reader.read(p.type, where);
+      if (c.is_face && static_cast<int>(k) == c.iface)
+        add_ply_face(list, have_vertices ? static_cast<long long>(mesh.V.rows()) : -1, path, where, faces);
+    }
+  }
+}
+
+// The PLY reader; when `scalar` is given it also collects the vertex property `scalar_name`
+// (empty: the first non-list vertex property other than x, y, z).
+Mesh read_ply_impl(std::istream& in, const std::string& path, const std::string& scalar_name,
+                   Eigen::VectorXd* scalar) {
+  std::string line;
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
+    throw InputError(path + ": not a PLY file (first line is not 'ply')");
+  const PlyHeader header = read_ply_header(in, path);
+  check_ply_counts(header.elements, header.format, remaining_bytes(in), path);
 
   Mesh mesh;
   bool have_vertices = false, have_faces = false;
-  PlyValueReader reader(in, format, path);
+  PlyValueReader reader(in, header.format, path);
   std::vector<std::array<int, 3>> faces;
-  for (const PlyElement& e : elements) {
-    const bool is_vertex = e.name == "vertex";
-    const bool is_face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, iface = -1, iscalar = -1;
-    for (size_t k = 0; k < e.properties.size(); ++k) {
-      const auto& p = e.properties[k];
-      if (is_vertex && !p.is_list) {
-        if (p.name == "x") ix = static_cast<int>(k);
-        if (p.name == "y") iy = static_cast<int>(k);
-        if (p.name == "z") iz = static_cast<int>(k);
-        const bool coordinate = p.name == "x" || p.name == "y" || p.name == "z";
-        if (scalar && iscalar < 0 &&
-            (scalar_name.empty() ? !coordinate : p.name == scalar_name))
-          iscalar = static_cast<int>(k);
-      }
-      if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
-        iface = static_cast<int>(k);
-    }
-    if (is_vertex) {
-      if (ix < 0 || iy < 0 || iz < 0) throw InputError(path + ": PLY vertex element lacks x, y or z");
-      for (int k : {ix, iy, iz})
-        if (is_integer_type(e.properties[static_cast<size_t>(k)].type))
-          throw InputError(path + ": PLY vertex coordinates must be float or double");
-      mesh.V.resize(e.count, 3);
-      have_vertices = true;
-      if (scalar) {
-        if (iscalar < 0)
-          throw InputError(path + ": PLY vertex element has no scalar property" +
-                           (scalar_name.empty() ? std::string() : " '" + scalar_name + "'"));
-        scalar->resize(e.count);
-      }
-    }
-    if (is_face) {
-      if (iface < 0)
-        throw InputError(path + ": PLY face element has no list 'vertex_indices' or 'vertex_index'");
-      const auto& p = e.properties[static_cast<size_t>(iface)];
-      if (!is_integer_type(p.type) || !is_integer_type(p.count_type))
-        throw InputError(path + ": PLY face indices must be integers");
-      have_faces = true;
-    }
-    std::vector<double> list;
-    for (long long i = 0; i < e.count; ++i) {
-      const std::string where = "element '" + excerpt(e.name) + "' " + std::to_string(i);
-      for (size_t k = 0; k < e.properties.size(); ++k) {
-        const auto& p = e.properties[k];
-        if (!p.is_list) {
-          const double v = reader.read(p.type, where);
-          if (is_vertex) {
-            if (static_cast<int>(k) == ix) mesh.V(i, 0) = v;
-            if (static_cast<int>(k) == iy) mesh.V(i, 1) = v;
-            if (static_cast<int>(k) == iz) mesh.V(i, 2) = v;
-            if (static_cast<int>(k) == iscalar) (*scalar)[i] = v;
-          }
-          continue;
-        }
-        const double c = reader.read(p.count_type, where);
-        if (c < 0 || c > 1e6 || c != std::floor(c))
-          throw InputError(path + ": bad list length in " + where);
-        const size_t n = static_cast<size_t>(c);
-        list.resize(n);
-        for (size_t j = 0; j < n; ++j) list[j] = reader.read(p.type, where);
-        if (is_face && static_cast<int>(k) == iface) {
-          if (n < 3) throw InputError(path + ": " + where + " has fewer than three vertices");
-          // Range first (a uint32 index may not fit an int), then the fan triangulation.
-          const double limit = have_vertices ? static_cast<double>(mesh.V.rows())
-                                             : static_cast<double>(std::numeric_limits<int>::max());
-          for (double x : list)
-            if (x < 0 || x >= limit)
-              throw InputError(path + ": " + where + " references vertex " +
-                               std::to_string(static_cast<long long>(x)) +
-                               (have_vertices ? " but there are only " +
-                                                    std::to_string(mesh.V.rows()) + " vertices"
-                                              : std::string(" (out of range)")));
-          for (size_t j = 1; j + 1 < n; ++j)
-            faces.push_back({static_cast<int>(list[0]), static_cast<int>(list[j]),
-                             static_cast<int>(list[j + 1])});
-        }
-      }
-    }
+  for (const PlyElement& e : header.elements) {
+    const PlyColumns c = ply_columns(e, scalar_name, scalar != nullptr);
+    start_ply_element(e, c, path, scalar_name, mesh, scalar);
+    have_vertices = have_vertices || c.is_vertex;
+    have_faces = have_faces || c.is_face;
+    read_ply_element(e, c, reader, path, have_vertices, mesh, scalar, faces);
   }
   if (!have_vertices) throw InputError(path + ": PLY file has no vertex element");
   if (!have_faces || faces.empty()) throw InputError(path + ": mesh has no faces");

@@ -60,6 +60,65 @@ std::string header_field(const std::string& header, const std::string& key, char
   return header.substr(i + 1, end - i - 1);
 }
 
+// The header dict's text after the magic, the version and the header length.
+std::string read_npy_header(std::istream& in, const std::string& path) {
+  char magic[8];
+  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
+    throw InputError(path + ": not an NPY file (bad magic)");
+  const int major = static_cast<unsigned char>(magic[6]);
+  size_t header_len = 0;
+  if (major == 1) {
+    unsigned char b[2];
+    if (!in.read(reinterpret_cast<char*>(b), 2)) throw InputError(path + ": truncated NPY header");
+    header_len = b[0] | (b[1] << 8);
+  } else if (major == 2 || major == 3) {
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) throw InputError(path + ": truncated NPY header");
+    header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<size_t>(b[3]) << 24);
+  } else {
+    throw InputError(path + ": unsupported NPY format version " + std::to_string(major));
+  }
+  if (header_len > (1u << 20)) throw InputError(path + ": NPY header too long");
+  std::string header(header_len, '\0');
+  if (!in.read(header.data(), static_cast<std::streamsize>(header_len)))
+    throw InputError(path + ": truncated NPY header");
+  return header;
+}
+
+// The extents of the shape tuple's text (between its parentheses).
+std::vector<std::int64_t> npy_shape(const std::string& s, const std::string& path) {
+  std::vector<std::int64_t> shape;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto first = item.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    const std::string tok = item.substr(first, item.find_last_not_of(" \tL") - first + 1);
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(tok.c_str(), &end, 10);
+    if (end == tok.c_str() || end != tok.c_str() + tok.size() || v < 0 || errno == ERANGE)
+      throw InputError(path + ": bad NPY shape '" + excerpt(s) + "'");
+    shape.push_back(v);
+  }
+  return shape;
+}
+
+// `count` little-endian values of `type` from raw, as doubles.
+std::vector<double> npy_values(const std::vector<char>& raw, NpyType type, std::int64_t count) {
+  std::vector<double> data(static_cast<size_t>(count));
+  for (std::int64_t i = 0; i < count; ++i) {
+    const char* p = raw.data() + static_cast<size_t>(i) * type_size(type);
+    switch (type) {
+      case NpyType::Float32: { float v; std::memcpy(&v, p, 4); data[i] = v; break; }
+      case NpyType::Float64: { double v; std::memcpy(&v, p, 8); data[i] = v; break; }
+      case NpyType::Int32: { std::int32_t v; std::memcpy(&v, p, 4); data[i] = v; break; }
+      case NpyType::Int64: { std::int64_t v; std::memcpy(&v, p, 8); data[i] = static_cast<double>(v); break; }
+    }
+  }
+  return data;
+}
+
 }  // namespace
 
 std::int64_t NpyArray::size() const {
@@ -95,26 +154,7 @@ NpyArray read_npy(const std::string& path) {
 }
 
 NpyArray read_npy(std::istream& in, const std::string& path) {
-  char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
-    throw InputError(path + ": not an NPY file (bad magic)");
-  const int major = static_cast<unsigned char>(magic[6]);
-  size_t header_len = 0;
-  if (major == 1) {
-    unsigned char b[2];
-    if (!in.read(reinterpret_cast<char*>(b), 2)) throw InputError(path + ": truncated NPY header");
-    header_len = b[0] | (b[1] << 8);
-  } else if (major == 2 || major == 3) {
-    unsigned char b[4];
-    if (!in.read(reinterpret_cast<char*>(b), 4)) throw InputError(path + ": truncated NPY header");
-    header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<size_t>(b[3]) << 24);
-  } else {
-    throw InputError(path + ": unsupported NPY format version " + std::to_string(major));
-  }
-  if (header_len > (1u << 20)) throw InputError(path + ": NPY header too long");
-  std::string header(header_len, '\0');
-  if (!in.read(header.data(), static_cast<std::streamsize>(header_len)))
-    throw InputError(path + ": truncated NPY header");
+  const std::string header = read_npy_header(in, path);
 
   // The header is a Python dict literal; only its three keys are read (no std::regex: its
   // recursive matcher overflows the stack on long headers).
@@ -133,22 +173,7 @@ NpyArray read_npy(std::istream& in, const std::string& path) {
   if (order.compare(0, 5, "False") != 0)
     throw InputError(path + ": NPY header has no fortran_order True or False");
   const std::string shape_text = header_field(header, "shape", '(', ')', path);
-  {
-    const std::string& s = shape_text;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      const auto first = item.find_first_not_of(" \t");
-      if (first == std::string::npos) continue;
-      const std::string tok = item.substr(first, item.find_last_not_of(" \tL") - first + 1);
-      char* end = nullptr;
-      errno = 0;
-      const long long v = std::strtoll(tok.c_str(), &end, 10);
-      if (end == tok.c_str() || end != tok.c_str() + tok.size() || v < 0 || errno == ERANGE)
-        throw InputError(path + ": bad NPY shape '" + excerpt(s) + "'");
-      a.shape.push_back(v);
-    }
-  }
+  a.shape = npy_shape(shape_text, path);
   // The element count must be backed by the bytes after the header before allocating
   // (products are formed without overflow: stop once past what the file holds).
   const std::uint64_t available = remaining_bytes(in);
@@ -171,16 +196,7 @@ NpyArray read_npy(std::istream& in, const std::string& path) {
   if (bytes && !in.read(raw.data(), static_cast<std::streamsize>(bytes)))
     throw InputError(path + ": truncated NPY data (expected " + std::to_string(bytes) +
                      " bytes for shape with " + std::to_string(count) + " elements)");
-  a.data.resize(static_cast<size_t>(count));
-  for (std::int64_t i = 0; i < count; ++i) {
-    const char* p = raw.data() + static_cast<size_t>(i) * type_size(a.type);
-    switch (a.type) {
-      case NpyType::Float32: { float v; std::memcpy(&v, p, 4); a.data[i] = v; break; }
-      case NpyType::Float64: { double v; std::memcpy(&v, p, 8); a.data[i] = v; break; }
-      case NpyType::Int32: { std::int32_t v; std::memcpy(&v, p, 4); a.data[i] = v; break; }
-      case NpyType::Int64: { std::int64_t v; std::memcpy(&v, p, 8); a.data[i] = static_cast<double>(v); break; }
-    }
-  }
+  a.data = npy_values(raw, a.type, count);
   return a;
 }
 
