@@ -153,6 +153,34 @@ struct ClState {
     k.set_arg(i, static_cast<T>(v));
   }
 
+  // x (n3 values) onto the device through stage: fp64 the values into hi; fp32 hi = (float)x
+  // and lo = (float)(x - hi).
+  template <class T>
+  void upload(std::vector<T>& stage, size_t n3, const std::vector<double>& x, cl::Buffer& hi, cl::Buffer& lo) {
+    for (size_t i = 0; i < n3; ++i) stage[i] = static_cast<T>(x[i]);
+    hi.write(stage.data(), n3 * sizeof(T));
+    if (fp64) return;
+    for (size_t i = 0; i < n3; ++i) stage[n3 + i] = static_cast<T>(x[i] - stage[i]);
+    lo.write(stage.data() + n3, n3 * sizeof(T));
+  }
+
+  // The terms of each of S segments: a fixed-order double reduction of the device's partial
+  // sums (fb face blocks of 4 terms, vb vertex blocks of 2).
+  template <class T>
+  void reduce_partial_sums(int S, int fb, int vb, std::vector<RawTerms>& raw) {
+    std::vector<T> fs(static_cast<size_t>(4) * S * fb), vs(static_cast<size_t>(2) * S * vb);
+    face_sums.read(fs);
+    vert_sums.read(vs);
+    raw.assign(S, RawTerms{});
+    for (int s = 0; s < S; ++s) {
+      for (int b = 0; b < fb; ++b)
+        for (int c = 0; c < 4; ++c) raw[s].v[c] += fs[(static_cast<size_t>(s) * fb + b) * 4 + c];
+      for (int b = 0; b < vb; ++b)
+        for (int c = 0; c < 2; ++c)
+          raw[s].v[4 + c] += vs[(static_cast<size_t>(s) * vb + b) * 2 + c];
+    }
+  }
+
   // Runs S segments from mid_host/del_host. Fills raw (per segment) and, by mode, out_host
   // (double): PathGradient N x nV x 3 with N = S + 1, SegmentGradients [s][k][nVp], k < 6.
   template <class T>
@@ -163,15 +191,8 @@ struct ClState {
     const size_t n3 = static_cast<size_t>(S) * nV * 3;
     // fp64: the values; fp32: hi = (float)x followed by lo = (float)(x - hi).
     stage.resize(fp64 ? n3 : 2 * n3);
-    auto upload = [&](const std::vector<double>& x, cl::Buffer& hi, cl::Buffer& lo) {
-      for (size_t i = 0; i < n3; ++i) stage[i] = static_cast<T>(x[i]);
-      hi.write(stage.data(), n3 * sizeof(T));
-      if (fp64) return;
-      for (size_t i = 0; i < n3; ++i) stage[n3 + i] = static_cast<T>(x[i] - stage[i]);
-      lo.write(stage.data() + n3, n3 * sizeof(T));
-    };
-    upload(mid_host, mid, mid_lo);
-    upload(del_host, del, del_lo);
+    upload(stage, n3, mid_host, mid, mid_lo);
+    upload(stage, n3, del_host, del, del_lo);
     const cl::Buffer& mlo = fp64 ? mid : mid_lo;  // unused by the fp64 kernels
     const cl::Buffer& dlo = fp64 ? del : del_lo;
 
@@ -220,18 +241,7 @@ struct ClState {
       out_count = static_cast<size_t>(S) * nVp * 6;
     }
 
-    std::vector<T> fs(static_cast<size_t>(4) * S * fb), vs(static_cast<size_t>(2) * S * vb);
-    face_sums.read(fs);
-    vert_sums.read(vs);
-    raw.assign(S, RawTerms{});
-    // Fixed-order double reduction of the device's partial sums.
-    for (int s = 0; s < S; ++s) {
-      for (int b = 0; b < fb; ++b)
-        for (int c = 0; c < 4; ++c) raw[s].v[c] += fs[(static_cast<size_t>(s) * fb + b) * 4 + c];
-      for (int b = 0; b < vb; ++b)
-        for (int c = 0; c < 2; ++c)
-          raw[s].v[4 + c] += vs[(static_cast<size_t>(s) * vb + b) * 2 + c];
-    }
+    reduce_partial_sums<T>(S, fb, vb, raw);
     if (out_host && out_count) {
       stage.resize(out_count);
       result->read(stage.data(), out_count * sizeof(T));
