@@ -357,6 +357,97 @@ struct GridCandidate {
   double seconds = 0.0, bound = 0.0;
 };
 
+// The grid orders and ratios to try: the asked ones, else all of them when choosing (Auto, or
+// a tolerance); the defaults when there is nothing to choose from.
+struct GridSearch {
+  std::vector<int> orders;
+  std::vector<double> ratios;
+  bool choose = false;
+};
+
+GridSearch grid_search(const VarifoldOptions& o, bool auto_method) {
+  GridSearch g;
+  if (o.grid_order > 0) g.orders = {o.grid_order};
+  else g.orders = {4, 6, 8};  // p = 10 measured slower than p = 8 at a finer ratio
+  if (o.grid_ratio > 0) g.ratios = {o.grid_ratio};
+  else g.ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
+  g.choose = (auto_method || o.tolerance > 0) && g.orders.size() * g.ratios.size() > 1;
+  if (!g.choose) {
+    g.orders = {o.grid_order > 0 ? o.grid_order : default_grid_order()};
+    g.ratios = {o.grid_ratio > 0 ? o.grid_ratio : kDefaultGridRatio};
+  }
+  return g;
+}
+
+// Every (order, ratio) of the search with its node count, estimated seconds and kernel bound,
+// cheapest first; Auto leaves out the grids too large or too slow to pay against dense sums.
+std::vector<GridCandidate> grid_candidates(const FaceSamples& faces, const VarifoldOptions& o,
+                                           const GridSearch& search, const TargetSummary& summary,
+                                           bool auto_method) {
+  const int comps = o.kernel == OrientationKernel::Current ? 3 : 6;
+  const Eigen::Vector3d extent =
+      faces.size() > 0 ? Eigen::Vector3d((faces.centers.colwise().maxCoeff() - faces.centers.colwise().minCoeff()).transpose())
+                       : Eigen::Vector3d::Zero();
+  std::vector<GridCandidate> candidates;
+  for (int order : search.orders)
+    for (double ratio : search.ratios) {
+      GridCandidate c;
+      c.params = grid_parameters(o, ratio);
+      c.params.order = order;
+      if (!(c.params.radius > 0)) c.params.radius = varifold_detail::grid_radius(order, ratio);
+      const double h = o.sigma / ratio;
+      c.nodes = varifold_detail::grid_nodes_estimate(extent, h, order);
+      c.seconds = grid_seconds_estimate(summary.faces, c.nodes, c.params, comps);
+      c.bound = varifold_detail::grid_kernel_bound(c.params).kernel;
+      if (auto_method && static_cast<double>(c.nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
+        continue;
+      if (auto_method && c.seconds * 3.0 >= summary.dense_seconds) continue;  // would not pay
+      candidates.push_back(c);
+    }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const GridCandidate& a, const GridCandidate& b) { return a.seconds < b.seconds; });
+  return candidates;
+}
+
+// The grid target of the candidates (null: none): the cheapest when not choosing, else the
+// cheapest whose bound meets the tolerance against a lower bound of <T,T> (a probe grid's value
+// minus its own bound), else for Grid the most accurate. Sets the summary's grid bound and seconds.
+std::shared_ptr<varifold_detail::GridTarget> chosen_grid(const FaceSamples& faces, const VarifoldOptions& o,
+                                                         const std::vector<GridCandidate>& candidates, bool choose,
+                                                         bool auto_method, TargetSummary& summary) {
+  std::shared_ptr<varifold_detail::GridTarget> grid;
+  if (candidates.empty()) return grid;
+  const double mass2 = 4.0 * summary.area * summary.area;  // (|S| + |T|)² for S ~ T
+  if (!choose) {
+    grid = varifold_detail::make_grid_target(faces, o.sigma, o.kernel, candidates[0].params);
+    summary.grid_bound = candidates[0].bound;
+    summary.grid_seconds = candidates[0].seconds;
+    return grid;
+  }
+  // <T,T> from the most accurate affordable candidate among the cheap half.
+  const GridCandidate* probe = &candidates[0];
+  for (size_t k = 0; k < (candidates.size() + 1) / 2; ++k)
+    if (candidates[k].bound < probe->bound) probe = &candidates[k];
+  auto probe_grid = varifold_detail::make_grid_target(faces, o.sigma, o.kernel, probe->params);
+  const double tt_lower = probe_grid->tt - probe->bound * 4.0 * summary.area * summary.area;
+  for (const GridCandidate& c : candidates) {
+    if (!(tt_lower > 0) || c.bound * mass2 > tolerance_of(o) * tt_lower) continue;
+    grid = &c == probe ? probe_grid : varifold_detail::make_grid_target(faces, o.sigma, o.kernel, c.params);
+    summary.grid_bound = c.bound;
+    summary.grid_seconds = c.seconds;
+    break;
+  }
+  if (!grid && !auto_method) {  // Grid with a tolerance none meets: the most accurate one
+    const GridCandidate* best = &candidates[0];
+    for (const GridCandidate& c : candidates)
+      if (c.bound < best->bound) best = &c;
+    grid = varifold_detail::make_grid_target(faces, o.sigma, o.kernel, best->params);
+    summary.grid_bound = best->bound;
+    summary.grid_seconds = best->seconds;
+  }
+  return grid;
+}
+
 }  // namespace
 
 std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(const Mesh& T) const {
@@ -382,71 +473,12 @@ std::shared_ptr<const VarifoldKernel::Target> VarifoldKernel::prepare_target(con
   std::shared_ptr<varifold_detail::GridTarget> grid;
   const bool auto_method = options_.sum_method == SumMethod::Auto && !options_.truncate;
   if ((auto_method && summary.faces >= kDenseBelowFaces) || options_.sum_method == SumMethod::Grid) {
-    const int comps = options_.kernel == OrientationKernel::Current ? 3 : 6;
-    const Eigen::Vector3d extent =
-        faces.size() > 0 ? Eigen::Vector3d((faces.centers.colwise().maxCoeff() - faces.centers.colwise().minCoeff()).transpose())
-                         : Eigen::Vector3d::Zero();
     bool gpu = false;
     if (!impl_->reference()) gpu = cl::Context::get(options_.compute.device).device().is_gpu();
     summary.dense_seconds = dense_seconds_estimate(summary.faces, summary.diagonal, options_, gpu);
-    std::vector<int> orders;
-    std::vector<double> ratios;
-    if (options_.grid_order > 0) orders = {options_.grid_order};
-    else orders = {4, 6, 8};  // p = 10 measured slower than p = 8 at a finer ratio
-    if (options_.grid_ratio > 0) ratios = {options_.grid_ratio};
-    else ratios.assign(std::begin(kGridRatios), std::end(kGridRatios));
-    const bool choose = (auto_method || options_.tolerance > 0) && orders.size() * ratios.size() > 1;
-    if (!choose) {
-      orders = {options_.grid_order > 0 ? options_.grid_order : default_grid_order()};
-      ratios = {options_.grid_ratio > 0 ? options_.grid_ratio : kDefaultGridRatio};
-    }
-    std::vector<GridCandidate> candidates;
-    for (int order : orders)
-      for (double ratio : ratios) {
-        GridCandidate c;
-        c.params = grid_parameters(options_, ratio);
-        c.params.order = order;
-        if (!(c.params.radius > 0)) c.params.radius = varifold_detail::grid_radius(order, ratio);
-        const double h = options_.sigma / ratio;
-        c.nodes = varifold_detail::grid_nodes_estimate(extent, h, order);
-        c.seconds = grid_seconds_estimate(summary.faces, c.nodes, c.params, comps);
-        c.bound = varifold_detail::grid_kernel_bound(c.params).kernel;
-        if (auto_method && static_cast<double>(c.nodes) * comps > static_cast<double>(varifold_detail::kMaxGridValues))
-          continue;
-        if (auto_method && c.seconds * 3.0 >= summary.dense_seconds) continue;  // would not pay
-        candidates.push_back(c);
-      }
-    std::sort(candidates.begin(), candidates.end(),
-              [](const GridCandidate& a, const GridCandidate& b) { return a.seconds < b.seconds; });
-    const double mass2 = 4.0 * summary.area * summary.area;  // (|S| + |T|)² for S ~ T
-    if (!choose && !candidates.empty()) {
-      grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, candidates[0].params);
-      summary.grid_bound = candidates[0].bound;
-      summary.grid_seconds = candidates[0].seconds;
-    } else if (!candidates.empty()) {
-      // <T,T> from the most accurate affordable candidate among the cheap half.
-      const GridCandidate* probe = &candidates[0];
-      for (size_t k = 0; k < (candidates.size() + 1) / 2; ++k)
-        if (candidates[k].bound < probe->bound) probe = &candidates[k];
-      auto probe_grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, probe->params);
-      const double tt_lower = probe_grid->tt - probe->bound * 4.0 * summary.area * summary.area;
-      for (const GridCandidate& c : candidates) {
-        if (!(tt_lower > 0) || c.bound * mass2 > tolerance_of(options_) * tt_lower) continue;
-        grid = &c == probe ? probe_grid
-                           : varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, c.params);
-        summary.grid_bound = c.bound;
-        summary.grid_seconds = c.seconds;
-        break;
-      }
-      if (!grid && !auto_method) {  // Grid with a tolerance none meets: the most accurate one
-        const GridCandidate* best = &candidates[0];
-        for (const GridCandidate& c : candidates)
-          if (c.bound < best->bound) best = &c;
-        grid = varifold_detail::make_grid_target(faces, options_.sigma, options_.kernel, best->params);
-        summary.grid_bound = best->bound;
-        summary.grid_seconds = best->seconds;
-      }
-    }
+    const GridSearch search = grid_search(options_, auto_method);
+    const std::vector<GridCandidate> candidates = grid_candidates(faces, options_, search, summary, auto_method);
+    grid = chosen_grid(faces, options_, candidates, search.choose, auto_method, summary);
     if (grid) summary.self_inner = grid->tt;
     if (!grid && options_.sum_method == SumMethod::Grid)
       throw InputError("varifold: no grid fits the target at this sigma (grid too large)");
