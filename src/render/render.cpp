@@ -188,10 +188,9 @@ bool any_text(const std::vector<std::string>& texts) {
   return std::any_of(texts.begin(), texts.end(), [](const std::string& t) { return !t.empty(); });
 }
 
-}  // namespace
-
-Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
-             const std::vector<VertexColors>& colors) {
+// The inputs of render that need no layout: sizes, limits and counts.
+void check_render_inputs(const std::vector<Mesh>& meshes, const RenderOptions& opts,
+                         const std::vector<VertexColors>& colors) {
   if (meshes.empty()) throw InputError("render: no mesh given");
   if (opts.width < 1 || opts.height < 1 || opts.width > 16384 || opts.height > 16384)
     throw InputError("render: image size " + std::to_string(opts.width) + "x" +
@@ -221,6 +220,242 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
                        std::to_string(meshes[k].V.rows()) + " vertices but " +
                        std::to_string(colors[k].rows()) + " colours");
   }
+}
+
+// Where the words, the colour bar and the grid of cells go in the image (pixels).
+struct ImageLayout {
+  double fs = 0;  // the text size
+  TextStyle title_style, band_style, row_style;
+  int title_band = 0, column_band = 0, row_band = 0;
+  double bar_lo = 0, bar_hi = 0, middle = 0;
+  std::string labels[3];  // the colour bar's numbers: high end, middle, low end
+  int pad = 0, bar_w = 0, strip = 0, numbers_w = 0;
+  int grid_x0 = 0, grid_y0 = 0, grid_width = 0, grid_height = 0;
+  int bar_x = 0, bar_top = 0, bar_bottom = 0;
+};
+
+// Bands for the words (each only when it has text), then the colour bar's strip: bar, the
+// longest number, the bar's label; the grid of cells gets the rest.
+ImageLayout image_layout(const RenderOptions& opts) {
+  ImageLayout l;
+  l.fs = opts.text_size > 0 ? opts.text_size : std::clamp(opts.height / 40.0, 11.0, 24.0);
+  const double fs = l.fs;
+  l.title_style = TextStyle{1.2 * fs, true, false};
+  l.band_style = TextStyle{fs, false, false};
+  l.row_style = TextStyle{fs, false, true};
+  l.title_band = opts.title.empty() ? 0 : static_cast<int>(std::ceil(1.8 * l.title_style.size));
+  l.column_band = any_text(opts.column_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
+  l.row_band = any_text(opts.row_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
+  l.bar_lo = opts.colorbar_range[0], l.bar_hi = opts.colorbar_range[1];
+  // The middle of the bar is the middle of the map: 0 for a diverging map over a range
+  // that contains it (colormap_position), the mean of the ends otherwise.
+  const bool centred = is_diverging(opts.colorbar_colormap) && l.bar_lo < 0 && l.bar_hi > 0;
+  l.middle = centred ? 0.0 : 0.5 * (l.bar_lo + l.bar_hi);
+  l.labels[0] = label(l.bar_hi, opts.colorbar_unit);
+  l.labels[1] = label(l.middle, opts.colorbar_unit);
+  l.labels[2] = label(l.bar_lo, opts.colorbar_unit);
+  l.pad = static_cast<int>(std::ceil(0.5 * fs));
+  l.bar_w = static_cast<int>(std::ceil(1.2 * fs));
+  if (opts.colorbar) {
+    if (!(opts.colorbar_range[1] > opts.colorbar_range[0]))
+      throw InputError("render: colour bar range is empty");
+    colormap(Eigen::VectorXd(), 0, 1, opts.colorbar_colormap);  // validates the name
+    double longest = 0;
+    for (const auto& t : l.labels) longest = std::max(longest, render_detail::text_width(t, l.band_style));
+    l.numbers_w = static_cast<int>(std::ceil(longest));
+    l.strip = l.pad + l.bar_w + l.pad + l.numbers_w + l.pad +
+              (opts.colorbar_label.empty() ? 0 : static_cast<int>(std::ceil(1.6 * fs)));
+    if (l.strip > opts.width / 2) throw InputError("render: image too narrow for a colour bar");
+  }
+  l.grid_x0 = l.row_band, l.grid_y0 = l.title_band + l.column_band;
+  l.grid_width = opts.width - l.strip - l.row_band;
+  l.grid_height = opts.height - l.grid_y0;
+  if (l.grid_width < 1 || l.grid_height < 1) throw InputError("render: image too small for its labels");
+  // The bar from 10 % to 90 % of the grid's height, top = high end.
+  l.bar_x = l.grid_x0 + l.grid_width + l.pad;
+  l.bar_top = l.grid_y0 + l.grid_height / 10, l.bar_bottom = l.grid_y0 + l.grid_height - l.grid_height / 10;
+  return l;
+}
+
+// The meshes in camera space, each cell's extents and the one common scale of every cell
+// (samples per metre).
+struct CameraCells {
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> cam;
+  std::vector<Eigen::Vector3d> lo, hi;
+  double max_h = 0, scale = 1.0, cell_w = 0, cell_h = 0;
+};
+
+CameraCells camera_cells(const std::vector<Mesh>& meshes, const Eigen::Matrix3d& R, const RenderOptions& opts,
+                         const Frame& frame, int cols, int rows) {
+  const int n = static_cast<int>(meshes.size());
+  CameraCells c;
+  c.cam.resize(n);
+  c.lo.resize(n), c.hi.resize(n);
+  double max_w = 0, max_h = 0;
+  for (int k = 0; k < n; ++k) {
+    c.cam[k] = meshes[k].V * R.transpose();
+    c.lo[k] = c.cam[k].colwise().minCoeff().transpose();
+    c.hi[k] = c.cam[k].colwise().maxCoeff().transpose();
+    max_w = std::max(max_w, c.hi[k].x() - c.lo[k].x());
+    max_h = std::max(max_h, c.hi[k].y() - c.lo[k].y());
+  }
+  if (opts.shared_frame) {
+    Eigen::Vector3d all_lo = c.lo[0], all_hi = c.hi[0];
+    for (int k = 1; k < n; ++k) {
+      all_lo = all_lo.cwiseMin(c.lo[k]);
+      all_hi = all_hi.cwiseMax(c.hi[k]);
+    }
+    for (int k = 0; k < n; ++k) c.lo[k] = all_lo, c.hi[k] = all_hi;
+    max_w = all_hi.x() - all_lo.x();
+    max_h = all_hi.y() - all_lo.y();
+  }
+  c.cell_w = static_cast<double>(frame.width) / cols;
+  c.cell_h = static_cast<double>(frame.height) / rows;
+  const double fill = 1.0 - 2.0 * opts.margin;
+  double scale = std::numeric_limits<double>::infinity();
+  if (max_w > 0) scale = std::min(scale, fill * c.cell_w / max_w);
+  if (max_h > 0) scale = std::min(scale, fill * c.cell_h / max_h);
+  if (!std::isfinite(scale)) scale = 1.0;  // every mesh is a single point
+  c.max_h = max_h;
+  c.scale = scale;
+  return c;
+}
+
+// Mesh k placed in its cell (left, top: the cell's corner in samples), with area-weighted
+// normals in camera space (cross products are twice the face areas).
+Placed place_in_cell(const Mesh& mesh, const CameraCells& c, int k, double left, double top,
+                     const RenderOptions& opts) {
+  const auto& cam = c.cam[k];
+  const double mid_x = left + 0.5 * c.cell_w;
+  Placed p;
+  p.S.resize(mesh.V.rows(), 3);
+  const double xc = 0.5 * (c.lo[k].x() + c.hi[k].x());
+  const double floor_y = top + 0.5 * c.cell_h + 0.5 * c.max_h * c.scale;
+  const double yc = 0.5 * (c.lo[k].y() + c.hi[k].y());
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    p.S(i, 0) = mid_x + (cam(i, 0) - xc) * c.scale;
+    p.S(i, 1) = opts.align_bottom ? floor_y - (cam(i, 1) - c.lo[k].y()) * c.scale
+                                  : top + 0.5 * c.cell_h - (cam(i, 1) - yc) * c.scale;
+    p.S(i, 2) = cam(i, 2);
+  }
+  p.FN.resize(mesh.F.rows(), 3);
+  p.N = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>::Zero(mesh.V.rows(), 3);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = cam.row(mesh.F(f, 0)), b = cam.row(mesh.F(f, 1)), d = cam.row(mesh.F(f, 2));
+    const Eigen::Vector3d w = (b - a).cross(d - a);
+    for (int j = 0; j < 3; ++j) p.N.row(mesh.F(f, j)) += w.transpose();
+    const double len = w.norm();
+    p.FN.row(f) = len > 0 ? Eigen::Vector3d(w / len).transpose() : Eigen::RowVector3d(0, 0, 1);
+  }
+  for (Eigen::Index i = 0; i < p.N.rows(); ++i) {
+    const double len = p.N.row(i).norm();
+    if (len > 0) p.N.row(i) /= len;
+  }
+  return p;
+}
+
+// Box-filter the s x s samples of each pixel into the grid's part of img; empty samples show
+// the background.
+void resolve_samples(const Frame& frame, const RenderOptions& opts, const ImageLayout& l, Image& img) {
+  const int ss = opts.supersample;
+  const double inv = 1.0 / (ss * ss);
+  for (int y = 0; y < l.grid_height; ++y)
+    for (int x = 0; x < l.grid_width; ++x) {
+      double acc[3] = {0, 0, 0};
+      for (int j = 0; j < ss; ++j)
+        for (int i = 0; i < ss; ++i) {
+          const size_t s = static_cast<size_t>(y * ss + j) * frame.width + (x * ss + i);
+          const bool hit = frame.depth[s] > -std::numeric_limits<double>::infinity();
+          for (int c = 0; c < 3; ++c)
+            acc[c] += hit ? static_cast<double>(frame.color[3 * s + c]) : opts.background[c];
+        }
+      unsigned char* px = img.pixel(l.grid_x0 + x, l.grid_y0 + y);
+      for (int c = 0; c < 3; ++c)
+        px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
+    }
+}
+
+// The colour bar's colours, from the high end at the top through the middle to the low end.
+void draw_colorbar(const RenderOptions& opts, const ImageLayout& l, Image& img) {
+  const int bar_rows = std::max(1, l.bar_bottom - l.bar_top);
+  Eigen::VectorXd t(bar_rows);
+  for (int r = 0; r < bar_rows; ++r) {
+    const double u = static_cast<double>(r) / std::max(1, bar_rows - 1);  // 0 top .. 1 bottom
+    t[r] = u < 0.5 ? l.bar_hi + (l.middle - l.bar_hi) * 2 * u : l.middle + (l.bar_lo - l.middle) * (2 * u - 1);
+  }
+  const VertexColors bar = colormap(t, opts.colorbar_range[0], opts.colorbar_range[1], opts.colorbar_colormap);
+  for (int r = 0; r < bar_rows; ++r)
+    for (int x = l.bar_x; x < l.bar_x + l.bar_w && x < opts.width; ++x) {
+      unsigned char* p = img.pixel(x, l.bar_top + r);
+      for (int c = 0; c < 3; ++c) p[c] = bar(r, c);
+    }
+}
+
+// The title, the column and row labels, each shrunk to its room.
+void draw_bands(TextCanvas& canvas, const RenderOptions& opts, const ImageLayout& l, double cw, double ch) {
+  if (!opts.title.empty()) {
+    TextStyle style = l.title_style;  // shrunk to the image's width
+    const double w = render_detail::text_width(opts.title, style);
+    if (w > 0.98 * opts.width) style.size *= 0.98 * opts.width / w;
+    canvas.centred(opts.title, 0.5 * opts.width, 0.5 * l.title_band, style);
+  }
+  for (size_t c = 0; c < opts.column_labels.size(); ++c) {
+    TextStyle style = l.band_style;  // shrunk to the column's width
+    const double w = render_detail::text_width(opts.column_labels[c], style);
+    if (w > 0.95 * cw) style.size *= 0.95 * cw / w;
+    canvas.centred(opts.column_labels[c], l.grid_x0 + (c + 0.5) * cw, l.title_band + 0.5 * l.column_band, style);
+  }
+
+  for (size_t r = 0; r < opts.row_labels.size(); ++r) {
+    TextStyle style = l.row_style;  // shrunk to the row's height
+    const double w = render_detail::text_width(opts.row_labels[r], style);
+    if (w > 0.95 * ch) style.size *= 0.95 * ch / w;
+    canvas.centred(opts.row_labels[r], 0.5 * l.row_band, l.grid_y0 + (r + 0.5) * ch, style);
+  }
+}
+
+// The colour bar's numbers and its label along it.
+void draw_colorbar_text(TextCanvas& canvas, const RenderOptions& opts, const ImageLayout& l) {
+  const double fs = l.fs;
+  const double text_x = l.bar_x + l.bar_w + l.pad;
+  const double drop = 0.35 * fs;  // half a digit's height: numbers centred on their level
+  canvas.text(l.labels[0], text_x, l.bar_top + drop, l.band_style, Anchor::Start);
+  canvas.text(l.labels[1], text_x, 0.5 * (l.bar_top + l.bar_bottom) + drop, l.band_style, Anchor::Start);
+  canvas.text(l.labels[2], text_x, l.bar_bottom - 1 + drop, l.band_style, Anchor::Start);
+  if (!opts.colorbar_label.empty()) {
+    TextStyle along{fs, false, true};
+    const double room = 0.98 * (opts.height - l.grid_y0);
+    const double w = render_detail::text_width(opts.colorbar_label, along);
+    if (w > room) along.size *= room / w;
+    canvas.centred(opts.colorbar_label, text_x + l.numbers_w + l.pad + 0.8 * fs, 0.5 * (l.bar_top + l.bar_bottom),
+                   along);
+  }
+}
+
+// Every word of the image: bands, cell labels and the colour bar's text.
+void draw_words(const RenderOptions& opts, const ImageLayout& l, size_t meshes, int cols, int rows, Image& img) {
+  TextCanvas canvas(img);
+  const double cw = static_cast<double>(l.grid_width) / cols, ch = static_cast<double>(l.grid_height) / rows;
+  draw_bands(canvas, opts, l, cw, ch);
+  for (size_t k = 0; k < opts.cell_labels.size() && k < meshes; ++k) {
+    if (opts.cell_labels[k].empty()) continue;
+    const int cx = static_cast<int>(k) % cols, cy = static_cast<int>(k) / cols;
+    // At most 0.8 fs tall and as wide as the cell less its margins.
+    TextStyle cell{std::min(0.8 * l.fs, ch / 8), false, false};
+    const double w = render_detail::text_width(opts.cell_labels[k], cell);
+    if (w > 0.94 * cw) cell.size *= 0.94 * cw / w;
+    canvas.text(opts.cell_labels[k], l.grid_x0 + cx * cw + 0.03 * cw, l.grid_y0 + cy * ch + 1.1 * cell.size, cell,
+                Anchor::Start);
+  }
+  if (opts.colorbar) draw_colorbar_text(canvas, opts, l);
+  canvas.finish();
+}
+
+}  // namespace
+
+Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
+             const std::vector<VertexColors>& colors) {
+  check_render_inputs(meshes, opts, colors);
   const Eigen::Matrix3d R = view_rotation(opts.view);
   const int n = static_cast<int>(meshes.size());
   const int cols = opts.columns > 0 ? std::min(opts.columns, n) : n;
@@ -232,202 +467,38 @@ Image render(const std::vector<Mesh>& meshes, const RenderOptions& opts,
     throw InputError("render: " + std::to_string(opts.row_labels.size()) + " row labels for " +
                      std::to_string(rows) + " rows");
   if (opts.text_size < 0 || opts.text_size > 512) throw InputError("render: text size must lie in 0..512 pixels");
-  // Bands for the words (each only when it has text), then the colour bar's strip: bar, the
-  // longest number, the bar's label; the grid of cells gets the rest.
-  const double fs = opts.text_size > 0 ? opts.text_size : std::clamp(opts.height / 40.0, 11.0, 24.0);
-  const TextStyle title_style{1.2 * fs, true, false};
-  const TextStyle band_style{fs, false, false};
-  const TextStyle row_style{fs, false, true};
-  const int title_band = opts.title.empty() ? 0 : static_cast<int>(std::ceil(1.8 * title_style.size));
-  const int column_band = any_text(opts.column_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
-  const int row_band = any_text(opts.row_labels) ? static_cast<int>(std::ceil(1.6 * fs)) : 0;
-  const double bar_lo = opts.colorbar_range[0], bar_hi = opts.colorbar_range[1];
-  // The middle of the bar is the middle of the map: 0 for a diverging map over a range
-  // that contains it (colormap_position), the mean of the ends otherwise.
-  const bool centred = is_diverging(opts.colorbar_colormap) && bar_lo < 0 && bar_hi > 0;
-  const double middle = centred ? 0.0 : 0.5 * (bar_lo + bar_hi);
-  const std::string labels[3] = {label(bar_hi, opts.colorbar_unit),
-                                 label(middle, opts.colorbar_unit),
-                                 label(bar_lo, opts.colorbar_unit)};
-  const int pad = static_cast<int>(std::ceil(0.5 * fs));
-  const int bar_w = static_cast<int>(std::ceil(1.2 * fs));
-  int strip = 0, numbers_w = 0;
-  if (opts.colorbar) {
-    if (!(opts.colorbar_range[1] > opts.colorbar_range[0]))
-      throw InputError("render: colour bar range is empty");
-    colormap(Eigen::VectorXd(), 0, 1, opts.colorbar_colormap);  // validates the name
-    double longest = 0;
-    for (const auto& l : labels) longest = std::max(longest, render_detail::text_width(l, band_style));
-    numbers_w = static_cast<int>(std::ceil(longest));
-    strip = pad + bar_w + pad + numbers_w + pad + (opts.colorbar_label.empty() ? 0 : static_cast<int>(std::ceil(1.6 * fs)));
-    if (strip > opts.width / 2) throw InputError("render: image too narrow for a colour bar");
-  }
-  const int grid_x0 = row_band, grid_y0 = title_band + column_band;
-  const int grid_width = opts.width - strip - row_band;
-  const int grid_height = opts.height - grid_y0;
-  if (grid_width < 1 || grid_height < 1) throw InputError("render: image too small for its labels");
+  const ImageLayout l = image_layout(opts);
   const int ss = opts.supersample;
-  Frame frame{grid_width * ss, grid_height * ss, {}, {}};
+  Frame frame{l.grid_width * ss, l.grid_height * ss, {}, {}};
   frame.color.assign(static_cast<size_t>(frame.width) * frame.height * 3, 0.0f);
   frame.depth.assign(static_cast<size_t>(frame.width) * frame.height,
                      -std::numeric_limits<double>::infinity());
 
   // Camera-space vertices and their extents; one common scale for every cell.
-  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> cam(n);
-  std::vector<Eigen::Vector3d> lo(n), hi(n);
-  double max_w = 0, max_h = 0;
-  for (int k = 0; k < n; ++k) {
-    cam[k] = meshes[k].V * R.transpose();
-    lo[k] = cam[k].colwise().minCoeff().transpose();
-    hi[k] = cam[k].colwise().maxCoeff().transpose();
-    max_w = std::max(max_w, hi[k].x() - lo[k].x());
-    max_h = std::max(max_h, hi[k].y() - lo[k].y());
-  }
-  if (opts.shared_frame) {
-    Eigen::Vector3d all_lo = lo[0], all_hi = hi[0];
-    for (int k = 1; k < n; ++k) {
-      all_lo = all_lo.cwiseMin(lo[k]);
-      all_hi = all_hi.cwiseMax(hi[k]);
-    }
-    for (int k = 0; k < n; ++k) lo[k] = all_lo, hi[k] = all_hi;
-    max_w = all_hi.x() - all_lo.x();
-    max_h = all_hi.y() - all_lo.y();
-  }
-  const double cell_w = static_cast<double>(frame.width) / cols;
-  const double cell_h = static_cast<double>(frame.height) / rows;
-  const double fill = 1.0 - 2.0 * opts.margin;
-  double scale = std::numeric_limits<double>::infinity();
-  if (max_w > 0) scale = std::min(scale, fill * cell_w / max_w);
-  if (max_h > 0) scale = std::min(scale, fill * cell_h / max_h);
-  if (!std::isfinite(scale)) scale = 1.0;  // every mesh is a single point
-
+  const CameraCells cells = camera_cells(meshes, R, opts, frame, cols, rows);
   const Eigen::Vector3d light = Eigen::Vector3d(-0.35, 0.45, 1.0).normalized();
 
 #pragma omp parallel for schedule(dynamic, 1)
   for (int k = 0; k < n; ++k) {
     const Mesh& mesh = meshes[k];
     const int cx = k % cols, cy = k / cols;
-    const double left = cx * cell_w, top = cy * cell_h;
-    const double mid_x = left + 0.5 * cell_w;
-    Placed p;
-    p.S.resize(mesh.V.rows(), 3);
-    const double xc = 0.5 * (lo[k].x() + hi[k].x());
-    const double floor_y = top + 0.5 * cell_h + 0.5 * max_h * scale;
-    const double yc = 0.5 * (lo[k].y() + hi[k].y());
-    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-      p.S(i, 0) = mid_x + (cam[k](i, 0) - xc) * scale;
-      p.S(i, 1) = opts.align_bottom ? floor_y - (cam[k](i, 1) - lo[k].y()) * scale
-                                    : top + 0.5 * cell_h - (cam[k](i, 1) - yc) * scale;
-      p.S(i, 2) = cam[k](i, 2);
-    }
-    // Area-weighted normals in camera space (cross products are twice the face areas).
-    p.FN.resize(mesh.F.rows(), 3);
-    p.N = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>::Zero(mesh.V.rows(), 3);
-    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-      const Eigen::Vector3d a = cam[k].row(mesh.F(f, 0)), b = cam[k].row(mesh.F(f, 1)),
-                            c = cam[k].row(mesh.F(f, 2));
-      const Eigen::Vector3d w = (b - a).cross(c - a);
-      for (int j = 0; j < 3; ++j) p.N.row(mesh.F(f, j)) += w.transpose();
-      const double len = w.norm();
-      p.FN.row(f) = len > 0 ? Eigen::Vector3d(w / len).transpose() : Eigen::RowVector3d(0, 0, 1);
-    }
-    for (Eigen::Index i = 0; i < p.N.rows(); ++i) {
-      const double len = p.N.row(i).norm();
-      if (len > 0) p.N.row(i) /= len;
-    }
+    const double left = cx * cells.cell_w, top = cy * cells.cell_h;
+    const Placed p = place_in_cell(mesh, cells, k, left, top, opts);
     const VertexColors* vc = (!colors.empty() && colors[k].rows() > 0) ? &colors[k] : nullptr;
     // Clip to the cell so cells never overlap (and parallel meshes write disjoint samples).
     const int x0 = static_cast<int>(std::lround(left));
-    const int x1 = static_cast<int>(std::lround(left + cell_w));
+    const int x1 = static_cast<int>(std::lround(left + cells.cell_w));
     const int y0 = static_cast<int>(std::lround(top));
-    const int y1 = static_cast<int>(std::lround(top + cell_h));
+    const int y1 = static_cast<int>(std::lround(top + cells.cell_h));
     rasterise(mesh, p, vc, opts, light, x0, y0, x1, y1, frame);
   }
 
-  // Box-filter the s x s samples of each pixel; empty samples show the background.
   Image img(opts.width, opts.height, opts.background[0], opts.background[1], opts.background[2]);
-  const double inv = 1.0 / (ss * ss);
-  for (int y = 0; y < grid_height; ++y)
-    for (int x = 0; x < grid_width; ++x) {
-      double acc[3] = {0, 0, 0};
-      for (int j = 0; j < ss; ++j)
-        for (int i = 0; i < ss; ++i) {
-          const size_t s = static_cast<size_t>(y * ss + j) * frame.width + (x * ss + i);
-          const bool hit = frame.depth[s] > -std::numeric_limits<double>::infinity();
-          for (int c = 0; c < 3; ++c)
-            acc[c] += hit ? static_cast<double>(frame.color[3 * s + c]) : opts.background[c];
-        }
-      unsigned char* px = img.pixel(grid_x0 + x, grid_y0 + y);
-      for (int c = 0; c < 3; ++c)
-        px[c] = static_cast<unsigned char>(std::clamp(std::lround(acc[c] * inv), 0L, 255L));
-    }
-  // The bar from 10 % to 90 % of the grid's height, top = high end.
-  const int bar_x = grid_x0 + grid_width + pad;
-  const int bar_top = grid_y0 + grid_height / 10, bar_bottom = grid_y0 + grid_height - grid_height / 10;
-  if (opts.colorbar) {
-    const int bar_rows = std::max(1, bar_bottom - bar_top);
-    Eigen::VectorXd t(bar_rows);
-    for (int r = 0; r < bar_rows; ++r) {
-      const double u = static_cast<double>(r) / std::max(1, bar_rows - 1);  // 0 top .. 1 bottom
-      t[r] = u < 0.5 ? bar_hi + (middle - bar_hi) * 2 * u : middle + (bar_lo - middle) * (2 * u - 1);
-    }
-    const VertexColors bar =
-        colormap(t, opts.colorbar_range[0], opts.colorbar_range[1], opts.colorbar_colormap);
-    for (int r = 0; r < bar_rows; ++r)
-      for (int x = bar_x; x < bar_x + bar_w && x < opts.width; ++x) {
-        unsigned char* p = img.pixel(x, bar_top + r);
-        for (int c = 0; c < 3; ++c) p[c] = bar(r, c);
-      }
-  }
+  resolve_samples(frame, opts, l, img);
+  if (opts.colorbar) draw_colorbar(opts, l, img);
   const bool words = !opts.title.empty() || any_text(opts.column_labels) || any_text(opts.row_labels) ||
                      any_text(opts.cell_labels) || opts.colorbar;
-  if (!words) return img;
-  TextCanvas canvas(img);
-  const double cw = static_cast<double>(grid_width) / cols, ch = static_cast<double>(grid_height) / rows;
-  if (!opts.title.empty()) {
-    TextStyle style = title_style;  // shrunk to the image's width
-    const double w = render_detail::text_width(opts.title, style);
-    if (w > 0.98 * opts.width) style.size *= 0.98 * opts.width / w;
-    canvas.centred(opts.title, 0.5 * opts.width, 0.5 * title_band, style);
-  }
-  for (size_t c = 0; c < opts.column_labels.size(); ++c) {
-    TextStyle style = band_style;  // shrunk to the column's width
-    const double w = render_detail::text_width(opts.column_labels[c], style);
-    if (w > 0.95 * cw) style.size *= 0.95 * cw / w;
-    canvas.centred(opts.column_labels[c], grid_x0 + (c + 0.5) * cw, title_band + 0.5 * column_band, style);
-  }
-
-  for (size_t r = 0; r < opts.row_labels.size(); ++r) {
-    TextStyle style = row_style;  // shrunk to the row's height
-    const double w = render_detail::text_width(opts.row_labels[r], style);
-    if (w > 0.95 * ch) style.size *= 0.95 * ch / w;
-    canvas.centred(opts.row_labels[r], 0.5 * row_band, grid_y0 + (r + 0.5) * ch, style);
-  }
-  for (size_t k = 0; k < opts.cell_labels.size() && k < meshes.size(); ++k) {
-    if (opts.cell_labels[k].empty()) continue;
-    const int cx = static_cast<int>(k) % cols, cy = static_cast<int>(k) / cols;
-    // At most 0.8 fs tall and as wide as the cell less its margins.
-    TextStyle cell{std::min(0.8 * fs, ch / 8), false, false};
-    const double w = render_detail::text_width(opts.cell_labels[k], cell);
-    if (w > 0.94 * cw) cell.size *= 0.94 * cw / w;
-    canvas.text(opts.cell_labels[k], grid_x0 + cx * cw + 0.03 * cw, grid_y0 + cy * ch + 1.1 * cell.size, cell,
-                Anchor::Start);
-  }
-  if (opts.colorbar) {
-    const double text_x = bar_x + bar_w + pad;
-    const double drop = 0.35 * fs;  // half a digit's height: numbers centred on their level
-    canvas.text(labels[0], text_x, bar_top + drop, band_style, Anchor::Start);
-    canvas.text(labels[1], text_x, 0.5 * (bar_top + bar_bottom) + drop, band_style, Anchor::Start);
-    canvas.text(labels[2], text_x, bar_bottom - 1 + drop, band_style, Anchor::Start);
-    if (!opts.colorbar_label.empty()) {
-      TextStyle along{fs, false, true};
-      const double room = 0.98 * (opts.height - grid_y0);
-      const double w = render_detail::text_width(opts.colorbar_label, along);
-      if (w > room) along.size *= room / w;
-      canvas.centred(opts.colorbar_label, text_x + numbers_w + pad + 0.8 * fs, 0.5 * (bar_top + bar_bottom), along);
-    }
-  }
-  canvas.finish();
+  if (words) draw_words(opts, l, meshes.size(), cols, rows, img);
   return img;
 }
 
