@@ -127,43 +127,53 @@ std::vector<unsigned char> inside_grid(const Mesh& surface, const Eigen::Vector3
   return votes;
 }
 
-std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& inside,
-                                          const Eigen::Vector3i& n, int radius, int min_points) {
-  const std::int64_t nx = n.x(), ny = n.y(), nz = n.z(), total = nx * ny * nz;
-  std::vector<unsigned char> out(total);
-  for (std::int64_t p = 0; p < total; ++p) out[p] = inside[p] ? 0 : 1;
-  auto is_out = [&](const std::vector<unsigned char>& set, std::int64_t i, std::int64_t j,
-                    std::int64_t k) {
-    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return true;  // beyond: outside
-    return set[i + nx * (j + ny * k)] != 0;
-  };
-  // Erosion by the 3x3x3 cube, `radius` times: points whose whole neighbourhood is outside.
-  std::vector<unsigned char> core = out;
+namespace {
+
+// The grid's points as flags (index i + nx (j + ny k)), with points beyond the grid outside.
+struct GridFlags {
+  std::int64_t nx, ny, nz, total;
+  explicit GridFlags(const Eigen::Vector3i& n) : nx(n.x()), ny(n.y()), nz(n.z()), total(nx * ny * nz) {}
+  std::int64_t id(std::int64_t i, std::int64_t j, std::int64_t k) const { return i + nx * (j + ny * k); }
+  bool in_grid(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return !(i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz);
+  }
+  bool is_out(const std::vector<unsigned char>& set, std::int64_t i, std::int64_t j, std::int64_t k) const {
+    if (!in_grid(i, j, k)) return true;  // beyond: outside
+    return set[id(i, j, k)] != 0;
+  }
+};
+
+// Erosion by the 3x3x3 cube, `radius` times: points whose whole neighbourhood is outside.
+std::vector<unsigned char> eroded(std::vector<unsigned char> core, const GridFlags& g, int radius) {
   for (int r = 0; r < radius; ++r) {
-    std::vector<unsigned char> next(total, 0);
+    std::vector<unsigned char> next(g.total, 0);
 #pragma omp parallel for schedule(static)
-    for (std::int64_t k = 0; k < nz; ++k)
-      for (std::int64_t j = 0; j < ny; ++j)
-        for (std::int64_t i = 0; i < nx; ++i) {
-          if (!core[i + nx * (j + ny * k)]) continue;
+    for (std::int64_t k = 0; k < g.nz; ++k)
+      for (std::int64_t j = 0; j < g.ny; ++j)
+        for (std::int64_t i = 0; i < g.nx; ++i) {
+          if (!core[g.id(i, j, k)]) continue;
           bool all = true;
           for (int dk = -1; dk <= 1 && all; ++dk)
             for (int dj = -1; dj <= 1 && all; ++dj)
-              for (int di = -1; di <= 1 && all; ++di) all = is_out(core, i + di, j + dj, k + dk);
-          next[i + nx * (j + ny * k)] = all ? 1 : 0;
+              for (int di = -1; di <= 1 && all; ++di) all = g.is_out(core, i + di, j + dj, k + dk);
+          next[g.id(i, j, k)] = all ? 1 : 0;
         }
     core.swap(next);
   }
-  // The part of the eroded outside connected (6-neighbourhood) to the grid's border.
-  std::vector<unsigned char> reach(total, 0);
+  return core;
+}
+
+// The part of `core` connected (6-neighbourhood) to the grid's border.
+std::vector<unsigned char> reached_from_border(const std::vector<unsigned char>& core, const GridFlags& g) {
+  const std::int64_t nx = g.nx, ny = g.ny, nz = g.nz;
+  std::vector<unsigned char> reach(g.total, 0);
   std::vector<std::int64_t> queue;
   for (std::int64_t k = 0; k < nz; ++k)
     for (std::int64_t j = 0; j < ny; ++j)
       for (std::int64_t i = 0; i < nx; ++i)
-        if ((i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) &&
-            core[i + nx * (j + ny * k)]) {
-          reach[i + nx * (j + ny * k)] = 1;
-          queue.push_back(i + nx * (j + ny * k));
+        if ((i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) && core[g.id(i, j, k)]) {
+          reach[g.id(i, j, k)] = 1;
+          queue.push_back(g.id(i, j, k));
         }
   for (size_t q = 0; q < queue.size(); ++q) {
     const std::int64_t p = queue[q];
@@ -171,42 +181,50 @@ std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& insi
     const std::int64_t nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},
                                    {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
     for (const auto& c : nb) {
-      if (c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= nx || c[1] >= ny || c[2] >= nz) continue;
-      const std::int64_t id = c[0] + nx * (c[1] + ny * c[2]);
+      if (!g.in_grid(c[0], c[1], c[2])) continue;
+      const std::int64_t id = g.id(c[0], c[1], c[2]);
       if (core[id] && !reach[id]) {
         reach[id] = 1;
         queue.push_back(id);
       }
     }
   }
-  // Dilation back by the same cube, within the original outside.
+  return reach;
+}
+
+// Dilation of `reach` by the same cube, `radius` times, within `out`.
+std::vector<unsigned char> dilated_within(std::vector<unsigned char> reach, const std::vector<unsigned char>& out,
+                                          const GridFlags& g, int radius) {
   for (int r = 0; r < radius; ++r) {
     std::vector<unsigned char> next = reach;
 #pragma omp parallel for schedule(static)
-    for (std::int64_t k = 0; k < nz; ++k)
-      for (std::int64_t j = 0; j < ny; ++j)
-        for (std::int64_t i = 0; i < nx; ++i) {
-          const std::int64_t p = i + nx * (j + ny * k);
+    for (std::int64_t k = 0; k < g.nz; ++k)
+      for (std::int64_t j = 0; j < g.ny; ++j)
+        for (std::int64_t i = 0; i < g.nx; ++i) {
+          const std::int64_t p = g.id(i, j, k);
           if (reach[p] || !out[p]) continue;
           bool any = false;
           for (int dk = -1; dk <= 1 && !any; ++dk)
             for (int dj = -1; dj <= 1 && !any; ++dj)
               for (int di = -1; di <= 1 && !any; ++di) {
                 const std::int64_t a = i + di, b = j + dj, c = k + dk;
-                if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
-                any = reach[a + nx * (b + ny * c)] != 0;
+                if (!g.in_grid(a, b, c)) continue;
+                any = reach[g.id(a, b, c)] != 0;
               }
           next[p] = any ? 1 : 0;
         }
     reach.swap(next);
   }
-  std::vector<unsigned char> sealed(total, 0);
-  for (std::int64_t p = 0; p < total; ++p) sealed[p] = (out[p] && !reach[p]) ? 1 : 0;
-  // Sealed pockets of fewer than `min_points` grid points (shallow dimples that the coarse
-  // cube misjudges) stay outside. Components by the 26-neighbourhood, in index order.
-  std::vector<unsigned char> done(total, 0);
+  return reach;
+}
+
+// Sealed pockets of fewer than `min_points` grid points (shallow dimples that the coarse
+// cube misjudges) stay outside. Components by the 26-neighbourhood, in index order.
+void drop_small_pockets(std::vector<unsigned char>& sealed, const GridFlags& g, int min_points) {
+  const std::int64_t nx = g.nx, ny = g.ny;
+  std::vector<unsigned char> done(g.total, 0);
   std::vector<std::int64_t> comp;
-  for (std::int64_t start = 0; start < total; ++start) {
+  for (std::int64_t start = 0; start < g.total; ++start) {
     if (!sealed[start] || done[start]) continue;
     comp.clear();
     comp.push_back(start);
@@ -218,8 +236,8 @@ std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& insi
         for (int dj = -1; dj <= 1; ++dj)
           for (int di = -1; di <= 1; ++di) {
             const std::int64_t a = i + di, b = j + dj, c = k + dk;
-            if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
-            const std::int64_t id = a + nx * (b + ny * c);
+            if (!g.in_grid(a, b, c)) continue;
+            const std::int64_t id = g.id(a, b, c);
             if (sealed[id] && !done[id]) {
               done[id] = 1;
               comp.push_back(id);
@@ -229,6 +247,20 @@ std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& insi
     if (static_cast<int>(comp.size()) < min_points)
       for (std::int64_t p : comp) sealed[p] = 0;
   }
+}
+
+}  // namespace
+
+std::vector<unsigned char> sealed_outside(const std::vector<unsigned char>& inside,
+                                          const Eigen::Vector3i& n, int radius, int min_points) {
+  const GridFlags g(n);
+  std::vector<unsigned char> out(g.total);
+  for (std::int64_t p = 0; p < g.total; ++p) out[p] = inside[p] ? 0 : 1;
+  const std::vector<unsigned char> core = eroded(out, g, radius);
+  const std::vector<unsigned char> reach = dilated_within(reached_from_border(core, g), out, g, radius);
+  std::vector<unsigned char> sealed(g.total, 0);
+  for (std::int64_t p = 0; p < g.total; ++p) sealed[p] = (out[p] && !reach[p]) ? 1 : 0;
+  drop_small_pockets(sealed, g, min_points);
   return sealed;
 }
 
@@ -269,20 +301,13 @@ RowMatrix3 guarded_move(const RowMatrix3& current, const RowMatrix3& target, con
   return next;
 }
 
-}  // namespace
-
-RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions& opts) {
-  validate(surface, "remesh_isosurface");
+// The sampling grid of remesh_isosurface (also the one polygonised): empty layers around the
+// surface; the fractional shift keeps grid points off the coordinates of axis-aligned input
+// (exact hits are handled anyway, but rarer is cheaper).
+IsoGrid remesh_grid(const Mesh& surface, const RemeshOptions& opts) {
   const double h = opts.voxel;
-  if (!(h > 0) || !std::isfinite(h))
-    throw InputError("remesh_isosurface: voxel must be a positive number of metres");
-  if (opts.relax_iterations < 0) throw InputError("remesh_isosurface: negative relax_iterations");
-  if (opts.close_radius < 0 || opts.close_radius > 8)
-    throw InputError("remesh_isosurface: close_radius must lie in 0..8 voxels");
   const Eigen::Vector3d lo = surface.V.colwise().minCoeff().transpose();
   const Eigen::Vector3d hi = surface.V.colwise().maxCoeff().transpose();
-  // Empty layers around the surface; the fractional shift keeps grid points off the
-  // coordinates of axis-aligned input (exact hits are handled anyway, but rarer is cheaper).
   const double pad = 2.0 + opts.close_radius;  // empty layers (the closing needs room)
   const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant((pad + 0.3819660112501051) * h);
   Eigen::Vector3i n;
@@ -296,29 +321,23 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
     throw InputError("remesh_isosurface: a voxel of " + std::to_string(h) + " m needs " +
                      std::to_string(total) + " grid points (limit " +
                      std::to_string(opts.max_grid_points) + ")");
-  IsoGrid grid;  // the sampling grid, also the one polygonised
+  IsoGrid grid;
   grid.origin = origin;
   grid.spacing = h;
   grid.size = n;
-  auto position = [&](std::int64_t id) { return grid.position(id); };
+  return grid;
+}
 
-  std::vector<unsigned char> inside = inside_grid(surface, origin, h, n);
-  // Outside space a scanner cannot reach (cavities behind narrow openings, slits narrower
-  // than the closing ball) counts as inside. Distances of those points are not used.
-  std::vector<unsigned char> sealed;
-  if (opts.close_radius > 0) {
-    sealed = sealed_outside(inside, n, opts.close_radius, 3);
-    for (size_t p = 0; p < sealed.size(); ++p)
-      if (sealed[p]) inside[p] = 1;
-  }
-  auto is_sealed = [&](std::int64_t p) { return !sealed.empty() && sealed[p]; };
-
+// The grid points at the ends of every edge of the Kuhn tetrahedra that changes sign, in
+// index order.
+std::vector<std::int64_t> sign_change_points(const IsoGrid& grid, const std::vector<unsigned char>& inside) {
+  const Eigen::Vector3i& n = grid.size;
+  const std::int64_t total = static_cast<std::int64_t>(n.x()) * n.y() * n.z();
   // The 7 edge directions of the Kuhn tetrahedra (bit 0 = +x, bit 1 = +y, bit 2 = +z).
   auto step = [&](int dir) {
     return static_cast<std::int64_t>(dir & 1) + ((dir >> 1) & 1) * static_cast<std::int64_t>(n.x()) +
            ((dir >> 2) & 1) * static_cast<std::int64_t>(n.x()) * n.y();
   };
-  // Signed distance (negative inside) at the endpoints of every edge that changes sign.
   std::vector<unsigned char> needed(total, 0);
   for (int k = 0; k + 1 < n.z(); ++k)
     for (int j = 0; j + 1 < n.y(); ++j)
@@ -332,6 +351,100 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   std::vector<std::int64_t> needed_ids;
   for (std::int64_t p = 0; p < total; ++p)
     if (needed[p]) needed_ids.push_back(p);
+  return needed_ids;
+}
+
+// X's closest points on the surface (target), with their faces and barycentric coordinates
+// when asked.
+void closest_all(const SurfaceBVH& bvh, const RowMatrix3& X, RowMatrix3& target, Eigen::VectorXi* face,
+                 RowMatrix3* bary) {
+  const Eigen::Index nv = X.rows();
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const ClosestPoint cp = bvh.closest(X.row(i).transpose());
+    target.row(i) = cp.point.transpose();
+    if (face) (*face)[i] = cp.face;
+    if (bary) bary->row(i) = cp.barycentric.transpose();
+  }
+}
+
+// Tangential relaxation: each vertex half-way to its neighbours' mean within its tangent
+// plane; returns the moved positions (not yet back on the surface).
+RowMatrix3 tangential_relaxation(const Mesh& out) {
+  const Eigen::Index nv = out.V.rows();
+  RowMatrix3 normal = RowMatrix3::Zero(nv, 3), sum = RowMatrix3::Zero(nv, 3);
+  Eigen::VectorXd cnt = Eigen::VectorXd::Zero(nv);
+  for (Eigen::Index f = 0; f < out.F.rows(); ++f) {
+    const Eigen::Vector3d w = face_normal(out.V, out.F, f);
+    for (int j = 0; j < 3; ++j) {
+      const int a = out.F(f, j), b = out.F(f, (j + 1) % 3);
+      normal.row(a) += w.transpose();
+      sum.row(a) += out.V.row(b);
+      sum.row(b) += out.V.row(a);
+      cnt[a] += 1;
+      cnt[b] += 1;
+    }
+  }
+  RowMatrix3 moved(nv, 3);
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const Eigen::Vector3d x = out.V.row(i);
+    Eigen::Vector3d nn = normal.row(i);
+    const double len = nn.norm();
+    if (len > 0) nn /= len;
+    Eigen::Vector3d d = sum.row(i).transpose() / std::max(1.0, cnt[i]) - x;
+    d -= nn * nn.dot(d);
+    moved.row(i) = (x + 0.5 * d).transpose();
+  }
+  return moved;
+}
+
+// The marched vertices projected onto the surface (vertices of the closing surface stay), then
+// relaxed tangentially relax_iterations times, each move guarded against flipping faces.
+void project_and_relax(Mesh& out, const SurfaceBVH& bvh, const std::vector<bool>& synthetic, int relax_iterations) {
+  const Eigen::Index nv = out.V.rows();
+  RowMatrix3 target(nv, 3);
+  closest_all(bvh, out.V, target, nullptr, nullptr);
+  for (Eigen::Index i = 0; i < nv; ++i)
+    if (synthetic[i]) target.row(i) = out.V.row(i);
+  out.V = guarded_move(out.V, target, out.F);
+  for (int it = 0; it < relax_iterations; ++it) {
+    // Half-way to the neighbours' mean within the tangent plane, then back onto the surface.
+    const RowMatrix3 moved = tangential_relaxation(out);
+    RowMatrix3 target2(nv, 3);
+    closest_all(bvh, moved, target2, nullptr, nullptr);
+    for (Eigen::Index i = 0; i < nv; ++i)
+      if (synthetic[i]) target2.row(i) = moved.row(i);
+    out.V = guarded_move(out.V, target2, out.F);
+  }
+}
+
+}  // namespace
+
+RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions& opts) {
+  validate(surface, "remesh_isosurface");
+  const double h = opts.voxel;
+  if (!(h > 0) || !std::isfinite(h))
+    throw InputError("remesh_isosurface: voxel must be a positive number of metres");
+  if (opts.relax_iterations < 0) throw InputError("remesh_isosurface: negative relax_iterations");
+  if (opts.close_radius < 0 || opts.close_radius > 8)
+    throw InputError("remesh_isosurface: close_radius must lie in 0..8 voxels");
+  const IsoGrid grid = remesh_grid(surface, opts);  // the sampling grid, also the one polygonised
+  const Eigen::Vector3i n = grid.size;
+  auto position = [&](std::int64_t id) { return grid.position(id); };
+
+  std::vector<unsigned char> inside = inside_grid(surface, grid.origin, h, n);
+  // Outside space a scanner cannot reach (cavities behind narrow openings, slits narrower
+  // than the closing ball) counts as inside. Distances of those points are not used.
+  std::vector<unsigned char> sealed;
+  if (opts.close_radius > 0) {
+    sealed = sealed_outside(inside, n, opts.close_radius, 3);
+    for (size_t p = 0; p < sealed.size(); ++p)
+      if (sealed[p]) inside[p] = 1;
+  }
+  auto is_sealed = [&](std::int64_t p) { return !sealed.empty() && sealed[p]; };
+
+  // Signed distance (negative inside) at the endpoints of every edge that changes sign.
+  const std::vector<std::int64_t> needed_ids = sign_change_points(grid, inside);
   if (needed_ids.empty())
     throw InputError("remesh_isosurface: the surface encloses no grid point at a voxel of " +
                      std::to_string(h) + " m (open, inside-out or too thin)");
@@ -375,61 +488,12 @@ RemeshResult remesh_isosurface_detailed(const Mesh& surface, const RemeshOptions
   result.closing_vertices = std::count(synthetic.begin(), synthetic.end(), true);
   Mesh& out = result.mesh;
   out = std::move(marched.mesh);
-
+  if (opts.project) project_and_relax(out, bvh, synthetic, opts.relax_iterations);
   const Eigen::Index nv = out.V.rows();
-  auto closest_all = [&](const RowMatrix3& X, RowMatrix3& target, Eigen::VectorXi* face,
-                         RowMatrix3* bary) {
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index i = 0; i < nv; ++i) {
-      const ClosestPoint cp = bvh.closest(X.row(i).transpose());
-      target.row(i) = cp.point.transpose();
-      if (face) (*face)[i] = cp.face;
-      if (bary) bary->row(i) = cp.barycentric.transpose();
-    }
-  };
-  if (opts.project) {
-    RowMatrix3 target(nv, 3);
-    closest_all(out.V, target, nullptr, nullptr);
-    for (Eigen::Index i = 0; i < nv; ++i)
-      if (synthetic[i]) target.row(i) = out.V.row(i);
-    out.V = guarded_move(out.V, target, out.F);
-    for (int it = 0; it < opts.relax_iterations; ++it) {
-      // Tangential relaxation: half-way to the neighbours' mean within the tangent plane,
-      // then back onto the surface.
-      RowMatrix3 normal = RowMatrix3::Zero(nv, 3), sum = RowMatrix3::Zero(nv, 3);
-      Eigen::VectorXd cnt = Eigen::VectorXd::Zero(nv);
-      for (Eigen::Index f = 0; f < out.F.rows(); ++f) {
-        const Eigen::Vector3d w = face_normal(out.V, out.F, f);
-        for (int j = 0; j < 3; ++j) {
-          const int a = out.F(f, j), b = out.F(f, (j + 1) % 3);
-          normal.row(a) += w.transpose();
-          sum.row(a) += out.V.row(b);
-          sum.row(b) += out.V.row(a);
-          cnt[a] += 1;
-          cnt[b] += 1;
-        }
-      }
-      RowMatrix3 moved(nv, 3);
-      for (Eigen::Index i = 0; i < nv; ++i) {
-        const Eigen::Vector3d x = out.V.row(i);
-        Eigen::Vector3d nn = normal.row(i);
-        const double len = nn.norm();
-        if (len > 0) nn /= len;
-        Eigen::Vector3d d = sum.row(i).transpose() / std::max(1.0, cnt[i]) - x;
-        d -= nn * nn.dot(d);
-        moved.row(i) = (x + 0.5 * d).transpose();
-      }
-      RowMatrix3 target2(nv, 3);
-      closest_all(moved, target2, nullptr, nullptr);
-      for (Eigen::Index i = 0; i < nv; ++i)
-        if (synthetic[i]) target2.row(i) = moved.row(i);
-      out.V = guarded_move(out.V, target2, out.F);
-    }
-  }
   result.source_face.resize(nv);
   result.source_barycentric.resize(nv, 3);
   RowMatrix3 unused(nv, 3);
-  closest_all(out.V, unused, &result.source_face, &result.source_barycentric);
+  closest_all(bvh, out.V, unused, &result.source_face, &result.source_barycentric);
   return result;
 }
 
