@@ -78,6 +78,43 @@ class PreconditionedMemory {
   double gamma_ = 1.0;
 };
 
+// The report of a minimisation that stops at value fx, gradient g.
+LbfgsReport finished_report(LbfgsReport& rep, double fx, const Eigen::VectorXd& g, const std::string& reason,
+                            bool converged, int evaluations, std::chrono::steady_clock::time_point t0) {
+  rep.value = fx;
+  rep.gradient_norm = g.norm();
+  rep.converged = converged;
+  rep.stop_reason = reason;
+  rep.evaluations = evaluations;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+// Back to the best point seen after a failed line search (it leaves x at its last trial), else
+// to the iteration's start (xp, gp, f_prev).
+void back_to_best(const TrackedObjective& obj, const Eigen::VectorXd& xp, const Eigen::VectorXd& gp, double f_prev,
+                  Eigen::VectorXd& x, Eigen::VectorXd& g, double& fx) {
+  if (obj.best_x.size() == x.size()) {
+    x = obj.best_x;
+    g = obj.best_g;
+    fx = obj.best_value;
+  } else {
+    x = xp;
+    g = gp;
+    fx = f_prev;
+  }
+}
+
+// The relative decrease of the iteration (f_prev -> fx) added to the last function_window ones;
+// true when every one of a full window is at most function_tolerance.
+bool function_stalled(const LbfgsOptions& opt, double f_prev, double fx, std::deque<double>& recent_decrease) {
+  recent_decrease.push_back((f_prev - fx) / std::max(std::abs(fx), 1e-300));
+  if (static_cast<int>(recent_decrease.size()) > opt.function_window) recent_decrease.pop_front();
+  bool stalled = static_cast<int>(recent_decrease.size()) == opt.function_window;
+  for (double r : recent_decrease) stalled = stalled && r <= opt.function_tolerance;
+  return stalled;
+}
+
 }  // namespace
 
 LbfgsReport minimize_lbfgs(const LbfgsObjective& f, Eigen::VectorXd& x, const LbfgsOptions& opt,
@@ -102,13 +139,7 @@ LbfgsReport minimize_lbfgs(const LbfgsObjective& f, Eigen::VectorXd& x, const Lb
   const double gtol = std::max(opt.gradient_tolerance,
                                opt.relative_gradient_tolerance * rep.initial_gradient_norm);
   auto finish = [&](const std::string& reason, bool converged) {
-    rep.value = fx;
-    rep.gradient_norm = g.norm();
-    rep.converged = converged;
-    rep.stop_reason = reason;
-    rep.evaluations = obj.evaluations;
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return rep;
+    return finished_report(rep, fx, g, reason, converged, obj.evaluations, t0);
   };
   if (n == 0 || rep.initial_gradient_norm <= gtol || rep.initial_gradient_norm == 0.0)
     return finish("gradient", true);
@@ -129,16 +160,7 @@ LbfgsReport minimize_lbfgs(const LbfgsObjective& f, Eigen::VectorXd& x, const Lb
     try {
       LBFGSpp::LineSearchBacktracking<double>::LineSearch(obj, fx, x, g, step, d, xp, param);
     } catch (const std::exception& e) {
-      // Back to the best point seen (the line search leaves x at its last trial).
-      if (obj.best_x.size() == n) {
-        x = obj.best_x;
-        g = obj.best_g;
-        fx = obj.best_value;
-      } else {
-        x = xp;
-        g = gp;
-        fx = f_prev;
-      }
+      back_to_best(obj, xp, gp, f_prev, x, g, fx);
       rep.iterations = k - 1;
       // Small gradient already: a noisy objective cannot be decreased further, call it done.
       return finish(std::string("line search: ") + e.what(), g.norm() <= gtol);
@@ -147,13 +169,8 @@ LbfgsReport minimize_lbfgs(const LbfgsObjective& f, Eigen::VectorXd& x, const Lb
     const double gnorm = g.norm();
     if (on_iteration) on_iteration(k, fx, gnorm, x);
     if (gnorm <= gtol) return finish("gradient", true);
-    if (opt.function_tolerance > 0 && opt.function_window > 0) {
-      recent_decrease.push_back((f_prev - fx) / std::max(std::abs(fx), 1e-300));
-      if (static_cast<int>(recent_decrease.size()) > opt.function_window) recent_decrease.pop_front();
-      bool stalled = static_cast<int>(recent_decrease.size()) == opt.function_window;
-      for (double r : recent_decrease) stalled = stalled && r <= opt.function_tolerance;
-      if (stalled) return finish("function", true);
-    }
+    if (opt.function_tolerance > 0 && opt.function_window > 0 && function_stalled(opt, f_prev, fx, recent_decrease))
+      return finish("function", true);
     if (k >= opt.max_iterations) return finish("max_iterations", false);
 
     const Eigen::VectorXd s = x - xp, y = g - gp;

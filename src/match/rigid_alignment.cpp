@@ -115,6 +115,77 @@ double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel
 
 namespace {
 
+// g x = s R (x - cS) + cT + t  as  s R x + b for the parameters p (quaternion, t, log s when
+// with_scale); T is mapped onto S by g⁻¹.
+SimilarityTransform source_motion(const Eigen::VectorXd& p, const Eigen::Vector3d& cS, const Eigen::Vector3d& cT,
+                                  bool with_scale) {
+  const Eigen::Matrix3d R = quaternion_rotation(p.head<4>());
+  const double sc = with_scale ? std::exp(p[7]) : 1.0;
+  SimilarityTransform g;
+  g.rotation = R;
+  g.scale = sc;
+  g.translation = cT + p.segment<3>(4) - sc * (R * cS);
+  return g;
+}
+
+// A short L-BFGS run from each start rotation (with scale: from the size ratio), each one's
+// data term and motion recorded in res; returns the parameters of the best.
+Eigen::VectorXd best_start(const LbfgsObjective& f, const std::vector<Eigen::Matrix3d>& starts,
+                           const RigidAlignmentOptions& opt, double size_ratio, const LbfgsOptions& lo_start,
+                           const Eigen::Vector3d& cS, const Eigen::Vector3d& cT, RigidAlignmentResult& res) {
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_p;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const Eigen::Quaterniond q0(starts[k]);
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(opt.scale ? 8 : 7);
+    p.head<4>() << q0.w(), q0.x(), q0.y(), q0.z();
+    if (opt.scale) p[7] = std::log(size_ratio);
+    const LbfgsReport r = minimize_lbfgs(f, p, lo_start);
+    res.start_distances.push_back(r.value);
+    res.start_transforms.push_back(source_motion(p, cS, cT, opt.scale).inverse());
+    if (opt.progress) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "align start %zu/%zu: data %.6e (%d it)", k + 1,
+                    starts.size(), r.value, r.iterations);
+      progress(buf);
+    }
+    if (r.value < best) {
+      best = r.value;
+      best_p = p;
+      res.best_start = static_cast<int>(k);
+    }
+  }
+  return best_p;
+}
+
+// A fitted scale more than kScaleMismatch away from the size ratio did not find the body (it
+// fits a part of it, or shrinks onto a detail): refuse rather than return a body of the wrong
+// size. `prescale`: the factor the target was divided by, for the messages.
+void check_fitted_scale(const RigidAlignmentResult& res, double size_ratio, double prescale) {
+  // A fit whose data term did not fall never overlapped the target (relative distance 1 is
+  // no overlap at all; a current of the wrong orientation is minimised by shrinking the
+  // source towards it): its scale is the optimiser's drift, not the target's size.
+  if ((!(res.distance_after < res.distance_before) && res.distance_after > 1e-2) ||
+      !(res.distance_after < kNoOverlap)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "alignment with scale did not fit: its data term went %.4g -> %.4g (relative; 1 is no "
+                  "overlap) with scale %.4g; check that the target is a whole body with outward normals, or "
+                  "convert it to the source's units and align without scale",
+                  res.distance_before, res.distance_after, prescale / res.target_to_source.scale);
+    throw InputError(buf);
+  }
+  const double fitted = 1.0 / res.target_to_source.scale;
+  if (!(fitted > size_ratio / kScaleMismatch && fitted < size_ratio * kScaleMismatch)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "alignment with scale fitted %.4g, but the target is %.4g times the source's size "
+                  "(bounding-box diagonals); convert it to the source's units and align without scale",
+                  prescale * fitted, prescale * size_ratio);
+    throw InputError(buf);
+  }
+}
+
 // rigid_align on a target already brought to the source's size when opt.scale (`prescale`: the
 // factor it was divided by, for the messages).
 RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& target, const RigidAlignmentOptions& opt,
@@ -149,16 +220,6 @@ RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& targe
   };
 
   res.distance_before = kernel.distance(source, *T, nullptr) / tt;
-  // g x = s R (x - cS) + cT + t  as  s R x + b; T is mapped onto S by g⁻¹.
-  auto motion_of = [&](const Eigen::VectorXd& p) {
-    const Eigen::Matrix3d R = quaternion_rotation(p.head<4>());
-    const double sc = opt.scale ? std::exp(p[7]) : 1.0;
-    SimilarityTransform g;
-    g.rotation = R;
-    g.scale = sc;
-    g.translation = cT + p.segment<3>(4) - sc * (R * cS);
-    return g;
-  };
   const auto starts = opt.start_rotations.empty() ? initial_rotations(opt.starts) : opt.start_rotations;
   // With scale, every start begins at the ratio of the bounding-box diagonals, s₀ = diag T /
   // diag S: from s = 1 a few L-BFGS iterations cannot cross three orders of magnitude (a
@@ -170,28 +231,7 @@ RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& targe
   lo_start.max_iterations = opt.start_iterations;
   lo_start.relative_gradient_tolerance = 1e-6;
   lo_start.initial_step_length = 1e-2;
-  double best = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd best_p;
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    const Eigen::Quaterniond q0(starts[k]);
-    Eigen::VectorXd p = Eigen::VectorXd::Zero(opt.scale ? 8 : 7);
-    p.head<4>() << q0.w(), q0.x(), q0.y(), q0.z();
-    if (opt.scale) p[7] = std::log(size_ratio);
-    const LbfgsReport r = minimize_lbfgs(f, p, lo_start);
-    res.start_distances.push_back(r.value);
-    res.start_transforms.push_back(motion_of(p).inverse());
-    if (opt.progress) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "align start %zu/%zu: data %.6e (%d it)", k + 1,
-                    starts.size(), r.value, r.iterations);
-      progress(buf);
-    }
-    if (r.value < best) {
-      best = r.value;
-      best_p = p;
-      res.best_start = static_cast<int>(k);
-    }
-  }
+  Eigen::VectorXd best_p = best_start(f, starts, opt, size_ratio, lo_start, cS, cT, res);
   LbfgsOptions lo_final = lo_start;
   lo_final.max_iterations = opt.iterations;
   const LbfgsReport r = minimize_lbfgs(f, best_p, lo_final);
@@ -202,33 +242,8 @@ RigidAlignmentResult align_in_source_units(const Mesh& source, const Mesh& targe
                   res.distance_before, r.value, res.best_start + 1, r.iterations);
     progress(buf);
   }
-  res.target_to_source = motion_of(best_p).inverse();
-  // A fitted scale more than kScaleMismatch away from the size ratio did not find the body (it
-  // fits a part of it, or shrinks onto a detail): refuse rather than return a body of the wrong size.
-  if (opt.scale) {
-    // A fit whose data term did not fall never overlapped the target (relative distance 1 is
-    // no overlap at all; a current of the wrong orientation is minimised by shrinking the
-    // source towards it): its scale is the optimiser's drift, not the target's size.
-    if ((!(res.distance_after < res.distance_before) && res.distance_after > 1e-2) ||
-        !(res.distance_after < kNoOverlap)) {
-      char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "alignment with scale did not fit: its data term went %.4g -> %.4g (relative; 1 is no "
-                    "overlap) with scale %.4g; check that the target is a whole body with outward normals, or "
-                    "convert it to the source's units and align without scale",
-                    res.distance_before, res.distance_after, prescale / res.target_to_source.scale);
-      throw InputError(buf);
-    }
-    const double fitted = 1.0 / res.target_to_source.scale;
-    if (!(fitted > size_ratio / kScaleMismatch && fitted < size_ratio * kScaleMismatch)) {
-      char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "alignment with scale fitted %.4g, but the target is %.4g times the source's size "
-                    "(bounding-box diagonals); convert it to the source's units and align without scale",
-                    prescale * fitted, prescale * size_ratio);
-      throw InputError(buf);
-    }
-  }
+  res.target_to_source = source_motion(best_p, cS, cT, opt.scale).inverse();
+  if (opt.scale) check_fitted_scale(res, size_ratio, prescale);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

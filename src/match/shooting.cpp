@@ -197,156 +197,57 @@ class Shooter {
   // the foot point x_k. Throws StepFailure.
   Eigen::VectorXd solve(StepResidual& phi, const Vertices& q_cur, Eigen::VectorXd y,
                         ShootingStep& st, int fine_index) {
-    const double scale = phi.momentum().norm();
+    NewtonState s;
+    s.scale = phi.momentum().norm();
     const Eigen::RowVector3d lo = q_cur.colwise().minCoeff(), hi = q_cur.colwise().maxCoeff();
-    const double target_move = o_.fd_step * std::max((hi - lo).norm(), 1e-12);
-    const double goal = o_.tolerance * scale;
-    Eigen::VectorXd r = phi(y);
-    st.initial_residual = r.norm();
-    st.scale = scale;
-    double mu = 0.0;
-    bool fresh = false;  // J was computed at the current y
-    int iterations = 0;
-    // Round-off floor: Φ is the difference of two momenta of size s computed from vertex
-    // positions (|q| ~ 1 m) whose differences Δ are small (a 60 fps frame over 64 sub-steps:
-    // ~1e-4 m), so its rounding error relative to s grows like ε |q| / |Δ| times the metric's
-    // conditioning. Once Newton no longer contracts (`stalls` steps from a fresh Jacobian
-    // without halving the best |Φ|), the residual is that floor: accepted when it is below
-    // round_off_tolerance · s. (Refining the step would not help: smaller Δ, higher floor.)
-    double best = r.norm();
-    int stalls = 0;
-    auto at_round_off = [&] { return stalls >= 3 && r.norm() <= o_.round_off_tolerance * scale; };
-    auto fail = [&](const std::string& why, bool finite = true) {
-      StepFailure f;
-      f.why = why;
-      f.residual = r.norm();
-      f.relative = r.norm() / std::max(scale, 1e-300);
-      f.finite = finite && std::isfinite(r.norm());
-      st.iterations += iterations;
-      throw f;
-    };
+    s.target_move = o_.fd_step * std::max((hi - lo).norm(), 1e-12);
+    const double goal = o_.tolerance * s.scale;
+    s.y = std::move(y);
+    s.r = phi(s.y);
+    st.initial_residual = s.r.norm();
+    st.scale = s.scale;
+    s.best = s.r.norm();
     if (!dense_ && !o_.metric_inverse && is_vertex_ && fine_index % std::max(1, o_.preconditioner_every) == 0)
       metric_inverse_ = h2_vertex_preconditioner(Mesh{q_cur, metric_->faces()}, metric_->parameters());
 
-    // Central difference of Φ along v at y (matrix-free products).
-    auto jacobian_times = [&](const Eigen::VectorXd& at, const Vertices& q_at,
-                              const Eigen::VectorXd& v) -> Eigen::VectorXd {
-      const double size = vertex_size(P_, q_at, at, v);
-      if (!(size > 0)) return Eigen::VectorXd::Zero(n_);
-      const double eps = target_move / size;
-      return (phi(at + eps * v) - phi(at - eps * v)) / (2.0 * eps);
-    };
-
-    while (!(r.norm() <= goal)) {
-      if (!std::isfinite(r.norm())) fail("non-finite residual", false);
-      if (at_round_off()) {
+    while (!(s.r.norm() <= goal)) {
+      if (!std::isfinite(s.r.norm())) fail(s, st, "non-finite residual", false);
+      if (at_round_off(s)) {
         ++st.round_off;
         break;
       }
-      if (iterations >= o_.max_iterations) {
+      if (s.iterations >= o_.max_iterations) {
         // Within 100x of the goal Newton has reached the round-off of the gradients (seen at
         // ~2e-9 of the momentum on 13380-vertex meshes): accept, the residual is reported.
-        if (r.norm() <= 100.0 * goal) break;
+        if (s.r.norm() <= 100.0 * goal) break;
         // Below round_off_tolerance the step is solved to the round-off floor whether Newton
         // stalled there or still contracts slowly: the floor grows with the sub-step count
         // (smaller Δ), and a 15 fps walk refined to 256 sub-steps stopped at the limit at
         // 5.3e-8 of the momentum, far from the ~1e-2 of a step without a root.
-        if (r.norm() <= o_.round_off_tolerance * scale) {
+        if (s.r.norm() <= o_.round_off_tolerance * s.scale) {
           ++st.round_off;
           break;
         }
-        fail("iteration limit");
+        fail(s, st, "iteration limit");
       }
-      Eigen::VectorXd d;
-      if (dense_) {
-        if (!have_J_) {
-          compute_jacobian(phi, y, target_move);
-          fresh = true;
-          ++st.jacobians;
-        }
-        if (mu == 0.0) {
-          d = -lu_.solve(r);
-        } else {
-          Eigen::MatrixXd A = J_.transpose() * J_;
-          A.diagonal() += mu * A.diagonal().cwiseMax(1e-300);
-          d = -A.ldlt().solve(J_.transpose() * r);
-        }
-      } else {
-        const Vertices qy = P_.decode(y);
-        auto A = [&](const Eigen::VectorXd& v) { return jacobian_times(y, qy, v); };
-        LinearOperator M;
-        if (metric_inverse_) M = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-            return -0.25 * metric_inverse_(v);
-          };
-        double rel = 0;
-        const Eigen::VectorXd b = -r;
-        st.linear_iterations += gmres(A, M, b, d, o_.gmres_tolerance, o_.gmres_restart,
-                                      o_.gmres_max_iterations, &rel);
-        if (!(rel < 0.5)) fail("GMRES reached only " + sci(rel) + " of the right-hand side");
-        if (mu > 0) d *= 1.0 / (1.0 + mu);  // backtracking in place of damping
-      }
+      Eigen::VectorXd d = newton_direction(phi, s, st);
       if (!d.allFinite()) {
-        if (dense_ && !fresh) {  // a stale or updated Jacobian: recompute before giving up
+        if (dense_ && !s.fresh) {  // a stale or updated Jacobian: recompute before giving up
           have_J_ = false;
           continue;
         }
-        fail("singular Jacobian");
+        fail(s, st, "singular Jacobian");
       }
-      Eigen::VectorXd y_try = y + d;
+      Eigen::VectorXd y_try = s.y + d;
       Eigen::VectorXd r_try = phi(y_try);
-      ++iterations;
-      // Backtracking along a Newton direction from a Jacobian at y: where Φ bends within the
-      // step (a metric that changes fast over one fine step) the full step overshoots while a
-      // fraction of it still lowers |Φ|. Each trial costs one residual, against 2 code_size
-      // for the Jacobian that damping would recompute (measured on a stiff 15 fps walk: the
-      // damped iteration alternated between an overshooting and a short step, one Jacobian
-      // per iteration, and stopped at the iteration limit at 3e-2 of the momentum).
-      if (o_.line_search && dense_ && fresh && mu == 0.0 && !(r_try.norm() < r.norm())) {
-        for (double alpha = 0.5; alpha >= 1.0 / 64.0; alpha *= 0.5) {
-          const Eigen::VectorXd y_a = y + alpha * d;
-          const Eigen::VectorXd r_a = phi(y_a);
-          if (r_a.norm() < r.norm()) {
-            d *= alpha;
-            y_try = y_a;
-            r_try = r_a;
-            break;
-          }
-        }
-      }
-      // A stall counts only for a step from a Jacobian at y (a chord step from an older one
-      // may contract slowly for other reasons; it is refreshed instead).
-      if (r_try.norm() < 0.5 * best) {
-        best = r_try.norm();
-        stalls = 0;
-      } else if (!dense_ || fresh) {
-        ++stalls;
-      }
-      if (r_try.norm() < r.norm()) {
-        const double contraction = r_try.norm() / r.norm();
-        if (dense_) {
-          // Good Broyden: J += (Δr - J d) dᵀ / dᵀd, so J maps the step just taken exactly.
-          const double dd = d.squaredNorm();
-          if (dd > 0) {
-            J_ += ((r_try - r) - J_ * d) * (d.transpose() / dd);
-            lu_.compute(J_);
-          }
-          if (contraction > o_.refresh_ratio) have_J_ = false;
-        }
-        y = y_try;
-        r = r_try;
-        mu = mu > 1e-8 ? mu / 10.0 : 0.0;
-        fresh = false;
-      } else if (dense_ && !fresh) {
-        have_J_ = false;  // a stale Jacobian: recompute at y before damping
-      } else {
-        mu = mu > 0 ? 10.0 * mu : (dense_ ? 1e-6 : 1.0);
-        if (mu > 1e12 && !at_round_off()) fail("no descent direction (damping exhausted)");
-      }
+      ++s.iterations;
+      backtrack(phi, s, d, y_try, r_try);
+      take_step(s, st, d, y_try, r_try);
     }
-    st.iterations += iterations;
-    st.residual = r.norm();
-    st.relative_residual = std::max(st.relative_residual, r.norm() / std::max(scale, 1e-300));
-    return y;
+    st.iterations += s.iterations;
+    st.residual = s.r.norm();
+    st.relative_residual = std::max(st.relative_residual, s.r.norm() / std::max(s.scale, 1e-300));
+    return s.y;
   }
 
   // The S-segment discrete geodesic between the ends of `fine` (kept fixed), started from
@@ -423,6 +324,136 @@ class Shooter {
   }
 
  private:
+  // The state of one step's Newton iteration.
+  struct NewtonState {
+    Eigen::VectorXd y, r;      // the iterate and Φ(y)
+    double scale = 0.0;        // |momentum|: the size the residual is measured against
+    double target_move = 0.0;  // the finite differences' largest vertex move
+    double mu = 0.0;           // damping (0: a Newton step)
+    bool fresh = false;        // J was computed at the current y
+    int iterations = 0;
+    // Round-off floor: Φ is the difference of two momenta of size s computed from vertex
+    // positions (|q| ~ 1 m) whose differences Δ are small (a 60 fps frame over 64 sub-steps:
+    // ~1e-4 m), so its rounding error relative to s grows like ε |q| / |Δ| times the metric's
+    // conditioning. Once Newton no longer contracts (`stalls` steps from a fresh Jacobian
+    // without halving the best |Φ|), the residual is that floor: accepted when it is below
+    // round_off_tolerance · s. (Refining the step would not help: smaller Δ, higher floor.)
+    double best = 0.0;
+    int stalls = 0;
+  };
+
+  bool at_round_off(const NewtonState& s) const {
+    return s.stalls >= 3 && s.r.norm() <= o_.round_off_tolerance * s.scale;
+  }
+
+  [[noreturn]] static void fail(const NewtonState& s, ShootingStep& st, const std::string& why, bool finite = true) {
+    StepFailure f;
+    f.why = why;
+    f.residual = s.r.norm();
+    f.relative = s.r.norm() / std::max(s.scale, 1e-300);
+    f.finite = finite && std::isfinite(s.r.norm());
+    st.iterations += s.iterations;
+    throw f;
+  }
+
+  // The Newton (or damped) direction at s.y: from the dense Jacobian (LU, or Levenberg-Marquardt
+  // when damped) or by GMRES on matrix-free central differences of Φ (damping there scales the
+  // step instead).
+  Eigen::VectorXd newton_direction(StepResidual& phi, NewtonState& s, ShootingStep& st) {
+    Eigen::VectorXd d;
+    if (dense_) {
+      if (!have_J_) {
+        compute_jacobian(phi, s.y, s.target_move);
+        s.fresh = true;
+        ++st.jacobians;
+      }
+      if (s.mu == 0.0) {
+        d = -lu_.solve(s.r);
+      } else {
+        Eigen::MatrixXd A = J_.transpose() * J_;
+        A.diagonal() += s.mu * A.diagonal().cwiseMax(1e-300);
+        d = -A.ldlt().solve(J_.transpose() * s.r);
+      }
+      return d;
+    }
+    const Vertices qy = P_.decode(s.y);
+    // Central difference of Φ along v at y (matrix-free products).
+    auto A = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+      const double size = vertex_size(P_, qy, s.y, v);
+      if (!(size > 0)) return Eigen::VectorXd::Zero(n_);
+      const double eps = s.target_move / size;
+      return (phi(s.y + eps * v) - phi(s.y - eps * v)) / (2.0 * eps);
+    };
+    LinearOperator M;
+    if (metric_inverse_) M = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+        return -0.25 * metric_inverse_(v);
+      };
+    double rel = 0;
+    const Eigen::VectorXd b = -s.r;
+    st.linear_iterations += gmres(A, M, b, d, o_.gmres_tolerance, o_.gmres_restart,
+                                  o_.gmres_max_iterations, &rel);
+    if (!(rel < 0.5)) fail(s, st, "GMRES reached only " + sci(rel) + " of the right-hand side");
+    if (s.mu > 0) d *= 1.0 / (1.0 + s.mu);  // backtracking in place of damping
+    return d;
+  }
+
+  // Backtracking along a Newton direction from a Jacobian at y: where Φ bends within the
+  // step (a metric that changes fast over one fine step) the full step overshoots while a
+  // fraction of it still lowers |Φ|. Each trial costs one residual, against 2 code_size
+  // for the Jacobian that damping would recompute (measured on a stiff 15 fps walk: the
+  // damped iteration alternated between an overshooting and a short step, one Jacobian
+  // per iteration, and stopped at the iteration limit at 3e-2 of the momentum).
+  void backtrack(StepResidual& phi, const NewtonState& s, Eigen::VectorXd& d, Eigen::VectorXd& y_try,
+                 Eigen::VectorXd& r_try) const {
+    if (!(o_.line_search && dense_ && s.fresh && s.mu == 0.0 && !(r_try.norm() < s.r.norm()))) return;
+    for (double alpha = 0.5; alpha >= 1.0 / 64.0; alpha *= 0.5) {
+      const Eigen::VectorXd y_a = s.y + alpha * d;
+      const Eigen::VectorXd r_a = phi(y_a);
+      if (r_a.norm() < s.r.norm()) {
+        d *= alpha;
+        y_try = y_a;
+        r_try = r_a;
+        break;
+      }
+    }
+  }
+
+  // The trial point y_try = y + d with its residual r_try: counted as a stall or not, then
+  // accepted when it lowers |Φ| (a Broyden update of the dense Jacobian, less damping), else
+  // the Jacobian refreshed or the damping raised.
+  void take_step(NewtonState& s, ShootingStep& st, const Eigen::VectorXd& d, const Eigen::VectorXd& y_try,
+                 const Eigen::VectorXd& r_try) {
+    // A stall counts only for a step from a Jacobian at y (a chord step from an older one
+    // may contract slowly for other reasons; it is refreshed instead).
+    if (r_try.norm() < 0.5 * s.best) {
+      s.best = r_try.norm();
+      s.stalls = 0;
+    } else if (!dense_ || s.fresh) {
+      ++s.stalls;
+    }
+    if (r_try.norm() < s.r.norm()) {
+      const double contraction = r_try.norm() / s.r.norm();
+      if (dense_) {
+        // Good Broyden: J += (Δr - J d) dᵀ / dᵀd, so J maps the step just taken exactly.
+        const double dd = d.squaredNorm();
+        if (dd > 0) {
+          J_ += ((r_try - s.r) - J_ * d) * (d.transpose() / dd);
+          lu_.compute(J_);
+        }
+        if (contraction > o_.refresh_ratio) have_J_ = false;
+      }
+      s.y = y_try;
+      s.r = r_try;
+      s.mu = s.mu > 1e-8 ? s.mu / 10.0 : 0.0;
+      s.fresh = false;
+    } else if (dense_ && !s.fresh) {
+      have_J_ = false;  // a stale Jacobian: recompute at y before damping
+    } else {
+      s.mu = s.mu > 0 ? 10.0 * s.mu : (dense_ ? 1e-6 : 1.0);
+      if (s.mu > 1e12 && !at_round_off(s)) fail(s, st, "no descent direction (damping exhausted)");
+    }
+  }
+
   // Central differences J_j = (Φ(y + ε_j e_j) - Φ(y - ε_j e_j)) / 2ε_j with ε_j moving the
   // decoded mesh by target_move at most (forward differences leave an O(ε) error that the
   // small eigenvalues of vertex-space Jacobians, condition ~1e8, do not tolerate). Affine codes: the perturbed mesh is q(y) + ε_j b_j and the gradient
@@ -512,13 +543,11 @@ std::string step_error_message(const ShootingOptions& o, int step, int K, int S,
   return s.str();
 }
 
-// With velocity set, the first fine point is the discrete Legendre transform of the velocity
-// (see shoot_velocity) and the path starts from x_0 alone.
-void shoot_into(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
-                std::shared_ptr<const Parametrization> parametrization,
-                const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
-                const ShootingOptions& options, const Eigen::VectorXd* velocity) {
-  const auto t_all = Clock::now();
+// The inputs shoot_into checks before any work.
+void check_shooting_inputs(const std::shared_ptr<const H2Metric>& metric,
+                           const std::shared_ptr<const Parametrization>& parametrization,
+                           const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
+                           const ShootingOptions& options) {
   if (!metric) throw InputError("shoot: no H2 metric");
   if (!parametrization) throw InputError("shoot: no parametrization");
   if (K < 1) throw InputError("shoot: needs at least one step, got " + std::to_string(K));
@@ -538,64 +567,94 @@ void shoot_into(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
       metric->compute().precision != Precision::Float64)
     throw InputError("shoot: needs a Float64 H2 metric (the finite-difference Jacobian and the "
                      "residual tolerance need double-precision gradients)");
-  const Parametrization& P = *parametrization;
-  Shooter shooter(metric, parametrization, options, K);
-  const bool forced = options.substeps > 0;
-  int S = forced ? options.substeps : 1;
-  const int S_max = forced ? options.substeps : std::max(1, options.max_substeps);
+}
 
-  result = ShootingResult{};
-  result.jacobian = shooter.dense() ? "dense finite differences" : "matrix-free Newton-Krylov (GMRES)";
-  result.codes = {x0};
-  int fine_index = 0;
+// One shooting run: K frame steps, each of S fine steps (S doubled where a step fails, up to
+// S_max), into result.
+class ShootingRun {
+ public:
+  ShootingRun(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
+              std::shared_ptr<const Parametrization> parametrization, int K, const ShootingOptions& options)
+      : result_(result), metric_(metric), P_(*parametrization), shooter_(metric, parametrization, options, K),
+        o_(options), K_(K), forced_(options.substeps > 0), S_(forced_ ? options.substeps : 1),
+        S_max_(forced_ ? options.substeps : std::max(1, options.max_substeps)) {}
 
-  auto report = [&](const ShootingStep& st) {
-    if (!options.progress) return;
-    progress(options.label + " step " + std::to_string(st.index) + "/" + std::to_string(K) + ": " +
+  void run(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, const Eigen::VectorXd* velocity) {
+    result_ = ShootingResult{};
+    result_.jacobian = shooter_.dense() ? "dense finite differences" : "matrix-free Newton-Krylov (GMRES)";
+    result_.codes = {x0};
+    if (velocity) {
+      velocity_start(x0, *velocity);
+    } else {
+      result_.codes.push_back(x1);
+      interval_ = {x0, x1};
+      if (S_ > 1) {
+        ShootingStep scratch;
+        try {
+          interval_ = shooter_.refine(interval_, S_, scratch);
+        } catch (const StepFailure& f) {
+          raise(2, f, S_);
+        }
+      }
+      fine_length_ = length_of(interval_[S_ - 1], interval_[S_]);
+    }
+    result_.start_substeps = S_;
+    for (int k = 1; k < K_; ++k) frame_step(k);
+  }
+
+ private:
+  void report(const ShootingStep& st) const {
+    if (!o_.progress) return;
+    progress(o_.label + " step " + std::to_string(st.index) + "/" + std::to_string(K_) + ": " +
              std::to_string(st.substeps) + " sub-step" + (st.substeps > 1 ? "s" : "") +
              (st.refinements ? " (refined " + std::to_string(st.refinements) + "x)" : "") + ", |Phi| " +
              sci(st.relative_residual) + " of the momentum, " + std::to_string(st.iterations) + " it, " +
              std::to_string(st.evaluations) + " gradients" +
-             (shooter.dense() ? ", " + std::to_string(st.jacobians) + " Jacobians"
-                              : ", " + std::to_string(st.linear_iterations) + " GMRES it") +
+             (shooter_.dense() ? ", " + std::to_string(st.jacobians) + " Jacobians"
+                               : ", " + std::to_string(st.linear_iterations) + " GMRES it") +
              ", " + sci(st.seconds) + " s");
-  };
-  auto raise = [&](int step, const StepFailure& f, int S_now) {
+  }
+
+  [[noreturn]] void raise(int step, const StepFailure& f, int S_now) const {
     const ShootingError::Kind kind = !f.finite ? ShootingError::Kind::Degenerate
                                      : (f.why.rfind("iteration limit", 0) == 0 || f.why.rfind("far root", 0) == 0 ||
                                         f.why.rfind("no descent", 0) == 0)
                                          ? ShootingError::Kind::TooFarApart
                                          : ShootingError::Kind::Numerical;
-    throw ShootingError(step_error_message(options, step, K, S_now, forced, f, kind), step, f.residual, kind);
-  };
+    throw ShootingError(step_error_message(o_, step, K_, S_now, forced_, f, kind), step, f.residual, kind);
+  }
+
+  double length_of(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+    return std::sqrt(std::max(metric_->path_energy({P_.decode(a), P_.decode(b)}), 0.0));
+  }
 
   // S fine steps from (prev, cur) with prevprev for the predictor (may be empty); returns the
   // fine points after cur (S of them). The first fine step's momentum is c0 when given.
-  auto fine_steps = [&](const Eigen::VectorXd* prevprev, Eigen::VectorXd prev, Eigen::VectorXd cur, int count,
-                        const Eigen::VectorXd* c0, const Eigen::VectorXd* guess0, double* previous_length,
-                        ShootingStep& st) {
+  PathCodes fine_steps(const Eigen::VectorXd* prevprev, Eigen::VectorXd prev, Eigen::VectorXd cur, int count,
+                       const Eigen::VectorXd* c0, const Eigen::VectorXd* guess0, double* previous_length,
+                       ShootingStep& st) {
     PathCodes out;
     Eigen::VectorXd pp = prevprev ? *prevprev : Eigen::VectorXd();
     bool have_pp = prevprev != nullptr;
-    Vertices q_prev = c0 ? Vertices() : P.decode(prev), q_cur = P.decode(cur);
+    Vertices q_prev = c0 ? Vertices() : P_.decode(prev), q_cur = P_.decode(cur);
     for (int j = 0; j < count; ++j) {
-      StepResidual phi = (j == 0 && c0) ? StepResidual(*metric, P, q_cur, *c0)
-                                        : StepResidual(*metric, P, q_prev, static_cast<const Vertices&>(q_cur));
+      StepResidual phi = (j == 0 && c0) ? StepResidual(*metric_, P_, q_cur, *c0)
+                                        : StepResidual(*metric_, P_, q_prev, static_cast<const Vertices&>(q_cur));
       Eigen::VectorXd y = (j == 0 && guess0) ? *guess0
                           : have_pp ? Eigen::VectorXd(3.0 * cur - 3.0 * prev + pp)
                                     : Eigen::VectorXd(2.0 * cur - prev);
       try {
-        y = shooter.solve(phi, q_cur, y, st, fine_index);
+        y = shooter_.solve(phi, q_cur, y, st, fine_index_);
       } catch (StepFailure&) {
         st.evaluations += phi.evaluations;
         throw;
       }
       st.evaluations += phi.evaluations;
-      ++fine_index;
-      Vertices q_next = P.decode(y);
-      const double length = std::sqrt(std::max(metric->path_energy({q_cur, q_next}), 0.0));
-      if (!forced && previous_length && *previous_length > 0 &&
-          std::abs(length - *previous_length) > options.speed_change * *previous_length) {
+      ++fine_index_;
+      Vertices q_next = P_.decode(y);
+      const double length = std::sqrt(std::max(metric_->path_energy({q_cur, q_next}), 0.0));
+      if (!forced_ && previous_length && *previous_length > 0 &&
+          std::abs(length - *previous_length) > o_.speed_change * *previous_length) {
         StepFailure f;
         f.why = "far root: fine step length " + sci(length) + " after " + sci(*previous_length);
         f.residual = st.residual;
@@ -612,121 +671,131 @@ void shoot_into(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
       out.push_back(y);
     }
     return out;
-  };
+  }
 
-  // The fine path of the last frame interval: interval[0] = x_{k-1}, interval[S] = x_k.
-  PathCodes interval;
-  double fine_length = 0.0;  // √G of the last fine step
-  auto length_of = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    return std::sqrt(std::max(metric->path_energy({P.decode(a), P.decode(b)}), 0.0));
-  };
-
-  if (velocity) {
-    // Step 1: x_1 from x_0 and the velocity. c₀ = 4 Pᵀ G_{q_0}(h, ·), h = decode(x_0 + v/(K S))
-    // - q_0, the discrete momentum 2 G h of the continuous one.
+  // Step 1: x_1 from x_0 and the velocity. c₀ = 4 Pᵀ G_{q_0}(h, ·), h = decode(x_0 + v/(K S))
+  // - q_0, the discrete momentum 2 G h of the continuous one.
+  void velocity_start(const Eigen::VectorXd& x0, const Eigen::VectorXd& velocity) {
     for (;;) {
       const auto t_step = Clock::now();
       ShootingStep st;
       st.index = 1;
-      st.substeps = S;
+      st.substeps = S_;
       try {
-        const Vertices q0 = P.decode(x0);
+        const Vertices q0 = P_.decode(x0);
         const Eigen::VectorXd c0 =
-            4.0 * P.pullback(metric->flat(q0, P.decode(x0 + *velocity / (K * S)) - q0));
-        const Eigen::VectorXd guess = x0 + *velocity / (K * S);
+            4.0 * P_.pullback(metric_->flat(q0, P_.decode(x0 + velocity / (K_ * S_)) - q0));
+        const Eigen::VectorXd guess = x0 + velocity / (K_ * S_);
         double len = 0.0;
-        PathCodes f = fine_steps(nullptr, x0, x0, S, &c0, &guess, S > 1 ? &len : nullptr, st);
-        interval = {x0};
-        interval.insert(interval.end(), f.begin(), f.end());
-        fine_length = length_of(interval[S - 1], interval[S]);
+        PathCodes f = fine_steps(nullptr, x0, x0, S_, &c0, &guess, S_ > 1 ? &len : nullptr, st);
+        interval_ = {x0};
+        interval_.insert(interval_.end(), f.begin(), f.end());
+        fine_length_ = length_of(interval_[S_ - 1], interval_[S_]);
       } catch (const StepFailure& f) {
-        if (forced || 2 * S > S_max) raise(1, f, S);
-        S *= 2;
+        if (forced_ || 2 * S_ > S_max_) raise(1, f, S_);
+        S_ *= 2;
         continue;
       }
-      st.step_length = length_of(x0, interval.back());
+      st.step_length = length_of(x0, interval_.back());
       st.seconds = since(t_step);
       report(st);
-      result.steps.push_back(st);
-      result.codes.push_back(interval.back());
+      result_.steps.push_back(st);
+      result_.codes.push_back(interval_.back());
       break;
     }
-  } else {
-    result.codes.push_back(x1);
-    interval = {x0, x1};
-    if (S > 1) {
-      ShootingStep scratch;
-      try {
-        interval = shooter.refine(interval, S, scratch);
-      } catch (const StepFailure& f) {
-        raise(2, f, S);
-      }
-    }
-    fine_length = length_of(interval[S - 1], interval[S]);
   }
-  result.start_substeps = S;
 
-  for (int k = 1; k < K; ++k) {
+  // Frame step k + 1: x_{k+1} from the fine path of the last interval, the fine step halved
+  // (S doubled) until it converges or S_max is passed.
+  void frame_step(int k) {
     const auto t_step = Clock::now();
     ShootingStep st;
     st.index = k + 1;
     for (;;) {
-      st.substeps = S;
-      double len = fine_length;
+      st.substeps = S_;
+      double len = fine_length_;
       try {
         // Third point for the quadratic predictor: the fine point before x_{k-1}'s successor.
-        const Eigen::VectorXd* pp = S >= 2 ? &interval[S - 2] : (k >= 2 ? &result.codes[k - 2] : nullptr);
-        PathCodes f = fine_steps(pp, interval[S - 1], interval[S], S, nullptr, nullptr, &len, st);
-        PathCodes next = {interval[S]};
+        const Eigen::VectorXd* pp = S_ >= 2 ? &interval_[S_ - 2] : (k >= 2 ? &result_.codes[k - 2] : nullptr);
+        PathCodes f = fine_steps(pp, interval_[S_ - 1], interval_[S_], S_, nullptr, nullptr, &len, st);
+        PathCodes next = {interval_[S_]};
         next.insert(next.end(), f.begin(), f.end());
-        interval = std::move(next);
-        fine_length = len;
+        interval_ = std::move(next);
+        fine_length_ = len;
         break;
       } catch (const StepFailure& f) {
-        if (forced || 2 * S > S_max) {
+        if (forced_ || 2 * S_ > S_max_) {
           st.seconds = since(t_step);
-          raise(k + 1, f, S);
+          raise(k + 1, f, S_);
         }
-        // Halve the fine step at x_k and try again: the new fine predecessor w of x_k carries
-        // half the momentum of the last fine segment (z, x_k), 2 Pᵀ D₂L(w, x_k) = Pᵀ D₂L(z, x_k),
-        // i.e. by L(a, b) = L(b, a) the step equation c' + 2 Pᵀ D₁L(x_k, w) = 0 with
-        // c' = -Pᵀ D₂L(z, x_k): one Newton solve of a half step, where a boundary value problem
-        // over the interval would be far dearer.
-        try {
-          const Vertices qz = P.decode(interval[S - 1]), qk = P.decode(interval[S]);
-          std::vector<Vertices> g;
-          metric->path_energy({qz, qk}, &g);
-          ++st.evaluations;
-          StepResidual back(*metric, P, qk, Eigen::VectorXd(-P.pullback(g[1])));
-          ShootingStep scratch;
-          Eigen::VectorXd w = 0.5 * (interval[S - 1] + interval[S]);
-          try {
-            w = shooter.solve(back, qk, w, scratch, fine_index);
-          } catch (const StepFailure& h) {
-            // The half step's own Newton solve failed: keep the midpoint of the segment (a
-            // first-order start for the finer path) rather than give up.
-            if (!h.finite) throw;
-          }
-          st.iterations += scratch.iterations;
-          st.jacobians += scratch.jacobians;
-          st.evaluations += back.evaluations;
-          PathCodes finer = resample_path(interval, 2 * S + 1);
-          finer[2 * S - 1] = w;
-          interval = std::move(finer);
-        } catch (const StepFailure& g) {
-          raise(k + 1, g, 2 * S);
-        }
-        S *= 2;
-        ++st.refinements;
-        fine_length = length_of(interval[S - 1], interval[S]);
+        halve_last_fine_step(k, st);
       }
     }
-    st.step_length = length_of(result.codes.back(), interval.back());
-    result.codes.push_back(interval.back());
+    st.step_length = length_of(result_.codes.back(), interval_.back());
+    result_.codes.push_back(interval_.back());
     st.seconds = since(t_step);
     report(st);
-    result.steps.push_back(st);
+    result_.steps.push_back(st);
   }
+
+  // Halve the fine step at x_k and try again: the new fine predecessor w of x_k carries
+  // half the momentum of the last fine segment (z, x_k), 2 Pᵀ D₂L(w, x_k) = Pᵀ D₂L(z, x_k),
+  // i.e. by L(a, b) = L(b, a) the step equation c' + 2 Pᵀ D₁L(x_k, w) = 0 with
+  // c' = -Pᵀ D₂L(z, x_k): one Newton solve of a half step, where a boundary value problem
+  // over the interval would be far dearer.
+  void halve_last_fine_step(int k, ShootingStep& st) {
+    const int S = S_;
+    try {
+      const Vertices qz = P_.decode(interval_[S - 1]), qk = P_.decode(interval_[S]);
+      std::vector<Vertices> g;
+      metric_->path_energy({qz, qk}, &g);
+      ++st.evaluations;
+      StepResidual back(*metric_, P_, qk, Eigen::VectorXd(-P_.pullback(g[1])));
+      ShootingStep scratch;
+      Eigen::VectorXd w = 0.5 * (interval_[S - 1] + interval_[S]);
+      try {
+        w = shooter_.solve(back, qk, w, scratch, fine_index_);
+      } catch (const StepFailure& h) {
+        // The half step's own Newton solve failed: keep the midpoint of the segment (a
+        // first-order start for the finer path) rather than give up.
+        if (!h.finite) throw;
+      }
+      st.iterations += scratch.iterations;
+      st.jacobians += scratch.jacobians;
+      st.evaluations += back.evaluations;
+      PathCodes finer = resample_path(interval_, 2 * S + 1);
+      finer[2 * S - 1] = w;
+      interval_ = std::move(finer);
+    } catch (const StepFailure& g) {
+      raise(k + 1, g, 2 * S);
+    }
+    S_ *= 2;
+    ++st.refinements;
+    fine_length_ = length_of(interval_[S_ - 1], interval_[S_]);
+  }
+
+  ShootingResult& result_;
+  std::shared_ptr<const H2Metric> metric_;
+  const Parametrization& P_;
+  Shooter shooter_;
+  const ShootingOptions& o_;
+  int K_;
+  bool forced_;
+  int S_, S_max_;
+  int fine_index_ = 0;
+  PathCodes interval_;        // the fine path of the last frame interval: [0] = x_{k-1}, [S] = x_k
+  double fine_length_ = 0.0;  // √G of the last fine step
+};
+
+// With velocity set, the first fine point is the discrete Legendre transform of the velocity
+// (see shoot_velocity) and the path starts from x_0 alone.
+void shoot_into(ShootingResult& result, std::shared_ptr<const H2Metric> metric,
+                std::shared_ptr<const Parametrization> parametrization,
+                const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, int K,
+                const ShootingOptions& options, const Eigen::VectorXd* velocity) {
+  const auto t_all = Clock::now();
+  check_shooting_inputs(metric, parametrization, x0, x1, K, options);
+  ShootingRun(result, metric, parametrization, K, options).run(x0, x1, velocity);
   result.seconds = since(t_all);
 }
 
