@@ -37,6 +37,90 @@ void compute_keys(json& doc, const std::string& device, const ComputeOptions& co
   doc["precision"] = precision_key(compute);
 }
 
+// The registration's stages; the last stage repeated after the alignment refinement carries
+// the same index.
+json registration_stages_json(const RegistrationResult& r) {
+  json stages = json::array();
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    json st = json::parse(stage_report_json(r.stages[i]));
+    st["role"] = static_cast<int>(i) == r.realigned_stage ? "repeat after the alignment refinement" : "schedule";
+    stages.push_back(st);
+  }
+  return stages;
+}
+
+json starts_json(const RegistrationResult& r) {
+  json starts = json::array();
+  for (const auto& st : r.starts)
+    starts.push_back({{"start", st.label}, {"heading_degrees", st.heading_degrees}, {"ranking", st.ranking},
+                      {"objective", st.objective}, {"stage_objectives", st.stage_objectives}});
+  return starts;
+}
+
+// The start that came second (null: none).
+json runner_up_json(const RegistrationResult& r, const RegistrationOptions& options) {
+  if (!r.runner_up) return nullptr;
+  const auto& u = *r.runner_up;
+  return {{"start", u.label},
+          {"heading_degrees", u.heading_degrees},
+          {"heading_difference_degrees", u.heading_difference},
+          {"code_distance", u.code_distance},
+          {"objective", u.objective},
+          {"winner_objective", u.winner_objective},
+          {"margin", u.margin},
+          {"decision_margin", options.decision_margin},
+          {"stage", u.stage},
+          {"sigma", u.sigma}};
+}
+
+// The global search (null: none ran).
+json search_json(const RegistrationResult& r) {
+  if (r.search.bank_size <= 0) return nullptr;
+  json pairs = json::array();
+  for (const auto& c : r.search.candidates)
+    pairs.push_back({{"start", c.label}, {"heading_degrees", c.heading_degrees}, {"coarse", c.coarse},
+                     {"fitted", c.fitted}});
+  return {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"sigma", r.search.sigma},
+          {"kernel", "varifold"}, {"sum_method", "clustered"}, {"evaluations", r.search.evaluations},
+          {"fitted", pairs}, {"kept", r.starts.size()}, {"seconds", r.search.seconds}};
+}
+
+// The vertex-space refinement, its fit measured against scan_m (the scan in the model's
+// frame; null: none ran).
+json refinement_json(const RegistrationResult& r, const RegistrationOptions& options, const Mesh& scan_m) {
+  if (!r.refinement) return nullptr;
+  const Mesh refined{r.refinement->vertices, r.faces};
+  const FitMetrics rf = fit_metrics(refined, scan_m);
+  const Eigen::VectorXd rd = distances_to_surface(refined.V, scan_m);
+  json rstages = json::array();
+  for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
+  const H2Parameters& p = r.refinement->metric;
+  return {{"accepted", r.refinement->accepted}, {"reason", r.refinement->reason},
+          {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
+          {"latent_data", r.refinement->latent_data}, {"refined_data", r.refinement->refined_data},
+          {"strain", r.refinement->strain}, {"max_strain", options.refine_max_strain},
+          {"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
+          {"varifold", rf.varifold}, {"sqrt_varifold", rf.sqrt_varifold}, {"chamfer", rf.chamfer},
+          {"chamfer_squared", rf.chamfer_squared},
+          {"mean_distance_to_scan", rd.size() ? rd.mean() : 0.0}, {"stages", rstages},
+          {"seconds", r.refinement->seconds}};
+}
+
+// The pre-alignment (null: none ran).
+json alignment_json(const RegistrationResult& r) {
+  if (!r.alignment) return nullptr;
+  const auto& g = r.scan_to_model;
+  json R = json::array();
+  for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
+  return {{"scan_to_model_rotation", R},
+          {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
+          {"scale", g.scale},
+          {"sigma", r.alignment->sigma},
+          {"data_before", r.alignment->distance_before},
+          {"data_after", r.alignment->distance_after},
+          {"seconds", r.alignment_seconds}};
+}
+
 }  // namespace
 
 std::string frame_label(const std::vector<SimilarityTransform>& placements) {
@@ -59,13 +143,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   const Mesh registered{r.vertices.back(), r.faces};
   const FitMetrics fm = fit_metrics(registered, scan_m);
   const Eigen::VectorXd dist = distances_to_surface(registered.V, scan_m);
-  json stages = json::array();
-  for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    json st = json::parse(stage_report_json(r.stages[i]));
-    // The last stage repeated after the alignment refinement carries the same index.
-    st["role"] = static_cast<int>(i) == r.realigned_stage ? "repeat after the alignment refinement" : "schedule";
-    stages.push_back(st);
-  }
+  const json stages = registration_stages_json(r);
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["units"] = "metres";
@@ -88,67 +166,12 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["stages"] = stages;
   doc["start"] = r.start_label;
   doc["start_reason"] = r.start_reason;
-  json starts = json::array();
-  for (const auto& st : r.starts)
-    starts.push_back({{"start", st.label}, {"heading_degrees", st.heading_degrees}, {"ranking", st.ranking},
-                      {"objective", st.objective}, {"stage_objectives", st.stage_objectives}});
-  doc["starts"] = starts;
-  doc["runner_up"] = nullptr;
-  if (r.runner_up) {
-    const auto& u = *r.runner_up;
-    doc["runner_up"] = {{"start", u.label},
-                        {"heading_degrees", u.heading_degrees},
-                        {"heading_difference_degrees", u.heading_difference},
-                        {"code_distance", u.code_distance},
-                        {"objective", u.objective},
-                        {"winner_objective", u.winner_objective},
-                        {"margin", u.margin},
-                        {"decision_margin", options.decision_margin},
-                        {"stage", u.stage},
-                        {"sigma", u.sigma}};
-  }
+  doc["starts"] = starts_json(r);
+  doc["runner_up"] = runner_up_json(r, options);
   doc["warnings"] = r.warnings;
-  doc["search"] = nullptr;
-  if (r.search.bank_size > 0) {
-    json pairs = json::array();
-    for (const auto& c : r.search.candidates)
-      pairs.push_back({{"start", c.label}, {"heading_degrees", c.heading_degrees}, {"coarse", c.coarse},
-                       {"fitted", c.fitted}});
-    doc["search"] = {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"sigma", r.search.sigma},
-                     {"kernel", "varifold"}, {"sum_method", "clustered"}, {"evaluations", r.search.evaluations},
-                     {"fitted", pairs}, {"kept", r.starts.size()}, {"seconds", r.search.seconds}};
-  }
-  doc["refinement"] = nullptr;
-  if (r.refinement) {
-    const Mesh refined{r.refinement->vertices, r.faces};
-    const FitMetrics rf = fit_metrics(refined, scan_m);
-    const Eigen::VectorXd rd = distances_to_surface(refined.V, scan_m);
-    json rstages = json::array();
-    for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
-    const H2Parameters& p = r.refinement->metric;
-    doc["refinement"] = {{"accepted", r.refinement->accepted}, {"reason", r.refinement->reason},
-                         {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
-                         {"latent_data", r.refinement->latent_data}, {"refined_data", r.refinement->refined_data},
-                         {"strain", r.refinement->strain}, {"max_strain", options.refine_max_strain},
-                         {"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
-                         {"varifold", rf.varifold}, {"sqrt_varifold", rf.sqrt_varifold}, {"chamfer", rf.chamfer},
-                         {"chamfer_squared", rf.chamfer_squared},
-                         {"mean_distance_to_scan", rd.size() ? rd.mean() : 0.0}, {"stages", rstages},
-                         {"seconds", r.refinement->seconds}};
-  }
-  doc["alignment"] = nullptr;
-  if (r.alignment) {
-    const auto& g = r.scan_to_model;
-    json R = json::array();
-    for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
-    doc["alignment"] = {{"scan_to_model_rotation", R},
-                        {"translation", {g.translation.x(), g.translation.y(), g.translation.z()}},
-                        {"scale", g.scale},
-                        {"sigma", r.alignment->sigma},
-                        {"data_before", r.alignment->distance_before},
-                        {"data_after", r.alignment->distance_after},
-                        {"seconds", r.alignment_seconds}};
-  }
+  doc["search"] = search_json(r);
+  doc["refinement"] = refinement_json(r, options, scan_m);
+  doc["alignment"] = alignment_json(r);
   compute_keys(doc, r.device, context.compute);
   doc["seconds"] = r.seconds;
   return doc.dump(2);

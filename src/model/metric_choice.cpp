@@ -128,24 +128,18 @@ std::string MetricChoice::json() const {
   return j.dump();
 }
 
-MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
-                           int pose_dims, int shape_dims, std::uint64_t seed, const MetricChoiceOptions& o) {
-  const auto t0 = Clock::now();
-  MetricChoice choice;
-  choice.options = o;
-  if (o.window < 2 || o.stride < 1 || o.max_windows < 1 || o.windows_per_sequence < 1 || o.selection_samples < 2)
-    throw InputError("metric choice: window >= 2, stride >= 1, max_windows >= 1, windows_per_sequence >= 1 and "
-                     "selection_samples >= 2 are required");
-  const Eigen::Index nV = tmpl.V.rows();
-  auto say = [&](const std::string& s) {
-    if (o.progress) progress("train: metric: " + s);
-  };
+namespace {
 
-  // Motions, sorted by name; every fourth from the second is left out of the fit.
+void say(const MetricChoiceOptions& o, const std::string& s) {
+  if (o.progress) progress("train: metric: " + s);
+}
+
+// Motions, sorted by name; every fourth from the second is left out of the fit. Fills the
+// choice's motion lists, `fit` and `validation` (sequence indices); returns the number of motions.
+std::size_t split_motions(const SequenceSet& seqs, MetricChoice& choice, std::vector<int>& fit,
+                          std::vector<int>& validation) {
   std::map<std::string, std::vector<int>> by_motion;
   for (int s = 0; s < seqs.num_sequences(); ++s) by_motion[sequence_motion(seqs.name(s))].push_back(s);
-  const int span = o.window * o.stride;
-  std::vector<int> fit, validation;
   int m = 0;
   for (const auto& [motion, list] : by_motion) {
     const bool held = by_motion.size() >= 3 && m % 4 == 1;
@@ -153,32 +147,24 @@ MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std:
     for (int s : list) (held ? validation : fit).push_back(s);
     ++m;
   }
-  std::vector<int> usable;
-  for (int s : validation)
-    if (seqs.num_frames(s) > span) usable.push_back(s);
-  if (by_motion.size() < 3) {
-    choice.skipped = "fewer than 3 motions (" + std::to_string(by_motion.size()) + "): none can be left out to validate";
-  } else if (usable.empty()) {
-    choice.skipped = "no validation sequence is longer than a window (" + std::to_string(span + 1) + " frames)";
-  } else if (pose_dims < 1) {
-    choice.skipped = "no pose basis is trained";
-  }
-  if (!choice.skipped.empty()) {
-    say("skipped: " + choice.skipped);
-    return choice;
-  }
+  return by_motion.size();
+}
 
-  // Selection bases under the mass-weighted L2 metric (a0 only).
+// Selection bases under the mass-weighted L2 metric (a0 only): the pose basis P of the fit
+// sequences' frame differences and the shape basis H of the identities; sets the term scales.
+void selection_bases(const Mesh& tmpl, const SequenceSet& fit_set, const std::vector<Vertices>& identities,
+                     int pose_dims, int shape_dims, std::uint64_t seed, const MetricChoiceOptions& o,
+                     MetricChoice& choice, Eigen::MatrixXd& P, Eigen::MatrixXd& H) {
+  const Eigen::Index nV = tmpl.V.rows();
   const H2Metric l2(tmpl.F, nV, H2Parameters{1, 0, 0, 0, 0, 0}, {Backend::Reference, Precision::Float64, ""});
-  const SequenceSubset fit_set(seqs, fit);
   Eigen::MatrixXd S = frame_difference_samples(fit_set, nV, o.selection_samples, seed, false);
   choice.term_scales = metric_term_scales(tmpl, S);
   TangentPcaOptions po;
   po.max_dims = pose_dims;
   po.progress = false;
   po.label = "train: metric: selection pose basis";
-  Eigen::MatrixXd P = tangent_pca(l2, tmpl.V, std::move(S), po).basis;
-  Eigen::MatrixXd H(3 * nV, 0);
+  P = tangent_pca(l2, tmpl.V, std::move(S), po).basis;
+  H = Eigen::MatrixXd(3 * nV, 0);
   if (shape_dims > 0 && !identities.empty()) {
     Eigen::MatrixXd U(3 * nV, static_cast<Eigen::Index>(identities.size()));
     for (std::size_t i = 0; i < identities.size(); ++i) {
@@ -191,8 +177,12 @@ MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std:
     so.label = "train: metric: selection shape basis";
     H = tangent_pca(l2, tmpl.V, std::move(U), so).basis;
   }
+}
 
-  // Validation windows, spread over the usable sequences.
+// Validation windows, spread over the usable sequences.
+std::vector<Window> validation_windows(const SequenceSet& seqs, const std::vector<int>& usable,
+                                       const MetricChoiceOptions& o, Eigen::Index nV) {
+  const int span = o.window * o.stride;
   std::vector<Window> windows;
   const int count = std::min<int>(o.max_windows, static_cast<int>(usable.size()) * o.windows_per_sequence);
   for (int w = 0; w < count; ++w) {
@@ -208,19 +198,15 @@ MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std:
         throw InputError(seqs.description() + ": sequence " + seqs.name(seq) + " has a frame of the wrong size or non-finite");
     windows.push_back(std::move(win));
   }
-  choice.windows = static_cast<int>(windows.size());
-  const std::vector<MetricCandidate> candidates = o.candidates.empty() ? metric_candidates(choice.term_scales) : o.candidates;
-  {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%zu candidates on %d windows of %d frames (stride %d) from %zu validation motions",
-                  candidates.size(), choice.windows, o.window + 1, o.stride, choice.validation_motions.size());
-    say(buf);
-  }
+  return windows;
+}
 
-  // The straight line between the same end codes (the same for every candidate: same span).
-  const LatentModel base(tmpl, P, H, H2Parameters{});
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> ends;
-  std::vector<double> line_per_window;
+// The straight line between the least-squares end codes of each window (the same for every
+// candidate: same span): fills `ends`, the line's error per window, and adds their mean to
+// line_error.
+void line_errors(const LatentModel& base, const std::vector<Window>& windows, const MetricChoiceOptions& o,
+                 std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& ends,
+                 std::vector<double>& line_per_window, double& line_error) {
   for (const Window& win : windows) {
     const Eigen::VectorXd a = base.encode(win.frames.front()), b = base.encode(win.frames.back());
     ends.emplace_back(a, b);
@@ -230,42 +216,100 @@ MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std:
       e += mean_vertex_error(base.decode((1 - t) * a + t * b), win.frames[k]);
     }
     line_per_window.push_back(e / (o.window - 1));
-    choice.line_error += line_per_window.back() / windows.size();
+    line_error += line_per_window.back() / windows.size();
   }
+}
+
+// One candidate's score: the mean vertex error of its latent geodesics between the windows' end
+// codes, and in how many windows it is below the straight line.
+MetricScore score_candidate(const Mesh& tmpl, const Eigen::MatrixXd& P, const Eigen::MatrixXd& H,
+                            const MetricCandidate& c, const std::vector<Window>& windows,
+                            const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& ends,
+                            const std::vector<double>& line_per_window, const MetricChoiceOptions& o) {
+  const auto tc = Clock::now();
+  const LatentModel model(tmpl, P, H, c.params);
+  const LatentContext context = make_latent_context(model, o.h2_compute);
+  MetricScore score{c, 0.0, 0, 0.0};
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    InterpolationOptions io;
+    io.points = o.window + 1;
+    io.iterations = o.iterations;
+    io.progress = false;
+    io.h2_compute = o.h2_compute;
+    const InterpolationResult r = interpolate(model, {ends[w].first, std::nullopt, {}}, {ends[w].second, std::nullopt, {}},
+                                              io, &context);
+    double e = 0;
+    for (int k = 1; k < o.window; ++k) e += mean_vertex_error(r.frames[k], windows[w].frames[k]);
+    e /= (o.window - 1);
+    score.geodesic_error += e / windows.size();
+    score.wins += e < line_per_window[w];
+  }
+  score.seconds = since(tc);
+  return score;
+}
+
+}  // namespace
+
+MetricChoice choose_metric(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                           int pose_dims, int shape_dims, std::uint64_t seed, const MetricChoiceOptions& o) {
+  const auto t0 = Clock::now();
+  MetricChoice choice;
+  choice.options = o;
+  if (o.window < 2 || o.stride < 1 || o.max_windows < 1 || o.windows_per_sequence < 1 || o.selection_samples < 2)
+    throw InputError("metric choice: window >= 2, stride >= 1, max_windows >= 1, windows_per_sequence >= 1 and "
+                     "selection_samples >= 2 are required");
+  const Eigen::Index nV = tmpl.V.rows();
+
+  const int span = o.window * o.stride;
+  std::vector<int> fit, validation;
+  const std::size_t motions = split_motions(seqs, choice, fit, validation);
+  std::vector<int> usable;
+  for (int s : validation)
+    if (seqs.num_frames(s) > span) usable.push_back(s);
+  if (motions < 3) {
+    choice.skipped = "fewer than 3 motions (" + std::to_string(motions) + "): none can be left out to validate";
+  } else if (usable.empty()) {
+    choice.skipped = "no validation sequence is longer than a window (" + std::to_string(span + 1) + " frames)";
+  } else if (pose_dims < 1) {
+    choice.skipped = "no pose basis is trained";
+  }
+  if (!choice.skipped.empty()) {
+    say(o, "skipped: " + choice.skipped);
+    return choice;
+  }
+
+  Eigen::MatrixXd P, H;
+  selection_bases(tmpl, SequenceSubset(seqs, fit), identities, pose_dims, shape_dims, seed, o, choice, P, H);
+  const std::vector<Window> windows = validation_windows(seqs, usable, o, nV);
+  choice.windows = static_cast<int>(windows.size());
+  const std::vector<MetricCandidate> candidates = o.candidates.empty() ? metric_candidates(choice.term_scales) : o.candidates;
+  {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%zu candidates on %d windows of %d frames (stride %d) from %zu validation motions",
+                  candidates.size(), choice.windows, o.window + 1, o.stride, choice.validation_motions.size());
+    say(o, buf);
+  }
+
+  const LatentModel base(tmpl, P, H, H2Parameters{});
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> ends;
+  std::vector<double> line_per_window;
+  line_errors(base, windows, o, ends, line_per_window, choice.line_error);
 
   double best = std::numeric_limits<double>::infinity();
   for (const MetricCandidate& c : candidates) {
-    const auto tc = Clock::now();
-    const LatentModel model(tmpl, P, H, c.params);
-    const LatentContext context = make_latent_context(model, o.h2_compute);
-    MetricScore score{c, 0.0, 0, 0.0};
-    for (std::size_t w = 0; w < windows.size(); ++w) {
-      InterpolationOptions io;
-      io.points = o.window + 1;
-      io.iterations = o.iterations;
-      io.progress = false;
-      io.h2_compute = o.h2_compute;
-      const InterpolationResult r = interpolate(model, {ends[w].first, std::nullopt, {}}, {ends[w].second, std::nullopt, {}},
-                                                io, &context);
-      double e = 0;
-      for (int k = 1; k < o.window; ++k) e += mean_vertex_error(r.frames[k], windows[w].frames[k]);
-      e /= (o.window - 1);
-      score.geodesic_error += e / windows.size();
-      score.wins += e < line_per_window[w];
-    }
-    score.seconds = since(tc);
+    const MetricScore score = score_candidate(tmpl, P, H, c, windows, ends, line_per_window, o);
     char buf[240];
     std::snprintf(buf, sizeof buf, "%s: geodesic %.2f mm (line %.2f mm), below the line in %d of %d windows, %.1f s",
                   c.label.c_str(), 1e3 * score.geodesic_error, 1e3 * choice.line_error, score.wins, choice.windows,
                   score.seconds);
-    say(buf);
+    say(o, buf);
     if (score.geodesic_error < best) {
       best = score.geodesic_error;
       choice.chosen = c;
     }
     choice.scores.push_back(score);
   }
-  say("chose " + choice.chosen.label);
+  say(o, "chose " + choice.chosen.label);
   choice.seconds = since(t0);
   return choice;
 }

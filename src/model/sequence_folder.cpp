@@ -119,17 +119,12 @@ std::string sequence_frame_folder(int k) {
   return name;
 }
 
-SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const LatentContext& context,
-                                               const std::string& input, const std::string& out,
-                                               const SequenceOptions& so, const SequenceFolderOptions& fo) {
-  if (fo.sheet_every < 1) throw InputError("sequence folder: sheet_every must be at least 1");
-  const std::vector<std::string> files = sequence_frame_files(input);
-  const int T = static_cast<int>(files.size());
-  batch::open_folder(out, "register-sequence", model.fingerprint(),
-                     json{{"model", fo.model_path}, {"sequence", input}, {"frames", T}}.dump());
-  // Resume: the frames whose result.json exists, from the first on, are final.
-  SequencePrefix prefix;
-  std::vector<std::string> rows;
+namespace {
+
+// Resume: the frames whose result.json exists, from the first on, are final; their codes,
+// alignments and summary rows.
+void read_final_frames(const LatentModel& model, const std::string& out, int T, SequencePrefix& prefix,
+                       std::vector<std::string>& rows) {
   for (int k = 0; k < T; ++k) {
     const fs::path d = fs::path(out) / sequence_frame_folder(k);
     if (!fs::exists(d / "result.json")) break;
@@ -144,6 +139,69 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
     prefix.scan_to_model.push_back(alignment_from_report(text, (d / "result.json").string()));
     rows.push_back(doc.value("sequence", json::object()).dump());
   }
+}
+
+// A bridged frame's folder (staging): its body, code and report.
+void write_bridged_frame(const std::string& staging, const LatentModel& model, const SequenceFrameResult& fr,
+                         const std::string& file, const std::string& model_path, const std::string& seq) {
+  const fs::path s(staging);
+  write_mesh((s / "registered.obj").string(), fr.registration.registered_in_scan_frame());
+  write_code((s / "code.npy").string(), fr.registration.code);
+  json doc = json::parse(bridged_frame_report_json(model, fr));
+  doc["scan"] = file;
+  doc["model"] = model_path;
+  doc["sequence"] = json::parse(seq);
+  doc["files"] = {"registered.obj", "code.npy", "result.json"};
+  write_file_atomically((s / "result.json").string(), doc.dump(2) + "\n");
+}
+
+// The whole path and its summaries (codes.npy, summary.json, summary.csv), from every frame's
+// folder (a resumed run included).
+void write_sequence_summaries(const LatentModel& model, const std::string& out, int T,
+                              const std::vector<std::string>& rows, const SequenceOptions& so) {
+  std::vector<Eigen::VectorXd> codes;
+  for (int k = 0; k < T; ++k)
+    codes.push_back(read_code((fs::path(out) / sequence_frame_folder(k) / "code.npy").string(), model));
+  write_codes((fs::path(out) / "codes.npy").string(), codes);
+  Eigen::MatrixXd C(T, model.code_size());
+  for (int k = 0; k < T; ++k) C.row(k) = codes[k].transpose();
+  write_file_atomically((fs::path(out) / "summary.json").string(), sequence_summary_json(rows, C, so) + "\n");
+  write_file_atomically((fs::path(out) / "summary.csv").string(), sequence_summary_csv(rows));
+}
+
+// contact_sheet.png: every sheet_every-th frame's body beside its scan.
+void write_contact_sheet(const LatentModel& model, const std::string& out, const std::vector<std::string>& files,
+                         const std::vector<std::string>& rows, const SequenceOptions& so, int sheet_every) {
+  const int T = static_cast<int>(files.size());
+  std::vector<SheetFrame> sheet;
+  for (int k = 0; k < T; k += sheet_every) {
+    SheetFrame f;
+    f.index = k;
+    const fs::path d = fs::path(out) / sequence_frame_folder(k);
+    f.registered = read_mesh((d / "registered.obj").string());
+    if (json::parse(rows[k]).value("status", "") == "registered") {
+      f.scan = read_scan(files[k], model, so.registration.alignment);
+      f.metres_per_unit = json::parse(read_text(d / "result.json")).value("metres_per_scan_unit", 1.0);
+    }
+    sheet.push_back(std::move(f));
+  }
+  write_png((fs::path(out) / "contact_sheet.png").string(), sequence_contact_sheet(sheet));
+}
+
+}  // namespace
+
+SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const LatentContext& context,
+                                               const std::string& input, const std::string& out,
+                                               const SequenceOptions& so, const SequenceFolderOptions& fo) {
+  if (fo.sheet_every < 1) throw InputError("sequence folder: sheet_every must be at least 1");
+  const std::vector<std::string> files = sequence_frame_files(input);
+  const int T = static_cast<int>(files.size());
+  batch::open_folder(out, "register-sequence", model.fingerprint(),
+                     json{{"model", fo.model_path}, {"sequence", input}, {"frames", T}}.dump());
+  // Resume: the frames whose result.json exists, from the first on, are final.
+  SequencePrefix prefix;
+  std::vector<std::string> rows;
+  read_final_frames(model, out, T, prefix, rows);
   SequenceFolderOutcome o;
   o.frames = T;
   o.resumed = static_cast<int>(prefix.codes.size());
@@ -168,15 +226,7 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
       write_registration_folder(folder.staging(), model, fr.registration, so.registration, context, fr.scan,
                                 files[fr.index], fo.model_path, fo.png, json{{"sequence", json::parse(seq)}}.dump());
     } else {
-      const fs::path s(folder.staging());
-      write_mesh((s / "registered.obj").string(), fr.registration.registered_in_scan_frame());
-      write_code((s / "code.npy").string(), fr.registration.code);
-      json doc = json::parse(bridged_frame_report_json(model, fr));
-      doc["scan"] = files[fr.index];
-      doc["model"] = fo.model_path;
-      doc["sequence"] = json::parse(seq);
-      doc["files"] = {"registered.obj", "code.npy", "result.json"};
-      write_file_atomically((s / "result.json").string(), doc.dump(2) + "\n");
+      write_bridged_frame(folder.staging(), model, fr, files[fr.index], fo.model_path, seq);
     }
     folder.commit();
     rows.push_back(json::parse(seq).dump());
@@ -189,29 +239,8 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
   }
 
   // The whole path and its summaries, from every frame's folder (a resumed run included).
-  std::vector<Eigen::VectorXd> codes;
-  for (int k = 0; k < T; ++k)
-    codes.push_back(read_code((fs::path(out) / sequence_frame_folder(k) / "code.npy").string(), model));
-  write_codes((fs::path(out) / "codes.npy").string(), codes);
-  Eigen::MatrixXd C(T, model.code_size());
-  for (int k = 0; k < T; ++k) C.row(k) = codes[k].transpose();
-  write_file_atomically((fs::path(out) / "summary.json").string(), sequence_summary_json(rows, C, so) + "\n");
-  write_file_atomically((fs::path(out) / "summary.csv").string(), sequence_summary_csv(rows));
-  if (fo.png) {
-    std::vector<SheetFrame> sheet;
-    for (int k = 0; k < T; k += fo.sheet_every) {
-      SheetFrame f;
-      f.index = k;
-      const fs::path d = fs::path(out) / sequence_frame_folder(k);
-      f.registered = read_mesh((d / "registered.obj").string());
-      if (json::parse(rows[k]).value("status", "") == "registered") {
-        f.scan = read_scan(files[k], model, so.registration.alignment);
-        f.metres_per_unit = json::parse(read_text(d / "result.json")).value("metres_per_scan_unit", 1.0);
-      }
-      sheet.push_back(std::move(f));
-    }
-    write_png((fs::path(out) / "contact_sheet.png").string(), sequence_contact_sheet(sheet));
-  }
+  write_sequence_summaries(model, out, T, rows, so);
+  if (fo.png) write_contact_sheet(model, out, files, rows, so, fo.sheet_every);
   return o;
 }
 

@@ -402,12 +402,9 @@ class Solver {
   Eigen::VectorXd shape_;
 };
 
-}  // namespace
-
-SequenceResult register_sequence(const LatentModel& model, int count, const SequenceReader& read,
-                                 const SequenceOptions& options, const LatentContext* context,
-                                 const SequencePrefix& prefix, const SequenceFrameDone& done) {
-  const auto t0 = Clock::now();
+// The inputs register_sequence checks before any work.
+void check_sequence_inputs(const LatentModel& model, int count, const SequenceOptions& options,
+                           const SequencePrefix& prefix) {
   if (count < 1) throw InputError("sequence: no frames");
   if (!(options.fps > 0) || !std::isfinite(options.fps)) throw InputError("sequence: fps must be a positive number");
   if (!(options.temporal_weight >= 0) || !std::isfinite(options.temporal_weight))
@@ -421,33 +418,291 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
     throw InputError("sequence: the resumed frames do not fit the sequence");
   for (const auto& c : prefix.codes)
     if (c.size() != model.code_size()) throw InputError("sequence: a resumed code has the wrong size");
-  LatentContext own;
-  if (!context) {
-    own = make_latent_context(model, options.registration.h2_compute);
-    context = &own;
+}
+
+// One frame read and its scan validated (an invalid scan is dropped with the reason: bridged).
+Frame read_frame(const SequenceReader& read, int k) {
+  SequenceFrame in = read(k);
+  Frame f;
+  f.index = k;
+  f.name = in.name;
+  f.reason = in.problem;
+  f.scan = std::move(in.scan);
+  if (f.scan) {
+    try {
+      validate(*f.scan, f.name);
+      if (f.scan->F.rows() == 0) throw InputError(f.name + ": no faces");
+    } catch (const InputError& e) {
+      f.scan.reset();
+      f.reason = e.what();
+    }
   }
-  Solver s(model, options, *context);
-  const auto param = model.parametrization();
-  SequenceResult result;
-  result.mu = s.mu();
-  result.device = context->device;
-  result.codes = Eigen::MatrixXd::Zero(count, model.code_size());
+  return f;
+}
 
-  // Final codes and alignments (the prefix, then every frame that leaves the window).
-  std::vector<Eigen::VectorXd> final_codes = prefix.codes;
-  std::vector<SimilarityTransform> final_g = prefix.scan_to_model;
-  for (std::size_t i = 0; i < final_codes.size(); ++i) result.codes.row(i) = final_codes[i].transpose();
-  bool shape_frozen = !final_codes.empty();
-  if (shape_frozen) s.shape_ = model.shape_part(final_codes.front());
-  std::vector<double> data_history;  // the data terms of registered frames (the search test)
-  std::optional<Eigen::Vector3d> prev_centroid;  // the previous frame's scan centroid (its own frame)
-  std::deque<Frame> window;          // frames not final yet, in order
-  const auto log = [&](const std::string& line) {
-    if (options.progress) progress(options.label + ": " + line);
-  };
+// The state of one register_sequence run: the frames made final (the prefix, then every frame
+// that leaves the window) and the window of frames not final yet.
+class SequenceRun {
+ public:
+  SequenceRun(const LatentModel& model, const SequenceOptions& options, const LatentContext& context,
+              const SequencePrefix& prefix, const SequenceFrameDone& done, int count)
+      : model_(model), options_(options), context_(context), done_(done), s_(model, options, context),
+        param_(model.parametrization()), final_codes_(prefix.codes), final_g_(prefix.scan_to_model) {
+    result_.mu = s_.mu();
+    result_.device = context.device;
+    result_.codes = Eigen::MatrixXd::Zero(count, model.code_size());
+    for (std::size_t i = 0; i < final_codes_.size(); ++i) result_.codes.row(i) = final_codes_[i].transpose();
+    shape_frozen_ = !final_codes_.empty();
+    if (shape_frozen_) s_.shape_ = model.shape_part(final_codes_.front());
+  }
 
-  auto finalize_front = [&]() {
-    Frame& f = window.front();
+  SequenceResult run(int count, const SequenceReader& read) {
+    const int start = static_cast<int>(final_codes_.size());
+    // Frames without a code yet (missing frames before the first scan): they take the first code.
+    for (int k = start; k < count; ++k) {
+      const auto tf = Clock::now();
+      Frame f = read_frame(read, k);
+      // The codes before k, most recent last (window, then final).
+      std::vector<const Eigen::VectorXd*> before;
+      for (auto it = window_.rbegin(); it != window_.rend() && before.size() < 2; ++it)
+        if (it->has_code) before.push_back(&it->code);
+      for (auto it = final_codes_.rbegin(); it != final_codes_.rend() && before.size() < 2; ++it)
+        before.push_back(&*it);
+      const SimilarityTransform* g_prev = nullptr;
+      if (!window_.empty()) g_prev = &window_.back().g;
+      else if (!final_g_.empty()) g_prev = &final_g_.back();
+
+      if (!f.scan) bridge(f, before, g_prev);
+      else if (before.empty()) register_first(f);
+      else register_next(f, before, g_prev);
+      if (f.scan && f.has_code) {
+        data_history_.push_back(s_.frame_data(f));  // the level of the frames so far (the search test)
+        prev_centroid_ = f.scan->V.colwise().mean().transpose();
+      } else {
+        prev_centroid_.reset();
+      }
+      f.seconds += since(tf);
+      window_.push_back(std::move(f));
+      solve_window();
+      while (static_cast<int>(window_.size()) >= options_.window && !window_.empty() && window_.front().has_code)
+        finalize_front();
+    }
+    if (final_codes_.empty() &&
+        std::none_of(window_.begin(), window_.end(), [](const Frame& f) { return f.has_code; }))
+      throw InputError("sequence: no frame has a readable scan");
+    while (!window_.empty()) finalize_front();
+    return std::move(result_);
+  }
+
+ private:
+  void log(const std::string& line) const {
+    if (options_.progress) progress(options_.label + ": " + line);
+  }
+
+  // A frame without a scan: the code before it extrapolated by the last step (pose part), the
+  // alignment of the frame before it.
+  void bridge(Frame& f, const std::vector<const Eigen::VectorXd*>& before, const SimilarityTransform* g_prev) {
+    log("frame " + std::to_string(f.index) + " bridged: " + f.reason);
+    if (!before.empty()) {
+      f.code = *before[0];
+      if (before.size() > 1) f.code.head(model_.pose_dims()) += before[0]->head(model_.pose_dims()) - before[1]->head(model_.pose_dims());
+      f.has_code = true;
+    }
+    if (g_prev) f.g = *g_prev;
+  }
+
+  // The first scan: the single-scan registration with its global search.
+  void register_first(Frame& f) {
+    RegistrationOptions ro = s_.ro_;
+    ro.progress = options_.progress;
+    ro.label = options_.label + " frame " + std::to_string(f.index);
+    const RegistrationResult r = register_scan(model_, *f.scan, ro, &context_);
+    f.code = r.code;
+    f.has_code = true;
+    f.g = r.scan_to_model;
+    f.alignment = r.alignment;
+    if (f.alignment) f.alignment->target_to_source = f.g;
+    f.stages = r.stages;
+    f.starts = r.starts;
+    f.start_label = r.start_label;
+    f.searched = f.search_kept = true;
+    if (!options_.free_shape && !shape_frozen_) s_.shape_ = model_.shape_part(r.code);
+    s_.set_data_term(f);
+    f.predicted_data = s_.frame_data(f);
+    for (Frame& w : window_)  // missing frames before it take its code and alignment
+      if (!w.has_code) w.code = f.code, w.has_code = true, w.g = f.g;
+  }
+
+  // Prediction: the previous code extrapolated by the last step (pose part), the shape shared;
+  // the alignment keeps the scan where it lay on the previous body (same rotation; the
+  // translation follows the body's centroid and the scan's). The previous code itself
+  // (no motion) when its data term is lower: a jump in the last step is not doubled.
+  void predict(Frame& f, const std::vector<const Eigen::VectorXd*>& before, const SimilarityTransform* g_prev) {
+    const Eigen::Index n = model_.pose_dims();
+    const SimilarityTransform g0 = g_prev ? *g_prev : SimilarityTransform{};
+    const Eigen::Vector3d centroid = f.scan->V.colwise().mean().transpose();
+    const Eigen::Vector3d body_prev = param_->decode(*before[0]).colwise().mean().transpose();
+    auto placed = [&](const Eigen::VectorXd& code) {
+      SimilarityTransform g = g0;
+      if (prev_centroid_ && before.size() >= 1) {
+        const Eigen::Vector3d body = param_->decode(code).colwise().mean().transpose();
+        g.translation += body - body_prev - g.scale * g.rotation * (centroid - *prev_centroid_);
+      }
+      return g;
+    };
+    Eigen::VectorXd still = *before[0];
+    if (!options_.free_shape && model_.shape_dims() > 0) still = model_.with_shape(still, s_.shape_);
+    f.code = still;
+    f.g = placed(still);
+    f.has_code = true;
+    s_.set_data_term(f);
+    f.predicted_data = s_.frame_data(f);
+    if (before.size() > 1) {
+      Frame moving = f;
+      moving.code.head(n) += before[0]->head(n) - before[1]->head(n);
+      moving.g = placed(moving.code);
+      s_.set_data_term(moving);
+      const double d = s_.frame_data(moving);
+      if (d <= f.predicted_data) {
+        f = std::move(moving);
+        f.predicted_data = d;
+      }
+    }
+  }
+
+  // A scan after the first: the prediction, the frame's own solve, the alignment refit and,
+  // when its data term is off the level of the frames so far, the global search.
+  void register_next(Frame& f, const std::vector<const Eigen::VectorXd*>& before, const SimilarityTransform* g_prev) {
+    predict(f, before, g_prev);
+    const Eigen::VectorXd predicted = f.code;
+    const SimilarityTransform predicted_g = f.g;
+    // The frame's own solve, the code before it fixed, from the stage its motion calls for.
+    const Eigen::VectorXd left = *before[0];
+    double motion = std::numeric_limits<double>::infinity();
+    if (before.size() > 1)
+      motion = (param_->decode(*before[0]) - param_->decode(*before[1])).rowwise().norm().maxCoeff();
+    s_.frame_solve(f, left, s_.frame_first_stage(f, motion));
+    // The alignment refitted to the solved body (about the vertical), kept when it turns the
+    // scan by at most max_turn_degrees: the heading is the sequence's, not refitted per frame.
+    if (s_.ro_.alignment != PreAlignment::None && options_.rigid_iterations > 0) {
+      Frame refit = f;
+      s_.refit_alignment(refit);
+      const double turn = s_.up().squaredNorm() > 0 ? heading_difference_degrees(f.g, refit.g, s_.up()) : 0.0;
+      s_.set_data_term(refit);
+      if (std::abs(turn) <= options_.max_turn_degrees && s_.frame_data(refit) < s_.frame_data(f)) f = std::move(refit);
+      else s_.set_data_term(f);
+    }
+    const double own_data = s_.frame_data(f);
+    const double med = median(data_history_);
+    if (options_.search_ratio > 0 && med > 0 && own_data > options_.search_ratio * med) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "frame %d: D/<T,T> %.4e > %.3g x median %.4e: global search", f.index,
+                    own_data, options_.search_ratio, med);
+      log(buf);
+      search(f, g_prev, predicted, predicted_g, left);
+    }
+  }
+
+  // Not at the level of the frames so far: the global search, the prediction offered as one of
+  // its starts, then the last stage of the frame's own objective from its result; kept when it
+  // keeps the sequence's heading and lowers the objective.
+  void search(Frame& f, const SimilarityTransform* g_prev, const Eigen::VectorXd& predicted,
+              const SimilarityTransform& predicted_g, const Eigen::VectorXd& left) {
+    char buf[160];
+    RegistrationOptions ro = s_.ro_;
+    ro.progress = options_.progress;
+    ro.label = options_.label + " frame " + std::to_string(f.index);
+    BasinCandidate offered;
+    offered.label = "prediction";
+    offered.code = predicted;
+    offered.scan_to_model = predicted_g;
+    ro.offered_starts.push_back(offered);
+    const RegistrationResult r = register_scan(model_, *f.scan, ro, &context_);
+    f.searched = true;
+    const double turn = heading_difference_degrees(g_prev ? *g_prev : f.g, r.scan_to_model, s_.up());
+    if (s_.up().squaredNorm() > 0 && std::abs(turn) > 90.0) {
+      std::snprintf(buf, sizeof buf, "the search turned the body %.0f deg from the sequence's heading", turn);
+      f.search_note = buf;
+      log("frame " + std::to_string(f.index) + ": " + f.search_note + ": not kept");
+      return;
+    }
+    Frame c = f;
+    c.code = options_.free_shape || model_.shape_dims() == 0 ? r.code : model_.with_shape(r.code, s_.shape_);
+    c.g = r.scan_to_model;
+    c.alignment = r.alignment;
+    if (c.alignment) c.alignment->target_to_source = c.g;
+    s_.set_data_term(c);
+    c.stages = r.stages;
+    s_.frame_solve(c, left, s_.last_stage());
+    c.start_sigma = f.start_sigma;
+    const double of = f.stages.empty() ? 0 : f.stages.back().objective;
+    const double oc = c.stages.back().objective;
+    if (oc < of || f.stages.empty()) {
+      c.search_kept = true;
+      c.starts = r.starts;
+      c.start_label = r.start_label;
+      f = std::move(c);
+    } else {
+      f.search_note = "the search's objective is not lower";
+    }
+  }
+
+  // The joint solve of the window (codes before it fixed), once a frame has a scan.
+  void solve_window() {
+    bool any_scan = false;
+    for (const Frame& w : window_) any_scan = any_scan || (w.has_code && w.scan);
+    if (!(any_scan && options_.window_iterations > 0 && (window_.size() > 1 || !shape_frozen_))) return;
+    std::vector<Frame*> w;
+    for (Frame& x : window_)
+      if (x.has_code) w.push_back(&x);
+    const Eigen::VectorXd* left = final_codes_.empty() ? nullptr : &final_codes_.back();
+    interpolate_bridged(w, left);
+    const StageReport rep = s_.solve(w, left, !shape_frozen_, options_.window_iterations, "window");
+    for (Frame* x : w) {
+      x->seconds += rep.seconds / static_cast<double>(w.size());
+      if (!x->stages.empty() && x->stages.back().stop_reason.rfind("window", 0) == 0) x->stages.back() = rep;
+      else x->stages.push_back(rep);
+    }
+  }
+
+  // A bridged frame with scanned frames on both sides starts from the straight interpolation of
+  // their codes (its extrapolated start may lie far off); the path energy then places it.
+  static void interpolate_bridged(const std::vector<Frame*>& w, const Eigen::VectorXd* left) {
+    for (std::size_t j = 0; j < w.size(); ++j) {
+      if (w[j]->scan) continue;
+      int a = -1, b = -1;
+      for (int i = static_cast<int>(j) - 1; i >= 0 && a < 0; --i)
+        if (w[i]->scan) a = i;
+      for (std::size_t i = j + 1; i < w.size() && b < 0; ++i)
+        if (w[i]->scan) b = static_cast<int>(i);
+      if (b < 0) continue;
+      const Eigen::VectorXd& ca = a >= 0 ? w[a]->code : (left ? *left : w[b]->code);
+      const double ia = a >= 0 ? w[a]->index : (left ? w[0]->index - 1.0 : w[b]->index);
+      const double t = w[b]->index > ia ? (w[j]->index - ia) / (w[b]->index - ia) : 1.0;
+      w[j]->code = (1.0 - t) * ca + t * w[b]->code;
+    }
+  }
+
+  // The window's first frame made final: its result reported (done) and kept.
+  void finalize_front() {
+    Frame& f = window_.front();
+    SequenceFrameResult fr = frame_result(f);
+    final_codes_.push_back(f.code);
+    final_g_.push_back(f.g);
+    result_.codes.row(f.index) = f.code.transpose();
+    if (!shape_frozen_) shape_frozen_ = true;  // the first window has solved the shape
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "frame %d %s: D/<T,T> %.4e, E to previous %.4g, %.1f s%s", f.index,
+                  fr.status.c_str(), fr.data, fr.energy_to_previous, fr.seconds,
+                  f.searched ? (f.search_kept ? " (searched, kept)" : " (searched)") : "");
+    log(buf);
+    window_.pop_front();
+    if (done_) done_(fr);
+    result_.frames.push_back(std::move(fr));
+  }
+
+  // A final frame's result (before it joins the final frames).
+  SequenceFrameResult frame_result(const Frame& f) const {
     SequenceFrameResult fr;
     fr.index = f.index;
     fr.name = f.name;
@@ -457,250 +712,64 @@ SequenceResult register_sequence(const LatentModel& model, int count, const Sequ
     fr.search_kept = f.search_kept;
     fr.search_note = f.search_note;
     fr.start_sigma = f.start_sigma;
-    if (!final_g.empty() && s.up().squaredNorm() > 0)
-      fr.heading_degrees = heading_difference_degrees(final_g.front(), f.g, s.up());
+    if (!final_g_.empty() && s_.up().squaredNorm() > 0)
+      fr.heading_degrees = heading_difference_degrees(final_g_.front(), f.g, s_.up());
     fr.predicted_data = f.predicted_data;
-    fr.data = s.frame_data(f);
-    const Vertices q = param->decode(f.code);
-    if (!final_codes.empty())
-      fr.energy_to_previous = s.step_energy(param->decode(final_codes.back()), q, nullptr, nullptr);
+    fr.data = s_.frame_data(f);
+    const Vertices q = param_->decode(f.code);
+    if (!final_codes_.empty())
+      fr.energy_to_previous = s_.step_energy(param_->decode(final_codes_.back()), q, nullptr, nullptr);
     fr.seconds = f.seconds;
     RegistrationResult& r = fr.registration;
     r.code = f.code;
-    r.path = {Eigen::VectorXd::Zero(model.code_size()), f.code};
-    r.vertices = {model.template_mesh().V, q};
-    r.faces = model.faces();
+    r.path = {Eigen::VectorXd::Zero(model_.code_size()), f.code};
+    r.vertices = {model_.template_mesh().V, q};
+    r.faces = model_.faces();
     r.scan_to_model = f.g;
     r.alignment = f.alignment;
     r.stages = f.stages;
     r.starts = f.starts;
     r.start_label = f.start_label;
-    r.schedule_name = s.schedule().name;
-    r.energy = context->metric->path_energy(r.vertices, nullptr, &r.terms);
-    r.device = context->device;
+    r.schedule_name = s_.schedule().name;
+    r.energy = context_.metric->path_energy(r.vertices, nullptr, &r.terms);
+    r.device = context_.device;
     r.seconds = f.seconds;
     if (f.scan) {
       r.scan = Mesh{f.g.apply(f.scan->V), f.scan->F};
       fr.scan = *f.scan;
-      if (options.refine) r.refinement = s.refinement(r.scan, f.code);
+      if (options_.refine) r.refinement = s_.refinement(r.scan, f.code);
     }
-    final_codes.push_back(f.code);
-    final_g.push_back(f.g);
-    result.codes.row(f.index) = f.code.transpose();
-    if (!shape_frozen) shape_frozen = true;  // the first window has solved the shape
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "frame %d %s: D/<T,T> %.4e, E to previous %.4g, %.1f s%s", f.index,
-                  fr.status.c_str(), fr.data, fr.energy_to_previous, fr.seconds,
-                  f.searched ? (f.search_kept ? " (searched, kept)" : " (searched)") : "");
-    log(buf);
-    window.pop_front();
-    if (done) done(fr);
-    result.frames.push_back(std::move(fr));
-  };
-
-  const int start = static_cast<int>(final_codes.size());
-  // Frames without a code yet (missing frames before the first scan): they take the first code.
-  for (int k = start; k < count; ++k) {
-    const auto tf = Clock::now();
-    SequenceFrame in = read(k);
-    Frame f;
-    f.index = k;
-    f.name = in.name;
-    f.reason = in.problem;
-    f.scan = std::move(in.scan);
-    if (f.scan) {
-      try {
-        validate(*f.scan, f.name);
-        if (f.scan->F.rows() == 0) throw InputError(f.name + ": no faces");
-      } catch (const InputError& e) {
-        f.scan.reset();
-        f.reason = e.what();
-      }
-    }
-    // The codes before k, most recent last (window, then final).
-    std::vector<const Eigen::VectorXd*> before;
-    for (auto it = window.rbegin(); it != window.rend() && before.size() < 2; ++it)
-      if (it->has_code) before.push_back(&it->code);
-    for (auto it = final_codes.rbegin(); it != final_codes.rend() && before.size() < 2; ++it) before.push_back(&*it);
-    const SimilarityTransform* g_prev = nullptr;
-    if (!window.empty()) g_prev = &window.back().g;
-    else if (!final_g.empty()) g_prev = &final_g.back();
-    const bool have_code = !before.empty();
-
-    if (!f.scan) {
-      log("frame " + std::to_string(k) + " bridged: " + f.reason);
-      if (have_code) {
-        f.code = *before[0];
-        if (before.size() > 1) f.code.head(model.pose_dims()) += before[0]->head(model.pose_dims()) - before[1]->head(model.pose_dims());
-        f.has_code = true;
-      }
-      if (g_prev) f.g = *g_prev;
-    } else if (!have_code) {
-      // The first scan: the single-scan registration with its global search.
-      RegistrationOptions ro = s.ro_;
-      ro.progress = options.progress;
-      ro.label = options.label + " frame " + std::to_string(k);
-      const RegistrationResult r = register_scan(model, *f.scan, ro, context);
-      f.code = r.code;
-      f.has_code = true;
-      f.g = r.scan_to_model;
-      f.alignment = r.alignment;
-      if (f.alignment) f.alignment->target_to_source = f.g;
-      f.stages = r.stages;
-      f.starts = r.starts;
-      f.start_label = r.start_label;
-      f.searched = f.search_kept = true;
-      if (!options.free_shape && !shape_frozen) s.shape_ = model.shape_part(r.code);
-      s.set_data_term(f);
-      f.predicted_data = s.frame_data(f);
-      for (Frame& w : window)  // missing frames before it take its code and alignment
-        if (!w.has_code) w.code = f.code, w.has_code = true, w.g = f.g;
-    } else {
-      // Prediction: the previous code extrapolated by the last step (pose part), the shape shared;
-      // the alignment keeps the scan where it lay on the previous body (same rotation; the
-      // translation follows the body's centroid and the scan's). The previous code itself
-      // (no motion) when its data term is lower: a jump in the last step is not doubled.
-      const Eigen::Index n = model.pose_dims();
-      const SimilarityTransform g0 = g_prev ? *g_prev : SimilarityTransform{};
-      const Eigen::Vector3d centroid = f.scan->V.colwise().mean().transpose();
-      const Eigen::Vector3d body_prev = param->decode(*before[0]).colwise().mean().transpose();
-      auto placed = [&](const Eigen::VectorXd& code) {
-        SimilarityTransform g = g0;
-        if (prev_centroid && before.size() >= 1) {
-          const Eigen::Vector3d body = param->decode(code).colwise().mean().transpose();
-          g.translation += body - body_prev - g.scale * g.rotation * (centroid - *prev_centroid);
-        }
-        return g;
-      };
-      Eigen::VectorXd still = *before[0];
-      if (!options.free_shape && model.shape_dims() > 0) still = model.with_shape(still, s.shape_);
-      f.code = still;
-      f.g = placed(still);
-      f.has_code = true;
-      s.set_data_term(f);
-      f.predicted_data = s.frame_data(f);
-      if (before.size() > 1) {
-        Frame moving = f;
-        moving.code.head(n) += before[0]->head(n) - before[1]->head(n);
-        moving.g = placed(moving.code);
-        s.set_data_term(moving);
-        const double d = s.frame_data(moving);
-        if (d <= f.predicted_data) {
-          f = std::move(moving);
-          f.predicted_data = d;
-        }
-      }
-      const Eigen::VectorXd predicted = f.code;
-      const SimilarityTransform predicted_g = f.g;
-      // The frame's own solve, the code before it fixed, from the stage its motion calls for.
-      const Eigen::VectorXd left = *before[0];
-      double motion = std::numeric_limits<double>::infinity();
-      if (before.size() > 1)
-        motion = (param->decode(*before[0]) - param->decode(*before[1])).rowwise().norm().maxCoeff();
-      s.frame_solve(f, left, s.frame_first_stage(f, motion));
-      // The alignment refitted to the solved body (about the vertical), kept when it turns the
-      // scan by at most max_turn_degrees: the heading is the sequence's, not refitted per frame.
-      if (s.ro_.alignment != PreAlignment::None && options.rigid_iterations > 0) {
-        Frame refit = f;
-        s.refit_alignment(refit);
-        const double turn = s.up().squaredNorm() > 0 ? heading_difference_degrees(f.g, refit.g, s.up()) : 0.0;
-        s.set_data_term(refit);
-        if (std::abs(turn) <= options.max_turn_degrees && s.frame_data(refit) < s.frame_data(f)) f = std::move(refit);
-        else s.set_data_term(f);
-      }
-      const double own_data = s.frame_data(f);
-      const double med = median(data_history);
-      if (options.search_ratio > 0 && med > 0 && own_data > options.search_ratio * med) {
-        // Not at the level of the frames so far: the global search, the prediction offered as
-        // one of its starts, then the last stage of the frame's own objective from its result.
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "frame %d: D/<T,T> %.4e > %.3g x median %.4e: global search", k, own_data,
-                      options.search_ratio, med);
-        log(buf);
-        RegistrationOptions ro = s.ro_;
-        ro.progress = options.progress;
-        ro.label = options.label + " frame " + std::to_string(k);
-        BasinCandidate offered;
-        offered.label = "prediction";
-        offered.code = predicted;
-        offered.scan_to_model = predicted_g;
-        ro.offered_starts.push_back(offered);
-        const RegistrationResult r = register_scan(model, *f.scan, ro, context);
-        f.searched = true;
-        const double turn = heading_difference_degrees(g_prev ? *g_prev : f.g, r.scan_to_model, s.up());
-        if (s.up().squaredNorm() > 0 && std::abs(turn) > 90.0) {
-          std::snprintf(buf, sizeof buf, "the search turned the body %.0f deg from the sequence's heading", turn);
-          f.search_note = buf;
-          log("frame " + std::to_string(k) + ": " + f.search_note + ": not kept");
-        } else {
-          Frame c = f;
-          c.code = options.free_shape || model.shape_dims() == 0 ? r.code : model.with_shape(r.code, s.shape_);
-          c.g = r.scan_to_model;
-          c.alignment = r.alignment;
-          if (c.alignment) c.alignment->target_to_source = c.g;
-          s.set_data_term(c);
-          c.stages = r.stages;
-          s.frame_solve(c, left, s.last_stage());
-          c.start_sigma = f.start_sigma;
-          const double of = f.stages.empty() ? 0 : f.stages.back().objective;
-          const double oc = c.stages.back().objective;
-          if (oc < of || f.stages.empty()) {
-            c.search_kept = true;
-            c.starts = r.starts;
-            c.start_label = r.start_label;
-            f = std::move(c);
-          } else {
-            f.search_note = "the search's objective is not lower";
-          }
-        }
-      }
-    }
-    if (f.scan && f.has_code) {
-      data_history.push_back(s.frame_data(f));  // the level of the frames so far (the search test)
-      prev_centroid = f.scan->V.colwise().mean().transpose();
-    } else {
-      prev_centroid.reset();
-    }
-    f.seconds += since(tf);
-    window.push_back(std::move(f));
-
-    // The joint solve of the window (codes before it fixed), once a frame has a scan.
-    bool any_scan = false;
-    for (const Frame& w : window) any_scan = any_scan || (w.has_code && w.scan);
-    if (any_scan && options.window_iterations > 0 && (window.size() > 1 || !shape_frozen)) {
-      std::vector<Frame*> w;
-      for (Frame& x : window)
-        if (x.has_code) w.push_back(&x);
-      const Eigen::VectorXd* left = final_codes.empty() ? nullptr : &final_codes.back();
-      // A bridged frame with scanned frames on both sides starts from the straight
-      // interpolation of their codes (its extrapolated start may lie far off); the path energy
-      // then places it.
-      for (std::size_t j = 0; j < w.size(); ++j) {
-        if (w[j]->scan) continue;
-        int a = -1, b = -1;
-        for (int i = static_cast<int>(j) - 1; i >= 0 && a < 0; --i)
-          if (w[i]->scan) a = i;
-        for (std::size_t i = j + 1; i < w.size() && b < 0; ++i)
-          if (w[i]->scan) b = static_cast<int>(i);
-        if (b < 0) continue;
-        const Eigen::VectorXd& ca = a >= 0 ? w[a]->code : (left ? *left : w[b]->code);
-        const double ia = a >= 0 ? w[a]->index : (left ? w[0]->index - 1.0 : w[b]->index);
-        const double t = w[b]->index > ia ? (w[j]->index - ia) / (w[b]->index - ia) : 1.0;
-        w[j]->code = (1.0 - t) * ca + t * w[b]->code;
-      }
-      const StageReport rep = s.solve(w, left, !shape_frozen, options.window_iterations, "window");
-      for (Frame* x : w) {
-        x->seconds += rep.seconds / static_cast<double>(w.size());
-        if (!x->stages.empty() && x->stages.back().stop_reason.rfind("window", 0) == 0) x->stages.back() = rep;
-        else x->stages.push_back(rep);
-      }
-    }
-    while (static_cast<int>(window.size()) >= options.window && !window.empty() && window.front().has_code)
-      finalize_front();
+    return fr;
   }
-  if (final_codes.empty() && std::none_of(window.begin(), window.end(), [](const Frame& f) { return f.has_code; }))
-    throw InputError("sequence: no frame has a readable scan");
-  while (!window.empty()) finalize_front();
+
+  const LatentModel& model_;
+  const SequenceOptions& options_;
+  const LatentContext& context_;
+  const SequenceFrameDone& done_;
+  Solver s_;
+  std::shared_ptr<const AffineParametrization> param_;
+  SequenceResult result_;
+  std::vector<Eigen::VectorXd> final_codes_;
+  std::vector<SimilarityTransform> final_g_;
+  bool shape_frozen_ = false;
+  std::vector<double> data_history_;             // the data terms of registered frames (the search test)
+  std::optional<Eigen::Vector3d> prev_centroid_;  // the previous frame's scan centroid (its own frame)
+  std::deque<Frame> window_;                     // frames not final yet, in order
+};
+
+}  // namespace
+
+SequenceResult register_sequence(const LatentModel& model, int count, const SequenceReader& read,
+                                 const SequenceOptions& options, const LatentContext* context,
+                                 const SequencePrefix& prefix, const SequenceFrameDone& done) {
+  const auto t0 = Clock::now();
+  check_sequence_inputs(model, count, options, prefix);
+  LatentContext own;
+  if (!context) {
+    own = make_latent_context(model, options.registration.h2_compute);
+    context = &own;
+  }
+  SequenceResult result = SequenceRun(model, options, *context, prefix, done, count).run(count, read);
   result.seconds = since(t0);
   return result;
 }

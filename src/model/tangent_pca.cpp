@@ -76,6 +76,41 @@ Eigen::MatrixXd metric_gram(const H2Metric& metric, const Vertices& foot, const 
   return G;
 }
 
+namespace {
+
+// samples <- samples - P Pᵀ flat(samples), block by block; returns the samples' trace
+// Σ_j G(v_j, v_j) before the projection.
+double project_out(const H2Metric& metric, const Vertices& foot, const Eigen::MatrixXd& P,
+                   Eigen::MatrixXd& samples) {
+  const Eigen::Index K = samples.cols();
+  double trace_before = 0;
+  for (Eigen::Index j0 = 0; j0 < K; j0 += kBlock) {
+    const Eigen::Index nb = std::min(kBlock, K - j0);
+    const Eigen::MatrixXd f = flats(metric, foot, samples.middleCols(j0, nb));
+    trace_before += (f.array() * samples.middleCols(j0, nb).array()).sum();
+    const Eigen::MatrixXd c = P.transpose() * f;  // c_kj = G(p_k, v_j)
+    samples.middleCols(j0, nb).noalias() -= P * c;
+  }
+  return trace_before;
+}
+
+// B <- (B - P Pᵀ G B) L⁻ᵀ with L Lᵀ the Gram of the projected B (P null or empty: no
+// projection), signs fixed.
+void reorthonormalise(const H2Metric& metric, const Vertices& foot, const Eigen::MatrixXd* P,
+                      const std::string& label, Eigen::MatrixXd& B) {
+  if (P && P->cols() > 0) {
+    const Eigen::MatrixXd f = flats(metric, foot, B);
+    B.noalias() -= *P * (P->transpose() * f);
+  }
+  const Eigen::MatrixXd g = metric_gram(metric, foot, B, B);
+  Eigen::LLT<Eigen::MatrixXd> llt(g);
+  if (llt.info() != Eigen::Success) throw Error(label + ": basis Gram matrix is not positive definite");
+  B = llt.matrixU().solve<Eigen::OnTheRight>(B);  // B U⁻¹ with g = Uᵀ U
+  fix_signs(B);
+}
+
+}  // namespace
+
 TangentPcaResult tangent_pca(const H2Metric& metric, const Vertices& foot, Eigen::MatrixXd samples,
                              const TangentPcaOptions& options) {
   const auto t0 = Clock::now();
@@ -97,13 +132,7 @@ TangentPcaResult tangent_pca(const H2Metric& metric, const Vertices& foot, Eigen
   double trace_before = 0;
   if (P && P->cols() > 0) {
     if (P->rows() != samples.rows()) throw InputError(options.label + ": basis to project out has the wrong size");
-    for (Eigen::Index j0 = 0; j0 < K; j0 += kBlock) {
-      const Eigen::Index nb = std::min(kBlock, K - j0);
-      const Eigen::MatrixXd f = flats(metric, foot, samples.middleCols(j0, nb));
-      trace_before += (f.array() * samples.middleCols(j0, nb).array()).sum();
-      const Eigen::MatrixXd c = P->transpose() * f;  // c_kj = G(p_k, v_j)
-      samples.middleCols(j0, nb).noalias() -= *P * c;
-    }
+    trace_before = project_out(metric, foot, *P, samples);
   }
 
   // Gram matrix K_ij = G(v_i, v_j), block by block of flats.
@@ -141,15 +170,7 @@ TangentPcaResult tangent_pca(const H2Metric& metric, const Vertices& foot, Eigen
 
   // Re-orthonormalise against the metric itself (and to P): B <- (B - P Pᵀ G B) L⁻ᵀ with
   // L Lᵀ the Gram of the projected B. Close to the identity already, so the order is kept.
-  if (P && P->cols() > 0) {
-    const Eigen::MatrixXd f = flats(metric, foot, B);
-    B.noalias() -= *P * (P->transpose() * f);
-  }
-  const Eigen::MatrixXd g = metric_gram(metric, foot, B, B);
-  Eigen::LLT<Eigen::MatrixXd> llt(g);
-  if (llt.info() != Eigen::Success) throw Error(options.label + ": basis Gram matrix is not positive definite");
-  B = llt.matrixU().solve<Eigen::OnTheRight>(B);  // B U⁻¹ with g = Uᵀ U
-  fix_signs(B);
+  reorthonormalise(metric, foot, P, options.label, B);
   r.basis = std::move(B);
   char buf[200];
   std::snprintf(buf, sizeof buf, "%d directions kept (rank %d, asked %d), explained %.6f, %.1f s", k, rank,

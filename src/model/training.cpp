@@ -178,97 +178,80 @@ int default_max_samples(Eigen::Index num_vertices) {
   return static_cast<int>(std::max(1.0, std::min(2000.0, bytes / per)));
 }
 
-LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
-                               const TrainingOptions& o, TrainingReport* report_out) {
-  const auto t0 = Clock::now();
-  validate(tmpl, "training template");
+namespace {
+
+void say(const TrainingOptions& o, const std::string& s) {
+  if (o.progress) progress(s);
+}
+
+// Pose basis: the tangent PCA of frame differences under the chosen metric; sets P and its
+// explained variance, adds a note when it has fewer dimensions than asked.
+void pose_basis(const Mesh& tmpl, const SequenceSet& seqs, const H2Metric& metric, const TrainingOptions& o,
+                TrainingReport& rep, std::vector<std::string>& notes, Eigen::MatrixXd& P,
+                std::vector<double>& pose_ev) {
   const Eigen::Index nV = tmpl.V.rows();
-  if (o.pose_dims < 0 || o.shape_dims < 0) throw InputError("train: negative basis size");
-  if (o.pose_dims == 0 && o.shape_dims == 0) throw InputError("train: asked for neither pose nor shape dimensions");
-  if (o.shape_dims > 0 && identities.empty()) throw InputError("train: a shape basis needs identities");
-  for (std::size_t i = 0; i < identities.size(); ++i)
-    if (identities[i].rows() != nV)
-      throw InputError("train: identity " + std::to_string(i) + " has " + std::to_string(identities[i].rows()) +
-                       " vertices, the template has " + std::to_string(nV));
-  TrainingReport rep;
-  H2Parameters chosen_metric = o.metric;
-  if (o.choose_metric) {
-    MetricChoiceOptions mo = o.metric_choice;
-    mo.progress = mo.progress && o.progress;
-    rep.metric_choice = choose_metric(tmpl, seqs, identities, o.pose_dims, o.shape_dims, o.seed, mo);
-    if (rep.metric_choice->skipped.empty()) chosen_metric = rep.metric_choice->chosen.params;
+  const auto tp = Clock::now();
+  const int K = o.max_samples > 0 ? o.max_samples : default_max_samples(nV);
+  Eigen::MatrixXd S = frame_difference_samples(seqs, nV, K, o.seed, o.progress, &rep);
+  TangentPcaOptions po;
+  po.max_dims = o.pose_dims;
+  po.rank_tolerance = o.rank_tolerance;
+  po.progress = o.progress;
+  po.label = "train: pose";
+  TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(S), po);
+  P = std::move(r.basis);
+  pose_ev = r.explained_variance;
+  rep.pose_rank = r.rank;
+  if (P.cols() < o.pose_dims) {
+    notes.push_back(truncation_note("pose", static_cast<int>(P.cols()), r.rank, o.pose_dims, r.samples));
+    say(o, "train: note: " + notes.back());
   }
-  const H2Metric metric(tmpl.F, nV, chosen_metric, o.pca_compute);
-  std::vector<std::string> notes;
-  auto say = [&](const std::string& s) {
-    if (o.progress) progress(s);
-  };
+  rep.pose_seconds = since(tp);
+}
 
-  // Pose basis.
-  Eigen::MatrixXd P(3 * nV, 0);
-  std::vector<double> pose_ev;
-  if (o.pose_dims > 0) {
-    const auto tp = Clock::now();
-    const int K = o.max_samples > 0 ? o.max_samples : default_max_samples(nV);
-    Eigen::MatrixXd S = frame_difference_samples(seqs, nV, K, o.seed, o.progress, &rep);
-    TangentPcaOptions po;
-    po.max_dims = o.pose_dims;
-    po.rank_tolerance = o.rank_tolerance;
-    po.progress = o.progress;
-    po.label = "train: pose";
-    TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(S), po);
-    P = std::move(r.basis);
-    pose_ev = r.explained_variance;
-    rep.pose_rank = r.rank;
-    if (P.cols() < o.pose_dims) {
-      notes.push_back(truncation_note("pose", static_cast<int>(P.cols()), r.rank, o.pose_dims, r.samples));
-      say("train: note: " + notes.back());
-    }
-    rep.pose_seconds = since(tp);
+// Shape basis: the tangent PCA of the initial velocities of the geodesics q̄ -> identity
+// (G-orthogonal to the pose basis P when asked); sets H and its explained variance, with notes.
+void shape_basis(const Mesh& tmpl, const std::vector<Vertices>& identities, const H2Metric& metric,
+                 const H2Parameters& chosen_metric, const TrainingOptions& o, const Eigen::MatrixXd& P,
+                 TrainingReport& rep, std::vector<std::string>& notes, Eigen::MatrixXd& H,
+                 std::vector<double>& shape_ev) {
+  const auto ts = Clock::now();
+  TrainingOptions go = o;
+  go.metric = chosen_metric;
+  Eigen::MatrixXd U = geodesic_velocities(tmpl, identities, go, &rep);
+  rep.geodesic_seconds = since(ts);
+  TangentPcaOptions so;
+  so.max_dims = o.shape_dims;
+  so.rank_tolerance = o.rank_tolerance;
+  so.progress = o.progress;
+  so.label = "train: shape";
+  if (o.shape_orthogonal_to_pose && P.cols() > 0) so.orthogonal_to = &P;
+  rep.shape_velocities = U;
+  TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(U), so);
+  H = std::move(r.basis);
+  shape_ev = r.explained_variance;
+  rep.shape_rank = r.rank;
+  if (so.orthogonal_to) {
+    rep.shape_variance_in_pose_span = r.projected_out / (r.projected_out + r.total_variance);
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "shape basis made G-orthogonal to the pose basis (%.4f of the geodesic velocities' second "
+                  "moment lay in the pose span)",
+                  rep.shape_variance_in_pose_span);
+    notes.push_back(buf);
+    say(o, std::string("train: note: ") + buf);
   }
-
-  // Shape basis: initial velocities of the geodesics q̄ -> identity.
-  Eigen::MatrixXd H(3 * nV, 0);
-  std::vector<double> shape_ev;
-  if (o.shape_dims > 0) {
-    const auto ts = Clock::now();
-    TrainingOptions go = o;
-    go.metric = chosen_metric;
-    Eigen::MatrixXd U = geodesic_velocities(tmpl, identities, go, &rep);
-    rep.geodesic_seconds = since(ts);
-    TangentPcaOptions so;
-    so.max_dims = o.shape_dims;
-    so.rank_tolerance = o.rank_tolerance;
-    so.progress = o.progress;
-    so.label = "train: shape";
-    if (o.shape_orthogonal_to_pose && P.cols() > 0) so.orthogonal_to = &P;
-    rep.shape_velocities = U;
-    TangentPcaResult r = tangent_pca(metric, tmpl.V, std::move(U), so);
-    H = std::move(r.basis);
-    shape_ev = r.explained_variance;
-    rep.shape_rank = r.rank;
-    if (so.orthogonal_to) {
-      rep.shape_variance_in_pose_span = r.projected_out / (r.projected_out + r.total_variance);
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "shape basis made G-orthogonal to the pose basis (%.4f of the geodesic velocities' second "
-                    "moment lay in the pose span)",
-                    rep.shape_variance_in_pose_span);
-      notes.push_back(buf);
-      say(std::string("train: note: ") + buf);
-    }
-    if (H.cols() < o.shape_dims) {
-      notes.push_back(truncation_note("shape", static_cast<int>(H.cols()), r.rank, o.shape_dims, r.samples));
-      say("train: note: " + notes.back());
-    }
-    rep.shape_seconds = since(ts);
+  if (H.cols() < o.shape_dims) {
+    notes.push_back(truncation_note("shape", static_cast<int>(H.cols()), r.rank, o.shape_dims, r.samples));
+    say(o, "train: note: " + notes.back());
   }
+  rep.shape_seconds = since(ts);
+}
 
-  LatentModel model(tmpl, std::move(P), std::move(H), chosen_metric);
-  calibrate_registration(model, seqs, o.seed, o.progress);
-  model.pose_explained_variance = pose_ev;
-  model.shape_explained_variance = shape_ev;
-  model.notes = notes;
+// The trained model's provenance: the caller's (o.provenance_json) with the data, seeds, metric
+// choice and training figures; sets rep.total_seconds (the time since t0).
+json training_provenance(const SequenceSet& seqs, const std::vector<Vertices>& identities, const TrainingOptions& o,
+                         TrainingReport& rep, Clock::time_point t0) {
   json prov;
   try {
     prov = json::parse(o.provenance_json.empty() ? "{}" : o.provenance_json);
@@ -294,7 +277,47 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
                       {"geodesic_max_iterations", o.geodesic.lbfgs.max_iterations},
                       {"geodesic_energies", rep.geodesic_energies},
                       {"seconds", rep.total_seconds}};
-  model.provenance_json = prov.dump();
+  return prov;
+}
+
+}  // namespace
+
+LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                               const TrainingOptions& o, TrainingReport* report_out) {
+  const auto t0 = Clock::now();
+  validate(tmpl, "training template");
+  const Eigen::Index nV = tmpl.V.rows();
+  if (o.pose_dims < 0 || o.shape_dims < 0) throw InputError("train: negative basis size");
+  if (o.pose_dims == 0 && o.shape_dims == 0) throw InputError("train: asked for neither pose nor shape dimensions");
+  if (o.shape_dims > 0 && identities.empty()) throw InputError("train: a shape basis needs identities");
+  for (std::size_t i = 0; i < identities.size(); ++i)
+    if (identities[i].rows() != nV)
+      throw InputError("train: identity " + std::to_string(i) + " has " + std::to_string(identities[i].rows()) +
+                       " vertices, the template has " + std::to_string(nV));
+  TrainingReport rep;
+  H2Parameters chosen_metric = o.metric;
+  if (o.choose_metric) {
+    MetricChoiceOptions mo = o.metric_choice;
+    mo.progress = mo.progress && o.progress;
+    rep.metric_choice = choose_metric(tmpl, seqs, identities, o.pose_dims, o.shape_dims, o.seed, mo);
+    if (rep.metric_choice->skipped.empty()) chosen_metric = rep.metric_choice->chosen.params;
+  }
+  const H2Metric metric(tmpl.F, nV, chosen_metric, o.pca_compute);
+  std::vector<std::string> notes;
+
+  Eigen::MatrixXd P(3 * nV, 0);
+  std::vector<double> pose_ev;
+  if (o.pose_dims > 0) pose_basis(tmpl, seqs, metric, o, rep, notes, P, pose_ev);
+  Eigen::MatrixXd H(3 * nV, 0);
+  std::vector<double> shape_ev;
+  if (o.shape_dims > 0) shape_basis(tmpl, identities, metric, chosen_metric, o, P, rep, notes, H, shape_ev);
+
+  LatentModel model(tmpl, std::move(P), std::move(H), chosen_metric);
+  calibrate_registration(model, seqs, o.seed, o.progress);
+  model.pose_explained_variance = pose_ev;
+  model.shape_explained_variance = shape_ev;
+  model.notes = notes;
+  model.provenance_json = training_provenance(seqs, identities, o, rep, t0).dump();
   if (report_out) *report_out = rep;
   return model;
 }
