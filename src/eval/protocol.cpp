@@ -93,22 +93,12 @@ const Mesh* EvalSequence::scan_at(int position) const {
   return nullptr;
 }
 
-EvalData generate_eval_data(const EvalProtocol& p) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (p.window < 3) throw InputError("eval: a window needs at least 3 frames");
-  if (p.stride < 1 || p.identities < 1) throw InputError("eval: stride and identities must be >= 1");
-  EvalData d;
-  const bool mannequin = p.body == "mannequin";
-  d.body = synth::open_body(p.body, !mannequin && !p.full_size, p.mannequin_resolution);
+namespace {
+
+// Every (identity, test motion) window: N frames `stride` apart, centred in the motion, with the
+// transfer identity's performance of identity 0's windows.
+void add_motion_windows(EvalData& d, const EvalProtocol& p) {
   const synth::BodyModel& model = d.body.model;
-  d.template_mesh = model.output_mesh(model.rest.V);
-
-  DeterministicRandom rng(p.identity_seed);
-  for (int k = 0; k < p.identities; ++k)
-    d.identities.push_back(synth::sample_shape(rng, model.num_shapes(), p.shape_limit));
-  // The transfer target: the next draw of the same stream (not a held-out identity of Table 1).
-  if (p.transfer) d.transfer_identity = synth::sample_shape(rng, model.num_shapes(), p.shape_limit);
-
   const int span = (p.window - 1) * p.stride;
   for (int id = 0; id < p.identities; ++id)
     for (const std::string& name : p.motions) {
@@ -129,7 +119,10 @@ EvalData generate_eval_data(const EvalProtocol& p) {
       }
       d.sequences.push_back(std::move(s));
     }
+}
 
+// Table 1's test-motion scans: the middle frame of every window, every third one partial.
+void add_test_motion_scans(EvalData& d, const EvalProtocol& p) {
   for (size_t i = 0; i < d.sequences.size(); ++i) {
     const EvalSequence& s = d.sequences[i];
     EvalScan sc;
@@ -148,9 +141,12 @@ EvalData generate_eval_data(const EvalProtocol& p) {
     sc.scan = simulate_scan(sc.truth, o);
     d.scans.push_back(std::move(sc));
   }
+}
 
-  // Unseen poses: a fresh identity per scan, one pose family in turn, stood on the floor,
-  // turned to a random heading about the vertical and moved up to 1.5 m from the origin.
+// Unseen poses: a fresh identity per scan, one pose family in turn, stood on the floor,
+// turned to a random heading about the vertical and moved up to 1.5 m from the origin.
+void add_unseen_pose_scans(EvalData& d, const EvalProtocol& p) {
+  const synth::BodyModel& model = d.body.model;
   DeterministicRandom urng(p.unseen_seed);
   const double floor_y = model.rest.V.col(1).minCoeff();
   for (int u = 0; u < p.unseen_poses; ++u) {
@@ -176,8 +172,10 @@ EvalData generate_eval_data(const EvalProtocol& p) {
     sc.scan = simulate_scan(sc.truth, o);
     d.scans.push_back(std::move(sc));
   }
+}
 
-  // Window scans for Table 2 from scans: positions 0, 1 and N-1.
+// Window scans for Table 2 from scans: positions 0, 1 and N-1.
+void add_window_scans(EvalData& d, const EvalProtocol& p) {
   if (p.window_scans)
     for (size_t i = 0; i < d.sequences.size(); ++i) {
       if (p.window_scan_sequences > 0 && static_cast<int>(i) >= p.window_scan_sequences) break;
@@ -196,6 +194,30 @@ EvalData generate_eval_data(const EvalProtocol& p) {
         s.scans.push_back(std::move(w));
       }
     }
+}
+
+}  // namespace
+
+EvalData generate_eval_data(const EvalProtocol& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (p.window < 3) throw InputError("eval: a window needs at least 3 frames");
+  if (p.stride < 1 || p.identities < 1) throw InputError("eval: stride and identities must be >= 1");
+  EvalData d;
+  const bool mannequin = p.body == "mannequin";
+  d.body = synth::open_body(p.body, !mannequin && !p.full_size, p.mannequin_resolution);
+  const synth::BodyModel& model = d.body.model;
+  d.template_mesh = model.output_mesh(model.rest.V);
+
+  DeterministicRandom rng(p.identity_seed);
+  for (int k = 0; k < p.identities; ++k)
+    d.identities.push_back(synth::sample_shape(rng, model.num_shapes(), p.shape_limit));
+  // The transfer target: the next draw of the same stream (not a held-out identity of Table 1).
+  if (p.transfer) d.transfer_identity = synth::sample_shape(rng, model.num_shapes(), p.shape_limit);
+
+  add_motion_windows(d, p);
+  add_test_motion_scans(d, p);
+  add_unseen_pose_scans(d, p);
+  add_window_scans(d, p);
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }

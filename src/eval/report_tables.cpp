@@ -297,6 +297,80 @@ std::pair<int, int> strict_positions(const std::string& task, int n) {
   return task == "interpolation" ? std::pair<int, int>{1, n - 2} : std::pair<int, int>{2, n - 1};
 }
 
+namespace {
+
+// The registration of sequence s's window scan at `position` (a slot of seq.scans); null, with
+// *failure set when that registration failed, where there is none.
+const ScanRegistration* window_scan_registration(const WindowRegistrations* scans, const EvalSequence& seq,
+                                                 size_t s, int position, std::string* failure) {
+  if (!scans) return nullptr;
+  for (size_t slot = 0; slot < seq.scans.size(); ++slot)
+    if (seq.scans[slot].position == position) {
+      if (scans->done[s][slot]) return &*scans->done[s][slot];
+      *failure = "the registration of the scan of window position " + std::to_string(position) +
+                 " failed: " + scans->failure[s][slot];
+      return nullptr;
+    }
+  return nullptr;
+}
+
+// One Table 2 cell: method m's path for sequence s (from its ground-truth ends or from the
+// registrations of its window scans), measured frame by frame against the truth; {"failure"}
+// where the method failed.
+nlohmann::json sequence_cell(const SequenceMethod& m, const EvalSequence& seq, size_t s, bool interp,
+                             bool from_scans, const WindowRegistrations* scans, const CompareOptions& options) {
+  const int n = static_cast<int>(seq.truth.size());
+  nlohmann::json cell;
+  std::vector<Mesh> path;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    if (!from_scans) {
+      path = interp ? m.interpolate(seq.truth.front(), seq.truth.back(), n)
+                    : m.extrapolate(seq.truth[0], seq.truth[1], n);
+    } else {
+      std::string failure;
+      const ScanRegistration* a = window_scan_registration(scans, seq, s, 0, &failure);
+      const ScanRegistration* b =
+          a ? window_scan_registration(scans, seq, s, interp ? n - 1 : 1, &failure) : nullptr;
+      if (!a || !b) throw Error(failure.empty() ? "no scan of an end" : failure);
+      path = interp ? m.interpolate_scans(*a, *b, n) : m.extrapolate_scans(*a, *b, n);
+    }
+    if (static_cast<int>(path.size()) != n)
+      throw Error("returned " + std::to_string(path.size()) + " frames for " + std::to_string(n));
+  } catch (const DeviceError&) {
+    throw;
+  } catch (const Error& e) {  // e.g. a shooting step that does not converge
+    return nlohmann::json{{"failure", e.what()}};
+  }
+  cell["seconds"] = seconds_since(t0);
+  cell["frames"] = nlohmann::json::array();
+  for (int k = 0; k < n; ++k) cell["frames"].push_back(metrics_json(measure(path[k], seq.truth[k], options)));
+  return cell;
+}
+
+// A Table 2 row from its cell: the failure, or the per-frame metrics with their strict and
+// paper means over a window of n frames.
+SequenceResult sequence_result(const nlohmann::json& cell, size_t s, const std::string& task,
+                               const std::string& input, const std::string& method, int n) {
+  SequenceResult r;
+  r.sequence = static_cast<int>(s);
+  r.task = task;
+  r.input = input;
+  r.method = method;
+  if (cell.contains("failure")) {
+    r.failure = cell["failure"].get<std::string>();
+  } else {
+    r.seconds = cell["seconds"].get<double>();
+    for (const auto& f : cell["frames"]) r.per_frame.push_back(metrics_from_json(f));
+    const auto [first, last] = strict_positions(task, n);
+    r.mean = mean_metrics({r.per_frame.begin() + first, r.per_frame.begin() + last + 1});
+    r.paper = mean_metrics(r.per_frame);
+  }
+  return r;
+}
+
+}  // namespace
+
 SequenceTable sequence_table(const EvalData& data, const std::vector<SequenceMethod>& methods,
                              const CompareOptions& options, CellStore* store,
                              const WindowRegistrations* scans) {
@@ -306,18 +380,6 @@ SequenceTable sequence_table(const EvalData& data, const std::vector<SequenceMet
   for (size_t s = 0; s < data.sequences.size(); ++s) {
     const EvalSequence& seq = data.sequences[s];
     const int n = static_cast<int>(seq.truth.size());
-    // The registrations of the window scans at positions 0, 1 and N-1 (slots of seq.scans).
-    auto scan_at = [&](int position, std::string* failure) -> const ScanRegistration* {
-      if (!scans) return nullptr;
-      for (size_t slot = 0; slot < seq.scans.size(); ++slot)
-        if (seq.scans[slot].position == position) {
-          if (scans->done[s][slot]) return &*scans->done[s][slot];
-          *failure = "the registration of the scan of window position " + std::to_string(position) +
-                     " failed: " + scans->failure[s][slot];
-          return nullptr;
-        }
-      return nullptr;
-    };
     for (const std::string input : {"ground truth", "scans"})
       for (const auto& m : methods)
         for (const std::string task : {"interpolation", "extrapolation"}) {
@@ -327,49 +389,10 @@ SequenceTable sequence_table(const EvalData& data, const std::vector<SequenceMet
           if (!from_scans && !(interp ? m.interpolate : m.extrapolate)) continue;
           if (from_scans && !(interp ? m.interpolate_scans : m.extrapolate_scans)) continue;
           const std::string key = "table2/" + std::to_string(s) + "/" + input + "/" + task + "/" + m.name;
-          auto compute = [&]() {
-            nlohmann::json cell;
-            std::vector<Mesh> path;
-            const auto t0 = std::chrono::steady_clock::now();
-            try {
-              if (!from_scans) {
-                path = interp ? m.interpolate(seq.truth.front(), seq.truth.back(), n)
-                              : m.extrapolate(seq.truth[0], seq.truth[1], n);
-              } else {
-                std::string failure;
-                const ScanRegistration* a = scan_at(0, &failure);
-                const ScanRegistration* b = a ? scan_at(interp ? n - 1 : 1, &failure) : nullptr;
-                if (!a || !b) throw Error(failure.empty() ? "no scan of an end" : failure);
-                path = interp ? m.interpolate_scans(*a, *b, n) : m.extrapolate_scans(*a, *b, n);
-              }
-              if (static_cast<int>(path.size()) != n)
-                throw Error("returned " + std::to_string(path.size()) + " frames for " + std::to_string(n));
-            } catch (const DeviceError&) {
-              throw;
-            } catch (const Error& e) {  // e.g. a shooting step that does not converge
-              return nlohmann::json{{"failure", e.what()}};
-            }
-            cell["seconds"] = seconds_since(t0);
-            cell["frames"] = nlohmann::json::array();
-            for (int k = 0; k < n; ++k) cell["frames"].push_back(metrics_json(measure(path[k], seq.truth[k], options)));
-            return cell;
-          };
+          auto compute = [&]() { return sequence_cell(m, seq, s, interp, from_scans, scans, options); };
           bool stored = false;
           const nlohmann::json cell = store ? store->get(key, compute, &stored) : compute();
-          SequenceResult r;
-          r.sequence = static_cast<int>(s);
-          r.task = task;
-          r.input = input;
-          r.method = m.name;
-          if (cell.contains("failure")) {
-            r.failure = cell["failure"].get<std::string>();
-          } else {
-            r.seconds = cell["seconds"].get<double>();
-            for (const auto& f : cell["frames"]) r.per_frame.push_back(metrics_from_json(f));
-            const auto [first, last] = strict_positions(task, n);
-            r.mean = mean_metrics({r.per_frame.begin() + first, r.per_frame.begin() + last + 1});
-            r.paper = mean_metrics(r.per_frame);
-          }
+          SequenceResult r = sequence_result(cell, s, task, input, m.name, n);
           progress("eval: Table 2, " + m.name + " " + task + " of " + sequence_label(seq) + " from " +
                    input + ": " +
                    (r.failure.empty() ? "Chamfer " + one_decimal(1e3 * r.mean.chamfer) + " mm"

@@ -193,113 +193,235 @@ std::string status_line(const nlohmann::json& j) {
                            " cells failed** (listed under \"Failed cells\"; eval exited with status 3).";
 }
 
-}  // namespace
-
-std::vector<std::string> write_report(const std::string& dir, const Report& rep,
-                                      const EvalData& data) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(fs::path(dir) / "figures", ec);
-  if (ec) throw InputError(dir + ": cannot create the report directory: " + ec.message());
-  std::vector<std::string> figures;
-
-  // ---- figures: registrations beside scans, error maps (the kept scans every method registered) ----
+// The scans the registration figures show: the first three kept scans every method registered.
+std::vector<int> shown_scans(const Report& rep, const EvalData& data) {
   std::vector<int> shown;
   for (size_t s = 0; s < data.scans.size() && shown.size() < 3; ++s) {
     int kept = 0;
     for (const auto& r : rep.table1.results) kept += r.scan == static_cast<int>(s) && r.registration.has_value();
     if (kept > 0 && kept == static_cast<int>(rep.table1.methods.size())) shown.push_back(static_cast<int>(s));
   }
-  if (!shown.empty()) {
-    std::vector<Mesh> meshes;
-    for (int s : shown) {
-      meshes.push_back(data.scans[s].truth);
-      meshes.push_back(data.scans[s].scan);
-      for (const auto& r : rep.table1.results)
-        if (r.scan == s) meshes.push_back(*r.registration);
-    }
-    RenderOptions ro;
-    ro.columns = 2 + static_cast<int>(rep.table1.methods.size());
-    ro.width = 220 * ro.columns;
-    ro.height = 300 * static_cast<int>(shown.size()) + 60;
-    ro.title = "registrations beside their scans and the ground truth";
-    ro.column_labels = {"truth", "scan"};  // every shown scan was registered by every method
-    for (const auto& m : rep.table1.methods) ro.column_labels.push_back(m);
-    for (int s : shown) ro.row_labels.push_back(scan_row_label(data.scans[s]));
-    write_png(dir + "/figures/registrations.png", render(meshes, ro));
-    figures.push_back("figures/registrations.png");
+  return shown;
+}
 
-    // Each registered vertex's error to its truth (template connectivity both), on one fixed
-    // range for every scan (clipped at the top), so a good scan is not all blue beside a bad one.
-    std::vector<Mesh> regs;
-    std::vector<VertexColors> colors;
-    std::vector<std::string> cells;
-    for (int s : shown)
-      for (const auto& r : rep.table1.results)
-        if (r.scan == s) {
-          regs.push_back(*r.registration);
-          const Eigen::VectorXd mm = registration_error_mm(*r.registration, data.scans[s].truth);
-          colors.push_back(colormap(mm, 0.0, kErrorMapRangeMm));
-          char text[64];
-          std::snprintf(text, sizeof text, "mean %.1f mm", mm.size() ? mm.mean() : 0.0);
-          cells.push_back(text);
+// figures/registrations.png: per shown scan, its truth, the scan and every method's registration.
+void write_registrations_figure(const std::string& dir, const Report& rep, const EvalData& data,
+                                const std::vector<int>& shown) {
+  std::vector<Mesh> meshes;
+  for (int s : shown) {
+    meshes.push_back(data.scans[s].truth);
+    meshes.push_back(data.scans[s].scan);
+    for (const auto& r : rep.table1.results)
+      if (r.scan == s) meshes.push_back(*r.registration);
+  }
+  RenderOptions ro;
+  ro.columns = 2 + static_cast<int>(rep.table1.methods.size());
+  ro.width = 220 * ro.columns;
+  ro.height = 300 * static_cast<int>(shown.size()) + 60;
+  ro.title = "registrations beside their scans and the ground truth";
+  ro.column_labels = {"truth", "scan"};  // every shown scan was registered by every method
+  for (const auto& m : rep.table1.methods) ro.column_labels.push_back(m);
+  for (int s : shown) ro.row_labels.push_back(scan_row_label(data.scans[s]));
+  write_png(dir + "/figures/registrations.png", render(meshes, ro));
+}
+
+// figures/error_maps.png: each registered vertex's error to its truth (template connectivity
+// both), on one fixed range for every scan (clipped at the top), so a good scan is not all blue
+// beside a bad one.
+void write_error_maps_figure(const std::string& dir, const Report& rep, const EvalData& data,
+                             const std::vector<int>& shown) {
+  std::vector<Mesh> regs;
+  std::vector<VertexColors> colors;
+  std::vector<std::string> cells;
+  for (int s : shown)
+    for (const auto& r : rep.table1.results)
+      if (r.scan == s) {
+        regs.push_back(*r.registration);
+        const Eigen::VectorXd mm = registration_error_mm(*r.registration, data.scans[s].truth);
+        colors.push_back(colormap(mm, 0.0, kErrorMapRangeMm));
+        char text[64];
+        std::snprintf(text, sizeof text, "mean %.1f mm", mm.size() ? mm.mean() : 0.0);
+        cells.push_back(text);
+      }
+  RenderOptions eo;
+  eo.columns = static_cast<int>(rep.table1.methods.size());
+  eo.width = 240 * eo.columns + 160;
+  eo.height = 300 * static_cast<int>(shown.size()) + 60;
+  eo.colorbar = true;
+  eo.colorbar_range = {0.0, kErrorMapRangeMm};
+  char bar[96];
+  std::snprintf(bar, sizeof bar, "error to the truth, mm (clipped at %g)", kErrorMapRangeMm);
+  eo.colorbar_label = bar;
+  eo.title = "registrations coloured by each vertex's error to the truth";
+  eo.column_labels = rep.table1.methods;
+  eo.cell_labels = cells;
+  for (int s : shown) eo.row_labels.push_back(scan_row_label(data.scans[s]));
+  write_png(dir + "/figures/error_maps.png", render(regs, eo, colors));
+}
+
+// One error-against-time chart: per method, the mean of `metric` at each window position over
+// the ground-truth windows every method of the task succeeded on.
+LineChart error_time_chart(const Report& rep, const std::string& task, const std::string& metric) {
+  const auto ms = methods_with(rep.table2, task, "ground truth");
+  std::map<int, int> ok;
+  for (const auto& r : rep.table2.results)
+    if (r.task == task && r.input == "ground truth" && r.failure.empty()) ++ok[r.sequence];
+  LineChart chart;
+  chart.title = task + ": " + (metric == "chamfer" ? "Chamfer (m)" : "sqrt varifold") +
+                " against the ground truth, mean over windows";
+  chart.x_label = "window position k (frame = start + k * stride)";
+  chart.y_label = metric == "chamfer" ? "Chamfer distance (m)" : "sqrt(D) at 0.025 m";
+  for (const auto& m : ms) {
+    std::map<int, std::pair<double, int>> acc;
+    for (const auto& r : rep.table2.results)
+      if (r.task == task && r.input == "ground truth" && r.method == m && r.failure.empty() &&
+          ok[r.sequence] == static_cast<int>(ms.size()))
+        for (size_t k = 0; k < r.per_frame.size(); ++k) {
+          auto& a = acc[static_cast<int>(k)];
+          a.first += metric == "chamfer" ? r.per_frame[k].chamfer : r.per_frame[k].sqrt_varifold;
+          ++a.second;
         }
-    RenderOptions eo;
-    eo.columns = static_cast<int>(rep.table1.methods.size());
-    eo.width = 240 * eo.columns + 160;
-    eo.height = 300 * static_cast<int>(shown.size()) + 60;
-    eo.colorbar = true;
-    eo.colorbar_range = {0.0, kErrorMapRangeMm};
-    char bar[96];
-    std::snprintf(bar, sizeof bar, "error to the truth, mm (clipped at %g)", kErrorMapRangeMm);
-    eo.colorbar_label = bar;
-    eo.title = "registrations coloured by each vertex's error to the truth";
-    eo.column_labels = rep.table1.methods;
-    eo.cell_labels = cells;
-    for (int s : shown) eo.row_labels.push_back(scan_row_label(data.scans[s]));
-    write_png(dir + "/figures/error_maps.png", render(regs, eo, colors));
+    ChartSeries s;
+    s.name = m;
+    for (const auto& [k, a] : acc) {
+      s.x.push_back(k);
+      s.y.push_back(a.first / a.second);
+    }
+    if (!s.x.empty()) chart.series.push_back(s);
+  }
+  return chart;
+}
+
+// Every figure of the report, written under dir/figures; returns their paths relative to dir.
+std::vector<std::string> write_figures(const std::string& dir, const Report& rep, const EvalData& data) {
+  std::vector<std::string> figures;
+  // Registrations beside scans, error maps (the kept scans every method registered).
+  const std::vector<int> shown = shown_scans(rep, data);
+  if (!shown.empty()) {
+    write_registrations_figure(dir, rep, data, shown);
+    figures.push_back("figures/registrations.png");
+    write_error_maps_figure(dir, rep, data, shown);
     figures.push_back("figures/error_maps.png");
   }
-
-  // ---- figures: error against time along the paths (ground-truth inputs, common windows) ----
+  // Error against time along the paths (ground-truth inputs, common windows).
   for (const std::string task : {"interpolation", "extrapolation"})
     for (const auto& metric : {std::string("chamfer"), std::string("sqrt_varifold")}) {
-      const auto ms = methods_with(rep.table2, task, "ground truth");
-      std::map<int, int> ok;
-      for (const auto& r : rep.table2.results)
-        if (r.task == task && r.input == "ground truth" && r.failure.empty()) ++ok[r.sequence];
-      LineChart chart;
-      chart.title = task + ": " + (metric == "chamfer" ? "Chamfer (m)" : "sqrt varifold") +
-                    " against the ground truth, mean over windows";
-      chart.x_label = "window position k (frame = start + k * stride)";
-      chart.y_label = metric == "chamfer" ? "Chamfer distance (m)" : "sqrt(D) at 0.025 m";
-      for (const auto& m : ms) {
-        std::map<int, std::pair<double, int>> acc;
-        for (const auto& r : rep.table2.results)
-          if (r.task == task && r.input == "ground truth" && r.method == m && r.failure.empty() &&
-              ok[r.sequence] == static_cast<int>(ms.size()))
-            for (size_t k = 0; k < r.per_frame.size(); ++k) {
-              auto& a = acc[static_cast<int>(k)];
-              a.first += metric == "chamfer" ? r.per_frame[k].chamfer : r.per_frame[k].sqrt_varifold;
-              ++a.second;
-            }
-        ChartSeries s;
-        s.name = m;
-        for (const auto& [k, a] : acc) {
-          s.x.push_back(k);
-          s.y.push_back(a.first / a.second);
-        }
-        if (!s.x.empty()) chart.series.push_back(s);
-      }
+      LineChart chart = error_time_chart(rep, task, metric);
       if (chart.series.empty()) continue;
       chart.width = 760;
       const std::string name = "figures/" + task + "_" + metric + ".svg";
       write_text(dir + "/" + name, line_chart_svg(chart));
       figures.push_back(name);
     }
+  return figures;
+}
 
-  // ---- report.json ----
-  const std::vector<std::string> failed = failed_cells(rep, data);
+nlohmann::json failure_json(const std::string& failure) {
+  return failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(failure);
+}
+
+nlohmann::json scans_json(const EvalData& data) {
+  nlohmann::json scans = nlohmann::json::array();
+  for (const auto& s : data.scans)
+    scans.push_back({{"label", s.label}, {"set", s.set}, {"kind", s.kind}, {"seed", s.seed},
+                     {"vertices", s.scan.V.rows()}, {"faces", s.scan.F.rows()}});
+  return scans;
+}
+
+// report.json's table1: every (scan, method) row and the means per scan set.
+nlohmann::json table1_json(const Report& rep, const EvalData& data) {
+  nlohmann::json t1 = nlohmann::json::array();
+  for (const auto& r : rep.table1.results) {
+    nlohmann::json row = to_json(r.metrics);
+    row["scan"] = data.scans[r.scan].label;
+    row["set"] = data.scans[r.scan].set;
+    row["method"] = r.method;
+    row["failure"] = failure_json(r.failure);
+    row["seconds"] = r.seconds;
+    t1.push_back(row);
+  }
+  nlohmann::json t1means = nlohmann::json::array();
+  for (const std::string set : {"test motion", "unseen pose"}) {
+    bool any = false;
+    for (const auto& s : data.scans) any = any || s.set == set;
+    if (!any) continue;
+    nlohmann::json ms = nlohmann::json::array();
+    for (const auto& m : registration_means(data, rep.table1, set))
+      ms.push_back({{"method", m.method}, {"mean", to_json(m.mean)}, {"seconds", m.seconds},
+                    {"scans", m.scans}, {"failed", m.failed}});
+    t1means.push_back({{"set", set == "test motion" ? "scans of test-motion frames" : "scans in unseen poses"},
+                       {"methods", ms}});
+  }
+  return {{"methods", rep.table1.methods}, {"rows", t1}, {"means", t1means}};
+}
+
+// report.json's table2: every (window, task, input, method) row with its frames, and the means.
+nlohmann::json table2_json(const Report& rep, const EvalData& data) {
+  nlohmann::json t2 = nlohmann::json::array();
+  for (const auto& r : rep.table2.results) {
+    nlohmann::json frames = nlohmann::json::array();
+    for (size_t k = 0; k < r.per_frame.size(); ++k) {
+      nlohmann::json f = to_json(r.per_frame[k]);
+      f["k"] = k;
+      f["frame"] = data.sequences[r.sequence].frames[k];
+      frames.push_back(f);
+    }
+    t2.push_back({{"motion", data.sequences[r.sequence].motion},
+                  {"identity", data.sequences[r.sequence].identity},
+                  {"task", r.task}, {"input", r.input}, {"method", r.method},
+                  {"failure", failure_json(r.failure)},
+                  {"seconds", r.seconds}, {"strict", to_json(r.mean)}, {"paper", to_json(r.paper)},
+                  {"frames", frames}});
+  }
+  nlohmann::json t2means = nlohmann::json::array();
+  for (const auto& [task, input] : task_inputs(rep.table2)) {
+    const auto ms = methods_with(rep.table2, task, input);
+    for (const auto& m : ms) {
+      int n = 0;
+      const auto strict = sequence_mean(data, rep.table2, task, m, {}, input, ms, false, &n);
+      const auto paper = sequence_mean(data, rep.table2, task, m, {}, input, ms, true);
+      t2means.push_back({{"task", task}, {"input", input}, {"method", m}, {"sequences", n},
+                         {"failed", sequence_failures(rep.table2, task, input, m)},
+                         {"strict", strict ? to_json(*strict) : nlohmann::json(nullptr)},
+                         {"paper", paper ? to_json(*paper) : nlohmann::json(nullptr)}});
+    }
+  }
+  return {{"methods", rep.table2.methods}, {"rows", t2}, {"means", t2means},
+          {"strict_positions", "interpolation 1..N-2, extrapolation 2..N-1"},
+          {"paper_positions", "0..N-1"}};
+}
+
+// report.json's table3, table4, transfer and generation (when run) entries, set in j.
+void timing_transfer_generation_json(const Report& rep, const EvalData& data, nlohmann::json& j) {
+  nlohmann::json t3 = nlohmann::json::array();
+  for (const auto& r : rep.table3)
+    t3.push_back({{"task", r.task}, {"method", r.method}, {"count", r.count},
+                  {"mean_seconds", r.mean_seconds}, {"total_seconds", r.total_seconds},
+                  {"paper_gpu", r.paper}});
+  j["table3"] = t3;
+  nlohmann::json t4 = nlohmann::json::array();
+  for (const auto& r : rep.table4)
+    t4.push_back({{"task", r.task}, {"input", r.input}, {"method", r.method}, {"mean", to_json(r.mean)},
+                  {"sequences", r.sequences}, {"failed", r.failed}});
+  j["table4"] = {{"methods", rep.table4_methods}, {"rows", t4}};
+  nlohmann::json tr = nlohmann::json::array();
+  for (const auto& r : rep.transfer)
+    tr.push_back({{"motion", data.sequences[r.sequence].motion}, {"method", r.method},
+                  {"failure", failure_json(r.failure)},
+                  {"mean", to_json(r.mean)}});
+  j["transfer"] = tr;
+  if (rep.generation) {
+    const GenerationSummary& g = *rep.generation;
+    j["generation"] = {{"requested", g.requested}, {"generated", g.generated},
+                       {"failure", failure_json(g.failure)},
+                       {"fitted_codes", g.fitted_codes}, {"nearest_fit", g.nearest_fit},
+                       {"residual", g.residual}, {"seconds", g.seconds}};
+  }
+}
+
+// The whole of report.json.
+nlohmann::json report_json(const Report& rep, const EvalData& data, const std::vector<std::string>& failed,
+                           const std::vector<std::string>& figures) {
   int cells = static_cast<int>(rep.table1.results.size() + rep.table2.results.size() + rep.transfer.size()) +
               (rep.generation ? 1 : 0);
   nlohmann::json j;
@@ -317,107 +439,16 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
   j["failed"] = failed;
   j["missing"] = rep.missing;
   j["figures"] = figures;
-  nlohmann::json scans = nlohmann::json::array();
-  for (const auto& s : data.scans)
-    scans.push_back({{"label", s.label}, {"set", s.set}, {"kind", s.kind}, {"seed", s.seed},
-                     {"vertices", s.scan.V.rows()}, {"faces", s.scan.F.rows()}});
-  j["scans"] = scans;
-  nlohmann::json t1 = nlohmann::json::array();
-  for (const auto& r : rep.table1.results) {
-    nlohmann::json row = to_json(r.metrics);
-    row["scan"] = data.scans[r.scan].label;
-    row["set"] = data.scans[r.scan].set;
-    row["method"] = r.method;
-    row["failure"] = r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure);
-    row["seconds"] = r.seconds;
-    t1.push_back(row);
-  }
-  nlohmann::json t1means = nlohmann::json::array();
-  for (const std::string set : {"test motion", "unseen pose"}) {
-    bool any = false;
-    for (const auto& s : data.scans) any = any || s.set == set;
-    if (!any) continue;
-    nlohmann::json ms = nlohmann::json::array();
-    for (const auto& m : registration_means(data, rep.table1, set))
-      ms.push_back({{"method", m.method}, {"mean", to_json(m.mean)}, {"seconds", m.seconds},
-                    {"scans", m.scans}, {"failed", m.failed}});
-    t1means.push_back({{"set", set == "test motion" ? "scans of test-motion frames" : "scans in unseen poses"},
-                       {"methods", ms}});
-  }
-  j["table1"] = {{"methods", rep.table1.methods}, {"rows", t1}, {"means", t1means}};
-  nlohmann::json t2 = nlohmann::json::array();
-  for (const auto& r : rep.table2.results) {
-    nlohmann::json frames = nlohmann::json::array();
-    for (size_t k = 0; k < r.per_frame.size(); ++k) {
-      nlohmann::json f = to_json(r.per_frame[k]);
-      f["k"] = k;
-      f["frame"] = data.sequences[r.sequence].frames[k];
-      frames.push_back(f);
-    }
-    t2.push_back({{"motion", data.sequences[r.sequence].motion},
-                  {"identity", data.sequences[r.sequence].identity},
-                  {"task", r.task}, {"input", r.input}, {"method", r.method},
-                  {"failure", r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure)},
-                  {"seconds", r.seconds}, {"strict", to_json(r.mean)}, {"paper", to_json(r.paper)},
-                  {"frames", frames}});
-  }
-  nlohmann::json t2means = nlohmann::json::array();
-  for (const auto& [task, input] : task_inputs(rep.table2)) {
-    const auto ms = methods_with(rep.table2, task, input);
-    for (const auto& m : ms) {
-      int n = 0;
-      const auto strict = sequence_mean(data, rep.table2, task, m, {}, input, ms, false, &n);
-      const auto paper = sequence_mean(data, rep.table2, task, m, {}, input, ms, true);
-      t2means.push_back({{"task", task}, {"input", input}, {"method", m}, {"sequences", n},
-                         {"failed", sequence_failures(rep.table2, task, input, m)},
-                         {"strict", strict ? to_json(*strict) : nlohmann::json(nullptr)},
-                         {"paper", paper ? to_json(*paper) : nlohmann::json(nullptr)}});
-    }
-  }
-  j["table2"] = {{"methods", rep.table2.methods}, {"rows", t2}, {"means", t2means},
-                 {"strict_positions", "interpolation 1..N-2, extrapolation 2..N-1"},
-                 {"paper_positions", "0..N-1"}};
-  nlohmann::json t3 = nlohmann::json::array();
-  for (const auto& r : rep.table3)
-    t3.push_back({{"task", r.task}, {"method", r.method}, {"count", r.count},
-                  {"mean_seconds", r.mean_seconds}, {"total_seconds", r.total_seconds},
-                  {"paper_gpu", r.paper}});
-  j["table3"] = t3;
-  nlohmann::json t4 = nlohmann::json::array();
-  for (const auto& r : rep.table4)
-    t4.push_back({{"task", r.task}, {"input", r.input}, {"method", r.method}, {"mean", to_json(r.mean)},
-                  {"sequences", r.sequences}, {"failed", r.failed}});
-  j["table4"] = {{"methods", rep.table4_methods}, {"rows", t4}};
-  nlohmann::json tr = nlohmann::json::array();
-  for (const auto& r : rep.transfer)
-    tr.push_back({{"motion", data.sequences[r.sequence].motion}, {"method", r.method},
-                  {"failure", r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure)},
-                  {"mean", to_json(r.mean)}});
-  j["transfer"] = tr;
-  if (rep.generation) {
-    const GenerationSummary& g = *rep.generation;
-    j["generation"] = {{"requested", g.requested}, {"generated", g.generated},
-                       {"failure", g.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.failure)},
-                       {"fitted_codes", g.fitted_codes}, {"nearest_fit", g.nearest_fit},
-                       {"residual", g.residual}, {"seconds", g.seconds}};
-  }
-  write_text(dir + "/report.json", j.dump(1) + "\n");
+  j["scans"] = scans_json(data);
+  j["table1"] = table1_json(rep, data);
+  j["table2"] = table2_json(rep, data);
+  timing_transfer_generation_json(rep, data, j);
+  return j;
+}
 
-  // ---- report.md ----
-  std::ostringstream md;
+// report.md's "Protocol" section.
+void protocol_md(std::ostringstream& md, const Report& rep, const EvalData& data) {
   const EvalProtocol& p = rep.protocol;
-  md << status_line(j) << "\n\n# baresa evaluation report (" << p.name << ")\n\n"
-     << "Regenerate with:\n\n```\n" << rep.command << "\n```\n\n"
-     << "Every number below except the seconds is deterministic for this command, build and OpenCL "
-        "device (fixed seeds, fixed summation orders). Computation summed over the cells (Table 3): "
-     << fmt(cells_seconds(j), "%.1f") << " s; this invocation " << fmt(rep.seconds, "%.1f")
-     << " s (a resumed run reuses the cells stored in the report folder).\n";
-  if (!failed.empty()) {
-    md << "\n## Failed cells\n\n";
-    for (const auto& f : failed) md << "* " << f << "\n";
-  }
-  md << "\n## Stages\n\n";
-  for (const auto& s : rep.stages) md << "* " << s << "\n";
   md << "\n## Protocol\n\n"
      << "* body: `" << p.body << "`"
      << (p.body == "mannequin" ? " (built-in, " + std::to_string(p.mannequin_resolution) + " vertices)"
@@ -462,7 +493,11 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
      << ", at most " << p.pose_dims << " pose and " << p.shape_dims << " shape dimensions, "
      << (p.train_max_samples > 0 ? std::to_string(p.train_max_samples) : std::string("train's default number of"))
      << " pose samples\n";
+}
 
+// report.md's "Table 1" section: the means and every (scan, method) row.
+void table1_section_md(std::ostringstream& md, const nlohmann::json& j, const Report& rep,
+                       const EvalData& data) {
   md << "\n## Table 1: registration of held-out scans\n\n"
      << "Vertex error (mean vertex distance) to the ground truth; Chamfer, sqrt(varifold) and "
         "Hausdorff to the scan. Means over the scans on which every method succeeded.\n"
@@ -477,13 +512,17 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
          << fmt(1e3 * r.metrics.chamfer, "%.1f") << " | " << fmt(r.metrics.sqrt_varifold) << " | "
          << fmt(1e3 * r.metrics.hausdorff, "%.1f") << " | " << fmt(r.seconds, "%.1f") << " |\n";
   }
+}
 
+// report.md's "Table 2" section: the means and, per (task, input), the strict Chamfer per motion.
+void table2_section_md(std::ostringstream& md, const nlohmann::json& j, const Report& rep,
+                       const EvalData& data) {
   md << "\n## Table 2: interpolation and extrapolation\n\n"
      << "Against the ground-truth frames; means over the windows on which every method of the row's "
         "task and input succeeded.\n" << table2_md(j);
   for (const auto& [task, input] : task_inputs(rep.table2)) {
     const auto ms = methods_with(rep.table2, task, input);
-    std::vector<std::string> motions = p.motions;
+    std::vector<std::string> motions = rep.protocol.motions;
     motions.push_back("");
     md << "\n### " << task << " from " << input << ", strict, per motion: Chamfer (mm)\n\n| motion |";
     for (const auto& m : ms) md << " " << m << " |";
@@ -499,7 +538,10 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
       md << "\n";
     }
   }
+}
 
+// report.md's "Table 3" and "Table 4" sections.
+void table3_table4_md(std::ostringstream& md, const nlohmann::json& j, const Report& rep) {
   md << "\n## Table 3: time per task\n\n"
      << "Machine: " << rep.machine.cpu << ", " << rep.machine.cores << " hardware threads, "
      << rep.machine.os << "; OpenCL device: " << rep.machine.device << "; baresa "
@@ -513,7 +555,10 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
 
   md << "\n## Table 4: BaRe-ESA against the linear model\n\n"
      << "Strict means of Table 2 over the windows on which both succeeded.\n" << table4_md(j);
+}
 
+// report.md's "Motion transfer" and (when run) "Random generation" sections.
+void transfer_generation_md(std::ostringstream& md, const Report& rep, const EvalData& data) {
   md << "\n## Motion transfer\n\n"
      << "Each test motion of identity 0 carried onto another identity (alpha'_t = beta + alpha_t - "
         "alpha_0, codes by least squares), against that identity's own performance, window "
@@ -536,9 +581,12 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
            << (b < g.residual.size() ? fmt(g.residual[b], "%.2g") : "n/a") << " |\n";
     }
   }
+}
 
+// report.md's "Figures" section. Captions say what the renders cannot (their cells carry no
+// text): columns and units.
+void figures_md(std::ostringstream& md, const Report& rep, const std::vector<std::string>& figures) {
   md << "\n## Figures\n\n";
-  // Captions say what the renders cannot (their cells carry no text): columns and units.
   std::string methods;
   for (const auto& m : rep.table1.methods) methods += (methods.empty() ? "" : " | ") + m;
   for (const auto& f : figures) {
@@ -549,7 +597,46 @@ std::vector<std::string> write_report(const std::string& dir, const Report& rep,
       md << "*Rows: held-out scans. Columns: " << methods
          << ". Colour: distance of each registered vertex to the scan surface, in mm (colour bar).*\n\n";
   }
-  write_text(dir + "/report.md", md.str());
+}
+
+// The whole of report.md, from report.json (j) and the report it was written from.
+std::string report_md(const nlohmann::json& j, const Report& rep, const EvalData& data,
+                      const std::vector<std::string>& failed, const std::vector<std::string>& figures) {
+  std::ostringstream md;
+  md << status_line(j) << "\n\n# baresa evaluation report (" << rep.protocol.name << ")\n\n"
+     << "Regenerate with:\n\n```\n" << rep.command << "\n```\n\n"
+     << "Every number below except the seconds is deterministic for this command, build and OpenCL "
+        "device (fixed seeds, fixed summation orders). Computation summed over the cells (Table 3): "
+     << fmt(cells_seconds(j), "%.1f") << " s; this invocation " << fmt(rep.seconds, "%.1f")
+     << " s (a resumed run reuses the cells stored in the report folder).\n";
+  if (!failed.empty()) {
+    md << "\n## Failed cells\n\n";
+    for (const auto& f : failed) md << "* " << f << "\n";
+  }
+  md << "\n## Stages\n\n";
+  for (const auto& s : rep.stages) md << "* " << s << "\n";
+  protocol_md(md, rep, data);
+  table1_section_md(md, j, rep, data);
+  table2_section_md(md, j, rep, data);
+  table3_table4_md(md, j, rep);
+  transfer_generation_md(md, rep, data);
+  figures_md(md, rep, figures);
+  return md.str();
+}
+
+}  // namespace
+
+std::vector<std::string> write_report(const std::string& dir, const Report& rep,
+                                      const EvalData& data) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "figures", ec);
+  if (ec) throw InputError(dir + ": cannot create the report directory: " + ec.message());
+  const std::vector<std::string> figures = write_figures(dir, rep, data);
+  const std::vector<std::string> failed = failed_cells(rep, data);
+  const nlohmann::json j = report_json(rep, data, failed, figures);
+  write_text(dir + "/report.json", j.dump(1) + "\n");
+  write_text(dir + "/report.md", report_md(j, rep, data, failed, figures));
   return figures;
 }
 

@@ -85,90 +85,120 @@ struct PoseBuilder {
   }
 };
 
-// A random pose of family `family` (0..7) within joint limits.
+// The pose families: each turns the joints of one kind of pose (drawn in this order) and
+// returns its description.
+
+// Flexion at the hips (legs stay upright) and in the spine.
+std::string trunk_flexion(PoseBuilder& b) {
+  char buf[160] = "";
+  const double f = b.u(45, 90) * kDeg;
+  b.turn(Hips, rx(0.6 * f));
+  b.turn(LeftUpLeg, rx(-0.6 * f));
+  b.turn(RightUpLeg, rx(-0.6 * f));
+  b.spine_x(0.4 * f);
+  b.random_arms();
+  std::snprintf(buf, sizeof buf, "trunk flexion %.0f deg", f / kDeg);
+  return buf;
+}
+
+std::string side_bend(PoseBuilder& b) {
+  char buf[160] = "";
+  const double s = b.sign() * b.u(20, 45) * kDeg;
+  b.spine_z(s);
+  b.arm(s > 0 ? -1 : 1, b.u(60, 130) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 30) * kDeg);
+  b.arm(s > 0 ? 1 : -1, b.u(-20, 30) * kDeg, b.u(-10, 30) * kDeg, b.u(0, 60) * kDeg);
+  std::snprintf(buf, sizeof buf, "side bend %.0f deg", s / kDeg);
+  return buf;
+}
+
+std::string twist(PoseBuilder& b) {
+  char buf[160] = "";
+  const double t = b.sign() * b.u(25, 60) * kDeg;
+  b.spine_y(t);
+  b.random_arms();
+  std::snprintf(buf, sizeof buf, "twist %.0f deg", t / kDeg);
+  return buf;
+}
+
+std::string arms_overhead(PoseBuilder& b) {
+  char buf[160] = "";
+  const bool both = b.rng.uniform() < 0.5;
+  const int side = static_cast<int>(b.sign());
+  const double raise = b.u(100, 135) * kDeg;
+  b.arm(side, raise, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
+  if (both) b.arm(-side, b.u(100, 135) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
+  else b.arm(-side, b.u(-20, 40) * kDeg, b.u(-10, 40) * kDeg, b.u(0, 90) * kDeg);
+  std::snprintf(buf, sizeof buf, "%s overhead %.0f deg", both ? "arms" : (side > 0 ? "left arm" : "right arm"),
+                raise / kDeg);
+  return buf;
+}
+
+// Upper arms forwards and up, forearms folded across the chest.
+std::string arms_crossed(PoseBuilder& b) {
+  char buf[160] = "";
+  for (int side : {1, -1}) b.arm(side, b.u(30, 50) * kDeg, b.u(60, 85) * kDeg, b.u(70, 110) * kDeg);
+  std::snprintf(buf, sizeof buf, "arms crossed");
+  return buf;
+}
+
+std::string squat(PoseBuilder& b) {
+  char buf[160] = "";
+  const double a = b.u(60, 105) * kDeg, lean = b.u(15, 35) * kDeg;
+  b.turn(Hips, rx(lean));
+  for (int side : {1, -1}) b.leg(side, a + lean, b.u(5, 20) * kDeg, std::min(130 * kDeg, 1.6 * a + lean));
+  for (int side : {1, -1}) b.arm(side, b.u(20, 50) * kDeg, b.u(40, 80) * kDeg, b.u(0, 40) * kDeg);
+  std::snprintf(buf, sizeof buf, "squat %.0f deg", a / kDeg);
+  return buf;
+}
+
+std::string lunge(PoseBuilder& b) {
+  char buf[160] = "";
+  const int side = static_cast<int>(b.sign());
+  const double front = b.u(50, 85) * kDeg;
+  b.leg(side, front, b.u(0, 10) * kDeg, b.u(50, 95) * kDeg);
+  b.leg(-side, -b.u(10, 30) * kDeg, b.u(0, 10) * kDeg, b.u(20, 60) * kDeg);
+  b.spine_x(b.u(-10, 20) * kDeg);
+  b.random_arms();
+  std::snprintf(buf, sizeof buf, "lunge, %s leg forwards %.0f deg", side > 0 ? "left" : "right", front / kDeg);
+  return buf;
+}
+
+std::string leg_raised(PoseBuilder& b) {
+  char buf[160] = "";
+  const int side = static_cast<int>(b.sign());
+  if (b.rng.uniform() < 0.5) {
+    const double f = b.u(60, 100) * kDeg;
+    b.leg(side, f, b.u(0, 15) * kDeg, b.u(0, 100) * kDeg);
+    std::snprintf(buf, sizeof buf, "%s leg raised forwards %.0f deg", side > 0 ? "left" : "right", f / kDeg);
+  } else {
+    const double s = b.u(30, 60) * kDeg;
+    b.leg(side, b.u(0, 20) * kDeg, s, b.u(0, 40) * kDeg);
+    std::snprintf(buf, sizeof buf, "%s leg raised sideways %.0f deg", side > 0 ? "left" : "right", s / kDeg);
+  }
+  b.spine_z(b.u(-10, 10) * kDeg);
+  b.random_arms();
+  return buf;
+}
+
 }  // namespace
 
+// A random pose of family `family` (0..7) within joint limits.
 synth::Pose unseen_pose(int family, const std::vector<std::string>& joint_names, DeterministicRandom& rng,
                         std::string* what) {
   PoseBuilder b(joint_names, rng);
-  char buf[160] = "";
+  std::string description;
   switch (family) {
-    case 0: {  // flexion at the hips (legs stay upright) and in the spine
-      const double f = b.u(45, 90) * kDeg;
-      b.turn(Hips, rx(0.6 * f));
-      b.turn(LeftUpLeg, rx(-0.6 * f));
-      b.turn(RightUpLeg, rx(-0.6 * f));
-      b.spine_x(0.4 * f);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "trunk flexion %.0f deg", f / kDeg);
-      break;
-    }
-    case 1: {
-      const double s = b.sign() * b.u(20, 45) * kDeg;
-      b.spine_z(s);
-      b.arm(s > 0 ? -1 : 1, b.u(60, 130) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 30) * kDeg);
-      b.arm(s > 0 ? 1 : -1, b.u(-20, 30) * kDeg, b.u(-10, 30) * kDeg, b.u(0, 60) * kDeg);
-      std::snprintf(buf, sizeof buf, "side bend %.0f deg", s / kDeg);
-      break;
-    }
-    case 2: {
-      const double t = b.sign() * b.u(25, 60) * kDeg;
-      b.spine_y(t);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "twist %.0f deg", t / kDeg);
-      break;
-    }
-    case 3: {
-      const bool both = b.rng.uniform() < 0.5;
-      const int side = static_cast<int>(b.sign());
-      const double raise = b.u(100, 135) * kDeg;
-      b.arm(side, raise, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
-      if (both) b.arm(-side, b.u(100, 135) * kDeg, b.u(-10, 20) * kDeg, b.u(0, 40) * kDeg);
-      else b.arm(-side, b.u(-20, 40) * kDeg, b.u(-10, 40) * kDeg, b.u(0, 90) * kDeg);
-      std::snprintf(buf, sizeof buf, "%s overhead %.0f deg", both ? "arms" : (side > 0 ? "left arm" : "right arm"),
-                    raise / kDeg);
-      break;
-    }
-    case 4: {  // upper arms forwards and up, forearms folded across the chest
-      for (int side : {1, -1}) b.arm(side, b.u(30, 50) * kDeg, b.u(60, 85) * kDeg, b.u(70, 110) * kDeg);
-      std::snprintf(buf, sizeof buf, "arms crossed");
-      break;
-    }
-    case 5: {
-      const double a = b.u(60, 105) * kDeg, lean = b.u(15, 35) * kDeg;
-      b.turn(Hips, rx(lean));
-      for (int side : {1, -1}) b.leg(side, a + lean, b.u(5, 20) * kDeg, std::min(130 * kDeg, 1.6 * a + lean));
-      for (int side : {1, -1}) b.arm(side, b.u(20, 50) * kDeg, b.u(40, 80) * kDeg, b.u(0, 40) * kDeg);
-      std::snprintf(buf, sizeof buf, "squat %.0f deg", a / kDeg);
-      break;
-    }
-    case 6: {
-      const int side = static_cast<int>(b.sign());
-      const double front = b.u(50, 85) * kDeg;
-      b.leg(side, front, b.u(0, 10) * kDeg, b.u(50, 95) * kDeg);
-      b.leg(-side, -b.u(10, 30) * kDeg, b.u(0, 10) * kDeg, b.u(20, 60) * kDeg);
-      b.spine_x(b.u(-10, 20) * kDeg);
-      b.random_arms();
-      std::snprintf(buf, sizeof buf, "lunge, %s leg forwards %.0f deg", side > 0 ? "left" : "right", front / kDeg);
-      break;
-    }
-    default: {
-      const int side = static_cast<int>(b.sign());
-      if (b.rng.uniform() < 0.5) {
-        const double f = b.u(60, 100) * kDeg;
-        b.leg(side, f, b.u(0, 15) * kDeg, b.u(0, 100) * kDeg);
-        std::snprintf(buf, sizeof buf, "%s leg raised forwards %.0f deg", side > 0 ? "left" : "right", f / kDeg);
-      } else {
-        const double s = b.u(30, 60) * kDeg;
-        b.leg(side, b.u(0, 20) * kDeg, s, b.u(0, 40) * kDeg);
-        std::snprintf(buf, sizeof buf, "%s leg raised sideways %.0f deg", side > 0 ? "left" : "right", s / kDeg);
-      }
-      b.spine_z(b.u(-10, 10) * kDeg);
-      b.random_arms();
-    }
+    case 0: description = trunk_flexion(b); break;
+    case 1: description = side_bend(b); break;
+    case 2: description = twist(b); break;
+    case 3: description = arms_overhead(b); break;
+    case 4: description = arms_crossed(b); break;
+    case 5: description = squat(b); break;
+    case 6: description = lunge(b); break;
+    default: description = leg_raised(b);
   }
   b.secondary();
-  *what = buf;
+  *what = description;
   return b.pose;
 }
 
