@@ -261,6 +261,14 @@ if(BARESA_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_consumer.sh ${CMAKE_CURRENT_BINARY_DIR}
             ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 600)
+  # No function under src/ above 80 lines without a comment saying why (scripts/long_functions.py).
+  find_program(BARESA_CHECK_PYTHON3 NAMES python3)
+  if(BARESA_CHECK_PYTHON3)
+    add_test(NAME long_functions
+      COMMAND ${BARESA_CHECK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/long_functions.py
+              ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    set_tests_properties(long_functions PROPERTIES TIMEOUT 120)
+  endif()
 endif()
 
 if(BARESA_BUILD_PYTHON)
