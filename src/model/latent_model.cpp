@@ -114,20 +114,16 @@ ModelJson read_model_json(const std::string& json_path) {
     if (j.contains("registration")) {
       const json& r = j["registration"];
       if (!r.is_object()) throw InputError(json_path + ": \"registration\" must be an object");
-      if (r.contains("energy_scale")) {
-        if (!r["energy_scale"].is_number())
-          throw InputError(json_path + ": registration.energy_scale must be a number");
-        m.energy_scale = r["energy_scale"].get<double>();
-        if (!std::isfinite(m.energy_scale) || m.energy_scale < 0)
-          throw InputError(json_path + ": registration.energy_scale must be a finite number >= 0");
-      }
-      if (r.contains("code_prior_weight")) {
-        if (!r["code_prior_weight"].is_number())
-          throw InputError(json_path + ": registration.code_prior_weight must be a number");
-        m.code_prior_weight = r["code_prior_weight"].get<double>();
-        if (!std::isfinite(m.code_prior_weight) || m.code_prior_weight < 0)
-          throw InputError(json_path + ": registration.code_prior_weight must be a finite number >= 0");
-      }
+      // registration.KEY, when present: a finite number >= 0.
+      const auto read_non_negative = [&](const char* key, double& value) {
+        if (!r.contains(key)) return;
+        if (!r[key].is_number()) throw InputError(json_path + ": registration." + key + " must be a number");
+        value = r[key].get<double>();
+        if (!std::isfinite(value) || value < 0)
+          throw InputError(json_path + ": registration." + key + " must be a finite number >= 0");
+      };
+      read_non_negative("energy_scale", m.energy_scale);
+      read_non_negative("code_prior_weight", m.code_prior_weight);
       if (r.contains("start_codes")) {
         if (!r["start_codes"].is_string())
           throw InputError(json_path + ": registration.start_codes must be a file name (a string)");
