@@ -295,10 +295,11 @@ int run(int argc, char** argv) {
     go.point_preconditioner = context.preconditioner;
     go.lbfgs.max_iterations = 100;
     const GeodesicResult geo = geodesic(context.metric, param, Eigen::VectorXd::Zero(model.code_size()), fl.code, go);
-    // With a code prior, its term at the floor's code as the registration charges it.
+    // With a code prior, its term at the floor's code as the registration charged it (the
+    // weight it ran with).
     const std::optional<CodePrior> prior = code_prior(model);
-    const double prior_mu = ro.code_prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
-    const double truth_prior = prior && ro.code_prior_weight > 0 ? prior_mu * prior->value(fl.code) : 0.0;
+    const double truth_prior =
+        prior && r.code_prior_weight > 0 ? code_prior_mu(model, r.code_prior_weight) * prior->value(fl.code) : 0.0;
     const double truth_objective = geo.energy + last.stage.lambda * truth_data + truth_prior;
     const bool truth_worse = truth_objective > last.objective;
 

@@ -139,6 +139,10 @@ double default_code_prior_weight(const LatentModel& model) {
                                      : calibrated_code_prior_weight(mean_edge_length(model.template_mesh()));
 }
 
+double code_prior_mu(const LatentModel& model, double weight) {
+  return weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
+}
+
 RegistrationOptions default_registration_options(const LatentModel& model) {
   RegistrationOptions o;
   o.schedule = registration_schedule(model);
@@ -685,7 +689,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   if (prior_weight > 0) {
     if (const std::optional<CodePrior> prior = code_prior(model)) {
       result.code_prior_weight = prior_weight;
-      const double mu = prior_weight * (model.energy_scale > 0 ? model.energy_scale : 1.0);
+      const double mu = code_prior_mu(model, prior_weight);
       reg.problem.end_code_term = [prior = *prior](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
         return prior.value(x, g);
       };

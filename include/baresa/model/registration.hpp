@@ -73,6 +73,9 @@ double calibrated_code_prior_weight(double edge_length);
 // The model's own weight: the one its model.json stores (registration.code_prior_weight, which
 // train writes; 0 turns the prior off), else the rule above for its template.
 double default_code_prior_weight(const LatentModel& model);
+// The code prior's coefficient in F for weight w: μ = w ε (ε the model's energy scale; 1
+// without one).
+double code_prior_mu(const LatentModel& model, double weight);
 
 // The vertex refinement's elastic metric (registration.cpp: the measurement behind it).
 H2Parameters refinement_metric();
