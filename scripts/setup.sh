@@ -39,7 +39,10 @@ if [ "$mode" = sanitize ]; then
 fi
 jobs=${JOBS:-$(nproc)}
 cmake -S . -B "$build" "${flags[@]}" >/dev/null
-cmake --build "$build" -j "$jobs"
+# The demo needs the command-line tool only; the other modes build every target.
+targets=()
+[ "$mode" = demo ] && targets=(--target baresa_cli)
+cmake --build "$build" -j "$jobs" "${targets[@]}"
 export POCL_CACHE_DIR="$PWD/$build/pocl-cache"
 
 case "$mode" in

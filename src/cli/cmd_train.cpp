@@ -44,12 +44,12 @@ int run_train(Args& args, const std::string& command_line) {
   o.shape_dims = static_cast<int>(args.integer_in("--shape-dims", 40, 0, 100000));
   o.max_samples = static_cast<int>(args.integer_in("--frame-pairs", 0, 1, 100000000));  // 0: as many as fit
   o.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
-  const auto shape_seed = args.option("--shape-seed");
+  const long long shape_seed = args.integer_nonnegative("--shape-seed", -1);  // -1: --seed + 1
   const int shape_identities = static_cast<int>(args.integer_in("--shape-identities", 0, 1, 100000));
   const double fps = args.number_positive("--fps", 60.0);
   const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: the whole motion
   const int random_motions = static_cast<int>(args.integer_in("--random-motions", 0, 0, 100000));
-  const auto motion_seed = args.option("--motion-seed");
+  const long long motion_seed = args.integer_nonnegative("--motion-seed", -1);  // -1: --seed
   const int geo_iterations =
       static_cast<int>(args.integer_in("--max-iterations", o.geodesic.lbfgs.max_iterations, 1, 100000));
   const int geo_points = static_cast<int>(args.integer_in("--geodesic-points", 3, 2, 1000));
@@ -90,15 +90,11 @@ int run_train(Args& args, const std::string& command_line) {
     BodyTrainingData d;
     d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
     d.seed = o.seed;
-    if (shape_seed && parse_integer(*shape_seed, "--shape-seed") < 0)
-      throw UsageError("--shape-seed: expected an integer >= 0, got '" + *shape_seed + "'");
-    d.shape_seed = shape_seed ? static_cast<std::uint64_t>(parse_integer(*shape_seed, "--shape-seed")) : o.seed + 1;
+    d.shape_seed = shape_seed >= 0 ? static_cast<std::uint64_t>(shape_seed) : o.seed + 1;
     d.motions = motions;
-    if (motion_seed && parse_integer(*motion_seed, "--motion-seed") < 0)
-      throw UsageError("--motion-seed: expected an integer >= 0, got '" + *motion_seed + "'");
-    if (motion_seed && random_motions == 0) throw UsageError("--motion-seed needs --random-motions N");
+    if (motion_seed >= 0 && random_motions == 0) throw UsageError("--motion-seed needs --random-motions N");
     d.random_motions = random_motions;
-    d.motion_seed = motion_seed ? static_cast<std::uint64_t>(parse_integer(*motion_seed, "--motion-seed")) : o.seed;
+    d.motion_seed = motion_seed >= 0 ? static_cast<std::uint64_t>(motion_seed) : o.seed;
     d.fps = fps;
     d.frames = frames;
     d.shape_identities = shape_identities;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cerrno>
+#include <climits>
 #include <cstdlib>
 
 namespace baresa::cli {
@@ -164,46 +165,48 @@ void Args::needs(const std::string& name, const std::string& other) const {
   if (given(name) && !given(other)) throw UsageError(name + " needs " + other);
 }
 
-long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) {
-  auto v = option(name);
+namespace {
+
+// A bounded option value: "NAME: expected WHAT, got 'V'" outside [lo, hi].
+long long integer_within(const std::optional<std::string>& v, const std::string& name, long long fallback,
+                         long long lo, long long hi, const std::string& expected) {
   if (!v) return fallback;
   const long long x = parse_integer(*v, name);
-  if (x < lo || x > hi)
-    throw UsageError(name + ": expected an integer in " + std::to_string(lo) + " .. " +
-                     std::to_string(hi) + ", got " + quoted(*v));
+  if (x < lo || x > hi) throw UsageError(name + ": expected " + expected + ", got " + quoted(*v));
   return x;
+}
+
+// strict: x > 0, else x >= 0.
+double number_above_zero(const std::optional<std::string>& v, const std::string& name, double fallback, bool strict) {
+  if (!v) return fallback;
+  const double x = parse_double(*v, name);
+  if (strict ? !(x > 0) : x < 0)
+    throw UsageError(name + ": expected " + (strict ? "a positive number (> 0)" : "a number >= 0") + ", got " +
+                     quoted(*v));
+  return x;
+}
+
+}  // namespace
+
+long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) {
+  return integer_within(option(name), name, fallback, lo, hi,
+                        "an integer in " + std::to_string(lo) + " .. " + std::to_string(hi));
 }
 
 long long Args::integer_positive(const std::string& name, long long fallback) {
-  auto v = option(name);
-  if (!v) return fallback;
-  const long long x = parse_integer(*v, name);
-  if (x <= 0) throw UsageError(name + ": expected a positive integer (>= 1), got " + quoted(*v));
-  return x;
+  return integer_within(option(name), name, fallback, 1, LLONG_MAX, "a positive integer (>= 1)");
 }
 
 long long Args::integer_nonnegative(const std::string& name, long long fallback) {
-  auto v = option(name);
-  if (!v) return fallback;
-  const long long x = parse_integer(*v, name);
-  if (x < 0) throw UsageError(name + ": expected an integer >= 0, got " + quoted(*v));
-  return x;
+  return integer_within(option(name), name, fallback, 0, LLONG_MAX, "an integer >= 0");
 }
 
 double Args::number_positive(const std::string& name, double fallback) {
-  auto v = option(name);
-  if (!v) return fallback;
-  const double x = parse_double(*v, name);
-  if (!(x > 0)) throw UsageError(name + ": expected a positive number (> 0), got " + quoted(*v));
-  return x;
+  return number_above_zero(option(name), name, fallback, true);
 }
 
 double Args::number_nonnegative(const std::string& name, double fallback) {
-  auto v = option(name);
-  if (!v) return fallback;
-  const double x = parse_double(*v, name);
-  if (x < 0) throw UsageError(name + ": expected a number >= 0, got " + quoted(*v));
-  return x;
+  return number_above_zero(option(name), name, fallback, false);
 }
 
 void Args::retired(const std::string& old_name, const std::string& replacement) {
