@@ -87,7 +87,7 @@ GenerationCodes read_generation_codes(const std::string& path, const LatentModel
 }
 
 GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::VectorXd& code, int K,
-                                   const ComputeOptions& compute, int iterations) {
+                                   const ComputeOptions& compute, int iterations, const LatentContext* context) {
   if (K < 1) throw InputError("geodesic velocity: K must be >= 1");
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.code_size());
   GeodesicVelocity out;
@@ -100,7 +100,7 @@ GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::Vector
   io.iterations = iterations;
   io.h2_compute = compute;
   io.progress = false;
-  const InterpolationResult r = interpolate(model, {zero, std::nullopt, {}}, {code, std::nullopt, {}}, io);
+  const InterpolationResult r = interpolate(model, {zero, std::nullopt, {}}, {code, std::nullopt, {}}, io, context);
   out.velocity = static_cast<double>(K) * (r.codes[1] - r.codes[0]);
   out.iterations = r.iterations;
   out.energy = r.energy;
@@ -127,10 +127,14 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
   GenerationResult result;
   result.samples = static_cast<int>(codes.size());
   Eigen::MatrixXd V(static_cast<Eigen::Index>(codes.size()), model.code_size());
+  // One path-energy context for every velocity: its metric's device set-up and the latent Gram
+  // matrices of the preconditioner cost more than a short boundary value problem.
+  const LatentContext context = K > 1 ? make_latent_context(model, options.compute) : LatentContext{};
   for (std::size_t i = 0; i < codes.size(); ++i) {
     if (options.progress)
       progress("generate: geodesic velocity " + std::to_string(i + 1) + "/" + std::to_string(codes.size()));
-    result.data.push_back(geodesic_velocity(model, codes[i], K, options.compute, options.geodesic_iterations));
+    result.data.push_back(
+        geodesic_velocity(model, codes[i], K, options.compute, options.geodesic_iterations, &context));
     V.row(static_cast<Eigen::Index>(i)) = result.data.back().velocity.transpose();
   }
   result.geodesic_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -18,6 +18,7 @@
 #include <baresa/core/backend.hpp>
 #include <baresa/match/shooting.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
+#include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <cstdint>
 #include <optional>
@@ -39,14 +40,16 @@ struct GenerationCodes {
 GenerationCodes read_generation_codes(const std::string& path, const LatentModel& model);
 
 // v = K (α_1 - α_0) of the K-segment discrete geodesic template -> code (see above); the
-// boundary value problem runs on `compute` (fp64), at most `iterations` L-BFGS iterations.
+// boundary value problem runs on `compute` (fp64), at most `iterations` L-BFGS iterations, in
+// `context` (make_latent_context(model, compute); made here when null).
 struct GeodesicVelocity {
   Eigen::VectorXd velocity;
   int iterations = 0;
   double energy = 0.0, straight_energy = 0.0;
 };
 GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::VectorXd& code, int K,
-                                   const ComputeOptions& compute, int iterations = 1000);
+                                   const ComputeOptions& compute, int iterations = 1000,
+                                   const LatentContext* context = nullptr);
 
 struct GenerationOptions {
   int count = 8;               // bodies
