@@ -21,11 +21,16 @@ if(BARESA_FUZZ)
   set(BARESA_SANITIZE ON)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+# Test time limits (seconds) scale with the build: an instrumented suite runs 3-5 times slower
+# (the model tests took more than 1200 s under ASan + UBSan on 2 cores).
+set(BARESA_TEST_TIMEOUT_SCALE 1)
 if(BARESA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
+  set(BARESA_TEST_TIMEOUT_SCALE 5)
 endif()
+math(EXPR BARESA_TEST_TIMEOUT "1200 * ${BARESA_TEST_TIMEOUT_SCALE}")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -219,7 +224,7 @@ if(BARESA_BUILD_TESTS)
     endif()
     add_dependencies(test_${comp} baresa_cli)
     add_test(NAME ${comp} COMMAND test_${comp})
-    set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT 1200)
+    set_tests_properties(${comp} PROPERTIES ENVIRONMENT "${BARESA_TEST_ENV}" TIMEOUT ${BARESA_TEST_TIMEOUT})
   endforeach()
   # The fuzz targets replayed over their committed inputs in this build (deterministic, no
   # clang): fuzz/corpus/<target> (seeds and the corpus kept from fuzzing) and

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     bytes += data.size();
     // A copy of exactly the input's size, so out-of-bounds reads are caught under ASan.
     std::unique_ptr<std::uint8_t[]> copy(new std::uint8_t[data.size() ? data.size() : 1]);
-    std::memcpy(copy.get(), data.data(), data.size());
+    if (!data.empty()) std::memcpy(copy.get(), data.data(), data.size());  // an empty vector's data() may be null
     target->entry(copy.get(), data.size());
   }
   std::printf("fuzz_replay %s: %zu inputs (%zu bytes) replayed, no finding\n", target->name, files.size(), bytes);

@@ -63,8 +63,17 @@ if(BARESA_BUILD_TESTS)
   if(has_pytest EQUAL 0)
     add_test(NAME python
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-    set_tests_properties(python PROPERTIES TIMEOUT 1200 ENVIRONMENT
-      "${BARESA_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;BARESA_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    set(python_test_env "${BARESA_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;BARESA_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    if(BARESA_SANITIZE)
+      # An instrumented module loaded by an uninstrumented interpreter needs the sanitizer
+      # runtimes first in the process (ASan aborts otherwise).
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                      OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                      OUTPUT_VARIABLE ubsan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+      set(python_test_env "${python_test_env};LD_PRELOAD=${asan_runtime}:${ubsan_runtime}")
+    endif()
+    set_tests_properties(python PROPERTIES TIMEOUT ${BARESA_TEST_TIMEOUT} ENVIRONMENT "${python_test_env}")
   else()
     message(STATUS "baresa Python tests: skipped (${Python_EXECUTABLE} lacks numpy or pytest)")
   endif()
