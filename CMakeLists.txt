@@ -52,6 +52,19 @@ add_custom_command(
   DEPENDS ${BARESA_KERNEL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
   COMMENT "Embedding OpenCL kernels")
 
+# The built-in schedules (src/match/builtin_schedules.json), embedded into the match component
+# and read by the reader of schedule files.
+set(BARESA_SCHEDULES_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_schedules.cpp)
+add_custom_command(
+  OUTPUT ${BARESA_SCHEDULES_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${BARESA_SCHEDULES_CPP}
+          -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/src/match/builtin_schedules.json
+          -DNAMESPACE=baresa::detail -DFUNCTION=builtin_schedules_json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedDocument.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/match/builtin_schedules.json
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedDocument.cmake
+  COMMENT "Embedding the built-in schedules")
+
 # ---------------------------------------------------------------------------
 # The library is made of components (one static library each, src/<component>/), so a
 # component can be built and tested on its own; baresa::baresa links them all.
@@ -79,6 +92,8 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
   file(GLOB comp_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${comp}/*.cpp)
   if(comp STREQUAL "cl")
     list(APPEND comp_sources ${BARESA_EMBEDDED_CPP})
+  elseif(comp STREQUAL "match")
+    list(APPEND comp_sources ${BARESA_SCHEDULES_CPP})
   endif()
   if(NOT comp_sources)
     continue()
@@ -235,7 +250,7 @@ if(BARESA_BUILD_TESTS)
     add_library(replay_${name} OBJECT ${src})
     target_compile_definitions(replay_${name} PRIVATE LLVMFuzzerTestOneInput=baresa_fuzz_${name})
     target_include_directories(replay_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
-      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     target_link_libraries(replay_${name} PRIVATE baresa nlohmann_json::nlohmann_json)
     list(APPEND fuzz_objects $<TARGET_OBJECTS:replay_${name}>)
   endforeach()
@@ -286,7 +301,7 @@ if(BARESA_FUZZ)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
-      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     # Only the components a target exercises (so that the fuzz build takes minutes): the
     # readers of the model component are compiled into their targets on their own.

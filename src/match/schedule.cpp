@@ -43,18 +43,23 @@ double number(const json& obj, const char* key, double fallback, const std::stri
   return v.get<double>();
 }
 
-}  // namespace
-
-Schedule parse_schedule(const std::string& text, const std::string& source) {
-  json doc;
+// obj[key] read by `parse` (a name to an enum value), `fallback` when obj has no such key; a
+// value that is no string, or a name parse refuses, fails naming the accepted names.
+template <class Value, class Parse>
+Value named_value(const json& obj, const char* key, Value fallback, Parse parse, const char* accepted,
+                  const std::string& source, const std::string& where) {
+  if (!obj.contains(key)) return fallback;
+  const json& v = obj.at(key);
+  if (!v.is_string()) fail(source, where + ": \"" + key + "\" must be a string");
   try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
-    std::string msg = e.what();
-    for (auto& c : msg)
-      if (c == '\n') c = ' ';
-    fail(source, "invalid JSON (" + msg + ")");
+    return parse(v.get<std::string>());
+  } catch (const InputError&) {
+    fail(source, where + ": \"" + key + "\" must be " + accepted);
   }
+}
+
+// The schedule object `doc` (parsed JSON); `source` names it in error messages.
+Schedule schedule_from_json(const json& doc, const std::string& source) {
   if (!doc.is_object()) fail(source, "a schedule must be a JSON object");
   check_keys(doc, {"name", "description", "sigma_unit", "stages"}, source, "the schedule");
   Schedule s;
@@ -102,27 +107,36 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
       fail(source, where + ": \"points\" must be an integer in 2 .. 1000");
     stage.iterations = static_cast<int>(it);
     stage.points = static_cast<int>(points);
-    if (st.contains("kernel")) {
-      if (!st["kernel"].is_string()) fail(source, where + ": \"kernel\" must be a string");
-      try {
-        stage.kernel = orientation_kernel_from_string(st["kernel"].get<std::string>());
-      } catch (const InputError&) {
-        fail(source, where + ": \"kernel\" must be \"varifold\" or \"current\"");
-      }
-    }
-    if (st.contains("sum_method")) {
-      if (!st["sum_method"].is_string()) fail(source, where + ": \"sum_method\" must be a string");
-      try {
-        stage.sum_method = sum_method_from_string(st["sum_method"].get<std::string>());
-      } catch (const InputError&) {
-        fail(source, where + ": \"sum_method\" must be auto, dense, truncated, clustered or clustered+truncated");
-      }
-    }
+    stage.kernel = named_value(st, "kernel", stage.kernel, orientation_kernel_from_string,
+                               "\"varifold\" or \"current\"", source, where);
+    stage.sum_method = named_value(st, "sum_method", stage.sum_method, sum_method_from_string,
+                                   "auto, dense, truncated, clustered or clustered+truncated", source, where);
     prev_points = stage.points;
     s.stages.push_back(stage);
     ++index;
   }
   return s;
+}
+
+// The family's schedule objects of builtin_schedules.json, in the file's order.
+const json& builtin_family(ScheduleFamily family) {
+  static const json all = json::parse(detail::builtin_schedules_json());
+  return all.at(family == ScheduleFamily::Latent ? "latent" : "matching");
+}
+
+}  // namespace
+
+Schedule parse_schedule(const std::string& text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
+    std::string msg = e.what();
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
+    fail(source, "invalid JSON (" + msg + ")");
+  }
+  return schedule_from_json(doc, source);
 }
 
 std::string with_current_stage_keys(const std::string& json_text) {
@@ -161,20 +175,22 @@ std::string to_json(const Schedule& s) {
   return doc.dump(2) + "\n";
 }
 
-const std::vector<std::string>& builtin_schedule_names() {
-  static const std::vector<std::string> names = [] {
+const std::vector<std::string>& builtin_schedule_names(ScheduleFamily family) {
+  static const auto names_of = [](ScheduleFamily f) {
     std::vector<std::string> n;
-    for (const auto& d : detail::builtin_schedules()) n.push_back(d.name);
+    for (const json& schedule : builtin_family(f)) n.push_back(schedule.at("name").get<std::string>());
     return n;
-  }();
-  return names;
+  };
+  static const std::vector<std::string> matching = names_of(ScheduleFamily::Matching);
+  static const std::vector<std::string> latent = names_of(ScheduleFamily::Latent);
+  return family == ScheduleFamily::Latent ? latent : matching;
 }
 
-Schedule builtin_schedule(const std::string& name) {
-  for (const auto& d : detail::builtin_schedules())
-    if (name == d.name) return parse_schedule(d.json, "built-in schedule " + name);
+Schedule builtin_schedule(const std::string& name, ScheduleFamily family) {
+  for (const json& schedule : builtin_family(family))
+    if (schedule.at("name") == name) return schedule_from_json(schedule, "built-in schedule " + name);
   std::string known;
-  for (const auto& n : builtin_schedule_names()) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& n : builtin_schedule_names(family)) known += (known.empty() ? "" : ", ") + n;
   throw InputError("unknown schedule \"" + name + "\" (built-in: " + known +
                    "; or give a JSON file)");
 }

@@ -59,9 +59,13 @@ std::string to_json(const Schedule& schedule);
 // the old names, so hand-written files say what to change.
 std::string with_current_stage_keys(const std::string& json_text);
 
-// Names of the schedules compiled into the library; the first is the default.
-const std::vector<std::string>& builtin_schedule_names();
-// Throws InputError for an unknown name.
-Schedule builtin_schedule(const std::string& name);
+// The schedules compiled into the library come in two families: those for vertex matching
+// (match: body, body-coarse, generic) and those for latent code retrieval (register and the
+// latent commands, see load_latent_schedule in model/latent_context.hpp).
+enum class ScheduleFamily { Matching, Latent };
+// Names of the family's built-in schedules; the first is the default.
+const std::vector<std::string>& builtin_schedule_names(ScheduleFamily family = ScheduleFamily::Matching);
+// Throws InputError for a name that is not one of the family's.
+Schedule builtin_schedule(const std::string& name, ScheduleFamily family = ScheduleFamily::Matching);
 
 }  // namespace baresa
