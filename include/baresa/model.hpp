@@ -28,6 +28,7 @@
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/sequence_sheet.hpp>
 #include <baresa/model/tangent_pca.hpp>
+#include <baresa/model/train_split_recipe.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/training_data.hpp>
 #include <baresa/model/transfer.hpp>

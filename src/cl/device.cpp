@@ -7,22 +7,24 @@
 namespace baresa::cl {
 namespace {
 
-std::string platform_string(cl_platform_id p, cl_platform_info what) {
+// A string query of clGetPlatformInfo or clGetDeviceInfo (`get`, named `call` in errors):
+// its size first, then the text, without the trailing NULs and blanks drivers leave.
+template <class Object, class Info, class Get>
+std::string info_string(Get get, const char* call, Object object, Info what) {
   size_t n = 0;
-  check(clGetPlatformInfo(p, what, 0, nullptr, &n), "clGetPlatformInfo");
+  check(get(object, what, 0, nullptr, &n), call);
   std::string s(n, '\0');
-  check(clGetPlatformInfo(p, what, n, s.data(), nullptr), "clGetPlatformInfo");
+  check(get(object, what, n, s.data(), nullptr), call);
   while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();
   return s;
 }
 
+std::string platform_string(cl_platform_id p, cl_platform_info what) {
+  return info_string(clGetPlatformInfo, "clGetPlatformInfo", p, what);
+}
+
 std::string device_string(cl_device_id d, cl_device_info what) {
-  size_t n = 0;
-  check(clGetDeviceInfo(d, what, 0, nullptr, &n), "clGetDeviceInfo");
-  std::string s(n, '\0');
-  check(clGetDeviceInfo(d, what, n, s.data(), nullptr), "clGetDeviceInfo");
-  while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();
-  return s;
+  return info_string(clGetDeviceInfo, "clGetDeviceInfo", d, what);
 }
 
 template <class T>

@@ -8,6 +8,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/direct_bases.hpp>
+#include <baresa/model/train_split_recipe.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/render/render.hpp>
@@ -63,18 +64,12 @@ void make_model(const synth::BodySource& source, const DemoOptions& o, DemoResul
   }
   say(o, size + "training a latent model (train motions of 3 identities at 8 fps; shape from H2 geodesics "
                "to 8 identities)");
-  BodyTrainingData data;
-  data.identities = 3;
-  data.motions = "train";
-  data.fps = 8.0;
-  data.shape_identities = 8;
-  TrainingOptions to;
-  to.pose_dims = 24;
-  to.shape_dims = 8;
+  const TrainSplitRecipe recipe{};  // 3 identities at 8 fps, 8 shape identities, 24 + 8 dimensions
+  TrainingOptions to = recipe.options();
   to.geodesic.lbfgs.max_iterations = 12;  // the initial velocity settles early (demo budget)
   to.progress = o.progress;
   to.geodesic_compute.device = o.device;
-  r.model = train_latent_model(source, data, to);
+  r.model = train_latent_model(source, recipe.data(), to);
   // The code prior's weight for this small model (24 + 8 directions, the mannequin at 2.8 cm
   // edges, where the template rule gives 0.1), measured on the demo's scan a: μ/ε 0.1 -> 20.7 mm,
   // 0.03 -> 19.2, 0.01 -> 17.3, 0 -> 18.7 (the model's best 13.3 mm); 0.03 keeps a prior.

@@ -14,6 +14,22 @@
 
 namespace baresa::eval {
 
+namespace {
+
+// The scans of both protocols: re-meshed at `voxel`, 2 mm normal noise, `holes` holes of 4 cm.
+ScanOptions protocol_scans(double voxel, int holes) {
+  ScanOptions o;
+  o.voxel = voxel;
+  o.noise = 0.002;
+  o.holes = holes;
+  o.hole_radius = 0.04;
+  return o;
+}
+
+}  // namespace
+
+// Both protocols keep EvalProtocol's defaults (protocol.hpp) where they name no value: the full
+// run's window (5 frames), schedules, samples and iteration counts.
 EvalProtocol quick_protocol() {
   EvalProtocol p;
   p.name = "quick";
@@ -21,14 +37,9 @@ EvalProtocol quick_protocol() {
   p.mannequin_resolution = 1000;
   p.identities = 1;
   p.motions = {"shake_arms", "one_leg_jump"};
-  p.window = 5;
   p.stride = 5;
-  p.scan.voxel = 0.02;
-  p.scan.noise = 0.002;
-  p.scan.holes = 2;
-  p.scan.hole_radius = 0.04;
+  p.scan = protocol_scans(0.02, 2);
   p.samples = 20000;
-  p.match_schedule = "body-coarse";
   p.match_iterations = 40;
   p.geodesic_iterations = 40;
   p.latent_schedule = "latent-coarse";
@@ -62,17 +73,8 @@ EvalProtocol full_protocol(const std::string& data_dir, bool full_size) {
   p.full_size = full_size;
   p.identities = 3;
   p.motions = test_split_motions(data_dir);
-  p.window = 5;
-  p.stride = 6;
-  p.scan.voxel = 0.01;
-  p.scan.noise = 0.002;
-  p.scan.holes = 3;
-  p.scan.hole_radius = 0.04;
-  p.samples = 100000;
-  p.match_schedule = "body-coarse";
-  p.match_iterations = 0;
-  p.geodesic_iterations = 200;
-  p.latent_schedule = "";  // the model's own: what `register` runs on it
+  p.scan = protocol_scans(0.01, 3);
+  // latent_schedule stays empty: the model's own, what `register` runs on it.
   // The recipe `train` is documented with (README, docs/models.md): 24 identities performing
   // the train split and 40 random motions, 300 pose + 40 shape dimensions.
   p.train_identities = 24;
@@ -94,6 +96,15 @@ const Mesh* EvalSequence::scan_at(int position) const {
 }
 
 namespace {
+
+// One scan of `truth` with the protocol's scan options and `seed` (partial: from 4 cameras).
+Mesh scan_of(const Mesh& truth, const EvalProtocol& p, std::uint64_t seed, bool partial, const std::string& label) {
+  ScanOptions o = p.scan;
+  o.seed = seed;
+  o.partial = partial;
+  progress("eval: scanning " + label);
+  return simulate_scan(truth, o);
+}
 
 // Every (identity, test motion) window: N frames `stride` apart, centred in the motion, with the
 // transfer identity's performance of identity 0's windows.
@@ -130,15 +141,12 @@ void add_test_motion_scans(EvalData& d, const EvalProtocol& p) {
     const int mid = p.window / 2;
     sc.truth = s.truth[mid];
     sc.seed = p.scan_seed + i;
-    ScanOptions o = p.scan;
-    o.seed = sc.seed;
-    o.partial = i % 3 == 2;
-    sc.kind = o.partial ? "partial (4 cameras) + noise + holes" : "noise + holes";
+    const bool partial = i % 3 == 2;
+    sc.kind = partial ? "partial (4 cameras) + noise + holes" : "noise + holes";
     sc.label = s.motion + " id" + std::to_string(s.identity) + " frame " +
                std::to_string(s.frames[mid]);
     sc.set = "test motion";
-    progress("eval: scanning " + sc.label);
-    sc.scan = simulate_scan(sc.truth, o);
+    sc.scan = scan_of(sc.truth, p, sc.seed, partial, sc.label);
     d.scans.push_back(std::move(sc));
   }
 }
@@ -161,15 +169,12 @@ void add_unseen_pose_scans(EvalData& d, const EvalProtocol& p) {
     const Eigen::Matrix3d H = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
     sc.truth.V = (sc.truth.V * H.transpose()).rowwise() + offset.transpose();
     sc.seed = p.unseen_seed + 1 + static_cast<std::uint64_t>(u);
-    ScanOptions o = p.scan;
-    o.seed = sc.seed;
     sc.kind = "noise + holes";
     sc.set = "unseen pose";
     char buf[64];
     std::snprintf(buf, sizeof buf, ", heading %.0f deg", heading * 180.0 / M_PI);
     sc.label = "unseen " + std::to_string(u) + ": " + what + buf;
-    progress("eval: scanning " + sc.label);
-    sc.scan = simulate_scan(sc.truth, o);
+    sc.scan = scan_of(sc.truth, p, sc.seed, p.scan.partial, sc.label);
     d.scans.push_back(std::move(sc));
   }
 }
@@ -185,12 +190,10 @@ void add_window_scans(EvalData& d, const EvalProtocol& p) {
         WindowScan w;
         w.position = positions[slot];
         w.seed = p.window_scan_seed + 3 * i + static_cast<std::uint64_t>(slot);
-        ScanOptions o = p.scan;
-        o.seed = w.seed;
-        progress("eval: scanning " + s.motion + " id" + std::to_string(s.identity) + " frame " +
-                 std::to_string(s.frames[w.position]) + " (window position " +
-                 std::to_string(w.position) + ")");
-        w.scan = simulate_scan(s.truth[w.position], o);
+        const std::string label = s.motion + " id" + std::to_string(s.identity) + " frame " +
+                                  std::to_string(s.frames[w.position]) + " (window position " +
+                                  std::to_string(w.position) + ")";
+        w.scan = scan_of(s.truth[w.position], p, w.seed, p.scan.partial, label);
         s.scans.push_back(std::move(w));
       }
     }

@@ -44,6 +44,18 @@ void check_manifest_vertices(const json& m, const std::string& dir, Eigen::Index
                      std::to_string(nV));
 }
 
+// The "identities" of the manifest `m` of a `baresa synth COMMAND` folder `dir` whose meshes
+// have nV vertices; another folder is an InputError ("not a `baresa synth COMMAND` folder"
+// and `why`).
+const json& synth_folder_identities(const json& m, const std::string& dir, const std::string& command,
+                                    const std::string& why, Eigen::Index nV) {
+  const std::string mpath = (fs::path(dir) / "manifest.json").string();
+  if (json_input::string_or(m, "command", "", mpath) != command || !m.contains("identities"))
+    throw InputError(mpath + ": not a `baresa synth " + command + "` folder" + why);
+  check_manifest_vertices(m, dir, nV);
+  return json_input::array_field(m, "identities", mpath);
+}
+
 // A registered mesh in the template's connectivity.
 Vertices read_registered(const std::string& path, const Mesh& tmpl) {
   const Mesh m = read_mesh(path);
@@ -69,11 +81,9 @@ class FolderSequences final : public SequenceSet {
       const json m = read_manifest(dir);
       const std::string mpath = (fs::path(dir) / "manifest.json").string();
       std::vector<Entry> local = json_input::guarded(mpath, [&] {
-        if (json_input::string_or(m, "command", "", mpath) != "sequences" || !m.contains("identities"))
-          throw InputError(mpath + ": not a `baresa synth sequences` folder (no identities with sequences)");
-        check_manifest_vertices(m, dir, tmpl.V.rows());
         std::vector<Entry> entries;
-        for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+        for (const auto& id : synth_folder_identities(m, dir, "sequences", " (no identities with sequences)",
+                                                      tmpl.V.rows())) {
           json_input::require_object(id, mpath, "an identity");
           const std::string idname = json_input::string_or(id, "name", "id", mpath);
           if (!id.contains("sequences")) throw InputError(mpath + ": identity " + idname + " has no sequences");
@@ -289,11 +299,8 @@ Mesh read_sequence_folder_template(const std::string& dir) {
 std::vector<Vertices> read_identity_folder(const std::string& dir, const Mesh& tmpl) {
   const json m = read_manifest(dir);
   const std::string mpath = (fs::path(dir) / "manifest.json").string();
-  if (json_input::string_or(m, "command", "", mpath) != "identities" || !m.contains("identities"))
-    throw InputError(mpath + ": not a `baresa synth identities` folder");
-  check_manifest_vertices(m, dir, tmpl.V.rows());
   std::vector<Vertices> out;
-  for (const auto& id : json_input::array_field(m, "identities", mpath)) {
+  for (const auto& id : synth_folder_identities(m, dir, "identities", "", tmpl.V.rows())) {
     json_input::require_object(id, mpath, "an identity");
     out.push_back(read_registered((fs::path(dir) / json_input::string_field(id, "mesh", mpath)).string(), tmpl));
   }

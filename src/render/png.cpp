@@ -44,26 +44,29 @@ constexpr size_t kMaxPiece = std::numeric_limits<uInt>::max() / 2;
 
 }  // namespace
 
-std::uint32_t crc32(const unsigned char* data, size_t size, std::uint32_t crc) {
-  uLong c = crc;
+namespace {
+
+// A zlib checksum (::crc32 or ::adler32) of data, continued from `value`, fed in pieces.
+template <class Checksum>
+std::uint32_t checksum_in_pieces(Checksum update, const unsigned char* data, size_t size, std::uint32_t value) {
+  uLong c = value;
   do {
     const size_t n = std::min(size, kMaxPiece);
-    c = ::crc32(c, data, static_cast<uInt>(n));
+    c = update(c, data, static_cast<uInt>(n));
     data += n;
     size -= n;
   } while (size > 0);
   return static_cast<std::uint32_t>(c);
 }
 
+}  // namespace
+
+std::uint32_t crc32(const unsigned char* data, size_t size, std::uint32_t crc) {
+  return checksum_in_pieces(::crc32, data, size, crc);
+}
+
 std::uint32_t adler32(const unsigned char* data, size_t size, std::uint32_t adler) {
-  uLong a = adler;
-  do {
-    const size_t n = std::min(size, kMaxPiece);
-    a = ::adler32(a, data, static_cast<uInt>(n));
-    data += n;
-    size -= n;
-  } while (size > 0);
-  return static_cast<std::uint32_t>(a);
+  return checksum_in_pieces(::adler32, data, size, adler);
 }
 
 namespace {
