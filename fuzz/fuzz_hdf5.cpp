@@ -6,16 +6,10 @@
 #include <baresa/model/training_data.hpp>
 
 #include "fuzz_support.hpp"
+#include "test_shapes.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const baresa::Mesh tetra = [] {
-    baresa::Mesh m;
-    m.V.resize(4, 3);
-    m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-    m.F.resize(4, 3);
-    m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
-    return m;
-  }();
+  static const baresa::Mesh tetra = baresa::test::tetrahedron();
   const std::string path = baresa::fuzz::scratch() + "/fuzz.h5";
   baresa::fuzz::write_bytes(path, data, size);
   baresa::fuzz::expect_input_error_only([&] {

@@ -3,11 +3,13 @@
 // (a one-line message). Any other exception escapes LLVMFuzzerTestOneInput and libFuzzer
 // reports it as a crash (std::terminate), as it does sanitizer findings.
 #include <baresa/core/error.hpp>
+#include <baresa/core/mesh_io.hpp>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -22,6 +24,15 @@ void expect_input_error_only(F&& body) {
     // Errors are one line (the CLI prints them as they are) and not empty.
     if (what.empty() || what.find('\n') != std::string::npos) std::abort();
   }
+}
+
+// The body of the mesh readers' targets: `read(stream, name)` on the bytes as a stream; what
+// it returns must be a valid mesh (baresa::validate, in the same InputError-only contract).
+template <class Read>
+int fuzz_mesh_reader(const std::uint8_t* data, std::size_t size, Read read, const char* name) {
+  std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
+  expect_input_error_only([&] { baresa::validate(read(in, name), name); });
+  return 0;
 }
 
 // A scratch folder of this process (fuzz targets that need files on disk), removed at exit.

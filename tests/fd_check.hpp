@@ -10,6 +10,7 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <baresa/core/mesh.hpp>
 #include <cmath>
 #include <random>
@@ -114,6 +115,23 @@ double check_directional_derivatives(F f, const X& x, const X& grad, const std::
     worst = std::max(worst, std::abs(fd - an) / std::max(allowed, 1e-300));
   }
   return worst;
+}
+
+// The largest |fd - g| and |g| over single entries of a path's points (entrywise_fd).
+struct EntrywiseFd {
+  double max_err = 0, max_g = 0;
+};
+
+// Entry j of point i: the central difference (f(x + h e) - f(x - h e)) / 2h of f at `path`
+// against that entry of `grad`, folded into `c`.
+template <class F, class Path>
+void entrywise_fd(F f, const Path& path, const Path& grad, std::size_t i, Eigen::Index j, double h, EntrywiseFd& c) {
+  Path a = path, b = path;
+  a[i][j] += h;
+  b[i][j] -= h;
+  const double fd = (f(a) - f(b)) / (2 * h);
+  c.max_err = std::max(c.max_err, std::abs(fd - grad[i][j]));
+  c.max_g = std::max(c.max_g, std::abs(grad[i][j]));
 }
 
 }  // namespace baresa::test

@@ -1,6 +1,6 @@
 #pragma once
 // Closed test surfaces generated in code (outward-oriented, counter-clockwise seen from
-// outside): icosphere, torus, box. Shared by the test suites.
+// outside): tetrahedron, icosphere, torus, box. Shared by the test suites and the fuzz targets.
 #include <array>
 #include <baresa/core/mesh.hpp>
 #include <cmath>
@@ -9,6 +9,16 @@
 #include <vector>
 
 namespace baresa::test {
+
+// The tetrahedron with vertices 0, e_x, e_y, e_z (4 vertices, 4 faces).
+inline Mesh tetrahedron() {
+  Mesh m;
+  m.V.resize(4, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  m.F.resize(4, 3);
+  m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  return m;
+}
 
 // Icosahedron subdivided `levels` times, vertices on the sphere of `radius` about `centre`.
 inline Mesh icosphere(int levels, double radius = 1.0,

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers for the doctest suites: where fixtures live and how checks that need the
 // shared MakeHuman data skip (with a printed reason) when it is absent.
+#include <baresa/core/error.hpp>
 #include <doctest/doctest.h>
 
 #include <cstdlib>
@@ -44,6 +45,17 @@ inline bool have_makehuman() {
   std::cerr << "SKIP: ../shared/data/makehuman not found; MakeHuman checks skipped\n";
   MESSAGE("SKIP: ../shared/data/makehuman not found");
   return false;
+}
+
+// The message of the InputError that f() throws ("" when it throws none).
+template <class F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
 }
 
 // The CLI binary (BARESA_CLI, set by ctest).

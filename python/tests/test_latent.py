@@ -45,17 +45,29 @@ def smooth_model():
     return baresa.LatentModel(V, F, pose, shape, params=(1, 10, 10, 1, 1, 0.01))
 
 
-def test_register_equals_the_cli(cli, tmp_path):
+def saved_model(tmp_path):
+    """smooth_model() and the folder it is saved in (tmp_path/model), for the CLI's side."""
     model = smooth_model()
     folder = str(tmp_path / "model")
     model.save(folder)
+    return model, folder
+
+
+def tiny_schedule_file(tmp_path):
+    """LATENT_TINY written to tmp_path/tiny.json, for the CLI's --schedule."""
+    sched = tmp_path / "tiny.json"
+    sched.write_text(json.dumps(LATENT_TINY))
+    return sched
+
+
+def test_register_equals_the_cli(cli, tmp_path):
+    model, folder = saved_model(tmp_path)
     truth = np.array([0.0, 0.0, 0.2, 0.1])  # a scan stretched along x and z
     VT, FT = sphere(11, 17, 0.3)  # another connectivity
     VT = VT * (1 + 0.3 * np.array([truth[2], 0, truth[3]]))
     scan = str(tmp_path / "scan.obj")
     baresa.save_mesh(scan, VT, FT)
-    sched = tmp_path / "tiny.json"
-    sched.write_text(json.dumps(LATENT_TINY))
+    sched = tiny_schedule_file(tmp_path)
     out, _ = run_cli(cli, "register", folder, scan, "--out", tmp_path / "reg", "--schedule", sched,
                      "--points", 3, "--align", "none", "--no-png", "--json", "--quiet")
     ref = json.loads(out)
@@ -77,9 +89,7 @@ def test_register_equals_the_cli(cli, tmp_path):
 
 
 def test_interpolate_equals_the_cli_and_linear_is_the_straight_line(cli, tmp_path):
-    model = smooth_model()
-    folder = str(tmp_path / "model")
-    model.save(folder)
+    model, folder = saved_model(tmp_path)
     a, b = np.array([0.0, 0.0, 0.0, 0.0]), np.array([1.0, -1.0, 0.5, 0.2])
     np.save(tmp_path / "a.npy", a)
     np.save(tmp_path / "b.npy", b)
@@ -109,11 +119,8 @@ def turned(V, degrees, shift):
 
 
 def test_interpolate_takes_raw_scans_in_the_frame_the_cli_takes_them(cli, tmp_path):
-    model = smooth_model()
-    folder = str(tmp_path / "model")
-    model.save(folder)
-    sched = tmp_path / "tiny.json"
-    sched.write_text(json.dumps(LATENT_TINY))
+    model, folder = saved_model(tmp_path)
+    sched = tiny_schedule_file(tmp_path)
     # Two scans of another connectivity, in their own frame: the second body stretched, turned
     # by 30 degrees and moved 0.6 m away from the first.
     VS, FS = sphere(11, 17, 0.3)
@@ -197,9 +204,7 @@ def test_extrapolate_is_a_critical_point_of_the_path_energy():
 
 
 def test_extrapolate_equals_the_cli(cli, tmp_path):
-    model = smooth_model()
-    folder = str(tmp_path / "model")
-    model.save(folder)
+    model, folder = saved_model(tmp_path)
     a0, a1 = np.zeros(4), np.array([0.05, -0.04, 0.03, 0.02])
     np.save(tmp_path / "a.npy", a0)
     np.save(tmp_path / "b.npy", a1)
@@ -234,11 +239,8 @@ def test_library_checks_reach_python(tmp_path):
 
 
 def test_register_sequence_equals_the_cli_and_bridges_a_missing_frame(cli, tmp_path):
-    model = smooth_model()
-    folder = str(tmp_path / "model")
-    model.save(folder)
-    sched = tmp_path / "tiny.json"
-    sched.write_text(json.dumps(LATENT_TINY))
+    model, folder = saved_model(tmp_path)
+    sched = tiny_schedule_file(tmp_path)
     seq = tmp_path / "seq"
     seq.mkdir()
     scans = []

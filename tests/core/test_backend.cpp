@@ -5,32 +5,41 @@
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/backend.hpp>
 #include <baresa/core/error.hpp>
+#include <initializer_list>
 #include <string>
+#include <utility>
 
-TEST_CASE("backend_from_string reads opencl and reference and names the option it refuses") {
-  CHECK(baresa::backend_from_string("opencl", "backend") == baresa::Backend::OpenCL);
-  CHECK(baresa::backend_from_string("reference", "backend") == baresa::Backend::Reference);
-  for (const baresa::Backend b : {baresa::Backend::OpenCL, baresa::Backend::Reference})
-    CHECK(baresa::backend_from_string(baresa::to_string(b), "x") == b);  // round trip
+namespace {
+
+// A name parser `parse(name, option)`: reads each (name, value) of `names`, reads back every
+// value's to_string, and refuses `bad` with exactly `message` (which names `option`).
+template <class Value, class Parse>
+void check_name_parser(Parse parse, std::initializer_list<std::pair<const char*, Value>> names, const char* bad,
+                       const char* option, const std::string& message) {
+  for (const auto& [name, value] : names) {
+    CHECK(parse(name, "x") == value);
+    CHECK(parse(baresa::to_string(value), "x") == value);  // round trip
+  }
   try {
-    baresa::backend_from_string("gpu", "--backend");
+    parse(bad, option);
     FAIL("no error");
   } catch (const baresa::InputError& e) {
-    CHECK(std::string(e.what()) == "--backend: expected 'opencl' or 'reference', got 'gpu'");
+    CHECK(std::string(e.what()) == message);
   }
 }
 
+}  // namespace
+
+TEST_CASE("backend_from_string reads opencl and reference and names the option it refuses") {
+  check_name_parser<baresa::Backend>(baresa::backend_from_string,
+                                     {{"opencl", baresa::Backend::OpenCL}, {"reference", baresa::Backend::Reference}},
+                                     "gpu", "--backend", "--backend: expected 'opencl' or 'reference', got 'gpu'");
+}
+
 TEST_CASE("precision_from_string reads fp32 and fp64 and names the option it refuses") {
-  CHECK(baresa::precision_from_string("fp32", "precision") == baresa::Precision::Float32);
-  CHECK(baresa::precision_from_string("fp64", "precision") == baresa::Precision::Float64);
-  for (const baresa::Precision p : {baresa::Precision::Float32, baresa::Precision::Float64})
-    CHECK(baresa::precision_from_string(baresa::to_string(p), "x") == p);  // round trip
-  try {
-    baresa::precision_from_string("double", "precision");
-    FAIL("no error");
-  } catch (const baresa::InputError& e) {
-    CHECK(std::string(e.what()) == "precision: expected 'fp32' or 'fp64', got 'double'");
-  }
+  check_name_parser<baresa::Precision>(baresa::precision_from_string,
+                                       {{"fp32", baresa::Precision::Float32}, {"fp64", baresa::Precision::Float64}},
+                                       "double", "precision", "precision: expected 'fp32' or 'fp64', got 'double'");
 }
 
 TEST_CASE("compute_request: the reference is double whatever is asked, auto falls back to fp32, fp64 does not") {

@@ -31,6 +31,16 @@ int lines(const std::string& s) {
   return n;
 }
 
+// The commands the overview of `baresa --help` lists (its "  name   summary" lines after
+// "commands:").
+std::vector<std::string> listed_commands(const std::string& help) {
+  std::vector<std::string> names;
+  std::istringstream in(help.substr(help.find("commands:")));
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("  ", 0) == 0) names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  return names;
+}
+
 }  // namespace
 
 using baresa::test::asset;
@@ -40,12 +50,8 @@ TEST_CASE("baresa --help lists the commands and every subcommand has --help") {
   CHECK(r.code == 0);
   for (const char* c : {"devices", "info", "convert"}) CHECK(r.out.find(c) != std::string::npos);
   // Every command listed in the overview ("  name   summary") answers --help with its usage.
-  std::istringstream lines_in(r.out.substr(r.out.find("commands:")));
-  std::string line;
   int listed = 0;
-  while (std::getline(lines_in, line)) {
-    if (line.rfind("  ", 0) != 0) continue;
-    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+  for (const std::string& name : listed_commands(r.out)) {
     const Result h = run(name + " --help");
     CHECK_MESSAGE(h.code == 0, name);
     CHECK_MESSAGE(h.out.find("usage: baresa " + name) != std::string::npos, name);
@@ -62,12 +68,8 @@ TEST_CASE("docs/commands.md holds every command's --help text as the binary prin
   const std::string doc = baresa::test::read_file(asset("../../docs/commands.md"));
   REQUIRE_FALSE(doc.empty());
   const Result r = run("--help");
-  std::istringstream in(r.out.substr(r.out.find("commands:")));
-  std::string line;
   int checked = 0;
-  while (std::getline(in, line)) {
-    if (line.rfind("  ", 0) != 0) continue;
-    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+  for (const std::string& name : listed_commands(r.out)) {
     const auto at = doc.find("\n### baresa " + name + "\n");
     REQUIRE_MESSAGE(at != std::string::npos, "docs/commands.md has no section for " << name);
     const auto open = doc.find("```text\n", at);

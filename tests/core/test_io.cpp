@@ -13,20 +13,9 @@
 
 using namespace baresa;
 using baresa::test::asset;
+using baresa::test::input_error;
 
 namespace {
-
-// Message of the InputError thrown by f, or "" if none was thrown.
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return {};
-}
-
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 Mesh random_mesh(int nv, int nf, unsigned seed) {

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "core/json_input.hpp"
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -27,21 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 using baresa::InputError;
 using baresa::test::asset;
+using baresa::test::input_error;
 using nlohmann::json;
-
-// The message of the InputError `f` throws ("" if it throws none; another exception fails).
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    FAIL("not an InputError: " << std::string(e.what()));
-  }
-  return {};
-}
-
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 void write(const std::string& path, const std::string& text) {
@@ -62,16 +50,6 @@ std::string model_with(const std::string& dir, const std::string& model_json) {
   write(dir + "/model.json", model_json);
   return dir;
 }
-
-baresa::Mesh tetra() {
-  baresa::Mesh m;
-  m.V.resize(4, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  m.F.resize(4, 3);
-  m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
-  return m;
-}
-
 }  // namespace
 
 TEST_CASE("model.json: every field of the wrong type is an InputError naming model.json") {
@@ -141,7 +119,7 @@ TEST_CASE("model info on a model.json whose \"format\" is a number: exit 2, one 
 
 TEST_CASE("synth manifests: fields of the wrong type name manifest.json") {
   const std::string root = baresa::test::scratch_dir("json-manifest");
-  const baresa::Mesh t = tetra();
+  const baresa::Mesh t = baresa::test::tetrahedron();
   auto seq_dir = [&](const std::string& name, const std::string& manifest) {
     const std::string d = root + "/" + name;
     write(d + "/manifest.json", manifest);

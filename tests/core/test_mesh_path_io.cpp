@@ -8,19 +8,10 @@
 #include <baresa/core/npy.hpp>
 #include <filesystem>
 
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 namespace {
-
-baresa::Mesh tetrahedron() {
-  baresa::Mesh m;
-  m.V.resize(4, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  m.F.resize(4, 3);
-  m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
-  return m;
-}
-
 std::string message_of(const std::vector<std::string>& files) {
   try {
     baresa::read_mesh_path(files);
@@ -35,7 +26,7 @@ std::string message_of(const std::vector<std::string>& files) {
 TEST_CASE("read_mesh_path: NPY points take the faces of the first mesh; a mismatch names the file") {
   namespace fs = std::filesystem;
   const std::string d = baresa::test::scratch_dir("mesh-path");
-  const baresa::Mesh tet = tetrahedron();
+  const baresa::Mesh tet = baresa::test::tetrahedron();
   const std::string npy0 = d + "/p0.npy", obj = d + "/p1.obj", npy2 = d + "/p2.npy", short_npy = d + "/short.npy";
   baresa::write_npy(npy0, Eigen::MatrixXd(tet.V * 2.0));
   baresa::write_mesh(obj, tet);

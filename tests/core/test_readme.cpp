@@ -36,6 +36,7 @@
 #include <iostream>
 #include <filesystem>
 #include <map>
+#include <vector>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -390,20 +391,28 @@ TEST_CASE("README and docs: the command table and the reference cover every subc
 
 namespace {
 
-// GitHub's anchor of a heading: lower case, spaces to '-', only letters, digits, '-' and '_'
-// kept (bytes of non-ASCII characters are kept as they are); repeats get -1, -2, ...
-std::set<std::string> heading_anchors(const std::string& text) {
-  std::set<std::string> anchors;
-  std::map<std::string, int> seen;
+// The headings of a page in order (the text after the #s, trimmed), outside fenced code.
+std::vector<std::string> heading_list(const std::string& text) {
+  std::vector<std::string> out;
   std::istringstream in(text);
   bool fenced = false;
   for (std::string l; std::getline(in, l);) {
     if (trim(l).rfind("```", 0) == 0) fenced = !fenced;
     if (fenced || l.empty() || l[0] != '#') continue;
     const auto start = l.find_first_not_of('#');
-    if (start == std::string::npos || l[start] != ' ') continue;
+    if (start != std::string::npos && l[start] == ' ') out.push_back(trim(l.substr(start)));
+  }
+  return out;
+}
+
+// GitHub's anchor of a heading: lower case, spaces to '-', only letters, digits, '-' and '_'
+// kept (bytes of non-ASCII characters are kept as they are); repeats get -1, -2, ...
+std::set<std::string> heading_anchors(const std::string& text) {
+  std::set<std::string> anchors;
+  std::map<std::string, int> seen;
+  for (const std::string& heading : heading_list(text)) {
     std::string a;
-    for (char c : trim(l.substr(start))) {
+    for (char c : heading) {
       const unsigned char u = static_cast<unsigned char>(c);
       if (u >= 0x80 || std::isalnum(u) || c == '-' || c == '_') a += static_cast<char>(std::tolower(u));
       else if (c == ' ') a += '-';
@@ -416,16 +425,8 @@ std::set<std::string> heading_anchors(const std::string& text) {
 
 // The headings of a page (text after the #s), for citations by name.
 std::set<std::string> headings(const std::string& text) {
-  std::set<std::string> out;
-  std::istringstream in(text);
-  bool fenced = false;
-  for (std::string l; std::getline(in, l);) {
-    if (trim(l).rfind("```", 0) == 0) fenced = !fenced;
-    if (fenced || l.empty() || l[0] != '#') continue;
-    const auto start = l.find_first_not_of('#');
-    if (start != std::string::npos && l[start] == ' ') out.insert(trim(l.substr(start)));
-  }
-  return out;
+  const std::vector<std::string> list = heading_list(text);
+  return std::set<std::string>(list.begin(), list.end());
 }
 
 // The text of a page without its code (fenced blocks and `inline code`), where links live.

@@ -18,12 +18,14 @@
 #include <set>
 #include <sstream>
 
+#include "test_shapes.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 using baresa::InputError;
 using baresa::test::asset;
+using baresa::test::input_error;
 using baresa::test::run_cli;
 
 int lines(const std::string& s) {
@@ -31,18 +33,6 @@ int lines(const std::string& s) {
   for (char c : s) n += c == '\n';
   return n;
 }
-
-// The message of the InputError `f` throws ("" if it throws none).
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return {};
-}
-
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
@@ -439,11 +429,7 @@ TEST_CASE("fuzz: a DFAUST HDF5 file rejected after opening is closed (the next o
     return;
   }
   namespace fs = std::filesystem;
-  baresa::Mesh tetra;
-  tetra.V.resize(4, 3);
-  tetra.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  tetra.F.resize(4, 3);
-  tetra.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const baresa::Mesh tetra = baresa::test::tetrahedron();
   const std::string seeds = asset("../../fuzz/corpus/fuzz_hdf5");
   const std::string path = baresa::test::scratch_dir("rel-hdf5") + "/regs.h5";
   for (int round = 0; round < 3; ++round) {
@@ -469,11 +455,7 @@ TEST_CASE("fuzz: an HDF5 file that crashes the HDF5 library is an input error, n
     MESSAGE("SKIP: built without HDF5");
     return;
   }
-  baresa::Mesh tetra;
-  tetra.V.resize(4, 3);
-  tetra.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  tetra.F.resize(4, 3);
-  tetra.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const baresa::Mesh tetra = baresa::test::tetrahedron();
   const std::string file = asset("../../fuzz/crashes/fuzz_hdf5/hdf5_library_segv_in_literate.h5");
   const std::string msg = input_error([&] { baresa::open_dfaust_hdf5(file, tetra); });
   CHECK(contains(msg, "hdf5_library_segv_in_literate.h5: malformed HDF5 file"));

@@ -113,6 +113,12 @@ inline Mesh body_full() {
   return baresa::read_mesh(d + "/template.obj");
 }
 
+// The six terms of an H2Terms by index: a0, a1, b1, c1, d1, a2.
+inline double term(const baresa::H2Terms& t, int i) {
+  const double v[6] = {t.a0, t.a1, t.b1, t.c1, t.d1, t.a2};
+  return v[i];
+}
+
 inline double dot(const Vertices& a, const Vertices& b) { return (a.array() * b.array()).sum(); }
 
 inline double dot(const std::vector<Vertices>& a, const std::vector<Vertices>& b) {

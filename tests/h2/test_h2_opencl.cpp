@@ -13,12 +13,6 @@ using baresa::test::have_makehuman;
 
 namespace {
 
-
-double term(const H2Terms& t, int i) {
-  const double v[6] = {t.a0, t.a1, t.b1, t.c1, t.d1, t.a2};
-  return v[i];
-}
-
 double rel_diff(const std::vector<Vertices>& a, const std::vector<Vertices>& b) {
   double num = 0, den = 0;
   for (size_t i = 0; i < a.size(); ++i) {

@@ -15,12 +15,6 @@ using baresa::test::have_makehuman;
 
 namespace {
 
-
-double term(const H2Terms& t, int i) {
-  const double v[6] = {t.a0, t.a1, t.b1, t.c1, t.d1, t.a2};
-  return v[i];
-}
-
 void check_terms_close(const H2Terms& a, const H2Terms& b, double rel) {
   const double scale = std::max(std::abs(a.total()), std::abs(b.total()));
   for (int i = 0; i < 6; ++i) {

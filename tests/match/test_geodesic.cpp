@@ -16,6 +16,7 @@
 #include <random>
 
 #include "fd_check.hpp"
+#include "match/bvp_check.hpp"
 #include "match/mannequin_fixture.hpp"
 #include "match/match_fixtures.hpp"
 #include "test_support.hpp"
@@ -81,25 +82,9 @@ TEST_CASE("parametrised BVP: body to the same body slightly re-posed converges b
   const Mesh rest = poser.bind("template_low", poser.rest().V);
   const Mesh posed = poser.bind("template_low", poser.example_pose(0.3));
   auto metric = std::make_shared<H2Metric>(rest.F, rest.V.rows(), H2Parameters{}, kFp64);
-  GeodesicOptions opt;
-  opt.points = {3, 5};
-  opt.progress = false;
-  opt.lbfgs.max_iterations = 150;
-  opt.lbfgs.relative_gradient_tolerance = 1e-4;
-  const GeodesicResult g = geodesic(metric, rest.V, posed.V, opt);
-  REQUIRE(g.levels.size() == 2);
-  for (const auto& lv : g.levels) {
-    MESSAGE("N=" << lv.points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
-                 << lv.solve.lbfgs.gradient_norm << " of " << lv.solve.lbfgs.initial_gradient_norm
-                 << " (" << lv.solve.lbfgs.stop_reason << ")");
-    CHECK(lv.solve.lbfgs.converged);
-    CHECK(lv.solve.lbfgs.gradient_norm <= 1e-3 * lv.solve.lbfgs.initial_gradient_norm);
-  }
+  const GeodesicResult g = match_test::checked_reposed_bvp(metric, rest.V, posed.V);
+  for (const auto& lv : g.levels) CHECK(lv.solve.lbfgs.converged);
   CHECK(g.path.size() == 5);
-  CHECK((g.path.front() - rest.V).norm() == 0.0);
-  CHECK((g.path.back() - posed.V).norm() == 0.0);
-  MESSAGE("E geodesic " << g.energy << ", straight " << g.straight_energy);
-  CHECK(g.energy < g.straight_energy);
   CHECK(g.energy == doctest::Approx(g.terms.total()).epsilon(1e-9));
 }
 
@@ -156,21 +141,14 @@ TEST_CASE("whole objective gradient (H2 path energy + varifold terms) vs central
       PathCodes grad;
       evaluate(pb, path, &grad);
       const double h = 1e-6;
-      double max_err = 0, max_g = 0;
+      baresa::test::EntrywiseFd c;
       std::uniform_int_distribution<Eigen::Index> pick(0, param->code_size() - 1);
+      const auto total = [&](const PathCodes& x) { return evaluate(pb, x).total; };
       for (int i = 0; i < 4; ++i)
-        for (int rep = 0; rep < 12; ++rep) {
-          const Eigen::Index j = pick(rng);
-          PathCodes a = path, b = path;
-          a[i][j] += h;
-          b[i][j] -= h;
-          const double fd = (evaluate(pb, a).total - evaluate(pb, b).total) / (2 * h);
-          max_err = std::max(max_err, std::abs(fd - grad[i][j]));
-          max_g = std::max(max_g, std::abs(grad[i][j]));
-        }
+        for (int rep = 0; rep < 12; ++rep) baresa::test::entrywise_fd(total, path, grad, i, pick(rng), h, c);
       INFO("kernel " << to_string(kernel_kind) << ", code size " << param->code_size());
-      CHECK(max_g > 0);
-      CHECK(max_err <= 1e-6 * max_g);
+      CHECK(c.max_g > 0);
+      CHECK(c.max_err <= 1e-6 * c.max_g);
       // Whole-path directions too (tests/fd_check.hpp): three random ones.
       std::vector<PathCodes> dirs;
       for (int k = 0; k < 3; ++k)

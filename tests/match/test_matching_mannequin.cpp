@@ -13,6 +13,7 @@
 #include <baresa/synth/mannequin.hpp>
 #include <baresa/varifold/varifold.hpp>
 
+#include "match/bvp_check.hpp"
 #include "match/mannequin_fixture.hpp"
 
 using namespace baresa;
@@ -40,22 +41,7 @@ TEST_CASE("mannequin: parametrised BVP to a slightly re-posed copy converges bel
   REQUIRE(max_move > 0.005);
   auto metric = std::make_shared<H2Metric>(rest.F, rest.V.rows(), H2Parameters{},
                                            ComputeOptions{Backend::OpenCL, Precision::Float64, ""});
-  GeodesicOptions opt;
-  opt.points = {3, 5};
-  opt.progress = false;
-  opt.lbfgs.max_iterations = 150;
-  opt.lbfgs.relative_gradient_tolerance = 1e-4;
-  const GeodesicResult g = geodesic(metric, rest.V, moved.V, opt);
-  REQUIRE(g.levels.size() == 2);
-  for (const auto& lv : g.levels) {
-    MESSAGE("N=" << lv.points << ": " << lv.solve.lbfgs.iterations << " it, |g| "
-                 << lv.solve.lbfgs.gradient_norm << " of " << lv.solve.lbfgs.initial_gradient_norm);
-    CHECK(lv.solve.lbfgs.gradient_norm <= 1e-3 * lv.solve.lbfgs.initial_gradient_norm);
-  }
-  CHECK((g.path.front() - rest.V).norm() == 0.0);
-  CHECK((g.path.back() - moved.V).norm() == 0.0);
-  MESSAGE("E geodesic " << g.energy << ", straight " << g.straight_energy);
-  CHECK(g.energy < g.straight_energy);
+  match_test::checked_reposed_bvp(metric, rest.V, moved.V);
 }
 
 TEST_CASE("mannequin: matching a re-meshed, slightly re-posed copy: D drops, the vertices reach "

@@ -191,17 +191,11 @@ TEST_CASE("path objective gradient agrees with central differences (both unknown
     const PathObjectiveValue v = evaluate(pb, path, &grad);
     CHECK(v.total == doctest::Approx(v.energy + 0.7 * v.start_data + 1.9 * v.end_data));
     const double h = 1e-6;
-    double max_err = 0, max_g = 0;
+    baresa::test::EntrywiseFd c;
+    const auto total = [&](const PathCodes& x) { return evaluate(pb, x).total; };
     for (int i = 0; i < N; ++i)
-      for (int j = 0; j < path[i].size(); ++j) {
-        PathCodes p = path, m = path;
-        p[i][j] += h;
-        m[i][j] -= h;
-        const double fd = (evaluate(pb, p).total - evaluate(pb, m).total) / (2 * h);
-        max_err = std::max(max_err, std::abs(fd - grad[i][j]));
-        max_g = std::max(max_g, std::abs(grad[i][j]));
-      }
-    CHECK(max_err < 1e-6 * std::max(1.0, max_g));
+      for (int j = 0; j < path[i].size(); ++j) baresa::test::entrywise_fd(total, path, grad, i, j, h, c);
+    CHECK(c.max_err < 1e-6 * std::max(1.0, c.max_g));
     // Whole-path directions too (tests/fd_check.hpp): three random ones.
     std::mt19937 r2(19);
     std::vector<PathCodes> dirs;

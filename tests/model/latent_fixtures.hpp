@@ -5,6 +5,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/model/direct_bases.hpp>
 #include <baresa/synth/mannequin.hpp>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,22 @@ inline const LatentModel& fixture_model() {
     return direct_latent_model(fixture_body(), fixture_motions(train, 16), o);
   }();
   return model;
+}
+
+// The fixture model saved as the folder DIR/model, for the CLI tests; returns its path.
+inline std::string save_fixture_model(const std::string& dir) {
+  const std::string path = dir + "/model";
+  fixture_model().save(path);
+  return path;
+}
+
+// DIR/tiny.json: a schedule of one short stage (current, σ 0.1, λ 1e3, 3 iterations, N 3),
+// for CLI tests that check what a command writes, not how well it fits; returns its path.
+inline std::string write_tiny_schedule(const std::string& dir) {
+  const std::string path = dir + "/tiny.json";
+  std::ofstream(path) << R"({"name": "tiny", "stages": [
+        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]})";
+  return path;
 }
 
 }  // namespace baresa::test

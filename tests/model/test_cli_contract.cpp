@@ -38,14 +38,11 @@ const Contract& contract() {
   static const Contract c = [] {
     Contract c;
     c.dir = test::scratch_dir("cli-contract");
-    c.model = c.dir + "/model";
-    test::fixture_model().save(c.model);
+    c.model = test::save_fixture_model(c.dir);
     const LatentModel& m = test::fixture_model();
     c.other_model = c.dir + "/other_model";
     LatentModel(m.template_mesh(), 1.5 * m.pose_basis(), m.shape_basis(), m.metric()).save(c.other_model);
-    c.schedule = c.dir + "/tiny.json";
-    std::ofstream(c.schedule) << R"({"name": "tiny", "stages": [
-        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]})";
+    c.schedule = test::write_tiny_schedule(c.dir);
     Eigen::VectorXd code = Eigen::VectorXd::Zero(m.code_size());
     code[0] = 0.3;
     code[m.pose_dims()] = 0.2;
@@ -68,6 +65,18 @@ const Contract& contract() {
 std::string q(const std::string& s) { return "'" + s + "'"; }
 std::string fast() { return " --schedule " + q(contract().schedule) + " --align none --points 3 --no-png "; }
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+// Each (command, part of its message) of `cases` refused: exit 2, a message holding the part
+// (in one line when `one_line`).
+void check_refused(const std::vector<std::pair<std::string, std::string>>& cases, bool one_line) {
+  for (const auto& [cmd, message] : cases) {
+    const auto r = test::run_cli(cmd);
+    INFO(cmd << "\n" << r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find(message) != std::string::npos);
+    if (one_line) CHECK(lines(r.err) == 1);
+  }
+}
 json read_json(const std::string& p) { return json::parse(test::read_file(p)); }
 // Nothing at `path`, and no hidden staging folder beside it.
 bool nothing_left(const std::string& path) {
@@ -346,13 +355,7 @@ TEST_CASE("option grammar: every option is range-checked or refused where it doe
       {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --linear --tolerance 1",
        "exclude each other"},
       {"generate " + q(c.model) + " --fit " + q(c.b) + " --out " + never + " --count 0", "--count"}};
-  for (const auto& [cmd, message] : cases) {
-    const auto r = test::run_cli(cmd);
-    INFO(cmd << "\n" << r.err);
-    CHECK(r.code == 2);
-    CHECK(r.err.find(message) != std::string::npos);
-    CHECK(lines(r.err) == 1);
-  }
+  check_refused(cases, true);
   CHECK(nothing_left(c.dir + "/never7"));
   CHECK_FALSE(fs::exists(c.dir + "/x.obj"));
   // interpolate's --points are its path's, the retrieval's are --retrieval-points (settable).
@@ -376,12 +379,7 @@ TEST_CASE("one name per concept: old spellings fail with the new one; schedules 
       {"train --body mannequin --identities 2 --geodesic-iterations 3 --out " + never, "--max-iterations"},
       {"register " + q(c.model) + " " + q(c.scan) + " --out " + never + " --truncate --dense", "exclude each other"},
       {"register " + q(c.model) + " " + q(c.scan) + " --out " + never + " --schedule nosuch", "latent-tight"}};
-  for (const auto& [cmd, message] : cases) {
-    const auto r = test::run_cli(cmd);
-    INFO(cmd << "\n" << r.err);
-    CHECK(r.code == 2);
-    CHECK(r.err.find(message) != std::string::npos);
-  }
+  check_refused(cases, false);
   // match --print-schedule knows the latent schedules; match takes --dense and --truncate.
   const auto p = test::run_cli("match --print-schedule latent");
   REQUIRE(p.code == 0);

@@ -91,8 +91,7 @@ const Files& files() {
   static const Files f = [] {
     Files f;
     f.dir = test::scratch_dir("cli-interrupt");
-    f.model = f.dir + "/model";
-    test::fixture_model().save(f.model);
+    f.model = test::save_fixture_model(f.dir);
     f.slow = f.dir + "/slow.json";
     std::ofstream(f.slow) << R"({"name": "slow", "stages": [
         {"sigma": 0.05, "lambda": 1e3, "kernel": "varifold", "iterations": 500, "points": 5, "tolerance": 1e-12}]})";

@@ -41,11 +41,8 @@ const Setup& setup() {
   static const Setup s = [] {
     Setup s;
     s.dir = test::scratch_dir("cli-latent");
-    s.model = s.dir + "/model";
-    test::fixture_model().save(s.model);
-    s.schedule = s.dir + "/tiny.json";
-    std::ofstream(s.schedule) << R"({"name": "tiny", "stages": [
-        {"sigma": 0.1, "lambda": 1e3, "kernel": "current", "iterations": 3, "points": 3}]})";
+    s.model = test::save_fixture_model(s.dir);
+    s.schedule = test::write_tiny_schedule(s.dir);
     s.scans = s.dir + "/scans";
     fs::create_directories(s.scans);
     ScanOptions so;

@@ -10,6 +10,7 @@
 
 #include "test_shapes.hpp"
 #include "varifold/varifold_detail.hpp"
+#include "varifold/approximate_sum_checks.hpp"
 #include "varifold/varifold_test_meshes.hpp"
 
 using namespace baresa;
@@ -137,26 +138,21 @@ TEST_CASE("clustered sums follow the error model on a body at coarse sigma") {
   const Mesh S = mannequin().model.rest;
   const Mesh far = posed_mannequin("knees", 10, 1.0);
   const Mesh near = test::smooth_shift(S, 0.01);
-  for (auto k : {OrientationKernel::Current, OrientationKernel::Varifold})
-    for (double sigma : {0.4, 0.2})
-      for (const Mesh* T : {&far, &near}) {
-        CAPTURE(to_string(k));
-        CAPTURE(sigma);
-        CAPTURE(T == &far);
-        const double dense = distance(opts(sigma, k, SumMethod::Dense), S, *T);
-        double errors[3];
-        int e = 0;
-        for (double kappa : {4.0, 8.0, 16.0})
-          errors[e++] = rel(distance(opts(sigma, k, SumMethod::Clustered, kappa), S, *T), dense);
-        MESSAGE("relative errors at kappa 4, 8, 16: " << errors[0] << " " << errors[1] << " " << errors[2]);
-        CHECK(errors[2] < errors[0]);
-        if (k == OrientationKernel::Varifold) {
-          // Measured up to 2.6e-3 at κ = 8 (0.17/κ²) and 1.1e-3 at κ = 16 (near fit at σ = 0.4,
-          // where D is small and the error no longer shrinks like 1/κ²).
-          CHECK(errors[1] < 4e-3);
-          CHECK(errors[2] < 4e-3);
-        }
-      }
+  test::for_each_body_case(far, near, [&](OrientationKernel k, double sigma, const Mesh& T) {
+    const double dense = distance(opts(sigma, k, SumMethod::Dense), S, T);
+    double errors[3];
+    int e = 0;
+    for (double kappa : {4.0, 8.0, 16.0})
+      errors[e++] = rel(distance(opts(sigma, k, SumMethod::Clustered, kappa), S, T), dense);
+    MESSAGE("relative errors at kappa 4, 8, 16: " << errors[0] << " " << errors[1] << " " << errors[2]);
+    CHECK(errors[2] < errors[0]);
+    if (k == OrientationKernel::Varifold) {
+      // Measured up to 2.6e-3 at κ = 8 (0.17/κ²) and 1.1e-3 at κ = 16 (near fit at σ = 0.4,
+      // where D is small and the error no longer shrinks like 1/κ²).
+      CHECK(errors[1] < 4e-3);
+      CHECK(errors[2] < 4e-3);
+    }
+  });
 }
 
 TEST_CASE("adversarial meshes: folded sheet and widely varying face sizes") {
@@ -192,19 +188,7 @@ TEST_CASE("gradient of the clustered objective matches central differences") {
     auto target = vk.prepare_target(T);
     Vertices g;
     vk.distance(S, *target, &g);  // fixes the source's clusters
-    for (int trial = 0; trial < 3; ++trial) {
-      Vertices dir(S.V.rows(), 3);
-      for (Eigen::Index i = 0; i < dir.size(); ++i) dir.data()[i] = nd(rng);
-      dir /= dir.norm();
-      const double h = 1e-6;
-      Mesh p = S, m = S;
-      p.V += h * dir;
-      m.V -= h * dir;
-      const double fd = (vk.distance(p, *target, nullptr) - vk.distance(m, *target, nullptr)) / (2 * h);
-      const double an = (g.array() * dir.array()).sum();
-      CAPTURE(trial);
-      CHECK(std::abs(fd - an) <= 1e-5 * std::abs(an) + 1e-9 * g.norm());
-    }
+    test::check_distance_gradient(vk, S, *target, g, rng, nd, 1e-5);
   }
 }
 

@@ -11,6 +11,7 @@
 
 #include "test_shapes.hpp"
 #include "varifold/varifold_detail.hpp"
+#include "varifold/approximate_sum_checks.hpp"
 #include "varifold/varifold_test_meshes.hpp"
 
 using namespace baresa;
@@ -155,30 +156,25 @@ TEST_CASE("grid sums against the dense reference on bodies (both kernels)") {
   const Mesh S = mannequin().model.rest;  // ~5k faces
   const Mesh far = posed_mannequin(10, 1.0);
   const Mesh near = test::smooth_shift(S, 0.01);
-  for (auto k : {OrientationKernel::Current, OrientationKernel::Varifold})
-    for (double sigma : {0.4, 0.2})
-      for (const Mesh* T : {&far, &near}) {
-        CAPTURE(to_string(k));
-        CAPTURE(sigma);
-        CAPTURE(T == &far);
-        Vertices gd, gg;
-        VarifoldKernel dk(dense_opts(sigma, k));
-        const VarifoldBreakdown d = dk.breakdown(S, *dk.prepare_target(*T), &gd);
-        VarifoldKernel vk(grid_opts(sigma, k, 6, 8));
-        const auto target = vk.prepare_target(*T);
-        CHECK(target->sum_method() == SumMethod::Grid);
-        CHECK(target->grid_ratio() == 6.0);
-        CHECK(target->grid_order() == 8);
-        const VarifoldBreakdown g = vk.breakdown(S, *target, &gg);
-        MESSAGE("rel err D " << rel(g.distance(), d.distance()) << ", bound/D " << g.error_bound / d.distance()
-                             << ", grad " << (gg - gd).norm() / gd.norm());
-        // Within the computed bound, and (measured) far inside it.
-        CHECK(std::abs(g.distance() - d.distance()) <= g.error_bound);
-        CHECK(std::abs(g.ss - d.ss) <= g.error_bound);
-        CHECK(std::abs(g.tt - d.tt) <= g.error_bound);
-        CHECK(rel(g.distance(), d.distance()) < 1e-4);
-        CHECK((gg - gd).norm() < 1e-3 * gd.norm());
-      }
+  test::for_each_body_case(far, near, [&](OrientationKernel k, double sigma, const Mesh& T) {
+    Vertices gd, gg;
+    VarifoldKernel dk(dense_opts(sigma, k));
+    const VarifoldBreakdown d = dk.breakdown(S, *dk.prepare_target(T), &gd);
+    VarifoldKernel vk(grid_opts(sigma, k, 6, 8));
+    const auto target = vk.prepare_target(T);
+    CHECK(target->sum_method() == SumMethod::Grid);
+    CHECK(target->grid_ratio() == 6.0);
+    CHECK(target->grid_order() == 8);
+    const VarifoldBreakdown g = vk.breakdown(S, *target, &gg);
+    MESSAGE("rel err D " << rel(g.distance(), d.distance()) << ", bound/D " << g.error_bound / d.distance()
+                         << ", grad " << (gg - gd).norm() / gd.norm());
+    // Within the computed bound, and (measured) far inside it.
+    CHECK(std::abs(g.distance() - d.distance()) <= g.error_bound);
+    CHECK(std::abs(g.ss - d.ss) <= g.error_bound);
+    CHECK(std::abs(g.tt - d.tt) <= g.error_bound);
+    CHECK(rel(g.distance(), d.distance()) < 1e-4);
+    CHECK((gg - gd).norm() < 1e-3 * gd.norm());
+  });
 }
 
 TEST_CASE("grid D is a squared norm: zero for equal meshes, and order 10 is closer than order 4") {
@@ -208,19 +204,7 @@ TEST_CASE("gradient of the grid objective matches central differences") {
     auto target = vk.prepare_target(T);
     Vertices g;
     vk.distance(S, *target, &g);
-    for (int trial = 0; trial < 3; ++trial) {
-      Vertices dir(S.V.rows(), 3);
-      for (Eigen::Index i = 0; i < dir.size(); ++i) dir.data()[i] = nd(rng);
-      dir /= dir.norm();
-      const double h = 1e-6;
-      Mesh p = S, m = S;
-      p.V += h * dir;
-      m.V -= h * dir;
-      const double fd = (vk.distance(p, *target, nullptr) - vk.distance(m, *target, nullptr)) / (2 * h);
-      const double an = (g.array() * dir.array()).sum();
-      CAPTURE(trial);
-      CHECK(std::abs(fd - an) <= 1e-6 * std::abs(an) + 1e-9 * g.norm());
-    }
+    test::check_distance_gradient(vk, S, *target, g, rng, nd, 1e-6);
   }
 }
 
