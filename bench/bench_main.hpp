@@ -28,6 +28,27 @@ inline int guarded_main(const char* name, int (*run)(int, char**), int argc, cha
   }
 }
 
+// The value of option argv[i] (argv[i + 1]; i moves on to it); UsageError when it is the last
+// argument.
+inline std::string option_value(int argc, char** argv, int& i) {
+  if (i + 1 >= argc) throw UsageError(std::string(argv[i]) + " needs a value");
+  return argv[++i];
+}
+
+// The shared MakeHuman data: $BARESA_SHARED_DIR/data/makehuman, else ../shared/data/makehuman.
+inline std::string makehuman_dir() {
+  const char* shared = std::getenv("BARESA_SHARED_DIR");
+  return std::string(shared ? shared : "../shared") + "/data/makehuman";
+}
+
+// A bench's --json report: doc.dump(2) written to `path`; InputError when it cannot be written.
+template <class Json>
+void write_json(const std::string& path, const Json& doc) {
+  std::ofstream out(path);
+  out << doc.dump(2) << "\n";
+  if (!out) throw InputError(path + ": cannot write");
+}
+
 // An integer option value >= min; UsageError otherwise.
 inline long long parse_int(const std::string& text, const std::string& option, long long min) {
   char* end = nullptr;

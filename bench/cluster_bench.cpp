@@ -27,6 +27,8 @@
 
 #include "varifold/varifold_detail.hpp"
 
+#include "bench_main.hpp"
+
 using namespace baresa;
 
 namespace {
@@ -121,8 +123,7 @@ int main(int argc, char** argv) {
   try {
     int resolution = 13400;
     int repeats = 2;
-    const char* shared = std::getenv("BARESA_SHARED_DIR");
-    std::string body = std::string(shared ? shared : "../shared") + "/data/makehuman/template.obj", scan;
+    std::string body = bench::makehuman_dir() + "/template.obj", scan;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--resolution" && i + 1 < argc) resolution = std::atoi(argv[++i]);

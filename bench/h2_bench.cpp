@@ -93,8 +93,7 @@ static int run(int argc, char** argv) {
     }
   }
   if (mesh_path.empty()) {
-    const char* d = std::getenv("BARESA_SHARED_DIR");
-    mesh_path = std::string(d ? d : "../shared") + "/data/makehuman/template.obj";
+    mesh_path = bench::makehuman_dir() + "/template.obj";
   }
   try {
     const Mesh mesh = read_mesh(mesh_path);

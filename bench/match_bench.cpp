@@ -42,8 +42,7 @@ static int run(int argc, char** argv) {
       return 2;
     }
   }
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string dir = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  const std::string dir = bench::makehuman_dir();
   set_progress_enabled(false);
   Mesh source, target;
   Vertices truth;

@@ -43,6 +43,7 @@
 #include <thread>
 
 #include "bench_main.hpp"
+#include "motion_bench_options.hpp"
 
 using namespace baresa;
 using baresa::bench::cpu_name;
@@ -113,39 +114,20 @@ void score(const LatentModel& model, const Mesh& decoded, const Vertices& truth,
 }  // namespace
 
 int run(int argc, char** argv) {
-  std::string model_dir, motions_arg = "test", json_path, params_arg;
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  std::string body_dir = std::string(shared ? shared : "../shared") + "/data/makehuman";
-  std::vector<double> fps_list = {15, 60};
-  std::uint64_t identity_seed = 2026;
+  bench::MotionBenchOptions opt;
+  std::string params_arg;
   int window = 6, windows = 1;
-  bool extrapolation = true, interpolation = true, surface = false;
+  bool extrapolation = true, surface = false;
   for (int i = 1; i < argc; ++i) {
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "missing value for %s\n", argv[i]);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     const std::string a = argv[i];
-    if (a == "--model") model_dir = next();
-    else if (a == "--body") body_dir = next();
-    else if (a == "--motions") motions_arg = next();
-    else if (a == "--identity-seed") identity_seed = static_cast<std::uint64_t>(bench::parse_int(next(), a, 0));
-    else if (a == "--window") window = static_cast<int>(bench::parse_int(next(), a, 2));
+    if (opt.read(a, next)) continue;
+    if (a == "--window") window = static_cast<int>(bench::parse_int(next(), a, 2));
     else if (a == "--windows") windows = static_cast<int>(bench::parse_int(next(), a, 1));
     else if (a == "--params") params_arg = next();
     else if (a == "--no-extrapolation") extrapolation = false;
-    else if (a == "--no-interpolation") interpolation = false;
     else if (a == "--surface") surface = true;
-    else if (a == "--json") json_path = next();
-    else if (a == "--fps") {
-      fps_list.clear();
-      std::stringstream ss(next());
-      std::string t;
-      while (std::getline(ss, t, ',')) fps_list.push_back(bench::parse_positive(t, a));
-    } else {
+    else {
       std::fprintf(stderr,
                    "usage: path_bench --model DIR [--body DIR] [--fps 15,60] [--motions test|a,b] [--window W]\n"
                    "                  [--windows K] [--identity-seed S] [--params a0,a1,b1,c1,d1,a2]\n"
@@ -153,34 +135,34 @@ int run(int argc, char** argv) {
       return 2;
     }
   }
-  if (model_dir.empty() || window < 2 || windows < 1) {
+  if (opt.model_dir.empty() || window < 2 || windows < 1) {
     std::fprintf(stderr, "path_bench: --model DIR is required; --window >= 2, --windows >= 1\n");
     return 2;
   }
   set_progress_enabled(false);
-  if (!synth::is_makehuman_dir(body_dir)) {
-    std::fprintf(stderr, "SKIP: %s is not a MakeHuman-format body directory\n", body_dir.c_str());
+  if (!synth::is_makehuman_dir(opt.body_dir)) {
+    std::fprintf(stderr, "SKIP: %s is not a MakeHuman-format body directory\n", opt.body_dir.c_str());
     return 77;
   }
-  LatentModel model = LatentModel::load(model_dir);
+  LatentModel model = LatentModel::load(opt.model_dir);
   const H2Parameters trained = model.metric();
   if (!params_arg.empty()) {
     LatentModel m(model.template_mesh(), model.pose_basis(), model.shape_basis(), parse_h2_parameters(params_arg));
     model = std::move(m);
   }
-  synth::BodySource src = synth::open_body(body_dir, false);
-  if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) src = synth::open_body(body_dir, true);
+  synth::BodySource src = synth::open_body(opt.body_dir, false);
+  if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) src = synth::open_body(opt.body_dir, true);
   if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) {
     std::fprintf(stderr, "path_bench: the model has %ld vertices, the body %s neither resolution\n",
-                 static_cast<long>(model.num_vertices()), body_dir.c_str());
+                 static_cast<long>(model.num_vertices()), opt.body_dir.c_str());
     return 2;
   }
   const ComputeOptions h2{Backend::OpenCL, Precision::Float64, ""};
   const auto metric = latent_metric(model, h2);
   const LatentContext context = make_latent_context(model, h2);
   const auto param = model.parametrization();
-  const std::vector<std::string> motions = src.motion_selection(motions_arg);
-  DeterministicRandom rng(identity_seed);
+  const std::vector<std::string> motions = src.motion_selection(opt.motions);
+  DeterministicRandom rng(opt.identity_seed);
   std::vector<Eigen::VectorXd> shapes;
   for (std::size_t i = 0; i < motions.size(); ++i) shapes.push_back(synth::sample_shape(rng, src.model.num_shapes()));
   CompareOptions co;
@@ -188,7 +170,7 @@ int run(int argc, char** argv) {
   const H2Parameters& p = model.metric();
   std::printf("model %s (%d + %d dims, %ld vertices), trained under (%g, %g, %g, %g, %g, %g), evaluated under "
               "(%g, %g, %g, %g, %g, %g); H2 on %s; CPU %s (%u threads); load %s\n",
-              model_dir.c_str(), model.pose_dims(), model.shape_dims(), static_cast<long>(model.num_vertices()),
+              opt.model_dir.c_str(), model.pose_dims(), model.shape_dims(), static_cast<long>(model.num_vertices()),
               trained.a0, trained.a1, trained.b1, trained.c1, trained.d1, trained.a2, p.a0, p.a1, p.b1, p.c1, p.d1, p.a2,
               metric->device_description().c_str(), cpu_name().c_str(), std::thread::hardware_concurrency(),
               load_average().c_str());
@@ -196,7 +178,7 @@ int run(int argc, char** argv) {
 
   std::vector<Row> rows;
   for (std::size_t mi = 0; mi < motions.size(); ++mi)
-    for (double fps : fps_list) {
+    for (double fps : opt.fps) {
       const synth::Motion whole = src.motion(motions[mi], fps);
       const int span = whole.num_frames() - window - 1;
       for (int w = 0; w < windows; ++w) {
@@ -209,7 +191,7 @@ int run(int argc, char** argv) {
           codes.push_back(model.encode(truth.back()));
         }
         const PathCodes line = resample_path(PathCodes{codes.front(), codes.back()}, window + 1);
-        if (interpolation) {
+        if (opt.interpolation) {
           Row row;
           row.motion = motions[mi], row.task = "interpolation", row.fps = fps, row.window_start = start;
           InterpolationOptions io;
@@ -280,7 +262,7 @@ int run(int argc, char** argv) {
 
   std::printf("fresh identities: seed %llu; windows of %d frames; errors in mm (per frame; tf: time-free, the "
               "nearest point of the path); energies: truth (projected) / line / geodesic, and the a2 share of each\n",
-              static_cast<unsigned long long>(identity_seed), window + 1);
+              static_cast<unsigned long long>(opt.identity_seed), window + 1);
   std::printf("%-14s %4s %5s %-13s | %8s %8s | %8s %8s | %6s %6s | %6s | %10s %10s %10s | %5s %5s %5s\n", "motion",
               "fps", "start", "task", "geo", "geo tf", "line", "line tf", "ratio", "tf rat", "floor", "E truth", "E line",
               "E geo", "a2 T", "a2 L", "a2 G");
@@ -311,7 +293,7 @@ int run(int argc, char** argv) {
     if (total[t])
       std::printf("%s: geodesic below the line in %d of %d windows (time-free: %d), mean ratio %.3f\n",
                   t == 0 ? "interpolation" : "extrapolation", wins[t], total[t], tf_wins[t], ratio_sum[t] / total[t]);
-  if (!json_path.empty()) {
+  if (!opt.json_path.empty()) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : rows)
       j.push_back({{"motion", r.motion}, {"fps", r.fps}, {"task", r.task}, {"window_start", r.window_start},
@@ -319,7 +301,7 @@ int run(int argc, char** argv) {
                    {"energy", {{"truth", terms_json(r.truth_terms)}, {"line", terms_json(r.line_terms)},
                                {"geodesic", terms_json(r.geodesic_terms)}}},
                    {"seconds", r.seconds}, {"status", r.status}});
-    std::ofstream(json_path) << j.dump(2) << "\n";
+    std::ofstream(opt.json_path) << j.dump(2) << "\n";
   }
   return 0;
 }

@@ -37,7 +37,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include <baresa/model/train_split_recipe.hpp>
+
 #include "bench_main.hpp"
+#include "dense_time_unit.hpp"
 
 using namespace baresa;
 using baresa::bench::cpu_name;
@@ -46,20 +49,14 @@ using Clock = std::chrono::steady_clock;
 static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   std::string body_name = "mannequin", model_dir, schedule;
   int scans = 12, first = 0, starts = -1;
   std::string align;
   bool as_json = false, run_match = false, dense = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "register_bench: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     if (a == "--body") body_name = next();
     else if (a == "--model") model_dir = next();
     else if (a == "--scans") scans = std::atoi(next().c_str());
@@ -84,8 +81,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "register_bench: --body makehuman needs --model DIR (a model trained on the shared data)\n");
     return 2;
   }
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  const std::string mh = bench::makehuman_dir();
   set_progress_enabled(std::getenv("BENCH_PROGRESS") != nullptr);
   const synth::BodySource source =
       body_name == "mannequin" ? synth::open_body("mannequin", false, 1500) : synth::open_body(mh, false);
@@ -96,17 +92,12 @@ int main(int argc, char** argv) {
     model = LatentModel::load(model_dir);
     model_note = "loaded";
   } else {
-    BodyTrainingData data;
-    data.identities = 3;
-    data.motions = "train";
-    data.fps = 8.0;
-    data.shape_identities = 16;
-    TrainingOptions to;
-    to.pose_dims = 40;
-    to.shape_dims = 12;
-    to.progress = false;
-    model = train_latent_model(source, data, to);
-    model_note = "trained here (3 identities x train motions at 8 fps, 16 shape identities)";
+    TrainSplitRecipe recipe;
+    recipe.shape_identities = 16;
+    recipe.pose_dims = 40;
+    recipe.shape_dims = 12;
+    model = train_latent_model(source, recipe.data(), recipe.options());
+    model_note = "trained here (" + recipe.description() + ")";
   }
   const double train_seconds = since(t_train);
 
@@ -166,20 +157,11 @@ int main(int argc, char** argv) {
       write_mesh(std::string(dump) + "/scan_" + std::to_string(s) + ".ply", scan);
       write_mesh(std::string(dump) + "/truth_" + std::to_string(s) + ".ply", truth);
     }
-    // The unit of time: one dense distance + gradient at σ = 0.025 m, template against scan.
-    VarifoldOptions dvo;
-    dvo.sigma = 0.025;
-    dvo.sum_method = SumMethod::Dense;
-    const VarifoldKernel dk(dvo);
-    const auto dt = dk.prepare_target(scan);
-    Vertices dg;
-    dk.distance(model.template_mesh(), *dt, &dg);  // warm (kernel build, buffers)
-    auto t = Clock::now();
-    dk.distance(model.template_mesh(), *dt, &dg);
-    const double dense_seconds = since(t);
+    // The unit of time (dense_time_unit.hpp).
+    const double dense_seconds = bench::dense_unit_seconds(model.template_mesh(), scan);
     dense_seconds_sum += dense_seconds;
 
-    t = Clock::now();
+    auto t = Clock::now();
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     const double seconds = since(t);
     const Mesh reg = r.registered_in_scan_frame();
@@ -268,3 +250,5 @@ int main(int argc, char** argv) {
   std::printf("\n");
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("register_bench", run, argc, argv); }

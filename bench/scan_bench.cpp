@@ -53,8 +53,7 @@ Timing measure(int repeats, const std::function<void()>& f) {
 }  // namespace
 
 static int run(int argc, char** argv) {
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  std::string mesh_path = std::string(shared ? shared : "../shared") + "/data/makehuman/template.obj";
+  std::string mesh_path = bench::makehuman_dir() + "/template.obj";
   double voxel = 0.01;
   int repeats = 3;
   bool json = false;

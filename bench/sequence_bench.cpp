@@ -88,10 +88,7 @@ static int run(int argc, char** argv) {
   double fps = 15.0, search_ratio = -1, frame_sigma = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     if (a == "--model") model_dir = next();
     else if (a == "--motion") motion_name = next();
     else if (a == "--frames") frames = static_cast<int>(bench::parse_int(next(), a, 1));
@@ -131,8 +128,7 @@ static int run(int argc, char** argv) {
     }
     if (weights.empty()) weights.push_back(SequenceOptions{}.temporal_weight);
   }
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  const std::string mh = bench::makehuman_dir();
   const bool verbose = std::getenv("BENCH_PROGRESS") != nullptr;
   set_progress_enabled(verbose);
   const LatentModel model = LatentModel::load(model_dir);

@@ -42,6 +42,7 @@
 #include "../tests/match/shooting_fixtures.hpp"
 
 #include "bench_main.hpp"
+#include "motion_bench_options.hpp"
 
 using namespace baresa;
 using baresa::bench::cpu_name;
@@ -91,39 +92,19 @@ struct Row {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  std::string model_dir, motions_arg = "test", json_path;
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  std::string body_dir = std::string(shared ? shared : "../shared") + "/data/makehuman";
-  std::vector<double> fps_list = {15, 60};
-  std::uint64_t identity_seed = 2026;
+static int run(int argc, char** argv) {
+  bench::MotionBenchOptions opt;
   Eigen::Index samples = 20000;
   int substeps = 0;
-  bool interpolation = true, translations = false;
+  bool translations = false;
   for (int i = 1; i < argc; ++i) {
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "missing value for %s\n", argv[i]);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     const std::string a = argv[i];
-    if (a == "--model") model_dir = next();
-    else if (a == "--body") body_dir = next();
-    else if (a == "--motions") motions_arg = next();
-    else if (a == "--identity-seed") identity_seed = std::strtoull(next().c_str(), nullptr, 10);
-    else if (a == "--samples") samples = std::atol(next().c_str());
+    if (opt.read(a, next)) continue;
+    if (a == "--samples") samples = std::atol(next().c_str());
     else if (a == "--substeps") substeps = std::atoi(next().c_str());
-    else if (a == "--no-interpolation") interpolation = false;
     else if (a == "--translations") translations = true;
-    else if (a == "--json") json_path = next();
-    else if (a == "--fps") {
-      fps_list.clear();
-      std::stringstream ss(next());
-      std::string t;
-      while (std::getline(ss, t, ',')) fps_list.push_back(std::atof(t.c_str()));
-    } else {
+    else {
       std::fprintf(stderr,
                    "usage: shoot_bench [--model DIR] [--body DIR] [--fps 15,60] [--identity-seed S] [--samples N]\n"
                    "                   [--substeps N] [--motions test|a,b] [--no-interpolation] [--translations] [--json FILE]\n");
@@ -131,21 +112,21 @@ int main(int argc, char** argv) {
     }
   }
   set_progress_enabled(false);
-  if (!synth::is_makehuman_dir(body_dir)) {
-    std::fprintf(stderr, "SKIP: %s is not a MakeHuman-format body directory\n", body_dir.c_str());
+  if (!synth::is_makehuman_dir(opt.body_dir)) {
+    std::fprintf(stderr, "SKIP: %s is not a MakeHuman-format body directory\n", opt.body_dir.c_str());
     return 77;
   }
   LatentModel model;
   synth::BodySource src;
   std::string model_name;
-  if (!model_dir.empty()) {
-    model = LatentModel::load(model_dir);
+  if (!opt.model_dir.empty()) {
+    model = LatentModel::load(opt.model_dir);
     // The body at the model's resolution (full template or template_low).
-    src = synth::open_body(body_dir, false);
-    if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) src = synth::open_body(body_dir, true);
-    model_name = model_dir;
+    src = synth::open_body(opt.body_dir, false);
+    if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) src = synth::open_body(opt.body_dir, true);
+    model_name = opt.model_dir;
   } else {
-    src = synth::open_body(body_dir, true);
+    src = synth::open_body(opt.body_dir, true);
     std::vector<synth::Motion> train;
     for (const auto& n : src.motion_selection("train")) train.push_back(src.motion(n, 15.0));
     model = shoot_test::body_latent_model(src.model, train, 12, 6, 1);
@@ -153,7 +134,7 @@ int main(int argc, char** argv) {
   }
   if (src.model.output_faces().maxCoeff() + 1 != model.num_vertices()) {
     std::fprintf(stderr, "the model has %ld vertices, the body %s neither resolution\n",
-                 static_cast<long>(model.num_vertices()), body_dir.c_str());
+                 static_cast<long>(model.num_vertices()), opt.body_dir.c_str());
     return 2;
   }
   {
@@ -179,8 +160,8 @@ int main(int argc, char** argv) {
   }
   const auto metric = latent_metric(model, {Backend::OpenCL, Precision::Float64, ""});
   const LatentContext context = make_latent_context(model);
-  const std::vector<std::string> motions = src.motion_selection(motions_arg);
-  DeterministicRandom rng(identity_seed);
+  const std::vector<std::string> motions = src.motion_selection(opt.motions);
+  DeterministicRandom rng(opt.identity_seed);
   std::vector<Eigen::VectorXd> shapes;
   for (std::size_t i = 0; i < motions.size(); ++i) shapes.push_back(synth::sample_shape(rng, src.model.num_shapes()));
   CompareOptions co;
@@ -191,7 +172,7 @@ int main(int argc, char** argv) {
 
   std::vector<Row> rows;
   for (std::size_t mi = 0; mi < motions.size(); ++mi) {
-    for (double fps : fps_list) {
+    for (double fps : opt.fps) {
       const synth::Motion m = src.motion(motions[mi], fps, 7);
       std::vector<Mesh> truth;
       PathCodes codes;
@@ -232,7 +213,7 @@ int main(int argc, char** argv) {
                      row.motion.c_str(), fps, 1e3 * b.vertex, 1e3 * l.vertex, row.seconds_per_step, row.cpu_per_step,
                      row.substeps.c_str(), row.status == "ok" ? "" : row.status.c_str());
       }
-      if (interpolation) {
+      if (opt.interpolation) {
         Row row;
         row.motion = motions[mi];
         row.task = "interpolation";
@@ -264,7 +245,7 @@ int main(int argc, char** argv) {
               load_average().c_str());
   std::printf("fresh identities: seed %llu; metrics on %ld surface samples per mesh; means over frames 2-5 "
               "(extrapolation) and 1-5 (interpolation); lengths in mm\n",
-              static_cast<unsigned long long>(identity_seed), static_cast<long>(samples));
+              static_cast<unsigned long long>(opt.identity_seed), static_cast<long>(samples));
   std::printf("%-14s %4s %-13s | %8s %8s %8s %8s | %8s %8s %8s %8s | %6s %6s | %7s %7s %s\n", "motion", "fps", "task",
               "vert", "Haus", "Chamf", "sqrtVar", "vert", "Haus", "Chamf", "sqrtVar", "ratio", "floor", "s/step",
               "CPU s", "substeps");
@@ -291,14 +272,16 @@ int main(int argc, char** argv) {
               "least-squares encoding of the truth; s/step: extrapolation seconds per step, interpolation seconds per "
               "problem\n",
               wins, total);
-  if (!json_path.empty()) {
+  if (!opt.json_path.empty()) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : rows)
       j.push_back({{"motion", r.motion}, {"fps", r.fps}, {"task", r.task}, {"bare_esa", to_json(r.bare.mean())},
                    {"linear", to_json(r.linear.mean())}, {"encoding_floor", to_json(r.floor.mean())},
                    {"seconds_per_step", r.seconds_per_step}, {"cpu_seconds_per_step", r.cpu_per_step},
                    {"substeps", r.substeps}, {"status", r.status}});
-    std::ofstream(json_path) << j.dump(2) << "\n";
+    std::ofstream(opt.json_path) << j.dump(2) << "\n";
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return baresa::bench::guarded_main("shoot_bench", run, argc, argv); }

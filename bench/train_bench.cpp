@@ -24,6 +24,8 @@
 #include <sys/resource.h>
 #include <thread>
 
+#include "bench_main.hpp"
+
 using namespace baresa;
 
 namespace {
@@ -34,15 +36,15 @@ double peak_rss_mib() {
   return ru.ru_maxrss / 1024.0;
 }
 
-struct Error {
+struct ProjectionError {
   double mean = 0, max = 0;
 };
 
 // Least-squares projection error (Euclidean, per vertex) of frames onto q̄ + span B.
-Error projection_error(const Eigen::VectorXd& qbar, const Eigen::MatrixXd& B, const std::vector<Vertices>& frames) {
+ProjectionError projection_error(const Eigen::VectorXd& qbar, const Eigen::MatrixXd& B, const std::vector<Vertices>& frames) {
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(B);
   const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(B.rows(), B.cols());
-  Error e;
+  ProjectionError e;
   long count = 0;
   for (const Vertices& f : frames) {
     const Eigen::VectorXd d = Eigen::Map<const Eigen::VectorXd>(f.data(), f.size()) - qbar;
@@ -60,8 +62,7 @@ Error projection_error(const Eigen::VectorXd& qbar, const Eigen::MatrixXd& B, co
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data = std::string(std::getenv("BARESA_SHARED_DIR") ? std::getenv("BARESA_SHARED_DIR") : "../shared") +
-                     "/data/makehuman";
+  std::string data = bench::makehuman_dir();
   int identities = 24, samples = 0, shape_identities = 40, held_ids = 4, per_seq = 10;
   std::string json_out;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
       if (m > sr.basis.cols()) continue;
       Eigen::MatrixXd B(Pn.rows(), n + m);
       B << Pn, sr.basis.leftCols(m);
-      const Error e = projection_error(qbar, B, frames);
+      const ProjectionError e = projection_error(qbar, B, frames);
       std::printf("%5d %4d %14.2f %13.2f\n", n, m, 1000 * e.mean, 1000 * e.max);
       std::fflush(stdout);
       rows.push_back({{"n", n}, {"m", m}, {"mean_err_mm", 1000 * e.mean}, {"max_err_mm", 1000 * e.max}});

@@ -18,6 +18,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench_main.hpp"
+
 using namespace baresa;
 
 int main(int argc, char** argv) {
@@ -44,8 +46,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "transfer_bench: --model DIR is required (a model trained on the shared MakeHuman data)\n");
     return 2;
   }
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const synth::BodySource body = synth::open_body(std::string(shared ? shared : "../shared") + "/data/makehuman");
+  const synth::BodySource body = synth::open_body(bench::makehuman_dir());
   const LatentModel model = LatentModel::load(model_dir);
   if (model.num_vertices() != body.model.rest.V.rows()) {
     std::fprintf(stderr, "transfer_bench: the model has %lld vertices, the MakeHuman template %lld\n",

@@ -53,6 +53,7 @@
 #include <string>
 
 #include "bench_main.hpp"
+#include "dense_time_unit.hpp"
 
 using namespace baresa;
 using baresa::bench::cpu_name;
@@ -92,10 +93,7 @@ int run(int argc, char** argv) {
   int pose_prefix = 0;  // --floor-only: the floor of the model cut to its first N pose vectors
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     if (a == "--model") model_dir = next();
     else if (a == "--scans") scans = static_cast<int>(bench::parse_int(next(), "--scans", 1));
     else if (a == "--first") first = static_cast<int>(bench::parse_int(next(), "--first", 0));
@@ -126,8 +124,7 @@ int run(int argc, char** argv) {
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  const std::string mh = bench::makehuman_dir();
   set_progress_enabled(std::getenv("BENCH_PROGRESS") != nullptr);
   const synth::BodySource source = synth::open_body(mh, false);
   const LatentModel model = [&] {
@@ -232,21 +229,12 @@ int run(int argc, char** argv) {
       write_mesh(dump + "/truth_" + std::to_string(s) + ".obj", truth);
     }
 
-    // The unit of time: one dense distance + gradient at σ = 0.025 m, template against scan.
-    VarifoldOptions dvo;
-    dvo.sigma = 0.025;
-    dvo.sum_method = SumMethod::Dense;
-    const VarifoldKernel dk(dvo);
-    const auto dt = dk.prepare_target(scan);
-    Vertices dg;
-    dk.distance(model.template_mesh(), *dt, &dg);  // warm
-    auto t = Clock::now();
-    dk.distance(model.template_mesh(), *dt, &dg);
-    const double dense_seconds = since(t);
+    // The unit of time (dense_time_unit.hpp).
+    const double dense_seconds = bench::dense_unit_seconds(model.template_mesh(), scan);
 
     const eval::ModelFloor fl = eval::model_floor(model, truth.V);
 
-    t = Clock::now();
+    auto t = Clock::now();
     // --truth-only: the registration is the truth-start run (no search): the objective's verdict.
     RegistrationOptions main_options = ro;
     if (truth_only) {
@@ -395,11 +383,7 @@ int run(int argc, char** argv) {
                           {"shape_dims", model.shape_dims()}, {"seed", seed}, {"poses", poses}, {"cpu", cpu_name()},
                           {"scans", rows}, {"mean_floor", fsum / k}, {"median_floor", median},
                           {"max_floor", fmax}};
-    if (!json_path.empty()) {
-      std::ofstream out(json_path);
-      out << doc.dump(2) << "\n";
-      if (!out) throw InputError(json_path + ": cannot write");
-    }
+    if (!json_path.empty()) bench::write_json(json_path, doc);
     std::printf("unseen_pose_bench --floor-only: model %s (%lld vertices, %d + %d dims), poses %s, seed %lld, %d scans: "
                   "floor mean %.2f mm, median %.2f, max %.2f; CPU %s\n",
                   model_dir.c_str(), static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(),
@@ -433,11 +417,7 @@ int run(int argc, char** argv) {
                         {"heading_off_unwarned", wrong_unwarned}, {"decision_margin", ro.decision_margin},
                         {"targets", targets},
                         {"seconds_per_scan", ssum / k}, {"dense_distance_seconds", dsum / k}};
-  if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    out << doc.dump(2) << "\n";
-    if (!out) throw InputError(json_path + ": cannot write");
-  }
+  if (!json_path.empty()) bench::write_json(json_path, doc);
   std::printf("unseen_pose_bench: model %s (%lld vertices, %d + %d dims), schedule %s, seed %lld; device %s; CPU %s; "
               "load %s\n",
               model_dir.c_str(), static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(),

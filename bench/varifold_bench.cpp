@@ -193,15 +193,11 @@ static int run(int argc, char** argv) {
   std::string methods_arg = "dense,truncated,grid,auto", kernels_arg = "current,varifold";
   double sigma = 0.1;
   int mannequin_vertices = 13500;
-  const char* shared = std::getenv("BARESA_SHARED_DIR");
-  const std::string mh = std::string(shared ? shared : "../shared") + "/data/makehuman";
+  const std::string mh = bench::makehuman_dir();
   body = mh + "/template.obj";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      return argv[++i];
-    };
+    auto next = [&] { return bench::option_value(argc, argv, i); };
     if (a == "--json") json = true;
     else if (a == "--skip-sizes") skip_sizes = true;
     else if (a == "--sizes") sizes_arg = next();
