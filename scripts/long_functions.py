@@ -29,10 +29,7 @@ REASON_WORDS = "80 lines"
 
 # Long functions in files under other work at present, to be split there; each name passes
 # wherever it is defined. Remove a name once its function is within the limit.
-PENDING = {
-    "run_start_trials",  # src/model/registration.cpp (pending)
-    "search_basin",  # src/model/registration_search.cpp (pending)
-}
+PENDING = set()
 
 SCOPE_HEAD = re.compile(r"\b(namespace|struct|class|enum|union)\b[^()]*$")
 FUNCTION_HEAD = re.compile(r"\)\s*(const)?\s*(noexcept)?\s*(override)?\s*(->[^()]*)?$")

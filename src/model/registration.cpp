@@ -425,6 +425,116 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   return kept;
 }
 
+// One start of the trials: its candidate, the scan moved by the candidate's motion, its path
+// and stages so far, its figures, and whether it still runs.
+struct StartTrial {
+  const BasinCandidate* candidate;
+  Mesh target;
+  PathCodes path;
+  std::vector<StageReport> stages;
+  RegistrationStart start;
+  bool alive = true;
+};
+
+// The first stage with σ <= decide_sigma (the last stage when none).
+int decide_stage_index(Registration& reg) {
+  for (int s = 0; s < reg.nstages; ++s)
+    if (reg.setup_for(s, nullptr).sigma <= reg.options.decide_sigma * (1 + 1e-9)) return s;
+  return reg.nstages - 1;
+}
+
+// A trial per candidate, its path the straight line from 0 to the candidate's code at the
+// first stage's points.
+std::vector<StartTrial> start_trials(Registration& reg, const std::vector<BasinCandidate>& candidates) {
+  std::vector<StartTrial> trials;
+  for (const BasinCandidate& c : candidates) {
+    StartTrial t{&c, Mesh{c.scan_to_model.apply(reg.scan.V), reg.scan.F}, {}, {}, {c.label, c.heading_degrees, c.fitted, 0.0, {}}};
+    const int points = reg.setup_for(0, &t.target).stage.points;
+    t.path.resize(points);
+    for (int i = 0; i < points; ++i) t.path[i] = (static_cast<double>(i) / (points - 1)) * c.code;
+    trials.push_back(std::move(t));
+  }
+  return trials;
+}
+
+// The live trial of the lowest objective, the first of equals (trials.size(): none).
+std::size_t leading_trial(const std::vector<StartTrial>& trials) {
+  std::size_t w = trials.size();
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    if (trials[i].alive && (w == trials.size() || trials[i].start.objective < trials[w].start.objective)) w = i;
+  return w;
+}
+
+// Stage s of every live trial.
+void run_trials_stage(Registration& reg, std::vector<StartTrial>& trials, int s, bool several) {
+  const RegistrationOptions& options = reg.options;
+  for (StartTrial& t : trials) {
+    if (!t.alive) continue;
+    t.stages.push_back(reg.run_stage(s, t.path, t.target));
+    t.start.objective = t.stages.back().objective;
+    t.start.stage_objectives.push_back(t.start.objective);
+    if (options.progress && several) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s: start %s at %.0f deg: stage %d F %.6e", options.label.c_str(),
+                    t.start.label.c_str(), t.start.heading_degrees, s + 1, t.start.objective);
+      progress(buf);
+    }
+  }
+}
+
+// Thins to the leader and the best of the other heading half-plane (else the second best).
+void thin_trials(std::vector<StartTrial>& trials) {
+  const std::size_t w = leading_trial(trials);
+  std::size_t other = trials.size(), second = trials.size();
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (i == w || !trials[i].alive) continue;
+    const bool away = std::abs(heading_difference(trials[w].start.heading_degrees, trials[i].start.heading_degrees)) > 90.0;
+    if (away && (other == trials.size() || trials[i].start.objective < trials[other].start.objective)) other = i;
+    if (second == trials.size() || trials[i].start.objective < trials[second].start.objective) second = i;
+  }
+  const std::size_t keep = other != trials.size() ? other : second;
+  for (std::size_t i = 0; i < trials.size(); ++i) trials[i].alive = i == w || i == keep;
+}
+
+// The live trial second to the winner w at stage `last`: result's runner_up and, when it
+// scores within the decision margin, its warning. Returns the start's reason.
+std::string record_runner_up(const std::vector<StartTrial>& trials, std::size_t w, int last,
+                             const RegistrationOptions& options, RegistrationResult& result) {
+  const StartTrial& win = trials[w];
+  std::size_t r = trials.size();
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    if (i != w && trials[i].alive && (r == trials.size() || trials[i].start.objective < trials[r].start.objective)) r = i;
+  const StartTrial& run = trials[r];
+  RegistrationRunnerUp ru;
+  ru.label = run.start.label;
+  ru.heading_degrees = run.start.heading_degrees;
+  ru.heading_difference = heading_difference(win.start.heading_degrees, run.start.heading_degrees);
+  ru.code_distance = (run.path.back() - win.path.back()).norm();
+  ru.objective = run.start.objective;
+  ru.winner_objective = win.start.objective;
+  ru.margin = win.start.objective > 0 ? (ru.objective - ru.winner_objective) / ru.winner_objective : 0.0;
+  ru.stage = last;
+  ru.sigma = win.stages.back().sigma;
+  result.runner_up = ru;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "lowest objective at stage %d (sigma %.3g m) of %zu starts: F %.6g; runner-up %s at %.0f deg "
+                "(%.0f deg from the winner, code distance %.3g): F %.6g, %.1f %% higher",
+                last + 1, ru.sigma, trials.size(), ru.winner_objective, ru.label.c_str(), ru.heading_degrees,
+                ru.heading_difference, ru.code_distance, ru.objective, 100.0 * ru.margin);
+  if (ru.margin < options.decision_margin) {
+    char warn[400];
+    std::snprintf(warn, sizeof warn,
+                  "the runner-up start (%s, %.0f deg from the winner's heading, code distance %.3g) scores within "
+                  "%.1f %% of the winner at sigma %.3g m (margin %.0f %%): the heading or pose may be wrong; "
+                  "compare registered.obj with the scan",
+                  ru.label.c_str(), ru.heading_difference, ru.code_distance, 100.0 * ru.margin, ru.sigma,
+                  100.0 * options.decision_margin);
+    result.warnings.push_back(warn);
+  }
+  return buf;
+}
+
 // Step 4, the start trials. Every candidate runs the stages 0..decide_stage; then the leader
 // and the best start of the other heading half-plane (the second best when none faces away)
 // run on to the first stage with σ <= decide_sigma, where the lowest objective wins (F is
@@ -433,111 +543,33 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
 PathCodes run_start_trials(Registration& reg, const std::vector<BasinCandidate>& candidates,
                            RegistrationResult& result, int* next_stage) {
   const RegistrationOptions& options = reg.options;
-  int decide = reg.nstages - 1;
-  for (int s = 0; s < reg.nstages; ++s)
-    if (reg.setup_for(s, nullptr).sigma <= options.decide_sigma * (1 + 1e-9)) {
-      decide = s;
-      break;
-    }
+  const int decide = decide_stage_index(reg);
   const int thin = std::clamp(options.decide_stage, 0, decide);
-  struct Trial {
-    const BasinCandidate* candidate;
-    Mesh target;
-    PathCodes path;
-    std::vector<StageReport> stages;
-    RegistrationStart start;
-    bool alive = true;
-  };
-  std::vector<Trial> trials;
-  for (const BasinCandidate& c : candidates) {
-    Trial t{&c, Mesh{c.scan_to_model.apply(reg.scan.V), reg.scan.F}, {}, {}, {c.label, c.heading_degrees, c.fitted, 0.0, {}}};
-    const int points = reg.setup_for(0, &t.target).stage.points;
-    t.path.resize(points);
-    for (int i = 0; i < points; ++i) t.path[i] = (static_cast<double>(i) / (points - 1)) * c.code;
-    trials.push_back(std::move(t));
-  }
+  std::vector<StartTrial> trials = start_trials(reg, candidates);
   const bool several = trials.size() > 1;
   const int last = several ? decide : 0;
-  auto leader = [&] {
-    std::size_t w = trials.size();
-    for (std::size_t i = 0; i < trials.size(); ++i)
-      if (trials[i].alive && (w == trials.size() || trials[i].start.objective < trials[w].start.objective)) w = i;
-    return w;
-  };
   for (int s = 0; s <= last; ++s) {
-    for (Trial& t : trials) {
-      if (!t.alive) continue;
-      t.stages.push_back(reg.run_stage(s, t.path, t.target));
-      t.start.objective = t.stages.back().objective;
-      t.start.stage_objectives.push_back(t.start.objective);
-      if (options.progress && several) {
-        char buf[200];
-        std::snprintf(buf, sizeof buf, "%s: start %s at %.0f deg: stage %d F %.6e", options.label.c_str(),
-                      t.start.label.c_str(), t.start.heading_degrees, s + 1, t.start.objective);
-        progress(buf);
-      }
-    }
-    if (s == thin && s < last) {
-      // Thin to the leader and the best of the other half-plane (else the second best).
-      const std::size_t w = leader();
-      std::size_t other = trials.size(), second = trials.size();
-      for (std::size_t i = 0; i < trials.size(); ++i) {
-        if (i == w || !trials[i].alive) continue;
-        const bool away = std::abs(heading_difference(trials[w].start.heading_degrees, trials[i].start.heading_degrees)) > 90.0;
-        if (away && (other == trials.size() || trials[i].start.objective < trials[other].start.objective)) other = i;
-        if (second == trials.size() || trials[i].start.objective < trials[second].start.objective) second = i;
-      }
-      const std::size_t keep = other != trials.size() ? other : second;
-      for (std::size_t i = 0; i < trials.size(); ++i) trials[i].alive = i == w || i == keep;
-    }
+    run_trials_stage(reg, trials, s, several);
+    if (s == thin && s < last) thin_trials(trials);
   }
-  const std::size_t w = leader();
-  Trial& win = trials[w];
+  const std::size_t w = leading_trial(trials);
+  StartTrial& win = trials[w];
   result.stages = win.stages;
   result.scan_to_model = win.candidate->scan_to_model;
   result.start_label = win.start.label;
   *next_stage = last + 1;
   if (several)
-    for (const Trial& t : trials) result.starts.push_back(t.start);
+    for (const StartTrial& t : trials) result.starts.push_back(t.start);
   result.scan.V = result.scan_to_model.apply(reg.scan.V);
-  char buf[400];
   if (several) {
-    std::size_t r = trials.size();
-    for (std::size_t i = 0; i < trials.size(); ++i)
-      if (i != w && trials[i].alive && (r == trials.size() || trials[i].start.objective < trials[r].start.objective)) r = i;
-    const Trial& run = trials[r];
-    RegistrationRunnerUp ru;
-    ru.label = run.start.label;
-    ru.heading_degrees = run.start.heading_degrees;
-    ru.heading_difference = heading_difference(win.start.heading_degrees, run.start.heading_degrees);
-    ru.code_distance = (run.path.back() - win.path.back()).norm();
-    ru.objective = run.start.objective;
-    ru.winner_objective = win.start.objective;
-    ru.margin = win.start.objective > 0 ? (ru.objective - ru.winner_objective) / ru.winner_objective : 0.0;
-    ru.stage = last;
-    ru.sigma = win.stages.back().sigma;
-    result.runner_up = ru;
-    std::snprintf(buf, sizeof buf,
-                  "lowest objective at stage %d (sigma %.3g m) of %zu starts: F %.6g; runner-up %s at %.0f deg "
-                  "(%.0f deg from the winner, code distance %.3g): F %.6g, %.1f %% higher",
-                  last + 1, ru.sigma, trials.size(), ru.winner_objective, ru.label.c_str(), ru.heading_degrees,
-                  ru.heading_difference, ru.code_distance, ru.objective, 100.0 * ru.margin);
-    if (ru.margin < options.decision_margin) {
-      char warn[400];
-      std::snprintf(warn, sizeof warn,
-                    "the runner-up start (%s, %.0f deg from the winner's heading, code distance %.3g) scores within "
-                    "%.1f %% of the winner at sigma %.3g m (margin %.0f %%): the heading or pose may be wrong; "
-                    "compare registered.obj with the scan",
-                    ru.label.c_str(), ru.heading_difference, ru.code_distance, 100.0 * ru.margin, ru.sigma,
-                    100.0 * options.decision_margin);
-      result.warnings.push_back(warn);
-    }
+    result.start_reason = record_runner_up(trials, w, last, options, result);
   } else {
+    char buf[400];
     std::snprintf(buf, sizeof buf, "%s",
                   options.starts > 0 ? "the search's only candidate"
                                      : (options.offered_starts.empty() ? "no search (starts = 0)" : "the offered start"));
+    result.start_reason = buf;
   }
-  result.start_reason = buf;
   if (options.progress) progress(options.label + ": went on from " + result.start_label + ": " + result.start_reason);
   return win.path;
 }

@@ -42,6 +42,155 @@ SimilarityTransform motion_of(const Eigen::VectorXd& p, const Eigen::Vector3d& c
   return g;
 }
 
+// The kernel of the search: the varifold at σ, summed over clusters of side σ/4 (D within
+// about 0.15/κ² ≈ 1 %, varifold_kernel.cpp, a quarter of the default's pairs; the candidates'
+// distances differ by far more).
+VarifoldOptions search_kernel_options(const BasinSearchOptions& o) {
+  VarifoldOptions vo;
+  vo.sigma = o.sigma;
+  vo.kernel = OrientationKernel::Varifold;
+  vo.sum_method = SumMethod::Clustered;
+  vo.cluster_ratio = 4.0;
+  vo.compute = o.compute;
+  return vo;
+}
+
+// One body of the bank at one grid heading, and its coarse distance to the scan.
+struct HeadingPair {
+  int body;
+  double phi;
+  double coarse;
+};
+
+// What every step of the search reads: the kernel and the framed scan's prepared target and
+// centroid, the bank's bodies and their centroids.
+struct SearchSetting {
+  const BasinSearchOptions& options;
+  const VarifoldKernel& kernel;
+  const VarifoldKernel::Target& target;
+  Eigen::Vector3d cT;
+  Eigen::Vector3d up;
+  std::vector<Mesh> bodies;
+  std::vector<Eigen::Vector3d> centres;
+
+  // The motion's parameters at heading φ (centroids matched), or, for a scan that must not be
+  // moved, the identity (t = c_S − c_T undoes the centroid matching).
+  Eigen::VectorXd params(double phi, const Eigen::Vector3d& cS) const {
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(7);
+    p[0] = std::cos(phi / 2);
+    p.segment<3>(1) = std::sin(phi / 2) * up;
+    if (!options.move) p.segment<3>(4) = cS - cT;
+    return p;
+  }
+};
+
+// Every body of the bank at every grid heading, its coarse distance (decoded bodies and
+// centroids kept in `s`), sorted by that distance.
+std::vector<HeadingPair> coarse_pairs(const LatentModel& model, const std::vector<PoseBankEntry>& bank, int headings,
+                                      SearchSetting& s, BasinSearchResult& res) {
+  std::vector<HeadingPair> pairs;
+  for (std::size_t b = 0; b < bank.size(); ++b) {
+    s.bodies.push_back(model.decode_mesh(bank[b].code));
+    s.centres.push_back(s.bodies.back().V.colwise().mean().transpose());
+    s.kernel.reset_source_clusters();  // the clusters of this body then turn with its faces
+    for (int h = 0; h < headings; ++h) {
+      const double phi = 2 * M_PI * h / headings;
+      pairs.push_back({static_cast<int>(b), phi,
+                       rigid_motion_objective(s.kernel, s.target, s.bodies[b], s.centres[b], s.cT,
+                                              s.params(phi, s.centres[b]), nullptr)});
+      ++res.evaluations;
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const HeadingPair& a, const HeadingPair& b) { return a.coarse < b.coarse; });
+  return pairs;
+}
+
+// The best `fits` distinct pairs: another body, or the same body more than 45° away from every
+// kept heading.
+std::vector<HeadingPair> distinct_pairs(const std::vector<HeadingPair>& pairs, int fits) {
+  std::vector<HeadingPair> kept;
+  for (const HeadingPair& p : pairs) {
+    if (static_cast<int>(kept.size()) >= std::max(1, fits)) break;
+    bool duplicate = false;
+    for (const HeadingPair& k : kept) {
+      const double dphi = std::abs(std::remainder(p.phi - k.phi, 2 * M_PI));
+      duplicate = duplicate || (k.body == p.body && dphi < M_PI / 4 + 1e-9);
+    }
+    if (!duplicate) kept.push_back(p);
+  }
+  return kept;
+}
+
+// A kept pair's rigid motion fitted (L-BFGS over rotations about the vertical and
+// translations; none when the scan must not move), as a candidate of the search.
+BasinCandidate fit_pair(const HeadingPair& k, const std::vector<PoseBankEntry>& bank, const SimilarityTransform& frame,
+                        const SearchSetting& s, BasinSearchResult& res) {
+  const BasinSearchOptions& o = s.options;
+  LbfgsOptions lo;
+  lo.max_iterations = o.fit_iterations;
+  lo.relative_gradient_tolerance = 1e-6;
+  lo.initial_step_length = 1e-2;
+  const Mesh& S = s.bodies[static_cast<std::size_t>(k.body)];
+  const Eigen::Vector3d& cS = s.centres[static_cast<std::size_t>(k.body)];
+  const Eigen::Vector3d& cT = s.cT;
+  const Eigen::Vector3d& up = s.up;
+  Eigen::VectorXd p = s.params(k.phi, cS);
+  double fitted = k.coarse;
+  if (o.move && o.fit_iterations > 0) {
+    s.kernel.reset_source_clusters();  // one assignment for the whole fit: a smooth objective
+    const LbfgsReport r = minimize_lbfgs(
+        [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+          const double d = rigid_motion_objective(s.kernel, s.target, S, cS, cT, x, &g);
+          // Rotations about the vertical only (the quaternion's vector part stays along it);
+          // without a heading search no rotation at all.
+          g.segment<3>(1) = o.rotate ? Eigen::Vector3d(up * up.dot(g.segment<3>(1))) : Eigen::Vector3d::Zero();
+          return d;
+        },
+        p, lo);
+    fitted = r.value;
+    res.evaluations += r.evaluations;
+  }
+  BasinCandidate c;
+  c.label = bank[static_cast<std::size_t>(k.body)].label;
+  c.code = bank[static_cast<std::size_t>(k.body)].code;
+  // g maps the body onto the framed scan; the scan goes onto the body by g⁻¹ ∘ frame.
+  c.scan_to_model = motion_of(p, cS, cT).inverse().after(frame);
+  const Eigen::Matrix3d R = motion_of(p, cS, cT).rotation;
+  // The turn about the vertical: the angle of R's action on a horizontal direction.
+  const Eigen::Vector3d h = up.unitOrthogonal(), hr = R * h;
+  c.heading_degrees = std::atan2(up.dot(h.cross(hr)), h.dot(hr)) * 180.0 / M_PI;
+  c.coarse = k.coarse;
+  c.fitted = fitted;
+  return c;
+}
+
+// The candidates by fitted distance; two grid headings of one body may fit to the same
+// heading: the better one is kept.
+std::vector<BasinCandidate> distinct_candidates(std::vector<BasinCandidate> candidates) {
+  std::sort(candidates.begin(), candidates.end(),
+            [](const BasinCandidate& a, const BasinCandidate& b) { return a.fitted < b.fitted; });
+  std::vector<BasinCandidate> distinct;
+  for (const BasinCandidate& c : candidates) {
+    bool duplicate = false;
+    for (const BasinCandidate& d : distinct)
+      duplicate = duplicate || (d.label == c.label && std::abs(std::remainder(c.heading_degrees - d.heading_degrees,
+                                                                              360.0)) < 20.0);
+    if (!duplicate) distinct.push_back(c);
+  }
+  return distinct;
+}
+
+void report_search(const BasinSearchResult& res, int headings, double sigma) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "search: %d bodies x %d headings at sigma %.3g m, %zu fitted, best %s at %.0f deg "
+                                 "(D/<T,T> %.4g), %.1f s",
+                res.bank_size, headings, sigma, res.candidates.size(),
+                res.candidates.empty() ? "-" : res.candidates.front().label.c_str(),
+                res.candidates.empty() ? 0.0 : res.candidates.front().heading_degrees,
+                res.candidates.empty() ? 0.0 : res.candidates.front().fitted, res.seconds);
+  progress(buf);
+}
+
 }  // namespace
 
 BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const SimilarityTransform& frame,
@@ -56,118 +205,16 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   res.headings = headings;
   const Eigen::Vector3d up = o.up.normalized();
 
-  VarifoldOptions vo;
-  vo.sigma = o.sigma;
-  vo.kernel = OrientationKernel::Varifold;
-  vo.sum_method = SumMethod::Clustered;
-  // Clusters of side σ/4: D within about 0.15/κ² ≈ 1 % (varifold_kernel.cpp), a quarter of the
-  // default's pairs; the candidates' distances differ by far more.
-  vo.cluster_ratio = 4.0;
-  vo.compute = o.compute;
-  const VarifoldKernel kernel(vo);
+  const VarifoldKernel kernel(search_kernel_options(o));
   const Mesh framed{frame.apply(scan.V), scan.F};
   const auto T = kernel.prepare_target(framed);
   const Eigen::Vector3d cT = framed.V.colwise().mean().transpose();
-
-  struct Pair {
-    int body;
-    double phi;
-    double coarse;
-  };
-  std::vector<Mesh> bodies;
-  std::vector<Eigen::Vector3d> centres;
-  std::vector<Pair> pairs;
-  // The motion's parameters at heading φ (centroids matched), or, for a scan that must not be
-  // moved, the identity (t = c_S − c_T undoes the centroid matching).
-  auto params = [&](double phi, const Eigen::Vector3d& cS) {
-    Eigen::VectorXd p = Eigen::VectorXd::Zero(7);
-    p[0] = std::cos(phi / 2);
-    p.segment<3>(1) = std::sin(phi / 2) * up;
-    if (!o.move) p.segment<3>(4) = cS - cT;
-    return p;
-  };
-  for (std::size_t b = 0; b < bank.size(); ++b) {
-    bodies.push_back(model.decode_mesh(bank[b].code));
-    centres.push_back(bodies.back().V.colwise().mean().transpose());
-    kernel.reset_source_clusters();  // the clusters of this body then turn with its faces
-    for (int h = 0; h < headings; ++h) {
-      const double phi = 2 * M_PI * h / headings;
-      pairs.push_back({static_cast<int>(b), phi,
-                       rigid_motion_objective(kernel, *T, bodies[b], centres[b], cT, params(phi, centres[b]), nullptr)});
-      ++res.evaluations;
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.coarse < b.coarse; });
-  // Distinct pairs: another body, or the same body more than 45° away from every kept heading.
-  std::vector<Pair> kept;
-  for (const Pair& p : pairs) {
-    if (static_cast<int>(kept.size()) >= std::max(1, o.fits)) break;
-    bool duplicate = false;
-    for (const Pair& k : kept) {
-      const double dphi = std::abs(std::remainder(p.phi - k.phi, 2 * M_PI));
-      duplicate = duplicate || (k.body == p.body && dphi < M_PI / 4 + 1e-9);
-    }
-    if (!duplicate) kept.push_back(p);
-  }
-  LbfgsOptions lo;
-  lo.max_iterations = o.fit_iterations;
-  lo.relative_gradient_tolerance = 1e-6;
-  lo.initial_step_length = 1e-2;
-  for (const Pair& k : kept) {
-    const Mesh& S = bodies[static_cast<std::size_t>(k.body)];
-    const Eigen::Vector3d& cS = centres[static_cast<std::size_t>(k.body)];
-    Eigen::VectorXd p = params(k.phi, cS);
-    double fitted = k.coarse;
-    if (o.move && o.fit_iterations > 0) {
-      kernel.reset_source_clusters();  // one assignment for the whole fit: a smooth objective
-      const LbfgsReport r = minimize_lbfgs(
-          [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
-            const double d = rigid_motion_objective(kernel, *T, S, cS, cT, x, &g);
-            // Rotations about the vertical only (the quaternion's vector part stays along it);
-            // without a heading search no rotation at all.
-            g.segment<3>(1) = o.rotate ? Eigen::Vector3d(up * up.dot(g.segment<3>(1))) : Eigen::Vector3d::Zero();
-            return d;
-          },
-          p, lo);
-      fitted = r.value;
-      res.evaluations += r.evaluations;
-    }
-    BasinCandidate c;
-    c.label = bank[static_cast<std::size_t>(k.body)].label;
-    c.code = bank[static_cast<std::size_t>(k.body)].code;
-    // g maps the body onto the framed scan; the scan goes onto the body by g⁻¹ ∘ frame.
-    c.scan_to_model = motion_of(p, cS, cT).inverse().after(frame);
-    const Eigen::Matrix3d R = motion_of(p, cS, cT).rotation;
-    // The turn about the vertical: the angle of R's action on a horizontal direction.
-    const Eigen::Vector3d h = up.unitOrthogonal(), hr = R * h;
-    c.heading_degrees = std::atan2(up.dot(h.cross(hr)), h.dot(hr)) * 180.0 / M_PI;
-    c.coarse = k.coarse;
-    c.fitted = fitted;
-    res.candidates.push_back(c);
-  }
-  std::sort(res.candidates.begin(), res.candidates.end(),
-            [](const BasinCandidate& a, const BasinCandidate& b) { return a.fitted < b.fitted; });
-  // Two grid headings of one body may fit to the same heading: keep the better one.
-  std::vector<BasinCandidate> distinct;
-  for (const BasinCandidate& c : res.candidates) {
-    bool duplicate = false;
-    for (const BasinCandidate& d : distinct)
-      duplicate = duplicate || (d.label == c.label && std::abs(std::remainder(c.heading_degrees - d.heading_degrees,
-                                                                              360.0)) < 20.0);
-    if (!duplicate) distinct.push_back(c);
-  }
-  res.candidates = distinct;
+  SearchSetting setting{o, kernel, *T, cT, up, {}, {}};
+  const std::vector<HeadingPair> kept = distinct_pairs(coarse_pairs(model, bank, headings, setting, res), o.fits);
+  for (const HeadingPair& k : kept) res.candidates.push_back(fit_pair(k, bank, frame, setting, res));
+  res.candidates = distinct_candidates(std::move(res.candidates));
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (o.progress) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "search: %d bodies x %d headings at sigma %.3g m, %zu fitted, best %s at %.0f deg "
-                                   "(D/<T,T> %.4g), %.1f s",
-                  res.bank_size, headings, o.sigma, res.candidates.size(),
-                  res.candidates.empty() ? "-" : res.candidates.front().label.c_str(),
-                  res.candidates.empty() ? 0.0 : res.candidates.front().heading_degrees,
-                  res.candidates.empty() ? 0.0 : res.candidates.front().fitted, res.seconds);
-    progress(buf);
-  }
+  if (o.progress) report_search(res, headings, o.sigma);
   return res;
 }
 
