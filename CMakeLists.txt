@@ -104,7 +104,9 @@ foreach(comp IN LISTS BARESA_COMPONENTS)
       target_link_libraries(${target} PUBLIC baresa_${dep})
     endif()
   endforeach()
-  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json)
+  # PUBLIC: the reports are nlohmann::json values in the public headers (json_fwd.hpp there;
+  # a caller that reads a report includes <nlohmann/json.hpp>).
+  target_link_libraries(${target} PUBLIC nlohmann_json::nlohmann_json)
   if(OpenMP_CXX_FOUND)
     target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
   endif()

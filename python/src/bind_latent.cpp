@@ -19,8 +19,10 @@
 #include <baresa/model/latent_input.hpp>
 #include <baresa/model/transfer.hpp>
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "arrays.hpp"
+#include "json_value.hpp"
 
 namespace baresa::python {
 namespace {
@@ -39,10 +41,6 @@ void set_backend(const std::string& backend, ComputeOptions& varifold, ComputeOp
                  const py::handle& device) {
   varifold.device = h2.device = device_spec(device);
   varifold.backend = h2.backend = backend_from_string(backend, "backend");
-}
-
-py::dict report_dict(const std::string& json_text) {
-  return py::module_::import("json").attr("loads")(json_text).cast<py::dict>();
 }
 
 Eigen::VectorXd code_arg(const LatentModel& model, const py::handle& h, const std::string& name) {
@@ -96,7 +94,7 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
   if (scan.F.rows() == 0) throw InputError("scan: no faces (a scan needs faces)");
   check_scan_units(scan, model, ro.alignment, "scan");
   RegistrationResult r;
-  std::string report;
+  nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
@@ -104,7 +102,7 @@ py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const
     r = register_scan(model, scan, ro, &context);
     report = registration_report_json(model, r, ro, context, scan);
   }
-  py::dict info = report_dict(report);
+  py::dict info = to_dict(report);
   info["codes"] = codes_to_numpy(r.path);
   info["vertices"] = path_to_numpy(r.vertices);
   info["registered"] = to_numpy(r.registered_in_scan_frame().V);
@@ -159,7 +157,7 @@ py::tuple register_sequence_py(const LatentModel& model, const py::sequence& sca
     frames.push_back(std::move(f));
   }
   SequenceResult r;
-  std::vector<std::string> reports;
+  std::vector<nlohmann::json> reports;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
@@ -167,16 +165,15 @@ py::tuple register_sequence_py(const LatentModel& model, const py::sequence& sca
     r = register_sequence(
         model, static_cast<int>(frames.size()), [&](int k) { return frames[k]; }, so, &context);
     for (const auto& f : r.frames) {
-      std::string report = f.status == "registered"
-                               ? registration_report_json(model, f.registration, so.registration, context, f.scan)
-                               : bridged_frame_report_json(model, f);
-      reports.push_back(std::move(report));
+      reports.push_back(f.status == "registered"
+                            ? registration_report_json(model, f.registration, so.registration, context, f.scan)
+                            : bridged_frame_report_json(model, f));
     }
   }
   py::list infos;
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
-    py::dict info = report_dict(reports[i]);
-    info["sequence"] = report_dict(sequence_frame_json(r.frames[i]));
+    py::dict info = to_dict(reports[i]);
+    info["sequence"] = to_dict(sequence_frame_json(r.frames[i]));
     info["registered"] = to_numpy(r.frames[i].registration.registered_in_scan_frame().V);
     if (r.frames[i].registration.refinement) info["refined"] = to_numpy(r.frames[i].registration.refined_in_scan_frame().V);
     infos.append(info);
@@ -273,7 +270,7 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
     }
   }
   InterpolationResult r;
-  std::string report;
+  nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
@@ -289,7 +286,7 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
     r = interpolate(model, ends[0].end, ends[1].end, io, &context);
     report = interpolation_report_json(model, r, io, context);
   }
-  py::dict info = report_dict(report);
+  py::dict info = to_dict(report);
   info["codes"] = codes_to_numpy(r.codes);
   info["model_frames"] = path_to_numpy(r.model_frames);
   // The CLI's "model" (where the model came from: None for an object in memory) and "ends"
@@ -351,7 +348,7 @@ py::tuple train_py(const py::handle& V, const py::handle& F, const py::list& seq
     QuietScope silence(quiet);
     model = train_latent_model(tmpl, seqs, ids, to, &rep);
   }
-  py::dict report = report_dict(training_report_json(model, rep, to));
+  py::dict report = to_dict(training_report_json(model, rep, to));
   report["total_seconds"] = rep.total_seconds;
   report["geodesic_energies"] = rep.geodesic_energies;
   report["straight_energies"] = rep.straight_energies;
@@ -378,7 +375,7 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
   backend_from_string(backend, "backend");  // checked before any work
   ShootingResult r;
   std::vector<Vertices> frames;
-  std::string report;
+  nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
@@ -392,7 +389,7 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
     frames = std::move(placed.frames);
     report = shooting_report_json(model, K, &r, so, metric.get(), compute, &placed.placements);
   }
-  py::dict info = report_dict(report);
+  py::dict info = to_dict(report);
   info["seconds"] = r.seconds;
   info["codes"] = codes_to_numpy(r.codes);
   return py::make_tuple(path_to_numpy(frames), info);
@@ -419,7 +416,7 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
   go.steps_option = "steps=";
   go.seed_option = "seed=";
   GenerationResult r;
-  std::string report;
+  nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
@@ -428,7 +425,7 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
     r = generate_bodies(model, vel.codes, go);  // a body too far to shoot: InputError
     report = generation_report_json(model, r, vel, go);
   }
-  py::dict info = report_dict(report);
+  py::dict info = to_dict(report);
   std::vector<Eigen::VectorXd> codes, velocities;
   for (const auto& b : r.bodies) {
     codes.push_back(b.code);
@@ -456,7 +453,7 @@ py::dict register_batch_py(const LatentModel& model, const std::vector<std::stri
   }
   using namespace pybind11::literals;
   return py::dict("done"_a = run.done, "skipped"_a = run.skipped, "failed"_a = run.failed, "device"_a = run.device,
-                  "seconds"_a = run.seconds, "summary"_a = report_dict(run.summary_json));
+                  "seconds"_a = run.seconds, "summary"_a = to_dict(run.summary));
 }
 
 }  // namespace

@@ -5,8 +5,10 @@
 #include <baresa/match/matching.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/model/registration.hpp>
+#include <nlohmann/json.hpp>
 
 #include "arrays.hpp"
+#include "json_value.hpp"
 
 namespace baresa::python {
 namespace {
@@ -44,14 +46,14 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
   const Mesh source = to_mesh(V, F, source_name);
   const Mesh target = to_mesh(VT, FT, target_name);
   MatchResult r;
-  std::string report;
+  nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
     r = match(source, target, mo);
     report = match_report_json(r, mo, source_name, target_name);
   }
-  py::object info = py::module_::import("json").attr("loads")(report);
+  py::dict info = to_dict(report);
   py::array_t<double> path = path_to_numpy(r.path);
   Vertices aligned = std::move(r.target.V);
   info["target_vertices"] = to_numpy(std::move(aligned));

@@ -5,6 +5,7 @@
 #include <baresa/synth/dataset_folders.hpp>
 
 #include "arrays.hpp"
+#include "json_value.hpp"
 
 namespace baresa::python {
 namespace {
@@ -32,7 +33,7 @@ py::dict write_dataset(const std::string& out, bool overwrite, bool quiet, Write
     s = write(folder.staging());
     folder.commit();
   }
-  py::dict info = py::module_::import("json").attr("loads")(s.summary_json).cast<py::dict>();
+  py::dict info = to_dict(s.summary);
   info["files"] = s.files;
   return info;
 }

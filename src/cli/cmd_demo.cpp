@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
 #include "cli/latent_options.hpp"
@@ -66,7 +67,7 @@ int run_demo(Args& args) {
   eval::write_demo(folder.staging(), out, r);
   folder.commit();
   if (common.json)
-    std::cout << eval::demo_summary_json(r, out);
+    std::cout << eval::demo_summary_json(r, out).dump(2) << "\n";
   else
     print_summary(r, out);
   return 0;

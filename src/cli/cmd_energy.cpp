@@ -1,6 +1,7 @@
 // baresa energy: the H2 path energy (docs/theory.md §3) of a path of meshes and its six terms.
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/compute_choice.hpp>
+#include <baresa/h2/h2_json.hpp>
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/core/mesh_path_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -41,10 +42,10 @@ int run_energy(Args& args) {
 
   if (common.json) {
     nlohmann::json j = {{"energy", energy},
-                        {"terms", terms_json(t)},
+                        {"terms", h2_terms_json(t)},
                         {"points", path.size()},
                         {"meshes", files},
-                        {"parameters", parameters_json(params)}};
+                        {"parameters", h2_parameters_json(params)}};
     add_compute_fields(j, seconds, metric.device_description(), to_string(compute.precision),
                        to_string(compute.backend));
     std::cout << j.dump(2) << "\n";

@@ -58,7 +58,7 @@ int run_extrapolate(Args& args) {
   doc["model"] = files[0];
   doc["inputs"] = json::array({{{"input", files[1]}, {"kind", input_kind_label(a)}, {"seconds", x.a_seconds}},
                                {{"input", files[2]}, {"kind", input_kind_label(b)}, {"seconds", x.b_seconds}}});
-  doc.update(json::parse(x.report_json));
+  doc.update(x.report);
 
   PathFolderContents contents;
   for (std::size_t k = 0; k < codes.size(); ++k) contents.meshes.push_back(Mesh{x.placed.frames[k], model.faces()});
@@ -66,7 +66,7 @@ int run_extrapolate(Args& args) {
   if (!no_png)
     contents.picture = extrapolation_picture(files[1], files[2], static_cast<int>(codes.size()), static_cast<int>(K));
   contents.start = t0;
-  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
+  doc = write_path_folder(folder.staging(), contents, doc);
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else

@@ -78,9 +78,9 @@ int run_generate(Args& args) {
   contents.start = t0;
   json doc;
   doc["model"] = files[0];
-  doc.update(json::parse(generation_report_json(model, res, vel, go)));
+  doc.update(generation_report_json(model, res, vel, go));
   doc["fit"]["input"] = *fit_path;
-  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
+  doc = write_path_folder(folder.staging(), contents, doc);
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else std::cout << "generate: " << count << " bodies in " << *out_dir << "\n";

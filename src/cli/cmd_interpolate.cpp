@@ -88,8 +88,8 @@ int run_interpolate(Args& args) {
   if (!no_png) contents.picture = interpolation_picture(files[1], files[2], io.points, io.linear);
   contents.start = t0;
   json doc = {{"model", files[0]}, {"ends", ends_json}};
-  doc.update(json::parse(interpolation_report_json(model, res, io, context)));
-  doc = json::parse(write_path_folder(folder.staging(), contents, doc.dump()));
+  doc.update(interpolation_report_json(model, res, io, context));
+  doc = write_path_folder(folder.staging(), contents, doc);
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else

@@ -93,7 +93,7 @@ int run_match(Args& args) {
   }
   const MatchResult r = match(source, target, mo);
 
-  const json doc = json::parse(write_match_folder(folder.staging(), *out_dir, r, mo, files[0], files[1], format, !no_png));
+  const json doc = write_match_folder(folder.staging(), *out_dir, r, mo, files[0], files[1], format, !no_png);
   folder.commit();
 
   if (common.json) {

@@ -1,5 +1,6 @@
 // baresa model info | import: inspect model folders, wrap bases made elsewhere.
 #include <baresa/model/latent_model.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/model_import.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <cstdio>
@@ -19,26 +20,10 @@ int run_info(Args& args, const CommonOptions& common) {
   if (pos.size() != 1) throw UsageError("model info: expected one MODEL folder (see --help)");
   const LatentModel m = LatentModel::load(pos[0]);
   const H2Parameters& p = m.metric();
-  json prov = json::parse(m.provenance_json, nullptr, false);
-  if (prov.is_discarded()) prov = m.provenance_json;
+  const json info = model_info_json(m, pos[0]);
+  const json& prov = info["provenance"];
   if (common.json) {
-    std::cout << json{{"model", pos[0]},
-                      {"vertices", m.num_vertices()},
-                      {"faces", m.faces().rows()},
-                      {"pose_dims", m.pose_dims()},
-                      {"shape_dims", m.shape_dims()},
-                      {"code_size", m.code_size()},
-                      {"units", "metres"},
-                      {"fingerprint", m.fingerprint()},
-                      {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
-                      {"pose_explained_variance", m.pose_explained_variance},
-                      {"shape_explained_variance", m.shape_explained_variance},
-                      {"pose_explained", total_explained_variance(m.pose_explained_variance)},
-                      {"shape_explained", total_explained_variance(m.shape_explained_variance)},
-                      {"notes", m.notes},
-                      {"provenance", prov}}
-                     .dump(2)
-              << "\n";
+    std::cout << info.dump(2) << "\n";
     return 0;
   }
   std::printf("%s\n", pos[0].c_str());

@@ -23,7 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void print_result(const json& doc) {
+// The headline from result.json's object (its fit figures are the report's), the stage table
+// from the result's stages.
+void print_result(const json& doc, const RegistrationResult& r) {
   std::printf("registered %s: E = %.6g, sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s on %s\n",
               doc["scan"].get<std::string>().c_str(), doc["energy"].get<double>(),
               doc["sqrt_varifold"].get<double>(), 1e3 * doc["chamfer"].get<double>(), doc["seconds"].get<double>(),
@@ -40,15 +42,14 @@ void print_result(const json& doc) {
   std::printf("  %-8s %-8s %-9s %-8s %-3s %-12s %-12s %-5s %-8s\n", "stage", "sigma", "lambda", "kernel", "N", "E",
               "D/<T,T>", "iter", "seconds");
   bool repeated = false;
-  for (const auto& s : doc["stages"]) {
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
     // A stage's repeat after the alignment refinement is marked "(re)".
-    const bool repeat = s.value("role", "schedule") != "schedule";
+    const StageReport& s = r.stages[i];
+    const bool repeat = static_cast<int>(i) == r.realigned_stage;
     repeated = repeated || repeat;
-    const std::string index = std::to_string(s["index"].get<int>() + 1) + (repeat ? " (re)" : "");
-    std::printf("  %-8s %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-5d %-8.2f\n", index.c_str(),
-                s["sigma"].get<double>(), s["lambda"].get<double>(), s["kernel"].get<std::string>().c_str(),
-                s["points"].get<int>(), s["energy"].get<double>(), s["data"].get<double>(), s["iterations"].get<int>(),
-                s["seconds"].get<double>());
+    const std::string index = std::to_string(s.index + 1) + (repeat ? " (re)" : "");
+    std::printf("  %-8s %-8.4g %-9.3g %-8s %-3d %-12.6g %-12.6g %-5d %-8.2f\n", index.c_str(), s.sigma,
+                s.stage.lambda, to_string(s.stage.kernel), s.points, s.energy, s.end_data, s.iterations, s.seconds);
   }
   if (repeated) std::printf("  (re): the last stage repeated after the alignment refinement\n");
 }
@@ -87,12 +88,12 @@ int run_register(Args& args) {
     OutputFolder folder(*out_dir, overwrite, "--overwrite");
     const LatentContext context = make_latent_context(model, ro.h2_compute);
     const RegistrationResult r = register_scan(model, scan, ro, &context);
-    const json doc = json::parse(write_registration_folder(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png));
+    const json doc = write_registration_folder(folder.staging(), model, r, ro, context, scan, inputs[0], files[0], !no_png);
     folder.commit();
     print_warnings(doc);
     if (common.json) std::cout << doc.dump(2) << "\n";
     else {
-      print_result(doc);
+      print_result(doc, r);
       std::printf("  wrote %zu files to %s\n", doc["files"].size(), out_dir->c_str());
     }
     return 0;
@@ -103,10 +104,10 @@ int run_register(Args& args) {
   const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
   const BatchRun run = register_batch(model, all, shard, *out_dir, ro, files[0], !no_png, [&](const BatchOutcome& o) {
     if (o.status == "failed") std::fprintf(stderr, "baresa register: %s\n", o.reason.c_str());  // it names the file
-    if (o.result_json) print_warnings(json::parse(*o.result_json));
+    if (o.result) print_warnings(*o.result);
     if (!common.json) std::printf("%s: %s\n", o.name.c_str(), o.status.c_str());
   });
-  const json summary = json::parse(run.summary_json);
+  const json& summary = run.summary;
   const json doc = {{"shard", {shard.index, shard.count}},
                     {"done", run.done},
                     {"skipped", run.skipped},

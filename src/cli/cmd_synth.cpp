@@ -93,7 +93,7 @@ int run_synth(Args& args) {
   OutputFolder folder(out, overwrite, "--overwrite");
   const synth::DatasetSummary written = write_set(verb, args, folder.staging(), body);
   folder.commit();
-  json summary = json::parse(written.summary_json);
+  json summary = written.summary;
   summary["out"] = out;
   summary["manifest"] = (std::filesystem::path(out) / "manifest.json").string();
   summary["files"] = written.files.size();

@@ -128,7 +128,7 @@ int run_train(Args& args, const std::string& command_line) {
   const double peak_mib = ru.ru_maxrss / 1024.0;
   if (common.json) {
     json doc = {{"out", out}};
-    doc.update(json::parse(training_report_json(model, rep, o)));
+    doc.update(training_report_json(model, rep, o));
     doc["seconds"] = seconds;
     doc["peak_rss_mib"] = peak_mib;
     doc["data"] = data;

@@ -66,12 +66,12 @@ int run_transfer(Args& args) {
               {"motion_frames_encoded", codes.encoded},
               {"target", *target},
               {"target_kind", input_kind_label(target_in)}};
-  doc.update(json::parse(transfer_report_json(model, out, codes.target)));
+  doc.update(transfer_report_json(model, out, codes.target));
   // What registered scans (null when no input was a scan).
   doc["device"] = context ? json(context->device) : json(nullptr);
   doc["backend"] = context ? json(backend_key(context->compute)) : json(nullptr);
   doc["precision"] = context ? json(precision_key(context->compute)) : json(nullptr);
-  doc = json::parse(write_path_folder(d.string(), contents, doc.dump()));
+  doc = write_path_folder(d.string(), contents, doc);
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
   else

@@ -285,7 +285,7 @@ Image demo_contact_sheet(const DemoResult& r) {
   return render(sheet, rend, colors);
 }
 
-std::string demo_summary_json(const DemoResult& r, const std::string& shown_dir) {
+json demo_summary_json(const DemoResult& r, const std::string& shown_dir) {
   json regs = json::array();
   for (std::size_t i = 0; i < r.registrations.size(); ++i) {
     const DemoRegistration& d = r.registrations[i];
@@ -316,7 +316,7 @@ std::string demo_summary_json(const DemoResult& r, const std::string& shown_dir)
   const json model = {{"vertices", r.model.num_vertices()}, {"pose_dims", r.model.pose_dims()},
                       {"shape_dims", r.model.shape_dims()}, {"training_motions", r.train_motions},
                       {"held_out_motions", r.held_out_motions}, {"bases", r.bases}};
-  const json summary = {
+  return {
       {"model", model},
       {"transfer_motion", r.transfer.motion},
       {"registration", regs},
@@ -331,7 +331,6 @@ std::string demo_summary_json(const DemoResult& r, const std::string& shown_dir)
        "row 1: scan a | registration a (colour: error to the truth, 0-20 mm, clipped) | truth a | scan b | "
        "registration b | truth b | the model's best a, b (least-squares projection of the truth, same colours); "
        "row 2: interpolation a -> b; row 3: motion transfer onto a (colour: error to the true motion re-shaped)"}};
-  return summary.dump(2) + "\n";
 }
 
 void write_demo(const std::string& dir, const std::string& shown_dir, DemoResult& r) {
@@ -354,7 +353,7 @@ void write_demo(const std::string& dir, const std::string& shown_dir, DemoResult
   write_png((d / "contact_sheet.png").string(), demo_contact_sheet(r));
   r.seconds["files and pictures"] = since(t);
   r.seconds["total"] = r.seconds["computation"] + r.seconds["files and pictures"];
-  write_file_atomically((d / "summary.json").string(), demo_summary_json(r, shown_dir));
+  write_file_atomically((d / "summary.json").string(), demo_summary_json(r, shown_dir).dump(2) + "\n");
 }
 
 }  // namespace baresa::eval

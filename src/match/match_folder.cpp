@@ -12,10 +12,10 @@ namespace baresa {
 
 using nlohmann::json;
 
-std::string write_match_folder(const std::string& dir_name, const std::string& shown_dir, const MatchResult& r,
-                               const MatchOptions& options, const std::string& source_name,
-                               const std::string& target_name, const std::string& format, bool png) {
-  json doc = json::parse(match_report_json(r, options, source_name, target_name));
+json write_match_folder(const std::string& dir_name, const std::string& shown_dir, const MatchResult& r,
+                        const MatchOptions& options, const std::string& source_name, const std::string& target_name,
+                        const std::string& format, bool png) {
+  json doc = match_report_json(r, options, source_name, target_name);
   json written = json::array();
   const std::filesystem::path dir(dir_name);
   const std::filesystem::path shown(shown_dir);  // the names the report gives
@@ -47,9 +47,8 @@ std::string write_match_folder(const std::string& dir_name, const std::string& s
   }
   written.push_back((shown / "match.json").string());
   doc["files"] = written;
-  const std::string text = doc.dump(2) + "\n";
-  write_file_atomically((dir / "match.json").string(), text);
-  return text;
+  write_file_atomically((dir / "match.json").string(), doc.dump(2) + "\n");
+  return doc;
 }
 
 }  // namespace baresa

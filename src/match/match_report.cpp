@@ -1,26 +1,20 @@
 #include <baresa/cl/context.hpp>
 #include <baresa/cl/device.hpp>
+#include <baresa/h2/h2_json.hpp>
 #include <baresa/match/match_report.hpp>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace baresa {
-namespace {
 
 using nlohmann::json;
-
-json terms_json(const H2Terms& t) {
-  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
-}
-
-}  // namespace
 
 std::string compute_name(const ComputeOptions& c) {
   return std::string(to_string(c.backend)) + " " + to_string(c.precision);
 }
 
-std::string stage_report_json(const StageReport& s) {
-  const json stage = {{"index", s.index},
+json stage_report_json(const StageReport& s) {
+  return {{"index", s.index},
                       {"sigma", s.sigma},
                       {"lambda", s.stage.lambda},
                       {"kernel", to_string(s.stage.kernel)},
@@ -38,24 +32,21 @@ std::string stage_report_json(const StageReport& s) {
                       {"evaluations", s.evaluations},
                       {"stop", s.stop_reason},
                       {"seconds", s.seconds}};
-  return stage.dump();
 }
 
-std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
-                              const std::string& source, const std::string& target) {
+json match_report_json(const MatchResult& r, const MatchOptions& mo, const std::string& source,
+                       const std::string& target) {
   json doc;
   doc["source"] = source;
   doc["target"] = target;
-  doc["schedule"] = json::parse(to_json(mo.schedule));
-  const H2Parameters& p = mo.parameters;
-  doc["parameters"] = {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1},
-                       {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
+  doc["schedule"] = schedule_json(mo.schedule);
+  doc["parameters"] = h2_parameters_json(mo.parameters);
   doc["symmetric"] = mo.symmetric;
   doc["compute"] = {{"varifold", compute_name(mo.varifold_compute)},
                     {"h2", compute_name(mo.h2_compute)}};
   doc["points"] = r.path.size();
   doc["energy"] = r.energy;
-  doc["terms"] = terms_json(r.terms);
+  doc["terms"] = h2_terms_json(r.terms);
   doc["seconds"] = r.seconds;
   // The compute fields every computing command's JSON carries (README: command-line reference).
   doc["device"] = mo.h2_compute.backend == Backend::Reference
@@ -66,7 +57,7 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
   doc["backend"] = to_string(mo.h2_compute.backend);
   doc["stages"] = json::array();
   for (const auto& s : r.stages) {
-    json stage = json::parse(stage_report_json(s));
+    json stage = stage_report_json(s);
     if (mo.symmetric) stage["data_start"] = s.start_data;  // D_σ(q_0, S)/<S,S>, symmetric only
     doc["stages"].push_back(stage);
   }
@@ -84,7 +75,7 @@ std::string match_report_json(const MatchResult& r, const MatchOptions& mo,
                         {"best_start", a.best_start},
                         {"seconds", a.seconds}};
   }
-  return doc.dump(2);
+  return doc;
 }
 
 }  // namespace baresa

@@ -144,7 +144,7 @@ std::string with_current_stage_keys(const std::string& json_text) {
   return doc.dump();
 }
 
-std::string to_json(const Schedule& s) {
+json schedule_json(const Schedule& s) {
   json doc;
   doc["name"] = s.name;
   doc["description"] = s.description;
@@ -158,8 +158,10 @@ std::string to_json(const Schedule& s) {
                              {"iterations", st.iterations},
                              {"points", st.points},
                              {"tolerance", st.tolerance}});
-  return doc.dump(2) + "\n";
+  return doc;
 }
+
+std::string to_json(const Schedule& s) { return schedule_json(s).dump(2) + "\n"; }
 
 const std::vector<std::string>& builtin_schedule_names() {
   static const std::vector<std::string> names = [] {

@@ -26,7 +26,7 @@ Extrapolation extrapolate(const LatentModel& model, LatentInput& a, LatentInput&
   if (linear) {
     x.codes = linear_extrapolation(a.code, b.code, steps);
     x.placed = placed_shot_frames(model, x.codes, a.scan_to_model, b.scan_to_model);
-    x.report_json = shooting_report_json(model, steps, nullptr, so, nullptr, {}, &x.placed.placements);
+    x.report = shooting_report_json(model, steps, nullptr, so, nullptr, {}, &x.placed.placements);
     return x;
   }
   const ComputeOptions compute = shooting_compute(device);
@@ -38,7 +38,7 @@ Extrapolation extrapolate(const LatentModel& model, LatentInput& a, LatentInput&
   x.codes = r.codes;
   x.failure = r.failure;
   x.placed = placed_shot_frames(model, x.codes, a.scan_to_model, b.scan_to_model);
-  x.report_json = shooting_report_json(model, steps, &r, so, metric.get(), compute, &x.placed.placements);
+  x.report = shooting_report_json(model, steps, &r, so, metric.get(), compute, &x.placed.placements);
   return x;
 }
 

@@ -190,8 +190,8 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
   return result;
 }
 
-std::string generation_report_json(const LatentModel& model, const GenerationResult& result,
-                                   const GenerationCodes& input, const GenerationOptions& options) {
+json generation_report_json(const LatentModel& model, const GenerationResult& result,
+                            const GenerationCodes& input, const GenerationOptions& options) {
   json doc;
   json its = json::array();
   for (const auto& d : result.data) its.push_back(d.iterations);
@@ -226,7 +226,7 @@ std::string generation_report_json(const LatentModel& model, const GenerationRes
   doc["precision"] = precision_key(result.compute);
   doc["samples"] = samples;
   doc["generation_seconds"] = result.seconds;
-  return doc.dump(2);
+  return doc;
 }
 
 }  // namespace baresa

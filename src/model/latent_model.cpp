@@ -2,6 +2,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/h2/h2_json.hpp>
 #include <baresa/match/schedule.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <Eigen/Eigenvalues>
@@ -25,10 +26,6 @@ namespace {
 
 void check_finite(const Eigen::MatrixXd& m, const std::string& name) {
   if (!m.allFinite()) throw InputError(name + ": non-finite entry");
-}
-
-json metric_to_json(const H2Parameters& p) {
-  return json{{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
 }
 
 H2Parameters metric_from_json(const json& j, const std::string& file) {
@@ -392,7 +389,7 @@ void LatentModel::save(const std::string& directory) const {
   j["vertices"] = num_vertices();
   j["faces"] = template_.F.rows();
   j["units"] = "metres";
-  j["metric"] = metric_to_json(metric_);
+  j["metric"] = h2_parameters_json(metric_);
   j["pose_explained_variance"] = pose_explained_variance;
   j["shape_explained_variance"] = shape_explained_variance;
   j["notes"] = notes;

@@ -1,6 +1,7 @@
 #include <baresa/match/match_report.hpp>
 #include <cmath>
 #include <baresa/cl/compute_choice.hpp>
+#include <baresa/h2/h2_json.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/latent_reports.hpp>
 #include <algorithm>
@@ -11,10 +12,6 @@ namespace baresa {
 using nlohmann::json;
 
 namespace {
-
-json terms_json(const H2Terms& t) {
-  return {{"a0", t.a0}, {"a1", t.a1}, {"b1", t.b1}, {"c1", t.c1}, {"d1", t.d1}, {"a2", t.a2}};
-}
 
 json placement_json(const SimilarityTransform& g) {
   json R = json::array();
@@ -42,7 +39,7 @@ void compute_keys(json& doc, const std::string& device, const ComputeOptions& co
 json registration_stages_json(const RegistrationResult& r) {
   json stages = json::array();
   for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    json st = json::parse(stage_report_json(r.stages[i]));
+    json st = stage_report_json(r.stages[i]);
     st["role"] = static_cast<int>(i) == r.realigned_stage ? "repeat after the alignment refinement" : "schedule";
     stages.push_back(st);
   }
@@ -93,13 +90,12 @@ json refinement_json(const RegistrationResult& r, const RegistrationOptions& opt
   const FitMetrics rf = fit_metrics(refined, scan_m);
   const Eigen::VectorXd rd = distances_to_surface(refined.V, scan_m);
   json rstages = json::array();
-  for (const auto& s : r.refinement->stages) rstages.push_back(json::parse(stage_report_json(s)));
-  const H2Parameters& p = r.refinement->metric;
+  for (const auto& s : r.refinement->stages) rstages.push_back(stage_report_json(s));
   return {{"accepted", r.refinement->accepted}, {"reason", r.refinement->reason},
-          {"metric", {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}}},
+          {"metric", h2_parameters_json(r.refinement->metric)},
           {"latent_data", r.refinement->latent_data}, {"refined_data", r.refinement->refined_data},
           {"strain", r.refinement->strain}, {"max_strain", options.refine_max_strain},
-          {"energy_from_latent", r.refinement->energy}, {"terms", terms_json(r.refinement->terms)},
+          {"energy_from_latent", r.refinement->energy}, {"terms", h2_terms_json(r.refinement->terms)},
           {"varifold", rf.varifold}, {"sqrt_varifold", rf.sqrt_varifold}, {"chamfer", rf.chamfer},
           {"chamfer_squared", rf.chamfer_squared},
           {"mean_distance_to_scan", rd.size() ? rd.mean() : 0.0}, {"stages", rstages},
@@ -133,9 +129,8 @@ ComputeOptions shooting_compute(const std::string& device) {
   return choose_compute({Backend::OpenCL, Precision::Float64, device}, Fp64Fallback::Reference).compute;
 }
 
-std::string registration_report_json(const LatentModel& model, const RegistrationResult& r,
-                                     const RegistrationOptions& options, const LatentContext& context,
-                                     const Mesh& scan) {
+json registration_report_json(const LatentModel& model, const RegistrationResult& r,
+                              const RegistrationOptions& options, const LatentContext& context, const Mesh& scan) {
   // Every length in metres: the fit is measured in the model's frame (the scan mapped by
   // scan_to_model, its scale included), so a scan in millimetres reports the same Chamfer
   // distance as its copy in metres and σ = kFitSigma means metres.
@@ -156,7 +151,7 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["points"] = r.path.size();
   doc["energy"] = r.energy;
   doc["code_prior_weight"] = r.code_prior_weight;
-  doc["terms"] = terms_json(r.terms);
+  doc["terms"] = h2_terms_json(r.terms);
   doc["varifold"] = fm.varifold;
   doc["sqrt_varifold"] = fm.sqrt_varifold;
   doc["varifold_sigma"] = kFitSigma;
@@ -175,11 +170,11 @@ std::string registration_report_json(const LatentModel& model, const Registratio
   doc["alignment"] = alignment_json(r);
   compute_keys(doc, r.device, context.compute);
   doc["seconds"] = r.seconds;
-  return doc.dump(2);
+  return doc;
 }
 
-std::string interpolation_report_json(const LatentModel& model, const InterpolationResult& r,
-                                      const InterpolationOptions& o, const LatentContext& context) {
+json interpolation_report_json(const LatentModel& model, const InterpolationResult& r,
+                               const InterpolationOptions& o, const LatentContext& context) {
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["units"] = "metres";
@@ -193,7 +188,7 @@ std::string interpolation_report_json(const LatentModel& model, const Interpolat
   doc["data_term_calibrated"] = data ? json(r.data_term.calibrated) : json(nullptr);
   doc["max_iterations"] = o.linear ? json(nullptr) : json(o.iterations);
   doc["energy"] = r.energy;
-  doc["terms"] = terms_json(r.terms);
+  doc["terms"] = h2_terms_json(r.terms);
   doc["straight_energy"] = r.straight_energy;
   // Frame k = placements[k] (model frame -> the scans' frame) applied to F(α_k).
   doc["frame"] = frame_label(r.placements);
@@ -204,12 +199,12 @@ std::string interpolation_report_json(const LatentModel& model, const Interpolat
   doc["stop"] = r.stop_reason;
   compute_keys(doc, context.device, context.compute);
   doc["interpolation_seconds"] = r.seconds;
-  return doc.dump(2);
+  return doc;
 }
 
-std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* r,
-                                 const ShootingOptions& options, const H2Metric* metric,
-                                 const ComputeOptions& compute, const std::vector<SimilarityTransform>* placements) {
+json shooting_report_json(const LatentModel& model, int steps, const ShootingResult* r, const ShootingOptions& options,
+                          const H2Metric* metric, const ComputeOptions& compute,
+                          const std::vector<SimilarityTransform>* placements) {
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["method"] = r ? "bare-esa" : "linear";
@@ -228,7 +223,7 @@ std::string shooting_report_json(const LatentModel& model, int steps, const Shoo
                       {"residual", r->failure->residual}};
   if (!r || !metric) {
     doc["device"] = doc["backend"] = doc["precision"] = nullptr;
-    return doc.dump(2);
+    return doc;
   }
   doc["substeps"] = options.substeps > 0 ? json(options.substeps) : json("automatic");
   doc["start_substeps"] = r->start_substeps;
@@ -257,18 +252,18 @@ std::string shooting_report_json(const LatentModel& model, int steps, const Shoo
   }
   doc["shooting"] = per_step;
   doc["seconds_per_step"] = r->steps.empty() ? 0.0 : total / r->steps.size();
-  return doc.dump(2);
+  return doc;
 }
 
-std::string transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code) {
+json transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code) {
   json doc;
   doc["model_fingerprint"] = model.fingerprint();
   doc["frames"] = codes.size();
   doc["target_shape_code"] = code_json(model.shape_part(target_code));
-  return doc.dump(2);
+  return doc;
 }
 
-std::string training_report_json(const LatentModel& model, const TrainingReport& rep, const TrainingOptions& options) {
+json training_report_json(const LatentModel& model, const TrainingReport& rep, const TrainingOptions& options) {
   auto sum = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
@@ -292,8 +287,7 @@ std::string training_report_json(const LatentModel& model, const TrainingReport&
   doc["pose_seconds"] = rep.pose_seconds;
   doc["shape_seconds"] = rep.shape_seconds;
   doc["geodesic_seconds"] = rep.geodesic_seconds;
-  const H2Parameters& p = model.metric();
-  doc["metric"] = {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
+  doc["metric"] = h2_parameters_json(model.metric());
   // How the metric was decided: "given", "chosen: <label>" or "kept (<why the choice was skipped>)".
   doc["metric_source"] = !rep.metric_choice ? std::string("given")
                          : rep.metric_choice->skipped.empty()
@@ -305,7 +299,27 @@ std::string training_report_json(const LatentModel& model, const TrainingReport&
       H2Metric(model.faces(), model.num_vertices(), model.metric(), options.geodesic_compute).device_description();
   doc["backend"] = backend_key(options.geodesic_compute);
   doc["precision"] = precision_key(options.geodesic_compute);
-  return doc.dump(2);
+  return doc;
+}
+
+json model_info_json(const LatentModel& m, const std::string& path) {
+  json prov = json::parse(m.provenance_json, nullptr, false);  // the text model.json holds
+  if (prov.is_discarded()) prov = m.provenance_json;
+  return {{"model", path},
+          {"vertices", m.num_vertices()},
+          {"faces", m.faces().rows()},
+          {"pose_dims", m.pose_dims()},
+          {"shape_dims", m.shape_dims()},
+          {"code_size", m.code_size()},
+          {"units", "metres"},
+          {"fingerprint", m.fingerprint()},
+          {"metric", h2_parameters_json(m.metric())},
+          {"pose_explained_variance", m.pose_explained_variance},
+          {"shape_explained_variance", m.shape_explained_variance},
+          {"pose_explained", total_explained_variance(m.pose_explained_variance)},
+          {"shape_explained", total_explained_variance(m.shape_explained_variance)},
+          {"notes", m.notes},
+          {"provenance", prov}};
 }
 
 }  // namespace baresa

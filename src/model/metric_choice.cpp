@@ -1,5 +1,6 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/h2/h2_json.hpp>
 #include <baresa/match/parametrization.hpp>
 #include <baresa/model/interpolation.hpp>
 #include <baresa/model/latent_model.hpp>
@@ -39,10 +40,6 @@ class SequenceSubset final : public SequenceSet {
   const SequenceSet& all_;
   std::vector<int> idx_;
 };
-
-json params_json(const H2Parameters& p) {
-  return {{"a0", p.a0}, {"a1", p.a1}, {"b1", p.b1}, {"c1", p.c1}, {"d1", p.d1}, {"a2", p.a2}};
-}
 
 double mean_vertex_error(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().mean(); }
 
@@ -99,19 +96,18 @@ std::vector<MetricCandidate> metric_candidates(const H2Terms& s) {
   return c;
 }
 
-std::string MetricChoice::json() const {
+nlohmann::json MetricChoice::json() const {
   nlohmann::json j;
   if (!skipped.empty()) {
     j["skipped"] = skipped;
-    return j.dump();
+    return j;
   }
   j["criterion"] =
       "mean vertex error of the latent geodesic between the least-squares codes of the ends of validation windows "
       "(training motions left out of the fit), against the true frames between them";
-  j["chosen"] = {{"label", chosen.label}, {"params", params_json(chosen.params)}};
+  j["chosen"] = {{"label", chosen.label}, {"params", h2_parameters_json(chosen.params)}};
   j["line_error"] = line_error;
-  j["term_scales"] = {{"a0", term_scales.a0}, {"a1", term_scales.a1}, {"b1", term_scales.b1},
-                      {"c1", term_scales.c1}, {"d1", term_scales.d1}, {"a2", term_scales.a2}};
+  j["term_scales"] = h2_terms_json(term_scales);
   j["fit_motions"] = fit_motions;
   j["validation_motions"] = validation_motions;
   j["windows"] = windows;
@@ -121,11 +117,11 @@ std::string MetricChoice::json() const {
   j["iterations"] = options.iterations;
   nlohmann::json sc = nlohmann::json::array();
   for (const auto& s : scores)
-    sc.push_back({{"label", s.candidate.label}, {"params", params_json(s.candidate.params)},
+    sc.push_back({{"label", s.candidate.label}, {"params", h2_parameters_json(s.candidate.params)},
                   {"geodesic_error", s.geodesic_error}, {"wins", s.wins}, {"seconds", s.seconds}});
   j["candidates"] = sc;
   j["seconds"] = seconds;
-  return j.dump();
+  return j;
 }
 
 namespace {

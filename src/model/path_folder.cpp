@@ -12,7 +12,7 @@ namespace baresa {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string write_path_folder(const std::string& dir, const PathFolderContents& c, const std::string& report_json) {
+json write_path_folder(const std::string& dir, const PathFolderContents& c, const json& report) {
   const fs::path d(dir);
   json written = json::array();
   for (std::size_t k = 0; k < c.meshes.size(); ++k) {
@@ -32,12 +32,11 @@ std::string write_path_folder(const std::string& dir, const PathFolderContents& 
     written.push_back(c.picture->file);
   }
   written.push_back("result.json");
-  json doc = json::parse(report_json);
+  json doc = report;
   doc["files"] = written;
   if (c.start) doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - *c.start).count();
-  const std::string text = doc.dump(2) + "\n";
-  write_file_atomically((d / "result.json").string(), text);
-  return text;
+  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  return doc;
 }
 
 std::vector<std::string> frame_labels(const std::vector<int>& numbers, const std::string& first,

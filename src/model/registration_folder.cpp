@@ -30,10 +30,10 @@ std::string numbered_file_name(int i, const char* prefix, const char* ext) {
   return name;
 }
 
-std::string write_registration_folder(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
-                                      const RegistrationOptions& options, const LatentContext& context,
-                                      const Mesh& scan, const std::string& scan_path, const std::string& model_path,
-                                      bool png, const std::string& extra_json) {
+json write_registration_folder(const std::string& dir, const LatentModel& model, const RegistrationResult& r,
+                               const RegistrationOptions& options, const LatentContext& context, const Mesh& scan,
+                               const std::string& scan_path, const std::string& model_path, bool png,
+                               const json& extra) {
   const fs::path d(dir);
   json files = json::array();
   const Mesh registered = r.registered_in_scan_frame();
@@ -77,13 +77,12 @@ std::string write_registration_folder(const std::string& dir, const LatentModel&
     files.push_back("compare.png");
   }
   json doc = {{"scan", scan_path}, {"model", model_path}};
-  doc.update(json::parse(registration_report_json(model, r, options, context, scan)));
-  doc.update(json::parse(extra_json));
+  doc.update(registration_report_json(model, r, options, context, scan));
+  doc.update(extra);
   files.push_back("result.json");
   doc["files"] = files;
-  const std::string text = doc.dump(2) + "\n";
-  write_file_atomically((d / "result.json").string(), text);
-  return text;
+  write_file_atomically((d / "result.json").string(), doc.dump(2) + "\n");
+  return doc;
 }
 
 std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs) {
@@ -118,7 +117,7 @@ BatchOutcome register_batch_item(const LatentModel& model, const LatentContext& 
     const RegistrationResult r = register_scan(model, scan, ro, &context);
     // A folder left by a killed process (no result.json) is replaced.
     OutputFolder folder(dir.string(), true);
-    o.result_json = write_registration_folder(folder.staging(), model, r, ro, context, scan, item.input, model_path, png);
+    o.result = write_registration_folder(folder.staging(), model, r, ro, context, scan, item.input, model_path, png);
     folder.commit();
     batch::clear_failure(out_dir, item.name);
     o.status = "done";
@@ -175,12 +174,12 @@ BatchRun register_batch(const LatentModel& model, const std::vector<batch::Item>
     else ++run.skipped;
     if (on_outcome) on_outcome(o);
   }
-  run.summary_json = write_batch_summary(out_dir, items);
+  run.summary = write_batch_summary(out_dir, items);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
 
-std::string write_batch_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {
+json write_batch_summary(const std::string& out_dir, const std::vector<batch::Item>& items) {
   json rows = json::array();
   std::ostringstream csv;
   const char* figures[] = {"pose_dims", "shape_dims", "energy", "varifold", "sqrt_varifold", "chamfer", "seconds"};
@@ -225,9 +224,8 @@ std::string write_batch_summary(const std::string& out_dir, const std::vector<ba
   }
   json summary = {{"scans", items.size()}, {"done", done}, {"failed", failed}, {"rows", rows}};
   write_file_atomically((fs::path(out_dir) / "summary.csv").string(), csv.str());
-  const std::string text = summary.dump(2) + "\n";
-  write_file_atomically((fs::path(out_dir) / "summary.json").string(), text);
-  return text;
+  write_file_atomically((fs::path(out_dir) / "summary.json").string(), summary.dump(2) + "\n");
+  return summary;
 }
 
 }  // namespace baresa

@@ -124,7 +124,7 @@ namespace {
 // Resume: the frames whose result.json exists, from the first on, are final; their codes,
 // alignments and summary rows.
 void read_final_frames(const LatentModel& model, const std::string& out, int T, SequencePrefix& prefix,
-                       std::vector<std::string>& rows) {
+                       std::vector<json>& rows) {
   for (int k = 0; k < T; ++k) {
     const fs::path d = fs::path(out) / sequence_frame_folder(k);
     if (!fs::exists(d / "result.json")) break;
@@ -136,21 +136,21 @@ void read_final_frames(const LatentModel& model, const std::string& out, int T, 
       break;  // a torn file is redone
     }
     prefix.codes.push_back(read_code((d / "code.npy").string(), model));
-    prefix.scan_to_model.push_back(alignment_from_report(text, (d / "result.json").string()));
-    rows.push_back(doc.value("sequence", json::object()).dump());
+    prefix.scan_to_model.push_back(alignment_from_report(doc, (d / "result.json").string()));
+    rows.push_back(doc.value("sequence", json::object()));
   }
 }
 
 // A bridged frame's folder (staging): its body, code and report.
 void write_bridged_frame(const std::string& staging, const LatentModel& model, const SequenceFrameResult& fr,
-                         const std::string& file, const std::string& model_path, const std::string& seq) {
+                         const std::string& file, const std::string& model_path, const json& seq) {
   const fs::path s(staging);
   write_mesh((s / "registered.obj").string(), fr.registration.registered_in_scan_frame());
   write_code((s / "code.npy").string(), fr.registration.code);
-  json doc = json::parse(bridged_frame_report_json(model, fr));
+  json doc = bridged_frame_report_json(model, fr);
   doc["scan"] = file;
   doc["model"] = model_path;
-  doc["sequence"] = json::parse(seq);
+  doc["sequence"] = seq;
   doc["files"] = {"registered.obj", "code.npy", "result.json"};
   write_file_atomically((s / "result.json").string(), doc.dump(2) + "\n");
 }
@@ -158,20 +158,20 @@ void write_bridged_frame(const std::string& staging, const LatentModel& model, c
 // The whole path and its summaries (codes.npy, summary.json, summary.csv), from every frame's
 // folder (a resumed run included).
 void write_sequence_summaries(const LatentModel& model, const std::string& out, int T,
-                              const std::vector<std::string>& rows, const SequenceOptions& so) {
+                              const std::vector<json>& rows, const SequenceOptions& so) {
   std::vector<Eigen::VectorXd> codes;
   for (int k = 0; k < T; ++k)
     codes.push_back(read_code((fs::path(out) / sequence_frame_folder(k) / "code.npy").string(), model));
   write_codes((fs::path(out) / "codes.npy").string(), codes);
   Eigen::MatrixXd C(T, model.code_size());
   for (int k = 0; k < T; ++k) C.row(k) = codes[k].transpose();
-  write_file_atomically((fs::path(out) / "summary.json").string(), sequence_summary_json(rows, C, so) + "\n");
+  write_file_atomically((fs::path(out) / "summary.json").string(), sequence_summary_json(rows, C, so).dump(2) + "\n");
   write_file_atomically((fs::path(out) / "summary.csv").string(), sequence_summary_csv(rows));
 }
 
 // contact_sheet.png: every sheet_every-th frame's body beside its scan.
 void write_contact_sheet(const LatentModel& model, const std::string& out, const std::vector<std::string>& files,
-                         const std::vector<std::string>& rows, const SequenceOptions& so, int sheet_every) {
+                         const std::vector<json>& rows, const SequenceOptions& so, int sheet_every) {
   const int T = static_cast<int>(files.size());
   std::vector<SheetFrame> sheet;
   for (int k = 0; k < T; k += sheet_every) {
@@ -179,7 +179,7 @@ void write_contact_sheet(const LatentModel& model, const std::string& out, const
     f.index = k;
     const fs::path d = fs::path(out) / sequence_frame_folder(k);
     f.registered = read_mesh((d / "registered.obj").string());
-    if (json::parse(rows[k]).value("status", "") == "registered") {
+    if (rows[k].value("status", "") == "registered") {
       f.scan = read_scan(files[k], model, so.registration.alignment);
       f.metres_per_unit = json::parse(read_text(d / "result.json")).value("metres_per_scan_unit", 1.0);
     }
@@ -200,7 +200,7 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
                      json{{"model", fo.model_path}, {"sequence", input}, {"frames", T}}.dump());
   // Resume: the frames whose result.json exists, from the first on, are final.
   SequencePrefix prefix;
-  std::vector<std::string> rows;
+  std::vector<json> rows;
   read_final_frames(model, out, T, prefix, rows);
   SequenceFolderOutcome o;
   o.frames = T;
@@ -221,15 +221,15 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
   };
   const SequenceFrameDone write_frame = [&](const SequenceFrameResult& fr) {
     FrameStaging folder(fs::path(out) / sequence_frame_folder(fr.index), fo);
-    const std::string seq = sequence_frame_json(fr);
+    const json seq = sequence_frame_json(fr);
     if (fr.status == "registered") {
       write_registration_folder(folder.staging(), model, fr.registration, so.registration, context, fr.scan,
-                                files[fr.index], fo.model_path, fo.png, json{{"sequence", json::parse(seq)}}.dump());
+                                files[fr.index], fo.model_path, fo.png, json::object({{"sequence", seq}}));
     } else {
       write_bridged_frame(folder.staging(), model, fr, files[fr.index], fo.model_path, seq);
     }
     folder.commit();
-    rows.push_back(json::parse(seq).dump());
+    rows.push_back(seq);
     if (fr.status == "registered") ++o.registered;
     else ++o.bridged;
   };

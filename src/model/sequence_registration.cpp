@@ -796,8 +796,8 @@ double heading_difference_degrees(const SimilarityTransform& a, const Similarity
   return std::atan2(t.dot(y), t.dot(x)) * 180.0 / M_PI;
 }
 
-std::string sequence_frame_json(const SequenceFrameResult& f) {
-  const nlohmann::json doc = {{"index", f.index},
+nlohmann::json sequence_frame_json(const SequenceFrameResult& f) {
+  return {{"index", f.index},
                               {"name", f.name},
                               {"status", f.status},
                               {"reason", f.reason},
@@ -810,15 +810,14 @@ std::string sequence_frame_json(const SequenceFrameResult& f) {
                               {"predicted_data", f.predicted_data},
                               {"energy_to_previous", f.energy_to_previous},
                               {"seconds", f.seconds}};
-  return doc.dump(2);
 }
 
-std::string bridged_frame_report_json(const LatentModel& model, const SequenceFrameResult& f) {
+nlohmann::json bridged_frame_report_json(const LatentModel& model, const SequenceFrameResult& f) {
   const auto& g = f.registration.scan_to_model;
   nlohmann::json R = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) R.push_back({g.rotation(i, 0), g.rotation(i, 1), g.rotation(i, 2)});
   const Eigen::VectorXd& c = f.registration.code;
-  const nlohmann::json doc = {
+  return {
       {"model_fingerprint", model.fingerprint()},
       {"units", "metres"},
       {"code", std::vector<double>(c.data(), c.data() + c.size())},
@@ -829,13 +828,21 @@ std::string bridged_frame_report_json(const LatentModel& model, const SequenceFr
         {"scale", g.scale}}},
       {"status", "bridged"},
       {"reason", f.reason}};
-  return doc.dump(2);
 }
 
 SimilarityTransform alignment_from_report(const std::string& text, const std::string& what) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);  // a result.json file's text
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(what + ": no readable alignment (" + e.what() + ")");
+  }
+  return alignment_from_report(doc, what);
+}
+
+SimilarityTransform alignment_from_report(const nlohmann::json& doc, const std::string& what) {
   SimilarityTransform g;
   try {
-    const nlohmann::json doc = nlohmann::json::parse(text);
     const auto& a = doc.at("alignment");
     if (a.is_null()) return g;
     const auto& R = a.at("scan_to_model_rotation");
@@ -851,17 +858,17 @@ SimilarityTransform alignment_from_report(const std::string& text, const std::st
   return g;
 }
 
-std::string sequence_summary_json(const std::vector<std::string>& frame_rows, const Eigen::MatrixXd& codes,
-                                  const SequenceOptions& options) {
+nlohmann::json sequence_summary_json(const std::vector<nlohmann::json>& frame_rows, const Eigen::MatrixXd& codes,
+                                     const SequenceOptions& options) {
   nlohmann::json frames = nlohmann::json::array();
   int registered = 0, bridged = 0, searched = 0;
   for (const auto& r : frame_rows) {
-    frames.push_back(nlohmann::json::parse(r));
+    frames.push_back(r);
     registered += frames.back().value("status", "") == "registered";
     bridged += frames.back().value("status", "") == "bridged";
     searched += frames.back().value("searched", false);
   }
-  const nlohmann::json doc = {{"frames", frames},
+  return {{"frames", frames},
                               {"registered", registered},
                               {"bridged", bridged},
                               {"searched", searched},
@@ -871,10 +878,9 @@ std::string sequence_summary_json(const std::vector<std::string>& frame_rows, co
                               {"window", options.window},
                               {"free_shape", options.free_shape},
                               {"mean_second_difference", mean_second_difference(codes)}};
-  return doc.dump(2);
 }
 
-std::string sequence_summary_csv(const std::vector<std::string>& frame_rows) {
+std::string sequence_summary_csv(const std::vector<nlohmann::json>& frame_rows) {
   std::ostringstream csv;
   csv << "index,name,status,data,energy_to_previous,seconds,searched,reason\n";
   auto field = [](const std::string& s) {  // RFC 4180
@@ -884,8 +890,7 @@ std::string sequence_summary_csv(const std::vector<std::string>& frame_rows) {
     return q + "\"";
   };
   char buf[128];
-  for (const auto& text : frame_rows) {
-    const nlohmann::json f = nlohmann::json::parse(text);
+  for (const nlohmann::json& f : frame_rows) {
     std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.3f,%d", f.value("data", 0.0), f.value("energy_to_previous", 0.0),
                   f.value("seconds", 0.0), f.value("searched", false) ? 1 : 0);
     csv << f.value("index", 0) << "," << field(f.value("name", "")) << "," << f.value("status", "") << "," << buf

@@ -265,7 +265,7 @@ json training_provenance(const SequenceSet& seqs, const std::vector<Vertices>& i
   prov["data"]["sequences"] = seqs.description();
   prov["data"]["shape_identity_meshes"] = identities.size();
   prov["seeds"]["sampling"] = o.seed;
-  if (rep.metric_choice) prov["metric_choice"] = json::parse(rep.metric_choice->json());
+  if (rep.metric_choice) prov["metric_choice"] = rep.metric_choice->json();
   rep.total_seconds = since(t0);
   prov["training"] = {{"pose_pairs_available", rep.pose_pairs},
                       {"pose_samples", rep.pose_samples},

@@ -99,7 +99,7 @@ DatasetSummary finish(Output& out, json manifest, const json& summary) {
   out.files.push_back("manifest.json");
   manifest["files"] = out.files;
   write_file_atomically((fs::path(out.dir) / "manifest.json").string(), manifest.dump(1) + "\n");
-  return {out.files.get<std::vector<std::string>>(), summary.dump()};
+  return {out.files.get<std::vector<std::string>>(), summary};
 }
 }  // namespace
 

@@ -104,7 +104,7 @@ TEST_CASE("metric choice on MakeHuman: geodesics of the chosen metric predict le
   // The paper's weights on this exact discretisation: the a2 term bends the geodesics away.
   CHECK(paper > 1.2 * c.line_error);
   // model.json's record of the choice.
-  const auto j = nlohmann::json::parse(c.json());
+  const nlohmann::json j = c.json();
   CHECK(j["chosen"]["label"] == c.chosen.label);
   CHECK(j["candidates"].size() == c.scores.size());
 }
@@ -117,5 +117,5 @@ TEST_CASE("metric choice is skipped, and said so, without three motions") {
   const MetricChoice c = choose_metric(sphere, two, {}, 2, 0, 1);
   CHECK(!c.skipped.empty());
   CHECK(c.skipped.find("fewer than 3 motions") != std::string::npos);
-  CHECK(nlohmann::json::parse(c.json()).contains("skipped"));
+  CHECK(c.json().contains("skipped"));
 }

@@ -26,7 +26,7 @@ TEST_CASE("write_path_folder: numbered meshes, code files, picture, result.json 
   pic.shown = {0, 2};
   c.picture = pic;
   c.start = std::chrono::steady_clock::now();
-  const auto doc = nlohmann::json::parse(baresa::write_path_folder(dir, c, R"({"kind": "test"})"));
+  const nlohmann::json doc = baresa::write_path_folder(dir, c, nlohmann::json::object({{"kind", "test"}}));
   CHECK(doc["kind"] == "test");
   CHECK(doc["seconds"].get<double>() >= 0.0);
   const std::vector<std::string> files = doc["files"];

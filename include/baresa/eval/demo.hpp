@@ -26,6 +26,7 @@
 #include <baresa/model/registration.hpp>
 #include <baresa/render/image.hpp>
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 #include <map>
 #include <string>
 #include <vector>
@@ -112,7 +113,7 @@ Image demo_contact_sheet(const DemoResult& result);
 constexpr double kDemoColourRangeMm = 20.0;
 
 // summary.json: model, registration (per scan: errors in mm beside the model's best), the
-// interpolation, the transfer, device, seconds.
-std::string demo_summary_json(const DemoResult& result, const std::string& shown_dir);
+// interpolation, the transfer, device, seconds (the object; the file holds its dump(2)).
+nlohmann::json demo_summary_json(const DemoResult& result, const std::string& shown_dir);
 
 }  // namespace baresa::eval

@@ -17,6 +17,7 @@
 // to "auto", "points" (N) to the previous stage's (2 for the first),
 // "iterations" to 100, "tolerance" (L-BFGS gradient norm relative to the stage's start) to 1e-5.
 #include <baresa/varifold/varifold.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,8 @@ struct Schedule {
 Schedule parse_schedule(const std::string& json_text, const std::string& source);
 // A built-in name (see builtin_schedule_names) or a JSON file path.
 Schedule load_schedule(const std::string& name_or_path);
-// The JSON form (pretty-printed).
+// The JSON form: the object, and its text as a schedule file holds it (pretty-printed).
+nlohmann::json schedule_json(const Schedule& schedule);
 std::string to_json(const Schedule& schedule);
 // A schedule object (JSON text) with its stages' renamed keys under their current names
 // ("steps" -> "points", "method" -> "sum_method"), for schedules stored before the rename (a

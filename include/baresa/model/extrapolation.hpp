@@ -7,6 +7,7 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/latent_shooting.hpp>
 #include <baresa/model/registration.hpp>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -17,7 +18,7 @@ struct Extrapolation {
   std::optional<ShootingFailure> failure;  // the step that ended the path
   PlacedFrames placed;                     // the frames in the inputs' frame
   double a_seconds = 0.0, b_seconds = 0.0;  // the registrations of scan inputs (0: none)
-  std::string report_json;                  // shooting_report_json's
+  nlohmann::json report;                    // shooting_report_json's
 };
 
 // `a` and `b` are registered in place when they are scans (labels "register A", "register B");

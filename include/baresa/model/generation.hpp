@@ -19,6 +19,7 @@
 #include <baresa/match/shooting.hpp>
 #include <baresa/model/gaussian_mixture.hpp>
 #include <baresa/model/latent_model.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -96,7 +97,7 @@ GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eig
 // velocity_definition, geodesic_iterations [...], geodesic_seconds, pose {...}, shape {...}},
 // seed, count, steps, model_fingerprint, device, backend, precision, samples [{index,
 // max_relative_residual, seconds, substeps, velocity_norm}], generation_seconds.
-std::string generation_report_json(const LatentModel& model, const GenerationResult& result,
-                                   const GenerationCodes& input, const GenerationOptions& options);
+nlohmann::json generation_report_json(const LatentModel& model, const GenerationResult& result,
+                                      const GenerationCodes& input, const GenerationOptions& options);
 
 }  // namespace baresa

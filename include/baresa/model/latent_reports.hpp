@@ -1,8 +1,9 @@
 #pragma once
 // The reports of the latent problems, built once here so that the command-line tool (its
 // result.json files and --json output) and the Python module (its info dicts) say the same
-// thing under the same keys. Each returns a JSON object as text (two-space indents); the CLI
-// adds what only it knows (input and model paths, "files" it wrote, whole-command seconds),
+// thing under the same keys. Each returns a JSON object (a value, built once here; the files
+// and --json hold its dump(2), Python converts it to a dict; <nlohmann/json.hpp> to read one);
+// the CLI adds what only it knows (input and model paths, "files" it wrote, whole-command seconds),
 // Python adds NumPy arrays. Lengths are in metres ("units": "metres").
 //
 //   registration: model_fingerprint, units, code, pose_dims, shape_dims, schedule, align, N,
@@ -25,6 +26,9 @@
 //                 pose_pairs_available, pose_rank, shape_identities, shape_rank, pose_explained,
 //                 shape_explained, shape_variance_in_pose_span, notes, pose_seconds,
 //                 shape_seconds, geodesic_seconds, device, backend, precision
+//   model info:   model, vertices, faces, pose_dims, shape_dims, code_size, units, fingerprint,
+//                 metric, pose_explained_variance, shape_explained_variance, pose_explained,
+//                 shape_explained, notes, provenance
 #include <baresa/core/mesh.hpp>
 #include <baresa/match/shooting.hpp>
 #include <baresa/model/interpolation.hpp>
@@ -32,32 +36,38 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 namespace baresa {
 
 // Fit metrics of the registered mesh (scan frame) against `scan` (model/fit_metrics.hpp).
-std::string registration_report_json(const LatentModel& model, const RegistrationResult& result,
-                                     const RegistrationOptions& options, const LatentContext& context,
-                                     const Mesh& scan);
+nlohmann::json registration_report_json(const LatentModel& model, const RegistrationResult& result,
+                                        const RegistrationOptions& options, const LatentContext& context,
+                                        const Mesh& scan);
 
-std::string interpolation_report_json(const LatentModel& model, const InterpolationResult& result,
-                                      const InterpolationOptions& options, const LatentContext& context);
+nlohmann::json interpolation_report_json(const LatentModel& model, const InterpolationResult& result,
+                                         const InterpolationOptions& options, const LatentContext& context);
 
 // `result` is null for the linear model; `metric` is the shooting metric (null for linear);
 // `placements` the frames' placements (placed_shot_frames), null: not reported.
-std::string shooting_report_json(const LatentModel& model, int steps, const ShootingResult* result,
-                                 const ShootingOptions& options, const H2Metric* metric,
-                                 const ComputeOptions& compute,
-                                 const std::vector<SimilarityTransform>* placements = nullptr);
+nlohmann::json shooting_report_json(const LatentModel& model, int steps, const ShootingResult* result,
+                                    const ShootingOptions& options, const H2Metric* metric,
+                                    const ComputeOptions& compute,
+                                    const std::vector<SimilarityTransform>* placements = nullptr);
 
 // "inputs" when a placement is not the identity (frames moved onto the inputs), else "model".
 std::string frame_label(const std::vector<SimilarityTransform>& placements);
 
-std::string transfer_report_json(const LatentModel& model, const PathCodes& codes, const Eigen::VectorXd& target_code);
+nlohmann::json transfer_report_json(const LatentModel& model, const PathCodes& codes,
+                                    const Eigen::VectorXd& target_code);
 
-std::string training_report_json(const LatentModel& model, const TrainingReport& report,
-                                 const TrainingOptions& options);
+nlohmann::json training_report_json(const LatentModel& model, const TrainingReport& report,
+                                    const TrainingOptions& options);
+
+// `baresa model info --json` of the model folder `path`: its provenance as an object (the text
+// as stored when it is not JSON).
+nlohmann::json model_info_json(const LatentModel& model, const std::string& path);
 
 // The compute a latent geodesic shooting runs on: fp64 on the OpenCL device, else the C++
 // double reference (Newton with finite differences needs doubles; cl/compute_choice.hpp).

@@ -26,6 +26,7 @@
 #include <baresa/h2/h2_metric.hpp>
 #include <baresa/model/training_data.hpp>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -65,8 +66,8 @@ struct MetricChoice {
   int windows = 0;
   MetricChoiceOptions options;
   double seconds = 0.0;
-  // model.json's "metric_choice": the measurement that chose the metric.
-  std::string json() const;
+  // model.json's "metric_choice": the measurement that chose the metric (a JSON object).
+  nlohmann::json json() const;
 };
 
 // Mean over the columns v of `samples` ((3V) x K, flattened) of each unweighted term of

@@ -6,6 +6,7 @@
 #include <baresa/core/mesh.hpp>
 #include <baresa/render/render.hpp>
 #include <chrono>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -28,9 +29,10 @@ struct PathFolderContents {
 };
 
 // Writes the contents into the existing folder `dir` (an OutputFolder's staging folder);
-// `report_json` (a JSON object's text) is result.json's other keys. Returns result.json's text.
-std::string write_path_folder(const std::string& dir, const PathFolderContents& contents,
-                              const std::string& report_json);
+// `report` (a JSON object) is result.json's other keys. Returns result.json's object (the file
+// holds its dump(2) and a line break).
+nlohmann::json write_path_folder(const std::string& dir, const PathFolderContents& contents,
+                                 const nlohmann::json& report);
 
 // The words on a strip of frames: "frame 0 (first)", "frame 1", ..., "frame n-1 (last)" for
 // numbers[i]; `first` and `last` ("" for none) are appended in brackets to the first and last

@@ -14,20 +14,21 @@
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace baresa {
 
-// Writes the files above into the existing folder `dir` and returns result.json's text.
-// `extra_json` (a JSON object's text) adds keys to result.json (e.g. a sequence frame's
-// figures).
-std::string write_registration_folder(const std::string& dir, const LatentModel& model,
-                                      const RegistrationResult& result, const RegistrationOptions& options,
-                                      const LatentContext& context, const Mesh& scan,
-                                      const std::string& scan_path, const std::string& model_path, bool png,
-                                      const std::string& extra_json = "{}");
+// Writes the files above into the existing folder `dir` and returns result.json's object (the
+// file holds its dump(2) and a line break). `extra` (a JSON object) adds keys to result.json
+// (e.g. a sequence frame's figures).
+nlohmann::json write_registration_folder(const std::string& dir, const LatentModel& model,
+                                         const RegistrationResult& result, const RegistrationOptions& options,
+                                         const LatentContext& context, const Mesh& scan,
+                                         const std::string& scan_path, const std::string& model_path, bool png,
+                                         const nlohmann::json& extra = nlohmann::json::object());
 
 // Scans of a batch: files, or every .obj/.ply in folders but *_registration.* (ground truth).
 std::vector<batch::Item> collect_scans(const std::vector<std::string>& inputs);
@@ -36,7 +37,7 @@ struct BatchOutcome {
   std::string name;
   std::string status;  // "done", "skipped (finished)", "skipped (claimed by ...)", "failed"
   std::string reason;  // why it failed (the library's message, which names the file)
-  std::optional<std::string> result_json;  // result.json's text when done
+  std::optional<nlohmann::json> result;  // result.json's object when done
 };
 
 // One job of a batch in out_dir (batch/batch.hpp): claimed, registered, written to
@@ -52,18 +53,18 @@ std::vector<BatchOutcome> check_batch_scans(const LatentModel& model, const std:
                                             const batch::Shard& shard, const std::string& out_dir,
                                             PreAlignment alignment);
 
-// out_dir/summary.csv and summary.json over every item (atomic), and summary.json's text:
+// out_dir/summary.csv and summary.json over every item (atomic), and summary.json's object:
 // {scans, done, failed, rows}. A row's status is done, failed, running, pending, or
 // unreadable (a result.json that does not parse; its reason says why); "failed" counts the
 // rows that did not finish for a reason (failed and unreadable), so done + failed + the
 // running and pending rows = scans. Each done row carries the scan's figures.
-std::string write_batch_summary(const std::string& out_dir, const std::vector<batch::Item>& items);
+nlohmann::json write_batch_summary(const std::string& out_dir, const std::vector<batch::Item>& items);
 
 struct BatchRun {
   int done = 0, skipped = 0, failed = 0;  // this run's scans (of its shard)
   double seconds = 0.0;       // the registrations' (after the context was made)
   std::string device;         // the registrations' device
-  std::string summary_json;  // write_batch_summary's, over every item
+  nlohmann::json summary;    // write_batch_summary's, over every item
 };
 
 // A batch in out_dir: opens the folder (batch::open_folder, kind "register", the model's

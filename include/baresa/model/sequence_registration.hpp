@@ -42,6 +42,7 @@
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <functional>
 #include <optional>
 #include <string>
@@ -147,23 +148,25 @@ double mean_second_difference(const Eigen::MatrixXd& codes);
 double heading_difference_degrees(const SimilarityTransform& a, const SimilarityTransform& b,
                                   const Eigen::Vector3d& up);
 
-// Reports (JSON object text). One frame's sequence figures: index, name, status, reason,
+// Reports (JSON objects, built once here). One frame's sequence figures: index, name, status, reason,
 // searched, search_kept, search_note, start_sigma, heading_degrees, data, predicted_data,
 // energy_to_previous, seconds.
-std::string sequence_frame_json(const SequenceFrameResult& frame);
+nlohmann::json sequence_frame_json(const SequenceFrameResult& frame);
 // A bridged frame's result.json body (it has no scan to report a fit against):
 // model_fingerprint, units, code, pose_dims, shape_dims, alignment {scan_to_model_rotation,
 // translation, scale} | null, status "bridged", reason.
-std::string bridged_frame_report_json(const LatentModel& model, const SequenceFrameResult& frame);
+nlohmann::json bridged_frame_report_json(const LatentModel& model, const SequenceFrameResult& frame);
 // g_k of a frame's result.json ("alignment": scan_to_model_rotation, translation, scale; the
-// identity when null). Throws InputError naming `what` when malformed.
+// identity when null), of the file's text or of its parsed object. Throws InputError naming
+// `what` when malformed.
 SimilarityTransform alignment_from_report(const std::string& result_json, const std::string& what);
-// The summary over frame rows (sequence_frame_json texts, every frame of the sequence in order)
+SimilarityTransform alignment_from_report(const nlohmann::json& result, const std::string& what);
+// The summary over frame rows (sequence_frame_json objects, every frame of the sequence in order)
 // and the whole path's codes: frames, fps, temporal_weight, mu, window, free_shape,
 // mean_second_difference, registered, bridged, searched.
-std::string sequence_summary_json(const std::vector<std::string>& frame_rows, const Eigen::MatrixXd& codes,
-                                  const SequenceOptions& options);
+nlohmann::json sequence_summary_json(const std::vector<nlohmann::json>& frame_rows, const Eigen::MatrixXd& codes,
+                                     const SequenceOptions& options);
 // The same frames as CSV: index,name,status,data,energy_to_previous,seconds,searched,reason.
-std::string sequence_summary_csv(const std::vector<std::string>& frame_rows);
+std::string sequence_summary_csv(const std::vector<nlohmann::json>& frame_rows);
 
 }  // namespace baresa

@@ -12,6 +12,7 @@
 // empty folder (an OutputFolder's staging folder: the caller puts it in place), checks its
 // options before writing anything and returns the manifest's summary.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,7 @@ struct ExportOptions {
 
 struct DatasetSummary {
   std::vector<std::string> files;  // every file written, relative to dir, manifest.json last
-  std::string summary_json;        // {"command", "count" or "motions", ...}: what was made
+  nlohmann::json summary;          // {"command", "count" or "motions", ...}: what was made
 };
 
 DatasetSummary write_sequence_set(const std::string& dir, const DatasetOptions& body, const SequenceSetOptions& options);
