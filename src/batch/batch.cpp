@@ -146,8 +146,12 @@ Claim::~Claim() {
   if (!path_.empty()) ::unlink(path_.c_str());
 }
 
+void open_folder(const std::string& dir, const std::string& kind, const std::string& fingerprint) {
+  open_folder(dir, kind, fingerprint, json::object());
+}
+
 void open_folder(const std::string& dir, const std::string& kind, const std::string& fingerprint,
-                 const std::string& about) {
+                 const json& about) {
   const fs::path d(dir);
   const fs::path manifest = d / "batch.json";
   std::error_code ec;
@@ -156,8 +160,7 @@ void open_folder(const std::string& dir, const std::string& kind, const std::str
     throw InputError(dir + ": not a batch folder (it holds files but no batch.json); use an empty or new folder");
   fs::create_directories(d, ec);
   if (ec || !fs::is_directory(d)) throw InputError(dir + ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
-  json want = json::parse(about, nullptr, false);
-  if (!want.is_object()) want = json::object();
+  json want = about.is_object() ? about : json::object();
   want["format"] = "baresa-batch";
   want["kind"] = kind;
   want["fingerprint"] = fingerprint;

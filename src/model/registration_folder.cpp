@@ -154,7 +154,7 @@ BatchRun register_batch(const LatentModel& model, const std::vector<batch::Item>
                         const std::string& model_path, bool png,
                         const std::function<void(const BatchOutcome&)>& on_outcome) {
   check_output_directory(out_dir);
-  batch::open_folder(out_dir, "register", model.fingerprint(), json{{"model", model_path}}.dump());
+  batch::open_folder(out_dir, "register", model.fingerprint(), json::object({{"model", model_path}}));
   const LatentContext context = make_latent_context(model, options.h2_compute);
   const auto t0 = std::chrono::steady_clock::now();
   BatchRun run;

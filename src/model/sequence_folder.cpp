@@ -197,7 +197,7 @@ SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const L
   const std::vector<std::string> files = sequence_frame_files(input);
   const int T = static_cast<int>(files.size());
   batch::open_folder(out, "register-sequence", model.fingerprint(),
-                     json{{"model", fo.model_path}, {"sequence", input}, {"frames", T}}.dump());
+                     json{{"model", fo.model_path}, {"sequence", input}, {"frames", T}});
   // Resume: the frames whose result.json exists, from the first on, are final.
   SequencePrefix prefix;
   std::vector<json> rows;

@@ -249,10 +249,9 @@ void shape_basis(const Mesh& tmpl, const std::vector<Vertices>& identities, cons
   rep.shape_seconds = since(ts);
 }
 
-// The trained model's provenance: the caller's (o.provenance_json) with the data, seeds, metric
-// choice and training figures; sets rep.total_seconds (the time since t0).
-json training_provenance(const SequenceSet& seqs, const std::vector<Vertices>& identities, const TrainingOptions& o,
-                         TrainingReport& rep, Clock::time_point t0) {
+// The caller's provenance (o.provenance_json, JSON text; a value that is not an object is kept
+// as its "note").
+json caller_provenance(const TrainingOptions& o) {
   json prov;
   try {
     prov = json::parse(o.provenance_json.empty() ? "{}" : o.provenance_json);
@@ -260,6 +259,13 @@ json training_provenance(const SequenceSet& seqs, const std::vector<Vertices>& i
     throw InputError(std::string("train: provenance is not JSON (") + e.what() + ")");
   }
   if (!prov.is_object()) prov = json{{"note", prov}};
+  return prov;
+}
+
+// The trained model's provenance: the caller's (`prov`) with the data, seeds, metric choice and
+// training figures; sets rep.total_seconds (the time since t0).
+json training_provenance(json prov, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                         const TrainingOptions& o, TrainingReport& rep, Clock::time_point t0) {
   if (!prov.contains("date")) prov["date"] = utc_timestamp();
   if (!prov.contains("data")) prov["data"] = json::object();
   prov["data"]["sequences"] = seqs.description();
@@ -281,10 +287,9 @@ json training_provenance(const SequenceSet& seqs, const std::vector<Vertices>& i
   return prov;
 }
 
-}  // namespace
-
-LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
-                               const TrainingOptions& o, TrainingReport* report_out) {
+// train_latent_model with the caller's provenance as a value.
+LatentModel train_with_provenance(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                                  const TrainingOptions& o, TrainingReport* report_out, const json& provenance) {
   const auto t0 = Clock::now();
   validate(tmpl, "training template");
   const Eigen::Index nV = tmpl.V.rows();
@@ -318,9 +323,16 @@ LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const 
   model.pose_explained_variance = pose_ev;
   model.shape_explained_variance = shape_ev;
   model.notes = notes;
-  model.provenance_json = training_provenance(seqs, identities, o, rep, t0).dump();
+  model.provenance_json = training_provenance(provenance, seqs, identities, o, rep, t0).dump();
   if (report_out) *report_out = rep;
   return model;
+}
+
+}  // namespace
+
+LatentModel train_latent_model(const Mesh& tmpl, const SequenceSet& seqs, const std::vector<Vertices>& identities,
+                               const TrainingOptions& o, TrainingReport* report_out) {
+  return train_with_provenance(tmpl, seqs, identities, o, report_out, caller_provenance(o));
 }
 
 LatentModel train_latent_model(const Mesh& tmpl, const std::vector<std::vector<Vertices>>& sequences,
@@ -379,9 +391,7 @@ LatentModel train_latent_model(const synth::BodySource& body, const BodyTraining
     nshape = data.shape_identities > 0 ? data.shape_identities : std::max(data.identities, options.shape_dims);
     ids = body_identities(body, draw_shapes(body, nshape, data.shape_seed));
   }
-  TrainingOptions o = options;
-  json prov = json::parse(o.provenance_json.empty() ? "{}" : o.provenance_json);
-  if (!prov.is_object()) prov = json{{"note", prov}};
+  json prov = caller_provenance(options);
   prov["data"] = {{"body", body.spec},
                   {"model", body.model.name},
                   {"identities", data.identities},
@@ -393,8 +403,7 @@ LatentModel train_latent_model(const synth::BodySource& body, const BodyTraining
                   {"frames", data.frames},
                   {"shape_identities", nshape}};
   prov["seeds"] = {{"identities", data.seed}, {"shape_identities", data.shape_seed}, {"random_motions", data.motion_seed}};
-  o.provenance_json = prov.dump();
-  return train_latent_model(tmpl, seqs, ids, o, report);
+  return train_with_provenance(tmpl, seqs, ids, options, report, prov);
 }
 
 }  // namespace baresa

@@ -6,6 +6,7 @@
 #include <baresa/core/error.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -96,7 +97,7 @@ TEST_CASE("batch claims: exclusive while held, released on destruction, a dead p
 
 TEST_CASE("batch folder: the manifest records kind and fingerprint and refuses others") {
   const std::string d = test::scratch_dir("batch-folder") + "/out";
-  batch::open_folder(d, "register", "00aa", R"({"model": "m1"})");
+  batch::open_folder(d, "register", "00aa", nlohmann::json::object({{"model", "m1"}}));
   CHECK(fs::exists(d + "/batch.json"));
   CHECK_NOTHROW(batch::open_folder(d, "register", "00aa"));  // the same: resume
   CHECK_THROWS_WITH_AS(batch::open_folder(d, "register", "11bb"),

@@ -11,6 +11,7 @@
 //
 // Shards: job i belongs to shard I of N when i % N == I; N processes with I = 0..N-1 split a
 // batch without talking to each other (and claims keep overlapping ones apart).
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,9 +59,10 @@ class Claim {
 // (atomically, first writer wins) or checks the existing batch.json. Throws InputError when
 // DIR holds other files but no batch.json (not a batch folder), or a batch.json of another
 // kind or fingerprint ("DIR: a batch of another model (fingerprint X; this one is Y)").
-// `about` (JSON object text) is stored beside the fingerprint (e.g. which model).
+// `about` (a JSON object; none: empty) is stored beside the fingerprint (e.g. which model).
+void open_folder(const std::string& dir, const std::string& kind, const std::string& fingerprint);
 void open_folder(const std::string& dir, const std::string& kind, const std::string& fingerprint,
-                 const std::string& about = "{}");
+                 const nlohmann::json& about);
 
 // Failure records of job `name` in DIR.
 void record_failure(const std::string& dir, const std::string& name, const std::string& reason);
