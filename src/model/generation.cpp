@@ -108,22 +108,32 @@ GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::Vector
   return out;
 }
 
-GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
-                                 const GenerationOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// Options in range and every code of the model's size and finite, before any work.
+void check_generation_input(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
+                            const GenerationOptions& options) {
   if (options.count < 1) throw InputError("generate: count must be >= 1");
   if (options.steps < 1) throw InputError("generate: steps must be >= 1");
   if (options.pose_components < 1 || options.shape_components < 1)
     throw InputError("generate: mixture components must be >= 1");
   if (options.geodesic_iterations < 1) throw InputError("generate: geodesic iterations must be >= 1");
   if (codes.empty()) throw InputError("generate: no codes to fit");
-  const int n = model.pose_dims(), m = model.shape_dims(), K = options.steps;
   for (std::size_t i = 0; i < codes.size(); ++i) {
     if (codes[i].size() != model.code_size())
       throw InputError("generate: code " + std::to_string(i) + " has " + std::to_string(codes[i].size()) +
                        " entries, the model's codes " + std::to_string(model.code_size()));
     if (!codes[i].allFinite()) throw InputError("generate: code " + std::to_string(i) + " is not finite");
   }
+}
+
+}  // namespace
+
+GenerationResult generate_bodies(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
+                                 const GenerationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_generation_input(model, codes, options);
+  const int n = model.pose_dims(), m = model.shape_dims(), K = options.steps;
   GenerationResult result;
   result.samples = static_cast<int>(codes.size());
   Eigen::MatrixXd V(static_cast<Eigen::Index>(codes.size()), model.code_size());
