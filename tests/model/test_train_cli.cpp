@@ -166,7 +166,9 @@ TEST_CASE("baresa train --body draws the data in memory; synth --motions takes t
   r = test::run_cli("synth scans" + kBody + " --count 2 --motions train --voxel 0.03 --out " + root + "/sc");
   REQUIRE(r.code == 0);
   const auto train = model_test::mannequin().motion_selection("train");
-  for (const auto& e : json::parse(test::read_file(root + "/sc/manifest.json"))["scans"])
+  // A named manifest: a range-for over a member of a temporary would read freed memory.
+  const json scans_manifest = json::parse(test::read_file(root + "/sc/manifest.json"));
+  for (const auto& e : scans_manifest["scans"])
     CHECK(std::find(train.begin(), train.end(), e["motion"].get<std::string>()) != train.end());
   CHECK(test::run_cli("synth sequences" + kBody + " --count 1 --motions nosuch --out " + root + "/z").code == 2);
 }
