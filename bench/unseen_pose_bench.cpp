@@ -5,7 +5,7 @@
 // --poses test instead random frames of the shared held-out test motions. The body is stood on
 // the floor, turned to a random heading about the vertical and moved up to
 // 1.5 m from the origin, carried to one of the four other topologies (alt/*, 26–28k faces),
-// noised (2 mm) and holed (3 holes), as register_bench does. Per scan, in the same run:
+// noised (2 mm) and holed (3 holes, --holes K), as register_bench does. Per scan, in the same run:
 //   * the model's floor: the least-squares projection of the rigidly aligned truth, found by
 //     alternating Kabsch (truth onto its projection) and projection until the error settles;
 //   * latent and refined mean vertex errors to the truth, Chamfer to the scan;
@@ -26,7 +26,7 @@
 // --pose-prefix N keeps the first N pose vectors of the model (its shape basis whole).
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--poses sampler|test]
+//       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
@@ -87,6 +87,7 @@ int run(int argc, char** argv) {
   int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1;
   long long seed = 7001;
   std::string json_path;
+  int holes = 3;  // holes cut per scan (0 with --partial)
   bool refine = true, truth_start = true, partial = false, floor_only = false, truth_only = false;
   double lambda_scale = 1.0, prior_weight = -1.0;
   std::string poses = "sampler";
@@ -116,11 +117,12 @@ int run(int argc, char** argv) {
     else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
     else if (a == "--lambda-scale") lambda_scale = bench::parse_positive(next(), "--lambda-scale");
     else if (a == "--partial") partial = true;
+    else if (a == "--holes") holes = static_cast<int>(bench::parse_int(next(), "--holes", 0));
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
                        "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] "
-                       "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--poses sampler|test] "
+                       "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
@@ -216,7 +218,7 @@ int run(int argc, char** argv) {
     ScanOptions so;
     so.voxel = 0.015;
     so.noise = 0.002;
-    so.holes = partial ? 0 : 3;
+    so.holes = partial ? 0 : holes;
     so.seed = 500 + s;
     // --partial: what one camera in front (+Z) sees of the turned body, no holes cut.
     so.partial = partial;
@@ -404,6 +406,7 @@ int run(int argc, char** argv) {
   nlohmann::json doc = {{"model", model_dir}, {"vertices", model.num_vertices()}, {"pose_dims", model.pose_dims()},
                         {"shape_dims", model.shape_dims()}, {"schedule", ro.schedule.name}, {"seed", seed},
                         {"partial", partial},
+                        {"holes", partial ? 0 : holes},
                         {"device", context.device}, {"cpu", cpu_name()}, {"load_average", bench::load_average()},
                         {"scans", rows},
                         {"mean_floor", fsum / k}, {"mean_latent", lsum / k},

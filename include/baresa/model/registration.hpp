@@ -104,7 +104,7 @@ struct RegistrationOptions {
   // of a heading and translation fit. The best `starts` run the stages 0..decide_stage each,
   // and the registration goes on from the lowest objective there. starts = 0: no search (the
   // template at the pre-alignment's heading).
-  int search_bank = 24;
+  int search_bank = 64;
   int search_headings = 12;
   double search_sigma = 0.2;
   int search_fits = 8;

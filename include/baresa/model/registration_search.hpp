@@ -34,7 +34,7 @@ struct PoseBankEntry {
 std::vector<PoseBankEntry> pose_bank(const LatentModel& model, int size);
 
 struct BasinSearchOptions {
-  int bank = 24;          // bodies (0 or 1: the template only)
+  int bank = 64;          // bodies (0 or 1: the template only)
   int headings = 12;      // grid headings about the vertical (1: only the given frame)
   double sigma = 0.2;     // metres, varifold kernel, clustered sums
   int fits = 8;           // pairs given the continuous heading and translation fit
