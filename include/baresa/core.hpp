@@ -10,6 +10,7 @@
 #include <baresa/core/mesh_path_io.hpp>
 #include <baresa/core/mesh_report.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/core/unfinished_outputs.hpp>

@@ -75,13 +75,13 @@ RegistrationOptions registration_options(const py::handle& schedule, int points,
   RegistrationOptions ro;
   ro.refine = refine;
   ro.schedule = latent_schedule(schedule);
-  if (points < 2 || points > 100) throw InputError("points: expected 2..100, got " + std::to_string(points));
   ro.points = points;
   ro.alignment = pre_alignment_from_string(align);
   ro.truncate = truncate;
   ro.progress = !quiet;
   ro.alignment_options.progress = !quiet;
   set_backend(backend, ro.varifold_compute, ro.h2_compute, device);
+  check_registration_options(ro);  // the library's ranges, as the CLI's
   return ro;
 }
 
@@ -129,6 +129,7 @@ SequenceOptions sequence_options(double fps, double temporal_weight, int window,
   so.registration.progress = !quiet;
   so.registration.alignment_options.progress = !quiet;
   set_backend(backend, so.registration.varifold_compute, so.registration.h2_compute, device);
+  check_sequence_options(so);  // the library's ranges, as the CLI's, before any scan is read
   return so;
 }
 
@@ -225,14 +226,9 @@ py::tuple interpolate_py(const LatentModel& model, const py::handle& a, const py
                          int retrieval_points, const py::handle& schedule, const std::string& backend,
                          const py::handle& device, bool quiet) {
   InterpolationOptions io;
-  if (points < 2 || points > 1000) throw InputError("points: expected 2..1000, got " + std::to_string(points));
-  if (!(sigma >= 0) || !(lambda >= 0))
-    throw InputError("lambda_ and sigma: expected non-negative numbers (0: the model's calibrated data term)");
-  if (max_iterations < 1) throw InputError("max_iterations: expected >= 1");
-  if (retrieval_points < 2 || retrieval_points > 100)
-    throw InputError("retrieval_points: expected 2..100, got " + std::to_string(retrieval_points));
   io.points = points, io.linear = linear, io.sigma = sigma, io.lambda = lambda;
   io.iterations = max_iterations, io.truncate = truncate, io.progress = !quiet;
+  check_interpolation_options(io);  // the library's ranges, before the ends are registered
   set_backend(backend, io.varifold_compute, io.h2_compute, device);
   // The CLI's retrieval options (latent_options.cpp): its defaults, with align and points.
   RegistrationOptions ro;
@@ -332,8 +328,6 @@ py::tuple train_py(const py::handle& V, const py::handle& F, const py::list& seq
       if (q.rows() != tmpl.V.rows())
         throw InputError("identities: expected (M, " + std::to_string(tmpl.V.rows()) + ", 3)");
   }
-  if (pose_dims < 0 || shape_dims < 0 || frame_pairs < 0)
-    throw InputError("pose_dims, shape_dims and frame_pairs must be >= 0 (frame_pairs 0: as many as fit)");
   TrainingOptions to;
   to.pose_dims = pose_dims, to.shape_dims = shape_dims, to.max_samples = frame_pairs, to.seed = seed;
   to.metric = to_h2_parameters(params);
@@ -360,9 +354,6 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
                          const std::string& backend, const py::handle& device, bool quiet) {
   const Eigen::VectorXd x0 = code_arg(model, a0, "alpha0");
   const Eigen::VectorXd x1 = code_arg(model, a1, velocity ? "velocity" : "alpha1");
-  if (K < 1 || K > 10000) throw InputError("K: expected 1..10000, got " + std::to_string(K));
-  if (!(tolerance > 0)) throw InputError("tolerance: expected a positive number");
-  if (max_iterations < 1) throw InputError("max_iterations: expected >= 1");
   ShootingOptions so;
   so.tolerance = tolerance;
   so.max_iterations = max_iterations;
@@ -372,7 +363,8 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
   if (jacobian == "dense") so.jacobian = ShootingJacobian::Dense;
   else if (jacobian == "matrix-free") so.jacobian = ShootingJacobian::MatrixFree;
   else if (jacobian != "auto") throw InputError("jacobian: expected 'auto', 'dense' or 'matrix-free'");
-  backend_from_string(backend, "backend");  // checked before any work
+  check_shooting_options(so, K);  // the library's ranges, as the CLI's
+  const bool reference = backend_from_string(backend, "backend") == Backend::Reference;  // before any work
   ShootingResult r;
   std::vector<Vertices> frames;
   nlohmann::json report;
@@ -380,8 +372,8 @@ py::tuple extrapolate_py(const LatentModel& model, const py::handle& a0, const p
     py::gil_scoped_release release;
     QuietScope silence(quiet);
     // As `baresa extrapolate`: fp64 on the device, else the C++ double reference.
-    const ComputeOptions compute = backend == "reference" ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
-                                                          : shooting_compute(device_spec(device));
+    const ComputeOptions compute = reference ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
+                                             : shooting_compute(device_spec(device));
     const auto metric = latent_metric(model, compute);
     r = velocity ? shoot_velocity(model, x0, x1, K, so, metric) : shoot(model, x0, x1, K, so, metric);
     // Codes are in the model's frame: identity placements (frame "model"), as the CLI reports codes.
@@ -406,22 +398,21 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
     vel.codes = codes_arg(model, fit, "fit");
     vel.from_codes = static_cast<int>(vel.codes.size());
   }
-  if (count < 1 || count > 100000) throw InputError("count: expected 1..100000, got " + std::to_string(count));
-  if (steps < 1 || steps > 1000) throw InputError("steps: expected 1..1000, got " + std::to_string(steps));
-  backend_from_string(backend, "backend");  // checked before any work
+  const bool reference = backend_from_string(backend, "backend") == Backend::Reference;  // before any work
   GenerationOptions go;
   go.count = count, go.seed = seed, go.steps = steps;
   go.pose_components = pose_components, go.shape_components = shape_components;
   go.progress = !quiet;
   go.steps_option = "steps=";
   go.seed_option = "seed=";
+  check_generation_options(go);  // the library's ranges, as the CLI's
   GenerationResult r;
   nlohmann::json report;
   {
     py::gil_scoped_release release;
     QuietScope silence(quiet);
-    go.compute = backend == "reference" ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
-                                        : shooting_compute(device_spec(device));
+    go.compute = reference ? ComputeOptions{Backend::Reference, Precision::Float64, ""}
+                           : shooting_compute(device_spec(device));
     r = generate_bodies(model, vel.codes, go);  // a body too far to shoot: InputError
     report = generation_report_json(model, r, vel, go);
   }

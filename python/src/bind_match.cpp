@@ -30,8 +30,6 @@ py::tuple run_match(const py::handle& V, const py::handle& F, const py::handle& 
   MatchOptions mo;
   mo.parameters = to_h2_parameters(params);
   mo.schedule = to_schedule(schedule);
-  if (points != 0 && (points < 2 || points > 1000))
-    throw InputError("points: expected 2..1000 (or 0: the schedule's), got " + std::to_string(points));
   mo.points = points;
   mo.symmetric = symmetric;
   const PreAlignment alignment = pre_alignment_from_string(align);  // as the CLI's --align

@@ -22,17 +22,13 @@ class PyVarifoldKernel {
                    const std::string& backend, const py::handle& device, const std::string& precision,
                    double radius) {
     VarifoldOptions o;
-    if (!(sigma > 0) || !std::isfinite(sigma))
-      throw InputError("sigma: expected a positive number, got " + std::to_string(sigma));
     o.sigma = sigma;
     o.kernel = orientation_kernel_from_string(kernel);
     // The names and rules of `baresa distance --sum-method/--backend/--radius`.
     o.sum_method = sum_method_from_string(sum_method);
     o.compute.backend = backend_from_string(backend, "backend");
     o.compute.precision = precision_from_string(precision, "precision");
-    if (radius < 0 || !std::isfinite(radius))
-      throw InputError("radius: expected a number >= 0 (0: the default 4.01 sigma)");
-    o.truncation_radius = radius;
+    o.truncation_radius = radius;  // its range: check_varifold_options (VarifoldKernel)
     if (radius > 0) o.sum_method = truncated_sum_method(o.sum_method);
     o.compute.device = device_spec(device);
     py::gil_scoped_release release;

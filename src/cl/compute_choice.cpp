@@ -40,7 +40,7 @@ ComputeRequest compute_request(const std::string& backend, const std::string& pr
 }
 
 std::string backend_key(const ComputeOptions& compute) {
-  return compute.backend == Backend::Reference ? "reference" : "opencl";
+  return to_string(compute.backend);
 }
 
 std::string precision_key(const ComputeOptions& compute) {

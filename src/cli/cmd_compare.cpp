@@ -67,7 +67,7 @@ int run_compare(Args& args) {
                         {"samples", c.surface.samples},
                         {"seed", o.surface.seed},
                         {"sigma", c.sigma},
-                        {"backend", o.compute.backend == Backend::Reference ? "reference" : "opencl"},
+                        {"backend", to_string(o.compute.backend)},
                         {"precision", c.precision},
                         {"device", c.device},
                         {"seconds", c.seconds}};

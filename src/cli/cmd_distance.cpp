@@ -22,17 +22,15 @@ int run_distance(Args& args) {
   const auto sigma = args.option("--sigma");
   if (!sigma) throw UsageError("missing required option --sigma (kernel width in metres)");
   o.sigma = parse_double(*sigma, "--sigma");
-  if (!(o.sigma > 0)) throw UsageError("--sigma: expected a positive number, got '" + *sigma + "'");
   o.kernel = orientation_kernel_from_string(args.option("--kernel", "varifold"));
   args.retired("--method", "--sum-method");
   const bool truncate_flag = args.truncation(false);
   o.sum_method = sum_method_from_string(args.option("--sum-method", "auto"));
-  o.truncation_radius = args.number_positive("--radius", 0.0);
-  o.cluster_ratio = args.number_positive("--kappa", 0.0);
-  o.grid_ratio = args.number_positive("--grid-ratio", 0.0);
-  o.grid_order = static_cast<int>(args.integer_in("--grid-order", 0, 2, 16));
-  if (o.grid_order % 2 != 0) throw UsageError("--grid-order: expected an even number, got " + std::to_string(o.grid_order));
-  o.tolerance = args.number_positive("--tolerance", 0.0);
+  o.truncation_radius = args.number("--radius", 0.0);  // 0: the default (check_varifold_options)
+  o.cluster_ratio = args.number("--kappa", 0.0);
+  o.grid_ratio = args.number("--grid-ratio", 0.0);
+  o.grid_order = args.int_value("--grid-order", 0);
+  o.tolerance = args.number("--tolerance", 0.0);
   if (truncate_flag || o.truncation_radius > 0) o.sum_method = truncated_sum_method(o.sum_method);  // --truncate, --radius
   o.compute.backend = backend_from_string(args.option("--backend", "opencl"), "--backend");
   o.compute.precision = precision_from_string(args.option("--precision", "fp32"), "--precision");
@@ -40,6 +38,7 @@ int run_distance(Args& args) {
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 2) throw UsageError("expected two meshes A and B (see --help)");
+  check_varifold_options(o);  // the library's ranges, before any file is read
 
   const Mesh A = read_mesh(files[0]);
   const Mesh B = read_mesh(files[1]);

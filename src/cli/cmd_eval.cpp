@@ -29,9 +29,10 @@ int run_eval(Args& args) {
   const auto data_dir = args.option("--data");
   const std::string out = args.required("--out");
   const auto model_dir = args.option("--model");
-  const long long identities = args.integer_in("--identities", 0, 1, 10000);  // 0: the protocol's
-  const long long samples = args.integer_in("--samples", 0, 1, 100000000);
-  const long long unseen = args.integer_in("--unseen", -1, 0, 1000);  // -1: the protocol's
+  // Ranges: eval::check_evaluation_run_options (run_evaluation checks them first).
+  const int identities = args.int_value("--identities", 0);  // 0: the protocol's
+  const long long samples = args.integer("--samples", 0);    // 0: the protocol's
+  const int unseen = args.int_value("--unseen", -1);         // -1: the protocol's
   args.finish();
   if (!quick && !data_dir) throw UsageError("give --data DIR (MakeHuman format) or --quick");
   if (quick && full_size) throw UsageError("--full-size needs --data (the MakeHuman template)");
@@ -41,9 +42,9 @@ int run_eval(Args& args) {
   o.data = data_dir;
   o.full_size = full_size;
   o.model = model_dir;
-  o.identities = static_cast<int>(identities);
+  o.identities = identities;
   o.samples = samples;
-  o.unseen = static_cast<int>(unseen);
+  o.unseen = unseen;
   o.overwrite = overwrite;
   o.device = common.device;
   o.progress = !common.quiet;

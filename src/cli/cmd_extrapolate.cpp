@@ -26,13 +26,13 @@ int run_extrapolate(Args& args) {
   const bool overwrite = args.flag("--overwrite");
   args.exclusive({"--linear", "--max-iterations"});
   args.exclusive({"--linear", "--tolerance"});
-  const long long K = args.integer_in("--steps", 10, 1, 10000);
+  const int K = args.int_value("--steps", 10);
   const bool linear = args.flag("--linear");
   const bool no_png = args.flag("--no-png");
   ShootingOptions so;
-  so.tolerance = args.number_positive("--tolerance", so.tolerance);
-  so.max_iterations = static_cast<int>(args.integer_in("--max-iterations", so.max_iterations, 1, 100000));
-  so.substeps = static_cast<int>(args.integer_in("--substeps", 0, 0, 4096));  // 0: automatic
+  so.tolerance = args.number("--tolerance", so.tolerance);
+  so.max_iterations = args.int_value("--max-iterations", so.max_iterations);
+  so.substeps = args.int_value("--substeps", 0);  // 0: automatic
   const RegistrationOptions ro = registration_options(args, common);
   const auto files = args.positionals();
   args.finish();
@@ -43,13 +43,14 @@ int run_extrapolate(Args& args) {
   so.substeps_option = "--substeps";  // the hints name this command's options
   so.tolerance_option = "--tolerance";
   so.keep_partial = true;  // a step that fails ends the path: the frames so far are written (exit 3)
+  check_extrapolation_options(K, so, ro);  // the library's ranges, before any file is read
 
   const LatentModel model = LatentModel::load(files[0]);
   // Every input and the output folder are checked before any work.
   LatentInput a = read_latent_input(files[1], model, ro.alignment, true);
   LatentInput b = read_latent_input(files[2], model, ro.alignment, true);
   OutputFolder folder(*out_dir, overwrite, "--overwrite");
-  const Extrapolation x = extrapolate(model, a, b, static_cast<int>(K), linear, so, ro, common.device);
+  const Extrapolation x = extrapolate(model, a, b, K, linear, so, ro, common.device);
   const PathCodes& codes = x.codes;
   const std::optional<ShootingFailure>& failure = x.failure;
   if (failure && failure->kind == to_string(ShootingError::Kind::Numerical))

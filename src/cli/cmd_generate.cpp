@@ -8,6 +8,7 @@
 #include <baresa/model/path_pictures.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <chrono>
+#include <climits>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -24,9 +25,10 @@ int run_generate(Args& args) {
   const auto out_dir = args.option("--out");
   const auto fit_path = args.option("--fit");
   const bool overwrite = args.flag("--overwrite");
-  const long long count = args.integer_in("--count", 8, 1, 100000);
-  const long long seed = args.integer_nonnegative("--seed", 1);
-  const long long K = args.integer_in("--steps", 4, 1, 1000);
+  GenerationOptions go;
+  go.count = args.int_value("--count", go.count);
+  go.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 1));  // an unsigned 64-bit seed
+  go.steps = args.int_value("--steps", go.steps);
   const std::string comps = args.option("--components", "10,6");
   const bool no_png = args.flag("--no-png");
   const auto files = args.positionals();
@@ -37,21 +39,19 @@ int run_generate(Args& args) {
   if (comma == std::string::npos) throw UsageError("--components: expected P,S (e.g. 10,6)");
   const long long P = parse_integer(comps.substr(0, comma), "--components");
   const long long S = parse_integer(comps.substr(comma + 1), "--components");
-  if (P < 1 || S < 1) throw UsageError("--components: both counts must be >= 1");
+  if (P < INT_MIN || P > INT_MAX || S < INT_MIN || S > INT_MAX)
+    throw UsageError("--components: expected P,S (e.g. 10,6), got '" + comps + "'");
+  go.pose_components = static_cast<int>(P);
+  go.shape_components = static_cast<int>(S);
+  go.steps_option = "--steps";
+  go.seed_option = "--seed";
+  go.progress = !common.quiet;
+  check_generation_options(go);  // the library's ranges, before any file is read
 
   const LatentModel model = LatentModel::load(files[0]);
   const GenerationCodes vel = read_generation_codes(*fit_path, model);
   OutputFolder folder(*out_dir, overwrite, "--overwrite");
-  GenerationOptions go;
-  go.count = static_cast<int>(count);
-  go.seed = static_cast<std::uint64_t>(seed);
-  go.steps = static_cast<int>(K);
-  go.pose_components = static_cast<int>(P);
-  go.shape_components = static_cast<int>(S);
   go.compute = shooting_compute(common.device);
-  go.steps_option = "--steps";
-  go.seed_option = "--seed";
-  go.progress = !common.quiet;
   progress("generate: " + std::to_string(vel.codes.size()) + " codes from " + *fit_path);
   GenerationResult res;
   try {
@@ -74,7 +74,7 @@ int run_generate(Args& args) {
   contents.prefix = "body";
   for (const Eigen::VectorXd& code : codes) contents.meshes.push_back(model.decode_mesh(code));
   contents.code_files = {{"codes.npy", codes}, {"velocities.npy", velocities}};
-  if (!no_png) contents.picture = generation_picture(static_cast<int>(count));
+  if (!no_png) contents.picture = generation_picture(go.count);
   contents.start = t0;
   json doc;
   doc["model"] = files[0];
@@ -83,7 +83,7 @@ int run_generate(Args& args) {
   doc = write_path_folder(folder.staging(), contents, doc);
   folder.commit();
   if (common.json) std::cout << doc.dump(2) << "\n";
-  else std::cout << "generate: " << count << " bodies in " << *out_dir << "\n";
+  else std::cout << "generate: " << go.count << " bodies in " << *out_dir << "\n";
   return 0;
 }
 

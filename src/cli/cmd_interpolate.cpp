@@ -31,12 +31,12 @@ int run_interpolate(Args& args) {
   const auto out_dir = args.option("--out");
   const bool overwrite = args.flag("--overwrite");
   InterpolationOptions io;
-  io.points = static_cast<int>(args.integer_in("--points", 10, 2, 1000));
+  io.points = args.int_value("--points", 10);
   io.linear = args.flag("--linear");
   const bool no_png = args.flag("--no-png");
-  io.lambda = args.number_positive("--lambda", io.lambda);
-  io.sigma = args.number_positive("--sigma", io.sigma);
-  io.iterations = static_cast<int>(args.integer_in("--max-iterations", io.iterations, 1, 100000));
+  io.lambda = args.number("--lambda", io.lambda);
+  io.sigma = args.number("--sigma", io.sigma);
+  io.iterations = args.int_value("--max-iterations", io.iterations);
   RegistrationOptions ro = registration_options(args, common, "--retrieval-points");
   const auto files = args.positionals();
   args.finish();
@@ -46,6 +46,7 @@ int run_interpolate(Args& args) {
   io.varifold_compute.device = common.device;
   io.h2_compute.device = common.device;
   io.truncate = ro.truncate;
+  check_interpolation_options(io);  // the library's ranges, before any file is read
 
   for (int i = 1; i <= 2; ++i)
     if (!fs::exists(files[i])) throw InputError(files[i] + ": no such file");

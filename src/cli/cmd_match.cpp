@@ -38,7 +38,7 @@ int run_match(Args& args) {
   args.exclusive({"--print-schedule", "--schedule"});
   const auto print_schedule = args.option("--print-schedule");
   const auto out_dir = args.option("--out");
-  const long long points = args.integer_in("--points", 0, 2, 1000);
+  const int points = args.int_value("--points", 0);  // 0: the schedule's
   const bool overwrite = args.flag("--overwrite");
   const long long max_iterations = args.integer_positive("--max-iterations", 0);
   const auto params = args.option("--params");
@@ -61,8 +61,6 @@ int run_match(Args& args) {
   if (files.size() != 2) throw UsageError("expected SOURCE and TARGET meshes (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
   if (format != "obj" && format != "ply") throw UsageError("--format must be obj or ply");
-  OutputFolder folder(*out_dir, overwrite, "--overwrite");  // checked before any work
-
   MatchOptions mo;
   if (params) mo.parameters = parse_h2_parameters(*params, "--params");
   mo.schedule = load_schedule(schedule_name);
@@ -70,7 +68,7 @@ int run_match(Args& args) {
     for (auto& stage : mo.schedule.stages)
       stage.iterations = static_cast<int>(std::min<long long>(stage.iterations, max_iterations));
   mo.symmetric = symmetric;
-  mo.points = static_cast<int>(points);
+  mo.points = points;
   mo.align = align != PreAlignment::None;
   mo.alignment.scale = align == PreAlignment::Similarity;
   mo.truncate = truncate;
@@ -82,6 +80,8 @@ int run_match(Args& args) {
     mo.varifold_compute.backend = Backend::Reference;
     mo.h2_compute.backend = Backend::Reference;
   }
+  check_match_options(mo);  // the library's ranges, before any file is read
+  OutputFolder folder(*out_dir, overwrite, "--overwrite");  // checked before any work
 
   const Mesh source = read_mesh(files[0]);
   const Mesh target = read_mesh(files[1]);

@@ -29,29 +29,29 @@ int run_register_sequence(Args& args) {
   const bool no_png = args.flag("--no-png");
   SequenceOptions so;
   so.registration = registration_options(args, common, "");
-  so.fps = args.number_positive("--fps", 15.0);
-  so.temporal_weight = args.number_nonnegative("--temporal-weight", so.temporal_weight);
-  so.window = static_cast<int>(args.integer_in("--window", so.window, 1, 64));
+  so.fps = args.number("--fps", 15.0);
+  so.temporal_weight = args.number("--temporal-weight", so.temporal_weight);
+  so.window = args.int_value("--window", so.window);
   so.free_shape = args.flag("--free-shape");
-  so.search_ratio = args.number_nonnegative("--search-ratio", so.search_ratio);
+  so.search_ratio = args.number("--search-ratio", so.search_ratio);
   so.refine = !args.flag("--no-refine");
   so.progress = !common.quiet;
-  const int sheet_every = static_cast<int>(args.integer_positive("--sheet-every", 4));
+  SequenceFolderOptions fo;
+  fo.sheet_every = args.int_value("--sheet-every", 4);
   const auto inputs = args.positionals();
   args.finish();
   if (inputs.size() < 2) throw UsageError("expected MODEL and at least one SEQUENCE (see --help)");
   if (!out_dir) throw UsageError("--out DIR is required");
-  if (so.fps > 1000) throw UsageError("--fps: expected at most 1000, got " + std::to_string(so.fps));
+  check_sequence_options(so);  // the library's ranges, before any file is read
+  check_sequence_folder_options(fo);
   const std::vector<std::string> sequences(inputs.begin() + 1, inputs.end());
   const LatentModel model = LatentModel::load(inputs[0]);  // the first argument is checked first
   for (const auto& s : sequences) sequence_frame_files(s);  // refused before any work
   check_output_directory(*out_dir);
   const batch::Shard shard = shard_text ? batch::parse_shard(*shard_text, "--shard") : batch::shard_from_environment();
   const LatentContext context = make_latent_context(model, so.registration.h2_compute);
-  SequenceFolderOptions fo;
   fo.model_path = inputs[0];
   fo.png = !no_png;
-  fo.sheet_every = sheet_every;
   fo.staging_begins = [](const std::string& d) { track_unfinished_folder(d, ""); };
   fo.staging_ends = [](const std::string& d) { release_unfinished_folder(d); };
   fo.uninterrupted = [](const std::function<void()>& step) { without_removal(step); };

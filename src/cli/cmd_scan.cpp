@@ -18,14 +18,14 @@ int run_scan(Args& args) {
   const CommonOptions common = common_options(args);
   ScanOptions o;
   const std::string out = args.required("--out");
-  o.voxel = args.number_positive("--voxel", o.voxel);
-  o.noise = args.number_nonnegative("--noise", 0.0) / 1000.0;  // millimetres on the command line
-  o.holes = static_cast<int>(args.integer_in("--holes", 0, 0, max_scan_holes));
-  o.hole_radius = args.number_positive("--hole-radius", o.hole_radius);
+  o.voxel = args.number("--voxel", o.voxel);
+  o.noise = args.number_nonnegative("--noise", 0.0) / 1000.0;  // millimetres here, metres in ScanOptions
+  o.holes = args.int_value("--holes", 0);
+  o.hole_radius = args.number("--hole-radius", o.hole_radius);
   o.partial = args.flag("--partial");
-  o.cameras = static_cast<int>(args.integer_in("--cameras", o.cameras, 1, 64));
+  o.cameras = args.int_value("--cameras", o.cameras);
   o.project = !args.flag("--no-project");
-  o.close_radius = static_cast<int>(args.integer_in("--close", o.close_radius, 0, 16));
+  o.close_radius = args.int_value("--close", o.close_radius);
   o.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   const auto corr = args.option("--correspondence");
   const auto files = args.positionals();
@@ -33,6 +33,7 @@ int run_scan(Args& args) {
   args.needs("--cameras", "--partial");
   args.needs("--hole-radius", "--holes");
   if (files.size() != 1) throw UsageError("expected one MESH (see --help)");
+  check_scan_options(o);  // the library's ranges, before any file is read or written
   // Every output is checked before any work, so a bad one leaves nothing behind.
   if (mesh_format_from_path(out) == MeshFormat::Npy)
     throw UsageError("--out " + out + ": a scan is a mesh; name it .ply or .obj");

@@ -17,12 +17,12 @@ namespace {
 
 using nlohmann::json;
 
-constexpr int max_count = 100000;  // identities, scans
-
 // --count K (the one name for counts); --identities K, its old name, is refused with it.
+// The ranges of every option below are the library's (synth::check_*_options: the writers
+// refuse them before any work).
 int count_option(Args& args) {
   args.retired("--identities", "--count");
-  return static_cast<int>(args.integer_in("--count", 1, 1, max_count));
+  return args.int_value("--count", 1);
 }
 
 synth::DatasetSummary write_set(const std::string& verb, Args& args, const std::string& dir,
@@ -31,16 +31,16 @@ synth::DatasetSummary write_set(const std::string& verb, Args& args, const std::
     synth::SequenceSetOptions o;
     o.count = count_option(args);
     // With --random-motions and no --motions, only the random motions are written.
-    o.random_motions = static_cast<int>(args.integer_in("--random-motions", 0, 0, 100000));
+    o.random_motions = args.int_value("--random-motions", 0);
     o.motions = args.option("--motions", o.random_motions > 0 ? "none" : "all");
-    o.fps = args.number_positive("--fps", 60.0);
-    o.frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: full length
+    o.fps = args.number("--fps", 60.0);
+    o.frames = args.int_value("--frames", 0);  // 0: full length
     args.finish();
     return synth::write_sequence_set(dir, body, o);
   }
   if (verb == "identities") {
     synth::IdentitySetOptions o;
-    o.count = static_cast<int>(args.integer_in("--count", 1, 1, max_count));
+    o.count = args.int_value("--count", 1);
     o.pose = args.option("--pose", "rest");
     args.finish();
     return synth::write_identity_set(dir, body, o);
@@ -48,19 +48,19 @@ synth::DatasetSummary write_set(const std::string& verb, Args& args, const std::
   if (verb == "export") {
     synth::ExportOptions o;
     o.motions = args.option("--motions", "all");
-    o.fps = args.number_positive("--fps", 60.0);
-    o.frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: full length
+    o.fps = args.number("--fps", 60.0);
+    o.frames = args.int_value("--frames", 0);  // 0: full length
     args.finish();
     return synth::write_makehuman_export(dir, body, o);
   }
   synth::ScanSetOptions o;
-  o.count = static_cast<int>(args.integer_in("--count", 1, 1, max_count));
-  o.noise_mm = args.number_nonnegative("--noise", 0.0);
-  o.holes = static_cast<int>(args.integer_in("--holes", 0, 0, max_scan_holes));
+  o.count = args.int_value("--count", 1);
+  o.noise_mm = args.number("--noise", 0.0);
+  o.holes = args.int_value("--holes", 0);
   o.partial = args.flag("--partial");
-  o.voxel = args.number_positive("--voxel", 0.01);
-  o.hole_radius = args.number_positive("--hole-radius", 0.05);
-  o.cameras = static_cast<int>(args.integer_in("--cameras", 4, 1, 64));
+  o.voxel = args.number("--voxel", 0.01);
+  o.hole_radius = args.number("--hole-radius", 0.05);
+  o.cameras = args.int_value("--cameras", 4);
   o.motions = args.option("--motions", "all");
   o.topology = args.option("--topology", "");
   args.finish();
@@ -80,7 +80,7 @@ int run_synth(Args& args) {
   body.lowres = args.flag("--lowres");
   if (args.given("--resolution") && body.body != "mannequin")
     throw UsageError("--resolution applies to --body mannequin only (a --body DIR has its own mesh)");
-  body.resolution = static_cast<int>(args.integer_in("--resolution", 2500, 500, 100000));
+  body.resolution = args.int_value("--resolution", 2500);
   body.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   const std::string out = args.required("--out");
   const bool overwrite = args.flag("--overwrite");

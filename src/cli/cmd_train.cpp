@@ -6,6 +6,7 @@
 #include <baresa/synth/body_source.hpp>
 #include <baresa/core/output_folder.hpp>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -36,23 +37,23 @@ int run_train(Args& args, const std::string& command_line) {
   const auto template_path = args.option("--template");
   const std::string out = args.required("--out");
   const std::string motions = args.option("--motions", "train");
-  const int resolution = static_cast<int>(args.integer_in("--resolution", 2500, 100, 200000));
+  const int resolution = args.int_value("--resolution", 2500);  // the mannequin's range: synth::make_mannequin
   const bool lowres = args.flag("--lowres");
   const auto params = args.option("--params");
   TrainingOptions o;
-  o.pose_dims = static_cast<int>(args.integer_in("--pose-dims", 130, 0, 100000));
-  o.shape_dims = static_cast<int>(args.integer_in("--shape-dims", 40, 0, 100000));
-  o.max_samples = static_cast<int>(args.integer_in("--frame-pairs", 0, 1, 100000000));  // 0: as many as fit
+  // Ranges: check_training_options and check_body_training_data (the library's).
+  o.pose_dims = args.int_value("--pose-dims", 130);
+  o.shape_dims = args.int_value("--shape-dims", 40);
+  o.max_samples = args.int_value("--frame-pairs", 0);  // 0: as many as fit
   o.seed = static_cast<std::uint64_t>(args.integer_nonnegative("--seed", 0));
   const long long shape_seed = args.integer_nonnegative("--shape-seed", -1);  // -1: --seed + 1
-  const int shape_identities = static_cast<int>(args.integer_in("--shape-identities", 0, 1, 100000));
-  const double fps = args.number_positive("--fps", 60.0);
-  const int frames = static_cast<int>(args.integer_in("--frames", 0, 1, 1000000));  // 0: the whole motion
-  const int random_motions = static_cast<int>(args.integer_in("--random-motions", 0, 0, 100000));
+  const int shape_identities = args.int_value("--shape-identities", 0);
+  const double fps = args.number("--fps", 60.0);
+  const int frames = args.int_value("--frames", 0);  // 0: the whole motion
+  const int random_motions = args.int_value("--random-motions", 0);
   const long long motion_seed = args.integer_nonnegative("--motion-seed", -1);  // -1: --seed
-  const int geo_iterations =
-      static_cast<int>(args.integer_in("--max-iterations", o.geodesic.lbfgs.max_iterations, 1, 100000));
-  const int geo_points = static_cast<int>(args.integer_in("--geodesic-points", 3, 2, 1000));
+  const int geo_iterations = args.int_value("--max-iterations", o.geodesic.lbfgs.max_iterations);
+  const int geo_points = args.int_value("--geodesic-points", 3);
   const std::string orth = args.option("--shape-orthogonal", "yes");
   std::vector<std::string> seq_dirs;
   if (sequences_first) seq_dirs.push_back(*sequences_first);
@@ -78,6 +79,7 @@ int run_train(Args& args, const std::string& command_line) {
   if (params) o.metric = parse_h2_parameters(*params, "--params");
   o.choose_metric = !params;
   o.geodesic_compute.device = common.device;
+  check_training_options(o);  // the library's ranges, before any file is read
   o.provenance_json = json{{"command", command_line}}.dump();
 
   OutputFolder folder(out, overwrite, "--overwrite");  // checked before any work
@@ -88,7 +90,10 @@ int run_train(Args& args, const std::string& command_line) {
   if (body) {
     if (!identities) throw UsageError("--body needs --identities K (a count)");
     BodyTrainingData d;
-    d.identities = static_cast<int>(parse_integer(*identities, "--identities"));
+    const long long count = parse_integer(*identities, "--identities");
+    if (count < INT_MIN || count > INT_MAX)
+      throw UsageError("--identities: expected an integer, got '" + *identities + "' (out of range)");
+    d.identities = static_cast<int>(count);
     d.seed = o.seed;
     d.shape_seed = shape_seed >= 0 ? static_cast<std::uint64_t>(shape_seed) : o.seed + 1;
     d.motions = motions;

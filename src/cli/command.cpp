@@ -110,6 +110,14 @@ long long Args::integer(const std::string& name, long long fallback) {
   return v ? parse_integer(*v, name) : fallback;
 }
 
+int Args::int_value(const std::string& name, int fallback) {
+  auto v = option(name);
+  if (!v) return fallback;
+  const long long x = parse_integer(*v, name);
+  if (x < INT_MIN || x > INT_MAX) throw UsageError(name + ": expected an integer, got '" + *v + "' (out of range)");
+  return static_cast<int>(x);
+}
+
 std::string Args::required(const std::string& name) {
   auto v = option(name);
   if (!v) throw UsageError("missing required option " + name);

@@ -24,8 +24,11 @@ constexpr int kExitPartialPath = 3;
 //  * An option given twice is an error, and so is a value given to a flag ("--json=1").
 //  * What is left once every option was asked for are the positionals; finish() rejects
 //    anything nobody asked for (an unknown option or a surplus argument).
-//  * Numbers: the *_positive/_nonnegative lookups give one message for every zero or
-//    negative value they refuse; no option takes 0 to mean "the default" (omit it instead).
+//  * Numbers: an option whose value goes into a library options struct is only parsed here
+//    (number, integer, int_value: "NAME: expected a number, got 'x'"); its range is the
+//    library's check of that struct (core/option_range.hpp), whose message the CLI prints as
+//    it is, as Python raises it. The *_positive/_nonnegative/integer_in lookups check the
+//    options that never reach the library (e.g. render's image size).
 class Args {
  public:
   explicit Args(std::vector<std::string> tokens);
@@ -35,6 +38,9 @@ class Args {
   std::string option(const std::string& name, const std::string& fallback);
   double number(const std::string& name, double fallback);
   long long integer(const std::string& name, long long fallback);
+  // An integer option of an int field: "NAME: expected an integer, got 'x'" also for a value
+  // outside int's range (the library checks the field's own range).
+  int int_value(const std::string& name, int fallback);
   std::string required(const std::string& name);
   // Unconsumed tokens that are not options (call after every option lookup).
   std::vector<std::string> positionals();

@@ -15,13 +15,14 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
   // Without --schedule the schedule stays empty: register_scan takes the model's own.
   if (const auto schedule = args.option("--schedule")) ro.schedule = load_latent_schedule(*schedule);
   // No name: the command has no such option (its paths have their own points).
-  if (!points_name.empty()) ro.points = static_cast<int>(args.integer_in(points_name, 5, 2, 100));
+  if (!points_name.empty()) ro.points = args.int_value(points_name, ro.points);
   ro.alignment = alignment_option(args, "rigid");
   ro.truncate = args.truncation(true);
   ro.progress = !common.quiet;
   ro.alignment_options.progress = !common.quiet;
   ro.varifold_compute.device = common.device;
   ro.h2_compute.device = common.device;
+  check_registration_options(ro);  // the library's ranges, before any file is read
   return ro;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// The retrieval options shared by register, interpolate, extrapolate and transfer, parsed and
-// range-checked once: --schedule NAME|FILE, --points N (2..100), --align none|rigid|similarity,
-// --truncate/--dense, and the device of the common options.
+// The retrieval options shared by register, interpolate, extrapolate and transfer, parsed once
+// and checked by the library (check_registration_options: points 2..100): --schedule
+// NAME|FILE, --points N, --align none|rigid|similarity, --truncate/--dense, and the device of
+// the common options.
 #include <baresa/model/registration.hpp>
 
 #include "cli/command.hpp"

@@ -2,6 +2,7 @@
 
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/latent_methods.hpp>
 #include <baresa/eval/report.hpp>
@@ -276,8 +277,15 @@ std::string evaluation_command(const EvaluationRunOptions& o) {
   return c + " --out " + o.out;
 }
 
+void check_evaluation_run_options(const EvaluationRunOptions& o) {
+  check_integer_range("eval", "identities", o.identities, 0, 10000);
+  check_integer_range("eval", "samples", o.samples, 0, 100000000);
+  check_integer_range("eval", "unseen", o.unseen, -1, 1000);
+}
+
 EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  check_evaluation_run_options(o);
   const std::string& out = o.out;
   // Every input and the output folder are checked before any work.
   std::shared_ptr<const LatentModel> model;

@@ -1,6 +1,7 @@
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/stage.hpp>
 #include <baresa/match/parametrization.hpp>
@@ -21,13 +22,18 @@ double diagonal(const Mesh& m) {
 
 }  // namespace
 
+void check_match_options(const MatchOptions& options) {
+  if (options.points != 0) check_integer_range("match", "points", options.points, 2, 1000);
+  if (options.schedule.stages.empty()) throw InputError("matching schedule has no stages");
+}
+
 MatchResult match(const Mesh& source, const Mesh& target_in, const MatchOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   // The path's H2 metric lives on the source's faces: degenerate ones are named here, before
   // the solver's first objective (else: "objective is not finite" with no face to blame).
+  check_match_options(options);
   validate_nondegenerate(source, "source");
   validate(target_in, "target");
-  if (options.schedule.stages.empty()) throw InputError("matching schedule has no stages");
 
   MatchResult result;
   result.faces = source.F;

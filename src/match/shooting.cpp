@@ -1,4 +1,5 @@
 // Discrete geodesic shooting (see shooting.hpp for the equations and the two Jacobian modes).
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_preconditioner.hpp>
@@ -167,6 +168,14 @@ PathCodes linear_extrapolation(const Eigen::VectorXd& x0, const Eigen::VectorXd&
   PathCodes out;
   for (int k = 0; k <= K; ++k) out.push_back(x0 + k * (x1 - x0));
   return out;
+}
+
+void check_shooting_options(const ShootingOptions& options, int K) {
+  check_integer_range("shoot", "K", K, 1, 10000);
+  check_positive("shoot", "tolerance", options.tolerance);
+  check_integer_range("shoot", "max_iterations", options.max_iterations, 1, 100000);
+  check_integer_range("shoot", "substeps", options.substeps, 0, 4096);
+  check_integer_at_least("shoot", "max_substeps", options.max_substeps, 1);
 }
 
 namespace {
@@ -550,9 +559,7 @@ void check_shooting_inputs(const std::shared_ptr<const H2Metric>& metric,
                            const ShootingOptions& options) {
   if (!metric) throw InputError("shoot: no H2 metric");
   if (!parametrization) throw InputError("shoot: no parametrization");
-  if (K < 1) throw InputError("shoot: needs at least one step, got " + std::to_string(K));
-  if (options.substeps < 0 || options.max_substeps < 1)
-    throw InputError("shoot: sub-steps must be >= 0 (0: automatic) and the limit >= 1");
+  check_shooting_options(options, K);
   if (parametrization->num_vertices() != metric->num_vertices())
     throw InputError("shoot: the parametrization decodes " +
                      std::to_string(parametrization->num_vertices()) +
@@ -836,7 +843,7 @@ ShootingResult shoot_velocity(std::shared_ptr<const H2Metric> metric,
                               std::shared_ptr<const Parametrization> parametrization,
                               const Eigen::VectorXd& x0, const Eigen::VectorXd& velocity, int K,
                               const ShootingOptions& options) {
-  if (K < 1) throw InputError("shoot: needs at least one step, got " + std::to_string(K));
+  check_shooting_options(options, K);
   if (velocity.size() != x0.size())
     throw InputError("shoot: velocity of length " + std::to_string(velocity.size()) +
                      ", code of length " + std::to_string(x0.size()));

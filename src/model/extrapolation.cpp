@@ -18,8 +18,14 @@ double register_input(LatentInput& in, const LatentModel& model, RegistrationOpt
 
 }  // namespace
 
+void check_extrapolation_options(int steps, const ShootingOptions& shooting, const RegistrationOptions& registration) {
+  check_shooting_options(shooting, steps);
+  check_registration_options(registration);
+}
+
 Extrapolation extrapolate(const LatentModel& model, LatentInput& a, LatentInput& b, int steps, bool linear,
                           const ShootingOptions& so, const RegistrationOptions& ro, const std::string& device) {
+  check_extrapolation_options(steps, so, ro);
   Extrapolation x;
   x.a_seconds = register_input(a, model, ro, "register A");
   x.b_seconds = register_input(b, model, ro, "register B");

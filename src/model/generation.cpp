@@ -1,5 +1,6 @@
 #include <baresa/cl/compute_choice.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/generation.hpp>
@@ -108,16 +109,22 @@ GeodesicVelocity geodesic_velocity(const LatentModel& model, const Eigen::Vector
   return out;
 }
 
+void check_generation_options(const GenerationOptions& options) {
+  check_integer_range("generate", "count", options.count, 1, 100000);
+  // The velocity's boundary value problem is an interpolation of steps + 1 points (at most 1000).
+  check_integer_range("generate", "steps", options.steps, 1, 999);
+  check_integer_at_least("generate", "pose_components", options.pose_components, 1);
+  check_integer_at_least("generate", "shape_components", options.shape_components, 1);
+  check_integer_range("generate", "geodesic_iterations", options.geodesic_iterations, 1, 100000);
+}
+
 namespace {
 
 // Options in range and every code of the model's size and finite, before any work.
+
 void check_generation_input(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
                             const GenerationOptions& options) {
-  if (options.count < 1) throw InputError("generate: count must be >= 1");
-  if (options.steps < 1) throw InputError("generate: steps must be >= 1");
-  if (options.pose_components < 1 || options.shape_components < 1)
-    throw InputError("generate: mixture components must be >= 1");
-  if (options.geodesic_iterations < 1) throw InputError("generate: geodesic iterations must be >= 1");
+  check_generation_options(options);
   if (codes.empty()) throw InputError("generate: no codes to fit");
   for (std::size_t i = 0; i < codes.size(); ++i) {
     if (codes[i].size() != model.code_size())

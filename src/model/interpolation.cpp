@@ -1,4 +1,5 @@
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/path_resample.hpp>
 #include <baresa/match/stage.hpp>
@@ -36,10 +37,18 @@ InterpolationEnd interpolation_end(const RegistrationResult& r) {
   return e;
 }
 
+void check_interpolation_options(const InterpolationOptions& options) {
+  check_integer_range("interpolation", "points", options.points, 2, 1000);
+  check_non_negative("interpolation", "sigma", options.sigma);
+  check_non_negative("interpolation", "lambda", options.lambda);
+  check_integer_range("interpolation", "iterations", options.iterations, 1, 100000);
+  check_positive("interpolation", "tolerance", options.tolerance);
+}
+
 InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a, const InterpolationEnd& b,
                                 const InterpolationOptions& options, const LatentContext* context) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (options.points < 2) throw InputError("interpolation needs at least 2 points");
+  check_interpolation_options(options);
   for (const auto* e : {&a, &b}) {
     if (e->code.size() != model.code_size())
       throw InputError("interpolation: end code has " + std::to_string(e->code.size()) + " entries, model needs " +

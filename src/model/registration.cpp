@@ -1,4 +1,5 @@
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/matching.hpp>
 #include <baresa/match/path_geodesic.hpp>
@@ -292,13 +293,21 @@ struct Registration {
   }
 };
 
+}  // namespace
+
+void check_registration_options(const RegistrationOptions& options) {
+  check_integer_range("registration", "points", options.points, 2, 100);
+}
+
+namespace {
+
 // Step 1, units and input: the schedule resolved, the scan checked before any work.
 RegistrationOptions checked_options(const LatentModel& model, const Mesh& scan, const RegistrationOptions& in) {
+  check_registration_options(in);
   RegistrationOptions options = in;
   if (options.schedule.stages.empty()) options.schedule = registration_schedule(model);
   validate(scan, "scan");
   if (scan.F.rows() == 0) throw InputError("scan: no faces");
-  if (options.points < 2) throw InputError("registration needs N >= 2 path points");
   check_scan_units(scan, model, options.alignment, "scan");
   return options;
 }

@@ -153,6 +153,7 @@ BatchRun register_batch(const LatentModel& model, const std::vector<batch::Item>
                         const std::string& out_dir, const RegistrationOptions& options,
                         const std::string& model_path, bool png,
                         const std::function<void(const BatchOutcome&)>& on_outcome) {
+  check_registration_options(options);
   check_output_directory(out_dir);
   batch::open_folder(out_dir, "register", model.fingerprint(), json::object({{"model", model_path}}));
   const LatentContext context = make_latent_context(model, options.h2_compute);

@@ -4,6 +4,7 @@
 #include <baresa/core/atomic_file.hpp>
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/code_io.hpp>
 #include <baresa/model/latent_input.hpp>
@@ -190,10 +191,15 @@ void write_contact_sheet(const LatentModel& model, const std::string& out, const
 
 }  // namespace
 
+void check_sequence_folder_options(const SequenceFolderOptions& folder) {
+  check_integer_at_least("sequence folder", "sheet_every", folder.sheet_every, 1);
+}
+
 SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const LatentContext& context,
                                                const std::string& input, const std::string& out,
                                                const SequenceOptions& so, const SequenceFolderOptions& fo) {
-  if (fo.sheet_every < 1) throw InputError("sequence folder: sheet_every must be at least 1");
+  check_sequence_options(so);
+  check_sequence_folder_options(fo);
   const std::vector<std::string> files = sequence_frame_files(input);
   const int T = static_cast<int>(files.size());
   batch::open_folder(out, "register-sequence", model.fingerprint(),
@@ -250,6 +256,8 @@ std::vector<SequenceRun> register_sequence_folders(const LatentModel& model, con
                                                    const SequenceFolderOptions& folder,
                                                    const std::function<void(const SequenceRun&)>& on_run) {
   namespace fs = std::filesystem;
+  check_sequence_options(options);  // before any folder is made or claimed
+  check_sequence_folder_options(folder);
   const bool several = inputs.size() > 1;
   std::vector<SequenceRun> runs;
   for (std::size_t i = 0; i < inputs.size(); ++i) {

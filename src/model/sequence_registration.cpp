@@ -1,4 +1,5 @@
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/stage.hpp>
@@ -402,18 +403,27 @@ class Solver {
   Eigen::VectorXd shape_;
 };
 
+}  // namespace
+
+void check_sequence_options(const SequenceOptions& options) {
+  check_integer_range("sequence", "window", options.window, 1, 64);
+  check_positive_at_most("sequence", "fps", options.fps, 1000);
+  check_non_negative("sequence", "temporal_weight", options.temporal_weight);
+  check_non_negative("sequence", "search_ratio", options.search_ratio);
+  check_positive("sequence", "frame_sigma", options.frame_sigma);
+  check_integer_at_least("sequence", "frame_iterations", options.frame_iterations, 0);
+  check_integer_at_least("sequence", "window_iterations", options.window_iterations, 0);
+  check_integer_at_least("sequence", "rigid_iterations", options.rigid_iterations, 0);
+  check_registration_options(options.registration);
+}
+
+namespace {
+
 // The inputs register_sequence checks before any work.
 void check_sequence_inputs(const LatentModel& model, int count, const SequenceOptions& options,
                            const SequencePrefix& prefix) {
   if (count < 1) throw InputError("sequence: no frames");
-  if (!(options.fps > 0) || !std::isfinite(options.fps)) throw InputError("sequence: fps must be a positive number");
-  if (!(options.temporal_weight >= 0) || !std::isfinite(options.temporal_weight))
-    throw InputError("sequence: temporal weight must be a number >= 0");
-  if (options.window < 1) throw InputError("sequence: window must be at least 1 frame");
-  if (!(options.frame_sigma > 0) || !std::isfinite(options.frame_sigma))
-    throw InputError("sequence: frame sigma must be a positive number of metres");
-  if (options.frame_iterations < 0 || options.window_iterations < 0 || options.rigid_iterations < 0)
-    throw InputError("sequence: iteration counts must be >= 0");
+  check_sequence_options(options);
   if (prefix.codes.size() != prefix.scan_to_model.size() || static_cast<int>(prefix.codes.size()) > count)
     throw InputError("sequence: the resumed frames do not fit the sequence");
   for (const auto& c : prefix.codes)

@@ -1,4 +1,5 @@
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/core/utc_time.hpp>
 #include <baresa/model/tangent_pca.hpp>
@@ -179,6 +180,15 @@ int default_max_samples(Eigen::Index num_vertices) {
   return static_cast<int>(std::max(1.0, std::min(2000.0, bytes / per)));
 }
 
+void check_training_options(const TrainingOptions& o) {
+  check_integer_range("train", "pose_dims", o.pose_dims, 0, 100000);
+  check_integer_range("train", "shape_dims", o.shape_dims, 0, 100000);
+  if (o.pose_dims == 0 && o.shape_dims == 0) throw InputError("train: asked for neither pose nor shape dimensions");
+  check_integer_range("train", "max_samples", o.max_samples, 0, 100000000);
+  check_integer_range("train", "geodesic.lbfgs.max_iterations", o.geodesic.lbfgs.max_iterations, 1, 100000);
+  for (const int points : o.geodesic.points) check_integer_range("train", "geodesic.points", points, 2, 1000);
+}
+
 namespace {
 
 void say(const TrainingOptions& o, const std::string& s) {
@@ -293,8 +303,7 @@ LatentModel train_with_provenance(const Mesh& tmpl, const SequenceSet& seqs, con
   const auto t0 = Clock::now();
   validate(tmpl, "training template");
   const Eigen::Index nV = tmpl.V.rows();
-  if (o.pose_dims < 0 || o.shape_dims < 0) throw InputError("train: negative basis size");
-  if (o.pose_dims == 0 && o.shape_dims == 0) throw InputError("train: asked for neither pose nor shape dimensions");
+  check_training_options(o);
   if (o.shape_dims > 0 && identities.empty()) throw InputError("train: a shape basis needs identities");
   for (std::size_t i = 0; i < identities.size(); ++i)
     if (identities[i].rows() != nV)
@@ -345,8 +354,11 @@ LatentModel train_latent_model(const Mesh& tmpl, const std::vector<std::vector<V
 Mesh body_template(const synth::BodySource& body) { return body.model.output_mesh(body.model.rest.V); }
 
 void check_body_training_data(const std::string& body, const BodyTrainingData& data) {
-  if (data.identities < 1) throw InputError("train: at least one identity is needed, got " + std::to_string(data.identities));
-  if (data.random_motions < 0) throw InputError("train: a negative number of random motions");
+  check_integer_range("train", "identities", data.identities, 1, 100000);
+  check_integer_range("train", "random_motions", data.random_motions, 0, 100000);
+  check_positive("train", "fps", data.fps);
+  check_integer_range("train", "frames", data.frames, 0, 1000000);
+  check_integer_range("train", "shape_identities", data.shape_identities, 0, 100000);
   synth::BodySource names;  // the motion names without the body's mesh
   names.spec = body;
   names.mannequin = body == "mannequin";
@@ -359,6 +371,7 @@ void check_body_training_data(const std::string& body, const BodyTrainingData& d
 
 LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,
                                const TrainingOptions& options, TrainingReport* report) {
+  check_training_options(options);
   check_body_training_data(body.spec, data);
   const auto motions = data.motions == "none" ? std::vector<std::string>{} : body.motion_selection(data.motions);
   const Mesh tmpl = body_template(body);

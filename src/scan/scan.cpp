@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/scan/mesh_cleanup.hpp>
 #include <baresa/scan/remesh.hpp>
 #include <baresa/scan/scan.hpp>
@@ -170,27 +171,19 @@ std::vector<bool> visible_faces(const Mesh& mesh, int cameras, double elevation_
   return seen;
 }
 
-namespace {
-
 void check_scan_options(const ScanOptions& opts) {
-  if (!(opts.noise >= 0) || !std::isfinite(opts.noise))
-    throw InputError("simulate_scan: noise must be >= 0 metres");
-  if (opts.holes < 0) throw InputError("simulate_scan: negative number of holes");
-  if (opts.holes > max_scan_holes)
-    throw InputError("simulate_scan: " + std::to_string(opts.holes) + " holes; at most " +
-                     std::to_string(max_scan_holes) + " (placing them costs holes^2)");
-  if (opts.holes > 0 && !(opts.hole_radius > 0))
-    throw InputError("simulate_scan: hole radius must be > 0 metres");
-  if (opts.partial && opts.cameras < 1) throw InputError("simulate_scan: partial needs cameras >= 1");
-  if (opts.partial && !(opts.voxel > 0)) throw InputError("simulate_scan: partial needs voxel > 0 (the depth pixel)");
-  if (opts.close_radius < 0) throw InputError("simulate_scan: negative close_radius");
+  check_positive("scan", "voxel", opts.voxel);
+  check_non_negative("scan", "noise", opts.noise);
+  // Placing the holes costs holes².
+  check_integer_range("scan", "holes", opts.holes, 0, max_scan_holes);
+  if (opts.holes > 0) check_positive("scan", "hole_radius", opts.hole_radius);
+  check_integer_range("scan", "cameras", opts.cameras, 1, 64);
+  check_integer_range("scan", "close_radius", opts.close_radius, 0, 16);
   if (!(opts.grazing_deg > 0 && opts.grazing_deg <= 90))
     throw InputError("simulate_scan: grazing angle must lie in (0, 90] degrees");
   if (!(opts.min_component_fraction >= 0 && opts.min_component_fraction <= 1))
     throw InputError("simulate_scan: min_component_fraction must lie in [0, 1]");
 }
-
-}  // namespace
 
 ScanResult scan_meshed_surface(const Mesh& surface, const Eigen::VectorXi& source_face,
                                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& source_barycentric,
@@ -252,8 +245,8 @@ ScanResult scan_meshed_surface(const Mesh& surface, const Eigen::VectorXi& sourc
 }
 
 ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opts) {
-  validate(posed_body, "simulate_scan");
   check_scan_options(opts);  // before the (expensive) re-meshing
+  validate(posed_body, "simulate_scan");
   RemeshOptions ro;
   ro.voxel = opts.voxel;
   ro.project = opts.project;

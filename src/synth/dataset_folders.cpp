@@ -5,6 +5,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/npy.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
@@ -85,13 +86,6 @@ std::vector<std::string> motion_list(const std::string& arg, const BodySource& b
   return b.motion_selection(arg);
 }
 
-// The ranges every front-end shares (the CLI checks them first, naming its options).
-void check_range(const char* name, double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi))
-    throw InputError(std::string(name) + ": expected " + std::to_string(lo) + " .. " + std::to_string(hi) +
-                     ", got " + std::to_string(value));
-}
-
 json coeffs_json(const Eigen::VectorXd& c) { return std::vector<double>(c.data(), c.data() + c.size()); }
 
 // Writes the manifest (listing itself last) and returns the files and the summary.
@@ -101,12 +95,42 @@ DatasetSummary finish(Output& out, json manifest, const json& summary) {
   write_file_atomically((fs::path(out.dir) / "manifest.json").string(), manifest.dump(1) + "\n");
   return {out.files.get<std::vector<std::string>>(), summary};
 }
+constexpr int max_count = 100000;  // identities, scans
+constexpr int max_frames = 1000000;
+
 }  // namespace
 
+void check_dataset_options(const DatasetOptions& c) {
+  if (c.body == "mannequin") check_integer_range("synth", "resolution", c.resolution, 500, 100000);
+}
+
+void check_sequence_set_options(const SequenceSetOptions& o) {
+  check_integer_range("synth", "count", o.count, 1, max_count);
+  check_integer_range("synth", "random_motions", o.random_motions, 0, 100000);
+  check_positive("synth", "fps", o.fps);
+  check_integer_range("synth", "frames", o.frames, 0, max_frames);
+}
+
+void check_identity_set_options(const IdentitySetOptions& o) { check_integer_range("synth", "count", o.count, 1, max_count); }
+
+void check_scan_set_options(const ScanSetOptions& o) {
+  check_integer_range("synth", "count", o.count, 1, max_count);
+  check_non_negative("synth", "noise_mm", o.noise_mm);
+  check_integer_range("synth", "holes", o.holes, 0, max_scan_holes);
+  check_positive("synth", "hole_radius", o.hole_radius);
+  check_integer_range("synth", "cameras", o.cameras, 1, 64);
+  check_positive("synth", "voxel", o.voxel);
+}
+
+void check_export_options(const ExportOptions& o) {
+  check_positive("synth", "fps", o.fps);
+  check_integer_range("synth", "frames", o.frames, 0, max_frames);
+}
+
 DatasetSummary write_sequence_set(const std::string& dir, const DatasetOptions& c, const SequenceSetOptions& o) {
+  check_dataset_options(c);
+  check_sequence_set_options(o);
   Output out{dir, c.format};
-  check_range("count", o.count, 1, 100000);
-  check_range("random_motions", o.random_motions, 0, 100000);
   const int identities = o.count, random_motions = o.random_motions, frames = o.frames;
   const std::string& motions_arg = o.motions;
   const double fps = o.fps;
@@ -207,8 +231,9 @@ Pose named_pose(const BodySource& b, const std::string& spec, std::string& motio
 }  // namespace
 
 DatasetSummary write_identity_set(const std::string& dir, const DatasetOptions& c, const IdentitySetOptions& o) {
+  check_dataset_options(c);
+  check_identity_set_options(o);
   Output out{dir, c.format};
-  check_range("count", o.count, 1, 100000);
   const int count = o.count;
   const std::string& pose_spec = o.pose;
   const BodySource b = open(c);
@@ -271,12 +296,9 @@ ScanResult topology_scan(const Mesh& posed_template, const SurfaceBinding& bindi
 }  // namespace
 
 DatasetSummary write_scan_set(const std::string& dir, const DatasetOptions& c, const ScanSetOptions& o) {
+  check_dataset_options(c);
+  check_scan_set_options(o);
   Output out{dir, c.format};
-  check_range("count", o.count, 1, 100000);
-  check_range("holes", o.holes, 0, max_scan_holes);
-  check_range("cameras", o.cameras, 1, 64);
-  check_range("noise_mm", o.noise_mm, 0, 1e6);
-  if (!(o.voxel > 0) || !(o.hole_radius > 0)) throw InputError("voxel and hole_radius: expected > 0");
   const int count = o.count, holes = o.holes, cameras = o.cameras;
   const double noise_mm = o.noise_mm, voxel = o.voxel, hole_radius = o.hole_radius;
   const bool partial = o.partial;
@@ -351,6 +373,8 @@ DatasetSummary write_scan_set(const std::string& dir, const DatasetOptions& c, c
 }
 
 DatasetSummary write_makehuman_export(const std::string& dir, const DatasetOptions& c, const ExportOptions& o) {
+  check_dataset_options(c);
+  check_export_options(o);
   Output out{dir, c.format};
   const std::string& motions_arg = o.motions;
   const double fps = o.fps;

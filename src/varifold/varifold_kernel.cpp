@@ -1,6 +1,7 @@
 #include <baresa/core/mesh_checks.hpp>
 #include <baresa/cl/context.hpp>
 #include <baresa/core/error.hpp>
+#include <baresa/core/option_range.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <algorithm>
 #include <cmath>
@@ -293,20 +294,19 @@ void check_finite(const FaceGradient& g, const std::string& mesh) {
 
 // --- VarifoldKernel ---------------------------------------------------------------------
 
+void check_varifold_options(const VarifoldOptions& o) {
+  check_positive("varifold", "sigma", o.sigma);
+  check_non_negative("varifold", "truncation_radius", o.truncation_radius);
+  check_non_negative("varifold", "cluster_ratio", o.cluster_ratio);
+  check_non_negative("varifold", "grid_ratio", o.grid_ratio);
+  check_integer_range("varifold", "grid_order", o.grid_order, 0, 16);
+  if (o.grid_order % 2 != 0)
+    throw InputError("varifold: grid_order must be 0 (the default) or even, got " + std::to_string(o.grid_order));
+  check_non_negative("varifold", "tolerance", o.tolerance);
+}
+
 VarifoldKernel::VarifoldKernel(VarifoldOptions options) : options_(std::move(options)) {
-  if (!(options_.sigma > 0.0) || !std::isfinite(options_.sigma))
-    throw InputError("varifold: sigma must be a positive number, got " + std::to_string(options_.sigma));
-  if (!(options_.truncation_radius >= 0.0) || !std::isfinite(options_.truncation_radius))
-    throw InputError("varifold: truncation radius must be >= 0 (0: default)");
-  if (!(options_.cluster_ratio >= 0.0) || !std::isfinite(options_.cluster_ratio))
-    throw InputError("varifold: cluster ratio must be >= 0 (0: default)");
-  if (!(options_.grid_ratio >= 0.0) || !std::isfinite(options_.grid_ratio))
-    throw InputError("varifold: grid ratio must be >= 0 (0: default)");
-  if (options_.grid_order < 0 || options_.grid_order % 2 != 0 || options_.grid_order > 16)
-    throw InputError("varifold: grid order must be 0 (default) or even, 2..16, got " +
-                     std::to_string(options_.grid_order));
-  if (!(options_.tolerance >= 0.0) || !std::isfinite(options_.tolerance))
-    throw InputError("varifold: tolerance must be >= 0 (0: default)");
+  check_varifold_options(options_);
   impl_ = std::make_unique<Impl>(options_);
 }
 

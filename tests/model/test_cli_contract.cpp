@@ -339,22 +339,26 @@ TEST_CASE("option grammar: every option is range-checked or refused where it doe
   const std::string interp = "interpolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never;
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"eval --quick --data " + q(c.dir) + " --out " + never, "exclude each other"},
-      {"eval --quick --samples 0 --out " + never, "--samples"},
-      {"eval --quick --identities 0 --out " + never, "--identities"},
-      {"train --body mannequin --identities 2 --frames 0 --out " + never, "--frames"},
-      {"train --body mannequin --identities 2 --frame-pairs 0 --out " + never, "--frame-pairs"},
-      {"train --body mannequin --identities 2 --max-iterations 0 --out " + never, "--max-iterations"},
+      {"eval --quick --samples -1 --out " + never, "eval: samples must be between 0 and 100000000, got -1"},
+      {"eval --quick --identities -1 --out " + never, "eval: identities must be between 0 and 10000, got -1"},
+      {"train --body mannequin --identities 2 --frames -1 --out " + never, "train: frames must be between 0 and 1000000, got -1"},
+      {"train --body mannequin --identities 2 --frame-pairs -1 --out " + never,
+       "train: max_samples must be between 0 and 100000000, got -1"},
+      {"train --body mannequin --identities 2 --max-iterations 0 --out " + never,
+       "train: geodesic.lbfgs.max_iterations must be between 1 and 100000, got 0"},
       {"train --sequences " + q(c.dir) + " --resolution 900 --out " + never, "--resolution applies to --body only"},
-      {interp + " --max-iterations 0", "--max-iterations"},
+      // Ranges are the library's: its message names the option struct's field.
+      {interp + " --max-iterations 0", "interpolation: iterations must be between 1 and 100000, got 0"},
       {interp + " --linear --max-iterations 5", "exclude each other"},
-      {interp + " --points 1", "--points"},
-      {interp + " --retrieval-points 1", "--retrieval-points"},
+      {interp + " --points 1", "interpolation: points must be between 2 and 1000, got 1"},
+      {interp + " --retrieval-points 1", "registration: points must be between 2 and 100, got 1"},
+      {interp + " --points x", "--points: expected an integer, got 'x'"},
       {"compare " + q(c.scan) + " " + q(c.scan) + " --errors-ply " + q(c.dir + "/x.obj"), "PLY"},
       {"register " + q(c.model) + " " + q(c.scan) + " --out " + never + " --align sideways", "--align"},
-      {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --steps 0", "--steps"},
+      {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --steps 0", "shoot: K must be between 1 and 10000, got 0"},
       {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --linear --tolerance 1",
        "exclude each other"},
-      {"generate " + q(c.model) + " --fit " + q(c.b) + " --out " + never + " --count 0", "--count"}};
+      {"generate " + q(c.model) + " --fit " + q(c.b) + " --out " + never + " --count 0", "generate: count must be between 1 and 100000, got 0"}};
   check_refused(cases, true);
   CHECK(nothing_left(c.dir + "/never7"));
   CHECK_FALSE(fs::exists(c.dir + "/x.obj"));

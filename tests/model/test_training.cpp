@@ -275,7 +275,7 @@ TEST_CASE("check_body_training_data refuses, before any body is built, what trai
   d.identities = 1;
   CHECK_NOTHROW(check_body_training_data("mannequin", d));  // the mannequin's train motions
   d.identities = 0;
-  CHECK_THROWS_WITH_AS(check_body_training_data("mannequin", d), "train: at least one identity is needed, got 0",
+  CHECK_THROWS_WITH_AS(check_body_training_data("mannequin", d), "train: identities must be between 1 and 100000, got 0",
                        InputError);
   d.identities = 1;
   d.random_motions = 2;  // the pose sampler needs a MakeHuman rig

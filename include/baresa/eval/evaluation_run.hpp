@@ -27,6 +27,11 @@ struct EvaluationRunOptions {
   std::string command;                   // the command line the report records ("": evaluation_command)
 };
 
+// The option ranges run_evaluation refuses before any work, as an InputError "eval: NAME must
+// be ..., got V" (core/option_range.hpp): identities 0..10000, samples 0..100000000 (0: the
+// protocol's), unseen -1..1000 (-1: the protocol's).
+void check_evaluation_run_options(const EvaluationRunOptions& options);
+
 // The `baresa eval` command line that runs these options (the report's "Regenerate with"):
 // only the options that differ from the protocol's, the device quoted, --out last.
 std::string evaluation_command(const EvaluationRunOptions& options);

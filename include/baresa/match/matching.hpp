@@ -56,7 +56,11 @@ struct MatchResult {
   Mesh mesh(std::size_t i) const { return Mesh{path.at(i), faces}; }
 };
 
-// Throws InputError for invalid meshes or an empty schedule.
+// The option ranges match refuses before any work, as an InputError "match: NAME must be ...,
+// got V" (core/option_range.hpp): points 0 (the schedule's) or 2..1000, a schedule with stages.
+void check_match_options(const MatchOptions& options);
+
+// Throws InputError for invalid meshes or options (check_match_options).
 MatchResult match(const Mesh& source, const Mesh& target, const MatchOptions& options = {});
 
 }  // namespace baresa

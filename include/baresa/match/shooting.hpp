@@ -200,6 +200,11 @@ class ShootingError : public Error {
 // "too far apart", "degenerate mesh" or "numerical failure".
 const char* to_string(ShootingError::Kind kind);
 
+// The option ranges shoot and shoot_velocity refuse before any work, as an InputError "shoot:
+// NAME must be ..., got V" (core/option_range.hpp): K 1..10000, tolerance > 0, max_iterations
+// 1..100000, substeps 0..4096 (0: automatic), max_substeps >= 1.
+void check_shooting_options(const ShootingOptions& options, int K);
+
 // x_0 .. x_K from x_0 and x_1 (K >= 1; K = 1 returns {x_0, x_1}).
 ShootingResult shoot(std::shared_ptr<const H2Metric> metric,
                      std::shared_ptr<const Parametrization> parametrization,

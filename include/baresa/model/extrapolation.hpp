@@ -21,6 +21,11 @@ struct Extrapolation {
   nlohmann::json report;                    // shooting_report_json's
 };
 
+// The option ranges extrapolate refuses before any work: the shot's (check_shooting_options,
+// K = steps, also for the linear model's line) and the registration's of scan inputs
+// (check_registration_options).
+void check_extrapolation_options(int steps, const ShootingOptions& shooting, const RegistrationOptions& registration);
+
 // `a` and `b` are registered in place when they are scans (labels "register A", "register B");
 // `linear`: the linear model's line a + k (b - a), no metric.
 Extrapolation extrapolate(const LatentModel& model, LatentInput& a, LatentInput& b, int steps, bool linear,

@@ -86,6 +86,12 @@ struct GenerationResult {
   double seconds = 0.0;
 };
 
+// The option ranges generate_bodies refuses before any work, as an InputError "generate: NAME
+// must be ..., got V" (core/option_range.hpp): count 1..100000, steps 1..999
+// (steps + 1 interpolation points), pose_components and shape_components >= 1,
+// geodesic_iterations 1..100000.
+void check_generation_options(const GenerationOptions& options);
+
 // The velocity of every code (geodesic_velocity), then the mixtures fitted to them (pose and
 // shape parts separately, seeds seed and seed + 1), options.count draws (per body one pose
 // draw, then one shape draw, from one stream seeded seed ^ 0x9e3779b97f4a7c15), each shot

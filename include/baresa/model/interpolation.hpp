@@ -76,7 +76,12 @@ struct InterpolationResult {
   double seconds = 0.0;
 };
 
-// Throws InputError for codes of the wrong size or K < 2.
+// The option ranges interpolate refuses before any work, as an InputError "interpolation: NAME
+// must be ..., got V" (core/option_range.hpp): points 2..1000, sigma and lambda >= 0 (0: the
+// model's calibrated data term), iterations 1..100000, tolerance > 0.
+void check_interpolation_options(const InterpolationOptions& options);
+
+// Throws InputError for codes of the wrong size or options out of range.
 InterpolationResult interpolate(const LatentModel& model, const InterpolationEnd& a,
                                 const InterpolationEnd& b, const InterpolationOptions& options = {},
                                 const LatentContext* context = nullptr);

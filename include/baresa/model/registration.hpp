@@ -148,6 +148,10 @@ struct RegistrationOptions {
   std::string label = "register";
 };
 
+// The option ranges register_scan and register_batch refuse before any work, as an InputError
+// "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100.
+void check_registration_options(const RegistrationOptions& options);
+
 // Options with the model's schedule (what register, interpolate, transfer, extrapolate and
 // Python use unless a schedule is given).
 RegistrationOptions default_registration_options(const LatentModel& model);

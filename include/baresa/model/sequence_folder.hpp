@@ -53,6 +53,10 @@ struct SequenceFolderOutcome {
   double seconds = 0;  // the registration (register_sequence's seconds; 0 when every frame was done)
 };
 
+// The folder options' ranges, as an InputError "sequence folder: NAME must be ..., got V":
+// sheet_every >= 1 (register_sequence_folder and register_sequence_folders check it first).
+void check_sequence_folder_options(const SequenceFolderOptions& folder);
+
 // Registers the frames of `input` (sequence_frame_files) into `out` as above, resuming after
 // the frames already there. Frames are read with read_scan (units checked against the model).
 SequenceFolderOutcome register_sequence_folder(const LatentModel& model, const LatentContext& context,

@@ -129,6 +129,12 @@ struct SequencePrefix {
 // kill after it leaves that frame done. `prefix` frames are not reported again.
 using SequenceFrameDone = std::function<void(const SequenceFrameResult&)>;
 
+// The option ranges register_sequence (and the sequence folders) refuse before any work, as an
+// InputError "sequence: NAME must be ..., got V" (core/option_range.hpp): window 1..64, fps in
+// (0, 1000], temporal_weight >= 0, search_ratio >= 0, frame_sigma > 0, the iteration counts
+// >= 0, and the registration's own (check_registration_options).
+void check_sequence_options(const SequenceOptions& options);
+
 // Throws InputError when `count` < 1, the options are invalid, or no frame of the sequence has a
 // scan; a bridged frame is not an error. `context` is built when null.
 SequenceResult register_sequence(const LatentModel& model, int count, const SequenceReader& read,

@@ -80,6 +80,12 @@ struct TrainingReport {
   std::optional<MetricChoice> metric_choice;  // with choose_metric
 };
 
+// The option ranges train_latent_model refuses before any work, as an InputError "train: NAME
+// must be ..., got V" (core/option_range.hpp): pose_dims and shape_dims 0..100000 (not both
+// 0), max_samples 0..100000000 (0: as many as fit), geodesic.lbfgs.max_iterations 1..100000,
+// each of geodesic.points 2..1000.
+void check_training_options(const TrainingOptions& options);
+
 // Sequences and identities in the template's connectivity. identities may be empty only when
 // shape_dims == 0 (and sequences only when pose_dims == 0).
 LatentModel train_latent_model(const Mesh& template_mesh, const SequenceSet& sequences,
@@ -128,7 +134,9 @@ struct BodyTrainingData {
 // depend on the body's folder, not on its mesh): at least one identity, random motions only on
 // a MakeHuman-format body folder (the pose sampler works on its cmu_mb rig), motions that the
 // body has (synth::BodySource::motion_selection), some motion at all. `body` is the body's
-// spec ("mannequin" or a folder). Throws InputError; train_latent_model checks the same.
+// spec ("mannequin" or a folder); and the ranges: identities 1..100000, random_motions
+// 0..100000, fps > 0, frames 0..1000000 (0: whole motions), shape_identities 0..100000.
+// Throws InputError; train_latent_model checks the same.
 void check_body_training_data(const std::string& body, const BodyTrainingData& data);
 
 LatentModel train_latent_model(const synth::BodySource& body, const BodyTrainingData& data,

@@ -46,6 +46,10 @@ struct ScanResult {
 };
 
 // Throws InputError for an invalid mesh or options.
+// The option ranges simulate_scan and scan_meshed_surface refuse before any work, as an
+// InputError "scan: NAME must be ..., got V" (core/option_range.hpp): voxel > 0, noise >= 0,
+// holes 0..max_scan_holes, hole_radius > 0 (with holes), cameras 1..64, close_radius 0..16.
+void check_scan_options(const ScanOptions& opts);
 ScanResult simulate_scan_detailed(const Mesh& posed_body, const ScanOptions& opts);
 Mesh simulate_scan(const Mesh& posed_body, const ScanOptions& opts);
 

@@ -62,6 +62,17 @@ struct DatasetSummary {
   nlohmann::json summary;          // {"command", "count" or "motions", ...}: what was made
 };
 
+// The option ranges the writers below refuse before any work, as an InputError "synth: NAME
+// must be ..., got V" (core/option_range.hpp): the mannequin's resolution 500..100000; count
+// 1..100000 (identities, scans); random_motions 0..100000; fps > 0; frames 0..1000000 (0: the
+// motion's own length); noise_mm >= 0; holes 0..max_scan_holes; hole_radius and voxel > 0;
+// cameras 1..64.
+void check_dataset_options(const DatasetOptions& body);
+void check_sequence_set_options(const SequenceSetOptions& options);
+void check_identity_set_options(const IdentitySetOptions& options);
+void check_scan_set_options(const ScanSetOptions& options);
+void check_export_options(const ExportOptions& options);
+
 DatasetSummary write_sequence_set(const std::string& dir, const DatasetOptions& body, const SequenceSetOptions& options);
 DatasetSummary write_identity_set(const std::string& dir, const DatasetOptions& body, const IdentitySetOptions& options);
 DatasetSummary write_scan_set(const std::string& dir, const DatasetOptions& body, const ScanSetOptions& options);

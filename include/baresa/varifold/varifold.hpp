@@ -153,9 +153,14 @@ struct VarifoldBreakdown {
   double distance() const { return ss - 2.0 * st + tt; }
 };
 
+// The option ranges VarifoldKernel refuses when it is made, as an InputError "varifold: NAME
+// must be ..., got V" (core/option_range.hpp): sigma > 0; truncation_radius, cluster_ratio,
+// grid_ratio and tolerance >= 0 (0: the default); grid_order 0 (the default) or even in 2..16.
+void check_varifold_options(const VarifoldOptions& options);
+
 class VarifoldKernel {
  public:
-  // Throws InputError for a non-positive or non-finite σ or truncation radius.
+  // Throws InputError for options out of range (check_varifold_options).
   explicit VarifoldKernel(VarifoldOptions options);
   ~VarifoldKernel();
   VarifoldKernel(const VarifoldKernel&) = delete;
