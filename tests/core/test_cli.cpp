@@ -177,14 +177,24 @@ TEST_CASE("one option grammar: short forms, unknown and repeated options, values
   CHECK(needs.err.find("--out needs a value") != std::string::npos);
   CHECK(run("render " + cube + " -o '" + dir + "/a.png' --size 32 -q").code == 0);
   CHECK(std::filesystem::exists(dir + "/a.png"));
-  // Zero and negative counts alike; 0 never means "the default".
+  // Zero and negative counts alike where the CLI checks (render's grid never reaches the
+  // library's options); a value that goes into the library is refused by the library's check,
+  // whose message names its field (0 is the library's "the motion's length" for synth frames
+  // and "the schedule's" for match points).
   for (const char* v : {"0", "-1"}) {
     const Result g = run("render " + cube + " --out '" + dir + "/g.png' --grid " + v);
     CHECK(g.code == 2);
     CHECK(g.err.find("--grid") != std::string::npos);
-    CHECK(run("synth sequences --frames " + std::string(v) + " --out '" + dir + "/s'").code == 2);
-    CHECK(run("match " + cube + " " + cube + " --out '" + dir + "/m' --points " + v).code == 2);
   }
+  const Result frames = run("synth sequences --frames -1 --out '" + dir + "/s'");
+  CHECK(frames.code == 2);
+  CHECK(frames.err.find("synth: frames must be between 0 and 1000000, got -1") != std::string::npos);
+  const Result points = run("match " + cube + " " + cube + " --out '" + dir + "/m' --points 1");
+  CHECK(points.code == 2);
+  CHECK(points.err.find("match: points must be between 2 and 1000, got 1") != std::string::npos);
+  const Result parse = run("match " + cube + " " + cube + " --out '" + dir + "/m' --points 2.5");
+  CHECK(parse.code == 2);
+  CHECK(parse.err.find("--points: expected an integer, got '2.5'") != std::string::npos);
   // Mutually exclusive options and options that need another.
   const Result ex = run("match " + cube + " " + cube + " --out '" + dir + "/m' --print-schedule body");
   CHECK(ex.code == 2);
@@ -469,7 +479,7 @@ TEST_CASE("every option a command's parser reads is named by its --help (and so 
   const fs::path cli_dir = fs::path(asset("../../src/cli"));
   REQUIRE(fs::is_directory(cli_dir));
   const std::regex lookup_re(
-      R"(args\.(?:option|flag|number|integer|required|integer_positive|integer_nonnegative|integer_in|number_positive|number_nonnegative)\("(--[a-z][a-z0-9-]*)\")");
+      R"(args\.(?:option|flag|number|integer|required|integer_positive|integer_nonnegative|integer_in|int_value|number_positive|number_nonnegative)\("(--[a-z][a-z0-9-]*)\")");
   int files = 0, checked = 0;
   for (const auto& entry : fs::directory_iterator(cli_dir)) {
     const std::string file = entry.path().filename().string();
