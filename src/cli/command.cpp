@@ -184,16 +184,6 @@ long long integer_within(const std::optional<std::string>& v, const std::string&
   return x;
 }
 
-// strict: x > 0, else x >= 0.
-double number_above_zero(const std::optional<std::string>& v, const std::string& name, double fallback, bool strict) {
-  if (!v) return fallback;
-  const double x = parse_double(*v, name);
-  if (strict ? !(x > 0) : x < 0)
-    throw UsageError(name + ": expected " + (strict ? "a positive number (> 0)" : "a number >= 0") + ", got " +
-                     quoted(*v));
-  return x;
-}
-
 }  // namespace
 
 long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) {
@@ -209,12 +199,12 @@ long long Args::integer_nonnegative(const std::string& name, long long fallback)
   return integer_within(option(name), name, fallback, 0, LLONG_MAX, "an integer >= 0");
 }
 
-double Args::number_positive(const std::string& name, double fallback) {
-  return number_above_zero(option(name), name, fallback, true);
-}
-
 double Args::number_nonnegative(const std::string& name, double fallback) {
-  return number_above_zero(option(name), name, fallback, false);
+  const std::optional<std::string> v = option(name);
+  if (!v) return fallback;
+  const double x = parse_double(*v, name);
+  if (x < 0) throw UsageError(name + ": expected a number >= 0, got " + quoted(*v));
+  return x;
 }
 
 void Args::retired(const std::string& old_name, const std::string& replacement) {

@@ -60,7 +60,6 @@ class Args {
   long long integer_positive(const std::string& name, long long fallback);
   long long integer_nonnegative(const std::string& name, long long fallback);
   long long integer_in(const std::string& name, long long fallback, long long lo, long long hi);
-  double number_positive(const std::string& name, double fallback);
   double number_nonnegative(const std::string& name, double fallback);
   // A verb ("synth sequences"): the first token when it is one of WORDS, consumed and
   // returned; "" otherwise (the verb must come first, so "--out scans" is no verb).
