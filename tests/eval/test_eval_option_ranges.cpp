@@ -9,22 +9,11 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
-
-namespace {
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using baresa::test::refusal;
 
 TEST_CASE("check_evaluation_run_options: identities 0..10000, samples 0..1e8, unseen -1..1000") {
   eval::EvaluationRunOptions o;

@@ -9,20 +9,10 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
+
 using namespace baresa;
-
-namespace {
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using baresa::test::refusal;
 
 TEST_CASE("check_shooting_options: K 1..10000, tolerance > 0, max_iterations 1..100000, substeps 0..4096") {
   ShootingOptions o;

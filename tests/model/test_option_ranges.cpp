@@ -15,21 +15,15 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
+using baresa::test::refusal;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const LatentModel& tetra_model() {
   static const LatentModel model = LatentModel::load(test::asset("model_tetra"));

@@ -7,20 +7,10 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
+
 using namespace baresa;
-
-namespace {
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using baresa::test::refusal;
 
 TEST_CASE("check_scan_options: voxel > 0, noise >= 0, holes 0..1000, cameras 1..64, close_radius 0..16") {
   ScanOptions o;

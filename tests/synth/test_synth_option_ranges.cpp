@@ -10,23 +10,12 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
 #include "test_support.hpp"
 
 using namespace baresa;
+using baresa::test::refusal;
 using namespace baresa::synth;
-
-namespace {
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST_CASE("synth option ranges: counts, frames, fps, the scans' noise, holes, cameras and voxel") {
   DatasetOptions body;

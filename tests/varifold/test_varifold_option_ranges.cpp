@@ -8,18 +8,13 @@
 #include <functional>
 #include <string>
 
+#include "option_refusal.hpp"
+
 using namespace baresa;
+using baresa::test::refusal;
 
 namespace {
 
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 VarifoldOptions with_sigma() {
   VarifoldOptions o;
