@@ -285,9 +285,8 @@ void check_evaluation_run_options(const EvaluationRunOptions& o) {
 
 EvaluationRunResult run_evaluation(const EvaluationRunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  check_evaluation_run_options(o);
+  check_evaluation_run_options(o);  // the options, every input and the output folder before any work
   const std::string& out = o.out;
-  // Every input and the output folder are checked before any work.
   std::shared_ptr<const LatentModel> model;
   if (o.model) model = std::make_shared<const LatentModel>(LatentModel::load(*o.model));
   EvalProtocol protocol;
