@@ -121,7 +121,6 @@ void check_generation_options(const GenerationOptions& options) {
 namespace {
 
 // Options in range and every code of the model's size and finite, before any work.
-
 void check_generation_input(const LatentModel& model, const std::vector<Eigen::VectorXd>& codes,
                             const GenerationOptions& options) {
   check_generation_options(options);
