@@ -278,7 +278,21 @@ int run(int argc, char** argv) {
     ts.faces = model.faces();
     const auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(ts));
     const auto target = std::shared_ptr<const VarifoldKernel::Target>(kernel->prepare_target(scan_f));
-    const double truth_data = normalised_distance_term(kernel, target, model.faces())(model.decode(fl.code), nullptr);
+    // A single-view scan is compared with the faces its camera sees of the floor's body, as
+    // the registration compares it.
+    const Vertices floor_body = model.decode(fl.code);
+    const Faces truth_faces =
+        r.single_view ? faces_seen_by_view(Mesh{floor_body, model.faces()}, fl.rotation * r.view.toward) : model.faces();
+    const double truth_data = normalised_distance_term(kernel, target, truth_faces)(floor_body, nullptr);
+    // The camera's true direction (scan frame: in front, +Z, raised by the scan's elevation)
+    // against the one the registration read from the scan's area vector.
+    const double el = so.camera_elevation_deg * kDeg;
+    const Eigen::Vector3d true_toward(0.0, std::sin(el), std::cos(el));
+    const double view_error_deg = r.single_view ? std::acos(std::clamp(true_toward.dot(r.view.toward), -1.0, 1.0)) / kDeg : 0.0;
+    const double truth_data_true_view =
+        r.single_view ? normalised_distance_term(kernel, target, faces_seen_by_view(Mesh{floor_body, model.faces()},
+                                                                                     fl.rotation * true_toward))(floor_body, nullptr)
+                      : truth_data;
     GeodesicOptions go;
     go.points = {last.stage.points};
     go.progress = false;
@@ -326,7 +340,9 @@ int run(int argc, char** argv) {
     nlohmann::json starts_json = nlohmann::json::array();
     for (const auto& st : r.starts) starts_json.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
     rows.push_back({{"scan", s}, {"pose", what}, {"heading_deg", heading / kDeg}, {"topology", topology},
-                    {"scan_faces", scan.F.rows()}, {"floor", fl.mean_error}, {"latent", verr.mean()},
+                    {"scan_faces", scan.F.rows()}, {"openness", r.view.openness}, {"single_view", r.single_view},
+                    {"view_error_deg", view_error_deg}, {"truth_data_true_view", truth_data_true_view},
+                    {"floor", fl.mean_error}, {"latent", verr.mean()},
                     {"latent_max", verr.maxCoeff()}, {"latent_chamfer", lf.chamfer},
                     {"refined", r.refinement ? nlohmann::json(refined_err) : nlohmann::json(nullptr)},
                     {"refined_chamfer", r.refinement ? nlohmann::json(refined_chamfer) : nlohmann::json(nullptr)},

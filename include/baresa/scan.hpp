@@ -4,5 +4,6 @@
 #include <baresa/scan/mesh_cleanup.hpp>
 #include <baresa/scan/remesh.hpp>
 #include <baresa/scan/scan.hpp>
+#include <baresa/scan/scan_view.hpp>
 #include <baresa/scan/surface_bvh.hpp>
 #include <baresa/scan/surface_distances.hpp>

@@ -70,9 +70,10 @@ py::array_t<double> codes_to_numpy(const PathCodes& codes) {
 
 // The options of register and register_batch (as the CLI's retrieval options).
 RegistrationOptions registration_options(const py::handle& schedule, int points, const std::string& align,
-                                         bool truncate, bool refine, const std::string& backend,
-                                         const py::handle& device, bool quiet) {
+                                         const std::string& view, bool truncate, bool refine,
+                                         const std::string& backend, const py::handle& device, bool quiet) {
   RegistrationOptions ro;
+  ro.view = scan_view_mode_from_string(view);
   ro.refine = refine;
   ro.schedule = latent_schedule(schedule);
   ro.points = points;
@@ -87,9 +88,9 @@ RegistrationOptions registration_options(const py::handle& schedule, int points,
 
 py::tuple register_scan_py(const LatentModel& model, const py::handle& VT, const py::handle& FT,
                            const py::handle& schedule, int points, const std::string& align,
-                           bool truncate, bool refine, const std::string& backend, const py::handle& device,
-                           bool quiet) {
-  RegistrationOptions ro = registration_options(schedule, points, align, truncate, refine, backend, device, quiet);
+                           const std::string& view, bool truncate, bool refine, const std::string& backend,
+                           const py::handle& device, bool quiet) {
+  RegistrationOptions ro = registration_options(schedule, points, align, view, truncate, refine, backend, device, quiet);
   const Mesh scan = to_mesh(VT, FT, "scan");
   if (scan.F.rows() == 0) throw InputError("scan: no faces (a scan needs faces)");
   check_scan_units(scan, model, ro.alignment, "scan");
@@ -429,10 +430,10 @@ py::tuple generate_py(const LatentModel& model, const py::handle& fit, int count
 // As `baresa register SCAN... --out DIR` in batch layout (model/registration_folder.hpp): one
 // registration folder per scan, summary.csv/summary.json, resumable; returns the summary.
 py::dict register_batch_py(const LatentModel& model, const std::vector<std::string>& scans, const std::string& out,
-                           const py::handle& schedule, int points, const std::string& align, bool truncate,
-                           bool refine, bool png, const std::string& shard, const std::string& backend,
-                           const py::handle& device, bool quiet) {
-  RegistrationOptions ro = registration_options(schedule, points, align, truncate, refine, backend, device, quiet);
+                           const py::handle& schedule, int points, const std::string& align,
+                           const std::string& view, bool truncate, bool refine, bool png, const std::string& shard,
+                           const std::string& backend, const py::handle& device, bool quiet) {
+  RegistrationOptions ro = registration_options(schedule, points, align, view, truncate, refine, backend, device, quiet);
   const std::vector<batch::Item> items = collect_scans(scans);
   if (items.empty()) throw InputError((scans.empty() ? std::string("scans") : scans[0]) + ": no .obj or .ply scans found");
   const batch::Shard part = batch::parse_shard(shard, "shard");
@@ -452,14 +453,16 @@ py::dict register_batch_py(const LatentModel& model, const std::vector<std::stri
 void bind_latent(py::module_& m) {
   py::class_<LatentModel> cls = py::reinterpret_borrow<py::class_<LatentModel>>(m.attr("LatentModel"));
   cls.def("register", &register_scan_py, py::arg("VT"), py::arg("FT"), py::arg("schedule") = py::none(),
-          py::arg("points") = 5, py::arg("align") = "rigid", py::arg("truncate") = true,
+          py::arg("points") = 5, py::arg("align") = "rigid", py::arg("view") = "auto", py::arg("truncate") = true,
           py::arg("refine") = true, py::arg("backend") = "opencl", py::arg("device") = py::none(),
           py::arg("quiet") = false,
           "Latent code retrieval of a scan (VT, FT) of any connectivity, as `baresa register`:\n"
           "rigid pre-alignment (align: 'rigid', 'similarity' or 'none'), a latent path from the\n"
           "template through the stages of a schedule (None: the model's own, calibrated by training; a name,\n"
           "a JSON file or a dict) started from the best bodies and headings of a global search, then\n"
-          "re-alignment and the last stage again; refine=True: a vertex-space match from the latent body\n"
+          "re-alignment and the last stage again; view: 'whole', 'single' (one camera's scan: compared\n"
+          "with the faces of the body that camera sees, no refinement) or 'auto' (as `register --view`);\n"
+          "refine=True: a vertex-space match from the latent body\n"
           "(info['refined'], info['refinement']; the code stays the latent fit).\n"
           "The scan must be in metres like the model (a scan ~1000x larger raises ValueError:\n"
           "millimetres?) unless align='similarity'.\n"
@@ -467,7 +470,7 @@ void bind_latent(py::module_& m) {
           "files: docs/commands.md) and the arrays codes (N, k), vertices (N, V, 3) in the model's\n"
           "frame, registered (V, 3) and refined (V, 3, with refine) in the scan's frame.");
   cls.def("register_batch", &register_batch_py, py::arg("scans"), py::arg("out"), py::arg("schedule") = py::none(),
-          py::arg("points") = 5, py::arg("align") = "rigid", py::arg("truncate") = true,
+          py::arg("points") = 5, py::arg("align") = "rigid", py::arg("view") = "auto", py::arg("truncate") = true,
           py::arg("refine") = true, py::arg("png") = true, py::arg("shard") = "0/1", py::arg("backend") = "opencl",
           py::arg("device") = py::none(), py::arg("quiet") = false,
           "Registers scan files (or every .obj/.ply of folders but *_registration.*) into the batch\n"

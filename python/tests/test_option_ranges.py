@@ -47,6 +47,9 @@ def test_out_of_range_options_are_refused_alike_by_the_cli_and_python(cli, tmp_p
     same_refusal(cli, ["register", folder, scan, "--points", 101, "--out", out, "-q"],
                  lambda: model.register(V, F, points=101, quiet=True),
                  "registration: points must be between 2 and 100, got 101")
+    same_refusal(cli, ["register", folder, scan, "--view", "half", "--out", out, "-q"],
+                 lambda: model.register(V, F, view="half", quiet=True),
+                 "view: expected auto, whole or single, got 'half'")
     same_refusal(cli, ["interpolate", folder, scan, scan, "--points", 1001, "--out", out, "-q"],
                  lambda: model.interpolate(code, code, points=1001, quiet=True),
                  "interpolation: points must be between 2 and 1000, got 1001")

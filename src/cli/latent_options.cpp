@@ -17,6 +17,7 @@ RegistrationOptions registration_options(Args& args, const CommonOptions& common
   // No name: the command has no such option (its paths have their own points).
   if (!points_name.empty()) ro.points = args.int_value(points_name, ro.points);
   ro.alignment = alignment_option(args, "rigid");
+  ro.view = scan_view_mode_from_string(args.option("--view", "auto"));
   ro.truncate = args.truncation(true);
   ro.progress = !common.quiet;
   ro.alignment_options.progress = !common.quiet;

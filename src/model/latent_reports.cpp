@@ -148,6 +148,10 @@ json registration_report_json(const LatentModel& model, const RegistrationResult
   doc["shape_dims"] = model.shape_dims();
   doc["schedule"] = r.schedule_name;  // as run (the model's own unless one was given)
   doc["align"] = to_string(options.alignment);
+  // How the scan covers the body (RegistrationOptions::view): a single-view scan was compared
+  // with the faces its camera sees.
+  doc["view"] = {{"mode", to_string(options.view)}, {"single", r.single_view}, {"openness", r.view.openness},
+                 {"toward", {r.view.toward.x(), r.view.toward.y(), r.view.toward.z()}}};
   doc["points"] = r.path.size();
   doc["energy"] = r.energy;
   doc["code_prior_weight"] = r.code_prior_weight;

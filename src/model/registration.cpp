@@ -33,6 +33,22 @@ PreAlignment pre_alignment_from_string(const std::string& name) {
   throw UsageError("alignment: expected none, rigid or similarity, got '" + name + "'");
 }
 
+const char* to_string(ScanViewMode m) {
+  switch (m) {
+    case ScanViewMode::Auto: return "auto";
+    case ScanViewMode::Whole: return "whole";
+    case ScanViewMode::Single: return "single";
+  }
+  return "?";
+}
+
+ScanViewMode scan_view_mode_from_string(const std::string& name) {
+  if (name == "auto") return ScanViewMode::Auto;
+  if (name == "whole") return ScanViewMode::Whole;
+  if (name == "single") return ScanViewMode::Single;
+  throw UsageError("view: expected auto, whole or single, got '" + name + "'");
+}
+
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -254,6 +270,15 @@ struct Registration {
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   // μ ∇²C of the code prior (empty without one): the preconditioner's end block.
   std::shared_ptr<const Eigen::VectorXd> prior_curvature;
+  // A single-view scan: its camera's direction in the scan's frame (zero: the whole body).
+  Eigen::Vector3d toward = Eigen::Vector3d::Zero();
+
+  // The body's faces the data term compares with the scan placed by g: all of them, or those
+  // the single-view scan's camera sees (its direction carried into the model frame by g).
+  Faces data_faces(const Vertices& body, const SimilarityTransform& g) const {
+    if (!(toward.norm() > 0)) return model.faces();
+    return faces_seen_by_view(Mesh{body, model.faces()}, g.rotation * toward);
+  }
 
   // Stage s of the schedule against `target` (the scan in the model frame).
   StageSetup setup_for(int s, const Mesh* target) const {
@@ -284,12 +309,34 @@ struct Registration {
     }
     return setup;
   }
-  // Runs stage s on `path` (resampled to the stage's N first).
-  StageReport run_stage(int s, PathCodes& path, const Mesh& target) {
-    const StageSetup setup = setup_for(s, &target);
+  // Runs stage s on `path` (resampled to the stage's N first) against `target`, the scan placed
+  // by g; a single-view scan is compared with the faces seen of the path's end as it starts.
+  StageReport run_stage(int s, PathCodes& path, const Mesh& target, const SimilarityTransform& g) {
+    StageSetup setup = setup_for(s, &target);
     if (path.empty()) path = PathCodes(setup.stage.points, Eigen::VectorXd::Zero(model.code_size()));
     else if (static_cast<int>(path.size()) != setup.stage.points) path = resample_path(path, setup.stage.points);
-    return solve_stage(problem, path, setup);
+    if (!(toward.norm() > 0)) return solve_stage(problem, path, setup);
+    // Single view: the seen faces change as the body turns and bends, and a face charged as
+    // seen after it has turned away pulls the wrong way. The stage runs in rounds of at most
+    // view_round iterations, the faces re-chosen from the path's end before each (each round a
+    // smooth problem for L-BFGS), until a round converges or the stage's iterations are spent.
+    constexpr int view_round = 10;
+    const int total = setup.stage.iterations;
+    StageReport sum;
+    for (int done = 0; done < total;) {
+      StageSetup round = setup;
+      round.stage.iterations = std::min(view_round, total - done);
+      round.faces = data_faces(param->decode(path.back()), g);
+      const StageReport r = solve_stage(problem, path, round);
+      const double seconds = sum.seconds + r.seconds;
+      const int iterations = sum.iterations + r.iterations, evaluations = sum.evaluations + r.evaluations;
+      sum = r;
+      sum.stage = setup.stage;
+      sum.seconds = seconds, sum.iterations = iterations, sum.evaluations = evaluations;
+      done += round.stage.iterations;
+      if (r.iterations < round.stage.iterations) break;  // converged within the round
+    }
+    return sum;
   }
 };
 
@@ -297,6 +344,7 @@ struct Registration {
 
 void check_registration_options(const RegistrationOptions& options) {
   check_integer_range("registration", "points", options.points, 2, 100);
+  check_positive_at_most("registration", "single_view_openness", options.single_view_openness, 1.0);
 }
 
 namespace {
@@ -395,6 +443,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   so.fits = std::max(options.search_fits, options.starts);
   so.fit_iterations = options.start_iterations;
   so.up = reg.up;
+  so.toward = frame.rotation * reg.toward;
   so.compute = options.varifold_compute;
   so.progress = options.progress;
   result.search = search_basin(reg.model, reg.scan, frame, so);
@@ -479,7 +528,7 @@ void run_trials_stage(Registration& reg, std::vector<StartTrial>& trials, int s,
   const RegistrationOptions& options = reg.options;
   for (StartTrial& t : trials) {
     if (!t.alive) continue;
-    t.stages.push_back(reg.run_stage(s, t.path, t.target));
+    t.stages.push_back(reg.run_stage(s, t.path, t.target, t.candidate->scan_to_model));
     t.start.objective = t.stages.back().objective;
     t.start.stage_objectives.push_back(t.start.objective);
     if (options.progress && several) {
@@ -593,7 +642,8 @@ void refine_alignment(Registration& reg, PathCodes& path, RegistrationResult& re
   const auto ta = std::chrono::steady_clock::now();
   // Minimise D_σ(g S, T') / <T',T'> over the motion g of the registered body S, starting
   // from the identity (not from matched centroids: a holed scan's centroid is off).
-  const Mesh current{decode_path(*reg.param, {path.back()}).front(), reg.model.faces()};
+  const Vertices end = decode_path(*reg.param, {path.back()}).front();
+  const Mesh current{end, reg.data_faces(end, result.scan_to_model)};
   VarifoldOptions vo;
   vo.sigma = options.refine_sigma > 0 ? options.refine_sigma : result.stages.back().sigma;
   vo.kernel = OrientationKernel::Current;
@@ -638,7 +688,7 @@ void refine_alignment(Registration& reg, PathCodes& path, RegistrationResult& re
   result.scan_to_model = c;
   result.scan.V = c.apply(reg.scan.V);
   result.alignment_seconds += seconds_since(ta);
-  result.stages.push_back(reg.run_stage(reg.nstages - 1, path, result.scan));
+  result.stages.push_back(reg.run_stage(reg.nstages - 1, path, result.scan, result.scan_to_model));
   result.realigned_stage = static_cast<int>(result.stages.size()) - 1;
 }
 
@@ -739,12 +789,25 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
     }
   }
 
+  result.view = scan_view(scan);
+  result.single_view = options.view == ScanViewMode::Single ||
+                       (options.view == ScanViewMode::Auto && result.view.openness >= options.single_view_openness);
+  if (result.single_view) {
+    reg.toward = result.view.toward;
+    if (options.progress) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s: a single-view scan (openness %.2f): compared with the faces its camera sees",
+                    options.label.c_str(), result.view.openness);
+      progress(buf);
+    }
+  }
   const SimilarityTransform frame = align_frame(reg, result);
   const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);
   int next = 0;
   PathCodes path = run_start_trials(reg, candidates, result, &next);
   // Step 5, the remaining stages from the winner.
-  for (int s = next; s < reg.nstages; ++s) result.stages.push_back(reg.run_stage(s, path, result.scan));
+  for (int s = next; s < reg.nstages; ++s)
+    result.stages.push_back(reg.run_stage(s, path, result.scan, result.scan_to_model));
   if (options.alignment != PreAlignment::None && options.refine_alignment) refine_alignment(reg, path, result);
 
   // Step 7, the latent result.
@@ -752,7 +815,13 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   result.code = path.back();
   result.vertices = decode_path(*reg.param, path);
   result.energy = context->metric->path_energy(result.vertices, nullptr, &result.terms);
-  if (options.refine) result.refinement = refine_below_floor(reg, result);
+  if (options.refine && !result.single_view) result.refinement = refine_below_floor(reg, result);
+  if (options.refine && result.single_view) {
+    RegistrationRefinement skipped;
+    skipped.vertices = result.vertices.back();
+    skipped.reason = "skipped: a single-view scan (the vertex match would charge the side its camera did not see)";
+    result.refinement = skipped;
+  }
   result.seconds = seconds_since(t0);
   return result;
 }

@@ -2,6 +2,7 @@
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_solver.hpp>
 #include <baresa/model/registration_search.hpp>
+#include <baresa/scan/scan_view.hpp>
 #include <baresa/varifold/varifold.hpp>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -82,6 +83,26 @@ struct SearchSetting {
     if (!options.move) p.segment<3>(4) = cS - cT;
     return p;
   }
+  // Body b as compared with the scan at heading φ: the whole body, or for a single-view scan
+  // the faces its camera sees with the body turned by φ (the camera's direction turned back
+  // into the body's frame), with those faces' vertex centroid.
+  std::pair<Mesh, Eigen::Vector3d> compared(int b, double phi) const {
+    const Mesh& body = bodies[static_cast<std::size_t>(b)];
+    if (!(options.toward.norm() > 0)) return {body, centres[static_cast<std::size_t>(b)]};
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(phi, up).toRotationMatrix();
+    Mesh seen{body.V, faces_seen_by_view(body, R.transpose() * options.toward)};
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    std::vector<bool> used(static_cast<std::size_t>(body.V.rows()), false);
+    int count = 0;
+    for (Eigen::Index f = 0; f < seen.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (!used[static_cast<std::size_t>(seen.F(f, k))]) {
+          used[static_cast<std::size_t>(seen.F(f, k))] = true;
+          c += body.V.row(seen.F(f, k)).transpose();
+          ++count;
+        }
+    return {std::move(seen), c / std::max(1, count)};
+  }
 };
 
 // Every body of the bank at every grid heading, its coarse distance (decoded bodies and
@@ -95,9 +116,11 @@ std::vector<HeadingPair> coarse_pairs(const LatentModel& model, const std::vecto
     s.kernel.reset_source_clusters();  // the clusters of this body then turn with its faces
     for (int h = 0; h < headings; ++h) {
       const double phi = 2 * M_PI * h / headings;
+      const bool single_view = s.options.toward.norm() > 0;
+      if (single_view) s.kernel.reset_source_clusters();  // other faces at each heading
+      const auto [S, cS] = s.compared(static_cast<int>(b), phi);
       pairs.push_back({static_cast<int>(b), phi,
-                       rigid_motion_objective(s.kernel, s.target, s.bodies[b], s.centres[b], s.cT,
-                                              s.params(phi, s.centres[b]), nullptr)});
+                       rigid_motion_objective(s.kernel, s.target, S, cS, s.cT, s.params(phi, cS), nullptr)});
       ++res.evaluations;
     }
   }
@@ -130,8 +153,9 @@ BasinCandidate fit_pair(const HeadingPair& k, const std::vector<PoseBankEntry>& 
   lo.max_iterations = o.fit_iterations;
   lo.relative_gradient_tolerance = 1e-6;
   lo.initial_step_length = 1e-2;
-  const Mesh& S = s.bodies[static_cast<std::size_t>(k.body)];
-  const Eigen::Vector3d& cS = s.centres[static_cast<std::size_t>(k.body)];
+  const std::pair<Mesh, Eigen::Vector3d> compared = s.compared(k.body, k.phi);
+  const Mesh& S = compared.first;
+  const Eigen::Vector3d& cS = compared.second;
   const Eigen::Vector3d& cT = s.cT;
   const Eigen::Vector3d& up = s.up;
   Eigen::VectorXd p = s.params(k.phi, cS);

@@ -5,6 +5,7 @@
 #include <baresa/scan/mesh_cleanup.hpp>
 #include <baresa/scan/remesh.hpp>
 #include <baresa/scan/scan.hpp>
+#include <baresa/scan/scan_view.hpp>
 #include <cmath>
 #include <limits>
 
@@ -99,74 +100,13 @@ std::vector<bool> visible_faces(const Mesh& mesh, int cameras, double elevation_
                                 double grazing_deg, double pixel_size) {
   std::vector<bool> seen(mesh.F.rows(), false);
   if (cameras < 1 || mesh.F.rows() == 0) return seen;
-  const Eigen::Vector3d lo = mesh.V.colwise().minCoeff().transpose();
-  const Eigen::Vector3d hi = mesh.V.colwise().maxCoeff().transpose();
-  const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  const double extent = (hi - lo).norm();
-  // At most 4096 pixels across the bounding sphere's diameter.
-  const double px = std::max(pixel_size, extent / 4096.0);
-  const int size = static_cast<int>(std::ceil(extent / px)) + 2;
   const double el = elevation_deg * kPi / 180.0;
-  const double cos_grazing = std::cos(grazing_deg * kPi / 180.0);
-  std::vector<double> depth(static_cast<size_t>(size) * size);
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> P(mesh.V.rows(), 3);
   for (int cam = 0; cam < cameras; ++cam) {
     const double az = 2.0 * kPi * cam / cameras;
     // Towards the camera: azimuth about +Y from +Z, raised by the elevation.
     const Eigen::Vector3d toward(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
-    const Eigen::Vector3d right = Eigen::Vector3d(0, 1, 0).cross(toward).normalized();
-    const Eigen::Vector3d up = toward.cross(right);
-    // Screen coordinates in pixels (x right, y down), depth larger = nearer.
-    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-      const Eigen::Vector3d d = mesh.V.row(i).transpose() - centre;
-      P(i, 0) = 0.5 * size + right.dot(d) / px;
-      P(i, 1) = 0.5 * size - up.dot(d) / px;
-      P(i, 2) = toward.dot(d);
-    }
-    std::fill(depth.begin(), depth.end(), -std::numeric_limits<double>::infinity());
-    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-      const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
-      const double ax = P(a, 0), ay = P(a, 1), bx = P(b, 0), by = P(b, 1), cx = P(c, 0), cy = P(c, 1);
-      const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
-      if (!(std::abs(area) > 1e-12)) continue;
-      const int x0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}))));
-      const int x1 = std::min(size - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}))));
-      const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ay, by, cy}))));
-      const int y1 = std::min(size - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}))));
-      const double inv = 1.0 / area;
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const double sx = x + 0.5, sy = y + 0.5;
-          const double wa = ((bx - sx) * (cy - sy) - (by - sy) * (cx - sx)) * inv;
-          const double wb = ((cx - sx) * (ay - sy) - (cy - sy) * (ax - sx)) * inv;
-          const double wc = 1.0 - wa - wb;
-          if (wa < 0 || wb < 0 || wc < 0) continue;
-          const double z = wa * P(a, 2) + wb * P(b, 2) + wc * P(c, 2);
-          double& slot = depth[static_cast<size_t>(y) * size + x];
-          if (z > slot) slot = z;
-        }
-    }
-    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-      if (seen[f]) continue;
-      const Eigen::Vector3d va = mesh.V.row(mesh.F(f, 0)), vb = mesh.V.row(mesh.F(f, 1)),
-                            vc = mesh.V.row(mesh.F(f, 2));
-      const Eigen::Vector3d w = (vb - va).cross(vc - va);
-      const double len = w.norm();
-      if (!(len > 0)) continue;
-      const double cos_view = w.dot(toward) / len;
-      if (cos_view <= cos_grazing) continue;  // facing away, or too oblique to capture
-      const double cx = (P(mesh.F(f, 0), 0) + P(mesh.F(f, 1), 0) + P(mesh.F(f, 2), 0)) / 3;
-      const double cy = (P(mesh.F(f, 0), 1) + P(mesh.F(f, 1), 1) + P(mesh.F(f, 2), 1)) / 3;
-      const double cz = (P(mesh.F(f, 0), 2) + P(mesh.F(f, 1), 2) + P(mesh.F(f, 2), 2)) / 3;
-      const int x = std::clamp(static_cast<int>(std::floor(cx)), 0, size - 1);
-      const int y = std::clamp(static_cast<int>(std::floor(cy)), 0, size - 1);
-      const double zb = depth[static_cast<size_t>(y) * size + x];
-      // The buffer holds the nearest depth at the pixel centre, up to 0.71 px from the
-      // centroid: allow this face's own depth slope over that distance plus a pixel.
-      const double tan_view = std::sqrt(std::max(0.0, 1 - cos_view * cos_view)) / cos_view;
-      const double tol = px * (1.0 + 1.5 * tan_view);
-      if (!(zb > -std::numeric_limits<double>::infinity()) || cz >= zb - tol) seen[f] = true;
-    }
+    const std::vector<bool> by_camera = faces_seen_from(mesh, toward, grazing_deg, pixel_size);
+    for (std::size_t f = 0; f < seen.size(); ++f) seen[f] = seen[f] || by_camera[f];
   }
   return seen;
 }

@@ -355,6 +355,7 @@ TEST_CASE("option grammar: every option is range-checked or refused where it doe
       {interp + " --points x", "--points: expected an integer, got 'x'"},
       {"compare " + q(c.scan) + " " + q(c.scan) + " --errors-ply " + q(c.dir + "/x.obj"), "PLY"},
       {"register " + q(c.model) + " " + q(c.scan) + " --out " + never + " --align sideways", "--align"},
+      {"register " + q(c.model) + " " + q(c.scan) + " --out " + never + " --view half", "view: expected auto, whole or single, got 'half'"},
       {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --steps 0", "shoot: K must be between 1 and 10000, got 0"},
       {"extrapolate " + q(c.model) + " " + q(c.a) + " " + q(c.b) + " --out " + never + " --linear --tolerance 1",
        "exclude each other"},
@@ -406,6 +407,10 @@ TEST_CASE("JSON keys: result files say device, backend, precision, units and the
   for (const char* k : {"device", "backend", "precision", "units", "model_fingerprint", "schedule", "align", "chamfer",
                         "stages", "seconds", "files"})
     CHECK_MESSAGE(doc.contains(k), k);
+  // The fixture's scan surrounds the body: read as whole (RegistrationOptions::view).
+  CHECK(doc["view"]["mode"] == "auto");
+  CHECK(doc["view"]["single"] == false);
+  CHECK(doc["view"]["openness"].get<double>() < 0.25);
   CHECK(doc["units"] == "metres");
   CHECK(doc["model_fingerprint"] == test::fixture_model().fingerprint());
   CHECK((doc["precision"] == "fp64" || doc["precision"] == "fp32"));

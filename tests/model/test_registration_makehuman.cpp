@@ -277,7 +277,7 @@ TEST_CASE("register a side bend with an arm overhead turned 180 deg: front and b
   CHECK(o.refined <= o.latent + 1e-4);
 }
 
-TEST_CASE("register a single-view partial scan turned 120 deg: the heading is right and the refinement keeps the latent fit's correspondences") {
+TEST_CASE("register a single-view partial scan turned 120 deg: read as one camera's view, compared with the faces that camera sees") {
   if (!test::have_makehuman()) return;
   set_progress_enabled(false);
   const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
@@ -298,21 +298,32 @@ TEST_CASE("register a single-view partial scan turned 120 deg: the heading is ri
   // (measured 174°, 391 mm); what is checked here is the heading decision itself.
   ro.code_prior_weight = 0.0;
   const HardOutcome o = register_hard(c, ro);
+  RegistrationOptions whole_body = ro;
+  whole_body.view = ScanViewMode::Whole;
+  const HardOutcome w = register_hard(c, whole_body);
+  // The scan is read as one camera's: open, and the camera in front (+Z) looking down 20°.
+  CHECK(o.result.single_view);
+  CHECK(o.result.view.openness > 0.4);
+  const double el = so.camera_elevation_deg * M_PI / 180.0;
+  const double view_error = std::acos(std::clamp(o.result.view.toward.dot(Eigen::Vector3d(0, std::sin(el), std::cos(el))), -1.0, 1.0));
+  CHECK(view_error * 180.0 / M_PI < 10.0);
+  CHECK(!w.result.single_view);
   REQUIRE(o.result.refinement);
-  const Eigen::RowVector3d shift = (o.result.registered_in_scan_frame().V - c.truth.V).colwise().mean();
-  MESSAGE("single view: mean offset of the registration from the truth " << 1e3 * shift << " mm");
-  MESSAGE("single view, turned 120 deg (" << c.scan.F.rows() << " faces): floor " << 1e3 * c.floor << " mm, latent "
-                                          << 1e3 * o.latent << " mm, refined " << 1e3 * o.refined << " mm, heading error "
-                                          << o.heading_error_deg << " deg; " << o.result.start_reason << "; refinement "
+  MESSAGE("single view, turned 120 deg (" << c.scan.F.rows() << " faces, openness " << o.result.view.openness
+                                          << ", camera read " << view_error * 180.0 / M_PI << " deg off): floor "
+                                          << 1e3 * c.floor << " mm, latent " << 1e3 * o.latent << " mm (as a whole body "
+                                          << 1e3 * w.latent << " mm), heading error " << o.heading_error_deg << " deg ("
+                                          << w.heading_error_deg << "); " << o.result.start_reason << "; refinement "
                                           << o.result.refinement->reason);
-  // The heading is right; the latent fit is not (measured 174 mm against a 12.6 mm floor, the
-  // body displaced by some 110 mm: one side of a body does not fix its depth), and so the check
-  // is the heading and that the refinement does not make it worse.
   CHECK(o.heading_error_deg < 20.0);
-  CHECK(o.refined <= o.latent + 1e-4);
-  // Kept or refused, the reason is stated; a refused refinement returns the latent body.
-  CHECK(!o.result.refinement->reason.empty());
-  if (!o.result.refinement->accepted) CHECK(o.refined == doctest::Approx(o.latent));
+  // Compared with the faces its camera sees, the fit is far closer than compared with the whole
+  // body (measured: see the message; the whole body's data term charges the unseen side).
+  CHECK(o.latent < 0.5 * w.latent);
+  // The vertex refinement is skipped for a single view (it would charge the unseen side), and
+  // says so; refined.obj is the latent body.
+  CHECK(!o.result.refinement->accepted);
+  CHECK(o.result.refinement->reason.find("single-view") != std::string::npos);
+  CHECK(o.refined == doctest::Approx(o.latent));
 }
 
 TEST_CASE("register warns when the runner-up is within the decision margin, and not otherwise") {

@@ -41,6 +41,7 @@
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration_search.hpp>
+#include <baresa/scan/scan_view.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,6 +52,12 @@ enum class PreAlignment { None, Rigid, Similarity };
 const char* to_string(PreAlignment a);
 // "none" | "rigid" | "similarity"; throws UsageError otherwise.
 PreAlignment pre_alignment_from_string(const std::string& name);
+// How the scan covers the body: all around (Whole), from one camera (Single), or decided from
+// the scan's openness (Auto, scan/scan_view.hpp).
+enum class ScanViewMode { Auto, Whole, Single };
+const char* to_string(ScanViewMode m);
+// "auto" | "whole" | "single"; throws UsageError otherwise.
+ScanViewMode scan_view_mode_from_string(const std::string& name);
 
 // The model's default registration schedule: the calibrated one model.json carries, else one
 // calibrated to its energy scale, else the fixed built-in "latent".
@@ -144,12 +151,23 @@ struct RegistrationOptions {
   // (the model's energy scale; 1 without one). 0, or a model without start codes: none.
   // Negative: the model's own (default_code_prior_weight), as default_registration_options sets.
   double code_prior_weight = -1.0;
+  // Single-view scans (scan/scan_view.hpp): the scan holds one side of the body, so a data term
+  // over the whole body charges the side the camera did not see, and a body that hides mass
+  // (turned, flattened, folded) scores below the truth (measured: docs/registration.md). For
+  // such a scan the search and every stage compare it with the faces of the body that its
+  // camera sees (the camera's direction the scan's area vector, turned with the scan by each
+  // start's motion; the faces re-chosen at each stage's start), and the vertex refinement is
+  // skipped (it would charge the unseen side). Auto: single when the scan's openness is at
+  // least single_view_openness.
+  ScanViewMode view = ScanViewMode::Auto;
+  double single_view_openness = 0.25;
   bool progress = true;
   std::string label = "register";
 };
 
 // The option ranges register_scan and register_batch refuse before any work, as an InputError
-// "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100.
+// "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100,
+// single_view_openness in (0, 1].
 void check_registration_options(const RegistrationOptions& options);
 
 // Options with the model's schedule (what register, interpolate, transfer, extrapolate and
@@ -220,6 +238,8 @@ struct RegistrationResult {
   std::string start_reason;               // why it won, in words
   BasinSearchResult search;               // every fitted pair (empty without a search)
   std::optional<RegistrationRefinement> refinement;
+  ScanView view;             // the scan's area vector (scan frame) and openness
+  bool single_view = false;  // compared by the faces its camera sees (RegistrationOptions::view)
   std::string schedule_name;
   double energy = 0.0;  // E of the final path
   double code_prior_weight = 0.0;  // μ / ε of the code prior as run (0: none)

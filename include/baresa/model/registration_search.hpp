@@ -42,6 +42,10 @@ struct BasinSearchOptions {
   bool rotate = true;     // false: no heading search, translation fit only
   bool move = true;       // false: the scan stays where `frame` puts it (ranking only)
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();  // the model's vertical
+  // A single-view scan's camera direction in the framed scan's coordinates (unit; zero: the
+  // scan surrounds the body). Non-zero: each body at each heading is compared by the faces that
+  // camera sees of it (faces_seen_by_view, scan/scan_view.hpp), centroids of those faces matched.
+  Eigen::Vector3d toward = Eigen::Vector3d::Zero();
   ComputeOptions compute;
   bool progress = true;
 };
