@@ -151,6 +151,8 @@ Schedule registration_schedule(const LatentModel& model) {
 
 double calibrated_code_prior_weight(double edge_length) { return edge_length <= 0.02 ? 0.03 : 0.1; }
 
+int calibrated_search_bank(double edge_length) { return edge_length <= 0.02 ? 64 : 24; }
+
 double default_code_prior_weight(const LatentModel& model) {
   return model.code_prior_weight >= 0 ? model.code_prior_weight
                                      : calibrated_code_prior_weight(mean_edge_length(model.template_mesh()));
@@ -433,7 +435,8 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
     return {c};
   }
   BasinSearchOptions so;
-  so.bank = options.search_bank;
+  so.bank = options.search_bank > 0 ? options.search_bank
+                                    : calibrated_search_bank(mean_edge_length(reg.model.template_mesh()));
   // Headings about the vertical when the scan is upright and may be moved; a scan in the
   // model's frame (no alignment) is only ranked against the bank as it stands.
   so.move = options.alignment != PreAlignment::None;

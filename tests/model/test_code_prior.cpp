@@ -138,3 +138,10 @@ TEST_CASE("the code prior's weight: the model's stored one, else 0.03 for a fine
     }
   }
 }
+
+TEST_CASE("the search's bank follows the template: 64 bodies for a fine one, 24 for a coarse one") {
+  CHECK(calibrated_search_bank(0.0105) == 64);  // the 13,380-vertex MakeHuman body
+  CHECK(calibrated_search_bank(0.0308) == 24);  // the 1,558-vertex one
+  CHECK(calibrated_search_bank(0.02) == 64);
+  CHECK(RegistrationOptions{}.search_bank == 0);  // 0: the template's own
+}

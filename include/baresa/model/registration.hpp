@@ -77,6 +77,13 @@ double mean_edge_length(const Mesh& mesh);
 // surface, and the prior keeps the body from sliding along it; on a fine one the prior's pull
 // towards the training codes costs more on poses they do not contain than it saves.
 double calibrated_code_prior_weight(double edge_length);
+// The global search's bank size for a template of mean edge length h (metres): 64 bodies for a
+// fine template (h ≤ 2 cm), 24 for a coarse one. Measured on bench/unseen_pose_bench, 20 scans
+// each (docs/registration.md): on the full-size 300 + 40 model 64 bodies gave a mean latent
+// error of 8.4 mm against 11.6 with 24; on the low-resolution one 24 gave 20.8 mm against 23.2
+// with 64 (two scans lost to a training body that ranks well at σ 0.2 m and ends in another
+// basin), and the evaluation's unseen poses on that template 37.1 mm (24) against 62.9 (64).
+int calibrated_search_bank(double edge_length);
 // The model's own weight: the one its model.json stores (registration.code_prior_weight, which
 // train writes; 0 turns the prior off), else the rule above for its template.
 double default_code_prior_weight(const LatentModel& model);
@@ -105,13 +112,14 @@ struct RegistrationOptions {
   // Not Auto: every stage's sum method (e.g. Dense, to measure what the defaults save).
   SumMethod sum_method = SumMethod::Auto;
   // The global search: `search_bank` bodies (the template and start codes by farthest-point
-  // sampling) at `search_headings` headings about the vertical (upright scans aligned rigidly;
+  // sampling; 0: calibrated_search_bank of the template's mean edge) at `search_headings` headings about the vertical (upright scans aligned rigidly;
   // otherwise the pre-alignment's heading only), ranked by D/<T,T> at `search_sigma` (varifold,
   // clustered); the best `search_fits` distinct pairs get `start_iterations` L-BFGS iterations
   // of a heading and translation fit. The best `starts` run the stages 0..decide_stage each,
   // and the registration goes on from the lowest objective there. starts = 0: no search (the
   // template at the pre-alignment's heading).
-  int search_bank = 64;
+  // search_bank 0: the template's own (calibrated_search_bank).
+  int search_bank = 0;
   int search_headings = 12;
   double search_sigma = 0.2;
   int search_fits = 8;
