@@ -26,7 +26,7 @@
 // --pose-prefix N keeps the first N pose vectors of the model (its shape basis whole).
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
-//       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--holes K] [--poses sampler|test]
+//       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
@@ -91,6 +91,7 @@ int run(int argc, char** argv) {
   bool refine = true, truth_start = true, partial = false, floor_only = false, truth_only = false;
   double lambda_scale = 1.0, prior_weight = -1.0;
   std::string poses = "sampler";
+  ScanViewMode view = ScanViewMode::Auto;  // --view: how registration reads the scans
   int pose_prefix = 0;  // --floor-only: the floor of the model cut to its first N pose vectors
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -117,12 +118,13 @@ int run(int argc, char** argv) {
     else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
     else if (a == "--lambda-scale") lambda_scale = bench::parse_positive(next(), "--lambda-scale");
     else if (a == "--partial") partial = true;
+    else if (a == "--view") view = scan_view_mode_from_string(next());
     else if (a == "--holes") holes = static_cast<int>(bench::parse_int(next(), "--holes", 0));
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
                        "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] "
-                       "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--holes K] [--poses sampler|test] "
+                       "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--view auto|whole|single] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
   if (model_dir.empty()) throw UsageError("--model DIR is required (a model trained on the shared MakeHuman data)");
@@ -161,6 +163,7 @@ int run(int argc, char** argv) {
   for (auto& st : ro.schedule.stages) st.lambda *= lambda_scale;
   if (prior_weight >= 0) ro.code_prior_weight = prior_weight;
   ro.refine = refine;
+  ro.view = view;
   ro.progress = std::getenv("BENCH_PROGRESS") != nullptr;
   const LatentContext context = make_latent_context(model, ro.h2_compute);
   auto param = model.parametrization();
