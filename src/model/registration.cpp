@@ -376,7 +376,20 @@ SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   const auto [up, up_ratio] = longest_axis(reg.model.template_mesh().V);
   const auto [scan_up, scan_ratio] = longest_axis(reg.scan.V);
   (void)scan_ratio;
-  reg.upright = up_ratio > 1.2 && scan_up == up && options.alignment_options.start_rotations.empty();
+  // A single-view scan also counts as upright when its extent along the vertical is at least
+  // 60 % of the template's height and 75 % of its own longest: a body bent forwards or spread
+  // wide keeps most of its height (one-camera scans of a trunk bent 59°: 1.08 m high, 1.09 deep;
+  // of an arm and a leg out: 1.44 high, 1.55 wide), and the cube's rotations, fitted to one side
+  // of a body against the whole template, are no start for it (those two scans: 711.7 and
+  // 104.2 mm from the cube's rotations, 20.0 and 32.6 mm with the heading search). Whole scans
+  // keep the longest-extent test: a tilted whole scan wider than tall came to 3.2 mm from the
+  // cube's rotations and to 69.9 mm by the heading search (docs/registration.md).
+  const Eigen::Vector3d template_extent =
+      reg.model.template_mesh().V.colwise().maxCoeff() - reg.model.template_mesh().V.colwise().minCoeff();
+  const Eigen::Vector3d scan_extent = reg.scan.V.colwise().maxCoeff() - reg.scan.V.colwise().minCoeff();
+  const bool tall_view = reg.toward.norm() > 0 && scan_extent[up] >= 0.6 * template_extent[up] &&
+                         scan_extent[up] >= 0.75 * scan_extent.maxCoeff();
+  reg.upright = up_ratio > 1.2 && (scan_up == up || tall_view) && options.alignment_options.start_rotations.empty();
   reg.up = Eigen::Vector3d::Unit(up);
   const bool searched = options.starts > 0 && options.search_headings > 1;
   if (reg.upright && options.alignment == PreAlignment::Rigid && searched) {
