@@ -21,12 +21,14 @@
 //       [--start K] [--topology I] [--temporal-weight T[,T..]] [--window W] [--single K]
 //       [--frame-sigma S] [--frame-iterations I] [--window-iterations I] [--search-ratio R]
 //       [--free-shape] [--exact-coarse] [--cut K] [--drop K] [--no-sequence] [--singles-from FILE]
-//       [--json]
+//       [--partial] [--json]
 //   --single K: the single-scan registration of every K-th frame (0: none); --no-sequence: those
 //   alone; --cut K: frame K loses its left arm (faces beyond 20 cm of its outermost left point);
 //   --drop K: frame K is missing (bridged); --exact-coarse: the frames' coarse stages with the
 //   schedule's sums (not clustered); --singles-from FILE: the single-scan registrations of a
-//   previous --json run of the same scans instead of new ones.
+//   previous --json run of the same scans instead of new ones; --partial: every frame seen by one
+//   camera in front (+Z, 20° down; the body turns under it as it moves), as `baresa scan --partial
+//   --cameras 1` takes it.
 //   --model: a model trained on the shared MakeHuman data (full or --template low).
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
@@ -84,7 +86,7 @@ static int run(int argc, char** argv) {
   std::string model_dir, motion_name, weights_text, singles_from;
   int frames = 12, start = 0, topology_index = 0, single_every = 1, window = -1;
   int frame_iterations = -1, window_iterations = -1, cut_frame = -1, drop_frame = -1;
-  bool run_sequence = true, free_shape = false, as_json = false, exact_coarse = false;
+  bool run_sequence = true, free_shape = false, as_json = false, exact_coarse = false, partial = false;
   double fps = 15.0, search_ratio = -1, frame_sigma = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -108,12 +110,13 @@ static int run(int argc, char** argv) {
     else if (a == "--drop") drop_frame = static_cast<int>(bench::parse_int(next(), a, 0));
     else if (a == "--no-sequence") run_sequence = false;
     else if (a == "--singles-from") singles_from = next();
+    else if (a == "--partial") partial = true;
     else if (a == "--json") as_json = true;
     else
       throw UsageError("usage: sequence_bench --model DIR [--motion NAME|random:SEED:I] [--frames T] [--fps F] "
                        "[--start K] [--topology I] [--temporal-weight T[,T..]] [--window W] [--single K] "
                        "[--frame-sigma S] [--frame-iterations I] [--window-iterations I] [--search-ratio R] "
-                       "[--free-shape] [--exact-coarse] [--cut K] [--drop K] [--no-sequence] [--singles-from FILE] [--json]");
+                       "[--free-shape] [--exact-coarse] [--cut K] [--drop K] [--no-sequence] [--singles-from FILE] [--partial] [--json]");
   }
   if (model_dir.empty() || !(fps > 0)) throw UsageError("--model DIR is required; --fps > 0");
   std::vector<double> weights;
@@ -178,6 +181,8 @@ static int run(int argc, char** argv) {
     so.noise = 0.002;
     so.holes = 3;
     so.seed = 100 + k;
+    so.partial = partial;
+    so.cameras = partial ? 1 : so.cameras;
     if (low) {
       scans.push_back(simulate_scan(truth, so));
     } else {
@@ -350,6 +355,7 @@ static int run(int argc, char** argv) {
                         {"fps", fps},
                         {"start", start},
                         {"topology", topology},
+                        {"partial", partial},
                         {"window", so.window},
                         {"free_shape", so.free_shape},
                         {"single_mean_vertex_error", single_mean},
@@ -376,9 +382,9 @@ static int run(int argc, char** argv) {
     std::cout << doc.dump(2) << "\n";
     return 0;
   }
-  std::printf("sequence_bench: %s (heading %.0f deg), %d frames at %g fps from %d, topology %s, model %lld vertices "
+  std::printf("sequence_bench: %s (heading %.0f deg), %d frames at %g fps from %d, topology %s%s, model %lld vertices "
               "%d + %d dims, window %d%s; device %s; CPU %s\n",
-              motion_name.c_str(), heading_degrees, frames, fps, start, topology.c_str(),
+              motion_name.c_str(), heading_degrees, frames, fps, start, topology.c_str(), partial ? ", one camera" : "",
               static_cast<long long>(model.num_vertices()), model.pose_dims(), model.shape_dims(), so.window,
               so.free_shape ? ", free shape" : "", context.device.c_str(), cpu_name().c_str());
   std::printf("  single-scan: mean %.2f mm, %.2f s per frame; one dense distance %.3f s\n", 1e3 * single_mean,

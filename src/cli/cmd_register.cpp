@@ -34,6 +34,11 @@ void print_result(const json& doc, const RegistrationResult& r) {
   const double unit = doc.value("metres_per_scan_unit", 1.0);
   if (std::abs(unit - 1.0) > 1e-3)
     std::printf("  lengths in the model's metres (shown in mm); the scan's unit is %.4g m (fitted scale)\n", unit);
+  if (!doc["view_fit"].is_null())
+    std::printf("  one camera's view: against the %lld faces it sees, sqrt(D) = %.4g, Chamfer = %.4g mm (above: the "
+                "whole body)\n",
+                doc["view_fit"]["faces"].get<long long>(), doc["view_fit"]["sqrt_varifold"].get<double>(),
+                1e3 * doc["view_fit"]["chamfer"].get<double>());
   std::printf("  start: %s (%s)\n", doc["start"].get<std::string>().c_str(), doc["start_reason"].get<std::string>().c_str());
   if (!doc["refinement"].is_null())
     std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s; %s\n",

@@ -97,3 +97,14 @@ void validate_precision(const Vertices& V, Precision precision, const std::strin
 }
 
 }  // namespace baresa
+
+namespace baresa {
+
+double mean_edge_length(const Mesh& mesh) {
+  double sum = 0.0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) sum += (mesh.V.row(mesh.F(f, (k + 1) % 3)) - mesh.V.row(mesh.F(f, k))).norm();
+  return mesh.F.rows() > 0 ? sum / (3.0 * static_cast<double>(mesh.F.rows())) : 0.0;
+}
+
+}  // namespace baresa

@@ -4,6 +4,7 @@
 #include <baresa/h2/h2_json.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/latent_reports.hpp>
+#include <baresa/scan/scan_view.hpp>
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
@@ -102,6 +103,18 @@ json refinement_json(const RegistrationResult& r, const RegistrationOptions& opt
           {"seconds", r.refinement->seconds}};
 }
 
+// A single-view scan shows the side its camera saw: its fit measured against the faces of the
+// registered body that camera sees (faces_seen_by_view with the camera's direction carried into
+// the model frame), where the whole-body figures also charge the side the scan does not show
+// (null for a whole scan).
+json view_fit_json(const RegistrationResult& r, const Mesh& registered, const Mesh& scan_m) {
+  if (!r.single_view) return nullptr;
+  const Mesh seen{registered.V, faces_seen_by_view(registered, r.scan_to_model.rotation * r.view.toward)};
+  const FitMetrics vf = fit_metrics(seen, scan_m);
+  return {{"faces", seen.F.rows()},          {"varifold", vf.varifold}, {"sqrt_varifold", vf.sqrt_varifold},
+          {"chamfer", vf.chamfer},           {"chamfer_squared", vf.chamfer_squared}};
+}
+
 // The pre-alignment (null: none ran).
 json alignment_json(const RegistrationResult& r) {
   if (!r.alignment) return nullptr;
@@ -163,6 +176,7 @@ json registration_report_json(const LatentModel& model, const RegistrationResult
   doc["chamfer_squared"] = fm.chamfer_squared;
   doc["chamfer_samples"] = fm.samples;
   doc["mean_distance_to_scan"] = dist.size() ? dist.mean() : 0.0;
+  doc["view_fit"] = view_fit_json(r, registered, scan_m);
   doc["stages"] = stages;
   doc["start"] = r.start_label;
   doc["start_reason"] = r.start_reason;

@@ -94,15 +94,9 @@ std::pair<int, double> longest_axis(const Vertices& V) {
 
 }  // namespace
 
-double mean_edge_length(const Mesh& mesh) {
-  double sum = 0;
-  long long count = 0;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      sum += (mesh.V.row(mesh.F(f, k)) - mesh.V.row(mesh.F(f, (k + 1) % 3))).norm();
-      ++count;
-    }
-  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+bool compared_as_single_view(const ScanView& view, const RegistrationOptions& options) {
+  return options.view == ScanViewMode::Single ||
+         (options.view == ScanViewMode::Auto && view.openness >= options.single_view_openness);
 }
 
 Schedule calibrated_registration_schedule(double energy_scale, double edge_length) {
@@ -318,11 +312,10 @@ struct Registration {
     if (path.empty()) path = PathCodes(setup.stage.points, Eigen::VectorXd::Zero(model.code_size()));
     else if (static_cast<int>(path.size()) != setup.stage.points) path = resample_path(path, setup.stage.points);
     if (!(toward.norm() > 0)) return solve_stage(problem, path, setup);
-    // Single view: the seen faces change as the body turns and bends, and a face charged as
-    // seen after it has turned away pulls the wrong way. The stage runs in rounds of at most
-    // view_round iterations, the faces re-chosen from the path's end before each (each round a
-    // smooth problem for L-BFGS), until a round converges or the stage's iterations are spent.
-    constexpr int view_round = 10;
+    // Single view: the seen faces change as the body turns and bends. The stage runs in rounds
+    // of at most kSingleViewRound iterations, the faces re-chosen from the path's end before
+    // each, until a round converges or the stage's iterations are spent.
+    constexpr int view_round = kSingleViewRound;
     const int total = setup.stage.iterations;
     StageReport sum;
     for (int done = 0; done < total;) {
@@ -806,8 +799,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   }
 
   result.view = scan_view(scan);
-  result.single_view = options.view == ScanViewMode::Single ||
-                       (options.view == ScanViewMode::Auto && result.view.openness >= options.single_view_openness);
+  result.single_view = compared_as_single_view(result.view, options);
   if (result.single_view) {
     reg.toward = result.view.toward;
     if (options.progress) {

@@ -73,6 +73,7 @@ struct SearchSetting {
   Eigen::Vector3d up;
   std::vector<Mesh> bodies;
   std::vector<Eigen::Vector3d> centres;
+  std::vector<double> edges;  // the bodies' mean edge lengths (single view: the seen faces' pixel)
 
   // The motion's parameters at heading φ (centroids matched), or, for a scan that must not be
   // moved, the identity (t = c_S − c_T undoes the centroid matching).
@@ -90,7 +91,7 @@ struct SearchSetting {
     const Mesh& body = bodies[static_cast<std::size_t>(b)];
     if (!(options.toward.norm() > 0)) return {body, centres[static_cast<std::size_t>(b)]};
     const Eigen::Matrix3d R = Eigen::AngleAxisd(phi, up).toRotationMatrix();
-    Mesh seen{body.V, faces_seen_by_view(body, R.transpose() * options.toward)};
+    Mesh seen{body.V, faces_seen_by_view(body, R.transpose() * options.toward, edges[static_cast<std::size_t>(b)])};
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     std::vector<bool> used(static_cast<std::size_t>(body.V.rows()), false);
     int count = 0;
@@ -113,6 +114,7 @@ std::vector<HeadingPair> coarse_pairs(const LatentModel& model, const std::vecto
   for (std::size_t b = 0; b < bank.size(); ++b) {
     s.bodies.push_back(model.decode_mesh(bank[b].code));
     s.centres.push_back(s.bodies.back().V.colwise().mean().transpose());
+    s.edges.push_back(mean_edge_length(s.bodies.back()));
     s.kernel.reset_source_clusters();  // the clusters of this body then turn with its faces
     for (int h = 0; h < headings; ++h) {
       const double phi = 2 * M_PI * h / headings;

@@ -35,6 +35,8 @@ struct Frame {
   int index = 0;
   std::string name, reason;
   std::optional<Mesh> scan;  // own frame
+  ScanView view;             // how the scan covers the body (its own frame)
+  bool single_view = false;  // compared with the faces its camera sees (compared_as_single_view)
   Mesh scan_model;           // g T (model frame)
   SimilarityTransform g;
   std::optional<RigidAlignmentResult> alignment;
@@ -83,7 +85,15 @@ class Solver {
     auto kernel = std::make_shared<const VarifoldKernel>(stage_varifold_options(s));
     if (sigma) *sigma = s.sigma;
     if (method) *method = s.sum_method != SumMethod::Auto ? s.sum_method : SumMethod::Dense;
-    return normalised_distance_term(kernel, kernel->prepare_target(moved), model_.faces());
+    return normalised_distance_term(kernel, kernel->prepare_target(moved), data_faces(f));
+  }
+
+  // The body's faces a frame's data term compares with its scan: all of them, or for a
+  // single-view frame those its camera sees of the body of its current code (the camera's
+  // direction carried into the model frame by the frame's alignment), as register_scan does.
+  Faces data_faces(const Frame& f) const {
+    if (!f.single_view) return model_.faces();
+    return faces_seen_by_view(Mesh{param_->decode(f.code), model_.faces()}, f.g.rotation * f.view.toward);
   }
 
   // The data term of a frame at its current alignment (last stage of the schedule).
@@ -270,17 +280,34 @@ class Solver {
     const Layout l = layout(static_cast<int>(w.size()), shape_free);
     Eigen::VectorXd x = pack(l, w);
     LbfgsOptions lo;
-    lo.max_iterations = iterations;
     lo.relative_gradient_tolerance = 1e-5;
     lo.function_tolerance = 1e-9;
-    LinearOperator pre = preconditioner(l, w);
     int evaluations = 0;
     const LbfgsObjective f = [&](const Eigen::VectorXd& y, Eigen::VectorXd& g) {
       ++evaluations;
       return objective(l, w, left, y, &g).total;
     };
-    const LbfgsReport r = minimize_lbfgs(f, x, lo, {}, pre);
-    unpack(l, x, w);
+    // With a single-view frame in the window the solve runs in rounds of kSingleViewRound
+    // iterations, its seen faces chosen again from its code before each (register_scan's
+    // rounds), until a round converges or the iterations are spent; otherwise one solve.
+    const bool rounds = std::any_of(w.begin(), w.end(), [](const Frame* x) { return x->scan && x->single_view; });
+    LbfgsReport r;
+    double initial = 0.0;
+    int spent = 0, done = 0;
+    do {
+      if (rounds && done > 0)
+        for (Frame* fr : w)
+          if (fr->scan && fr->single_view) fr->data = data_term(*fr, stage, &fr->sigma, &fr->sum_method);
+      lo.max_iterations = rounds ? std::min(kSingleViewRound, iterations - done) : iterations;
+      const LinearOperator pre = preconditioner(l, w);
+      r = minimize_lbfgs(f, x, lo, {}, pre);
+      unpack(l, x, w);
+      if (done == 0) initial = r.initial_value;
+      spent += r.iterations;
+      done += lo.max_iterations;
+    } while (rounds && r.iterations >= lo.max_iterations && done < iterations);
+    r.initial_value = initial;
+    r.iterations = spent;
     const Parts p = objective(l, w, left, x, nullptr);
     if (o_.progress) {
       char buf[240];
@@ -294,6 +321,10 @@ class Solver {
     const SumMethod stage_method = w.front()->sum_method;
     for (std::size_t i = 0; i < kept.size(); ++i)
       w[i]->data = kept[i], w[i]->sigma = kept_sigma[i], w[i]->sum_method = kept_method[i];
+    // A single-view frame's last-stage term with the faces seen of the body it has now.
+    for (Frame* fr : w)
+      if (fr->scan && fr->single_view && (rounds || !kept.empty()))
+        fr->data = data_term(*fr, last_stage(), &fr->sigma, &fr->sum_method);
     StageReport rep;
     rep.index = static_cast<int>(stage);
     rep.stage = ro_.schedule.stages[stage];
@@ -315,7 +346,7 @@ class Solver {
 
   // The rigid refit of a frame's alignment to the body of its current code, from its g.
   void refit_alignment(Frame& f) const {
-    const Mesh body{param_->decode(f.code), model_.faces()};
+    const Mesh body{param_->decode(f.code), data_faces(f)};
     const Mesh moved{f.g.apply(f.scan->V), f.scan->F};
     RigidAlignmentOptions ao = ro_.alignment_options;
     ao.scale = ro_.alignment == PreAlignment::Similarity;
@@ -472,6 +503,10 @@ class SequenceRun {
     for (int k = start; k < count; ++k) {
       const auto tf = Clock::now();
       Frame f = read_frame(read, k);
+      if (f.scan) {
+        f.view = scan_view(*f.scan);
+        f.single_view = compared_as_single_view(f.view, s_.ro_);
+      }
       // The codes before k, most recent last (window, then final).
       std::vector<const Eigen::VectorXd*> before;
       for (auto it = window_.rbegin(); it != window_.rend() && before.size() < 2; ++it)
@@ -736,6 +771,8 @@ class SequenceRun {
     r.vertices = {model_.template_mesh().V, q};
     r.faces = model_.faces();
     r.scan_to_model = f.g;
+    r.view = f.view;
+    r.single_view = f.single_view;
     r.alignment = f.alignment;
     r.stages = f.stages;
     r.starts = f.starts;

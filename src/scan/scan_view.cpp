@@ -162,12 +162,9 @@ std::vector<bool> faces_seen_from(const Mesh& mesh, const Eigen::Vector3d& towar
   return seen;
 }
 
-Faces faces_seen_by_view(const Mesh& body, const Eigen::Vector3d& toward) {
-  double edges = 0.0;
-  for (Eigen::Index f = 0; f < body.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) edges += (body.V.row(body.F(f, (k + 1) % 3)) - body.V.row(body.F(f, k))).norm();
-  const double mean_edge = body.F.rows() > 0 ? edges / (3.0 * body.F.rows()) : 0.0;
-  const std::vector<bool> seen = faces_seen_from(body, toward, 80.0, std::max(0.005, 0.5 * mean_edge));
+Faces faces_seen_by_view(const Mesh& body, const Eigen::Vector3d& toward, double mean_edge) {
+  const double edge = mean_edge > 0 ? mean_edge : mean_edge_length(body);
+  const std::vector<bool> seen = faces_seen_from(body, toward, 80.0, std::max(0.005, 0.5 * edge));
   const Eigen::Index count = std::count(seen.begin(), seen.end(), true);
   if (count == 0) return body.F;
   Faces kept(count, 3);

@@ -5,6 +5,7 @@
 #include <baresa/core/npy.hpp>
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -185,4 +186,18 @@ TEST_CASE("validate rejects out-of-range indices and empty meshes built in code"
   CHECK(contains(input_error([&] { validate(m, "code"); }), "code: face 0 references vertex 3"));
   m.F = Faces(0, 3);
   CHECK(contains(input_error([&] { validate(m, "code"); }), "no faces"));
+}
+
+TEST_CASE("mean_edge_length counts each face's three edges (a shared edge twice)") {
+  // The unit square as two triangles: edges 1, 1, √2 per face.
+  Mesh m;
+  m.V = Vertices(4, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  m.F = Faces(2, 3);
+  m.F << 0, 1, 2, 0, 2, 3;
+  CHECK(mean_edge_length(m) == doctest::Approx((2.0 + std::sqrt(2.0)) / 3.0).epsilon(1e-14));
+  m.V *= 0.01;  // scales with the mesh
+  CHECK(mean_edge_length(m) == doctest::Approx(0.01 * (2.0 + std::sqrt(2.0)) / 3.0).epsilon(1e-14));
+  m.F = Faces(0, 3);
+  CHECK(mean_edge_length(m) == 0.0);
 }

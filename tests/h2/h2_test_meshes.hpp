@@ -83,13 +83,6 @@ inline Vertices smooth_field(const Vertices& q, std::mt19937& rng, double scale)
   return baresa::test::smooth_direction(q, rng, scale);
 }
 
-inline double mean_edge_length(const Mesh& m) {
-  double sum = 0;
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) sum += (m.V.row(m.F(f, c)) - m.V.row(m.F(f, (c + 1) % 3))).norm();
-  return sum / (3.0 * m.F.rows());
-}
-
 inline double total_area(const Mesh& m) {
   double a = 0;
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {

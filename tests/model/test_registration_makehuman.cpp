@@ -14,10 +14,13 @@
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/model/fit_metrics.hpp>
+#include <baresa/model/latent_context.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <nlohmann/json.hpp>
 
 #include "model/makehuman_low_model.hpp"
 #include "test_support.hpp"
@@ -324,6 +327,20 @@ TEST_CASE("register a single-view partial scan turned 120 deg: read as one camer
   CHECK(!o.result.refinement->accepted);
   CHECK(o.result.refinement->reason.find("single-view") != std::string::npos);
   CHECK(o.refined == doctest::Approx(o.latent));
+  // result.json's view_fit measures the fit against the faces the camera sees; the whole-body
+  // Chamfer also charges the side the scan does not show, so it is the larger.
+  const LatentModel& model = test::trained_low_res_model();
+  const nlohmann::json doc = registration_report_json(model, o.result, ro, make_latent_context(model), c.scan);
+  REQUIRE(!doc["view_fit"].is_null());
+  const double one_view = doc["view_fit"]["chamfer"].get<double>(), whole = doc["chamfer"].get<double>();
+  const double seen = doc["view_fit"]["faces"].get<double>() / static_cast<double>(model.faces().rows());
+  MESSAGE("Chamfer against the seen faces " << 1e3 * one_view << " mm, against the whole body " << 1e3 * whole
+                                            << " mm; " << 100 * seen << " % of the faces seen");
+  CHECK(seen > 0.2);
+  CHECK(seen < 0.8);
+  CHECK(one_view < 0.7 * whole);
+  // A whole scan has none.
+  CHECK(registration_report_json(model, w.result, whole_body, make_latent_context(model), c.scan)["view_fit"].is_null());
 }
 
 TEST_CASE("register warns when the runner-up is within the decision margin, and not otherwise") {

@@ -12,6 +12,7 @@
 
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/eval/model_floor.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
@@ -171,4 +172,75 @@ TEST_CASE("heading_difference_degrees: the turn about the vertical between two a
   SimilarityTransform tilted = turn(60);
   tilted.rotation = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()).toRotationMatrix() * tilted.rotation;
   CHECK(heading_difference_degrees(turn(0), tilted, up) == doctest::Approx(60.0).epsilon(0.02));
+}
+
+TEST_CASE("register_sequence: one-camera frames are compared with the faces their camera sees, in every frame's own solve") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(std::getenv("TEST_PROGRESS") != nullptr);
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  const LatentModel& model = test::trained_low_res_model();
+  DeterministicRandom rng(4343);  // a fresh identity
+  const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  const synth::Motion m = body.motion("chicken_wings", 30.0);
+  std::vector<Mesh> truths, scans;
+  for (int k = 0; k < 4; ++k) {
+    truths.push_back(synth::pose_body(body.model, shape, m.frames[20 + k]).mesh);
+    ScanOptions so;
+    so.voxel = 0.02;
+    so.noise = 0.001;
+    so.partial = true;
+    so.cameras = 1;
+    so.seed = 70 + k;
+    scans.push_back(simulate_scan(truths.back(), so));
+  }
+  SequenceOptions so;
+  so.registration = default_registration_options(model);
+  so.registration.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  so.progress = so.registration.progress;
+  so.fps = 30.0;
+  so.search_ratio = 0;  // every frame after the first its own solve (the part under test)
+  // Both sequences go on from frame 0 at the model's floor (the truth's projection, a resumed
+  // prefix), so they differ only in how frames 1-3 are compared in their own and the window's
+  // solves (frame 0's registration is register_scan's, tested on its own).
+  const eval::ModelFloor floor0 = eval::model_floor(model, truths[0].V);
+  SequencePrefix prefix;
+  prefix.codes = {floor0.code};
+  SimilarityTransform g0;
+  g0.rotation = floor0.rotation;
+  g0.translation = floor0.translation;
+  prefix.scan_to_model = {g0};
+  auto run_as = [&](ScanViewMode view) {
+    SequenceOptions o = so;
+    o.registration.view = view;
+    return register_sequence(
+        model, 4,
+        [&](int k) {
+          SequenceFrame f;
+          f.name = "frame " + std::to_string(k);
+          f.scan = scans[k];
+          return f;
+        },
+        o, nullptr, prefix);
+  };
+  const SequenceResult one = run_as(ScanViewMode::Auto), whole = run_as(ScanViewMode::Whole);
+  REQUIRE(one.frames.size() == 3);
+  REQUIRE(whole.frames.size() == 3);
+  auto error = [&](const SequenceFrameResult& f) {
+    return (f.registration.registered_in_scan_frame().V - truths[f.index].V).rowwise().norm().mean();
+  };
+  const double first_error = floor0.mean_error;
+  double one_mean = 0, whole_mean = 0;
+  for (int j = 0; j < 3; ++j) {
+    const double e1 = error(one.frames[j]), ew = error(whole.frames[j]);
+    MESSAGE("one-camera frame " << one.frames[j].index << " (frame 0 at its floor " << 1e3 * first_error
+                                << " mm, this frame's " << 1e3 * eval::model_floor(model, truths[one.frames[j].index].V).mean_error
+                                << " mm): as one view "
+                                << 1e3 * e1 << " mm, as a whole body " << 1e3 * ew << " mm");
+    CHECK(one.frames[j].registration.single_view);
+    CHECK_FALSE(whole.frames[j].registration.single_view);
+    one_mean += e1 / 3.0, whole_mean += ew / 3.0;
+  }
+  // Compared by the faces its camera sees, a frame stays near the truth; compared as a whole
+  // body, the charge on the unseen side pulls it off.
+  CHECK(one_mean < 0.6 * whole_mean);
 }

@@ -25,4 +25,8 @@ void validate(const Mesh& mesh, const std::string& name);
 // Same check for vertex positions alone (e.g. a V array from an NPY file).
 void validate_vertices(const Vertices& V, const std::string& name);
 
+// Mean length of the mesh's edges, each face's three counted (an edge shared by two faces
+// twice): (1 / 3F) Σ_f Σ_k |v_{f,k+1} − v_{f,k}|; 0 for a mesh without faces.
+double mean_edge_length(const Mesh& mesh);
+
 }  // namespace baresa

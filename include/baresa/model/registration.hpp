@@ -66,8 +66,6 @@ Schedule registration_schedule(const LatentModel& model);
 // unknown): varifold 0.4 -> 0.2 m, current 0.1 -> 0.05 m, varifold 0.025 m, λ = κ ε, the
 // stages narrower than 1.4 h dropped (the last one kept becomes varifold).
 Schedule calibrated_registration_schedule(double energy_scale, double edge_length = 0.0);
-// Mean edge length of a mesh (every face's three edges).
-double mean_edge_length(const Mesh& mesh);
 // The code prior's weight μ / ε for a template of mean edge length h (metres): 0.03 for a fine
 // template (h ≤ 2 cm, e.g. the 13,380-vertex MakeHuman body, 1.05 cm), 0.1 for a coarse one
 // (the 1,558-vertex MakeHuman body, 3.1 cm). Measured on bench/unseen_pose_bench
@@ -163,15 +161,25 @@ struct RegistrationOptions {
   // over the whole body charges the side the camera did not see, and a body that hides mass
   // (turned, flattened, folded) scores below the truth (measured: docs/registration.md). For
   // such a scan the search and every stage compare it with the faces of the body that its
-  // camera sees (the camera's direction the scan's area vector, turned with the scan by each
-  // start's motion; the faces re-chosen at each stage's start), and the vertex refinement is
-  // skipped (it would charge the unseen side). Auto: single when the scan's openness is at
-  // least single_view_openness.
+  // camera sees (the camera's direction read from the scan's rim, scan_view, turned with the
+  // scan by each start's motion; the faces re-chosen every kSingleViewRound L-BFGS
+  // iterations), and the vertex refinement is skipped (it would charge the unseen side).
+  // Auto: single when the scan's openness is at least single_view_openness.
   ScanViewMode view = ScanViewMode::Auto;
   double single_view_openness = 0.25;
   bool progress = true;
   std::string label = "register";
 };
+
+// Whether a scan read as `view` is compared as one camera's view under `options` (view Single,
+// or Auto and openness >= single_view_openness): the one decision register_scan and
+// register_sequence take.
+bool compared_as_single_view(const ScanView& view, const RegistrationOptions& options);
+
+// The L-BFGS iterations a single-view comparison runs before its seen faces are chosen again
+// from the body as it is then (each round a smooth problem; a face charged as seen after it has
+// turned away pulls the wrong way).
+constexpr int kSingleViewRound = 10;
 
 // The option ranges register_scan and register_batch refuse before any work, as an InputError
 // "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100,

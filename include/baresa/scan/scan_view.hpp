@@ -34,7 +34,9 @@ std::vector<bool> faces_seen_from(const Mesh& mesh, const Eigen::Vector3d& towar
 
 // The faces of a body that a single-view scan's camera sees, `toward` in the body's frame: the
 // depth test above at a grazing angle of 80° (the simulated scans') and pixels of half the
-// body's mean edge length (at least 5 mm). Every face when none is seen.
-Faces faces_seen_by_view(const Mesh& body, const Eigen::Vector3d& toward);
+// body's mean edge length (at least 5 mm; `mean_edge` > 0 gives that length, e.g. the
+// template's for a body of its connectivity, so that a caller testing one body at many
+// directions measures it once; 0: measured on `body`). Every face when none is seen.
+Faces faces_seen_by_view(const Mesh& body, const Eigen::Vector3d& toward, double mean_edge = 0.0);
 
 }  // namespace baresa
