@@ -27,7 +27,10 @@
 //
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
 //       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
-//       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]
+//       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR] [--prior-fixed|--prior-follows]
+// --prior-fixed / --prior-follows: the code prior at its full weight in every stage, or its weight
+// following the stages' data weight (RegistrationOptions::code_prior_stages; default: the
+// template's rule).
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/mesh_io.hpp>
 #include <baresa/core/progress.hpp>
@@ -89,6 +92,8 @@ int run(int argc, char** argv) {
   std::string json_path;
   int holes = 3;  // holes cut per scan (0 with --partial)
   bool refine = true, truth_start = true, partial = false, floor_only = false, truth_only = false;
+  bool prior_fixed = false;    // --prior-fixed: the code prior at its full weight in every stage
+  bool prior_follows = false;  // --prior-follows: its weight following the stages' data weight
   double lambda_scale = 1.0, prior_weight = -1.0;
   std::string poses = "sampler";
   ScanViewMode view = ScanViewMode::Auto;  // --view: how registration reads the scans
@@ -116,6 +121,8 @@ int run(int argc, char** argv) {
     else if (a == "--no-truth-start") truth_start = false;
     else if (a == "--truth-only") truth_only = true, truth_start = false;
     else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
+    else if (a == "--prior-fixed") prior_fixed = true;
+    else if (a == "--prior-follows") prior_follows = true;
     else if (a == "--lambda-scale") lambda_scale = bench::parse_positive(next(), "--lambda-scale");
     else if (a == "--partial") partial = true;
     else if (a == "--view") view = scan_view_mode_from_string(next());
@@ -123,7 +130,7 @@ int run(int argc, char** argv) {
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
-                       "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] "
+                       "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] [--prior-fixed|--prior-follows] "
                        "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--view auto|whole|single] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
@@ -162,6 +169,8 @@ int run(int argc, char** argv) {
   // --lambda-scale X: every stage's data weight times X (what the path energy's pull costs).
   for (auto& st : ro.schedule.stages) st.lambda *= lambda_scale;
   if (prior_weight >= 0) ro.code_prior_weight = prior_weight;
+  if (prior_fixed) ro.code_prior_stages = CodePriorStages::Full;
+  if (prior_follows) ro.code_prior_stages = CodePriorStages::FollowData;
   ro.refine = refine;
   ro.view = view;
   ro.progress = std::getenv("BENCH_PROGRESS") != nullptr;

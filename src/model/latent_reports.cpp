@@ -168,6 +168,7 @@ json registration_report_json(const LatentModel& model, const RegistrationResult
   doc["points"] = r.path.size();
   doc["energy"] = r.energy;
   doc["code_prior_weight"] = r.code_prior_weight;
+  doc["code_prior_stages"] = to_string(r.code_prior_stages);
   doc["terms"] = h2_terms_json(r.terms);
   doc["varifold"] = fm.varifold;
   doc["sqrt_varifold"] = fm.sqrt_varifold;

@@ -145,6 +145,19 @@ Schedule registration_schedule(const LatentModel& model) {
 
 double calibrated_code_prior_weight(double edge_length) { return edge_length <= 0.02 ? 0.03 : 0.1; }
 
+const char* to_string(CodePriorStages s) {
+  switch (s) {
+    case CodePriorStages::Auto: return "auto";
+    case CodePriorStages::Full: return "full";
+    case CodePriorStages::FollowData: return "follow-data";
+  }
+  return "auto";
+}
+
+CodePriorStages calibrated_code_prior_stages(double edge_length) {
+  return edge_length <= 0.02 ? CodePriorStages::Full : CodePriorStages::FollowData;
+}
+
 int calibrated_search_bank(double edge_length) { return edge_length <= 0.02 ? 64 : 24; }
 
 double default_code_prior_weight(const LatentModel& model) {
@@ -264,8 +277,20 @@ struct Registration {
   double diag = 0.0;  // the scan's bounding-box diagonal
   bool upright = false;  // the scan's longest extent along the template's vertical
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  // μ ∇²C of the code prior (empty without one): the preconditioner's end block.
+  // μ ∇²C of the code prior (empty without one): the preconditioner's end block, at the
+  // last stage's weight (prior_scale scales it per stage).
   std::shared_ptr<const Eigen::VectorXd> prior_curvature;
+  double prior_mu = 0.0;        // μ of the last stage (0: no prior)
+  bool prior_follows = false;   // the prior's weight follows the stages' data weight
+
+  // The code prior's weight in stage s relative to the last stage's: λ_s / λ_last when it
+  // follows the data (CodePriorStages::FollowData), else 1.
+  double prior_scale(int s) const {
+    if (!prior_follows) return 1.0;
+    const double last = options.schedule.stages.back().lambda;
+    const double here = options.schedule.stages[static_cast<std::size_t>(s)].lambda;
+    return last > 0 ? std::min(1.0, here / last) : 1.0;
+  }
   // A single-view scan: its camera's direction in the scan's frame (zero: the whole body).
   Eigen::Vector3d toward = Eigen::Vector3d::Zero();
 
@@ -298,7 +323,10 @@ struct Registration {
       const double sigma = setup.sigma;
       const LatentContext* ctx = &context;
       const auto param_ptr = param;
-      const auto prior = prior_curvature;
+      const double scale = prior_scale(s);
+      const auto prior = !prior_curvature || scale == 1.0
+                             ? prior_curvature
+                             : std::make_shared<const Eigen::VectorXd>(scale * *prior_curvature);
       setup.preconditioner = [ctx, param_ptr, sigma, prior](const PathProblem& p, const PathCodes& x, double lambda) {
         return latent_data_preconditioner(*ctx, *param_ptr, p, x, lambda, sigma, prior.get());
       };
@@ -309,6 +337,7 @@ struct Registration {
   // by g; a single-view scan is compared with the faces seen of the path's end as it starts.
   StageReport run_stage(int s, PathCodes& path, const Mesh& target, const SimilarityTransform& g) {
     StageSetup setup = setup_for(s, &target);
+    problem.end_code_weight = prior_mu * prior_scale(s);
     if (path.empty()) path = PathCodes(setup.stage.points, Eigen::VectorXd::Zero(model.code_size()));
     else if (static_cast<int>(path.size()) != setup.stage.points) path = resample_path(path, setup.stage.points);
     if (!(toward.norm() > 0)) return solve_stage(problem, path, setup);
@@ -794,6 +823,11 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
         return prior.value(x, g);
       };
       reg.problem.end_code_weight = mu;
+      reg.prior_mu = mu;
+      result.code_prior_stages = options.code_prior_stages != CodePriorStages::Auto
+                                     ? options.code_prior_stages
+                                     : calibrated_code_prior_stages(mean_edge_length(model.template_mesh()));
+      reg.prior_follows = result.code_prior_stages == CodePriorStages::FollowData;
       reg.prior_curvature = std::make_shared<const Eigen::VectorXd>(mu * prior->inverse_variance);
     }
   }

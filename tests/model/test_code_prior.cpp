@@ -98,6 +98,10 @@ TEST_CASE("the code prior's weight: the model's stored one, else 0.03 for a fine
   LatentModel coarse = hand_model();  // edges 1, 1 and 1.41 m
   CHECK(calibrated_code_prior_weight(0.0105) == 0.03);  // the 13,380-vertex MakeHuman body
   CHECK(calibrated_code_prior_weight(0.0308) == 0.1);   // the 1,558-vertex one
+  // Its weight through the stages: full on a fine template, following the data on a coarse one.
+  CHECK(calibrated_code_prior_stages(0.0105) == CodePriorStages::Full);
+  CHECK(calibrated_code_prior_stages(0.0308) == CodePriorStages::FollowData);
+  CHECK(std::string(to_string(CodePriorStages::FollowData)) == "follow-data");
   CHECK(default_code_prior_weight(coarse) == 0.1);
   CHECK(default_registration_options(coarse).code_prior_weight == 0.1);
   Mesh small = coarse.template_mesh();

@@ -13,6 +13,7 @@
 
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
+#include <baresa/model/code_prior.hpp>
 #include <baresa/model/fit_metrics.hpp>
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_reports.hpp>
@@ -360,3 +361,53 @@ TEST_CASE("register warns when the runner-up is within the decision margin, and 
   CHECK(register_scan(c.model, c.scan, strict).warnings.empty());
 }
 
+
+TEST_CASE("the code prior's weight in a stage follows the stage's data weight: mu lambda_s / lambda_last") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LatentModel& model = test::trained_low_res_model();
+  const std::optional<CodePrior> prior = code_prior(model);
+  REQUIRE(prior.has_value());
+  // The body of a training code as the scan, registered from the template in the model's frame
+  // by a two-stage schedule whose second stage runs no iteration: the code after the first
+  // stage is the result's, so every term of both stages' objectives is known.
+  const Mesh scan = model.decode_mesh(model.start_codes.row(3).transpose());
+  RegistrationOptions ro = default_registration_options(model);
+  ro.progress = false;
+  ro.alignment = PreAlignment::None;
+  ro.refine_alignment = false;
+  ro.refine = false;
+  ro.starts = 0;
+  ro.points = 2;
+  BasinCandidate c;
+  c.label = "template";
+  c.code = Eigen::VectorXd::Zero(model.code_size());
+  ro.offered_starts = {c};
+  const ScheduleStage last = ro.schedule.stages.back();
+  ScheduleStage coarse = ro.schedule.stages.front();
+  coarse.iterations = 8;
+  ScheduleStage end = last;
+  end.iterations = 0;
+  ro.schedule.stages = {coarse, end};
+  REQUIRE(coarse.lambda < 0.5 * end.lambda);
+  const double mu = code_prior_mu(model, default_code_prior_weight(model));
+  REQUIRE(mu > 0);
+  // This template is coarse (mean edge above 2 cm): by default the prior follows the data.
+  CHECK(register_scan(model, scan, ro).code_prior_stages == CodePriorStages::FollowData);
+  for (const bool follows : {true, false}) {
+    ro.code_prior_stages = follows ? CodePriorStages::FollowData : CodePriorStages::Full;
+    const RegistrationResult r = register_scan(model, scan, ro);
+    REQUIRE(r.stages.size() == 2);
+    CHECK(r.code_prior_stages == ro.code_prior_stages);
+    const double C = prior->value(r.code);
+    REQUIRE(C > 0);
+    // F_s = E + λ_s D_s + μ_s C at the stage's end: μ_s read back from the reports.
+    auto weight = [&](const StageReport& s) { return (s.objective - s.energy - s.stage.lambda * s.end_data) / C; };
+    const double expected_coarse = follows ? mu * coarse.lambda / end.lambda : mu;
+    MESSAGE(std::string(follows ? "following the data: " : "fixed: ") << "mu_0 " << weight(r.stages[0]) << " (expected "
+                                                            << expected_coarse << "), mu_1 " << weight(r.stages[1])
+                                                            << " (mu " << mu << ")");
+    CHECK(weight(r.stages[0]) == doctest::Approx(expected_coarse).epsilon(1e-6));
+    CHECK(weight(r.stages[1]) == doctest::Approx(mu).epsilon(1e-6));
+  }
+}

@@ -75,6 +75,16 @@ Schedule calibrated_registration_schedule(double energy_scale, double edge_lengt
 // surface, and the prior keeps the body from sliding along it; on a fine one the prior's pull
 // towards the training codes costs more on poses they do not contain than it saves.
 double calibrated_code_prior_weight(double edge_length);
+// The code prior's weight in stage s of the schedule: Full, μ in every stage; FollowData,
+// μ λ_s / λ_last (the coarse stages weigh the data 10-30 times less than the last, and a prior at
+// full weight there outweighs the data and pulls even a start at the truth's projection towards
+// the training codes' mean). Measured (docs/registration.md): following the data helps a coarse
+// template (the 1,558-vertex MakeHuman body: unseen-pose bench 22.1 -> 16.0 mm) and costs a fine
+// one four basins (13,380 vertices: 8.4 -> 18.0 mm over 20 scans), so calibrated_code_prior_stages
+// gives FollowData for a mean edge above 2 cm and Full otherwise.
+enum class CodePriorStages { Auto, Full, FollowData };
+const char* to_string(CodePriorStages s);
+CodePriorStages calibrated_code_prior_stages(double edge_length);
 // The global search's bank size for a template of mean edge length h (metres): 64 bodies for a
 // fine template (h ≤ 2 cm), 24 for a coarse one. Measured on bench/unseen_pose_bench, 20 scans
 // each (docs/registration.md): on the full-size 300 + 40 model 64 bodies gave a mean latent
@@ -157,6 +167,9 @@ struct RegistrationOptions {
   // (the model's energy scale; 1 without one). 0, or a model without start codes: none.
   // Negative: the model's own (default_code_prior_weight), as default_registration_options sets.
   double code_prior_weight = -1.0;
+  // The prior's weight through the stages (CodePriorStages): Auto, the template's rule
+  // (calibrated_code_prior_stages).
+  CodePriorStages code_prior_stages = CodePriorStages::Auto;
   // Single-view scans (scan/scan_view.hpp): the scan holds one side of the body, so a data term
   // over the whole body charges the side the camera did not see, and a body that hides mass
   // (turned, flattened, folded) scores below the truth (measured: docs/registration.md). For
@@ -259,6 +272,7 @@ struct RegistrationResult {
   std::string schedule_name;
   double energy = 0.0;  // E of the final path
   double code_prior_weight = 0.0;  // μ / ε of the code prior as run (0: none)
+  CodePriorStages code_prior_stages = CodePriorStages::Full;  // as run (Auto resolved)
   H2Terms terms;
   double alignment_seconds = 0.0;
   double seconds = 0.0;  // all of it
