@@ -28,6 +28,8 @@
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
 //       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR] [--prior-fixed|--prior-follows]
+// --starts K: the starts of every scan, single-view ones included (RegistrationOptions::starts and
+// single_view_starts; default: the options' own).
 // --prior-fixed / --prior-follows: the code prior at its full weight in every stage, or its weight
 // following the stages' data weight (RegistrationOptions::code_prior_stages; default: the
 // template's rule).
@@ -155,7 +157,10 @@ int run(int argc, char** argv) {
     throw InputError(model_dir + ": the template is neither the shared template nor template_low");
 
   RegistrationOptions ro = default_registration_options(model);
-  if (starts >= 0) ro.starts = starts;
+  if (starts >= 0) {
+    ro.starts = starts;
+    ro.single_view_starts = std::max(1, starts);
+  }
   if (bank >= 0) ro.search_bank = bank;
   if (fits >= 0) ro.search_fits = fits;
   if (decide_stage >= 0) ro.decide_stage = decide_stage;
@@ -191,6 +196,7 @@ int run(int argc, char** argv) {
     double truth_start;  // latent error from the truth's projection as the only start (NaN: not run)
     double margin;       // the runner-up's relative objective margin (NaN: none)
     bool warned;
+    double unexplained;  // the fraction of the scan farther than unexplained_distance from the body
   };
   std::vector<Row> sums;
   nlohmann::json rows = nlohmann::json::array();
@@ -348,7 +354,7 @@ int run(int argc, char** argv) {
                    {"margin", r.runner_up->margin}, {"sigma", r.runner_up->sigma}};
 
     sums.push_back({fl.mean_error, verr.mean(), refined_err, heading_error, seconds, dense_seconds, truth_worse,
-                    truth_start_err, margin, !r.warnings.empty()});
+                    truth_start_err, margin, !r.warnings.empty(), r.unexplained.fraction});
     nlohmann::json starts_json = nlohmann::json::array();
     for (const auto& st : r.starts) starts_json.push_back({{"start", st.label}, {"ranking", st.ranking}, {"objective", st.objective}});
     rows.push_back({{"scan", s}, {"pose", what}, {"heading_deg", heading / kDeg}, {"topology", topology},
@@ -375,6 +381,7 @@ int run(int argc, char** argv) {
                     {"truth_start_heading_error_deg", truth_start ? nlohmann::json(truth_start_heading) : nlohmann::json(nullptr)},
                     {"truth_start_seconds", truth_start_seconds},
                     {"runner_up", runner_up}, {"warnings", r.warnings},
+                    {"unexplained_fraction", r.unexplained.fraction},
                     {"refinement_accepted", r.refinement ? nlohmann::json(r.refinement->accepted) : nlohmann::json(nullptr)},
                     {"refinement_reason", r.refinement ? nlohmann::json(r.refinement->reason) : nlohmann::json(nullptr)},
                     {"refinement_strain", r.refinement ? nlohmann::json(r.refinement->strain) : nlohmann::json(nullptr)},
@@ -382,15 +389,19 @@ int run(int argc, char** argv) {
                                             : (verr.mean() > fl.mean_error + 0.008 ? "search defect" : "ok")}});
     std::fprintf(stderr,
                  "scan %2d %-34s heading %5.1f %-24s: floor %5.1f latent %6.1f refined %6.1f mm, heading err %5.1f deg, "
-                 "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g%s, %5.1f s = %5.1f x dense\n",
+                 "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g, unexplained %.3f%s, %5.1f s = %5.1f x dense\n",
                  s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.mean_error, 1e3 * verr.mean(),
                  1e3 * refined_err, heading_error, last.objective, truth_objective, truth_worse ? " (truth worse)" : "",
-                 1e3 * truth_start_err, truth_start_objective, margin, r.warnings.empty() ? "" : " (warned)", seconds,
+                 1e3 * truth_start_err, truth_start_objective, margin, r.unexplained.fraction, r.warnings.empty() ? "" : " (warned)", seconds,
                  seconds / dense_seconds);
   }
   // The registration targets, each met or not on these scans (NaN entries: not measured).
   double fsum = 0, lsum = 0, rsum = 0, rmax = 0, ssum = 0, dsum = 0, excess = 0, truth_excess = 0;
   int within = 0, worse = 0, heading_wrong = 0, refined_worse = 0, warned = 0, warned_wrong = 0, wrong_unwarned = 0;
+  // Failed: latent error more than 20 mm above the floor (a wrong pose or heading, not a fit's
+  // imprecision); how many of them the result warns of, and how many warnings are false alarms.
+  constexpr double kFailedExcess = 0.020;
+  int failed = 0, failed_warned = 0, false_alarms = 0;
   for (const Row& x : sums) {
     fsum += x.floor, lsum += x.latent, rsum += x.refined, rmax = std::max(rmax, x.refined), ssum += x.seconds,
         dsum += x.dense, excess = std::max(excess, x.latent - x.floor);
@@ -402,6 +413,10 @@ int run(int argc, char** argv) {
     warned += x.warned;
     warned_wrong += x.warned && x.heading > 10.0;
     wrong_unwarned += !x.warned && x.heading > 10.0;
+    const bool fail = x.latent > x.floor + kFailedExcess;
+    failed += fail;
+    failed_warned += fail && x.warned;
+    false_alarms += !fail && x.warned;
   }
   const double k = static_cast<double>(sums.size());
   if (floor_only) {
@@ -446,6 +461,9 @@ int run(int argc, char** argv) {
                         {"headings_off_10deg", heading_wrong}, {"truth_scores_worse", worse},
                         {"warned", warned}, {"warned_and_heading_off", warned_wrong},
                         {"heading_off_unwarned", wrong_unwarned}, {"decision_margin", ro.decision_margin},
+                        {"failed_20mm_above_floor", failed}, {"failed_warned", failed_warned},
+                        {"warned_not_failed", false_alarms}, {"unexplained_distance", ro.unexplained_distance},
+                        {"unexplained_warning", ro.unexplained_warning},
                         {"targets", targets},
                         {"seconds_per_scan", ssum / k}, {"dense_distance_seconds", dsum / k}};
   if (!json_path.empty()) bench::write_json(json_path, doc);
@@ -461,6 +479,8 @@ int run(int argc, char** argv) {
   std::printf("  headings off by > 10 deg: %d (warned %d, unwarned %d); warnings %d; truth scores worse than the "
               "result: %d; from the truth's projection: worst excess over the floor %.1f mm\n",
               heading_wrong, warned_wrong, wrong_unwarned, warned, worse, 1e3 * truth_excess);
+  std::printf("  failed (latent > floor + 20 mm): %d, warned %d; warnings on the others (false alarms): %d\n", failed,
+              failed_warned, false_alarms);
   for (const auto& [name, v] : targets.items())
     std::printf("  target %-46s %s\n", name.c_str(), v.is_null() ? "not measured" : v.get<std::string>().c_str());
   std::printf("  time per scan %.1f s = %.1f x one dense sigma 0.025 distance + gradient (%.3f s)\n", ssum / k,

@@ -33,3 +33,4 @@
 #include <baresa/model/training_data.hpp>
 #include <baresa/model/transfer.hpp>
 #include <baresa/model/transfer_inputs.hpp>
+#include <baresa/model/unexplained_scan.hpp>

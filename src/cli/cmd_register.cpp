@@ -39,6 +39,9 @@ void print_result(const json& doc, const RegistrationResult& r) {
                 "whole body)\n",
                 doc["view_fit"]["faces"].get<long long>(), doc["view_fit"]["sqrt_varifold"].get<double>(),
                 1e3 * doc["view_fit"]["chamfer"].get<double>());
+  std::printf("  scan farther than %.0f mm from the body: %.2f %% of its area (warning above %.1f %%)\n",
+              1e3 * doc["unexplained"]["distance"].get<double>(), 100.0 * doc["unexplained"]["fraction"].get<double>(),
+              100.0 * doc["unexplained"]["warning_above"].get<double>());
   std::printf("  start: %s (%s)\n", doc["start"].get<std::string>().c_str(), doc["start_reason"].get<std::string>().c_str());
   if (!doc["refinement"].is_null())
     std::printf("  refined (refined.obj): sqrt(D) (sigma 0.025) = %.4g, Chamfer = %.4g mm, %.1f s; %s\n",

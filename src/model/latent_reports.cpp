@@ -178,6 +178,8 @@ json registration_report_json(const LatentModel& model, const RegistrationResult
   doc["chamfer_samples"] = fm.samples;
   doc["mean_distance_to_scan"] = dist.size() ? dist.mean() : 0.0;
   doc["view_fit"] = view_fit_json(r, registered, scan_m);
+  doc["unexplained"] = {{"distance", r.unexplained.distance}, {"fraction", r.unexplained.fraction},
+                        {"samples", r.unexplained.samples}, {"warning_above", options.unexplained_warning}};
   doc["stages"] = stages;
   doc["start"] = r.start_label;
   doc["start_reason"] = r.start_reason;

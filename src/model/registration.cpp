@@ -6,6 +6,7 @@
 #include <baresa/match/path_resample.hpp>
 #include <baresa/model/registration.hpp>
 #include <baresa/model/scan_units.hpp>
+#include "model/view_rounds.hpp"
 #include <baresa/varifold/varifold.hpp>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -159,6 +160,8 @@ CodePriorStages calibrated_code_prior_stages(double edge_length) {
 }
 
 int calibrated_search_bank(double edge_length) { return edge_length <= 0.02 ? 64 : 24; }
+
+int calibrated_single_view_starts(double edge_length) { return edge_length <= 0.02 ? 3 : 6; }
 
 double default_code_prior_weight(const LatentModel& model) {
   return model.code_prior_weight >= 0 ? model.code_prior_weight
@@ -341,15 +344,12 @@ struct Registration {
     if (path.empty()) path = PathCodes(setup.stage.points, Eigen::VectorXd::Zero(model.code_size()));
     else if (static_cast<int>(path.size()) != setup.stage.points) path = resample_path(path, setup.stage.points);
     if (!(toward.norm() > 0)) return solve_stage(problem, path, setup);
-    // Single view: the seen faces change as the body turns and bends. The stage runs in rounds
-    // of at most kSingleViewRound iterations, the faces re-chosen from the path's end before
-    // each, until a round converges or the stage's iterations are spent.
-    constexpr int view_round = kSingleViewRound;
-    const int total = setup.stage.iterations;
+    // Single view: the stage runs in rounds (view_rounds.hpp), the faces re-chosen from the
+    // path's end before each.
     StageReport sum;
-    for (int done = 0; done < total;) {
+    solve_in_view_rounds(setup.stage.iterations, true, [&](int k, bool) {
       StageSetup round = setup;
-      round.stage.iterations = std::min(view_round, total - done);
+      round.stage.iterations = k;
       round.faces = data_faces(param->decode(path.back()), g);
       const StageReport r = solve_stage(problem, path, round);
       const double seconds = sum.seconds + r.seconds;
@@ -357,9 +357,8 @@ struct Registration {
       sum = r;
       sum.stage = setup.stage;
       sum.seconds = seconds, sum.iterations = iterations, sum.evaluations = evaluations;
-      done += round.stage.iterations;
-      if (r.iterations < round.stage.iterations) break;  // converged within the round
-    }
+      return r.iterations;
+    });
     return sum;
   }
 };
@@ -368,7 +367,10 @@ struct Registration {
 
 void check_registration_options(const RegistrationOptions& options) {
   check_integer_range("registration", "points", options.points, 2, 100);
+  check_integer_range("registration", "single_view_starts", options.single_view_starts, 0, 32);
   check_positive_at_most("registration", "single_view_openness", options.single_view_openness, 1.0);
+  check_positive_at_most("registration", "unexplained_distance", options.unexplained_distance, 1.0);
+  check_positive_at_most("registration", "unexplained_warning", options.unexplained_warning, 1.0);
 }
 
 namespace {
@@ -478,7 +480,12 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   so.rotate = so.move && reg.upright;
   so.headings = so.rotate ? options.search_headings : 1;
   so.sigma = options.search_sigma;
-  so.fits = std::max(options.search_fits, options.starts);
+  // A single-view scan keeps more of the search's pairs (RegistrationOptions::single_view_starts).
+  const int view_starts = options.single_view_starts > 0
+                              ? options.single_view_starts
+                              : calibrated_single_view_starts(mean_edge_length(reg.model.template_mesh()));
+  const int starts = reg.toward.norm() > 0 ? view_starts : options.starts;
+  so.fits = std::max(options.search_fits, starts);
   so.fit_iterations = options.start_iterations;
   so.up = reg.up;
   so.toward = frame.rotation * reg.toward;
@@ -497,7 +504,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   }
   result.alignment_seconds += result.search.seconds;
   const auto& all = result.search.candidates;
-  std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(options.starts, all.size()));
+  std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(starts, all.size()));
   if (so.rotate && !kept.empty()) {
     // Every kept body also faces the other way (the search's best such pair, else the body
     // turned around), so that front and back are weighed on one body turned around, not only
@@ -790,6 +797,14 @@ RegistrationRefinement refine_below_floor(const Registration& reg, const Registr
   return r;
 }
 
+// Step 8, how much of the scan the latent body leaves unexplained, and the warning above the
+// calibrated fraction.
+void check_unexplained(const RegistrationOptions& options, RegistrationResult& result) {
+  result.unexplained = unexplained_scan(result.scan, result.registered(), options.unexplained_distance);
+  if (auto warning = unexplained_warning(result.unexplained, options.unexplained_warning))
+    result.warnings.push_back(std::move(*warning));
+}
+
 }  // namespace
 
 RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
@@ -857,6 +872,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   result.code = path.back();
   result.vertices = decode_path(*reg.param, path);
   result.energy = context->metric->path_energy(result.vertices, nullptr, &result.terms);
+  check_unexplained(options, result);
   if (options.refine && !result.single_view) result.refinement = refine_below_floor(reg, result);
   if (options.refine && result.single_view) {
     RegistrationRefinement skipped;

@@ -53,27 +53,33 @@ json write_registration_folder(const std::string& dir, const LatentModel& model,
     files.push_back(name);
   }
   if (png) {
-    // Left: the scan; right: the registration coloured by each vertex's distance to the scan
-    // surface, in millimetres of the model's frame (colour bar 0 .. half the largest
-    // distance, at least 5 mm). The distance to the scan, not to any truth: a body facing the
-    // wrong way can still lie close to the scan's surface.
+    // Left: the scan coloured by each vertex's distance to the registered body's surface (what
+    // the unexplained-scan check measures: a limb the body does not explain shows red); right:
+    // the registration coloured by each vertex's distance to the scan surface. Millimetres of
+    // the model's frame, one colour bar (0 .. half the largest distance, at least 5 mm). The
+    // distances between the two meshes, not to any truth: a body facing the wrong way can
+    // still lie close to the scan's surface, so the title carries the result's warnings.
     const Mesh scan_m{r.scan_to_model.apply(scan.V), scan.F};
     const Eigen::VectorXd mm = 1e3 * distances_to_surface(r.vertices.back(), scan_m);
+    const Eigen::VectorXd scan_mm = 1e3 * distances_to_surface(scan_m.V, r.registered());
     RenderOptions ro;
     ro.width = 900;
     ro.height = 600;
     ro.view = "front";
     ro.colorbar = true;
-    ro.colorbar_label = "distance to the scan, mm";
-    const double hi = std::max(5.0, mm.size() && mm.maxCoeff() > 0 ? mm.maxCoeff() * 0.5 : 10.0);
+    ro.colorbar_label = "distance to the other mesh, mm";
+    const double largest = std::max(mm.size() ? mm.maxCoeff() : 0.0, scan_mm.size() ? scan_mm.maxCoeff() : 0.0);
+    const double hi = std::max(5.0, largest > 0 ? largest * 0.5 : 10.0);
     ro.colorbar_range = {0.0, hi};
-    char title[256];
-    std::snprintf(title, sizeof title, "%s: mean distance to the scan %.1f mm",
-                  fs::path(scan_path).filename().string().c_str(), mm.size() ? mm.mean() : 0.0);
+    char title[512];
+    std::snprintf(title, sizeof title, "%s: mean distance to the scan %.1f mm; %.1f %% of the scan farther than %.0f mm%s",
+                  fs::path(scan_path).filename().string().c_str(), mm.size() ? mm.mean() : 0.0,
+                  100.0 * r.unexplained.fraction, 1e3 * r.unexplained.distance,
+                  r.warnings.empty() ? "" : " - WARNING: see result.json");
     ro.title = title;
-    ro.column_labels = {"scan", "registration (colour: distance to the scan)"};
+    ro.column_labels = {"scan (colour: distance to the body)", "registration (colour: distance to the scan)"};
     write_png((d / "compare.png").string(),
-              render({scan, registered}, ro, {VertexColors(), colormap(mm, 0.0, hi)}));
+              render({scan, registered}, ro, {colormap(scan_mm, 0.0, hi), colormap(mm, 0.0, hi)}));
     files.push_back("compare.png");
   }
   json doc = {{"scan", scan_path}, {"model", model_path}};

@@ -4,6 +4,7 @@
 #include <baresa/match/path_geodesic.hpp>
 #include <baresa/match/stage.hpp>
 #include <baresa/model/sequence_registration.hpp>
+#include "model/view_rounds.hpp"
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
@@ -287,25 +288,23 @@ class Solver {
       ++evaluations;
       return objective(l, w, left, y, &g).total;
     };
-    // With a single-view frame in the window the solve runs in rounds of kSingleViewRound
-    // iterations, its seen faces chosen again from its code before each (register_scan's
-    // rounds), until a round converges or the iterations are spent; otherwise one solve.
+    // With a single-view frame in the window the solve runs in rounds (view_rounds.hpp), its
+    // seen faces chosen again from its code before each round after the first; otherwise one
+    // solve.
     const bool rounds = std::any_of(w.begin(), w.end(), [](const Frame* x) { return x->scan && x->single_view; });
     LbfgsReport r;
     double initial = 0.0;
-    int spent = 0, done = 0;
-    do {
-      if (rounds && done > 0)
+    const int spent = solve_in_view_rounds(iterations, rounds, [&](int k, bool first) {
+      if (!first)
         for (Frame* fr : w)
           if (fr->scan && fr->single_view) fr->data = data_term(*fr, stage, &fr->sigma, &fr->sum_method);
-      lo.max_iterations = rounds ? std::min(kSingleViewRound, iterations - done) : iterations;
+      lo.max_iterations = k;
       const LinearOperator pre = preconditioner(l, w);
       r = minimize_lbfgs(f, x, lo, {}, pre);
       unpack(l, x, w);
-      if (done == 0) initial = r.initial_value;
-      spent += r.iterations;
-      done += lo.max_iterations;
-    } while (rounds && r.iterations >= lo.max_iterations && done < iterations);
+      if (first) initial = r.initial_value;
+      return r.iterations;
+    });
     r.initial_value = initial;
     r.iterations = spent;
     const Parts p = objective(l, w, left, x, nullptr);
@@ -784,6 +783,10 @@ class SequenceRun {
     if (f.scan) {
       r.scan = Mesh{f.g.apply(f.scan->V), f.scan->F};
       fr.scan = *f.scan;
+      // How much of the frame's scan its body leaves unexplained (register_scan's check).
+      r.unexplained = unexplained_scan(r.scan, r.registered(), options_.registration.unexplained_distance);
+      if (auto warning = unexplained_warning(r.unexplained, options_.registration.unexplained_warning))
+        r.warnings.push_back(std::move(*warning));
       if (options_.refine) r.refinement = s_.refinement(r.scan, f.code);
     }
     return fr;

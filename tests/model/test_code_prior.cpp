@@ -149,3 +149,10 @@ TEST_CASE("the search's bank follows the template: 64 bodies for a fine one, 24 
   CHECK(calibrated_search_bank(0.02) == 64);
   CHECK(RegistrationOptions{}.search_bank == 0);  // 0: the template's own
 }
+
+TEST_CASE("a single-view scan's starts follow the template: 3 on a fine one, 6 on a coarse one") {
+  CHECK(calibrated_single_view_starts(0.0105) == 3);  // the 13,380-vertex MakeHuman body
+  CHECK(calibrated_single_view_starts(0.0308) == 6);  // the 1,558-vertex one
+  CHECK(calibrated_single_view_starts(0.02) == 3);
+  CHECK(RegistrationOptions{}.single_view_starts == 0);  // 0: the template's own
+}

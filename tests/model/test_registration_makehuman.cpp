@@ -62,6 +62,15 @@ const LowResCase& low_res_case() {
   return c;
 }
 
+// The model's defaults without progress or refinement, runner-ups warned within `margin`.
+RegistrationOptions quiet_latent_options(const LatentModel& model, double margin) {
+  RegistrationOptions ro = default_registration_options(model);
+  ro.progress = false;
+  ro.refine = false;
+  ro.decision_margin = margin;
+  return ro;
+}
+
 double registered_error(const LowResCase& c, const RegistrationOptions& ro) {
   const RegistrationResult r = register_scan(c.model, c.scan, ro);
   return (r.registered_in_scan_frame().V - c.truth.V).rowwise().norm().mean();
@@ -348,10 +357,7 @@ TEST_CASE("register warns when the runner-up is within the decision margin, and 
   if (!test::have_makehuman()) return;
   set_progress_enabled(false);
   const LowResCase& c = low_res_case();
-  RegistrationOptions ro = default_registration_options(c.model);
-  ro.progress = false;
-  ro.refine = false;
-  ro.decision_margin = 1e9;  // every runner-up is "within"
+  RegistrationOptions ro = quiet_latent_options(c.model, 1e9);  // every runner-up is "within"
   const RegistrationResult r = register_scan(c.model, c.scan, ro);
   REQUIRE(r.runner_up);
   REQUIRE(r.warnings.size() == 1);
@@ -361,6 +367,40 @@ TEST_CASE("register warns when the runner-up is within the decision margin, and 
   CHECK(register_scan(c.model, c.scan, strict).warnings.empty());
 }
 
+TEST_CASE("register warns when part of the scan lies far from the registered body, and not when the body explains it") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  // No runner-up warning (margin 0): only the unexplained-scan check speaks.
+  RegistrationOptions ro = quiet_latent_options(c.model, 0.0);
+  const RegistrationResult r = register_scan(c.model, c.scan, ro);
+  const double err = (r.registered_in_scan_frame().V - c.truth.V).rowwise().norm().mean();
+  // The result is in the model frame: the fraction is measured there, the scan as fitted.
+  const UnexplainedScan again = unexplained_scan(r.scan, r.registered(), ro.unexplained_distance);
+  CHECK(r.unexplained.fraction == again.fraction);
+  CHECK(r.unexplained.distance == ro.unexplained_distance);
+  // The same scan moved 0.4 m sideways and registered without any alignment: the body cannot
+  // follow it (codes carry no rigid motion), so most of the scan lies far from any of its faces.
+  Mesh moved = c.scan;
+  moved.V.col(0).array() += 0.4;
+  RegistrationOptions fixed = ro;
+  fixed.alignment = PreAlignment::None;
+  fixed.starts = 0;
+  const RegistrationResult w = register_scan(c.model, moved, fixed);
+  MESSAGE("unexplained beyond " << 1e3 * ro.unexplained_distance << " mm: " << 100 * r.unexplained.fraction
+                                << " % of the scan at " << 1e3 * err << " mm vertex error (floor " << 1e3 * c.floor
+                                << "); moved and not aligned: " << 100 * w.unexplained.fraction << " %");
+  CHECK(err < 0.03);
+  CHECK(r.unexplained.fraction <= ro.unexplained_warning);
+  CHECK(r.warnings.empty());
+  CHECK(w.unexplained.fraction > 0.1);
+  REQUIRE(w.warnings.size() == 1);
+  CHECK(w.warnings.front().find("farther than 100 mm from the registered body") != std::string::npos);
+  // result.json carries the figures.
+  const nlohmann::json doc = registration_report_json(c.model, w, fixed, make_latent_context(c.model), moved);
+  CHECK(doc["unexplained"]["fraction"].get<double>() == w.unexplained.fraction);
+  CHECK(doc["unexplained"]["warning_above"].get<double>() == ro.unexplained_warning);
+}
 
 TEST_CASE("the code prior's weight in a stage follows the stage's data weight: mu lambda_s / lambda_last") {
   if (!test::have_makehuman()) return;

@@ -41,6 +41,7 @@
 #include <baresa/model/latent_context.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <baresa/model/registration_search.hpp>
+#include <baresa/model/unexplained_scan.hpp>
 #include <baresa/scan/scan_view.hpp>
 #include <optional>
 #include <string>
@@ -92,6 +93,14 @@ CodePriorStages calibrated_code_prior_stages(double edge_length);
 // with 64 (two scans lost to a training body that ranks well at σ 0.2 m and ends in another
 // basin), and the evaluation's unseen poses on that template 37.1 mm (24) against 62.9 (64).
 int calibrated_search_bank(double edge_length);
+
+// The starts kept for a single-view scan on a template of mean edge h (metres): 6 on a coarse
+// template (h > 2 cm), whose 24-body bank ranks the truth's basin lower among one side's pairs,
+// 3 (as a whole scan) on a fine one. Measured on bench/unseen_pose_bench --partial, 10 scans
+// each (docs/registration.md "Single-view scans"): low-resolution recipe model 126.1 → 77.4 mm
+// (seed 7001) and 137.7 → 107.3 mm (seed 9001), no scan worse; full-size recipe model 110.7 →
+// 111.8 mm (one scan 41.4 → 52.5, the others unchanged) at 62 → 100 s per scan.
+int calibrated_single_view_starts(double edge_length);
 // The model's own weight: the one its model.json stores (registration.code_prior_weight, which
 // train writes; 0 turns the prior off), else the rule above for its template.
 double default_code_prior_weight(const LatentModel& model);
@@ -132,6 +141,10 @@ struct RegistrationOptions {
   double search_sigma = 0.2;
   int search_fits = 8;
   int starts = 3;
+  // The starts of a single-view scan (with starts > 0; 0: calibrated_single_view_starts of the
+  // template's mean edge): one side of a body at the search's σ says less of its pose than the
+  // whole, and the truth's basin can rank lower among the search's pairs.
+  int single_view_starts = 0;
   int start_iterations = 15;
   // Decisions where they can be seen: the kept starts (the best `starts`, each also facing the
   // other way: up to 2 × starts) run the stages 0..decide_stage, are then
@@ -180,6 +193,13 @@ struct RegistrationOptions {
   // Auto: single when the scan's openness is at least single_view_openness.
   ScanViewMode view = ScanViewMode::Auto;
   double single_view_openness = 0.25;
+  // The unexplained-scan check (model/unexplained_scan.hpp): the fraction of the scan's area
+  // farther than unexplained_distance (metres, model frame) from the registered body; above
+  // unexplained_warning the result carries a warning. A wrong pose or heading leaves a limb or
+  // more of the scan that far from the body, a right one none of it (calibrated on the
+  // unseen-pose bench, docs/registration.md "Wrong poses and headings: the global search").
+  double unexplained_distance = 0.10;
+  double unexplained_warning = 0.005;
   bool progress = true;
   std::string label = "register";
 };
@@ -196,7 +216,8 @@ constexpr int kSingleViewRound = 10;
 
 // The option ranges register_scan and register_batch refuse before any work, as an InputError
 // "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100,
-// single_view_openness in (0, 1].
+// single_view_starts 0..32, single_view_openness in (0, 1], unexplained_distance in (0, 1] m,
+// unexplained_warning in (0, 1].
 void check_registration_options(const RegistrationOptions& options);
 
 // Options with the model's schedule (what register, interpolate, transfer, extrapolate and
@@ -267,6 +288,9 @@ struct RegistrationResult {
   std::string start_reason;               // why it won, in words
   BasinSearchResult search;               // every fitted pair (empty without a search)
   std::optional<RegistrationRefinement> refinement;
+  // The fraction of the scan farther than options.unexplained_distance from the latent body
+  // (registered.obj), in the model frame.
+  UnexplainedScan unexplained;
   ScanView view;             // the scan's area vector (scan frame) and openness
   bool single_view = false;  // compared by the faces its camera sees (RegistrationOptions::view)
   std::string schedule_name;
