@@ -54,7 +54,7 @@ json write_registration_folder(const std::string& dir, const LatentModel& model,
   }
   if (png) {
     // Left: the scan coloured by each vertex's distance to the registered body's surface (what
-    // the unexplained-scan check measures: a limb the body does not explain shows red); right:
+    // the unexplained-scan check measures: a limb the body does not explain shows yellow); right:
     // the registration coloured by each vertex's distance to the scan surface. Millimetres of
     // the model's frame, one colour bar (0 .. half the largest distance, at least 5 mm). The
     // distances between the two meshes, not to any truth: a body facing the wrong way can
