@@ -296,6 +296,9 @@ struct Registration {
   }
   // A single-view scan: its camera's direction in the scan's frame (zero: the whole body).
   Eigen::Vector3d toward = Eigen::Vector3d::Zero();
+  // The template's mean edge length: the h of the calibrated rules (bank, single-view starts,
+  // the prior's stages), measured once.
+  double template_edge = 0.0;
 
   // The body's faces the data term compares with the scan placed by g: all of them, or those
   // the single-view scan's camera sees (its direction carried into the model frame by g).
@@ -473,7 +476,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   }
   BasinSearchOptions so;
   so.bank = options.search_bank > 0 ? options.search_bank
-                                    : calibrated_search_bank(mean_edge_length(reg.model.template_mesh()));
+                                    : calibrated_search_bank(reg.template_edge);
   // Headings about the vertical when the scan is upright and may be moved; a scan in the
   // model's frame (no alignment) is only ranked against the bank as it stands.
   so.move = options.alignment != PreAlignment::None;
@@ -483,7 +486,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   // A single-view scan keeps more of the search's pairs (RegistrationOptions::single_view_starts).
   const int view_starts = options.single_view_starts > 0
                               ? options.single_view_starts
-                              : calibrated_single_view_starts(mean_edge_length(reg.model.template_mesh()));
+                              : calibrated_single_view_starts(reg.template_edge);
   const int starts = reg.toward.norm() > 0 ? view_starts : options.starts;
   so.fits = std::max(options.search_fits, starts);
   so.fit_iterations = options.start_iterations;
@@ -829,6 +832,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   reg.problem.end_fixed = false;
   reg.nstages = static_cast<int>(options.schedule.stages.size());
   reg.diag = (scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff()).norm();
+  reg.template_edge = mean_edge_length(model.template_mesh());
   const double prior_weight = options.code_prior_weight < 0 ? default_code_prior_weight(model) : options.code_prior_weight;
   if (prior_weight > 0) {
     if (const std::optional<CodePrior> prior = code_prior(model)) {
@@ -841,7 +845,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
       reg.prior_mu = mu;
       result.code_prior_stages = options.code_prior_stages != CodePriorStages::Auto
                                      ? options.code_prior_stages
-                                     : calibrated_code_prior_stages(mean_edge_length(model.template_mesh()));
+                                     : calibrated_code_prior_stages(reg.template_edge);
       reg.prior_follows = result.code_prior_stages == CodePriorStages::FollowData;
       reg.prior_curvature = std::make_shared<const Eigen::VectorXd>(mu * prior->inverse_variance);
     }
