@@ -28,6 +28,9 @@
 //   build/bench/unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--no-refine]
 //       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR] [--prior-fixed|--prior-follows]
+//       [--no-retry]
+// --no-retry: no second search when the first body leaves the scan unexplained
+// (RegistrationOptions::retry_unexplained), to measure what the retry changes.
 // --starts K: the starts of every scan, single-view ones included (RegistrationOptions::starts and
 // single_view_starts; default: the options' own).
 // --prior-fixed / --prior-follows: the code prior at its full weight in every stage, or its weight
@@ -95,6 +98,7 @@ int run(int argc, char** argv) {
   int holes = 3;  // holes cut per scan (0 with --partial)
   bool refine = true, truth_start = true, partial = false, floor_only = false, truth_only = false;
   bool prior_fixed = false;    // --prior-fixed: the code prior at its full weight in every stage
+  bool retry = true;           // --no-retry: no second finish from the runner-up (retry_unexplained)
   bool prior_follows = false;  // --prior-follows: its weight following the stages' data weight
   double lambda_scale = 1.0, prior_weight = -1.0;
   std::string poses = "sampler";
@@ -121,6 +125,7 @@ int run(int argc, char** argv) {
     else if (a == "--dump") dump = next();
     else if (a == "--json") json_path = next();
     else if (a == "--no-truth-start") truth_start = false;
+    else if (a == "--no-retry") retry = false;
     else if (a == "--truth-only") truth_only = true, truth_start = false;
     else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
     else if (a == "--prior-fixed") prior_fixed = true;
@@ -132,7 +137,7 @@ int run(int argc, char** argv) {
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
       throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
-                       "[--decide-stage K] [--truth-only] [--lambda-scale X] [--prior MILLI] [--prior-fixed|--prior-follows] "
+                       "[--decide-stage K] [--no-retry] [--truth-only] [--lambda-scale X] [--prior MILLI] [--prior-fixed|--prior-follows] "
                        "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--view auto|whole|single] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
@@ -164,6 +169,7 @@ int run(int argc, char** argv) {
   if (bank >= 0) ro.search_bank = bank;
   if (fits >= 0) ro.search_fits = fits;
   if (decide_stage >= 0) ro.decide_stage = decide_stage;
+  ro.retry_unexplained = retry;
   // --max-stages K: the schedule's first K stages only (the last kept takes the varifold), to
   // measure what the finest stages do to a true start.
   if (max_stages > 0 && max_stages < static_cast<int>(ro.schedule.stages.size())) {
@@ -382,6 +388,11 @@ int run(int argc, char** argv) {
                     {"truth_start_seconds", truth_start_seconds},
                     {"runner_up", runner_up}, {"warnings", r.warnings},
                     {"unexplained_fraction", r.unexplained.fraction},
+                    {"retry", r.retry ? nlohmann::json({{"taken", r.retry->taken}, {"bank", r.retry->bank},
+                                                        {"unexplained_fraction", r.retry->unexplained.fraction},
+                                                        {"winner_unexplained_fraction", r.retry->winner_unexplained.fraction},
+                                                        {"seconds", r.retry->seconds}})
+                                      : nlohmann::json(nullptr)},
                     {"refinement_accepted", r.refinement ? nlohmann::json(r.refinement->accepted) : nlohmann::json(nullptr)},
                     {"refinement_reason", r.refinement ? nlohmann::json(r.refinement->reason) : nlohmann::json(nullptr)},
                     {"refinement_strain", r.refinement ? nlohmann::json(r.refinement->strain) : nlohmann::json(nullptr)},
@@ -389,10 +400,11 @@ int run(int argc, char** argv) {
                                             : (verr.mean() > fl.mean_error + 0.008 ? "search defect" : "ok")}});
     std::fprintf(stderr,
                  "scan %2d %-34s heading %5.1f %-24s: floor %5.1f latent %6.1f refined %6.1f mm, heading err %5.1f deg, "
-                 "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g, unexplained %.3f%s, %5.1f s = %5.1f x dense\n",
+                 "F %.4g vs truth %.4g%s; from the truth %6.1f mm (F %.4g); runner-up margin %.3g, unexplained %.3f%s%s, %5.1f s = %5.1f x dense\n",
                  s, what.c_str(), heading / kDeg, topology.c_str(), 1e3 * fl.mean_error, 1e3 * verr.mean(),
                  1e3 * refined_err, heading_error, last.objective, truth_objective, truth_worse ? " (truth worse)" : "",
-                 1e3 * truth_start_err, truth_start_objective, margin, r.unexplained.fraction, r.warnings.empty() ? "" : " (warned)", seconds,
+                 1e3 * truth_start_err, truth_start_objective, margin, r.unexplained.fraction, r.warnings.empty() ? "" : " (warned)",
+                 !r.retry ? "" : (r.retry->taken ? ", retried: the second search taken" : ", retried: the first kept"), seconds,
                  seconds / dense_seconds);
   }
   // The registration targets, each met or not on these scans (NaN entries: not measured).

@@ -71,6 +71,21 @@ json runner_up_json(const RegistrationResult& r, const RegistrationOptions& opti
           {"sigma", u.sigma}};
 }
 
+// The second search's registration (null: not run; RegistrationOptions::retry_unexplained).
+json retry_json(const RegistrationResult& r) {
+  if (!r.retry) return nullptr;
+  const RegistrationRetry& t = *r.retry;
+  return {{"bank", t.bank},
+          {"start", t.label},
+          {"heading_degrees", t.heading_degrees},
+          {"objective", t.objective},
+          {"winner_objective", t.winner_objective},
+          {"unexplained_fraction", t.unexplained.fraction},
+          {"winner_unexplained_fraction", t.winner_unexplained.fraction},
+          {"taken", t.taken},
+          {"seconds", t.seconds}};
+}
+
 // The global search (null: none ran).
 json search_json(const RegistrationResult& r) {
   if (r.search.bank_size <= 0) return nullptr;
@@ -185,6 +200,7 @@ json registration_report_json(const LatentModel& model, const RegistrationResult
   doc["start_reason"] = r.start_reason;
   doc["starts"] = starts_json(r);
   doc["runner_up"] = runner_up_json(r, options);
+  doc["retry"] = retry_json(r);
   doc["warnings"] = r.warnings;
   doc["search"] = search_json(r);
   doc["refinement"] = refinement_json(r, options, scan_m);

@@ -163,6 +163,8 @@ int calibrated_search_bank(double edge_length) { return edge_length <= 0.02 ? 64
 
 int calibrated_single_view_starts(double edge_length) { return edge_length <= 0.02 ? 3 : 6; }
 
+int calibrated_retry_bank(double edge_length) { return edge_length <= 0.02 ? 0 : 64; }
+
 double default_code_prior_weight(const LatentModel& model) {
   return model.code_prior_weight >= 0 ? model.code_prior_weight
                                      : calibrated_code_prior_weight(mean_edge_length(model.template_mesh()));
@@ -299,6 +301,9 @@ struct Registration {
   // The template's mean edge length: the h of the calibrated rules (bank, single-view starts,
   // the prior's stages), measured once.
   double template_edge = 0.0;
+  // The global search's bank for this search (0: the options' or the calibrated one): the
+  // retry's search sets a larger one.
+  int bank = 0;
 
   // The body's faces the data term compares with the scan placed by g: all of them, or those
   // the single-view scan's camera sees (its direction carried into the model frame by g).
@@ -371,6 +376,7 @@ struct Registration {
 void check_registration_options(const RegistrationOptions& options) {
   check_integer_range("registration", "points", options.points, 2, 100);
   check_integer_range("registration", "single_view_starts", options.single_view_starts, 0, 32);
+  check_integer_range("registration", "retry_bank", options.retry_bank, 0, 4096);
   check_positive_at_most("registration", "single_view_openness", options.single_view_openness, 1.0);
   check_positive_at_most("registration", "unexplained_distance", options.unexplained_distance, 1.0);
   check_positive_at_most("registration", "unexplained_warning", options.unexplained_warning, 1.0);
@@ -475,8 +481,9 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
     return {c};
   }
   BasinSearchOptions so;
-  so.bank = options.search_bank > 0 ? options.search_bank
-                                    : calibrated_search_bank(reg.template_edge);
+  so.bank = reg.bank > 0 ? reg.bank
+            : options.search_bank > 0 ? options.search_bank
+                                      : calibrated_search_bank(reg.template_edge);
   // Headings about the vertical when the scan is upright and may be moved; a scan in the
   // model's frame (no alignment) is only ranked against the bank as it stands.
   so.move = options.alignment != PreAlignment::None;
@@ -753,7 +760,7 @@ double refinement_data(const Registration& reg, const StageReport& last, const M
   return normalised_distance_term(kernel, prepared, reg.model.faces())(body, nullptr);
 }
 
-// Step 8, the refinement below the model's floor: a vertex-space match from the latent body
+// Step 9, the refinement below the model's floor: a vertex-space match from the latent body
 // onto the aligned scan under a stiff elastic metric (the path energy measured from the latent
 // body), kept only when it lowers the data term with a bounded strain.
 RegistrationRefinement refine_below_floor(const Registration& reg, const RegistrationResult& result) {
@@ -800,12 +807,90 @@ RegistrationRefinement refine_below_floor(const Registration& reg, const Registr
   return r;
 }
 
-// Step 8, how much of the scan the latent body leaves unexplained, and the warning above the
-// calibrated fraction.
-void check_unexplained(const RegistrationOptions& options, RegistrationResult& result) {
+// Steps 5 to 7 from a start's path after stage next − 1: the remaining stages, the alignment
+// refinement, the latent result and how much of the scan it leaves unexplained.
+void finish_latent(Registration& reg, PathCodes path, int next, RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  for (int s = next; s < reg.nstages; ++s)
+    result.stages.push_back(reg.run_stage(s, path, result.scan, result.scan_to_model));
+  if (options.alignment != PreAlignment::None && options.refine_alignment) refine_alignment(reg, path, result);
+  result.path = path;
+  result.code = path.back();
+  result.vertices = decode_path(*reg.param, path);
+  result.energy = reg.context.metric->path_energy(result.vertices, nullptr, &result.terms);
   result.unexplained = unexplained_scan(result.scan, result.registered(), options.unexplained_distance);
-  if (auto warning = unexplained_warning(result.unexplained, options.unexplained_warning))
-    result.warnings.push_back(std::move(*warning));
+}
+
+// Steps 3 to 7: the global search (its bank `bank`; 0: the options' or the calibrated one), the
+// start trials and the winner's finish, into result.
+void search_and_finish(Registration& reg, const SimilarityTransform& frame, int bank, RegistrationResult& result) {
+  reg.bank = bank;
+  const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);
+  int next = 0;
+  const PathCodes path = run_start_trials(reg, candidates, result, &next);
+  finish_latent(reg, path, next, result);
+}
+
+// Step 8, the retry when the latent body left more than the warning's fraction of the scan
+// unexplained (what a wrong pose or heading leaves: a limb or the back with no body near it):
+// the search again with a larger bank, its registration the result when its body explains the
+// scan. Every good registration measured left none of its scan that far, so good scans do not
+// pay for it; a larger first bank would (on the coarse template 64 bodies lost two of 20 good
+// scans to a training body that ranks well at σ 0.2 m, docs/registration.md).
+// `pre_alignment`: the first registration's pre-alignment before the search (none when the
+// search was the alignment).
+void retry_with_larger_bank(Registration& reg, const SimilarityTransform& frame,
+                            const std::optional<RigidAlignmentResult>& pre_alignment, RegistrationResult& result) {
+  const RegistrationOptions& options = reg.options;
+  const int first = options.search_bank > 0 ? options.search_bank : calibrated_search_bank(reg.template_edge);
+  const int bank = options.retry_bank > 0 ? options.retry_bank : calibrated_retry_bank(reg.template_edge);
+  if (bank <= first) return;
+  const auto t = std::chrono::steady_clock::now();
+  if (options.progress) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s: %.2f %% of the scan unexplained: searching again with %d bodies",
+                  options.label.c_str(), 100.0 * result.unexplained.fraction, bank);
+    progress(buf);
+  }
+  RegistrationResult other;
+  other.faces = result.faces;
+  other.device = result.device;
+  other.scan = reg.scan;
+  other.schedule_name = result.schedule_name;
+  other.alignment = pre_alignment;
+  other.view = result.view;
+  other.single_view = result.single_view;
+  other.code_prior_weight = result.code_prior_weight;
+  other.code_prior_stages = result.code_prior_stages;
+  search_and_finish(reg, frame, bank, other);
+  RegistrationRetry retry;
+  retry.bank = bank;
+  retry.label = other.start_label;
+  // The winner's heading: the runner-up's less their difference (one start: the search's leader).
+  if (other.runner_up)
+    retry.heading_degrees = heading_difference(other.runner_up->heading_difference, other.runner_up->heading_degrees);
+  else if (!other.search.candidates.empty())
+    retry.heading_degrees = other.search.candidates.front().heading_degrees;
+  retry.objective = other.stages.back().objective;
+  retry.winner_objective = result.stages.back().objective;
+  retry.unexplained = other.unexplained;
+  retry.winner_unexplained = result.unexplained;
+  retry.taken = other.unexplained.fraction <= options.unexplained_warning;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "; the first search's body (%d bodies) left %.2f %% of the scan unexplained (F %.6g), one with %d "
+                "bodies from %s left %.2f %% (F %.6g): %s",
+                first, 100.0 * retry.winner_unexplained.fraction, retry.winner_objective, bank, retry.label.c_str(),
+                100.0 * retry.unexplained.fraction, retry.objective,
+                retry.taken ? "it explains the scan and is the result" : "neither explains the scan, the first stays");
+  if (retry.taken) {
+    other.alignment_seconds += result.alignment_seconds;
+    result = std::move(other);
+  }
+  result.start_reason += buf;
+  retry.seconds = seconds_since(t);
+  result.retry = retry;
+  if (options.progress) progress(options.label + ": retry" + std::string(buf).substr(1));
 }
 
 }  // namespace
@@ -863,20 +948,12 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
     }
   }
   const SimilarityTransform frame = align_frame(reg, result);
-  const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);
-  int next = 0;
-  PathCodes path = run_start_trials(reg, candidates, result, &next);
-  // Step 5, the remaining stages from the winner.
-  for (int s = next; s < reg.nstages; ++s)
-    result.stages.push_back(reg.run_stage(s, path, result.scan, result.scan_to_model));
-  if (options.alignment != PreAlignment::None && options.refine_alignment) refine_alignment(reg, path, result);
-
-  // Step 7, the latent result.
-  result.path = path;
-  result.code = path.back();
-  result.vertices = decode_path(*reg.param, path);
-  result.energy = context->metric->path_energy(result.vertices, nullptr, &result.terms);
-  check_unexplained(options, result);
+  const std::optional<RigidAlignmentResult> pre_alignment = result.alignment;
+  search_and_finish(reg, frame, 0, result);
+  if (options.retry_unexplained && options.starts > 0 && result.unexplained.fraction > options.unexplained_warning)
+    retry_with_larger_bank(reg, frame, pre_alignment, result);
+  if (auto warning = unexplained_warning(result.unexplained, options.unexplained_warning))
+    result.warnings.push_back(std::move(*warning));
   if (options.refine && !result.single_view) result.refinement = refine_below_floor(reg, result);
   if (options.refine && result.single_view) {
     RegistrationRefinement skipped;

@@ -402,6 +402,68 @@ TEST_CASE("register warns when part of the scan lies far from the registered bod
   CHECK(doc["unexplained"]["warning_above"].get<double>() == ro.unexplained_warning);
 }
 
+TEST_CASE("register searches again with a larger bank when its body leaves the scan unexplained, and keeps the second body only when it explains the scan") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LowResCase& c = low_res_case();
+  // A check at 4 mm (twice the noise) that warns at any fraction: the first body leaves some of
+  // the scan unexplained whatever it is, so the second search runs; with the warning below the
+  // second body's fraction it is not taken.
+  RegistrationOptions ro = quiet_latent_options(c.model, 0.0);
+  ro.unexplained_distance = 0.004;
+  ro.unexplained_warning = 1e-9;
+  ro.search_bank = 8;   // a small first bank, the calibrated retry bank (64 on this template) after it
+  RegistrationOptions once = ro;
+  once.retry_unexplained = false;
+  const RegistrationResult first = register_scan(c.model, c.scan, once);
+  CHECK(!first.retry);
+  const RegistrationResult kept = register_scan(c.model, c.scan, ro);
+  REQUIRE(kept.retry);
+  const RegistrationRetry& t = *kept.retry;
+  CHECK(t.bank == calibrated_retry_bank(mean_edge_length(c.model.template_mesh())));
+  CHECK(t.bank == 64);
+  // The first registration is the one without the retry (the same search and stages).
+  CHECK(t.winner_unexplained.fraction == doctest::Approx(first.unexplained.fraction));
+  CHECK(t.winner_objective == doctest::Approx(first.stages.back().objective));
+  CHECK(t.unexplained.fraction > ro.unexplained_warning);
+  CHECK(!t.taken);
+  CHECK((kept.code - first.code).norm() == doctest::Approx(0.0));
+  CHECK(kept.search.bank_size == first.search.bank_size);
+  MESSAGE("first (8 bodies) " << 100 * t.winner_unexplained.fraction << " %, F " << t.winner_objective
+                              << "; second (64) " << 100 * t.unexplained.fraction << " %, F " << t.objective);
+  // The warning between the two fractions: the body with the lower one is the result, all of it.
+  const double lo = std::min(t.unexplained.fraction, t.winner_unexplained.fraction);
+  const double hi = std::max(t.unexplained.fraction, t.winner_unexplained.fraction);
+  REQUIRE(lo < hi);
+  RegistrationOptions between = ro;
+  between.unexplained_warning = 0.5 * (lo + hi);
+  const RegistrationResult r = register_scan(c.model, c.scan, between);
+  const bool second_explains = t.unexplained.fraction < t.winner_unexplained.fraction;
+  CHECK(r.retry.has_value() == second_explains);
+  if (second_explains) {
+    REQUIRE(r.retry);
+    CHECK(r.retry->taken);
+    CHECK(r.unexplained.fraction == doctest::Approx(t.unexplained.fraction));
+    CHECK(r.stages.back().objective == doctest::Approx(t.objective));
+    CHECK(r.start_label == t.label);
+    CHECK(r.search.bank_size == 64);
+    CHECK(r.warnings.empty());
+    CHECK(r.start_reason.find("it explains the scan and is the result") != std::string::npos);
+  } else {
+    CHECK(r.unexplained.fraction == doctest::Approx(first.unexplained.fraction));
+    CHECK(r.warnings.empty());
+  }
+  // The result is one registration throughout: its body explains its own scan placement.
+  CHECK(unexplained_scan(r.scan, r.registered(), ro.unexplained_distance).fraction ==
+        doctest::Approx(r.unexplained.fraction));
+  // result.json
+  const nlohmann::json doc = registration_report_json(c.model, kept, ro, make_latent_context(c.model), c.scan);
+  CHECK(doc["retry"]["bank"].get<int>() == 64);
+  CHECK(doc["retry"]["taken"].get<bool>() == false);
+  CHECK(doc["retry"]["unexplained_fraction"].get<double>() == t.unexplained.fraction);
+  CHECK(doc["retry"]["winner_unexplained_fraction"].get<double>() == t.winner_unexplained.fraction);
+}
+
 TEST_CASE("the code prior's weight in a stage follows the stage's data weight: mu lambda_s / lambda_last") {
   if (!test::have_makehuman()) return;
   set_progress_enabled(false);

@@ -101,6 +101,14 @@ int calibrated_search_bank(double edge_length);
 // (seed 7001) and 137.7 → 107.3 mm (seed 9001), no scan worse; full-size recipe model 110.7 →
 // 111.8 mm (one scan 41.4 → 52.5, the others unchanged) at 62 → 100 s per scan.
 int calibrated_single_view_starts(double edge_length);
+// The bank of the retry's search (RegistrationOptions::retry_unexplained) on a template of mean
+// edge h (metres): 64 bodies on a coarse template (h > 2 cm; its first search has 24), none on
+// a fine one (0: no retry). Measured on bench/unseen_pose_bench (docs/registration.md): on the
+// low-resolution recipe model the six warned scans of two seeds were searched again with 64
+// bodies (two then explained, 46.9 and 24.8 mm from the truth against 109.2 and 234.1) and with
+// 256 (one explained, at 47.8 mm); on the full-size one, whose first search has 64, the six
+// warned scans searched again with 128 bodies: none explained, at 67–201 s more each.
+int calibrated_retry_bank(double edge_length);
 // The model's own weight: the one its model.json stores (registration.code_prior_weight, which
 // train writes; 0 turns the prior off), else the rule above for its template.
 double default_code_prior_weight(const LatentModel& model);
@@ -200,6 +208,16 @@ struct RegistrationOptions {
   // unseen-pose bench, docs/registration.md "Wrong poses and headings: the global search").
   double unexplained_distance = 0.10;
   double unexplained_warning = 0.005;
+  // A latent body that leaves more than unexplained_warning of the scan unexplained is a wrong
+  // pose or heading (none of the right ones measured did): then the global search runs again
+  // with a bank of `retry_bank` bodies (0: calibrated_retry_bank of the template's mean edge,
+  // which is none on a fine template), and its registration is the result when its body leaves
+  // at most unexplained_warning of the scan unexplained (RegistrationResult::retry;
+  // docs/registration.md). Otherwise the first stays: between two bodies that both leave a limb
+  // unexplained the fraction does not say which is nearer the truth. No retry without a search
+  // (starts = 0) or when the retry's bank is not larger than the first search's.
+  bool retry_unexplained = true;
+  int retry_bank = 0;
   bool progress = true;
   std::string label = "register";
 };
@@ -216,8 +234,8 @@ constexpr int kSingleViewRound = 10;
 
 // The option ranges register_scan and register_batch refuse before any work, as an InputError
 // "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100,
-// single_view_starts 0..32, single_view_openness in (0, 1], unexplained_distance in (0, 1] m,
-// unexplained_warning in (0, 1].
+// single_view_starts 0..32, retry_bank 0..4096, single_view_openness in (0, 1],
+// unexplained_distance in (0, 1] m, unexplained_warning in (0, 1].
 void check_registration_options(const RegistrationOptions& options);
 
 // Options with the model's schedule (what register, interpolate, transfer, extrapolate and
@@ -253,6 +271,20 @@ struct RegistrationRunnerUp {
   double sigma = 0.0;               // its σ, metres
 };
 
+// The second registration of a scan whose first latent body left more than
+// RegistrationOptions::unexplained_warning of it unexplained: the global search again with a
+// larger bank, kept when its body explains the scan.
+struct RegistrationRetry {
+  int bank = 0;                   // the second search's bank
+  std::string label;              // the start the second registration went on from
+  double heading_degrees = 0.0;   // as RegistrationStart's
+  double objective = 0.0;         // F at the end of its last stage
+  double winner_objective = 0.0;  // F at the end of the first registration's last stage
+  UnexplainedScan unexplained;         // the scan the second body leaves unexplained
+  UnexplainedScan winner_unexplained;  // and the first
+  bool taken = false;  // the second body leaves at most unexplained_warning: it is the result
+  double seconds = 0.0;
+};
 // The vertex-space refinement of a registration.
 struct RegistrationRefinement {
   Vertices vertices;  // model frame, template connectivity (the latent body when not accepted)
@@ -291,6 +323,8 @@ struct RegistrationResult {
   // The fraction of the scan farther than options.unexplained_distance from the latent body
   // (registered.obj), in the model frame.
   UnexplainedScan unexplained;
+  // The second registration (RegistrationOptions::retry_unexplained; empty: not run).
+  std::optional<RegistrationRetry> retry;
   ScanView view;             // the scan's area vector (scan frame) and openness
   bool single_view = false;  // compared by the faces its camera sees (RegistrationOptions::view)
   std::string schedule_name;
