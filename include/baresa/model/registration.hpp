@@ -104,10 +104,12 @@ int calibrated_single_view_starts(double edge_length);
 // The bank of the retry's search (RegistrationOptions::retry_unexplained) on a template of mean
 // edge h (metres): 64 bodies on a coarse template (h > 2 cm; its first search has 24), none on
 // a fine one (0: no retry). Measured on bench/unseen_pose_bench (docs/registration.md): on the
-// low-resolution recipe model the six warned scans of two seeds were searched again with 64
-// bodies (two then explained, 46.9 and 24.8 mm from the truth against 109.2 and 234.1) and with
-// 256 (one explained, at 47.8 mm); on the full-size one, whose first search has 64, the six
-// warned scans searched again with 128 bodies: none explained, at 67–201 s more each.
+// low-resolution recipe model the six warned all-round scans of two seeds were searched again
+// with 64 bodies (two then explained, 46.9 and 24.8 mm from the truth against 109.2 and 234.1)
+// and with 256 (one explained, at 47.8 mm), and three of ten warned one-camera scans were
+// explained by it (116.2 → 60.9, 167.3 → 59.2, 189.7 → 84.9 mm); on the full-size one, whose
+// first search has 64, the six warned scans searched again with 128 bodies: none explained, at
+// 67–201 s more each.
 int calibrated_retry_bank(double edge_length);
 // The model's own weight: the one its model.json stores (registration.code_prior_weight, which
 // train writes; 0 turns the prior off), else the rule above for its template.
