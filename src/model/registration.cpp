@@ -301,9 +301,6 @@ struct Registration {
   // The template's mean edge length: the h of the calibrated rules (bank, single-view starts,
   // the prior's stages), measured once.
   double template_edge = 0.0;
-  // The global search's bank for this search (0: the options' or the calibrated one): the
-  // retry's search sets a larger one.
-  int bank = 0;
 
   // The body's faces the data term compares with the scan placed by g: all of them, or those
   // the single-view scan's camera sees (its direction carried into the model frame by g).
@@ -469,7 +466,8 @@ BasinCandidate turned_around(const Registration& reg, const BasinCandidate& lead
 // Step 3, the global search: candidate (body, heading) pairs, best first, each kept body also
 // facing the other way (so the leader's opposite heading half-plane is always represented). Without a search (starts = 0) the template at the frame's heading, or the offered
 // starts alone.
-std::vector<BasinCandidate> start_candidates(Registration& reg, const SimilarityTransform& frame,
+// `bank`: the search's bank (0: the options' or the calibrated one; the retry's is larger).
+std::vector<BasinCandidate> start_candidates(Registration& reg, const SimilarityTransform& frame, int bank,
                                              RegistrationResult& result) {
   const RegistrationOptions& options = reg.options;
   if (options.starts <= 0) {
@@ -481,7 +479,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
     return {c};
   }
   BasinSearchOptions so;
-  so.bank = reg.bank > 0 ? reg.bank
+  so.bank = bank > 0 ? bank
             : options.search_bank > 0 ? options.search_bank
                                       : calibrated_search_bank(reg.template_edge);
   // Headings about the vertical when the scan is upright and may be moved; a scan in the
@@ -824,8 +822,7 @@ void finish_latent(Registration& reg, PathCodes path, int next, RegistrationResu
 // Steps 3 to 7: the global search (its bank `bank`; 0: the options' or the calibrated one), the
 // start trials and the winner's finish, into result.
 void search_and_finish(Registration& reg, const SimilarityTransform& frame, int bank, RegistrationResult& result) {
-  reg.bank = bank;
-  const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, result);
+  const std::vector<BasinCandidate> candidates = start_candidates(reg, frame, bank, result);
   int next = 0;
   const PathCodes path = run_start_trials(reg, candidates, result, &next);
   finish_latent(reg, path, next, result);
