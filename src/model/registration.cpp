@@ -379,6 +379,12 @@ void check_registration_options(const RegistrationOptions& options) {
   check_positive_at_most("registration", "unexplained_warning", options.unexplained_warning, 1.0);
 }
 
+void check_unexplained(const RegistrationOptions& options, RegistrationResult& result) {
+  result.unexplained = unexplained_scan(result.scan, result.registered(), options.unexplained_distance);
+  if (auto warning = unexplained_warning(result.unexplained, options.unexplained_warning))
+    result.warnings.push_back(std::move(*warning));
+}
+
 namespace {
 
 // Step 1, units and input: the schedule resolved, the scan checked before any work.
@@ -806,7 +812,8 @@ RegistrationRefinement refine_below_floor(const Registration& reg, const Registr
 }
 
 // Steps 5 to 7 from a start's path after stage next − 1: the remaining stages, the alignment
-// refinement, the latent result and how much of the scan it leaves unexplained.
+// refinement, the latent result and how much of the scan it leaves unexplained (with its
+// warning: a retry that replaces the result replaces its warnings too).
 void finish_latent(Registration& reg, PathCodes path, int next, RegistrationResult& result) {
   const RegistrationOptions& options = reg.options;
   for (int s = next; s < reg.nstages; ++s)
@@ -816,7 +823,7 @@ void finish_latent(Registration& reg, PathCodes path, int next, RegistrationResu
   result.code = path.back();
   result.vertices = decode_path(*reg.param, path);
   result.energy = reg.context.metric->path_energy(result.vertices, nullptr, &result.terms);
-  result.unexplained = unexplained_scan(result.scan, result.registered(), options.unexplained_distance);
+  check_unexplained(options, result);
 }
 
 // Steps 3 to 7: the global search (its bank `bank`; 0: the options' or the calibrated one), the
@@ -949,8 +956,6 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   search_and_finish(reg, frame, 0, result);
   if (options.retry_unexplained && options.starts > 0 && result.unexplained.fraction > options.unexplained_warning)
     retry_with_larger_bank(reg, frame, pre_alignment, result);
-  if (auto warning = unexplained_warning(result.unexplained, options.unexplained_warning))
-    result.warnings.push_back(std::move(*warning));
   if (options.refine && !result.single_view) result.refinement = refine_below_floor(reg, result);
   if (options.refine && result.single_view) {
     RegistrationRefinement skipped;

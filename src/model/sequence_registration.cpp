@@ -784,9 +784,7 @@ class SequenceRun {
       r.scan = Mesh{f.g.apply(f.scan->V), f.scan->F};
       fr.scan = *f.scan;
       // How much of the frame's scan its body leaves unexplained (register_scan's check).
-      r.unexplained = unexplained_scan(r.scan, r.registered(), options_.registration.unexplained_distance);
-      if (auto warning = unexplained_warning(r.unexplained, options_.registration.unexplained_warning))
-        r.warnings.push_back(std::move(*warning));
+      check_unexplained(options_.registration, r);
       if (options_.refine) r.refinement = s_.refinement(r.scan, f.code);
     }
     return fr;

@@ -368,4 +368,10 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
                                  const RegistrationOptions& options = {},
                                  const LatentContext* context = nullptr);
 
+// The unexplained-scan check of a registration's latent body: result.unexplained measured
+// (result.scan against result.registered(), model frame, at options.unexplained_distance), and
+// its warning pushed onto result.warnings above options.unexplained_warning. register_scan and
+// register_sequence's frames run it.
+void check_unexplained(const RegistrationOptions& options, RegistrationResult& result);
+
 }  // namespace baresa
