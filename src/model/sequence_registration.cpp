@@ -53,6 +53,7 @@ struct Frame {
   std::vector<StageReport> stages;
   std::vector<RegistrationStart> starts;
   std::string start_label = "prediction";
+  std::optional<RegistrationRetry> retry;  // the frame's search's second search, when it ran
   double seconds = 0.0;
 };
 
@@ -569,6 +570,7 @@ class SequenceRun {
     f.stages = r.stages;
     f.starts = r.starts;
     f.start_label = r.start_label;
+    f.retry = r.retry;
     f.searched = f.search_kept = true;
     if (!options_.free_shape && !shape_frozen_) s_.shape_ = model_.shape_part(r.code);
     s_.set_data_term(f);
@@ -685,6 +687,7 @@ class SequenceRun {
       c.search_kept = true;
       c.starts = r.starts;
       c.start_label = r.start_label;
+      c.retry = r.retry;
       f = std::move(c);
     } else {
       f.search_note = "the search's objective is not lower";
@@ -776,6 +779,7 @@ class SequenceRun {
     r.stages = f.stages;
     r.starts = f.starts;
     r.start_label = f.start_label;
+    r.retry = f.retry;
     r.schedule_name = s_.schedule().name;
     r.energy = context_.metric->path_energy(r.vertices, nullptr, &r.terms);
     r.device = context_.device;

@@ -13,10 +13,12 @@
 #include <baresa/core/deterministic_random.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/eval/model_floor.hpp>
+#include <baresa/model/latent_reports.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <nlohmann/json.hpp>
 
 #include "model/makehuman_low_model.hpp"
 #include "test_support.hpp"
@@ -243,4 +245,48 @@ TEST_CASE("register_sequence: one-camera frames are compared with the faces thei
   // Compared by the faces its camera sees, a frame stays near the truth; compared as a whole
   // body, the charge on the unseen side pulls it off.
   CHECK(one_mean < 0.6 * whole_mean);
+}
+
+TEST_CASE("register_sequence: a searched frame keeps its search's retry, as register_scan reports it") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(std::getenv("TEST_PROGRESS") != nullptr);
+  const SequenceCase& c = sequence_case();
+  // The unexplained check at 4 mm (twice the noise), warning at any fraction: the first frame's
+  // registration searches again (a small first bank, the calibrated retry bank after it).
+  SequenceOptions so;
+  so.window_iterations = 0;
+  so.registration = default_registration_options(c.model);
+  so.registration.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  so.registration.unexplained_distance = 0.004;
+  so.registration.unexplained_warning = 1e-9;
+  so.registration.search_bank = 8;
+  so.progress = so.registration.progress;
+  so.temporal_weight = 0.0;
+  so.fps = 30.0;
+  so.search_ratio = 0;
+  const SequenceResult r = register_sequence(
+      c.model, 2,
+      [&](int k) {
+        SequenceFrame f;
+        f.name = "frame " + std::to_string(k);
+        f.scan = c.scans[k];
+        return f;
+      },
+      so);
+  REQUIRE(r.frames.size() == 2);
+  REQUIRE(r.frames[0].searched);
+  const RegistrationResult alone = register_scan(c.model, *c.scans[0], so.registration);
+  REQUIRE(alone.retry);
+  const std::optional<RegistrationRetry>& t = r.frames[0].registration.retry;
+  REQUIRE(t);
+  CHECK(t->bank == alone.retry->bank);
+  CHECK(t->taken == alone.retry->taken);
+  CHECK(t->unexplained.fraction == doctest::Approx(alone.retry->unexplained.fraction));
+  CHECK(t->winner_unexplained.fraction == doctest::Approx(alone.retry->winner_unexplained.fraction));
+  // result.json of the frame carries it; the unsearched frame has none.
+  const nlohmann::json doc = registration_report_json(c.model, r.frames[0].registration, so.registration,
+                                                      make_latent_context(c.model), *c.scans[0]);
+  CHECK(doc["retry"]["bank"].get<int>() == alone.retry->bank);
+  CHECK_FALSE(r.frames[1].searched);
+  CHECK_FALSE(r.frames[1].registration.retry);
 }
