@@ -11,6 +11,16 @@ namespace baresa::eval {
 
 namespace {
 
+// register_scan's verdict on its own result.
+RegistrationSelfCheck self_check(const baresa::RegistrationResult& r) {
+  RegistrationSelfCheck c;
+  c.unexplained = r.unexplained.fraction;
+  c.warnings = r.warnings;
+  c.retried = r.retry.has_value();
+  c.retry_taken = r.retry && r.retry->taken;
+  return c;
+}
+
 // What `register` runs (default_registration_options: the model's own schedule, search and
 // prior), or the protocol's named schedule.
 RegistrationOptions eval_registration_options(const LatentModel& model, const EvalProtocol& protocol,
@@ -53,9 +63,9 @@ RegistrationMethod latent_registration_method(std::shared_ptr<const LatentModel>
           [model, context, o](const EvalScan& scan) {
             const baresa::RegistrationResult r = register_scan(*model, scan.scan, o, context.get());
             const double refine = r.refinement ? r.refinement->seconds : 0.0;
-            std::vector<RegistrationOutput> out = {{r.registered_in_scan_frame(), r.seconds - refine}};
+            std::vector<RegistrationOutput> out = {{r.registered_in_scan_frame(), r.seconds - refine, self_check(r)}};
             if (!r.refinement) throw Error("the registration returned no refinement");
-            out.push_back({r.refined_in_scan_frame(), r.seconds});
+            out.push_back({r.refined_in_scan_frame(), r.seconds, self_check(r)});
             return out;
           }};
 }
@@ -65,7 +75,7 @@ RegistrationMethod floor_method(std::shared_ptr<const LatentModel> model, const 
             const auto t0 = std::chrono::steady_clock::now();
             const ModelFloor f = model_floor(*model, scan.truth.V);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            return std::vector<RegistrationOutput>{{Mesh{f.in_truth_frame, model->faces()}, s}};
+            return std::vector<RegistrationOutput>{{Mesh{f.in_truth_frame, model->faces()}, s, std::nullopt}};
           }};
 }
 
@@ -75,7 +85,7 @@ ScanRegistrar latent_scan_registrar(std::shared_ptr<const LatentModel> model,
   const RegistrationOptions o = eval_registration_options(*model, protocol, device);
   return [model, context, o](const Mesh& scan) {
     const baresa::RegistrationResult r = register_scan(*model, scan, o, context.get());
-    return ScanRegistration{r.code, r.scan_to_model, r.scan, r.seconds};
+    return ScanRegistration{r.code, r.scan_to_model, r.scan, r.seconds, self_check(r)};
   };
 }
 

@@ -41,6 +41,36 @@ std::string sequence_label(const EvalSequence& s) {
 }
 }  // namespace
 
+nlohmann::json self_check_json(const std::optional<RegistrationSelfCheck>& check) {
+  if (!check) return nullptr;
+  return {{"unexplained", check->unexplained},
+          {"warnings", check->warnings},
+          {"retried", check->retried},
+          {"retry_taken", check->retry_taken}};
+}
+
+std::optional<RegistrationSelfCheck> self_check_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) return std::nullopt;
+  RegistrationSelfCheck c;
+  c.unexplained = j.at("unexplained").get<double>();
+  c.warnings = j.at("warnings").get<std::vector<std::string>>();
+  c.retried = j.at("retried").get<bool>();
+  c.retry_taken = j.at("retry_taken").get<bool>();
+  return c;
+}
+
+std::string self_check_words(const std::optional<RegistrationSelfCheck>& check) {
+  if (!check) return "";
+  std::string w = check->warnings.empty() ? "no warning" : "warned";
+  if (check->unexplained > 0 || !check->warnings.empty()) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, ": %.1f %% of the scan unexplained", 100.0 * check->unexplained);
+    w += buf;
+  }
+  if (check->retried) w += check->retry_taken ? ", searched again, the second kept" : ", searched again, the first kept";
+  return w;
+}
+
 MetricValues measure(const Mesh& result, const Mesh& reference, const CompareOptions& options) {
   const Comparison c = compare_meshes(result, reference, options);
   MetricValues m;
@@ -95,7 +125,7 @@ RegistrationMethod vertex_match_method(const Mesh& template_mesh, const EvalProt
   return {{"match (vertex space)"}, [template_mesh, o](const EvalScan& scan) {
             const auto t0 = std::chrono::steady_clock::now();
             const MatchResult r = match(template_mesh, scan.scan, o);
-            return std::vector<RegistrationOutput>{{r.mesh(r.path.size() - 1), seconds_since(t0)}};
+            return std::vector<RegistrationOutput>{{r.mesh(r.path.size() - 1), seconds_since(t0), std::nullopt}};
           }};
 }
 
@@ -177,6 +207,7 @@ RegistrationTable registration_table(const EvalData& data,
           metrics.mse = v ? std::optional<double>(v->mse) : std::nullopt;
           metrics.vertex_error = v ? std::optional<double>(v->mean) : std::nullopt;
           nlohmann::json row = {{"metrics", metrics_json(metrics)}, {"seconds", out[i].seconds}};
+          if (out[i].check) row["check"] = self_check_json(out[i].check);
           if (keep) row["vertices"] = vertices_json(out[i].mesh.V);
           cell["rows"].push_back(row);
         }
@@ -194,6 +225,7 @@ RegistrationTable registration_table(const EvalData& data,
           const auto& row = cell["rows"][i];
           r.metrics = metrics_from_json(row["metrics"]);
           r.seconds = row["seconds"].get<double>();
+          if (row.contains("check")) r.check = self_check_from_json(row["check"]);
           if (row.contains("vertices"))
             r.registration = Mesh{vertices_from_json(row["vertices"]), data.template_mesh.F};
         }
@@ -226,6 +258,7 @@ std::vector<RegistrationMean> registration_means(const EvalData& data, const Reg
     for (const auto& r : t.results) {
       if (r.method != m || !all_ok.count(r.scan)) continue;
       if (!r.failure.empty()) ++mean.failed;
+      if (r.check && !r.check->warnings.empty()) ++mean.warned;
       if (!all_ok[r.scan]) continue;
       v.push_back(r.metrics);
       mean.seconds += r.seconds;
@@ -272,7 +305,8 @@ WindowRegistrations register_window_scans(const EvalData& data, const ScanRegist
         const ScanRegistration r = registrar(ws.scan);
         return {{"code", std::vector<double>(r.code.data(), r.code.data() + r.code.size())},
                 {"scan_to_model", transform_json(r.scan_to_model)},
-                {"seconds", r.seconds}};
+                {"seconds", r.seconds},
+                {"check", self_check_json(r.check)}};
       });
       const std::string label = sequence_label(seq) + " frame " + std::to_string(seq.frames[ws.position]);
       if (cell.contains("failure")) {
@@ -286,8 +320,11 @@ WindowRegistrations register_window_scans(const EvalData& data, const ScanRegist
       r.scan_to_model = transform_from_json(cell["scan_to_model"]);
       r.scan_in_model_frame = Mesh{r.scan_to_model.apply(ws.scan.V), ws.scan.F};
       r.seconds = cell["seconds"].get<double>();
+      if (cell.contains("check")) r.check = self_check_from_json(cell["check"]);
+      const std::string words = self_check_words(r.check);
       w.done[s][slot] = std::move(r);
-      progress("eval: registered window scan " + label + " [" + one_decimal(seconds_since(t_stage)) + " s]");
+      progress("eval: registered window scan " + label + (words.empty() ? "" : " (" + words + ")") + " [" +
+               one_decimal(seconds_since(t_stage)) + " s]");
     }
   }
   return w;
@@ -333,7 +370,18 @@ nlohmann::json sequence_cell(const SequenceMethod& m, const EvalSequence& seq, s
       const ScanRegistration* b =
           a ? window_scan_registration(scans, seq, s, interp ? n - 1 : 1, &failure) : nullptr;
       if (!a || !b) throw Error(failure.empty() ? "no scan of an end" : failure);
-      path = interp ? m.interpolate_scans(*a, *b, n) : m.extrapolate_scans(*a, *b, n);
+      try {
+        path = interp ? m.interpolate_scans(*a, *b, n) : m.extrapolate_scans(*a, *b, n);
+      } catch (const DeviceError&) {
+        throw;
+      } catch (const Error& e) {
+        // What the two registrations said of themselves: a path from a wrong end fails for that.
+        std::string ends;
+        for (const auto& [what, r] : {std::pair<const char*, const ScanRegistration*>{"first", a}, {"second", b}})
+          if (r->check && !r->check->warnings.empty())
+            ends += std::string(ends.empty() ? "" : "; ") + "the " + what + " end's registration " + self_check_words(r->check);
+        throw Error(std::string(e.what()) + (ends.empty() ? "" : " (" + ends + ")"));
+      }
     }
     if (static_cast<int>(path.size()) != n)
       throw Error("returned " + std::to_string(path.size()) + " frames for " + std::to_string(n));

@@ -338,6 +338,7 @@ nlohmann::json table1_json(const Report& rep, const EvalData& data) {
     row["method"] = r.method;
     row["failure"] = failure_json(r.failure);
     row["seconds"] = r.seconds;
+    row["check"] = self_check_json(r.check);
     t1.push_back(row);
   }
   nlohmann::json t1means = nlohmann::json::array();
@@ -348,7 +349,7 @@ nlohmann::json table1_json(const Report& rep, const EvalData& data) {
     nlohmann::json ms = nlohmann::json::array();
     for (const auto& m : registration_means(data, rep.table1, set))
       ms.push_back({{"method", m.method}, {"mean", to_json(m.mean)}, {"seconds", m.seconds},
-                    {"scans", m.scans}, {"failed", m.failed}});
+                    {"scans", m.scans}, {"failed", m.failed}, {"warned", m.warned}});
     t1means.push_back({{"set", set == "test motion" ? "scans of test-motion frames" : "scans in unseen poses"},
                        {"methods", ms}});
   }
@@ -501,16 +502,24 @@ void table1_section_md(std::ostringstream& md, const nlohmann::json& j, const Re
   md << "\n## Table 1: registration of held-out scans\n\n"
      << "Vertex error (mean vertex distance) to the ground truth; Chamfer, sqrt(varifold) and "
         "Hausdorff to the scan. Means over the scans on which every method succeeded.\n"
-     << table1_md(j) << "\nPer scan:\n\n"
-     << "| scan | kind | method | vertex error (mm) | Chamfer (mm) | sqrt varifold | Hausdorff (mm) | seconds |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << table1_md(j);
+  // Which registrations warned (their own check: register's warnings, unexplained part, retry).
+  for (const auto& entry : j["table1"]["means"])
+    for (const auto& m : entry["methods"])
+      if (m.contains("warned") && m["warned"].get<int>() > 0)
+        md << "\n" << m["method"].get<std::string>() << " warned on " << m["warned"].get<int>() << " of the "
+           << entry["set"].get<std::string>() << " (the column \"own check\" below).\n";
+  md << "\nPer scan (own check: what a latent registration says of itself, as `register` warns):\n\n"
+     << "| scan | kind | method | vertex error (mm) | Chamfer (mm) | sqrt varifold | Hausdorff (mm) | seconds | own check |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rep.table1.results) {
     md << "| " << data.scans[r.scan].label << " | " << data.scans[r.scan].kind << " | " << r.method << " | ";
-    if (!r.failure.empty()) md << "FAILED: " << r.failure << " | | | | |\n";
+    if (!r.failure.empty()) md << "FAILED: " << r.failure << " | | | | | |\n";
     else
       md << (r.metrics.vertex_error ? fmt(1e3 * *r.metrics.vertex_error, "%.1f") : "n/a") << " | "
          << fmt(1e3 * r.metrics.chamfer, "%.1f") << " | " << fmt(r.metrics.sqrt_varifold) << " | "
-         << fmt(1e3 * r.metrics.hausdorff, "%.1f") << " | " << fmt(r.seconds, "%.1f") << " |\n";
+         << fmt(1e3 * r.metrics.hausdorff, "%.1f") << " | " << fmt(r.seconds, "%.1f") << " | "
+         << self_check_words(r.check) << " |\n";
   }
 }
 

@@ -174,13 +174,13 @@ TEST_CASE("a failing method keeps its rows, and means compare the methods over t
 TEST_CASE("Table 1 with an oracle and a wrong registration; Table 3 sums the times") {
   const EvalData d = translating_sphere(5, 0.05);
   const RegistrationMethod oracle{{"oracle"}, [](const EvalScan& scan) {
-                                    return std::vector<RegistrationOutput>{{scan.scan, 1.0}};
+                                    return std::vector<RegistrationOutput>{{scan.scan, 1.0, std::nullopt}};
                                   }};
   const RegistrationMethod offset{{"offset", "offset twice"}, [](const EvalScan& scan) {
                                     Mesh m = scan.scan, m2 = scan.scan;
                                     m.V.col(1).array() += 0.02;
                                     m2.V.col(1).array() += 0.04;
-                                    return std::vector<RegistrationOutput>{{m, 1.0}, {m2, 2.0}};
+                                    return std::vector<RegistrationOutput>{{m, 1.0, std::nullopt}, {m2, 2.0, std::nullopt}};
                                   }};
   const RegistrationMethod broken{{"broken"}, [](const EvalScan&) -> std::vector<RegistrationOutput> {
                                     throw InputError("no basin");
@@ -262,4 +262,76 @@ TEST_CASE("latent methods on a hand-built model: linear codes decode to the vert
   for (int k = 1; k < 5; ++k)
     CHECK(shot[k].V.col(0).mean() > shot[k - 1].V.col(0).mean() + 0.01);
   CHECK(shot[4].V.col(0).mean() == doctest::Approx(0.08).epsilon(0.25));
+}
+
+TEST_CASE("Table 1 keeps what a latent registration says of itself; a path from warned ends says so when it fails") {
+  EvalData d = translating_sphere(5, 0.05);
+  RegistrationSelfCheck warned;
+  warned.unexplained = 0.034;
+  warned.warnings = {"3.4 % of the scan lies farther than 100 mm from the registered body"};
+  warned.retried = true;
+  const RegistrationMethod checked{{"fit", "fit + refinement"}, [&](const EvalScan& scan) {
+                                     return std::vector<RegistrationOutput>{{scan.scan, 1.0, warned}, {scan.scan, 2.0, warned}};
+                                   }};
+  const RegistrationMethod plain{{"plain"}, [](const EvalScan& scan) {
+                                   return std::vector<RegistrationOutput>{{scan.scan, 1.0, std::nullopt}};
+                                 }};
+  const RegistrationTable t = registration_table(d, {checked, plain}, small_metrics());
+  REQUIRE(t.results.size() == 3);
+  REQUIRE(t.results[0].check);
+  CHECK(t.results[0].check->unexplained == 0.034);
+  CHECK(t.results[0].check->warnings == warned.warnings);
+  CHECK(t.results[0].check->retried);
+  CHECK_FALSE(t.results[0].check->retry_taken);
+  CHECK_FALSE(t.results[2].check);
+  const auto means = registration_means(d, t);
+  REQUIRE(means.size() == 3);
+  CHECK(means[0].warned == 1);
+  CHECK(means[1].warned == 1);
+  CHECK(means[2].warned == 0);
+  // The report's words, and the JSON the cells keep (a cell without one reads as none).
+  CHECK(self_check_words(warned) == "warned: 3.4 % of the scan unexplained, searched again, the first kept");
+  RegistrationSelfCheck taken = warned;
+  taken.retry_taken = true;
+  taken.warnings.clear();
+  taken.unexplained = 0.0;
+  CHECK(self_check_words(taken) == "no warning, searched again, the second kept");
+  CHECK(self_check_words(RegistrationSelfCheck{}) == "no warning");
+  CHECK(self_check_words(std::nullopt).empty());
+  const auto back = self_check_from_json(self_check_json(warned));
+  REQUIRE(back);
+  CHECK(back->unexplained == warned.unexplained);
+  CHECK(back->warnings == warned.warnings);
+  CHECK(back->retried);
+  CHECK_FALSE(self_check_from_json(self_check_json(std::nullopt)));
+
+  // Table 2 from scans: an extrapolation that fails from ends one of which warned says which.
+  EvalSequence& seq = d.sequences[0];
+  for (int k : {0, 1}) seq.scans.push_back({k, seq.truth[static_cast<std::size_t>(k)], 0});
+  WindowRegistrations w;
+  w.done.resize(1);
+  w.failure.resize(1);
+  for (int k : {0, 1}) {
+    ScanRegistration r;
+    r.code = Eigen::VectorXd::Zero(1);
+    r.scan_in_model_frame = seq.truth[static_cast<std::size_t>(k)];
+    if (k == 0) r.check = warned;
+    else r.check = RegistrationSelfCheck{};
+    w.done[0].push_back(r);
+    w.failure[0].push_back("");
+  }
+  SequenceMethod shooting;
+  shooting.name = "shooting";
+  shooting.extrapolate_scans = [](const ScanRegistration&, const ScanRegistration&, int) -> std::vector<Mesh> {
+    throw InputError("step 4 of 4 did not converge");
+  };
+  const SequenceTable st = sequence_table(d, {shooting}, small_metrics(), nullptr, &w);
+  bool found = false;
+  for (const auto& r : st.results)
+    if (r.input == "scans" && r.task == "extrapolation") {
+      found = true;
+      CHECK(r.failure == "step 4 of 4 did not converge (the first end's registration warned: 3.4 % of the scan "
+                         "unexplained, searched again, the first kept)");
+    }
+  CHECK(found);
 }

@@ -20,6 +20,7 @@
 #include <baresa/match/rigid_alignment.hpp>
 #include <baresa/model/latent_model.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,9 +42,18 @@ class CellStore;  // the resumable cells of a run (src/eval/cell_store.hpp); nul
 // ---- methods -------------------------------------------------------------------------------
 // A registration method maps a scan to one or more meshes of template connectivity, each a row
 // of Table 1 under its name (e.g. the latent fit and its refinement from one registration).
+// What a latent registration says of itself (register_scan's unexplained check, warnings and
+// second search), kept with its row so that the report says which registrations warned.
+struct RegistrationSelfCheck {
+  double unexplained = 0.0;           // fraction of the scan farther than the check's distance
+  std::vector<std::string> warnings;  // the registration's warnings (empty: none)
+  bool retried = false;               // the second search ran
+  bool retry_taken = false;           // and its body is the result
+};
 struct RegistrationOutput {
   Mesh mesh;
   double seconds = 0.0;  // the time this row took (the refinement: latent fit + refinement)
+  std::optional<RegistrationSelfCheck> check;  // latent registrations only
 };
 struct RegistrationMethod {
   std::vector<std::string> names;  // one per output, in order
@@ -56,6 +66,7 @@ struct ScanRegistration {
   SimilarityTransform scan_to_model;
   Mesh scan_in_model_frame;
   double seconds = 0.0;
+  std::optional<RegistrationSelfCheck> check;
 };
 // A sequence method predicts the N frames of a window from two meshes: the first and last
 // frame (interpolate) or the first two frames (extrapolate), given as ground-truth meshes
@@ -88,6 +99,7 @@ struct RegistrationResult {
   MetricValues metrics;  // mse / vertex_error against the scan's ground truth; the rest against the scan
   double seconds = 0.0;
   std::optional<Mesh> registration;  // kept for the figures' scans
+  std::optional<RegistrationSelfCheck> check;  // the method's own verdict (latent registrations)
 };
 struct RegistrationTable {
   std::vector<std::string> methods;
@@ -105,6 +117,7 @@ struct RegistrationMean {
   MetricValues mean;
   double seconds = 0.0;  // mean over the same scans
   int scans = 0, failed = 0;
+  int warned = 0;  // scans of the set whose registration by this method warned (RegistrationSelfCheck)
 };
 std::vector<RegistrationMean> registration_means(const EvalData& data, const RegistrationTable& t,
                                                  const std::string& set = {});
@@ -117,6 +130,13 @@ struct WindowRegistrations {
   std::vector<std::vector<std::string>> failure;
 };
 using ScanRegistrar = std::function<ScanRegistration(const Mesh& scan)>;
+// A self-check as report.json and the cells store it ({unexplained, warnings, retried,
+// retry_taken}), and back; a cell written before checks were kept reads as none.
+nlohmann::json self_check_json(const std::optional<RegistrationSelfCheck>& check);
+std::optional<RegistrationSelfCheck> self_check_from_json(const nlohmann::json& j);
+// "warned: 3.4 % of the scan unexplained, searched again, the second kept", "no warning", or ""
+// without a check: the report's words for one registration.
+std::string self_check_words(const std::optional<RegistrationSelfCheck>& check);
 WindowRegistrations register_window_scans(const EvalData& data, const ScanRegistrar& registrar,
                                           CellStore* store = nullptr);
 
