@@ -15,6 +15,10 @@
 //     plus λ D/<T,T> of the last stage, with the scan in the floor's frame, against the
 //     objective registration reached (truth lower: a search defect; truth higher: the
 //     objective prefers a wrong body, a model/metric defect);
+//   * the truth's projection scored as the search scores its pairs (D/<T,T> at the search's σ,
+//     clustered sums, at the floor's placement) and how many of the search's fitted candidates
+//     scored lower (truth_coarse, truth_coarse_rank, search_best_coarse): whether the coarse
+//     ranking could have found the truth's basin;
 //   * the result from the truth's projection offered as the only start (its code and frame, no
 //     search, no refinement): the objective's own verdict, without the search;
 //   * the runner-up's objective margin and whether register warned (the margin's calibration);
@@ -317,6 +321,25 @@ int run(int argc, char** argv) {
         r.single_view ? normalised_distance_term(kernel, target, faces_seen_by_view(Mesh{floor_body, model.faces()},
                                                                                      fl.rotation * true_toward))(floor_body, nullptr)
                       : truth_data;
+    // The search's decision seen from the truth: the floor's body at the floor's placement scored
+    // as the search scores its pairs (D/<T,T> at its σ, clustered sums with cells of σ/4, the
+    // compared faces as above), against the candidates it fitted (their heading and translation
+    // optimised, so the truth's figure is an upper bound of what its pair would fit to).
+    double truth_coarse = std::numeric_limits<double>::quiet_NaN();
+    int truth_coarse_rank = -1;  // candidates of the search that scored lower than the truth
+    if (!r.search.candidates.empty()) {
+      StageSetup cs = ts;
+      cs.sigma = r.search.sigma;
+      cs.stage.kernel = OrientationKernel::Varifold;
+      cs.sum_method = SumMethod::Clustered;
+      VarifoldOptions cvo = stage_varifold_options(cs);
+      cvo.cluster_ratio = 4.0;
+      const auto ckernel = std::make_shared<const VarifoldKernel>(cvo);
+      const auto ctarget = std::shared_ptr<const VarifoldKernel::Target>(ckernel->prepare_target(scan_f));
+      truth_coarse = normalised_distance_term(ckernel, ctarget, truth_faces)(floor_body, nullptr);
+      truth_coarse_rank = 0;
+      for (const BasinCandidate& c : r.search.candidates) truth_coarse_rank += c.fitted < truth_coarse;
+    }
     GeodesicOptions go;
     go.points = {last.stage.points};
     go.progress = false;
@@ -382,6 +405,9 @@ int run(int argc, char** argv) {
                     {"dense_distance_seconds", dense_seconds}, {"start", r.start_label}, {"starts", starts_json},
                     {"objective_reached", last.objective}, {"objective_truth", truth_objective},
                     {"truth_energy", geo.energy}, {"truth_data", truth_data},
+                    {"truth_coarse", truth_coarse}, {"truth_coarse_rank", truth_coarse_rank},
+                    {"search_best_coarse", r.search.candidates.empty() ? nlohmann::json(nullptr)
+                                                                       : nlohmann::json(r.search.candidates.front().fitted)},
                     {"truth_start", truth_start ? nlohmann::json(truth_start_err) : nlohmann::json(nullptr)},
                     {"truth_start_objective", truth_start ? nlohmann::json(truth_start_objective) : nlohmann::json(nullptr)},
                     {"truth_start_heading_error_deg", truth_start ? nlohmann::json(truth_start_heading) : nlohmann::json(nullptr)},
