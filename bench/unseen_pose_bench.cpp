@@ -328,13 +328,10 @@ int run(int argc, char** argv) {
     double truth_coarse = std::numeric_limits<double>::quiet_NaN();
     int truth_coarse_rank = -1;  // candidates of the search that scored lower than the truth
     if (!r.search.candidates.empty()) {
-      StageSetup cs = ts;
-      cs.sigma = r.search.sigma;
-      cs.stage.kernel = OrientationKernel::Varifold;
-      cs.sum_method = SumMethod::Clustered;
-      VarifoldOptions cvo = stage_varifold_options(cs);
-      cvo.cluster_ratio = 4.0;
-      const auto ckernel = std::make_shared<const VarifoldKernel>(cvo);
+      BasinSearchOptions bo;
+      bo.sigma = r.search.sigma;
+      bo.compute = ro.varifold_compute;
+      const auto ckernel = std::make_shared<const VarifoldKernel>(search_kernel_options(bo));
       const auto ctarget = std::shared_ptr<const VarifoldKernel::Target>(ckernel->prepare_target(scan_f));
       truth_coarse = normalised_distance_term(ckernel, ctarget, truth_faces)(floor_body, nullptr);
       truth_coarse_rank = 0;

@@ -33,19 +33,8 @@ std::vector<PoseBankEntry> pose_bank(const LatentModel& model, int size) {
   return bank;
 }
 
-namespace {
-
-// g x = R(q/|q|) (x − c_S) + c_T + t for p = (q, t): the motion rigid_motion_objective applies.
-SimilarityTransform motion_of(const Eigen::VectorXd& p, const Eigen::Vector3d& cS, const Eigen::Vector3d& cT) {
-  SimilarityTransform g;
-  g.rotation = Eigen::Quaterniond(p[0], p[1], p[2], p[3]).normalized().toRotationMatrix();
-  g.translation = cT + p.segment<3>(4) - g.rotation * cS;
-  return g;
-}
-
-// The kernel of the search: the varifold at σ, summed over clusters of side σ/4 (D within
-// about 0.15/κ² ≈ 1 %, varifold_kernel.cpp, a quarter of the default's pairs; the candidates'
-// distances differ by far more).
+// Clusters of side σ/4: D within about 0.15/κ² ≈ 1 % (varifold_kernel.cpp), a quarter of the
+// default's pairs; the candidates' distances differ by far more.
 VarifoldOptions search_kernel_options(const BasinSearchOptions& o) {
   VarifoldOptions vo;
   vo.sigma = o.sigma;
@@ -54,6 +43,16 @@ VarifoldOptions search_kernel_options(const BasinSearchOptions& o) {
   vo.cluster_ratio = 4.0;
   vo.compute = o.compute;
   return vo;
+}
+
+namespace {
+
+// g x = R(q/|q|) (x − c_S) + c_T + t for p = (q, t): the motion rigid_motion_objective applies.
+SimilarityTransform motion_of(const Eigen::VectorXd& p, const Eigen::Vector3d& cS, const Eigen::Vector3d& cT) {
+  SimilarityTransform g;
+  g.rotation = Eigen::Quaterniond(p[0], p[1], p[2], p[3]).normalized().toRotationMatrix();
+  g.translation = cT + p.segment<3>(4) - g.rotation * cS;
+  return g;
 }
 
 // One body of the bank at one grid heading, and its coarse distance to the scan.
@@ -235,7 +234,7 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   const Mesh framed{frame.apply(scan.V), scan.F};
   const auto T = kernel.prepare_target(framed);
   const Eigen::Vector3d cT = framed.V.colwise().mean().transpose();
-  SearchSetting setting{o, kernel, *T, cT, up, {}, {}};
+  SearchSetting setting{o, kernel, *T, cT, up, {}, {}, {}};
   const std::vector<HeadingPair> kept = distinct_pairs(coarse_pairs(model, bank, headings, setting, res), o.fits);
   for (const HeadingPair& k : kept) res.candidates.push_back(fit_pair(k, bank, frame, setting, res));
   res.candidates = distinct_candidates(std::move(res.candidates));

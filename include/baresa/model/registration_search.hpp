@@ -68,6 +68,10 @@ struct BasinSearchResult {
   double seconds = 0.0;
 };
 
+// The kernel the search ranks with: the varifold at options.sigma, clustered sums with cells of
+// σ/4, on options.compute.
+VarifoldOptions search_kernel_options(const BasinSearchOptions& options);
+
 // `frame` maps the scan into the model's frame up to the heading (its vertical along `up`).
 BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const SimilarityTransform& frame,
                                const BasinSearchOptions& options);
