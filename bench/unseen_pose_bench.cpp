@@ -96,7 +96,9 @@ double body_heading_error(const Vertices& registered, const Vertices& truth) {
 
 int run(int argc, char** argv) {
   std::string model_dir, dump;
-  int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1;
+  int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1, pose_fit = -1;
+  double pose_fit_prior = -1;
+  bool one_frame = false, pose_rank_only = false;
   long long seed = 7001;
   std::string json_path;
   int holes = 3;  // holes cut per scan (0 with --partial)
@@ -118,6 +120,10 @@ int run(int argc, char** argv) {
     else if (a == "--starts") starts = static_cast<int>(bench::parse_int(next(), "--starts", 0));
     else if (a == "--bank") bank = static_cast<int>(bench::parse_int(next(), "--bank", 1));
     else if (a == "--fits") fits = static_cast<int>(bench::parse_int(next(), "--fits", 1));
+    else if (a == "--one-frame") one_frame = true;
+    else if (a == "--pose-rank-only") pose_rank_only = true;
+    else if (a == "--pose-fit") pose_fit = static_cast<int>(bench::parse_int(next(), "--pose-fit", 0));
+    else if (a == "--pose-fit-prior") pose_fit_prior = bench::parse_int(next(), "--pose-fit-prior", 0) * 1e-6;
     else if (a == "--decide-stage") decide_stage = static_cast<int>(bench::parse_int(next(), "--decide-stage", 0));
     else if (a == "--no-refine") refine = false;
     else if (a == "--floor-only") floor_only = true;
@@ -140,7 +146,7 @@ int run(int argc, char** argv) {
     else if (a == "--holes") holes = static_cast<int>(bench::parse_int(next(), "--holes", 0));
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
-      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] "
+      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] [--pose-fit ITERATIONS] [--pose-fit-prior MICRO] [--one-frame] [--pose-rank-only] "
                        "[--decide-stage K] [--no-retry] [--truth-only] [--lambda-scale X] [--prior MILLI] [--prior-fixed|--prior-follows] "
                        "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--view auto|whole|single] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
@@ -172,6 +178,10 @@ int run(int argc, char** argv) {
   }
   if (bank >= 0) ro.search_bank = bank;
   if (fits >= 0) ro.search_fits = fits;
+  if (pose_fit >= 0) ro.search_pose_iterations = pose_fit;
+  if (one_frame) ro.search_both_frames = false;
+  if (pose_rank_only) ro.search_pose_start = false;
+  if (pose_fit_prior >= 0) ro.search_pose_prior = pose_fit_prior;
   if (decide_stage >= 0) ro.decide_stage = decide_stage;
   ro.retry_unexplained = retry;
   // --max-stages K: the schedule's first K stages only (the last kept takes the varifold), to
@@ -403,6 +413,21 @@ int run(int argc, char** argv) {
                     {"objective_reached", last.objective}, {"objective_truth", truth_objective},
                     {"truth_energy", geo.energy}, {"truth_data", truth_data},
                     {"truth_coarse", truth_coarse}, {"truth_coarse_rank", truth_coarse_rank},
+                    {"search_headings", r.search.headings},
+                    {"search_candidates", [&] {
+                       // Each fitted pair against the truth's projection: its rotation's angle from the
+                       // floor's and its pose code's distance from the floor's pose part.
+                       nlohmann::json v = nlohmann::json::array();
+                       const int n = model.pose_dims();
+                       for (const BasinCandidate& c : r.search.candidates) {
+                         const Eigen::AngleAxisd d(c.scan_to_model.rotation * fl.rotation.transpose());
+                         v.push_back({{"label", c.label}, {"heading_deg", c.heading_degrees}, {"coarse", c.coarse},
+                                      {"rigid_fitted", c.rigid_fitted}, {"fitted", c.fitted},
+                                      {"rotation_from_truth_deg", d.angle() / kDeg},
+                                      {"pose_distance", (c.code.head(n) - fl.code.head(n)).norm()}});
+                       }
+                       return v;
+                     }()},
                     {"search_best_coarse", r.search.candidates.empty() ? nlohmann::json(nullptr)
                                                                        : nlohmann::json(r.search.candidates.front().fitted)},
                     {"truth_start", truth_start ? nlohmann::json(truth_start_err) : nlohmann::json(nullptr)},

@@ -87,7 +87,7 @@ double box_diagonal(const Vertices& V) { return (V.colwise().maxCoeff() - V.colw
 double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel::Target& target,
                               const Mesh& source, const Eigen::Vector3d& cS,
                               const Eigen::Vector3d& cT, const Eigen::VectorXd& p,
-                              Eigen::VectorXd* gradient) {
+                              Eigen::VectorXd* gradient, Vertices* source_gradient) {
   if (p.size() != 7 && p.size() != 8)
     throw InputError("rigid motion parameters must have 7 or 8 entries, got " +
                      std::to_string(p.size()));
@@ -110,6 +110,7 @@ double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel
   for (int k = 0; k < 4; ++k) (*gradient)[k] = (M.array() * dR[k].array()).sum();
   gradient->segment<3>(4) = G.colwise().sum().transpose();
   if (with_scale) (*gradient)[7] = s * (G.array() * RW.array()).sum();
+  if (source_gradient) *source_gradient = s * (G * R);
   return D;
 }
 

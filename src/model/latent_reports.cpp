@@ -92,8 +92,9 @@ json search_json(const RegistrationResult& r) {
   json pairs = json::array();
   for (const auto& c : r.search.candidates)
     pairs.push_back({{"start", c.label}, {"heading_degrees", c.heading_degrees}, {"coarse", c.coarse},
-                     {"fitted", c.fitted}});
-  return {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"sigma", r.search.sigma},
+                     {"rigid_fitted", c.rigid_fitted}, {"fitted", c.fitted}});
+  return {{"bodies", r.search.bank_size}, {"headings", r.search.headings}, {"frames", r.search.frames},
+          {"pose_fit_iterations", r.search.pose_fit_iterations}, {"sigma", r.search.sigma},
           {"kernel", "varifold"}, {"sum_method", "clustered"}, {"evaluations", r.search.evaluations},
           {"fitted", pairs}, {"kept", r.starts.size()}, {"seconds", r.search.seconds}};
 }

@@ -282,6 +282,10 @@ struct Registration {
   double diag = 0.0;  // the scan's bounding-box diagonal
   bool upright = false;  // the scan's longest extent along the template's vertical
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  // A whole scan that fails the longest-extent test but is tall (align_frame): the frame that
+  // only moves it onto the template's centroid, searched at every heading beside the
+  // pre-alignment's frame.
+  std::optional<SimilarityTransform> upright_frame;
   // μ ∇²C of the code prior (empty without one): the preconditioner's end block, at the
   // last stage's weight (prior_scale scales it per stage).
   std::shared_ptr<const Eigen::VectorXd> prior_curvature;
@@ -374,6 +378,8 @@ void check_registration_options(const RegistrationOptions& options) {
   check_integer_range("registration", "points", options.points, 2, 100);
   check_integer_range("registration", "single_view_starts", options.single_view_starts, 0, 32);
   check_integer_range("registration", "retry_bank", options.retry_bank, 0, 4096);
+  check_integer_range("registration", "search_pose_iterations", options.search_pose_iterations, 0, 1000);
+  check_non_negative("registration", "search_pose_prior", options.search_pose_prior);
   check_positive_at_most("registration", "single_view_openness", options.single_view_openness, 1.0);
   check_positive_at_most("registration", "unexplained_distance", options.unexplained_distance, 1.0);
   check_positive_at_most("registration", "unexplained_warning", options.unexplained_warning, 1.0);
@@ -403,7 +409,8 @@ RegistrationOptions checked_options(const LatentModel& model, const Mesh& scan, 
 // the template's): the search turns it about the vertical, since a rigid fit of a posed body
 // to the A-pose would tilt it (a squat leans forwards by 30° onto the template). Otherwise the
 // rigid (or similarity) pre-alignment: about the vertical from four headings for an upright
-// scan, from the 24 rotations of the cube for a scan in another frame.
+// scan, from the 24 rotations of the cube for a scan in another frame; a scan that fails the
+// longest-extent test also gets reg.upright_frame (search_both_frames).
 SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   const RegistrationOptions& options = reg.options;
   SimilarityTransform frame;
@@ -428,6 +435,12 @@ SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   reg.upright = up_ratio > 1.2 && (scan_up == up || tall_view) && options.alignment_options.start_rotations.empty();
   reg.up = Eigen::Vector3d::Unit(up);
   const bool searched = options.starts > 0 && options.search_headings > 1;
+  if (options.search_both_frames && !reg.upright && up_ratio > 1.2 && options.alignment == PreAlignment::Rigid &&
+      searched && options.alignment_options.start_rotations.empty()) {
+    SimilarityTransform moved;
+    moved.translation = reg.model.template_mesh().V.colwise().mean().transpose() - reg.scan.V.colwise().mean().transpose();
+    reg.upright_frame = moved;
+  }
   if (reg.upright && options.alignment == PreAlignment::Rigid && searched) {
     frame.translation = reg.model.template_mesh().V.colwise().mean().transpose() -
                         reg.scan.V.colwise().mean().transpose();
@@ -469,6 +482,26 @@ BasinCandidate turned_around(const Registration& reg, const BasinCandidate& lead
   return c;
 }
 
+// A scan that failed the longest-extent test, searched in the cube's frame (`search`), also
+// searched upright at every heading; the two searches' pairs ranked together (the same D/<T,T>
+// of the same scan), every heading read as the turn about the vertical of the body onto the
+// scan as given.
+void search_upright_too(const Registration& reg, const BasinSearchOptions& so, BasinSearchResult& search) {
+  BasinSearchOptions uo = so;
+  uo.rotate = true;
+  uo.headings = reg.options.search_headings;
+  uo.toward = reg.upright_frame->rotation * reg.toward;
+  BasinSearchResult upright = search_basin(reg.model, reg.scan, *reg.upright_frame, uo);
+  for (BasinCandidate& c : search.candidates) c.heading_degrees = heading_about(c.scan_to_model.rotation.transpose(), reg.up);
+  for (BasinCandidate& c : upright.candidates) search.candidates.push_back(std::move(c));
+  std::stable_sort(search.candidates.begin(), search.candidates.end(),
+                   [](const BasinCandidate& a, const BasinCandidate& b) { return a.fitted < b.fitted; });
+  search.headings = upright.headings;
+  search.frames = 2;
+  search.evaluations += upright.evaluations;
+  search.seconds += upright.seconds;
+}
+
 // Step 3, the global search: candidate (body, heading) pairs, best first, each kept body also
 // facing the other way (so the leader's opposite heading half-plane is always represented). Without a search (starts = 0) the template at the frame's heading, or the offered
 // starts alone.
@@ -501,11 +534,17 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   const int starts = reg.toward.norm() > 0 ? view_starts : options.starts;
   so.fits = std::max(options.search_fits, starts);
   so.fit_iterations = options.start_iterations;
+  // The pose fit for scans all round only: on one-camera scans it turned good registrations into
+  // back views (docs/registration.md).
+  so.pose_fit_iterations = reg.toward.norm() > 0 ? 0 : options.search_pose_iterations;
+  so.pose_fit_prior = options.search_pose_prior;
+  so.pose_fit_start = options.search_pose_start;
   so.up = reg.up;
   so.toward = frame.rotation * reg.toward;
   so.compute = options.varifold_compute;
   so.progress = options.progress;
   result.search = search_basin(reg.model, reg.scan, frame, so);
+  if (reg.upright_frame) search_upright_too(reg, so, result.search);
   if (!result.alignment) {
     // The search was the alignment: record it as one (its σ and distances).
     RigidAlignmentResult a;
@@ -519,7 +558,7 @@ std::vector<BasinCandidate> start_candidates(Registration& reg, const Similarity
   result.alignment_seconds += result.search.seconds;
   const auto& all = result.search.candidates;
   std::vector<BasinCandidate> kept(all.begin(), all.begin() + std::min<std::ptrdiff_t>(starts, all.size()));
-  if (so.rotate && !kept.empty()) {
+  if ((so.rotate || reg.upright_frame) && !kept.empty()) {
     // Every kept body also faces the other way (the search's best such pair, else the body
     // turned around), so that front and back are weighed on one body turned around, not only
     // between different bodies: the start that leads at the thinning stage is often not the
@@ -914,7 +953,7 @@ RegistrationResult register_scan(const LatentModel& model, const Mesh& scan,
   result.scan = scan;
   result.schedule_name = options.schedule.name;
 
-  Registration reg{model, options, *context, scan, model.parametrization(), {}, 0, 0.0, false, Eigen::Vector3d::UnitY(), {}};
+  Registration reg{model, options, *context, scan, model.parametrization(), {}, 0, 0.0, false, Eigen::Vector3d::UnitY(), {}, {}};
   reg.problem.parametrization = reg.param;
   reg.problem.energy = path_energy_function(context->metric);
   reg.problem.start_fixed = true;  // α_0 = 0, the template

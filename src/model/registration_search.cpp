@@ -1,6 +1,7 @@
 #include <baresa/core/error.hpp>
 #include <baresa/core/progress.hpp>
 #include <baresa/match/path_solver.hpp>
+#include <baresa/model/code_prior.hpp>
 #include <baresa/model/registration_search.hpp>
 #include <baresa/scan/scan_view.hpp>
 #include <baresa/varifold/varifold.hpp>
@@ -31,6 +32,11 @@ std::vector<PoseBankEntry> pose_bank(const LatentModel& model, int size) {
     for (std::size_t i = 0; i < pose.size(); ++i) d[i] = std::min(d[i], (pose[i] - pose[far]).norm());
   }
   return bank;
+}
+
+double heading_about(const Eigen::Matrix3d& R, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d h = up.unitOrthogonal(), hr = R * h;
+  return std::atan2(up.dot(h.cross(hr)), h.dot(hr)) * 180.0 / M_PI;
 }
 
 // Clusters of side σ/4: D within about 0.15/κ² ≈ 1 % (varifold_kernel.cpp), a quarter of the
@@ -65,6 +71,8 @@ struct HeadingPair {
 // What every step of the search reads: the kernel and the framed scan's prepared target and
 // centroid, the bank's bodies and their centroids.
 struct SearchSetting {
+  const LatentModel& model;
+  const CodePrior* prior;  // the pose fit's regulariser (nullptr: none)
   const BasinSearchOptions& options;
   const VarifoldKernel& kernel;
   const VarifoldKernel::Target& target;
@@ -145,6 +153,54 @@ std::vector<HeadingPair> distinct_pairs(const std::vector<HeadingPair>& pairs, i
   return kept;
 }
 
+// The joint fit of a pair's pose code α (shape part zero) and motion p from (code, p), in/out:
+// min D(g_p(q̄ + K α), T)/<T,T> + w C(α) with the faces of S (a single view's stay those seen
+// at the start) and its centroid cS held fixed. Returns the fitted D/<T,T>.
+double fit_pose(const Mesh& S, const Eigen::Vector3d& cS, Eigen::VectorXd& code, Eigen::VectorXd& p,
+                const SearchSetting& s, BasinSearchResult& res) {
+  const BasinSearchOptions& o = s.options;
+  const LatentModel& model = s.model;
+  const int n = model.pose_dims();
+  const Eigen::Index nv = S.V.rows();
+  const double w = s.prior ? o.pose_fit_prior : 0.0;
+  Eigen::VectorXd x(n + 7);
+  x << code.head(n), p;
+  LbfgsOptions lo;
+  lo.max_iterations = o.pose_fit_iterations;
+  lo.relative_gradient_tolerance = 1e-6;
+  lo.initial_step_length = 1e-2;
+  s.kernel.reset_source_clusters();
+  const LbfgsReport r = minimize_lbfgs(
+      [&](const Eigen::VectorXd& y, Eigen::VectorXd& g) {
+        Eigen::VectorXd a = code;
+        a.head(n) = y.head(n);
+        const Mesh body{model.decode(a), S.F};
+        Eigen::VectorXd gp;
+        Vertices gv;
+        const double data = rigid_motion_objective(s.kernel, s.target, body, cS, s.cT, y.tail(7), &gp, &gv);
+        // Rotations as in the heading fit (a free rotation here turned two good low-resolution
+        // scans around: docs/registration.md).
+        gp.segment<3>(1) = o.rotate ? Eigen::Vector3d(s.up * s.up.dot(gp.segment<3>(1))) : Eigen::Vector3d::Zero();
+        g.resize(y.size());
+        g.head(n) = model.pose_basis().transpose() * Eigen::Map<const Eigen::VectorXd>(gv.data(), 3 * nv);
+        g.tail(7) = gp;
+        double f = data;
+        if (w > 0) {
+          Eigen::VectorXd gc;
+          f += w * s.prior->value(a, &gc);
+          g.head(n) += w * gc.head(n);
+        }
+        return f;
+      },
+      x, lo);
+  res.evaluations += r.evaluations;
+  code.head(n) = x.head(n);
+  p = x.tail(7);
+  // D at the end point (the last evaluation may have been a line-search trial elsewhere).
+  const Mesh body{model.decode(code), S.F};
+  return rigid_motion_objective(s.kernel, s.target, body, cS, s.cT, p, nullptr);
+}
+
 // A kept pair's rigid motion fitted (L-BFGS over rotations about the vertical and
 // translations; none when the scan must not move), as a candidate of the search.
 BasinCandidate fit_pair(const HeadingPair& k, const std::vector<PoseBankEntry>& bank, const SimilarityTransform& frame,
@@ -175,15 +231,20 @@ BasinCandidate fit_pair(const HeadingPair& k, const std::vector<PoseBankEntry>& 
     fitted = r.value;
     res.evaluations += r.evaluations;
   }
+  const double rigid_fitted = fitted;
+  Eigen::VectorXd code = bank[static_cast<std::size_t>(k.body)].code;
+  if (o.move && o.pose_fit_iterations > 0) {
+    Eigen::VectorXd posed = code, moved = p;
+    fitted = fit_pose(S, cS, posed, moved, s, res);
+    if (o.pose_fit_start) code = posed, p = moved;
+  }
   BasinCandidate c;
   c.label = bank[static_cast<std::size_t>(k.body)].label;
-  c.code = bank[static_cast<std::size_t>(k.body)].code;
+  c.code = code;
+  c.rigid_fitted = rigid_fitted;
   // g maps the body onto the framed scan; the scan goes onto the body by g⁻¹ ∘ frame.
   c.scan_to_model = motion_of(p, cS, cT).inverse().after(frame);
-  const Eigen::Matrix3d R = motion_of(p, cS, cT).rotation;
-  // The turn about the vertical: the angle of R's action on a horizontal direction.
-  const Eigen::Vector3d h = up.unitOrthogonal(), hr = R * h;
-  c.heading_degrees = std::atan2(up.dot(h.cross(hr)), h.dot(hr)) * 180.0 / M_PI;
+  c.heading_degrees = heading_about(motion_of(p, cS, cT).rotation, up);
   c.coarse = k.coarse;
   c.fitted = fitted;
   return c;
@@ -228,14 +289,30 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
   res.bank_size = static_cast<int>(bank.size());
   const int headings = o.move && o.rotate ? std::max(1, o.headings) : 1;
   res.headings = headings;
+  res.pose_fit_iterations = o.move ? o.pose_fit_iterations : 0;
   const Eigen::Vector3d up = o.up.normalized();
 
   const VarifoldKernel kernel(search_kernel_options(o));
   const Mesh framed{frame.apply(scan.V), scan.F};
   const auto T = kernel.prepare_target(framed);
   const Eigen::Vector3d cT = framed.V.colwise().mean().transpose();
-  SearchSetting setting{o, kernel, *T, cT, up, {}, {}, {}};
-  const std::vector<HeadingPair> kept = distinct_pairs(coarse_pairs(model, bank, headings, setting, res), o.fits);
+  const std::optional<CodePrior> prior = code_prior(model);
+  SearchSetting setting{model, prior ? &*prior : nullptr, o, kernel, *T, cT, up, {}, {}, {}};
+  const std::vector<HeadingPair> pairs = coarse_pairs(model, bank, headings, setting, res);
+  std::vector<HeadingPair> kept = distinct_pairs(pairs, o.fits);
+  if (o.pose_fit_iterations > 0) {
+    // With the pose fit, the best body at every grid heading as well: a body in another pose
+    // at the right heading can rank below every standing body facing the wrong way.
+    for (int h = 0; h < headings; ++h) {
+      const double phi = 2 * M_PI * h / headings;
+      const auto at = std::find_if(pairs.begin(), pairs.end(), [&](const HeadingPair& q) { return q.phi == phi; });
+      if (at == pairs.end()) continue;
+      const bool have = std::any_of(kept.begin(), kept.end(), [&](const HeadingPair& q) {
+        return q.body == at->body && std::abs(std::remainder(q.phi - at->phi, 2 * M_PI)) < M_PI / 4 + 1e-9;
+      });
+      if (!have) kept.push_back(*at);
+    }
+  }
   for (const HeadingPair& k : kept) res.candidates.push_back(fit_pair(k, bank, frame, setting, res));
   res.candidates = distinct_candidates(std::move(res.candidates));
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -130,6 +130,23 @@ TEST_CASE("rigid motion objective gradient agrees with central differences") {
     }
     // The quaternion's scale does not matter: the gradient is orthogonal to q.
     CHECK(std::abs(g.head<4>().dot(p.head<4>())) < 1e-9);
+    // The gradient with respect to the source's vertices at fixed centres (the search's pose
+    // fit chains it through the bases), every coordinate of a few vertices.
+    Vertices gv;
+    Eigen::VectorXd unused;
+    rigid_motion_objective(kernel, *t, S, cS, cT, p, &unused, &gv);
+    REQUIRE(gv.rows() == S.V.rows());
+    for (int i : {0, 5, static_cast<int>(S.V.rows()) - 1})
+      for (int c = 0; c < 3; ++c) {
+        Mesh a = S, b = S;
+        a.V(i, c) += h;
+        b.V(i, c) -= h;
+        const double fd = (rigid_motion_objective(kernel, *t, a, cS, cT, p, nullptr) -
+                           rigid_motion_objective(kernel, *t, b, cS, cT, p, nullptr)) / (2 * h);
+        INFO("vertex " << i << " coordinate " << c << " of " << size << " parameters");
+        CHECK(std::abs(fd - gv(i, c)) <= 1e-6 * std::max(1.0, gv.cwiseAbs().maxCoeff()));
+        CHECK(std::abs(gv(i, c)) > 0);
+      }
   }
 }
 

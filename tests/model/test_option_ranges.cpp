@@ -11,6 +11,7 @@
 #include <baresa/model/sequence_folder.hpp>
 #include <baresa/model/sequence_registration.hpp>
 #include <baresa/model/training.hpp>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -45,6 +46,24 @@ TEST_CASE("check_registration_options: points 2..100") {
   // register_scan refuses them before it looks at the scan (an empty mesh would be refused too).
   CHECK(refusal([&] { register_scan(tetra_model(), Mesh{}, o); }) ==
         "registration: points must be between 2 and 100, got 101");
+}
+
+TEST_CASE("check_registration_options: the search's pose fit, 0..1000 iterations and a prior weight >= 0") {
+  RegistrationOptions o;
+  for (int k : {0, 1000}) {
+    o.search_pose_iterations = k;
+    CHECK_NOTHROW(check_registration_options(o));
+  }
+  o.search_pose_iterations = 1001;
+  CHECK(refusal([&] { check_registration_options(o); }) ==
+        "registration: search_pose_iterations must be between 0 and 1000, got 1001");
+  o = {};
+  o.search_pose_prior = 0.0;
+  CHECK_NOTHROW(check_registration_options(o));
+  o.search_pose_prior = -0.5;
+  CHECK(refusal([&] { check_registration_options(o); }) == "registration: search_pose_prior must be a number >= 0, got -0.5");
+  o.search_pose_prior = std::nan("");
+  CHECK(refusal([&] { check_registration_options(o); }).rfind("registration: search_pose_prior must be a number >= 0, got", 0) == 0);
 }
 
 TEST_CASE("check_sequence_options: window 1..64, fps in (0, 1000], weights >= 0, the registration's own") {

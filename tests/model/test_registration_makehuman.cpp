@@ -21,6 +21,7 @@
 #include <baresa/model/training.hpp>
 #include <baresa/scan/scan.hpp>
 #include <baresa/synth/body_source.hpp>
+#include <baresa/synth/pose_sampler.hpp>
 #include <nlohmann/json.hpp>
 
 #include "model/makehuman_low_model.hpp"
@@ -512,4 +513,92 @@ TEST_CASE("the code prior's weight in a stage follows the stage's data weight: m
     CHECK(weight(r.stages[0]) == doctest::Approx(expected_coarse).epsilon(1e-6));
     CHECK(weight(r.stages[1]) == doctest::Approx(mu).epsilon(1e-6));
   }
+}
+
+namespace {
+
+// The fixture's recipe with random motions of the pose sampler besides the train split, so that
+// poses outside every train motion (a sitting body) lie within a few centimetres of its span.
+const LatentModel& sampled_pose_model() {
+  static const LatentModel model = [] {
+    const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+    TrainSplitRecipe recipe;
+    recipe.identities = 4;
+    recipe.seed = 11;
+    recipe.fps = 6.0;
+    recipe.shape_identities = 10;
+    recipe.pose_dims = 60;
+    BodyTrainingData data = recipe.data();
+    data.random_motions = 16;
+    data.motion_seed = 11;
+    return train_latent_model(body, data, recipe.options());
+  }();
+  return model;
+}
+
+}  // namespace
+
+TEST_CASE("register a body bent forwards, wider than tall: the search looks upright as well as in the cube's frame, and fits its pairs' poses") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  struct {
+    const LatentModel& model;
+  } c{sampled_pose_model()};
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  // A pose of the sampler (within joint limits, stream 18 of seed 9001): the spine flexed 66°,
+  // the neck 37° forwards and 37° sideways, 1.0 m tall and 1.3 m long. Turned 130° about the
+  // vertical.
+  const synth::PoseSampler sampler = synth::PoseSampler::open(test::makehuman_dir());
+  const synth::SampledPose sp = sampler.sample(synth::pose_stream(9001, 18));
+  DeterministicRandom rng(31);
+  const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+  Mesh truth = synth::pose_body(body.model, shape, sp.pose).mesh;
+  const double floor = (c.model.decode(c.model.encode(truth.V)) - truth.V).rowwise().norm().mean();
+  const double deg = M_PI / 180.0;
+  const Eigen::Matrix3d H = Eigen::AngleAxisd(130.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.5, 0.0, 0.4);
+  const Eigen::Vector3d extent = truth.V.colwise().maxCoeff() - truth.V.colwise().minCoeff();
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.holes = 2;
+  so.seed = 23;
+  const Mesh scan = simulate_scan(truth, so);
+  const Eigen::Vector3d scan_extent = scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff();
+  MESSAGE("truth extent " << extent.transpose() << ", scan extent " << scan_extent.transpose() << ": " << sp.description);
+
+  RegistrationOptions ro = quiet_latent_options(c.model, 0.1);
+  ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
+  set_progress_enabled(ro.progress);
+  auto run = [&](const RegistrationOptions& o, const std::string& what) {
+    const RegistrationResult r = register_scan(c.model, scan, o);
+    const Eigen::Matrix3d M = r.scan_to_model.rotation * H;
+    const double turn = std::abs(std::atan2(M(0, 2), M(2, 2))) / deg;
+    const double err = (r.registered_in_scan_frame().V - truth.V).rowwise().norm().mean();
+    MESSAGE(what << ": " << r.search.frames << " frame(s), " << r.search.headings << " headings, best pair "
+                 << r.search.candidates.front().label << " D/<T,T> " << r.search.candidates.front().rigid_fitted << " -> "
+                 << r.search.candidates.front().fitted << "; start " << r.start_label << ", turned " << turn
+                 << " deg from the truth, " << 1e3 * err << " mm (floor " << 1e3 * floor << ")");
+    return std::make_tuple(r, turn, err);
+  };
+  // Not upright by the longest-extent test: deeper or wider than tall.
+  REQUIRE(extent[1] < std::max(extent[0], extent[2]));
+  const auto [r, turn, err] = run(ro, "defaults");
+  RegistrationOptions one_frame = ro;
+  one_frame.search_both_frames = false;
+  const auto [r1, turn1, err1] = run(one_frame, "the cube's frame only");
+
+  CHECK(r.search.frames == 2);
+  CHECK(r.search.pose_fit_iterations == ro.search_pose_iterations);
+  CHECK(r1.search.frames == 1);
+  // The pose fit lowers every pair's distance (measured: the best 0.77 -> 0.022; the truth's
+  // body scores about 0.02 at this σ on such scans).
+  for (const BasinCandidate& k : r.search.candidates) CHECK(k.fitted < k.rigid_fitted);
+  // Both frames: the heading found and the body near the truth (measured 27°, 57.5 mm; floor
+  // 21 mm); the cube's frame alone turns it around (145°, 517 mm). Without the pose fit 36°,
+  // 59.4 mm.
+  CHECK(turn < 60.0);
+  CHECK(turn1 > 90.0);
+  CHECK(err < 0.25 * err1);
+  CHECK(err < floor + 0.060);
 }

@@ -61,11 +61,13 @@ struct RigidAlignmentResult {
 // The objective rigid_align minimises. With p = (q_w, q_x, q_y, q_z, t_x, t_y, t_z[, log s])
 // (8 entries: with scale; 7: s = 1) and g_p(x) = s R(q/|q|) (x - source_centre) +
 // target_centre + t, returns D_σ(g_p S, T) / <T,T>_σ and, if gradient != nullptr, its
-// gradient with respect to p (chain rule through dD/dV).
+// gradient with respect to p (chain rule through dD/dV), and if source_gradient != nullptr
+// (with gradient) its gradient with respect to the source's vertices at fixed centres,
+// s G R (rows: dD/dx_i = s Rᵀ dD/dy_i, y_i the moved vertex).
 double rigid_motion_objective(const VarifoldKernel& kernel, const VarifoldKernel::Target& target,
                               const Mesh& source, const Eigen::Vector3d& source_centre,
                               const Eigen::Vector3d& target_centre, const Eigen::VectorXd& p,
-                              Eigen::VectorXd* gradient);
+                              Eigen::VectorXd* gradient, Vertices* source_gradient = nullptr);
 
 // The initial rotations for `count` in {1, 4, 24}; throws InputError otherwise.
 std::vector<Eigen::Matrix3d> initial_rotations(int count);

@@ -150,6 +150,17 @@ struct RegistrationOptions {
   int search_headings = 12;
   double search_sigma = 0.2;
   int search_fits = 8;
+  // The search's joint fit of each fitted pair's pose code and motion at search_sigma
+  // (BasinSearchOptions::pose_fit_iterations, pose_fit_prior; 0 iterations: none), for scans
+  // all round only: a bank body in the right basin but another pose scores like a wrong one
+  // until its pose is fitted (docs/registration.md "Wrong poses and headings: the global search", step 8).
+  int search_pose_iterations = 30;
+  double search_pose_prior = 1e-4;
+  bool search_pose_start = true;  // BasinSearchOptions::pose_fit_start
+  // A scan that fails the longest-extent test (not upright: a sitting or bent body is as wide
+  // or deep as it is tall) is searched both in the rigid pre-alignment's frame (the cube's
+  // rotations) and upright at every heading, the two searches' pairs ranked together.
+  bool search_both_frames = true;
   int starts = 3;
   // The starts of a single-view scan (with starts > 0; 0: calibrated_single_view_starts of the
   // template's mean edge): one side of a body at the search's σ says less of its pose than the
@@ -236,7 +247,8 @@ constexpr int kSingleViewRound = 10;
 
 // The option ranges register_scan and register_batch refuse before any work, as an InputError
 // "registration: NAME must be ..., got V" (core/option_range.hpp): points 2..100,
-// single_view_starts 0..32, retry_bank 0..4096, single_view_openness in (0, 1],
+// single_view_starts 0..32, retry_bank 0..4096, search_pose_iterations 0..1000,
+// search_pose_prior >= 0 (finite), single_view_openness in (0, 1],
 // unexplained_distance in (0, 1] m, unexplained_warning in (0, 1].
 void check_registration_options(const RegistrationOptions& options);
 

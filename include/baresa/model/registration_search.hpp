@@ -13,8 +13,10 @@
 //      ranked by D_σ/<T,T> at a coarse σ with clustered sums: cheap, and at σ ≈ 0.2 m a raised
 //      arm, a bent trunk or a lifted leg already weighs;
 //   3. the best distinct (body, heading) pairs (a pair within 45° of a better one with the same
-//      body is a duplicate) get a continuous fit of the heading and translation (L-BFGS on the
-//      same objective, rotations restricted to the vertical axis), and are re-ranked;
+//      body is a duplicate), and with the pose fit the best body at every grid heading, get a
+//      continuous fit of the heading and translation (L-BFGS on the same objective, rotations
+//      restricted to the vertical axis), then optionally of their pose code and motion together
+//      (pose_fit_iterations), and are re-ranked;
 //   4. the registration runs the first stages from the best `keep` of them and goes on from the
 //      one whose objective is lowest at a finer σ (registration.cpp).
 #include <baresa/match/rigid_alignment.hpp>
@@ -39,6 +41,13 @@ struct BasinSearchOptions {
   double sigma = 0.2;     // metres, varifold kernel, clustered sums
   int fits = 8;           // pairs given the continuous heading and translation fit
   int fit_iterations = 15;
+  // After the heading and translation fit, L-BFGS iterations of a joint fit of the pair's pose
+  // code and motion (0: none): D/<T,T> + pose_fit_prior · C(α) over α's pose part (shape
+  // zero) and the motion, C the code prior (code_prior.hpp; none: w = 0). The candidate keeps
+  // the fitted code and is ranked by its D/<T,T>.
+  int pose_fit_iterations = 0;
+  double pose_fit_prior = 1e-4;
+  bool pose_fit_start = true;  // the candidate starts from the fitted code and motion (else only ranked by them)
   bool rotate = true;     // false: no heading search, translation fit only
   bool move = true;       // false: the scan stays where `frame` puts it (ranking only)
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();  // the model's vertical
@@ -56,17 +65,24 @@ struct BasinCandidate {
   SimilarityTransform scan_to_model;  // the scan as given onto the body (composed with the frame)
   double heading_degrees = 0.0;  // turn about the vertical relative to the given frame
   double coarse = 0.0;           // D/<T,T> at the grid heading
-  double fitted = 0.0;           // after the continuous fit
+  double fitted = 0.0;           // after the continuous fit (and the pose fit, when asked)
+  double rigid_fitted = 0.0;     // after the heading and translation fit alone
 };
 
 struct BasinSearchResult {
   std::vector<BasinCandidate> candidates;  // fitted pairs, best (lowest fitted) first
   int bank_size = 0;
   int headings = 0;
+  int frames = 1;               // frames searched (2: the pre-alignment's and the upright one)
+  int pose_fit_iterations = 0;  // the pose fit's iterations per pair (0: none ran)
   int evaluations = 0;
   double sigma = 0.0;
   double seconds = 0.0;
 };
+
+// The turn about `up` (unit) of rotation R, in degrees (−180, 180]: the angle of R's action on a
+// horizontal direction.
+double heading_about(const Eigen::Matrix3d& R, const Eigen::Vector3d& up);
 
 // The kernel the search ranks with: the varifold at options.sigma, clustered sums with cells of
 // σ/4, on options.compute.
