@@ -18,7 +18,9 @@
 //   * the truth's projection scored as the search scores its pairs (D/<T,T> at the search's σ,
 //     clustered sums, at the floor's placement) and how many of the search's fitted candidates
 //     scored lower (truth_coarse, truth_coarse_rank, search_best_coarse): whether the coarse
-//     ranking could have found the truth's basin;
+//     ranking could have found the truth's basin; search_candidates: every fitted pair (its
+//     distance at the grid heading, after the heading fit and after the pose fit, its rotation's
+//     angle from the floor's and its pose code's distance from the floor's), search_headings;
 //   * the result from the truth's projection offered as the only start (its code and frame, no
 //     search, no refinement): the objective's own verdict, without the search;
 //   * the runner-up's objective margin and whether register warned (the margin's calibration);
@@ -33,6 +35,10 @@
 //       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR] [--prior-fixed|--prior-follows]
 //       [--no-retry]
+// --pose-fit N, --pose-fit-prior MICRO, --pose-rank-only, --one-frame: the search's pose fit
+// (RegistrationOptions::search_pose_iterations, search_pose_prior in millionths,
+// search_pose_start off) and its second, upright frame off (search_both_frames), the ablations
+// of docs/registration.md.
 // --no-retry: no second search when the first body leaves the scan unexplained
 // (RegistrationOptions::retry_unexplained), to measure what the retry changes.
 // --starts K: the starts of every scan, single-view ones included (RegistrationOptions::starts and
