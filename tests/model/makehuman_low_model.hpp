@@ -9,15 +9,22 @@
 
 namespace baresa::test {
 
+// The fixture's recipe: 4 identities (seed 11) at 6 fps, 10 shape identities, `pose_dims` pose
+// directions.
+inline TrainSplitRecipe low_res_recipe(int pose_dims) {
+  TrainSplitRecipe recipe;
+  recipe.identities = 4;
+  recipe.seed = 11;
+  recipe.fps = 6.0;
+  recipe.shape_identities = 10;
+  recipe.pose_dims = pose_dims;
+  return recipe;
+}
+
 inline const LatentModel& trained_low_res_model() {
   static const LatentModel model = [] {
     const synth::BodySource body = synth::open_body(makehuman_dir(), true);
-    TrainSplitRecipe recipe;
-    recipe.identities = 4;
-    recipe.seed = 11;
-    recipe.fps = 6.0;
-    recipe.shape_identities = 10;
-    recipe.pose_dims = 40;
+    const TrainSplitRecipe recipe = low_res_recipe(40);
     return train_latent_model(body, recipe.data(), recipe.options());
   }();
   return model;

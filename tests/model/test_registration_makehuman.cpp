@@ -522,12 +522,7 @@ namespace {
 const LatentModel& sampled_pose_model() {
   static const LatentModel model = [] {
     const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
-    TrainSplitRecipe recipe;
-    recipe.identities = 4;
-    recipe.seed = 11;
-    recipe.fps = 6.0;
-    recipe.shape_identities = 10;
-    recipe.pose_dims = 60;
+    const TrainSplitRecipe recipe = test::low_res_recipe(60);
     BodyTrainingData data = recipe.data();
     data.random_motions = 16;
     data.motion_seed = 11;
