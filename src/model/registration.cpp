@@ -282,7 +282,7 @@ struct Registration {
   double diag = 0.0;  // the scan's bounding-box diagonal
   bool upright = false;  // the scan's longest extent along the template's vertical
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  // A whole scan that fails the longest-extent test but is tall (align_frame): the frame that
+  // A scan that fails the longest-extent test (align_frame, search_both_frames): the frame that
   // only moves it onto the template's centroid, searched at every heading beside the
   // pre-alignment's frame.
   std::optional<SimilarityTransform> upright_frame;
@@ -435,17 +435,12 @@ SimilarityTransform align_frame(Registration& reg, RegistrationResult& result) {
   reg.upright = up_ratio > 1.2 && (scan_up == up || tall_view) && options.alignment_options.start_rotations.empty();
   reg.up = Eigen::Vector3d::Unit(up);
   const bool searched = options.starts > 0 && options.search_headings > 1;
+  SimilarityTransform centred;  // the scan's centroid onto the template's, no rotation
+  centred.translation = reg.model.template_mesh().V.colwise().mean().transpose() - reg.scan.V.colwise().mean().transpose();
   if (options.search_both_frames && !reg.upright && up_ratio > 1.2 && options.alignment == PreAlignment::Rigid &&
-      searched && options.alignment_options.start_rotations.empty()) {
-    SimilarityTransform moved;
-    moved.translation = reg.model.template_mesh().V.colwise().mean().transpose() - reg.scan.V.colwise().mean().transpose();
-    reg.upright_frame = moved;
-  }
-  if (reg.upright && options.alignment == PreAlignment::Rigid && searched) {
-    frame.translation = reg.model.template_mesh().V.colwise().mean().transpose() -
-                        reg.scan.V.colwise().mean().transpose();
-    return frame;
-  }
+      searched && options.alignment_options.start_rotations.empty())
+    reg.upright_frame = centred;
+  if (reg.upright && options.alignment == PreAlignment::Rigid && searched) return centred;
   RigidAlignmentOptions ao = options.alignment_options;
   ao.scale = options.alignment == PreAlignment::Similarity;
   ao.compute = options.varifold_compute;

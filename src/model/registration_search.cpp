@@ -64,6 +64,7 @@ SimilarityTransform motion_of(const Eigen::VectorXd& p, const Eigen::Vector3d& c
 // One body of the bank at one grid heading, and its coarse distance to the scan.
 struct HeadingPair {
   int body;
+  int heading;  // index on the grid
   double phi;
   double coarse;
 };
@@ -128,7 +129,7 @@ std::vector<HeadingPair> coarse_pairs(const LatentModel& model, const std::vecto
       const bool single_view = s.options.toward.norm() > 0;
       if (single_view) s.kernel.reset_source_clusters();  // other faces at each heading
       const auto [S, cS] = s.compared(static_cast<int>(b), phi);
-      pairs.push_back({static_cast<int>(b), phi,
+      pairs.push_back({static_cast<int>(b), h, phi,
                        rigid_motion_objective(s.kernel, s.target, S, cS, s.cT, s.params(phi, cS), nullptr)});
       ++res.evaluations;
     }
@@ -137,18 +138,18 @@ std::vector<HeadingPair> coarse_pairs(const LatentModel& model, const std::vecto
   return pairs;
 }
 
+// Two pairs of one body within 45° of each other are one.
+bool same_pair(const HeadingPair& a, const HeadingPair& b) {
+  return a.body == b.body && std::abs(std::remainder(a.phi - b.phi, 2 * M_PI)) < M_PI / 4 + 1e-9;
+}
+
 // The best `fits` distinct pairs: another body, or the same body more than 45° away from every
 // kept heading.
 std::vector<HeadingPair> distinct_pairs(const std::vector<HeadingPair>& pairs, int fits) {
   std::vector<HeadingPair> kept;
   for (const HeadingPair& p : pairs) {
     if (static_cast<int>(kept.size()) >= std::max(1, fits)) break;
-    bool duplicate = false;
-    for (const HeadingPair& k : kept) {
-      const double dphi = std::abs(std::remainder(p.phi - k.phi, 2 * M_PI));
-      duplicate = duplicate || (k.body == p.body && dphi < M_PI / 4 + 1e-9);
-    }
-    if (!duplicate) kept.push_back(p);
+    if (std::none_of(kept.begin(), kept.end(), [&](const HeadingPair& k) { return same_pair(k, p); })) kept.push_back(p);
   }
   return kept;
 }
@@ -304,13 +305,9 @@ BasinSearchResult search_basin(const LatentModel& model, const Mesh& scan, const
     // With the pose fit, the best body at every grid heading as well: a body in another pose
     // at the right heading can rank below every standing body facing the wrong way.
     for (int h = 0; h < headings; ++h) {
-      const double phi = 2 * M_PI * h / headings;
-      const auto at = std::find_if(pairs.begin(), pairs.end(), [&](const HeadingPair& q) { return q.phi == phi; });
-      if (at == pairs.end()) continue;
-      const bool have = std::any_of(kept.begin(), kept.end(), [&](const HeadingPair& q) {
-        return q.body == at->body && std::abs(std::remainder(q.phi - at->phi, 2 * M_PI)) < M_PI / 4 + 1e-9;
-      });
-      if (!have) kept.push_back(*at);
+      const auto at = std::find_if(pairs.begin(), pairs.end(), [&](const HeadingPair& q) { return q.heading == h; });
+      if (at != pairs.end() && std::none_of(kept.begin(), kept.end(), [&](const HeadingPair& q) { return same_pair(q, *at); }))
+        kept.push_back(*at);
     }
   }
   for (const HeadingPair& k : kept) res.candidates.push_back(fit_pair(k, bank, frame, setting, res));
