@@ -35,6 +35,9 @@
 //       [--starts K] [--no-truth-start] [--max-stages K] [--partial] [--view V] [--holes K] [--poses sampler|test]
 //       [--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR] [--prior-fixed|--prior-follows]
 //       [--no-retry]
+// --decide-sigma MM: the trials' deciding σ in millimetres (RegistrationOptions::decide_sigma).
+// --kappa-min K: every stage's data weight at least K times the model's energy scale (the old
+// models' schedules at κ 10 and 30 run as the new one, docs/registration.md).
 // --pose-fit N, --pose-fit-prior MICRO, --pose-rank-only, --one-frame: the search's pose fit
 // (RegistrationOptions::search_pose_iterations, search_pose_prior in millionths,
 // search_pose_start off) and its second, upright frame off (search_both_frames), the ablations
@@ -102,7 +105,7 @@ double body_heading_error(const Vertices& registered, const Vertices& truth) {
 
 int run(int argc, char** argv) {
   std::string model_dir, dump;
-  int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1, pose_fit = -1;
+  int scans = 20, first = 0, starts = -1, max_stages = 0, bank = -1, decide_stage = -1, fits = -1, pose_fit = -1, decide_sigma_mm = 0;
   double pose_fit_prior = -1;
   bool one_frame = false, pose_rank_only = false;
   long long seed = 7001;
@@ -112,7 +115,7 @@ int run(int argc, char** argv) {
   bool prior_fixed = false;    // --prior-fixed: the code prior at its full weight in every stage
   bool retry = true;           // --no-retry: no second finish from the runner-up (retry_unexplained)
   bool prior_follows = false;  // --prior-follows: its weight following the stages' data weight
-  double lambda_scale = 1.0, prior_weight = -1.0;
+  double lambda_scale = 1.0, prior_weight = -1.0, kappa_min = 0.0;
   std::string poses = "sampler";
   ScanViewMode view = ScanViewMode::Auto;  // --view: how registration reads the scans
   int pose_prefix = 0;  // --floor-only: the floor of the model cut to its first N pose vectors
@@ -128,6 +131,7 @@ int run(int argc, char** argv) {
     else if (a == "--fits") fits = static_cast<int>(bench::parse_int(next(), "--fits", 1));
     else if (a == "--one-frame") one_frame = true;
     else if (a == "--pose-rank-only") pose_rank_only = true;
+    else if (a == "--decide-sigma") decide_sigma_mm = static_cast<int>(bench::parse_int(next(), "--decide-sigma", 1));
     else if (a == "--pose-fit") pose_fit = static_cast<int>(bench::parse_int(next(), "--pose-fit", 0));
     else if (a == "--pose-fit-prior") pose_fit_prior = bench::parse_int(next(), "--pose-fit-prior", 0) * 1e-6;
     else if (a == "--decide-stage") decide_stage = static_cast<int>(bench::parse_int(next(), "--decide-stage", 0));
@@ -146,14 +150,15 @@ int run(int argc, char** argv) {
     else if (a == "--prior") prior_weight = bench::parse_int(next(), "--prior", 0) * 1e-3;
     else if (a == "--prior-fixed") prior_fixed = true;
     else if (a == "--prior-follows") prior_follows = true;
+    else if (a == "--kappa-min") kappa_min = bench::parse_positive(next(), "--kappa-min");
     else if (a == "--lambda-scale") lambda_scale = bench::parse_positive(next(), "--lambda-scale");
     else if (a == "--partial") partial = true;
     else if (a == "--view") view = scan_view_mode_from_string(next());
     else if (a == "--holes") holes = static_cast<int>(bench::parse_int(next(), "--holes", 0));
     else if (a == "--max-stages") max_stages = static_cast<int>(bench::parse_int(next(), "--max-stages", 1));
     else
-      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] [--pose-fit ITERATIONS] [--pose-fit-prior MICRO] [--one-frame] [--pose-rank-only] "
-                       "[--decide-stage K] [--no-retry] [--truth-only] [--lambda-scale X] [--prior MILLI] [--prior-fixed|--prior-follows] "
+      throw UsageError("usage: unseen_pose_bench --model DIR [--scans K] [--first I] [--seed S] [--starts K] [--bank N] [--fits N] [--decide-sigma MM] [--pose-fit ITERATIONS] [--pose-fit-prior MICRO] [--one-frame] [--pose-rank-only] "
+                       "[--decide-stage K] [--no-retry] [--truth-only] [--lambda-scale X] [--kappa-min K] [--prior MILLI] [--prior-fixed|--prior-follows] "
                        "[--no-refine] [--no-truth-start] [--max-stages K] [--partial] [--view auto|whole|single] [--holes K] [--poses sampler|test] "
                        "[--floor-only [--pose-prefix N]] [--json FILE] [--dump DIR]");
   }
@@ -185,6 +190,7 @@ int run(int argc, char** argv) {
   if (bank >= 0) ro.search_bank = bank;
   if (fits >= 0) ro.search_fits = fits;
   if (pose_fit >= 0) ro.search_pose_iterations = pose_fit;
+  if (decide_sigma_mm > 0) ro.decide_sigma = 1e-3 * decide_sigma_mm;
   if (one_frame) ro.search_both_frames = false;
   if (pose_rank_only) ro.search_pose_start = false;
   if (pose_fit_prior >= 0) ro.search_pose_prior = pose_fit_prior;
@@ -199,6 +205,10 @@ int run(int argc, char** argv) {
   }
   // --lambda-scale X: every stage's data weight times X (what the path energy's pull costs).
   for (auto& st : ro.schedule.stages) st.lambda *= lambda_scale;
+  // --kappa-min K: every stage's data weight at least K times the model's energy scale (the
+  // early stages' pull of the path energy towards the template).
+  if (kappa_min > 0)
+    for (auto& st : ro.schedule.stages) st.lambda = std::max(st.lambda, kappa_min * model.energy_scale);
   if (prior_weight >= 0) ro.code_prior_weight = prior_weight;
   if (prior_fixed) ro.code_prior_stages = CodePriorStages::Full;
   if (prior_follows) ro.code_prior_stages = CodePriorStages::FollowData;
@@ -404,6 +414,7 @@ int run(int argc, char** argv) {
                     {"view_error_deg", view_error_deg}, {"truth_data_true_view", truth_data_true_view},
                     {"floor", fl.mean_error}, {"latent", verr.mean()},
                     {"latent_max", verr.maxCoeff()}, {"latent_chamfer", lf.chamfer},
+                    {"latent_truth_chamfer", fit_metrics(reg, truth).chamfer},
                     {"refined", r.refinement ? nlohmann::json(refined_err) : nlohmann::json(nullptr)},
                     {"refined_chamfer", r.refinement ? nlohmann::json(refined_chamfer) : nlohmann::json(nullptr)},
                     {"heading_error_deg", heading_error}, {"seconds", seconds},
@@ -417,7 +428,8 @@ int run(int argc, char** argv) {
                     {"start_reason", r.start_reason},
                     {"dense_distance_seconds", dense_seconds}, {"start", r.start_label}, {"starts", starts_json},
                     {"objective_reached", last.objective}, {"objective_truth", truth_objective},
-                    {"truth_energy", geo.energy}, {"truth_data", truth_data},
+                    {"truth_energy", geo.energy}, {"truth_data", truth_data}, {"truth_prior", truth_prior},
+                    {"reached_energy", last.energy}, {"reached_data", last.end_data}, {"last_lambda", last.stage.lambda},
                     {"truth_coarse", truth_coarse}, {"truth_coarse_rank", truth_coarse_rank},
                     {"search_headings", r.search.headings},
                     {"search_candidates", [&] {

@@ -62,7 +62,11 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 //    current at σ = 0.2–0.4 m, so the current does not see a raised arm there; the unoriented
 //    varifold sees its mass. The current takes over at 0.1 and 0.05 m (front/back faces of arms
 //    against the torso), the varifold (the evaluation metric) finishes at 0.025 m;
-//  * κ rises with the stages (coarse stages find the pose, late ones fit the detail);
+//  * κ 100 at the coarse widths, 300 at the fine ones. With κ 10 at σ 0.4 m the path energy
+//    outweighed the data term (from the truth's projection of a full-size scan, 1.2 mm off: E
+//    1.02 against λ D 0.02) and that stage alone shrank the code towards the template, 91.9 mm
+//    off, a pose the later stages did not recover (11.7 mm at the end); the search's poses were
+//    lost the same way (docs/registration.md "The coarse stages keep a start's pose");
 //  * N = 2 -> 3 -> 5: the end point first, the path bent later;
 //  * clustered sums at σ >= 0.2 m, where cells of σ/8 are larger than the faces.
 struct RelativeStage {
@@ -74,8 +78,8 @@ struct RelativeStage {
   SumMethod sum_method;
 };
 const RelativeStage calibrated_stages[] = {
-    {0.4, OrientationKernel::Varifold, 10.0, 40, 2, SumMethod::Clustered},
-    {0.2, OrientationKernel::Varifold, 30.0, 40, 2, SumMethod::Clustered},
+    {0.4, OrientationKernel::Varifold, 100.0, 40, 2, SumMethod::Clustered},
+    {0.2, OrientationKernel::Varifold, 100.0, 40, 2, SumMethod::Clustered},
     {0.1, OrientationKernel::Current, 100.0, 40, 3, SumMethod::Auto},
     {0.05, OrientationKernel::Current, 300.0, 40, 5, SumMethod::Auto},
     {0.025, OrientationKernel::Varifold, 300.0, 30, 5, SumMethod::Auto},
@@ -108,7 +112,7 @@ Schedule calibrated_registration_schedule(double energy_scale, double edge_lengt
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "latent code retrieval calibrated to the model's energy scale %.4g: varifold 0.4 -> 0.2 m, "
-                "current 0.1 -> 0.05 m, varifold 0.025 m, lambda = kappa x scale, kappa 10 -> 300",
+                "current 0.1 -> 0.05 m, varifold 0.025 m, lambda = kappa x scale, kappa 100 -> 300",
                 energy_scale);
   s.description = buf;
   s.sigma_unit = SigmaUnit::Metres;

@@ -582,7 +582,6 @@ TEST_CASE("register a body bent forwards, wider than tall: the search looks upri
   RegistrationOptions one_frame = ro;
   one_frame.search_both_frames = false;
   const auto [r1, turn1, err1] = run(one_frame, "the cube's frame only");
-
   CHECK(r.search.frames == 2);
   CHECK(r.search.pose_fit_iterations == ro.search_pose_iterations);
   CHECK(r1.search.frames == 1);
@@ -596,4 +595,61 @@ TEST_CASE("register a body bent forwards, wider than tall: the search looks upri
   CHECK(turn1 > 90.0);
   CHECK(err < 0.25 * err1);
   CHECK(err < floor + 0.060);
+}
+
+TEST_CASE("the first stage keeps a true start's pose: at sigma 0.4 m the data term outweighs the path energy's pull towards the template") {
+  if (!test::have_makehuman()) return;
+  set_progress_enabled(false);
+  const LatentModel& model = sampled_pose_model();
+  const synth::BodySource body = synth::open_body(test::makehuman_dir(), true);
+  // Poses of the sampler outside every training motion (streams of seed 9001), turned 70° about
+  // the vertical and moved; scanned at 2 cm with noise and holes.
+  const synth::PoseSampler sampler = synth::PoseSampler::open(test::makehuman_dir());
+  const double deg = M_PI / 180.0;
+  const Eigen::Matrix3d H = Eigen::AngleAxisd(70.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d t(0.3, 0.0, -0.2);
+  for (const int stream : {0, 3}) {
+    const synth::SampledPose sp = sampler.sample(synth::pose_stream(9001, stream));
+    DeterministicRandom rng(41 + stream);
+    const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
+    Mesh truth = synth::pose_body(body.model, shape, sp.pose).mesh;
+    const Eigen::VectorXd code = model.encode(truth.V);
+    const double floor = (model.decode(code) - truth.V).rowwise().norm().mean();
+    truth.V = (truth.V * H.transpose()).rowwise() + t.transpose();
+    ScanOptions so;
+    so.voxel = 0.02;
+    so.noise = 0.001;
+    so.holes = 2;
+    so.seed = 29 + stream;
+    const Mesh scan = simulate_scan(truth, so);
+    // The only start: the truth's projection at the truth's placement (x_model = Hᵀ (x − t)),
+    // and the model's first stage (σ 0.4 m) alone, without the alignment refinement.
+    BasinCandidate start;
+    start.label = "truth's projection";
+    start.code = code;
+    start.scan_to_model.rotation = H.transpose();
+    start.scan_to_model.translation = -(H.transpose() * t);
+    RegistrationOptions ro = quiet_latent_options(model, 0.1);
+    ro.starts = 0;
+    ro.offered_starts = {start};
+    ro.refine_alignment = false;
+    ro.schedule.stages.resize(1);
+    REQUIRE(ro.schedule.stages[0].sigma == doctest::Approx(0.4));
+    // The schedule before: κ 10 there, where the path energy outweighed the data term and the
+    // stage shrank the code towards the template.
+    RegistrationOptions before = ro;
+    before.schedule.stages[0].lambda = 10.0 * model.energy_scale;
+    auto error_of = [&](const RegistrationOptions& o) {
+      const RegistrationResult r = register_scan(model, scan, o);
+      return (r.registered_in_scan_frame().V - truth.V).rowwise().norm().mean();
+    };
+    const double now = error_of(ro), old = error_of(before);
+    MESSAGE(sp.description << ": floor " << 1e3 * floor << " mm; after the first stage from the truth's projection "
+                           << 1e3 * now << " mm (kappa " << ro.schedule.stages[0].lambda / model.energy_scale << "), "
+                           << 1e3 * old << " mm with kappa 10");
+    // Measured: elbow 145° and knee 129° (floor 22.7 mm) 71.3 mm against 173.1 with κ 10; neck
+    // turned 59° (floor 16.5) 78.7 against 179.9. The later stages start from here.
+    CHECK(now < 0.6 * old);
+    CHECK(now < floor + 0.075);
+  }
 }
