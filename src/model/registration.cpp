@@ -65,7 +65,7 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 //  * κ 100 at the coarse widths, 300 at the fine ones. With κ 10 at σ 0.4 m the path energy
 //    outweighed the data term (from the truth's projection of a full-size scan, 1.2 mm off: E
 //    1.02 against λ D 0.02) and that stage alone shrank the code towards the template, 91.9 mm
-//    off, a pose the later stages did not recover (11.7 mm at the end); the search's poses were
+//    off, a pose the later stages did not recover (11.9 mm at the end); the search's poses were
 //    lost the same way (docs/registration.md "The coarse stages keep a start's pose");
 //  * N = 2 -> 3 -> 5: the end point first, the path bent later;
 //  * clustered sums at σ >= 0.2 m, where cells of σ/8 are larger than the faces.
