@@ -582,6 +582,7 @@ TEST_CASE("register a body bent forwards, wider than tall: the search looks upri
   RegistrationOptions one_frame = ro;
   one_frame.search_both_frames = false;
   const auto [r1, turn1, err1] = run(one_frame, "the cube's frame only");
+
   CHECK(r.search.frames == 2);
   CHECK(r.search.pose_fit_iterations == ro.search_pose_iterations);
   CHECK(r1.search.frames == 1);
