@@ -31,6 +31,16 @@ using namespace baresa;
 
 namespace {
 
+// The suite's scan of a whole body: re-meshed at 2 cm, 1 mm noise, 2 holes.
+ScanOptions holed_scan_options(std::uint64_t seed) {
+  ScanOptions so;
+  so.voxel = 0.02;
+  so.noise = 0.001;
+  so.holes = 2;
+  so.seed = seed;
+  return so;
+}
+
 struct LowResCase {
   LatentModel model;
   Mesh truth;  // template connectivity
@@ -50,11 +60,7 @@ const LowResCase& low_res_case() {
     const Eigen::VectorXd shape = synth::sample_shape(rng, body.model.num_shapes());
     const synth::Motion m = body.motion("shake_arms", 60.0);
     out.truth = synth::pose_body(body.model, shape, m.frames[40]).mesh;
-    ScanOptions so;
-    so.voxel = 0.02;
-    so.noise = 0.001;
-    so.holes = 2;
-    so.seed = 9;
+    const ScanOptions so = holed_scan_options(9);
     out.scan = simulate_scan(out.truth, so);
     out.floor = (out.model.decode(out.model.encode(out.truth.V)) - out.truth.V).rowwise().norm().mean();
     out.template_error = (out.model.template_mesh().V - out.truth.V).rowwise().norm().mean();
@@ -129,11 +135,7 @@ TEST_CASE("register a pose no training motion contains (arms overhead, bent forw
   const double template_error = (c.model.template_mesh().V - truth.V).rowwise().norm().mean();
   const Eigen::Matrix3d H = Eigen::AngleAxisd(150.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
   truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.8, 0.0, -0.6);
-  ScanOptions so;
-  so.voxel = 0.02;
-  so.noise = 0.001;
-  so.holes = 2;
-  so.seed = 21;
+  const ScanOptions so = holed_scan_options(21);
   const Mesh scan = simulate_scan(truth, so);
 
   RegistrationOptions ro = default_registration_options(c.model);
@@ -253,11 +255,7 @@ synth::Pose side_bend_arm_overhead() {
 TEST_CASE("register a side bend with an arm overhead turned 180 deg: front and back stay alive until sigma 0.05 m; the runner-up is the other half-plane") {
   if (!test::have_makehuman()) return;
   set_progress_enabled(false);
-  ScanOptions so;
-  so.voxel = 0.02;
-  so.noise = 0.001;
-  so.holes = 2;
-  so.seed = 31;
+  const ScanOptions so = holed_scan_options(31);
   const HardCase c = hard_case(side_bend_arm_overhead(), 180.0, so, 9191);
   RegistrationOptions ro = default_registration_options(test::trained_low_res_model());
   ro.progress = std::getenv("TEST_PROGRESS") != nullptr;
@@ -553,11 +551,7 @@ TEST_CASE("register a body bent forwards, wider than tall: the search looks upri
   const Eigen::Matrix3d H = Eigen::AngleAxisd(130.0 * deg, Eigen::Vector3d::UnitY()).toRotationMatrix();
   truth.V = (truth.V * H.transpose()).rowwise() + Eigen::RowVector3d(0.5, 0.0, 0.4);
   const Eigen::Vector3d extent = truth.V.colwise().maxCoeff() - truth.V.colwise().minCoeff();
-  ScanOptions so;
-  so.voxel = 0.02;
-  so.noise = 0.001;
-  so.holes = 2;
-  so.seed = 23;
+  const ScanOptions so = holed_scan_options(23);
   const Mesh scan = simulate_scan(truth, so);
   const Eigen::Vector3d scan_extent = scan.V.colwise().maxCoeff() - scan.V.colwise().minCoeff();
   MESSAGE("truth extent " << extent.transpose() << ", scan extent " << scan_extent.transpose() << ": " << sp.description);
@@ -589,9 +583,9 @@ TEST_CASE("register a body bent forwards, wider than tall: the search looks upri
   // The pose fit lowers every pair's distance (measured: the best 0.77 -> 0.022; the truth's
   // body scores about 0.02 at this σ on such scans).
   for (const BasinCandidate& k : r.search.candidates) CHECK(k.fitted < k.rigid_fitted);
-  // Both frames: the heading found and the body near the truth (measured 27°, 57.5 mm; floor
-  // 21 mm); the cube's frame alone turns it around (145°, 517 mm). Without the pose fit 36°,
-  // 59.4 mm.
+  // Both frames: the heading found and the body near the truth (measured 20°, 59.9 mm; floor
+  // 21 mm; 27°, 57.5 mm with the coarse stages at κ 10 and 30); the cube's frame alone turns it
+  // around (145°, 511 mm). Without the pose fit (κ 10 and 30) 36°, 59.4 mm.
   CHECK(turn < 60.0);
   CHECK(turn1 > 90.0);
   CHECK(err < 0.25 * err1);
@@ -617,11 +611,7 @@ TEST_CASE("the first stage keeps a true start's pose: at sigma 0.4 m the data te
     const Eigen::VectorXd code = model.encode(truth.V);
     const double floor = (model.decode(code) - truth.V).rowwise().norm().mean();
     truth.V = (truth.V * H.transpose()).rowwise() + t.transpose();
-    ScanOptions so;
-    so.voxel = 0.02;
-    so.noise = 0.001;
-    so.holes = 2;
-    so.seed = 29 + stream;
+    const ScanOptions so = holed_scan_options(29 + stream);
     const Mesh scan = simulate_scan(truth, so);
     // The only start: the truth's projection at the truth's placement (x_model = Hᵀ (x − t)),
     // and the model's first stage (σ 0.4 m) alone, without the alignment refinement.
